@@ -1,0 +1,49 @@
+"""perimctl: multiple dynamic perimeter surveillance with mobile robots.
+
+The package follows the pipeline of the thesis (Chapter 3):
+
+* :mod:`perimctl.perimeter` -- closed B-spline perimeters, sample motion,
+  merge and split, the evolving set (Sec. 3.1);
+* :mod:`perimctl.allocation` -- coverage efficiency and greedy allocation,
+  exit points and perimeter swapping (Sec. 3.2, 3.3.5);
+* :mod:`perimctl.control` -- symbolic derivation and verification of the
+  tangent-linearisation tracking controller (Sec. 3.3.4);
+* :mod:`perimctl.navigation` -- unicycle robots, references, collision
+  avoidance and the tracker (Sec. 3.3.2-3.3.4);
+* :mod:`perimctl.sim` -- the integrated simulator and scenario files;
+* :mod:`perimctl.figures` -- the Chapter 4 figures and the report.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> issubclass(pc.InputError, pc.PerimctlError)
+True
+"""
+
+from __future__ import annotations
+
+from . import allocation, control, errata, navigation, perimeter, sim
+from .allocation import *  # noqa: F403
+from .control import *  # noqa: F403
+from .errata import Erratum
+from .errors import InputError, PerimctlError
+from .navigation import *  # noqa: F403
+from .perimeter import *  # noqa: F403
+from .sim import *  # noqa: F403
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Erratum",
+    "InputError",
+    "PerimctlError",
+    "__version__",
+    "allocation",
+    "control",
+    "errata",
+    "navigation",
+    "perimeter",
+    "sim",
+]
+__all__ += allocation.__all__ + control.__all__ + navigation.__all__
+__all__ += perimeter.__all__ + sim.__all__

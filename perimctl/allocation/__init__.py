@@ -1,0 +1,3 @@
+"""allocation."""
+
+__all__: list[str] = []

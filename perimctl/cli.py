@@ -1,0 +1,68 @@
+"""Command-line interface: ``perimctl <command> ...``.
+
+Each part of the pipeline that offers commands has a private ``_cli`` module
+with ``register(subparsers)``; this module only assembles them and turns every
+:class:`~perimctl.errors.PerimctlError` into one line on stderr and exit code 2.
+
+Examples
+--------
+>>> from perimctl.cli import main
+>>> main(["--version"])  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from .errors import PerimctlError
+
+__all__ = ["build_parser", "main"]
+
+#: Modules contributing subcommands, in the order ``--help`` lists them.
+_COMMAND_MODULES = ("perimctl.control._cli", "perimctl.sim._cli", "perimctl.figures._cli")
+
+
+class _Parser(argparse.ArgumentParser):
+    """Argument parser whose usage errors exit with code 2 and one line."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full ``perimctl`` argument parser."""
+    from . import __version__
+
+    parser = _Parser(prog="perimctl", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"perimctl {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in _COMMAND_MODULES:
+        try:
+            mod = importlib.import_module(name)
+        except ModuleNotFoundError as err:
+            if err.name != name:
+                raise
+            continue
+        mod.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except PerimctlError as err:
+        print(f"perimctl {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"perimctl {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

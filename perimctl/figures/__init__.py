@@ -1,0 +1,3 @@
+"""figures."""
+
+__all__: list[str] = []

@@ -1,0 +1,3 @@
+"""navigation."""
+
+__all__: list[str] = []

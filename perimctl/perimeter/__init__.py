@@ -1,0 +1,3 @@
+"""perimeter."""
+
+__all__: list[str] = []
