@@ -1,0 +1,279 @@
+"""Sample rings of test and scenario shapes (for Chapter 4 scenarios and tests).
+
+Every function returns an ``(n, 2)`` float array of unique samples in
+**counter-clockwise** order, **equally spaced in arc length** along the
+shape's boundary (so that high-degree chord-length interpolation is well
+conditioned: see erratum PER-DEG20), starting at polar angle 0 about
+``center`` (for the non-star-shaped :func:`complex_shape`, at its lobe tip).
+All tuning parameters are keyword-only.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> pc.circle(n=4, radius=2.0).round(12).tolist()
+[[2.0, 0.0], [0.0, 2.0], [-2.0, 0.0], [-0.0, -2.0]]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike
+
+from ..errors import InputError
+
+__all__ = [
+    "circle",
+    "complex_shape",
+    "dumbbell",
+    "ellipse",
+    "radial_shape",
+    "rough_circle",
+    "star",
+]
+
+
+def _angles(n: int, phase: float = 0.0) -> np.ndarray:
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
+        raise InputError("n", f"must be an integer >= 3, got {n!r}")
+    return phase + 2.0 * np.pi * np.arange(n) / n
+
+
+def _center(center: ArrayLike) -> np.ndarray:
+    c = np.asarray(center, dtype=float)
+    if c.shape != (2,) or not np.isfinite(c).all():
+        raise InputError("center", f"must be 2 finite numbers, got {center!r}")
+    return c
+
+
+def _positive(name: str, value: float) -> float:
+    if not np.isfinite(value) or value <= 0:
+        raise InputError(name, f"must be a positive finite number, got {value!r}")
+    return float(value)
+
+
+def _equal_arc_params(curve, n: int, t0: float = 0.0) -> np.ndarray:
+    """Parameters in ``[t0, t0 + 2 pi)`` of ``n`` points of the closed parametric
+    ``curve(t)`` equally spaced in arc length (dense-polyline arc length, then
+    the exact curve is evaluated at the interpolated parameters)."""
+    m = max(64 * n, 8192)
+    t = t0 + 2.0 * np.pi * np.arange(m + 1) / m
+    pts = curve(t)
+    s = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))))
+    return np.interp(s[-1] * np.arange(n) / n, s, t)
+
+
+def radial_shape(
+    radius_fn, *, n: int = 100, center: ArrayLike = (0.0, 0.0), phase: float = 0.0
+) -> np.ndarray:
+    """Samples of the star-shaped curve ``r = radius_fn(theta)`` about ``center``,
+    equally spaced in arc length, the first at polar angle ``phase``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> p = pc.radial_shape(lambda th: 1 + 0 * th, n=6)
+    >>> bool(np.allclose(np.hypot(*p.T), 1.0))
+    True
+    """
+    _angles(n)
+
+    def curve(th: np.ndarray) -> np.ndarray:
+        r = np.broadcast_to(np.asarray(radius_fn(th), dtype=float), th.shape)
+        if not (np.isfinite(r).all() and (r > 0).all()):
+            raise InputError("radius_fn", "must return positive finite radii")
+        return r[:, None] * np.c_[np.cos(th), np.sin(th)]
+
+    return _center(center) + curve(_equal_arc_params(curve, n, phase))
+
+
+def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0)) -> np.ndarray:
+    """``n`` equally spaced samples of a circle of ``radius`` about ``center``.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.circle(n=50, radius=3.0, center=(1.0, 2.0)).shape
+    (50, 2)
+    """
+    r = _positive("radius", radius)
+    return radial_shape(lambda th: np.full_like(th, r), n=n, center=center)
+
+
+def ellipse(
+    *,
+    n: int = 100,
+    a: float = 2.0,
+    b: float = 1.0,
+    center: ArrayLike = (0.0, 0.0),
+    angle: float = 0.0,
+) -> np.ndarray:
+    """Ellipse with semi-axes ``a`` (along ``angle``) and ``b``.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.ellipse(n=4, a=2.0, b=1.0).round(6).tolist()
+    [[2.0, 0.0], [0.0, 1.0], [-2.0, 0.0], [0.0, -1.0]]
+    """
+    a, b = _positive("a", a), _positive("b", b)
+    _angles(n)
+
+    def curve(t: np.ndarray) -> np.ndarray:
+        return np.c_[a * np.cos(t), b * np.sin(t)]
+
+    xy = curve(_equal_arc_params(curve, n))
+    c, s = np.cos(angle), np.sin(angle)
+    return _center(center) + xy @ np.array([[c, s], [-s, c]])
+
+
+def star(
+    *,
+    n: int = 100,
+    points: int = 5,
+    inner: float = 0.5,
+    outer: float = 1.0,
+    center: ArrayLike = (0.0, 0.0),
+    smooth: bool = True,
+) -> np.ndarray:
+    """Star with ``points`` tips between radii ``inner`` and ``outer``.
+
+    With ``smooth=True`` the radius is ``r(theta) = m + h cos(points theta)``
+    (a smooth star); otherwise the polygonal star: the radius goes linearly in
+    angle between tips and notches.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> r = np.hypot(*pc.star(n=100, inner=0.5, outer=1.0).T)
+    >>> float(r.min()), float(r.max())
+    (0.5, 1.0)
+    """
+    inner, outer = _positive("inner", inner), _positive("outer", outer)
+    if inner >= outer:
+        raise InputError("inner", f"must be smaller than outer ({inner} >= {outer})")
+    if points < 2:
+        raise InputError("points", f"must be >= 2, got {points!r}")
+    m, h = 0.5 * (inner + outer), 0.5 * (outer - inner)
+
+    def fn(th: np.ndarray) -> np.ndarray:
+        if smooth:
+            return m + h * np.cos(points * th)
+        frac = np.mod(th * points / (2.0 * np.pi), 1.0)
+        return inner + (outer - inner) * np.abs(1.0 - 2.0 * frac)
+
+    return radial_shape(fn, n=n, center=center)
+
+
+def rough_circle(
+    *,
+    n: int = 100,
+    radius: float = 1.0,
+    roughness: float = 0.1,
+    modes: int = 8,
+    center: ArrayLike = (0.0, 0.0),
+    seed: int = 0,
+) -> np.ndarray:
+    """Circle whose radius carries ``modes`` random Fourier modes (seeded).
+
+    ``r(theta) = radius (1 + sum_k a_k cos(k theta + phi_k))`` with the
+    amplitudes scaled so that ``max |r / radius - 1| = roughness`` (< 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> r = np.hypot(*pc.rough_circle(n=200, roughness=0.2, seed=3).T)
+    >>> bool(np.abs(r - 1).max() <= 0.2 + 1e-12)
+    True
+    """
+    radius = _positive("radius", radius)
+    if not 0 <= roughness < 1:
+        raise InputError("roughness", f"must be in [0, 1), got {roughness!r}")
+    rng = np.random.default_rng(seed)
+    k = np.arange(2, modes + 2)
+    amp = rng.normal(size=k.size) / k
+    phi = rng.uniform(0, 2 * np.pi, size=k.size)
+    th = _angles(n)
+    wig = (amp[:, None] * np.cos(k[:, None] * th + phi[:, None])).sum(axis=0)
+    scale = roughness / np.abs(wig).max() if np.abs(wig).max() > 0 else 0.0
+
+    def fn(t: np.ndarray) -> np.ndarray:
+        w = (amp[:, None] * np.cos(k[:, None] * t + phi[:, None])).sum(axis=0)
+        return radius * (1.0 + scale * w)
+
+    return radial_shape(fn, n=n, center=center)
+
+
+def dumbbell(
+    *,
+    n: int = 100,
+    a: float = 2.0,
+    b: float = 1.0,
+    pinch: float = 0.5,
+    center: ArrayLike = (0.0, 0.0),
+) -> np.ndarray:
+    """Pinched ellipse: an ellipse whose waist (``x = 0``) is narrowed.
+
+    ``r(theta) = r_ellipse(theta) (1 - pinch sin^8(theta))`` (polar radius of the ellipse
+    times a waist factor): the half-width
+    at the waist is ``b (1 - pinch)``; ``pinch = 0`` is the ellipse, ``pinch -> 1``
+    closes the waist (a dumbbell about to split).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> p = pc.dumbbell(n=8, a=2.0, b=1.0, pinch=0.5)
+    >>> bool(np.isclose(p[2, 1], 0.5))  # waist half-width b (1 - pinch)
+    True
+    """
+    a, b = _positive("a", a), _positive("b", b)
+    if not 0 <= pinch < 1:
+        raise InputError("pinch", f"must be in [0, 1), got {pinch!r}")
+
+    def fn(th: np.ndarray) -> np.ndarray:
+        re = a * b / np.sqrt((b * np.cos(th)) ** 2 + (a * np.sin(th)) ** 2)
+        return re * (1.0 - pinch * np.sin(th) ** 8)
+
+    return radial_shape(fn, n=n, center=center)
+
+
+def complex_shape(
+    *, n: int = 150, size: float = 10.0, neck: float = 0.15, center: ArrayLike = (0.0, 0.0)
+) -> np.ndarray:
+    """A non-convex, non-star-shaped region with a narrow neck.
+
+    Two lobes (a big one and a C-shaped small one) joined by a corridor of
+    width ``neck * size``, like the largest perimeter of Experiments 5-7.
+    Built as a shapely polygon and resampled at ``n`` equally spaced
+    (arc-length) points of its boundary, counter-clockwise.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> import perimctl as pc
+    >>> p = pc.complex_shape(n=120)
+    >>> poly = shapely.Polygon(p)
+    >>> poly.is_valid, poly.convex_hull.area > 1.2 * poly.area
+    (True, True)
+    """
+    size = _positive("size", size)
+    if not 0 < neck < 0.4:
+        raise InputError("neck", f"must be in (0, 0.4), got {neck!r}")
+    big = shapely.Point(0.0, 0.0).buffer(0.35, quad_segs=32)
+    small = shapely.box(0.55, -0.3, 0.95, 0.3).difference(shapely.box(0.7, -0.15, 1.0, 0.15))
+    corridor = shapely.box(0.2, -0.5 * neck, 0.6, 0.5 * neck)
+    shape = shapely.union_all([big, small, corridor]).simplify(1e-4)
+    ring = shapely.LineString(shapely.get_coordinates(shape.exterior))
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
+        raise InputError("n", f"must be an integer >= 3, got {n!r}")
+    d = ring.length * np.arange(n) / n
+    pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, d))
+    pts = pts - np.array([0.3, 0.0])
+    area = 0.5 * np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - pts[:, 1] * np.roll(pts[:, 0], -1))
+    if area < 0:
+        pts = np.concatenate((pts[:1], pts[:0:-1]))
+    return _center(center) + size * pts

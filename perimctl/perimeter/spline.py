@@ -1,0 +1,724 @@
+"""Closed periodic B-spline perimeters (thesis Sec. 3.1.2-3.1.3, Eq. 3.1-3.4).
+
+A :class:`Perimeter` interpolates an ordered ring of unique planar *knot
+samples* with a closed, periodic B-spline fitted by
+:func:`scipy.interpolate.make_interp_spline` (``bc_type="periodic"``).
+
+Conventions (fixed for the whole package):
+
+* **Orientation.** Samples are stored **counter-clockwise** (positive signed
+  area). The thesis assumes clockwise input; input in either orientation is
+  accepted and, when clockwise, the sample order is reversed (``samples[0]``
+  stays the first sample, the rest are reversed).
+* **Parametrisation.** Chord length: sample ``i`` sits at
+  ``u_i = (|p_1-p_0| + ... + |p_i-p_{i-1}|) / L_knots`` in ``[0, 1)``, where
+  ``L_knots`` includes the closing segment; the curve has period 1 in ``u``
+  and every public method wraps ``u`` modulo 1.
+* **Calculated samples** (the thesis's "calculated samples", the robot's
+  waypoints) are taken **uniformly in u**: ``u_j = j / n_calculated``.
+* **Refit.** :meth:`Perimeter.refit` keeps the parametrisation of the first
+  fit while the sample count is unchanged (so the collocation matrix's LU
+  factorisation and the evaluation matrix of the calculated samples are
+  reused: a refit is one LU solve and one matrix product), unless the chord-length parameters of
+  the moved samples drift by more than ``max_param_drift``; then it refits
+  from scratch.
+
+Examples
+--------
+>>> import numpy as np
+>>> import perimctl as pc
+>>> th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+>>> per = pc.Perimeter.fit(np.c_[np.cos(th), np.sin(th)], name="A", degree=5)
+>>> round(per.area, 4), round(per.length, 4)   # unit circle: pi, 2 pi
+(3.1416, 6.2832)
+>>> bool(per.contains(np.array([0.0, 0.0])))
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike
+from scipy.interpolate import BSpline, make_interp_spline
+from scipy.linalg import lu_factor, lu_solve
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+
+__all__ = ["ClosestPoint", "Perimeter", "PerimeterError"]
+
+
+class PerimeterError(InputError):
+    """Bad perimeter input; the message names the perimeter and the problem.
+
+    Parameters
+    ----------
+    name : str
+        Name of the offending perimeter.
+    problem : str
+        What is wrong, as a short phrase.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> print(pc.PerimeterError("P2", "has 3 samples; degree 20 needs at least 21"))
+    perimeter 'P2': has 3 samples; degree 20 needs at least 21
+    """
+
+    def __init__(self, name: str, problem: str) -> None:
+        self.name = name
+        super().__init__(f"perimeter {name!r}", problem)
+
+
+@dataclass(frozen=True)
+class ClosestPoint:
+    """Closest points on a perimeter curve to query points.
+
+    Attributes
+    ----------
+    param : ndarray, shape (...)
+        Curve parameter ``u`` in ``[0, 1)`` of each closest point.
+    point : ndarray, shape (..., 2)
+        The closest points.
+    distance : ndarray, shape (...)
+        Euclidean distance from each query point to its closest point.
+    """
+
+    param: np.ndarray
+    point: np.ndarray
+    distance: np.ndarray
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _signed_area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _chord_params(p: np.ndarray) -> np.ndarray:
+    d = np.linalg.norm(np.diff(p, axis=0, append=p[:1]), axis=1)
+    c = np.concatenate(([0.0], np.cumsum(d)))
+    return c[:-1] / c[-1]
+
+
+def validate_samples(samples: ArrayLike, *, name: str, degree: int) -> np.ndarray:
+    """Check a knot-sample ring and return it as a counter-clockwise float array.
+
+    Raises :class:`PerimeterError` for a wrong shape, too few samples for the
+    degree, non-finite coordinates, repeated samples (closer than ``1e-12`` of
+    the ring's size) and a self-intersecting sample polygon.
+
+    Parameters
+    ----------
+    samples : array_like, shape (n, 2)
+        Ordered ring of samples (not closed: the last sample is not repeated).
+    name : str
+        Perimeter name used in error messages.
+    degree : int
+        Spline degree; at least ``degree + 1`` samples (and at least 3) are needed.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        The samples, counter-clockwise (reversed if the input was clockwise).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.perimeter.spline.validate_samples([[0, 0], [0, 1], [1, 0]], name="T", degree=1)
+    array([[0., 0.],
+           [1., 0.],
+           [0., 1.]])
+    """
+    try:
+        p = np.array(samples, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise PerimeterError(name, f"samples are not numeric ({err})") from None
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise PerimeterError(name, f"samples must have shape (n, 2), got {p.shape}")
+    n = p.shape[0]
+    need = max(degree + 1, 3)
+    if n < need:
+        raise PerimeterError(name, f"has {n} samples; degree {degree} needs at least {need}")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        raise PerimeterError(
+            name, f"sample {int(np.flatnonzero(bad)[0])} has a NaN or infinite coordinate"
+        )
+    size = float(np.ptp(p, axis=0).max())
+    if size == 0.0:
+        raise PerimeterError(name, "all samples coincide")
+    pairs = cKDTree(p).query_pairs(1e-12 * size, output_type="ndarray")
+    if len(pairs):
+        i, j = sorted(pairs[0])
+        raise PerimeterError(name, f"samples {i} and {j} are repeated (coincide)")
+    if not shapely.LinearRing(p).is_simple:
+        raise PerimeterError(name, "the sample polygon is self-intersecting")
+    return _orient(p)[0]
+
+
+def _orient(p: np.ndarray) -> tuple[np.ndarray, bool]:
+    if _signed_area(p) < 0:
+        return np.concatenate((p[:1], p[:0:-1])), True
+    return p, False
+
+
+@dataclass(frozen=True, eq=False)
+class _Basis:
+    """Everything that depends only on the parametrisation (shared by refits).
+
+    The collocation matrix of the periodic interpolation depends only on the
+    knot parameters, so its LU factorisation (and the evaluation matrix of the
+    calculated samples) is computed once, lazily, at the first refit.
+    """
+
+    params: np.ndarray  # (n,) knot-sample parameters
+    knots: np.ndarray  # B-spline knot vector (periodic)
+    degree: int
+    calc_params: np.ndarray  # (N,)
+
+    @cached_property
+    def n_coef(self) -> int:
+        return self.knots.size - self.degree - 1
+
+    @cached_property
+    def lu(self) -> tuple[np.ndarray, np.ndarray]:
+        n = self.params.size
+        d = BSpline.design_matrix(self.params, self.knots, self.degree).toarray()
+        a = d[:, :n].copy()
+        a[:, : self.n_coef - n] += d[:, n:]  # periodic: c[n + j] == c[j]
+        return lu_factor(a)
+
+    @cached_property
+    def calc_map(self) -> np.ndarray:
+        """(N, n_coef) evaluation matrix of the calculated samples."""
+        dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree).toarray()
+        return _readonly(dm)
+
+    def coefficients(self, p: np.ndarray) -> np.ndarray:
+        cb = lu_solve(self.lu, p)
+        return np.concatenate((cb, cb[: self.n_coef - p.shape[0]]))
+
+
+def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[BSpline, _Basis]:
+    params = _chord_params(p)
+    x = np.concatenate((params, [1.0]))
+    spl = make_interp_spline(x, np.concatenate((p, p[:1])), k=degree, bc_type="periodic")
+    basis = _Basis(
+        params=_readonly(params),
+        knots=_readonly(spl.t),
+        degree=degree,
+        calc_params=_readonly(np.arange(n_calculated) / n_calculated),
+    )
+    return spl, basis
+
+
+class Perimeter:
+    """A closed periodic B-spline interpolating a ring of knot samples (Sec. 3.1.3).
+
+    Immutable after construction. See the module docstring for the
+    orientation (counter-clockwise), parametrisation (chord length, period 1)
+    and calculated-sample (uniform in ``u``) conventions.
+
+    Parameters
+    ----------
+    samples : array_like, shape (n, 2)
+        Ordered unique samples of the boundary, either orientation, not closed.
+    name : str, optional
+        Identifier used in messages and by :class:`~perimctl.PerimeterSet`.
+    degree : int, optional
+        Spline degree ``k`` (the thesis's order is ``k + 1``); ``1 <= k``. The
+        thesis uses 20. The curve is ``C^(k-1)`` everywhere, seam included, so
+        ``C^2`` needs ``k >= 3`` (erratum PER-C2).
+    n_calculated : int, optional
+        Number of calculated samples (thesis: 1000), uniform in ``u``.
+
+    Raises
+    ------
+    PerimeterError
+        Too few samples, NaN/inf, repeated samples, self-intersecting samples,
+        or bad ``degree``/``n_calculated``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> sq = [[0, 0], [0, 2], [2, 2], [2, 0]]          # clockwise input
+    >>> per = pc.Perimeter(sq, name="S", degree=1, n_calculated=8)
+    >>> per.samples.tolist()                          # stored counter-clockwise
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]
+    >>> per.area, per.length, per.polyline_length
+    (4.0, 8.0, 8.0)
+    >>> per.evaluate(0.125)
+    array([1., 0.])
+    """
+
+    __slots__ = ("__dict__", "_basis", "_coef", "_name", "_refitted", "_samples", "_spline")
+
+    def __init__(
+        self,
+        samples: ArrayLike,
+        *,
+        name: str = "P",
+        degree: int = 20,
+        n_calculated: int = 1000,
+    ) -> None:
+        if not isinstance(name, str) or not name:
+            raise InputError("perimeter name", f"must be a non-empty string, got {name!r}")
+        if isinstance(degree, bool) or not isinstance(degree, int | np.integer) or degree < 1:
+            raise PerimeterError(name, f"degree must be an integer >= 1, got {degree!r}")
+        if (
+            isinstance(n_calculated, bool)
+            or not isinstance(n_calculated, int | np.integer)
+            or n_calculated < 3
+        ):
+            raise PerimeterError(
+                name, f"n_calculated must be an integer >= 3, got {n_calculated!r}"
+            )
+        p = validate_samples(samples, name=name, degree=int(degree))
+        spl, basis = _first_fit(p, int(degree), int(n_calculated))
+        self._init(p, basis, name, spl.c, refitted=False)
+
+    def _init(
+        self, p: np.ndarray, basis: _Basis, name: str, coef: np.ndarray, *, refitted: bool
+    ) -> None:
+        self._name = name
+        self._samples = _readonly(p)
+        self._basis = basis
+        self._coef = _readonly(coef)
+        self._refitted = refitted
+        self._spline = BSpline(basis.knots, self._coef, basis.degree, extrapolate="periodic")
+
+    @classmethod
+    def fit(
+        cls,
+        samples: ArrayLike,
+        *,
+        name: str = "P",
+        degree: int = 20,
+        n_calculated: int = 1000,
+    ) -> Perimeter:
+        """Fit a perimeter to knot samples (same as the constructor).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> pc.Perimeter.fit(pc.circle(n=30), name="C", degree=3).name
+        'C'
+        """
+        return cls(samples, name=name, degree=degree, n_calculated=n_calculated)
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def name(self) -> str:
+        """Identifier of the perimeter."""
+        return self._name
+
+    @property
+    def samples(self) -> np.ndarray:
+        """Knot samples, shape (n, 2), counter-clockwise, read-only."""
+        return self._samples
+
+    @property
+    def degree(self) -> int:
+        """Spline degree k (thesis order n = k + 1)."""
+        return self._basis.degree
+
+    @property
+    def n_calculated(self) -> int:
+        """Number of calculated samples."""
+        return self._basis.calc_params.size
+
+    @property
+    def knot_params(self) -> np.ndarray:
+        """Parameter of each knot sample, shape (n,), chord length, in [0, 1)."""
+        return self._basis.params
+
+    @property
+    def spline(self) -> BSpline:
+        """The underlying :class:`scipy.interpolate.BSpline` (period 1, values in R^2)."""
+        return self._spline
+
+    @cached_property
+    def calculated_params(self) -> np.ndarray:
+        """Parameters of the calculated samples, ``j / n_calculated``."""
+        return self._basis.calc_params
+
+    @cached_property
+    def calculated_samples(self) -> np.ndarray:
+        """Calculated samples on the curve, shape (n_calculated, 2), read-only."""
+        if self._refitted:  # reuse the evaluation matrix of the fixed parametrisation
+            return _readonly(self._basis.calc_map @ self._coef)
+        return _readonly(self._spline(self._basis.calc_params))
+
+    def __repr__(self) -> str:
+        return (
+            f"Perimeter(name={self._name!r}, n_samples={len(self._samples)}, "
+            f"degree={self.degree}, n_calculated={self.n_calculated})"
+        )
+
+    def with_name(self, name: str) -> Perimeter:
+        """The same curve under another name (shares all arrays).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> pc.Perimeter(pc.circle(n=25)).with_name("Q").name
+        'Q'
+        """
+        if not isinstance(name, str) or not name:
+            raise InputError("perimeter name", f"must be a non-empty string, got {name!r}")
+        new = object.__new__(Perimeter)
+        new._init(self._samples, self._basis, name, self._coef, refitted=self._refitted)
+        return new
+
+    # ------------------------------------------------------------- evaluation
+    def evaluate(self, u: ArrayLike, der: int = 0) -> np.ndarray:
+        """Curve point or derivative ``d^der r / du^der`` at parameters ``u``.
+
+        Parameters
+        ----------
+        u : array_like
+            Parameters of any shape; wrapped modulo 1.
+        der : {0, 1, 2}
+            Derivative order (the feed-forward of Eq. 3.23-3.24 needs 1 and 2).
+
+        Returns
+        -------
+        ndarray, shape ``u.shape + (2,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=60, radius=2.0), degree=7)
+        >>> bool(np.allclose(per.evaluate(per.knot_params), per.samples, atol=1e-12))
+        True
+        """
+        if der not in (0, 1, 2):
+            raise InputError("der", f"must be 0, 1 or 2, got {der!r}")
+        u = np.mod(np.asarray(u, dtype=float), 1.0)
+        return self._spline(u, nu=der)
+
+    def tangent(self, u: ArrayLike) -> np.ndarray:
+        """Unit tangent (direction of increasing ``u``, counter-clockwise), ``u.shape + (2,)``."""
+        d = self.evaluate(u, 1)
+        return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+    def curvature(self, u: ArrayLike) -> np.ndarray:
+        """Signed curvature ``(x'y'' - y'x'') / |r'|^3``; positive when turning left.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=80, radius=2.0), degree=5)
+        >>> bool(np.allclose(per.curvature([0.1, 0.6]), 0.5, rtol=1e-6))
+        True
+        """
+        d1 = self.evaluate(u, 1)
+        d2 = self.evaluate(u, 2)
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        return cross / np.linalg.norm(d1, axis=-1) ** 3
+
+    # --------------------------------------------------- quadrature machinery
+    @cached_property
+    def _quad(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Span breakpoints, Gauss nodes/weights on [-1, 1], cumulative length."""
+        t = self._basis.knots
+        b = np.unique(np.concatenate(([0.0, 1.0], t[(t > 0.0) & (t < 1.0)])))
+        xg, wg = np.polynomial.legendre.leggauss(max(self.degree + 1, 12))
+        a, h = b[:-1], np.diff(b)
+        nodes = a[:, None] + 0.5 * h[:, None] * (xg + 1.0)
+        speed = np.linalg.norm(self._spline(nodes, nu=1), axis=-1)
+        span_len = 0.5 * h * (speed @ wg)
+        cum = np.concatenate(([0.0], np.cumsum(span_len)))
+        return b, xg, wg, cum
+
+    @cached_property
+    def length(self) -> float:
+        """Arc length of the spline curve (Gauss-Legendre per knot span)."""
+        return float(self._quad[3][-1])
+
+    @cached_property
+    def polyline_length(self) -> float:
+        """Eq. 3.4 over the calculated samples, closing segment included."""
+        c = self.calculated_samples
+        return float(np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1).sum())
+
+    @cached_property
+    def area(self) -> float:
+        """Enclosed area of the spline curve, ``1/2 \u222e (x y' - y x') du`` (> 0).
+
+        Gauss-Legendre with ``k + 1`` nodes per span is exact for the degree
+        ``2k - 1`` polynomial integrand.
+        """
+        b, xg, wg, _ = self._quad
+        a, h = b[:-1], np.diff(b)
+        nodes = a[:, None] + 0.5 * h[:, None] * (xg + 1.0)
+        r = self._spline(nodes)
+        d = self._spline(nodes, nu=1)
+        f = r[..., 0] * d[..., 1] - r[..., 1] * d[..., 0]
+        return float(0.25 * np.sum(h * (f @ wg)))
+
+    @cached_property
+    def signed_area(self) -> float:
+        """Signed area of the curve; positive because samples are stored CCW."""
+        return self.area
+
+    def arclength(self, u: ArrayLike) -> np.ndarray:
+        """Arc length ``s(u)`` from ``u = 0`` to ``u`` (wrapped), in ``[0, length)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=50), degree=5)
+        >>> bool(np.allclose(per.arclength([0.25, 0.5]), [np.pi / 2, np.pi], rtol=1e-5))
+        True
+        """
+        b, xg, wg, cum = self._quad
+        u = np.mod(np.asarray(u, dtype=float), 1.0)
+        j = np.clip(np.searchsorted(b, u, side="right") - 1, 0, b.size - 2)
+        a = b[j]
+        du = u - a
+        nodes = a[..., None] + 0.5 * du[..., None] * (xg + 1.0)
+        speed = np.linalg.norm(self._spline(nodes, nu=1), axis=-1)
+        s = cum[j] + 0.5 * du * (speed @ wg)
+        return np.where(s >= self.length, s - self.length, s)
+
+    def param_at_arclength(self, s: ArrayLike, *, iterations: int = 6) -> np.ndarray:
+        """Inverse of :meth:`arclength`: the ``u`` with ``s(u) = s mod length``.
+
+        Newton iterations from a piecewise-linear initial guess.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.ellipse(n=40, a=2.0, b=1.0), degree=5)
+        >>> u = np.array([0.1, 0.45, 0.9])
+        >>> bool(np.allclose(per.param_at_arclength(per.arclength(u)), u, atol=1e-10))
+        True
+        """
+        b, _, _, cum = self._quad
+        L = self.length
+        s = np.mod(np.asarray(s, dtype=float), L)
+        u = np.interp(s, cum, b)
+        for _ in range(iterations):
+            si = self.arclength(u)
+            # unwrap s(u) near the seam so the residual is continuous
+            si = np.where(si - s > 0.5 * L, si - L, si)
+            si = np.where(s - si > 0.5 * L, si + L, si)
+            speed = np.linalg.norm(self.evaluate(u, 1), axis=-1)
+            u = u - (si - s) / speed
+        return np.mod(u, 1.0)
+
+    # ------------------------------------------------------------ proximity
+    @cached_property
+    def _tree(self) -> cKDTree:
+        return cKDTree(self.calculated_samples)
+
+    def closest_point(
+        self,
+        points: ArrayLike,
+        *,
+        near: ArrayLike | None = None,
+        window: float = 0.05,
+        candidates: int = 4,
+        iterations: int = 8,
+    ) -> ClosestPoint:
+        """Closest points on the curve to many query points (vectorised).
+
+        Coarse search on the calculated samples (the ``candidates`` nearest,
+        or, with ``near``, the nearest within ``+-window`` in ``u`` of the
+        guess), then safeguarded Newton steps on ``(r(u) - p) . r'(u) = 0``.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., 2)
+        near : array_like, shape (...), optional
+            Parameter guesses; the search stays local to them, so a reference
+            followed across refits moves continuously.
+        window : float
+            Half-width in ``u`` of the local search with ``near``.
+        candidates : int
+            Number of global start points per query (without ``near``).
+        iterations : int
+            Newton iterations.
+
+        Returns
+        -------
+        ClosestPoint
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=60), degree=5)
+        >>> cp = per.closest_point([[2.0, 0.0], [0.0, 0.5]])
+        >>> bool(np.allclose(cp.distance, [1.0, 0.5], rtol=1e-9))
+        True
+        """
+        pts = np.asarray(points, dtype=float)
+        if pts.shape[-1:] != (2,):
+            raise InputError("points", f"must have shape (..., 2), got {pts.shape}")
+        if not np.isfinite(pts).all():
+            raise InputError("points", "contain NaN or infinite coordinates")
+        shape = pts.shape[:-1]
+        p = pts.reshape(-1, 2)
+        N = self.n_calculated
+        calc = self.calculated_samples
+        if near is None:
+            kq = min(candidates, N)
+            _, idx = self._tree.query(p, k=kq)
+            idx = np.asarray(idx).reshape(p.shape[0], kq)
+        else:
+            u0 = np.broadcast_to(np.asarray(near, dtype=float), shape).reshape(-1)
+            w = max(1, int(np.ceil(window * N)))
+            offs = np.arange(-w, w + 1)
+            win = (np.rint(np.mod(u0, 1.0) * N).astype(int)[:, None] + offs) % N
+            d2 = np.sum((calc[win] - p[:, None, :]) ** 2, axis=-1)
+            idx = win[np.arange(p.shape[0]), np.argmin(d2, axis=1)][:, None]
+        u = self.calculated_params[idx]
+        q = p[:, None, :]
+        h = 1.0 / N
+        for _ in range(iterations):
+            r = self._spline(np.mod(u, 1.0))
+            d1 = self._spline(np.mod(u, 1.0), nu=1)
+            d2v = self._spline(np.mod(u, 1.0), nu=2)
+            e = r - q
+            f = np.sum(e * d1, axis=-1)
+            g = np.sum(d1 * d1, axis=-1)
+            fp = g + np.sum(e * d2v, axis=-1)
+            fp = np.where(fp > 1e-3 * g, fp, g)
+            u = u - np.clip(f / fp, -h, h)
+        u = np.mod(u, 1.0)
+        r = self._spline(u)
+        dist = np.linalg.norm(r - q, axis=-1)
+        best = np.argmin(dist, axis=1)
+        rows = np.arange(p.shape[0])
+        return ClosestPoint(
+            param=u[rows, best].reshape(shape),
+            point=r[rows, best].reshape((*shape, 2)),
+            distance=dist[rows, best].reshape(shape),
+        )
+
+    @cached_property
+    def polygon(self) -> shapely.Polygon:
+        """Shapely polygon of the calculated samples."""
+        return shapely.Polygon(self.calculated_samples)
+
+    @cached_property
+    def is_simple(self) -> bool:
+        """Whether the calculated-sample polygon is a valid simple polygon.
+
+        A high-degree interpolant of a simple sample ring can still loop; this
+        flag says so instead of silently repairing it.
+        """
+        return bool(self.polygon.is_valid)
+
+    @cached_property
+    def _chord_error(self) -> float:
+        """Upper estimate of the distance between the curve and the polygon."""
+        N = self.n_calculated
+        mid = self._spline(self.calculated_params + 0.5 / N)
+        c = self.calculated_samples
+        chord_mid = 0.5 * (c + np.roll(c, -1, axis=0))
+        return float(np.linalg.norm(mid - chord_mid, axis=1).max())
+
+    def contains(self, points: ArrayLike) -> np.ndarray:
+        """Whether points lie strictly inside the spline curve, ``bool`` of shape (...).
+
+        Points far from the boundary use the calculated-sample polygon; points
+        within the chord error of it are decided exactly by the side of the
+        closest curve point (left of the CCW tangent is inside).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=30), degree=3)
+        >>> per.contains([[0.0, 0.0], [0.9999, 0.0], [1.0001, 0.0]]).tolist()
+        [True, True, False]
+        """
+        pts = np.asarray(points, dtype=float)
+        if pts.shape[-1:] != (2,):
+            raise InputError("points", f"must have shape (..., 2), got {pts.shape}")
+        shape = pts.shape[:-1]
+        p = pts.reshape(-1, 2)
+        inside = shapely.contains_xy(self.polygon, p[:, 0], p[:, 1])
+        tol = 4.0 * self._chord_error + 1e-12 * self.length
+        ring = self.polygon.exterior
+        dist = shapely.distance(ring, shapely.points(p))
+        near = dist <= tol
+        if near.any():
+            cp = self.closest_point(p[near])
+            t = self.evaluate(cp.param, 1)
+            e = p[near] - cp.point
+            cross = t[:, 0] * e[:, 1] - t[:, 1] * e[:, 0]
+            inside[near] = cross > 0
+        return inside.reshape(shape)
+
+    # ----------------------------------------------------------------- refit
+    def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
+        """Fit moved samples, reusing this perimeter's parametrisation when possible.
+
+        Same name, degree and number of calculated samples. With the same
+        sample count the knot parameters, the collocation LU factorisation and
+        the calculated-sample evaluation matrix are reused. A fresh
+        chord-length fit is made instead when the sample count changes, the
+        orientation flips, or the chord-length parameters of the new samples
+        differ from the fixed ones by more than ``max_param_drift``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import perimctl as pc
+        >>> per = pc.Perimeter(pc.circle(n=100), degree=20)
+        >>> moved = per.refit(per.samples * 1.01)
+        >>> moved.knot_params is per.knot_params
+        True
+        >>> round(moved.area / per.area, 6)
+        1.0201
+        """
+        name, k = self._name, self.degree
+        p = validate_samples(samples, name=name, degree=k)
+        flipped = _signed_area(np.asarray(samples, dtype=float)) < 0
+        b = self._basis
+        if p.shape[0] == b.params.size and not flipped:
+            if np.max(np.abs(_chord_params(p) - b.params)) <= max_param_drift:
+                new = object.__new__(Perimeter)
+                new._init(p, b, name, b.coefficients(p), refitted=True)
+                return new
+        return Perimeter(p, name=name, degree=k, n_calculated=self.n_calculated)
+
+    # ------------------------------------------------------------------ plot
+    def plot(self, ax=None, *, samples: bool = True, **kwargs):
+        """Plot the curve (and the knot samples); returns the matplotlib Axes.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import perimctl as pc
+        >>> ax = pc.Perimeter(pc.star(n=20), degree=3).plot()
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        c = np.vstack((self.calculated_samples, self.calculated_samples[:1]))
+        (line,) = ax.plot(c[:, 0], c[:, 1], label=self._name, **kwargs)
+        if samples:
+            ax.plot(self._samples[:, 0], self._samples[:, 1], ".", color=line.get_color())
+        ax.set_aspect("equal")
+        return ax

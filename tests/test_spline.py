@@ -1,0 +1,272 @@
+"""Tests of the closed periodic B-spline perimeter (Sec. 3.1.3, Eq. 3.1-3.4)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+
+
+def star_polygon(radii: list[float], phase: float = 0.0) -> np.ndarray:
+    """A star-shaped sample ring with the given radii at equal angles."""
+    n = len(radii)
+    th = phase + 2 * np.pi * np.arange(n) / n
+    r = np.asarray(radii)
+    return np.c_[r * np.cos(th), r * np.sin(th)]
+
+
+radii_st = st.lists(st.floats(0.6, 1.4), min_size=24, max_size=60)
+
+
+# ----------------------------------------------------------------- interpolation
+@settings(max_examples=30, deadline=None)
+@given(radii=radii_st, degree=st.sampled_from([1, 2, 3, 5, 7]))
+def test_passes_through_every_sample(radii, degree):
+    p = star_polygon(radii)
+    per = pc.Perimeter(p, degree=degree, n_calculated=200)
+    size = np.ptp(p, axis=0).max()
+    assert_allclose(per.evaluate(per.knot_params), per.samples, rtol=0, atol=1e-9 * size)
+
+
+@settings(max_examples=25, deadline=None)
+@given(radii=radii_st)
+def test_closed_and_seam_continuity_degree3(radii):
+    per = pc.Perimeter(star_polygon(radii), degree=3, n_calculated=200)
+    eps = 1e-9
+    for der in (0, 1, 2):
+        left = per.evaluate(1.0 - eps, der)
+        right = per.evaluate(0.0, der)
+        scale = np.abs(per.evaluate(np.linspace(0, 1, 50), der)).max()
+        assert_allclose(left, right, rtol=0, atol=1e-5 * scale)
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 4, 5])
+def test_continuity_is_degree_minus_one(degree):
+    """A degree-k spline with simple knots is C^(k-1): derivative k-1 continuous, k jumps."""
+    p = pc.rough_circle(n=30, roughness=0.2, seed=1)
+    per = pc.Perimeter(p, degree=degree, n_calculated=100)
+    t = per.spline.t
+    inner = t[(t > 0.05) & (t < 0.95)]
+    knot = inner[len(inner) // 2]
+    eps = 1e-7
+    spl = per.spline
+    below = spl(knot - eps, nu=degree - 1)
+    above = spl(knot + eps, nu=degree - 1)
+    scale = np.abs(spl(np.linspace(0, 1, 200), nu=degree - 1)).max()
+    assert np.abs(below - above).max() < 1e-4 * scale
+    # the k-th derivative (piecewise constant) does jump at the knot
+    jump = np.abs(spl(knot - eps, nu=degree) - spl(knot + eps, nu=degree)).max()
+    scale_k = np.abs(spl(np.linspace(0, 1, 200), nu=degree)).max()
+    assert jump > 1e-6 * scale_k
+
+
+# ------------------------------------------------------------ area, length
+@settings(max_examples=30, deadline=None)
+@given(radii=radii_st)
+def test_area_agrees_with_shapely_on_dense_samples(radii):
+    per = pc.Perimeter(star_polygon(radii), degree=3, n_calculated=200)
+    dense = shapely.Polygon(per.evaluate(np.linspace(0, 1, 20000, endpoint=False)))
+    assert_allclose(per.area, dense.area, rtol=5e-3)
+
+
+@pytest.mark.parametrize(
+    ("samples", "area", "length"),
+    [
+        (pc.circle(n=80, radius=2.0), 4 * np.pi, 4 * np.pi),
+        (pc.circle(n=120, radius=0.5, center=(3, -1)), np.pi / 4, np.pi),
+        # ellipse perimeter: Ramanujan II, a=2, b=1 -> 9.688448220547...
+        (pc.ellipse(n=120, a=2.0, b=1.0), 2 * np.pi, 9.688448220547675),
+    ],
+)
+def test_area_and_length_analytic(samples, area, length):
+    per = pc.Perimeter(samples, degree=5)
+    assert_allclose(per.area, area, rtol=1e-7)
+    assert_allclose(per.length, length, rtol=1e-7)
+    # Eq. 3.4 polyline underestimates but is close with 1000 samples
+    assert per.polyline_length < per.length
+    assert_allclose(per.polyline_length, length, rtol=1e-4)
+
+
+def test_length_converges_with_sampling():
+    exact = 9.688448220547675
+    errs = [
+        abs(pc.Perimeter(pc.ellipse(n=n, a=2.0, b=1.0), degree=3).length - exact)
+        for n in (10, 20, 40, 80)
+    ]
+    assert all(e2 < e1 / 4 for e1, e2 in itertools.pairwise(errs))
+
+
+def test_square_degree1_exact():
+    per = pc.Perimeter([[0, 0], [3, 0], [3, 1], [0, 1]], degree=1, n_calculated=16)
+    assert_allclose(per.area, 3.0, rtol=1e-14)
+    assert_allclose(per.length, 8.0, rtol=1e-14)
+    assert_allclose(per.knot_params, [0, 3 / 8, 4 / 8, 7 / 8], rtol=1e-14)
+    assert_allclose(per.evaluate([0.1875, 1.1875, -0.8125]), [[1.5, 0]] * 3, atol=1e-14)
+
+
+def test_orientation_normalised_to_ccw():
+    p = pc.circle(n=30)
+    cw = p[::-1]
+    per = pc.Perimeter(cw, degree=3)
+    assert_allclose(per.samples[0], cw[0])
+    assert_allclose(per.samples[1:], cw[1:][::-1])
+    assert per.area > 0
+    assert_allclose(per.curvature(np.linspace(0, 1, 7)), 1.0, rtol=1e-2)  # > 0: turns left
+
+
+def test_arrays_read_only():
+    per = pc.Perimeter(pc.circle(n=30), degree=3)
+    for arr in (per.samples, per.knot_params, per.calculated_samples, per.calculated_params):
+        with pytest.raises(ValueError):
+            arr[0] = 0
+
+
+# --------------------------------------------------------------- arclength
+def test_arclength_inverse_and_circle():
+    per = pc.Perimeter(pc.circle(n=64, radius=3.0), degree=7)
+    u = np.linspace(0, 1, 37, endpoint=False)
+    s = per.arclength(u)
+    assert_allclose(s, 2 * np.pi * 3 * u, atol=1e-6)
+    assert_allclose(per.param_at_arclength(s), u, atol=1e-10)
+    assert_allclose(per.param_at_arclength(s + per.length), u, atol=1e-10)
+    assert np.all(np.diff(s) > 0)
+
+
+def test_derivatives_match_finite_differences():
+    per = pc.Perimeter(pc.star(n=60), degree=5)
+    u = np.linspace(0.01, 0.99, 9)
+    h = 1e-6
+    fd1 = (per.evaluate(u + h) - per.evaluate(u - h)) / (2 * h)
+    fd2 = (per.evaluate(u + h, 1) - per.evaluate(u - h, 1)) / (2 * h)
+    assert_allclose(per.evaluate(u, 1), fd1, rtol=1e-5, atol=1e-5)
+    assert_allclose(per.evaluate(u, 2), fd2, rtol=1e-4, atol=1e-3)
+    assert per.evaluate(np.zeros((3, 4)), 2).shape == (3, 4, 2)
+
+
+# ------------------------------------------------------------- closest point
+@pytest.mark.parametrize("degree", [3, 20])
+def test_closest_point_circle_analytic(degree):
+    R = 2.0
+    per = pc.Perimeter(pc.circle(n=100, radius=R), degree=degree)
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-4, 4, size=(300, 2))
+    q = q[np.hypot(*q.T) > 0.1]
+    cp = per.closest_point(q)
+    # the interpolant of a circle is a circle up to the interpolation error
+    tol = 1e-7 * R if degree == 3 else 1e-12 * R
+    assert_allclose(cp.distance, np.abs(np.hypot(*q.T) - R), rtol=0, atol=tol)
+    ang = np.mod(np.arctan2(q[:, 1], q[:, 0]), 2 * np.pi)
+    expected = R * np.c_[np.cos(ang), np.sin(ang)]
+    assert_allclose(cp.point, expected, atol=1e-4 if degree == 3 else 1e-10)
+
+
+def test_closest_point_matches_brute_force_on_star():
+    per = pc.Perimeter(pc.star(n=80, points=6, inner=0.5), degree=20)
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-1.5, 1.5, size=(200, 2))
+    cp = per.closest_point(q)
+    dense = per.evaluate(np.linspace(0, 1, 400001))
+    brute = np.min(np.linalg.norm(dense[None, :, :] - q[:50, None, :], axis=-1), axis=1)
+    assert np.all(cp.distance[:50] <= brute + 1e-12)
+    assert_allclose(cp.distance[:50], brute, atol=1e-6)
+    # the closest point lies on the curve at its parameter, and the residual is normal
+    assert_allclose(per.evaluate(cp.param), cp.point, atol=1e-14)
+    t = per.evaluate(cp.param, 1)
+    e = q - cp.point
+    assert np.abs(np.sum(t * e, axis=1)).max() < 1e-9 * np.abs(t).max()
+
+
+def test_closest_point_near_is_local():
+    per = pc.Perimeter(pc.circle(n=100), degree=5)
+    # a point at the centre is equidistant; `near` keeps the answer next to the guess
+    cp = per.closest_point(np.zeros((3, 2)), near=np.array([0.1, 0.5, 0.93]))
+    assert_allclose(cp.param, [0.1, 0.5, 0.93], atol=0.051)
+    cp2 = per.closest_point([[1.5, 0.0]], near=[0.99])
+    assert_allclose(cp2.distance, [0.5], rtol=1e-10)
+    assert cp2.param.shape == (1,)
+
+
+# -------------------------------------------------------------- containment
+def test_contains_near_boundary_exact():
+    per = pc.Perimeter(pc.circle(n=12, radius=1.0), degree=3, n_calculated=24)
+    u = np.linspace(0, 1, 50, endpoint=False)
+    on = per.evaluate(u)
+    n = np.c_[per.tangent(u)[:, 1], -per.tangent(u)[:, 0]]  # outward normal for CCW
+    assert per.contains(on - 1e-7 * n).all()
+    assert not per.contains(on + 1e-7 * n).any()
+    assert per.contains(np.zeros((2, 3, 2))).shape == (2, 3)
+
+
+def test_polygon_valid():
+    per = pc.Perimeter(pc.complex_shape(n=150), degree=20)
+    assert per.polygon.is_valid and per.is_simple
+    assert_allclose(per.polygon.area, per.area, rtol=1e-3)
+
+
+# ------------------------------------------------------------------- refit
+def test_refit_reuses_parametrisation_and_matches_fresh_fit():
+    """A smooth drift (rough circle morphing into an ellipse) keeps the refit within
+    1e-5 of the size of a fresh chord-length fit."""
+    per = pc.Perimeter(pc.rough_circle(n=100, seed=2), degree=20)
+    target = pc.ellipse(n=100, a=1.6, b=0.8)
+    cur = per
+    for i in range(1, 41):
+        a = i / 40
+        cur = cur.refit((1 - a) * per.samples + a * target)
+        assert cur.knot_params is per.knot_params
+        if i % 10 == 0:
+            fresh = pc.Perimeter(cur.samples, degree=20)
+            d = fresh.closest_point(cur.calculated_samples).distance
+            assert d.max() < 1e-5 * 3.2
+    assert_allclose(cur.evaluate(cur.knot_params), cur.samples, atol=1e-9)
+    assert_allclose(cur.area, fresh.area, rtol=1e-6)
+    # calculated samples of a refit use the cached evaluation matrix: same as evaluating
+    assert_allclose(cur.calculated_samples, cur.evaluate(cur.calculated_params), atol=1e-10)
+
+
+def test_refit_fresh_when_count_changes_or_drift_large():
+    per = pc.Perimeter(pc.circle(n=40), degree=3)
+    other = per.refit(pc.circle(n=41))
+    assert other.knot_params.size == 41 and other.name == per.name
+    squashed = pc.ellipse(n=40, a=5.0, b=0.3)
+    ref = per.refit(squashed, max_param_drift=0.0)
+    assert ref.knot_params is not per.knot_params
+    assert_allclose(ref.knot_params, pc.Perimeter(squashed, degree=3).knot_params)
+
+
+# --------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    ("samples", "kw", "match"),
+    [
+        (
+            pc.circle(n=3),
+            {"degree": 20},
+            r"perimeter 'B': has 3 samples; degree 20 needs at least 21",
+        ),
+        ([[0, 0], [1, np.nan], [1, 1], [0, 1]], {"degree": 1}, r"'B'.*sample 1.*NaN or infinite"),
+        ([[0, 0], [1, np.inf], [1, 1], [0, 1]], {"degree": 1}, r"'B'.*NaN or infinite"),
+        ([[0, 0], [1, 0], [1, 0], [0, 1]], {"degree": 1}, r"'B'.*samples 1 and 2 are repeated"),
+        ([[0, 0], [1, 1], [1, 0], [0, 1]], {"degree": 1}, r"'B'.*self-intersecting"),
+        ([[0, 0, 0], [1, 1, 1], [1, 0, 0]], {"degree": 1}, r"'B'.*shape \(n, 2\)"),
+        (pc.circle(n=30), {"degree": 0}, r"'B'.*degree must be an integer >= 1"),
+        (pc.circle(n=30), {"n_calculated": 2}, r"'B'.*n_calculated"),
+        ([["a", "b"], [1, 2], [3, 4]], {"degree": 1}, r"'B'.*not numeric"),
+    ],
+)
+def test_bad_input(samples, kw, match):
+    with pytest.raises(pc.PerimeterError, match=match):
+        pc.Perimeter(samples, name="B", **kw)
+
+
+def test_perimeter_error_is_input_error():
+    assert issubclass(pc.PerimeterError, pc.InputError)
+    assert issubclass(pc.PerimeterError, ValueError)
+    with pytest.raises(pc.InputError, match="der"):
+        pc.Perimeter(pc.circle(n=30), degree=3).evaluate(0.1, der=3)
