@@ -1,3 +1,13 @@
-"""allocation."""
+"""Task assignment: coverage efficiency, greedy and optimal allocation, reallocation
+on merge and split, exit points and perimeter swapping (thesis Sec. 3.2, 3.3.5).
 
-__all__: list[str] = []
+The cores are pure functions over arrays (perimeter lengths ``(P,)``, robot to
+entry-point distances ``(R, P)``); thin adapters take robot positions and
+perimeter objects (:class:`PerimeterLike`).
+"""
+
+from . import efficiency, greedy
+from .efficiency import *  # noqa: F403
+from .greedy import *  # noqa: F403
+
+__all__: list[str] = [*efficiency.__all__, *greedy.__all__]

@@ -1,0 +1,336 @@
+"""Coverage efficiency of every robot for every perimeter (thesis Sec. 3.2.3).
+
+The coverage efficiency (Eq. 3.3) of a robot for a perimeter is
+
+.. math::
+
+    C_e = \\frac{L}{E_{ct}}, \\qquad E_{ct} = \\frac{t_t + ct}{N}, \\qquad
+    ct = \\frac{L}{v_{max}}, \\qquad t_t = \\frac{d}{v_{max}}
+
+(Eq. 3.4-3.7) with :math:`L` the perimeter length, :math:`d` the straight-line
+distance from the robot to the perimeter's *entry point* (the closest point of
+the curve) and :math:`N` the team size. Substituting gives the closed form used
+here, which is exact (``L / (0 + L) == 1.0``) when the robot is on the curve:
+
+.. math::
+
+    C_e = N \\, v_{max} \\, \\frac{L}{d + L}.
+
+So :math:`C_e` grows linearly with :math:`N`: a perimeter that already has robots
+attracts more (erratum ``ALC-3.7-N``). The ``team="shared"`` variant uses
+:math:`E_{ct} = N (t_t + ct)`, i.e. the per-robot share
+:math:`C_e = v_{max} L / (N (d + L))`, which falls with :math:`N`; it is what the
+perimeter swap needs to reproduce Experiment 3 (see :mod:`perimctl.allocation.exits`).
+
+The core works on arrays (lengths ``(P,)``, distances ``(R, P)``) so it can be
+tested with hand-computed numbers; :func:`efficiency_inputs` builds those arrays
+from robot positions and perimeter objects (:class:`PerimeterLike`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from perimctl.errors import InputError
+
+__all__ = [
+    "AllocationError",
+    "EfficiencyInputs",
+    "PerimeterLike",
+    "coverage_efficiency",
+    "efficiency_inputs",
+    "team_size",
+]
+
+Team = Literal["printed", "shared"]
+
+
+class AllocationError(InputError):
+    """Invalid input to the task-assignment functions (names the robot or perimeter)."""
+
+
+@runtime_checkable
+class PerimeterLike(Protocol):
+    """What the allocation needs from a perimeter (``perimctl.Perimeter`` satisfies it).
+
+    Attributes
+    ----------
+    name : str
+        Identifier, unique within one call.
+    samples : ndarray, shape (n, 2)
+        Knot samples, counter-clockwise.
+    knot_params : ndarray, shape (n,)
+        Curve parameter of each knot sample, in [0, 1).
+    polyline_length : float
+        Eq. 3.4 over the calculated samples, closing segment included.
+    length : float
+        Accurate arc length of the curve.
+    """
+
+    name: str
+    samples: Any
+    knot_params: Any
+    polyline_length: float
+    length: float
+
+    def arclength(self, u: Any) -> Any: ...
+
+    def closest_point(self, points: Any) -> Any: ...
+
+
+def _check_v_max(v_max: ArrayLike, n_robots: int) -> NDArray[np.float64]:
+    v = np.asarray(v_max, dtype=float)
+    if v.ndim == 0:
+        v = np.full(n_robots, float(v))
+        if not (np.isfinite(v_max) and float(v_max) > 0):
+            raise AllocationError("v_max", f"must be a finite positive speed, got {v_max!r}")
+        return v
+    if v.shape != (n_robots,):
+        raise AllocationError(
+            "v_max", f"must be a scalar or have shape ({n_robots},), got {v.shape}"
+        )
+    bad = np.flatnonzero(~(np.isfinite(v) & (v > 0)))
+    if bad.size:
+        i = int(bad[0])
+        raise AllocationError(f"v_max[{i}]", f"must be a finite positive speed, got {v[i]!r}")
+    return v
+
+
+def _check_lengths(lengths: ArrayLike, ids: Sequence[str] | None = None) -> NDArray[np.float64]:
+    L = np.asarray(lengths, dtype=float)
+    if L.ndim != 1:
+        raise AllocationError("lengths", f"must be one-dimensional (P,), got shape {L.shape}")
+    bad = np.flatnonzero(~(np.isfinite(L) & (L > 0)))
+    if bad.size:
+        i = int(bad[0])
+        item = f"perimeter {ids[i]!r}" if ids is not None else f"lengths[{i}]"
+        raise AllocationError(item, f"length must be finite and positive, got {L[i]!r}")
+    return L
+
+
+def _check_distances(distances: ArrayLike, n_perimeters: int) -> NDArray[np.float64]:
+    d = np.asarray(distances, dtype=float)
+    if d.ndim != 2 or d.shape[1] != n_perimeters:
+        raise AllocationError(
+            "distances", f"must have shape (R, {n_perimeters}) (robots x perimeters), got {d.shape}"
+        )
+    bad = np.argwhere(~(np.isfinite(d) & (d >= 0)))
+    if bad.size:
+        r, p = (int(x) for x in bad[0])
+        raise AllocationError(
+            f"distances[{r}, {p}]", f"must be finite and non-negative, got {d[r, p]!r}"
+        )
+    return d
+
+
+def team_size(allocated: ArrayLike, *, count_self: bool = False) -> NDArray[np.int64]:
+    """The :math:`N` of Eq. 3.7 from the number of robots already allocated.
+
+    Parameters
+    ----------
+    allocated : array_like of int
+        Robots already allocated to each perimeter (the candidate excluded).
+    count_self : bool, optional
+        ``False`` (Eq. 3.7 as printed, Algorithm 4 line 4): ``N = max(1, allocated)``.
+        ``True``: the team the candidate would be part of, ``N = allocated + 1``.
+
+    Returns
+    -------
+    ndarray of int
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.team_size([0, 1, 2]).tolist(), pc.team_size([0, 1, 2], count_self=True).tolist()
+    ([1, 1, 2], [1, 2, 3])
+    """
+    n = np.asarray(allocated)
+    if not np.issubdtype(n.dtype, np.integer):
+        n = n.astype(float)
+        if not np.all(np.isfinite(n) & (n == np.round(n))):
+            raise AllocationError("allocated", "must be whole numbers of robots")
+    if np.any(n < 0):
+        raise AllocationError("allocated", "must be non-negative")
+    n = n.astype(np.int64)
+    return n + 1 if count_self else np.maximum(n, 1)
+
+
+def coverage_efficiency(
+    lengths: ArrayLike,
+    distances: ArrayLike,
+    allocated: ArrayLike | None = None,
+    *,
+    v_max: ArrayLike,
+    count_self: bool = False,
+    team: Team = "printed",
+) -> NDArray[np.float64]:
+    """Coverage efficiency matrix of every robot for every perimeter (Eq. 3.3-3.7, Alg. 4).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (P,)
+        Perimeter lengths :math:`L` (Eq. 3.4), finite and positive.
+    distances : array_like, shape (R, P)
+        Straight-line distance of each robot to each perimeter's entry point
+        (so :math:`t_t = d / v_{max}`, Eq. 3.6).
+    allocated : array_like of int, shape (P,) or (R, P), optional
+        Robots already allocated to each perimeter (default none); see :func:`team_size`.
+    v_max : float or array_like, shape (R,)
+        Maximum speed of each robot, finite and positive.
+    count_self : bool, optional
+        How :math:`N` is counted, see :func:`team_size`.
+    team : {"printed", "shared"}, optional
+        ``"printed"``: :math:`E_{ct} = (t_t + ct) / N` (Eq. 3.7), :math:`C_e \\propto N`.
+        ``"shared"``: :math:`E_{ct} = N (t_t + ct)`, :math:`C_e \\propto 1/N`.
+
+    Returns
+    -------
+    ndarray, shape (R, P)
+        :math:`C_e = N v_{max} L / (d + L)` (printed) in length per time.
+
+    Raises
+    ------
+    AllocationError
+        Non-positive or non-finite speed or length, negative or NaN distance, bad shapes.
+
+    Examples
+    --------
+    Two robots and two circles of radius 1 and 2 (lengths 2 pi and 4 pi); robot 0 is
+    on the first circle, robot 1 is 1 m from both:
+
+    >>> import numpy as np, perimctl as pc
+    >>> L = 2 * np.pi * np.array([1.0, 2.0])
+    >>> d = np.array([[0.0, 3.0], [1.0, 1.0]])
+    >>> ce = pc.coverage_efficiency(L, d, v_max=0.5)
+    >>> np.round(ce, 4).tolist()
+    [[0.5, 0.4036], [0.4313, 0.4631]]
+    >>> np.round(pc.coverage_efficiency(L, d, [0, 2], v_max=0.5)[:, 1], 4).tolist()  # N = 2
+    [0.8073, 0.9263]
+    """
+    L = _check_lengths(lengths)
+    d = _check_distances(distances, L.size)
+    v = _check_v_max(v_max, d.shape[0])
+    if allocated is None:
+        n = np.ones(L.size, dtype=np.int64)
+    else:
+        a = np.asarray(allocated)
+        if a.shape not in ((L.size,), d.shape):
+            raise AllocationError(
+                "allocated", f"must have shape ({L.size},) or {d.shape}, got {a.shape}"
+            )
+        n = team_size(a, count_self=count_self)
+    if team == "printed":
+        factor = n.astype(float)
+    elif team == "shared":
+        factor = 1.0 / n
+    else:
+        raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    # L / E_ct = L N / ((d + L) / v) written so that d == 0 gives exactly N v.
+    return factor * v[:, None] * (L[None, :] / (d + L[None, :]))
+
+
+@dataclass(frozen=True, eq=False)
+class EfficiencyInputs:
+    """Lengths, distances and entry points of robots versus perimeters (:func:`efficiency_inputs`).
+
+    Attributes
+    ----------
+    perimeter_ids : tuple of str
+    lengths : ndarray, shape (P,)
+    distances : ndarray, shape (R, P)
+    entry_points : ndarray, shape (R, P, 2)
+        Closest point of each perimeter to each robot (the entry point of Eq. 3.6).
+    entry_params : ndarray, shape (R, P)
+        Curve parameter of each entry point.
+    """
+
+    perimeter_ids: tuple[str, ...]
+    lengths: NDArray[np.float64]
+    distances: NDArray[np.float64]
+    entry_points: NDArray[np.float64]
+    entry_params: NDArray[np.float64]
+
+
+def check_positions(positions: ArrayLike) -> NDArray[np.float64]:
+    """Robot positions as an ``(R, 2)`` float array (poses ``(R, 3)`` are cut to x, y)."""
+    x = np.asarray(positions, dtype=float)
+    if x.ndim == 1 and x.size == 0:
+        x = x.reshape(0, 2)
+    if x.ndim != 2 or x.shape[1] not in (2, 3):
+        raise AllocationError(
+            "robots", f"positions must have shape (R, 2) or (R, 3), got {x.shape}"
+        )
+    bad = np.flatnonzero(~np.isfinite(x).all(axis=1))
+    if bad.size:
+        i = int(bad[0])
+        raise AllocationError(f"robots[{i}]", f"pose must be finite, got {x[i].tolist()}")
+    return np.ascontiguousarray(x[:, :2])
+
+
+def check_perimeters(perimeters: Sequence[PerimeterLike]) -> tuple[str, ...]:
+    """The perimeter names, checked to be unique strings."""
+    ids = tuple(getattr(p, "name", None) for p in perimeters)
+    for i, name in enumerate(ids):
+        if not isinstance(name, str):
+            raise AllocationError(f"perimeters[{i}]", f"needs a str name, got {name!r}")
+    seen: set[str] = set()
+    for name in ids:
+        if name in seen:
+            raise AllocationError(f"perimeter {name!r}", "appears twice")
+        seen.add(name)
+    return ids
+
+
+def efficiency_inputs(
+    positions: ArrayLike,
+    perimeters: Sequence[PerimeterLike],
+    *,
+    length: Literal["polyline", "spline"] = "polyline",
+) -> EfficiencyInputs:
+    """Lengths and robot-to-entry-point distances for :func:`coverage_efficiency`.
+
+    Parameters
+    ----------
+    positions : array_like, shape (R, 2) or (R, 3)
+        Robot positions (or poses x, y, theta; the heading is ignored).
+    perimeters : sequence of PerimeterLike
+    length : {"polyline", "spline"}, optional
+        ``"polyline"`` (default): Eq. 3.4 over the calculated samples *including the
+        closing segment* (the printed sum stops at :math:`s_m` and would leave the
+        curve open, erratum ``ALC-3.4``); ``"spline"``: the accurate arc length.
+
+    Returns
+    -------
+    EfficiencyInputs
+
+    Examples
+    --------
+    >>> import numpy as np, perimctl as pc
+    >>> from perimctl.allocation.testing import AnalyticCircle
+    >>> c = AnalyticCircle("C", center=(0, 0), radius=1.0)
+    >>> inp = pc.efficiency_inputs([[3.0, 0.0]], [c], length="spline")
+    >>> round(float(inp.lengths[0]), 6), float(inp.distances[0, 0])
+    (6.283185, 2.0)
+    """
+    x = check_positions(positions)
+    ids = check_perimeters(perimeters)
+    if length not in ("polyline", "spline"):
+        raise AllocationError("length", f"must be 'polyline' or 'spline', got {length!r}")
+    attr = "polyline_length" if length == "polyline" else "length"
+    L = _check_lengths([float(getattr(p, attr)) for p in perimeters], ids)
+    R, P = x.shape[0], len(perimeters)
+    d = np.zeros((R, P))
+    pts = np.zeros((R, P, 2))
+    par = np.zeros((R, P))
+    if R:
+        for j, p in enumerate(perimeters):  # loop over perimeters only; vectorised over robots
+            cp = p.closest_point(x)
+            d[:, j] = np.asarray(cp.distance, dtype=float).reshape(R)
+            pts[:, j] = np.asarray(cp.point, dtype=float).reshape(R, 2)
+            par[:, j] = np.asarray(cp.param, dtype=float).reshape(R)
+    return EfficiencyInputs(ids, L, d, pts, par)

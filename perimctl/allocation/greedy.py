@@ -1,0 +1,357 @@
+"""Greedy task assignment by coverage efficiency (thesis Sec. 3.2.4, Algorithm 5).
+
+Two phases. Phase one gives every perimeter one robot while robots remain (so with
+fewer robots than perimeters some perimeters stay *uncovered*, listed explicitly in
+the result). Phase two lets the remaining robots choose by coverage efficiency, with
+:math:`N` counting the robots already allocated (Eq. 3.7). Ties are first come,
+first served: the lower robot index wins (then the robot's current perimeter, then
+the lower perimeter index).
+
+Two readings of the thesis are implemented (erratum ``ALC-ALG5-ORDER``):
+
+``method="rank"`` (default, the text of Sec. 3.2.4)
+    For each perimeter the robots are ranked by :math:`C_e`; the greedy step takes
+    the best (robot, perimeter) pair still open, i.e. the perimeter whose best free
+    robot is best is served first. Independent of the robot list order except for
+    ties; robots already on a curve (:math:`t_t = 0`) keep it, which is the
+    Experiment 7 behaviour (only the robot nearest the new piece moves).
+``method="list"`` (Algorithm 5 as printed)
+    Robots in list order each take their best perimeter not yet assigned. The
+    result depends on the order of the robot list: an early robot can take a
+    perimeter another robot is already tracking.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .efficiency import (
+    AllocationError,
+    Team,
+    _check_distances,
+    _check_lengths,
+    _check_v_max,
+    coverage_efficiency,
+    team_size,
+)
+
+__all__ = ["Allocation", "greedy_allocation"]
+
+Method = Literal["rank", "list"]
+
+
+@dataclass(frozen=True, eq=False)
+class Allocation:
+    """Result of a task assignment (greedy or optimal).
+
+    Attributes
+    ----------
+    robot_ids, perimeter_ids : tuple of str
+    assignment : tuple of (str or None)
+        Perimeter of each robot (``None``: no perimeter, only when there are none).
+    efficiency : ndarray, shape (R, P)
+        Coverage efficiency with nobody allocated (:math:`N = 1`): the matrix of
+        phase one and of the visiting orders.
+    utility : ndarray, shape (R,)
+        :math:`C_e` each robot obtained for its perimeter at the slot it took
+        (0.0 for an unassigned robot); :attr:`objective` is their sum.
+    slot : tuple of int
+        How many robots were already on the perimeter when the robot joined
+        (0 = phase one; -1 = unassigned).
+    uncovered : tuple of str
+        Perimeters nobody was assigned to (only when robots < perimeters).
+    visiting_order : tuple of tuple of str
+        For each robot all perimeters by decreasing :attr:`efficiency` (ties: lower
+        perimeter index first).
+    strategy : str
+        ``"greedy-rank"``, ``"greedy-list"`` or ``"optimal"``.
+    team : str
+    count_self : bool
+        The :math:`N` convention used (see :func:`perimctl.coverage_efficiency`).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> a = pc.greedy_allocation([10.0, 5.0], [[0.0, 4.0], [1.0, 0.0], [2.0, 3.0]], v_max=1.0,
+    ...                          robot_ids=["red", "green", "blue"], perimeter_ids=["A", "B"])
+    >>> a.assignment, a.perimeter_of("blue"), a.robots_on("A"), a.uncovered
+    (('A', 'B', 'A'), 'A', ('red', 'blue'), ())
+    """
+
+    robot_ids: tuple[str, ...]
+    perimeter_ids: tuple[str, ...]
+    assignment: tuple[str | None, ...]
+    efficiency: NDArray[np.float64]
+    utility: NDArray[np.float64]
+    slot: tuple[int, ...]
+    uncovered: tuple[str, ...]
+    visiting_order: tuple[tuple[str, ...], ...]
+    strategy: str
+    team: str = "printed"
+    count_self: bool = False
+
+    def _robot_index(self, robot: str | int) -> int:
+        if isinstance(robot, (int, np.integer)) and not isinstance(robot, bool):
+            if not 0 <= int(robot) < len(self.robot_ids):
+                raise AllocationError(f"robots[{robot}]", "no such robot")
+            return int(robot)
+        try:
+            return self.robot_ids.index(robot)  # type: ignore[arg-type]
+        except ValueError:
+            raise AllocationError(f"robot {robot!r}", "is not in this allocation") from None
+
+    def perimeter_of(self, robot: str | int) -> str | None:
+        """Perimeter id assigned to ``robot`` (id or index)."""
+        return self.assignment[self._robot_index(robot)]
+
+    def robots_on(self, perimeter: str) -> tuple[str, ...]:
+        """Robots assigned to ``perimeter``, in the order they joined it."""
+        if perimeter not in self.perimeter_ids:
+            raise AllocationError(f"perimeter {perimeter!r}", "is not in this allocation")
+        on = [i for i, p in enumerate(self.assignment) if p == perimeter]
+        on.sort(key=lambda i: (self.slot[i], i))
+        return tuple(self.robot_ids[i] for i in on)
+
+    @property
+    def assignment_index(self) -> NDArray[np.int64]:
+        """Perimeter index of each robot, -1 for none."""
+        pos = {p: j for j, p in enumerate(self.perimeter_ids)}
+        return np.array([pos.get(p, -1) for p in self.assignment], dtype=np.int64)  # type: ignore[arg-type]
+
+    @property
+    def counts(self) -> NDArray[np.int64]:
+        """Number of robots on each perimeter, shape (P,)."""
+        idx = self.assignment_index
+        return np.bincount(idx[idx >= 0], minlength=len(self.perimeter_ids)).astype(np.int64)
+
+    @property
+    def objective(self) -> float:
+        """Sum of the :attr:`utility` of all robots (what the optimal baseline maximises)."""
+        return float(np.sum(self.utility))
+
+    def plot(self, ax=None):
+        """Heat map of :attr:`efficiency` with the assignment marked; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        R, P = self.efficiency.shape
+        im = ax.imshow(self.efficiency.reshape(R, P), aspect="auto", cmap="viridis")
+        idx = self.assignment_index
+        rows = np.flatnonzero(idx >= 0)
+        ax.scatter(idx[rows], rows, marker="o", facecolors="none", edgecolors="red", s=200)
+        ax.set_xticks(range(P), self.perimeter_ids)
+        ax.set_yticks(range(R), self.robot_ids)
+        ax.set_xlabel("perimeter")
+        ax.set_ylabel("robot")
+        ax.set_title(f"coverage efficiency ({self.strategy})")
+        ax.figure.colorbar(im, ax=ax, label="$C_e$")
+        return ax
+
+
+def _ids(ids: Sequence[str] | None, n: int, prefix: str, what: str) -> tuple[str, ...]:
+    if ids is None:
+        return tuple(f"{prefix}{i}" for i in range(n))
+    out = tuple(ids)
+    if len(out) != n:
+        raise AllocationError(what, f"has {len(out)} ids for {n} items")
+    for i, x in enumerate(out):
+        if not isinstance(x, str):
+            raise AllocationError(f"{what}[{i}]", f"must be a str, got {x!r}")
+    if len(set(out)) != n:
+        dup = next(x for x in out if out.count(x) > 1)
+        raise AllocationError(f"{what} {dup!r}", "appears twice")
+    return out
+
+
+def _current_index(
+    current: Sequence[str | None] | None, n_robots: int, perimeter_ids: tuple[str, ...]
+) -> NDArray[np.int64]:
+    cur = np.full(n_robots, -1, dtype=np.int64)
+    if current is None:
+        return cur
+    cur_list = list(current)
+    if len(cur_list) != n_robots:
+        raise AllocationError("current", f"has {len(cur_list)} entries for {n_robots} robots")
+    pos = {p: j for j, p in enumerate(perimeter_ids)}
+    for i, p in enumerate(cur_list):
+        if p is None:
+            continue
+        if p not in pos:
+            raise AllocationError(f"perimeter {p!r}", f"is unknown (current[{i}])")
+        cur[i] = pos[p]
+    return cur
+
+
+def _pick(
+    values: NDArray[np.float64], incumbent: NDArray[np.bool_], tie_rtol: float
+) -> tuple[int, int]:
+    """Best (row, column) of ``values``; near-ties: incumbent, lower row, lower column."""
+    m = values.max()
+    cand = values >= m - tie_rtol * abs(m)
+    rr, cc = np.nonzero(cand)
+    order = np.lexsort((cc, ~incumbent[rr, cc], rr))  # row first, then incumbent, then column
+    k = order[0]
+    return int(rr[k]), int(cc[k])
+
+
+def _team_factor(n: NDArray[np.int64], team: Team, count_self: bool) -> NDArray[np.float64]:
+    N = team_size(n, count_self=count_self).astype(float)
+    return N if team == "printed" else 1.0 / N
+
+
+def greedy_allocation(
+    lengths: ArrayLike,
+    distances: ArrayLike,
+    *,
+    v_max: ArrayLike,
+    robot_ids: Sequence[str] | None = None,
+    perimeter_ids: Sequence[str] | None = None,
+    method: Method = "rank",
+    team: Team = "printed",
+    count_self: bool = False,
+    current: Sequence[str | None] | None = None,
+    tie_rtol: float = 1e-12,
+) -> Allocation:
+    """Assign robots to perimeters greedily by coverage efficiency (Sec. 3.2.4, Alg. 5).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (P,)
+        Perimeter lengths (Eq. 3.4).
+    distances : array_like, shape (R, P)
+        Robot to entry-point distances (Eq. 3.6).
+    v_max : float or array_like, shape (R,)
+    robot_ids, perimeter_ids : sequence of str, optional
+        Default ``"R0", "R1", ...`` and ``"P0", "P1", ...``.
+    method : {"rank", "list"}, optional
+        The text's rule (default) or Algorithm 5's robot list order; see the module docs.
+    team, count_self : optional
+        The :math:`N` convention of phase two (:func:`perimctl.coverage_efficiency`).
+    current : sequence of (str or None), optional
+        Each robot's current perimeter; only breaks exact ties (a robot keeps its
+        perimeter rather than move to an equally good one).
+    tie_rtol : float, optional
+        Relative tolerance under which two efficiencies count as tied.
+
+    Returns
+    -------
+    Allocation
+
+    Examples
+    --------
+    Two circles (radius 1 and 2), three robots; the extra robot joins the larger one:
+
+    >>> import numpy as np, perimctl as pc
+    >>> L = 2 * np.pi * np.array([1.0, 2.0])
+    >>> d = np.array([[0.5, 2.0], [2.0, 0.5], [1.0, 1.0]])
+    >>> a = pc.greedy_allocation(L, d, v_max=0.5)
+    >>> a.assignment, a.slot
+    (('P0', 'P1', 'P1'), (0, 0, 1))
+
+    More perimeters than robots: the uncovered one is named.
+
+    >>> pc.greedy_allocation(L, d[:1], v_max=0.5).uncovered
+    ('P1',)
+    """
+    L = _check_lengths(lengths)
+    d = _check_distances(distances, L.size)
+    R, P = d.shape
+    v = _check_v_max(v_max, R)
+    rids = _ids(robot_ids, R, "R", "robot_ids")
+    pids = _ids(perimeter_ids, P, "P", "perimeter_ids")
+    if method not in ("rank", "list"):
+        raise AllocationError("method", f"must be 'rank' or 'list', got {method!r}")
+    if team not in ("printed", "shared"):
+        raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    if not (np.isfinite(tie_rtol) and 0 <= tie_rtol < 1):
+        raise AllocationError("tie_rtol", f"must be in [0, 1), got {tie_rtol!r}")
+    cur = _current_index(current, R, pids)
+
+    ce1 = coverage_efficiency(L, d, v_max=v)  # N = 1 for everybody (phase one)
+    base = v[:, None] * (L[None, :] / (d + L[None, :]))  # C_e per unit team factor
+    incumbent = cur[:, None] == np.arange(P)[None, :]
+
+    assigned = np.full(R, -1, dtype=np.int64)
+    slot = np.full(R, -1, dtype=np.int64)
+    utility = np.zeros(R)
+    counts = np.zeros(P, dtype=np.int64)
+
+    # Phase one: every perimeter gets one robot while robots remain.
+    if P and R:
+        if method == "rank":
+            free = np.ones(R, dtype=bool)
+            for _ in range(min(R, P)):
+                vals = np.where(free[:, None] & (counts == 0)[None, :], ce1, -np.inf)
+                r, p = _pick(vals, incumbent, tie_rtol)
+                assigned[r], slot[r], utility[r] = p, 0, ce1[r, p]
+                counts[p] += 1
+                free[r] = False
+        else:
+            for r in range(R):
+                if (counts > 0).all():
+                    break
+                vals = np.where(counts == 0, ce1[r], -np.inf)[None, :]
+                _, p = _pick(vals, incumbent[r : r + 1], tie_rtol)
+                assigned[r], slot[r], utility[r] = p, 0, ce1[r, p]
+                counts[p] += 1
+
+    # Phase two: remaining robots choose with N counting the robots already there.
+    rest = np.flatnonzero(assigned < 0) if P else np.zeros(0, dtype=np.int64)
+    if rest.size:
+        if method == "rank":
+            free = np.zeros(R, dtype=bool)
+            free[rest] = True
+            for _ in range(rest.size):
+                vals = np.where(
+                    free[:, None], _team_factor(counts, team, count_self) * base, -np.inf
+                )
+                r, p = _pick(vals, incumbent, tie_rtol)
+                assigned[r], slot[r], utility[r] = p, counts[p], vals[r, p]
+                counts[p] += 1
+                free[r] = False
+        else:
+            for r in rest:
+                vals = (_team_factor(counts, team, count_self) * base[r])[None, :]
+                _, p = _pick(vals, incumbent[r : r + 1], tie_rtol)
+                assigned[r], slot[r], utility[r] = p, counts[p], vals[0, p]
+                counts[p] += 1
+
+    return _make_allocation(
+        rids, pids, assigned, slot, utility, ce1, f"greedy-{method}", team, count_self
+    )
+
+
+def _make_allocation(
+    rids: tuple[str, ...],
+    pids: tuple[str, ...],
+    assigned: NDArray[np.int64],
+    slot: NDArray[np.int64],
+    utility: NDArray[np.float64],
+    ce1: NDArray[np.float64],
+    strategy: str,
+    team: str,
+    count_self: bool,
+) -> Allocation:
+    R, P = len(rids), len(pids)
+    order = np.argsort(-ce1, axis=1, kind="stable") if P else np.zeros((R, 0), dtype=np.int64)
+    covered = np.zeros(P, dtype=bool)
+    covered[assigned[assigned >= 0]] = True
+    return Allocation(
+        robot_ids=rids,
+        perimeter_ids=pids,
+        assignment=tuple(pids[p] if p >= 0 else None for p in assigned),
+        efficiency=ce1.reshape(R, P),
+        utility=np.asarray(utility, dtype=float),
+        slot=tuple(int(s) for s in slot),
+        uncovered=tuple(pids[j] for j in np.flatnonzero(~covered)),
+        visiting_order=tuple(tuple(pids[j] for j in row) for row in order),
+        strategy=strategy,
+        team=team,
+        count_self=count_self,
+    )
