@@ -1,0 +1,127 @@
+"""``perimctl simulate`` and ``perimctl scenarios``.
+
+Examples
+--------
+>>> from perimctl.cli import main
+>>> main(["scenarios"])  # doctest: +ELLIPSIS
+collision_course ...
+0
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import TextIO
+
+__all__: list[str] = []
+
+
+class _ProgressBar:
+    """A minimal text progress bar on a terminal stream (silent elsewhere)."""
+
+    def __init__(
+        self, stream: TextIO, *, label: str, width: int = 30, min_interval: float = 0.1
+    ) -> None:
+        self.stream = stream
+        self.label = label
+        self.width = width
+        self.min_interval = min_interval
+        self._last = -1.0
+        self._start = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done < total and now - self._last < self.min_interval:
+            return
+        self._last = now
+        frac = done / total if total else 1.0
+        n = round(self.width * frac)
+        bar = "#" * n + "-" * (self.width - n)
+        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}% {now - self._start:6.1f} s")
+        if done >= total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    from .result import atomic_write_bytes
+
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    scenario = scenario.with_overrides(seed=args.seed, duration=args.duration)
+    from .world import World
+
+    world = World(scenario)  # everything is validated before DIR is created
+    out = Path(args.out) if args.out is not None else Path("runs") / scenario.name
+    progress = None
+    if sys.stderr.isatty():
+        progress = _ProgressBar(sys.stderr, label=scenario.name)
+    result = world.run(progress=progress)
+
+    out.mkdir(parents=True, exist_ok=True)
+    result.save(out / "log.npz")
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    ax = result.plot()
+    fig = ax.figure
+    tmp = out / f".trajectory.{os.getpid()}.png"
+    try:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        os.replace(tmp, out / "trajectory.png")
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
+    summary = result.summary()
+    _write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    print(
+        f"{scenario.name}: {summary['duration']:g} s simulated in {summary['wall_time_s']:.2f} s "
+        f"({len(summary['events'])} events) -> {out}"
+    )
+    return 0
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .scenario import list_scenarios
+
+    items = list_scenarios()
+    width = max((len(n) for n in items), default=0)
+    for name, desc in items.items():
+        print(f"{name:<{width}}  {desc}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` and ``scenarios`` commands to the ``perimctl`` parser."""
+    p = subparsers.add_parser(
+        "simulate",
+        help="run a scenario (built-in name or .toml path)",
+        description="Run a scenario and write log.npz, trajectory.png and summary.json.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="built-in name or path to a .toml file")
+    p.add_argument(
+        "--out", metavar="DIR", default=None, help="output directory (default: runs/<name>/)"
+    )
+    p.add_argument("--seed", metavar="N", type=int, default=None, help="override simulation.seed")
+    p.add_argument(
+        "--duration", metavar="S", type=float, default=None, help="override simulation.duration (s)"
+    )
+    p.set_defaults(func=_cmd_simulate)
+
+    s = subparsers.add_parser(
+        "scenarios", help="list the built-in scenarios", description="List the built-in scenarios."
+    )
+    s.set_defaults(func=_cmd_scenarios)

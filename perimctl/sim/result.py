@@ -1,0 +1,513 @@
+"""The log of one simulation: :class:`SimulationResult`, its ``.npz`` I/O and summary.
+
+Row ``k`` of every per-step array describes time ``time[k] = k * dt``: the
+robot poses at that instant and what the navigation computed from them
+(commands applied over ``[t_k, t_k + dt)``, the reference, the tracking error
+of Eq. 3.10, the assigned perimeter and the phase). There are ``n_steps + 1``
+rows: the initial instant and the state after every step.
+
+Examples
+--------
+>>> import numpy as np
+>>> import perimctl as pc
+>>> res = pc.SimulationResult.empty_example()
+>>> res.poses.shape, res.perimeter_ids
+((3, 1, 3), ('P0',))
+>>> sorted(res.summary())[:4]
+['coverage', 'dt', 'duration', 'events']
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "CONVERGENCE_RADIUS",
+    "EventRecord",
+    "PerimeterSnapshot",
+    "SimulationResult",
+    "atomic_write_bytes",
+]
+
+#: Position error (m) below which a tracking robot counts as converged (issue 5 summary).
+CONVERGENCE_RADIUS = 0.2
+
+_FORMAT = "perimctl-simulation-log/1"
+_ARRAYS = ("time", "poses", "commands", "references", "errors", "assigned", "phase", "n_perimeters")
+
+
+@dataclass(frozen=True)
+class EventRecord:
+    """A merge or split that happened during the run.
+
+    Attributes
+    ----------
+    t : float
+        Simulated time of the event, s.
+    kind : str
+        ``"merge"`` or ``"split"``.
+    before, after : tuple of str
+        Perimeter ids that disappeared and the ids that replaced them.
+    """
+
+    t: float
+    kind: str
+    before: tuple[str, ...]
+    after: tuple[str, ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready ``{t, kind, before, after}``."""
+        return {
+            "t": self.t,
+            "kind": self.kind,
+            "before": list(self.before),
+            "after": list(self.after),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class PerimeterSnapshot:
+    """The perimeters at one instant.
+
+    Attributes
+    ----------
+    t : float
+        Simulated time, s.
+    samples : mapping of str to (n, 2) array
+        Knot samples per perimeter id.
+    calculated : mapping of str to (m, 2) array
+        Calculated (De Boor) samples per perimeter id.
+    """
+
+    t: float
+    samples: Mapping[str, np.ndarray] = field(repr=False)
+    calculated: Mapping[str, np.ndarray] = field(repr=False)
+
+    @property
+    def ids(self) -> tuple[str, ...]:
+        """Perimeter ids present at this instant."""
+        return tuple(self.samples)
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temp file in the same dir, then replace)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a = np.asarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Everything a run produced (arrays are read-only).
+
+    Attributes
+    ----------
+    scenario : str
+        Scenario name.
+    seed : int
+        Seed used.
+    dt : float
+        Step, s.
+    robot_names, robot_colours : tuple of str
+        Team, in robot index order.
+    robot_radius, v_max, w_max : float
+        Robot radius (m) and actuator limits (m/s, rad/s) of the run.
+    time : (T,) array
+        ``k * dt``.
+    poses : (T, R, 3) array
+        ``[x, y, theta]`` per robot.
+    commands : (T, R, 2) array
+        Saturated ``[v, w]`` applied from that instant.
+    references : (T, R, 5) array
+        ``[x_d, y_d, theta_d, v_d, w_d]``.
+    errors : (T, R, 3) array
+        ``[e_x, e_y, e_theta]`` in the robot frame (Eq. 3.10).
+    assigned : (T, R) int array
+        Index into :attr:`perimeter_ids` of the assigned perimeter, -1 if none.
+    perimeter_ids : tuple of str
+        Every perimeter id that existed during the run.
+    phase : (T, R) int array
+        Index into :attr:`phase_names`.
+    phase_names : tuple of str
+        Navigation phase names (contains ``"tracking"``).
+    n_perimeters : (T,) int array
+        Number of perimeters in existence.
+    events : tuple of EventRecord
+    snapshots : tuple of PerimeterSnapshot
+    wall_time : float
+        Wall-clock seconds the run took.
+    """
+
+    scenario: str
+    seed: int
+    dt: float
+    robot_names: tuple[str, ...]
+    robot_colours: tuple[str, ...]
+    robot_radius: float
+    v_max: float
+    w_max: float
+    time: np.ndarray = field(repr=False)
+    poses: np.ndarray = field(repr=False)
+    commands: np.ndarray = field(repr=False)
+    references: np.ndarray = field(repr=False)
+    errors: np.ndarray = field(repr=False)
+    assigned: np.ndarray = field(repr=False)
+    perimeter_ids: tuple[str, ...]
+    phase: np.ndarray = field(repr=False)
+    phase_names: tuple[str, ...]
+    n_perimeters: np.ndarray = field(repr=False)
+    events: tuple[EventRecord, ...] = ()
+    snapshots: tuple[PerimeterSnapshot, ...] = field(default=(), repr=False)
+    wall_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in _ARRAYS:
+            object.__setattr__(self, name, _ro(getattr(self, name)))
+        T, R = self.assigned.shape
+        shapes = {
+            "time": (T,),
+            "poses": (T, R, 3),
+            "commands": (T, R, 2),
+            "references": (T, R, 5),
+            "errors": (T, R, 3),
+            "phase": (T, R),
+            "n_perimeters": (T,),
+        }
+        for name, shape in shapes.items():
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} has shape {getattr(self, name).shape}, expected {shape}")
+        if len(self.robot_names) != R or len(self.robot_colours) != R:
+            raise ValueError("robot_names/robot_colours must have one entry per robot")
+
+    # ------------------------------------------------------------------ basics
+
+    @property
+    def n_robots(self) -> int:
+        """Number of robots R."""
+        return self.poses.shape[1]
+
+    @property
+    def duration(self) -> float:
+        """Simulated time covered, s."""
+        return float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
+
+    def phase_code(self, name: str) -> int:
+        """Integer code of a phase name (e.g. ``"tracking"``)."""
+        return self.phase_names.index(name)
+
+    def assigned_id(self, k: int, robot: int) -> str | None:
+        """Perimeter id assigned to ``robot`` at row ``k`` (None if unassigned)."""
+        i = int(self.assigned[k, robot])
+        return None if i < 0 else self.perimeter_ids[i]
+
+    def interrobot_distance(self) -> np.ndarray:
+        """(T,) minimum distance between any two robots at each row (inf if R < 2)."""
+        T, R = self.assigned.shape
+        out = np.full(T, np.inf)
+        if R < 2:
+            return out
+        iu = np.triu_indices(R, 1)
+        chunk = max(1, int(2_000_000 // (R * R)))
+        xy = self.poses[..., :2]
+        for s in range(0, T, chunk):
+            p = xy[s : s + chunk]
+            d = np.hypot(p[:, :, None, 0] - p[:, None, :, 0], p[:, :, None, 1] - p[:, None, :, 1])
+            out[s : s + chunk] = d[:, iu[0], iu[1]].min(axis=1)
+        return out
+
+    # ------------------------------------------------------------------ summary
+
+    def summary(self) -> dict[str, Any]:
+        """The run summary written to ``summary.json`` (keys of issue 5).
+
+        Returns
+        -------
+        dict
+            ``scenario, seed, duration, dt, wall_time_s, steps_per_second,
+            min_interrobot_distance, robot_radius, robots, events, coverage``.
+            Per robot: ``time_to_converge`` is the first time the robot is
+            tracking with position error ``hypot(e_x, e_y) < 0.2 m`` (None if
+            never); ``rms_tracking_error`` is the RMS position error over the
+            tracking rows from then on (None if never converged);
+            ``final_perimeter`` the id assigned at the end (None if none).
+            ``coverage`` is sampled once per simulated second: perimeters in
+            existence, perimeters with at least one robot tracking them, robots
+            tracking.
+        """
+        T, R = self.assigned.shape
+        steps = T - 1
+        tracking = (
+            self.phase == self.phase_code("tracking")
+            if "tracking" in self.phase_names
+            else np.zeros_like(self.phase, dtype=bool)
+        )
+        pos_err = np.hypot(self.errors[..., 0], self.errors[..., 1])
+        robots = []
+        for r in range(R):
+            ok = tracking[:, r] & (pos_err[:, r] < CONVERGENCE_RADIUS)
+            if ok.any():
+                k0 = int(np.argmax(ok))
+                sel = tracking[k0:, r]
+                e = pos_err[k0:, r][sel]
+                t_conv: float | None = float(self.time[k0])
+                rms: float | None = float(np.sqrt(np.mean(e**2)))
+            else:
+                t_conv = rms = None
+            robots.append(
+                {
+                    "name": self.robot_names[r],
+                    "max_abs_v": float(np.max(np.abs(self.commands[:, r, 0]))) if T else 0.0,
+                    "max_abs_w": float(np.max(np.abs(self.commands[:, r, 1]))) if T else 0.0,
+                    "time_to_converge": t_conv,
+                    "rms_tracking_error": rms,
+                    "final_perimeter": self.assigned_id(T - 1, r) if T else None,
+                }
+            )
+        dmin = float(self.interrobot_distance().min()) if R > 1 and T else None
+        coverage = []
+        if T:
+            seconds = np.arange(0.0, self.duration + 0.5 * self.dt, 1.0)
+            idx = np.clip(
+                np.searchsorted(self.time, self.time[0] + seconds - 0.5 * self.dt), 0, T - 1
+            )
+            for k in idx:
+                on = self.assigned[k][tracking[k] & (self.assigned[k] >= 0)]
+                coverage.append(
+                    {
+                        "t": float(self.time[k]),
+                        "n_perimeters": int(self.n_perimeters[k]),
+                        "n_covered": int(np.unique(on).size),
+                        "n_tracking": int(tracking[k].sum()),
+                    }
+                )
+        return {
+            "scenario": self.scenario,
+            "seed": int(self.seed),
+            "duration": self.duration,
+            "dt": float(self.dt),
+            "wall_time_s": float(self.wall_time),
+            "steps_per_second": float(steps / self.wall_time) if self.wall_time > 0 else None,
+            "min_interrobot_distance": dmin,
+            "robot_radius": float(self.robot_radius),
+            "robots": robots,
+            "events": [e.as_dict() for e in self.events],
+            "coverage": coverage,
+        }
+
+    # ------------------------------------------------------------------ I/O
+
+    def _meta(self) -> dict[str, Any]:
+        return {
+            "format": _FORMAT,
+            "scenario": self.scenario,
+            "seed": int(self.seed),
+            "dt": float(self.dt),
+            "robot_names": list(self.robot_names),
+            "robot_colours": list(self.robot_colours),
+            "robot_radius": float(self.robot_radius),
+            "v_max": float(self.v_max),
+            "w_max": float(self.w_max),
+            "perimeter_ids": list(self.perimeter_ids),
+            "phase_names": list(self.phase_names),
+            "events": [e.as_dict() for e in self.events],
+            "wall_time": float(self.wall_time),
+        }
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the log to ``path`` (``.npz``, atomically, no pickled objects).
+
+        Strings, events and the snapshot index are stored as JSON text in a
+        0-d unicode array ``meta``; snapshot coordinates are concatenated into
+        ``snap_samples`` / ``snap_calculated`` with an offset table.
+
+        Returns
+        -------
+        Path
+            The path written.
+        """
+        import io
+
+        meta = self._meta()
+        index, s_parts, c_parts = [], [], []
+        s_off = c_off = 0
+        for snap in self.snapshots:
+            entry = {"t": float(snap.t), "perimeters": []}
+            for pid in snap.samples:
+                s, c = np.asarray(snap.samples[pid], float), np.asarray(snap.calculated[pid], float)
+                entry["perimeters"].append([pid, s_off, s_off + len(s), c_off, c_off + len(c)])
+                s_parts.append(s.reshape(-1, 2))
+                c_parts.append(c.reshape(-1, 2))
+                s_off += len(s)
+                c_off += len(c)
+            index.append(entry)
+        meta["snapshots"] = index
+        arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
+        arrays["snap_samples"] = np.concatenate(s_parts) if s_parts else np.zeros((0, 2))
+        arrays["snap_calculated"] = np.concatenate(c_parts) if c_parts else np.zeros((0, 2))
+        arrays["meta"] = np.array(json.dumps(meta))
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        path = Path(path)
+        atomic_write_bytes(path, buf.getvalue())
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> SimulationResult:
+        """Read a log written by :meth:`save` (identical round trip)."""
+        from ..errors import InputError
+
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except (OSError, ValueError) as err:
+            raise InputError(f"log {str(path)!r}", f"cannot read: {err}") from None
+        try:
+            meta = json.loads(str(data["meta"]))
+        except (KeyError, ValueError):
+            raise InputError(f"log {str(path)!r}", "is not a perimctl simulation log") from None
+        if meta.get("format") != _FORMAT:
+            raise InputError(f"log {str(path)!r}", f"unsupported format {meta.get('format')!r}")
+        snaps = []
+        for entry in meta["snapshots"]:
+            s = {pid: _ro(data["snap_samples"][a:b]) for pid, a, b, _, _ in entry["perimeters"]}
+            c = {pid: _ro(data["snap_calculated"][a:b]) for pid, _, _, a, b in entry["perimeters"]}
+            snaps.append(PerimeterSnapshot(entry["t"], s, c))
+        events = tuple(
+            EventRecord(e["t"], e["kind"], tuple(e["before"]), tuple(e["after"]))
+            for e in meta["events"]
+        )
+        return cls(
+            scenario=meta["scenario"],
+            seed=meta["seed"],
+            dt=meta["dt"],
+            robot_names=tuple(meta["robot_names"]),
+            robot_colours=tuple(meta["robot_colours"]),
+            robot_radius=meta["robot_radius"],
+            v_max=meta["v_max"],
+            w_max=meta["w_max"],
+            perimeter_ids=tuple(meta["perimeter_ids"]),
+            phase_names=tuple(meta["phase_names"]),
+            events=events,
+            snapshots=tuple(snaps),
+            wall_time=meta["wall_time"],
+            **{name: data[name] for name in _ARRAYS},
+        )
+
+    # ------------------------------------------------------------------ plot
+
+    def plot(self, ax=None, *, n_instants: int = 3):
+        """Trajectory overview: perimeters at a few instants, dashed robot paths,
+        robots as triangles at their final pose, merges/splits marked.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Axes to draw into (a new figure otherwise).
+        n_instants : int
+            Number of snapshot instants drawn (first, ..., last), older ones fainter.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 7))
+        snaps = [s for s in self.snapshots]
+        if snaps:
+            pick = np.unique(np.linspace(0, len(snaps) - 1, max(1, n_instants)).round().astype(int))
+            for n, i in enumerate(pick):
+                snap = snaps[i]
+                alpha = 0.25 + 0.75 * (n + 1) / len(pick)
+                for j, pid in enumerate(snap.calculated):
+                    c = np.asarray(snap.calculated[pid])
+                    closed = np.vstack([c, c[:1]])
+                    ax.plot(
+                        closed[:, 0],
+                        closed[:, 1],
+                        color="0.3",
+                        lw=1.0,
+                        alpha=alpha,
+                        label=f"perimeters at t = {snap.t:.0f} s" if j == 0 else None,
+                    )
+        for r in range(self.n_robots):
+            col = self.robot_colours[r]
+            p = self.poses[:, r]
+            ax.plot(p[:, 0], p[:, 1], ls="--", lw=1.0, color=col, label=self.robot_names[r])
+            x, y, th = p[-1]
+            ax.plot(x, y, marker=(3, 0, math.degrees(th) - 90), ms=11, color=col, ls="none")
+            ax.plot(p[0, 0], p[0, 1], marker="o", ms=4, color=col, ls="none")
+        for ev in self.events:
+            snap = next((s for s in snaps if s.t >= ev.t - 1e-9), None)
+            if snap is None:
+                continue
+            for pid in ev.after:
+                if pid in snap.samples:
+                    cx, cy = np.asarray(snap.samples[pid]).mean(axis=0)
+                    ax.plot(cx, cy, marker="*", ms=12, color="k", ls="none")
+                    ax.annotate(
+                        f"{ev.kind} {ev.t:.1f} s",
+                        (cx, cy),
+                        textcoords="offset points",
+                        xytext=(6, 6),
+                        fontsize=8,
+                    )
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{self.scenario} (seed {self.seed}, {self.duration:.0f} s)")
+        ax.legend(loc="best", fontsize=8)
+        return ax
+
+    # ------------------------------------------------------------------ example
+
+    @classmethod
+    def empty_example(cls) -> SimulationResult:
+        """A tiny hand-made result (one robot, three rows) for examples and tests."""
+        T, R = 3, 1
+        theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
+        circle = np.c_[np.cos(theta), np.sin(theta)]
+        return cls(
+            scenario="example",
+            seed=0,
+            dt=0.5,
+            robot_names=("r",),
+            robot_colours=("red",),
+            robot_radius=0.2,
+            v_max=0.5,
+            w_max=np.pi / 8,
+            time=np.arange(T) * 0.5,
+            poses=np.zeros((T, R, 3)),
+            commands=np.zeros((T, R, 2)),
+            references=np.zeros((T, R, 5)),
+            errors=np.full((T, R, 3), 1.0),
+            assigned=np.zeros((T, R), dtype=np.int16),
+            perimeter_ids=("P0",),
+            phase=np.zeros((T, R), dtype=np.int8),
+            phase_names=("transit", "tracking"),
+            n_perimeters=np.ones(T, dtype=np.int16),
+            snapshots=(PerimeterSnapshot(0.0, {"P0": circle}, {"P0": circle}),),
+        )

@@ -1,0 +1,225 @@
+"""SimulationResult: identical .npz round trip, exact summary keys and values, plot."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+
+import matplotlib
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+import perimctl as pc
+from perimctl.sim.result import _ARRAYS
+
+matplotlib.use("Agg")
+
+SUMMARY_KEYS = {
+    "scenario",
+    "seed",
+    "duration",
+    "dt",
+    "wall_time_s",
+    "steps_per_second",
+    "min_interrobot_distance",
+    "robot_radius",
+    "robots",
+    "events",
+    "coverage",
+}
+ROBOT_KEYS = {
+    "name",
+    "max_abs_v",
+    "max_abs_w",
+    "time_to_converge",
+    "rms_tracking_error",
+    "final_perimeter",
+}
+
+
+def _hand_made(T=41, dt=0.1):
+    """Two robots, scripted: robot a converges at t = 1.0 s, robot b never tracks."""
+    rng = np.random.default_rng(1)
+    t = np.arange(T) * dt
+    poses = np.zeros((T, 2, 3))
+    poses[:, 0, 0] = t  # a moves along x
+    poses[:, 1, 0] = 10.0 - t  # b comes towards it: closest at the end, 10 - 2*4 = 2 m
+    commands = rng.uniform(-0.3, 0.3, (T, 2, 2))
+    commands[7, 1, 0] = -0.45  # the largest |v| of b
+    errors = np.zeros((T, 2, 3))
+    errors[:, 0, 0] = np.where(t < 1.0 - 1e-9, 1.0, 0.03)  # converged from row 10
+    errors[:, 0, 1] = np.where(t < 1.0 - 1e-9, 0.0, 0.04)  # |e| = 0.05 after convergence
+    errors[:, 1, :2] = 0.1  # small, but b is never tracking
+    assigned = np.zeros((T, 2), dtype=np.int16)
+    assigned[20:, 0] = 1  # a moves to perimeter 'B' (split child) at row 20
+    assigned[:, 1] = -1
+    phase = np.zeros((T, 2), dtype=np.int8)
+    phase[5:, 0] = 1
+    n_per = np.where(t < 2.0 - 1e-9, 1, 2).astype(np.int16)
+    circle = np.c_[np.cos(np.linspace(0, 6, 30)), np.sin(np.linspace(0, 6, 30))]
+    snaps = (
+        pc.PerimeterSnapshot(0.0, {"A": circle}, {"A": circle[::2]}),
+        pc.PerimeterSnapshot(
+            2.0, {"B": circle + 1, "C": circle - 1}, {"B": circle[::3] + 1, "C": circle[:5] - 1}
+        ),
+    )
+    return pc.SimulationResult(
+        scenario="hand",
+        seed=7,
+        dt=dt,
+        robot_names=("a", "b"),
+        robot_colours=("red", "C1"),
+        robot_radius=0.2,
+        v_max=0.5,
+        w_max=np.pi / 8,
+        time=t,
+        poses=poses,
+        commands=commands,
+        references=rng.normal(size=(T, 2, 5)),
+        errors=errors,
+        assigned=assigned,
+        perimeter_ids=("A", "B", "C"),
+        phase=phase,
+        phase_names=("transit", "tracking"),
+        n_perimeters=n_per,
+        events=(pc.EventRecord(2.0, "split", ("A",), ("B", "C")),),
+        snapshots=snaps,
+        wall_time=0.5,
+    )
+
+
+def test_save_load_round_trip_is_identical(tmp_path):
+    res = _hand_made()
+    path = res.save(tmp_path / "log.npz")
+    back = pc.SimulationResult.load(path)
+    for name in _ARRAYS:
+        a, b = getattr(res, name), getattr(back, name)
+        assert_array_equal(a, b)
+        assert a.dtype == b.dtype
+    for name in (
+        "scenario",
+        "seed",
+        "dt",
+        "robot_names",
+        "robot_colours",
+        "robot_radius",
+        "v_max",
+        "w_max",
+        "perimeter_ids",
+        "phase_names",
+        "events",
+        "wall_time",
+    ):
+        assert getattr(res, name) == getattr(back, name), name
+    assert len(back.snapshots) == 2
+    for s, b in zip(res.snapshots, back.snapshots, strict=True):
+        assert s.t == b.t and s.ids == b.ids
+        for pid in s.ids:
+            assert_array_equal(s.samples[pid], b.samples[pid])
+            assert_array_equal(s.calculated[pid], b.calculated[pid])
+    assert back.summary() == res.summary()
+
+
+def test_saved_file_has_no_pickled_objects(tmp_path):
+    path = _hand_made().save(tmp_path / "log.npz")
+    with np.load(path, allow_pickle=False) as z:  # would raise on object arrays
+        assert set(z.files) >= set(_ARRAYS) | {"meta", "snap_samples", "snap_calculated"}
+        assert all(z[k].dtype != object for k in z.files)
+    with zipfile.ZipFile(path) as zf:
+        assert all(n.endswith(".npy") for n in zf.namelist())
+
+
+def test_save_is_atomic_and_leaves_no_temp_files(tmp_path):
+    res = _hand_made()
+    res.save(tmp_path / "log.npz")
+    res.save(tmp_path / "log.npz")  # overwrite in place
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.npz"]
+
+
+def test_load_rejects_other_files(tmp_path):
+    p = tmp_path / "x.npz"
+    np.savez(p, a=np.zeros(3))
+    with pytest.raises(pc.InputError, match="is not a perimctl simulation log"):
+        pc.SimulationResult.load(p)
+
+
+def test_summary_keys_are_exactly_the_issue_keys():
+    s = _hand_made().summary()
+    assert set(s) == SUMMARY_KEYS
+    assert all(set(r) == ROBOT_KEYS for r in s["robots"])
+    assert all(set(e) == {"t", "kind", "before", "after"} for e in s["events"])
+    assert all(set(c) == {"t", "n_perimeters", "n_covered", "n_tracking"} for c in s["coverage"])
+    json.dumps(s)  # JSON-serialisable as is
+
+
+def test_summary_values_match_the_script():
+    res = _hand_made()
+    s = res.summary()
+    assert s["scenario"] == "hand" and s["seed"] == 7
+    assert s["duration"] == pytest.approx(4.0)
+    assert s["steps_per_second"] == pytest.approx(40 / 0.5)
+    assert s["min_interrobot_distance"] == pytest.approx(2.0)
+    a, b = s["robots"]
+    assert a["time_to_converge"] == pytest.approx(1.0)
+    assert a["rms_tracking_error"] == pytest.approx(0.05)
+    assert a["final_perimeter"] == "B"
+    assert b["time_to_converge"] is None and b["rms_tracking_error"] is None
+    assert b["final_perimeter"] is None
+    assert b["max_abs_v"] == pytest.approx(0.45)
+    assert a["max_abs_w"] == pytest.approx(np.abs(res.commands[:, 0, 1]).max())
+    assert s["events"] == [{"t": 2.0, "kind": "split", "before": ["A"], "after": ["B", "C"]}]
+    cov = s["coverage"]
+    assert [c["t"] for c in cov] == pytest.approx([0.0, 1.0, 2.0, 3.0, 4.0])
+    assert [c["n_perimeters"] for c in cov] == [1, 1, 2, 2, 2]
+    assert [c["n_tracking"] for c in cov] == [0, 1, 1, 1, 1]
+    assert [c["n_covered"] for c in cov] == [0, 1, 1, 1, 1]
+
+
+def test_interrobot_distance_matches_brute_force():
+    rng = np.random.default_rng(0)
+    T, R = 7, 5
+    res = _hand_made()
+    poses = rng.normal(size=(T, R, 3))
+    from dataclasses import replace
+
+    res = replace(
+        res,
+        robot_names=tuple("abcde"),
+        robot_colours=("k",) * R,
+        time=np.arange(T) * 0.1,
+        poses=poses,
+        commands=np.zeros((T, R, 2)),
+        references=np.zeros((T, R, 5)),
+        errors=np.zeros((T, R, 3)),
+        assigned=np.zeros((T, R), np.int16),
+        phase=np.zeros((T, R), np.int8),
+        n_perimeters=np.ones(T, np.int16),
+    )
+    brute = [
+        min(
+            np.hypot(*(poses[k, i, :2] - poses[k, j, :2]))
+            for i in range(R)
+            for j in range(i + 1, R)
+        )
+        for k in range(T)
+    ]
+    np.testing.assert_allclose(res.interrobot_distance(), brute, rtol=1e-12)
+
+
+def test_shape_mismatch_is_rejected():
+    res = _hand_made()
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="commands has shape"):
+        replace(res, commands=np.zeros((3, 2, 2)))
+
+
+def test_plot_returns_axes_with_paths_and_perimeters():
+    ax = _hand_made().plot()
+    assert isinstance(ax, matplotlib.axes.Axes)
+    labels = [line.get_label() for line in ax.get_lines()]
+    assert "a" in labels and "b" in labels
+    assert any(lbl.startswith("perimeters at t = ") for lbl in labels)
+    assert any("split" in t.get_text() for t in ax.texts)
+    matplotlib.pyplot.close(ax.figure)

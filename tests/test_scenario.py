@@ -1,0 +1,289 @@
+"""Scenario files: every key is read with its default, every bad input is one precise line."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+from perimctl.sim.scenario import SCENARIO_KEYS
+
+GOOD = textwrap.dedent(
+    """\
+    # A test scenario.
+    # Second line of the description.
+
+    [simulation]
+    duration = 10.0
+    dt = 0.1
+    seed = 3
+    snapshot_interval = 2.0
+
+    [robot]
+    v_max = 0.5
+    w_max = 0.4
+    radius = 0.25
+    fov_radius = 1.5
+
+    [controller]
+    xi = 0.6
+    wn = 1.2
+    reference_speed = 0.3
+    vd_min = 0.05
+
+    [perimeter]
+    degree = 5
+    n_calculated = 200
+    merge_distance = 0.6
+    split_delta = 0.4
+
+    [[robots]]
+    name = "red"
+    colour = "red"
+    pose = [4.0, 0.0, 0.0]
+
+    [[robots]]
+    name = "blue"
+    colour = "blue"
+    pose = [-4.0, 0.0, 3.14]
+
+    [[perimeters]]
+    name = "A"
+    shape = { kind = "circle", radius = 2.0, n = 30 }
+
+    [[perimeters]]
+    name = "B"
+    samples = [[12.5, 0.0], [12.165, 1.25], [11.25, 2.165], [10.0, 2.5], [8.75, 2.165],
+               [7.835, 1.25], [7.5, 0.0], [7.835, -1.25], [8.75, -2.165], [10.0, -2.5],
+               [11.25, -2.165], [12.165, -1.25]]
+    """
+)
+
+
+def _square(cx, cy, half, n_side=8):
+    t = np.linspace(-half, half, n_side, endpoint=False)
+    pts = np.concatenate(
+        [
+            np.c_[t, np.full_like(t, -half)],
+            np.c_[np.full_like(t, half), t],
+            np.c_[-t, np.full_like(t, half)],
+            np.c_[np.full_like(t, -half), -t],
+        ]
+    )
+    return pts + np.array([cx, cy])
+
+
+def test_good_file_reads_every_key():
+    sc = pc.scenario_from_toml(GOOD, source="good.toml")
+    assert sc.name == "good"
+    assert sc.description.splitlines() == ["A test scenario.", "Second line of the description."]
+    assert sc.simulation == pc.SimulationSettings(10.0, 0.1, 3, 2.0)
+    assert sc.simulation.n_steps == 100
+    assert sc.robot == pc.RobotSettings(0.5, 0.4, 0.25, 1.5)
+    assert sc.controller == pc.ControllerSettings(0.6, 1.2, 0.3, 0.05, "corrected")
+    # lambda defaults to the field-of-view disc
+    assert sc.perimeter == pc.PerimeterSettings(5, 200, 0.6, 0.4, math.pi * 1.5**2)
+    assert sc.robot_names == ("red", "blue")
+    assert_allclose(sc.start_poses, [[4, 0, 0], [-4, 0, 3.14]])
+    a, b = sc.perimeters
+    assert a.shape == pc.ModelSpec("circle", (("radius", 2.0), ("n", 30)))
+    assert_allclose(np.hypot(*a.samples.T), 2.0, atol=1e-12)
+    assert b.shape is None and b.samples.shape == (12, 2)
+    assert not a.samples.flags.writeable
+
+
+def test_defaults_when_tables_are_missing():
+    text = """
+    [[robots]]
+    pose = [5.0, 0.0, 0.0]
+    [[perimeters]]
+    shape = { kind = "circle", radius = 2.0, n = 40 }
+    """
+    sc = pc.scenario_from_toml(textwrap.dedent(text), source="min.toml")
+    assert sc.simulation == pc.SimulationSettings()
+    assert sc.robot == pc.RobotSettings()
+    assert sc.robot.w_max == pytest.approx(math.pi / 8)
+    assert sc.controller == pc.ControllerSettings()
+    assert sc.perimeter.degree == 20 and sc.perimeter.n_calculated == 1000
+    assert sc.perimeter.fov_area == pytest.approx(math.pi)
+    assert sc.robots[0].name == "robot0" and sc.robots[0].colour == "C0"
+    assert sc.perimeters[0].name == "P0" and sc.perimeters[0].motion == ()
+
+
+def test_every_documented_key_is_known():
+    tables = {
+        "simulation": pc.SimulationSettings,
+        "robot": pc.RobotSettings,
+        "controller": pc.ControllerSettings,
+        "perimeter": pc.PerimeterSettings,
+    }
+    documented = {k for k, *_ in SCENARIO_KEYS}
+    for table, cls in tables.items():
+        for f in cls.__dataclass_fields__:
+            assert f"{table}.{f}" in documented
+
+
+@pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
+def test_builtins_load_and_describe_themselves(name):
+    sc = pc.load_scenario(name)
+    assert sc.name == name
+    assert sc.description
+    assert pc.list_scenarios()[name] == sc.description.splitlines()[0]
+
+
+def test_load_from_path(tmp_path):
+    p = tmp_path / "mine.toml"
+    p.write_text(GOOD)
+    sc = pc.load_scenario(p)
+    assert sc.name == "mine" and sc.source == str(p)
+
+
+def _with(edit: str, drop: str | None = None) -> str:
+    """GOOD with one line replaced (``drop`` -> ``edit``) or ``edit`` appended."""
+    if drop is None:
+        return GOOD + "\n" + textwrap.dedent(edit)
+    assert drop in GOOD
+    return GOOD.replace(drop, edit)
+
+
+BAD = [
+    ("unknown top", _with("[extra]\na = 1\n"), r"^bad\.toml: extra: unknown key"),
+    ("unknown key", _with("gravity = 9.8", "seed = 3"), r"simulation\.gravity: unknown key"),
+    ("dt zero", _with("dt = 0.0", "dt = 0.1"), r"simulation\.dt: must be > 0, got 0"),
+    ("dt negative", _with("dt = -0.1", "dt = 0.1"), r"simulation\.dt: must be > 0"),
+    ("dt type", _with('dt = "fast"', "dt = 0.1"), r"simulation\.dt: must be a number, got string"),
+    ("seed type", _with("seed = 1.5", "seed = 3"), r"simulation\.seed: must be an integer"),
+    ("v_max zero", _with("v_max = 0", "v_max = 0.5"), r"robot\.v_max: must be > 0"),
+    ("w_max neg", _with("w_max = -1.0", "w_max = 0.4"), r"robot\.w_max: must be > 0"),
+    ("radius", _with("radius = 0.0", "radius = 0.25"), r"robot\.radius: must be > 0"),
+    ("xi", _with("xi = 1.5", "xi = 0.6"), r"controller\.xi: must be in \(0, 1\)"),
+    (
+        "speed above v_max",
+        _with("reference_speed = 0.6", "reference_speed = 0.3"),
+        r"controller\.reference_speed: 0\.6 m/s must be below robot\.v_max",
+    ),
+    (
+        "wn too low",
+        _with("wn = 0.1", "wn = 1.2"),
+        r"controller\.wn: 0\.1 rad/s is not above the largest \|w_d\| = 0\.15",
+    ),
+    ("form", _with('form = "magic"', "vd_min = 0.05"), r"controller\.form: must be one of"),
+    ("degree", _with("degree = 2", "degree = 5"), r"perimeter\.degree: must be >= 3"),
+    (
+        "pose length",
+        _with("pose = [-4.0, 0.0]", "pose = [-4.0, 0.0, 3.14]"),
+        r"robots\[1\]\.pose: must have 3 numbers, got 2",
+    ),
+    (
+        "pose type",
+        _with('pose = [-4.0, "x", 0.0]', "pose = [-4.0, 0.0, 3.14]"),
+        r"robots\[1\]\.pose\[1\]: must be a number",
+    ),
+    (
+        "robot unknown key",
+        _with('name = "blue"\nspeed = 2', 'name = "blue"'),
+        r"robots\[1\]\.speed: unknown key",
+    ),
+    (
+        "overlapping poses",
+        _with("pose = [4.3, 0.1, 3.14]", "pose = [-4.0, 0.0, 3.14]"),
+        r"robots\[1\]\.pose: starts 0\.316 m from robots\[0\] \('red'\), closer than "
+        r"2 \* robot\.radius = 0\.5 m",
+    ),
+    ("dup robot", _with('name = "red"', 'name = "blue"'), r"robots\[1\]\.name: duplicate"),
+    ("bad colour", _with('colour = "blu"', 'colour = "blue"'), r"robots\[1\]\.colour: 'blu' is"),
+    (
+        "too few samples",
+        _with("n = 4 }", "n = 30 }"),
+        r"perimeters\[0\]\.shape: has 4 samples; degree 5 needs at least 6",
+    ),
+    (
+        "unknown shape",
+        _with('kind = "blob"', 'kind = "circle"'),
+        r"perimeters\[0\]\.shape\.kind: unknown shape 'blob'",
+    ),
+    (
+        "shape param",
+        _with("radius = -2.0", "radius = 2.0"),
+        r"perimeters\[0\]\.shape: ",
+    ),
+    (
+        "self intersecting",
+        _with(
+            "[[12.5, 0.0], [11.25, 2.165], [12.165, 1.25],",
+            "[[12.5, 0.0], [12.165, 1.25], [11.25, 2.165],",
+        ),
+        r"perimeters\[1\]\.samples: samples form a self-intersecting polygon",
+    ),
+    (
+        "duplicate sample",
+        _with(
+            "[[12.5, 0.0], [12.5, 0.0], [11.25, 2.165],",
+            "[[12.5, 0.0], [12.165, 1.25], [11.25, 2.165],",
+        ),
+        r"perimeters\[1\]\.samples: has 1 duplicate sample",
+    ),
+    (
+        "both samples and shape",
+        _with('name = "B"\nshape = { kind = "circle" }', 'name = "B"'),
+        r"perimeters\[1\]: give exactly one of samples or shape",
+    ),
+    (
+        "perimeter inside another",
+        _with('[[perimeters]]\nname = "C"\nshape = { kind = "circle", radius = 0.5, n = 30 }\n'),
+        r"perimeters\[2\]: 'C' lies inside perimeters\[0\] \('A'\)",
+    ),
+    ("no robots", GOOD.split("[[robots]]")[0], r"robots: missing"),
+    ("toml syntax", GOOD + "\n[simulation\n", r"^bad\.toml: invalid TOML: "),
+]
+
+
+@pytest.mark.parametrize("label,text,pattern", BAD, ids=[b[0] for b in BAD])
+def test_bad_scenarios_raise_one_precise_line(label, text, pattern):
+    with pytest.raises(pc.ScenarioError, match=pattern) as exc:
+        pc.scenario_from_toml(text, source="bad.toml")
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert msg.startswith("bad.toml")
+    assert isinstance(exc.value, pc.InputError)
+
+
+def test_unknown_builtin_lists_the_builtins():
+    with pytest.raises(pc.ScenarioError, match=r"no_such: no such built-in.*single_circle"):
+        pc.load_scenario("no_such")
+
+
+def test_missing_file():
+    with pytest.raises(pc.ScenarioError, match=r"nope\.toml: no such scenario file"):
+        pc.load_scenario("nope.toml")
+
+
+def test_overrides_are_validated():
+    sc = pc.scenario_from_toml(GOOD, source="good.toml")
+    assert sc.with_overrides(seed=9).simulation.seed == 9
+    assert sc.with_overrides(duration=2.5).simulation.n_steps == 25
+    with pytest.raises(pc.ScenarioError, match=r"--duration: must be > 0"):
+        sc.with_overrides(duration=-1.0)
+    with pytest.raises(pc.ScenarioError, match=r"--seed: must be >= 0"):
+        sc.with_overrides(seed=-1)
+
+
+def test_square_samples_are_accepted_and_nesting_checks_polygons():
+    # two disjoint squares are fine; a square inside the other is rejected
+    outer, inner, far = _square(0, 0, 3), _square(0, 0, 1), _square(10, 0, 1)
+
+    def doc(b):
+        return {
+            "perimeter": {"degree": 3, "n_calculated": 100},
+            "robots": [{"pose": [5.0, 5.0, 0.0]}],
+            "perimeters": [{"samples": outer.tolist()}, {"samples": b.tolist()}],
+        }
+
+    sc = pc.scenario_from_dict(doc(far), source="sq.toml", check_paths=False)
+    assert len(sc.perimeters) == 2
+    with pytest.raises(pc.ScenarioError, match=r"perimeters\[1\]: 'P1' lies inside"):
+        pc.scenario_from_dict(doc(inner), source="sq.toml", check_paths=False)
