@@ -1,0 +1,446 @@
+"""Collision avoidance between robots (Sec. 3.3.2-3.3.3, Algorithm 6) with a proven safety layer.
+
+Three layers act, in this order, on the nominal commands of the tracker (which realise the
+*attraction* to each robot's goal, the reference point or the entry point):
+
+1. **Potential-field repulsion** (Sec. 3.3.3). Every pair closer than ``config.distance``
+   (the thesis's ``d``/``delta``) repels with a bounded FIRAS-type magnitude (Khatib; Koren
+   and Borenstein 1991)::
+
+       |F_R| = repel_speed * clip((1/d_ij - 1/D) / (1/d_safe - 1/D), 0, 1)
+
+   (m/s; ``D = config.distance``, ``d_safe = 2 radius + margin``), directed from the other
+   robot and rotated by ``keep_right`` rad counter-clockwise so that two robots meeting
+   head-on both veer to their right instead of stopping nose to nose (an exactly
+   symmetric head-on meeting has no lateral force otherwise). The summed repulsion is
+   expressed in the robot frame: its longitudinal part is added to ``v``, its lateral part
+   times ``turn_gain`` to ``w``; with ``priority`` the nominal ``w`` fades out as the
+   clearance is approached (the thesis's top-down priority of the layers, Sec. 3.3.2).
+   Defaults were tuned so that head-on pairs and an 8-robot antipodal swap resolve
+   (``tests/test_avoidance.py``).
+2. **Algorithm 6's slowing rule.** For every pair closer than ``D`` (and, by default, only
+   if the pair is closing), one robot is slowed to ``|v| <= slow_speed`` (MIN_SPEED) according
+   to the resultant of attraction and repulsion, see :class:`AvoidanceConfig` (``yield_rule``,
+   ``resultant``) and errata NAV-A6-RULE / NAV-A6-SUM.
+3. **Safety layer** (not in the thesis; it is what makes the issue's requirement "never
+   closer than twice the radius" hold). See :func:`avoid_collisions` for the proof.
+
+Neighbours come from :meth:`scipy.spatial.cKDTree.query_pairs`, so the cost is
+O(R log R + pairs), about linear in the number of robots at bounded density.
+
+Examples
+--------
+Two robots driving head-on at full speed, 0.6 m apart:
+
+>>> import numpy as np
+>>> import perimctl as pc
+>>> poses = np.array([[0.0, 0.0, 0.0], [0.6, 0.0, np.pi]])
+>>> out = pc.avoid_collisions(poses, [0.5, 0.5], [0.0, 0.0], robot=pc.RobotParams(),
+...                           config=pc.AvoidanceConfig(), dt=0.1)
+>>> bool(out.slowed.sum() == 1), bool(np.all(out.w < 0))   # one yields, both veer right
+(True, True)
+>>> nxt = pc.unicycle_step(poses, out.v, out.w, 0.1)
+>>> bool(np.hypot(*(nxt[0, :2] - nxt[1, :2])) >= 0.42)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+from .robot import RobotParams
+
+__all__ = [
+    "AvoidanceConfig",
+    "AvoidanceResult",
+    "avoid_collisions",
+    "min_interrobot_distance",
+]
+
+
+@dataclass(frozen=True)
+class AvoidanceConfig:
+    """Tuning of the collision-avoidance module (Sec. 3.3.3, Algorithm 6).
+
+    Parameters
+    ----------
+    distance : float
+        Interaction distance ``d`` (Algorithm 6's ``delta``) in m: pairs closer than this
+        repel and are subject to the slowing rule (default 1.0 m). Must exceed
+        ``2 radius + margin`` (checked by :func:`avoid_collisions`).
+    repel_speed : float
+        Repulsive velocity (m/s) at the clearance distance; it falls to 0 at ``distance``.
+    turn_gain : float
+        rad/s of turn per m/s of lateral repulsion.
+    keep_right : float
+        Counter-clockwise rotation (rad, in ``[0, pi/2)``) of the repulsion that makes
+        robots pass each other on the right (0 disables it).
+    attraction_gain : float
+        ``k_att`` in 1/s of the attraction ``F_A = k_att (goal - p)`` used in the resultant.
+    slow_speed : float
+        MIN_SPEED of Algorithm 6 (m/s, >= 0): the yielding robot's ``|v|`` is limited to it.
+    yield_rule : {"larger", "smaller"}
+        Which robot of a close pair slows: ``"larger"`` (default) is Algorithm 6 as printed
+        (lines 7-11: ``R_j`` slows when ``R_i``'s resultant is smaller), i.e. the robot with
+        the larger resultant -- the one farther from its goal, typically a robot in transit --
+        yields, so a robot already tracking keeps its perimeter. ``"smaller"`` is the issue
+        text's paraphrase. See erratum NAV-A6-RULE.
+    resultant : {"vector", "scalar"}
+        ``"vector"`` (default): ``|F_A + sum F_R|`` (force vectors). ``"scalar"``: Algorithm 6
+        lines 2-6 as printed, ``dist(p, goal) + dist(p_i, p_j)`` (erratum NAV-A6-SUM).
+    closing_only : bool
+        Apply the slowing rule only to pairs whose nominal motion closes their distance
+        (default True; the thesis slows every pair within ``delta``, which needlessly slows
+        robots patrolling side by side).
+    margin : float
+        Extra clearance (m, >= 0) kept by the safety layer beyond ``2 radius``.
+    priority : bool
+        Top-down priority of the avoidance layer (Sec. 3.3.2): the nominal ``w`` is scaled
+        by ``1 - level`` of the closest neighbour (``level`` rises from 0 at ``distance`` to 1
+        at the clearance), so that near the clearance the nominal steering does not cancel
+        the avoidance turn and deadlock a head-on pair (default True).
+    safety : bool
+        Enable the safety layer (default True). Disabling it voids the guarantee; it exists
+        to show that the potential field alone does not give one.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.AvoidanceConfig(distance=1.5).yield_rule
+    'larger'
+    >>> pc.AvoidanceConfig(yield_rule="bigger")
+    Traceback (most recent call last):
+    ...
+    perimctl.errors.InputError: avoidance.yield_rule: must be 'larger' or 'smaller', got 'bigger'
+    """
+
+    distance: float = 1.0
+    repel_speed: float = 0.25
+    turn_gain: float = 3.0
+    keep_right: float = 0.8
+    attraction_gain: float = 1.0
+    slow_speed: float = 0.05
+    yield_rule: Literal["larger", "smaller"] = "larger"
+    resultant: Literal["vector", "scalar"] = "vector"
+    closing_only: bool = True
+    margin: float = 0.02
+    priority: bool = True
+    safety: bool = True
+
+    def __post_init__(self) -> None:
+        def num(name: str, *, positive: bool) -> None:
+            value = getattr(self, name)
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                raise InputError(f"avoidance.{name}", f"must be a number, got {value!r}") from None
+            bad = value <= 0.0 if positive else value < 0.0
+            if not math.isfinite(value) or bad:
+                rel = "> 0" if positive else ">= 0"
+                raise InputError(f"avoidance.{name}", f"must be a finite number {rel}, got {value}")
+            object.__setattr__(self, name, value)
+
+        num("distance", positive=True)
+        for name in ("repel_speed", "turn_gain", "attraction_gain", "slow_speed", "margin"):
+            num(name, positive=False)
+        num("keep_right", positive=False)
+        if self.keep_right >= math.pi / 2:
+            raise InputError("avoidance.keep_right", f"must be < pi/2, got {self.keep_right}")
+        for name, allowed in (
+            ("yield_rule", ("larger", "smaller")),
+            ("resultant", ("vector", "scalar")),
+        ):
+            if getattr(self, name) not in allowed:
+                raise InputError(
+                    f"avoidance.{name}",
+                    f"must be {allowed[0]!r} or {allowed[1]!r}, got {getattr(self, name)!r}",
+                )
+
+
+@dataclass(frozen=True)
+class AvoidanceResult:
+    """Commands after collision avoidance, plus what each layer did.
+
+    Attributes
+    ----------
+    v, w : ndarray, shape (R,)
+        Final commands (within the robot limits). The safety guarantee holds when they are
+        integrated with :func:`unicycle_step` over the same ``dt``.
+    repulsion : ndarray, shape (R, 2)
+        Summed potential-field repulsion (m/s, world frame).
+    resultant : ndarray, shape (R,)
+        ``|F_A + sum F_R|`` per robot (m/s; with ``resultant="scalar"`` the per-pair scalar
+        sums are compared instead and this holds ``|goal - p|``).
+    slowed : ndarray of bool, shape (R,)
+        Robots slowed by Algorithm 6's rule.
+    limited : ndarray of bool, shape (R,)
+        Robots whose ``v`` the safety layer reduced.
+    pairs : ndarray of int, shape (P, 2)
+        Neighbour pairs examined (``i < j``), within ``max(distance, 2 r + margin + 2 v_max dt)``.
+    pair_distance : ndarray, shape (P,)
+        Their current distances (m).
+    violated : bool
+        True if some pair was already closer than ``2 radius + margin`` on input (then the
+        layer only forbids further approach of that pair; the guarantee needs a safe start).
+    """
+
+    v: NDArray[np.float64]
+    w: NDArray[np.float64]
+    repulsion: NDArray[np.float64]
+    resultant: NDArray[np.float64]
+    slowed: NDArray[np.bool_]
+    limited: NDArray[np.bool_]
+    pairs: NDArray[np.intp] = field(repr=False)
+    pair_distance: NDArray[np.float64] = field(repr=False)
+    violated: bool = False
+
+    @property
+    def min_distance(self) -> float:
+        """Smallest current distance among the examined pairs (``inf`` if none)."""
+        return float(self.pair_distance.min()) if self.pair_distance.size else math.inf
+
+
+def min_interrobot_distance(positions: ArrayLike) -> float:
+    """Smallest centre-to-centre distance in a team (``inf`` for fewer than two robots).
+
+    Parameters
+    ----------
+    positions : array_like, shape (R, 2) or (R, 3)
+        Positions (or poses; only the first two columns are used).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.min_interrobot_distance([[0, 0], [3, 4], [10, 0]])
+    5.0
+    """
+    xy = np.asarray(positions, dtype=float)
+    if xy.ndim != 2 or xy.shape[1] < 2:
+        raise InputError("positions", f"must have shape (R, 2) or (R, 3), got {xy.shape}")
+    if xy.shape[0] < 2:
+        return math.inf
+    dist, _ = cKDTree(xy[:, :2]).query(xy[:, :2], k=2)
+    return float(dist[:, 1].min())
+
+
+def _scatter_add(index: NDArray[np.intp], values: NDArray[np.float64], n: int) -> NDArray:
+    return np.bincount(index, weights=values, minlength=n)
+
+
+def avoid_collisions(
+    poses: ArrayLike,
+    v: ArrayLike,
+    w: ArrayLike,
+    *,
+    goals: ArrayLike | None = None,
+    robot: RobotParams,
+    config: AvoidanceConfig,
+    dt: float,
+) -> AvoidanceResult:
+    """Adjust nominal commands so robots avoid each other (Algorithm 6 + safety layer).
+
+    Parameters
+    ----------
+    poses : array_like, shape (R, 3)
+        Current poses.
+    v, w : array_like, shape (R,)
+        Nominal commands from the tracker (the attraction to the goal).
+    goals : array_like, shape (R, 2), optional
+        Each robot's goal point (reference point or entry point); a row of NaN means "no
+        goal" (unassigned robot: zero attraction). None: no robot has a goal.
+    robot : RobotParams
+        Limits and radius.
+    config : AvoidanceConfig
+        Tuning.
+    dt : float
+        The step (s) over which the commands will be held and integrated exactly.
+
+    Returns
+    -------
+    AvoidanceResult
+
+    Notes
+    -----
+    **Safety guarantee.** Let ``d_safe = 2 radius + margin`` and suppose every pair starts at
+    ``d_ij >= d_safe``. Over a step, robot ``k`` integrated exactly (:func:`unicycle_step`)
+    with constant ``(v_k, w_k)`` moves by ``Delta_k = v_k c_k`` with the known vector
+    ``c_k = dt sinc(w_k dt/2) (cos(theta_k + w_k dt/2), sin(theta_k + w_k dt/2))``,
+    ``|c_k| <= dt``: the displacement is *linear in* ``v_k`` once ``w_k`` is fixed. The layer
+    keeps the final ``w`` and chooses ``v`` as follows.
+
+    * Pairs farther than ``d_safe + 2 v_max dt``: ``|r'| >= d_ij - |Delta_i| - |Delta_j|
+      >= d_ij - 2 v_max dt > d_safe`` by the triangle inequality, since ``|v_k| <= v_max``
+      after saturation. They need nothing.
+    * Closer pairs (all found by the k-d tree): with ``n = (p_i - p_j)/d_ij`` and
+      ``r' = p_i' - p_j'``, Cauchy-Schwarz gives ``|r'| >= n . r' = d_ij + v_i (n . c_i)
+      - v_j (n . c_j)``. The gap ``g_ij = d_ij - d_safe >= 0`` is split into budgets
+      ``b_i + b_j = g_ij``, ``b >= 0`` (in proportion to the two robots' intended approach
+      speeds, half each if neither approaches), and the layer imposes on each robot, for
+      each close neighbour, ``v_k (m . c_k) >= -b_k`` with ``m`` the unit vector pointing
+      from the neighbour to the robot (``m = n`` for ``i``, ``-n`` for ``j``). Adding the
+      two constraints of a pair: ``n . r' >= d_ij - g_ij = d_safe``, hence ``|r'| >=
+      d_safe``. By induction, no pair ever comes closer than ``d_safe > 2 radius``.
+
+    Each constraint is a bound on ``v_k`` alone (an interval containing 0, as the budget
+    is >= 0), so intersecting them over neighbours and clipping ``v_k`` into the interval
+    is always feasible, never increases ``|v_k|`` (limits stay satisfied) and only
+    restricts motion *towards* neighbours: moving apart or sideways stays free, so the layer
+    does not freeze robots that touch the clearance. Pairs already below ``d_safe`` get a
+    zero budget (no further approach) and set ``violated``. The guarantee is exact up to
+    floating-point rounding, which ``margin`` absorbs.
+
+    Examples
+    --------
+    A robot driving straight at a parked one stops at the clearance distance:
+
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> poses = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    >>> cfg = pc.AvoidanceConfig(repel_speed=0.0, slow_speed=0.5, keep_right=0.0)
+    >>> out = pc.avoid_collisions(poses, [0.5, 0.0], [0.0, 0.0], robot=pc.RobotParams(),
+    ...                           config=cfg, dt=1.0)
+    >>> out.v.round(3), out.limited
+    (array([0.08, 0.  ]), array([ True, False]))
+    >>> pc.unicycle_step(poses, out.v, out.w, 1.0)[:, 0].round(3)   # gap 0.42 m = 2r + margin
+    array([0.08, 0.5 ])
+    """
+    p = np.asarray(poses, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise InputError("poses", f"must have shape (R, 3), got {p.shape}")
+    n_rob = p.shape[0]
+    v = np.asarray(v, dtype=float)
+    w = np.asarray(w, dtype=float)
+    if v.shape != (n_rob,) or w.shape != (n_rob,):
+        raise InputError("commands", f"v and w must have shape ({n_rob},)")
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+        raise InputError("poses/commands", "contain NaN or infinite values")
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise InputError("dt", f"must be a number, got {dt!r}") from None
+    if not math.isfinite(dt) or dt <= 0.0:
+        raise InputError("dt", f"must be a finite number > 0, got {dt}")
+    d_safe = robot.min_separation + config.margin
+    if config.distance <= d_safe:
+        raise InputError(
+            "avoidance.distance",
+            f"{config.distance} m must exceed 2*radius + margin = {d_safe} m",
+        )
+    if goals is None:
+        g = np.full((n_rob, 2), np.nan)
+    else:
+        g = np.asarray(goals, dtype=float)
+        if g.shape != (n_rob, 2):
+            raise InputError("goals", f"must have shape ({n_rob}, 2), got {g.shape}")
+    has_goal = np.all(np.isfinite(g), axis=1)
+
+    xy = p[:, :2]
+    theta = p[:, 2]
+    heading = np.column_stack((np.cos(theta), np.sin(theta)))
+    v, w = robot.saturate(v, w)
+
+    reach = d_safe + 2.0 * robot.v_max * dt
+    radius = max(config.distance, reach) * (1.0 + 1e-9)
+    if n_rob >= 2:
+        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray").astype(np.intp)
+    else:
+        pairs = np.empty((0, 2), dtype=np.intp)
+    pairs = pairs.reshape(-1, 2)
+    i, j = pairs[:, 0], pairs[:, 1]
+    diff = xy[i] - xy[j]
+    dist = np.hypot(diff[:, 0], diff[:, 1])
+    coincident = dist <= 0.0
+    normal = np.divide(diff, dist[:, None], out=np.zeros_like(diff), where=~coincident[:, None])
+    normal[coincident] = (1.0, 0.0)  # arbitrary but deterministic; reported as violated
+    violated = bool(np.any(dist < d_safe - 1e-9))  # 1 nm: rounding at the clearance
+
+    # --- 1. potential-field repulsion (Sec. 3.3.3) -------------------------------------
+    close = dist < config.distance
+    inv_d = 1.0 / np.maximum(dist, d_safe)
+    inv_far = 1.0 / config.distance
+    level = np.clip((inv_d - inv_far) / (1.0 / d_safe - inv_far), 0.0, 1.0)
+    mag = np.where(close, config.repel_speed * level, 0.0)
+    cb, sb = math.cos(config.keep_right), math.sin(config.keep_right)
+    push = (
+        np.column_stack(
+            (cb * normal[:, 0] - sb * normal[:, 1], sb * normal[:, 0] + cb * normal[:, 1])
+        )
+        * mag[:, None]
+    )
+    repulsion = np.column_stack(
+        [_scatter_add(i, push[:, k], n_rob) - _scatter_add(j, push[:, k], n_rob) for k in (0, 1)]
+    )
+    along = np.einsum("ij,ij->i", repulsion, heading)
+    lateral = heading[:, 0] * repulsion[:, 1] - heading[:, 1] * repulsion[:, 0]
+    # top-down priority (Sec. 3.3.2): the closer the nearest neighbour, the less the nominal
+    # steering counts, so that near the clearance the avoidance turn is not fought back
+    takeover = np.zeros(n_rob)
+    if config.priority:
+        lvl = np.where(close, level, 0.0)
+        np.maximum.at(takeover, i, lvl)
+        np.maximum.at(takeover, j, lvl)
+    v, w = robot.saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral)
+
+    # --- 2. Algorithm 6's slowing rule ----------------------------------------------------
+    to_goal = np.where(has_goal[:, None], g - xy, 0.0)
+    if config.resultant == "vector":
+        resultant = np.hypot(*(config.attraction_gain * to_goal + repulsion).T)
+        r_i, r_j = resultant[i], resultant[j]
+    else:  # Algorithm 6 lines 2-6 as printed: distances added as scalars
+        resultant = np.hypot(to_goal[:, 0], to_goal[:, 1])
+        r_i, r_j = resultant[i] + dist, resultant[j] + dist
+    rule = close.copy()
+    if config.closing_only:
+        rel_vel = v[i, None] * heading[i] - v[j, None] * heading[j]
+        rule &= np.einsum("ij,ij->i", diff, rel_vel) < 0.0
+    # printed: if r_i < r_j then slow j else slow i  (ties slow i)
+    slow_j = r_i < r_j if config.yield_rule == "larger" else r_j < r_i
+    loser = np.where(slow_j, j, i)[rule]
+    slowed = np.zeros(n_rob, dtype=bool)
+    slowed[loser] = True
+    v = np.where(slowed, np.clip(v, -config.slow_speed, config.slow_speed), v)
+
+    # --- 3. safety layer --------------------------------------------------------------------
+    limited = np.zeros(n_rob, dtype=bool)
+    if config.safety and pairs.shape[0]:
+        half = 0.5 * w * dt
+        chord = dt * np.sinc(half / np.pi)
+        c = np.column_stack((np.cos(theta + half), np.sin(theta + half))) * chord[:, None]
+        gap = np.maximum(dist - d_safe, 0.0)
+        a_i = np.einsum("ij,ij->i", normal, c[i])
+        a_j = -np.einsum("ij,ij->i", normal, c[j])
+        # split the gap in proportion to each robot's intended approach (any split works)
+        s_i = np.maximum(-v[i] * a_i, 0.0)
+        s_j = np.maximum(-v[j] * a_j, 0.0)
+        total = s_i + s_j
+        share = np.divide(s_i, total, out=np.full_like(total, 0.5), where=total > 0.0)
+        who = np.concatenate((i, j))
+        a = np.concatenate((a_i, a_j))
+        b = np.concatenate((gap * share, gap * (1.0 - share)))
+        # constraint v_k * a >= -b:  a < 0 -> v_k <= b/(-a);  a > 0 -> v_k >= -b/a
+        hi = np.full(n_rob, np.inf)
+        lo = np.full(n_rob, -np.inf)
+        neg, pos = a < 0.0, a > 0.0
+        np.minimum.at(hi, who[neg], b[neg] / -a[neg])
+        np.maximum.at(lo, who[pos], -b[pos] / a[pos])
+        v_safe = np.clip(v, lo, hi) + 0.0  # (+0.0 turns -0.0 into 0.0)
+        limited = v_safe != v
+        v = v_safe
+    return AvoidanceResult(
+        v=v,
+        w=w,
+        repulsion=repulsion,
+        resultant=resultant,
+        slowed=slowed,
+        limited=limited,
+        pairs=pairs,
+        pair_distance=dist,
+        violated=violated,
+    )

@@ -1,0 +1,125 @@
+"""Errata of the navigation part (Sec. 3.1.3.1, 3.3.2-3.3.4, Algorithm 6, Eq. 3.8-3.24).
+
+Examples
+--------
+>>> from perimctl.navigation.errata import ERRATA
+>>> all(e.id.startswith("NAV-") for e in ERRATA)
+True
+"""
+
+from __future__ import annotations
+
+from perimctl.errata import Erratum
+
+__all__ = ["ERRATA"]
+
+ERRATA: tuple[Erratum, ...] = (
+    Erratum(
+        id="NAV-A6-RULE",
+        where="Algorithm 6, lines 7-11 (Sec. 3.3.2)",
+        printed=(
+            "if R_i.resultantForce < R_j.resultantForce then V_j.linVel <- MIN_SPEED else "
+            "V_i.linVel <- MIN_SPEED, i.e. the robot with the LARGER resultant slows; the "
+            "issue text paraphrases it as 'slowing the robot with the smaller resultant'."
+        ),
+        correct=(
+            "Default yield_rule='larger' (Algorithm 6 as printed): the robot with the larger "
+            "resultant -- farther from its goal, typically in transit -- yields, so a robot "
+            "already tracking keeps patrolling; ties slow R_i as the printed else-branch. "
+            "yield_rule='smaller' implements the issue's paraphrase. The slowing rule is "
+            "applied only to closing pairs by default (closing_only=True); the printed "
+            "algorithm slows any pair within delta."
+        ),
+        evidence=(
+            "The two texts contradict each other; the algorithm is the primary source. "
+            "tests/test_avoidance.py::test_larger_resultant_yields_by_default and "
+            "::test_smaller_resultant_rule_option show which robot each rule slows (a "
+            "tracking robot near its goal vs a transit robot); safety does not depend on the "
+            "choice (hypothesis test runs both rules)."
+        ),
+        status="both",
+    ),
+    Erratum(
+        id="NAV-A6-SUM",
+        where="Algorithm 6, lines 2-6 (Sec. 3.3.2)",
+        printed=(
+            "attractionForce <- distance(position, goal); repelForce <- distance(R_i, R_j); "
+            "resultantForce <- attractionForce + repelForce (scalar distances added)."
+        ),
+        correct=(
+            "Forces are vectors (Sec. 3.3.3, Fig. 3.7): resultant = |k_att (goal - p) + sum "
+            "F_R| with a repulsion that grows as the distance shrinks. resultant='scalar' "
+            "keeps the printed form."
+        ),
+        evidence=(
+            "A repulsion equal to the distance grows with separation, the opposite of a "
+            "repulsion; and since repelForce is common to both robots of the pair it cancels "
+            "in the comparison of line 7, which then only compares distances to the goals. "
+            "Both forms are tested in tests/test_avoidance.py (parametrised on resultant)."
+        ),
+        status="both",
+    ),
+    Erratum(
+        id="NAV-A6-MAX",
+        where="Algorithm 6, lines 14-16 (Sec. 3.3.2)",
+        printed="pair farther than delta: V_i.linVel <- MAX_SPEED, V_j.linVel <- MAX_SPEED",
+        correct=(
+            "Pairs farther than delta leave the tracker's (saturated) commands unchanged; "
+            "forcing MAX_SPEED would override the tracking law's v = v_d cos(e_theta) + k1 e_x."
+        ),
+        evidence=(
+            "With v forced to v_max the closed loop of Eq. 3.13-3.15 is broken and the "
+            "along-track error cannot be regulated; Sec. 3.3.4 designs v, not a constant."
+        ),
+        status="clarified",
+    ),
+    Erratum(
+        id="NAV-A6-DELTA",
+        where="Algorithm 6 input (Sec. 3.3.2) and Sec. 3.3.3",
+        printed="a threshold value for collision distance delta (with delta > 1); d in Sec. 3.3.3",
+        correct=(
+            "delta (= d, AvoidanceConfig.distance, metres, default 1.0 m) must exceed the "
+            "clearance 2 radius + margin; the dimensionless 'delta > 1' is replaced by that check."
+        ),
+        evidence="'delta > 1' has no unit; the only physical bound is the robots' own size.",
+        status="clarified",
+    ),
+    Erratum(
+        id="NAV-SAFETY",
+        where="Sec. 3.3.2-3.3.3 (potential fields)",
+        printed="collision avoidance by potential-field repulsion plus the slowing rule",
+        correct=(
+            "A safety layer bounds each robot's v so that, with exact unicycle integration, "
+            "the projection of every close pair's separation onto its current line of centres "
+            "stays >= 2 radius + margin (proof in avoid_collisions); the potential field only "
+            "shapes the motion, and a keep-right rotation of the repulsion breaks head-on "
+            "deadlocks."
+        ),
+        evidence=(
+            "A potential field bounds nothing: test_potential_field_alone_gives_no_guarantee "
+            "shows a head-on pair colliding with a weak field and no safety layer; "
+            "test_one_step_never_breaches_clearance (hypothesis) and the head-on / 8-robot "
+            "swap tests show the layer holds."
+        ),
+        status="corrected",
+    ),
+    Erratum(
+        id="NAV-FF",
+        where="Eq. 3.23-3.24 (Sec. 3.3.4)",
+        printed=(
+            "v_d = +-sqrt(xd'^2 + yd'^2), w_d = (yd'' xd' - xd'' yd')/(xd'^2 + yd'^2) with time "
+            "derivatives of 'the trajectory defined by the B-spline set of points'"
+        ),
+        correct=(
+            "The spline is parametrised by u, not time: with u' = s/|p_u| (reference speed s "
+            "along the curve), xd' = x_u u', xd'' = x_uu u'^2 + x_u u'' and the u'' terms "
+            "cancel in Eq. 3.24, so w_d = kappa(u) s exactly and v_d = s (sign = direction; "
+            "the reference runs in the spline's CCW orientation with v_d > 0)."
+        ),
+        evidence=(
+            "Derivation above; tests/test_reference.py checks w_d from Eq. 3.24 evaluated "
+            "with the chain rule against kappa * s on a non-uniformly parametrised curve."
+        ),
+        status="clarified",
+    ),
+)
