@@ -6,8 +6,9 @@ entry-point distances ``(R, P)``); thin adapters take robot positions and
 perimeter objects (:class:`PerimeterLike`).
 """
 
-from . import efficiency, greedy
+from . import efficiency, greedy, optimal
 from .efficiency import *  # noqa: F403
 from .greedy import *  # noqa: F403
+from .optimal import *  # noqa: F403
 
-__all__: list[str] = [*efficiency.__all__, *greedy.__all__]
+__all__: list[str] = [*efficiency.__all__, *greedy.__all__, *optimal.__all__]
