@@ -2,11 +2,18 @@
 
 * :mod:`~perimctl.control.gains` -- the runtime (pure numpy) gain schedule, tracking error and
   control law the simulator calls for every robot and step;
+* :mod:`~perimctl.control.symbolic` -- the CasADi derivation (error dynamics, linearisation,
+  characteristic polynomial, gain solution, design at an operating point);
+* :mod:`~perimctl.control.verify` -- python-control verification at a point and over the
+  operating envelope;
+* :mod:`~perimctl.control.errata` -- what Sec. 3.3.4 prints wrongly, with the evidence.
 """
 
 from __future__ import annotations
 
-from . import gains
+from . import gains, symbolic, verify
 from .gains import *  # noqa: F403
+from .symbolic import *  # noqa: F403
+from .verify import *  # noqa: F403
 
-__all__: list[str] = [*gains.__all__]
+__all__: list[str] = [*gains.__all__, *symbolic.__all__, *verify.__all__]

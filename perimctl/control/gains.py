@@ -44,7 +44,6 @@ __all__ = [
     "Gains",
     "control_law",
     "tracking_error",
-    "wrap_angle",
 ]
 
 _FORMS = ("corrected", "thesis")
@@ -67,8 +66,10 @@ class ControlDesignError(InputError):
     """
 
 
-def wrap_angle(angle: ArrayLike) -> np.ndarray:
-    """Wrap angles to the half-open interval ``(-pi, pi]``.
+def _wrap_pi(angle: ArrayLike) -> np.ndarray:
+    """Wrap angles to the half-open interval ``(-pi, pi]`` (the range of Eq. 3.10's e_theta).
+
+    Private on purpose: :func:`perimctl.wrap_angle` (navigation) wraps to ``[-pi, pi)``.
 
     Parameters
     ----------
@@ -83,8 +84,8 @@ def wrap_angle(angle: ArrayLike) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np
-    >>> import perimctl as pc
-    >>> pc.wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2, 0.0])) / np.pi
+    >>> from perimctl.control.gains import _wrap_pi
+    >>> _wrap_pi(np.array([np.pi, -np.pi, 3 * np.pi / 2, 0.0])) / np.pi
     array([ 1. ,  1. , -0.5,  0. ])
     """
     a = np.asarray(angle, dtype=float)
@@ -314,7 +315,7 @@ def tracking_error(pose: ArrayLike, reference: ArrayLike) -> np.ndarray:
     dx = r[..., 0] - p[..., 0]
     dy = r[..., 1] - p[..., 1]
     c, s = np.cos(p[..., 2]), np.sin(p[..., 2])
-    return np.stack([c * dx + s * dy, -s * dx + c * dy, wrap_angle(r[..., 2] - p[..., 2])], -1)
+    return np.stack([c * dx + s * dy, -s * dx + c * dy, _wrap_pi(r[..., 2] - p[..., 2])], -1)
 
 
 def control_law(
