@@ -6,9 +6,17 @@ entry-point distances ``(R, P)``); thin adapters take robot positions and
 perimeter objects (:class:`PerimeterLike`).
 """
 
-from . import efficiency, greedy, optimal
+from . import assign, efficiency, greedy, optimal, reallocation
+from .assign import *  # noqa: F403
 from .efficiency import *  # noqa: F403
 from .greedy import *  # noqa: F403
 from .optimal import *  # noqa: F403
+from .reallocation import *  # noqa: F403
 
-__all__: list[str] = [*efficiency.__all__, *greedy.__all__, *optimal.__all__]
+__all__: list[str] = [
+    *efficiency.__all__,
+    *greedy.__all__,
+    *optimal.__all__,
+    *assign.__all__,
+    *reallocation.__all__,
+]

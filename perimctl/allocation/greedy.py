@@ -73,6 +73,9 @@ class Allocation:
     team : str
     count_self : bool
         The :math:`N` convention used (see :func:`perimctl.coverage_efficiency`).
+    entry_points : ndarray, shape (R, P, 2), optional
+        Entry point (closest curve point) of each perimeter for each robot, when the
+        allocation was made from positions (:func:`perimctl.allocate_robots`).
 
     Examples
     --------
@@ -94,6 +97,7 @@ class Allocation:
     strategy: str
     team: str = "printed"
     count_self: bool = False
+    entry_points: NDArray[np.float64] | None = None
 
     def _robot_index(self, robot: str | int) -> int:
         if isinstance(robot, (int, np.integer)) and not isinstance(robot, bool):
@@ -128,6 +132,14 @@ class Allocation:
         """Number of robots on each perimeter, shape (P,)."""
         idx = self.assignment_index
         return np.bincount(idx[idx >= 0], minlength=len(self.perimeter_ids)).astype(np.int64)
+
+    def target(self, robot: str | int) -> NDArray[np.float64] | None:
+        """Entry point of the robot's assigned perimeter (``None`` if unknown or unassigned)."""
+        i = self._robot_index(robot)
+        j = int(self.assignment_index[i])
+        if self.entry_points is None or j < 0:
+            return None
+        return self.entry_points[i, j].copy()
 
     @property
     def objective(self) -> float:

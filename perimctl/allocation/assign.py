@@ -1,0 +1,81 @@
+"""Allocation from robot positions and perimeter objects (adapter over the array cores)."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import Literal
+
+from numpy.typing import ArrayLike
+
+from .efficiency import AllocationError, PerimeterLike, Team, efficiency_inputs
+from .greedy import Allocation, Method, greedy_allocation
+from .optimal import optimal_allocation
+
+__all__ = ["allocate_robots"]
+
+Strategy = Literal["greedy", "optimal"]
+
+
+def allocate_robots(
+    positions: ArrayLike,
+    perimeters: Sequence[PerimeterLike],
+    *,
+    v_max: ArrayLike,
+    robot_ids: Sequence[str] | None = None,
+    strategy: Strategy = "greedy",
+    method: Method = "rank",
+    length: Literal["polyline", "spline"] = "polyline",
+    team: Team = "printed",
+    count_self: bool = False,
+    current: Sequence[str | None] | None = None,
+) -> Allocation:
+    """Assign robots at ``positions`` to ``perimeters`` (Sec. 3.2, Eq. 3.3-3.7, Alg. 5).
+
+    Computes lengths (Eq. 3.4) and entry-point distances (Eq. 3.6) with
+    :func:`perimctl.efficiency_inputs`, then runs :func:`perimctl.greedy_allocation`
+    (``strategy="greedy"``) or :func:`perimctl.optimal_allocation`. The result carries
+    the entry points, so ``allocation.target(robot)`` is where the robot should head.
+
+    Parameters
+    ----------
+    positions : array_like, shape (R, 2) or (R, 3)
+    perimeters : sequence of PerimeterLike
+    v_max : float or array_like, shape (R,)
+    robot_ids : sequence of str, optional
+    strategy : {"greedy", "optimal"}, optional
+    method, team, count_self, current : optional
+        See :func:`perimctl.greedy_allocation` (``method`` and ``current`` are greedy only).
+    length : {"polyline", "spline"}, optional
+        See :func:`perimctl.efficiency_inputs`.
+
+    Returns
+    -------
+    Allocation
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> from perimctl.allocation.testing import AnalyticCircle
+    >>> big, small = AnalyticCircle("big", radius=3.0), AnalyticCircle("small", (8, 0), 1.0)
+    >>> a = pc.allocate_robots([[0, 4], [0, 5], [7, 0]], [big, small], v_max=0.5)
+    >>> a.assignment, a.target(2).round(6).tolist()
+    (('big', 'big', 'small'), [7.0, 0.0])
+    """
+    inp = efficiency_inputs(positions, perimeters, length=length)
+    common = dict(
+        v_max=v_max,
+        robot_ids=robot_ids,
+        perimeter_ids=inp.perimeter_ids,
+        team=team,
+        count_self=count_self,
+    )
+    if strategy == "greedy":
+        alloc = greedy_allocation(
+            inp.lengths, inp.distances, method=method, current=current, **common
+        )
+    elif strategy == "optimal":
+        alloc = optimal_allocation(inp.lengths, inp.distances, **common)
+    else:
+        raise AllocationError("strategy", f"must be 'greedy' or 'optimal', got {strategy!r}")
+    return dataclasses.replace(alloc, entry_points=inp.entry_points)

@@ -1,0 +1,157 @@
+"""Reallocation at merge/split events (Sec. 3.2.4, Fig. 3.6) and the three outcomes."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace as Event
+
+import numpy as np
+import pytest
+
+import perimctl as pc
+from perimctl.allocation.testing import AnalyticCircle as C
+
+SAME = pc.ReallocationOutcome.SAME_TASK
+ORDER = pc.ReallocationOutcome.VISITING_ORDER_CHANGED
+DIFF = pc.ReallocationOutcome.DIFFERENT_TASK
+
+
+def test_successors_through_merge_then_split_of_the_merged():
+    ev = [
+        Event(kind="merge", before=("A", "B"), after=("AB",)),
+        Event(kind="split", before=("AB",), after=("X", "Y")),
+    ]
+    succ = pc.perimeter_successors(["A", "B", "C"], ["Y", "X", "C"], ev)
+    assert succ == {"A": ("Y", "X"), "B": ("Y", "X"), "C": ("C",)}
+
+
+@pytest.mark.parametrize(
+    ("events", "new", "match"),
+    [
+        ([Event(kind="grow", before=("A",), after=("B",))], ["B"], r"events\[0\]: kind must be"),
+        ([Event(kind="merge", before=("A",), after=("B", "C"))], ["B"], r"a merge has one"),
+        ([Event(kind="split", before=("A", "Q"), after=("B",))], ["B"], r"a split has one"),
+        ([Event(kind="split", before=("P9",), after=("B",))], ["B"], r"perimeter 'P9'"),
+        ([], ["A", "Z"], r"perimeter 'Z': is neither a previous perimeter"),
+    ],
+)
+def test_bad_events(events, new, match):
+    with pytest.raises(pc.AllocationError, match=match):
+        pc.perimeter_successors(["A"], new, events)
+
+
+def _experiment7():
+    """Four robots, three perimeters; big+s1 merge into M, iso splits into A and B."""
+    big = C("big", (0.0, 0.0), 3.0)
+    s1 = C("s1", (4.5, 2.5), 1.0)
+    iso = C("iso", (7.5, 1.5), 2.0)
+    before = np.array([[0.0, 3.0], [-3.0, 0.0], [3.5, 2.5], [7.5, -0.5]])
+    prev = pc.allocate_robots(
+        before, [big, s1, iso], v_max=0.5, robot_ids=["red", "green", "blue", "black"]
+    )
+    M = C("M", (0.0, 0.0), 3.5)
+    A = C("A", (8.0, -1.0), 1.0)
+    B = C("B", (7.0, 4.0), 1.0)
+    ang = np.arctan2(4.0, 7.0)
+    after = np.array([[0.0, 3.5], [-3.5, 0.0], [3.5 * np.cos(ang), 3.5 * np.sin(ang)], [8.0, -2.0]])
+    events = [
+        Event(kind="merge", before=("big", "s1"), after=("M",)),
+        Event(kind="split", before=("iso",), after=("A", "B")),
+    ]
+    return prev, after, [M, A, B], events
+
+
+def test_experiment_7_only_blue_is_reassigned():
+    prev, after, pers, events = _experiment7()
+    assert prev.assignment == ("big", "big", "s1", "iso")
+    r = pc.reallocate(prev, after, pers, events, v_max=0.5)
+    assert r.robot_successor == ("M", "M", "M", "A")  # black: the nearest piece
+    assert r.allocation.assignment == ("M", "M", "B", "A")
+    assert r.allocation.uncovered == ()
+    assert r.moved == ("blue",)
+    assert r.outcome_of("blue") is DIFF
+    assert r.keeps_task == (True, True, False, True)
+    assert all(o in (SAME, ORDER) for o in (r.outcome_of(i) for i in (0, 1, 3)))
+    # the new allocation carries the entry points: blue heads for B
+    assert np.hypot(*(r.allocation.target("blue") - [7.0, 4.0])) == pytest.approx(1.0)
+
+
+def test_split_piece_nearest_to_the_robot_is_its_successor():
+    prev = pc.allocate_robots([[0.0, 2.0]], [C("O", radius=2.0)], v_max=1.0)
+    pieces = [C("L", (-1.5, 0.0), 1.0), C("R", (1.5, 0.0), 1.0)]
+    ev = [Event(kind="split", before=("O",), after=("L", "R"))]
+    for x, piece in [(-0.9, "L"), (0.9, "R")]:
+        r = pc.reallocate(prev, [[x, 1.2]], pieces, ev, v_max=1.0)
+        assert r.robot_successor == (piece,)
+        assert r.allocation.assignment == (piece,)
+        assert r.outcomes == (SAME,)
+
+
+def test_hand_computed_three_outcomes_on_arrays():
+    # three perimeters, robot 0 on A. Before: A > B > C for robot 0. After (no event):
+    # C grew, so robot 0's order becomes A > C > B but A is still best -> order changed.
+    prev = pc.greedy_allocation(
+        [10.0, 8.0, 6.0],
+        [[0.0, 2.0, 2.0], [5.0, 0.0, 5.0], [5.0, 5.0, 0.0]],
+        v_max=1.0,
+        perimeter_ids=["A", "B", "C"],
+    )
+    assert prev.assignment == ("A", "B", "C")
+    assert prev.visiting_order[0] == ("A", "B", "C")
+    r = pc.reallocate_arrays(
+        prev,
+        [10.0, 8.0, 30.0],
+        [[0.0, 2.0, 2.0], [5.0, 0.0, 5.0], [5.0, 5.0, 0.0]],
+        v_max=1.0,
+        perimeter_ids=["A", "B", "C"],
+    )
+    assert r.allocation.assignment == ("A", "B", "C")
+    assert r.allocation.visiting_order[0] == ("A", "C", "B")
+    # robot 1 (on B): A (10/15) was ahead of C (6/11); now C (30/35) is ahead of A
+    assert r.allocation.visiting_order[1] == ("B", "C", "A")
+    assert r.outcomes == (ORDER, ORDER, SAME)
+
+
+def test_vanished_perimeter_without_successor_is_a_different_task():
+    prev = pc.greedy_allocation([5.0, 5.0], [[0.0, 3.0], [3.0, 0.0]], v_max=1.0)
+    r = pc.reallocate_arrays(
+        prev, [5.0], [[3.0], [0.0]], v_max=1.0, perimeter_ids=["P1"], successors={"P0": []}
+    )
+    assert r.robot_successor == (None, "P1")
+    assert r.allocation.assignment == ("P1", "P1")
+    assert r.outcomes[0] is DIFF and r.outcomes[1] is SAME
+
+
+def test_all_perimeters_vanish_and_zero_robots():
+    prev = pc.greedy_allocation([5.0], [[0.0]], v_max=1.0)
+    r = pc.reallocate_arrays(prev, np.zeros(0), np.zeros((1, 0)), v_max=1.0, perimeter_ids=[])
+    assert r.allocation.assignment == (None,) and r.outcomes == (DIFF,)
+    empty = pc.greedy_allocation([5.0], np.zeros((0, 1)), v_max=1.0)
+    r0 = pc.reallocate_arrays(empty, [4.0], np.zeros((0, 1)), v_max=1.0, perimeter_ids=["P0"])
+    assert r0.outcomes == () and r0.allocation.uncovered == ("P0",)
+
+
+def test_optimal_rerun_and_errors():
+    prev = pc.greedy_allocation([5.0, 5.0], [[0.0, 3.0], [3.0, 0.0]], v_max=1.0)
+    r = pc.reallocate_arrays(
+        prev,
+        [5.0, 5.0],
+        [[0.0, 3.0], [3.0, 0.0]],
+        v_max=1.0,
+        perimeter_ids=["P0", "P1"],
+        strategy="optimal",
+    )
+    assert r.allocation.strategy == "optimal" and r.outcomes == (SAME, SAME)
+    with pytest.raises(pc.AllocationError, match=r"distances: has 1 robot rows"):
+        pc.reallocate_arrays(prev, [5.0], [[0.0]], v_max=1.0, perimeter_ids=["P0"])
+    with pytest.raises(
+        pc.AllocationError, match=r"perimeter 'Q': is unknown \(successor of 'P0'\)"
+    ):
+        pc.reallocate_arrays(
+            prev, [5.0], [[0.0], [1.0]], v_max=1.0, perimeter_ids=["P0"], successors={"P0": ["Q"]}
+        )
+    with pytest.raises(pc.AllocationError, match=r"strategy: must be"):
+        pc.reallocate_arrays(
+            prev, [5.0], [[0.0], [1.0]], v_max=1.0, perimeter_ids=["P0"], strategy="auction"
+        )
+    with pytest.raises(pc.AllocationError, match=r"v_max: must be a finite positive"):
+        pc.reallocate_arrays(prev, [5.0], [[0.0], [1.0]], v_max=0.0, perimeter_ids=["P0"])
