@@ -6,14 +6,17 @@
   characteristic polynomial, gain solution, design at an operating point);
 * :mod:`~perimctl.control.verify` -- python-control verification at a point and over the
   operating envelope;
+* :mod:`~perimctl.control.lyapunov` -- Lyapunov analysis (Eq. 3.25-3.26): ``ct.lyap`` of the
+  linear loop, symbolic V-dot, and seeded nonlinear simulations;
 * :mod:`~perimctl.control.errata` -- what Sec. 3.3.4 prints wrongly, with the evidence.
 """
 
 from __future__ import annotations
 
-from . import gains, symbolic, verify
+from . import gains, lyapunov, symbolic, verify
 from .gains import *  # noqa: F403
+from .lyapunov import *  # noqa: F403
 from .symbolic import *  # noqa: F403
 from .verify import *  # noqa: F403
 
-__all__: list[str] = [*gains.__all__, *symbolic.__all__, *verify.__all__]
+__all__: list[str] = [*gains.__all__, *symbolic.__all__, *verify.__all__, *lyapunov.__all__]
