@@ -10,8 +10,19 @@ Examples
 
 from __future__ import annotations
 
-from . import shapes, spline
+from . import evolving, merge, motion, shapes, spline, split
+from .evolving import *  # noqa: F403
+from .merge import *  # noqa: F403
+from .motion import *  # noqa: F403
 from .shapes import *  # noqa: F403
 from .spline import *  # noqa: F403
+from .split import *  # noqa: F403
 
-__all__: list[str] = [*spline.__all__, *shapes.__all__]
+__all__: list[str] = [
+    *spline.__all__,
+    *shapes.__all__,
+    *motion.__all__,
+    *merge.__all__,
+    *split.__all__,
+    *evolving.__all__,
+]

@@ -1,0 +1,390 @@
+"""A set of dynamic perimeters that evolves in time (thesis Sec. 3.1.3.2-3.1.4).
+
+:class:`PerimeterSet` holds all perimeters, their motion models and a seeded
+random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
+
+1. **move**: every perimeter whose model is not static gets its displacement,
+   made safe by :func:`~perimctl.safe_displacement` (halved, or rejected, if
+   it would make the ring self-intersect or create duplicate samples; counted
+   in :attr:`PerimeterSet.motion_stats`), and is refitted with
+   :meth:`Perimeter.refit` (fixed parametrisation). Static perimeters are not
+   refitted;
+2. **merge**: the connected components of the "closer than
+   ``merge_distance``" graph merge (:func:`~perimctl.merge_groups`,
+   :func:`~perimctl.merge_samples` with intermediate samples on the new
+   edges every ``fill_spacing``);
+3. **split**: every perimeter is split where it has gaps wider than
+   ``split_delta`` whose pieces both exceed ``fov_area``
+   (:func:`~perimctl.split_perimeter`).
+
+Ids (the perimeters' names): unchanged for a perimeter that neither merges
+nor splits. A merge of ``"P1"`` and ``"P2"`` (in set order) is named
+``"P1+P2"``; the pieces of a split of ``"P3"`` are ``"P3.1"``, ``"P3.2"``, ...
+(ordered by the ring index of their first sample in the parent). If a name
+was already used earlier in the run, ``"~2"``, ``"~3"``, ... is appended. The
+merged perimeter takes the place of its first member in the set's order; the
+pieces take the place of their parent.
+
+Motion inheritance: split pieces inherit the parent's model (a model with
+``center=None`` then acts about each piece's own centroid; a morph keeps its
+fixed centre and target); a merged perimeter inherits the model of its
+largest-area member.
+
+To find which piece of a split is nearest to a robot, use
+:meth:`PerimeterSet.nearest` with ``among=event.after``.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> a = pc.Perimeter(pc.circle(n=40, center=(-1.5, 0.0)), name="A", degree=3)
+>>> b = pc.Perimeter(pc.circle(n=40, center=(1.5, 0.0)), name="B", degree=3)
+>>> grow = pc.RadialMotion(rate=0.1, stop_radius=1.45)
+>>> s = pc.PerimeterSet([a, b], motions={"A": grow, "B": grow},
+...                     merge_distance=0.2, split_delta=0.6, fov_area=0.5)
+>>> events = [e for _ in range(60) for e in s.step(0.1)]
+>>> [(round(e.t, 1), e.kind, e.before, e.after) for e in events]
+[(4.0, 'merge', ('A', 'B'), ('A+B',))]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+import shapely
+
+from ..errors import InputError
+from .merge import merge_groups, merge_name, merge_samples
+from .motion import MotionModel, StaticMotion, safe_displacement
+from .spline import ClosestPoint, Perimeter, PerimeterError
+from .split import split_name, split_samples
+
+__all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
+
+
+@dataclass(frozen=True)
+class PerimeterEvent:
+    """A topology change of the perimeter set.
+
+    Attributes
+    ----------
+    t : float
+        Time at the end of the step in which it happened.
+    kind : str
+        ``"merge"`` or ``"split"``.
+    before : tuple of str
+        Ids that disappeared.
+    after : tuple of str
+        Ids that appeared.
+    """
+
+    t: float
+    kind: str
+    before: tuple[str, ...]
+    after: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class MotionStats:
+    """Cumulative counters of the motion safety rule.
+
+    Attributes
+    ----------
+    moves : int
+        Perimeter motion steps attempted (non-static models).
+    shrunk : int
+        Steps applied only partially (halved) to keep the ring simple.
+    rejected : int
+        Steps not applied at all (the perimeter stayed put for that step).
+    """
+
+    moves: int = 0
+    shrunk: int = 0
+    rejected: int = 0
+
+
+def _finite(name: str, value: float, *, positive: bool = False) -> float:
+    v = float(value)
+    if not np.isfinite(v) or v < 0 or (positive and v == 0):
+        bound = "> 0" if positive else ">= 0"
+        raise InputError(name, f"must be a finite number {bound}, got {value!r}")
+    return v
+
+
+class PerimeterSet:
+    """All perimeters of a scene, moved, refitted, merged and split over time.
+
+    Parameters
+    ----------
+    perimeters : sequence of Perimeter
+        Initial perimeters, unique names; none may lie totally inside another
+        (Sec. 3.1.1).
+    motions : mapping of name to MotionModel, optional
+        Motion of each perimeter; missing names are static.
+    merge_distance : float
+        Merge threshold (the robot's circumscribing diameter), ``<= split_delta``
+        so that a fresh split is not merged back at once.
+    split_delta : float
+        Gap threshold delta of the split.
+    fov_area : float
+        Field-of-view area lambda: both pieces of a split must exceed it.
+    seed : int
+        Seed of the random generator passed to the motion models.
+    fill_spacing : float, optional
+        Spacing of intermediate samples on edges created by merges and
+        splits (default ``split_delta / 2``).
+    min_sample_distance : float
+        Minimum distance between two samples after a motion step.
+    max_halvings : int
+        How often an unsafe motion step is halved before it is rejected.
+
+    Raises
+    ------
+    InputError
+        Bad thresholds, duplicate names, unknown motion keys.
+    PerimeterError
+        A perimeter lies totally inside another.
+    """
+
+    def __init__(
+        self,
+        perimeters: Sequence[Perimeter],
+        *,
+        motions: Mapping[str, MotionModel] | None = None,
+        merge_distance: float,
+        split_delta: float,
+        fov_area: float,
+        seed: int = 0,
+        fill_spacing: float | None = None,
+        min_sample_distance: float = 1e-6,
+        max_halvings: int = 4,
+    ) -> None:
+        pers = list(perimeters)
+        if not pers or not all(isinstance(p, Perimeter) for p in pers):
+            raise InputError("perimeters", "must be a non-empty sequence of Perimeter objects")
+        names = [p.name for p in pers]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise InputError("perimeters", f"duplicate names {dup}")
+        self.merge_distance = _finite("merge_distance", merge_distance)
+        self.split_delta = _finite("split_delta", split_delta, positive=True)
+        self.fov_area = _finite("fov_area", fov_area)
+        if self.merge_distance > self.split_delta:
+            raise InputError(
+                "merge_distance",
+                f"({self.merge_distance}) must not exceed split_delta ({self.split_delta}): "
+                "the pieces of a split would merge back at once",
+            )
+        fs = 0.5 * self.split_delta if fill_spacing is None else float(fill_spacing)
+        if not 0 < fs <= self.split_delta:
+            raise InputError("fill_spacing", f"must be in (0, split_delta], got {fill_spacing!r}")
+        self.fill_spacing = fs
+        self.min_sample_distance = _finite("min_sample_distance", min_sample_distance)
+        self.max_halvings = int(max_halvings)
+        motions = dict(motions or {})
+        unknown = sorted(set(motions) - set(names))
+        if unknown:
+            raise InputError("motions", f"names {unknown} are not perimeters of the set")
+        for k, m in motions.items():
+            if not isinstance(m, MotionModel):
+                raise InputError(f"motions[{k!r}]", "must be a MotionModel")
+        self._check_containment(pers)
+        self._perimeters: dict[str, Perimeter] = {p.name: p for p in pers}
+        self._motions: dict[str, MotionModel] = {n: motions.get(n, StaticMotion()) for n in names}
+        self._used = set(names)
+        self._rng = np.random.default_rng(seed)
+        self._t = 0.0
+        self._events: list[PerimeterEvent] = []
+        self._stats = MotionStats()
+
+    @staticmethod
+    def _check_containment(pers: Sequence[Perimeter]) -> None:
+        polys = [p.polygon for p in pers]
+        tree = shapely.STRtree(polys)
+        inner, outer = tree.query(polys, predicate="within")
+        for i, j in zip(inner.tolist(), outer.tolist(), strict=True):
+            if i != j:
+                raise PerimeterError(
+                    pers[i].name,
+                    f"lies totally inside perimeter {pers[j].name!r} (Sec. 3.1.1 forbids it)",
+                )
+
+    # ----------------------------------------------------------- properties
+    @property
+    def perimeters(self) -> Mapping[str, Perimeter]:
+        """Read-only view id -> Perimeter, in set order."""
+        return MappingProxyType(self._perimeters)
+
+    @property
+    def motions(self) -> Mapping[str, MotionModel]:
+        """Read-only view id -> MotionModel."""
+        return MappingProxyType(self._motions)
+
+    @property
+    def t(self) -> float:
+        """Current time (s)."""
+        return self._t
+
+    @property
+    def events(self) -> tuple[PerimeterEvent, ...]:
+        """All events so far."""
+        return tuple(self._events)
+
+    @property
+    def motion_stats(self) -> MotionStats:
+        """Counters of shrunk and rejected motion steps."""
+        return self._stats
+
+    @property
+    def max_boundary_speed(self) -> float:
+        """Largest knot-sample speed bound of the current models (for Eq. 3.2)."""
+        return max((m.max_speed for m in self._motions.values()), default=0.0)
+
+    def __repr__(self) -> str:
+        return f"PerimeterSet(t={self._t:g}, perimeters={list(self._perimeters)})"
+
+    def _unique(self, name: str) -> str:
+        cand, k = name, 2
+        while cand in self._used:
+            cand = f"{name}~{k}"
+            k += 1
+        self._used.add(cand)
+        return cand
+
+    def nearest(self, point, *, among: Sequence[str] | None = None) -> tuple[str, ClosestPoint]:
+        """The perimeter (id and closest point) nearest to ``point`` among ``among``.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> s = pc.PerimeterSet([pc.Perimeter(pc.circle(n=30), name="A", degree=3)],
+        ...                     merge_distance=0.1, split_delta=0.5, fov_area=0.1)
+        >>> s.nearest([2.0, 0.0])[0]
+        'A'
+        """
+        ids = list(self._perimeters) if among is None else list(among)
+        if not ids:
+            raise InputError("among", "is empty")
+        best = None
+        for name in ids:
+            if name not in self._perimeters:
+                raise InputError("among", f"{name!r} is not a current perimeter")
+            cp = self._perimeters[name].closest_point(np.asarray(point, dtype=float))
+            if best is None or float(cp.distance) < float(best[1].distance):
+                best = (name, cp)
+        return best
+
+    # ----------------------------------------------------------------- step
+    def step(self, dt: float) -> tuple[PerimeterEvent, ...]:
+        """Advance time by ``dt`` (move, refit, merge, split); returns this step's events.
+
+        ``dt = 0`` only applies merges and splits (e.g. to settle the input).
+        """
+        dt = _finite("dt", dt)
+        t0 = self._t
+        moves = shrunk = rejected = 0
+        for name, per in list(self._perimeters.items()):
+            model = self._motions[name]
+            if model.is_static or dt == 0:
+                continue
+            d = model.displace(per.samples, t0, dt, self._rng)
+            moves += 1
+            st = safe_displacement(
+                per.samples,
+                d,
+                min_distance=self.min_sample_distance,
+                max_halvings=self.max_halvings,
+            )
+            shrunk += st.shrunk
+            rejected += st.rejected
+            if st.scale > 0 and np.any(d):
+                self._perimeters[name] = per.refit(st.samples)
+        self._stats = MotionStats(
+            self._stats.moves + moves, self._stats.shrunk + shrunk, self._stats.rejected + rejected
+        )
+        self._t = t0 + dt
+        events = self._merge() + self._split()
+        self._events.extend(events)
+        return events
+
+    def _replace(self, old: Sequence[str], new: Sequence[tuple[Perimeter, MotionModel]]) -> None:
+        """Replace ids ``old`` by ``new`` at the position of ``old[0]``."""
+        items = []
+        for name, per in self._perimeters.items():
+            if name == old[0]:
+                items.extend((p.name, p) for p, _ in new)
+            elif name not in old:
+                items.append((name, per))
+        motions = {n: m for n, m in self._motions.items() if n not in old}
+        motions.update({p.name: m for p, m in new})
+        self._perimeters = dict(items)
+        self._motions = {n: motions[n] for n in self._perimeters}
+
+    def _merge(self) -> tuple[PerimeterEvent, ...]:
+        pers = list(self._perimeters.values())
+        groups = merge_groups(pers, merge_distance=self.merge_distance)
+        events = []
+        for g in groups:
+            members = [pers[k] for k in g]
+            names = tuple(p.name for p in members)
+            label = self._unique(merge_name(names))
+            res = merge_samples(
+                members, merge_distance=self.merge_distance, fill_spacing=self.fill_spacing
+            )
+            first = members[0]
+            merged = Perimeter(
+                res.samples, name=label, degree=first.degree, n_calculated=first.n_calculated
+            )
+            big = max(members, key=lambda p: p.area)
+            self._replace(names, [(merged, self._motions[big.name])])
+            events.append(PerimeterEvent(self._t, "merge", names, (label,)))
+        return tuple(events)
+
+    def _split(self) -> tuple[PerimeterEvent, ...]:
+        events = []
+        for name, per in list(self._perimeters.items()):
+            pieces = split_samples(
+                per.samples,
+                delta=self.split_delta,
+                min_area=self.fov_area,
+                fill_spacing=self.fill_spacing,
+                min_samples=max(per.degree + 1, 3),
+            )
+            if len(pieces) == 1:
+                continue
+            model = self._motions[name]
+            new = [
+                Perimeter(
+                    q,
+                    name=self._unique(split_name(name, k)),
+                    degree=per.degree,
+                    n_calculated=per.n_calculated,
+                )
+                for k, q in enumerate(pieces)
+            ]
+            self._replace((name,), [(p, model) for p in new])
+            events.append(PerimeterEvent(self._t, "split", (name,), tuple(p.name for p in new)))
+        return tuple(events)
+
+    def plot(self, ax=None, **kwargs):
+        """Plot all perimeters; returns the matplotlib Axes.
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> import perimctl as pc
+        >>> s = pc.PerimeterSet([pc.Perimeter(pc.circle(n=30), name="A", degree=3)],
+        ...                     merge_distance=0.1, split_delta=0.5, fov_area=0.1)
+        >>> ax = s.plot()
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        for per in self._perimeters.values():
+            per.plot(ax, **kwargs)
+        ax.set_title(f"t = {self._t:g} s")
+        return ax

@@ -1,0 +1,477 @@
+"""Motion models for the knot samples of a dynamic perimeter (thesis Sec. 3.1.4, Eq. 3.2).
+
+A :class:`MotionModel` maps the current knot samples of one perimeter to their
+**displacement** over ``[t, t + dt]``::
+
+    delta = model.displace(samples, t, dt, rng)     # (n, 2) -> (n, 2)
+
+It works for any sample count (merged and split perimeters change counts), is
+stateless (everything it needs comes from the samples, the time and the
+random generator the owning :class:`~perimctl.PerimeterSet` seeds), and is
+composable: :class:`ComposedMotion` adds the displacements of several models
+computed from the same samples (superposition of velocities) and
+:class:`NoisyMotion` adds seeded Gaussian noise. ``a + b`` composes.
+
+Every model reports ``max_speed`` (an upper bound on a knot sample's speed,
+``inf`` when unbounded, e.g. Gaussian noise) so the assumption of Eq. 3.2
+(boundary much slower than the robots) can be checked before a run.
+
+Geometric safety (no self-intersection, no duplicate samples) is enforced by
+:func:`safe_displacement`, used by the perimeter set: a step that would break
+the ring is halved up to ``max_halvings`` times and, if still bad, the
+perimeter does not move during that step; the set counts both cases.
+
+Examples
+--------
+>>> import numpy as np
+>>> import perimctl as pc
+>>> rng = np.random.default_rng(0)
+>>> m = pc.RadialMotion(rate=0.1) + pc.StaticMotion()
+>>> d = m.displace(pc.circle(n=8, radius=2.0), t=0.0, dt=1.0, rng=rng)
+>>> np.round(np.linalg.norm(d, axis=1), 12).tolist() == [0.1] * 8
+True
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike
+from scipy.ndimage import gaussian_filter1d
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+
+__all__ = [
+    "ComposedMotion",
+    "MorphMotion",
+    "MotionModel",
+    "MotionStep",
+    "NoisyMotion",
+    "RadialMotion",
+    "RandomWalkMotion",
+    "StaticMotion",
+    "centroid",
+    "safe_displacement",
+]
+
+
+def centroid(samples: np.ndarray) -> np.ndarray:
+    """Area centroid of the sample polygon (falls back to the mean if degenerate).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.centroid(pc.circle(n=12, center=(1.0, -2.0))).round(12).tolist()
+    [1.0, -2.0]
+    """
+    p = np.asarray(samples, dtype=float)
+    x, y = p[:, 0], p[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    a = 0.5 * cr.sum()
+    if abs(a) <= 1e-300:
+        return p.mean(axis=0)
+    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (6.0 * a)
+
+
+def _check_point(name: str, value: ArrayLike) -> None:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (2,) or not np.isfinite(v).all():
+        raise InputError(name, f"must be 2 finite numbers, got {value!r}")
+
+
+class MotionModel(ABC):
+    """Protocol of a knot-sample motion model (see the module docstring)."""
+
+    @abstractmethod
+    def displace(
+        self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
+    ) -> np.ndarray:
+        """Displacement ``(n, 2)`` of the ``(n, 2)`` samples over ``[t, t + dt]``."""
+
+    @property
+    def max_speed(self) -> float:
+        """Upper bound of a knot sample's speed (m/s); ``inf`` if unbounded."""
+        return float("inf")
+
+    @property
+    def is_static(self) -> bool:
+        """True when the model never moves a sample (the set then skips the refit)."""
+        return False
+
+    def __add__(self, other: MotionModel) -> ComposedMotion:
+        if not isinstance(other, MotionModel):
+            return NotImplemented
+        return ComposedMotion((self, other))
+
+
+@dataclass(frozen=True)
+class StaticMotion(MotionModel):
+    """Samples do not move.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> pc.StaticMotion().displace(np.ones((3, 2)), 0.0, 1.0, None).tolist()
+    [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]
+    """
+
+    def displace(self, samples, t, dt, rng):
+        return np.zeros_like(np.asarray(samples, dtype=float))
+
+    @property
+    def max_speed(self) -> float:
+        return 0.0
+
+    @property
+    def is_static(self) -> bool:
+        return True
+
+
+@dataclass(frozen=True)
+class ComposedMotion(MotionModel):
+    """Sum of the displacements of several models (all from the same samples).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> m = pc.ComposedMotion((pc.RadialMotion(rate=0.1), pc.RadialMotion(rate=0.2)))
+    >>> round(m.max_speed, 12)
+    0.3
+    """
+
+    models: tuple[MotionModel, ...]
+
+    def __post_init__(self) -> None:
+        if not all(isinstance(m, MotionModel) for m in self.models):
+            raise InputError("ComposedMotion.models", "must all be MotionModel instances")
+
+    def displace(self, samples, t, dt, rng):
+        d = np.zeros_like(np.asarray(samples, dtype=float))
+        for m in self.models:
+            d = d + m.displace(samples, t, dt, rng)
+        return d
+
+    @property
+    def max_speed(self) -> float:
+        return float(sum(m.max_speed for m in self.models))
+
+    @property
+    def is_static(self) -> bool:
+        return all(m.is_static for m in self.models)
+
+
+@dataclass(frozen=True)
+class NoisyMotion(MotionModel):
+    """A model plus additive isotropic Gaussian noise of ``sigma`` metres per
+    ``sqrt(second)`` (a Brownian increment, std ``sigma sqrt(dt)`` per axis).
+
+    The noise can be smoothed along the ring over ``smooth`` samples (a
+    Gaussian kernel, periodic) so neighbouring samples move coherently.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> m = pc.NoisyMotion(pc.StaticMotion(), sigma=0.01)
+    >>> a = m.displace(pc.circle(n=10), 0.0, 1.0, np.random.default_rng(1))
+    >>> b = m.displace(pc.circle(n=10), 0.0, 1.0, np.random.default_rng(1))
+    >>> bool(np.array_equal(a, b)), m.max_speed
+    (True, inf)
+    """
+
+    model: MotionModel
+    sigma: float
+    smooth: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.sigma) and self.sigma >= 0):
+            raise InputError("NoisyMotion.sigma", f"must be >= 0, got {self.sigma!r}")
+
+    def displace(self, samples, t, dt, rng):
+        p = np.asarray(samples, dtype=float)
+        noise = rng.normal(scale=self.sigma * np.sqrt(dt), size=p.shape)
+        if self.smooth > 0:
+            noise = gaussian_filter1d(noise, self.smooth, axis=0, mode="wrap")
+        return self.model.displace(p, t, dt, rng) + noise
+
+    @property
+    def max_speed(self) -> float:
+        return float("inf") if self.sigma > 0 else self.model.max_speed
+
+
+@dataclass(frozen=True)
+class RandomWalkMotion(MotionModel):
+    """Bounded-speed random walk: each sample moves at most ``speed * dt`` per step.
+
+    Random steps are drawn uniformly in the disc of radius ``speed * dt``,
+    optionally smoothed along the ring over ``smooth`` samples (periodic
+    Gaussian kernel) and rescaled so that no step exceeds ``speed * dt``: the
+    per-sample speed bound of Eq. 3.2 holds by construction.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> m = pc.RandomWalkMotion(speed=0.05, smooth=2.0)
+    >>> d = m.displace(pc.circle(n=50), 0.0, 0.1, np.random.default_rng(0))
+    >>> bool(np.linalg.norm(d, axis=1).max() <= 0.005 + 1e-15)
+    True
+    """
+
+    speed: float
+    smooth: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.speed) and self.speed >= 0):
+            raise InputError("RandomWalkMotion.speed", f"must be >= 0, got {self.speed!r}")
+
+    def displace(self, samples, t, dt, rng):
+        p = np.asarray(samples, dtype=float)
+        n = p.shape[0]
+        ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
+        rad = np.sqrt(rng.uniform(0.0, 1.0, size=n))
+        d = (self.speed * dt * rad)[:, None] * np.c_[np.cos(ang), np.sin(ang)]
+        if self.smooth > 0:
+            d = gaussian_filter1d(d, self.smooth, axis=0, mode="wrap")
+            m = np.linalg.norm(d, axis=1).max()
+            if m > 0:
+                d = d * (self.speed * dt / m)
+        return d
+
+    @property
+    def max_speed(self) -> float:
+        return float(self.speed)
+
+
+@dataclass(frozen=True)
+class RadialMotion(MotionModel):
+    """Radial expansion (``rate > 0``) or shrinking (``rate < 0``) about a centre.
+
+    Each sample moves along the ray from the centre (``center=None``: the
+    current area centroid of the samples, so merged or split children expand
+    about their own centroid) at ``|rate|`` m/s, during ``[start, stop)``
+    (``stop=None``: forever), and stops once its distance to the centre passes
+    ``stop_radius`` (beyond it when expanding, below it when shrinking).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> m = pc.RadialMotion(rate=-0.5, stop_radius=0.8)
+    >>> p = pc.circle(n=6, radius=1.0)
+    >>> np.round(np.linalg.norm(p + m.displace(p, 0.0, 1.0, None), axis=1), 12).tolist()
+    [0.8, 0.8, 0.8, 0.8, 0.8, 0.8]
+    """
+
+    rate: float
+    center: tuple[float, float] | None = None
+    start: float = 0.0
+    stop: float | None = None
+    stop_radius: float | None = None
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.rate):
+            raise InputError("RadialMotion.rate", f"must be finite, got {self.rate!r}")
+        if self.stop_radius is not None and not self.stop_radius > 0:
+            raise InputError("RadialMotion.stop_radius", "must be positive")
+        if self.center is not None:
+            _check_point("RadialMotion.center", self.center)
+
+    def _active_time(self, t: float, dt: float) -> float:
+        lo = max(t, self.start)
+        hi = t + dt if self.stop is None else min(t + dt, self.stop)
+        return max(0.0, hi - lo)
+
+    def displace(self, samples, t, dt, rng):
+        p = np.asarray(samples, dtype=float)
+        c = centroid(p) if self.center is None else np.asarray(self.center, dtype=float)
+        v = p - c
+        r = np.linalg.norm(v, axis=1)
+        u = np.divide(v, r[:, None], out=np.zeros_like(v), where=r[:, None] > 0)
+        step = np.full(r.shape, self.rate * self._active_time(t, dt))
+        if self.stop_radius is not None:
+            if self.rate > 0:
+                step = np.clip(np.minimum(step, self.stop_radius - r), 0.0, None)
+            else:
+                step = np.clip(np.maximum(step, self.stop_radius - r), None, 0.0)
+        return u * step[:, None]
+
+    @property
+    def max_speed(self) -> float:
+        return abs(float(self.rate))
+
+    @property
+    def is_static(self) -> bool:
+        return self.rate == 0
+
+
+def _ray_polygon_radius(poly: np.ndarray, c: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Distance from ``c`` along direction ``theta`` to the far crossing of a closed
+    polygon (exact ray-segment intersections, vectorised)."""
+    a = poly - c
+    b = np.roll(a, -1, axis=0)
+    d = np.c_[np.cos(theta), np.sin(theta)]  # (m, 2)
+    e = b - a  # (k, 2)
+    # solve s d = a + w e for s >= 0, 0 <= w < 1
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+    num_s = a[None, :, 0] * e[None, :, 1] - a[None, :, 1] * e[None, :, 0]
+    num_w = a[None, :, 0] * d[:, None, 1] - a[None, :, 1] * d[:, None, 0]
+    ok = np.abs(den) > 1e-300
+    s = np.divide(num_s, den, out=np.full(den.shape, -1.0), where=ok)
+    w = np.divide(num_w, den, out=np.full(den.shape, -1.0), where=ok)
+    hit = ok & (s > 0) & (w >= 0) & (w < 1)
+    r = np.where(hit, s, -np.inf).max(axis=1)
+    if not np.isfinite(r).all():
+        raise InputError("MorphMotion.target", "polygon is not star-shaped about the centre")
+    return r
+
+
+@dataclass(frozen=True)
+class MorphMotion(MotionModel):
+    """Scripted morph of the samples toward a target shape during ``[start, end]``.
+
+    Each sample is matched to a target point by its **current polar angle**
+    ``theta`` about ``center``, and moves toward it so that it arrives at
+    ``end`` (linear interpolation of the remaining way): displacement
+    ``(q(theta) - p) * min(1, dt / (end - t))`` for ``t`` in the window. This
+    works for any sample count, so merged and split children keep morphing.
+
+    ``target`` may be
+
+    * a callable ``theta -> r`` (radii, shape ``(m,)``): the star-shaped curve
+      ``r(theta)`` about ``center`` (samples move radially);
+    * a callable ``theta -> points`` (shape ``(m, 2)``, relative to ``center``):
+      any target, e.g. two separate lobes to pinch a dumbbell into a split;
+    * an ``(k, 2)`` array: a polygon star-shaped about ``center``, converted
+      to ``r(theta)`` by exact ray intersection.
+
+    The speed bound ``max_speed`` is not known in closed form (``inf``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> m = pc.MorphMotion(lambda th: 2.0 + 0 * th, start=0.0, end=10.0)
+    >>> p = pc.circle(n=8)
+    >>> for k in range(10):
+    ...     p = p + m.displace(p, float(k), 1.0, None)
+    >>> bool(np.allclose(np.linalg.norm(p, axis=1), 2.0))
+    True
+    """
+
+    target: Callable[[np.ndarray], np.ndarray] | np.ndarray
+    center: tuple[float, float] = (0.0, 0.0)
+    start: float = 0.0
+    end: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.end > self.start:
+            raise InputError("MorphMotion.end", f"must be after start ({self.end} <= {self.start})")
+        _check_point("MorphMotion.center", self.center)
+        if not callable(self.target):
+            poly = np.asarray(self.target, dtype=float)
+            if poly.ndim != 2 or poly.shape[1] != 2 or poly.shape[0] < 3:
+                raise InputError("MorphMotion.target", "array must have shape (k >= 3, 2)")
+            object.__setattr__(self, "target", poly)
+
+    def target_points(self, theta: np.ndarray) -> np.ndarray:
+        """Target points (absolute) for polar angles ``theta`` about the centre."""
+        c = np.asarray(self.center, dtype=float)
+        theta = np.asarray(theta, dtype=float)
+        if callable(self.target):
+            q = np.asarray(self.target(theta), dtype=float)
+            if q.shape == theta.shape:
+                return c + q[:, None] * np.c_[np.cos(theta), np.sin(theta)]
+            if q.shape == (*theta.shape, 2):
+                return c + q
+            raise InputError("MorphMotion.target", f"returned shape {q.shape} for {theta.shape}")
+        r = _ray_polygon_radius(self.target, c, theta)
+        return c + r[:, None] * np.c_[np.cos(theta), np.sin(theta)]
+
+    def displace(self, samples, t, dt, rng):
+        p = np.asarray(samples, dtype=float)
+        if t + dt <= self.start or t >= self.end:
+            return np.zeros_like(p)
+        t0 = max(t, self.start)
+        frac = min(1.0, (t + dt - t0) / (self.end - t0))
+        c = np.asarray(self.center, dtype=float)
+        theta = np.arctan2(p[:, 1] - c[1], p[:, 0] - c[0])
+        return (self.target_points(theta) - p) * frac
+
+
+@dataclass(frozen=True)
+class MotionStep:
+    """Outcome of :func:`safe_displacement`.
+
+    Attributes
+    ----------
+    samples : ndarray, shape (n, 2)
+        The new samples (the old ones if the step was rejected).
+    scale : float
+        Fraction of the proposed displacement that was applied (1, 1/2, ... or 0).
+    """
+
+    samples: np.ndarray
+    scale: float
+
+    @property
+    def shrunk(self) -> bool:
+        """The step was applied only partially (0 < scale < 1)."""
+        return 0.0 < self.scale < 1.0
+
+    @property
+    def rejected(self) -> bool:
+        """The step was rejected entirely (the samples did not move)."""
+        return self.scale == 0.0
+
+
+def _ring_ok(p: np.ndarray, min_distance: float) -> bool:
+    if not np.isfinite(p).all():
+        return False
+    if len(cKDTree(p).query_pairs(min_distance, output_type="ndarray")):
+        return False
+    ring = shapely.LinearRing(p)
+    return bool(ring.is_simple) and abs(shapely.Polygon(ring).area) > 0
+
+
+def safe_displacement(
+    samples: np.ndarray,
+    displacement: np.ndarray,
+    *,
+    min_distance: float,
+    max_halvings: int = 4,
+) -> MotionStep:
+    """Apply a displacement unless it would break the sample ring.
+
+    The step is accepted when the moved ring is simple (no self-intersection)
+    and no two samples are closer than ``min_distance``; otherwise it is
+    halved up to ``max_halvings`` times, and rejected (samples unchanged) if
+    no fraction is safe. The current ring is assumed valid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    >>> d = np.zeros_like(p); d[1] = [-0.5, 1.5]           # would cross the ring
+    >>> pc.safe_displacement(p, d, min_distance=1e-9).scale
+    0.5
+    """
+    p = np.asarray(samples, dtype=float)
+    d = np.asarray(displacement, dtype=float)
+    if not d.any():
+        return MotionStep(p, 1.0)
+    scale = 1.0
+    for _ in range(max_halvings + 1):
+        q = p + scale * d
+        if _ring_ok(q, min_distance):
+            return MotionStep(q, scale)
+        scale *= 0.5
+    return MotionStep(p, 0.0)
