@@ -6,9 +6,10 @@ entry-point distances ``(R, P)``); thin adapters take robot positions and
 perimeter objects (:class:`PerimeterLike`).
 """
 
-from . import assign, efficiency, greedy, optimal, reallocation
+from . import assign, efficiency, exits, greedy, optimal, reallocation
 from .assign import *  # noqa: F403
 from .efficiency import *  # noqa: F403
+from .exits import *  # noqa: F403
 from .greedy import *  # noqa: F403
 from .optimal import *  # noqa: F403
 from .reallocation import *  # noqa: F403
@@ -19,4 +20,5 @@ __all__: list[str] = [
     *optimal.__all__,
     *assign.__all__,
     *reallocation.__all__,
+    *exits.__all__,
 ]

@@ -1,0 +1,229 @@
+"""Exit points, visited samples, Eq. 3.27 and the Experiment 3 swap sequence."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+from scipy.spatial.distance import cdist
+
+import perimctl as pc
+from perimctl.allocation.testing import AnalyticCircle as C
+
+
+def _pieces():
+    # Experiment 3 after the split: a smaller left piece, a larger right piece, 0.3 m apart
+    return C("L", (-1.2, 0.0), 1.0, n_knots=24), C("R", (1.6, 0.0), 1.5, n_knots=36)
+
+
+# -- exit points ------------------------------------------------------------------------------
+
+
+def test_exit_points_of_two_circles():
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    (e,) = t.pairs
+    assert (e.perimeter_a, e.index_a, e.perimeter_b, e.index_b) == ("L", 0, "R", 18)
+    assert_allclose(e.distance, 0.3, atol=1e-12)
+    assert_allclose(t.coordinates([L, R])[0], [[-0.2, 0.0], [0.1, 0.0]], atol=1e-12)
+    assert e.other("L") == "R" and t.exits_at("R", 18) == (e,) and t.exits_at("R", 17) == ()
+    assert t.between("R", "L") is e
+
+
+def test_three_perimeters_give_three_pairs_matching_brute_force():
+    pers = [C("a", (0, 0), 1.0, 20), C("b", (3.5, 0.5), 1.2, 30), C("c", (1.0, 4.0), 0.8, 16)]
+    t = pc.exit_points(pers)
+    assert [(e.perimeter_a, e.perimeter_b) for e in t.pairs] == [("a", "b"), ("a", "c"), ("b", "c")]
+    for e in t.pairs:
+        sa = next(p for p in pers if p.name == e.perimeter_a).samples
+        sb = next(p for p in pers if p.name == e.perimeter_b).samples
+        D = cdist(sa, sb)
+        assert_allclose(e.distance, D.min(), rtol=1e-12)
+        assert_allclose(D[e.index_a, e.index_b], D.min(), rtol=1e-12)
+    assert len(t.of("b")) == 2
+
+
+def test_coordinates_follow_the_deformation_and_refuse_new_knot_vectors():
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    # same knot count, perimeters moved and rotated: stored indices still used
+    L2 = C("L", (-1.5, 0.3), 1.1, n_knots=24, phase=0.01)
+    R2 = C("R", (1.9, -0.2), 1.4, n_knots=36, phase=-0.02)
+    xy = t.coordinates([L2, R2])
+    assert_allclose(xy[0], [L2.samples[0], R2.samples[18]], atol=1e-12)
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'R': has 30 knot samples.*for 36"):
+        t.coordinates([L2, C("R", (1.9, 0), 1.4, n_knots=30)])
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'R': is gone; recompute"):
+        t.coordinates([L2])
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'Q': is not in this exit-point"):
+        t.of("Q")
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    a=st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=1, max_size=30),
+    b=st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=1, max_size=30),
+)
+def test_closest_sample_pair_is_the_global_minimum(a, b):
+    i, j, dist = pc.closest_sample_pair(a, b)
+    D = cdist(np.array(a), np.array(b))
+    assert_allclose(dist, D.min(), rtol=1e-12, atol=1e-12)
+    assert_allclose(D[i, j], D.min(), rtol=1e-12, atol=1e-12)
+
+
+def test_real_perimeters_if_available():
+    Perimeter = getattr(pc, "Perimeter", None)
+    if Perimeter is None:
+        pytest.skip("perimctl.Perimeter not available yet")
+    L = Perimeter(pc.circle(n=24, radius=1.0, center=(-1.2, 0.0)), name="L", degree=3)
+    R = Perimeter(pc.circle(n=36, radius=1.5, center=(1.6, 0.0)), name="R", degree=3)
+    t = pc.exit_points([L, R])
+    (e,) = t.pairs
+    assert_allclose(e.distance, 0.3, atol=1e-9)
+    assert_allclose(t.coordinates([L, R])[0], [L.samples[e.index_a], R.samples[e.index_b]])
+
+
+# -- visited samples and Eq. 3.27 ---------------------------------------------------------------
+
+
+def test_visiting_marks_the_arc_and_a_full_lap_resets():
+    v = pc.VisitedSamples.start("A", 8, index=6)
+    v = v.advance(1)  # 6, 7, 0, 1
+    assert v.visited_indices == (0, 1, 6, 7) and v.last == 1
+    v = v.advance(5)  # 1..5 -> all visited -> lap
+    assert v.laps == 1 and v.visited_indices == (5,)
+    back = v.advance(4)  # one step backwards (7 forward steps > max_jump): only 4 marked
+    assert back.visited_indices == (4, 5)
+    cw = v.advance(3, direction=-1)  # clockwise 5, 4, 3
+    assert cw.visited_indices == (3, 4, 5)
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'A': has no knot sample 8"):
+        v.advance(8)
+    assert not v.mask.flags.writeable
+
+
+def test_unvisited_length_arc_form_and_printed_form():
+    c = C("A", radius=1.0, n_knots=8)
+    seg = 2 * np.pi / 8
+    chord = lambda k: 2 * np.sin(k * np.pi / 8)  # noqa: E731
+    v = pc.VisitedSamples.start("A", 8, index=0).advance(2)  # 0, 1, 2 contiguous
+    assert_allclose(v.unvisited_length(c), 2 * np.pi - 2 * seg, rtol=1e-12)
+    assert_allclose(v.unvisited_length(c, rule="printed"), c.polyline_length - 2 * chord(1))
+    # non-contiguous {0, 1, 4}: the arc form counts only 0-1; printed also the 1-4 jump
+    gap = pc.VisitedSamples("A", np.isin(np.arange(8), [0, 1, 4]), last=4)
+    assert_allclose(gap.unvisited_length(c), 2 * np.pi - seg, rtol=1e-12)
+    printed = gap.unvisited_length(c, rule="printed")
+    assert_allclose(printed, c.polyline_length - chord(1) - chord(3), rtol=1e-12)
+    assert printed < gap.unvisited_length(c) - 1.0  # the jump (1.85 m) is wrongly subtracted
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'B': is not the tracked 'A'"):
+        v.unvisited_length(C("B", n_knots=8))
+    with pytest.raises(pc.AllocationError, match=r"has 6 knot samples, the visited set has 8"):
+        v.unvisited_length(C("A", n_knots=6))
+
+
+def test_unvisited_length_pure_function():
+    assert pc.unvisited_length([1.0] * 6, [1, 1, 1, 0, 1, 0]) == 4.0
+    assert pc.unvisited_length([1.0] * 4, [1, 1, 1, 1]) == 0.0
+    assert pc.unvisited_length([2.0, 1.0], [1, 0], total=3.0) == 3.0
+    with pytest.raises(pc.AllocationError, match=r"visited: must have the shape"):
+        pc.unvisited_length([1.0, 1.0], [1, 0, 1])
+
+
+# -- swap decision --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("Lu", [0.0, 0.5, 3.0, 6.0])
+def test_own_value_does_not_depend_on_the_unvisited_length(Lu):
+    d = pc.swap_decision(Lu, 10.0, 1.0, n_own=2, n_other=0, v_max=0.5)
+    assert d.own_efficiency == 0.5 / 2  # t_t = 0: v / N, whatever L_unvisited is
+    assert_allclose(d.other_efficiency, 0.5 * 10 / 11, rtol=1e-14)
+    assert d.swap
+
+
+@pytest.mark.parametrize(
+    ("n_own", "n_other", "team", "swap"),
+    [
+        (3, 1, "shared", True),
+        (2, 2, "shared", False),
+        (4, 0, "shared", True),
+        (1, 3, "shared", False),
+        (3, 1, "printed", False),  # printed: C_e grows with N, the crowded side keeps robots
+        (1, 3, "printed", True),  # ... and the lone robot joins the crowd
+    ],
+)
+def test_swap_rule_by_team_sizes(n_own, n_other, team, swap):
+    d = pc.swap_decision(4.0, 3 * np.pi, 0.3, n_own=n_own, n_other=n_other, v_max=0.5, team=team)
+    assert d.swap is swap
+
+
+def test_swap_decision_bad_input():
+    with pytest.raises(pc.AllocationError, match=r"n_own: must be an integer >= 1"):
+        pc.swap_decision(1.0, 2.0, 0.1, n_own=0, n_other=0, v_max=1.0)
+    with pytest.raises(pc.AllocationError, match=r"n_other: must be an integer >= 0"):
+        pc.swap_decision(1.0, 2.0, 0.1, n_own=1, n_other=-1, v_max=1.0)
+    with pytest.raises(pc.AllocationError, match=r"own_unvisited_length: must be finite"):
+        pc.swap_decision(np.nan, 2.0, 0.1, n_own=1, n_other=0, v_max=1.0)
+    with pytest.raises(pc.AllocationError, match=r"v_max: must be a finite positive"):
+        pc.swap_decision(1.0, 2.0, 0.1, n_own=1, n_other=0, v_max=-1.0)
+
+
+def test_decide_swap_only_at_exit_points():
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    v = pc.VisitedSamples.start("L", 24, index=5)
+    assert pc.decide_swap(v, L.samples[5], [L, R], t, {"L": 3, "R": 1}, v_max=0.5) is None
+    v0 = v.advance(0)
+    d = pc.decide_swap(v0, L.samples[0], [L, R], t, {"L": 3, "R": 1}, v_max=0.5)
+    assert d.swap and d.other_perimeter == "R" and d.entry_index == 18
+    assert_allclose(d.other_distance, 0.3, atol=1e-12)
+
+
+# -- Experiment 3: scripted swap sequence ---------------------------------------------------------
+
+
+def _run_experiment3(start, team, steps=240):
+    L, R = _pieces()
+    pers = [L, R]
+    by_id = {"L": L, "R": R}
+    table = pc.exit_points(pers)
+    robots = [pc.VisitedSamples.start(p, len(by_id[p].samples), index=i) for p, i in start]
+    history, swaps = [], []
+    for step in range(steps):
+        for k, v in enumerate(robots):
+            v = robots[k] = v.advance((v.last + 1) % v.n_samples)  # one knot CCW per step
+            counts = Counter(r.perimeter for r in robots)
+            pos = by_id[v.perimeter].samples[v.last]
+            dec = pc.decide_swap(v, pos, pers, table, dict(counts), v_max=0.5, team=team)
+            if dec is not None and dec.swap:
+                n_new = len(by_id[dec.other_perimeter].samples)
+                v = pc.VisitedSamples.start(dec.other_perimeter, n_new, index=dec.entry_index)
+                swaps.append((step, k, dec.own_perimeter, dec.other_perimeter))
+            robots[k] = v
+        history.append(Counter(r.perimeter for r in robots))
+    return history, swaps
+
+
+@pytest.mark.parametrize(
+    "start",
+    [
+        [("L", 3), ("L", 11), ("L", 19), ("R", 5)],  # three on the left piece, one on the right
+        [("R", 2), ("R", 11), ("R", 20), ("R", 29)],  # all four on the right piece
+        [("L", 1), ("L", 7), ("L", 13), ("L", 20)],  # all four on the left piece
+    ],
+)
+def test_experiment_3_robots_end_two_per_piece(start):
+    history, swaps = _run_experiment3(start, "shared")
+    assert history[-1] == Counter({"L": 2, "R": 2})
+    # it settles: no swap in the last 3/4 of the run, and never more than needed
+    assert all(h == Counter({"L": 2, "R": 2}) for h in history[60:])
+    n_left = sum(p == "L" for p, _ in start)
+    assert len(swaps) == abs(n_left - 2)
+
+
+def test_experiment_3_with_printed_eq_3_7_everybody_crowds_one_piece():
+    history, swaps = _run_experiment3([("L", 3), ("L", 11), ("L", 19), ("R", 5)], "printed")
+    assert history[-1] == Counter({"L": 4})
+    assert swaps and swaps[0][2:] == ("R", "L")
