@@ -140,8 +140,7 @@ def test_experiment_7_list_order_makes_an_on_curve_robot_leave():
     a = pc.greedy_allocation(L, d, v_max=0.5, method="list", perimeter_ids=["M", "A", "B"])
     # Algorithm 5 as printed: green (second in the list) grabs a free piece although
     # black already sits on A: two robots move instead of one
-    moved = sum(x != y for x, y in zip(a.assignment, ("M", "M", "B", "A"), strict=True))
-    assert moved >= 2
+    assert a.assignment == ("M", "B", "A", "A")  # green -> B, blue -> A next to black
     assert a.uncovered == ()
 
 
