@@ -155,3 +155,43 @@ def test_optimal_rerun_and_errors():
         )
     with pytest.raises(pc.AllocationError, match=r"v_max: must be a finite positive"):
         pc.reallocate_arrays(prev, [5.0], [[0.0], [1.0]], v_max=0.0, perimeter_ids=["P0"])
+
+
+def test_real_merge_event_from_the_perimeter_set():
+    if not hasattr(pc, "PerimeterSet"):
+        pytest.skip("perimctl.PerimeterSet not available yet")
+    a = pc.Perimeter(pc.circle(n=40, center=(-1.5, 0.0)), name="A", degree=3)
+    b = pc.Perimeter(pc.circle(n=40, center=(1.5, 0.0)), name="B", degree=3)
+    c = pc.Perimeter(pc.circle(n=30, radius=0.8, center=(0.0, 5.0)), name="C", degree=3)
+    grow = pc.RadialMotion(rate=0.1, stop_radius=1.45)
+    s = pc.PerimeterSet(
+        [a, b, c],
+        motions={"A": grow, "B": grow},
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    robots = np.array([[-2.5, 0.0], [2.5, 0.0], [0.0, 4.2], [0.0, 3.0]])
+    ids = ["red", "green", "blue", "black"]
+    prev = pc.allocate_robots(robots, list(s.perimeters.values()), v_max=0.5, robot_ids=ids)
+    assert prev.assignment == ("A", "B", "C", "C")
+    table = pc.exit_points(list(s.perimeters.values()))
+    events = [e for _ in range(45) for e in s.step(0.1)]
+    assert [(e.kind, e.before, e.after) for e in events] == [("merge", ("A", "B"), ("A+B",))]
+    pers = list(s.perimeters.values())
+    r = pc.reallocate(prev, robots, pers, events, v_max=0.5)
+    assert r.robot_successor == ("A+B", "A+B", "C", "C")
+    assert r.outcomes[:3] == (SAME, SAME, SAME)
+    # printed Eq. 3.7: the merged perimeter has two robots, so it attracts black (C_e ~ N)
+    assert r.allocation.assignment[3] == "A+B" and r.outcome_of("black") is DIFF
+    # the per-robot share keeps black on C
+    shared = pc.reallocate(prev, robots, pers, events, v_max=0.5, team="shared")
+    assert shared.allocation.assignment == ("A+B", "A+B", "C", "C")
+    # ... but the merged perimeter now beats C in black's visiting order (C, A, B -> A+B, C)
+    assert shared.allocation.visiting_order[3] == ("A+B", "C")
+    assert shared.outcome_of("black") is ORDER
+    # exit points must be recomputed after the merge
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'A': is gone; recompute"):
+        table.coordinates(pers)
+    (e,) = pc.exit_points(pers).pairs
+    assert {e.perimeter_a, e.perimeter_b} == {"A+B", "C"}
