@@ -240,6 +240,7 @@ def avoid_collisions(
     w: ArrayLike,
     *,
     goals: ArrayLike | None = None,
+    parked: ArrayLike | None = None,
     robot: RobotParams,
     config: AvoidanceConfig,
     dt: float,
@@ -255,6 +256,10 @@ def avoid_collisions(
     goals : array_like, shape (R, 2), optional
         Each robot's goal point (reference point or entry point); a row of NaN means "no
         goal" (unassigned robot: zero attraction). None: no robot has a goal.
+    parked : array_like of bool, shape (R,), optional
+        Robots that must stand still (unassigned robots): their commands are forced to
+        ``v = w = 0`` and the others avoid them (the whole gap of a pair then goes to the
+        moving robot).
     robot : RobotParams
         Limits and radius.
     config : AvoidanceConfig
@@ -340,11 +345,17 @@ def avoid_collisions(
         if g.shape != (n_rob, 2):
             raise InputError("goals", f"must have shape ({n_rob}, 2), got {g.shape}")
     has_goal = np.all(np.isfinite(g), axis=1)
+    if parked is None:
+        still = np.zeros(n_rob, dtype=bool)
+    else:
+        still = np.asarray(parked, dtype=bool).reshape(-1)
+        if still.shape != (n_rob,):
+            raise InputError("parked", f"must have shape ({n_rob},), got {still.shape}")
 
     xy = p[:, :2]
     theta = p[:, 2]
     heading = np.column_stack((np.cos(theta), np.sin(theta)))
-    v, w = robot.saturate(v, w)
+    v, w = robot.saturate(np.where(still, 0.0, v), np.where(still, 0.0, w))
 
     reach = d_safe + 2.0 * robot.v_max * dt
     radius = max(config.distance, reach) * (1.0 + 1e-9)
@@ -353,6 +364,19 @@ def avoid_collisions(
     else:
         pairs = np.empty((0, 2), dtype=np.intp)
     pairs = pairs.reshape(-1, 2)
+    to_goal = np.where(has_goal[:, None], g - xy, 0.0)
+    if pairs.shape[0] == 0:  # nobody near anybody: nothing to do
+        gain = config.attraction_gain if config.resultant == "vector" else 1.0
+        return AvoidanceResult(
+            v=v,
+            w=w,
+            repulsion=np.zeros((n_rob, 2)),
+            resultant=gain * np.hypot(to_goal[:, 0], to_goal[:, 1]),
+            slowed=np.zeros(n_rob, dtype=bool),
+            limited=np.zeros(n_rob, dtype=bool),
+            pairs=pairs,
+            pair_distance=np.zeros(0),
+        )
     i, j = pairs[:, 0], pairs[:, 1]
     diff = xy[i] - xy[j]
     dist = np.hypot(diff[:, 0], diff[:, 1])
@@ -387,9 +411,10 @@ def avoid_collisions(
         np.maximum.at(takeover, i, lvl)
         np.maximum.at(takeover, j, lvl)
     v, w = robot.saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral)
+    v = np.where(still, 0.0, v)
+    w = np.where(still, 0.0, w)
 
     # --- 2. Algorithm 6's slowing rule ----------------------------------------------------
-    to_goal = np.where(has_goal[:, None], g - xy, 0.0)
     if config.resultant == "vector":
         resultant = np.hypot(*(config.attraction_gain * to_goal + repulsion).T)
         r_i, r_j = resultant[i], resultant[j]
@@ -405,6 +430,7 @@ def avoid_collisions(
     loser = np.where(slow_j, j, i)[rule]
     slowed = np.zeros(n_rob, dtype=bool)
     slowed[loser] = True
+    slowed &= ~still
     v = np.where(slowed, np.clip(v, -config.slow_speed, config.slow_speed), v)
 
     # --- 3. safety layer --------------------------------------------------------------------
