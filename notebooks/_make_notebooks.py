@@ -1,0 +1,304 @@
+"""Write the Chapter 3 control notebooks (run: ``.venv/bin/python notebooks/_make_notebooks.py``).
+
+The notebooks are generated so that their code stays small and reviewable; they are written
+without outputs (``make test`` executes them via ``tests/test_notebooks.py``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+HERE = Path(__file__).resolve().parent
+
+SETUP = """\
+%matplotlib inline
+import casadi as ca
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython.display import Markdown, display
+
+import perimctl as pc
+
+
+def show_errata(*ids):
+    rows = [e for e in pc.errata.errata_for("3.3.4") if e.id in ids]
+    display(Markdown(pc.errata.to_markdown(rows)))"""
+
+
+def nb_error_dynamics() -> nbformat.NotebookNode:
+    md, code = new_markdown_cell, new_code_cell
+    return new_notebook(
+        cells=[
+            md(
+                "# 01 - Error dynamics and linearisation (thesis Sec. 3.3.4, Eq. 3.8-3.16)\n\n"
+                "Every expression below is *derived* by `perimctl.control.symbolic` with "
+                "CasADi (chain rule, `ca.jacobian`), not typed in. Where the thesis prints "
+                "something else the erratum is shown next to the derivation."
+            ),
+            code(SETUP),
+            md("## Eq. 3.8-3.9: unicycle kinematics and Eq. 3.10: tracking error"),
+            code(
+                "dyn = pc.derive_error_dynamics()\n"
+                "print('pose      =', dyn.pose)\n"
+                "print('q-dot     =', dyn.kinematics)  # Eq. 3.9\n"
+                "print('e         =', dyn.error)  # Eq. 3.10"
+            ),
+            md(
+                "The compiled `ca.Function` equals the runtime numpy `pc.tracking_error` "
+                "(which also wraps $e_\\theta$ to $(-\\pi, \\pi]$):"
+            ),
+            code(
+                "pose, ref = np.array([0.5, -0.2, 2.9]), np.array([1.0, 0.4, -3.0])\n"
+                "print(np.array(dyn.error_fn(pose, ref)).ravel(), pc.tracking_error(pose, ref))\n"
+                "show_errata('CTL-3.10')"
+            ),
+            md(
+                "## Eq. 3.11: the error derivative\n\n"
+                "`edot_world` is the chain rule along both unicycles (robot and reference); "
+                "it is invariant to rigid motions, so evaluating it in the robot frame gives "
+                "the compact form:"
+            ),
+            code("print(dyn.edot_vw)"),
+            code(
+                "rng = np.random.default_rng(0)\n"
+                "pose, ref = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 3)\n"
+                "v, w, vd, wd = 0.3, -0.1, 0.4, 0.2\n"
+                "e = dyn.error_fn(pose, ref)\n"
+                "print(np.array(dyn.edot_world_fn(pose, ref, v, w, vd, wd)).ravel())\n"
+                "print(np.array(dyn.edot_vw_fn(e, v, w, vd, wd)).ravel())\n"
+                "show_errata('CTL-3.11')"
+            ),
+            md(
+                "## Eq. 3.12-3.14: feedback inputs\n\n"
+                "Substituting $v = v_d\\cos e_\\theta - u_1$, $\\omega = \\omega_d - u_2$ "
+                "(Eq. 3.13) gives $\\dot e = f(e, u; v_d, \\omega_d)$ (CasADi does not cancel "
+                "the $v_d \\cos e_\\theta$ terms of the first row symbolically; they cancel "
+                "numerically):"
+            ),
+            code("print(dyn.f)\nshow_errata('CTL-3.14')"),
+            md("## Eq. 3.16: linearisation at the nominal trajectory ($e = 0$, $u = 0$)"),
+            code(
+                "lin = pc.linearize(dyn)\n"
+                "print('A =', ca.densify(lin.A))\n"
+                "print('B =', ca.densify(lin.B))"
+            ),
+            md("Linearising instead at $v = \\omega = 0$, as the text says, gives other matrices:"),
+            code(
+                "lin0 = pc.linearize(dyn, about='zero_velocity')\n"
+                "print('A =', ca.densify(lin0.A))\n"
+                "print('B =', ca.densify(lin0.B))\n"
+                "show_errata('CTL-3.16')"
+            ),
+            md(
+                "## The linearisation in action\n\n"
+                "Open-loop ($u = 0$) error from a small initial error: nonlinear $f$ versus "
+                "$A e$. Both come from the package's CasADi functions."
+            ),
+            code(
+                "from scipy.integrate import solve_ivp\n\n"
+                "vd, wd = 0.4, 0.1\n"
+                "A, B = lin.numeric(vd, wd)\n"
+                "e0 = np.array([0.05, -0.05, 0.1])\n"
+                "t = np.linspace(0, 10, 200)\n"
+                "nl = solve_ivp(lambda t, e: np.array(dyn.f_fn(e, [0, 0], vd, wd)).ravel(),\n"
+                "               (0, 10), e0, t_eval=t, rtol=1e-9)\n"
+                "li = solve_ivp(lambda t, e: A @ e, (0, 10), e0, t_eval=t, rtol=1e-9)\n"
+                "fig, ax = plt.subplots(figsize=(6, 3.5))\n"
+                "for i, name in enumerate(['e_x', 'e_y', 'e_theta']):\n"
+                "    ax.plot(t, nl.y[i], f'C{i}', label=f'{name} nonlinear')\n"
+                "    ax.plot(t, li.y[i], f'C{i}--', label=f'{name} linearised')\n"
+                "ax.set_xlabel('t [s]')\n"
+                "ax.legend(fontsize='small', ncol=2)"
+            ),
+        ]
+    )
+
+
+def nb_pole_placement() -> nbformat.NotebookNode:
+    md, code = new_markdown_cell, new_code_cell
+    return new_notebook(
+        cells=[
+            md(
+                "# 02 - Pole placement and the gain formulas (Sec. 3.3.4, Eq. 3.15-3.22)\n\n"
+                "Controller $u = -K e$ with $K = [[k_1, 0, 0], [0, k_2, k_3]]$ (Eq. 3.15 "
+                "corrected)."
+            ),
+            code(SETUP),
+            code("show_errata('CTL-3.15')"),
+            md(
+                "## Eq. 3.18-3.19: $\\det(sI - A + BK)$, coefficients by `ca.poly_coeff` "
+                "(highest power first)"
+            ),
+            code(
+                "cp = pc.characteristic_polynomial()\n"
+                "print('g(s) =', cp.g)\n"
+                "for p, c in zip((3, 2, 1, 0), ca.vertsplit(cp.g_coeffs)):\n"
+                "    print(f's^{p}:', c)"
+            ),
+            md("## Eq. 3.17: the desired polynomial"),
+            code(
+                "print('f(s) =', cp.f)\n"
+                "for p, c in zip((3, 2, 1, 0), ca.vertsplit(cp.f_coeffs)):\n"
+                "    print(f's^{p}:', c)"
+            ),
+            md(
+                "## Eq. 3.20-3.22: matching and solving\n\n"
+                "With $k_1 = k_3$ (Eq. 3.21) the $s^1$ equation is linear in $k_2$:"
+            ),
+            code(
+                "sol = pc.solve_gains(cp)\n"
+                "print('k1 = k3 =', sol.k1)\n"
+                "print('k2 =', sol.k2)\n"
+                "print('k at (xi, wn, vd, wd) = (0.7, 1, 0.4, 0.1):',\n"
+                "      np.array(sol.fn(0.7, 1.0, 0.4, 0.1)).ravel())\n"
+                "print('k at v_d = -0.4:', np.array(sol.fn(0.7, 1.0, -0.4, 0.1)).ravel())"
+            ),
+            md(
+                "The residuals of the three matching equations vanish; the *printed* third "
+                "line of Eq. 3.20 ($k_3\\omega_d$ instead of $k_3\\omega_d^2$) does not:"
+            ),
+            code(
+                "xi, wn, vd, wd = 0.7, 1.0, 0.4, 0.1\n"
+                "k1, k2, k3 = np.array(sol.fn(xi, wn, vd, wd)).ravel()\n"
+                "print('residuals (derived):', np.array(sol.residual_fn(xi, wn, vd, wd)).ravel())\n"
+                "printed = k1 * k2 * vd + k3 * wd - 2 * xi * wn**3\n"
+                "print('printed Eq. 3.20 third line residual:', printed)\n"
+                "show_errata('CTL-3.20', 'CTL-3.22', 'CTL-3.22-POS')"
+            ),
+            md(
+                "## The runtime gain schedule\n\n"
+                "`pc.GainSchedule` is the numpy closed form of `sol.fn` (equal to 1e-12 in the "
+                "tests), with a documented floor on $|v_d|$ and a clip of $\\omega_d$."
+            ),
+            code(
+                "sched = pc.GainSchedule(xi=0.7, wn=1.0)\n"
+                "thesis = pc.GainSchedule(xi=0.7, wn=1.0, form='thesis')\n"
+                "vd = np.linspace(-0.5, 0.5, 401)\n"
+                "fig, ax = plt.subplots(figsize=(6, 3.5))\n"
+                "for wd in (0.0, 0.2, np.pi / 8):\n"
+                "    ax.plot(vd, sched(vd, wd).k2, label=f'corrected, w_d={wd:.2f}')\n"
+                "ax.plot(vd, thesis(vd, 0.0).k2, 'k:', label='thesis |v_d|, w_d=0')\n"
+                "ax.set_ylim(-25, 25)\n"
+                "ax.set_xlabel('v_d [m/s]')\n"
+                "ax.set_ylabel('k2')\n"
+                "ax.legend(fontsize='small')"
+            ),
+            md("## Verification at the design point with python-control"),
+            code(
+                "r = pc.verify_design(xi=0.7, wn=1.0, vd=0.4, wd=0.1)\n"
+                "print(r.summary())\n"
+                "print('ct.place full K =\\n', r.place_K.round(4))\n"
+                "r.plot();"
+            ),
+            md(
+                "At $\\omega_d = 0$ the loop decouples into two single-input systems, where "
+                "`ct.place` is unique and recovers the entries of $K$:"
+            ),
+            code("print(pc.verify_design(xi=0.7, wn=1.0, vd=0.4, wd=0.0).checks)"),
+        ]
+    )
+
+
+def nb_stability() -> nbformat.NotebookNode:
+    md, code = new_markdown_cell, new_code_cell
+    return new_notebook(
+        cells=[
+            md(
+                "# 03 - Stability (Sec. 3.3.4.1, Eq. 3.25-3.26)\n\n"
+                "Eigenvalues of the runtime schedule over the operating envelope, a Lyapunov "
+                "certificate of the linear loop, and the thesis's Lyapunov function."
+            ),
+            code(SETUP),
+            md("## Eigenvalues over the envelope ($|v_d| \\le 0.5$, $|\\omega_d| \\le \\pi/8$)"),
+            code(
+                "env = pc.verify_envelope(xi_values=(0.3, 0.7, 0.9), wn_values=(0.3, 1.0, 2.0))\n"
+                "print(env.summary())\n"
+                "for b in env.breaks():\n"
+                "    if b['xi'] == 0.7:\n"
+                "        print(b)"
+            ),
+            code(
+                "fig, axs = plt.subplots(1, 2, figsize=(11, 3.8))\n"
+                "env.plot(axs[0], xi=0.7, wn=1.0)\n"
+                "env.plot(axs[1], xi=0.7, wn=0.3)"
+            ),
+            md(
+                "Where $\\omega_n \\le |\\omega_d|$ the exact design does not exist "
+                "($k_2 v_d \\le 0$); the schedule clips $\\omega_d$ inside $k_2$, the loop stays "
+                "stable but off its design poles. Near $v_d = 0$ the floor bounds $k_2$ and the "
+                "margin drops (to 0 at $v_d = \\omega_d = 0$, where $(A, B)$ loses "
+                "controllability)."
+            ),
+            code("show_errata('CTL-3.25-GAINS')"),
+            md("## Linear loop: $A_{cl}^T P + P A_{cl} = -Q$ with `ct.lyap`"),
+            code(
+                "ly_lin = pc.lyapunov_linear(xi=0.7, wn=1.0, vd=0.4, wd=0.1)\n"
+                "print(ly_lin.P.round(4))\n"
+                "print('eig(P) =', ly_lin.eigvals_P, ' residual =', ly_lin.residual)"
+            ),
+            md(
+                "## Eq. 3.25-3.26, derived\n\n"
+                "$V = k_2/2 (e_x^2 + e_y^2) + e_\\theta^2/2$. Along the nonlinear error "
+                "dynamics with De Luca's nonlinear law the derivative equals Eq. 3.26; with "
+                "the linear law along the linearised model (what the thesis says) it does not."
+            ),
+            code(
+                "ly = pc.lyapunov_vdot()\n"
+                "print('V                =', ly.V)\n"
+                "print('u (De Luca)      =', ly.u_nonlinear)\n"
+                "print('V-dot nonlinear  =', ly.vdot_nonlinear)\n"
+                "print('V-dot linearised =', ly.vdot_linearized)\n"
+                "args = ([0.3, -0.2, 0.5], [1.4, 6.0, 1.4], 0.4, 0.1)\n"
+                "print('at a point: nonlinear', float(ly.vdot_nonlinear_fn(*args)),\n"
+                "      ' Eq. 3.26', float(ly.eq_3_26_fn(*args)),\n"
+                "      ' linearised', float(ly.vdot_linearized_fn(*args)))\n"
+                "show_errata('CTL-3.26')"
+            ),
+            md(
+                "## 200 nonlinear closed-loop runs (seeded)\n\n"
+                "`solve_ivp` on the derived error dynamics with `pc.control_law(..., "
+                "nonlinear=True)`; forward and backward references."
+            ),
+            code(
+                "runs = pc.lyapunov_nonlinear(n=200, seed=0)\n"
+                "print(runs.checks, ' max relative V increase:', runs.max_increase,\n"
+                "      ' max final |e|:', runs.final_error.max())\n"
+                "runs.plot();"
+            ),
+        ]
+    )
+
+
+NOTEBOOKS = {
+    "01_error_dynamics.ipynb": nb_error_dynamics,
+    "02_pole_placement.ipynb": nb_pole_placement,
+    "03_stability.ipynb": nb_stability,
+}
+
+
+def _write(path: Path, nb: nbformat.NotebookNode) -> None:
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.metadata["language_info"] = {"name": "python"}
+    nbformat.validate(nb)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        nbformat.write(nb, fh)
+    os.replace(tmp, path)
+
+
+def main() -> None:
+    for name, build in NOTEBOOKS.items():
+        _write(HERE / name, build())
+
+
+if __name__ == "__main__":
+    main()
