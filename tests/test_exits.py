@@ -61,6 +61,21 @@ def test_coordinates_follow_the_deformation_and_refuse_new_knot_vectors():
         t.coordinates([L2])
     with pytest.raises(pc.AllocationError, match=r"perimeter 'Q': is not in this exit-point"):
         t.of("Q")
+    assert t.updated([L2, R2]) is t
+    fresh = t.updated([L2, C("R", (1.9, 0), 1.4, n_knots=30)])
+    assert fresh is not t and fresh.sample_counts == (("L", 24), ("R", 30))
+
+
+def test_plot_returns_axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    L, R = _pieces()
+    ax = pc.exit_points([L, R]).plot([L, R])
+    assert ax.get_title() == "exit points" and len(ax.lines) == 3
+    plt.close(ax.figure)
 
 
 @settings(max_examples=30, deadline=None)

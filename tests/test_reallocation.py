@@ -6,6 +6,8 @@ from types import SimpleNamespace as Event
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import perimctl as pc
 from perimctl.allocation.testing import AnalyticCircle as C
@@ -195,3 +197,20 @@ def test_real_merge_event_from_the_perimeter_set():
         table.coordinates(pers)
     (e,) = pc.exit_points(pers).pairs
     assert {e.perimeter_a, e.perimeter_b} == {"A+B", "C"}
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    R=st.integers(0, 6),
+    P=st.integers(1, 4),
+    seed=st.integers(0, 2**16),
+    method=st.sampled_from(["rank", "list"]),
+)
+def test_nothing_changed_means_same_task_for_everybody(R, P, seed, method):
+    rng = np.random.default_rng(seed)
+    L = rng.uniform(1, 20, P)
+    d = rng.uniform(0, 10, (R, P))
+    prev = pc.greedy_allocation(L, d, v_max=1.0, method=method)
+    r = pc.reallocate_arrays(prev, L, d, v_max=1.0, perimeter_ids=prev.perimeter_ids, method=method)
+    assert r.allocation.assignment == prev.assignment
+    assert r.outcomes == (SAME,) * R

@@ -177,6 +177,26 @@ class ExitPointTable:
                 )
         return by_id
 
+    def is_valid_for(self, perimeters: Sequence[PerimeterLike]) -> bool:
+        """Same perimeter ids and knot-sample counts as when computed."""
+        ids = check_perimeters(perimeters)
+        now = tuple((n, len(_samples(p, n))) for n, p in zip(ids, perimeters, strict=True))
+        return now == self.sample_counts
+
+    def updated(self, perimeters: Sequence[PerimeterLike]) -> ExitPointTable:
+        """This table if still valid for ``perimeters``, else a recomputed one (merge/split).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> from perimctl.allocation.testing import AnalyticCircle as C
+        >>> a, b = C("a", (0, 0), 1.0), C("b", (3, 0), 1.0)
+        >>> t = pc.exit_points([a, b])
+        >>> t.updated([a, C("b", (3.2, 0), 1.0)]) is t, t.updated([a, C("ab", (2, 0))]) is t
+        (True, False)
+        """
+        return self if self.is_valid_for(perimeters) else exit_points(perimeters)
+
     def coordinates(self, perimeters: Sequence[PerimeterLike]) -> NDArray[np.float64]:
         """Current coordinates of every pair, shape ``(K, 2, 2)`` (``[k, 0]`` on side a).
 
