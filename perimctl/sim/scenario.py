@@ -57,7 +57,9 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = [
+    "MOTION_KINDS",
     "SCENARIO_KEYS",
+    "AllocationSettings",
     "ControllerSettings",
     "ModelSpec",
     "PerimeterSettings",
@@ -208,6 +210,35 @@ class PerimeterSettings:
 
 
 @dataclass(frozen=True)
+class AllocationSettings:
+    """``[allocation]``: task assignment (thesis Sec. 3.2, 3.3.5; see perimctl.allocation).
+
+    Attributes
+    ----------
+    strategy : str
+        ``"greedy"`` (Algorithm 5) or ``"optimal"`` (assignment baseline).
+    method : str
+        Greedy rule: ``"rank"`` (the text of Sec. 3.2.4) or ``"list"`` (Algorithm 5 as printed).
+    team : str
+        N convention of Eq. 3.7 in (re)allocations: ``"printed"`` (C_e grows with N)
+        or ``"shared"`` (C_e / N).
+    swap_team : str
+        N convention of the exit-point swap decision (``"shared"`` reproduces Exp. 3).
+    length : str
+        Perimeter length used in C_e: ``"polyline"`` (Eq. 3.4) or ``"spline"`` (arc length).
+    exit_swaps : bool
+        Whether robots consider swapping perimeters at exit points (Sec. 3.3.5).
+    """
+
+    strategy: str = "greedy"
+    method: str = "rank"
+    team: str = "printed"
+    swap_team: str = "shared"
+    length: str = "polyline"
+    exit_swaps: bool = True
+
+
+@dataclass(frozen=True)
 class ModelSpec:
     """A ``{kind = "...", ...}`` table naming a shape generator or a motion model.
 
@@ -268,6 +299,7 @@ class Scenario:
     perimeter: PerimeterSettings
     perimeters: tuple[PerimeterSource, ...]
     navigation: tuple[tuple[str, Any], ...] = ()
+    allocation: AllocationSettings = field(default_factory=AllocationSettings)
 
     @property
     def robot_names(self) -> tuple[str, ...]:
@@ -280,8 +312,17 @@ class Scenario:
         return np.array([r.pose for r in self.robots], dtype=float).reshape(-1, 3)
 
     def navigation_kwargs(self) -> dict[str, Any]:
-        """``[navigation]`` keys as keyword arguments for the tracker configuration."""
+        """``[navigation]`` keys as given in the file (``avoidance`` as a dict or False)."""
         return {k: _thaw(v) for k, v in self.navigation}
+
+    def tracker_config(self):
+        """The :class:`perimctl.TrackerConfig` of ``[navigation]`` (speed from the controller)."""
+        from ..navigation import AvoidanceConfig, TrackerConfig
+
+        kw = self.navigation_kwargs()
+        av = kw.pop("avoidance", {})
+        avoidance = None if av is False else AvoidanceConfig(**(av or {}))
+        return TrackerConfig(speed=self.controller.reference_speed, avoidance=avoidance, **kw)
 
     @cached_property
     def initial_perimeters(self) -> tuple:
@@ -328,7 +369,20 @@ SCENARIO_KEYS: tuple[tuple[str, str, str, str], ...] = (
     ("controller.reference_speed", "m/s", "0.3", "reference speed along the perimeter"),
     ("controller.vd_min", "m/s", "0.05", "floor on |v_d| in k2 = (wn^2 - w_d^2)/v_d"),
     ("controller.form", "-", "corrected", "gain form: corrected (signed v_d) or thesis"),
-    ("navigation.<key>", "-", "tracker default", "tracker settings (see perimctl.navigation)"),
+    ("navigation.d_in", "m", "0.3", "transit -> tracking below this distance to the entry point"),
+    ("navigation.d_out", "m", "1.0", "tracking -> transit above this position error (> d_in)"),
+    ("navigation.transit_speed", "m/s", "v_max", "cruise speed in transit"),
+    ("navigation.heading_gain", "1/s", "1.5", "w = heading_gain * heading error in transit"),
+    ("navigation.governor_free", "m", "0.2", "along-track lag where the reference slows"),
+    ("navigation.governor_stop", "m", "0.6", "along-track lag where the reference waits"),
+    ("navigation.nonlinear", "-", "false", "nonlinear (De Luca) control law instead of Eq. 3.15"),
+    ("navigation.avoidance", "-", "{}", "AvoidanceConfig keys (distance, margin, ...) or false"),
+    ("allocation.strategy", "-", "greedy", "greedy (Alg. 5) or optimal (assignment baseline)"),
+    ("allocation.method", "-", "rank", "greedy rule: rank (text) or list (Alg. 5 as printed)"),
+    ("allocation.team", "-", "printed", "N in Eq. 3.7 for (re)allocation: printed or shared"),
+    ("allocation.swap_team", "-", "shared", "N convention at exit-point swaps"),
+    ("allocation.length", "-", "polyline", "C_e length: polyline (Eq. 3.4) or spline"),
+    ("allocation.exit_swaps", "-", "true", "consider perimeter swaps at exit points"),
     ("perimeter.degree", "-", "20", "B-spline degree (>= 3 for C2 paths)"),
     ("perimeter.n_calculated", "-", "1000", "calculated samples per perimeter"),
     ("perimeter.merge_distance", "m", "0.5", "perimeters closer than this merge"),
@@ -344,7 +398,15 @@ _SIM_KEYS = {f.name for f in fields(SimulationSettings)}
 _ROBOT_KEYS = {f.name for f in fields(RobotSettings)}
 _CTRL_KEYS = {f.name for f in fields(ControllerSettings)}
 _PER_KEYS = {f.name for f in fields(PerimeterSettings)}
+_ALLOC_CHOICES = {
+    "strategy": ("greedy", "optimal"),
+    "method": ("rank", "list"),
+    "team": ("printed", "shared"),
+    "swap_team": ("printed", "shared"),
+    "length": ("polyline", "spline"),
+}
 _TOP_KEYS = {
+    "allocation",
     "simulation",
     "robot",
     "robots",
@@ -465,7 +527,11 @@ def _settings(src: str, data: Mapping[str, Any], name: str, cls: type, allowed: 
         if f.name not in tbl:
             continue
         key, v = f"{name}.{f.name}", tbl[f.name]
-        if f.type in ("int", int):
+        if f.type in ("bool", bool):
+            if not isinstance(v, bool):
+                raise ScenarioError(src, key, f"must be true or false, got {_kind(v)}")
+            kwargs[f.name] = v
+        elif f.type in ("int", int):
             kwargs[f.name] = _int(src, key, v, minimum=0)
         elif f.type in ("str", str):
             kwargs[f.name] = _str(src, key, v)
@@ -545,7 +611,17 @@ def scenario_from_dict(
             src, "controller.form", f"must be one of {', '.join(_GAIN_FORMS)}, got {ctrl.form!r}"
         )
 
-    nav = _table(src, "navigation", data.get("navigation", {}), _navigation_keys())
+    nav = _navigation(src, data.get("navigation", {}))
+    alloc, _ = _settings(
+        src, data, "allocation", AllocationSettings, {f.name for f in fields(AllocationSettings)}
+    )
+    for k, choices in _ALLOC_CHOICES.items():
+        if getattr(alloc, k) not in choices:
+            raise ScenarioError(
+                src,
+                f"allocation.{k}",
+                f"must be one of {', '.join(choices)}, got {getattr(alloc, k)!r}",
+            )
 
     ptbl = _table(src, "perimeter", data.get("perimeter", {}), _PER_KEYS)
     per, _ = _settings(src, data, "perimeter", PerimeterSettings, _PER_KEYS)
@@ -573,6 +649,7 @@ def scenario_from_dict(
         perimeter=per,
         perimeters=perims,
         navigation=tuple((k, _freeze(v)) for k, v in nav.items()),
+        allocation=alloc,
     )
     _check_navigation(sc)
     if check_paths:
@@ -726,20 +803,48 @@ def _generate_shape(src: str, key: str, spec: ModelSpec) -> np.ndarray:
     return np.array(pts, dtype=float).reshape(-1, 2)
 
 
-def _motion_registry() -> dict[str, Any]:
-    from ..perimeter import motion
-
-    return dict(getattr(motion, "MOTION_MODELS", {}))
+#: Motion kinds of ``perimeters[j].motion`` -> (model class name in perimctl.perimeter, keys).
+MOTION_KINDS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "static": ("StaticMotion", ()),
+    "random_walk": ("RandomWalkMotion", ("speed", "smooth")),
+    "radial": ("RadialMotion", ("rate", "center", "start", "stop", "stop_radius")),
+    "morph": ("MorphMotion", ("target", "center", "start", "end")),
+    "noise": ("NoisyMotion", ("sigma", "smooth")),
+}
 
 
 def _build_motion_one(src: str, key: str, spec: ModelSpec):
-    reg = _motion_registry()
-    if spec.kind not in reg:
+    from .. import perimeter
+
+    if spec.kind not in MOTION_KINDS:
         raise ScenarioError(
-            src, f"{key}.kind", f"unknown motion {spec.kind!r} (known: {', '.join(sorted(reg))})"
+            src,
+            f"{key}.kind",
+            f"unknown motion {spec.kind!r} (known: {', '.join(sorted(MOTION_KINDS))})",
         )
+    cls_name, allowed = MOTION_KINDS[spec.kind]
+    kwargs = spec.kwargs()
+    for k in kwargs:
+        if k not in allowed:
+            raise ScenarioError(
+                src,
+                f"{key}.{k}",
+                f"unknown key for motion {spec.kind!r} (allowed: {', '.join(allowed) or 'none'})",
+            )
+    if "center" in kwargs:
+        kwargs["center"] = _vector(src, f"{key}.center", kwargs["center"], 2)
+    if spec.kind == "morph":
+        if "target" not in kwargs:
+            raise ScenarioError(
+                src, f"{key}.target", 'missing (a shape table, e.g. { kind = "star", ... })'
+            )
+        kwargs["target"] = _generate_shape(
+            src, f"{key}.target", _model(src, f"{key}.target", kwargs["target"])
+        )
+    if spec.kind == "noise":
+        kwargs["model"] = perimeter.StaticMotion()
     try:
-        return reg[spec.kind](**spec.kwargs())
+        return getattr(perimeter, cls_name)(**kwargs)
     except InputError as err:
         raise ScenarioError(src, key, str(err)) from None
     except (TypeError, ValueError) as err:
@@ -747,38 +852,65 @@ def _build_motion_one(src: str, key: str, spec: ModelSpec):
 
 
 def build_motion(spec: Sequence[ModelSpec], *, source: str = "<scenario>", key: str = "motion"):
-    """The motion model of a perimeter: its models composed in order (None if static)."""
+    """The motion model of a perimeter: its models summed in order (None if static)."""
+    from .. import perimeter
+
     models = [_build_motion_one(source, key, m) for m in spec]
     if not models:
         return None
     if len(models) == 1:
         return models[0]
-    from ..perimeter import motion
-
-    return motion.Compose(*models)
+    return perimeter.ComposedMotion(tuple(models))
 
 
-def _navigation_keys() -> set[str] | None:
-    try:
-        from ..navigation import TrackerConfig
-    except ImportError:
-        return None
-    return {f.name for f in fields(TrackerConfig)}
+def _typed_fields(cls: type, skip: set[str]) -> dict[str, Any]:
+    return {f.name: f for f in fields(cls) if f.name not in skip}
+
+
+def _check_value(src: str, key: str, value: Any, f) -> Any:
+    """Type-check a [navigation] value against the dataclass field's default."""
+    import dataclasses
+
+    default = f.default if f.default is not dataclasses.MISSING else None
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ScenarioError(src, key, f"must be true or false, got {_kind(value)}")
+        return value
+    if isinstance(default, str):
+        return _str(src, key, value)
+    return _float(src, key, value)
+
+
+def _navigation(src: str, value: Any) -> dict[str, Any]:
+    from ..navigation import AvoidanceConfig, TrackerConfig
+
+    tf = _typed_fields(TrackerConfig, {"speed", "avoidance"})
+    tbl = _table(src, "navigation", value, set(tf) | {"avoidance"})
+    out: dict[str, Any] = {}
+    for k, v in tbl.items():
+        if k == "avoidance":
+            if v is False:
+                out[k] = False
+                continue
+            af = _typed_fields(AvoidanceConfig, set())
+            sub = _table(src, "navigation.avoidance", v, set(af))
+            out[k] = {
+                kk: _check_value(src, f"navigation.avoidance.{kk}", vv, af[kk])
+                for kk, vv in sub.items()
+            }
+        else:
+            out[k] = _check_value(src, f"navigation.{k}", v, tf[k])
+    return out
 
 
 def _check_navigation(sc: Scenario) -> None:
     try:
-        from ..navigation import TrackerConfig
-    except ImportError:
-        return
-    kwargs = sc.navigation_kwargs()
-    kwargs.setdefault("speed", sc.controller.reference_speed)
-    try:
-        TrackerConfig(**kwargs)
+        sc.tracker_config()
     except InputError as err:
-        raise ScenarioError(sc.source, "navigation", str(err)) from None
-    except (TypeError, ValueError) as err:
-        raise ScenarioError(sc.source, "navigation", str(err).splitlines()[0]) from None
+        field_ = err.field.replace("tracker.", "navigation.", 1)
+        if field_.startswith("avoidance."):
+            field_ = "navigation." + field_
+        raise ScenarioError(sc.source, field_, err.problem) from None
 
 
 def _fit_perimeters(sc: Scenario) -> tuple:

@@ -1,0 +1,460 @@
+"""The integrated simulator: perimeters, allocation and navigation at a fixed step.
+
+:class:`World` joins the pipeline of the thesis (Fig. 1.2, Ch. 3). At every
+step ``k`` (time ``t_k = k dt``) it
+
+1. runs :func:`perimctl.navigation_step` for the whole team (phase switching,
+   feed-forward tracking of the assigned splines, collision avoidance,
+   Sec. 3.3.2-3.3.4) and records the row ``k`` of the log;
+2. moves the robots with the exact unicycle step (Eq. 3.8-3.9);
+3. advances the :class:`perimctl.PerimeterSet` (motion models, refit, merge,
+   split; Sec. 3.1.3-3.1.4), every ``perimeter.update_interval`` seconds;
+4. carries every tracking robot's reference onto its refitted curve by
+   projection (:func:`perimctl.carry_reference_params`, local search), so the
+   reference stays continuous;
+5. on merge/split events maps each robot to its successor perimeter, reruns the
+   allocation (:func:`perimctl.reallocate`, Sec. 3.2.4) and recomputes the exit
+   points; a robot that keeps its (successor) task keeps its reference,
+   projected onto the new curve (global search); a robot given a different
+   task starts a new transit;
+6. updates the visited knot samples of tracking robots and, when a robot
+   reaches an exit point of its perimeter, applies the swap decision
+   (:func:`perimctl.decide_swap`, Sec. 3.3.5, Eq. 3.27).
+
+Everything per robot is vectorised (numpy over robots, loops over distinct
+perimeters); Python work per robot happens only at events and when a robot
+passes a knot sample (visited-set bookkeeping).
+
+Examples
+--------
+>>> import perimctl as pc
+>>> res = pc.World(pc.load_scenario("single_circle")).run(duration=1.0)
+>>> res.poses.shape, res.phase_names
+((21, 1, 3), ('idle', 'transit', 'tracking'))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ..errors import InputError, PerimctlError
+from .result import EventRecord, PerimeterSnapshot, SimulationResult
+from .scenario import Scenario, ScenarioError, build_motion
+
+__all__ = ["SimulationError", "World"]
+
+ProgressCallback = Callable[[int, int], None]
+
+
+class SimulationError(PerimctlError):
+    """The simulation produced a non-finite state (names the robot/perimeter and the step)."""
+
+
+class World:
+    """A scenario made runnable.
+
+    Construction validates everything that depends on the other parts of the
+    pipeline (fits the perimeters, builds motion models, the gain schedule and
+    the tracker configuration) and raises :class:`ScenarioError` for bad input,
+    so a command line can reject a scenario before writing anything.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario (:func:`perimctl.load_scenario`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+    robot : perimctl.RobotParams
+    schedule : perimctl.GainSchedule
+    config : perimctl.TrackerConfig
+    """
+
+    def __init__(self, scenario: Scenario) -> None:
+        from ..control import GainSchedule
+        from ..navigation import RobotParams
+
+        self.scenario = sc = scenario
+        src = sc.source
+        try:
+            self.robot = RobotParams(
+                v_max=sc.robot.v_max,
+                w_max=sc.robot.w_max,
+                radius=sc.robot.radius,
+                fov_radius=sc.robot.fov_radius,
+            )
+        except InputError as err:
+            raise ScenarioError(src, "robot", str(err)) from None
+        c = sc.controller
+        try:
+            self.schedule = GainSchedule(xi=c.xi, wn=c.wn, vd_min=c.vd_min, form=c.form)
+        except InputError as err:
+            raise ScenarioError(src, "controller", str(err)) from None
+        self.config = sc.tracker_config()
+        self._motions = {}
+        for j, p in enumerate(sc.perimeters):
+            m = build_motion(p.motion, source=src, key=f"perimeters[{j}].motion")
+            if m is not None:
+                self._motions[p.name] = m
+        self._initial = sc.initial_perimeters
+        self._new_set()  # validates thresholds and containment once
+
+    # ------------------------------------------------------------------ helpers
+
+    def _new_set(self):
+        from ..perimeter import PerimeterSet
+
+        sc = self.scenario
+        try:
+            return PerimeterSet(
+                self._initial,
+                motions=self._motions,
+                merge_distance=sc.perimeter.merge_distance,
+                split_delta=sc.perimeter.split_delta,
+                fov_area=sc.perimeter.fov_area,
+                seed=sc.simulation.seed,
+            )
+        except InputError as err:
+            field_ = err.field if err.field.startswith("perimeter") else f"perimeter.{err.field}"
+            raise ScenarioError(sc.source, field_, err.problem) from None
+
+    # ------------------------------------------------------------------ run
+
+    def run(
+        self, *, duration: float | None = None, progress: ProgressCallback | None = None
+    ) -> SimulationResult:
+        """Simulate the scenario (fresh state every call; same seed, same result).
+
+        Parameters
+        ----------
+        duration : float, optional
+            Simulated time in s (default: the scenario's ``simulation.duration``).
+        progress : callable(done, total), optional
+            Called every few steps with the number of steps done.
+
+        Returns
+        -------
+        SimulationResult
+
+        Raises
+        ------
+        SimulationError
+            If a pose, a command or a perimeter sample becomes NaN or infinite.
+        """
+        return _Run(self, duration, progress).execute()
+
+
+class _Run:
+    """The mutable state of one :meth:`World.run` (not shared between runs)."""
+
+    def __init__(self, world: World, duration: float | None, progress) -> None:
+        sc = world.scenario
+        if duration is not None:
+            sc = sc.with_overrides(duration=duration)
+        self.w = world
+        self.sc = sc
+        self.progress = progress
+        self.dt = sc.simulation.dt
+        self.n_steps = sc.simulation.n_steps
+        self.R = len(sc.robots)
+        self.names = sc.robot_names
+        self.v_max = sc.robot.v_max
+        a = sc.allocation
+        self.alloc_kw = dict(
+            v_max=self.v_max, strategy=a.strategy, method=a.method, length=a.length
+        )
+
+    # -------------------------------------------------------------- bookkeeping
+
+    def _pid(self, name: str | None) -> int:
+        if name is None:
+            return -1
+        if name not in self.pid_index:
+            self.pid_index[name] = len(self.pid_table)
+            self.pid_table.append(name)
+        return self.pid_index[name]
+
+    def _snapshot(self, t: float) -> None:
+        if self.snapshots and abs(self.snapshots[-1].t - t) < 1e-9:
+            self.snapshots.pop()
+        pers = self.pset.perimeters
+        self.snapshots.append(
+            PerimeterSnapshot(
+                float(t),
+                {k: p.samples for k, p in pers.items()},
+                {k: p.calculated_samples for k, p in pers.items()},
+            )
+        )
+
+    def _perimeter_list(self) -> list:
+        pers = self.pset.perimeters
+        return [None if a is None else pers[a] for a in self.assigned]
+
+    def _set_exits(self) -> None:
+        from ..allocation import exit_points
+
+        pers = list(self.pset.perimeters.values())
+        self.exits = exit_points(pers) if len(pers) > 1 else None
+        self.exit_keys: set[tuple[str, int]] = set()
+        if self.exits is not None:
+            for e in self.exits.pairs:
+                self.exit_keys.add((e.perimeter_a, e.index_a))
+                self.exit_keys.add((e.perimeter_b, e.index_b))
+        self.visited: list = [None] * self.R
+
+    def _counts(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for a in self.assigned:
+            if a is not None:
+                out[a] = out.get(a, 0) + 1
+        return out
+
+    # -------------------------------------------------------------- allocation
+
+    def _allocate(self, positions: np.ndarray) -> None:
+        from ..allocation import allocate_robots
+
+        a = self.sc.allocation
+        self.allocation = allocate_robots(
+            positions,
+            list(self.pset.perimeters.values()),
+            robot_ids=self.names,
+            team=a.team,
+            **self.alloc_kw,
+        )
+        self.assigned = list(self.allocation.assignment)
+
+    def _reallocate(self, events, old_pers, positions) -> None:
+        """Successors, rerun of the allocation and reference carry after events."""
+        from ..allocation import reallocate
+        from ..navigation import NavigationPhase, carry_reference_params
+
+        prev = dataclasses.replace(self.allocation, assignment=tuple(self.assigned))
+        new_pers = self.pset.perimeters
+        r = reallocate(prev, positions, list(new_pers.values()), events, **self.alloc_kw)
+        self.allocation = r.allocation
+        new_assigned = list(r.allocation.assignment)
+        # reference points on the old curves (params are already those of t + dt)
+        keep = np.array(
+            [
+                a is not None and s is not None and a == s and np.isfinite(u)
+                for a, s, u in zip(new_assigned, r.robot_successor, self.params, strict=True)
+            ]
+        )
+        for name in {new_assigned[i] for i in np.flatnonzero(keep)}:
+            idx = np.flatnonzero(keep & np.array([a == name for a in new_assigned]))
+            old_ids = [self.assigned[i] for i in idx]
+            pts = np.array(
+                [old_pers[o].evaluate(self.params[i]) for o, i in zip(old_ids, idx, strict=True)]
+            ).reshape(-1, 2)
+            same = all(o == name for o in old_ids) and old_pers.get(name) is not None
+            near = self.params[idx] if same else None
+            self.params[idx] = carry_reference_params(new_pers[name], pts, near=near)
+        restart = ~keep
+        self.params[restart] = np.nan
+        self.phase[restart & (self.phase != NavigationPhase.IDLE)] = NavigationPhase.TRANSIT
+        self.assigned = new_assigned
+        self._set_exits()
+
+    def _carry_refits(self, old_pers) -> None:
+        """Project the references of robots whose perimeter was refitted (no event)."""
+        from ..navigation import NavigationPhase, carry_reference_params
+
+        new_pers = self.pset.perimeters
+        tracking = self.phase == NavigationPhase.TRACKING
+        for name, per in new_pers.items():
+            if old_pers.get(name) is per:
+                continue
+            idx = np.flatnonzero(tracking & (self.assigned_arr == self.pid_index.get(name, -2)))
+            if idx.size == 0:
+                continue
+            pts = old_pers[name].evaluate(self.params[idx])
+            self.params[idx] = carry_reference_params(per, pts, near=self.params[idx])
+
+    def _exit_swaps(self, positions: np.ndarray) -> None:
+        """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5)."""
+        from ..allocation import VisitedSamples, decide_swap
+        from ..navigation import NavigationPhase
+
+        if self.exits is None:
+            return
+        pers = self.pset.perimeters
+        tracking = self.phase == NavigationPhase.TRACKING
+        counts = None
+        for name, per in pers.items():
+            idx = np.flatnonzero(tracking & (self.assigned_arr == self.pid_index.get(name, -2)))
+            if idx.size == 0:
+                continue
+            kp = per.knot_params
+            knot = (np.searchsorted(kp, np.mod(self.params[idx], 1.0), side="right") - 1) % kp.size
+            for i, j in zip(idx.tolist(), knot.tolist(), strict=True):
+                vis = self.visited[i]
+                if vis is None or vis.perimeter != name:
+                    self.visited[i] = VisitedSamples.start(name, kp.size, index=j)
+                    continue
+                if vis.last == j:
+                    continue
+                self.visited[i] = vis = vis.advance(j)
+                if (name, j) not in self.exit_keys:
+                    continue
+                if counts is None:
+                    counts = self._counts()
+                dec = decide_swap(
+                    vis,
+                    positions[i],
+                    list(pers.values()),
+                    self.exits,
+                    counts,
+                    v_max=self.v_max,
+                    team=self.sc.allocation.swap_team,
+                )
+                if dec is not None and dec.swap:
+                    self.assigned[i] = dec.other_perimeter
+                    self.assigned_arr[i] = self._pid(dec.other_perimeter)
+                    self.params[i] = np.nan
+                    self.phase[i] = NavigationPhase.TRANSIT
+                    self.visited[i] = None
+                    counts = self._counts()
+                    self.swaps.append((float(self.t), self.names[i], name, dec.other_perimeter))
+
+    # -------------------------------------------------------------- guards
+
+    def _guard(self, k: int, nav, poses: np.ndarray) -> None:
+        bad = ~np.all(np.isfinite(poses), axis=1)
+        bad |= ~(np.isfinite(nav.v) & np.isfinite(nav.w))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise SimulationError(
+                f"robot {self.names[i]!r}: non-finite pose or command at step {k} "
+                f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
+            )
+
+    def _guard_perimeters(self, k: int, old_pers) -> None:
+        for name, per in self.pset.perimeters.items():
+            if old_pers.get(name) is per:
+                continue
+            if not np.all(np.isfinite(per.samples)):
+                raise SimulationError(
+                    f"perimeter {name!r}: non-finite samples at step {k} "
+                    f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
+                )
+
+    # -------------------------------------------------------------- main loop
+
+    def execute(self) -> SimulationResult:
+        from ..navigation import NavigationPhase, navigation_step, unicycle_step
+
+        wall0 = time.perf_counter()
+        w, sc, dt, R = self.w, self.sc, self.dt, self.R
+        T = self.n_steps + 1
+        self.pset = w._new_set()
+        self.pid_table: list[str] = []
+        self.pid_index: dict[str, int] = {}
+        for name in self.pset.perimeters:
+            self._pid(name)
+        self.snapshots: list[PerimeterSnapshot] = []
+        self.events: list[EventRecord] = []
+        self.swaps: list[tuple[float, str, str, str]] = []
+
+        poses = sc.start_poses.copy()
+        self._allocate(poses[:, :2])
+        self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
+        self.params = np.full(R, np.nan)
+        self.phase = np.zeros(R, dtype=np.int8)
+        self._set_exits()
+
+        rec_t = np.arange(T) * dt
+        rec_pose = np.empty((T, R, 3))
+        rec_cmd = np.empty((T, R, 2))
+        rec_ref = np.empty((T, R, 5))
+        rec_err = np.empty((T, R, 3))
+        rec_asg = np.empty((T, R), dtype=np.int16)
+        rec_phase = np.empty((T, R), dtype=np.int8)
+        rec_nper = np.empty(T, dtype=np.int16)
+
+        snap_every = max(1, round(sc.simulation.snapshot_interval / dt))
+        report_every = max(1, self.n_steps // 200)
+        self._snapshot(0.0)
+        per_list = self._perimeter_list()
+        for k in range(T):
+            self.t = k * dt
+            nav = navigation_step(
+                poses,
+                per_list,
+                self.params,
+                self.phase,
+                schedule=w.schedule,
+                robot=w.robot,
+                config=w.config,
+                dt=dt,
+            )
+            rec_pose[k] = poses
+            rec_cmd[k, :, 0] = nav.v
+            rec_cmd[k, :, 1] = nav.w
+            rec_ref[k] = nav.reference
+            rec_err[k] = nav.error
+            rec_asg[k] = self.assigned_arr
+            rec_phase[k] = nav.phase
+            rec_nper[k] = len(self.pset.perimeters)
+            if k % snap_every == 0 and k > 0:
+                self._snapshot(self.t)
+            if k == T - 1:
+                break
+            poses = unicycle_step(poses, nav.v, nav.w, dt)
+            self._guard(k, nav, poses)
+            self.params = np.array(nav.params, dtype=float)
+            self.phase = np.array(nav.phase, dtype=np.int8)
+
+            old_pers = dict(self.pset.perimeters)
+            events = self.pset.step(dt)
+            self.t = (k + 1) * dt
+            self._guard_perimeters(k + 1, old_pers)
+            if events:
+                for e in events:
+                    self.events.append(
+                        EventRecord(float(e.t), e.kind, tuple(e.before), tuple(e.after))
+                    )
+                    for pid in e.after:
+                        self._pid(pid)
+                self._reallocate(events, old_pers, poses[:, :2])
+                self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
+                self._snapshot(self.t)
+            else:
+                self._carry_refits(old_pers)
+            if sc.allocation.exit_swaps:
+                self._exit_swaps(poses[:, :2])
+            per_list = self._perimeter_list()
+            if self.progress is not None and (k + 1) % report_every == 0:
+                self.progress(k + 1, self.n_steps)
+        if self.snapshots[-1].t < rec_t[-1] - 1e-9:
+            self._snapshot(rec_t[-1])
+        if self.progress is not None:
+            self.progress(self.n_steps, self.n_steps)
+        return SimulationResult(
+            scenario=sc.name,
+            seed=sc.simulation.seed,
+            dt=dt,
+            robot_names=self.names,
+            robot_colours=tuple(r.colour for r in sc.robots),
+            robot_radius=sc.robot.radius,
+            v_max=sc.robot.v_max,
+            w_max=sc.robot.w_max,
+            time=rec_t,
+            poses=rec_pose,
+            commands=rec_cmd,
+            references=rec_ref,
+            errors=rec_err,
+            assigned=rec_asg,
+            perimeter_ids=tuple(self.pid_table),
+            phase=rec_phase,
+            phase_names=tuple(p.name.lower() for p in sorted(NavigationPhase)),
+            n_perimeters=rec_nper,
+            events=tuple(self.events),
+            snapshots=tuple(self.snapshots),
+            wall_time=time.perf_counter() - wall0,
+        )
