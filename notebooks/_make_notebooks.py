@@ -270,6 +270,16 @@ def nb_stability() -> nbformat.NotebookNode:
                 "      ' max final |e|:', runs.final_error.max())\n"
                 "runs.plot();"
             ),
+            md(
+                "The same 200 runs with the thesis's *linear* law (the runtime default): they "
+                "converge too, but Eq. 3.25 increases along some of them, so it is not a "
+                "Lyapunov function of that law (erratum CTL-3.26)."
+            ),
+            code(
+                "lin_runs = pc.lyapunov_nonlinear(n=200, seed=0, nonlinear=False)\n"
+                "print(lin_runs.checks, ' max relative V increase:', lin_runs.max_increase)\n"
+                "lin_runs.plot();"
+            ),
         ]
     )
 

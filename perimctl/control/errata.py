@@ -154,13 +154,17 @@ ERRATA: tuple[Erratum, ...] = (
         correct="Eq. 3.26 is V-dot along the NONLINEAR error dynamics with the nonlinear law of "
         "De Luca, Oriolo and Vendittelli, u2 = -k2 v_d (sin e_th / e_th) e_y - k3 e_th, and a "
         "constant k2 > 0; with the linear law along Eq. 3.16 V-dot = -k1 k2 e_x^2 + "
-        "k2 (v_d - 1) e_y e_th - k3 e_th^2 (indefinite unless v_d = 1)",
+        "k2 (v_d - 1) e_y e_th - k3 e_th^2 (indefinite unless v_d = 1). On Eq. 3.16 it would "
+        "hold if V used k2 / v_d (the linear law is the linearisation of De Luca's with "
+        "b = k2 / v_d); the linear law's stability rests on the frozen-time eigenvalues",
         evidence=(
             "lyapunov_vdot() derives V-dot with casadi; the nonlinear-law V-dot minus Eq. 3.26 "
             "vanishes at random points (1e-12), the linear-law one equals the expression above. "
             "control_law(nonlinear=True) implements the De Luca law with b = k2/v_d; "
             "lyapunov_nonlinear() integrates 200 seeded initial errors: V never increases "
-            "and e -> 0. tests/test_lyapunov.py."
+            "and e -> 0; with the linear law (nonlinear=False) all 200 converge too but V "
+            "increases along 2 of them (seed 0), so Eq. 3.25 is no Lyapunov function for it. "
+            "tests/test_lyapunov.py."
         ),
         status="corrected",
     ),

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
-from .gains import ControlDesignError, GainSchedule, control_law
+from .gains import ControlDesignError, GainSchedule, _wrap_pi, control_law
 from .symbolic import ErrorDynamics, derive_error_dynamics, design_gains, linearize
 
 __all__ = [
@@ -224,7 +224,8 @@ class NonlinearLyapunovCheck:
     t : numpy.ndarray, shape (nt,)
         Sample times.
     errors : numpy.ndarray, shape (n, nt, 3)
-        Error trajectories (``e_theta`` not wrapped: the ODE state).
+        Error trajectories, ``e_theta`` wrapped to ``(-pi, pi]`` (the law is applied to the
+        wrapped error, as :func:`perimctl.tracking_error` delivers it at runtime).
     V : numpy.ndarray, shape (n, nt)
         Eq. 3.25 along each trajectory, with the constant ``b = k2 / v_d`` of each run.
     vd, wd, b : numpy.ndarray, shape (n,)
@@ -233,6 +234,8 @@ class NonlinearLyapunovCheck:
         Largest increase of ``V`` between consecutive samples, relative to ``V(0)``.
     final_error : numpy.ndarray, shape (n,)
         ``|e(T)|``.
+    nonlinear : bool
+        Which law was simulated (see :func:`lyapunov_nonlinear`).
     checks : dict of str to bool
         ``V_nonincreasing`` (``max_increase <= tol``), ``converged`` (all
         ``final_error <= converge_tol``), ``vdot_matches_eq_3_26`` (the RHS-evaluated
@@ -248,6 +251,7 @@ class NonlinearLyapunovCheck:
     max_increase: float
     final_error: np.ndarray
     checks: dict[str, bool] = field(default_factory=dict)
+    nonlinear: bool = True
 
     @property
     def passed(self) -> bool:
@@ -264,7 +268,8 @@ class NonlinearLyapunovCheck:
         ax.semilogy(self.t, np.maximum(ratio, 1e-16).T, color="C0", lw=0.5, alpha=0.4)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("V(t) / V(0)  (Eq. 3.25)")
-        ax.set_title(f"{self.V.shape[0]} runs, De Luca nonlinear law")
+        law = "De Luca nonlinear" if self.nonlinear else "linear (thesis)"
+        ax.set_title(f"{self.V.shape[0]} runs, {law} law")
         return ax
 
 
@@ -283,6 +288,7 @@ def lyapunov_nonlinear(
     atol: float = 1e-12,
     tol: float = 1e-6,
     converge_tol: float = 1e-3,
+    nonlinear: bool = True,
 ) -> NonlinearLyapunovCheck:
     """Integrate the nonlinear closed loop from random initial errors and check ``V``.
 
@@ -318,6 +324,11 @@ def lyapunov_nonlinear(
         Allowed relative increase of ``V`` between samples (integration error).
     converge_tol : float
         Required final ``|e|``.
+    nonlinear : bool, default True
+        Use De Luca's law (for which Eq. 3.26 holds). ``False`` runs the thesis's linear law
+        instead: then ``V-dot = -k1 b e_x^2 - b v_d e_y (e_th - sin e_th) - k3 e_th^2`` is
+        sign-indefinite for large errors and the checks may fail (this demonstrates
+        erratum CTL-3.26).
 
     Returns
     -------
@@ -354,8 +365,9 @@ def lyapunov_nonlinear(
     vd_row, wd_row = vd[None, :], wd[None, :]
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
-        e = y.reshape(n, 3)
-        v, w = control_law(e, vd, wd, gains, nonlinear=True)
+        e = y.reshape(n, 3).copy()
+        e[:, 2] = _wrap_pi(e[:, 2])  # the law sees the wrapped error, as at runtime
+        v, w = control_law(e, vd, wd, gains, nonlinear=nonlinear)
         return np.asarray(edot(e.T, v[None, :], w[None, :], vd_row, wd_row)).T.ravel()
 
     t = np.linspace(0.0, horizon, n_samples)
@@ -363,7 +375,8 @@ def lyapunov_nonlinear(
                     atol=atol)  # fmt: skip
     if not sol.success:  # pragma: no cover - integration failure is a bug, not input
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    errors = sol.y.reshape(n, 3, -1).transpose(0, 2, 1)
+    errors = sol.y.reshape(n, 3, -1).transpose(0, 2, 1).copy()
+    errors[..., 2] = _wrap_pi(errors[..., 2])
     ex, ey, eth = errors[..., 0], errors[..., 1], errors[..., 2]
     V = b[:, None] / 2 * (ex**2 + ey**2) + eth**2 / 2
     dV = np.diff(V, axis=1) / V[:, :1]
@@ -372,7 +385,7 @@ def lyapunov_nonlinear(
     flat = errors.reshape(-1, 3)
     vd_s, wd_s = np.repeat(vd, t.size), np.repeat(wd, t.size)
     g_s = sched(vd_s, wd_s)
-    v_s, w_s = control_law(flat, vd_s, wd_s, g_s, nonlinear=True)
+    v_s, w_s = control_law(flat, vd_s, wd_s, g_s, nonlinear=nonlinear)
     edot_all = np.asarray(
         derive_error_dynamics().edot_vw_fn.map(flat.shape[0])(
             flat.T, v_s[None, :], w_s[None, :], vd_s[None, :], wd_s[None, :]
@@ -399,4 +412,5 @@ def lyapunov_nonlinear(
         max_increase=max_inc,
         final_error=final,
         checks=checks,
+        nonlinear=nonlinear,
     )
