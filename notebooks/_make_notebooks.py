@@ -298,6 +298,8 @@ def _write(path: Path, nb: nbformat.NotebookNode) -> None:
         "language": "python",
     }
     nb.metadata["language_info"] = {"name": "python"}
+    for i, cell in enumerate(nb.cells):  # stable ids: regenerating gives identical files
+        cell.id = f"{path.stem[:2]}-{i:02d}"
     nbformat.validate(nb)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
     with os.fdopen(fd, "w", encoding="utf-8") as fh:
