@@ -211,3 +211,21 @@ def test_eq_3_15_printed_signs_unstable():
 def test_design_gains_rejects_invalid(kwargs, match):
     with pytest.raises(ControlDesignError, match=match):
         pc.design_gains(**kwargs)
+
+
+def test_every_control_erratum_cites_an_existing_test():
+    import re
+    from pathlib import Path
+
+    from perimctl.control.errata import ERRATA
+
+    root = Path(__file__).resolve().parents[1]
+    assert len({e.id for e in ERRATA}) == len(ERRATA)
+    for e in ERRATA:
+        assert e.id.startswith("CTL-") and "Sec. 3.3.4" in e.where
+        assert e.status in {"corrected", "clarified", "both"}
+        cited = re.findall(r"(tests/test_\w+\.py)(?:::(\w+))?", e.evidence)
+        assert cited, f"{e.id} cites no test"
+        for path, name in cited:
+            text = (root / path).read_text()
+            assert not name or f"def {name}(" in text, f"{e.id}: {path}::{name} missing"

@@ -41,8 +41,9 @@ ERRATA: tuple[Erratum, ...] = (
         evidence=(
             "Chain rule of Eq. 3.10 along both unicycles (casadi jtimes, "
             "derive_error_dynamics().edot_world, equal to edot_vw at random points to 1e-12); "
-            "with (u1, u2) in place of (v, w) the e_x row misses v_d cos e_th - ... e.g. at "
-            "e = (0.3, -0.2, 0.5), u = (0.1, 0.2), v_d = 0.4, w_d = 0.1 the printed form differs. "
+            "read with (u1, u2) the printed form differs from it by more than 0.1 at "
+            "e = (0.3, -0.2, 0.5), u = (0.1, 0.2), v_d = 0.4, w_d = 0.1, read with (v, w) it "
+            "is exact. "
             "tests/test_symbolic.py::test_eq_3_11_needs_v_w_not_u."
         ),
         status="corrected",
