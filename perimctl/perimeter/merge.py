@@ -19,8 +19,13 @@ convex-hull walk (erratum PER-MERGE):
 3. the exterior ring of the union is walked; its vertices that are original
    knot samples are kept in ring order, the crossing points created by the
    union are dropped, and every sample inside the union (or on a hole) is
-   discarded. Concavities away from the passage are kept: the result is not
-   the convex hull;
+   discarded. Dropping a crossing point means adding the notch triangle
+   between it and its two neighbouring samples; where that chord cuts another
+   edge (thin slivers of nearly collinear edges) the new crossings are filled
+   in the same way, round after round, so the region only grows
+   (``MergeResult.rounds``).
+   Concavities away from the passage are kept: the result is not the convex
+   hull;
 4. the result is checked to be a simple polygon that covers every input
    sample polygon (otherwise :class:`~perimctl.PerimeterError`).
 
@@ -154,6 +159,9 @@ class MergeResult:
         Whether a near-but-disjoint pair needed a bridge.
     filled : int
         Number of intermediate samples added on new edges.
+    rounds : int
+        Rounds of notch filling (0 without crossings, 1 when the chords that
+        replace the crossing points cut nothing, more for thin slivers).
     """
 
     samples: np.ndarray
@@ -161,6 +169,7 @@ class MergeResult:
     dropped: int
     bridged: bool
     filled: int
+    rounds: int = 0
 
     def plot(self, ax=None, **kwargs):
         """Plot the merged ring, kept samples coloured by source; returns the Axes."""
@@ -198,12 +207,61 @@ def _fill_edges(p: np.ndarray, new_edge: np.ndarray, spacing: float):
     return np.vstack(out), np.concatenate(src_mask)
 
 
+def _fill_notches(
+    union: shapely.Polygon, tree: cKDTree, tol: float, max_iter: int
+) -> tuple[np.ndarray, int]:
+    """Exterior ring of ``union`` with only original vertices.
+
+    Every run of non-original vertices (crossing points created by the union)
+    between two original samples ``a`` and ``b`` is replaced by the chord
+    ``a -> b`` by adding the convex hull of ``a, X..., b`` (a notch outside the
+    union at a reflex crossing) to the region, and the exterior is walked
+    again until all its vertices are original samples (chords that cut other
+    edges create new crossings, filled in the next round). The region only
+    grows, so it still contains every input.
+    """
+    geom = shapely.Polygon(union.exterior)
+    rounds = 0
+    for _ in range(max_iter):
+        ext = shapely.get_coordinates(geom.exterior)[:-1]
+        orig = tree.query(ext)[0] <= tol
+        if orig.all() or not orig.any():
+            break
+        start = int(np.argmax(orig))
+        ext, orig = np.roll(ext, -start, axis=0), np.roll(orig, -start)
+        n = ext.shape[0]
+        fills = []
+        k = 0
+        while k < n:
+            if orig[k]:
+                k += 1
+                continue
+            j = k
+            while j < n and not orig[j]:
+                j += 1
+            run = ext[[*range(k - 1, j), j % n]]
+            hull = shapely.MultiPoint(run).convex_hull
+            if isinstance(hull, shapely.Polygon) and hull.area > 0:
+                fills.append(hull)
+            k = j
+        if not fills:
+            break
+        merged = shapely.union_all([geom, *fills])
+        if not isinstance(merged, shapely.Polygon):  # pragma: no cover - fills overlap geom
+            break
+        geom = shapely.Polygon(merged.exterior)
+        rounds += 1
+    ext = shapely.get_coordinates(geom.exterior)[:-1]
+    return ext[tree.query(ext)[0] <= tol], rounds
+
+
 def merge_samples(
     perimeters: Sequence[Perimeter | np.ndarray],
     *,
     merge_distance: float,
     fill_spacing: float | None = None,
     name: str | None = None,
+    max_iter: int = 50,
 ) -> MergeResult:
     """Boundary samples of the merge of a group of perimeters (see module docstring).
 
@@ -217,6 +275,8 @@ def merge_samples(
         If given, new edges longer than this get intermediate samples.
     name : str, optional
         Name used in error messages (default: the merge name).
+    max_iter : int
+        Maximum rounds of notch filling.
 
     Returns
     -------
@@ -258,13 +318,12 @@ def merge_samples(
     union = shapely.union_all(parts)
     if not isinstance(union, shapely.Polygon):
         raise PerimeterError(label, "merge group is not connected within the merge distance")
-    ext = shapely.get_coordinates(union.exterior)[:-1]
     allp = np.vstack(rings)
     src = np.concatenate([np.full(len(r), k) for k, r in enumerate(rings)])
     size = float(np.ptp(allp, axis=0).max())
-    dist, idx = cKDTree(allp).query(ext)
-    on = dist <= 1e-9 * size
-    idx = idx[on]
+    tree = cKDTree(allp)
+    ext, rounds = _fill_notches(union, tree, 1e-9 * size, max_iter)
+    idx = tree.query(ext)[1]
     _, first = np.unique(idx, return_index=True)
     idx = idx[np.sort(first)]
     out = allp[idx]
@@ -301,6 +360,7 @@ def merge_samples(
         dropped=int(allp.shape[0] - idx.size),
         bridged=bridged,
         filled=filled,
+        rounds=rounds,
     )
 
 

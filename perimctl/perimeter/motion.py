@@ -52,6 +52,7 @@ __all__ = [
     "MotionModel",
     "MotionStep",
     "NoisyMotion",
+    "PinchMotion",
     "RadialMotion",
     "RandomWalkMotion",
     "StaticMotion",
@@ -353,6 +354,10 @@ class MorphMotion(MotionModel):
       to ``r(theta)`` by exact ray intersection.
 
     The speed bound ``max_speed`` is not known in closed form (``inf``).
+    Matching by polar angle assumes the perimeter stays star-shaped about
+    ``center``; pieces of a split usually are not (they lie on one side of
+    it), so give them their own model rather than inheriting a morph (use
+    :class:`PinchMotion`, a spatial field, to drive a split).
 
     Examples
     --------
@@ -404,6 +409,68 @@ class MorphMotion(MotionModel):
         c = np.asarray(self.center, dtype=float)
         theta = np.arctan2(p[:, 1] - c[1], p[:, 0] - c[0])
         return (self.target_points(theta) - p) * frac
+
+
+@dataclass(frozen=True)
+class PinchMotion(MotionModel):
+    """A pinch that pulls the two halves of a shape apart until it splits.
+
+    A spatial velocity field (so it acts the same on any sample count and on
+    the pieces after a split): in the frame centred at ``center`` and rotated
+    by ``angle``, ``v_x = speed tanh(x / width)`` (halves move apart) and
+    ``v_y = -squeeze tanh(y / width) exp(-(x / width)^2)`` (the waist narrows),
+    active during ``[start, stop)``. Speeds are bounded by
+    ``hypot(speed, squeeze)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> m = pc.PinchMotion(speed=0.2, squeeze=0.1, width=0.5)
+    >>> d = m.displace(np.array([[2.0, 0.0], [-2.0, 0.0], [0.0, 1.0]]), 0.0, 1.0, None)
+    >>> np.round(d, 3).tolist()
+    [[0.2, -0.0], [-0.2, 0.0], [0.0, -0.096]]
+    """
+
+    speed: float
+    squeeze: float = 0.0
+    width: float = 1.0
+    center: tuple[float, float] = (0.0, 0.0)
+    angle: float = 0.0
+    start: float = 0.0
+    stop: float | None = None
+
+    def __post_init__(self) -> None:
+        for k in ("speed", "squeeze"):
+            v = getattr(self, k)
+            if not (np.isfinite(v) and v >= 0):
+                raise InputError(f"PinchMotion.{k}", f"must be >= 0, got {v!r}")
+        if not (np.isfinite(self.width) and self.width > 0):
+            raise InputError("PinchMotion.width", f"must be positive, got {self.width!r}")
+        _check_point("PinchMotion.center", self.center)
+
+    def displace(self, samples, t, dt, rng):
+        p = np.asarray(samples, dtype=float)
+        lo = max(t, self.start)
+        hi = t + dt if self.stop is None else min(t + dt, self.stop)
+        tau = max(0.0, hi - lo)
+        c, s = np.cos(self.angle), np.sin(self.angle)
+        rot = np.array([[c, -s], [s, c]])
+        q = (p - np.asarray(self.center, dtype=float)) @ rot
+        w = self.width
+        v = np.c_[
+            self.speed * np.tanh(q[:, 0] / w),
+            -self.squeeze * np.tanh(q[:, 1] / w) * np.exp(-((q[:, 0] / w) ** 2)),
+        ]
+        return tau * (v @ rot.T)
+
+    @property
+    def max_speed(self) -> float:
+        return float(np.hypot(self.speed, self.squeeze))
+
+    @property
+    def is_static(self) -> bool:
+        return self.speed == 0 and self.squeeze == 0
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,181 @@
+"""Tests of the perimeter merge (Sec. 3.1.3.3, Algorithm 1 corrected)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+
+
+def star_ring(radii, center):
+    n = len(radii)
+    th = 2 * np.pi * np.arange(n) / n
+    r = np.asarray(radii)
+    return np.asarray(center) + np.c_[r * np.cos(th), r * np.sin(th)]
+
+
+def check_merge(rings, res):
+    out = res.samples
+    ring = shapely.LinearRing(out)
+    poly = shapely.Polygon(ring)
+    assert ring.is_simple and poly.is_valid
+    x, y = out[:, 0], out[:, 1]
+    assert np.sum(x * np.roll(y, -1) - y * np.roll(x, -1)) > 0  # CCW
+    allp = np.vstack(rings)
+    orig = res.source >= 0
+    # kept samples are original samples of the inputs
+    d = np.min(np.linalg.norm(out[orig][:, None] - allp[None], axis=-1), axis=1)
+    assert d.max() == 0.0
+    for r in rings:
+        p = shapely.Polygon(r)
+        assert shapely.difference(p, poly).area <= 1e-9 * p.area
+    # no kept sample lies strictly inside another input
+    for k in range(len(rings)):
+        for j, other in enumerate(rings):
+            if j != k:
+                mine = out[res.source == k]
+                inside = shapely.contains_xy(shapely.Polygon(other).buffer(-1e-9), *mine.T)
+                assert not inside.any()
+    return poly
+
+
+radii = st.lists(st.floats(0.7, 1.3), min_size=16, max_size=40)
+
+
+@settings(max_examples=40, deadline=None)
+@given(ra=radii, rb=radii, sep=st.floats(1.2, 2.9), ang=st.floats(0, 2 * np.pi))
+def test_merge_of_random_star_pairs_is_valid_and_contains_inputs(ra, rb, sep, ang):
+    a = star_ring(ra, (0.0, 0.0))
+    b = star_ring(rb, (sep * np.cos(ang), sep * np.sin(ang)))
+    gap = shapely.distance(shapely.Polygon(a), shapely.Polygon(b))
+    d = max(0.3, 1.01 * gap)
+    res = pc.merge_samples([a, b], merge_distance=d)
+    poly = check_merge([a, b], res)
+    assert poly.area >= shapely.union_all([shapely.Polygon(a), shapely.Polygon(b)]).area - 1e-9
+
+
+def test_two_overlapping_circles_union_is_not_convex():
+    a = pc.Perimeter(pc.circle(n=50, center=(-0.7, 0.0)), name="A", degree=3)
+    b = pc.Perimeter(pc.circle(n=50, center=(0.7, 0.0)), name="B", degree=3)
+    res = pc.merge_samples([a, b], merge_distance=0.1)
+    poly = check_merge([a.samples, b.samples], res)
+    assert res.dropped > 0 and not res.bridged
+    disc = [shapely.Point(x, 0).buffer(1, quad_segs=64) for x in (-0.7, 0.7)]
+    exact = shapely.union_all(disc)
+    assert_allclose(poly.area, exact.area, rtol=5e-3)
+    assert poly.convex_hull.area > poly.area * 1.03
+    # the waist stays: at x = 0 the union is 2 sqrt(1 - 0.49) tall; the merged ring
+    # shortcuts each crossing by a chord between neighbouring samples (spacing h)
+    cut = poly.intersection(shapely.LineString([(0, -2), (0, 2)])).length
+    h = np.linalg.norm(a.samples[1] - a.samples[0])
+    assert 2 * np.sqrt(1 - 0.49) <= cut <= 2 * np.sqrt(1 - 0.49) + 2 * h
+    m = pc.merge_perimeters([a, b], merge_distance=0.1)
+    assert m.name == "A+B" and m.degree == 3 and m.is_simple
+
+
+def test_concavity_of_an_input_is_kept():
+    star = pc.star(n=80, points=5, inner=0.5, outer=1.0)
+    circ = pc.circle(n=40, radius=0.5, center=(1.3, 0.0))
+    res = pc.merge_samples([star, circ], merge_distance=0.1)
+    poly = check_merge([star, circ], res)
+    # the star's notches on the far side are untouched
+    far = star[star[:, 0] < -0.2]
+    assert np.isin(far.round(12), res.samples.round(12)).all()
+    assert poly.convex_hull.area > 1.3 * poly.area
+
+
+def test_touching_at_a_point():
+    a = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    b = a + np.array([1.0, 1.0])  # shares the corner (1, 1)
+    res = pc.merge_samples([a, b], merge_distance=0.05)
+    poly = check_merge([a, b], res)
+    assert poly.area >= 2.0 - 1e-12
+
+
+@pytest.mark.parametrize("gap", [0.05, 0.15, 0.29])
+def test_near_but_disjoint_pair_is_bridged(gap):
+    a = pc.circle(n=40, center=(-1.0 - gap / 2, 0.0))
+    b = pc.circle(n=40, center=(1.0 + gap / 2, 0.0))
+    res = pc.merge_samples([a, b], merge_distance=0.3)
+    poly = check_merge([a, b], res)
+    assert res.bridged
+    # the passage is closed: the origin (between the circles) is inside
+    assert poly.contains(shapely.Point(0.0, 0.0))
+    assert poly.convex_hull.area > 1.05 * poly.area  # not the hull
+
+
+def test_three_at_once_and_groups():
+    rings = [pc.circle(n=30, center=(2.05 * k, 0.0)) for k in range(3)]
+    pers = [pc.Perimeter(r, name=f"P{k}", degree=3) for k, r in enumerate(rings)]
+    far = pc.Perimeter(pc.circle(n=30, center=(0.0, 5.0)), name="F", degree=3)
+    groups = pc.merge_groups([*pers, far], merge_distance=0.2)
+    assert groups == ((0, 1, 2),)
+    m = pc.merge_perimeters(pers, merge_distance=0.2)
+    assert m.name == "P0+P1+P2"
+    check_merge(rings, pc.merge_samples(pers, merge_distance=0.2))
+
+
+def test_merge_groups_threshold():
+    a = pc.Perimeter(pc.circle(n=200), degree=3)
+    b = pc.Perimeter(pc.circle(n=200, center=(2.5, 0.0)), degree=3)
+    d = pc.perimeter_distance(a, b)
+    assert_allclose(d, 0.5, atol=1e-3)
+    assert pc.merge_groups([a, b], merge_distance=d * 1.001) == ((0, 1),)
+    assert pc.merge_groups([a, b], merge_distance=d * 0.999) == ()
+
+
+def test_fill_spacing_bounds_new_edges():
+    a = pc.circle(n=30, center=(-1.1, 0.0))
+    b = pc.circle(n=30, center=(1.1, 0.0))
+    res = pc.merge_samples([a, b], merge_distance=0.3, fill_spacing=0.05)
+    assert res.filled > 0
+    out = res.samples
+    seg = np.linalg.norm(np.roll(out, -1, axis=0) - out, axis=1)
+    spacing = np.linalg.norm(a[1] - a[0])
+    assert seg.max() <= max(0.05, spacing) + 1e-12
+    check_merge([a, b], res)
+
+
+def test_merge_errors():
+    a = pc.circle(n=20)
+    b = pc.circle(n=20, center=(5.0, 0.0))
+    with pytest.raises(pc.PerimeterError, match="not connected"):
+        pc.merge_samples([a, b], merge_distance=0.1)
+    with pytest.raises(pc.InputError, match="merge_distance"):
+        pc.merge_samples([a, b], merge_distance=-1.0)
+    with pytest.raises(pc.InputError, match="at least two"):
+        pc.merge_samples([a], merge_distance=0.1)
+
+
+def test_sliver_of_nearly_collinear_edges_is_filled():
+    """Regression (found by hypothesis): dropping a crossing point between two nearly
+    collinear edges folds the ring; the notch filling must still give a simple ring."""
+    a = star_ring([1.0] * 13 + [0.75, 1.1796875] + [1.0] * 24, (0.0, 0.0))
+    sep, ang = 1.201171875, 1.49609375
+    b = star_ring(
+        [1.0] * 16 + [0.75, 0.830078125, 0.75] + [1.0] * 11, (sep * np.cos(ang), sep * np.sin(ang))
+    )
+    res = pc.merge_samples([a, b], merge_distance=0.3)
+    assert res.rounds >= 2
+    check_merge([a, b], res)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    ra=st.lists(st.floats(0.5, 1.5), min_size=8, max_size=50),
+    rb=st.lists(st.floats(0.5, 1.5), min_size=8, max_size=50),
+    sep=st.floats(0.8, 3.2),
+    ang=st.floats(0, 2 * np.pi),
+)
+def test_merge_of_spiky_stars(ra, rb, sep, ang):
+    a = star_ring(ra, (0.0, 0.0))
+    b = star_ring(rb, (sep * np.cos(ang), sep * np.sin(ang)))
+    pa, pb = shapely.Polygon(a), shapely.Polygon(b)
+    if pa.within(pb) or pb.within(pa) or pa.distance(pb) > 0.4:
+        return
+    check_merge([a, b], pc.merge_samples([a, b], merge_distance=0.4))

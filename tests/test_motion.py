@@ -1,0 +1,152 @@
+"""Tests of the knot-sample motion models (Sec. 3.1.4, Eq. 3.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+
+
+def run(model, p, *, steps, dt, seed=0):
+    rng = np.random.default_rng(seed)
+    t = 0.0
+    for _ in range(steps):
+        p = p + model.displace(p, t, dt, rng)
+        t += dt
+    return p
+
+
+def test_static():
+    p = pc.circle(n=20)
+    assert_allclose(run(pc.StaticMotion(), p, steps=5, dt=1.0), p, atol=0)
+    assert pc.StaticMotion().is_static and pc.StaticMotion().max_speed == 0
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    n=st.integers(5, 120),
+    speed=st.floats(0.01, 2.0),
+    dt=st.floats(0.01, 1.0),
+    smooth=st.sampled_from([0.0, 1.0, 3.0]),
+    seed=st.integers(0, 10_000),
+)
+def test_random_walk_respects_speed_bound_for_any_count(n, speed, dt, smooth, seed):
+    m = pc.RandomWalkMotion(speed=speed, smooth=smooth)
+    d = m.displace(pc.circle(n=n), 0.0, dt, np.random.default_rng(seed))
+    assert d.shape == (n, 2)
+    assert np.linalg.norm(d, axis=1).max() <= speed * dt * (1 + 1e-12)
+    assert m.max_speed == speed
+
+
+def test_random_walk_seeded():
+    m = pc.RandomWalkMotion(speed=0.1)
+    a = run(m, pc.circle(n=30), steps=3, dt=0.5, seed=9)
+    b = run(m, pc.circle(n=30), steps=3, dt=0.5, seed=9)
+    c = run(m, pc.circle(n=30), steps=3, dt=0.5, seed=10)
+    assert_allclose(a, b, atol=0)
+    assert not np.allclose(a, c)
+
+
+def test_radial_expansion_and_stop_radius():
+    m = pc.RadialMotion(rate=0.2, stop_radius=1.5)
+    p = run(m, pc.circle(n=16, center=(3.0, 4.0)), steps=10, dt=0.1)
+    assert_allclose(np.hypot(p[:, 0] - 3, p[:, 1] - 4), 1.2, rtol=1e-12)
+    p = run(m, p, steps=30, dt=0.1)
+    assert_allclose(np.hypot(p[:, 0] - 3, p[:, 1] - 4), 1.5, rtol=1e-12)
+
+
+def test_radial_shrink_time_window_and_fixed_center():
+    m = pc.RadialMotion(rate=-0.5, center=(0.0, 0.0), start=1.0, stop=2.0)
+    p = run(m, pc.circle(n=10, radius=2.0), steps=40, dt=0.1)
+    assert_allclose(np.hypot(*p.T), 1.5, rtol=1e-12)  # only 1 s of shrinking at 0.5 m/s
+
+
+@pytest.mark.parametrize(
+    ("start", "target"),
+    [
+        (pc.circle(n=60), pc.star(n=60, inner=0.6, outer=1.2)),  # circle -> star
+        (pc.star(n=60, inner=0.6, outer=1.2), pc.circle(n=60, radius=0.8)),  # star -> circle
+        (pc.circle(n=60), pc.ellipse(n=60, a=1.8, b=0.7)),  # circle -> ellipse
+        (pc.ellipse(n=60, a=1.8, b=0.7), pc.dumbbell(n=60, a=1.8, b=0.7, pinch=0.5)),
+    ],
+)
+def test_morph_to_polygon_target_arrives_at_end(start, target):
+    m = pc.MorphMotion(target, start=1.0, end=5.0)
+    p = run(m, start, steps=70, dt=0.1)
+    # every sample lies on the target polygon's boundary at the end
+    d = shapely.distance(shapely.LinearRing(target), shapely.points(p))
+    assert d.max() < 1e-9
+    assert shapely.LinearRing(p).is_simple
+
+
+def test_morph_any_count_and_radial_function():
+    m = pc.MorphMotion(lambda th: 1.0 + 0.3 * np.cos(3 * th), start=0.0, end=2.0)
+    for n in (7, 31, 200):
+        p = run(m, pc.circle(n=n, radius=0.5), steps=25, dt=0.1)
+        th = np.arctan2(p[:, 1], p[:, 0])
+        assert_allclose(np.hypot(*p.T), 1.0 + 0.3 * np.cos(3 * th), rtol=1e-12)
+
+
+def test_morph_halfway_is_linear():
+    m = pc.MorphMotion(lambda th: 2.0 + 0 * th, start=0.0, end=10.0)
+    p = run(m, pc.circle(n=12), steps=50, dt=0.1)  # t = 5: half way from 1 to 2
+    assert_allclose(np.hypot(*p.T), 1.5, rtol=1e-12)
+
+
+def test_composition_and_noise():
+    a, b = pc.RadialMotion(rate=0.1), pc.RadialMotion(rate=0.3)
+    p = pc.circle(n=10)
+    d = (a + b).displace(p, 0.0, 1.0, None)
+    assert_allclose(np.linalg.norm(d, axis=1), 0.4, rtol=1e-12)
+    assert (a + b).max_speed == pytest.approx(0.4)
+    noisy = pc.NoisyMotion(pc.StaticMotion(), sigma=0.1)
+    d = np.vstack([noisy.displace(p, 0.0, 0.25, np.random.default_rng(k)) for k in range(400)])
+    assert_allclose(d.std(), 0.1 * np.sqrt(0.25), rtol=0.05)
+    assert noisy.max_speed == np.inf
+
+
+def test_pinch_moves_halves_apart():
+    m = pc.PinchMotion(speed=0.2, squeeze=0.1, width=0.5, angle=np.pi / 2)
+    d = m.displace(np.array([[0.0, 3.0], [0.0, -3.0]]), 0.0, 1.0, None)
+    v = 0.2 * np.tanh(3.0 / 0.5)
+    assert_allclose(d, [[0.0, v], [0.0, -v]], atol=1e-15)
+    assert m.max_speed == pytest.approx(np.hypot(0.2, 0.1))
+
+
+def test_safe_displacement_rejects_crossing_and_duplicates():
+    p = pc.circle(n=8)
+    cross = np.zeros_like(p)
+    cross[0] = [-2.0, 0.0]  # sample 0 jumps across the ring
+    st_ = pc.safe_displacement(p, cross, min_distance=1e-9)
+    assert st_.shrunk and st_.scale == 0.5
+    assert shapely.LinearRing(st_.samples).is_simple
+    dup = np.zeros_like(p)
+    dup[0] = p[1] - p[0]  # would coincide with sample 1 (all halvings are fine)
+    assert pc.safe_displacement(p, dup, min_distance=1e-9).scale == 0.5
+    swap = np.zeros_like(p)
+    swap[0], swap[4] = p[4] - p[0], p[0] - p[4]  # swapping two samples twists the ring
+    res = pc.safe_displacement(p, swap, min_distance=1e-9, max_halvings=0)
+    assert res.rejected
+    assert_allclose(res.samples, p, atol=0)
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: pc.RandomWalkMotion(speed=-1.0), "speed"),
+        (lambda: pc.RadialMotion(rate=np.nan), "rate"),
+        (lambda: pc.RadialMotion(rate=1.0, center=(0.0,)), "center"),
+        (lambda: pc.MorphMotion(pc.circle(n=10), start=2.0, end=1.0), "end"),
+        (lambda: pc.MorphMotion(np.ones((2, 2))), "target"),
+        (lambda: pc.NoisyMotion(pc.StaticMotion(), sigma=-0.1), "sigma"),
+        (lambda: pc.PinchMotion(speed=0.1, width=0.0), "width"),
+    ],
+)
+def test_bad_motion_parameters(make, match):
+    with pytest.raises(pc.InputError, match=match):
+        make()
