@@ -179,3 +179,10 @@ def test_control_law_matches_eq_3_13_by_hand():
     v, w = pc.control_law(e, 0.4, 0.1, g, nonlinear=True)
     assert_allclose(w, 0.1 + 2.5 * np.sin(0.3) / 0.3 * -0.1 + 1.4 * 0.3, rtol=1e-15)
     assert_allclose(v, 0.4 * np.cos(0.3) + 1.4 * 0.2, rtol=1e-15)
+
+
+def test_scalar_inputs_give_0d_arrays_and_numpy_scalars_accepted():
+    g = GainSchedule(xi=np.float64(0.5), wn=np.int64(2))(0.3, 0.1)
+    for arr in (g.k1, g.k2, g.k3, g.vd_floored, g.wd_clipped):
+        assert isinstance(arr, np.ndarray) and arr.shape == ()
+    assert_allclose(g.k2, (4 - 0.01) / 0.3, rtol=1e-14)

@@ -203,7 +203,9 @@ class GainSchedule:
     def __post_init__(self) -> None:
         for name in ("xi", "wn", "vd_min", "wd_clip"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+            if isinstance(value, bool) or not isinstance(
+                value, int | float | np.integer | np.floating
+            ):
                 raise ControlDesignError(name, f"must be a number, got {value!r}")
             if not np.isfinite(value):
                 raise ControlDesignError(name, f"must be finite, got {value}")
@@ -251,7 +253,13 @@ class GainSchedule:
         else:
             k2 = numer / speed
         k13 = np.full(vd_a.shape, 2.0 * self.xi * self.wn)
-        return Gains(k1=k13, k2=k2, k3=k13.copy(), vd_floored=floored, wd_clipped=clipped)
+        return Gains(
+            k1=k13,
+            k2=np.asarray(k2, dtype=float),
+            k3=k13.copy(),
+            vd_floored=np.asarray(floored),
+            wd_clipped=np.asarray(clipped),
+        )
 
     def check_path(self, wd_max: float) -> None:
         """Check that the design can follow a path needing turn rates up to ``wd_max``.

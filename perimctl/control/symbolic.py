@@ -464,7 +464,7 @@ def validate_design_point(*, xi: float, wn: float, vd: float, wd: float) -> None
     perimctl.control.gains.ControlDesignError: vd: must be non-zero (k2 = (wn^2 - w_d^2) / v_d...
     """
     for name, value in (("xi", xi), ("wn", wn), ("vd", vd), ("wd", wd)):
-        if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+        if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
             raise ControlDesignError(name, f"must be a number, got {value!r}")
         if not np.isfinite(value):
             raise ControlDesignError(name, f"must be finite, got {value}")
