@@ -200,6 +200,13 @@ class PerimeterSettings:
     fov_area : float
         lambda: both split pieces must enclose more than this area, m^2
         (default: the field-of-view disc, pi * fov_radius^2).
+    update_interval : float
+        The perimeters (motion, refit, merge, split) are advanced every this
+        many seconds, rounded to a whole number of steps ``dt`` (at least one).
+        Boundaries move much slower than robots (Eq. 3.2), so a perception
+        rate of a few hertz changes the curves by millimetres per update while
+        dividing the cost of the perimeter pipeline; set it to ``dt`` to update
+        at every step.
     """
 
     degree: int = 20
@@ -207,6 +214,11 @@ class PerimeterSettings:
     merge_distance: float = 0.5
     split_delta: float = 0.5
     fov_area: float = math.pi
+    update_interval: float = 0.25
+
+    def update_every(self, dt: float) -> int:
+        """Steps between perimeter updates for a step ``dt`` (>= 1)."""
+        return max(1, round(self.update_interval / dt))
 
 
 @dataclass(frozen=True)
@@ -388,6 +400,7 @@ SCENARIO_KEYS: tuple[tuple[str, str, str, str], ...] = (
     ("perimeter.merge_distance", "m", "0.5", "perimeters closer than this merge"),
     ("perimeter.split_delta", "m", "0.5", "sample gap wider than this may split (delta)"),
     ("perimeter.fov_area", "m^2", "pi*fov_radius^2", "lambda: minimum area of split pieces"),
+    ("perimeter.update_interval", "s", "0.25", "perimeters advanced this often (>= dt)"),
     ("perimeters[j].name", "-", "P<j>", "unique perimeter id"),
     ("perimeters[j].samples", "m", "-", "[[x, y], ...] knot samples (or give shape)"),
     ("perimeters[j].shape", "-", "-", "{kind = <generator>, ...its keyword arguments}"),
@@ -633,7 +646,9 @@ def scenario_from_dict(
         )
     if per.n_calculated < 16:
         raise ScenarioError(src, "perimeter.n_calculated", f"must be >= 16, got {per.n_calculated}")
-    _check_positive(src, per, "perimeter", ("merge_distance", "split_delta", "fov_area"))
+    _check_positive(
+        src, per, "perimeter", ("merge_distance", "split_delta", "fov_area", "update_interval")
+    )
 
     robots = _robots(src, data.get("robots"), robot)
     perims = _perimeters(src, data.get("perimeters"), per)

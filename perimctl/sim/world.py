@@ -8,7 +8,8 @@ step ``k`` (time ``t_k = k dt``) it
    Sec. 3.3.2-3.3.4) and records the row ``k`` of the log;
 2. moves the robots with the exact unicycle step (Eq. 3.8-3.9);
 3. advances the :class:`perimctl.PerimeterSet` (motion models, refit, merge,
-   split; Sec. 3.1.3-3.1.4), every ``perimeter.update_interval`` seconds;
+   split; Sec. 3.1.3-3.1.4) every ``perimeter.update_interval`` seconds
+   (a whole number of steps; set it to ``dt`` to update at every step);
 4. carries every tracking robot's reference onto its refitted curve by
    projection (:func:`perimctl.carry_reference_params`, local search), so the
    reference stays continuous;
@@ -276,13 +277,14 @@ class _Run:
             pts = old_pers[name].evaluate(self.params[idx])
             self.params[idx] = carry_reference_params(per, pts, near=self.params[idx])
 
-    def _exit_swaps(self, positions: np.ndarray) -> None:
+    def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5)."""
         from ..allocation import VisitedSamples, decide_swap
         from ..navigation import NavigationPhase
 
         if self.exits is None:
-            return
+            return False
+        swapped = False
         pers = self.pset.perimeters
         tracking = self.phase == NavigationPhase.TRACKING
         counts = None
@@ -321,6 +323,8 @@ class _Run:
                     self.visited[i] = None
                     counts = self._counts()
                     self.swaps.append((float(self.t), self.names[i], name, dec.other_perimeter))
+                    swapped = True
+        return swapped
 
     # -------------------------------------------------------------- guards
 
@@ -368,7 +372,7 @@ class _Run:
         self.phase = np.zeros(R, dtype=np.int8)
         self._set_exits()
 
-        rec_t = np.arange(T) * dt
+        rec_t = np.round(np.arange(T) * dt, 10)
         rec_pose = np.empty((T, R, 3))
         rec_cmd = np.empty((T, R, 2))
         rec_ref = np.empty((T, R, 5))
@@ -378,6 +382,7 @@ class _Run:
         rec_nper = np.empty(T, dtype=np.int16)
 
         snap_every = max(1, round(sc.simulation.snapshot_interval / dt))
+        update_every = sc.perimeter.update_every(dt)
         report_every = max(1, self.n_steps // 200)
         self._snapshot(0.0)
         per_list = self._perimeter_list()
@@ -410,25 +415,30 @@ class _Run:
             self.params = np.array(nav.params, dtype=float)
             self.phase = np.array(nav.phase, dtype=np.int8)
 
-            old_pers = dict(self.pset.perimeters)
-            events = self.pset.step(dt)
             self.t = (k + 1) * dt
-            self._guard_perimeters(k + 1, old_pers)
+            events = ()
+            if (k + 1) % update_every == 0:
+                old_pers = dict(self.pset.perimeters)
+                events = self.pset.step(update_every * dt)
+                self._guard_perimeters(k + 1, old_pers)
+                if not events:
+                    self._carry_refits(old_pers)
+                    per_list = None
             if events:
                 for e in events:
                     self.events.append(
-                        EventRecord(float(e.t), e.kind, tuple(e.before), tuple(e.after))
+                        EventRecord(round(float(e.t), 9), e.kind, tuple(e.before), tuple(e.after))
                     )
                     for pid in e.after:
                         self._pid(pid)
                 self._reallocate(events, old_pers, poses[:, :2])
                 self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
                 self._snapshot(self.t)
-            else:
-                self._carry_refits(old_pers)
-            if sc.allocation.exit_swaps:
-                self._exit_swaps(poses[:, :2])
-            per_list = self._perimeter_list()
+                per_list = None
+            if sc.allocation.exit_swaps and self._exit_swaps(poses[:, :2]):
+                per_list = None
+            if per_list is None:
+                per_list = self._perimeter_list()
             if self.progress is not None and (k + 1) % report_every == 0:
                 self.progress(k + 1, self.n_steps)
         if self.snapshots[-1].t < rec_t[-1] - 1e-9:
