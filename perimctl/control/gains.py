@@ -31,7 +31,7 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -92,7 +92,7 @@ def _wrap_pi(angle: ArrayLike) -> np.ndarray:
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Gains:
     """Controller gains ``K = [[k1, 0, 0], [0, k2, k3]]`` (Eq. 3.15, 3.21-3.22).
 
@@ -118,8 +118,8 @@ class Gains:
     k1: np.ndarray
     k2: np.ndarray
     k3: np.ndarray
-    vd_floored: np.ndarray | None = field(default=None, compare=False)
-    wd_clipped: np.ndarray | None = field(default=None, compare=False)
+    vd_floored: np.ndarray | None = None
+    wd_clipped: np.ndarray | None = None
 
     @property
     def matrix(self) -> np.ndarray:

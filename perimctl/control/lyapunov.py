@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LinearLyapunov:
     """Lyapunov certificate of the frozen-time linearised closed loop.
 
@@ -109,7 +109,7 @@ def lyapunov_linear(
     return LinearLyapunov(A_cl=A_cl, Q=Qm, P=P, eigvals_P=eig, residual=res, positive_definite=pd)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LyapunovDerivative:
     """Symbolic ``V`` (Eq. 3.25) and its time derivatives along the closed loops.
 
@@ -215,7 +215,7 @@ def lyapunov_vdot(dyn: ErrorDynamics | None = None) -> LyapunovDerivative:
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class NonlinearLyapunovCheck:
     """Result of :func:`lyapunov_nonlinear`.
 

@@ -65,7 +65,7 @@ def _unicycle(theta: ca.SX, v: ca.SX, w: ca.SX) -> ca.SX:
     return ca.vertcat(v * ca.cos(theta), v * ca.sin(theta), w)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ErrorDynamics:
     """Symbolic tracking-error dynamics (Eq. 3.8-3.14).
 
@@ -192,7 +192,7 @@ def derive_error_dynamics() -> ErrorDynamics:
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Linearization:
     """Jacobians of the error dynamics at an operating point (Eq. 3.16).
 
@@ -274,7 +274,7 @@ def linearize(dyn: ErrorDynamics | None = None, *, about: str = "nominal") -> Li
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CharacteristicPolynomial:
     """Closed-loop and desired characteristic polynomials (Eq. 3.17-3.19).
 
@@ -369,7 +369,7 @@ def characteristic_polynomial(lin: Linearization | None = None) -> Characteristi
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GainSolution:
     """Symbolic gains solving the coefficient matching (Eq. 3.20-3.22).
 
@@ -480,7 +480,7 @@ def validate_design_point(*, xi: float, wn: float, vd: float, wd: float) -> None
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GainDesign:
     """The controller designed at one operating point (Eq. 3.16-3.22).
 

@@ -69,7 +69,7 @@ def _sorted_poles(p: np.ndarray) -> np.ndarray:
     return p[order]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DesignVerification:
     """Result of :func:`verify_design`.
 
@@ -266,7 +266,7 @@ def verify_design(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class EnvelopeVerification:
     """Result of :func:`verify_envelope`: the runtime schedule over an operating grid.
 
