@@ -61,15 +61,18 @@ def close_configurations(draw):
 
 
 @settings(max_examples=50, deadline=None)
-@given(close_configurations(), st.sampled_from(["larger", "smaller"]))
-def test_one_step_never_breaches_clearance(cfg, rule):
+@given(close_configurations(), st.sampled_from(["larger", "smaller"]), st.integers(0, 63))
+def test_one_step_never_breaches_clearance(cfg, rule, parked_bits):
     poses, v, w, dt = cfg
+    parked = np.array([(parked_bits >> k) & 1 for k in range(poses.shape[0])], dtype=bool)
     config = pc.AvoidanceConfig(yield_rule=rule)
-    out = pc.avoid_collisions(poses, v, w, robot=ROBOT, config=config, dt=dt)
+    out = pc.avoid_collisions(poses, v, w, parked=parked, robot=ROBOT, config=config, dt=dt)
     nxt = pc.unicycle_step(poses, out.v, out.w, dt)
     assert pdist(nxt[:, :2]).min() >= D_SAFE - 1e-12
     assert np.all(np.abs(out.v) <= ROBOT.v_max) and np.all(np.abs(out.w) <= ROBOT.w_max)
     assert not out.violated
+    assert np.all(out.v[parked] == 0) and np.all(out.w[parked] == 0)
+    assert out.min_distance >= D_SAFE * (1 - 1e-12)
 
 
 @settings(max_examples=25, deadline=None)
@@ -100,9 +103,10 @@ def test_crowd_swapping_antipodes():
     ang = np.arange(n) * 2 * math.pi / n
     start = 2.0 * np.column_stack((np.cos(ang), np.sin(ang)))
     poses = np.column_stack((start, ang + math.pi))
-    _, dmin, vmax, wmax = simulate(poses, -start, config=pc.AvoidanceConfig(), steps=800)
+    end, dmin, vmax, wmax = simulate(poses, -start, config=pc.AvoidanceConfig(), steps=1200)
     assert dmin >= D_SAFE - 1e-12
     assert vmax <= ROBOT.v_max and wmax <= ROBOT.w_max
+    assert_allclose(end[:, :2], -start, atol=0.1)  # no deadlock: everybody arrives
 
 
 def test_potential_field_alone_gives_no_guarantee():

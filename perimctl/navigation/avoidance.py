@@ -55,7 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from ..errors import InputError
-from .robot import RobotParams
+from .robot import RobotParams, _saturate
 
 __all__ = [
     "AvoidanceConfig",
@@ -324,7 +324,7 @@ def avoid_collisions(
     w = np.asarray(w, dtype=float)
     if v.shape != (n_rob,) or w.shape != (n_rob,):
         raise InputError("commands", f"v and w must have shape ({n_rob},)")
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+    if not (np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError("poses/commands", "contain NaN or infinite values")
     try:
         dt = float(dt)
@@ -355,7 +355,8 @@ def avoid_collisions(
     xy = p[:, :2]
     theta = p[:, 2]
     heading = np.column_stack((np.cos(theta), np.sin(theta)))
-    v, w = robot.saturate(np.where(still, 0.0, v), np.where(still, 0.0, w))
+    lim = (robot.v_max, robot.w_max, robot.saturation)
+    v, w = _saturate(np.where(still, 0.0, v), np.where(still, 0.0, w), *lim)
 
     reach = d_safe + 2.0 * robot.v_max * dt
     radius = max(config.distance, reach) * (1.0 + 1e-9)
@@ -410,7 +411,7 @@ def avoid_collisions(
         lvl = np.where(close, level, 0.0)
         np.maximum.at(takeover, i, lvl)
         np.maximum.at(takeover, j, lvl)
-    v, w = robot.saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral)
+    v, w = _saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral, *lim)
     v = np.where(still, 0.0, v)
     w = np.where(still, 0.0, w)
 

@@ -57,7 +57,7 @@ def _points(points: ArrayLike) -> NDArray[np.float64]:
     p = np.asarray(points, dtype=float)
     if p.ndim != 2 or p.shape[1] < 2:
         raise InputError("positions", f"must have shape (R, 2) or (R, 3), got {p.shape}")
-    if not np.all(np.isfinite(p[:, :2])):
+    if not np.isfinite(p[:, :2]).all():
         raise InputError("positions", "contain NaN or infinite values")
     return p[:, :2]
 
@@ -66,7 +66,7 @@ def _params(params: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
     u = np.asarray(params, dtype=float).reshape(-1)
     if n is not None and u.shape != (n,):
         raise InputError("params", f"must have shape ({n},), got {u.shape}")
-    if not np.all(np.isfinite(u)):
+    if not np.isfinite(u).all():
         raise InputError("params", "contain NaN or infinite values")
     return u
 
@@ -190,7 +190,7 @@ def reference_states(
     """
     u = _params(params)
     s = np.broadcast_to(np.asarray(speed, dtype=float), u.shape)
-    if not np.all(np.isfinite(s)) or np.any(s < 0.0):
+    if not np.isfinite(s).all() or np.any(s < 0.0):
         raise InputError("speed", "must be finite and >= 0")
     p, d1, d2 = _frame(perimeter, u)
     norm2 = np.einsum("ij,ij->i", d1, d1)
@@ -246,7 +246,7 @@ def advance_reference_params(
     """
     u = _params(params)
     s = np.broadcast_to(np.asarray(speed, dtype=float), u.shape)
-    if not np.all(np.isfinite(s)) or np.any(s < 0.0):
+    if not np.isfinite(s).all() or np.any(s < 0.0):
         raise InputError("speed", "must be finite and >= 0")
     dt = float(dt)
     if not math.isfinite(dt) or dt <= 0.0:

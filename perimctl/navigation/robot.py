@@ -100,7 +100,10 @@ class RobotParams:
         self, v: ArrayLike, w: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """:func:`saturate_commands` with this robot's limits and saturation mode."""
-        return saturate_commands(v, w, v_max=self.v_max, w_max=self.w_max, mode=self.saturation)
+        v, w = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(w, dtype=float))
+        if not (np.isfinite(v).all() and np.isfinite(w).all()):
+            raise InputError("commands", "contain NaN or infinite values")
+        return _saturate(v, w, self.v_max, self.w_max, self.saturation)
 
     @property
     def min_separation(self) -> float:
@@ -163,17 +166,24 @@ def saturate_commands(
     """
     v_max = _positive("v_max", v_max)
     w_max = _positive("w_max", w_max)
+    if mode not in ("scale", "clip"):
+        raise InputError("mode", f"must be 'scale' or 'clip', got {mode!r}")
     v, w = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(w, dtype=float))
-    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+    if not (np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError("commands", "contain NaN or infinite values")
+    return _saturate(v, w, v_max, w_max, mode)
+
+
+def _saturate(
+    v: NDArray, w: NDArray, v_max: float, w_max: float, mode: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`saturate_commands` without input checks (hot path; finite float arrays)."""
     if mode == "scale":
         # s = min(1, v_max/|v|, w_max/|w|), written without dividing by zero.
-        excess = np.maximum(np.abs(v) / v_max, np.abs(w) / w_max)
-        s = 1.0 / np.maximum(excess, 1.0)
+        s = 1.0 / np.maximum(np.maximum(np.abs(v) / v_max, np.abs(w) / w_max), 1.0)
         v, w = v * s, w * s
-    elif mode != "clip":
-        raise InputError("mode", f"must be 'scale' or 'clip', got {mode!r}")
-    return np.clip(v, -v_max, v_max), np.clip(w, -w_max, w_max)
+    # the final clip absorbs rounding of the scaling: the limits hold exactly
+    return np.minimum(np.maximum(v, -v_max), v_max), np.minimum(np.maximum(w, -w_max), w_max)
 
 
 def unicycle_step(poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: float) -> NDArray[np.float64]:
@@ -229,7 +239,7 @@ def unicycle_step(poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: float) -> ND
         raise InputError(
             "commands", f"v and w must have shape ({p.shape[0]},), got {v.shape} and {w.shape}"
         )
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+    if not (np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError("poses/commands", "contain NaN or infinite values")
     half = 0.5 * w * dt
     chord = v * dt * np.sinc(half / np.pi)

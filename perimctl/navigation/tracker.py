@@ -269,7 +269,7 @@ def navigation_step(
     p = np.asarray(poses, dtype=float)
     if p.ndim != 2 or p.shape[1] != 3:
         raise InputError("poses", f"must have shape (R, 3), got {p.shape}")
-    if not np.all(np.isfinite(p)):
+    if not np.isfinite(p).all():
         raise InputError("poses", "contain NaN or infinite values")
     n = p.shape[0]
     u_in = np.asarray(params, dtype=float).reshape(-1)
@@ -294,76 +294,96 @@ def navigation_step(
         robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
     )
 
+    groups = _group(perimeters, n)
+    u = u_in.copy()
+    ph = ph_in.astype(np.int8)
+    assigned = np.zeros(n, dtype=bool)
+    pts = np.full((n, 2), np.nan)
+    d1 = np.full((n, 2), np.nan)
+    d2 = np.full((n, 2), np.nan)
+    xy = p[:, :2]
+
+    # --- 1. phases and curve frames (the only per-perimeter work besides the advance) ----
+    for per, idx in groups:
+        assigned[idx] = True
+        ug, phg = u[idx], ph[idx]
+        phg[(phg == _IDLE) | ~np.isfinite(ug)] = _TRANSIT
+        # tracking robots too far from their reference fall back to transit (hysteresis)
+        trk = np.flatnonzero(phg == _TRACKING)
+        if trk.size:
+            f = _frame(per, ug[trk])
+            gap = np.hypot(*(f[0] - xy[idx[trk]]).T)
+            phg[trk[gap > config.d_out]] = _TRANSIT
+            keep = gap <= config.d_out
+            sel = idx[trk[keep]]
+            pts[sel], d1[sel], d2[sel] = f[0][keep], f[1][keep], f[2][keep]
+        # transit robots: the entry point is the closest point of the curve (Sec. 3.1.3.1):
+        # the closest calculated sample while far, refined to the exact closest point near
+        tr = np.flatnonzero(phg == _TRANSIT)
+        if tr.size:
+            q = xy[idx[tr]]
+            cp = per.closest_point(q, candidates=1, iterations=0)
+            u_tr = np.asarray(cp.param, dtype=float).reshape(-1)
+            dist = np.asarray(cp.distance, dtype=float).reshape(-1)
+            near = dist < config.d_out
+            if near.any():
+                fine = per.closest_point(q[near])
+                u_tr[near] = np.asarray(fine.param).reshape(-1)
+                dist[near] = np.asarray(fine.distance).reshape(-1)
+            ug[tr] = u_tr
+            phg[tr[dist < config.d_in]] = _TRACKING
+            sel = idx[tr]
+            pts[sel], d1[sel], d2[sel] = _frame(per, u_tr)
+        u[idx], ph[idx] = ug, phg
+    ph[~assigned] = _IDLE
+    u[~assigned] = np.nan
+    trk = ph == _TRACKING
+    tr = ph == _TRANSIT
+    act = assigned
+
+    # --- 2. references and feed-forward, vectorised over all robots ----------------------
+    reference = np.full((n, 5), np.nan)
+    error = np.full((n, 3), np.nan)
     v = np.zeros(n)
     w = np.zeros(n)
-    error = np.full((n, 3), np.nan)
-    reference = np.full((n, 5), np.nan)
-    params_out = np.full(n, np.nan)
-    phase_out = np.full(n, _IDLE, dtype=np.int8)
     adjusted = np.zeros(n, dtype=bool)
+    speed_u = np.hypot(d1[:, 0], d1[:, 1])  # |P_u| (NaN for idle robots)
+    reference[act, :2] = pts[act]
+    reference[act, 2] = np.arctan2(d1[act, 1], d1[act, 0])
+    reference[act, 3:] = 0.0
+    if trk.any():
+        su = speed_u[trk]
+        lag = np.einsum("ij,ij->i", pts[trk] - xy[trk], d1[trk]) / su
+        s = governed_speed(config.speed, lag, free=config.governor_free, stop=config.governor_stop)
+        kappa = (d1[trk, 0] * d2[trk, 1] - d1[trk, 1] * d2[trk, 0]) / su**3
+        vd = s  # Eq. 3.23
+        wd = kappa * s  # Eq. 3.24 = kappa s (erratum NAV-FF)
+        reference[trk, 3] = vd
+        reference[trk, 4] = wd
+    if act.any():
+        error[act] = tracking_error(p[act], reference[act, :3])
 
-    for per, idx in _group(perimeters, n):
-        xy = p[idx, :2]
-        m = idx.size
-        u = u_in[idx].copy()
-        ph = ph_in[idx].astype(np.int8)
-        fresh = (ph == _IDLE) | ~np.isfinite(u)
-        ph[fresh] = _TRANSIT
-        pts = np.empty((m, 2))
-        d1 = np.empty((m, 2))
-        d2 = np.empty((m, 2))
-        # tracking robots too far from their reference fall back to transit (hysteresis)
-        trk = ph == _TRACKING
-        if trk.any():
-            pts[trk], d1[trk], d2[trk] = _frame(per, u[trk])
-            gap = np.linalg.norm(pts[trk] - xy[trk], axis=1)
-            ph[np.flatnonzero(trk)[gap > config.d_out]] = _TRANSIT
-        # transit robots: the entry point is the closest point of the curve (Sec. 3.1.3.1)
-        tr = ph == _TRANSIT
-        if tr.any():
-            cp = per.closest_point(xy[tr])
-            u[tr] = np.asarray(cp.param).reshape(-1)
-            pts[tr], d1[tr], d2[tr] = _frame(per, u[tr])
-            arrived = np.flatnonzero(tr)[np.asarray(cp.distance).reshape(-1) < config.d_in]
-            ph[arrived] = _TRACKING
-        trk = ph == _TRACKING
-        tr = ~trk
-
-        # reference poses: entry point (transit) or moving reference (tracking)
-        ref = np.zeros((m, 5))
-        ref[:, :2] = pts
-        ref[:, 2] = np.arctan2(d1[:, 1], d1[:, 0])
-        speed_u = np.hypot(d1[:, 0], d1[:, 1])  # |P_u|
-        if trk.any():
-            t_hat = d1[trk] / speed_u[trk, None]
-            lag = np.einsum("ij,ij->i", pts[trk] - xy[trk], t_hat)
-            s = governed_speed(
-                config.speed, lag, free=config.governor_free, stop=config.governor_stop
-            )
-            kappa = (d1[trk, 0] * d2[trk, 1] - d1[trk, 1] * d2[trk, 0]) / speed_u[trk] ** 3
-            ref[trk, 3] = s  # Eq. 3.23
-            ref[trk, 4] = kappa * s  # Eq. 3.24 = kappa s (erratum NAV-FF)
-        e = tracking_error(p[idx], ref[:, :3])
-        vv = np.zeros(m)
-        ww = np.zeros(m)
-        if trk.any():
-            vd, wd = ref[trk, 3], ref[trk, 4]
-            gains = schedule(vd, wd)
-            vv[trk], ww[trk] = control_law(e[trk], vd, wd, gains, nonlinear=config.nonlinear)
-            flags = [f for f in (gains.vd_floored, gains.wd_clipped) if f is not None]
-            if flags:
-                adjusted[idx[trk]] = np.logical_or.reduce(flags)
-            u[trk] = _advance(per, u[trk], vd * dt, speed_u[trk])
-        if tr.any():
-            d = pts[tr] - xy[tr]
-            alpha = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - p[idx[tr], 2])
-            vv[tr] = v_transit * np.maximum(np.cos(alpha), 0.0)
-            ww[tr] = config.heading_gain * alpha
-        v[idx], w[idx] = vv, ww
-        error[idx] = e
-        reference[idx] = ref
-        params_out[idx] = u
-        phase_out[idx] = ph
+    # --- 3. commands ----------------------------------------------------------------------
+    if trk.any():
+        gains = schedule(vd, wd)
+        v[trk], w[trk] = control_law(error[trk], vd, wd, gains, nonlinear=config.nonlinear)
+        flags = [f for f in (gains.vd_floored, gains.wd_clipped) if f is not None]
+        if flags:
+            adjusted[trk] = np.logical_or.reduce(flags)
+        # advance the references by v_d dt along their curves (per perimeter)
+        h = np.zeros(n)
+        h[trk] = vd * dt
+        for per, idx in groups:
+            sel = idx[trk[idx]]
+            if sel.size:
+                u[sel] = _advance(per, u[sel], h[sel], speed_u[sel])
+    if tr.any():
+        dxy = pts[tr] - xy[tr]
+        alpha = wrap_angle(np.arctan2(dxy[:, 1], dxy[:, 0]) - p[tr, 2])
+        v[tr] = v_transit * np.maximum(np.cos(alpha), 0.0)
+        w[tr] = config.heading_gain * alpha
+    params_out = u
+    phase_out = ph
 
     nominal_v, nominal_w = robot.saturate(v, w)
     avoid = None
