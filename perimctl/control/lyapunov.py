@@ -24,10 +24,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
-import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
 
 from .gains import ControlDesignError, GainSchedule, _wrap_pi, control_law
 from .symbolic import ErrorDynamics, derive_error_dynamics, design_gains, linearize
@@ -97,6 +95,8 @@ def lyapunov_linear(
     >>> r.positive_definite, r.residual < 1e-12
     (True, True)
     """
+    import control as ct  # lazy: python-control costs ~1.5 s at import
+
     d = design_gains(xi=xi, wn=wn, vd=vd, wd=wd)
     Qm = np.eye(3) if Q is None else np.asarray(Q, dtype=float)
     if Qm.shape != (3, 3) or not np.allclose(Qm, Qm.T) or np.linalg.eigvalsh(Qm).min() <= 0:
@@ -346,6 +346,8 @@ def lyapunov_nonlinear(
     >>> r.passed
     True
     """
+    from scipy.integrate import solve_ivp
+
     if n < 1:
         raise ControlDesignError("n", f"must be >= 1, got {n}")
     if not 0 < vd_range[0] <= vd_range[1]:

@@ -21,13 +21,15 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from .gains import ControlDesignError, GainSchedule
 from .symbolic import GainDesign, design_gains
+
+if TYPE_CHECKING:
+    import control as ct
 
 __all__ = [
     "DesignVerification",
@@ -212,6 +214,8 @@ def verify_design(
     ['damping_matches', 'gains_positive', 'lyapunov_positive_definite',
      'margin_at_least_xi_wn', 'place_entries_agree', 'place_poles_match', 'poles_match']
     """
+    import control as ct  # lazy: python-control costs ~1.5 s at import
+
     d = design_gains(xi=xi, wn=wn, vd=vd, wd=wd)
     A_cl = d.A_cl
     sys = ct.ss(A_cl, np.zeros((3, 1)), np.eye(3), np.zeros((3, 1)))
