@@ -1,3 +1,42 @@
-"""figures."""
+"""The Chapter 4 reproduction: experiment figures, interpolation tables and the report.
 
-__all__: list[str] = []
+``make figures`` runs ``python -m perimctl.figures`` (see :mod:`perimctl.figures.__main__`):
+
+* :mod:`~perimctl.figures.names` -- the experiments and the figure file names;
+* :mod:`~perimctl.figures.scenes` -- scene geometry shared with the scenario files;
+* :mod:`~perimctl.figures.interpolation` -- Sec. 4.1: Figs. 1.3b, 4.1, 4.2, Tables 4.1-4.2;
+* :mod:`~perimctl.figures.experiments` -- running an experiment, its three figures;
+* :mod:`~perimctl.figures.summary` -- Sec. 4.7, Fig. 4.24 (coverage over time);
+* :mod:`~perimctl.figures.claims` -- the thesis's claims checked against a run;
+* :mod:`~perimctl.figures.report` -- ``report/REPORT.md``;
+* :mod:`~perimctl.figures.animate` -- GIFs (``make animations``).
+
+Examples
+--------
+>>> import perimctl.figures as pf
+>>> pf.FIGURE_NAMES[3]
+'fig4-03-exp1-trajectories.png'
+"""
+
+from __future__ import annotations
+
+from . import animate, claims, experiments, interpolation, names, report, scenes, summary
+from .animate import *  # noqa: F403
+from .claims import *  # noqa: F403
+from .experiments import *  # noqa: F403
+from .interpolation import *  # noqa: F403
+from .names import *  # noqa: F403
+from .report import *  # noqa: F403
+from .scenes import *  # noqa: F403
+from .summary import *  # noqa: F403
+
+__all__: list[str] = [
+    *names.__all__,
+    *scenes.__all__,
+    *interpolation.__all__,
+    *experiments.__all__,
+    *summary.__all__,
+    *claims.__all__,
+    *report.__all__,
+    *animate.__all__,
+]

@@ -1,0 +1,293 @@
+"""Running the Chapter 4 experiments and drawing their three figures each.
+
+For every experiment the thesis shows (Sec. 4.2-4.6):
+
+* the **trajectories** figure (Figs. 4.3, 4.6, ..., 4.21): the perimeters at
+  several instants (solid; earlier instants fainter), every robot's path as a
+  dashed line in its colour, the robots as triangles at the panel's instant, and
+  merges/splits marked with a star at the new perimeters;
+* the **actuators** figure (Figs. 4.4, 4.7, ...): ``w`` (top row) and ``v``
+  (bottom row) of every robot over time with the limits drawn;
+* the **tracking-error** figure (Figs. 4.5, 4.8, ...): ``e_x`` and ``e_y``
+  (robot frame, Eq. 3.10) per robot; shaded where the robot is not tracking.
+
+Event times (merge, split) are dotted vertical lines in the time plots.
+
+Examples
+--------
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> import perimctl as pc
+>>> import perimctl.figures as pf
+>>> res = pc.SimulationResult.empty_example()
+>>> len(pf.plot_actuators(res).axes), len(pf.plot_tracking_errors(res).axes)
+(2, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .names import ExperimentSpec
+
+__all__ = [
+    "panel_times",
+    "plot_actuators",
+    "plot_tracking_errors",
+    "plot_trajectories",
+    "run_experiment",
+]
+
+_EVENT_STYLE = {"merge": ("tab:purple", "merge"), "split": ("tab:orange", "split")}
+
+
+def run_experiment(spec: ExperimentSpec, *, duration: float | None = None, progress=None):
+    """Run one experiment from its built-in scenario (fixed seed) and return the result.
+
+    Parameters
+    ----------
+    spec : ExperimentSpec
+    duration : float, optional
+        Override the scenario's duration (short mode for tests), s.
+    progress : callable(k, n), optional
+        Passed to :meth:`perimctl.World.run`.
+
+    Returns
+    -------
+    perimctl.SimulationResult
+    """
+    from ..sim import World, load_scenario
+
+    sc = load_scenario(spec.scenario)
+    if duration is not None:
+        sc = sc.with_overrides(duration=duration)
+    kwargs = {} if progress is None else {"progress": progress}
+    return World(sc).run(**kwargs)
+
+
+def _events(res) -> list:
+    return sorted(res.events, key=lambda e: e.t)
+
+
+def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
+    """Instants of the trajectory panels: every event, then evenly to the end.
+
+    Without events: ``n_panels`` instants evenly spaced over ``(0, T]``. With
+    events: the time of every event (at most ``n_panels - 1`` of them), then
+    instants evenly spaced between the last event and the end, the end included.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> pf.panel_times(pc.SimulationResult.empty_example())
+    (0.3333333333333333, 0.6666666666666666, 1.0)
+    """
+    T = float(res.time[-1])
+    ev = [e.t for e in _events(res)][: max(0, n_panels - 1)]
+    if not ev:
+        return tuple(T * (i + 1) / n_panels for i in range(n_panels))
+    ev = list(dict.fromkeys(round(t, 6) for t in ev))
+    rest = n_panels - len(ev)
+    last = ev[-1]
+    tail = [last + (T - last) * (i + 1) / rest for i in range(rest)] if rest > 0 else []
+    return tuple(ev + tail)
+
+
+def _snapshot_at(res, t: float):
+    """The snapshot at or right after ``t`` (the last one if none is later)."""
+    snaps = sorted(res.snapshots, key=lambda s: s.t)
+    if not snaps:
+        return None
+    for s in snaps:
+        if s.t >= t - 1e-6:
+            return s
+    return snaps[-1]
+
+
+def _draw_snapshot(ax, snap, *, colour: str, alpha: float, lw: float, label: str | None) -> None:
+    for j, pid in enumerate(snap.calculated):
+        c = np.asarray(snap.calculated[pid])
+        closed = np.vstack([c, c[:1]])
+        ax.plot(
+            closed[:, 0],
+            closed[:, 1],
+            color=colour,
+            lw=lw,
+            alpha=alpha,
+            label=label if j == 0 else None,
+        )
+
+
+def _triangle(ax, pose, colour: str, *, ms: float = 10.0) -> None:
+    x, y, th = pose
+    ax.plot(x, y, marker=(3, 0, math.degrees(th) - 90.0), ms=ms, color=colour, ls="none")
+
+
+def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: int = 3):
+    """Trajectories figure: one panel per instant in ``times`` (default :func:`panel_times`).
+
+    Each panel draws the perimeters at that instant (solid blue) and at the
+    previous panel instants (faint grey), every robot's path from the start to
+    that instant (dashed, in its colour, start marked by a dot), the robots as
+    triangles at that instant, and the events that happened up to it (a star at
+    each new perimeter, labelled with the kind and time).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    ts = tuple(panel_times(res, n_panels=n_panels) if times is None else times)
+    n = len(ts)
+    fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 5.4), squeeze=False)
+    xy = res.poses[..., :2]
+    lo = np.nanmin(xy.reshape(-1, 2), axis=0)
+    hi = np.nanmax(xy.reshape(-1, 2), axis=0)
+    for s in res.snapshots:
+        for c in s.calculated.values():
+            c = np.asarray(c)
+            lo, hi = np.minimum(lo, c.min(axis=0)), np.maximum(hi, c.max(axis=0))
+    pad = 0.05 * float(np.max(hi - lo)) + 0.5
+    letters = "abcdefghij"
+    for i, (ax, t) in enumerate(zip(axes[0], ts, strict=True)):
+        k = int(np.clip(np.searchsorted(res.time, t - 1e-9), 0, len(res.time) - 1))
+        for tp in ts[:i]:
+            old = _snapshot_at(res, tp)
+            if old is not None:
+                _draw_snapshot(ax, old, colour="0.6", alpha=0.6, lw=0.8, label=None)
+        snap = _snapshot_at(res, float(res.time[k]))
+        if snap is not None:
+            lab = f"perimeters at t = {snap.t:.1f} s"
+            _draw_snapshot(ax, snap, colour="tab:blue", alpha=1.0, lw=1.4, label=lab)
+        for r in range(res.n_robots):
+            col = res.robot_colours[r]
+            p = res.poses[: k + 1, r]
+            ax.plot(p[:, 0], p[:, 1], ls="--", lw=1.0, color=col, label=res.robot_names[r])
+            ax.plot(p[0, 0], p[0, 1], "o", ms=3, color=col)
+            _triangle(ax, p[-1], col)
+        for ev in _events(res):
+            if ev.t > res.time[k] + 1e-9:
+                continue
+            es = _snapshot_at(res, ev.t)
+            col, _ = _EVENT_STYLE.get(ev.kind, ("k", ev.kind))
+            for pid in ev.after:
+                if es is not None and pid in es.samples:
+                    cx, cy = np.asarray(es.samples[pid]).mean(axis=0)
+                    ax.plot(cx, cy, marker="*", ms=13, color=col, ls="none")
+                    ax.annotate(
+                        f"{ev.kind} at {ev.t:.1f} s",
+                        (cx, cy),
+                        textcoords="offset points",
+                        xytext=(5, 5),
+                        fontsize=8,
+                        color=col,
+                    )
+        ax.set_title(f"({letters[i]}) t = {res.time[k]:.1f} s", fontsize=10)
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x (m)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("y (m)")
+    axes[0, -1].legend(loc="upper right", fontsize=7, framealpha=0.8)
+    fig.suptitle(f"{res.scenario}: perimeters and robot trajectories", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def _mark_events(ax, res) -> None:
+    for ev in _events(res):
+        col, _ = _EVENT_STYLE.get(ev.kind, ("k", ev.kind))
+        ax.axvline(ev.t, color=col, ls=":", lw=1.0)
+
+
+def plot_actuators(res):
+    """Actuators figure: ``w`` (top row) and ``v`` (bottom row) per robot, limits dashed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    R = res.n_robots
+    fig, axes = plt.subplots(2, R, figsize=(3.4 * R + 1, 5.6), squeeze=False, sharex=True)
+    letters = "abcdefghijklmnop"
+    for r in range(R):
+        col, name = res.robot_colours[r], res.robot_names[r]
+        for row, (j, lim, what, unit) in enumerate(
+            ((1, res.w_max, "angular", "rad/s"), (0, res.v_max, "linear", "m/s"))
+        ):
+            ax = axes[row, r]
+            ax.plot(res.time, res.commands[:, r, j], color=col, lw=0.8)
+            for s in (1, -1):
+                ax.axhline(s * lim, color="0.4", ls="--", lw=0.8)
+            _mark_events(ax, res)
+            ax.set_ylim(-1.25 * lim, 1.25 * lim)
+            ax.set_title(f"({letters[row * R + r]}) {what} velocity, {name}", fontsize=9)
+            ax.set_ylabel(f"{'w' if j else 'v'} ({unit})", fontsize=8)
+            ax.tick_params(labelsize=7)
+            if row == 1:
+                ax.set_xlabel("t (s)", fontsize=8)
+    fig.suptitle(
+        f"{res.scenario}: control actions (limits |v| <= {res.v_max:g} m/s, "
+        f"|w| <= {res.w_max:.4g} rad/s dashed)",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    return fig
+
+
+def _shade_not_tracking(ax, res, r: int) -> None:
+    if "tracking" not in res.phase_names:
+        return
+    off = res.phase[:, r] != res.phase_code("tracking")
+    if not off.any():
+        return
+    edges = np.flatnonzero(np.diff(np.r_[0, off.astype(np.int8), 0]))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        t1 = res.time[min(b, len(res.time) - 1)]
+        ax.axvspan(res.time[a], t1, color="0.85", lw=0)
+
+
+def plot_tracking_errors(res, *, clip: float = 2.0):
+    """Tracking-error figure: ``e_x`` and ``e_y`` (Eq. 3.10) per robot, one row each.
+
+    Grey bands mark the time a robot is not tracking (transit/idle), when the
+    error is measured to a goal rather than to a reference on the curve; the
+    vertical axis is limited to ``+-clip`` m so the tracking part stays readable.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    R = res.n_robots
+    fig, axes = plt.subplots(R, 2, figsize=(10, 2.0 * R + 1), squeeze=False, sharex=True)
+    letters = "abcdefghijklmnop"
+    for r in range(R):
+        col, name = res.robot_colours[r], res.robot_names[r]
+        for j, lab in enumerate(("x", "y")):
+            ax = axes[r, j]
+            _shade_not_tracking(ax, res, r)
+            e = res.errors[:, r, j]
+            ax.plot(res.time, e, color=col, lw=0.8)
+            ax.axhline(0.0, color="0.3", lw=0.6)
+            _mark_events(ax, res)
+            fin = e[np.isfinite(e)]
+            top = min(clip, 1.1 * float(np.max(np.abs(fin)))) if fin.size else clip
+            ax.set_ylim(-max(top, 0.05), max(top, 0.05))
+            ax.set_title(f"({letters[2 * r + j]}) tracking error in {lab}, {name}", fontsize=9)
+            ax.set_ylabel(f"e_{lab} (m)", fontsize=8)
+            ax.tick_params(labelsize=7)
+    for j in range(2):
+        axes[-1, j].set_xlabel("t (s)", fontsize=8)
+    fig.suptitle(f"{res.scenario}: tracking errors (grey: not tracking)", fontsize=10)
+    fig.tight_layout()
+    return fig
