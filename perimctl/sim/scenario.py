@@ -14,10 +14,13 @@ Layout of a file (every table and key is optional except ``[[robots]]`` and
     [robot]            # v_max, w_max, radius, fov_radius (shared by the whole team)
     [[robots]]         # name, colour, pose = [x, y, theta]   (one table per robot)
     [controller]       # xi, wn, reference_speed, vd_min, form
-    [navigation]       # d_in, d_out, avoidance_distance, ... (tracker settings)
-    [perimeter]        # degree, n_calculated, merge_distance, split_delta, fov_area
+    [navigation]       # d_in, d_out, ..., [navigation.avoidance] (tracker settings)
+    [allocation]       # strategy, method, team, swap_team, length, exit_swaps
+    [perimeter]        # degree, n_calculated, merge_distance, split_delta, fov_area,
+                       # update_interval
     [[perimeters]]     # name, samples = [[x, y], ...] | shape = {kind = ..., ...},
-                       # motion = {kind = ..., ...} or a list of them (composed in order)
+                       # motion = {kind = ..., ...} or a list of them (summed);
+                       # kinds: static, random_walk, radial, morph, noise, pinch
 
 Validation is complete before anything runs: unknown keys, wrong types or
 lengths, non-positive steps and limits, overlapping start poses, perimeters
@@ -825,6 +828,7 @@ MOTION_KINDS: dict[str, tuple[str, tuple[str, ...]]] = {
     "radial": ("RadialMotion", ("rate", "center", "start", "stop", "stop_radius")),
     "morph": ("MorphMotion", ("target", "center", "start", "end")),
     "noise": ("NoisyMotion", ("sigma", "smooth")),
+    "pinch": ("PinchMotion", ("speed", "squeeze", "width", "center", "angle", "start", "stop")),
 }
 
 

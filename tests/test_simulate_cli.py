@@ -1,0 +1,179 @@
+"""``perimctl simulate`` and ``scenarios``: outputs, exit codes, nothing written on errors."""
+
+from __future__ import annotations
+
+import io
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import perimctl as pc
+from perimctl.cli import main
+from perimctl.sim._cli import _ProgressBar
+
+GOOD = textwrap.dedent(
+    """\
+    # CLI test scenario.
+    [simulation]
+    duration = 1.0
+    dt = 0.05
+
+    [robot]
+    v_max = 0.5
+
+    [controller]
+    wn = 1.0
+
+    [[robots]]
+    name = "a"
+    pose = [4.0, 0.0, 0.0]
+
+    [[robots]]
+    name = "b"
+    pose = [-4.0, 0.0, 0.0]
+
+    [[robots]]
+    name = "c"
+    pose = [0.0, 4.0, 0.0]
+
+    [[perimeters]]
+    name = "A"
+    shape = { kind = "circle", radius = 2.0, n = 40 }
+    """
+)
+
+
+def _edit(old: str, new: str) -> str:
+    assert old in GOOD
+    return GOOD.replace(old, new)
+
+
+BAD = [
+    ("unknown key", _edit("dt = 0.05", "dt = 0.05\nspeed = 3"), "simulation.speed: unknown key"),
+    ("wrong type", _edit("dt = 0.05", 'dt = "x"'), "simulation.dt: must be a number"),
+    (
+        "wrong length",
+        _edit("pose = [0.0, 4.0, 0.0]", "pose = [0.0, 4.0]"),
+        "robots[2].pose: must have 3 numbers, got 2",
+    ),
+    ("zero dt", _edit("dt = 0.05", "dt = 0.0"), "simulation.dt: must be > 0, got 0"),
+    ("negative dt", _edit("dt = 0.05", "dt = -0.05"), "simulation.dt: must be > 0"),
+    ("zero limit", _edit("v_max = 0.5", "v_max = 0.0"), "robot.v_max: must be > 0"),
+    (
+        "wn too low",
+        _edit("wn = 1.0", "wn = 0.1"),
+        "controller.wn: 0.1 rad/s is not above the largest |w_d|",
+    ),
+    (
+        "overlapping poses",
+        _edit("pose = [0.0, 4.0, 0.0]", "pose = [4.1, 0.1, 0.0]"),
+        "robots[2].pose: starts 0.141 m from robots[0] ('a'), closer than 2 * robot.radius",
+    ),
+    (
+        "perimeter inside another",
+        GOOD + '[[perimeters]]\nname = "B"\nshape = { kind = "circle", radius = 0.5, n = 40 }\n',
+        "perimeters[1]: 'B' lies inside perimeters[0] ('A')",
+    ),
+]
+
+
+@pytest.mark.parametrize("label,text,message", BAD, ids=[b[0] for b in BAD])
+def test_bad_scenario_exits_2_with_one_line_and_writes_nothing(
+    label, text, message, tmp_path, capsys
+):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    rc = main(["simulate", str(path), "--out", str(out)])
+    assert rc == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"perimctl simulate: error: {path}: {message}")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--duration", "-1"], "--duration: must be > 0"),
+        (["--seed", "-3"], "--seed: must be >= 0"),
+    ],
+)
+def test_bad_overrides_exit_2(args, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    rc = main(["simulate", "single_circle", "--out", str(out), *args])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    assert not out.exists()
+
+
+def test_unknown_scenario_exits_2(tmp_path, capsys):
+    rc = main(["simulate", "no_such_scenario", "--out", str(tmp_path / "o")])
+    assert rc == 2
+    assert "no such built-in scenario" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_simulate_writes_log_plot_and_summary(tmp_path, capsys):
+    path = tmp_path / "good.toml"
+    path.write_text(GOOD)
+    out = tmp_path / "run"
+    assert main(["simulate", str(path), "--out", str(out), "--seed", "5"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["log.npz", "summary.json", "trajectory.png"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"] == "good" and summary["seed"] == 5
+    assert summary["duration"] == pytest.approx(1.0) and summary["dt"] == 0.05
+    assert [r["name"] for r in summary["robots"]] == ["a", "b", "c"]
+    log = pc.SimulationResult.load(out / "log.npz")
+    assert log.poses.shape == (21, 3, 3)
+    assert log.summary()["robots"] == summary["robots"]
+    assert (out / "trajectory.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "good: 1 s simulated" in capsys.readouterr().out
+
+
+def test_default_output_dir_is_runs_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "single_circle", "--duration", "0.5"]) == 0
+    run = Path("runs") / "single_circle"
+    assert (run / "summary.json").is_file()
+    assert json.loads((run / "summary.json").read_text())["duration"] == pytest.approx(0.5)
+
+
+def test_scenarios_lists_every_builtin(capsys):
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    names = [line.split()[0] for line in out]
+    assert names == sorted(pc.list_scenarios())
+    for line, (name, desc) in zip(out, pc.list_scenarios().items(), strict=True):
+        assert line.startswith(name) and line.endswith(desc)
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path):
+    exe = Path(sys.executable).with_name("perimctl")
+    proc = subprocess.run(
+        [str(exe), "simulate", "single_circle", "--duration", "0.5", "--out", str(tmp_path / "r")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+
+
+def test_progress_bar_draws_and_finishes_with_a_newline():
+    buf = io.StringIO()
+    bar = _ProgressBar(buf, label="x", width=10, min_interval=0.0)
+    bar(5, 10)
+    bar(10, 10)
+    text = buf.getvalue()
+    assert "[#####-----]  50.0%" in text
+    assert text.endswith("\n") and "[##########] 100.0%" in text
+    assert np.char.count(text, "\r") == 2

@@ -1,0 +1,224 @@
+"""The integrated simulator: convergence, limits, clearance, reference continuity, logs."""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+import perimctl as pc
+from perimctl.sim.result import _ARRAYS
+
+
+@pytest.fixture(scope="module")
+def circle_run():
+    return pc.World(pc.load_scenario("single_circle")).run()
+
+
+@pytest.fixture(scope="module")
+def collision_run():
+    return pc.World(pc.load_scenario("collision_course")).run()
+
+
+@pytest.fixture(scope="module")
+def merge_run():
+    return pc.World(pc.load_scenario("merge_demo")).run(duration=20.0)
+
+
+@pytest.fixture(scope="module")
+def split_run():
+    return pc.World(pc.load_scenario("split_demo")).run()
+
+
+@pytest.fixture(scope="module")
+def dynamic_run():
+    return pc.World(pc.load_scenario("dynamic_demo")).run(duration=20.0)
+
+
+def _tracking(res):
+    return res.phase == res.phase_code("tracking")
+
+
+def test_single_robot_converges_to_a_static_circle(circle_run):
+    res = circle_run
+    s = res.summary()["robots"][0]
+    assert s["time_to_converge"] is not None and s["time_to_converge"] < 20.0
+    assert s["final_perimeter"] == "circle"
+    # steady state: the last 30 s, tracking all along, RMS position error < 5 cm
+    tail = res.time >= 30.0
+    assert _tracking(res)[tail, 0].all()
+    e = np.hypot(res.errors[tail, 0, 0], res.errors[tail, 0, 1])
+    assert np.sqrt(np.mean(e**2)) < 0.05
+    # the robot really is on the circle of radius 2 (independent of the logged error)
+    r = np.hypot(res.poses[tail, 0, 0], res.poses[tail, 0, 1])
+    assert_allclose(r, 2.0, atol=0.05)
+
+
+def test_small_error_decays_at_the_designed_rate():
+    """On a circle (constant v_d, w_d) the error envelope is exp(-xi wn t) within 20 %."""
+    xi, wn = 0.7, 1.0
+    text = f"""
+    [simulation]
+    duration = 8.0
+    dt = 0.01
+    [controller]
+    xi = {xi}
+    wn = {wn}
+    reference_speed = 0.3
+    [perimeter]
+    update_interval = 0.01
+    [[robots]]
+    pose = [2.06, 0.0, 1.5707963267948966]
+    [[perimeters]]
+    shape = {{ kind = "circle", radius = 2.0, n = 60 }}
+    """
+    res = pc.World(pc.scenario_from_toml(textwrap.dedent(text), source="decay.toml")).run()
+    assert _tracking(res)[:, 0].all()
+    e = np.linalg.norm(res.errors[:, 0, :], axis=1)
+    # envelope: running maximum from the end (the oscillating error's upper hull)
+    env = np.maximum.accumulate(e[::-1])[::-1]
+    sel = (res.time > 1.0) & (res.time < 6.0)
+    rate = -np.polyfit(res.time[sel], np.log(env[sel]), 1)[0]
+    assert rate == pytest.approx(xi * wn, rel=0.2)
+
+
+@pytest.mark.parametrize("fixture", ["circle_run", "collision_run", "merge_run", "dynamic_run"])
+def test_actuator_limits_are_never_exceeded(fixture, request):
+    res = request.getfixturevalue(fixture)
+    assert np.all(np.abs(res.commands[..., 0]) <= res.v_max * (1 + 1e-12))
+    assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
+    # and the poses really move no faster than the limits allow
+    step = np.hypot(*np.diff(res.poses[..., :2], axis=0).transpose(2, 0, 1))
+    assert np.all(step <= res.v_max * res.dt * (1 + 1e-9))
+
+
+def test_collision_course_never_closer_than_two_radii(collision_run):
+    res = collision_run
+    d = res.interrobot_distance()
+    assert d.min() >= 2 * res.robot_radius
+    assert d[0] == pytest.approx(1.2)
+    # they did meet: without avoidance they would have closed in within a few seconds
+    assert d.min() < 0.6
+    # and afterwards both are tracking the circle
+    assert _tracking(res)[-1].all()
+
+
+@pytest.mark.parametrize("fixture", ["merge_run", "dynamic_run"])
+def test_built_in_scenarios_keep_clearance(fixture, request):
+    res = request.getfixturevalue(fixture)
+    assert res.interrobot_distance().min() >= 2 * res.robot_radius
+
+
+def _max_tracking_jump(res, k0, k1):
+    """Largest reference-point jump between consecutive rows in [k0, k1) while tracking."""
+    trk = _tracking(res)
+    both = trk[k0:k1] & trk[k0 + 1 : k1 + 1]
+    ref = res.references[..., :2]
+    jump = np.linalg.norm(ref[k0 + 1 : k1 + 1] - ref[k0:k1], axis=2)
+    return float(np.max(np.where(both, jump, 0.0))), both
+
+
+def test_reference_is_continuous_through_a_merge(merge_run):
+    res = merge_run
+    (ev,) = res.events
+    assert ev.kind == "merge" and ev.before == ("L", "R")
+    k = round(ev.t / res.dt)
+    # both robots were tracking across the event and now follow the merged perimeter
+    assert _tracking(res)[k - 5 : k + 5].all()
+    assert {res.assigned_id(k + 1, r) for r in range(2)} == {"L+R"}
+    assert {res.assigned_id(k - 1, r) for r in range(2)} == {"L", "R"}
+    jump, both = _max_tracking_jump(res, k - 20, k + 20)
+    # reference speed * dt plus what the curve moved (5 cm/s * 0.25 s) plus the merge's
+    # local change of the curve near the robots: a few centimetres, not a restart
+    assert both.all()
+    assert jump < 0.3 * res.dt + 0.05
+
+
+def test_reference_is_continuous_through_a_split(split_run):
+    res = split_run
+    splits = [e for e in res.events if e.kind == "split"]
+    assert len(splits) == 1
+    ev = splits[0]
+    k = round(ev.t / res.dt)
+    after = {res.assigned_id(k + 1, r) for r in range(res.n_robots)}
+    assert after <= set(ev.after)
+    jump, both = _max_tracking_jump(res, k - 20, k + 1)
+    assert both[-1].any()
+    assert jump < 0.3 * res.dt + 0.05
+    # at the end each piece is covered by a tracking robot
+    final = res.summary()["coverage"][-1]
+    assert final["n_perimeters"] == 2 and final["n_covered"] == 2
+
+
+def test_split_pieces_get_robots(split_run):
+    res = split_run
+    ends = [r["final_perimeter"] for r in res.summary()["robots"]]
+    assert all(e is not None and e.startswith("E.") for e in ends)
+    assert len(set(ends)) == 2
+
+
+def test_log_reloads_identically(dynamic_run, tmp_path):
+    res = dynamic_run
+    back = pc.SimulationResult.load(res.save(tmp_path / "log.npz"))
+    for name in _ARRAYS:
+        assert_array_equal(getattr(res, name), getattr(back, name))
+    assert back.summary() == res.summary()
+    assert len(back.snapshots) == len(res.snapshots)
+    for a, b in zip(res.snapshots, back.snapshots, strict=True):
+        assert a.t == b.t and a.ids == b.ids
+        for pid in a.ids:
+            assert_array_equal(a.calculated[pid], b.calculated[pid])
+
+
+def test_same_seed_same_run_and_seed_matters():
+    sc = pc.load_scenario("dynamic_demo").with_overrides(duration=3.0)
+    a = pc.World(sc).run()
+    b = pc.World(sc).run()
+    assert_array_equal(a.poses, b.poses)
+    c = pc.World(sc.with_overrides(seed=99)).run()
+    assert not np.array_equal(a.snapshots[-1].samples["circle"], c.snapshots[-1].samples["circle"])
+
+
+def test_summary_has_exactly_the_issue_keys(dynamic_run):
+    s = dynamic_run.summary()
+    assert set(s) == {
+        "scenario",
+        "seed",
+        "duration",
+        "dt",
+        "wall_time_s",
+        "steps_per_second",
+        "min_interrobot_distance",
+        "robot_radius",
+        "robots",
+        "events",
+        "coverage",
+    }
+    assert [r["name"] for r in s["robots"]] == ["red", "green", "blue", "black"]
+    assert len(s["coverage"]) == 21  # t = 0, 1, ..., 20 s
+    last = s["coverage"][-1]
+    assert last["n_perimeters"] == 3
+    assert last["n_covered"] == 3 and last["n_tracking"] == 4  # every perimeter covered
+
+
+def test_non_finite_state_raises_a_named_error(monkeypatch):
+    import perimctl.navigation as nav
+
+    real = nav.unicycle_step
+    calls = []
+
+    def broken(poses, v, w, dt):
+        calls.append(1)
+        out = real(poses, v, w, dt)
+        if len(calls) == 6:  # the sixth step goes wrong
+            out[0, 1] = np.nan
+        return out
+
+    monkeypatch.setattr(nav, "unicycle_step", broken)
+    with pytest.raises(
+        pc.SimulationError,
+        match=r"robot 'red': non-finite pose or command at step 5 \(t = 0\.250 s\)",
+    ):
+        pc.World(pc.load_scenario("single_circle")).run(duration=2.0)
