@@ -10,6 +10,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
+from scipy.spatial import cKDTree
 
 import perimctl as pc
 
@@ -172,10 +173,10 @@ def test_closest_point_matches_brute_force_on_star():
     rng = np.random.default_rng(5)
     q = rng.uniform(-1.5, 1.5, size=(200, 2))
     cp = per.closest_point(q)
-    dense = per.evaluate(np.linspace(0, 1, 400001))
-    brute = np.min(np.linalg.norm(dense[None, :, :] - q[:50, None, :], axis=-1), axis=1)
-    assert np.all(cp.distance[:50] <= brute + 1e-12)
-    assert_allclose(cp.distance[:50], brute, atol=1e-6)
+    dense = per.evaluate(np.linspace(0, 1, 200001))
+    brute = cKDTree(dense).query(q)[0]
+    assert np.all(cp.distance <= brute + 1e-12)
+    assert_allclose(cp.distance, brute, atol=1e-7)
     # the closest point lies on the curve at its parameter, and the residual is normal
     assert_allclose(per.evaluate(cp.param), cp.point, atol=1e-14)
     t = per.evaluate(cp.param, 1)

@@ -17,11 +17,11 @@ Conventions (fixed for the whole package):
 * **Calculated samples** (the thesis's "calculated samples", the robot's
   waypoints) are taken **uniformly in u**: ``u_j = j / n_calculated``.
 * **Refit.** :meth:`Perimeter.refit` keeps the parametrisation of the first
-  fit while the sample count is unchanged (so the collocation matrix's LU
-  factorisation and the evaluation matrix of the calculated samples are
-  reused: a refit is one LU solve and one matrix product), unless the chord-length parameters of
-  the moved samples drift by more than ``max_param_drift``; then it refits
-  from scratch.
+  fit while the sample count is unchanged (so the inverse of the collocation
+  matrix, computed once from its LU factorisation, and the evaluation matrix
+  of the calculated samples are reused: a refit is two matrix products),
+  unless the chord-length parameters of the moved samples drift by more than
+  ``max_param_drift``; then it refits from scratch.
 
 Examples
 --------
@@ -177,8 +177,8 @@ class _Basis:
     """Everything that depends only on the parametrisation (shared by refits).
 
     The collocation matrix of the periodic interpolation depends only on the
-    knot parameters, so its LU factorisation (and the evaluation matrix of the
-    calculated samples) is computed once, lazily, at the first refit.
+    knot parameters, so its inverse (via LU) and the evaluation matrix of the
+    calculated samples are computed once, lazily, at the first refit.
     """
 
     params: np.ndarray  # (n,) knot-sample parameters
@@ -191,12 +191,17 @@ class _Basis:
         return self.knots.size - self.degree - 1
 
     @cached_property
-    def lu(self) -> tuple[np.ndarray, np.ndarray]:
+    def inverse(self) -> np.ndarray:
+        """Inverse of the periodic collocation matrix, from its LU factorisation.
+
+        A refit is then one small matrix product (a LAPACK triangular solve per
+        refit costs more in call overhead than the product for n ~ 100).
+        """
         n = self.params.size
         d = BSpline.design_matrix(self.params, self.knots, self.degree).toarray()
         a = d[:, :n].copy()
         a[:, : self.n_coef - n] += d[:, n:]  # periodic: c[n + j] == c[j]
-        return lu_factor(a)
+        return _readonly(lu_solve(lu_factor(a), np.eye(n)))
 
     @cached_property
     def calc_map(self) -> np.ndarray:
@@ -205,7 +210,7 @@ class _Basis:
         return _readonly(dm)
 
     def coefficients(self, p: np.ndarray) -> np.ndarray:
-        cb = lu_solve(self.lu, p)
+        cb = self.inverse @ p
         return np.concatenate((cb, cb[: self.n_coef - p.shape[0]]))
 
 
@@ -673,7 +678,7 @@ class Perimeter:
         """Fit moved samples, reusing this perimeter's parametrisation when possible.
 
         Same name, degree and number of calculated samples. With the same
-        sample count the knot parameters, the collocation LU factorisation and
+        sample count the knot parameters, the inverse collocation matrix and
         the calculated-sample evaluation matrix are reused. A fresh
         chord-length fit is made instead when the sample count changes, the
         orientation flips, or the chord-length parameters of the new samples

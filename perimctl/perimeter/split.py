@@ -14,10 +14,12 @@ shapes it yields non-contiguous sets (see :func:`assign_samples_thesis`,
 kept for comparison, and the test that demonstrates it). A single gap does
 not split (it leaves one open chain, which is still one closed perimeter).
 
-Among all gap pairs the one whose smaller piece is largest is taken, the
-pieces must be simple, disjoint, have at least ``min_samples`` samples and
-area > ``min_area``; then each piece is split again recursively (more than
-two gaps). Pieces' closing edges get **deterministic** intermediate samples
+Among all admissible gap pairs (both pieces simple, disjoint, with at least
+``min_samples`` samples and area > ``min_area``) the one with the shortest
+total length of the two closing edges is taken (the cut across the
+narrowest waist; pairing gaps that do not face each other gives long
+diagonal cuts); then each piece is split again recursively (more than two
+gaps). Pieces' closing edges get **deterministic** intermediate samples
 every ``fill_spacing`` (default ``delta / 2``) so that a fresh piece does not
 split again at once (the thesis adds random calculated samples, Algorithm 2
 lines 28-37). Areas are those of the pieces' sample polygons.
@@ -90,6 +92,7 @@ class SplitPlan:
     gaps: tuple[int, int]
     pieces: tuple[np.ndarray, np.ndarray]
     areas: tuple[float, float]
+    cut_length: float
 
 
 def _best_cut(
@@ -114,8 +117,9 @@ def _best_cut(
             continue
         if shapely.Polygon(ra).intersects(shapely.Polygon(rb)):
             continue
-        if best is None or min(aa, ab) > min(best.areas):
-            best = SplitPlan(gaps=(i, j), pieces=(pa, pb), areas=(aa, ab))
+        cut = float(np.linalg.norm(p[j] - p[(i + 1) % n]) + np.linalg.norm(p[i] - p[(j + 1) % n]))
+        if best is None or cut < best.cut_length:
+            best = SplitPlan(gaps=(i, j), pieces=(pa, pb), areas=(aa, ab), cut_length=cut)
     return best
 
 

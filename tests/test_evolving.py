@@ -1,0 +1,238 @@
+"""Tests of the evolving perimeter set (Sec. 3.1.3.2-3.1.4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+import shapely
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+
+
+def circle_per(name, center, radius=1.0, n=40):
+    return pc.Perimeter(pc.circle(n=n, radius=radius, center=center), name=name, degree=3)
+
+
+def run(s, steps, dt):
+    return [e for _ in range(steps) for e in s.step(dt)]
+
+
+def test_two_growing_circles_merge_exactly_once():
+    a, b = circle_per("A", (-1.5, 0.0)), circle_per("B", (1.5, 0.0))
+    grow = pc.RadialMotion(rate=0.1, stop_radius=1.45)
+    s = pc.PerimeterSet(
+        [a, b], motions={"A": grow, "B": grow}, merge_distance=0.2, split_delta=0.6, fov_area=0.5
+    )
+    events = run(s, 100, 0.1)
+    assert [(e.kind, e.before, e.after) for e in events] == [("merge", ("A", "B"), ("A+B",))]
+    # gap 1 - 0.2 t reaches the merge distance 0.2 at t = 4 (curve polygons are
+    # inscribed in the circles, so never later)
+    assert 3.9 - 1e-9 <= events[0].t <= 4.0 + 1e-9
+    m = s.perimeters["A+B"]
+    assert m.is_simple and shapely.Polygon(m.samples).is_valid
+    assert list(s.perimeters) == ["A+B"]
+    assert s.motions["A+B"] is grow
+    assert_allclose(s.t, 10.0)
+
+
+def test_pinched_ellipse_splits_exactly_once():
+    e = pc.Perimeter(pc.ellipse(n=80, a=2.5, b=1.0), name="E", degree=3)
+    pinch = pc.PinchMotion(speed=0.2, squeeze=0.1, width=0.5)
+    s = pc.PerimeterSet(
+        [e], motions={"E": pinch}, merge_distance=0.3, split_delta=0.6, fov_area=0.5
+    )
+    events = run(s, 100, 0.1)
+    assert [(ev.kind, ev.before, ev.after) for ev in events] == [("split", ("E",), ("E.1", "E.2"))]
+    left, right = (s.perimeters[k] for k in ("E.1", "E.2"))
+    assert left.polygon.centroid.x < 0 < right.polygon.centroid.x
+    assert not left.polygon.intersects(right.polygon)
+    assert min(left.area, right.area) > 0.5
+    # the simulator can find the piece nearest to a robot among the new ids
+    name, cp = s.nearest([3.0, 0.0], among=events[0].after)
+    assert name == "E.2" and cp.distance.shape == ()
+
+
+def test_circle_to_ellipse_to_dumbbell_to_split():
+    """Morph circle -> ellipse -> pinched ellipse (composed time windows), then pinch apart."""
+    c = pc.Perimeter(pc.circle(n=80, radius=1.5), name="C", degree=3)
+    model = (
+        pc.MorphMotion(pc.ellipse(n=200, a=2.5, b=1.0), start=0.0, end=4.0)
+        + pc.MorphMotion(pc.dumbbell(n=200, a=2.5, b=1.0, pinch=0.5), start=4.0, end=8.0)
+        + pc.PinchMotion(speed=0.25, squeeze=0.05, width=0.5, start=8.0)
+    )
+    s = pc.PerimeterSet(
+        [c], motions={"C": model}, merge_distance=0.3, split_delta=0.6, fov_area=0.5
+    )
+    events = run(s, 160, 0.1)
+    assert [ev.kind for ev in events] == ["split"]
+    assert events[0].t > 8.0
+    assert len(s.perimeters) == 2
+
+
+def test_static_perimeters_are_not_refitted_and_ids_stable():
+    a, b = circle_per("A", (-3.0, 0.0)), circle_per("B", (3.0, 0.0))
+    s = pc.PerimeterSet(
+        [a, b],
+        motions={"B": pc.RandomWalkMotion(speed=0.01, smooth=2.0)},
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    assert run(s, 20, 0.1) == []
+    assert s.perimeters["A"] is a
+    assert s.perimeters["B"] is not b
+    assert s.perimeters["B"].knot_params is b.knot_params  # refit kept the parametrisation
+    assert list(s.perimeters) == ["A", "B"]
+    assert s.motion_stats.moves == 20
+    with pytest.raises(TypeError):
+        s.perimeters["C"] = a  # read-only view
+
+
+def test_same_seed_same_run():
+    def final(seed):
+        p = circle_per("A", (0.0, 0.0))
+        s = pc.PerimeterSet(
+            [p],
+            motions={"A": pc.RandomWalkMotion(speed=0.05, smooth=1.5)},
+            merge_distance=0.1,
+            split_delta=0.6,
+            fov_area=0.5,
+            seed=seed,
+        )
+        run(s, 10, 0.1)
+        return s.perimeters["A"].samples
+
+    assert_allclose(final(3), final(3), atol=0)
+    assert not np.allclose(final(3), final(4))
+
+
+def test_three_merge_at_once_and_names_stay_unique():
+    pers = [circle_per(f"P{k}", (2.1 * k, 0.0)) for k in range(3)]
+    s = pc.PerimeterSet(pers, merge_distance=0.2, split_delta=0.6, fov_area=0.5)
+    ev = s.step(0.0)  # dt = 0 settles the input
+    assert [(e.kind, e.before, e.after) for e in ev] == [
+        ("merge", ("P0", "P1", "P2"), ("P0+P1+P2",))
+    ]
+    assert s.t == 0.0
+    s2 = pc.PerimeterSet(
+        [
+            circle_per("A+B", (0.0, 5.0)),
+            circle_per("A", (-1.05, 0.0)),
+            circle_per("B", (1.05, 0.0)),
+        ],
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    (e,) = s2.step(0.1)
+    assert e.after == ("A+B~2",)
+    assert list(s2.perimeters) == ["A+B", "A+B~2"]
+
+
+@dataclass(frozen=True)
+class Twister(pc.MotionModel):
+    """Moves sample 0 across the whole ring: always unsafe."""
+
+    def displace(self, samples, t, dt, rng):
+        d = np.zeros_like(samples)
+        d[0] = -2.0 * samples[0]
+        return d
+
+
+def test_unsafe_steps_are_shrunk_or_rejected_and_counted():
+    def make(halvings):
+        p = circle_per("A", (0.0, 0.0), n=20)
+        return pc.PerimeterSet(
+            [p],
+            motions={"A": Twister()},
+            merge_distance=0.1,
+            split_delta=0.6,
+            fov_area=0.5,
+            max_halvings=halvings,
+        )
+
+    s = make(0)  # the full step mirrors sample 0 through the centre: always rejected
+    run(s, 5, 0.1)
+    assert s.motion_stats == pc.MotionStats(moves=5, shrunk=0, rejected=5)
+    assert_allclose(s.perimeters["A"].samples, pc.circle(n=20), atol=1e-15)
+    s = make(2)  # half the step pulls sample 0 to the centre: a valid dent
+    run(s, 1, 0.1)
+    assert s.motion_stats == pc.MotionStats(moves=1, shrunk=1, rejected=0)
+    assert_allclose(s.perimeters["A"].samples[0], [0.0, 0.0], atol=1e-15)
+    assert shapely.LinearRing(s.perimeters["A"].samples).is_simple
+
+
+def test_eq_3_2_speed_bound_reported():
+    s = pc.PerimeterSet(
+        [circle_per("A", (0.0, 0.0))],
+        motions={"A": pc.RandomWalkMotion(speed=0.05) + pc.RadialMotion(rate=0.02)},
+        merge_distance=0.1,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    assert s.max_boundary_speed == pytest.approx(0.07)
+
+
+@pytest.mark.parametrize(
+    ("make", "err", "match"),
+    [
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("Out", (0, 0), radius=3.0), circle_per("In", (0.5, 0))],
+                merge_distance=0.1,
+                split_delta=0.6,
+                fov_area=0.5,
+            ),
+            pc.PerimeterError,
+            r"perimeter 'In': lies totally inside perimeter 'Out'",
+        ),
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("A", (0, 0)), circle_per("A", (5, 0))],
+                merge_distance=0.1,
+                split_delta=0.6,
+                fov_area=0.5,
+            ),
+            pc.InputError,
+            "duplicate names",
+        ),
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("A", (0, 0))],
+                motions={"Z": pc.StaticMotion()},
+                merge_distance=0.1,
+                split_delta=0.6,
+                fov_area=0.5,
+            ),
+            pc.InputError,
+            "not perimeters",
+        ),
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("A", (0, 0))], merge_distance=1.0, split_delta=0.6, fov_area=0.5
+            ),
+            pc.InputError,
+            "must not exceed split_delta",
+        ),
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("A", (0, 0))], merge_distance=0.1, split_delta=0.6, fov_area=-1
+            ),
+            pc.InputError,
+            "fov_area",
+        ),
+        (
+            lambda: pc.PerimeterSet(
+                [circle_per("A", (0, 0))], merge_distance=0.1, split_delta=0.6, fov_area=1
+            ).step(-0.1),
+            pc.InputError,
+            "dt",
+        ),
+    ],
+)
+def test_bad_set_input(make, err, match):
+    with pytest.raises(err, match=match):
+        make()
