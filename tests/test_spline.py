@@ -271,3 +271,51 @@ def test_perimeter_error_is_input_error():
     assert issubclass(pc.PerimeterError, ValueError)
     with pytest.raises(pc.InputError, match="der"):
         pc.Perimeter(pc.circle(n=30), degree=3).evaluate(0.1, der=3)
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 4, 5])
+def test_seam_continuity_is_degree_minus_one(degree):
+    """Erratum PER-C2: at the seam u = 0 (a knot) derivatives up to k-1 match and the
+    k-th jumps, so C2 needs degree >= 3 (order >= 4), not order >= 2."""
+    per = pc.Perimeter(pc.rough_circle(n=30, roughness=0.2, seed=1), degree=degree)
+    spl, eps = per.spline, 1e-8
+    grid = np.linspace(0, 1, 500)
+    for nu in range(degree + 1):
+        jump = np.abs(spl(1 - eps, nu=nu) - spl(eps, nu=nu)).max()
+        scale = np.abs(spl(grid, nu=nu)).max()
+        if nu < degree:
+            assert jump < 1e-5 * scale
+        elif degree % 2 == 1:  # odd degree: the seam is a knot, the k-th derivative jumps
+            assert jump > 1e-3 * scale
+
+
+def test_boundary_speed_factor_is_the_lebesgue_constant():
+    """Erratum PER-EQ3.2: the curve moves up to Lambda times faster than its knots."""
+    assert_allclose(pc.Perimeter(pc.circle(n=50), degree=1).boundary_speed_factor, 1.0)
+    # Lebesgue constant of uniform cubic spline interpolation (Marsden): (1 + 3 sqrt 3) / 4
+    cubic = pc.Perimeter(pc.circle(n=100), degree=3).boundary_speed_factor
+    assert_allclose(cubic, (1 + 3 * np.sqrt(3)) / 4, rtol=1e-9)
+    assert pc.Perimeter(pc.circle(n=100), degree=20).boundary_speed_factor > 2.0
+    # moving every knot by at most v moves the curve (fixed u) by at most Lambda v
+    per = pc.Perimeter(pc.rough_circle(n=60, seed=2), degree=20)
+    rng = np.random.default_rng(1)
+    step = rng.choice([-1.0, 1.0], size=per.samples.shape) * 1e-3 / np.sqrt(2)
+    moved = per.refit(per.samples + step)
+    disp = np.linalg.norm(moved.calculated_samples - per.calculated_samples, axis=1)
+    assert disp.max() <= per.boundary_speed_factor * 1e-3 * (1 + 1e-9)
+    assert disp.max() > 1e-3  # and does exceed the knot speed somewhere
+
+
+def test_degree20_oscillates_on_uneven_sampling():
+    """Erratum PER-DEG20: uniform-in-angle samples of a pinched ellipse (spacing ratio
+    ~7) make the degree-20 chord-length interpolant loop; equal arc spacing does not."""
+    th = 2 * np.pi * np.arange(100) / 100
+    re = 2.0 / np.sqrt(np.cos(th) ** 2 + (2.0 * np.sin(th)) ** 2)
+    r = re * (1 - 0.8 * np.sin(th) ** 8)
+    uneven = np.c_[r * np.cos(th), r * np.sin(th)]
+    cubic = pc.Perimeter(uneven, degree=3)
+    deg20 = pc.Perimeter(uneven, degree=20)
+    assert cubic.is_simple and deg20.length > 5 * cubic.length and not deg20.is_simple
+    even = pc.Perimeter(pc.dumbbell(n=100, a=2.0, b=1.0, pinch=0.8), degree=20)
+    assert even.is_simple
+    assert_allclose(even.length, cubic.length, rtol=2e-3)

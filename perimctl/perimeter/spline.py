@@ -619,6 +619,28 @@ class Perimeter:
         )
 
     @cached_property
+    def boundary_speed_factor(self) -> float:
+        """Bound of the curve's speed at fixed ``u`` over the fastest knot sample's speed.
+
+        With the parametrisation fixed, ``r(u) = sum_i L_i(u) p_i`` is linear in
+        the knot samples, so ``|dr(u)/dt| <= Lambda max_i |dp_i/dt|`` with the
+        Lebesgue constant ``Lambda = max_u sum_i |L_i(u)|`` (evaluated at the
+        calculated parameters). The speed assumption of Eq. 3.2 holds for the
+        curve only up to this factor (erratum PER-EQ3.2): 1 for degree 1,
+        (1 + 3 sqrt 3) / 4 = 1.549 for uniform cubic, about 2.66 at degree 20.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> round(pc.Perimeter(pc.circle(n=100), degree=3).boundary_speed_factor, 6)
+        1.549038
+        """
+        b = self._basis
+        n = b.params.size
+        lag = b.calc_map @ np.concatenate((b.inverse, b.inverse[: b.n_coef - n]))
+        return float(np.abs(lag).sum(axis=1).max())
+
+    @cached_property
     def polygon(self) -> shapely.Polygon:
         """Shapely polygon of the calculated samples."""
         return shapely.Polygon(self.calculated_samples)
