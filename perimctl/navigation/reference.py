@@ -12,9 +12,9 @@ robots that share one perimeter.
   ``x_d' = x_u u'``, ``x_d'' = x_uu u'^2 + x_u u''`` and the ``u''`` terms cancel in
   Eq. 3.24, so ``v_d = s`` and ``w_d = (y_uu x_u - x_uu y_u) / |P_u|^2 * u' = kappa(u) s``;
   ``theta_d = atan2(y_u, x_u)`` (:func:`reference_states`).
-* **Advance** (:func:`advance_reference_params`): ``u`` is integrated over the step with the
-  midpoint rule on ``du/dt = s / |P_u(u)|`` (error O((s dt)^3) per step, two derivative
-  evaluations per robot: far cheaper than an arclength inversion).
+* **Advance** (:func:`advance_reference_params`): ``u`` is moved ``s dt`` along the curve by a
+  second-order Taylor step of ``u(s)`` (error O((s dt)^3) per step, from the derivatives the
+  feed-forward needs anyway: far cheaper than an arclength inversion).
 * **Carrying across refit / merge / split** (:func:`carry_reference_params`): the current
   reference *point* is projected onto the new curve (locally, ``near`` the old parameter,
   for a refit that keeps the parametrisation; globally after a merge or split). The jump
@@ -72,14 +72,23 @@ def _params(params: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
 
 
 def _frame(perimeter: Perimeter, u: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    """Point, first and second ``u``-derivatives of the curve at ``u``."""
-    return perimeter.evaluate(u), perimeter.evaluate(u, 1), perimeter.evaluate(u, 2)
+    """Point, first and second ``u``-derivatives of the curve at ``u`` (any real ``u``).
+
+    Calls the periodic :attr:`Perimeter.spline` directly (hot path; ``evaluate`` would only
+    add the ``mod 1`` that the periodic extrapolation already does).
+    """
+    spl = perimeter.spline
+    return spl(u), spl(u, 1), spl(u, 2)
 
 
-def _advance(perimeter: Perimeter, u: NDArray, h: NDArray, g0: NDArray) -> NDArray:
-    """Midpoint step of ``du/ds = 1/|P_u|`` over arc lengths ``h`` (``g0 = |P_u(u)|``)."""
-    g1 = np.linalg.norm(perimeter.evaluate(u + 0.5 * h / g0, 1), axis=1)
-    return np.mod(u + h / g1, 1.0)
+def _advance(u: NDArray, h: NDArray, d1: NDArray, d2: NDArray) -> NDArray:
+    """Second-order Taylor step of ``u(s)`` over arc lengths ``h``.
+
+    ``du/ds = 1/|P_u|`` and ``d2u/ds2 = -(P_u . P_uu)/|P_u|^4``, both from the frame at ``u``
+    (no further curve evaluation); local error O(h^3), like the midpoint rule.
+    """
+    g2 = np.einsum("ij,ij->i", d1, d1)
+    return np.mod(u + h / np.sqrt(g2) - 0.5 * h**2 * np.einsum("ij,ij->i", d1, d2) / g2**2, 1.0)
 
 
 def initial_reference_params(perimeter: Perimeter, positions: ArrayLike) -> NDArray[np.float64]:
@@ -211,9 +220,11 @@ def advance_reference_params(
 ) -> NDArray[np.float64]:
     """Move references ``speed * dt`` along the curve (counter-clockwise).
 
-    Midpoint rule on ``du/dt = s / |P_u(u)|``::
+    Second-order Taylor step of the arclength parametrisation ``u(s)``, ``h = s dt``::
 
-        u_mid = u + (s dt / 2) / |P_u(u)|,    u_new = u + s dt / |P_u(u_mid)|
+        u_new = u + h / |P_u| - h^2 (P_u . P_uu) / (2 |P_u|^4)
+
+    (local error O(h^3); uses only the derivatives the feed-forward needs anyway).
 
     Parameters
     ----------
@@ -251,8 +262,8 @@ def advance_reference_params(
     dt = float(dt)
     if not math.isfinite(dt) or dt <= 0.0:
         raise InputError("dt", f"must be a finite number > 0, got {dt}")
-    g0 = np.linalg.norm(perimeter.evaluate(u, 1), axis=1)
-    return _advance(perimeter, u, s * dt, g0)
+    _, d1, d2 = _frame(perimeter, u)
+    return _advance(u, s * dt, d1, d2)
 
 
 def governed_speed(

@@ -194,14 +194,21 @@ def _group(perimeters: Sequence[Perimeter | None], n: int) -> list[tuple[Perimet
         raise InputError(
             "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
         )
-    groups: dict[int, tuple[Perimeter, list[int]]] = {}
+    members: dict[int, list[int]] = {}
+    objects: dict[int, Perimeter] = {}
     for k, per in enumerate(perimeters):
         if per is None:
             continue
-        if not isinstance(per, Perimeter):
-            raise InputError(f"perimeters[{k}]", f"must be a Perimeter or None, got {type(per)}")
-        groups.setdefault(id(per), (per, []))[1].append(k)
-    return [(per, np.asarray(idx, dtype=np.intp)) for per, idx in groups.values()]
+        key = id(per)
+        if key not in members:
+            if not isinstance(per, Perimeter):
+                raise InputError(
+                    f"perimeters[{k}]", f"must be a Perimeter or None, got {type(per)}"
+                )
+            members[key] = []
+            objects[key] = per
+        members[key].append(k)
+    return [(objects[key], np.asarray(idx, dtype=np.intp)) for key, idx in members.items()]
 
 
 def navigation_step(
@@ -298,30 +305,35 @@ def navigation_step(
     u = u_in.copy()
     ph = ph_in.astype(np.int8)
     assigned = np.zeros(n, dtype=bool)
+    for _, idx in groups:
+        assigned[idx] = True
+    ph[~assigned] = _IDLE
+    u[~assigned] = np.nan
+    ph[assigned & ((ph == _IDLE) | ~np.isfinite(u))] = _TRANSIT
     pts = np.full((n, 2), np.nan)
     d1 = np.full((n, 2), np.nan)
     d2 = np.full((n, 2), np.nan)
     xy = p[:, :2]
 
-    # --- 1. phases and curve frames (the only per-perimeter work besides the advance) ----
-    for per, idx in groups:
-        assigned[idx] = True
-        ug, phg = u[idx], ph[idx]
-        phg[(phg == _IDLE) | ~np.isfinite(ug)] = _TRANSIT
+    # --- 1. phases and curve frames (the only per-perimeter work) --------------------------
+    trk = ph == _TRACKING
+    if trk.any():
+        for per, idx in groups:
+            sel = idx[trk[idx]]
+            if sel.size:
+                pts[sel], d1[sel], d2[sel] = _frame(per, u[sel])
         # tracking robots too far from their reference fall back to transit (hysteresis)
-        trk = np.flatnonzero(phg == _TRACKING)
-        if trk.size:
-            f = _frame(per, ug[trk])
-            gap = np.hypot(*(f[0] - xy[idx[trk]]).T)
-            phg[trk[gap > config.d_out]] = _TRANSIT
-            keep = gap <= config.d_out
-            sel = idx[trk[keep]]
-            pts[sel], d1[sel], d2[sel] = f[0][keep], f[1][keep], f[2][keep]
-        # transit robots: the entry point is the closest point of the curve (Sec. 3.1.3.1):
-        # the closest calculated sample while far, refined to the exact closest point near
-        tr = np.flatnonzero(phg == _TRANSIT)
-        if tr.size:
-            q = xy[idx[tr]]
+        gap = np.hypot(pts[:, 0] - xy[:, 0], pts[:, 1] - xy[:, 1])
+        ph[trk & (gap > config.d_out)] = _TRANSIT
+    tr = ph == _TRANSIT
+    if tr.any():
+        # the entry point is the closest point of the curve (Sec. 3.1.3.1): the closest
+        # calculated sample while far, refined to the exact closest point within d_out
+        for per, idx in groups:
+            sel = idx[tr[idx]]
+            if not sel.size:
+                continue
+            q = xy[sel]
             cp = per.closest_point(q, candidates=1, iterations=0)
             u_tr = np.asarray(cp.param, dtype=float).reshape(-1)
             dist = np.asarray(cp.distance, dtype=float).reshape(-1)
@@ -330,13 +342,9 @@ def navigation_step(
                 fine = per.closest_point(q[near])
                 u_tr[near] = np.asarray(fine.param).reshape(-1)
                 dist[near] = np.asarray(fine.distance).reshape(-1)
-            ug[tr] = u_tr
-            phg[tr[dist < config.d_in]] = _TRACKING
-            sel = idx[tr]
+            u[sel] = u_tr
+            ph[sel[dist < config.d_in]] = _TRACKING
             pts[sel], d1[sel], d2[sel] = _frame(per, u_tr)
-        u[idx], ph[idx] = ug, phg
-    ph[~assigned] = _IDLE
-    u[~assigned] = np.nan
     trk = ph == _TRACKING
     tr = ph == _TRANSIT
     act = assigned
@@ -371,12 +379,7 @@ def navigation_step(
         if flags:
             adjusted[trk] = np.logical_or.reduce(flags)
         # advance the references by v_d dt along their curves (per perimeter)
-        h = np.zeros(n)
-        h[trk] = vd * dt
-        for per, idx in groups:
-            sel = idx[trk[idx]]
-            if sel.size:
-                u[sel] = _advance(per, u[sel], h[sel], speed_u[sel])
+        u[trk] = _advance(u[trk], vd * dt, d1[trk], d2[trk])
     if tr.any():
         dxy = pts[tr] - xy[tr]
         alpha = wrap_angle(np.arctan2(dxy[:, 1], dxy[:, 0]) - p[tr, 2])
