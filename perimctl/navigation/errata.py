@@ -122,4 +122,60 @@ ERRATA: tuple[Erratum, ...] = (
         ),
         status="clarified",
     ),
+    Erratum(
+        id="NAV-INIT",
+        where="Sec. 3.1.3.1 (initial goal)",
+        printed=(
+            "the calculated sample at the shortest distance from the robot is the initial "
+            "goal; the following samples i+1, i+2, ... (circularly) are the next goals"
+        ),
+        correct=(
+            "The entry point is the exact closest point of the spline (the nearest calculated "
+            "sample refined by Newton steps once the robot is within d_out; the nearest sample "
+            "alone while farther), and the reference then moves continuously in u at a "
+            "commanded speed, not from sample to sample."
+        ),
+        evidence=(
+            "The nearest sample is off the closest point by up to half a sample spacing and a "
+            "sample-to-sample goal has no defined feed-forward (Eq. 3.23-3.24 need a smooth "
+            "reference); tests/test_reference.py::test_initial_goal_is_closest_point compares "
+            "with a dense brute-force search."
+        ),
+        status="clarified",
+    ),
+    Erratum(
+        id="NAV-GOV",
+        where="Sec. 3.3.4 (reference trajectory x_d(t), y_d(t))",
+        printed=(
+            "the reference is a given time trajectory along the B-spline; nothing says what "
+            "happens when the robot cannot keep up (saturation, collision avoidance)"
+        ),
+        correct=(
+            "A documented governor slows the reference when the along-track lag exceeds "
+            "governor_free and stops it at governor_stop, and a tracking robot farther than "
+            "d_out from its reference re-acquires the closest point (transit)."
+        ),
+        evidence=(
+            "Without it a held-back robot's reference runs away without bound and the "
+            "linearisation of Eq. 3.16 (small errors) no longer applies; "
+            "tests/test_tracker.py::test_reference_waits_for_a_stuck_robot."
+        ),
+        status="clarified",
+    ),
+    Erratum(
+        id="NAV-MOVING",
+        where="Eq. 3.23-3.24 on moving perimeters (Sec. 3.3.4, Ch. 4)",
+        printed="feed-forward from the spline's derivatives only",
+        correct=(
+            "Kept (the perimeter's own velocity is not in the feed-forward); the reference is "
+            "carried onto each refitted curve by projecting its point, so the curve motion "
+            "enters as a small disturbance the feedback rejects."
+        ),
+        evidence=(
+            "A moving curve adds its normal velocity to the reference velocity; the thesis "
+            "does not model it. tests/test_reference.py::"
+            "test_reference_continuity_through_growing_perimeter bounds the per-step jump."
+        ),
+        status="clarified",
+    ),
 )
