@@ -236,3 +236,25 @@ def test_step_rejects_bad_input(poses, pers, u, ph, cfg, match):
             config=pc.TrackerConfig(**cfg),
             dt=0.05,
         )
+
+
+def test_empty_team_and_unassignment(circle):
+    kw = {
+        "schedule": pc.GainSchedule(),
+        "robot": ROBOT,
+        "config": pc.TrackerConfig(),
+        "dt": 0.05,
+    }
+    out = pc.navigation_step(np.zeros((0, 3)), [], [], [], **kw)
+    assert out.v.shape == (0,) and out.phase.shape == (0,)
+    # a tracking robot that loses its assignment stops and forgets its reference
+    out = pc.navigation_step(np.array([[2.0, 0.0, 1.5]]), [None], [0.1], [TRACKING], **kw)
+    assert out.phase[0] == IDLE and np.isnan(out.params[0])
+    assert out.v[0] == 0.0 and out.w[0] == 0.0
+
+
+def test_nonlinear_law_option_converges(circle):
+    cfg = pc.TrackerConfig(nonlinear=True)
+    log = run(np.array([[3.5, -1.0, 0.5]]), [circle], duration=40.0, config=cfg)
+    pe = np.hypot(log["error"][-200:, 0, 0], log["error"][-200:, 0, 1])
+    assert math.sqrt(np.mean(pe**2)) < 0.05
