@@ -39,6 +39,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from functools import cached_property
 
 import numpy as np
 
@@ -104,6 +105,9 @@ class World:
                 self._motions[p.name] = m
         self._initial = sc.initial_perimeters
         self._new_set()  # validates thresholds and containment once
+        # deterministic start-up work, done once per world (not per run)
+        self._initial_allocation  # noqa: B018
+        self._initial_exits  # noqa: B018
 
     # ------------------------------------------------------------------ helpers
 
@@ -123,6 +127,29 @@ class World:
         except InputError as err:
             field_ = err.field if err.field.startswith("perimeter") else f"perimeter.{err.field}"
             raise ScenarioError(sc.source, field_, err.problem) from None
+
+    @cached_property
+    def _initial_allocation(self):
+        """Allocation at the start poses (deterministic, so computed once per world)."""
+        from ..allocation import allocate_robots
+
+        sc = self.scenario
+        a = sc.allocation
+        return allocate_robots(
+            sc.start_poses[:, :2],
+            list(self._initial),
+            v_max=sc.robot.v_max,
+            robot_ids=sc.robot_names,
+            strategy=a.strategy,
+            method=a.method,
+            length=a.length,
+            team=a.team,
+        )
+
+    @cached_property
+    def _initial_exits(self):
+        """Exit points of the initial perimeters (computed once per world)."""
+        return _exit_table(list(self._initial))
 
     # ------------------------------------------------------------------ run
 
@@ -148,6 +175,12 @@ class World:
             If a pose, a command or a perimeter sample becomes NaN or infinite.
         """
         return _Run(self, duration, progress).execute()
+
+
+def _exit_table(perimeters):
+    from ..allocation import exit_points
+
+    return exit_points(perimeters) if len(perimeters) > 1 else None
 
 
 class _Run:
@@ -196,11 +229,9 @@ class _Run:
         pers = self.pset.perimeters
         return [None if a is None else pers[a] for a in self.assigned]
 
-    def _set_exits(self) -> None:
-        from ..allocation import exit_points
-
+    def _set_exits(self, exits=None) -> None:
         pers = list(self.pset.perimeters.values())
-        self.exits = exit_points(pers) if len(pers) > 1 else None
+        self.exits = exits if exits is not None else _exit_table(pers)
         self.exit_keys: set[tuple[str, int]] = set()
         if self.exits is not None:
             for e in self.exits.pairs:
@@ -217,17 +248,8 @@ class _Run:
 
     # -------------------------------------------------------------- allocation
 
-    def _allocate(self, positions: np.ndarray) -> None:
-        from ..allocation import allocate_robots
-
-        a = self.sc.allocation
-        self.allocation = allocate_robots(
-            positions,
-            list(self.pset.perimeters.values()),
-            robot_ids=self.names,
-            team=a.team,
-            **self.alloc_kw,
-        )
+    def _allocate(self) -> None:
+        self.allocation = self.w._initial_allocation
         self.assigned = list(self.allocation.assignment)
 
     def _reallocate(self, events, old_pers, positions) -> None:
@@ -366,11 +388,11 @@ class _Run:
         self.swaps: list[tuple[float, str, str, str]] = []
 
         poses = sc.start_poses.copy()
-        self._allocate(poses[:, :2])
+        self._allocate()
         self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
         self.params = np.full(R, np.nan)
         self.phase = np.zeros(R, dtype=np.int8)
-        self._set_exits()
+        self._set_exits(w._initial_exits)
 
         rec_t = np.round(np.arange(T) * dt, 10)
         rec_pose = np.empty((T, R, 3))

@@ -1,0 +1,122 @@
+"""Benchmark of the integrated simulator: steps per second and real-time factor vs team size.
+
+Cases: 4, 16, 64 and 256 robots with perimeters in proportion (3 per 4 robots), all
+perimeters dynamic (bounded random walk, smoothed noise, slow radial growth). The
+4-robot case is the built-in ``dynamic_demo`` scenario (4 robots, 3 dynamic perimeters,
+dt = 0.05 s); the others are generated on a grid with the same ingredients. Only
+``World.run`` is timed (fitting the initial perimeters and validating the scenario are
+not). Issue 5 targets: 4 robots / 3 perimeters >= 500x real time, 256 robots >= 10x.
+
+OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
+before numpy is imported: on this busy 2-core machine a threaded OpenBLAS makes the
+tiny per-perimeter LU solves of the spline refit 40x slower or worse.
+
+Usage::
+
+    .venv/bin/python analysis/bench_simulation.py [--json] [--cases 4,16,64,256]
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import json
+import math
+import time
+
+import perimctl as pc
+
+#: Simulated seconds per case (keeps the whole benchmark well under two minutes).
+DURATIONS = {4: 30.0, 16: 15.0, 64: 6.0, 256: 3.0}
+
+
+def grid_scenario(n_robots: int, *, duration: float, seed: int = 0) -> pc.Scenario:
+    """``n_robots`` robots and ``round(0.75 n_robots)`` dynamic perimeters on a grid."""
+    n_per = max(1, round(0.75 * n_robots))
+    cols = math.ceil(math.sqrt(n_per))
+    spacing = 10.0
+    perimeters, centres = [], []
+    for j in range(n_per):
+        c = [spacing * (j % cols), spacing * (j // cols)]
+        centres.append(c)
+        kind = j % 3
+        if kind == 0:
+            shape = {
+                "kind": "rough_circle",
+                "radius": 2.5,
+                "roughness": 0.1,
+                "modes": 4,
+                "n": 60,
+                "center": c,
+                "seed": j,
+            }
+            motion = {"kind": "random_walk", "speed": 0.03, "smooth": 3.0}
+        elif kind == 1:
+            shape = {"kind": "circle", "radius": 2.0, "n": 40, "center": c}
+            motion = {"kind": "noise", "sigma": 0.01, "smooth": 4.0}
+        else:
+            shape = {"kind": "ellipse", "a": 2.5, "b": 1.5, "n": 48, "center": c}
+            motion = {"kind": "radial", "rate": 0.02, "stop": 30.0}
+        perimeters.append({"name": f"P{j}", "shape": shape, "motion": motion})
+    robots = []
+    for i in range(n_robots):
+        cx, cy = centres[i % n_per]
+        side = -1.0 if (i // n_per) % 2 == 0 else 1.0
+        robots.append({"name": f"r{i}", "pose": [cx, cy + side * 4.0, side * -math.pi / 2]})
+    data = {
+        "simulation": {"duration": duration, "dt": 0.05, "seed": seed, "snapshot_interval": 10.0},
+        "robots": robots,
+        "perimeters": perimeters,
+    }
+    return pc.scenario_from_dict(data, source=f"grid{n_robots}", name=f"grid{n_robots}")
+
+
+def run_case(n_robots: int) -> dict:
+    duration = DURATIONS.get(n_robots, 5.0)
+    if n_robots == 4:
+        sc = pc.load_scenario("dynamic_demo").with_overrides(duration=duration)
+    else:
+        sc = grid_scenario(n_robots, duration=duration)
+    world = pc.World(sc)
+    t0 = time.perf_counter()
+    res = world.run()
+    wall = time.perf_counter() - t0
+    steps = len(res.time) - 1
+    return {
+        "robots": n_robots,
+        "perimeters": len(sc.perimeters),
+        "steps_per_second": steps / wall,
+        "realtime_factor": res.duration / wall,
+        "simulated_s": res.duration,
+        "wall_s": wall,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
+    ap.add_argument("--cases", default="4,16,64,256", help="comma-separated team sizes")
+    args = ap.parse_args(argv)
+    sizes = [int(s) for s in args.cases.split(",") if s.strip()]
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    print(f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'steps/s':>9} {'x real':>8}")
+    cases = []
+    for n in sizes:
+        c = run_case(n)
+        cases.append(c)
+        print(
+            f"{c['robots']:6d} {c['perimeters']:6d} {c['simulated_s']:6.1f} {c['wall_s']:7.2f} "
+            f"{c['steps_per_second']:9.1f} {c['realtime_factor']:8.1f}",
+            flush=True,
+        )
+    if args.json:
+        keys = ("robots", "perimeters", "steps_per_second", "realtime_factor")
+        print(json.dumps({"cases": [{k: c[k] for k in keys} for c in cases]}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
