@@ -97,15 +97,16 @@ class AvoidanceConfig:
         lines 2-6 as printed, ``dist(p, goal) + dist(p_i, p_j)`` (erratum NAV-A6-SUM).
     closing_only : bool
         Apply the slowing rule only to pairs whose nominal motion closes their distance
-        (default True; the thesis slows every pair within ``delta``, which needlessly slows
-        robots patrolling side by side).
+        (``(p_i - p_j) . (v_i h_i - v_j h_j) < 0``; default True; the thesis slows every
+        pair within ``delta``, which needlessly slows robots patrolling side by side).
     margin : float
         Extra clearance (m, >= 0) kept by the safety layer beyond ``2 radius``.
     priority : bool
         Top-down priority of the avoidance layer (Sec. 3.3.2): the nominal ``w`` is scaled
-        by ``1 - level`` of the closest neighbour (``level`` rises from 0 at ``distance`` to 1
-        at the clearance), so that near the clearance the nominal steering does not cancel
-        the avoidance turn and deadlock a head-on pair (default True).
+        by ``1 - level`` of the closest *closing* neighbour (``level`` rises from 0 at
+        ``distance`` to 1 at the clearance), so that near the clearance the nominal steering
+        does not cancel the avoidance turn and deadlock a head-on pair, while robots moving
+        side by side or apart keep their nominal steering (default True).
     safety : bool
         Enable the safety layer (default True). Disabling it voids the guarantee; it exists
         to show that the potential field alone does not give one.
@@ -388,6 +389,8 @@ def avoid_collisions(
 
     # --- 1. potential-field repulsion (Sec. 3.3.3) -------------------------------------
     close = dist < config.distance
+    rel_vel = v[i, None] * heading[i] - v[j, None] * heading[j]  # nominal relative velocity
+    closing = np.einsum("ij,ij->i", diff, rel_vel) < 0.0
     inv_d = 1.0 / np.maximum(dist, d_safe)
     inv_far = 1.0 / config.distance
     level = np.clip((inv_d - inv_far) / (1.0 / d_safe - inv_far), 0.0, 1.0)
@@ -408,7 +411,7 @@ def avoid_collisions(
     # steering counts, so that near the clearance the avoidance turn is not fought back
     takeover = np.zeros(n_rob)
     if config.priority:
-        lvl = np.where(close, level, 0.0)
+        lvl = np.where(close & closing, level, 0.0)
         np.maximum.at(takeover, i, lvl)
         np.maximum.at(takeover, j, lvl)
     v, w = _saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral, *lim)
@@ -422,10 +425,7 @@ def avoid_collisions(
     else:  # Algorithm 6 lines 2-6 as printed: distances added as scalars
         resultant = np.hypot(to_goal[:, 0], to_goal[:, 1])
         r_i, r_j = resultant[i] + dist, resultant[j] + dist
-    rule = close.copy()
-    if config.closing_only:
-        rel_vel = v[i, None] * heading[i] - v[j, None] * heading[j]
-        rule &= np.einsum("ij,ij->i", diff, rel_vel) < 0.0
+    rule = close & closing if config.closing_only else close
     # printed: if r_i < r_j then slow j else slow i  (ties slow i)
     slow_j = r_i < r_j if config.yield_rule == "larger" else r_j < r_i
     loser = np.where(slow_j, j, i)[rule]

@@ -194,8 +194,8 @@ def reference_states(
     >>> import numpy as np
     >>> import perimctl as pc
     >>> per = pc.Perimeter(pc.circle(n=80, radius=2.0), degree=5)
-    >>> pc.reference_states(per, [0.25], speed=0.5)[:, 2:].round(4)
-    array([[3.1416, 0.5   , 0.25  ]])
+    >>> pc.reference_states(per, [0.125], speed=0.5)[:, 2:].round(4)   # heading 3 pi / 4
+    array([[2.3562, 0.5   , 0.25  ]])
     """
     u = _params(params)
     s = np.broadcast_to(np.asarray(speed, dtype=float), u.shape)
