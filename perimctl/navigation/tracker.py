@@ -230,7 +230,8 @@ def navigation_step(
         Current poses at time ``t``.
     perimeters : sequence of Perimeter or None, length R
         Each robot's assigned perimeter (robots sharing one pass the same object; None:
-        unassigned). Loops run over distinct perimeters, never over robots.
+        unassigned). One pass over the list groups the robots; all curve work then loops
+        over distinct perimeters, and everything else is vectorised over the team.
     params : array_like, shape (R,)
         Reference parameters at time ``t`` (the previous step's ``params``). NaN (or an
         ``IDLE`` phase) marks a robot whose reference must be (re)initialised at its closest
