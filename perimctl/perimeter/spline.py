@@ -1,8 +1,13 @@
 """Closed periodic B-spline perimeters (thesis Sec. 3.1.2-3.1.3, Eq. 3.1-3.4).
 
 A :class:`Perimeter` interpolates an ordered ring of unique planar *knot
-samples* with a closed, periodic B-spline fitted by
-:func:`scipy.interpolate.make_interp_spline` (``bc_type="periodic"``).
+samples* with a closed, periodic B-spline: the knot vector of
+:func:`scipy.interpolate.make_interp_spline` (``bc_type="periodic"``), the
+collocation matrix from :meth:`scipy.interpolate.BSpline.design_matrix`
+with the periodic wrap, one dense solve, and a
+:class:`scipy.interpolate.BSpline` for evaluation (the result equals
+``make_interp_spline``'s; building the system directly avoids its Woodbury
+solver, several times slower at degree 20, and lets refits reuse it).
 
 Conventions (fixed for the whole package):
 
@@ -43,7 +48,7 @@ from functools import cached_property
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike
-from scipy.interpolate import BSpline, make_interp_spline
+from scipy.interpolate import BSpline
 from scipy.linalg import lu_factor, lu_solve
 from scipy.spatial import cKDTree
 
@@ -172,13 +177,52 @@ def _orient(p: np.ndarray) -> tuple[np.ndarray, bool]:
     return p, False
 
 
+def periodic_knots(params: np.ndarray, degree: int) -> np.ndarray:
+    """Knot vector of the periodic interpolating spline with period 1.
+
+    The same construction as :func:`scipy.interpolate.make_interp_spline`
+    with ``bc_type="periodic"`` (for ``degree >= 2``): breakpoints at the
+    parameters (odd degree) or at the midpoints between them (even degree),
+    extended periodically by ``degree`` knots on each side.
+
+    Parameters
+    ----------
+    params : ndarray, shape (n,)
+        Increasing parameters in ``[0, 1)``, ``params[0] == 0``.
+    degree : int
+
+    Returns
+    -------
+    ndarray, shape (n + 1 + 2 degree,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> pc.perimeter.spline.periodic_knots(np.array([0.0, 0.25, 0.5, 0.75]), 3)
+    array([-0.75, -0.5 , -0.25,  0.  ,  0.25,  0.5 ,  0.75,  1.  ,  1.25,  1.5 ,  1.75])
+    """
+    xc = np.concatenate((params, [1.0]))
+    k = degree
+    if k % 2 == 0:
+        xc[1:-1] -= 0.5 * np.diff(xc)[:-1]
+    dx = np.diff(xc)
+    m = np.arange(k) % dx.size
+    left = xc[0] - np.cumsum(dx[::-1][m])[::-1]
+    right = xc[-1] + np.cumsum(dx[m])
+    return np.concatenate((left, xc, right))
+
+
 @dataclass(frozen=True, eq=False)
 class _Basis:
     """Everything that depends only on the parametrisation (shared by refits).
 
     The collocation matrix of the periodic interpolation depends only on the
-    knot parameters, so its inverse (via LU) and the evaluation matrix of the
-    calculated samples are computed once, lazily, at the first refit.
+    knot parameters; it is built once with
+    :meth:`scipy.interpolate.BSpline.design_matrix` (the periodic wrap folds
+    coefficient ``n + j`` onto ``j``), its inverse (via LU) and the
+    evaluation matrix of the calculated samples are computed lazily, at the
+    first refit.
     """
 
     params: np.ndarray  # (n,) knot-sample parameters
@@ -191,17 +235,22 @@ class _Basis:
         return self.knots.size - self.degree - 1
 
     @cached_property
-    def inverse(self) -> np.ndarray:
-        """Inverse of the periodic collocation matrix, from its LU factorisation.
-
-        A refit is then one small matrix product (a LAPACK triangular solve per
-        refit costs more in call overhead than the product for n ~ 100).
-        """
+    def collocation(self) -> np.ndarray:
+        """(n, n) periodic collocation matrix: samples = collocation @ base coefficients."""
         n = self.params.size
         d = BSpline.design_matrix(self.params, self.knots, self.degree).toarray()
         a = d[:, :n].copy()
         a[:, : self.n_coef - n] += d[:, n:]  # periodic: c[n + j] == c[j]
-        return _readonly(lu_solve(lu_factor(a), np.eye(n)))
+        return _readonly(a)
+
+    @cached_property
+    def inverse(self) -> np.ndarray:
+        """Inverse of the collocation matrix, from its LU factorisation.
+
+        A refit is then one small matrix product (a LAPACK triangular solve per
+        refit costs more in call overhead than the product for n ~ 100).
+        """
+        return _readonly(lu_solve(lu_factor(self.collocation), np.eye(self.params.size)))
 
     @cached_property
     def calc_map(self) -> np.ndarray:
@@ -209,22 +258,27 @@ class _Basis:
         dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree).toarray()
         return _readonly(dm)
 
+    def _wrap(self, cb: np.ndarray) -> np.ndarray:
+        return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
+
     def coefficients(self, p: np.ndarray) -> np.ndarray:
-        cb = self.inverse @ p
-        return np.concatenate((cb, cb[: self.n_coef - p.shape[0]]))
+        """Coefficients reusing the cached inverse (refits)."""
+        return self._wrap(self.inverse @ p)
+
+    def solve(self, p: np.ndarray) -> np.ndarray:
+        """Coefficients by one dense solve (first fits)."""
+        return self._wrap(np.linalg.solve(self.collocation, p))
 
 
-def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[BSpline, _Basis]:
+def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[np.ndarray, _Basis]:
     params = _chord_params(p)
-    x = np.concatenate((params, [1.0]))
-    spl = make_interp_spline(x, np.concatenate((p, p[:1])), k=degree, bc_type="periodic")
     basis = _Basis(
         params=_readonly(params),
-        knots=_readonly(spl.t),
+        knots=_readonly(periodic_knots(params, degree)),
         degree=degree,
         calc_params=_readonly(np.arange(n_calculated) / n_calculated),
     )
-    return spl, basis
+    return basis.solve(p), basis
 
 
 class Perimeter:
@@ -290,8 +344,8 @@ class Perimeter:
                 name, f"n_calculated must be an integer >= 3, got {n_calculated!r}"
             )
         p = validate_samples(samples, name=name, degree=int(degree))
-        spl, basis = _first_fit(p, int(degree), int(n_calculated))
-        self._init(p, basis, name, spl.c, refitted=False)
+        coef, basis = _first_fit(p, int(degree), int(n_calculated))
+        self._init(p, basis, name, coef, refitted=False)
 
     def _init(
         self, p: np.ndarray, basis: _Basis, name: str, coef: np.ndarray, *, refitted: bool
