@@ -84,6 +84,7 @@ def _hand_made(T=41, dt=0.1):
         phase_names=("transit", "tracking"),
         n_perimeters=n_per,
         events=(pc.EventRecord(2.0, "split", ("A",), ("B", "C")),),
+        swaps=(pc.SwapRecord(3.0, "a", "B", "C"),),
         snapshots=snaps,
         wall_time=0.5,
     )
@@ -109,6 +110,7 @@ def test_save_load_round_trip_is_identical(tmp_path):
         "perimeter_ids",
         "phase_names",
         "events",
+        "swaps",
         "wall_time",
     ):
         assert getattr(res, name) == getattr(back, name), name

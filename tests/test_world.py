@@ -222,3 +222,48 @@ def test_non_finite_state_raises_a_named_error(monkeypatch):
         match=r"robot 'red': non-finite pose or command at step 5 \(t = 0\.250 s\)",
     ):
         pc.World(pc.load_scenario("single_circle")).run(duration=2.0)
+
+
+SWAP = """
+[simulation]
+duration = 40.0
+dt = 0.05
+[[robots]]
+name = "a"
+pose = [-3.5, -2.5, 0.0]
+[[robots]]
+name = "b"
+pose = [-3.5, 2.5, 0.0]
+[[robots]]
+name = "c"
+pose = [-6.0, 0.0, 0.0]
+[[robots]]
+name = "d"
+pose = [-1.0, -3.0, 0.0]
+[[perimeters]]
+name = "big"
+shape = { kind = "circle", radius = 2.5, n = 50, center = [-3.5, 0.0] }
+[[perimeters]]
+name = "small"
+shape = { kind = "circle", radius = 1.5, n = 40, center = [2.5, 0.0] }
+"""
+
+
+@pytest.mark.parametrize("exit_swaps", [True, False])
+def test_exit_point_swap_rebalances_three_one_into_two_two(exit_swaps):
+    """Printed Eq. 3.7 crowds three robots on the big circle; at its exit point one
+    robot compares C_e per robot (Sec. 3.3.5) and moves to the small one, once."""
+    text = SWAP + f"[allocation]\nexit_swaps = {str(exit_swaps).lower()}\n"
+    res = pc.World(pc.scenario_from_toml(text, source="swap.toml")).run()
+    assert [res.assigned_id(0, r) for r in range(4)] == ["big", "big", "big", "small"]
+    final = [r["final_perimeter"] for r in res.summary()["robots"]]
+    if exit_swaps:
+        assert len(res.swaps) == 1
+        (sw,) = res.swaps
+        assert (sw.before, sw.after) == ("big", "small")
+        assert sorted(final) == ["big", "big", "small", "small"]
+        k = round(sw.t / res.dt)
+        assert res.assigned_id(k + 1, res.robot_names.index(sw.robot)) == "small"
+    else:
+        assert res.swaps == () and final == ["big", "big", "big", "small"]
+    assert res.interrobot_distance().min() >= 2 * res.robot_radius

@@ -35,6 +35,7 @@ __all__ = [
     "EventRecord",
     "PerimeterSnapshot",
     "SimulationResult",
+    "SwapRecord",
     "atomic_write_bytes",
 ]
 
@@ -72,6 +73,30 @@ class EventRecord:
             "before": list(self.before),
             "after": list(self.after),
         }
+
+
+@dataclass(frozen=True)
+class SwapRecord:
+    """A robot leaving its perimeter for another at an exit point (Sec. 3.3.5).
+
+    Attributes
+    ----------
+    t : float
+        Simulated time, s.
+    robot : str
+        Robot name.
+    before, after : str
+        The perimeter it left and the one it heads to.
+    """
+
+    t: float
+    robot: str
+    before: str
+    after: str
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready ``{t, robot, before, after}``."""
+        return {"t": self.t, "robot": self.robot, "before": self.before, "after": self.after}
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +181,8 @@ class SimulationResult:
     n_perimeters : (T,) int array
         Number of perimeters in existence.
     events : tuple of EventRecord
+    swaps : tuple of SwapRecord
+        Exit-point swaps (robots changing perimeter outside merge/split events).
     snapshots : tuple of PerimeterSnapshot
     wall_time : float
         Wall-clock seconds the run took.
@@ -180,6 +207,7 @@ class SimulationResult:
     phase_names: tuple[str, ...]
     n_perimeters: np.ndarray = field(repr=False)
     events: tuple[EventRecord, ...] = ()
+    swaps: tuple[SwapRecord, ...] = ()
     snapshots: tuple[PerimeterSnapshot, ...] = field(default=(), repr=False)
     wall_time: float = 0.0
 
@@ -333,6 +361,7 @@ class SimulationResult:
             "perimeter_ids": list(self.perimeter_ids),
             "phase_names": list(self.phase_names),
             "events": [e.as_dict() for e in self.events],
+            "swaps": [w.as_dict() for w in self.swaps],
             "wall_time": float(self.wall_time),
         }
 
@@ -399,7 +428,11 @@ class SimulationResult:
             EventRecord(e["t"], e["kind"], tuple(e["before"]), tuple(e["after"]))
             for e in meta["events"]
         )
+        swaps = tuple(
+            SwapRecord(w["t"], w["robot"], w["before"], w["after"]) for w in meta.get("swaps", [])
+        )
         return cls(
+            swaps=swaps,
             scenario=meta["scenario"],
             seed=meta["seed"],
             dt=meta["dt"],
@@ -420,7 +453,8 @@ class SimulationResult:
 
     def plot(self, ax=None, *, n_instants: int = 3):
         """Trajectory overview: perimeters at a few instants, dashed robot paths,
-        robots as triangles at their final pose, merges/splits marked.
+        robots as triangles at their final pose, merges/splits (stars) and
+        exit-point swaps (diamonds) marked.
 
         Parameters
         ----------
@@ -476,6 +510,19 @@ class SimulationResult:
                         xytext=(6, 6),
                         fontsize=8,
                     )
+        for sw in self.swaps:
+            k = int(np.clip(np.searchsorted(self.time, sw.t), 0, len(self.time) - 1))
+            r = self.robot_names.index(sw.robot)
+            x, y = self.poses[k, r, :2]
+            ax.plot(x, y, marker="D", ms=6, mfc="none", color=self.robot_colours[r], ls="none")
+            ax.annotate(
+                f"swap {sw.t:.1f} s",
+                (x, y),
+                textcoords="offset points",
+                xytext=(6, -10),
+                fontsize=7,
+                color=self.robot_colours[r],
+            )
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")

@@ -44,7 +44,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError, PerimctlError
-from .result import EventRecord, PerimeterSnapshot, SimulationResult
+from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .scenario import Scenario, ScenarioError, build_motion
 
 __all__ = ["SimulationError", "World"]
@@ -344,7 +344,11 @@ class _Run:
                     self.phase[i] = NavigationPhase.TRANSIT
                     self.visited[i] = None
                     counts = self._counts()
-                    self.swaps.append((float(self.t), self.names[i], name, dec.other_perimeter))
+                    self.swaps.append(
+                        SwapRecord(
+                            round(float(self.t), 9), self.names[i], name, dec.other_perimeter
+                        )
+                    )
                     swapped = True
         return swapped
 
@@ -385,7 +389,7 @@ class _Run:
             self._pid(name)
         self.snapshots: list[PerimeterSnapshot] = []
         self.events: list[EventRecord] = []
-        self.swaps: list[tuple[float, str, str, str]] = []
+        self.swaps: list[SwapRecord] = []
 
         poses = sc.start_poses.copy()
         self._allocate()
@@ -487,6 +491,7 @@ class _Run:
             phase_names=tuple(p.name.lower() for p in sorted(NavigationPhase)),
             n_perimeters=rec_nper,
             events=tuple(self.events),
+            swaps=tuple(self.swaps),
             snapshots=tuple(self.snapshots),
             wall_time=time.perf_counter() - wall0,
         )
