@@ -319,3 +319,38 @@ def test_degree20_oscillates_on_uneven_sampling():
     even = pc.Perimeter(pc.dumbbell(n=100, a=2.0, b=1.0, pinch=0.8), degree=20)
     assert even.is_simple
     assert_allclose(even.length, cubic.length, rtol=2e-3)
+
+
+@pytest.mark.parametrize("degree", [2, 3, 4, 5, 20])
+def test_same_curve_as_scipy_make_interp_spline(degree):
+    """The directly built periodic system reproduces scipy's periodic interpolant."""
+    from scipy.interpolate import make_interp_spline
+
+    per = pc.Perimeter(pc.rough_circle(n=60, seed=4), degree=degree)
+    x = np.r_[per.knot_params, 1.0]
+    y = np.vstack((per.samples, per.samples[:1]))
+    ref = make_interp_spline(x, y, k=degree, bc_type="periodic")
+    u = np.linspace(0, 1, 997)
+    assert_allclose(per.spline.t, ref.t, rtol=0, atol=1e-15)
+    for der in (0, 1, 2):
+        scale = np.abs(ref(u, nu=der)).max()
+        assert_allclose(per.evaluate(u, der), ref(u, nu=der), rtol=0, atol=1e-11 * scale)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    kind=st.sampled_from(["complex", "rough"]),
+    seed=st.integers(0, 1000),
+    neck=st.floats(0.08, 0.3),
+    n=st.integers(60, 160),
+)
+def test_degree20_interpolates_non_convex_shapes(kind, seed, neck, n):
+    if kind == "complex":
+        p = pc.complex_shape(n=n, size=10.0, neck=neck)
+    else:
+        p = pc.rough_circle(n=n, roughness=0.3, seed=seed)
+    per = pc.Perimeter(p, degree=20)
+    size = np.ptp(p, axis=0).max()
+    assert_allclose(per.evaluate(per.knot_params), per.samples, rtol=0, atol=1e-9 * size)
+    dense = shapely.Polygon(per.evaluate(np.linspace(0, 1, 20000, endpoint=False)))
+    assert_allclose(per.area, dense.area, rtol=5e-3)
