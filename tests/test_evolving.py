@@ -236,3 +236,28 @@ def test_eq_3_2_speed_bound_reported():
 def test_bad_set_input(make, err, match):
     with pytest.raises(err, match=match):
         make()
+
+
+@dataclass(frozen=True)
+class Squeezer(pc.MotionModel):
+    """Moves sample 0 most of the way toward sample 1 (uneven spacing)."""
+
+    def displace(self, samples, t, dt, rng):
+        d = np.zeros_like(samples)
+        d[0] = 0.9 * (samples[1] - samples[0])
+        return d
+
+
+def test_looping_refit_is_reparametrised():
+    per = pc.Perimeter(pc.circle(n=40), name="A", degree=20)
+    moved = per.samples.copy()
+    moved[0] += 0.9 * (moved[1] - moved[0])
+    assert not per.refit(moved).is_simple  # the fixed parametrisation loops at degree 20
+    s = pc.PerimeterSet(
+        [per], motions={"A": Squeezer()}, merge_distance=0.01, split_delta=0.6, fov_area=0.5
+    )
+    s.step(0.1)
+    new = s.perimeters["A"]
+    assert new.is_simple and new.knot_params is not per.knot_params
+    assert s.motion_stats == pc.MotionStats(moves=1, shrunk=0, rejected=0, reparametrised=1)
+    assert_allclose(new.samples[0], moved[0], atol=1e-15)

@@ -65,7 +65,10 @@ ERRATA: tuple[Erratum, ...] = (
             "A pinched ellipse sampled uniformly in polar angle (spacing ratio 7.4, 100 "
             "samples): degree 3 gives length 10.75, degree 20 gives 278.4 and a "
             "self-intersecting curve; the same shape at equal arc spacing gives 10.76 at "
-            "degree 20 (tests/test_spline.py::test_degree20_oscillates_on_uneven_sampling)."
+            "degree 20 (tests/test_spline.py::test_degree20_oscillates_on_uneven_sampling). "
+            "Likewise a refit with the fixed parametrisation loops at degree 20 when one "
+            "sample moves 90 % of the way to its neighbour; the evolving set then refits "
+            "from scratch (tests/test_evolving.py::test_looping_refit_is_reparametrised)."
         ),
         status="clarified",
     ),

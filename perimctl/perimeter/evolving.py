@@ -5,9 +5,12 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
 
 1. **move**: every perimeter whose model is not static gets its displacement,
    made safe by :func:`~perimctl.safe_displacement` (halved, or rejected, if
-   it would make the ring self-intersect or create duplicate samples; counted
-   in :attr:`PerimeterSet.motion_stats`), and is refitted with
-   :meth:`Perimeter.refit` (fixed parametrisation). Static perimeters are not
+   it would make the sample ring self-intersect or create duplicate samples),
+   and is refitted with :meth:`Perimeter.refit` (fixed parametrisation); if
+   the refitted *curve* loops although the old one did not, a fresh
+   chord-length fit is tried, then the step is halved further (up to
+   ``max_halvings``) or rejected. Both cases are
+   counted in :attr:`PerimeterSet.motion_stats`. Static perimeters are not
    refitted;
 2. **merge**: the connected components of the "closer than
    ``merge_distance``" graph merge (:func:`~perimctl.merge_groups`,
@@ -98,11 +101,15 @@ class MotionStats:
         Steps applied only partially (halved) to keep the ring simple.
     rejected : int
         Steps not applied at all (the perimeter stayed put for that step).
+    reparametrised : int
+        Refits whose curve looped with the fixed parametrisation and were
+        replaced by a fresh chord-length fit.
     """
 
     moves: int = 0
     shrunk: int = 0
     rejected: int = 0
+    reparametrised: int = 0
 
 
 def _finite(name: str, value: float, *, positive: bool = False) -> float:
@@ -284,7 +291,7 @@ class PerimeterSet:
         """
         dt = _finite("dt", dt)
         t0 = self._t
-        moves = shrunk = rejected = 0
+        moves = shrunk = rejected = reparametrised = 0
         for name, per in list(self._perimeters.items()):
             model = self._motions[name]
             if model.is_static or dt == 0:
@@ -297,12 +304,40 @@ class PerimeterSet:
                 min_distance=self.min_sample_distance,
                 max_halvings=self.max_halvings,
             )
-            shrunk += st.shrunk
-            rejected += st.rejected
-            if st.scale > 0 and np.any(d):
-                self._perimeters[name] = per.refit(st.samples)
+            new, scale = per, st.scale
+            if scale > 0 and np.any(d):
+                new = per.refit(st.samples)
+                if not new.is_simple and per.is_simple:
+                    # a fixed parametrisation can loop where a fresh chord-length fit does not
+                    fresh = Perimeter(
+                        st.samples, name=name, degree=per.degree, n_calculated=per.n_calculated
+                    )
+                    if fresh.is_simple:
+                        new = fresh
+                        reparametrised += 1
+                # the curve itself must stay simple too (high degrees can loop)
+                while not new.is_simple and per.is_simple:
+                    scale *= 0.5
+                    if scale < 0.5**self.max_halvings:
+                        new, scale = per, 0.0
+                        break
+                    cand = safe_displacement(
+                        per.samples,
+                        scale * d,
+                        min_distance=self.min_sample_distance,
+                        max_halvings=0,
+                    )
+                    if cand.rejected:
+                        continue
+                    new = per.refit(cand.samples)
+            shrunk += 0.0 < scale < 1.0
+            rejected += scale == 0.0
+            self._perimeters[name] = new
         self._stats = MotionStats(
-            self._stats.moves + moves, self._stats.shrunk + shrunk, self._stats.rejected + rejected
+            self._stats.moves + moves,
+            self._stats.shrunk + shrunk,
+            self._stats.rejected + rejected,
+            self._stats.reparametrised + reparametrised,
         )
         self._t = t0 + dt
         events = self._merge() + self._split()
