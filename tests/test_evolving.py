@@ -261,3 +261,24 @@ def test_looping_refit_is_reparametrised():
     assert new.is_simple and new.knot_params is not per.knot_params
     assert s.motion_stats == pc.MotionStats(moves=1, shrunk=0, rejected=0, reparametrised=1)
     assert_allclose(new.samples[0], moved[0], atol=1e-15)
+
+
+def test_merge_closing_a_ring_absorbs_the_enclosed_perimeter():
+    outer = shapely.Point(0, 0).buffer(3.0, quad_segs=16)
+    ring = outer.difference(shapely.Point(0, 0).buffer(2.0, quad_segs=16))
+    c_shape = ring.difference(shapely.box(2.5 - 1.0, -0.3, 3.5, 0.3))  # cut a gap at angle 0
+    c_ring = shapely.get_coordinates(shapely.segmentize(c_shape.exterior, 0.3))[:-1]
+    bar = np.array([[1.9, -0.2], [3.1, -0.2], [3.1, 0.2], [1.9, 0.2]])  # fills the gap
+    bar = np.vstack([np.linspace(bar[k], bar[(k + 1) % 4], 4, endpoint=False) for k in range(4)])
+    inner = pc.circle(n=30, radius=0.5)
+    pers = [
+        pc.Perimeter(c_ring, name="C", degree=3),
+        pc.Perimeter(inner, name="I", degree=3),
+        pc.Perimeter(bar, name="B", degree=1),
+    ]
+    s = pc.PerimeterSet(pers, merge_distance=0.2, split_delta=0.6, fov_area=0.5)
+    (e,) = s.step(0.0)
+    assert e.kind == "merge" and set(e.before) == {"C", "I", "B"}
+    assert e.before == ("C", "I", "B") and e.after == ("C+I+B",)
+    assert list(s.perimeters) == ["C+I+B"]
+    assert s.perimeters["C+I+B"].contains(np.zeros(2))

@@ -20,6 +20,10 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    ``split_delta`` whose pieces both exceed ``fov_area``
    (:func:`~perimctl.split_perimeter`).
 
+A merge that closes a ring around another perimeter absorbs it (it would
+lie totally inside the merged one, which Sec. 3.1.1 forbids; its samples are
+interior and discarded); it is listed in the event's ``before``.
+
 Ids (the perimeters' names): unchanged for a perimeter that neither merges
 nor splits. A merge of ``"P1"`` and ``"P2"`` (in set order) is named
 ``"P1+P2"``; the pieces of a split of ``"P3"`` are ``"P3.1"``, ``"P3.2"``, ...
@@ -362,12 +366,23 @@ class PerimeterSet:
         groups = merge_groups(pers, merge_distance=self.merge_distance)
         events = []
         for g in groups:
-            members = [pers[k] for k in g]
-            names = tuple(p.name for p in members)
-            label = self._unique(merge_name(names))
+            members = [pers[k] for k in g if pers[k].name in self._perimeters]
+            if len(members) < 2:  # absorbed by an earlier merge of this step
+                continue
             res = merge_samples(
                 members, merge_distance=self.merge_distance, fill_spacing=self.fill_spacing
             )
+            # a merge can close a ring around another perimeter; Sec. 3.1.1 forbids a
+            # perimeter inside another, so it is absorbed (its samples are interior)
+            region = shapely.Polygon(res.samples)
+            taken = {p.name for p in members}
+            taken |= {
+                n
+                for n, p in self._perimeters.items()
+                if n not in taken and region.contains(p.polygon)
+            }
+            names = tuple(n for n in self._perimeters if n in taken)
+            label = self._unique(merge_name(names))
             first = members[0]
             merged = Perimeter(
                 res.samples, name=label, degree=first.degree, n_calculated=first.n_calculated
