@@ -267,3 +267,20 @@ def test_exit_point_swap_rebalances_three_one_into_two_two(exit_swaps):
     else:
         assert res.swaps == () and final == ["big", "big", "big", "small"]
     assert res.interrobot_distance().min() >= 2 * res.robot_radius
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_local_projection_matches_the_closest_point(seed):
+    """The cheap Newton carry after a refit equals the global closest point."""
+    from perimctl.sim.world import project_locally
+
+    rng = np.random.default_rng(seed)
+    per = pc.Perimeter(pc.rough_circle(n=60, radius=2.0, seed=seed), degree=20)
+    moved = per.refit(per.samples + rng.normal(scale=0.01, size=per.samples.shape))
+    u = rng.uniform(0, 1, 16)
+    q = per.evaluate(u)
+    got = project_locally(moved, q, u)
+    cp = moved.closest_point(q, near=u)
+    # same point to well below a micrometre, and never farther than the closest point
+    assert np.linalg.norm(moved.evaluate(got) - cp.point, axis=1).max() < 1e-8
+    assert np.all(np.linalg.norm(moved.evaluate(got) - q, axis=1) <= cp.distance + 1e-12)

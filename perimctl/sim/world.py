@@ -177,6 +177,57 @@ class World:
         return _Run(self, duration, progress).execute()
 
 
+def project_locally(
+    perimeter, points: np.ndarray, params: np.ndarray, *, iterations: int = 3, window: float = 0.05
+) -> np.ndarray:
+    """Parameters of the closest points of ``perimeter`` to ``points`` near ``params``.
+
+    Newton's method on ``f(u) = |p(u) - q|^2 / 2`` started at ``params``, each
+    step limited to ``window`` in ``u``: after a refit that keeps the
+    parametrisation the start is within the curve's displacement of the
+    optimum and the default three steps reach it to better than a micrometre
+    for displacements up to a centimetre (quadratic convergence). It is
+    the cheap local form of :func:`perimctl.carry_reference_params` (three
+    curve evaluations per step instead of a windowed search).
+
+    Parameters
+    ----------
+    perimeter : Perimeter
+        The refitted curve.
+    points : (k, 2) array
+        The reference points on the previous curve.
+    params : (k,) array
+        Their parameters (start of the search).
+
+    Returns
+    -------
+    (k,) array
+        New parameters in [0, 1).
+
+    Examples
+    --------
+    >>> import numpy as np, perimctl as pc
+    >>> from perimctl.sim.world import project_locally
+    >>> per = pc.Perimeter(pc.circle(n=40), degree=5)
+    >>> moved = per.refit(per.samples * 1.01)
+    >>> u = np.array([0.1, 0.7])
+    >>> u2 = project_locally(moved, per.evaluate(u), u)
+    >>> np.abs(u2 - moved.closest_point(per.evaluate(u)).param).max() < 1e-9
+    np.True_
+    """
+    u = np.asarray(params, dtype=float).copy()
+    q = np.asarray(points, dtype=float).reshape(-1, 2)
+    for _ in range(iterations):
+        r = perimeter.evaluate(u) - q
+        d1 = perimeter.evaluate(u, 1)
+        d2 = perimeter.evaluate(u, 2)
+        g = np.einsum("ij,ij->i", r, d1)
+        h = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
+        step = np.divide(g, h, out=np.zeros_like(g), where=h > 0)
+        u = u - np.clip(step, -window, window)
+    return np.mod(u, 1.0)
+
+
 def _exit_table(perimeters):
     from ..allocation import exit_points
 
@@ -238,6 +289,8 @@ class _Run:
                 self.exit_keys.add((e.perimeter_a, e.index_a))
                 self.exit_keys.add((e.perimeter_b, e.index_b))
         self.visited: list = [None] * self.R
+        self.knot_lo = np.full(self.R, np.nan)  # knot interval of each reference
+        self.knot_hi = np.full(self.R, np.nan)
 
     def _counts(self) -> dict[str, int]:
         out: dict[str, int] = {}
@@ -285,22 +338,38 @@ class _Run:
         self._set_exits()
 
     def _carry_refits(self, old_pers) -> None:
-        """Project the references of robots whose perimeter was refitted (no event)."""
-        from ..navigation import NavigationPhase, carry_reference_params
+        """Project the references of robots whose perimeter was refitted (no event).
+
+        A refit keeps the parametrisation and the curve moved by at most the
+        boundary speed times ``update_interval``, so a few Newton steps from
+        the previous parameter (:func:`project_locally`) find the projection.
+        """
+        from ..navigation import NavigationPhase
 
         new_pers = self.pset.perimeters
-        tracking = self.phase == NavigationPhase.TRACKING
-        for name, per in new_pers.items():
-            if old_pers.get(name) is per:
+        tracking = np.flatnonzero(self.phase == NavigationPhase.TRACKING)
+        if tracking.size == 0:
+            return
+        ids = self.assigned_arr[tracking]
+        order = np.argsort(ids, kind="stable")
+        ids, tracking = ids[order], tracking[order]
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+        for a, b in zip(starts, np.r_[starts[1:], ids.size], strict=True):
+            name = self.pid_table[ids[a]]
+            per, old = new_pers.get(name), old_pers.get(name)
+            if per is None or old is None or per is old:
                 continue
-            idx = np.flatnonzero(tracking & (self.assigned_arr == self.pid_index.get(name, -2)))
-            if idx.size == 0:
-                continue
-            pts = old_pers[name].evaluate(self.params[idx])
-            self.params[idx] = carry_reference_params(per, pts, near=self.params[idx])
+            idx = tracking[a:b]
+            u = self.params[idx]
+            self.params[idx] = project_locally(per, old.evaluate(u), u)
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
-        """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5)."""
+        """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
+
+        Each tracking robot remembers the knot interval ``[lo, hi)`` its reference is
+        in; only robots that left it (vectorised test) update their visited set and,
+        at an exit point, take the swap decision.
+        """
         from ..allocation import VisitedSamples, decide_swap
         from ..navigation import NavigationPhase
 
@@ -308,48 +377,48 @@ class _Run:
             return False
         swapped = False
         pers = self.pset.perimeters
-        tracking = self.phase == NavigationPhase.TRACKING
+        um = np.mod(self.params, 1.0)
+        lo, hi = self.knot_lo, self.knot_hi
+        inside = np.where(lo < hi, (um >= lo) & (um < hi), (um >= lo) | (um < hi))
+        todo = np.flatnonzero((self.phase == NavigationPhase.TRACKING) & ~inside)
         counts = None
-        for name, per in pers.items():
-            idx = np.flatnonzero(tracking & (self.assigned_arr == self.pid_index.get(name, -2)))
-            if idx.size == 0:
+        for i in todo.tolist():
+            name = self.assigned[i]
+            kp = pers[name].knot_params
+            j = int((np.searchsorted(kp, um[i], side="right") - 1) % kp.size)
+            lo[i], hi[i] = kp[j], kp[(j + 1) % kp.size]
+            vis = self.visited[i]
+            if vis is None or vis.perimeter != name:
+                self.visited[i] = VisitedSamples.start(name, kp.size, index=j)
                 continue
-            kp = per.knot_params
-            knot = (np.searchsorted(kp, np.mod(self.params[idx], 1.0), side="right") - 1) % kp.size
-            for i, j in zip(idx.tolist(), knot.tolist(), strict=True):
-                vis = self.visited[i]
-                if vis is None or vis.perimeter != name:
-                    self.visited[i] = VisitedSamples.start(name, kp.size, index=j)
-                    continue
-                if vis.last == j:
-                    continue
-                self.visited[i] = vis = vis.advance(j)
-                if (name, j) not in self.exit_keys:
-                    continue
-                if counts is None:
-                    counts = self._counts()
-                dec = decide_swap(
-                    vis,
-                    positions[i],
-                    list(pers.values()),
-                    self.exits,
-                    counts,
-                    v_max=self.v_max,
-                    team=self.sc.allocation.swap_team,
+            if vis.last == j:
+                continue
+            self.visited[i] = vis = vis.advance(j)
+            if (name, j) not in self.exit_keys:
+                continue
+            if counts is None:
+                counts = self._counts()
+            dec = decide_swap(
+                vis,
+                positions[i],
+                list(pers.values()),
+                self.exits,
+                counts,
+                v_max=self.v_max,
+                team=self.sc.allocation.swap_team,
+            )
+            if dec is not None and dec.swap:
+                self.assigned[i] = dec.other_perimeter
+                self.assigned_arr[i] = self._pid(dec.other_perimeter)
+                self.params[i] = np.nan
+                self.phase[i] = NavigationPhase.TRANSIT
+                self.visited[i] = None
+                lo[i] = hi[i] = np.nan
+                counts = self._counts()
+                self.swaps.append(
+                    SwapRecord(round(float(self.t), 9), self.names[i], name, dec.other_perimeter)
                 )
-                if dec is not None and dec.swap:
-                    self.assigned[i] = dec.other_perimeter
-                    self.assigned_arr[i] = self._pid(dec.other_perimeter)
-                    self.params[i] = np.nan
-                    self.phase[i] = NavigationPhase.TRANSIT
-                    self.visited[i] = None
-                    counts = self._counts()
-                    self.swaps.append(
-                        SwapRecord(
-                            round(float(self.t), 9), self.names[i], name, dec.other_perimeter
-                        )
-                    )
-                    swapped = True
+                swapped = True
         return swapped
 
     # -------------------------------------------------------------- guards
