@@ -177,3 +177,17 @@ def test_progress_bar_draws_and_finishes_with_a_newline():
     assert "[#####-----]  50.0%" in text
     assert text.endswith("\n") and "[##########] 100.0%" in text
     assert np.char.count(text, "\r") == 2
+
+
+def test_failure_during_the_run_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    from perimctl.perimeter import PerimeterSet
+
+    def boom(self, dt):
+        raise pc.InputError("perimeter 'X'", "exploded")
+
+    monkeypatch.setattr(PerimeterSet, "step", boom)
+    out = tmp_path / "out"
+    assert main(["simulate", "single_circle", "--duration", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "exploded" in err[0]
+    assert not out.exists()

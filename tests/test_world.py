@@ -284,3 +284,16 @@ def test_local_projection_matches_the_closest_point(seed):
     # same point to well below a micrometre, and never farther than the closest point
     assert np.linalg.norm(moved.evaluate(got) - cp.point, axis=1).max() < 1e-8
     assert np.all(np.linalg.norm(moved.evaluate(got) - q, axis=1) <= cp.distance + 1e-12)
+
+
+def test_failed_perimeter_update_names_the_step(monkeypatch):
+    from perimctl.perimeter import PerimeterSet
+
+    def boom(self, dt):
+        raise pc.InputError("perimeter 'X'", "exploded")
+
+    monkeypatch.setattr(PerimeterSet, "step", boom)
+    with pytest.raises(
+        pc.SimulationError, match=r"perimeter update at step 5 \(t = 0\.250 s\).*'X': exploded"
+    ):
+        pc.World(pc.load_scenario("single_circle")).run(duration=1.0)

@@ -361,7 +361,10 @@ class Scenario:
             if d < sim.dt:
                 raise ScenarioError(self.source, "--duration", f"{d:g} s is shorter than dt")
             sim = replace(sim, duration=d)
-        return replace(self, simulation=sim)
+        out = replace(self, simulation=sim)
+        if "initial_perimeters" in self.__dict__:  # same perimeters: keep the fitted ones
+            out.__dict__["initial_perimeters"] = self.__dict__["initial_perimeters"]
+        return out
 
 
 # --------------------------------------------------------------------------- key table

@@ -514,7 +514,13 @@ class _Run:
             events = ()
             if (k + 1) % update_every == 0:
                 old_pers = dict(self.pset.perimeters)
-                events = self.pset.step(update_every * dt)
+                try:
+                    events = self.pset.step(update_every * dt)
+                except PerimctlError as err:
+                    raise SimulationError(
+                        f"perimeter update at step {k + 1} (t = {self.t:.3f} s) in scenario "
+                        f"{sc.name!r} failed: {err}"
+                    ) from err
                 self._guard_perimeters(k + 1, old_pers)
                 if not events:
                     self._carry_refits(old_pers)
