@@ -4,6 +4,12 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
+# Tiny dense solves (spline refits, 3x3 eigenproblems) are slower with threaded BLAS on a
+# shared 2-core machine: 0.2 ms single-threaded vs 7-74 ms threaded under load (measured).
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MPLBACKEND ?= Agg
+
 .PHONY: all venv test test-fast lint figures animations bench clean
 
 all: test
