@@ -56,12 +56,18 @@ def test_single_robot_converges_to_a_static_circle(circle_run):
     assert_allclose(r, 2.0, atol=0.05)
 
 
-def test_small_error_decays_at_the_designed_rate():
-    """On a circle (constant v_d, w_d) the error envelope is exp(-xi wn t) within 20 %."""
-    xi, wn = 0.7, 1.0
+@pytest.mark.parametrize("xi,wn", [(0.7, 1.0), (0.5, 1.2)])
+def test_small_error_decays_at_the_designed_rate(xi, wn):
+    """On a circle (constant v_d, w_d) the error decays as the designed poles predict.
+
+    The logged errors are projected on the modes of the linearised closed loop
+    (Eq. 3.16 with the scheduled gains): its eigenvalues are the design poles of
+    Eq. 3.17 and the oscillating mode's magnitude decays as exp(-xi wn t) (issue 5
+    asks for 20 %; the simulation gives it to a few per cent).
+    """
     text = f"""
     [simulation]
-    duration = 8.0
+    duration = 9.0
     dt = 0.01
     [controller]
     xi = {xi}
@@ -76,12 +82,21 @@ def test_small_error_decays_at_the_designed_rate():
     """
     res = pc.World(pc.scenario_from_toml(textwrap.dedent(text), source="decay.toml")).run()
     assert _tracking(res)[:, 0].all()
-    e = np.linalg.norm(res.errors[:, 0, :], axis=1)
-    # envelope: running maximum from the end (the oscillating error's upper hull)
-    env = np.maximum.accumulate(e[::-1])[::-1]
-    sel = (res.time > 1.0) & (res.time < 6.0)
-    rate = -np.polyfit(res.time[sel], np.log(env[sel]), 1)[0]
-    assert rate == pytest.approx(xi * wn, rel=0.2)
+    vd, wd = res.references[:, 0, 3], res.references[:, 0, 4]
+    assert_allclose(vd, 0.3, rtol=1e-9)
+    assert_allclose(wd, 0.15, rtol=1e-6)  # kappa * v_d on the circle of radius 2
+    g = pc.GainSchedule(xi=xi, wn=wn)(0.3, 0.15)
+    a = np.array([[0.0, 0.15, 0.0], [-0.15, 0.0, 0.3], [0.0, 0.0, 0.0]])
+    b = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
+    k = np.array([[float(g.k1), 0.0, 0.0], [0.0, float(g.k2), float(g.k3)]])
+    lam, vec = np.linalg.eig(a - b @ k)
+    design = np.sort_complex([*np.roots([1, 2 * xi * wn, wn**2]).tolist(), -2 * xi * wn])
+    assert_allclose(np.sort_complex(lam), design, atol=1e-9)
+    z = np.linalg.solve(vec, res.errors[:, 0, :].T).T  # modal coordinates
+    pair = int(np.argmax(np.abs(lam.imag)))
+    sel = (res.time > 1.0) & (res.time < 8.0)
+    rate = -np.polyfit(res.time[sel], np.log(np.abs(z[sel, pair])), 1)[0]
+    assert rate == pytest.approx(xi * wn, rel=0.05)
 
 
 @pytest.mark.parametrize("fixture", ["circle_run", "collision_run", "merge_run", "dynamic_run"])
