@@ -344,7 +344,7 @@ class _Run:
         boundary speed times ``update_interval``, so a few Newton steps from
         the previous parameter (:func:`project_locally`) find the projection.
         """
-        from ..navigation import NavigationPhase
+        from ..navigation import NavigationPhase, carry_reference_params
 
         new_pers = self.pset.perimeters
         tracking = np.flatnonzero(self.phase == NavigationPhase.TRACKING)
@@ -361,7 +361,11 @@ class _Run:
                 continue
             idx = tracking[a:b]
             u = self.params[idx]
-            self.params[idx] = project_locally(per, old.evaluate(u), u)
+            if per.knot_params is old.knot_params:  # same parametrisation: local Newton
+                self.params[idx] = project_locally(per, old.evaluate(u), u)
+            else:  # the refit re-parametrised the curve: project globally
+                self.params[idx] = carry_reference_params(per, old.evaluate(u))
+                self.knot_lo[idx] = self.knot_hi[idx] = np.nan
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
