@@ -1,4 +1,4 @@
-"""``python -m perimctl.figures``: regenerate every Chapter 4 figure, table and the report.
+"""The driver of ``python -m perimctl.figures``: every Chapter 4 figure, table and the report.
 
 ``make figures`` runs it with the defaults: the interpolation figures and
 tables (Sec. 4.1), the seven experiments from their built-in scenarios with
@@ -16,7 +16,7 @@ Output layout under ``--out`` (default ``report``)::
 
 Examples
 --------
->>> from perimctl.figures.__main__ import build_parser
+>>> from perimctl.figures._cli import build_parser
 >>> build_parser().parse_args(["--only", "exp3,exp7"]).only
 ['exp3,exp7']
 """
@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--jobs", type=int, default=2, help="experiments run in parallel (default 2)")
     p.add_argument(
-        "--repeats", type=int, default=5, help="timing repeats for Tables 4.1-4.2 (default 5)"
+        "--repeats", type=int, default=21, help="timing repeats for Tables 4.1-4.2 (default 21)"
     )
     return p
 
@@ -121,7 +121,7 @@ def _run_one(key: str, out: str, duration: float | None) -> tuple[str, float, in
     write_json(run / "claims.json", [c.as_dict() for c in claims])
     figs = Path(out) / "figures"
     traj, act, err = experiment_figure_names(key)
-    save_figure(plot_trajectories(res), figs / traj)
+    save_figure(plot_trajectories(res, n_panels=spec.panels), figs / traj)
     save_figure(plot_actuators(res), figs / act)
     save_figure(plot_tracking_errors(res), figs / err)
     n_ok = sum(c.verdict == "reproduced" for c in claims)
@@ -224,7 +224,3 @@ def main(argv: list[str] | None = None) -> int:
 def _print_run(r: tuple[str, float, int, int]) -> None:
     key, wall, n_ok, n = r
     print(f"{key}: simulated in {wall:.1f} s; {n_ok}/{n} claims reproduced", flush=True)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -151,7 +151,7 @@ def _sequence(res, r: int, k0: int) -> list[str]:
 # ------------------------------------------------------------------ common claims
 
 
-def _common(res, *, settle: float = 10.0) -> list[Claim]:
+def _common(res, *, settle: float = 10.0, tol: float = 0.2) -> list[Claim]:
     out = []
     vmax = float(np.max(np.abs(res.commands[..., 0]))) if res.commands.size else 0.0
     wmax = float(np.max(np.abs(res.commands[..., 1]))) if res.commands.size else 0.0
@@ -183,7 +183,7 @@ def _common(res, *, settle: float = 10.0) -> list[Claim]:
         sel = last & tr[:, r]
         finals.append(float(np.sqrt(np.mean(e[sel, r] ** 2))) if sel.sum() > 0 else None)
     all_tr = all(f is not None for f in finals)
-    ok = all_tr and max(finals) < 0.1  # type: ignore[type-var]
+    ok = all_tr and max(finals) < tol  # type: ignore[type-var]
     meas = ", ".join(
         f"{n} {'-' if f is None else f'{1000 * f:.1f} mm'}"
         for n, f in zip(res.robot_names, finals, strict=True)
@@ -194,7 +194,10 @@ def _common(res, *, settle: float = 10.0) -> list[Claim]:
             "e_x, e_y -> 0 once on the perimeter",
             f"RMS position error over the last {settle:g} s: {meas}",
             _verdict(ok),
-            "" if ok else "a robot is not tracking at the end, or its error stays >= 10 cm",
+            f"criterion: every robot tracking with RMS < {100 * tol:g} cm (the convergence "
+            "radius of the summary)"
+            if ok
+            else f"a robot is not tracking at the end, or its RMS error is >= {100 * tol:g} cm",
         )
     )
     return out
@@ -300,6 +303,20 @@ def _exp3(res) -> list[Claim]:
     )
     k0 = int(np.searchsorted(res.time, ev.t - 1e-9))
     side = {left: "left", right: "right"}
+    swaps = [w for w in getattr(res, "swaps", ()) if w.t >= ev.t]
+    out.append(
+        Claim(
+            "after the split robots swap pieces at exit points",
+            "swaps at exit points (Sec. 3.3.5)",
+            "; ".join(
+                f"{w.robot} {side.get(w.before, w.before)} -> {side.get(w.after, w.after)} at "
+                f"{w.t:.1f} s"
+                for w in swaps
+            )
+            or "no swap",
+            _verdict(bool(swaps)),
+        )
+    )
     story = {
         "red": (["right", "left"], "stays on the right piece, later moves left"),
         "green": (["left", "right"], "leaves the left piece for the right"),
@@ -317,13 +334,17 @@ def _exp3(res) -> list[Claim]:
                 " -> ".join(want),
                 " -> ".join(seq) or "unassigned",
                 _verdict(seq == want),
-                "" if seq == want else "different swap sequence (allocation and exit points)",
+                ""
+                if seq == want
+                else "different swap sequence; the swap rule lets a robot leave only a piece "
+                "with two robots more than the other, so the thesis's four swaps cannot all "
+                "happen (erratum ALC-4.3-EXP3)",
             )
         )
     return out
 
 
-def _exp4(res) -> list[Claim]:
+def _exp4(res, *, avoidance_distance: float = 1.0) -> list[Claim]:
     out = []
     c, ev = _event_claim(res, "merge", float("nan"), 0.0, float(res.time[-1]))
     c = Claim("the two circles merge into one perimeter", "one merge", c.measured, c.verdict)
@@ -360,6 +381,22 @@ def _exp4(res) -> list[Claim]:
                 f"waist width {width:.2f} m vs height {height:.2f} m; |w| saturated "
                 f"{100 * sat.mean():.1f} % of robot-steps after the merge",
                 _verdict(width < 0.6 * height and bool(sat.any())),
+            )
+        )
+    red, blue = _name_index(res, "red"), _name_index(res, "blue")
+    if red is not None and blue is not None:
+        k = int(np.searchsorted(res.time, ev.t))
+        d = np.hypot(*(res.poses[k:, red, :2] - res.poses[k:, blue, :2]).T)
+        dmin = float(d.min()) if d.size else float("inf")
+        ok = dmin < avoidance_distance
+        out.append(
+            Claim(
+                "after the merge Red is pushed away by Blue (potential field)",
+                "red and blue come very close; the repulsion pushes red inside",
+                f"min red-blue distance after the merge {dmin:.2f} m (avoidance acts below "
+                f"{avoidance_distance:g} m)",
+                _verdict(ok),
+                "" if ok else "red and blue never come within the avoidance distance here",
             )
         )
     return out
@@ -526,6 +563,29 @@ def _exp7(res) -> list[Claim]:
         )
         later = np.flatnonzero(on & (res.time > split.t))
         t_reach = float(res.time[later[0]]) if later.size else None
+        k1 = int(later[0]) if later.size else len(res.time)
+        polys = _polys(_snap_at(res, split.t))
+        others_p = [p for pid, p in polys.items() if pid != new_blue]
+        path = res.poses[k : k1 + 1, blue, :2]
+        crossed = [
+            pid
+            for pid, p in polys.items()
+            if pid != new_blue
+            and len(path)
+            and shapely.contains_xy(p.buffer(-0.1), path[:, 0], path[:, 1]).any()
+        ]
+        out.append(
+            Claim(
+                "Blue passes through a perimeter on its way to the new piece",
+                "crosses a perimeter (undesired, out of scope)",
+                f"blue's path from the split to its new piece crosses: {crossed or 'none'}",
+                _verdict(bool(crossed)),
+                ""
+                if crossed
+                else f"blue was already next to the new piece (the {len(others_p)} other "
+                "perimeters are not in its way)",
+            )
+        )
         out.append(
             Claim(
                 "Blue reaches its new perimeter at about t = 120 s",

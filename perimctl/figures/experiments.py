@@ -73,11 +73,12 @@ def _events(res) -> list:
 
 
 def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
-    """Instants of the trajectory panels: every event, then evenly to the end.
+    """Instants of the trajectory panels: an early one, every event, then to the end.
 
     Without events: ``n_panels`` instants evenly spaced over ``(0, T]``. With
-    events: the time of every event (at most ``n_panels - 1`` of them), then
-    instants evenly spaced between the last event and the end, the end included.
+    events: when the first event comes after a quarter of the run, a panel at
+    half its time; then every event (as many as fit), then instants evenly
+    spaced between the last event and the end, the end included.
 
     Examples
     --------
@@ -87,14 +88,15 @@ def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
     (0.3333333333333333, 0.6666666666666666, 1.0)
     """
     T = float(res.time[-1])
-    ev = [e.t for e in _events(res)][: max(0, n_panels - 1)]
+    ev = list(dict.fromkeys(round(e.t, 6) for e in _events(res)))
     if not ev:
         return tuple(T * (i + 1) / n_panels for i in range(n_panels))
-    ev = list(dict.fromkeys(round(t, 6) for t in ev))
-    rest = n_panels - len(ev)
+    head = [0.5 * ev[0]] if ev[0] > 0.25 * T and n_panels > 2 else []
+    ev = ev[: max(1, n_panels - 1 - len(head))]
+    rest = n_panels - len(head) - len(ev)
     last = ev[-1]
     tail = [last + (T - last) * (i + 1) / rest for i in range(rest)] if rest > 0 else []
-    return tuple(ev + tail)
+    return tuple(head + ev + tail)
 
 
 def _snapshot_at(res, t: float):
@@ -131,10 +133,11 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
     """Trajectories figure: one panel per instant in ``times`` (default :func:`panel_times`).
 
     Each panel draws the perimeters at that instant (solid blue) and at the
-    previous panel instants (faint grey), every robot's path from the start to
+    start and the previous panel instants (faint grey), every robot's path from the start to
     that instant (dashed, in its colour, start marked by a dot), the robots as
-    triangles at that instant, and the events that happened up to it (a star at
-    each new perimeter, labelled with the kind and time).
+    triangles at that instant, the events that happened up to it (a star at
+    each new perimeter, labelled with the kind and time) and the exit-point
+    swaps (an open diamond where the robot left its perimeter).
 
     Returns
     -------
@@ -144,7 +147,6 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
 
     ts = tuple(panel_times(res, n_panels=n_panels) if times is None else times)
     n = len(ts)
-    fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 5.4), squeeze=False)
     xy = res.poses[..., :2]
     lo = np.nanmin(xy.reshape(-1, 2), axis=0)
     hi = np.nanmax(xy.reshape(-1, 2), axis=0)
@@ -153,10 +155,13 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
             c = np.asarray(c)
             lo, hi = np.minimum(lo, c.min(axis=0)), np.maximum(hi, c.max(axis=0))
     pad = 0.05 * float(np.max(hi - lo)) + 0.5
+    aspect = float((hi[0] - lo[0] + 2 * pad) / (hi[1] - lo[1] + 2 * pad))
+    w = float(np.clip(4.6 * aspect, 3.2, 7.5))
+    fig, axes = plt.subplots(1, n, figsize=(w * n + 0.6, 5.6), squeeze=False)
     letters = "abcdefghij"
     for i, (ax, t) in enumerate(zip(axes[0], ts, strict=True)):
         k = int(np.clip(np.searchsorted(res.time, t - 1e-9), 0, len(res.time) - 1))
-        for tp in ts[:i]:
+        for tp in (0.0, *ts[:i]):
             old = _snapshot_at(res, tp)
             if old is not None:
                 _draw_snapshot(ax, old, colour="0.6", alpha=0.6, lw=0.8, label=None)
@@ -175,10 +180,12 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
                 continue
             es = _snapshot_at(res, ev.t)
             col, _ = _EVENT_STYLE.get(ev.kind, ("k", ev.kind))
-            for pid in ev.after:
+            for j, pid in enumerate(ev.after):
                 if es is not None and pid in es.samples:
                     cx, cy = np.asarray(es.samples[pid]).mean(axis=0)
                     ax.plot(cx, cy, marker="*", ms=13, color=col, ls="none")
+                    if j:
+                        continue
                     ax.annotate(
                         f"{ev.kind} at {ev.t:.1f} s",
                         (cx, cy),
@@ -187,6 +194,21 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
                         fontsize=8,
                         color=col,
                     )
+        for sw in getattr(res, "swaps", ()):
+            if sw.t > res.time[k] + 1e-9 or sw.robot not in res.robot_names:
+                continue
+            r = res.robot_names.index(sw.robot)
+            ks = int(np.clip(np.searchsorted(res.time, sw.t - 1e-9), 0, len(res.time) - 1))
+            x, y = res.poses[ks, r, :2]
+            ax.plot(x, y, "D", ms=6, mfc="none", mec=res.robot_colours[r], mew=1.5)
+            ax.annotate(
+                f"swap {sw.t:.0f} s",
+                (x, y),
+                textcoords="offset points",
+                xytext=(4, -10),
+                fontsize=7,
+                color=res.robot_colours[r],
+            )
         ax.set_title(f"({letters[i]}) t = {res.time[k]:.1f} s", fontsize=10)
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
         ax.set_ylim(lo[1] - pad, hi[1] + pad)
@@ -194,9 +216,16 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
         ax.set_xlabel("x (m)")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel("y (m)")
-    axes[0, -1].legend(loc="upper right", fontsize=7, framealpha=0.8)
-    fig.suptitle(f"{res.scenario}: perimeters and robot trajectories", fontsize=11)
-    fig.tight_layout()
+    handles, labels = axes[0, -1].get_legend_handles_labels()
+    labels = [
+        "perimeters at the panel instant" if lab.startswith("perimeters") else lab for lab in labels
+    ]
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.suptitle(
+        f"{res.scenario}: perimeters (grey: start and earlier panels) and robot trajectories",
+        fontsize=11,
+    )
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig
 
 

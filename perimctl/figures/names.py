@@ -53,6 +53,8 @@ class ExperimentSpec:
         tracking errors 4.(n+2).
     title : str
         Short title.
+    panels : int
+        Number of panels of the trajectories figure.
     """
 
     key: str
@@ -60,6 +62,7 @@ class ExperimentSpec:
     section: str
     first_figure: int
     title: str
+    panels: int = 3
 
 
 @dataclass(frozen=True)
@@ -89,13 +92,13 @@ class InterpolationScene:
 EXPERIMENTS: tuple[ExperimentSpec, ...] = (
     ExperimentSpec("exp1", "exp1_expanding", "4.2", 3, "expanding perimeter, severe perturbation"),
     ExperimentSpec("exp2", "exp2_shrinking", "4.2", 6, "shrinking perimeter, severe perturbation"),
-    ExperimentSpec("exp3", "exp3_split", "4.3", 9, "a perimeter splits"),
+    ExperimentSpec("exp3", "exp3_split", "4.3", 9, "a perimeter splits", 4),
     ExperimentSpec("exp4", "exp4_merge", "4.4", 12, "two perimeters merge"),
     ExperimentSpec("exp5", "exp5_static_top", "4.5", 15, "three static perimeters, start at top"),
     ExperimentSpec(
         "exp6", "exp6_static_bottom", "4.5", 18, "three static perimeters, start at bottom"
     ),
-    ExperimentSpec("exp7", "exp7_dynamic_multi", "4.6", 21, "three dynamic perimeters"),
+    ExperimentSpec("exp7", "exp7_dynamic_multi", "4.6", 21, "three dynamic perimeters", 4),
 )
 
 #: Experiments shown in Fig. 4.24 (Sec. 4.7), in panel order.

@@ -117,12 +117,12 @@ def plot_coverage(series: Mapping[str, CoverageSeries]):
             cs.time, cs.n_tracking, where="post", color="tab:red", lw=1.2, label="robots tracking"
         )
         top = int(max(cs.n_perimeters.max(initial=0), cs.n_tracking.max(initial=0))) + 1
-        for t, kind in cs.events:
+        for j, (t, kind) in enumerate(cs.events):
             col = "tab:purple" if kind == "merge" else "tab:orange"
             ax.axvline(t, color=col, ls=":", lw=1.2)
             ax.annotate(
                 f"{kind} {t:.1f} s",
-                (t, top - 0.35),
+                (t, top - 0.35 - 0.45 * (j % 2)),
                 fontsize=8,
                 color=col,
                 xytext=(3, 0),

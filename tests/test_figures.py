@@ -1,0 +1,188 @@
+"""perimctl.figures: figure names, interpolation helpers, claims, report and the driver."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import perimctl as pc
+import perimctl.figures as pf
+from perimctl.figures._cli import main
+
+EXPECTED = (
+    "fig1-03b-degrees.png",
+    "fig4-01-interpolation.png",
+    "fig4-02-interpolation-reduced.png",
+    "fig4-03-exp1-trajectories.png",
+    "fig4-04-exp1-actuators.png",
+    "fig4-05-exp1-tracking-errors.png",
+    "fig4-06-exp2-trajectories.png",
+    "fig4-07-exp2-actuators.png",
+    "fig4-08-exp2-tracking-errors.png",
+    "fig4-09-exp3-trajectories.png",
+    "fig4-10-exp3-actuators.png",
+    "fig4-11-exp3-tracking-errors.png",
+    "fig4-12-exp4-trajectories.png",
+    "fig4-13-exp4-actuators.png",
+    "fig4-14-exp4-tracking-errors.png",
+    "fig4-15-exp5-trajectories.png",
+    "fig4-16-exp5-actuators.png",
+    "fig4-17-exp5-tracking-errors.png",
+    "fig4-18-exp6-trajectories.png",
+    "fig4-19-exp6-actuators.png",
+    "fig4-20-exp6-tracking-errors.png",
+    "fig4-21-exp7-trajectories.png",
+    "fig4-22-exp7-actuators.png",
+    "fig4-23-exp7-tracking-errors.png",
+    "fig4-24-coverage.png",
+)
+
+
+def test_figure_names_are_the_issue_list():
+    assert pf.FIGURE_NAMES == EXPECTED
+    assert pf.figure_names() == EXPECTED
+
+
+@pytest.mark.parametrize(
+    ("keys", "has_coverage"), [(["exp1"], False), (["exp3"], True), (["exp2", "exp4"], False)]
+)
+def test_figure_names_of_a_subset(keys, has_coverage):
+    names = pf.figure_names(keys)
+    assert names[:3] == EXPECTED[:3]
+    assert ("fig4-24-coverage.png" in names) is has_coverage
+    assert len(names) == 3 + 3 * len(keys) + has_coverage
+
+
+def test_unknown_experiment_is_an_input_error():
+    with pytest.raises(pc.InputError, match=r"experiment 'exp9': is unknown"):
+        pf.figure_names(["exp9"])
+
+
+def test_reduce_samples_keeps_order_and_is_seeded():
+    p = np.c_[np.arange(40.0), np.zeros(40)]
+    a = pf.reduce_samples(p, fraction=0.15, seed=7)
+    assert a.shape == (34, 2)
+    assert np.all(np.diff(a[:, 0]) > 0)  # ring order kept
+    np.testing.assert_array_equal(a, pf.reduce_samples(p, fraction=0.15, seed=7))
+    assert not np.array_equal(a, pf.reduce_samples(p, fraction=0.15, seed=8))
+    with pytest.raises(pc.InputError, match="fraction"):
+        pf.reduce_samples(p, fraction=1.0)
+
+
+def test_timings_table_shows_thesis_and_ratio():
+    row = pf.InterpolationTiming(pf.INTERPOLATION_SCENES[0], 100, 85, 0.0605, 0.0411)
+    full = pf.timings_markdown([row], reduced=False).splitlines()
+    red = pf.timings_markdown([row], reduced=True).splitlines()
+    assert full[2] == "| Experiment 1 and 3 | 100 | 0.121 | 0.060 | 0.50 |"
+    assert red[2] == "| Experiment 1 and 3 | 85 | 0.083 | 0.041 | 0.50 |"
+
+
+def test_thesis_table_values():
+    assert [s.thesis_full_s for s in pf.INTERPOLATION_SCENES] == [0.121, 0.112, 0.130, 0.141]
+    assert [s.thesis_reduced_s for s in pf.INTERPOLATION_SCENES] == [0.083, 0.092, 0.097, 0.101]
+
+
+def _synthetic(commands_scale: float = 1.0):
+    """Two robots, 5 rows, two perimeters; robot 0 tracks P0 from row 1, robot 1 P1 from row 3."""
+    T, R = 5, 2
+    ex = pc.SimulationResult.empty_example()
+    theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
+    ring = np.c_[np.cos(theta), np.sin(theta)]
+    phase = np.array([[0, 0], [1, 0], [1, 0], [1, 1], [1, 1]], dtype=np.int8)
+    assigned = np.array([[0, 1], [0, 1], [0, 1], [0, 1], [0, 0]], dtype=np.int16)
+    poses = np.zeros((T, R, 3))
+    poses[:, 1, 0] = 5.0
+    cmd = np.zeros((T, R, 2))
+    cmd[:, :, 0] = 0.4 * commands_scale
+    return pc.SimulationResult(
+        scenario="synthetic",
+        seed=0,
+        dt=1.0,
+        robot_names=("red", "blue"),
+        robot_colours=("red", "blue"),
+        robot_radius=0.2,
+        v_max=0.5,
+        w_max=np.pi / 8,
+        time=np.arange(T, dtype=float),
+        poses=poses,
+        commands=cmd,
+        references=np.zeros((T, R, 5)),
+        errors=np.zeros((T, R, 3)),
+        assigned=assigned,
+        perimeter_ids=("P0", "P1"),
+        phase=phase,
+        phase_names=("transit", "tracking"),
+        n_perimeters=np.full(T, 2, dtype=np.int16),
+        snapshots=(pc.PerimeterSnapshot(0.0, {"P0": ring}, {"P0": ring}),),
+        wall_time=ex.wall_time,
+    )
+
+
+def test_coverage_series_counts_by_hand():
+    cs = pf.coverage_series(_synthetic())
+    assert cs.n_tracking.tolist() == [0, 1, 1, 2, 2]
+    assert cs.n_covered.tolist() == [0, 1, 1, 2, 1]  # both on P0 in the last row
+    assert cs.first_full_coverage() == 3.0
+
+
+@pytest.mark.parametrize(("scale", "verdict"), [(1.0, "reproduced"), (1.5, "differs")])
+def test_limit_claim_can_fail(scale, verdict):
+    claims = pf.assess_experiment("exp1", _synthetic(scale))
+    assert claims[0].claim.startswith("actuator limits hold")
+    assert claims[0].verdict == verdict
+
+
+def test_panel_times_start_with_an_early_panel_then_the_events():
+    res = pc.SimulationResult.empty_example()
+    ev = (pc.EventRecord(0.8, "split", ("P0",), ("P0.1", "P0.2")),)
+    import dataclasses
+
+    res = dataclasses.replace(res, events=ev)
+    np.testing.assert_allclose(pf.panel_times(res, n_panels=4), [0.4, 0.8, 0.9, 1.0])
+    np.testing.assert_allclose(pf.panel_times(res, n_panels=2), [0.8, 1.0])
+
+
+def test_report_lists_claims_and_verdicts(tmp_path):
+    run = tmp_path / "runs" / "exp1"
+    run.mkdir(parents=True)
+    summary = pc.SimulationResult.empty_example().summary()
+    summary["scenario"] = "exp1_expanding"
+    (run / "summary.json").write_text(json.dumps(summary))
+    claim = pf.Claim("limits hold", "within", "max 0.5", "differs", "because")
+    (run / "claims.json").write_text(json.dumps([claim.as_dict()]))
+    text = pf.build_report(tmp_path)
+    assert "| limits hold | within | max 0.5 | **differs**: because |" in text
+    assert "| [exp1: expanding perimeter, severe perturbation](#exp1) | 4.2 | 0 / 1 |" in text
+    assert "## Errata" in text
+
+
+def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
+    status = main(
+        [
+            "--out",
+            str(tmp_path),
+            "--only",
+            "exp5,interpolation",
+            "--short",
+            "4",
+            "--jobs",
+            "1",
+            "--repeats",
+            "1",
+        ]
+    )
+    assert status == 0
+    written = tuple(sorted(p.name for p in (tmp_path / "figures").glob("*.png")))
+    assert written == tuple(sorted(pf.figure_names(["exp5"])))
+    summary = json.loads((tmp_path / "runs" / "exp5" / "summary.json").read_text())
+    assert summary["scenario"] == "exp5_static_top" and summary["duration"] == pytest.approx(4.0)
+    assert (tmp_path / "REPORT.md").read_text().startswith("# Reproduction of thesis Chapter 4")
+    assert "total time" in capsys.readouterr().out
+    assert not list(tmp_path.rglob("*.tmp"))  # atomic writes leave no temp files
+
+
+def test_driver_rejects_an_unknown_experiment(tmp_path, capsys):
+    assert main(["--out", str(tmp_path), "--only", "exp8"]) == 2
+    assert "exp8" in capsys.readouterr().err
