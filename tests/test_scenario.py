@@ -38,8 +38,8 @@ GOOD = textwrap.dedent(
     [perimeter]
     degree = 5
     n_calculated = 200
-    merge_distance = 0.6
-    split_delta = 0.4
+    merge_distance = 0.4
+    split_delta = 0.6
 
     [[robots]]
     name = "red"
@@ -86,7 +86,7 @@ def test_good_file_reads_every_key():
     assert sc.robot == pc.RobotSettings(0.5, 0.4, 0.25, 1.5)
     assert sc.controller == pc.ControllerSettings(0.6, 1.2, 0.3, 0.05, "corrected")
     # lambda defaults to the field-of-view disc
-    assert sc.perimeter == pc.PerimeterSettings(5, 200, 0.6, 0.4, math.pi * 1.5**2)
+    assert sc.perimeter == pc.PerimeterSettings(5, 200, 0.4, 0.6, math.pi * 1.5**2)
     assert sc.robot_names == ("red", "blue")
     assert_allclose(sc.start_poses, [[4, 0, 0], [-4, 0, 3.14]])
     a, b = sc.perimeters
@@ -173,6 +173,16 @@ BAD = [
     ),
     ("form", _with('form = "magic"', "vd_min = 0.05"), r"controller\.form: must be one of"),
     ("degree", _with("degree = 2", "degree = 5"), r"perimeter\.degree: must be >= 3"),
+    (
+        "merge above split",
+        _with("merge_distance = 0.9", "merge_distance = 0.4"),
+        r"perimeter\.merge_distance: 0\.9 m exceeds split_delta = 0\.6 m",
+    ),
+    (
+        "update faster than dt",
+        _with("split_delta = 0.6\nupdate_interval = 0.01", "split_delta = 0.6"),
+        r"perimeter\.update_interval: 0\.01 s is shorter than simulation\.dt",
+    ),
     (
         "pose length",
         _with("pose = [-4.0, 0.0]", "pose = [-4.0, 0.0, 3.14]"),

@@ -655,6 +655,19 @@ def scenario_from_dict(
     _check_positive(
         src, per, "perimeter", ("merge_distance", "split_delta", "fov_area", "update_interval")
     )
+    if per.merge_distance > per.split_delta:
+        raise ScenarioError(
+            src,
+            "perimeter.merge_distance",
+            f"{per.merge_distance:g} m exceeds split_delta = {per.split_delta:g} m "
+            "(the pieces of a split would merge back at once)",
+        )
+    if per.update_interval < sim.dt:
+        raise ScenarioError(
+            src,
+            "perimeter.update_interval",
+            f"{per.update_interval:g} s is shorter than simulation.dt = {sim.dt:g} s",
+        )
 
     robots = _robots(src, data.get("robots"), robot)
     perims = _perimeters(src, data.get("perimeters"), per)
