@@ -297,3 +297,58 @@ def test_square_samples_are_accepted_and_nesting_checks_polygons():
     assert len(sc.perimeters) == 2
     with pytest.raises(pc.ScenarioError, match=r"perimeters\[1\]: 'P1' lies inside"):
         pc.scenario_from_dict(doc(inner), source="sq.toml", check_paths=False)
+
+
+def test_documented_navigation_defaults_match_the_tracker():
+    import dataclasses
+
+    doc = {k: d for k, _, d, _ in SCENARIO_KEYS}
+    cfg = pc.TrackerConfig()
+    for f in dataclasses.fields(cfg):
+        key = f"navigation.{f.name}"
+        if key in doc and isinstance(getattr(cfg, f.name), float):
+            assert float(doc[key]) == getattr(cfg, f.name), key
+
+
+def test_shape_kinds_exclude_the_callable_generator():
+    text = GOOD.replace('kind = "circle"', 'kind = "radial_shape"')
+    with pytest.raises(pc.ScenarioError, match=r"unknown shape 'radial_shape' \(known: circle"):
+        pc.scenario_from_toml(text, source="x.toml")
+
+
+@pytest.mark.parametrize(
+    "motion,pattern",
+    [
+        ('{ kind = "spin" }', r"perimeters\[0\]\.motion\.kind: unknown motion 'spin'"),
+        ('{ kind = "radial", speed = 1.0 }', r"perimeters\[0\]\.motion\.speed: unknown key"),
+        ('{ kind = "radial", rate = 0.1, center = [1.0] }', r"motion\.center: must have 2"),
+        ('{ kind = "morph", start = 0.0, end = 1.0 }', r"perimeters\[0\]\.motion\.target: missing"),
+        ('[{ kind = "noise", sigma = 0.01 }, { kind = "blob" }]', r"motion\[1\]\.kind: unknown"),
+    ],
+)
+def test_bad_motion_tables(motion, pattern):
+    text = GOOD.replace(
+        'shape = { kind = "circle", radius = 2.0, n = 30 }',
+        f'shape = {{ kind = "circle", radius = 2.0, n = 30 }}\nmotion = {motion}',
+    )
+    with pytest.raises(pc.ScenarioError, match=pattern):
+        pc.scenario_from_toml(text, source="m.toml")
+
+
+def test_every_motion_kind_builds():
+    from perimctl.sim.scenario import build_motion
+
+    text = GOOD.replace(
+        'shape = { kind = "circle", radius = 2.0, n = 30 }',
+        'shape = { kind = "circle", radius = 2.0, n = 30 }\nmotion = ['
+        '{ kind = "static" }, { kind = "random_walk", speed = 0.02 }, '
+        '{ kind = "radial", rate = 0.01, center = [0.0, 0.0], stop = 5.0 }, '
+        '{ kind = "morph", target = { kind = "star", n = 50, inner = 1.5, outer = 2.5 }, '
+        'start = 0.0, end = 10.0 }, { kind = "noise", sigma = 0.01 }, '
+        '{ kind = "pinch", speed = 0.05 }]',
+    )
+    sc = pc.scenario_from_toml(text, source="m.toml")
+    kinds = [m.kind for m in sc.perimeters[0].motion]
+    assert kinds == ["static", "random_walk", "radial", "morph", "noise", "pinch"]
+    model = build_motion(sc.perimeters[0].motion)
+    assert isinstance(model, pc.ComposedMotion) and len(model.models) == 6

@@ -409,8 +409,20 @@ SCENARIO_KEYS: tuple[tuple[str, str, str, str], ...] = (
     ("perimeter.update_interval", "s", "0.25", "perimeters advanced this often (>= dt)"),
     ("perimeters[j].name", "-", "P<j>", "unique perimeter id"),
     ("perimeters[j].samples", "m", "-", "[[x, y], ...] knot samples (or give shape)"),
-    ("perimeters[j].shape", "-", "-", "{kind = <generator>, ...its keyword arguments}"),
-    ("perimeters[j].motion", "-", "static", "{kind = <model>, ...} or a list, composed in order"),
+    (
+        "perimeters[j].shape",
+        "-",
+        "-",
+        "{kind = circle|ellipse|star|rough_circle|dumbbell|"
+        "complex_shape, ...keyword arguments of that perimctl generator}",
+    ),
+    (
+        "perimeters[j].motion",
+        "-",
+        "static",
+        "{kind = static|random_walk|radial|morph|noise|pinch, "
+        "...model keys} or a list of them (displacements summed); morph target = a shape table",
+    ),
 )
 
 _SIM_KEYS = {f.name for f in fields(SimulationSettings)}
@@ -822,7 +834,7 @@ def _generate_shape(src: str, key: str, spec: ModelSpec) -> np.ndarray:
     """Samples from a :mod:`perimctl.perimeter.shapes` generator named ``spec.kind``."""
     from ..perimeter import shapes
 
-    names = tuple(getattr(shapes, "__all__", ()))
+    names = tuple(n for n in getattr(shapes, "__all__", ()) if n != "radial_shape")
     fn = getattr(shapes, spec.kind, None) if spec.kind in names else None
     if fn is None:
         raise ScenarioError(
