@@ -273,7 +273,7 @@ class ModelSpec:
         return {k: _thaw(v) for k, v in self.params}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PerimeterSource:
     """One ``[[perimeters]]`` entry.
 
