@@ -223,8 +223,10 @@ def project_locally(
         d2 = perimeter.evaluate(u, 2)
         g = np.einsum("ij,ij->i", r, d1)
         h = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
-        step = np.divide(g, h, out=np.zeros_like(g), where=h > 0)
-        u = u - np.clip(step, -window, window)
+        step = np.clip(np.divide(g, h, out=np.zeros_like(g), where=h > 0), -window, window)
+        u = u - step
+        if not np.any(np.abs(step) > 1e-12):  # converged (quadratically) for every point
+            break
     return np.mod(u, 1.0)
 
 
