@@ -7,6 +7,8 @@ import textwrap
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
@@ -352,3 +354,25 @@ def test_every_motion_kind_builds():
     assert kinds == ["static", "random_walk", "radial", "morph", "noise", "pinch"]
     model = build_motion(sc.perimeters[0].motion)
     assert isinstance(model, pc.ComposedMotion) and len(model.models) == 6
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    xy=st.lists(
+        st.tuples(st.floats(-20, 20), st.floats(-20, 20)), min_size=2, max_size=8, unique=True
+    )
+)
+def test_overlap_check_flags_exactly_the_close_pairs(xy):
+    """A team loads iff no two start positions are closer than 2 radii (brute force)."""
+    pts = np.array(xy)
+    d = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
+    close = (d < 0.4) & ~np.eye(len(pts), dtype=bool)
+    doc = {
+        "robots": [{"pose": [x, y, 0.0]} for x, y in xy],
+        "perimeters": [{"shape": {"kind": "circle", "radius": 1.0, "n": 30, "center": [60, 60]}}],
+    }
+    if close.any():
+        with pytest.raises(pc.ScenarioError, match=r"robots\[(\d+)\]\.pose: starts"):
+            pc.scenario_from_dict(doc, source="h.toml", check_paths=False)
+    else:
+        assert len(pc.scenario_from_dict(doc, source="h.toml", check_paths=False).robots) == len(xy)
