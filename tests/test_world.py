@@ -120,7 +120,7 @@ def test_collision_course_never_closer_than_two_radii(collision_run):
     assert _tracking(res)[-1].all()
 
 
-@pytest.mark.parametrize("fixture", ["merge_run", "dynamic_run"])
+@pytest.mark.parametrize("fixture", ["merge_run", "dynamic_run", "split_run"])
 def test_built_in_scenarios_keep_clearance(fixture, request):
     res = request.getfixturevalue(fixture)
     assert res.interrobot_distance().min() >= 2 * res.robot_radius
@@ -312,3 +312,12 @@ def test_failed_perimeter_update_names_the_step(monkeypatch):
         pc.SimulationError, match=r"perimeter update at step 5 \(t = 0\.250 s\).*'X': exploded"
     ):
         pc.World(pc.load_scenario("single_circle")).run(duration=1.0)
+
+
+@pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
+def test_every_builtin_runs_short_within_limits_and_apart(name):
+    res = pc.World(pc.load_scenario(name)).run(duration=10.0)
+    assert np.all(np.abs(res.commands[..., 0]) <= res.v_max * (1 + 1e-12))
+    assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
+    if res.n_robots > 1:
+        assert res.interrobot_distance().min() >= 2 * res.robot_radius
