@@ -3,8 +3,8 @@
 ``make figures`` runs it with the defaults: the interpolation figures and
 tables (Sec. 4.1), the seven experiments from their built-in scenarios with
 fixed seeds (two at a time on two cores), Fig. 4.24, and ``report/REPORT.md``.
-``make animations`` adds ``--animations`` (one GIF per experiment, from the
-logs of the last run when present).
+``make animations`` runs it with ``--animations`` (one GIF per experiment,
+re-simulated with a perimeter snapshot every second).
 
 Output layout under ``--out`` (default ``report``)::
 
@@ -146,17 +146,13 @@ def _coverage(out: Path) -> bool:
 
 
 def _animations(out: Path, keys: list[str], duration: float | None) -> None:
-    from ..sim import SimulationResult
     from .animate import save_animation
     from .experiments import run_experiment
     from .names import experiment_by_key
 
     for key in keys:
-        log = out / "runs" / key / "log.npz"
-        if log.is_file() and duration is None:
-            res = SimulationResult.load(log)
-        else:
-            res = run_experiment(experiment_by_key(key), duration=duration)
+        # re-run with a perimeter snapshot every second so the boundary moves smoothly
+        res = run_experiment(experiment_by_key(key), duration=duration, snapshot_interval=1.0)
         path = save_animation(res, out / "animations" / f"{key}.gif")
         print(f"  {path}", flush=True)
 

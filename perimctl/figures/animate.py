@@ -97,6 +97,9 @@ def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: 
     a = animate_result(res, frame_dt=frame_dt)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".gif")
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the GIF normal permissions
     try:
         anim = FuncAnimation(a.figure, a.draw, frames=a.frames, blit=False)
         anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)

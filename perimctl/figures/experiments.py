@@ -26,11 +26,13 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from ..errors import InputError
 from .names import ExperimentSpec
 
 __all__ = [
@@ -44,7 +46,13 @@ __all__ = [
 _EVENT_STYLE = {"merge": ("tab:purple", "merge"), "split": ("tab:orange", "split")}
 
 
-def run_experiment(spec: ExperimentSpec, *, duration: float | None = None, progress=None):
+def run_experiment(
+    spec: ExperimentSpec,
+    *,
+    duration: float | None = None,
+    snapshot_interval: float | None = None,
+    progress=None,
+):
     """Run one experiment from its built-in scenario (fixed seed) and return the result.
 
     Parameters
@@ -52,6 +60,8 @@ def run_experiment(spec: ExperimentSpec, *, duration: float | None = None, progr
     spec : ExperimentSpec
     duration : float, optional
         Override the scenario's duration (short mode for tests), s.
+    snapshot_interval : float, optional
+        Override how often the perimeters are stored (the animations use 1 s), s.
     progress : callable(k, n), optional
         Passed to :meth:`perimctl.World.run`.
 
@@ -64,6 +74,11 @@ def run_experiment(spec: ExperimentSpec, *, duration: float | None = None, progr
     sc = load_scenario(spec.scenario)
     if duration is not None:
         sc = sc.with_overrides(duration=duration)
+    if snapshot_interval is not None:
+        if not snapshot_interval > 0:
+            raise InputError("snapshot_interval", f"must be > 0, got {snapshot_interval!r}")
+        sim = dataclasses.replace(sc.simulation, snapshot_interval=float(snapshot_interval))
+        sc = dataclasses.replace(sc, simulation=sim)
     kwargs = {} if progress is None else {"progress": progress}
     return World(sc).run(**kwargs)
 
