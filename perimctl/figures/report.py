@@ -33,7 +33,7 @@ from .names import (
     experiment_figure_names,
 )
 
-__all__ = ["build_report", "interpolation_markdown"]
+__all__ = ["CHAPTER4_NOTES", "build_report", "interpolation_markdown"]
 
 
 def _read_json(path: Path) -> Any:
@@ -106,6 +106,44 @@ def _claims_table(claims) -> str:
     return "\n".join(lines)
 
 
+def _design(scenario: str) -> str:
+    from .scenes import scenario_text
+
+    try:
+        text = scenario_text(scenario)
+    except OSError:
+        return "(scenario file not found)"
+    lines = []
+    for line in text.splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line[1:].strip() if line.startswith("# ") or line == "#" else line[1:])
+    return "\n".join(lines)
+
+
+#: Chapter 4 points where the thesis is ambiguous or could not be followed literally.
+CHAPTER4_NOTES: tuple[str, ...] = (
+    "Sec. 4.1 says Table 4.1 covers 'all initial regions explored in experiments 1 to 6', "
+    "but its last row (and Fig. 4.1g/h) is 'Experiment 5, 6 and 7'; the tables here use the "
+    "four scenes of the figure.",
+    "Tables 4.1/4.2 give no machine, language or what is timed; here the time is the fit of "
+    "every perimeter of the scene plus the evaluation of its 1000 calculated samples, median of "
+    "repeated runs. Absolute values are not comparable; only the ordering of the rows and the "
+    "full/reduced comparison are.",
+    "The thesis gives no arena size, shapes, motion laws, seeds or start poses for any "
+    "experiment; each scenario file documents the choices made so that the reported behaviour "
+    "happens (the geometry is the same across Experiments 1/3 and 5/6/7, as the tables imply).",
+    "Experiment 3: the four individual swaps reported cannot all come from the swap rule "
+    "(erratum ALC-4.3-EXP3); the end state, two robots per piece, is what is reproduced.",
+    "Experiment 4: with the printed Eq. 3.7 (C_e grows with N) the initial allocation puts "
+    "three robots on one circle; the scenario uses the per-robot share (erratum ALC-3.7-N) so "
+    "that 'each follows its respective perimeter' as reported.",
+    "Split and merge thresholds: with split_delta equal to merge_distance the two pieces of a "
+    "split are within the merge distance and merge back at the next step; the dynamic "
+    "scenarios use split_delta = 2 merge_distance.",
+)
+
+
 def _events_text(summary: dict) -> str:
     evs = summary.get("events", [])
     if not evs:
@@ -172,8 +210,15 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
             "",
             f"**Thesis:** {THESIS_REPORTS.get(spec.key, '')}",
             "",
-            f"Scenario: `perimctl/sim/scenarios/{spec.scenario}.toml` (its comment block "
-            "documents the design choices).",
+            f"Scenario: `perimctl/sim/scenarios/{spec.scenario}.toml`.",
+            "",
+            "<details><summary>Design of the scenario (its comment block)</summary>",
+            "",
+            "```text",
+            _design(spec.scenario),
+            "```",
+            "",
+            "</details>",
         ]
         if summary is None:
             sec += ["", "*Not run yet: `make figures` (or `--only " + spec.key + "`).*"]
