@@ -88,7 +88,20 @@ def animate_result(res, *, frame_dt: float = 1.0, figsize: tuple[float, float] =
 
 
 def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: int = 10) -> Path:
-    """Write the animation of ``res`` as a GIF at ``path`` atomically; returns the path."""
+    """Write the animation of ``res`` as a GIF at ``path`` atomically; returns the path.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import tempfile, pathlib
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pf.save_animation(pc.SimulationResult.empty_example(), pathlib.Path(d) / "a.gif")
+    ...     p.stat().st_size > 0
+    True
+    """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 

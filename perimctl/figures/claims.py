@@ -18,8 +18,9 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from types import MappingProxyType
 
 import numpy as np
 import shapely
@@ -31,33 +32,36 @@ __all__ = ["THESIS_REPORTS", "Claim", "assess_experiment", "claims_from_dicts"]
 REPRODUCED, DIFFERS = "reproduced", "differs"
 
 #: What the thesis reports for each experiment (one paragraph each, Sec. 4.2-4.6).
-THESIS_REPORTS: dict[str, str] = {
-    "exp1": "Four robots starting at opposed positions all track one perimeter that expands "
-    "under severe perturbation from a circle-like to a star-like shape (Fig. 4.3); the "
-    "actuators stay within their limits (Fig. 4.4) and the tracking errors tend to zero "
-    "(Fig. 4.5).",
-    "exp2": "The reverse of Experiment 1: a star-like perimeter shrinks into a circle and the "
-    "four robots keep tracking it (Fig. 4.6); oscillations of w, always within range "
-    "(Fig. 4.7); errors tend to zero (Fig. 4.8).",
-    "exp3": "A circle stretches into an ellipse and splits in two at about t = 26 s (Fig. 4.9). "
-    "Red stays on the larger right piece and later moves left; Green and Blue leave the left "
-    "piece for the right one at its exit point; Black loses its curve, briefly tracks the "
-    "right piece, then goes left; two robots per piece at the end (Figs. 4.9-4.11).",
-    "exp4": "Two circles growing at the same rate merge into one hippopede-like perimeter with "
-    "a narrow waist; all robots keep tracking the merged perimeter, entering the region at "
-    "the waist because of the angular-speed limit; Red is pushed by Blue through the "
-    "potential field (Figs. 4.12-4.14).",
-    "exp5": "Three static perimeters; the team starts together at the top; Red and Green are "
-    "allocated to the largest (complex, narrow part at the bottom), Blue and Black one each "
-    "to the others; every perimeter covered, no collision; Blue and Black never step inside "
-    "their perimeters (Figs. 4.15-4.17, 4.24b).",
-    "exp6": "The scene of Experiment 5 with the team starting at the bottom: same allocation; "
-    "Blue and Black cross the largest perimeter on their way (Figs. 4.18-4.20, 4.24c).",
-    "exp7": "The scene made dynamic: all perimeters covered by about t = 20 s; the two close "
-    "perimeters merge at about t = 80 s; the isolated one expands and splits at about "
-    "t = 90 s; Blue is reassigned to the uncovered piece (crossing a perimeter) and reaches "
-    "it at about t = 120 s; every perimeter covered at the end (Figs. 4.21-4.23, 4.24d).",
-}
+THESIS_REPORTS: Mapping[str, str] = MappingProxyType(
+    {
+        "exp1": "Four robots starting at opposed positions all track one perimeter that expands "
+        "under severe perturbation from a circle-like to a star-like shape (Fig. 4.3); the "
+        "actuators stay within their limits (Fig. 4.4) and the tracking errors tend to zero "
+        "(Fig. 4.5).",
+        "exp2": "The reverse of Experiment 1: a star-like perimeter shrinks into a circle and the "
+        "four robots keep tracking it (Fig. 4.6); oscillations of w, always within range "
+        "(Fig. 4.7); errors tend to zero (Fig. 4.8).",
+        "exp3": "A circle stretches into an ellipse and splits in two at about t = 26 s "
+        "(Fig. 4.9). "
+        "Red stays on the larger right piece and later moves left; Green and Blue leave the left "
+        "piece for the right one at its exit point; Black loses its curve, briefly tracks the "
+        "right piece, then goes left; two robots per piece at the end (Figs. 4.9-4.11).",
+        "exp4": "Two circles growing at the same rate merge into one hippopede-like perimeter with "
+        "a narrow waist; all robots keep tracking the merged perimeter, entering the region at "
+        "the waist because of the angular-speed limit; Red is pushed by Blue through the "
+        "potential field (Figs. 4.12-4.14).",
+        "exp5": "Three static perimeters; the team starts together at the top; Red and Green are "
+        "allocated to the largest (complex, narrow part at the bottom), Blue and Black one each "
+        "to the others; every perimeter covered, no collision; Blue and Black never step inside "
+        "their perimeters (Figs. 4.15-4.17, 4.24b).",
+        "exp6": "The scene of Experiment 5 with the team starting at the bottom: same allocation; "
+        "Blue and Black cross the largest perimeter on their way (Figs. 4.18-4.20, 4.24c).",
+        "exp7": "The scene made dynamic: all perimeters covered by about t = 20 s; the two close "
+        "perimeters merge at about t = 80 s; the isolated one expands and splits at about "
+        "t = 90 s; Blue is reassigned to the uncovered piece (crossing a perimeter) and reaches "
+        "it at about t = 120 s; every perimeter covered at the end (Figs. 4.21-4.23, 4.24d).",
+    }
+)
 
 
 @dataclass(frozen=True)
@@ -609,15 +613,17 @@ def _exp7(res) -> list[Claim]:
     return out
 
 
-_SPECIFIC = {
-    "exp1": _exp1,
-    "exp2": _exp2,
-    "exp3": _exp3,
-    "exp4": _exp4,
-    "exp5": _exp5,
-    "exp6": _exp6,
-    "exp7": _exp7,
-}
+_SPECIFIC = MappingProxyType(
+    {
+        "exp1": _exp1,
+        "exp2": _exp2,
+        "exp3": _exp3,
+        "exp4": _exp4,
+        "exp5": _exp5,
+        "exp6": _exp6,
+        "exp7": _exp7,
+    }
+)
 
 
 def assess_experiment(key: str, res) -> tuple[Claim, ...]:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
+from types import MappingProxyType
 
 import numpy as np
 
@@ -43,7 +44,9 @@ __all__ = [
     "run_experiment",
 ]
 
-_EVENT_STYLE = {"merge": ("tab:purple", "merge"), "split": ("tab:orange", "split")}
+_EVENT_STYLE = MappingProxyType(
+    {"merge": ("tab:purple", "merge"), "split": ("tab:orange", "split")}
+)
 
 
 def run_experiment(
@@ -68,6 +71,13 @@ def run_experiment(
     Returns
     -------
     perimctl.SimulationResult
+
+    Examples
+    --------
+    >>> import perimctl.figures as pf
+    >>> res = pf.run_experiment(pf.experiment_by_key("exp5"), duration=1.0)
+    >>> res.robot_names, res.duration
+    (('red', 'green', 'blue', 'black'), 1.0)
     """
     from ..sim import World, load_scenario
 
@@ -157,6 +167,16 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> fig = pf.plot_trajectories(pc.SimulationResult.empty_example(), n_panels=2)
+    >>> [ax.get_title() for ax in fig.axes]
+    ['(a) t = 0.5 s', '(b) t = 1.0 s']
     """
     import matplotlib.pyplot as plt
 
@@ -256,6 +276,16 @@ def plot_actuators(res):
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> fig = pf.plot_actuators(pc.SimulationResult.empty_example())
+    >>> [ax.get_title() for ax in fig.axes]
+    ['(a) angular velocity, r', '(b) linear velocity, r']
     """
     import matplotlib.pyplot as plt
 
@@ -309,6 +339,16 @@ def plot_tracking_errors(res, *, clip: float = 2.0):
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> fig = pf.plot_tracking_errors(pc.SimulationResult.empty_example())
+    >>> fig.axes[1].get_title()
+    '(b) tracking error in y, r'
     """
     import matplotlib.pyplot as plt
 

@@ -81,7 +81,14 @@ def reduce_samples(samples: ArrayLike, *, fraction: float = 0.15, seed: int = 0)
 
 
 def scene_samples(scene: InterpolationScene) -> tuple[tuple[str, np.ndarray], ...]:
-    """(name, samples) of every initial perimeter of a scene (from its scenario file)."""
+    """(name, samples) of every initial perimeter of a scene (from its scenario file).
+
+    Examples
+    --------
+    >>> import perimctl.figures as pf
+    >>> [(n, len(s)) for n, s in pf.scene_samples(pf.INTERPOLATION_SCENES[2])]
+    [('left', 80), ('right', 80)]
+    """
     return tuple((p.name, np.asarray(p.samples)) for p in scene_perimeters(scene.scenario))
 
 
@@ -151,7 +158,15 @@ def interpolation_timings(
     seed: int = 0,
     repeats: int = 5,
 ) -> tuple[InterpolationTiming, ...]:
-    """Measure Tables 4.1 (all samples) and 4.2 (``fraction`` removed) for every scene."""
+    """Measure Tables 4.1 (all samples) and 4.2 (``fraction`` removed) for every scene.
+
+    Examples
+    --------
+    >>> import perimctl.figures as pf
+    >>> row = pf.interpolation_timings(pf.INTERPOLATION_SCENES[:1], repeats=1)[0]
+    >>> row.scene.label, row.n_samples, row.n_reduced
+    ('Experiment 1 and 3', 100, 85)
+    """
     rows = []
     for sc in scenes:
         full = [s for _, s in scene_samples(sc)]
@@ -218,6 +233,15 @@ def plot_interpolation(
     matplotlib.figure.Figure
         ``len(scenes)`` rows of two panels: (a) the samples, (b) the degree-20
         B-spline through them; a perimeter whose spline self-intersects is titled so.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import perimctl.figures as pf
+    >>> fig = pf.plot_interpolation(pf.INTERPOLATION_SCENES[:1], reduced=True)
+    >>> fig.axes[0].get_title()
+    '(a) Experiment 1 and 3: reduced set of samples (85)'
     """
     import matplotlib.pyplot as plt
 
