@@ -186,3 +186,25 @@ def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
 def test_driver_rejects_an_unknown_experiment(tmp_path, capsys):
     assert main(["--out", str(tmp_path), "--only", "exp8"]) == 2
     assert "exp8" in capsys.readouterr().err
+
+
+def test_a_failed_experiment_replaces_its_old_results(tmp_path, monkeypatch, capsys):
+    import perimctl.figures.experiments as ex
+
+    run = tmp_path / "runs" / "exp2"
+    run.mkdir(parents=True)
+    (run / "summary.json").write_text("{}")
+    (tmp_path / "figures").mkdir()
+    stale = tmp_path / "figures" / "fig4-06-exp2-trajectories.png"
+    stale.write_bytes(b"old")
+
+    def boom(*args, **kwargs):
+        raise pc.InputError("scenario 'exp2'", "broken on purpose")
+
+    monkeypatch.setattr(ex, "run_experiment", boom)
+    assert main(["--out", str(tmp_path), "--only", "exp2", "--jobs", "1"]) == 1
+    assert "exp2: FAILED" in capsys.readouterr().err
+    assert not (run / "summary.json").exists() and not stale.exists()
+    (claim,) = json.loads((run / "claims.json").read_text())
+    assert claim["verdict"] == "differs" and "broken on purpose" in claim["measured"]
+    assert "broken on purpose" in (tmp_path / "REPORT.md").read_text()

@@ -194,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
                 try:
                     results.append(_run_one(k, str(out), args.short))
                 except Exception as err:
-                    print(f"{k}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+                    _record_failure(out, k, err)
                     status = 1
                 else:
                     _print_run(results[-1])
@@ -205,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
                     try:
                         _print_run(f.result())
                     except Exception as err:
-                        print(f"{k}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+                        _record_failure(out, k, err)
                         status = 1
     if _coverage(out):
         print("Fig. 4.24 (coverage) written", flush=True)
@@ -215,6 +215,31 @@ def main(argv: list[str] | None = None) -> int:
     print(f"report written to {out / 'REPORT.md'}")
     print(f"total time {total:.1f} s")
     return status
+
+
+def _record_failure(out: Path, key: str, err: BaseException) -> None:
+    """A failed run replaces the experiment's old results, so the report cannot show stale ones."""
+    from ._io import write_json
+    from .claims import Claim
+
+    print(f"{key}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+    run = out / "runs" / key
+    from .names import experiment_figure_names
+
+    for name in ("summary.json", "log.npz"):
+        (run / name).unlink(missing_ok=True)
+    for name in experiment_figure_names(key):
+        (out / "figures" / name).unlink(missing_ok=True)
+    run.mkdir(parents=True, exist_ok=True)
+    msg = f"{type(err).__name__}: {err}".splitlines()[0]
+    claim = Claim(
+        "the experiment runs to the end",
+        "runs",
+        f"failed: {msg}",
+        "differs",
+        "the simulation raised an error; no figures or measurements for this run",
+    )
+    write_json(run / "claims.json", [claim.as_dict()])
 
 
 def _print_run(r: tuple[str, float, int, int]) -> None:

@@ -221,7 +221,10 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
             "</details>",
         ]
         if summary is None:
-            sec += ["", "*Not run yet: `make figures` (or `--only " + spec.key + "`).*"]
+            if claims:
+                sec += ["", _claims_table(claims)]
+            else:
+                sec += ["", "*Not run yet: `make figures` (or `--only " + spec.key + "`).*"]
             sections.append("\n".join(sec))
             continue
         sec += [
