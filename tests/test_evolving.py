@@ -282,3 +282,30 @@ def test_merge_closing_a_ring_absorbs_the_enclosed_perimeter():
     assert e.before == ("C", "I", "B") and e.after == ("C+I+B",)
     assert list(s.perimeters) == ["C+I+B"]
     assert s.perimeters["C+I+B"].contains(np.zeros(2))
+
+
+def test_merge_exactly_at_the_threshold():
+    # radius 1.5 + 0.05 t, centres 4.4 apart: the gap 1.4 - 0.1 t is exactly 0.5 at t = 9
+    g = pc.RadialMotion(rate=0.05)
+    pers = [
+        pc.Perimeter(pc.circle(n=40, radius=1.5, center=(x, 0.0)), name=k, degree=20)
+        for k, x in (("L", -2.2), ("R", 2.2))
+    ]
+    s = pc.PerimeterSet(
+        pers, motions={"L": g, "R": g}, merge_distance=0.5, split_delta=1.0, fov_area=0.5
+    )
+    events = run(s, 40, 0.25)
+    assert [(e.t, e.kind, e.after) for e in events][:1] == [(9.0, "merge", ("L+R",))]
+
+
+@pytest.mark.parametrize(("dt", "steps"), [(0.05, 181), (0.1, 90), (0.25, 36)])
+def test_time_does_not_accumulate_rounding(dt, steps):
+    s = pc.PerimeterSet(
+        [circle_per("A", (0.0, 0.0))], merge_distance=0.1, split_delta=0.5, fov_area=0.1
+    )
+    run(s, steps, dt)
+    assert s.t == steps * dt  # one rounding, not `steps` of them
+    s.step(0.0)
+    assert s.t == steps * dt
+    s.step(0.5)
+    assert s.t == steps * dt + 0.5

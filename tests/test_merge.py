@@ -179,3 +179,32 @@ def test_merge_of_spiky_stars(ra, rb, sep, ang):
     if pa.within(pb) or pb.within(pa) or pa.distance(pb) > 0.4:
         return
     check_merge([a, b], pc.merge_samples([a, b], merge_distance=0.4))
+
+
+def rotated_octagon(center, radius=1.0):
+    th = 2 * np.pi * (np.arange(8) + 0.5) / 8  # edges (not vertices) face the x axis
+    return np.asarray(center) + radius * np.c_[np.cos(th), np.sin(th)]
+
+
+def test_group_near_only_by_the_curves_is_bridged():
+    # the cubic curves bulge past the knot octagons: curve gap < d < knot gap. The
+    # detection and the bridging must use the same predicate on the same geometry.
+    a = pc.Perimeter(rotated_octagon((0.0, 0.0)), name="A", degree=3)
+    b = pc.Perimeter(rotated_octagon((2.3, 0.0)), name="B", degree=3)
+    curve_gap = pc.perimeter_distance(a, b)
+    knot_gap = shapely.distance(shapely.Polygon(a.samples), shapely.Polygon(b.samples))
+    d = 0.5 * (curve_gap + knot_gap)
+    assert curve_gap < d < knot_gap
+    assert pc.merge_groups([a, b], merge_distance=d) == ((0, 1),)
+    res = pc.merge_samples([a, b], merge_distance=d)
+    assert res.bridged
+    assert shapely.Polygon(res.samples).is_valid
+    assert shapely.Polygon(res.samples).contains(shapely.Polygon(a.samples).buffer(-1e-9))
+
+
+def test_near_pairs_is_inclusive():
+    boxes = [shapely.box(0, 0, 1, 1), shapely.box(1.5, 0, 2, 1), shapely.box(2.5, 0, 3, 1)]
+    i, j = pc.near_pairs(boxes, merge_distance=0.5)
+    assert list(zip(i.tolist(), j.tolist(), strict=True)) == [(0, 1), (1, 2)]
+    i, _ = pc.near_pairs(boxes, merge_distance=np.nextafter(0.5, 0.0))
+    assert i.size == 0

@@ -149,11 +149,19 @@ ERRATA: tuple[Erratum, ...] = (
             "The two readings differ (knot samples vs. curves). The distance is measured "
             "between the curves (calculated-sample polygons), which is what blocks the "
             "robot's passage; merge_distance is the circle's diameter. merge_distance must "
-            "not exceed the split delta, or the pieces of a split merge back at once."
+            "not exceed the split delta, or the pieces of a split merge back at once. "
+            "'Closer than' is read inclusively (distance <= merge_distance), and the "
+            "detection and the bridging of the merge use this one predicate (near_pairs) "
+            "on the same curve polygons; otherwise a pair exactly at the threshold is "
+            "detected but not bridged."
         ),
         evidence=(
             "Two growing circles merge when the curve gap reaches merge_distance "
-            "(tests/test_evolving.py::test_two_growing_circles_merge_exactly_once)."
+            "(tests/test_evolving.py::test_two_growing_circles_merge_exactly_once); a gap "
+            "of exactly merge_distance merges at t = 9.0 instead of raising 'not connected' "
+            "(tests/test_evolving.py::test_merge_exactly_at_the_threshold); a pair near "
+            "only by its curves is bridged "
+            "(tests/test_merge.py::test_group_near_only_by_the_curves_is_bridged)."
         ),
         status="clarified",
     ),

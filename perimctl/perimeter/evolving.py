@@ -207,6 +207,8 @@ class PerimeterSet:
         self._used = set(names)
         self._rng = np.random.default_rng(seed)
         self._t = 0.0
+        # t = t_base + k * dt while dt stays the same: no accumulated rounding
+        self._t_base, self._dt_run, self._k = 0.0, 0.0, 0
         self._events: list[PerimeterEvent] = []
         self._stats = MotionStats()
 
@@ -235,7 +237,7 @@ class PerimeterSet:
 
     @property
     def t(self) -> float:
-        """Current time (s)."""
+        """Current time (s): ``t_base + k dt`` over the run of equal ``dt`` (no accumulation)."""
         return self._t
 
     @property
@@ -343,7 +345,11 @@ class PerimeterSet:
             self._stats.rejected + rejected,
             self._stats.reparametrised + reparametrised,
         )
-        self._t = t0 + dt
+        if dt > 0:
+            if dt != self._dt_run:
+                self._t_base, self._dt_run, self._k = t0, dt, 0
+            self._k += 1
+            self._t = self._t_base + self._k * dt
         events = self._merge() + self._split()
         self._events.extend(events)
         return events

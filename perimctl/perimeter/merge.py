@@ -11,7 +11,9 @@ How a group is merged (:func:`merge_samples`), instead of Algorithm 1's
 convex-hull walk (erratum PER-MERGE):
 
 1. the knot-sample polygons of the group are united;
-2. every pair of the group that is near but does not overlap (disjoint or
+2. every pair of the group that is near (:func:`near_pairs`, the same
+   inclusive predicate on the same calculated-sample polygons as the
+   detection) but whose knot-sample polygons do not overlap (disjoint or
    touching) gets a *bridge*: the convex hull of the knot samples of each side
    that are within the merge distance of the other (at least the two nearest,
    plus their ring neighbours), so the union is one polygon and the narrow
@@ -48,7 +50,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 import shapely
@@ -65,6 +66,7 @@ __all__ = [
     "merge_name",
     "merge_perimeters",
     "merge_samples",
+    "near_pairs",
     "perimeter_distance",
 ]
 
@@ -91,6 +93,37 @@ def perimeter_distance(a: Perimeter, b: Perimeter) -> float:
     return float(shapely.distance(a.polygon, b.polygon))
 
 
+def near_pairs(
+    geometries: Sequence[shapely.Geometry], *, merge_distance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs ``i < j`` of geometries that intersect or are within ``merge_distance``.
+
+    The one merge predicate of the package (``distance <= merge_distance``,
+    inclusive, GEOS ``dwithin`` through a shapely ``STRtree``): both the
+    detection (:func:`merge_groups`) and the bridging of a group
+    (:func:`merge_samples`) use it on the same geometries (the perimeters'
+    calculated-sample polygons), so a group found by the detection is always
+    connected when it is merged (erratum PER-MERGE-DIST).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> import perimctl as pc
+    >>> boxes = [shapely.box(0, 0, 1, 1), shapely.box(1.5, 0, 2, 1), shapely.box(5, 0, 6, 1)]
+    >>> [a.tolist() for a in pc.near_pairs(boxes, merge_distance=0.5)]
+    [[0], [1]]
+    """
+    d = _check_distance(merge_distance)
+    geoms = np.asarray(geometries, dtype=object)
+    if geoms.size < 2:
+        empty = np.zeros(0, dtype=int)
+        return empty, empty
+    i, j = shapely.STRtree(geoms).query(geoms, predicate="dwithin", distance=d)
+    keep = i < j
+    order = np.lexsort((j[keep], i[keep]))
+    return i[keep][order], j[keep][order]
+
+
 def merge_groups(
     perimeters: Sequence[Perimeter], *, merge_distance: float
 ) -> tuple[tuple[int, ...], ...]:
@@ -112,11 +145,7 @@ def merge_groups(
     n = len(perimeters)
     if n < 2:
         return ()
-    polys = [p.polygon for p in perimeters]
-    tree = shapely.STRtree(polys)
-    i, j = tree.query(polys, predicate="dwithin", distance=d)
-    keep = i < j
-    i, j = i[keep], j[keep]
+    i, j = near_pairs([p.polygon for p in perimeters], merge_distance=d)
     if i.size == 0:
         return ()
     graph = coo_matrix((np.ones(i.size), (i, j)), shape=(n, n))
@@ -270,7 +299,9 @@ def merge_samples(
     perimeters : sequence of Perimeter or (n_i, 2) arrays
         The group (normally one component of :func:`merge_groups`).
     merge_distance : float
-        Merge distance; knot samples within it of another input are bridged.
+        Merge distance; pairs within it (:func:`near_pairs` on the curves'
+        polygons for Perimeter inputs, on the sample polygons for arrays) are
+        bridged by their knot samples within it of the other input.
     fill_spacing : float, optional
         If given, new edges longer than this get intermediate samples.
     name : str, optional
@@ -293,21 +324,23 @@ def merge_samples(
     d = _check_distance(merge_distance)
     if len(perimeters) < 2:
         raise InputError("perimeters", "a merge needs at least two perimeters")
-    rings, names = [], []
+    rings, names, curves = [], [], []
     for k, p in enumerate(perimeters):
         if isinstance(p, Perimeter):
             rings.append(np.asarray(p.samples))
             names.append(p.name)
+            curves.append(p.polygon)
         else:
             rings.append(np.asarray(p, dtype=float))
             names.append(f"#{k}")
+            curves.append(shapely.Polygon(rings[-1]))
     label = name or merge_name(names)
     polys = [shapely.Polygon(r) for r in rings]
     parts = list(polys)
     bridged = False
-    for a, b in combinations(range(len(rings)), 2):
-        if shapely.distance(polys[a], polys[b]) > d:
-            continue
+    # the same predicate and geometry as the detection (merge_groups): a pair near
+    # there is bridged here, so the union is connected whenever the group is
+    for a, b in zip(*near_pairs(curves, merge_distance=d), strict=True):
         if shapely.intersection(polys[a], polys[b]).area > 0:
             continue
         pts = np.vstack(
