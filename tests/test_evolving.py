@@ -309,3 +309,22 @@ def test_time_does_not_accumulate_rounding(dt, steps):
     assert s.t == steps * dt
     s.step(0.5)
     assert s.t == steps * dt + 0.5
+
+
+def test_growing_merged_circles_do_not_flap():
+    # the merged peanut keeps growing: gaps open in its waist, but the lobes grow
+    # towards each other, so a split would be merged back at once (it was: split at
+    # t = 20.0, merge at 20.25, split at 36.25, ...). Exactly one event: the merge.
+    g = pc.RadialMotion(rate=0.05)
+    pers = [
+        pc.Perimeter(pc.circle(n=40, radius=1.5, center=(x, 0.0)), name=k, degree=20)
+        for k, x in (("L", -2.23), ("R", 2.23))
+    ]
+    s = pc.PerimeterSet(
+        pers, motions={"L": g, "R": g}, merge_distance=0.5, split_delta=0.5, fov_area=np.pi
+    )
+    events = run(s, 160, 0.25)
+    assert [(e.t, e.kind, e.before, e.after) for e in events] == [
+        (9.75, "merge", ("L", "R"), ("L+R",))
+    ]
+    assert len(pc.find_gaps(s.perimeters["L+R"].samples, delta=0.5)) >= 2  # gaps did open

@@ -164,3 +164,28 @@ def test_random_lobes_split_valid_disjoint_and_large(sep, r2, n, opening):
 def test_bad_split_parameters(kw, match):
     with pytest.raises(pc.InputError, match=match):
         pc.split_samples(pc.circle(n=10), **kw)
+
+
+def test_min_separation_is_the_complement_of_the_merge_predicate():
+    ring = lobes([(-1.6, 0.0), (1.6, 0.0)])
+    pieces = pc.split_samples(ring, delta=0.8, min_area=1.0)
+    sep = shapely.distance(shapely.Polygon(pieces[0]), shapely.Polygon(pieces[1]))
+    assert sep > 0.5
+    below, above = sep * (1 - 1e-9), sep * (1 + 1e-9)
+    assert len(pc.split_samples(ring, delta=0.8, min_area=1.0, min_separation=below)) == 2
+    # pieces within min_separation would be merged back: no split
+    assert len(pc.split_samples(ring, delta=0.8, min_area=1.0, min_separation=above)) == 1
+    with pytest.raises(pc.InputError, match="min_separation"):
+        pc.split_samples(ring, delta=0.8, min_area=1.0, min_separation=-1.0)
+
+
+def test_split_perimeter_vetoes_pieces_whose_curves_would_merge():
+    per = pc.Perimeter(lobes([(-1.6, 0.0), (1.6, 0.0)], n=40), name="P", degree=3)
+    out = pc.split_perimeter(per, delta=0.8, fov_area=1.0)
+    curve_gap = pc.perimeter_distance(*out)
+    knot_gap = shapely.distance(shapely.Polygon(out[0].samples), shapely.Polygon(out[1].samples))
+    assert curve_gap < knot_gap  # the fitted pieces bulge towards each other
+    d = 0.5 * (curve_gap + knot_gap)
+    assert pc.split_perimeter(per, delta=0.8, fov_area=1.0, merge_distance=d) == (per,)
+    near = 0.9 * curve_gap
+    assert len(pc.split_perimeter(per, delta=0.8, fov_area=1.0, merge_distance=near)) == 2

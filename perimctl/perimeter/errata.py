@@ -240,4 +240,34 @@ ERRATA: tuple[Erratum, ...] = (
         ),
         status="corrected",
     ),
+    Erratum(
+        id="PER-SPLIT-SEP",
+        where="Sec. 3.1.3.4 (split condition) with Sec. 3.1.3.3 (merge condition)",
+        printed=(
+            "A perimeter splits when neighbouring samples are farther apart than delta and "
+            "both pieces enclose more than the field of view lambda."
+        ),
+        correct=(
+            "Incomplete: the two rules can contradict each other. Samples advected by a "
+            "growing perimeter spread apart, so gaps > delta open in the waist of two merged "
+            "growing circles; the cut pieces are then barely apart and the merge rule joins "
+            "them at the next update (flapping, ids growing to L+R.1+L+R.2.1+...). Added "
+            "conditions: (a) the pieces must be farther apart than merge_distance (sample "
+            "polygons when choosing the cut, and the fitted curves with the merge predicate "
+            "near_pairs itself); (b) hysteresis in the evolving set: moving the pieces one "
+            "more step with the motion they would inherit (private seeded generator) must "
+            "not bring any two closer. A pinch, whose halves move apart, still splits."
+        ),
+        evidence=(
+            "Two circles (r 1.5, degree 20) growing forever at 0.05 m/s, merge_distance = "
+            "delta = 0.5: before, split at t = 20.0 / merge 20.25 / split 36.25 / ...; now "
+            "only the merge at 9.75 although gaps open "
+            "(tests/test_evolving.py::test_growing_merged_circles_do_not_flap); "
+            "tests/test_split.py::test_min_separation_is_the_complement_of_the_merge_"
+            "predicate, ::test_split_perimeter_vetoes_pieces_whose_curves_would_merge; the "
+            "pinched ellipse still splits exactly once. GEOS dwithin(a, b, distance(a, b)) "
+            "can be False, so every merge/separation test goes through near_pairs."
+        ),
+        status="clarified",
+    ),
 )

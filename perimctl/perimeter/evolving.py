@@ -17,7 +17,9 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    :func:`~perimctl.merge_samples` with intermediate samples on the new
    edges every ``fill_spacing``);
 3. **split**: every perimeter is split where it has gaps wider than
-   ``split_delta`` whose pieces both exceed ``fov_area``
+   ``split_delta`` whose pieces both exceed ``fov_area`` and are farther
+   apart than ``merge_distance`` (samples and fitted curves, so step 2 does
+   not merge them back at the next update; erratum PER-SPLIT-SEP)
    (:func:`~perimctl.split_perimeter`).
 
 A merge that closes a ring around another perimeter absorbs it (it would
@@ -66,7 +68,7 @@ from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, safe_displacement
 from .spline import ClosestPoint, Perimeter, PerimeterError
-from .split import split_name, split_samples
+from .split import split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
 
@@ -206,6 +208,7 @@ class PerimeterSet:
         self._motions: dict[str, MotionModel] = {n: motions.get(n, StaticMotion()) for n in names}
         self._used = set(names)
         self._rng = np.random.default_rng(seed)
+        self._seed = int(seed)
         self._t = 0.0
         # t = t_base + k * dt while dt stays the same: no accumulated rounding
         self._t_base, self._dt_run, self._k = 0.0, 0.0, 0
@@ -401,28 +404,46 @@ class PerimeterSet:
     def _split(self) -> tuple[PerimeterEvent, ...]:
         events = []
         for name, per in list(self._perimeters.items()):
-            pieces = split_samples(
-                per.samples,
+            pieces = split_perimeter(
+                per,
                 delta=self.split_delta,
-                min_area=self.fov_area,
+                fov_area=self.fov_area,
                 fill_spacing=self.fill_spacing,
-                min_samples=max(per.degree + 1, 3),
+                merge_distance=self.merge_distance,
             )
             if len(pieces) == 1:
                 continue
             model = self._motions[name]
-            new = [
-                Perimeter(
-                    q,
-                    name=self._unique(split_name(name, k)),
-                    degree=per.degree,
-                    n_calculated=per.n_calculated,
-                )
-                for k, q in enumerate(pieces)
-            ]
+            if self._approaching(pieces, model):
+                continue
+            new = [q.with_name(self._unique(split_name(name, k))) for k, q in enumerate(pieces)]
             self._replace((name,), [(p, model) for p in new])
             events.append(PerimeterEvent(self._t, "split", (name,), tuple(p.name for p in new)))
         return tuple(events)
+
+    def _approaching(self, pieces: Sequence[Perimeter], model: MotionModel) -> bool:
+        """Whether the pieces of a split would move towards each other (PER-SPLIT-SEP).
+
+        The pieces are moved by the model they would inherit for one more step
+        of the current ``dt`` (with a private generator seeded from the set's
+        seed and step count, so the set's random stream is unchanged); if any
+        pair's sample-polygon distance shrinks, the split is not made: the
+        pieces would merge back soon (two growing circles that merged open gaps
+        in their waist while the lobes grow towards each other). A pinch, whose
+        halves move apart, splits.
+        """
+        dt = self._dt_run
+        if model.is_static or dt == 0:
+            return False
+        rng = np.random.default_rng((self._seed, self._k))
+        now = [shapely.Polygon(q.samples) for q in pieces]
+        nxt = [
+            shapely.Polygon(q.samples + model.displace(q.samples, self._t, dt, rng)) for q in pieces
+        ]
+        i, j = np.triu_indices(len(pieces), 1)
+        before = shapely.distance(np.take(now, i), np.take(now, j))
+        after = shapely.distance(np.take(nxt, i), np.take(nxt, j))
+        return bool(np.any(after < before))
 
     def plot(self, ax=None, **kwargs):
         """Plot all perimeters; returns the matplotlib Axes.

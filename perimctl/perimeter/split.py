@@ -14,7 +14,8 @@ shapes it yields non-contiguous sets (see :func:`assign_samples_thesis`,
 kept for comparison, and the test that demonstrates it). A single gap does
 not split (it leaves one open chain, which is still one closed perimeter).
 
-Among all admissible gap pairs (both pieces simple, disjoint, with at least
+Among all admissible gap pairs (both pieces simple, farther apart than
+``min_separation`` (erratum PER-SPLIT-SEP), with at least
 ``min_samples`` samples and area > ``min_area``) the one with the shortest
 total length of the two closing edges is taken (the cut across the
 narrowest waist; pairing gaps that do not face each other gives long
@@ -44,6 +45,7 @@ import shapely
 from numpy.typing import ArrayLike
 
 from ..errors import InputError
+from .merge import near_pairs
 from .spline import Perimeter
 
 __all__ = [
@@ -96,7 +98,13 @@ class SplitPlan:
 
 
 def _best_cut(
-    p: np.ndarray, *, delta: float, min_area: float, spacing: float, min_samples: int
+    p: np.ndarray,
+    *,
+    delta: float,
+    min_area: float,
+    spacing: float,
+    min_samples: int,
+    min_separation: float,
 ) -> SplitPlan | None:
     n = p.shape[0]
     gaps = find_gaps(p, delta=delta)
@@ -115,7 +123,11 @@ def _best_cut(
         ra, rb = shapely.LinearRing(pa), shapely.LinearRing(pb)
         if not (ra.is_simple and rb.is_simple):
             continue
-        if shapely.Polygon(ra).intersects(shapely.Polygon(rb)):
+        # disjoint and farther apart than min_separation (the complement of the
+        # inclusive merge predicate, so the pieces are not merged back at once)
+        if near_pairs([shapely.Polygon(ra), shapely.Polygon(rb)], merge_distance=min_separation)[
+            0
+        ].size:
             continue
         cut = float(np.linalg.norm(p[j] - p[(i + 1) % n]) + np.linalg.norm(p[i] - p[(j + 1) % n]))
         if best is None or cut < best.cut_length:
@@ -130,6 +142,7 @@ def split_samples(
     min_area: float,
     fill_spacing: float | None = None,
     min_samples: int = 3,
+    min_separation: float = 0.0,
 ) -> tuple[np.ndarray, ...]:
     """Split a counter-clockwise sample ring at its gaps (see module docstring).
 
@@ -146,6 +159,10 @@ def split_samples(
         (default ``delta / 2``).
     min_samples : int
         Minimum samples per piece (``degree + 1`` for fitting).
+    min_separation : float
+        The pieces' sample polygons must be farther apart than this (strictly);
+        the evolving set passes its merge distance (erratum PER-SPLIT-SEP).
+        ``0`` only requires disjoint pieces.
 
     Returns
     -------
@@ -167,7 +184,16 @@ def split_samples(
     spacing = 0.5 * delta if fill_spacing is None else float(fill_spacing)
     if not 0 < spacing <= delta:
         raise InputError("fill_spacing", f"must be in (0, delta], got {fill_spacing!r}")
-    plan = _best_cut(p, delta=delta, min_area=min_area, spacing=spacing, min_samples=min_samples)
+    if not (np.isfinite(min_separation) and min_separation >= 0):
+        raise InputError("min_separation", f"must be a finite number >= 0, got {min_separation!r}")
+    plan = _best_cut(
+        p,
+        delta=delta,
+        min_area=min_area,
+        spacing=spacing,
+        min_samples=min_samples,
+        min_separation=float(min_separation),
+    )
     if plan is None:
         return (p,)
     out: list[np.ndarray] = []
@@ -179,6 +205,7 @@ def split_samples(
                 min_area=min_area,
                 fill_spacing=spacing,
                 min_samples=min_samples,
+                min_separation=min_separation,
             )
         )
     # deterministic order: by index in the parent ring of each piece's first sample
@@ -204,11 +231,16 @@ def split_perimeter(
     delta: float,
     fov_area: float,
     fill_spacing: float | None = None,
+    merge_distance: float = 0.0,
 ) -> tuple[Perimeter, ...]:
     """Split a perimeter (Algorithm 2, corrected); ``(perimeter,)`` if it does not split.
 
     The pieces are named with :func:`split_name` and keep the parent's degree
-    and number of calculated samples.
+    and number of calculated samples. With ``merge_distance`` the split only
+    happens if no two pieces would merge again: their sample polygons are
+    farther apart than ``merge_distance`` (choice of the cut) and so are their
+    fitted curves (:func:`~perimctl.near_pairs`, the merge predicate itself);
+    erratum PER-SPLIT-SEP.
 
     Examples
     --------
@@ -223,10 +255,11 @@ def split_perimeter(
         min_area=fov_area,
         fill_spacing=fill_spacing,
         min_samples=max(perimeter.degree + 1, 3),
+        min_separation=merge_distance,
     )
     if len(pieces) == 1:
         return (perimeter,)
-    return tuple(
+    out = tuple(
         Perimeter(
             q,
             name=split_name(perimeter.name, k),
@@ -235,6 +268,11 @@ def split_perimeter(
         )
         for k, q in enumerate(pieces)
     )
+    # the curves bulge past the sample polygons: the merge predicate decides
+    near, _ = near_pairs([q.polygon for q in out], merge_distance=merge_distance)
+    if near.size:
+        return (perimeter,)
+    return out
 
 
 def assign_samples_thesis(
