@@ -45,8 +45,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..control import GainSchedule, control_law, tracking_error
 from ..errors import InputError
 from ..perimeter import Perimeter
+from ..perimeter.fasteval import PerimeterBatch, SplineTables
 from .avoidance import AvoidanceConfig, AvoidanceResult, avoid_collisions
-from .reference import _advance, _frame, governed_speed
+from .reference import _advance, governed_speed
 from .robot import RobotParams, wrap_angle
 
 __all__ = ["NavigationPhase", "NavigationStep", "TrackerConfig", "navigation_step"]
@@ -189,28 +190,6 @@ class NavigationStep:
         return np.hypot(self.error[:, 0], self.error[:, 1])
 
 
-def _group(perimeters: Sequence[Perimeter | None], n: int) -> list[tuple[Perimeter, NDArray]]:
-    if len(perimeters) != n:
-        raise InputError(
-            "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
-        )
-    members: dict[int, list[int]] = {}
-    objects: dict[int, Perimeter] = {}
-    for k, per in enumerate(perimeters):
-        if per is None:
-            continue
-        key = id(per)
-        if key not in members:
-            if not isinstance(per, Perimeter):
-                raise InputError(
-                    f"perimeters[{k}]", f"must be a Perimeter or None, got {type(per)}"
-                )
-            members[key] = []
-            objects[key] = per
-        members[key].append(k)
-    return [(objects[key], np.asarray(idx, dtype=np.intp)) for key, idx in members.items()]
-
-
 def navigation_step(
     poses: ArrayLike,
     perimeters: Sequence[Perimeter | None],
@@ -221,6 +200,7 @@ def navigation_step(
     robot: RobotParams,
     config: TrackerConfig,
     dt: float,
+    batch: PerimeterBatch | None = None,
 ) -> NavigationStep:
     """Compute one step of commands for a team (transit / tracking / avoidance).
 
@@ -230,8 +210,9 @@ def navigation_step(
         Current poses at time ``t``.
     perimeters : sequence of Perimeter or None, length R
         Each robot's assigned perimeter (robots sharing one pass the same object; None:
-        unassigned). One pass over the list groups the robots; all curve work then loops
-        over distinct perimeters, and everything else is vectorised over the team.
+        unassigned). All curve work (frames, entry points) is one batched evaluation over
+        every robot and perimeter (:class:`perimctl.perimeter.fasteval.PerimeterBatch`);
+        everything else is vectorised over the team.
     params : array_like, shape (R,)
         Reference parameters at time ``t`` (the previous step's ``params``). NaN (or an
         ``IDLE`` phase) marks a robot whose reference must be (re)initialised at its closest
@@ -248,6 +229,11 @@ def navigation_step(
         Tracker tuning.
     dt : float
         Step length (s).
+    batch : PerimeterBatch, optional
+        ``SplineTables.batch(perimeters)`` made by the caller, who keeps one
+        :class:`~perimctl.perimeter.fasteval.SplineTables` across steps (the simulator
+        does) so that the curves are converted once per refit, not once per call; it must
+        have been made from this ``perimeters`` list. Default: made here.
 
     Returns
     -------
@@ -302,12 +288,18 @@ def navigation_step(
         robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
     )
 
-    groups = _group(perimeters, n)
+    if len(perimeters) != n:
+        raise InputError(
+            "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
+        )
+    if batch is None:
+        batch = SplineTables().batch(perimeters)
+    elif batch.slot.shape != (n,):
+        raise InputError("batch", f"must be made from the {n} perimeters of this step")
+    slot = batch.slot
     u = u_in.copy()
     ph = ph_in.astype(np.int8)
-    assigned = np.zeros(n, dtype=bool)
-    for _, idx in groups:
-        assigned[idx] = True
+    assigned = slot >= 0
     ph[~assigned] = _IDLE
     u[~assigned] = np.nan
     ph[assigned & ((ph == _IDLE) | ~np.isfinite(u))] = _TRANSIT
@@ -316,13 +308,11 @@ def navigation_step(
     d2 = np.full((n, 2), np.nan)
     xy = p[:, :2]
 
-    # --- 1. phases and curve frames (the only per-perimeter work) --------------------------
+    # --- 1. phases and curve frames (one batched evaluation over all perimeters) -----------
     trk = ph == _TRACKING
     if trk.any():
-        for per, idx in groups:
-            sel = idx[trk[idx]]
-            if sel.size:
-                pts[sel], d1[sel], d2[sel] = _frame(per, u[sel])
+        sel = np.flatnonzero(trk)
+        pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u[sel])
         # tracking robots too far from their reference fall back to transit (hysteresis)
         gap = np.hypot(pts[:, 0] - xy[:, 0], pts[:, 1] - xy[:, 1])
         ph[trk & (gap > config.d_out)] = _TRANSIT
@@ -330,22 +320,15 @@ def navigation_step(
     if tr.any():
         # the entry point is the closest point of the curve (Sec. 3.1.3.1): the closest
         # calculated sample while far, refined to the exact closest point within d_out
-        for per, idx in groups:
-            sel = idx[tr[idx]]
-            if not sel.size:
-                continue
-            q = xy[sel]
-            cp = per.closest_point(q, candidates=1, iterations=0)
-            u_tr = np.asarray(cp.param, dtype=float).reshape(-1)
-            dist = np.asarray(cp.distance, dtype=float).reshape(-1)
-            near = dist < config.d_out
-            if near.any():
-                fine = per.closest_point(q[near])
-                u_tr[near] = np.asarray(fine.param).reshape(-1)
-                dist[near] = np.asarray(fine.distance).reshape(-1)
-            u[sel] = u_tr
-            ph[sel[dist < config.d_in]] = _TRACKING
-            pts[sel], d1[sel], d2[sel] = _frame(per, u_tr)
+        sel = np.flatnonzero(tr)
+        q = xy[sel]
+        u_tr, dist = batch.closest_point(slot[sel], q, candidates=1, iterations=0)
+        near = dist < config.d_out
+        if near.any():
+            u_tr[near], dist[near] = batch.closest_point(slot[sel[near]], q[near])
+        u[sel] = u_tr
+        ph[sel[dist < config.d_in]] = _TRACKING
+        pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u_tr)
     trk = ph == _TRACKING
     tr = ph == _TRANSIT
     act = assigned

@@ -22,8 +22,12 @@ step ``k`` (time ``t_k = k dt``) it
    reaches an exit point of its perimeter, applies the swap decision
    (:func:`perimctl.decide_swap`, Sec. 3.3.5, Eq. 3.27).
 
-Everything per robot is vectorised (numpy over robots, loops over distinct
-perimeters); Python work per robot happens only at events and when a robot
+Everything per robot is vectorised: the curves of all assigned perimeters are
+stacked once per perimeter update in a
+:class:`~perimctl.perimeter.fasteval.PerimeterBatch` (converted to their local
+polynomial form only when refitted, :class:`~perimctl.perimeter.fasteval.SplineTables`),
+so frames, entry points and reference carries are one batched evaluation for the
+whole team; Python work per robot happens only at events and when a robot
 passes a knot sample (visited-set bookkeeping).
 
 Examples
@@ -215,12 +219,21 @@ def project_locally(
     >>> np.abs(u2 - moved.closest_point(per.evaluate(u)).param).max() < 1e-9
     np.True_
     """
+    from ..perimeter.fasteval import SplineTables
+
+    u = np.asarray(params, dtype=float).reshape(-1)
+    batch = SplineTables().batch([perimeter])
+    slot = np.zeros(u.size, dtype=np.intp)
+    return _newton_project(batch, slot, points, u, iterations=iterations, window=window)
+
+
+def _newton_project(batch, slot, points, params, *, iterations: int, window: float) -> np.ndarray:
+    """:func:`project_locally` for queries on several perimeters of a ``PerimeterBatch``."""
     u = np.asarray(params, dtype=float).copy()
     q = np.asarray(points, dtype=float).reshape(-1, 2)
     for _ in range(iterations):
-        r = perimeter.evaluate(u) - q
-        d1 = perimeter.evaluate(u, 1)
-        d2 = perimeter.evaluate(u, 2)
+        p, d1, d2 = batch.frames(slot, u)
+        r = p - q
         g = np.einsum("ij,ij->i", r, d1)
         h = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
         step = np.clip(np.divide(g, h, out=np.zeros_like(g), where=h > 0), -window, window)
@@ -339,12 +352,14 @@ class _Run:
         self.assigned = new_assigned
         self._set_exits()
 
-    def _carry_refits(self, old_pers) -> None:
+    def _carry_refits(self, old_pers, old_batch, new_batch) -> None:
         """Project the references of robots whose perimeter was refitted (no event).
 
         A refit keeps the parametrisation and the curve moved by at most the
         boundary speed times ``update_interval``, so a few Newton steps from
-        the previous parameter (:func:`project_locally`) find the projection.
+        the previous parameter (:func:`project_locally`, here batched over all
+        perimeters: ``old_batch`` and ``new_batch`` are the stacked curves before
+        and after the update, indexed by robot) find the projection.
         """
         from ..navigation import NavigationPhase, carry_reference_params
 
@@ -356,18 +371,25 @@ class _Run:
         order = np.argsort(ids, kind="stable")
         ids, tracking = ids[order], tracking[order]
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+        local = []
         for a, b in zip(starts, np.r_[starts[1:], ids.size], strict=True):
             name = self.pid_table[ids[a]]
             per, old = new_pers.get(name), old_pers.get(name)
             if per is None or old is None or per is old:
                 continue
             idx = tracking[a:b]
-            u = self.params[idx]
             if per.knot_params is old.knot_params:  # same parametrisation: local Newton
-                self.params[idx] = project_locally(per, old.evaluate(u), u)
+                local.append(idx)
             else:  # the refit re-parametrised the curve: project globally
-                self.params[idx] = carry_reference_params(per, old.evaluate(u))
+                self.params[idx] = carry_reference_params(per, old.evaluate(self.params[idx]))
                 self.knot_lo[idx] = self.knot_hi[idx] = np.nan
+        if local:
+            idx = np.concatenate(local)
+            u = self.params[idx]
+            pts = old_batch.frames(old_batch.slot[idx], u)[0]
+            self.params[idx] = _newton_project(
+                new_batch, new_batch.slot[idx], pts, u, iterations=3, window=0.05
+            )
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
@@ -453,6 +475,7 @@ class _Run:
 
     def execute(self) -> SimulationResult:
         from ..navigation import NavigationPhase, navigation_step, unicycle_step
+        from ..perimeter.fasteval import SplineTables
 
         wall0 = time.perf_counter()
         w, sc, dt, R = self.w, self.sc, self.dt, self.R
@@ -486,7 +509,9 @@ class _Run:
         update_every = sc.perimeter.update_every(dt)
         report_every = max(1, self.n_steps // 200)
         self._snapshot(0.0)
+        tables = SplineTables()  # curve conversions, reused until a perimeter is refitted
         per_list = self._perimeter_list()
+        batch = tables.batch(per_list)
         for k in range(T):
             self.t = k * dt
             nav = navigation_step(
@@ -498,6 +523,7 @@ class _Run:
                 robot=w.robot,
                 config=w.config,
                 dt=dt,
+                batch=batch,
             )
             rec_pose[k] = poses
             rec_cmd[k, :, 0] = nav.v
@@ -529,8 +555,9 @@ class _Run:
                     ) from err
                 self._guard_perimeters(k + 1, old_pers)
                 if not events:
-                    self._carry_refits(old_pers)
-                    per_list = None
+                    per_list, old_batch = self._perimeter_list(), batch
+                    batch = tables.batch(per_list)
+                    self._carry_refits(old_pers, old_batch, batch)
             if events:
                 for e in events:
                     self.events.append(
@@ -546,6 +573,9 @@ class _Run:
                 per_list = None
             if per_list is None:
                 per_list = self._perimeter_list()
+                batch = tables.batch(per_list)
+            if (k + 1) % update_every == 0:
+                tables.prune(per_list)  # forget the curves of the previous update
             if self.progress is not None and (k + 1) % report_every == 0:
                 self.progress(k + 1, self.n_steps)
         if self.snapshots[-1].t < rec_t[-1] - 1e-9:

@@ -1,0 +1,326 @@
+"""Batched evaluation of many perimeters at once: points, derivatives, closest points.
+
+The simulator evaluates, at every step and for every robot, the point and the first and
+second ``u``-derivatives of the robot's perimeter (the feed-forward of Eq. 3.23-3.24) and,
+for robots in transit, the closest point of the curve (Sec. 3.1.3.1). Calling
+:class:`scipy.interpolate.BSpline` three times per perimeter costs ~15 us per call
+(degree 20 de Boor, O(k^2) per point, plus call overhead), and the loop over perimeters
+dominates large teams. This module converts each spline, once per refit, to its local
+polynomial form on every knot interval (the B-spline to piecewise-polynomial conversion
+of :meth:`scipy.interpolate.PPoly.from_spline`, expanded about the interval midpoints) and
+stacks the pieces of all perimeters in one table, so that point, ``P_u`` and ``P_uu`` of
+any number of (robot, perimeter) pairs come from one gather and one batched matrix
+product.
+
+* :class:`SplineTables` caches what depends only on a parametrisation (the matrix that maps
+  B-spline coefficients to the local power coefficients of every interval, keyed by the
+  knot vector, which :meth:`Perimeter.refit` shares) and the power coefficients of each
+  perimeter (keyed by the perimeter object). Make one per simulation run; it holds
+  references to the perimeters it has seen until :meth:`SplineTables.prune`.
+* :class:`PerimeterBatch` is the stacked table of a list of perimeters, with
+  :meth:`~PerimeterBatch.frames` (point, ``P_u``, ``P_uu``) and
+  :meth:`~PerimeterBatch.closest_point` (the algorithm of :meth:`Perimeter.closest_point`:
+  nearest calculated samples, then safeguarded Newton steps, vectorised over all
+  perimeters).
+
+The results equal the scipy evaluation to rounding (about 1e-13 relative at degree 20,
+``tests/test_fasteval.py``).
+
+Examples
+--------
+>>> import numpy as np
+>>> import perimctl as pc
+>>> from perimctl.perimeter.fasteval import SplineTables
+>>> a = pc.Perimeter(pc.circle(n=40), name="A", degree=5)
+>>> b = pc.Perimeter(pc.ellipse(a=2.0, b=1.0, n=40), name="B", degree=5)
+>>> batch = SplineTables().batch([a, b])
+>>> p, d1, d2 = batch.frames(np.array([0, 1]), np.array([0.25, 0.5]))
+>>> np.allclose(p, [a.evaluate(0.25), b.evaluate(0.5)], atol=1e-12)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import BSpline
+
+from ..errors import InputError
+from .spline import Perimeter
+
+__all__ = ["PerimeterBatch", "SplineTables"]
+
+
+@dataclass(frozen=True, eq=False)
+class _Pieces:
+    """Local power form of one parametrisation (knots ``t``, degree ``k``).
+
+    On base interval ``i`` (``t[k + i] <= u < t[k + i + 1]``) with midpoint ``m_i`` and
+    half-width ``r_i``, ``P(u) = sum_q A[i, q] z^q`` with ``z = (u - m_i) / r_i`` in
+    ``[-1, 1]`` and ``A[i] = M[i] @ c[i : i + k + 1]`` (the ``k + 1`` B-spline coefficients
+    that act on the interval).
+    """
+
+    knots: NDArray  # kept alive: the cache key is its id
+    degree: int
+    left: NDArray  # (n_int,) left breakpoints (base period)
+    mid: NDArray  # (n_int,)
+    half: NDArray  # (n_int,)
+    matrix: NDArray  # (n_int, k + 1, k + 1)
+
+    @classmethod
+    def build(cls, t: NDArray, k: int) -> _Pieces:
+        n_coef = t.size - k - 1
+        n_int = n_coef - k
+        left, right = t[k:n_coef], t[k + 1 : n_coef + 1]
+        mid, half = 0.5 * (left + right), 0.5 * (right - left)
+        unit = BSpline(t, np.eye(n_coef), k)
+        cols = np.arange(n_int)[:, None] + np.arange(k + 1)  # coefficients acting on interval i
+        rows = np.arange(n_int)[:, None]
+        m = np.empty((n_int, k + 1, k + 1))
+        for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
+            m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
+        return cls(t, k, left, mid, half, m)
+
+
+class SplineTables:
+    """Cache of the local polynomial forms of perimeters (one per simulation run).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> from perimctl.perimeter.fasteval import SplineTables
+    >>> tables = SplineTables()
+    >>> per = pc.Perimeter(pc.circle(n=30), degree=3)
+    >>> moved = per.refit(per.samples * 1.1)
+    >>> batch = tables.batch([per, moved, None])
+    >>> batch.slot.tolist(), tables.n_parametrisations     # refits share the parametrisation
+    ([0, 1, -1], 1)
+    """
+
+    def __init__(self) -> None:
+        self._pieces: dict[int, _Pieces] = {}
+        self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
+
+    @property
+    def n_parametrisations(self) -> int:
+        """Number of cached parametrisations (knot vectors)."""
+        return len(self._pieces)
+
+    def _pieces_of(self, per: Perimeter) -> _Pieces:
+        t = per.spline.t
+        pc = self._pieces.get(id(t))
+        if pc is None or pc.knots is not t:
+            pc = self._pieces[id(t)] = _Pieces.build(t, per.spline.k)
+        return pc
+
+    def _power_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
+        hit = self._coef.get(id(per))
+        if hit is not None and hit[0] is per:
+            return hit[1]
+        c = np.asarray(per.spline.c, dtype=float)
+        k = pieces.degree
+        win = c[np.arange(pieces.left.size)[:, None] + np.arange(k + 1)]  # (n_int, k + 1, 2)
+        a = pieces.matrix @ win
+        self._coef[id(per)] = (per, a)
+        return a
+
+    def prune(self, keep: Sequence[Perimeter]) -> None:
+        """Forget every perimeter (and parametrisation) not in ``keep``."""
+        ids = {id(p) for p in keep if p is not None}
+        self._coef = {i: v for i, v in self._coef.items() if i in ids}
+        knots = {id(p.spline.t) for p in keep if p is not None}
+        self._pieces = {i: v for i, v in self._pieces.items() if i in knots}
+
+    def batch(self, perimeters: Sequence[Perimeter | None]) -> PerimeterBatch:
+        """Stack the given perimeters (None entries get slot -1).
+
+        Parameters
+        ----------
+        perimeters : sequence of Perimeter or None
+            E.g. each robot's assigned perimeter; repeated objects share one slot.
+
+        Returns
+        -------
+        PerimeterBatch
+        """
+        slot = np.full(len(perimeters), -1, dtype=np.intp)
+        distinct: dict[int, int] = {}
+        objs: list[Perimeter] = []
+        for r, per in enumerate(perimeters):
+            if per is None:
+                continue
+            s = distinct.get(id(per))
+            if s is None:
+                if not isinstance(per, Perimeter):
+                    raise InputError(
+                        f"perimeters[{r}]", f"must be a Perimeter or None, got {type(per)}"
+                    )
+                s = distinct[id(per)] = len(objs)
+                objs.append(per)
+            slot[r] = s
+        return PerimeterBatch(self, tuple(objs), slot)
+
+
+class PerimeterBatch:
+    """Several perimeters stacked for vectorised evaluation (see :class:`SplineTables`).
+
+    Attributes
+    ----------
+    perimeters : tuple of Perimeter
+        The distinct perimeters, in slot order.
+    slot : ndarray of int, shape (len(input),)
+        Slot of every entry of the list the batch was made from (-1 for None).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> from perimctl.perimeter.fasteval import SplineTables
+    >>> per = pc.Perimeter(pc.circle(n=60, radius=2.0), degree=20)
+    >>> batch = SplineTables().batch([per])
+    >>> u, dist = batch.closest_point(np.array([0]), np.array([[3.0, 0.0]]))
+    >>> float(u[0]) + 0.0, round(float(dist[0]), 9)
+    (0.0, 1.0)
+    """
+
+    def __init__(
+        self, tables: SplineTables, perimeters: tuple[Perimeter, ...], slot: NDArray
+    ) -> None:
+        self.perimeters = perimeters
+        self.slot = slot
+        self._tables = tables
+        self._calc: NDArray | None = None
+        pieces = [tables._pieces_of(p) for p in perimeters]
+        if not pieces:
+            return
+        kmax = max(pc.degree for pc in pieces)
+        n_int = np.array([pc.left.size for pc in pieces])
+        self._start = np.concatenate(([0], np.cumsum(n_int)[:-1]))
+        a = np.zeros((int(n_int.sum()), kmax + 1, 2))
+        for s, (per, pc) in enumerate(zip(perimeters, pieces, strict=True)):
+            a[self._start[s] : self._start[s] + n_int[s], : pc.degree + 1] = tables._power_of(
+                per, pc
+            )
+        self._power = a
+        self._left = np.concatenate([pc.left for pc in pieces])
+        # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
+        self._key = self._left + 2.0 * np.repeat(np.arange(len(pieces)), n_int)
+        self._mid = np.concatenate([pc.mid for pc in pieces])
+        self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
+        self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
+        self._period = np.array([pc.knots[pc.degree + pc.left.size] for pc in pieces]) - self._t0
+        q = np.arange(kmax + 1, dtype=float)
+        self._q1, self._q2 = q, q * (q - 1.0)
+
+    def frames(self, slot: ArrayLike, u: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
+        """Point, first and second ``u``-derivatives at parameters ``u`` (any real ``u``).
+
+        Parameters
+        ----------
+        slot : array_like of int, shape (P,)
+            Slot of each query (``>= 0``).
+        u : array_like, shape (P,) or (P, C)
+            Parameters (periodic: wrapped like the spline's periodic extrapolation).
+
+        Returns
+        -------
+        p, d1, d2 : ndarray, shape ``u.shape + (2,)``
+            Equal to ``spline(u)``, ``spline(u, 1)``, ``spline(u, 2)`` to rounding.
+        """
+        s = np.asarray(slot, dtype=np.intp)
+        u = np.asarray(u, dtype=float)
+        if u.ndim == 2:
+            s = np.broadcast_to(s[:, None], u.shape)
+        shape = u.shape
+        s, u = s.reshape(-1), u.reshape(-1)
+        t0 = self._t0[s]
+        u = t0 + np.mod(u - t0, self._period[s])
+        gi = np.searchsorted(self._key, u + 2.0 * s, side="right") - 1
+        ih = self._inv_half[gi]
+        z = (u - self._mid[gi]) * ih
+        kp1 = self._power.shape[1]
+        zp = np.ones((z.size, kp1))  # powers z^0 .. z^k
+        if kp1 > 1:
+            zp[:, 1:] = z[:, None]
+            np.cumprod(zp[:, 1:], axis=1, out=zp[:, 1:])
+        w = np.zeros((z.size, 3, kp1))
+        w[:, 0] = zp
+        w[:, 1, 1:] = self._q1[1:] * zp[:, :-1] * ih[:, None]
+        w[:, 2, 2:] = self._q2[2:] * zp[:, :-2] * (ih * ih)[:, None]
+        out = w @ self._power[gi]  # (P, 3, 2)
+        return (
+            out[:, 0].reshape((*shape, 2)),
+            out[:, 1].reshape((*shape, 2)),
+            out[:, 2].reshape((*shape, 2)),
+        )
+
+    def _calculated(self) -> NDArray:
+        if self._calc is None:
+            sizes = {p.n_calculated for p in self.perimeters}
+            if len(sizes) != 1:
+                raise InputError("perimeters", "must share one number of calculated samples")
+            self._calc = np.stack([p.calculated_samples for p in self.perimeters])
+        return self._calc
+
+    def closest_point(
+        self,
+        slot: ArrayLike,
+        points: ArrayLike,
+        *,
+        candidates: int = 4,
+        iterations: int = 8,
+    ) -> tuple[NDArray, NDArray]:
+        """Closest curve points, the algorithm of :meth:`Perimeter.closest_point` batched.
+
+        The ``candidates`` nearest calculated samples of the query's perimeter (brute force
+        over its calculated samples) start ``iterations`` Newton steps on
+        ``(P(u) - q) . P_u(u) = 0``, each limited to one calculated-sample spacing, with
+        the same safeguard; the closest result wins.
+
+        Parameters
+        ----------
+        slot : array_like of int, shape (P,)
+        points : array_like, shape (P, 2)
+        candidates, iterations : int
+            As in :meth:`Perimeter.closest_point`.
+
+        Returns
+        -------
+        param, distance : ndarray, shape (P,)
+            Parameters in ``[0, 1)`` and distances.
+        """
+        s = np.asarray(slot, dtype=np.intp)
+        q = np.asarray(points, dtype=float).reshape(-1, 2)
+        calc = self._calculated()
+        n_calc = calc.shape[1]
+        kq = min(candidates, n_calc)
+        diff = calc[s] - q[:, None, :]
+        d2 = diff[..., 0] ** 2 + diff[..., 1] ** 2  # (P, N)
+        if kq == 1:
+            idx = np.argmin(d2, axis=1)[:, None]
+        else:
+            part = np.argpartition(d2, kq - 1, axis=1)[:, :kq]
+            order = np.argsort(np.take_along_axis(d2, part, axis=1), axis=1, kind="stable")
+            idx = np.take_along_axis(part, order, axis=1)
+        u = idx / n_calc
+        h = 1.0 / n_calc
+        qq = q[:, None, :]
+        for _ in range(iterations):
+            r, d1, d2v = self.frames(s, u)
+            e = r - qq
+            f = np.einsum("ijk,ijk->ij", e, d1)
+            g = np.einsum("ijk,ijk->ij", d1, d1)
+            fp = g + np.einsum("ijk,ijk->ij", e, d2v)
+            fp = np.where(fp > 1e-3 * g, fp, g)
+            u = u - np.clip(f / fp, -h, h)
+        u = np.mod(u, 1.0)
+        r = self.frames(s, u)[0]
+        dist = np.hypot(r[..., 0] - qq[..., 0], r[..., 1] - qq[..., 1])
+        best = np.argmin(dist, axis=1)
+        rows = np.arange(q.shape[0])
+        return u[rows, best], dist[rows, best]

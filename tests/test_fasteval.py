@@ -1,0 +1,109 @@
+"""Tests of perimctl.perimeter.fasteval: batched frames and closest points equal scipy's."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import perimctl as pc
+from perimctl.perimeter.fasteval import SplineTables
+
+
+def _perimeters(degree):
+    return [
+        pc.Perimeter(pc.circle(n=40, radius=2.0), name="C", degree=degree),
+        pc.Perimeter(pc.ellipse(a=2.5, b=1.5, n=48), name="E", degree=degree),
+        pc.Perimeter(pc.star(n=30), name="S", degree=degree),
+    ]
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5, 20])
+def test_frames_equal_scipy_derivatives(degree):
+    pers = _perimeters(degree)
+    batch = SplineTables().batch([pers[2], None, pers[0], pers[1], pers[0]])
+    assert batch.slot.tolist() == [0, -1, 1, 2, 1]
+    rng = np.random.default_rng(1)
+    slot = rng.integers(0, 3, 300)
+    u = rng.uniform(-2.0, 3.0, 300)  # periodic extrapolation too
+    got = batch.frames(slot, u)
+    for s, per in enumerate(batch.perimeters):
+        m = slot == s
+        for der in (0, 1, 2):
+            ref = per.spline(u[m], der)
+            scale = max(np.abs(ref).max(), 1.0)
+            np.testing.assert_allclose(got[der][m], ref, rtol=0, atol=1e-11 * scale)
+
+
+def test_frames_at_knots_and_period_end():
+    per = pc.Perimeter(pc.circle(n=24), degree=20)
+    batch = SplineTables().batch([per])
+    u = np.concatenate((per.knot_params, [np.nextafter(1.0, 0.0), 1.0, -1e-17]))
+    p, d1, _ = batch.frames(np.zeros(u.size, dtype=int), u)
+    np.testing.assert_allclose(p, per.spline(u), atol=1e-12)
+    np.testing.assert_allclose(d1, per.spline(u, 1), atol=1e-10)
+
+
+def test_frames_of_a_circle_are_analytic():
+    # degree-20 interpolation of 60 circle samples: r = 1, |P_u| = 2 pi, P_uu = -(2 pi)^2 P
+    per = pc.Perimeter(pc.circle(n=60), degree=20)
+    u = np.linspace(0, 1, 37, endpoint=False)
+    p, d1, d2 = SplineTables().batch([per]).frames(np.zeros(37, dtype=int), u)
+    np.testing.assert_allclose(np.hypot(*p.T), 1.0, atol=1e-9)
+    np.testing.assert_allclose(np.hypot(*d1.T), 2 * np.pi, rtol=1e-6)
+    np.testing.assert_allclose(d2, -((2 * np.pi) ** 2) * p, atol=1e-4)
+
+
+def test_two_dimensional_parameters():
+    pers = _perimeters(5)
+    batch = SplineTables().batch(pers)
+    u = np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])
+    p, d1, d2 = batch.frames(np.array([0, 1, 2]), u)
+    assert p.shape == d1.shape == d2.shape == (3, 2, 2)
+    np.testing.assert_allclose(p[1], pers[1].spline(u[1]), atol=1e-12)
+
+
+@pytest.mark.parametrize(("candidates", "iterations"), [(1, 0), (4, 8), (2, 3)])
+def test_closest_point_matches_perimeter_method(candidates, iterations):
+    pers = _perimeters(20)
+    batch = SplineTables().batch(pers)
+    rng = np.random.default_rng(2)
+    q = rng.uniform(-4.0, 4.0, (60, 2))
+    slot = rng.integers(0, 3, 60)
+    u, dist = batch.closest_point(slot, q, candidates=candidates, iterations=iterations)
+    for s, per in enumerate(pers):
+        m = slot == s
+        cp = per.closest_point(q[m], candidates=candidates, iterations=iterations)
+        du = np.mod(u[m] - cp.param + 0.5, 1.0) - 0.5
+        np.testing.assert_allclose(du, 0.0, atol=1e-12)
+        np.testing.assert_allclose(dist[m], cp.distance, atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    x=st.floats(-5, 5),
+    y=st.floats(-5, 5),
+)
+def test_closest_point_distance_is_minimal(x, y):
+    per = pc.Perimeter(pc.ellipse(a=2.5, b=1.5, n=48), degree=5)
+    u, dist = SplineTables().batch([per]).closest_point(np.array([0]), np.array([[x, y]]))
+    dense = per.spline(np.linspace(0, 1, 20001))
+    assert dist[0] <= np.hypot(dense[:, 0] - x, dense[:, 1] - y).min() + 1e-9
+    np.testing.assert_allclose(np.hypot(*(per.spline(u)[0] - [x, y])), dist[0], atol=1e-12)
+
+
+def test_refits_share_the_parametrisation_and_prune_forgets():
+    tables = SplineTables()
+    per = pc.Perimeter(pc.circle(n=30), degree=7)
+    moved = per.refit(per.samples * 1.2)
+    other = pc.Perimeter(pc.star(n=30), degree=7)
+    tables.batch([per, moved, other])
+    assert tables.n_parametrisations == 2
+    tables.prune([moved])
+    assert tables.n_parametrisations == 1
+    p = tables.batch([moved]).frames(np.array([0]), np.array([0.25]))[0]
+    np.testing.assert_allclose(p, moved.spline([0.25]), atol=1e-12)
+
+
+def test_bad_entry_is_rejected():
+    with pytest.raises(pc.InputError, match=r"perimeters\[1\]"):
+        SplineTables().batch([None, "P1"])
