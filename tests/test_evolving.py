@@ -328,3 +328,42 @@ def test_growing_merged_circles_do_not_flap():
         (9.75, "merge", ("L", "R"), ("L+R",))
     ]
     assert len(pc.find_gaps(s.perimeters["L+R"].samples, delta=0.5)) >= 2  # gaps did open
+
+
+def test_initial_perimeter_with_looping_curve_is_rejected():
+    side = np.linspace(0.0, 1.0, 8, endpoint=False)
+    ring = np.vstack(
+        [
+            np.c_[4 * side, 0 * side],
+            np.c_[4 + 0 * side, side],
+            np.c_[4 - 4 * side, 1 + 0 * side],
+            np.c_[0 * side, 1 - side],
+        ]
+    )
+    per = pc.Perimeter(ring, name="Box", degree=20)
+    assert not per.is_simple
+    with pytest.raises(pc.PerimeterError, match=r"'Box'.*curve self-intersects"):
+        pc.PerimeterSet([per], merge_distance=0.1, split_delta=0.5, fov_area=0.1)
+
+
+@pytest.mark.parametrize(
+    ("max_refine", "events", "refined", "vetoed"), [(4, 1, 1, 0), (0, 0, 0, 1)]
+)
+def test_looping_split_piece_is_refined_or_the_split_vetoed(max_refine, events, refined, vetoed):
+    from test_split import lobes
+
+    per = pc.Perimeter(lobes([(-1.6, 0.0), (1.6, 0.0)], n=40), name="P", degree=20)
+    assert per.is_simple
+    plain = pc.split_perimeter(per, delta=0.8, fov_area=1.0, fill_spacing=0.1)
+    assert not all(q.is_simple for q in plain)  # a degree-20 piece loops
+    s = pc.PerimeterSet(
+        [per],
+        merge_distance=0.3,
+        split_delta=0.8,
+        fov_area=1.0,
+        fill_spacing=0.1,
+        max_refine=max_refine,
+    )
+    assert len(s.step(0.0)) == events
+    assert (s.motion_stats.refined, s.motion_stats.vetoed) == (refined, vetoed)
+    assert all(q.is_simple for q in s.perimeters.values())

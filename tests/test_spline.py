@@ -354,3 +354,32 @@ def test_degree20_interpolates_non_convex_shapes(kind, seed, neck, n):
     assert_allclose(per.evaluate(per.knot_params), per.samples, rtol=0, atol=1e-9 * size)
     dense = shapely.Polygon(per.evaluate(np.linspace(0, 1, 20000, endpoint=False)))
     assert_allclose(per.area, dense.area, rtol=5e-3)
+
+
+def _uneven_box():
+    side = np.linspace(0.0, 1.0, 8, endpoint=False)
+    return np.vstack(
+        [
+            np.c_[4 * side, 0 * side],
+            np.c_[4 + 0 * side, side],
+            np.c_[4 - 4 * side, 1 + 0 * side],
+            np.c_[0 * side, 1 - side],
+        ]
+    )
+
+
+def test_fit_simple_adds_edge_samples_until_the_curve_is_simple():
+    ring = _uneven_box()
+    assert not pc.Perimeter(ring, degree=20).is_simple
+    fit = pc.fit_simple(ring, name="B", degree=20)
+    per = fit.perimeter
+    assert per.is_simple and fit.rounds >= 1 and fit.added == len(per.samples) - len(ring)
+    # every original sample is still a knot sample, the added ones lie on the box edges
+    d = np.linalg.norm(per.samples[:, None] - ring[None], axis=-1).min(axis=0)
+    assert_allclose(d, 0.0, atol=1e-12)
+    on_edge = np.isclose(per.samples[:, 0] % 4, 0) | np.isclose(per.samples[:, 1] % 1, 0)
+    assert on_edge.all()
+    simple = pc.fit_simple(pc.circle(n=40), degree=20)
+    assert (simple.rounds, simple.added) == (0, 0)
+    with pytest.raises(pc.PerimeterError, match=r"'B'.*self-intersects"):
+        pc.fit_simple(ring, name="B", degree=20, max_rounds=0)

@@ -59,7 +59,10 @@ ERRATA: tuple[Erratum, ...] = (
             "High-degree interpolation with chord-length parameters is only well behaved for "
             "nearly evenly spaced samples. Scenario shapes are therefore sampled at equal arc "
             "length; unevenly spaced input at degree 20 can loop (flagged by "
-            "Perimeter.is_simple, never silently repaired)."
+            "Perimeter.is_simple, never silently repaired). The evolving set never keeps a "
+            "looping curve: it rejects such initial perimeters, and refits a looping merge or "
+            "split with intermediate samples on the longest edges (fit_simple, counted in "
+            "MotionStats.refined); a split whose piece still loops is not made."
         ),
         evidence=(
             "A pinched ellipse sampled uniformly in polar angle (spacing ratio 7.4, 100 "
@@ -68,7 +71,11 @@ ERRATA: tuple[Erratum, ...] = (
             "degree 20 (tests/test_spline.py::test_degree20_oscillates_on_uneven_sampling). "
             "Likewise a refit with the fixed parametrisation loops at degree 20 when one "
             "sample moves 90 % of the way to its neighbour; the evolving set then refits "
-            "from scratch (tests/test_evolving.py::test_looping_refit_is_reparametrised)."
+            "from scratch (tests/test_evolving.py::test_looping_refit_is_reparametrised). "
+            "A 4 x 1 box with 8 samples per side loops at degree 20 and is simple after one "
+            "round of edge samples (tests/test_spline.py::test_fit_simple_adds_edge_samples_"
+            "until_the_curve_is_simple, tests/test_evolving.py::test_looping_split_piece_is_"
+            "refined_or_the_split_vetoed)."
         ),
         status="clarified",
     ),

@@ -26,6 +26,18 @@ A merge that closes a ring around another perimeter absorbs it (it would
 lie totally inside the merged one, which Sec. 3.1.1 forbids; its samples are
 interior and discarded); it is listed in the event's ``before``.
 
+Simple curves: no perimeter of the set is ever left with a self-intersecting
+curve (a degree-20 interpolant of a simple sample ring can loop where the
+spacing is uneven; :attr:`Perimeter.is_simple`). Initial perimeters whose
+curve loops are rejected (user input is not repaired silently). A motion
+refit that loops is handled in step 1. The fresh fit of a merge or a split
+that loops is refitted with intermediate samples on its longest edges
+(:func:`~perimctl.fit_simple`, ``max_refine`` rounds, counted in
+``MotionStats.refined``); if it still
+loops, a split is not made (``MotionStats.vetoed``) and a merge raises
+:class:`~perimctl.PerimeterError` (its members overlap, so it can be neither
+made nor skipped).
+
 Ids (the perimeters' names): unchanged for a perimeter that neither merges
 nor splits. A merge of ``"P1"`` and ``"P2"`` (in set order) is named
 ``"P1+P2"``; the pieces of a split of ``"P3"`` are ``"P3.1"``, ``"P3.2"``, ...
@@ -58,7 +70,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -67,7 +79,7 @@ import shapely
 from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, safe_displacement
-from .spline import ClosestPoint, Perimeter, PerimeterError
+from .spline import ClosestPoint, Perimeter, PerimeterError, fit_simple
 from .split import split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
@@ -110,12 +122,19 @@ class MotionStats:
     reparametrised : int
         Refits whose curve looped with the fixed parametrisation and were
         replaced by a fresh chord-length fit.
+    refined : int
+        Fresh fits of a merge or split whose degree-k curve looped and that
+        were refitted with intermediate samples on their longest edges.
+    vetoed : int
+        Splits not made because a piece's curve still looped after refinement.
     """
 
     moves: int = 0
     shrunk: int = 0
     rejected: int = 0
     reparametrised: int = 0
+    refined: int = 0
+    vetoed: int = 0
 
 
 def _finite(name: str, value: float, *, positive: bool = False) -> float:
@@ -152,13 +171,16 @@ class PerimeterSet:
         Minimum distance between two samples after a motion step.
     max_halvings : int
         How often an unsafe motion step is halved before it is rejected.
+    max_refine : int
+        Rounds of extra samples tried when the fresh fit of a merge or split
+        loops (see "Simple curves" in the module docstring).
 
     Raises
     ------
     InputError
         Bad thresholds, duplicate names, unknown motion keys.
     PerimeterError
-        A perimeter lies totally inside another.
+        A perimeter lies totally inside another, or its curve self-intersects.
     """
 
     def __init__(
@@ -173,6 +195,7 @@ class PerimeterSet:
         fill_spacing: float | None = None,
         min_sample_distance: float = 1e-6,
         max_halvings: int = 4,
+        max_refine: int = 4,
     ) -> None:
         pers = list(perimeters)
         if not pers or not all(isinstance(p, Perimeter) for p in pers):
@@ -196,6 +219,7 @@ class PerimeterSet:
         self.fill_spacing = fs
         self.min_sample_distance = _finite("min_sample_distance", min_sample_distance)
         self.max_halvings = int(max_halvings)
+        self.max_refine = int(max_refine)
         motions = dict(motions or {})
         unknown = sorted(set(motions) - set(names))
         if unknown:
@@ -203,6 +227,7 @@ class PerimeterSet:
         for k, m in motions.items():
             if not isinstance(m, MotionModel):
                 raise InputError(f"motions[{k!r}]", "must be a MotionModel")
+        self._check_simple(pers)
         self._check_containment(pers)
         self._perimeters: dict[str, Perimeter] = {p.name: p for p in pers}
         self._motions: dict[str, MotionModel] = {n: motions.get(n, StaticMotion()) for n in names}
@@ -214,6 +239,17 @@ class PerimeterSet:
         self._t_base, self._dt_run, self._k = 0.0, 0.0, 0
         self._events: list[PerimeterEvent] = []
         self._stats = MotionStats()
+
+    @staticmethod
+    def _check_simple(pers: Sequence[Perimeter]) -> None:
+        for p in pers:
+            if not p.is_simple:
+                raise PerimeterError(
+                    p.name,
+                    f"its degree-{p.degree} curve self-intersects although the samples do not "
+                    "(high degrees ring between unevenly spaced samples); space the samples "
+                    "more evenly or lower the degree",
+                )
 
     @staticmethod
     def _check_containment(pers: Sequence[Perimeter]) -> None:
@@ -342,11 +378,12 @@ class PerimeterSet:
             shrunk += 0.0 < scale < 1.0
             rejected += scale == 0.0
             self._perimeters[name] = new
-        self._stats = MotionStats(
-            self._stats.moves + moves,
-            self._stats.shrunk + shrunk,
-            self._stats.rejected + rejected,
-            self._stats.reparametrised + reparametrised,
+        self._stats = replace(
+            self._stats,
+            moves=self._stats.moves + moves,
+            shrunk=self._stats.shrunk + shrunk,
+            rejected=self._stats.rejected + rejected,
+            reparametrised=self._stats.reparametrised + reparametrised,
         )
         if dt > 0:
             if dt != self._dt_run:
@@ -393,8 +430,10 @@ class PerimeterSet:
             names = tuple(n for n in self._perimeters if n in taken)
             label = self._unique(merge_name(names))
             first = members[0]
-            merged = Perimeter(
-                res.samples, name=label, degree=first.degree, n_calculated=first.n_calculated
+            merged = self._fresh_fit(
+                Perimeter(
+                    res.samples, name=label, degree=first.degree, n_calculated=first.n_calculated
+                )
             )
             big = max(members, key=lambda p: p.area)
             self._replace(names, [(merged, self._motions[big.name])])
@@ -416,10 +455,29 @@ class PerimeterSet:
             model = self._motions[name]
             if self._approaching(pieces, model):
                 continue
+            try:
+                pieces = [self._fresh_fit(q) for q in pieces]
+            except PerimeterError:  # a piece still loops: keep the (simple) parent
+                self._stats = replace(self._stats, vetoed=self._stats.vetoed + 1)
+                continue
             new = [q.with_name(self._unique(split_name(name, k))) for k, q in enumerate(pieces)]
             self._replace((name,), [(p, model) for p in new])
             events.append(PerimeterEvent(self._t, "split", (name,), tuple(p.name for p in new)))
         return tuple(events)
+
+    def _fresh_fit(self, per: Perimeter) -> Perimeter:
+        """``per`` if its curve is simple, else a refined fit (:func:`fit_simple`, counted)."""
+        if per.is_simple:
+            return per
+        fit = fit_simple(
+            per.samples,
+            name=per.name,
+            degree=per.degree,
+            n_calculated=per.n_calculated,
+            max_rounds=self.max_refine,
+        )
+        self._stats = replace(self._stats, refined=self._stats.refined + 1)
+        return fit.perimeter
 
     def _approaching(self, pieces: Sequence[Perimeter], model: MotionModel) -> bool:
         """Whether the pieces of a split would move towards each other (PER-SPLIT-SEP).
