@@ -24,6 +24,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -199,6 +200,9 @@ def main(argv: list[str] | None = None) -> int:
                 else:
                     _print_run(results[-1])
         else:
+            # one BLAS thread per worker: the workers already fill the cores
+            for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+                os.environ.setdefault(var, "1")
             with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
                 futs = {k: pool.submit(_run_one, k, str(out), args.short) for k in keys}
                 for k, f in futs.items():
