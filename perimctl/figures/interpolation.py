@@ -140,6 +140,11 @@ class InterpolationTiming:
         Total knot samples of the scene, full and with 15 % removed.
     full_s, reduced_s : float
         Measured interpolation time (s), full and reduced sample sets.
+    max_curvature_full, max_curvature_reduced : float
+        Largest |curvature| (1/m) of the scene's curves, full and reduced sets
+        ("rough and sharp edges" of Fig. 4.2 would show as a larger value).
+    max_deviation : float
+        Largest distance (m) from the full-set curves to the reduced-set curves.
     """
 
     scene: InterpolationScene
@@ -147,6 +152,9 @@ class InterpolationTiming:
     n_reduced: int
     full_s: float
     reduced_s: float
+    max_curvature_full: float = float("nan")
+    max_curvature_reduced: float = float("nan")
+    max_deviation: float = float("nan")
 
 
 def interpolation_timings(
@@ -171,6 +179,13 @@ def interpolation_timings(
     for sc in scenes:
         full = [s for _, s in scene_samples(sc)]
         red = [reduce_samples(s, fraction=fraction, seed=seed + i) for i, s in enumerate(full)]
+        pf, pr = _fit_all(full, degree, n_calculated), _fit_all(red, degree, n_calculated)
+        kf = max(float(np.abs(p.curvature(p.calculated_params)).max()) for p in pf)
+        kr = max(float(np.abs(p.curvature(p.calculated_params)).max()) for p in pr)
+        dev = max(
+            float(b.closest_point(a.calculated_samples).distance.max())
+            for a, b in zip(pf, pr, strict=True)
+        )
         rows.append(
             InterpolationTiming(
                 scene=sc,
@@ -182,6 +197,9 @@ def interpolation_timings(
                 reduced_s=time_interpolation(
                     red, degree=degree, n_calculated=n_calculated, repeats=repeats
                 ),
+                max_curvature_full=kf,
+                max_curvature_reduced=kr,
+                max_deviation=dev,
             )
         )
     return tuple(rows)

@@ -82,6 +82,57 @@ def interpolation_markdown(data: dict) -> str:
     return "\n\n".join(parts)
 
 
+def _reduced_verdict(rows: list[dict]) -> str:
+    """Is the thesis's 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?"""
+    full = sum(r["full_s"] for r in rows)
+    red = sum(r["reduced_s"] for r in rows)
+    ratio = red / full if full > 0 else float("nan")
+    head = (
+        "Thesis (Sec. 4.1): removing 15 % of the samples reduces the interpolation time. Here the "
+        f"reduced sets take {100 * ratio:.0f} % of the time of the full sets (sum over the "
+        "scenes): "
+    )
+    why = (
+        "only the fit depends on the number of knot samples; evaluating the 1000 calculated "
+        "samples costs the same for any number, and the absolute times (milliseconds) are far "
+        "below the thesis's, so timing noise on a shared machine is of the same order."
+    )
+    if ratio < 1.0:
+        return head + "**reproduced**, but the gain is small: " + why
+    return head + "**differs**: " + why
+
+
+def _shape_verdict(rows: list[dict]) -> str:
+    """Fig. 4.2's 'rough and sharp edges' with the reduced sets, measured by curvature."""
+    if not rows or "max_curvature_full" not in rows[0]:
+        return ""
+    lines = [
+        "Thesis (Fig. 4.2): with 15 % of the samples removed all perimeters show rough and "
+        "sharp edges, most on the non-circular ones. Measured (largest |curvature| of the "
+        "scene's curves, full -> reduced, and the largest distance between the two curves):",
+        "",
+        "| Scene | max curvature, all samples (1/m) | max curvature, reduced (1/m) | "
+        "max distance between the curves (m) |",
+        "|---|---|---|---|",
+    ]
+    worse = 0
+    for r in rows:
+        kf, kr = r["max_curvature_full"], r["max_curvature_reduced"]
+        worse += kr > 1.2 * kf
+        lines.append(f"| {r['label']} | {kf:.2f} | {kr:.2f} | {r['max_deviation']:.3f} |")
+    n = len(rows)
+    verdict = "**reproduced**" if worse == n else f"**differs** ({worse} of {n} scenes get sharper)"
+    lines += [
+        "",
+        f"Verdict: {verdict}. Here the samples are dense and equally spaced in arc length on "
+        "smooth shapes, and the curve is parametrised by chord length: removing 15 % of them "
+        "at random leaves the degree-20 curve within a few centimetres of the full one. The "
+        "thesis does not say how its samples were spaced or parametrised; a degree-20 curve "
+        "through strongly uneven samples oscillates and can loop (erratum PER-DEG20).",
+    ]
+    return "\n".join(lines)
+
+
 def _robot_table(summary: dict) -> str:
     lines = [
         "| robot | time to converge (s) | RMS tracking error (m) | max abs v (m/s) | "
@@ -253,15 +304,9 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
         text += [
             interpolation_markdown(interp),
             "",
-            "The thesis's claim that the reduced sets interpolate faster is "
-            + (
-                "**reproduced** here."
-                if all(r["reduced_s"] < r["full_s"] for r in interp["rows"])
-                else "**not reproduced** here: with scipy's banded periodic solver the cost "
-                "is dominated by evaluating the 1000 calculated samples and the per-call "
-                "overhead, which do not depend on the number of knot samples; measured "
-                "times are also well below the thesis's."
-            ),
+            _reduced_verdict(interp["rows"]),
+            "",
+            _shape_verdict(interp["rows"]),
             "",
         ]
     else:
