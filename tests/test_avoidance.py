@@ -277,3 +277,16 @@ def test_avoid_rejects_bad_input(poses, v, goals, dt, match):
         pc.avoid_collisions(
             poses, v, [0.0, 0.0], goals=goals, robot=ROBOT, config=pc.AvoidanceConfig(), dt=dt
         )
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 7, 40])
+def test_brute_force_pairs_equal_the_kd_tree_pairs(n):
+    from perimctl.navigation.avoidance import _neighbour_pairs
+
+    xy = np.random.default_rng(n).uniform(0.0, 4.0, (n, 2))
+    brute = _neighbour_pairs(xy, 1.0)
+    tree = _neighbour_pairs(xy, 1.0, brute_max=0)
+    assert brute.shape[1] == tree.shape[1] == 2
+    assert {tuple(p) for p in brute.tolist()} == {tuple(p) for p in tree.tolist()}
+    d = np.hypot(*(xy[brute[:, 0]] - xy[brute[:, 1]]).T)
+    assert np.all(d <= 1.0) and np.all(brute[:, 0] < brute[:, 1])

@@ -26,7 +26,8 @@ Three layers act, in this order, on the nominal commands of the tracker (which r
    closer than twice the radius" hold). See :func:`avoid_collisions` for the proof.
 
 Neighbours come from :meth:`scipy.spatial.cKDTree.query_pairs`, so the cost is
-O(R log R + pairs), about linear in the number of robots at bounded density.
+O(R log R + pairs), about linear in the number of robots at bounded density (teams of at
+most 48 robots compare all pairs directly, which is cheaper than building the tree).
 
 Examples
 --------
@@ -231,6 +232,24 @@ def min_interrobot_distance(positions: ArrayLike) -> float:
     return float(dist[:, 1].min())
 
 
+def _neighbour_pairs(xy: NDArray, radius: float, *, brute_max: int = 48) -> NDArray[np.intp]:
+    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2).
+
+    :meth:`scipy.spatial.cKDTree.query_pairs` (O(R log R + P)) for large teams; for at most
+    ``brute_max`` robots all ``R (R - 1) / 2`` distances are cheaper than building a tree.
+    """
+    n = xy.shape[0]
+    if n < 2:
+        return np.empty((0, 2), dtype=np.intp)
+    if n > brute_max:
+        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
+        return pairs.astype(np.intp).reshape(-1, 2)
+    i, j = np.triu_indices(n, 1)
+    dx, dy = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
+    near = dx * dx + dy * dy <= radius * radius
+    return np.column_stack((i[near], j[near]))
+
+
 def _scatter_add(index: NDArray[np.intp], values: NDArray[np.float64], n: int) -> NDArray:
     return np.bincount(index, weights=values, minlength=n)
 
@@ -354,18 +373,12 @@ def avoid_collisions(
             raise InputError("parked", f"must have shape ({n_rob},), got {still.shape}")
 
     xy = p[:, :2]
-    theta = p[:, 2]
-    heading = np.column_stack((np.cos(theta), np.sin(theta)))
     lim = (robot.v_max, robot.w_max, robot.saturation)
     v, w = _saturate(np.where(still, 0.0, v), np.where(still, 0.0, w), *lim)
 
     reach = d_safe + 2.0 * robot.v_max * dt
     radius = max(config.distance, reach) * (1.0 + 1e-9)
-    if n_rob >= 2:
-        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray").astype(np.intp)
-    else:
-        pairs = np.empty((0, 2), dtype=np.intp)
-    pairs = pairs.reshape(-1, 2)
+    pairs = _neighbour_pairs(xy, radius)
     to_goal = np.where(has_goal[:, None], g - xy, 0.0)
     if pairs.shape[0] == 0:  # nobody near anybody: nothing to do
         gain = config.attraction_gain if config.resultant == "vector" else 1.0
@@ -379,6 +392,8 @@ def avoid_collisions(
             pairs=pairs,
             pair_distance=np.zeros(0),
         )
+    theta = p[:, 2]
+    heading = np.column_stack((np.cos(theta), np.sin(theta)))
     i, j = pairs[:, 0], pairs[:, 1]
     diff = xy[i] - xy[j]
     dist = np.hypot(diff[:, 0], diff[:, 1])

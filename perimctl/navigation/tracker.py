@@ -303,19 +303,17 @@ def navigation_step(
     ph[~assigned] = _IDLE
     u[~assigned] = np.nan
     ph[assigned & ((ph == _IDLE) | ~np.isfinite(u))] = _TRANSIT
-    pts = np.full((n, 2), np.nan)
-    d1 = np.full((n, 2), np.nan)
-    d2 = np.full((n, 2), np.nan)
+    frame = np.full((n, 6), np.nan)  # point, P_u, P_uu of each robot's goal
+    pts, d1, d2 = frame[:, 0:2], frame[:, 2:4], frame[:, 4:6]
     xy = p[:, :2]
 
     # --- 1. phases and curve frames (one batched evaluation over all perimeters) -----------
-    trk = ph == _TRACKING
-    if trk.any():
-        sel = np.flatnonzero(trk)
+    sel = np.flatnonzero(ph == _TRACKING)
+    if sel.size:
         pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u[sel])
         # tracking robots too far from their reference fall back to transit (hysteresis)
-        gap = np.hypot(pts[:, 0] - xy[:, 0], pts[:, 1] - xy[:, 1])
-        ph[trk & (gap > config.d_out)] = _TRANSIT
+        gap = np.hypot(pts[sel, 0] - xy[sel, 0], pts[sel, 1] - xy[sel, 1])
+        ph[sel[gap > config.d_out]] = _TRANSIT
     tr = ph == _TRANSIT
     if tr.any():
         # the entry point is the closest point of the curve (Sec. 3.1.3.1): the closest
@@ -329,9 +327,9 @@ def navigation_step(
         u[sel] = u_tr
         ph[sel[dist < config.d_in]] = _TRACKING
         pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u_tr)
-    trk = ph == _TRACKING
-    tr = ph == _TRANSIT
-    act = assigned
+    trk = np.flatnonzero(ph == _TRACKING)
+    tr = np.flatnonzero(ph == _TRANSIT)
+    act = np.flatnonzero(assigned)
 
     # --- 2. references and feed-forward, vectorised over all robots ----------------------
     reference = np.full((n, 5), np.nan)
@@ -339,32 +337,32 @@ def navigation_step(
     v = np.zeros(n)
     w = np.zeros(n)
     adjusted = np.zeros(n, dtype=bool)
-    speed_u = np.hypot(d1[:, 0], d1[:, 1])  # |P_u| (NaN for idle robots)
-    reference[act, :2] = pts[act]
+    reference[:, :2] = pts  # NaN rows for idle robots
     reference[act, 2] = np.arctan2(d1[act, 1], d1[act, 0])
     reference[act, 3:] = 0.0
-    if trk.any():
-        su = speed_u[trk]
-        lag = np.einsum("ij,ij->i", pts[trk] - xy[trk], d1[trk]) / su
+    if trk.size:
+        pt, d1t, d2t = pts[trk], d1[trk], d2[trk]
+        su = np.hypot(d1t[:, 0], d1t[:, 1])  # |P_u|
+        lag = np.einsum("ij,ij->i", pt - xy[trk], d1t) / su
         s = governed_speed(config.speed, lag, free=config.governor_free, stop=config.governor_stop)
-        kappa = (d1[trk, 0] * d2[trk, 1] - d1[trk, 1] * d2[trk, 0]) / su**3
+        kappa = (d1t[:, 0] * d2t[:, 1] - d1t[:, 1] * d2t[:, 0]) / su**3
         vd = s  # Eq. 3.23
         wd = kappa * s  # Eq. 3.24 = kappa s (erratum NAV-FF)
         reference[trk, 3] = vd
         reference[trk, 4] = wd
-    if act.any():
+    if act.size:
         error[act] = tracking_error(p[act], reference[act, :3])
 
     # --- 3. commands ----------------------------------------------------------------------
-    if trk.any():
+    if trk.size:
         gains = schedule(vd, wd)
         v[trk], w[trk] = control_law(error[trk], vd, wd, gains, nonlinear=config.nonlinear)
         flags = [f for f in (gains.vd_floored, gains.wd_clipped) if f is not None]
         if flags:
             adjusted[trk] = np.logical_or.reduce(flags)
-        # advance the references by v_d dt along their curves (per perimeter)
-        u[trk] = _advance(u[trk], vd * dt, d1[trk], d2[trk])
-    if tr.any():
+        # advance the references by v_d dt along their curves
+        u[trk] = _advance(u[trk], vd * dt, d1t, d2t)
+    if tr.size:
         dxy = pts[tr] - xy[tr]
         alpha = wrap_angle(np.arctan2(dxy[:, 1], dxy[:, 0]) - p[tr, 2])
         v[tr] = v_transit * np.maximum(np.cos(alpha), 0.0)

@@ -206,16 +206,25 @@ class PerimeterBatch:
             a[self._start[s] : self._start[s] + n_int[s], : pc.degree + 1] = tables._power_of(
                 per, pc
             )
-        self._power = a
+        # value, d/dz and d2/dz2 coefficients side by side: one matmul gives all three
+        q = np.arange(1, kmax + 1, dtype=float)
+        table = np.zeros((a.shape[0], kmax + 1, 6))
+        table[:, :, 0:2] = a
+        table[:, :-1, 2:4] = q[:, None] * a[:, 1:]
+        table[:, :-2, 4:6] = (q[:-1] * q[1:])[:, None] * a[:, 2:]
+        inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
+        table[:, :, 2:4] *= inv_half[:, None, None]  # chain rule dz/du = 1 / r_i
+        table[:, :, 4:6] *= (inv_half * inv_half)[:, None, None]
+        self._table = table
+        self._inv_half = inv_half
         self._left = np.concatenate([pc.left for pc in pieces])
         # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
         self._key = self._left + 2.0 * np.repeat(np.arange(len(pieces)), n_int)
         self._mid = np.concatenate([pc.mid for pc in pieces])
-        self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
+        self._kp1 = kmax + 1
         self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
         self._period = np.array([pc.knots[pc.degree + pc.left.size] for pc in pieces]) - self._t0
-        q = np.arange(kmax + 1, dtype=float)
-        self._q1, self._q2 = q, q * (q - 1.0)
+        self._unit = bool(np.all(self._t0 == 0.0) and np.all(self._period == 1.0))
 
     def frames(self, slot: ArrayLike, u: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
         """Point, first and second ``u``-derivatives at parameters ``u`` (any real ``u``).
@@ -238,25 +247,19 @@ class PerimeterBatch:
             s = np.broadcast_to(s[:, None], u.shape)
         shape = u.shape
         s, u = s.reshape(-1), u.reshape(-1)
-        t0 = self._t0[s]
-        u = t0 + np.mod(u - t0, self._period[s])
+        if self._unit:  # the perimeters' knot vectors have period [0, 1)
+            u = np.mod(u, 1.0)
+        else:
+            t0 = self._t0[s]
+            u = t0 + np.mod(u - t0, self._period[s])
         gi = np.searchsorted(self._key, u + 2.0 * s, side="right") - 1
-        ih = self._inv_half[gi]
-        z = (u - self._mid[gi]) * ih
-        kp1 = self._power.shape[1]
-        zp = np.ones((z.size, kp1))  # powers z^0 .. z^k
-        if kp1 > 1:
-            zp[:, 1:] = z[:, None]
-            np.cumprod(zp[:, 1:], axis=1, out=zp[:, 1:])
-        w = np.zeros((z.size, 3, kp1))
-        w[:, 0] = zp
-        w[:, 1, 1:] = self._q1[1:] * zp[:, :-1] * ih[:, None]
-        w[:, 2, 2:] = self._q2[2:] * zp[:, :-2] * (ih * ih)[:, None]
-        out = w @ self._power[gi]  # (P, 3, 2)
+        z = (u - self._mid[gi]) * self._inv_half[gi]
+        zp = np.vander(z, self._kp1, increasing=True)  # z^0 .. z^k
+        out = (zp[:, None, :] @ self._table[gi])[:, 0, :]  # (P, 6): p, P_u, P_uu
         return (
-            out[:, 0].reshape((*shape, 2)),
-            out[:, 1].reshape((*shape, 2)),
-            out[:, 2].reshape((*shape, 2)),
+            out[:, 0:2].reshape((*shape, 2)),
+            out[:, 2:4].reshape((*shape, 2)),
+            out[:, 4:6].reshape((*shape, 2)),
         )
 
     def _calculated(self) -> NDArray:
