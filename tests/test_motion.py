@@ -150,3 +150,26 @@ def test_safe_displacement_rejects_crossing_and_duplicates():
 def test_bad_motion_parameters(make, match):
     with pytest.raises(pc.InputError, match=match):
         make()
+
+
+def test_rings_ok_agrees_with_safe_displacement_ring_by_ring():
+    rng = np.random.default_rng(3)
+    rings = []
+    for k in range(40):
+        p = pc.circle(n=12, radius=1.0, center=(3.0 * (k % 5), 0.0))  # rings overlap
+        p = p + rng.normal(scale=0.25 if k % 2 else 0.02, size=p.shape)
+        if k % 7 == 3:
+            p[4] = p[5] + 1e-4  # two samples closer than min_distance
+        if k % 11 == 5:
+            p[2, 0] = np.nan
+        rings.append(p)
+    ok, size = pc.rings_ok(rings, min_distance=1e-3)
+    for p, good, sz in zip(rings, ok, size, strict=True):
+        # safe_displacement(p - d0, d0) tests exactly the ring p at full scale
+        d0 = np.full_like(p, 1e-3)
+        step = pc.safe_displacement(p - d0, d0, min_distance=1e-3, max_halvings=0)
+        assert bool(good) == (step.scale == 1.0)
+        if np.isfinite(p).all():
+            assert_allclose(sz, np.ptp(p, axis=0).max(), rtol=1e-12)
+    assert 0 < ok.sum() < len(rings)
+    assert pc.rings_ok([], min_distance=1e-3)[0].shape == (0,)

@@ -78,7 +78,7 @@ import shapely
 
 from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
-from .motion import MotionModel, StaticMotion, safe_displacement
+from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
 from .spline import ClosestPoint, Perimeter, PerimeterError, fit_simple
 from .split import split_name, split_perimeter
 
@@ -143,6 +143,25 @@ def _finite(name: str, value: float, *, positive: bool = False) -> float:
         bound = "> 0" if positive else ">= 0"
         raise InputError(name, f"must be a finite number {bound}, got {value!r}")
     return v
+
+
+def _check_curves(pers: Sequence[Perimeter]) -> None:
+    """Compute ``calculated_samples``, ``polygon`` and ``is_simple`` of many refits at once.
+
+    The same values as the cached properties (the evaluation matrix product,
+    the shapely polygon of the calculated samples, its validity), with one
+    vectorised shapely call for all perimeters instead of one per perimeter.
+    """
+    todo = [p for p in pers if "is_simple" not in p.__dict__]
+    if not todo:
+        return
+    calc = [p.calculated_samples for p in todo]
+    idx = np.repeat(np.arange(len(todo)), [c.shape[0] for c in calc])
+    polys = shapely.polygons(shapely.linearrings(np.concatenate(calc), indices=idx))
+    valid = shapely.is_valid(polys)
+    for p, poly, v in zip(todo, polys.tolist(), valid.tolist(), strict=True):
+        p.__dict__.setdefault("polygon", poly)
+        p.__dict__["is_simple"] = bool(v)
 
 
 class PerimeterSet:
@@ -337,31 +356,50 @@ class PerimeterSet:
         dt = _finite("dt", dt)
         t0 = self._t
         moves = shrunk = rejected = reparametrised = 0
-        for name, per in list(self._perimeters.items()):
+        # 1a. displacements, in set order (the order the generator is drawn in)
+        moving: list[tuple[str, Perimeter, np.ndarray]] = []
+        for name, per in self._perimeters.items():
             model = self._motions[name]
             if model.is_static or dt == 0:
                 continue
-            d = model.displace(per.samples, t0, dt, self._rng)
             moves += 1
-            st = safe_displacement(
-                per.samples,
-                d,
-                min_distance=self.min_sample_distance,
-                max_halvings=self.max_halvings,
-            )
-            new, scale = per, st.scale
-            if scale > 0 and np.any(d):
-                new = per.refit(st.samples)
-                if not new.is_simple and per.is_simple:
-                    # a fixed parametrisation can loop where a fresh chord-length fit does not
-                    fresh = Perimeter(
-                        st.samples, name=name, degree=per.degree, n_calculated=per.n_calculated
-                    )
-                    if fresh.is_simple:
-                        new = fresh
-                        reparametrised += 1
+            d = model.displace(per.samples, t0, dt, self._rng)
+            if np.any(d):
+                moving.append((name, per, d))
+        # 1b. full steps checked for all perimeters at once (one KD-tree, vectorised
+        # shapely); refits of the safe ones skip re-validation; their curves are
+        # checked for loops in one vectorised call
+        moved = [per.samples + d for _, per, d in moving]
+        ok, size = rings_ok(moved, min_distance=self.min_sample_distance)
+        trusted = self.min_sample_distance >= 1e-12 * size
+        fits: list[Perimeter | None] = [None] * len(moving)
+        for k, (_, per, _) in enumerate(moving):
+            if ok[k]:
+                fits[k] = per._refit_valid(moved[k]) if trusted[k] else per.refit(moved[k])
+        _check_curves([q for q in fits if q is not None])
+        for k, (name, per, d) in enumerate(moving):
+            new, scale = fits[k], 1.0
+            if new is None:  # unsafe full step: halve it (safe_displacement)
+                st = safe_displacement(
+                    per.samples,
+                    d,
+                    min_distance=self.min_sample_distance,
+                    max_halvings=self.max_halvings,
+                )
+                new, scale = per, st.scale
+                if scale > 0:
+                    new = per.refit(st.samples)
+            if scale > 0 and not new.is_simple and per.is_simple:
+                # a fixed parametrisation can loop where a fresh chord-length fit does not
+                samples = new.samples
+                fresh = Perimeter(
+                    samples, name=name, degree=per.degree, n_calculated=per.n_calculated
+                )
+                if fresh.is_simple:
+                    new = fresh
+                    reparametrised += 1
                 # the curve itself must stay simple too (high degrees can loop)
-                while not new.is_simple and per.is_simple:
+                while not new.is_simple:
                     scale *= 0.5
                     if scale < 0.5**self.max_halvings:
                         new, scale = per, 0.0

@@ -35,7 +35,7 @@ True
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +57,7 @@ __all__ = [
     "RandomWalkMotion",
     "StaticMotion",
     "centroid",
+    "rings_ok",
     "safe_displacement",
 ]
 
@@ -506,6 +507,54 @@ def _ring_ok(p: np.ndarray, min_distance: float) -> bool:
         return False
     ring = shapely.LinearRing(p)
     return bool(ring.is_simple) and abs(shapely.Polygon(ring).area) > 0
+
+
+def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """The check of :func:`safe_displacement` for many sample rings at once.
+
+    A ring passes when it is finite, simple, of non-zero area and has no two
+    samples within ``min_distance`` (one ``cKDTree`` over all rings, pairs
+    of different rings ignored; vectorised shapely predicates).
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (m,)
+    size : ndarray, shape (m,)
+        Largest bounding-box side of each ring (``nan`` for non-finite rings).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> bow = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
+    >>> pc.rings_ok([pc.circle(n=8), bow], min_distance=1e-9)[0].tolist()
+    [True, False]
+    """
+    m = len(rings)
+    ok = np.zeros(m, dtype=bool)
+    size = np.full(m, np.nan)
+    if m == 0:
+        return ok, size
+    lens = np.array([len(r) for r in rings])
+    allp = np.concatenate([np.asarray(r, dtype=float) for r in rings])
+    ids = np.repeat(np.arange(m), lens)
+    finite = np.bincount(ids, weights=~np.isfinite(allp).all(axis=1), minlength=m) == 0
+    if not finite.any():
+        return ok, size
+    sel = finite[ids]
+    p, pid = allp[sel], ids[sel]
+    close = np.zeros(m, dtype=bool)
+    pairs = cKDTree(p).query_pairs(min_distance, output_type="ndarray")
+    if len(pairs):
+        same = pid[pairs[:, 0]] == pid[pairs[:, 1]]
+        close[pid[pairs[same, 0]]] = True
+    fin = np.flatnonzero(finite)
+    lr = shapely.linearrings(p, indices=np.searchsorted(fin, pid))
+    area = shapely.area(shapely.polygons(lr))
+    ok[fin] = ~close[fin] & shapely.is_simple(lr) & (np.abs(area) > 0)
+    b = shapely.bounds(lr)
+    size[fin] = np.maximum(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1])
+    return ok, size
 
 
 def safe_displacement(

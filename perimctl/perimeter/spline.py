@@ -105,8 +105,9 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 
 def _signed_area(p: np.ndarray) -> float:
+    # shoelace without np.roll (called on every refit)
     x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    return 0.5 * float(x[:-1] @ y[1:] - y[:-1] @ x[1:] + x[-1] * y[0] - y[-1] * x[0])
 
 
 def _chord_params(p: np.ndarray) -> np.ndarray:
@@ -355,7 +356,10 @@ class Perimeter:
         self._basis = basis
         self._coef = _readonly(coef)
         self._refitted = refitted
-        self._spline = BSpline(basis.knots, self._coef, basis.degree, extrapolate="periodic")
+        # knots and coefficients are valid by construction: skip BSpline's checks
+        self._spline = BSpline.construct_fast(
+            basis.knots, self._coef, basis.degree, extrapolate="periodic"
+        )
 
     @classmethod
     def fit(
@@ -750,6 +754,24 @@ class Perimeter:
         return inside.reshape(shape)
 
     # ----------------------------------------------------------------- refit
+    def _refit_valid(self, p: np.ndarray, *, max_param_drift: float = 0.05) -> Perimeter:
+        """:meth:`refit` for samples already known to form a valid ring.
+
+        For :class:`~perimctl.PerimeterSet` after :func:`~perimctl.safe_displacement`
+        checked that the moved ring is finite, simple and without samples closer
+        than its ``min_distance`` (callers must ensure ``min_distance`` is at
+        least the ``1e-12`` relative duplicate tolerance of :func:`validate_samples`).
+        Skips re-validating; falls back to :meth:`refit` when the fixed
+        parametrisation cannot be kept.
+        """
+        b = self._basis
+        if p.shape[0] == b.params.size and _signed_area(p) > 0:
+            if np.max(np.abs(_chord_params(p) - b.params)) <= max_param_drift:
+                new = object.__new__(Perimeter)
+                new._init(p, b, self._name, b.coefficients(p), refitted=True)
+                return new
+        return self.refit(p, max_param_drift=max_param_drift)
+
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
         """Fit moved samples, reusing this perimeter's parametrisation when possible.
 
