@@ -480,7 +480,21 @@ class PerimeterSet:
 
     def _split(self) -> tuple[PerimeterEvent, ...]:
         events = []
-        for name, per in list(self._perimeters.items()):
+        # only perimeters with a gap can split: one vectorised test for all of them
+        pers = list(self._perimeters.items())
+        if not pers:
+            return ()
+        lens = np.array([len(p.samples) for _, p in pers])
+        allp = np.concatenate([p.samples for _, p in pers])
+        start = np.repeat(np.cumsum(lens) - lens, lens)
+        nxt = np.arange(allp.shape[0]) + 1
+        ends = np.cumsum(lens) - 1
+        nxt[ends] = start[ends]
+        gap = np.linalg.norm(allp[nxt] - allp, axis=1) > self.split_delta
+        has_gap = np.bincount(np.repeat(np.arange(len(pers)), lens), weights=gap) > 0
+        for (name, per), maybe in zip(pers, has_gap.tolist(), strict=True):
+            if not maybe:
+                continue
             pieces = split_perimeter(
                 per,
                 delta=self.split_delta,
