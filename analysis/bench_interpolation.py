@@ -22,7 +22,9 @@ Usage::
 
 With ``--json`` the last line is one JSON object with ``perimctl_s``,
 ``geomdl_s`` and ``ratio`` (geomdl median over perimctl median), plus
-``refit_s``, ``first_fit_s``, ``refit_speedup`` and ``drift_max_rel``.
+``refit_s``, ``first_fit_s``, ``refit_speedup`` and ``drift_max_rel``, and the
+median time of one :meth:`PerimeterSet.step` with 3 and 192 moving perimeters
+(``set_step_3_s``, ``set_step_192_s``).
 """
 
 from __future__ import annotations
@@ -105,6 +107,45 @@ def drift_check(steps: int = 60, dt: float = 0.1) -> dict[str, float]:
     return {"drift_max_rel": worst, "drift_steps": refits, "drift_reparametrised": fresh_fits}
 
 
+def perimeter_set(n_per: int) -> pc.PerimeterSet:
+    """``n_per`` dynamic perimeters on a 10 m grid, as in ``bench_simulation.py``'s scenes.
+
+    A third each: rough circle (60 samples) with a smoothed random walk, circle (40)
+    with smoothed noise, ellipse (48) growing radially; degree 20, 1000 calculated
+    samples, thresholds of the scenario defaults.
+    """
+    cols = int(np.ceil(np.sqrt(n_per)))
+    pers, motions = [], {}
+    for j in range(n_per):
+        c = (10.0 * (j % cols), 10.0 * (j // cols))
+        name = f"P{j}"
+        if j % 3 == 0:
+            p = pc.rough_circle(n=60, radius=2.5, roughness=0.1, modes=4, center=c, seed=j)
+            motions[name] = pc.RandomWalkMotion(speed=0.03, smooth=3.0)
+        elif j % 3 == 1:
+            p = pc.circle(n=40, radius=2.0, center=c)
+            motions[name] = pc.NoisyMotion(pc.StaticMotion(), sigma=0.01, smooth=4.0)
+        else:
+            p = pc.ellipse(n=48, a=2.5, b=1.5, center=c)
+            motions[name] = pc.RadialMotion(rate=0.02, stop=30.0)
+        pers.append(pc.Perimeter(p, name=name, degree=DEGREE, n_calculated=N_CALCULATED))
+    return pc.PerimeterSet(
+        pers, motions=motions, merge_distance=0.5, split_delta=0.5, fov_area=np.pi, seed=0
+    )
+
+
+def set_step_time(n_per: int, steps: int, dt: float = 0.25) -> float:
+    """Median wall time of one ``PerimeterSet.step`` (move, refit, merge, split)."""
+    s = perimeter_set(n_per)
+    s.step(dt)  # first refits build the cached inverses
+    times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        s.step(dt)
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object last")
@@ -133,6 +174,7 @@ def main(argv: list[str] | None = None) -> dict:
     )
     t_first = median_time(lambda: perimctl_fit(base.samples), args.repeat)
     drift = drift_check()
+    t_set3, t_set192 = set_step_time(3, 100), set_step_time(192, 10)
 
     pm, gd = float(np.median(pm_all)), float(np.median(gd_all))
     width = max(len(r[0]) for r in rows)
@@ -149,6 +191,10 @@ def main(argv: list[str] | None = None) -> dict:
         f"drift ({drift['drift_steps']} refits, {drift['drift_reparametrised']} re-parametrised):"
         f" max deviation from a fresh chord-length fit {drift['drift_max_rel']:.1e} of the size"
     )
+    print(
+        f"PerimeterSet.step (every perimeter moving): {t_set3 * 1e3:.2f} ms for 3 perimeters, "
+        f"{t_set192 * 1e3:.1f} ms for 192"
+    )
     result = {
         "perimctl_s": pm,
         "geomdl_s": gd,
@@ -157,6 +203,8 @@ def main(argv: list[str] | None = None) -> dict:
         "refit_s": t_refit,
         "refit_speedup": t_first / t_refit,
         **drift,
+        "set_step_3_s": t_set3,
+        "set_step_192_s": t_set192,
         "degree": DEGREE,
         "n_calculated": N_CALCULATED,
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
