@@ -107,3 +107,20 @@ def test_refits_share_the_parametrisation_and_prune_forgets():
 def test_bad_entry_is_rejected():
     with pytest.raises(pc.InputError, match=r"perimeters\[1\]"):
         SplineTables().batch([None, "P1"])
+
+
+@pytest.mark.parametrize(("n_calculated", "k"), [(1000, 1), (1000, 4), (50, 4), (10, 4), (7, 1)])
+def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated, k):
+    pers = [
+        pc.Perimeter(pc.star(n=30), degree=3, n_calculated=n_calculated),
+        pc.Perimeter(pc.ellipse(a=3.0, b=0.5, n=40), degree=3, n_calculated=n_calculated),
+    ]
+    batch = SplineTables().batch(pers)
+    rng = np.random.default_rng(k)
+    q = rng.uniform(-4.0, 4.0, (200, 2))
+    slot = rng.integers(0, 2, 200)
+    got = batch._nearest_samples(slot, q, k)
+    calc = np.stack([p.calculated_samples for p in pers])[slot]
+    d2 = ((calc - q[:, None, :]) ** 2).sum(-1)
+    want = np.sort(d2, axis=1)[:, :k]
+    np.testing.assert_array_equal(np.take_along_axis(d2, got, axis=1), want)

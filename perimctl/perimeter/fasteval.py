@@ -106,6 +106,13 @@ class SplineTables:
         self._pieces: dict[int, _Pieces] = {}
         self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
 
+    def copy(self) -> SplineTables:
+        """A new cache that starts with this one's entries (they are never modified)."""
+        new = SplineTables()
+        new._pieces = dict(self._pieces)
+        new._coef = dict(self._coef)
+        return new
+
     @property
     def n_parametrisations(self) -> int:
         """Number of cached parametrisations (knot vectors)."""
@@ -262,13 +269,63 @@ class PerimeterBatch:
             out[:, 4:6].reshape((*shape, 2)),
         )
 
-    def _calculated(self) -> NDArray:
+    def _calculated(self) -> tuple[NDArray, NDArray, NDArray]:
+        """Calculated samples (S, N, 2) and their blocks: representatives and radii.
+
+        Block ``b`` holds samples ``b m .. b m + m - 1`` (``m ~ sqrt N``); its
+        representative is its middle sample and its radius the longest chord path from
+        the representative to a block member, so every member is within the radius of it
+        (triangle inequality).
+        """
         if self._calc is None:
             sizes = {p.n_calculated for p in self.perimeters}
             if len(sizes) != 1:
                 raise InputError("perimeters", "must share one number of calculated samples")
-            self._calc = np.stack([p.calculated_samples for p in self.perimeters])
+            calc = np.stack([p.calculated_samples for p in self.perimeters])
+            n = calc.shape[1]
+            m = max(1, math.isqrt(n))
+            chord = np.hypot(*np.moveaxis(np.diff(calc, axis=1), -1, 0))  # (S, N - 1)
+            path = np.concatenate((np.zeros((calc.shape[0], 1)), np.cumsum(chord, axis=1)), 1)
+            first = np.arange(0, n, m)
+            last = np.minimum(first + m - 1, n - 1)
+            rep = (first + last) // 2
+            radius = np.maximum(path[:, rep] - path[:, first], path[:, last] - path[:, rep])
+            self._calc = (calc, calc[:, rep], radius, m)
         return self._calc
+
+    def _nearest_samples(self, s: NDArray, q: NDArray, kq: int) -> NDArray:
+        """Indices (P, kq) of the ``kq`` nearest calculated samples, nearest first.
+
+        Exact: blocks whose lower bound ``|q - rep| - radius`` exceeds the ``kq``-th
+        smallest representative distance cannot hold any of the ``kq`` nearest samples,
+        so only the others (typically two or three blocks) are searched.
+        """
+        calc, rep, radius, m = self._calculated()
+        n_calc = calc.shape[1]
+        dr = np.hypot(rep[s, :, 0] - q[:, 0, None], rep[s, :, 1] - q[:, 1, None])  # (P, B)
+        kb = min(kq, dr.shape[1])
+        ub = np.partition(dr, kb - 1, axis=1)[:, kb - 1 : kb]
+        lower = dr - radius[s]
+        order = np.argsort(lower, axis=1, kind="stable")
+        n_blocks = int((lower <= ub * (1.0 + 1e-12) + 1e-12).sum(axis=1).max())
+        if kb == kq and n_blocks * m * 2 < n_calc:  # search the candidate blocks only
+            blocks = order[:, :n_blocks]
+            idx = (blocks[:, :, None] * m + np.arange(m)).reshape(q.shape[0], -1)
+        else:
+            idx = np.broadcast_to(np.arange(n_calc), (q.shape[0], n_calc))
+        past = idx >= n_calc  # the last block may be short
+        idx = np.minimum(idx, n_calc - 1)
+        pts = calc[s[:, None], idx]
+        d2 = (pts[..., 0] - q[:, 0, None]) ** 2 + (pts[..., 1] - q[:, 1, None]) ** 2
+        d2[past] = np.inf
+        if kq == 1:
+            pick = np.argmin(d2, axis=1)[:, None]
+        else:
+            part = np.argpartition(d2, kq - 1, axis=1)[:, :kq]
+            pick = np.take_along_axis(
+                part, np.argsort(np.take_along_axis(d2, part, axis=1), axis=1, kind="stable"), 1
+            )
+        return np.take_along_axis(idx, pick, axis=1)
 
     def closest_point(
         self,
@@ -277,20 +334,25 @@ class PerimeterBatch:
         *,
         candidates: int = 4,
         iterations: int = 8,
+        tol: float = 1e-13,
     ) -> tuple[NDArray, NDArray]:
         """Closest curve points, the algorithm of :meth:`Perimeter.closest_point` batched.
 
-        The ``candidates`` nearest calculated samples of the query's perimeter (brute force
-        over its calculated samples) start ``iterations`` Newton steps on
+        The ``candidates`` nearest calculated samples of the query's perimeter (an exact
+        block-pruned search over its calculated samples) start ``iterations`` Newton steps on
         ``(P(u) - q) . P_u(u) = 0``, each limited to one calculated-sample spacing, with
-        the same safeguard; the closest result wins.
+        the same safeguard; the closest result wins. Unlike the method, the iteration stops
+        early once every step is below ``tol`` (the remaining steps of the quadratically
+        converging iteration would only move ``u`` by rounding).
 
         Parameters
         ----------
         slot : array_like of int, shape (P,)
         points : array_like, shape (P, 2)
         candidates, iterations : int
-            As in :meth:`Perimeter.closest_point`.
+            As in :meth:`Perimeter.closest_point` (``iterations`` is the maximum).
+        tol : float
+            Newton steps (in ``u``) below which the iteration has converged.
 
         Returns
         -------
@@ -299,17 +361,8 @@ class PerimeterBatch:
         """
         s = np.asarray(slot, dtype=np.intp)
         q = np.asarray(points, dtype=float).reshape(-1, 2)
-        calc = self._calculated()
-        n_calc = calc.shape[1]
-        kq = min(candidates, n_calc)
-        diff = calc[s] - q[:, None, :]
-        d2 = diff[..., 0] ** 2 + diff[..., 1] ** 2  # (P, N)
-        if kq == 1:
-            idx = np.argmin(d2, axis=1)[:, None]
-        else:
-            part = np.argpartition(d2, kq - 1, axis=1)[:, :kq]
-            order = np.argsort(np.take_along_axis(d2, part, axis=1), axis=1, kind="stable")
-            idx = np.take_along_axis(part, order, axis=1)
+        n_calc = self._calculated()[0].shape[1]
+        idx = self._nearest_samples(s, q, min(candidates, n_calc))
         u = idx / n_calc
         h = 1.0 / n_calc
         qq = q[:, None, :]
@@ -320,7 +373,10 @@ class PerimeterBatch:
             g = np.einsum("ijk,ijk->ij", d1, d1)
             fp = g + np.einsum("ijk,ijk->ij", e, d2v)
             fp = np.where(fp > 1e-3 * g, fp, g)
-            u = u - np.clip(f / fp, -h, h)
+            step = np.clip(f / fp, -h, h)
+            u = u - step
+            if not np.any(np.abs(step) > tol):  # converged: further steps change only rounding
+                break
         u = np.mod(u, 1.0)
         r = self.frames(s, u)[0]
         dist = np.hypot(r[..., 0] - qq[..., 0], r[..., 1] - qq[..., 1])

@@ -112,6 +112,7 @@ class World:
         # deterministic start-up work, done once per world (not per run)
         self._initial_allocation  # noqa: B018
         self._initial_exits  # noqa: B018
+        self._initial_tables  # noqa: B018
 
     # ------------------------------------------------------------------ helpers
 
@@ -154,6 +155,15 @@ class World:
     def _initial_exits(self):
         """Exit points of the initial perimeters (computed once per world)."""
         return _exit_table(list(self._initial))
+
+    @cached_property
+    def _initial_tables(self):
+        """Polynomial forms of the initial perimeters (each run starts from a copy)."""
+        from ..perimeter.fasteval import SplineTables
+
+        tables = SplineTables()
+        tables.batch(list(self._initial))
+        return tables
 
     # ------------------------------------------------------------------ run
 
@@ -475,7 +485,6 @@ class _Run:
 
     def execute(self) -> SimulationResult:
         from ..navigation import NavigationPhase, navigation_step, unicycle_step
-        from ..perimeter.fasteval import SplineTables
 
         wall0 = time.perf_counter()
         w, sc, dt, R = self.w, self.sc, self.dt, self.R
@@ -509,7 +518,7 @@ class _Run:
         update_every = sc.perimeter.update_every(dt)
         report_every = max(1, self.n_steps // 200)
         self._snapshot(0.0)
-        tables = SplineTables()  # curve conversions, reused until a perimeter is refitted
+        tables = w._initial_tables.copy()  # curve conversions, reused until a refit
         per_list = self._perimeter_list()
         batch = tables.batch(per_list)
         for k in range(T):
