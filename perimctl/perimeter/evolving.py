@@ -11,16 +11,24 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    chord-length fit is tried, then the step is halved further (up to
    ``max_halvings``) or rejected. Both cases are
    counted in :attr:`PerimeterSet.motion_stats`. Static perimeters are not
-   refitted;
-2. **merge**: the connected components of the "closer than
-   ``merge_distance``" graph merge (:func:`~perimctl.merge_groups`,
+   refitted. The full steps of all perimeters are checked at once
+   (:func:`~perimctl.rings_ok`: one KD-tree, vectorised shapely), and so are
+   the refitted curves (one vectorised validity test);
+2. **merge**: the connected components of the "within ``merge_distance``"
+   graph (inclusive, :func:`~perimctl.near_pairs`, the same predicate the
+   merge itself bridges with) merge (:func:`~perimctl.merge_groups`,
    :func:`~perimctl.merge_samples` with intermediate samples on the new
    edges every ``fill_spacing``);
 3. **split**: every perimeter is split where it has gaps wider than
    ``split_delta`` whose pieces both exceed ``fov_area`` and are farther
-   apart than ``merge_distance`` (samples and fitted curves, so step 2 does
-   not merge them back at the next update; erratum PER-SPLIT-SEP)
-   (:func:`~perimctl.split_perimeter`).
+   apart than ``merge_distance`` (samples and fitted curves) and that do not
+   approach each other when moved one more step by the model they inherit,
+   so step 2 does not merge them back (erratum PER-SPLIT-SEP)
+   (:func:`~perimctl.split_perimeter`). Only perimeters with a gap are
+   searched (one vectorised test over all of them).
+
+Time: ``t = t_base + k dt`` over each run of equal ``dt`` (no accumulated
+rounding: 181 steps of 0.05 s give ``t == 181 * 0.05``, not 9.049999...).
 
 A merge that closes a ring around another perimeter absorbs it (it would
 lie totally inside the merged one, which Sec. 3.1.1 forbids; its samples are
