@@ -124,3 +124,14 @@ def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated,
     d2 = ((calc - q[:, None, :]) ** 2).sum(-1)
     want = np.sort(d2, axis=1)[:, :k]
     np.testing.assert_array_equal(np.take_along_axis(d2, got, axis=1), want)
+
+
+def test_mixed_degrees_in_one_batch():
+    a = pc.Perimeter(pc.circle(n=30), degree=3)
+    b = pc.Perimeter(pc.star(n=30), degree=8)
+    batch = SplineTables().batch([a, b])
+    u = np.linspace(0.0, 1.0, 11)
+    for s, per in enumerate((a, b)):
+        got = batch.frames(np.full(u.size, s), u)
+        for der in (0, 1, 2):
+            np.testing.assert_allclose(got[der], per.spline(u, der), atol=1e-9)

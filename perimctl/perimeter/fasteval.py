@@ -125,7 +125,8 @@ class SplineTables:
             pc = self._pieces[id(t)] = _Pieces.build(t, per.spline.k)
         return pc
 
-    def _power_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
+    def _table_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
+        """(n_int, k + 1, 6) coefficients of ``P``, ``P_u``, ``P_uu`` in powers of ``z``."""
         hit = self._coef.get(id(per))
         if hit is not None and hit[0] is per:
             return hit[1]
@@ -133,8 +134,15 @@ class SplineTables:
         k = pieces.degree
         win = c[np.arange(pieces.left.size)[:, None] + np.arange(k + 1)]  # (n_int, k + 1, 2)
         a = pieces.matrix @ win
-        self._coef[id(per)] = (per, a)
-        return a
+        # d/du = (1 / r_i) d/dz: P_u = sum_q (q + 1) A_{q+1} z^q / r_i, likewise P_uu
+        q = np.arange(1, k + 1, dtype=float)
+        ih = (1.0 / pieces.half)[:, None, None]
+        table = np.zeros((a.shape[0], k + 1, 6))
+        table[:, :, 0:2] = a
+        table[:, :-1, 2:4] = q[:, None] * a[:, 1:] * ih
+        table[:, :-2, 4:6] = (q[:-1] * q[1:])[:, None] * a[:, 2:] * (ih * ih)
+        self._coef[id(per)] = (per, table)
+        return table
 
     def prune(self, keep: Sequence[Perimeter]) -> None:
         """Forget every perimeter (and parametrisation) not in ``keep``."""
@@ -206,32 +214,22 @@ class PerimeterBatch:
         if not pieces:
             return
         kmax = max(pc.degree for pc in pieces)
-        n_int = np.array([pc.left.size for pc in pieces])
-        self._start = np.concatenate(([0], np.cumsum(n_int)[:-1]))
-        a = np.zeros((int(n_int.sum()), kmax + 1, 2))
-        for s, (per, pc) in enumerate(zip(perimeters, pieces, strict=True)):
-            a[self._start[s] : self._start[s] + n_int[s], : pc.degree + 1] = tables._power_of(
-                per, pc
-            )
-        # value, d/dz and d2/dz2 coefficients side by side: one matmul gives all three
-        q = np.arange(1, kmax + 1, dtype=float)
-        table = np.zeros((a.shape[0], kmax + 1, 6))
-        table[:, :, 0:2] = a
-        table[:, :-1, 2:4] = q[:, None] * a[:, 1:]
-        table[:, :-2, 4:6] = (q[:-1] * q[1:])[:, None] * a[:, 2:]
-        inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
-        table[:, :, 2:4] *= inv_half[:, None, None]  # chain rule dz/du = 1 / r_i
-        table[:, :, 4:6] *= (inv_half * inv_half)[:, None, None]
-        self._table = table
-        self._inv_half = inv_half
-        self._left = np.concatenate([pc.left for pc in pieces])
+        parts = [tables._table_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
+        if any(pc.degree < kmax for pc in pieces):  # mixed degrees: pad with zero powers
+            parts = [np.pad(t, ((0, 0), (0, kmax + 1 - t.shape[1]), (0, 0))) for t in parts]
+        self._table = np.concatenate(parts)
+        n_int = [pc.left.size for pc in pieces]
         # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
-        self._key = self._left + 2.0 * np.repeat(np.arange(len(pieces)), n_int)
+        self._key = np.concatenate([pc.left + 2.0 * j for j, pc in enumerate(pieces)])
         self._mid = np.concatenate([pc.mid for pc in pieces])
-        self._kp1 = kmax + 1
+        self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
         self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
-        self._period = np.array([pc.knots[pc.degree + pc.left.size] for pc in pieces]) - self._t0
+        self._period = (
+            np.array([pc.knots[pc.degree + n] for pc, n in zip(pieces, n_int, strict=True)])
+            - self._t0
+        )
         self._unit = bool(np.all(self._t0 == 0.0) and np.all(self._period == 1.0))
+        self._kp1 = kmax + 1
 
     def frames(self, slot: ArrayLike, u: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
         """Point, first and second ``u``-derivatives at parameters ``u`` (any real ``u``).
