@@ -208,3 +208,24 @@ def test_near_pairs_is_inclusive():
     assert list(zip(i.tolist(), j.tolist(), strict=True)) == [(0, 1), (1, 2)]
     i, _ = pc.near_pairs(boxes, merge_distance=np.nextafter(0.5, 0.0))
     assert i.size == 0
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.integers(12, 40),
+    st.floats(0.5, 2.0),
+    st.floats(0.05, 0.8),
+    st.floats(-1e-9, 1e-9),
+    st.floats(0.0, 2 * np.pi),
+)
+def test_every_detected_group_can_be_merged(n, radius, d, eps, phase):
+    # gap within rounding of the threshold, in any direction: whatever the detection
+    # finds, the merge bridges (one predicate); before, such groups could raise
+    a = pc.Perimeter(pc.circle(n=n, radius=radius), name="A", degree=3)
+    centre = (2 * radius + d * (1 + eps)) * np.array([np.cos(phase), np.sin(phase)])
+    b = pc.Perimeter(pc.circle(n=n, radius=radius, center=centre), name="B", degree=3)
+    for md in (pc.perimeter_distance(a, b), d):
+        if pc.merge_groups([a, b], merge_distance=md):
+            res = pc.merge_samples([a, b], merge_distance=md)
+            assert shapely.Polygon(res.samples).is_valid
+            assert res.bridged
