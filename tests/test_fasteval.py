@@ -17,10 +17,11 @@ def _perimeters(degree):
     ]
 
 
+@pytest.mark.parametrize("convert", [True, False])
 @pytest.mark.parametrize("degree", [1, 2, 3, 5, 20])
-def test_frames_equal_scipy_derivatives(degree):
+def test_frames_equal_scipy_derivatives(degree, convert):
     pers = _perimeters(degree)
-    batch = SplineTables().batch([pers[2], None, pers[0], pers[1], pers[0]])
+    batch = SplineTables(convert=convert).batch([pers[2], None, pers[0], pers[1], pers[0]])
     assert batch.slot.tolist() == [0, -1, 1, 2, 1]
     rng = np.random.default_rng(1)
     slot = rng.integers(0, 3, 300)
@@ -62,10 +63,11 @@ def test_two_dimensional_parameters():
     np.testing.assert_allclose(p[1], pers[1].spline(u[1]), atol=1e-12)
 
 
+@pytest.mark.parametrize("convert", [True, False])
 @pytest.mark.parametrize(("candidates", "iterations"), [(1, 0), (4, 8), (2, 3)])
-def test_closest_point_matches_perimeter_method(candidates, iterations):
+def test_closest_point_matches_perimeter_method(candidates, iterations, convert):
     pers = _perimeters(20)
-    batch = SplineTables().batch(pers)
+    batch = SplineTables(convert=convert).batch(pers)
     rng = np.random.default_rng(2)
     q = rng.uniform(-4.0, 4.0, (60, 2))
     slot = rng.integers(0, 3, 60)

@@ -52,8 +52,9 @@ def test_saturation_never_exceeds_limits(cmds, mode):
 
 
 @settings(max_examples=50, deadline=None)
-@given(st.floats(0.01, 10), st.floats(-10, 10))
+@given(st.floats(0.01, 10), st.floats(-10, 10, allow_subnormal=False))
 def test_scale_mode_keeps_curvature(v, w):
+    # (subnormal w has too few significant bits for a 1e-12 relative check of w / v)
     vs, ws = pc.saturate_commands([v], [w], v_max=0.5, w_max=0.4)
     assert_allclose(ws[0] / vs[0], w / v, rtol=1e-12)
     # and one of the limits is active (or the command was inside)

@@ -293,7 +293,7 @@ def navigation_step(
             "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
         )
     if batch is None:
-        batch = SplineTables().batch(perimeters)
+        batch = SplineTables(convert=False).batch(perimeters)
     elif batch.slot.shape != (n,):
         raise InputError("batch", f"must be made from the {n} perimeters of this step")
     slot = batch.slot

@@ -90,6 +90,17 @@ class _Pieces:
 class SplineTables:
     """Cache of the local polynomial forms of perimeters (one per simulation run).
 
+    Parameters
+    ----------
+    convert : bool
+        True (default): convert the curves to the stacked polynomial table. The matrix that
+        maps B-spline coefficients to local power coefficients is built once per knot vector
+        (about 2.5 ms for 60 samples at degree 20); every refit that keeps the
+        parametrisation then costs one small matrix product (~0.1 ms). False: no conversion;
+        batches evaluate each perimeter's scipy spline directly (three calls per perimeter
+        and evaluation), which is cheaper for curves evaluated only a few times, e.g. in a
+        single :func:`perimctl.navigation_step` call.
+
     Examples
     --------
     >>> import perimctl as pc
@@ -102,13 +113,14 @@ class SplineTables:
     ([0, 1, -1], 1)
     """
 
-    def __init__(self) -> None:
+    def __init__(self, *, convert: bool = True) -> None:
+        self._convert = bool(convert)
         self._pieces: dict[int, _Pieces] = {}
         self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
 
     def copy(self) -> SplineTables:
         """A new cache that starts with this one's entries (they are never modified)."""
-        new = SplineTables()
+        new = SplineTables(convert=self._convert)
         new._pieces = dict(self._pieces)
         new._coef = dict(self._coef)
         return new
@@ -130,8 +142,8 @@ class SplineTables:
         hit = self._coef.get(id(per))
         if hit is not None and hit[0] is per:
             return hit[1]
-        c = np.asarray(per.spline.c, dtype=float)
         k = pieces.degree
+        c = np.asarray(per.spline.c, dtype=float)
         win = c[np.arange(pieces.left.size)[:, None] + np.arange(k + 1)]  # (n_int, k + 1, 2)
         a = pieces.matrix @ win
         # d/du = (1 / r_i) d/dz: P_u = sum_q (q + 1) A_{q+1} z^q / r_i, likewise P_uu
@@ -210,9 +222,10 @@ class PerimeterBatch:
         self.slot = slot
         self._tables = tables
         self._calc: NDArray | None = None
-        pieces = [tables._pieces_of(p) for p in perimeters]
-        if not pieces:
+        self._direct = not tables._convert
+        if self._direct or not perimeters:
             return
+        pieces = [tables._pieces_of(p) for p in perimeters]
         kmax = max(pc.degree for pc in pieces)
         parts = [tables._table_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
         if any(pc.degree < kmax for pc in pieces):  # mixed degrees: pad with zero powers
@@ -252,6 +265,8 @@ class PerimeterBatch:
             s = np.broadcast_to(s[:, None], u.shape)
         shape = u.shape
         s, u = s.reshape(-1), u.reshape(-1)
+        if self._direct:
+            return self._frames_direct(s, u, shape)
         if self._unit:  # the perimeters' knot vectors have period [0, 1)
             u = np.mod(u, 1.0)
         else:
@@ -266,6 +281,16 @@ class PerimeterBatch:
             out[:, 2:4].reshape((*shape, 2)),
             out[:, 4:6].reshape((*shape, 2)),
         )
+
+    def _frames_direct(self, s: NDArray, u: NDArray, shape) -> tuple[NDArray, NDArray, NDArray]:
+        """:meth:`frames` by the perimeters' own scipy splines (``convert=False``)."""
+        out = np.empty((3, u.size, 2))
+        for j in np.unique(s).tolist():
+            m = s == j
+            spl = self.perimeters[j].spline
+            for der in range(3):
+                out[der, m] = spl(u[m], der)
+        return tuple(o.reshape((*shape, 2)) for o in out)
 
     def _calculated(self) -> tuple[NDArray, NDArray, NDArray]:
         """Calculated samples (S, N, 2) and their blocks: representatives and radii.
