@@ -111,8 +111,9 @@ def test_bad_entry_is_rejected():
         SplineTables().batch([None, "P1"])
 
 
+@pytest.mark.parametrize("brute_max", [0, 16_000])
 @pytest.mark.parametrize(("n_calculated", "k"), [(1000, 1), (1000, 4), (50, 4), (10, 4), (7, 1)])
-def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated, k):
+def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated, k, brute_max):
     pers = [
         pc.Perimeter(pc.star(n=30), degree=3, n_calculated=n_calculated),
         pc.Perimeter(pc.ellipse(a=3.0, b=0.5, n=40), degree=3, n_calculated=n_calculated),
@@ -121,7 +122,7 @@ def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated,
     rng = np.random.default_rng(k)
     q = rng.uniform(-4.0, 4.0, (200, 2))
     slot = rng.integers(0, 2, 200)
-    got = batch._nearest_samples(slot, q, k)
+    got = batch._nearest_samples(slot, q, k, brute_max=brute_max)
     calc = np.stack([p.calculated_samples for p in pers])[slot]
     d2 = ((calc - q[:, None, :]) ** 2).sum(-1)
     want = np.sort(d2, axis=1)[:, :k]
@@ -137,3 +138,12 @@ def test_mixed_degrees_in_one_batch():
         got = batch.frames(np.full(u.size, s), u)
         for der in (0, 1, 2):
             np.testing.assert_allclose(got[der], per.spline(u, der), atol=1e-9)
+
+
+def test_more_candidates_than_blocks_falls_back_to_all_samples():
+    per = pc.Perimeter(pc.circle(n=8), degree=3, n_calculated=4)  # 2 blocks of 2
+    batch = SplineTables().batch([per])
+    q = np.array([[0.3, 0.1], [2.0, -1.0]])
+    got = batch._nearest_samples(np.zeros(2, dtype=int), q, 3, brute_max=0)
+    d2 = ((per.calculated_samples[None] - q[:, None]) ** 2).sum(-1)
+    np.testing.assert_array_equal(got, np.argsort(d2, axis=1)[:, :3])

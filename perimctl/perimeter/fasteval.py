@@ -316,31 +316,40 @@ class PerimeterBatch:
             self._calc = (calc, calc[:, rep], radius, m)
         return self._calc
 
-    def _nearest_samples(self, s: NDArray, q: NDArray, kq: int) -> NDArray:
+    def _nearest_samples(
+        self, s: NDArray, q: NDArray, kq: int, *, brute_max: int = 16_000
+    ) -> NDArray:
         """Indices (P, kq) of the ``kq`` nearest calculated samples, nearest first.
 
-        Exact: blocks whose lower bound ``|q - rep| - radius`` exceeds the ``kq``-th
+        Up to ``brute_max`` query-sample distances are simply all computed. Beyond, exact
+        pruning: blocks whose lower bound ``|q - rep| - radius`` exceeds the ``kq``-th
         smallest representative distance cannot hold any of the ``kq`` nearest samples,
         so only the others (typically two or three blocks) are searched.
         """
         calc, rep, radius, m = self._calculated()
         n_calc = calc.shape[1]
-        dr = np.hypot(rep[s, :, 0] - q[:, 0, None], rep[s, :, 1] - q[:, 1, None])  # (P, B)
-        kb = min(kq, dr.shape[1])
-        ub = np.partition(dr, kb - 1, axis=1)[:, kb - 1 : kb]
-        lower = dr - radius[s]
-        order = np.argsort(lower, axis=1, kind="stable")
-        n_blocks = int((lower <= ub * (1.0 + 1e-12) + 1e-12).sum(axis=1).max())
-        if kb == kq and n_blocks * m * 2 < n_calc:  # search the candidate blocks only
-            blocks = order[:, :n_blocks]
+        n_blocks = rep.shape[1]
+        if q.shape[0] * n_calc > brute_max and kq <= n_blocks:
+            dr = np.hypot(rep[s, :, 0] - q[:, 0, None], rep[s, :, 1] - q[:, 1, None])  # (P, B)
+            if kq == 1:
+                ub = dr.min(axis=1, keepdims=True)
+            else:
+                ub = np.partition(dr, kq - 1, axis=1)[:, kq - 1 : kq]
+            lower = dr - radius[s]
+            n_blocks = int((lower <= ub * (1.0 + 1e-12) + 1e-12).sum(axis=1).max())
+        if n_blocks * m * 2 < n_calc:  # search the candidate blocks only
+            blocks = np.argsort(lower, axis=1, kind="stable")[:, :n_blocks]
             idx = (blocks[:, :, None] * m + np.arange(m)).reshape(q.shape[0], -1)
-        else:
+            past = idx >= n_calc  # the last block may be short
+            idx = np.minimum(idx, n_calc - 1)
+            pts = calc[s[:, None], idx]
+        else:  # few queries (or no pruning possible): all samples
             idx = np.broadcast_to(np.arange(n_calc), (q.shape[0], n_calc))
-        past = idx >= n_calc  # the last block may be short
-        idx = np.minimum(idx, n_calc - 1)
-        pts = calc[s[:, None], idx]
+            past = None
+            pts = calc[s]
         d2 = (pts[..., 0] - q[:, 0, None]) ** 2 + (pts[..., 1] - q[:, 1, None]) ** 2
-        d2[past] = np.inf
+        if past is not None:
+            d2[past] = np.inf
         if kq == 1:
             pick = np.argmin(d2, axis=1)[:, None]
         else:
