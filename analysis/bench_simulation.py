@@ -4,8 +4,11 @@ Cases: 4, 16, 64 and 256 robots with perimeters in proportion (3 per 4 robots), 
 perimeters dynamic (bounded random walk, smoothed noise, slow radial growth). The
 4-robot case is the built-in ``dynamic_demo`` scenario (4 robots, 3 dynamic perimeters,
 dt = 0.05 s); the others are generated on a grid with the same ingredients. Only
-``World.run`` is timed (fitting the initial perimeters and validating the scenario are
-not). Issue 5 targets: 4 robots / 3 perimeters >= 500x real time, 256 robots >= 10x.
+``World.run`` is timed (building the World -- fitting the initial perimeters, validating
+the scenario, the initial allocation and the polynomial conversion of the initial curves
+-- is not; it is printed as ``setup s``). ``cpu s`` is the process CPU time of the same
+run: on a shared machine it varies less than the wall clock. Issue 5 targets: 4 robots /
+3 perimeters >= 500x real time, 256 robots >= 10x.
 
 OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
 before numpy is imported: on this busy 2-core machine a threaded OpenBLAS makes the
@@ -13,7 +16,7 @@ tiny per-perimeter LU solves of the spline refit 40x slower or worse.
 
 Usage::
 
-    .venv/bin/python analysis/bench_simulation.py [--json] [--cases 4,16,64,256]
+    .venv/bin/python analysis/bench_simulation.py [--json] [--cases 4,16,64,256] [--repeats N]
 """
 
 from __future__ import annotations
@@ -74,16 +77,22 @@ def grid_scenario(n_robots: int, *, duration: float, seed: int = 0) -> pc.Scenar
     return pc.scenario_from_dict(data, source=f"grid{n_robots}", name=f"grid{n_robots}")
 
 
-def run_case(n_robots: int) -> dict:
+def run_case(n_robots: int, *, repeats: int = 1) -> dict:
+    """Time ``World.run`` (best of ``repeats`` runs; wall clock, and CPU time alongside)."""
     duration = DURATIONS.get(n_robots, 5.0)
     if n_robots == 4:
         sc = pc.load_scenario("dynamic_demo").with_overrides(duration=duration)
     else:
         sc = grid_scenario(n_robots, duration=duration)
-    world = pc.World(sc)
     t0 = time.perf_counter()
-    res = world.run()
-    wall = time.perf_counter() - t0
+    world = pc.World(sc)
+    setup = time.perf_counter() - t0
+    wall = cpu = math.inf
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = world.run()
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
     steps = len(res.time) - 1
     return {
         "robots": n_robots,
@@ -92,6 +101,8 @@ def run_case(n_robots: int) -> dict:
         "realtime_factor": res.duration / wall,
         "simulated_s": res.duration,
         "wall_s": wall,
+        "cpu_s": cpu,
+        "setup_s": setup,
     }
 
 
@@ -99,17 +110,24 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
     ap.add_argument("--cases", default="4,16,64,256", help="comma-separated team sizes")
+    ap.add_argument(
+        "--repeats", type=int, default=1, help="runs per case; the fastest counts (default 1)"
+    )
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.cases.split(",") if s.strip()]
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
-    print(f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'steps/s':>9} {'x real':>8}")
+    print(
+        f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'cpu s':>7} {'steps/s':>9} "
+        f"{'x real':>8} {'setup s':>8}"
+    )
     cases = []
     for n in sizes:
-        c = run_case(n)
+        c = run_case(n, repeats=max(1, args.repeats))
         cases.append(c)
         print(
             f"{c['robots']:6d} {c['perimeters']:6d} {c['simulated_s']:6.1f} {c['wall_s']:7.2f} "
-            f"{c['steps_per_second']:9.1f} {c['realtime_factor']:8.1f}",
+            f"{c['cpu_s']:7.2f} {c['steps_per_second']:9.1f} {c['realtime_factor']:8.1f} "
+            f"{c['setup_s']:8.2f}",
             flush=True,
         )
     if args.json:
