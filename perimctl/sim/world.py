@@ -201,8 +201,9 @@ def project_locally(
     parametrisation the start is within the curve's displacement of the
     optimum and the default three steps reach it to better than a micrometre
     for displacements up to a centimetre (quadratic convergence). It is
-    the cheap local form of :func:`perimctl.carry_reference_params` (three
-    curve evaluations per step instead of a windowed search).
+    the cheap local form of :func:`perimctl.carry_reference_params` (one
+    point-and-derivatives evaluation per step instead of a windowed search); the
+    simulator runs the same iteration batched over all perimeters at once.
 
     Parameters
     ----------
@@ -232,7 +233,7 @@ def project_locally(
     from ..perimeter.fasteval import SplineTables
 
     u = np.asarray(params, dtype=float).reshape(-1)
-    batch = SplineTables().batch([perimeter])
+    batch = SplineTables(convert=False).batch([perimeter])
     slot = np.zeros(u.size, dtype=np.intp)
     return _newton_project(batch, slot, points, u, iterations=iterations, window=window)
 
