@@ -137,24 +137,16 @@ class SplineTables:
             pc = self._pieces[id(t)] = _Pieces.build(t, per.spline.k)
         return pc
 
-    def _table_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
-        """(n_int, k + 1, 6) coefficients of ``P``, ``P_u``, ``P_uu`` in powers of ``z``."""
+    def _power_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
+        """(n_int, k + 1, 2) coefficients ``A`` of ``P`` in powers of ``z`` (cached)."""
         hit = self._coef.get(id(per))
         if hit is not None and hit[0] is per:
             return hit[1]
-        k = pieces.degree
         c = np.asarray(per.spline.c, dtype=float)
-        win = c[np.arange(pieces.left.size)[:, None] + np.arange(k + 1)]  # (n_int, k + 1, 2)
-        a = pieces.matrix @ win
-        # d/du = (1 / r_i) d/dz: P_u = sum_q (q + 1) A_{q+1} z^q / r_i, likewise P_uu
-        q = np.arange(1, k + 1, dtype=float)
-        ih = (1.0 / pieces.half)[:, None, None]
-        table = np.zeros((a.shape[0], k + 1, 6))
-        table[:, :, 0:2] = a
-        table[:, :-1, 2:4] = q[:, None] * a[:, 1:] * ih
-        table[:, :-2, 4:6] = (q[:-1] * q[1:])[:, None] * a[:, 2:] * (ih * ih)
-        self._coef[id(per)] = (per, table)
-        return table
+        win = c[np.arange(pieces.left.size)[:, None] + np.arange(pieces.degree + 1)]
+        a = pieces.matrix @ win  # win: (n_int, k + 1, 2) coefficients acting on each interval
+        self._coef[id(per)] = (per, a)
+        return a
 
     def prune(self, keep: Sequence[Perimeter]) -> None:
         """Forget every perimeter (and parametrisation) not in ``keep``."""
@@ -227,15 +219,23 @@ class PerimeterBatch:
             return
         pieces = [tables._pieces_of(p) for p in perimeters]
         kmax = max(pc.degree for pc in pieces)
-        parts = [tables._table_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
+        parts = [tables._power_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
         if any(pc.degree < kmax for pc in pieces):  # mixed degrees: pad with zero powers
             parts = [np.pad(t, ((0, 0), (0, kmax + 1 - t.shape[1]), (0, 0))) for t in parts]
-        self._table = np.concatenate(parts)
+        a = np.concatenate(parts)  # (T, k + 1, 2) for all intervals of all slots
         n_int = [pc.left.size for pc in pieces]
         # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
         self._key = np.concatenate([pc.left + 2.0 * j for j, pc in enumerate(pieces)])
         self._mid = np.concatenate([pc.mid for pc in pieces])
         self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
+        self._power = a
+        # powers z^0..z^k -> [z^m, m z^(m-1), m (m-1) z^(m-2)] for m = 0..k, one matmul
+        kp1, m = kmax + 1, np.arange(kmax + 1)
+        deriv = np.zeros((kp1, 3 * kp1))
+        deriv[m, m] = 1.0
+        deriv[m[1:] - 1, kp1 + m[1:]] = m[1:]
+        deriv[m[2:] - 2, 2 * kp1 + m[2:]] = m[2:] * (m[2:] - 1)
+        self._deriv = deriv
         self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
         self._period = (
             np.array([pc.knots[pc.degree + n] for pc, n in zip(pieces, n_int, strict=True)])
@@ -273,13 +273,16 @@ class PerimeterBatch:
             t0 = self._t0[s]
             u = t0 + np.mod(u - t0, self._period[s])
         gi = np.searchsorted(self._key, u + 2.0 * s, side="right") - 1
-        z = (u - self._mid[gi]) * self._inv_half[gi]
-        zp = np.vander(z, self._kp1, increasing=True)  # z^0 .. z^k
-        out = (zp[:, None, :] @ self._table[gi])[:, 0, :]  # (P, 6): p, P_u, P_uu
+        ih = self._inv_half[gi]
+        z = (u - self._mid[gi]) * ih
+        w = (np.vander(z, self._kp1, increasing=True) @ self._deriv).reshape(z.size, 3, -1)
+        out = w @ self._power[gi]  # (P, 3, 2): d^j/dz^j of P
+        out[:, 1] *= ih[:, None]  # chain rule, dz/du = 1 / r_i
+        out[:, 2] *= (ih * ih)[:, None]
         return (
-            out[:, 0:2].reshape((*shape, 2)),
-            out[:, 2:4].reshape((*shape, 2)),
-            out[:, 4:6].reshape((*shape, 2)),
+            out[:, 0].reshape((*shape, 2)),
+            out[:, 1].reshape((*shape, 2)),
+            out[:, 2].reshape((*shape, 2)),
         )
 
     def _frames_direct(self, s: NDArray, u: NDArray, shape) -> tuple[NDArray, NDArray, NDArray]:
