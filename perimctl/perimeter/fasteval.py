@@ -3,10 +3,11 @@
 The simulator evaluates, at every step and for every robot, the point and the first and
 second ``u``-derivatives of the robot's perimeter (the feed-forward of Eq. 3.23-3.24) and,
 for robots in transit, the closest point of the curve (Sec. 3.1.3.1). Calling
-:class:`scipy.interpolate.BSpline` three times per perimeter costs ~15 us per call
-(degree 20 de Boor, O(k^2) per point, plus call overhead), and the loop over perimeters
-dominates large teams. This module converts each spline, once per refit, to its local
-polynomial form on every knot interval (the B-spline to piecewise-polynomial conversion
+:class:`scipy.interpolate.BSpline` three times per perimeter costs 6-15 us per call
+(degree-20 de Boor, O(k^2) per point, plus call overhead), and the loop over perimeters
+dominates large teams (192 perimeters: ~600 scipy calls per step for the frames alone).
+This module converts each spline, once per refit, to its local polynomial form on every
+knot interval (the B-spline to piecewise-polynomial conversion
 of :meth:`scipy.interpolate.PPoly.from_spline`, expanded about the interval midpoints) and
 stacks the pieces of all perimeters in one table, so that point, ``P_u`` and ``P_uu`` of
 any number of (robot, perimeter) pairs come from one gather and one batched matrix
