@@ -10,8 +10,9 @@ Examples
 
 from __future__ import annotations
 
-from . import evolving, merge, motion, shapes, spline, split
+from . import evolving, fasteval, merge, motion, shapes, spline, split
 from .evolving import *  # noqa: F403
+from .fasteval import *  # noqa: F403
 from .merge import *  # noqa: F403
 from .motion import *  # noqa: F403
 from .shapes import *  # noqa: F403
@@ -25,4 +26,5 @@ __all__: list[str] = [
     *merge.__all__,
     *split.__all__,
     *evolving.__all__,
+    *fasteval.__all__,
 ]
