@@ -196,21 +196,9 @@ def test_same_seed_same_run_and_seed_matters():
     assert not np.array_equal(a.snapshots[-1].samples["circle"], c.snapshots[-1].samples["circle"])
 
 
-def test_summary_has_exactly_the_issue_keys(dynamic_run):
+def test_summary_names_the_robots_in_scenario_order(dynamic_run):
+    # The exact key set is checked in tests/test_result.py.
     s = dynamic_run.summary()
-    assert set(s) == {
-        "scenario",
-        "seed",
-        "duration",
-        "dt",
-        "wall_time_s",
-        "steps_per_second",
-        "min_interrobot_distance",
-        "robot_radius",
-        "robots",
-        "events",
-        "coverage",
-    }
     assert [r["name"] for r in s["robots"]] == ["red", "green", "blue", "black"]
     assert len(s["coverage"]) == 21  # t = 0, 1, ..., 20 s
     last = s["coverage"][-1]

@@ -196,13 +196,15 @@ def rough_circle(
     k = np.arange(2, modes + 2)
     amp = rng.normal(size=k.size) / k
     phi = rng.uniform(0, 2 * np.pi, size=k.size)
-    th = _angles(n)
-    wig = (amp[:, None] * np.cos(k[:, None] * th + phi[:, None])).sum(axis=0)
-    scale = roughness / np.abs(wig).max() if np.abs(wig).max() > 0 else 0.0
+
+    def wiggle(t: np.ndarray) -> np.ndarray:
+        return (amp[:, None] * np.cos(k[:, None] * t + phi[:, None])).sum(axis=0)
+
+    peak = np.abs(wiggle(_angles(n))).max()
+    scale = roughness / peak if peak > 0 else 0.0
 
     def fn(t: np.ndarray) -> np.ndarray:
-        w = (amp[:, None] * np.cos(k[:, None] * t + phi[:, None])).sum(axis=0)
-        return radius * (1.0 + scale * w)
+        return radius * (1.0 + scale * wiggle(t))
 
     return radial_shape(fn, n=n, center=center)
 
