@@ -225,3 +225,24 @@ def test_plot_returns_axes_with_paths_and_perimeters():
     assert any(lbl.startswith("perimeters at t = ") for lbl in labels)
     assert any("split" in t.get_text() for t in ax.texts)
     matplotlib.pyplot.close(ax.figure)
+
+
+@pytest.mark.parametrize(("until", "expected"), [(None, [0.5, 1.0]), (0.6, [0.5]), (0.2, [])])
+def test_mark_swaps_draws_one_diamond_per_swap_up_to_until(until, expected):
+    import dataclasses
+
+    import matplotlib.pyplot as plt
+
+    base = pc.SimulationResult.empty_example()
+    swaps = (pc.SwapRecord(0.5, "r", "A", "B"), pc.SwapRecord(1.0, "r", "B", "A"))
+    res = dataclasses.replace(base, swaps=swaps)
+    fig, ax = plt.subplots()
+    res.mark_swaps(ax, until=until)
+    diamonds = [ln for ln in ax.lines if ln.get_marker() == "D"]
+    # each diamond sits at the robot's logged position at its swap time
+    at = [np.searchsorted(res.time, t - 1e-9) for t in expected]
+    got = np.array([np.r_[ln.get_xdata(), ln.get_ydata()] for ln in diamonds]).reshape(-1, 2)
+    want = res.poses[at, 0, :2].reshape(-1, 2)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    assert [t.get_text() for t in ax.texts] == [f"swap {t:.1f} s" for t in expected]
+    plt.close(fig)

@@ -2,8 +2,6 @@
 
 Examples
 --------
->>> import matplotlib
->>> matplotlib.use("Agg")
 >>> import perimctl as pc
 >>> import perimctl.figures as pf
 >>> anim = pf.animate_result(pc.SimulationResult.empty_example(), frame_dt=0.5)
@@ -92,8 +90,6 @@ def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: 
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import tempfile, pathlib
     >>> import perimctl as pc
     >>> import perimctl.figures as pf

@@ -15,8 +15,6 @@ Event times (merge, split) are dotted vertical lines in the time plots.
 
 Examples
 --------
->>> import matplotlib
->>> matplotlib.use("Agg")
 >>> import perimctl as pc
 >>> import perimctl.figures as pf
 >>> res = pc.SimulationResult.empty_example()
@@ -170,8 +168,6 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl as pc
     >>> import perimctl.figures as pf
     >>> fig = pf.plot_trajectories(pc.SimulationResult.empty_example(), n_panels=2)
@@ -229,21 +225,7 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
                         fontsize=8,
                         color=col,
                     )
-        for sw in getattr(res, "swaps", ()):
-            if sw.t > res.time[k] + 1e-9 or sw.robot not in res.robot_names:
-                continue
-            r = res.robot_names.index(sw.robot)
-            ks = int(np.clip(np.searchsorted(res.time, sw.t - 1e-9), 0, len(res.time) - 1))
-            x, y = res.poses[ks, r, :2]
-            ax.plot(x, y, "D", ms=6, mfc="none", mec=res.robot_colours[r], mew=1.5)
-            ax.annotate(
-                f"swap {sw.t:.0f} s",
-                (x, y),
-                textcoords="offset points",
-                xytext=(4, -10),
-                fontsize=7,
-                color=res.robot_colours[r],
-            )
+        res.mark_swaps(ax, until=res.time[k])
         ax.set_title(f"({letters[i]}) t = {res.time[k]:.1f} s", fontsize=10)
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
         ax.set_ylim(lo[1] - pad, hi[1] + pad)
@@ -279,8 +261,6 @@ def plot_actuators(res):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl as pc
     >>> import perimctl.figures as pf
     >>> fig = pf.plot_actuators(pc.SimulationResult.empty_example())
@@ -342,8 +322,6 @@ def plot_tracking_errors(res, *, clip: float = 2.0):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl as pc
     >>> import perimctl.figures as pf
     >>> fig = pf.plot_tracking_errors(pc.SimulationResult.empty_example())

@@ -254,8 +254,6 @@ def plot_interpolation(
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl.figures as pf
     >>> fig = pf.plot_interpolation(pf.INTERPOLATION_SCENES[:1], reduced=True)
     >>> fig.axes[0].get_title()
@@ -314,8 +312,6 @@ def plot_degrees(
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl.figures as pf
     >>> fig = pf.plot_degrees(degrees=(1, 3))
     >>> len(fig.axes)

@@ -84,8 +84,6 @@ def plot_coverage(series: Mapping[str, CoverageSeries]):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import perimctl as pc
     >>> import perimctl.figures as pf
     >>> cs = pf.coverage_series(pc.SimulationResult.empty_example())

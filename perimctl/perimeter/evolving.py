@@ -568,8 +568,6 @@ class PerimeterSet:
 
         Examples
         --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
         >>> import perimctl as pc
         >>> s = pc.PerimeterSet([pc.Perimeter(pc.circle(n=30), name="A", degree=3)],
         ...                     merge_distance=0.1, split_delta=0.5, fov_area=0.1)

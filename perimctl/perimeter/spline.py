@@ -810,8 +810,6 @@ class Perimeter:
 
         Examples
         --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
         >>> import perimctl as pc
         >>> ax = pc.Perimeter(pc.star(n=20), degree=3).plot()
         """

@@ -451,6 +451,38 @@ class SimulationResult:
 
     # ------------------------------------------------------------------ plot
 
+    def mark_swaps(self, ax, *, until: float | None = None) -> None:
+        """Mark the exit-point swaps up to time ``until`` (all by default) on ``ax``.
+
+        Each swap is an open diamond, in the robot's colour, where the robot left
+        its perimeter, labelled with the time. Used by :meth:`plot` and by the
+        Chapter 4 trajectory figures.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> import perimctl as pc
+        >>> fig, ax = plt.subplots()
+        >>> pc.SimulationResult.empty_example().mark_swaps(ax)
+        >>> plt.close(fig)
+        """
+        for sw in self.swaps:
+            if (until is not None and sw.t > until + 1e-9) or sw.robot not in self.robot_names:
+                continue
+            k = int(np.clip(np.searchsorted(self.time, sw.t - 1e-9), 0, len(self.time) - 1))
+            r = self.robot_names.index(sw.robot)
+            x, y = self.poses[k, r, :2]
+            col = self.robot_colours[r]
+            ax.plot(x, y, "D", ms=6, mfc="none", mec=col, mew=1.5)
+            ax.annotate(
+                f"swap {sw.t:.1f} s",
+                (x, y),
+                textcoords="offset points",
+                xytext=(4, -10),
+                fontsize=7,
+                color=col,
+            )
+
     def plot(self, ax=None, *, n_instants: int = 3):
         """Trajectory overview: perimeters at a few instants, dashed robot paths,
         robots as triangles at their final pose, merges/splits (stars) and
@@ -510,19 +542,7 @@ class SimulationResult:
                         xytext=(6, 6),
                         fontsize=8,
                     )
-        for sw in self.swaps:
-            k = int(np.clip(np.searchsorted(self.time, sw.t), 0, len(self.time) - 1))
-            r = self.robot_names.index(sw.robot)
-            x, y = self.poses[k, r, :2]
-            ax.plot(x, y, marker="D", ms=6, mfc="none", color=self.robot_colours[r], ls="none")
-            ax.annotate(
-                f"swap {sw.t:.1f} s",
-                (x, y),
-                textcoords="offset points",
-                xytext=(6, -10),
-                fontsize=7,
-                color=self.robot_colours[r],
-            )
+        self.mark_swaps(ax)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
