@@ -133,20 +133,6 @@ def _snapshot_at(res, t: float):
     return snaps[-1]
 
 
-def _draw_snapshot(ax, snap, *, colour: str, alpha: float, lw: float, label: str | None) -> None:
-    for j, pid in enumerate(snap.calculated):
-        c = np.asarray(snap.calculated[pid])
-        closed = np.vstack([c, c[:1]])
-        ax.plot(
-            closed[:, 0],
-            closed[:, 1],
-            color=colour,
-            lw=lw,
-            alpha=alpha,
-            label=label if j == 0 else None,
-        )
-
-
 def _triangle(ax, pose, colour: str, *, ms: float = 10.0) -> None:
     x, y, th = pose
     ax.plot(x, y, marker=(3, 0, math.degrees(th) - 90.0), ms=ms, color=colour, ls="none")
@@ -195,11 +181,11 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
         for tp in (0.0, *ts[:i]):
             old = _snapshot_at(res, tp)
             if old is not None:
-                _draw_snapshot(ax, old, colour="0.6", alpha=0.6, lw=0.8, label=None)
+                old.plot(ax, color="0.6", alpha=0.6, lw=0.8)
         snap = _snapshot_at(res, float(res.time[k]))
         if snap is not None:
             lab = f"perimeters at t = {snap.t:.1f} s"
-            _draw_snapshot(ax, snap, colour="tab:blue", alpha=1.0, lw=1.4, label=lab)
+            snap.plot(ax, color="tab:blue", alpha=1.0, lw=1.4, label=lab)
         for r in range(res.n_robots):
             col = res.robot_colours[r]
             p = res.poses[: k + 1, r]

@@ -122,6 +122,28 @@ class PerimeterSnapshot:
         """Perimeter ids present at this instant."""
         return tuple(self.samples)
 
+    def plot(self, ax, *, label: str | None = None, **style) -> None:
+        """Draw every perimeter of the snapshot as a closed curve on ``ax``.
+
+        ``style`` goes to ``ax.plot`` (colour, lw, alpha, ...); ``label`` is given
+        to the first curve only, so a legend shows one entry per snapshot.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> import perimctl as pc
+        >>> snap = pc.SimulationResult.empty_example().snapshots[0]
+        >>> fig, ax = plt.subplots()
+        >>> snap.plot(ax, color="0.3", label="t = 0")
+        >>> len(ax.lines), ax.lines[0].get_label()
+        (1, 't = 0')
+        >>> plt.close(fig)
+        """
+        for j, pid in enumerate(self.calculated):
+            c = np.asarray(self.calculated[pid])
+            closed = np.vstack([c, c[:1]])
+            ax.plot(closed[:, 0], closed[:, 1], label=label if j == 0 else None, **style)
+
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (temp file in the same dir, then replace)."""
@@ -509,17 +531,9 @@ class SimulationResult:
             for n, i in enumerate(pick):
                 snap = snaps[i]
                 alpha = 0.25 + 0.75 * (n + 1) / len(pick)
-                for j, pid in enumerate(snap.calculated):
-                    c = np.asarray(snap.calculated[pid])
-                    closed = np.vstack([c, c[:1]])
-                    ax.plot(
-                        closed[:, 0],
-                        closed[:, 1],
-                        color="0.3",
-                        lw=1.0,
-                        alpha=alpha,
-                        label=f"perimeters at t = {snap.t:.0f} s" if j == 0 else None,
-                    )
+                snap.plot(
+                    ax, color="0.3", lw=1.0, alpha=alpha, label=f"perimeters at t = {snap.t:.0f} s"
+                )
         for r in range(self.n_robots):
             col = self.robot_colours[r]
             p = self.poses[:, r]
