@@ -13,7 +13,7 @@ equation.
 Examples
 --------
 >>> from perimctl._jit import njit
->>> @njit
+>>> @njit(cache=False)           # (a doctest has no file to cache into)
 ... def twice(x):
 ...     return 2.0 * x
 >>> twice(1.5)
