@@ -1,0 +1,152 @@
+"""Benchmark of the perimeter side of a simulation step (issue 5 speed targets).
+
+Two scenes, built like :class:`perimctl.World` builds its perimeter set (the scenario's
+``initial_perimeters`` and ``build_motion`` of each perimeter's motion spec):
+
+* ``dynamic_demo``: 3 moving perimeters (rough circle n=60 random walk, circle n=40 noise,
+  ellipse n=48 radial; degree 20, 1000 calculated samples);
+* ``grid192``: the 192 perimeters of ``grid_scenario(256)`` of ``bench_simulation.py``.
+
+Numbers (milliseconds; the process is warm, the set is advanced ``--warmup`` updates
+before timing; the median over ``--updates`` timed updates counts):
+
+* ``step_ms``: one :meth:`PerimeterSet.step` of the update interval (0.25 s);
+* ``batch_ms``: :meth:`SplineTables.batch` of the set's perimeters after that update
+  (the World's rebuild of the evaluation table of the changed curves; the unchanged ones
+  are cached);
+* ``update_ms``: the two together (targets: 0.25 ms for ``dynamic_demo``, 8 ms for
+  ``grid192``);
+* ``init_ms``: constructing the :class:`PerimeterSet` from the fitted initial perimeters
+  (validation; target 30 ms for ``grid192``), best of 3;
+* ``copy_ms``: :meth:`PerimeterSet.copy` of the initial set (what ``World.run`` may use
+  instead of re-validating), best of 3, when the method exists.
+
+OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
+before numpy is imported, as in ``bench_simulation.py``.
+
+Usage::
+
+    .venv/bin/python analysis/bench_perimeter_set.py [--json] [--updates N] [--warmup N]
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import importlib.util
+import json
+import math
+import pathlib
+import statistics
+import time
+
+import perimctl as pc
+from perimctl.perimeter.fasteval import SplineTables
+from perimctl.sim.scenario import build_motion
+
+
+def _grid_scenario():
+    """``grid_scenario`` of the sibling ``bench_simulation.py`` (loaded by file path)."""
+    path = pathlib.Path(__file__).with_name("bench_simulation.py")
+    spec = importlib.util.spec_from_file_location("_bench_simulation", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.grid_scenario
+
+
+def _make_set(sc: pc.Scenario) -> pc.PerimeterSet:
+    motions = {}
+    for p in sc.perimeters:
+        m = build_motion(p.motion, source=sc.source, key="motion")
+        if m is not None:
+            motions[p.name] = m
+    return pc.PerimeterSet(
+        sc.initial_perimeters,
+        motions=motions,
+        merge_distance=sc.perimeter.merge_distance,
+        split_delta=sc.perimeter.split_delta,
+        fov_area=sc.perimeter.fov_area,
+        seed=sc.simulation.seed,
+    )
+
+
+def _best(fn, repeats: int = 3) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def measure(sc: pc.Scenario, *, updates: int, warmup: int) -> dict:
+    """The numbers of the module docstring for one scenario."""
+    sc.initial_perimeters  # noqa: B018  (fitting is not timed)
+    init = _best(lambda: _make_set(sc))
+    pset = _make_set(sc)
+    copy = _best(pset.copy) if hasattr(pset, "copy") else None
+    dt = sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt
+    tables = SplineTables()
+    tables.batch(list(pset.perimeters.values()))
+    steps, batches = [], []
+    for k in range(warmup + updates):
+        t0 = time.perf_counter()
+        pset.step(dt)
+        t1 = time.perf_counter()
+        pers = list(pset.perimeters.values())
+        tables.batch(pers)
+        t2 = time.perf_counter()
+        tables.prune(pers)
+        if k >= warmup:
+            steps.append(t1 - t0)
+            batches.append(t2 - t1)
+    tot = [a + b for a, b in zip(steps, batches, strict=True)]
+    return {
+        "scene": sc.name,
+        "perimeters": len(sc.perimeters),
+        "step_ms": 1e3 * statistics.median(steps),
+        "batch_ms": 1e3 * statistics.median(batches),
+        "update_ms": 1e3 * statistics.median(tot),
+        "init_ms": 1e3 * init,
+        "copy_ms": None if copy is None else 1e3 * copy,
+        "events": len(pset.events),
+        "stats": pset.motion_stats.__dict__,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
+    ap.add_argument("--updates", type=int, default=40, help="timed updates (default 40)")
+    ap.add_argument("--warmup", type=int, default=5, help="untimed updates first (default 5)")
+    args = ap.parse_args(argv)
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    scenes = [
+        pc.load_scenario("dynamic_demo"),
+        _grid_scenario()(256, duration=10.0).with_overrides(),
+    ]
+    print(
+        f"{'scene':>14} {'perims':>6} {'step ms':>8} {'batch ms':>8} {'update ms':>9} "
+        f"{'init ms':>8} {'copy ms':>8}"
+    )
+    rows = []
+    for sc in scenes:
+        r = measure(sc, updates=args.updates, warmup=args.warmup)
+        rows.append(r)
+        cp = math.nan if r["copy_ms"] is None else r["copy_ms"]
+        print(
+            f"{r['scene']:>14} {r['perimeters']:6d} {r['step_ms']:8.3f} {r['batch_ms']:8.3f} "
+            f"{r['update_ms']:9.3f} {r['init_ms']:8.2f} {cp:8.3f}",
+            flush=True,
+        )
+    if args.json:
+        keys = ("scene", "perimeters", "step_ms", "batch_ms", "update_ms", "init_ms", "copy_ms")
+        print(json.dumps({"scenes": [{k: r[k] for k in keys} for r in rows]}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
