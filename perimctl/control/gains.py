@@ -1,9 +1,12 @@
 """Runtime gain schedule, tracking error and control law (thesis Sec. 3.3.4).
 
-This is the fast, pure-numpy side of the tracking controller: the simulator
-evaluates it for every robot at every step. Each formula here is the closed
-form of a CasADi derivation in :mod:`perimctl.control.symbolic`; the tests
-check the two against each other on a grid to 1e-12.
+This is the fast side of the tracking controller: the simulator evaluates it for
+every robot at every step. Each formula here is the closed form of a CasADi
+derivation in :mod:`perimctl.control.symbolic`; the tests check the two against
+each other on a grid to 1e-12. Each formula is written once, as a compiled scalar
+kernel (``_error_core``, ``_k2_core``, ``_law_core``): the public, broadcasting
+functions below loop over it, and the simulator's per-step navigation kernel
+(:mod:`perimctl.navigation.tracker`) calls it directly.
 
 Conventions (all verified by derivation, see :mod:`perimctl.control.errata`):
 
@@ -31,11 +34,13 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import njit
 from ..errors import InputError
 
 __all__ = [
@@ -47,6 +52,71 @@ __all__ = [
 ]
 
 _FORMS = ("corrected", "thesis")
+
+
+# ----------------------------------------------------------------- compiled scalar kernels
+
+
+@njit
+def _error_core(x, y, th, xd, yd, thd):  # pragma: no cover - compiled
+    """Eq. 3.10 for one robot: ``(e_x, e_y, e_theta)``, ``e_theta`` in ``(-pi, pi]``."""
+    dx, dy = xd - x, yd - y
+    c, s = math.cos(th), math.sin(th)
+    # pi - mod(pi - a, 2 pi), with numpy's floor-mod semantics (Python's % on floats)
+    eth = math.pi - (math.pi - (thd - th)) % (2.0 * math.pi)
+    return c * dx + s * dy, -s * dx + c * dy, eth
+
+
+@njit
+def _k2_core(vd, wd, wn, vd_min, wd_clip, corrected):  # pragma: no cover - compiled
+    """Eq. 3.22 (corrected or as printed) for one operating point: ``(k2, floored, clipped)``."""
+    speed = abs(vd)
+    floored = speed < vd_min
+    speed = max(speed, vd_min)
+    lim = wd_clip * wn
+    clipped = abs(wd) > lim
+    wd_eff = min(max(wd, -lim), lim)
+    numer = wn * wn - wd_eff * wd_eff
+    if corrected and vd < 0.0:
+        return numer / -speed, floored, clipped
+    return numer / speed, floored, clipped
+
+
+@njit
+def _law_core(ex, ey, eth, vd, wd, k1, k2, k3, nonlinear):  # pragma: no cover - compiled
+    """Eq. 3.13 with the feedback of Eq. 3.15 (linear or De Luca) for one robot: ``(v, w)``."""
+    ky = k2
+    if nonlinear and eth != 0.0:
+        ky = k2 * (math.sin(eth) / eth)
+    return vd * math.cos(eth) + k1 * ex, wd + ky * ey + k3 * eth
+
+
+@njit
+def _errors_many(p, r, out):  # pragma: no cover - compiled
+    for i in range(p.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = _error_core(
+            p[i, 0], p[i, 1], p[i, 2], r[i, 0], r[i, 1], r[i, 2]
+        )
+
+
+@njit
+def _k2_many(vd, wd, wn, vd_min, wd_clip, corrected, k2, floored, clipped):  # pragma: no cover
+    for i in range(vd.size):
+        k2[i], floored[i], clipped[i] = _k2_core(vd[i], wd[i], wn, vd_min, wd_clip, corrected)
+
+
+@njit
+def _law_many(e, vd, wd, k1, k2, k3, nonlinear, v, w):  # pragma: no cover - compiled
+    for i in range(vd.size):
+        v[i], w[i] = _law_core(
+            e[i, 0], e[i, 1], e[i, 2], vd[i], wd[i], k1[i], k2[i], k3[i], nonlinear
+        )
+
+
+def _flat(*arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndarray]]:
+    """Broadcast float arrays together; return the shape and C-contiguous flat copies."""
+    b = np.broadcast_arrays(*arrays)
+    return b[0].shape, [np.ascontiguousarray(a, dtype=np.float64).reshape(-1) for a in b]
 
 
 class ControlDesignError(InputError):
@@ -240,25 +310,21 @@ class GainSchedule:
         ControlDesignError
             If ``vd`` or ``wd`` contain NaN or inf.
         """
-        vd_a, wd_a = np.broadcast_arrays(_finite("vd", vd), _finite("wd", wd))
-        speed = np.abs(vd_a)
-        floored = speed < self.vd_min
-        speed = np.maximum(speed, self.vd_min)
-        wd_lim = self.wd_clip * self.wn
-        clipped = np.abs(wd_a) > wd_lim
-        wd_eff = np.clip(wd_a, -wd_lim, wd_lim)
-        numer = self.wn**2 - wd_eff**2
-        if self.form == "corrected":
-            k2 = numer / np.where(vd_a < 0.0, -speed, speed)
-        else:
-            k2 = numer / speed
-        k13 = np.full(vd_a.shape, 2.0 * self.xi * self.wn)
+        shape, (vd_f, wd_f) = _flat(_finite("vd", vd), _finite("wd", wd))
+        k2 = np.empty(vd_f.size)
+        floored = np.empty(vd_f.size, dtype=np.bool_)
+        clipped = np.empty(vd_f.size, dtype=np.bool_)
+        _k2_many(
+            vd_f, wd_f, float(self.wn), float(self.vd_min), float(self.wd_clip),
+            self.form == "corrected", k2, floored, clipped,
+        )  # fmt: skip
+        k13 = np.full(shape, 2.0 * self.xi * self.wn)
         return Gains(
             k1=k13,
-            k2=np.asarray(k2, dtype=float),
+            k2=k2.reshape(shape),
             k3=k13.copy(),
-            vd_floored=np.asarray(floored),
-            wd_clipped=np.asarray(clipped),
+            vd_floored=floored.reshape(shape),
+            wd_clipped=clipped.reshape(shape),
         )
 
     def check_path(self, wd_max: float) -> None:
@@ -320,10 +386,12 @@ def tracking_error(pose: ArrayLike, reference: ArrayLike) -> np.ndarray:
         raise InputError("pose", f"last axis must have length 3, got shape {p.shape}")
     if r.shape[-1:] != (3,):
         raise InputError("reference", f"last axis must have length 3, got shape {r.shape}")
-    dx = r[..., 0] - p[..., 0]
-    dy = r[..., 1] - p[..., 1]
-    c, s = np.cos(p[..., 2]), np.sin(p[..., 2])
-    return np.stack([c * dx + s * dy, -s * dx + c * dy, _wrap_pi(r[..., 2] - p[..., 2])], -1)
+    p, r = np.broadcast_arrays(p, r)
+    shape = p.shape
+    p = np.ascontiguousarray(p).reshape(-1, 3)
+    out = np.empty(p.shape)
+    _errors_many(p, np.ascontiguousarray(r).reshape(-1, 3), out)
+    return out.reshape(shape)
 
 
 def control_law(
@@ -374,10 +442,14 @@ def control_law(
     e = np.asarray(error, dtype=float)
     if e.shape[-1:] != (3,):
         raise InputError("error", f"last axis must have length 3, got shape {e.shape}")
-    ex, ey, eth = e[..., 0], e[..., 1], e[..., 2]
-    vd_a = np.asarray(vd, dtype=float)
-    wd_a = np.asarray(wd, dtype=float)
-    ky = gains.k2 * np.sinc(eth / np.pi) if nonlinear else gains.k2
-    v = vd_a * np.cos(eth) + gains.k1 * ex
-    w = wd_a + ky * ey + gains.k3 * eth
-    return v, w
+    shape, flat = _flat(
+        e[..., 0], np.asarray(vd, dtype=float), np.asarray(wd, dtype=float),
+        gains.k1, gains.k2, gains.k3,
+    )  # fmt: skip
+    _, vd_f, wd_f, k1, k2, k3 = flat
+    e3 = np.ascontiguousarray(np.broadcast_to(e, (*shape, 3)), dtype=np.float64).reshape(-1, 3)
+    v, w = np.empty(vd_f.size), np.empty(vd_f.size)
+    _law_many(e3, vd_f, wd_f, k1, k2, k3, bool(nonlinear), v, w)
+    if not shape:
+        return v[0], w[0]
+    return v.reshape(shape), w.reshape(shape)

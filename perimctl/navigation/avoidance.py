@@ -55,8 +55,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from .._jit import njit
 from ..errors import InputError
-from .robot import RobotParams, _saturate
+from .robot import RobotParams, _saturate_core
 
 __all__ = [
     "AvoidanceConfig",
@@ -199,7 +200,7 @@ class AvoidanceResult:
     resultant: NDArray[np.float64]
     slowed: NDArray[np.bool_]
     limited: NDArray[np.bool_]
-    pairs: NDArray[np.intp] = field(repr=False)
+    pairs: NDArray[np.int64] = field(repr=False)
     pair_distance: NDArray[np.float64] = field(repr=False)
     violated: bool = False
 
@@ -232,26 +233,192 @@ def min_interrobot_distance(positions: ArrayLike) -> float:
     return float(dist[:, 1].min())
 
 
-def _neighbour_pairs(xy: NDArray, radius: float, *, brute_max: int = 48) -> NDArray[np.intp]:
-    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2).
+@njit
+def _pairs_brute(xy, radius):  # pragma: no cover - compiled
+    """All pairs ``i < j`` (row-major order) at most ``radius`` apart."""
+    n = xy.shape[0]
+    out = np.empty((n * (n - 1) // 2, 2), dtype=np.int64)
+    r2 = radius * radius
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx, dy = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
+            if dx * dx + dy * dy <= r2:
+                out[m, 0], out[m, 1] = i, j
+                m += 1
+    return out[:m]
+
+
+def _neighbour_pairs(xy: NDArray, radius: float, *, brute_max: int = 48) -> NDArray[np.int64]:
+    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2), int64.
 
     :meth:`scipy.spatial.cKDTree.query_pairs` (O(R log R + P)) for large teams; for at most
     ``brute_max`` robots all ``R (R - 1) / 2`` distances are cheaper than building a tree.
     """
     n = xy.shape[0]
     if n < 2:
-        return np.empty((0, 2), dtype=np.intp)
+        return np.empty((0, 2), dtype=np.int64)
     if n > brute_max:
         pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
-        return pairs.astype(np.intp).reshape(-1, 2)
-    i, j = np.triu_indices(n, 1)
-    dx, dy = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
-    near = dx * dx + dy * dy <= radius * radius
-    return np.column_stack((i[near], j[near]))
+        return np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
+    return _pairs_brute(np.ascontiguousarray(xy, dtype=np.float64), float(radius))
 
 
-def _scatter_add(index: NDArray[np.intp], values: NDArray[np.float64], n: int) -> NDArray:
-    return np.bincount(index, weights=values, minlength=n)
+def _pair_radius(robot: RobotParams, config: AvoidanceConfig, dt: float) -> float:
+    """Neighbour radius: repulsion range, or what two robots can close in one step."""
+    reach = robot.min_separation + config.margin + 2.0 * robot.v_max * dt
+    return max(config.distance, reach) * (1.0 + 1e-9)
+
+
+def _core_params(robot: RobotParams, config: AvoidanceConfig) -> tuple:
+    """The scalar arguments of :func:`_avoid_core` (after the positional arrays and ``dt``)."""
+    return (
+        float(robot.v_max),
+        float(robot.w_max),
+        robot.saturation == "scale",
+        robot.min_separation + config.margin,
+        config.distance,
+        config.repel_speed,
+        config.turn_gain,
+        config.keep_right,
+        config.attraction_gain,
+        config.slow_speed,
+        config.yield_rule == "larger",
+        config.resultant == "vector",
+        bool(config.closing_only),
+        bool(config.priority),
+        bool(config.safety),
+    )
+
+
+@njit
+def _avoid_core(
+    p, v, w, goals, still, pairs, dt,
+    v_max, w_max, scale, d_safe, distance, repel_speed, turn_gain, keep_right,
+    attraction_gain, slow_speed, yield_larger, vector, closing_only, priority, safety,
+    out_v, out_w, repulsion, resultant, slowed, limited, dist,
+):  # pragma: no cover - compiled  # fmt: skip
+    """The three layers of :func:`avoid_collisions` on validated arrays; returns ``violated``.
+
+    ``goals`` rows with a NaN mean "no goal"; ``pairs`` come from :func:`_neighbour_pairs`
+    with :func:`_pair_radius`. Outputs are written into the ``out_*`` and result arrays.
+    """
+    n = p.shape[0]
+    n_pairs = pairs.shape[0]
+    to_goal = np.zeros((n, 2))
+    for k in range(n):
+        vk, wk = (0.0, 0.0) if still[k] else (v[k], w[k])
+        out_v[k], out_w[k] = _saturate_core(vk, wk, v_max, w_max, scale)
+        gx, gy = goals[k, 0], goals[k, 1]
+        if math.isfinite(gx) and math.isfinite(gy):
+            to_goal[k, 0], to_goal[k, 1] = gx - p[k, 0], gy - p[k, 1]
+        repulsion[k, 0] = repulsion[k, 1] = 0.0
+        slowed[k] = limited[k] = False
+    if n_pairs == 0:  # nobody near anybody: nothing to do
+        gain = attraction_gain if vector else 1.0
+        for k in range(n):
+            resultant[k] = gain * math.hypot(to_goal[k, 0], to_goal[k, 1])
+        return False
+    hx, hy = np.cos(p[:, 2]), np.sin(p[:, 2])
+    normal = np.empty((n_pairs, 2))
+    close = np.empty(n_pairs, dtype=np.bool_)
+    closing = np.empty(n_pairs, dtype=np.bool_)
+    takeover = np.zeros(n)
+    violated = False
+    inv_far = 1.0 / distance
+    cb, sb = math.cos(keep_right), math.sin(keep_right)
+
+    # --- 1. potential-field repulsion (Sec. 3.3.3) -------------------------------------
+    for q in range(n_pairs):
+        i, j = pairs[q, 0], pairs[q, 1]
+        dx, dy = p[i, 0] - p[j, 0], p[i, 1] - p[j, 1]
+        d = math.hypot(dx, dy)
+        dist[q] = d
+        if d > 0.0:
+            nx, ny = dx / d, dy / d
+        else:  # arbitrary but deterministic; reported as violated
+            nx, ny = 1.0, 0.0
+        normal[q, 0], normal[q, 1] = nx, ny
+        violated |= d < d_safe - 1e-9  # 1 nm: rounding at the clearance
+        close[q] = d < distance
+        # nominal relative velocity
+        rvx = out_v[i] * hx[i] - out_v[j] * hx[j]
+        rvy = out_v[i] * hy[i] - out_v[j] * hy[j]
+        closing[q] = dx * rvx + dy * rvy < 0.0
+        level = min(max((1.0 / max(d, d_safe) - inv_far) / (1.0 / d_safe - inv_far), 0.0), 1.0)
+        mag = repel_speed * level if close[q] else 0.0
+        px, py = (cb * nx - sb * ny) * mag, (sb * nx + cb * ny) * mag
+        repulsion[i, 0] += px
+        repulsion[i, 1] += py
+        repulsion[j, 0] -= px
+        repulsion[j, 1] -= py
+        if priority and close[q] and closing[q]:
+            takeover[i] = max(takeover[i], level)
+            takeover[j] = max(takeover[j], level)
+    for k in range(n):
+        along = repulsion[k, 0] * hx[k] + repulsion[k, 1] * hy[k]
+        lateral = hx[k] * repulsion[k, 1] - hy[k] * repulsion[k, 0]
+        vk, wk = _saturate_core(
+            out_v[k] + along, (1.0 - takeover[k]) * out_w[k] + turn_gain * lateral,
+            v_max, w_max, scale,
+        )  # fmt: skip
+        out_v[k], out_w[k] = (0.0, 0.0) if still[k] else (vk, wk)
+
+    # --- 2. Algorithm 6's slowing rule ----------------------------------------------------
+    for k in range(n):
+        if vector:
+            resultant[k] = math.hypot(
+                attraction_gain * to_goal[k, 0] + repulsion[k, 0],
+                attraction_gain * to_goal[k, 1] + repulsion[k, 1],
+            )
+        else:  # Algorithm 6 lines 2-6 as printed: distances added as scalars
+            resultant[k] = math.hypot(to_goal[k, 0], to_goal[k, 1])
+    for q in range(n_pairs):
+        if not close[q] or (closing_only and not closing[q]):
+            continue
+        i, j = pairs[q, 0], pairs[q, 1]
+        r_i, r_j = resultant[i], resultant[j]
+        if not vector:
+            r_i, r_j = r_i + dist[q], r_j + dist[q]
+        # printed: if r_i < r_j then slow j else slow i  (ties slow i)
+        slow_j = r_i < r_j if yield_larger else r_j < r_i
+        slowed[j if slow_j else i] = True
+    for k in range(n):
+        slowed[k] &= not still[k]
+        if slowed[k]:
+            out_v[k] = min(max(out_v[k], -slow_speed), slow_speed)
+
+    # --- 3. safety layer (proof: avoid_collisions, Notes) ---------------------------------
+    if not safety:
+        return violated
+    cx, cy = np.empty(n), np.empty(n)
+    for k in range(n):
+        half = 0.5 * out_w[k] * dt
+        chord = dt * (math.sin(half) / half if half != 0.0 else 1.0)
+        cx[k], cy[k] = chord * math.cos(p[k, 2] + half), chord * math.sin(p[k, 2] + half)
+    hi = np.full(n, np.inf)
+    lo = np.full(n, -np.inf)
+    for q in range(n_pairs):
+        i, j = pairs[q, 0], pairs[q, 1]
+        gap = max(dist[q] - d_safe, 0.0)
+        a_i = normal[q, 0] * cx[i] + normal[q, 1] * cy[i]
+        a_j = -(normal[q, 0] * cx[j] + normal[q, 1] * cy[j])
+        # split the gap in proportion to each robot's intended approach (any split works)
+        s_i = max(-out_v[i] * a_i, 0.0)
+        s_j = max(-out_v[j] * a_j, 0.0)
+        total = s_i + s_j
+        share = s_i / total if total > 0.0 else 0.5
+        # constraint v_k * a >= -b:  a < 0 -> v_k <= b/(-a);  a > 0 -> v_k >= -b/a
+        for k, a, b in ((i, a_i, gap * share), (j, a_j, gap * (1.0 - share))):
+            if a < 0.0:
+                hi[k] = min(hi[k], b / -a)
+            elif a > 0.0:
+                lo[k] = max(lo[k], -b / a)
+    for k in range(n):
+        v_safe = min(max(out_v[k], lo[k]), hi[k]) + 0.0  # (+0.0 turns -0.0 into 0.0)
+        limited[k] = v_safe != out_v[k]
+        out_v[k] = v_safe
+    return violated
 
 
 def avoid_collisions(
@@ -364,7 +531,6 @@ def avoid_collisions(
         g = np.asarray(goals, dtype=float)
         if g.shape != (n_rob, 2):
             raise InputError("goals", f"must have shape ({n_rob}, 2), got {g.shape}")
-    has_goal = np.all(np.isfinite(g), axis=1)
     if parked is None:
         still = np.zeros(n_rob, dtype=bool)
     else:
@@ -372,109 +538,20 @@ def avoid_collisions(
         if still.shape != (n_rob,):
             raise InputError("parked", f"must have shape ({n_rob},), got {still.shape}")
 
-    xy = p[:, :2]
-    lim = (robot.v_max, robot.w_max, robot.saturation)
-    v, w = _saturate(np.where(still, 0.0, v), np.where(still, 0.0, w), *lim)
-
-    reach = d_safe + 2.0 * robot.v_max * dt
-    radius = max(config.distance, reach) * (1.0 + 1e-9)
-    pairs = _neighbour_pairs(xy, radius)
-    to_goal = np.where(has_goal[:, None], g - xy, 0.0)
-    if pairs.shape[0] == 0:  # nobody near anybody: nothing to do
-        gain = config.attraction_gain if config.resultant == "vector" else 1.0
-        return AvoidanceResult(
-            v=v,
-            w=w,
-            repulsion=np.zeros((n_rob, 2)),
-            resultant=gain * np.hypot(to_goal[:, 0], to_goal[:, 1]),
-            slowed=np.zeros(n_rob, dtype=bool),
-            limited=np.zeros(n_rob, dtype=bool),
-            pairs=pairs,
-            pair_distance=np.zeros(0),
-        )
-    theta = p[:, 2]
-    heading = np.column_stack((np.cos(theta), np.sin(theta)))
-    i, j = pairs[:, 0], pairs[:, 1]
-    diff = xy[i] - xy[j]
-    dist = np.hypot(diff[:, 0], diff[:, 1])
-    coincident = dist <= 0.0
-    normal = np.divide(diff, dist[:, None], out=np.zeros_like(diff), where=~coincident[:, None])
-    normal[coincident] = (1.0, 0.0)  # arbitrary but deterministic; reported as violated
-    violated = bool(np.any(dist < d_safe - 1e-9))  # 1 nm: rounding at the clearance
-
-    # --- 1. potential-field repulsion (Sec. 3.3.3) -------------------------------------
-    close = dist < config.distance
-    rel_vel = v[i, None] * heading[i] - v[j, None] * heading[j]  # nominal relative velocity
-    closing = np.einsum("ij,ij->i", diff, rel_vel) < 0.0
-    inv_d = 1.0 / np.maximum(dist, d_safe)
-    inv_far = 1.0 / config.distance
-    level = np.clip((inv_d - inv_far) / (1.0 / d_safe - inv_far), 0.0, 1.0)
-    mag = np.where(close, config.repel_speed * level, 0.0)
-    cb, sb = math.cos(config.keep_right), math.sin(config.keep_right)
-    push = (
-        np.column_stack(
-            (cb * normal[:, 0] - sb * normal[:, 1], sb * normal[:, 0] + cb * normal[:, 1])
-        )
-        * mag[:, None]
-    )
-    repulsion = np.column_stack(
-        [_scatter_add(i, push[:, k], n_rob) - _scatter_add(j, push[:, k], n_rob) for k in (0, 1)]
-    )
-    along = np.einsum("ij,ij->i", repulsion, heading)
-    lateral = heading[:, 0] * repulsion[:, 1] - heading[:, 1] * repulsion[:, 0]
-    # top-down priority (Sec. 3.3.2): the closer the nearest neighbour, the less the nominal
-    # steering counts, so that near the clearance the avoidance turn is not fought back
-    takeover = np.zeros(n_rob)
-    if config.priority:
-        lvl = np.where(close & closing, level, 0.0)
-        np.maximum.at(takeover, i, lvl)
-        np.maximum.at(takeover, j, lvl)
-    v, w = _saturate(v + along, (1.0 - takeover) * w + config.turn_gain * lateral, *lim)
-    v = np.where(still, 0.0, v)
-    w = np.where(still, 0.0, w)
-
-    # --- 2. Algorithm 6's slowing rule ----------------------------------------------------
-    if config.resultant == "vector":
-        resultant = np.hypot(*(config.attraction_gain * to_goal + repulsion).T)
-        r_i, r_j = resultant[i], resultant[j]
-    else:  # Algorithm 6 lines 2-6 as printed: distances added as scalars
-        resultant = np.hypot(to_goal[:, 0], to_goal[:, 1])
-        r_i, r_j = resultant[i] + dist, resultant[j] + dist
-    rule = close & closing if config.closing_only else close
-    # printed: if r_i < r_j then slow j else slow i  (ties slow i)
-    slow_j = r_i < r_j if config.yield_rule == "larger" else r_j < r_i
-    loser = np.where(slow_j, j, i)[rule]
-    slowed = np.zeros(n_rob, dtype=bool)
-    slowed[loser] = True
-    slowed &= ~still
-    v = np.where(slowed, np.clip(v, -config.slow_speed, config.slow_speed), v)
-
-    # --- 3. safety layer --------------------------------------------------------------------
-    limited = np.zeros(n_rob, dtype=bool)
-    if config.safety and pairs.shape[0]:
-        half = 0.5 * w * dt
-        chord = dt * np.sinc(half / np.pi)
-        c = np.column_stack((np.cos(theta + half), np.sin(theta + half))) * chord[:, None]
-        gap = np.maximum(dist - d_safe, 0.0)
-        a_i = np.einsum("ij,ij->i", normal, c[i])
-        a_j = -np.einsum("ij,ij->i", normal, c[j])
-        # split the gap in proportion to each robot's intended approach (any split works)
-        s_i = np.maximum(-v[i] * a_i, 0.0)
-        s_j = np.maximum(-v[j] * a_j, 0.0)
-        total = s_i + s_j
-        share = np.divide(s_i, total, out=np.full_like(total, 0.5), where=total > 0.0)
-        who = np.concatenate((i, j))
-        a = np.concatenate((a_i, a_j))
-        b = np.concatenate((gap * share, gap * (1.0 - share)))
-        # constraint v_k * a >= -b:  a < 0 -> v_k <= b/(-a);  a > 0 -> v_k >= -b/a
-        hi = np.full(n_rob, np.inf)
-        lo = np.full(n_rob, -np.inf)
-        neg, pos = a < 0.0, a > 0.0
-        np.minimum.at(hi, who[neg], b[neg] / -a[neg])
-        np.maximum.at(lo, who[pos], -b[pos] / a[pos])
-        v_safe = np.clip(v, lo, hi) + 0.0  # (+0.0 turns -0.0 into 0.0)
-        limited = v_safe != v
-        v = v_safe
+    p = np.ascontiguousarray(p)
+    pairs = _neighbour_pairs(p[:, :2], _pair_radius(robot, config, dt))
+    out_v, out_w = np.empty(n_rob), np.empty(n_rob)
+    repulsion = np.empty((n_rob, 2))
+    resultant = np.empty(n_rob)
+    slowed = np.empty(n_rob, dtype=np.bool_)
+    limited = np.empty(n_rob, dtype=np.bool_)
+    dist = np.empty(pairs.shape[0])
+    violated = _avoid_core(
+        p, np.ascontiguousarray(v), np.ascontiguousarray(w), np.ascontiguousarray(g),
+        np.ascontiguousarray(still), pairs, dt, *_core_params(robot, config),
+        out_v, out_w, repulsion, resultant, slowed, limited, dist,
+    )  # fmt: skip
+    v, w = out_v, out_w
     return AvoidanceResult(
         v=v,
         w=w,
@@ -484,5 +561,5 @@ def avoid_collisions(
         limited=limited,
         pairs=pairs,
         pair_distance=dist,
-        violated=violated,
+        violated=bool(violated),
     )

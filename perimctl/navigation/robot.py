@@ -29,6 +29,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._jit import njit
 from ..errors import InputError
 
 __all__ = ["RobotParams", "saturate_commands", "unicycle_step", "wrap_angle"]
@@ -174,16 +175,51 @@ def saturate_commands(
     return _saturate(v, w, v_max, w_max, mode)
 
 
+@njit
+def _saturate_core(v, w, v_max, w_max, scale):  # pragma: no cover - compiled
+    """:func:`saturate_commands` for one robot (``scale``: the ``"scale"`` mode)."""
+    if scale:
+        # s = min(1, v_max/|v|, w_max/|w|), written without dividing by zero.
+        s = 1.0 / max(max(abs(v) / v_max, abs(w) / w_max), 1.0)
+        v, w = v * s, w * s
+    # the final clip absorbs rounding of the scaling: the limits hold exactly
+    return min(max(v, -v_max), v_max), min(max(w, -w_max), w_max)
+
+
+@njit
+def _saturate_many(v, w, v_max, w_max, scale, out_v, out_w):  # pragma: no cover - compiled
+    for i in range(v.size):
+        out_v[i], out_w[i] = _saturate_core(v[i], w[i], v_max, w_max, scale)
+
+
 def _saturate(
     v: NDArray, w: NDArray, v_max: float, w_max: float, mode: str
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """:func:`saturate_commands` without input checks (hot path; finite float arrays)."""
-    if mode == "scale":
-        # s = min(1, v_max/|v|, w_max/|w|), written without dividing by zero.
-        s = 1.0 / np.maximum(np.maximum(np.abs(v) / v_max, np.abs(w) / w_max), 1.0)
-        v, w = v * s, w * s
-    # the final clip absorbs rounding of the scaling: the limits hold exactly
-    return np.minimum(np.maximum(v, -v_max), v_max), np.minimum(np.maximum(w, -w_max), w_max)
+    """:func:`saturate_commands` without input checks (finite float arrays, any shape)."""
+    v, w = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(w, dtype=float))
+    shape = v.shape
+    vf = np.ascontiguousarray(v).reshape(-1)
+    wf = np.ascontiguousarray(w).reshape(-1)
+    out_v, out_w = np.empty(vf.size), np.empty(vf.size)
+    _saturate_many(vf, wf, float(v_max), float(w_max), mode == "scale", out_v, out_w)
+    return out_v.reshape(shape), out_w.reshape(shape)
+
+
+@njit
+def _unicycle_core(poses, v, w, dt, out):  # pragma: no cover - compiled
+    """:func:`unicycle_step` on validated arrays; returns False if a new pose is not finite."""
+    ok = True
+    two_pi = 2.0 * math.pi
+    for i in range(poses.shape[0]):
+        half = 0.5 * w[i] * dt
+        sinc = math.sin(half) / half if half != 0.0 else 1.0
+        chord = v[i] * dt * sinc
+        mid = poses[i, 2] + half
+        out[i, 0] = poses[i, 0] + chord * math.cos(mid)
+        out[i, 1] = poses[i, 1] + chord * math.sin(mid)
+        out[i, 2] = (poses[i, 2] + w[i] * dt + math.pi) % two_pi - math.pi  # wrap_angle
+        ok &= math.isfinite(out[i, 0]) and math.isfinite(out[i, 1]) and math.isfinite(out[i, 2])
+    return ok
 
 
 def unicycle_step(poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: float) -> NDArray[np.float64]:
@@ -241,11 +277,8 @@ def unicycle_step(poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: float) -> ND
         )
     if not (np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError("poses/commands", "contain NaN or infinite values")
-    half = 0.5 * w * dt
-    chord = v * dt * np.sinc(half / np.pi)
-    mid = p[:, 2] + half
-    out = np.empty_like(p)
-    out[:, 0] = p[:, 0] + chord * np.cos(mid)
-    out[:, 1] = p[:, 1] + chord * np.sin(mid)
-    out[:, 2] = wrap_angle(p[:, 2] + w * dt)
+    out = np.empty(p.shape)
+    _unicycle_core(
+        np.ascontiguousarray(p), np.ascontiguousarray(v), np.ascontiguousarray(w), dt, out
+    )
     return out
