@@ -147,3 +147,16 @@ def test_more_candidates_than_blocks_falls_back_to_all_samples():
     got = batch._nearest_samples(np.zeros(2, dtype=int), q, 3, brute_max=0)
     d2 = ((per.calculated_samples[None] - q[:, None]) ** 2).sum(-1)
     np.testing.assert_array_equal(got, np.argsort(d2, axis=1)[:, :3])
+
+
+@pytest.mark.parametrize("degree", [1, 4, 20])
+def test_power_kernel_equals_the_batched_matrix_product(degree):
+    per = pc.Perimeter(pc.ellipse(a=2.0, b=1.0, n=45), degree=degree)
+    tables = SplineTables()
+    pieces = tables._pieces_of(per)
+    a = tables._power_of(per, pieces)
+    c = per.spline.c
+    win = c[np.arange(pieces.left.size)[:, None] + np.arange(degree + 1)]
+    np.testing.assert_allclose(a, pieces.matrix @ win, rtol=0, atol=1e-12 * np.abs(c).max())
+    batch = tables.batch([per])
+    assert batch._power.flags.c_contiguous and batch._power.dtype == np.float64

@@ -383,3 +383,33 @@ def test_fit_simple_adds_edge_samples_until_the_curve_is_simple():
     assert (simple.rounds, simple.added) == (0, 0)
     with pytest.raises(pc.PerimeterError, match=r"'B'.*self-intersects"):
         pc.fit_simple(ring, name="B", degree=20, max_rounds=0)
+
+
+# ------------------------------------------------------- compiled refit kernel
+@pytest.mark.parametrize(("n", "degree", "n_calc"), [(60, 20, 1000), (12, 3, 50), (5, 1, 7)])
+def test_refit_kernel_equals_the_dense_evaluation(n, degree, n_calc):
+    per = pc.Perimeter(pc.circle(n=n), degree=degree, n_calculated=n_calc)
+    rng = np.random.default_rng(n)
+    q = per.samples + rng.normal(scale=0.002, size=per.samples.shape)
+    new = per.refit(q)
+    b = new._basis
+    assert b is per._basis
+    coef = b._wrap(b.inverse @ q)
+    assert_allclose(new.spline.c, coef, rtol=0, atol=1e-12)
+    assert_allclose(new.calculated_samples, b.calc_map @ coef, rtol=0, atol=1e-12)
+    assert_allclose(new.calculated_samples, new.spline(b.calc_params), rtol=0, atol=1e-12)
+    assert not new.calculated_samples.flags.writeable
+
+
+def test_refit_kernel_refuses_drift_and_clockwise_rings():
+    per = pc.Perimeter(pc.circle(n=40), degree=5)
+    b = per._basis
+    assert b.refit(per.samples * 1.5, 0.05) is not None  # scaling keeps chord parameters
+    assert b.refit(per.samples[::-1].copy(), 0.05) is None  # clockwise
+    th = 2 * np.pi * np.arange(40) / 40
+    th[1:5] = th[5] - 0.01 * np.arange(4, 0, -1)  # samples 1-4 bunched up next to 5
+    warped = np.c_[np.cos(th), np.sin(th)]
+    assert b.refit(warped, 0.05) is None
+    assert b.refit(per.samples[:-1].copy(), 0.05) is None  # another sample count
+    fresh = per._refit_valid(warped)  # falls back to a fresh chord-length fit
+    assert fresh._basis is not b

@@ -50,10 +50,33 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import BSpline
 
+from .._jit import njit
 from ..errors import InputError
 from .spline import Perimeter
 
 __all__ = ["PerimeterBatch", "SplineTables"]
+
+
+@njit
+def _power_kernel(matrix_t, c, out):  # pragma: no cover
+    """``out[i] = matrix_t[i].T @ c[i : i + k + 1]`` for every interval ``i`` (compiled).
+
+    ``matrix_t (n_int, k + 1, k + 1)`` is :attr:`_Pieces.matrix` with its last two axes
+    swapped, ``c (n_coef, 2)`` the B-spline coefficients, ``out (n_int, k + 1, 2)`` the
+    power coefficients (each sum in the order of the coefficients).
+    """
+    kp1 = matrix_t.shape[1]
+    for i in range(matrix_t.shape[0]):
+        for q in range(kp1):
+            out[i, q, 0] = 0.0
+            out[i, q, 1] = 0.0
+        for j in range(kp1):
+            cx = c[i + j, 0]
+            cy = c[i + j, 1]
+            for q in range(kp1):
+                w = matrix_t[i, j, q]
+                out[i, q, 0] += w * cx
+                out[i, q, 1] += w * cy
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +95,7 @@ class _Pieces:
     mid: NDArray  # (n_int,)
     half: NDArray  # (n_int,)
     matrix: NDArray  # (n_int, k + 1, k + 1)
+    matrix_t: NDArray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernel
 
     @classmethod
     def build(cls, t: NDArray, k: int) -> _Pieces:
@@ -85,7 +109,7 @@ class _Pieces:
         m = np.empty((n_int, k + 1, k + 1))
         for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
             m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
-        return cls(t, k, left, mid, half, m)
+        return cls(t, k, left, mid, half, m, np.ascontiguousarray(m.transpose(0, 2, 1)))
 
 
 class SplineTables:
@@ -143,9 +167,9 @@ class SplineTables:
         hit = self._coef.get(id(per))
         if hit is not None and hit[0] is per:
             return hit[1]
-        c = np.asarray(per.spline.c, dtype=float)
-        win = c[np.arange(pieces.left.size)[:, None] + np.arange(pieces.degree + 1)]
-        a = pieces.matrix @ win  # win: (n_int, k + 1, 2) coefficients acting on each interval
+        c = np.ascontiguousarray(per.spline.c, dtype=float)
+        a = np.empty((pieces.left.size, pieces.degree + 1, 2))
+        _power_kernel(pieces.matrix_t, c, a)  # A[i] = M[i] @ c[i : i + k + 1]
         self._coef[id(per)] = (per, a)
         return a
 

@@ -52,6 +52,7 @@ from scipy.interpolate import BSpline
 from scipy.linalg import lu_factor, lu_solve
 from scipy.spatial import cKDTree
 
+from .._jit import njit
 from ..errors import InputError
 
 __all__ = ["ClosestPoint", "Perimeter", "PerimeterError", "SimpleFit", "fit_simple"]
@@ -114,6 +115,75 @@ def _chord_params(p: np.ndarray) -> np.ndarray:
     d = np.linalg.norm(np.diff(p, axis=0, append=p[:1]), axis=1)
     c = np.concatenate(([0.0], np.cumsum(d)))
     return c[:-1] / c[-1]
+
+
+@njit
+def _refit_kernel(p, params, max_drift, inverse_t, band_t, start, coef, calc):  # pragma: no cover
+    """One refit with a fixed parametrisation, if it may keep it (compiled).
+
+    Returns False, and writes nothing, when the signed area of the ring ``p`` (n, 2) is
+    not positive or its chord-length parameters (:func:`_chord_params`) differ from
+    ``params`` by more than ``max_drift``. Otherwise writes the wrapped coefficients
+    ``coef (n_coef, 2) = wrap(inverse @ p)`` (:meth:`_Basis.coefficients`; ``inverse_t``
+    is the transposed inverse) and the calculated samples ``calc (N, 2)``, row ``j``
+    being ``band_t[:, j] @ coef[start[j] : start[j] + k + 1]`` (the ``k + 1`` nonzeros
+    of row ``j`` of :attr:`_Basis.calc_map`), and returns True.
+    """
+    n = p.shape[0]
+    area = p[n - 1, 0] * p[0, 1] - p[n - 1, 1] * p[0, 0]
+    for i in range(n - 1):
+        area += p[i, 0] * p[i + 1, 1] - p[i, 1] * p[i + 1, 0]
+    if not area > 0.0:
+        return False
+    cum = np.empty(n)
+    c = 0.0
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        dx = p[j, 0] - p[i, 0]
+        dy = p[j, 1] - p[i, 1]
+        cum[i] = c
+        c += np.sqrt(dx * dx + dy * dy)
+    for i in range(n):
+        if not abs(cum[i] / c - params[i]) <= max_drift:
+            return False
+    # loops ordered so that every accumulation is independent of the previous one (no
+    # reduction chains: the sums keep their order, the rows run in parallel)
+    n_coef = coef.shape[0]
+    cx = np.zeros(n_coef)
+    cy = np.zeros(n_coef)
+    for j in range(n):
+        px = p[j, 0]
+        py = p[j, 1]
+        for i in range(n):
+            cx[i] += inverse_t[j, i] * px
+            cy[i] += inverse_t[j, i] * py
+    for i in range(n, n_coef):
+        cx[i] = cx[i - n]
+        cy[i] = cy[i - n]
+    for i in range(n_coef):
+        coef[i, 0] = cx[i]
+        coef[i, 1] = cy[i]
+    m = start.size
+    sx = np.zeros(m)
+    sy = np.zeros(m)
+    kp1 = band_t.shape[0]
+    r0 = 0
+    while r0 < m:  # runs of rows on the same span share their k + 1 coefficients
+        s0 = start[r0]
+        r1 = r0 + 1
+        while r1 < m and start[r1] == s0:
+            r1 += 1
+        for q in range(kp1):
+            ax = cx[s0 + q]
+            ay = cy[s0 + q]
+            for r in range(r0, r1):
+                sx[r] += band_t[q, r] * ax
+                sy[r] += band_t[q, r] * ay
+        r0 = r1
+    for r in range(m):
+        calc[r, 0] = sx[r]
+        calc[r, 1] = sy[r]
+    return True
 
 
 def validate_samples(samples: ArrayLike, *, name: str, degree: int) -> np.ndarray:
@@ -258,6 +328,50 @@ class _Basis:
         """(N, n_coef) evaluation matrix of the calculated samples."""
         dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree).toarray()
         return _readonly(dm)
+
+    @cached_property
+    def calc_band(self) -> tuple[np.ndarray, np.ndarray]:
+        """Banded :attr:`calc_map`, transposed: values ``(k + 1, N)``, first column ``(N,)``.
+
+        Row ``j`` of the evaluation matrix has its ``k + 1`` nonzeros in consecutive
+        columns (the basis functions acting on the span of ``u_j``).
+        """
+        dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree)
+        kp1 = self.degree + 1
+        cols = dm.indices.reshape(-1, kp1).astype(np.int64)
+        if not np.all(np.diff(cols, axis=1) == 1):  # pragma: no cover (scipy guarantees it)
+            raise AssertionError("design matrix rows are not banded")
+        band = dm.data.reshape(-1, kp1).T
+        start = np.ascontiguousarray(cols[:, 0])
+        start.setflags(write=False)
+        return _readonly(band), start
+
+    @cached_property
+    def inverse_t(self) -> np.ndarray:
+        """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
+        return _readonly(self.inverse.T)
+
+    def refit(self, p: np.ndarray, max_drift: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """Coefficients and calculated samples of a refit keeping this parametrisation.
+
+        ``None`` when it cannot be kept: the ring ``p`` is clockwise (or degenerate) or its
+        chord-length parameters drift by more than ``max_drift`` from :attr:`params`.
+        """
+        band, start = self.calc_band
+        coef = np.empty((self.n_coef, 2))
+        calc = np.empty((self.calc_params.size, 2))
+        if p.shape[0] != self.params.size or not _refit_kernel(
+            np.ascontiguousarray(p, dtype=float),
+            self.params,
+            float(max_drift),
+            self.inverse_t,
+            band,
+            start,
+            coef,
+            calc,
+        ):
+            return None
+        return coef, calc
 
     def _wrap(self, cb: np.ndarray) -> np.ndarray:
         return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
@@ -764,13 +878,21 @@ class Perimeter:
         Skips re-validating; falls back to :meth:`refit` when the fixed
         parametrisation cannot be kept.
         """
-        b = self._basis
-        if p.shape[0] == b.params.size and _signed_area(p) > 0:
-            if np.max(np.abs(_chord_params(p) - b.params)) <= max_param_drift:
-                new = object.__new__(Perimeter)
-                new._init(p, b, self._name, b.coefficients(p), refitted=True)
-                return new
+        new = self._refit_fixed(p, max_param_drift)
+        if new is not None:
+            return new
         return self.refit(p, max_param_drift=max_param_drift)
+
+    def _refit_fixed(self, p: np.ndarray, max_param_drift: float) -> Perimeter | None:
+        """The refit with this parametrisation (None if :meth:`_Basis.refit` refuses)."""
+        b = self._basis
+        out = b.refit(p, max_param_drift)
+        if out is None:
+            return None
+        new = object.__new__(Perimeter)
+        new._init(p, b, self._name, out[0], refitted=True)
+        new.__dict__["calculated_samples"] = _readonly(out[1])
+        return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
         """Fit moved samples, reusing this perimeter's parametrisation when possible.
@@ -796,11 +918,9 @@ class Perimeter:
         name, k = self._name, self.degree
         p = validate_samples(samples, name=name, degree=k)
         flipped = _signed_area(np.asarray(samples, dtype=float)) < 0
-        b = self._basis
-        if p.shape[0] == b.params.size and not flipped:
-            if np.max(np.abs(_chord_params(p) - b.params)) <= max_param_drift:
-                new = object.__new__(Perimeter)
-                new._init(p, b, name, b.coefficients(p), refitted=True)
+        if not flipped:
+            new = self._refit_fixed(p, max_param_drift)
+            if new is not None:
                 return new
         return Perimeter(p, name=name, degree=k, n_calculated=self.n_calculated)
 
