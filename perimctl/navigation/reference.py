@@ -41,6 +41,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._jit import njit
 from ..errors import InputError
 from ..perimeter import Perimeter
 
@@ -81,14 +82,45 @@ def _frame(perimeter: Perimeter, u: NDArray) -> tuple[NDArray, NDArray, NDArray]
     return spl(u), spl(u, 1), spl(u, 2)
 
 
-def _advance(u: NDArray, h: NDArray, d1: NDArray, d2: NDArray) -> NDArray:
-    """Second-order Taylor step of ``u(s)`` over arc lengths ``h``.
+@njit
+def _advance_core(u, h, ax, ay, bx, by):  # pragma: no cover - compiled
+    """Second-order Taylor step of ``u(s)`` over the arc length ``h`` (in ``[0, 1)``).
 
-    ``du/ds = 1/|P_u|`` and ``d2u/ds2 = -(P_u . P_uu)/|P_u|^4``, both from the frame at ``u``
-    (no further curve evaluation); local error O(h^3), like the midpoint rule.
+    ``du/ds = 1/|P_u|`` and ``d2u/ds2 = -(P_u . P_uu)/|P_u|^4``, both from the frame
+    ``P_u = (ax, ay)``, ``P_uu = (bx, by)`` at ``u`` (no further curve evaluation); local
+    error O(h^3), like the midpoint rule.
     """
-    g2 = np.einsum("ij,ij->i", d1, d1)
-    return np.mod(u + h / np.sqrt(g2) - 0.5 * h**2 * np.einsum("ij,ij->i", d1, d2) / g2**2, 1.0)
+    g2 = ax * ax + ay * ay
+    return (u + h / math.sqrt(g2) - 0.5 * h * h * (ax * bx + ay * by) / (g2 * g2)) % 1.0
+
+
+@njit
+def _governed_core(speed, lag, free, stop):  # pragma: no cover - compiled
+    """:func:`governed_speed` for one along-track lag."""
+    return speed * min(max((stop - lag) / (stop - free), 0.0), 1.0)
+
+
+@njit
+def _advance_many(u, h, d1, d2, out):  # pragma: no cover - compiled
+    for i in range(u.size):
+        out[i] = _advance_core(u[i], h[i], d1[i, 0], d1[i, 1], d2[i, 0], d2[i, 1])
+
+
+@njit
+def _governed_many(speed, lag, free, stop, out):  # pragma: no cover - compiled
+    for i in range(lag.size):
+        out[i] = _governed_core(speed, lag[i], free, stop)
+
+
+def _advance(u: NDArray, h: NDArray, d1: NDArray, d2: NDArray) -> NDArray:
+    """:func:`_advance_core` over arrays ``u``, ``h`` (R,) and frames ``d1``, ``d2`` (R, 2)."""
+    out = np.empty(u.shape)
+    _advance_many(
+        np.ascontiguousarray(u, dtype=np.float64), np.ascontiguousarray(h, dtype=np.float64),
+        np.ascontiguousarray(d1, dtype=np.float64), np.ascontiguousarray(d2, dtype=np.float64),
+        out,
+    )  # fmt: skip
+    return out
 
 
 def initial_reference_params(perimeter: Perimeter, positions: ArrayLike) -> NDArray[np.float64]:
@@ -301,4 +333,9 @@ def governed_speed(
     if not (0.0 <= free < stop):
         raise InputError("governor", f"needs 0 <= free < stop, got free={free}, stop={stop}")
     e = np.asarray(along_error, dtype=float)
-    return speed * np.clip((stop - e) / (stop - free), 0.0, 1.0)
+    out = np.empty(e.shape)
+    _governed_many(
+        float(speed), np.ascontiguousarray(e).reshape(-1), float(free), float(stop),
+        out.reshape(-1),
+    )  # fmt: skip
+    return out

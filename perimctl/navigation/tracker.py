@@ -42,13 +42,24 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..control import GainSchedule, control_law, tracking_error
+from .._jit import njit
+from ..control import GainSchedule
+from ..control.gains import _error_core, _k2_core, _law_core
 from ..errors import InputError
 from ..perimeter import Perimeter
+from ..perimeter._frames import _closest_at, _frame_at, _tables_of
 from ..perimeter.fasteval import PerimeterBatch, SplineTables
-from .avoidance import AvoidanceConfig, AvoidanceResult, avoid_collisions
-from .reference import _advance, governed_speed
-from .robot import RobotParams, wrap_angle
+from .avoidance import (
+    AvoidanceConfig,
+    AvoidanceResult,
+    _avoid_core,
+    _check_reach,
+    _core_params,
+    _neighbour_pairs,
+    _pair_radius,
+)
+from .reference import _advance_core, _governed_core
+from .robot import RobotParams, _saturate_core
 
 __all__ = ["NavigationPhase", "NavigationStep", "TrackerConfig", "navigation_step"]
 
@@ -190,6 +201,98 @@ class NavigationStep:
         return np.hypot(self.error[:, 0], self.error[:, 1])
 
 
+def _kernel_params(
+    schedule: GainSchedule, robot: RobotParams, config: TrackerConfig
+) -> tuple[tuple, tuple, tuple | None]:
+    """Scalar arguments of :func:`_navigation_core`: tracker, schedule and avoidance tuples."""
+    v_transit = (
+        robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
+    )
+    trk = (
+        config.speed, config.d_in, config.d_out, float(v_transit), config.heading_gain,
+        config.governor_free, config.governor_stop, bool(config.nonlinear),
+        float(robot.v_max), float(robot.w_max), robot.saturation == "scale",
+    )  # fmt: skip
+    sched = (
+        float(schedule.xi), float(schedule.wn), float(schedule.vd_min),
+        float(schedule.wd_clip), schedule.form == "corrected",
+    )  # fmt: skip
+    avo = None if config.avoidance is None else _core_params(robot, config.avoidance)
+    return trk, sched, avo
+
+
+@njit
+def _navigation_core(
+    p, u_in, ph_in, slot, tab, trk, sched, dt,
+    u, ph, reference, error, v, w, adjusted,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Phases, references, feed-forward and saturated nominal commands of a team.
+
+    The per-robot body of :func:`navigation_step` (steps 1, 2 and 4 of the module
+    docstring) on validated arrays; ``tab`` is the kernel tuple of the batch
+    (:mod:`perimctl.perimeter._frames`), ``trk`` and ``sched`` come from
+    :func:`_kernel_params`. Writes every output array; collision avoidance is applied
+    afterwards by the caller (:func:`perimctl.navigation.avoidance._avoid_core`).
+    """
+    speed, d_in, d_out, v_transit, k_head, free, stop, nonlinear, v_max, w_max, scale = trk
+    xi, wn, vd_min, wd_clip, corrected = sched
+    k13 = 2.0 * xi * wn
+    two_pi = 2.0 * math.pi
+    for r in range(p.shape[0]):
+        x, y, th = p[r, 0], p[r, 1], p[r, 2]
+        s = slot[r]
+        v[r] = w[r] = 0.0
+        adjusted[r] = False
+        if s < 0:  # unassigned: idle, no goal
+            ph[r] = _IDLE
+            u[r] = np.nan
+            for c in range(5):
+                reference[r, c] = np.nan
+            error[r, 0] = error[r, 1] = error[r, 2] = np.nan
+            continue
+        phase, ur = ph_in[r], u_in[r]
+        if phase == _IDLE or not math.isfinite(ur):
+            phase = _TRANSIT
+        # --- 1. phase and curve frame
+        if phase == _TRACKING:
+            px, py, ax, ay, bx, by = _frame_at(tab, s, ur)
+            if math.hypot(px - x, py - y) > d_out:  # too far from the reference: hysteresis
+                phase = _TRANSIT
+        if phase == _TRANSIT:
+            # entry point = closest point (Sec. 3.1.3.1): the closest calculated sample while
+            # far, refined to the exact closest point within d_out
+            ur, dist = _closest_at(tab, s, x, y, 1, 0, 1e-13)
+            if dist < d_out:
+                ur, dist = _closest_at(tab, s, x, y, 4, 8, 1e-13)
+            if dist < d_in:
+                phase = _TRACKING
+            px, py, ax, ay, bx, by = _frame_at(tab, s, ur)
+        # --- 2. reference and feed-forward
+        reference[r, 0], reference[r, 1] = px, py
+        reference[r, 2] = math.atan2(ay, ax)
+        reference[r, 3] = reference[r, 4] = 0.0
+        ex, ey, eth = _error_core(x, y, th, px, py, reference[r, 2])
+        error[r, 0], error[r, 1], error[r, 2] = ex, ey, eth
+        if phase == _TRACKING:
+            su = math.hypot(ax, ay)  # |P_u|
+            lag = ((px - x) * ax + (py - y) * ay) / su
+            vd = _governed_core(speed, lag, free, stop)
+            wd = (ax * by - ay * bx) / su**3 * vd  # Eq. 3.24 = kappa s (erratum NAV-FF)
+            reference[r, 3], reference[r, 4] = vd, wd
+            # --- 3. commands (Eq. 3.13, 3.15, 3.21-3.22)
+            k2, floored, clipped = _k2_core(vd, wd, wn, vd_min, wd_clip, corrected)
+            vr, wr = _law_core(ex, ey, eth, vd, wd, k13, k2, k13, nonlinear)
+            adjusted[r] = floored or clipped
+            # --- 4. advance the reference by v_d dt along the curve
+            ur = _advance_core(ur, vd * dt, ax, ay, bx, by)
+        else:  # transit: go to the entry point
+            alpha = (math.atan2(py - y, px - x) - th + math.pi) % two_pi - math.pi
+            vr = v_transit * max(math.cos(alpha), 0.0)
+            wr = k_head * alpha
+        v[r], w[r] = _saturate_core(vr, wr, v_max, w_max, scale)
+        ph[r], u[r] = phase, ur
+
+
 def navigation_step(
     poses: ArrayLike,
     perimeters: Sequence[Perimeter | None],
@@ -284,106 +387,36 @@ def navigation_step(
             "tracker.speed",
             f"{config.speed} m/s must be below v_max = {robot.v_max} m/s to let robots catch up",
         )
-    v_transit = (
-        robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
-    )
-
     if len(perimeters) != n:
         raise InputError(
             "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
         )
-    if batch is None:
-        batch = SplineTables(convert=False).batch(perimeters)
+    if batch is None or batch._direct:
+        batch = SplineTables().batch(perimeters)
     elif batch.slot.shape != (n,):
         raise InputError("batch", f"must be made from the {n} perimeters of this step")
-    slot = batch.slot
-    u = u_in.copy()
-    ph = ph_in.astype(np.int8)
-    assigned = slot >= 0
-    ph[~assigned] = _IDLE
-    u[~assigned] = np.nan
-    ph[assigned & ((ph == _IDLE) | ~np.isfinite(u))] = _TRANSIT
-    frame = np.full((n, 6), np.nan)  # point, P_u, P_uu of each robot's goal
-    pts, d1, d2 = frame[:, 0:2], frame[:, 2:4], frame[:, 4:6]
-    xy = p[:, :2]
-
-    # --- 1. phases and curve frames (one batched evaluation over all perimeters) -----------
-    sel = np.flatnonzero(ph == _TRACKING)
-    if sel.size:
-        pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u[sel])
-        # tracking robots too far from their reference fall back to transit (hysteresis)
-        gap = np.hypot(pts[sel, 0] - xy[sel, 0], pts[sel, 1] - xy[sel, 1])
-        ph[sel[gap > config.d_out]] = _TRANSIT
-    tr = ph == _TRANSIT
-    if tr.any():
-        # the entry point is the closest point of the curve (Sec. 3.1.3.1): the closest
-        # calculated sample while far, refined to the exact closest point within d_out
-        sel = np.flatnonzero(tr)
-        q = xy[sel]
-        u_tr, dist = batch.closest_point(slot[sel], q, candidates=1, iterations=0)
-        near = dist < config.d_out
-        if near.any():
-            u_tr[near], dist[near] = batch.closest_point(slot[sel[near]], q[near])
-        u[sel] = u_tr
-        ph[sel[dist < config.d_in]] = _TRACKING
-        pts[sel], d1[sel], d2[sel] = batch.frames(slot[sel], u_tr)
-    trk = np.flatnonzero(ph == _TRACKING)
-    tr = np.flatnonzero(ph == _TRANSIT)
-    act = np.flatnonzero(assigned)
-
-    # --- 2. references and feed-forward, vectorised over all robots ----------------------
-    reference = np.full((n, 5), np.nan)
-    error = np.full((n, 3), np.nan)
-    v = np.zeros(n)
-    w = np.zeros(n)
-    adjusted = np.zeros(n, dtype=bool)
-    reference[:, :2] = pts  # NaN rows for idle robots
-    reference[act, 2] = np.arctan2(d1[act, 1], d1[act, 0])
-    reference[act, 3:] = 0.0
-    if trk.size:
-        pt, d1t, d2t = pts[trk], d1[trk], d2[trk]
-        su = np.hypot(d1t[:, 0], d1t[:, 1])  # |P_u|
-        lag = np.einsum("ij,ij->i", pt - xy[trk], d1t) / su
-        s = governed_speed(config.speed, lag, free=config.governor_free, stop=config.governor_stop)
-        kappa = (d1t[:, 0] * d2t[:, 1] - d1t[:, 1] * d2t[:, 0]) / su**3
-        vd = s  # Eq. 3.23
-        wd = kappa * s  # Eq. 3.24 = kappa s (erratum NAV-FF)
-        reference[trk, 3] = vd
-        reference[trk, 4] = wd
-    if act.size:
-        error[act] = tracking_error(p[act], reference[act, :3])
-
-    # --- 3. commands ----------------------------------------------------------------------
-    if trk.size:
-        gains = schedule(vd, wd)
-        v[trk], w[trk] = control_law(error[trk], vd, wd, gains, nonlinear=config.nonlinear)
-        flags = [f for f in (gains.vd_floored, gains.wd_clipped) if f is not None]
-        if flags:
-            adjusted[trk] = np.logical_or.reduce(flags)
-        # advance the references by v_d dt along their curves
-        u[trk] = _advance(u[trk], vd * dt, d1t, d2t)
-    if tr.size:
-        dxy = pts[tr] - xy[tr]
-        alpha = wrap_angle(np.arctan2(dxy[:, 1], dxy[:, 0]) - p[tr, 2])
-        v[tr] = v_transit * np.maximum(np.cos(alpha), 0.0)
-        w[tr] = config.heading_gain * alpha
-    params_out = u
-    phase_out = ph
-
-    nominal_v, nominal_w = robot.saturate(v, w)
+    tab = _tables_of(batch)
+    if tab[7].shape[1] == 0 and np.any((batch.slot >= 0) & (ph_in != _TRACKING)):
+        raise InputError("perimeters", "must share one number of calculated samples")
+    if config.avoidance is not None:
+        _check_reach(robot, config.avoidance)
+    trk, sched, avo = _kernel_params(schedule, robot, config)
+    u = np.empty(n)
+    ph = np.empty(n, dtype=np.int8)
+    reference = np.empty((n, 5))
+    error = np.empty((n, 3))
+    nominal_v, nominal_w = np.empty(n), np.empty(n)
+    adjusted = np.empty(n, dtype=np.bool_)
+    _navigation_core(
+        np.ascontiguousarray(p), np.ascontiguousarray(u_in),
+        np.ascontiguousarray(ph_in, dtype=np.int8),
+        np.ascontiguousarray(batch.slot, dtype=np.int64), tab, trk, sched, dt,
+        u, ph, reference, error, nominal_v, nominal_w, adjusted,
+    )  # fmt: skip
     avoid = None
     v_out, w_out = nominal_v, nominal_w
-    if config.avoidance is not None:
-        avoid = avoid_collisions(
-            p,
-            nominal_v,
-            nominal_w,
-            goals=reference[:, :2],
-            parked=phase_out == _IDLE,
-            robot=robot,
-            config=config.avoidance,
-            dt=dt,
-        )
+    if avo is not None:
+        avoid = _avoid_step(p, nominal_v, nominal_w, reference, ph, robot, config, dt, avo)
         v_out, w_out = avoid.v, avoid.w
     return NavigationStep(
         v=v_out,
@@ -392,8 +425,33 @@ def navigation_step(
         nominal_w=nominal_w,
         error=error,
         reference=reference,
-        params=params_out,
-        phase=phase_out,
+        params=u,
+        phase=ph,
         gains_adjusted=adjusted,
         avoidance=avoid,
+    )
+
+
+def _avoid_step(p, v, w, reference, ph, robot, config, dt, avo) -> AvoidanceResult:
+    """Collision avoidance of :func:`navigation_step` (goals: the references; idle: parked)."""
+    n = p.shape[0]
+    pairs = _neighbour_pairs(p[:, :2], _pair_radius(robot, config.avoidance, dt))
+    out_v, out_w = np.empty(n), np.empty(n)
+    repulsion, resultant = np.empty((n, 2)), np.empty(n)
+    slowed, limited = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+    dist = np.empty(pairs.shape[0])
+    violated = _avoid_core(
+        np.ascontiguousarray(p), v, w, np.ascontiguousarray(reference[:, :2]), ph == _IDLE,
+        pairs, dt, *avo, out_v, out_w, repulsion, resultant, slowed, limited, dist,
+    )  # fmt: skip
+    return AvoidanceResult(
+        v=out_v,
+        w=out_w,
+        repulsion=repulsion,
+        resultant=resultant,
+        slowed=slowed,
+        limited=limited,
+        pairs=pairs,
+        pair_distance=dist,
+        violated=bool(violated),
     )
