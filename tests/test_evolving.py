@@ -367,3 +367,57 @@ def test_looping_split_piece_is_refined_or_the_split_vetoed(max_refine, events, 
     assert len(s.step(0.0)) == events
     assert (s.motion_stats.refined, s.motion_stats.vetoed) == (refined, vetoed)
     assert all(q.is_simple for q in s.perimeters.values())
+
+
+# ------------------------------------------------------------------ copy
+def _noisy_pair(seed=5):
+    a, b = circle_per("A", (-1.25, 0.0)), circle_per("B", (1.25, 0.0))
+    walk = pc.RandomWalkMotion(speed=0.05, smooth=1.5) + pc.RadialMotion(rate=0.1)
+    noise = pc.NoisyMotion(pc.RadialMotion(rate=0.1), sigma=0.01, smooth=2.0)
+    return pc.PerimeterSet(
+        [a, b],
+        motions={"A": walk, "B": noise},
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+        seed=seed,
+    )
+
+
+def _state(s):
+    return (
+        s.t,
+        s.events,
+        s.motion_stats,
+        {n: p.samples.tobytes() for n, p in s.perimeters.items()},
+        dict(s.motions),
+    )
+
+
+def test_copy_evolves_exactly_like_the_original_and_is_independent():
+    s = _noisy_pair()
+    run(s, 3, 0.1)
+    c = s.copy()
+    assert _state(c) == _state(s)
+    ref = _noisy_pair()
+    run(ref, 3, 0.1)
+    run(c, 40, 0.1)  # the copy advances; the original must not
+    assert _state(s) == _state(ref)
+    run(s, 40, 0.1)
+    assert _state(c) == _state(s)
+    assert [e.kind for e in s.events] == ["merge"]
+    assert (c.merge_distance, c.split_delta, c.fov_area) == (0.2, 0.6, 0.5)
+
+
+def test_containment_needs_nested_bounding_boxes_and_the_exact_test():
+    # a C-shaped perimeter whose bounding box holds a circle that lies outside it
+    th = np.linspace(0.35 * np.pi, 1.65 * np.pi, 60)
+    outer = np.c_[3 * np.cos(th), 3 * np.sin(th)]
+    inner = np.c_[2 * np.cos(th[::-1]), 2 * np.sin(th[::-1])]
+    c_shape = pc.Perimeter(np.vstack((outer, inner)), name="C", degree=1)
+    small = circle_per("S", (2.0, 0.0), radius=0.4)
+    s = pc.PerimeterSet([c_shape, small], merge_distance=0.1, split_delta=0.5, fov_area=0.1)
+    assert list(s.perimeters) == ["C", "S"]
+    inside = circle_per("I", (-2.5, 0.0), radius=0.2)
+    with pytest.raises(pc.PerimeterError, match=r"'I': lies totally inside perimeter 'C'"):
+        pc.PerimeterSet([c_shape, inside], merge_distance=0.1, split_delta=0.5, fov_area=0.01)

@@ -77,6 +77,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
@@ -280,15 +281,53 @@ class PerimeterSet:
 
     @staticmethod
     def _check_containment(pers: Sequence[Perimeter]) -> None:
-        polys = [p.polygon for p in pers]
-        tree = shapely.STRtree(polys)
-        inner, outer = tree.query(polys, predicate="within")
-        for i, j in zip(inner.tolist(), outer.tolist(), strict=True):
-            if i != j:
-                raise PerimeterError(
-                    pers[i].name,
-                    f"lies totally inside perimeter {pers[j].name!r} (Sec. 3.1.1 forbids it)",
-                )
+        """Raise if a perimeter's polygon lies within another's (Sec. 3.1.1).
+
+        Only pairs whose bounding boxes nest are tested exactly: ``a`` within ``b``
+        implies ``bounds(a)`` within ``bounds(b)``, so the other pairs cannot fail.
+        """
+        polys = np.array([p.polygon for p in pers], dtype=object)
+        inner, outer = shapely.STRtree(polys).query(polys)  # bounding boxes intersect
+        b = shapely.bounds(polys)
+        bi, bo = b[inner], b[outer]
+        nest = (inner != outer) & np.all(bi[:, :2] >= bo[:, :2], axis=1)
+        nest &= np.all(bi[:, 2:] <= bo[:, 2:], axis=1)
+        inner, outer = inner[nest], outer[nest]
+        within = shapely.within(polys[inner], polys[outer])
+        for i, j in zip(inner[within].tolist(), outer[within].tolist(), strict=True):
+            raise PerimeterError(
+                pers[i].name,
+                f"lies totally inside perimeter {pers[j].name!r} (Sec. 3.1.1 forbids it)",
+            )
+
+    def copy(self) -> PerimeterSet:
+        """An independent set in the same state, without re-validating anything.
+
+        Same perimeters (shared: they are immutable), motions, time, events, motion
+        statistics and thresholds, and a copy of the random generator's state, so the
+        copy evolves exactly like the original would (and does not advance it). For
+        :class:`~perimctl.World`: every run starts from a copy of the validated
+        initial set.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> a = pc.Perimeter(pc.circle(n=30), name="A", degree=3)
+        >>> s = pc.PerimeterSet([a], motions={"A": pc.RandomWalkMotion(speed=0.1)},
+        ...                     merge_distance=0.1, split_delta=0.5, fov_area=0.1)
+        >>> c = s.copy()
+        >>> _ = s.step(0.1), c.step(0.1)
+        >>> bool((s.perimeters["A"].samples == c.perimeters["A"].samples).all())
+        True
+        """
+        new = object.__new__(PerimeterSet)
+        new.__dict__.update(self.__dict__)
+        new._perimeters = dict(self._perimeters)
+        new._motions = dict(self._motions)
+        new._used = set(self._used)
+        new._events = list(self._events)
+        new._rng = copy.deepcopy(self._rng)
+        return new
 
     # ----------------------------------------------------------- properties
     @property
