@@ -173,3 +173,72 @@ def test_rings_ok_agrees_with_safe_displacement_ring_by_ring():
             assert_allclose(sz, np.ptp(p, axis=0).max(), rtol=1e-12)
     assert 0 < ok.sum() < len(rings)
     assert pc.rings_ok([], min_distance=1e-3)[0].shape == (0,)
+
+
+# ------------------------------------------------------- compiled kernels
+@pytest.mark.parametrize("n", [3, 7, 40, 100])
+@pytest.mark.parametrize("sigma", [0.3, 1.5, 4.0, 30.0])
+def test_smooth_ring_equals_scipy_wrap_filter(n, sigma):
+    from scipy.ndimage import gaussian_filter1d
+
+    from perimctl.perimeter.motion import _smooth_ring
+
+    x = np.random.default_rng(n).normal(size=(n, 2))
+    ref = gaussian_filter1d(x, sigma, axis=0, mode="wrap")
+    np.testing.assert_allclose(_smooth_ring(x, sigma), ref, rtol=1e-12, atol=1e-15)
+
+
+def _old_walk(p, dt, rng, speed, smooth):
+    from scipy.ndimage import gaussian_filter1d
+
+    n = p.shape[0]
+    ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
+    rad = np.sqrt(rng.uniform(0.0, 1.0, size=n))
+    d = (speed * dt * rad)[:, None] * np.c_[np.cos(ang), np.sin(ang)]
+    if smooth > 0:
+        d = gaussian_filter1d(d, smooth, axis=0, mode="wrap")
+        m = np.linalg.norm(d, axis=1).max()
+        if m > 0:
+            d = d * (speed * dt / m)
+    return d
+
+
+def _old_radial(p, c, step, rate, stop_radius):
+    v = p - c
+    r = np.linalg.norm(v, axis=1)
+    u = np.divide(v, r[:, None], out=np.zeros_like(v), where=r[:, None] > 0)
+    s = np.full(r.shape, step)
+    if stop_radius is not None:
+        if rate > 0:
+            s = np.clip(np.minimum(s, stop_radius - r), 0.0, None)
+        else:
+            s = np.clip(np.maximum(s, stop_radius - r), None, 0.0)
+    return u * s[:, None]
+
+
+@pytest.mark.parametrize("smooth", [0.0, 3.0])
+def test_random_walk_kernel_equals_the_numpy_model_and_draws_the_same(smooth):
+    p = pc.circle(n=60)
+    m = pc.RandomWalkMotion(speed=0.03, smooth=smooth)
+    r1, r2 = np.random.default_rng(7), np.random.default_rng(7)
+    for _ in range(3):
+        np.testing.assert_allclose(
+            m.displace(p, 0.0, 0.25, r1),
+            _old_walk(p, 0.25, r2, 0.03, smooth),
+            rtol=1e-12,
+            atol=1e-17,
+        )
+    assert r1.random() == r2.random()  # the same number of draws
+
+
+@pytest.mark.parametrize(
+    ("rate", "stop_radius", "center"),
+    [(0.1, None, None), (0.5, 1.2, (0.0, 0.0)), (-0.5, 0.9, None), (0.2, 1.0, (1.0, 0.0))],
+)
+def test_radial_kernel_equals_the_numpy_model(rate, stop_radius, center):
+    p = pc.circle(n=30, radius=1.1)
+    p = np.vstack((p, [[1.0, 0.0]]))  # a sample at the centre (1, 0) when given
+    m = pc.RadialMotion(rate=rate, center=center, stop_radius=stop_radius)
+    c = pc.centroid(p) if center is None else np.asarray(center)
+    ref = _old_radial(p, c, rate * 0.5, rate, stop_radius)
+    np.testing.assert_allclose(m.displace(p, 0.0, 0.5, None), ref, rtol=1e-14, atol=1e-16)

@@ -41,9 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike
-from scipy.ndimage import gaussian_filter1d
 from scipy.spatial import cKDTree
 
+from .._jit import njit
 from ..errors import InputError
 
 __all__ = [
@@ -60,6 +60,80 @@ __all__ = [
     "rings_ok",
     "safe_displacement",
 ]
+
+
+@njit
+def _smooth_ring(x, sigma):  # pragma: no cover
+    """Periodic Gaussian smoothing of the rows of ``x (n, 2)`` along the ring (compiled).
+
+    The filter of ``scipy.ndimage.gaussian_filter1d(x, sigma, axis=0, mode="wrap")``
+    (truncated at ``4 sigma``: radius ``int(4 sigma + 0.5)``, weights ``exp(-j^2 / 2
+    sigma^2)`` normalised to sum 1), applied as a circular correlation (any radius, also
+    beyond the ring size).
+    """
+    n = x.shape[0]
+    r = int(4.0 * sigma + 0.5)
+    w = np.empty(2 * r + 1)
+    tot = 0.0
+    for j in range(-r, r + 1):
+        w[j + r] = np.exp(-0.5 / (sigma * sigma) * (j * j))
+        tot += w[j + r]
+    for j in range(2 * r + 1):
+        w[j] /= tot
+    out = np.zeros((n, 2))
+    for j in range(-r, r + 1):
+        wj = w[j + r]
+        for i in range(n):
+            k = (i + j) % n
+            out[i, 0] += wj * x[k, 0]
+            out[i, 1] += wj * x[k, 1]
+    return out
+
+
+@njit
+def _walk_kernel(ang, rad, step, sigma):  # pragma: no cover
+    """The displacement of :class:`RandomWalkMotion` from its random draws (compiled)."""
+    n = ang.size
+    d = np.empty((n, 2))
+    for i in range(n):
+        a = step * rad[i]
+        d[i, 0] = a * np.cos(ang[i])
+        d[i, 1] = a * np.sin(ang[i])
+    if sigma > 0:
+        d = _smooth_ring(d, sigma)
+        m = 0.0
+        for i in range(n):
+            m = max(m, np.sqrt(d[i, 0] * d[i, 0] + d[i, 1] * d[i, 1]))
+        if m > 0:
+            f = step / m
+            for i in range(n):
+                d[i, 0] *= f
+                d[i, 1] *= f
+    return d
+
+
+@njit
+def _radial_kernel(p, cx, cy, step, stop_radius, rate):  # pragma: no cover
+    """The displacement of :class:`RadialMotion` about ``(cx, cy)`` (compiled).
+
+    ``step = rate * active time``; ``stop_radius`` is ``nan`` for none.
+    """
+    n = p.shape[0]
+    out = np.zeros((n, 2))
+    for i in range(n):
+        vx = p[i, 0] - cx
+        vy = p[i, 1] - cy
+        r = np.sqrt(vx * vx + vy * vy)
+        s = step
+        if not np.isnan(stop_radius):
+            if rate > 0:
+                s = max(min(s, stop_radius - r), 0.0)
+            else:
+                s = min(max(s, stop_radius - r), 0.0)
+        if r > 0:
+            out[i, 0] = vx / r * s
+            out[i, 1] = vy / r * s
+    return out
 
 
 def centroid(samples: np.ndarray) -> np.ndarray:
@@ -200,7 +274,7 @@ class NoisyMotion(MotionModel):
         p = np.asarray(samples, dtype=float)
         noise = rng.normal(scale=self.sigma * np.sqrt(dt), size=p.shape)
         if self.smooth > 0:
-            noise = gaussian_filter1d(noise, self.smooth, axis=0, mode="wrap")
+            noise = _smooth_ring(noise, float(self.smooth))
         return self.model.displace(p, t, dt, rng) + noise
 
     @property
@@ -239,13 +313,7 @@ class RandomWalkMotion(MotionModel):
         n = p.shape[0]
         ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
         rad = np.sqrt(rng.uniform(0.0, 1.0, size=n))
-        d = (self.speed * dt * rad)[:, None] * np.c_[np.cos(ang), np.sin(ang)]
-        if self.smooth > 0:
-            d = gaussian_filter1d(d, self.smooth, axis=0, mode="wrap")
-            m = np.linalg.norm(d, axis=1).max()
-            if m > 0:
-                d = d * (self.speed * dt / m)
-        return d
+        return _walk_kernel(ang, rad, float(self.speed * dt), float(self.smooth))
 
     @property
     def max_speed(self) -> float:
@@ -294,16 +362,11 @@ class RadialMotion(MotionModel):
     def displace(self, samples, t, dt, rng):
         p = np.asarray(samples, dtype=float)
         c = centroid(p) if self.center is None else np.asarray(self.center, dtype=float)
-        v = p - c
-        r = np.linalg.norm(v, axis=1)
-        u = np.divide(v, r[:, None], out=np.zeros_like(v), where=r[:, None] > 0)
-        step = np.full(r.shape, self.rate * self._active_time(t, dt))
-        if self.stop_radius is not None:
-            if self.rate > 0:
-                step = np.clip(np.minimum(step, self.stop_radius - r), 0.0, None)
-            else:
-                step = np.clip(np.maximum(step, self.stop_radius - r), None, 0.0)
-        return u * step[:, None]
+        stop = np.nan if self.stop_radius is None else float(self.stop_radius)
+        step = float(self.rate * self._active_time(t, dt))
+        return _radial_kernel(
+            np.ascontiguousarray(p), float(c[0]), float(c[1]), step, stop, float(self.rate)
+        )
 
     @property
     def max_speed(self) -> float:
