@@ -207,19 +207,20 @@ def test_summary_names_the_robots_in_scenario_order(dynamic_run):
 
 
 def test_non_finite_state_raises_a_named_error(monkeypatch):
-    import perimctl.navigation as nav
+    import perimctl.sim.world as world
 
-    real = nav.unicycle_step
+    real = world._team_step
     calls = []
 
-    def broken(poses, v, w, dt):
+    def broken(*args):
         calls.append(1)
-        out = real(poses, v, w, dt)
+        finite, left = real(*args)
         if len(calls) == 6:  # the sixth step goes wrong
-            out[0, 1] = np.nan
-        return out
+            args[-1][0, 1] = np.nan  # the new poses
+            finite = False
+        return finite, left
 
-    monkeypatch.setattr(nav, "unicycle_step", broken)
+    monkeypatch.setattr(world, "_team_step", broken)
     with pytest.raises(
         pc.SimulationError,
         match=r"robot 'red': non-finite pose or command at step 5 \(t = 0\.250 s\)",

@@ -110,6 +110,45 @@ def _closest_at(tab, s, qx, qy, candidates, iterations, tol):  # pragma: no cove
 
 
 @njit
+def _project_near(tab, s, qx, qy, u, iterations, window):  # pragma: no cover - compiled
+    """Closest point of slot ``s`` to ``(qx, qy)`` by Newton steps from ``u`` (in ``[0, 1)``).
+
+    Newton's method on ``f(u) = |P(u) - q|^2 / 2``, each step limited to ``window``; it
+    stops once a step is below 1e-12 (the local form of the closest-point search, for a
+    start within the curve's displacement of the optimum).
+    """
+    for _ in range(iterations):
+        px, py, ax, ay, bx, by = _frame_at(tab, s, u)
+        ex, ey = px - qx, py - qy
+        g = ex * ax + ey * ay
+        h = ax * ax + ay * ay + ex * bx + ey * by
+        step = min(max(g / h, -window), window) if h > 0.0 else 0.0
+        u -= step
+        if not abs(step) > 1e-12:
+            break
+    return u % 1.0
+
+
+@njit
+def _project_many(tab, slot, q, u, iterations, window):  # pragma: no cover - compiled
+    """:func:`_project_near` of every row of ``q`` (P, 2), starting at (and into) ``u``."""
+    for i in range(u.size):
+        u[i] = _project_near(tab, slot[i], q[i, 0], q[i, 1], u[i], iterations, window)
+
+
+@njit
+def _carry_many(old, old_slot, new, new_slot, u, iterations, window):  # pragma: no cover
+    """Carry parameters ``u`` (in place) from the curves ``old`` to the refitted ``new``.
+
+    ``old``, ``new`` are kernel tuples; robot ``i`` is on slot ``old_slot[i]`` before and
+    ``new_slot[i]`` after; its reference point on the old curve is projected locally.
+    """
+    for i in range(u.size):
+        px, py = _frame_at(old, old_slot[i], u[i])[:2]
+        u[i] = _project_near(new, new_slot[i], px, py, u[i], iterations, window)
+
+
+@njit
 def _frames_many(tab, slot, u, out):  # pragma: no cover - compiled
     """``out[i] = (P, P_u, P_uu)`` of ``(slot[i], u[i])``; ``out`` has shape (P, 3, 2)."""
     for i in range(u.size):

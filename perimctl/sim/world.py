@@ -41,13 +41,18 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 from functools import cached_property
 
 import numpy as np
 
+from .._jit import njit
 from ..errors import InputError, PerimctlError
+from ..navigation.avoidance import AvoidanceConfig, _avoid_core, _core_params, _pairs_brute
+from ..navigation.robot import _unicycle_core
+from ..navigation.tracker import _IDLE, _TRACKING, _kernel_params, _navigation_core
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .scenario import Scenario, ScenarioError, build_motion
 
@@ -230,34 +235,73 @@ def project_locally(
     >>> np.abs(u2 - moved.closest_point(per.evaluate(u)).param).max() < 1e-9
     np.True_
     """
+    from ..perimeter._frames import _project_many, _tables_of
     from ..perimeter.fasteval import SplineTables
 
-    u = np.asarray(params, dtype=float).reshape(-1)
-    batch = SplineTables(convert=False).batch([perimeter])
-    slot = np.zeros(u.size, dtype=np.intp)
-    return _newton_project(batch, slot, points, u, iterations=iterations, window=window)
-
-
-def _newton_project(batch, slot, points, params, *, iterations: int, window: float) -> np.ndarray:
-    """:func:`project_locally` for queries on several perimeters of a ``PerimeterBatch``."""
-    u = np.asarray(params, dtype=float).copy()
-    q = np.asarray(points, dtype=float).reshape(-1, 2)
-    for _ in range(iterations):
-        p, d1, d2 = batch.frames(slot, u)
-        r = p - q
-        g = np.einsum("ij,ij->i", r, d1)
-        h = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
-        step = np.clip(np.divide(g, h, out=np.zeros_like(g), where=h > 0), -window, window)
-        u = u - step
-        if not np.any(np.abs(step) > 1e-12):  # converged (quadratically) for every point
-            break
-    return np.mod(u, 1.0)
+    u = np.array(params, dtype=np.float64).reshape(-1)
+    q = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    if q.shape[0] != u.size:
+        raise InputError("points", f"must have shape ({u.size}, 2), got {q.shape}")
+    tab = _tables_of(SplineTables().batch([perimeter]))
+    slot = np.zeros(u.size, dtype=np.int64)
+    _project_many(tab, slot, q, u, iterations, window)
+    return u
 
 
 def _exit_table(perimeters):
     from ..allocation import exit_points
 
     return exit_points(perimeters) if len(perimeters) > 1 else None
+
+
+@njit
+def _team_step(
+    poses, params, phase, slot, tab, trk, sched, dt, avoid_on, avo, pairs, pair_radius,
+    knot_lo, knot_hi, rec_pose, rec_cmd, rec_ref, rec_err, rec_phase, new_poses,
+):  # pragma: no cover - compiled  # fmt: skip
+    """One step of the whole team: navigation, avoidance, log row, unicycle motion.
+
+    :func:`perimctl.navigation_step` (its compiled core and the compiled Algorithm 6,
+    with the references as goals and idle robots parked) followed by the exact unicycle
+    step, writing the log row ``k`` (``rec_*`` are the row views) and the new poses.
+    ``params`` and ``phase`` are updated in place (to ``t + dt``). ``pairs`` are the
+    neighbour pairs of a large team (k-d tree, by the caller); for an empty ``pairs`` of a
+    team of at most 48 robots they are found here. Returns ``(finite, left)``: whether all
+    commands and new poses are finite, and whether some tracking robot's reference left
+    the knot interval ``[knot_lo, knot_hi)`` (then the caller updates its visited set).
+    """
+    n = poses.shape[0]
+    rec_pose[:, :] = poses
+    nom_v, nom_w = np.empty(n), np.empty(n)
+    adjusted = np.empty(n, dtype=np.bool_)
+    _navigation_core(
+        poses, params, phase, slot, tab, trk, sched, dt,
+        params, phase, rec_ref, rec_err, nom_v, nom_w, adjusted,
+    )  # fmt: skip
+    v, w = nom_v, nom_w
+    if avoid_on:
+        if pairs.shape[0] == 0 and n <= 48:
+            pairs = _pairs_brute(poses[:, :2], pair_radius)
+        v, w = np.empty(n), np.empty(n)
+        a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14 = avo
+        _avoid_core(
+            poses, nom_v, nom_w, rec_ref[:, :2], phase == _IDLE, pairs, dt,
+            a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14,
+            v, w, np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.bool_),
+            np.empty(n, dtype=np.bool_), np.empty(pairs.shape[0]),
+        )  # fmt: skip
+    finite = True
+    left = False
+    for r in range(n):
+        rec_cmd[r, 0], rec_cmd[r, 1] = v[r], w[r]
+        rec_phase[r] = phase[r]
+        finite &= math.isfinite(v[r]) and math.isfinite(w[r])
+        if phase[r] == _TRACKING:
+            um, lo, hi = params[r] % 1.0, knot_lo[r], knot_hi[r]
+            inside = (um >= lo and um < hi) if lo < hi else (um >= lo or um < hi)
+            left |= not inside
+    finite &= _unicycle_core(poses, v, w, dt, new_poses)
+    return finite, left
 
 
 class _Run:
@@ -363,16 +407,18 @@ class _Run:
         self.assigned = new_assigned
         self._set_exits()
 
-    def _carry_refits(self, old_pers, old_batch, new_batch) -> None:
+    def _carry_refits(self, old_pers, old_tab, old_slot, new_tab, new_slot) -> None:
         """Project the references of robots whose perimeter was refitted (no event).
 
         A refit keeps the parametrisation and the curve moved by at most the
         boundary speed times ``update_interval``, so a few Newton steps from
         the previous parameter (:func:`project_locally`, here batched over all
-        perimeters: ``old_batch`` and ``new_batch`` are the stacked curves before
-        and after the update, indexed by robot) find the projection.
+        perimeters: ``old_tab`` and ``new_tab`` are the kernel tables of the stacked
+        curves before and after the update, ``old_slot`` and ``new_slot`` index them by
+        robot) find the projection.
         """
         from ..navigation import NavigationPhase, carry_reference_params
+        from ..perimeter._frames import _carry_many
 
         new_pers = self.pset.perimeters
         tracking = np.flatnonzero(self.phase == NavigationPhase.TRACKING)
@@ -396,11 +442,9 @@ class _Run:
                 self.knot_lo[idx] = self.knot_hi[idx] = np.nan
         if local:
             idx = np.concatenate(local)
-            u = self.params[idx]
-            pts = old_batch.frames(old_batch.slot[idx], u)[0]
-            self.params[idx] = _newton_project(
-                new_batch, new_batch.slot[idx], pts, u, iterations=3, window=0.05
-            )
+            u = np.ascontiguousarray(self.params[idx])
+            _carry_many(old_tab, old_slot[idx], new_tab, new_slot[idx], u, 3, 0.05)
+            self.params[idx] = u
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
@@ -462,15 +506,13 @@ class _Run:
 
     # -------------------------------------------------------------- guards
 
-    def _guard(self, k: int, nav, poses: np.ndarray) -> None:
-        bad = ~np.all(np.isfinite(poses), axis=1)
-        bad |= ~(np.isfinite(nav.v) & np.isfinite(nav.w))
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise SimulationError(
-                f"robot {self.names[i]!r}: non-finite pose or command at step {k} "
-                f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
-            )
+    def _guard(self, k: int, cmd: np.ndarray, poses: np.ndarray) -> None:
+        bad = ~np.all(np.isfinite(poses), axis=1) | ~np.all(np.isfinite(cmd), axis=1)
+        i = int(np.flatnonzero(bad)[0]) if bad.any() else 0
+        raise SimulationError(
+            f"robot {self.names[i]!r}: non-finite pose or command at step {k} "
+            f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
+        )
 
     def _guard_perimeters(self, k: int, old_pers) -> None:
         for name, per in self.pset.perimeters.items():
@@ -485,7 +527,9 @@ class _Run:
     # -------------------------------------------------------------- main loop
 
     def execute(self) -> SimulationResult:
-        from ..navigation import NavigationPhase, navigation_step, unicycle_step
+        from ..navigation import NavigationPhase
+        from ..navigation.avoidance import _neighbour_pairs, _pair_radius
+        from ..perimeter._frames import _tables_of
 
         wall0 = time.perf_counter()
         w, sc, dt, R = self.w, self.sc, self.dt, self.R
@@ -499,7 +543,8 @@ class _Run:
         self.events: list[EventRecord] = []
         self.swaps: list[SwapRecord] = []
 
-        poses = sc.start_poses.copy()
+        poses = np.ascontiguousarray(sc.start_poses, dtype=np.float64).copy()
+        new_poses = np.empty_like(poses)
         self._allocate()
         self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
         self.params = np.full(R, np.nan)
@@ -515,6 +560,16 @@ class _Run:
         rec_phase = np.empty((T, R), dtype=np.int8)
         rec_nper = np.empty(T, dtype=np.int16)
 
+        trk, sched, avo = _kernel_params(w.schedule, w.robot, w.config)
+        avoid_cfg = w.config.avoidance
+        avoid_on = avoid_cfg is not None
+        if not avoid_on:  # same argument types either way (the kernel compiles once)
+            avoid_cfg = AvoidanceConfig()
+            avo = _core_params(w.robot, avoid_cfg)
+        pair_radius = _pair_radius(w.robot, avoid_cfg, dt)
+        no_pairs = np.empty((0, 2), dtype=np.int64)
+        kd_tree = avoid_on and R > 48  # larger teams: neighbour pairs from a k-d tree
+
         snap_every = max(1, round(sc.simulation.snapshot_interval / dt))
         update_every = sc.perimeter.update_every(dt)
         report_every = max(1, self.n_steps // 200)
@@ -522,35 +577,25 @@ class _Run:
         tables = w._initial_tables.copy()  # curve conversions, reused until a refit
         per_list = self._perimeter_list()
         batch = tables.batch(per_list)
+        tab = _tables_of(batch)
+        slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
         for k in range(T):
             self.t = k * dt
-            nav = navigation_step(
-                poses,
-                per_list,
-                self.params,
-                self.phase,
-                schedule=w.schedule,
-                robot=w.robot,
-                config=w.config,
-                dt=dt,
-                batch=batch,
-            )
-            rec_pose[k] = poses
-            rec_cmd[k, :, 0] = nav.v
-            rec_cmd[k, :, 1] = nav.w
-            rec_ref[k] = nav.reference
-            rec_err[k] = nav.error
+            pairs = _neighbour_pairs(poses[:, :2], pair_radius) if kd_tree else no_pairs
+            finite, left = _team_step(
+                poses, self.params, self.phase, slot, tab, trk, sched, dt, avoid_on, avo,
+                pairs, pair_radius, self.knot_lo, self.knot_hi, rec_pose[k], rec_cmd[k],
+                rec_ref[k], rec_err[k], rec_phase[k], new_poses,
+            )  # fmt: skip
             rec_asg[k] = self.assigned_arr
-            rec_phase[k] = nav.phase
             rec_nper[k] = len(self.pset.perimeters)
             if k % snap_every == 0 and k > 0:
                 self._snapshot(self.t)
             if k == T - 1:
                 break
-            poses = unicycle_step(poses, nav.v, nav.w, dt)
-            self._guard(k, nav, poses)
-            self.params = np.array(nav.params, dtype=float)
-            self.phase = np.array(nav.phase, dtype=np.int8)
+            if not finite:
+                self._guard(k, rec_cmd[k], new_poses)
+            poses, new_poses = new_poses, poses
 
             self.t = (k + 1) * dt
             events = ()
@@ -565,9 +610,12 @@ class _Run:
                     ) from err
                 self._guard_perimeters(k + 1, old_pers)
                 if not events:
-                    per_list, old_batch = self._perimeter_list(), batch
+                    per_list, old_tab, old_slot = self._perimeter_list(), tab, slot
                     batch = tables.batch(per_list)
-                    self._carry_refits(old_pers, old_batch, batch)
+                    tab = _tables_of(batch)
+                    slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
+                    self._carry_refits(old_pers, old_tab, old_slot, tab, slot)
+                left = True  # references were carried (or reset): recheck the knot intervals
             if events:
                 for e in events:
                     self.events.append(
@@ -579,11 +627,13 @@ class _Run:
                 self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
                 self._snapshot(self.t)
                 per_list = None
-            if sc.allocation.exit_swaps and self._exit_swaps(poses[:, :2]):
+            if left and sc.allocation.exit_swaps and self._exit_swaps(poses[:, :2]):
                 per_list = None
             if per_list is None:
                 per_list = self._perimeter_list()
                 batch = tables.batch(per_list)
+                tab = _tables_of(batch)
+                slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
             if (k + 1) % update_every == 0:
                 tables.prune(per_list)  # forget the curves of the previous update
             if self.progress is not None and (k + 1) % report_every == 0:
