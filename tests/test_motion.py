@@ -242,3 +242,71 @@ def test_radial_kernel_equals_the_numpy_model(rate, stop_radius, center):
     c = pc.centroid(p) if center is None else np.asarray(center)
     ref = _old_radial(p, c, rate * 0.5, rate, stop_radius)
     np.testing.assert_allclose(m.displace(p, 0.0, 0.5, None), ref, rtol=1e-14, atol=1e-16)
+
+
+def _codes(rings, min_distance):
+    from perimctl.perimeter.motion import _ring_certificates
+
+    lens = [len(r) for r in rings]
+    offsets = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
+    pts = np.ascontiguousarray(np.concatenate(rings), dtype=float)
+    codes, sizes = np.empty(len(rings), dtype=np.int64), np.empty(len(rings))
+    _ring_certificates(pts, offsets, float(min_distance), codes, sizes)
+    return codes, sizes
+
+
+def _assert_same_as_exact(rings, min_distance):
+    from perimctl.perimeter.motion import _rings_ok_exact
+
+    ok, size = pc.rings_ok(rings, min_distance=min_distance)
+    ok_x, size_x = _rings_ok_exact(rings, min_distance)
+    assert ok.tolist() == ok_x.tolist()
+    np.testing.assert_array_equal(size, size_x)
+    codes, _ = _codes(rings, min_distance)
+    decided = codes >= 0
+    assert (codes[decided] == 1).tolist() == ok_x[decided].tolist()
+    return codes
+
+
+_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0], [0.0, 2.0]])
+_ADVERSARIAL = {
+    "bowtie": (np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]), 0),
+    "collinear square": (_SQUARE, 1),
+    "vertex on an edge": (np.array([[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]], dtype=float), -1),
+    "spike": (np.array([[0, 0], [2, 0], [1, 0], [1, 1]], dtype=float), -1),
+    "duplicate": (np.array([[0, 0], [1, 0], [1, 0], [1, 1]], dtype=float), 0),
+    "close pair": (np.array([[0, 0], [1, 0], [1, 1e-10], [0, 1]], dtype=float), 0),
+    "pair at the distance": (np.array([[0, 0], [1, 0], [1, 1e-6], [0, 1]], dtype=float), -1),
+    "nan": (np.array([[0, 0], [1, 0], [np.nan, 1], [0, 1]], dtype=float), 0),
+    "all collinear": (np.array([[0, 0], [1, 0], [2, 0]], dtype=float), -1),
+    "triangle": (np.array([[0, 0], [1, 0], [0, 1]], dtype=float), 1),
+    "sliver": (np.array([[0, 0], [1, 0], [2, 1e-12]], dtype=float), -1),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_ADVERSARIAL))
+def test_ring_certificates_on_adversarial_rings(case):
+    ring, code = _ADVERSARIAL[case]
+    codes = _assert_same_as_exact([ring, pc.circle(n=12)], 1e-6)
+    assert codes.tolist() == [code, 1]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=3, max_size=9),
+    st.sampled_from([0.0, 1e-9, 1.0, 1.5]),
+)
+def test_ring_certificates_agree_with_geos_on_grid_rings(points, min_distance):
+    # small integer grids: many touching, collinear and coincident configurations
+    ring = np.array(points, dtype=float)
+    _assert_same_as_exact([ring], min_distance)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 80), st.floats(0.0, 0.6))
+def test_ring_certificates_agree_with_geos_on_random_rings(seed, n, jitter):
+    rng = np.random.default_rng(seed)
+    th = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = 1.0 + jitter * rng.uniform(-1, 1, n)
+    ring = np.c_[r * np.cos(th), r * np.sin(th)] + jitter * rng.normal(size=(n, 2))
+    _assert_same_as_exact([ring, pc.circle(n=n)], 1e-3)

@@ -564,35 +564,162 @@ class MotionStep:
 
 
 def _ring_ok(p: np.ndarray, min_distance: float) -> bool:
-    if not np.isfinite(p).all():
-        return False
-    if len(cKDTree(p).query_pairs(min_distance, output_type="ndarray")):
-        return False
-    ring = shapely.LinearRing(p)
-    return bool(ring.is_simple) and abs(shapely.Polygon(ring).area) > 0
+    return bool(rings_ok([p], min_distance=min_distance)[0][0])
 
 
-def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.ndarray, np.ndarray]:
-    """The check of :func:`safe_displacement` for many sample rings at once.
+@njit
+def _orient_sign(ax, ay, bx, by, cx, cy):  # pragma: no cover
+    """Sign of the orientation of ``c`` about line ``a -> b``: +1, -1, or 0 if uncertain.
 
-    A ring passes when it is finite, simple, of non-zero area and has no two
-    samples within ``min_distance`` (one ``cKDTree`` over all rings, pairs
-    of different rings ignored; vectorised shapely predicates).
-
-    Returns
-    -------
-    ok : ndarray of bool, shape (m,)
-    size : ndarray, shape (m,)
-        Largest bounding-box side of each ring (``nan`` for non-finite rings).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import perimctl as pc
-    >>> bow = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
-    >>> pc.rings_ok([pc.circle(n=8), bow], min_distance=1e-9)[0].tolist()
-    [True, False]
+    The floating-point determinant has the exact sign when its magnitude exceeds
+    ``1e-12`` times the sum of its two products' magnitudes (Shewchuk's bound for
+    double inputs is ``(3 + 16 eps) eps`` times that sum, ``eps = 2^-53``).
     """
+    u = (bx - ax) * (cy - ay)
+    v = (by - ay) * (cx - ax)
+    det = u - v
+    bound = 1e-12 * (abs(u) + abs(v))
+    if det > bound:
+        return 1
+    if det < -bound:
+        return -1
+    return 0
+
+
+@njit
+def _ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no cover
+    """Decide :func:`rings_ok` for each ring where floating point is certain (compiled).
+
+    Ring ``r`` is ``pts[offsets[r] : offsets[r + 1]]``. ``codes[r]`` becomes 1 (passes),
+    0 (fails) or -1 (undecided: the exact test must decide); ``sizes[r]`` its largest
+    bounding-box side (``nan`` if not finite). Certified conclusions, each exact:
+
+    * a non-finite coordinate fails;
+    * a pair of samples fails when identical or when its squared distance is below
+      ``min_distance^2 (1 - 1e-9)``; all pairs pass when every squared distance exceeds
+      ``min_distance^2 (1 + 1e-9)`` (the margins exceed the rounding of the squared
+      distances, so the KD-tree's ``distance <= min_distance`` agrees);
+    * two non-adjacent edges are disjoint when their bounding boxes are strictly
+      separated, or when both ends of one lie strictly on one side of the other's line
+      (certified orientation signs, :func:`_orient_sign`); they cross properly (the ring
+      is not simple) when all four signs are certain and alternate;
+    * two adjacent edges ``a b``, ``b c`` meet only at ``b`` when the orientation of
+      ``c`` about ``a b`` is certainly non-zero, or when ``(a - b) . (c - b) < 0`` with a
+      margin ``1e-12`` of the products (an angle above 90 degrees at ``b``: ``b + s u =
+      b + t v`` with ``s, t > 0`` needs ``u`` and ``v`` parallel and equally directed);
+    * a ring whose edges meet only at shared vertices is a simple polygon (Jordan), so
+      its area is positive; the shoelace area must also exceed ``1e-9 size^2`` (else
+      undecided) so that the float area test of the exact branch agrees.
+
+    Everything else (touching, collinear overlaps, near-coincident samples) is left to
+    the exact branch (cKDTree and GEOS).
+    """
+    m = offsets.size - 1
+    r2 = min_distance * min_distance
+    r2_lo = r2 * (1.0 - 1e-9)
+    r2_hi = r2 * (1.0 + 1e-9)
+    tiny = min_distance > 0 and (r2 == 0.0 or r2 > 1e300)
+    for r in range(m):
+        o0 = offsets[r]
+        n = offsets[r + 1] - o0
+        sizes[r] = np.nan
+        finite = True
+        for i in range(o0, o0 + n):
+            if not (np.isfinite(pts[i, 0]) and np.isfinite(pts[i, 1])):
+                finite = False
+        if not finite:
+            codes[r] = 0
+            continue
+        xmin = pts[o0, 0]
+        xmax = xmin
+        ymin = pts[o0, 1]
+        ymax = ymin
+        for i in range(o0, o0 + n):
+            xmin = min(xmin, pts[i, 0])
+            xmax = max(xmax, pts[i, 0])
+            ymin = min(ymin, pts[i, 1])
+            ymax = max(ymax, pts[i, 1])
+        size = max(xmax - xmin, ymax - ymin)
+        sizes[r] = size
+        if n < 3 or tiny:
+            codes[r] = -1
+            continue
+        code = 1
+        # pairs of samples
+        for i in range(o0, o0 + n):
+            for j in range(i + 1, o0 + n):
+                dx = pts[j, 0] - pts[i, 0]
+                dy = pts[j, 1] - pts[i, 1]
+                d2 = dx * dx + dy * dy
+                if (dx == 0.0 and dy == 0.0) or d2 < r2_lo:
+                    code = 0
+                    break
+                if d2 <= r2_hi:
+                    code = -1
+            if code == 0:
+                break
+        if code == 0:
+            codes[r] = 0
+            continue
+        # pairs of edges: i -> i + 1 and j -> j + 1 (mod n)
+        for i in range(n):
+            ax = pts[o0 + i, 0]
+            ay = pts[o0 + i, 1]
+            i1 = o0 + (i + 1) % n
+            bx = pts[i1, 0]
+            by = pts[i1, 1]
+            for j in range(i + 1, n):
+                cx = pts[o0 + j, 0]
+                cy = pts[o0 + j, 1]
+                j1 = o0 + (j + 1) % n
+                dx = pts[j1, 0]
+                dy = pts[j1, 1]
+                if j == i + 1 or (i == 0 and j == n - 1):  # adjacent: shared vertex
+                    if j == i + 1:  # a b, b d
+                        px, py, qx, qy, sx, sy = ax, ay, bx, by, dx, dy
+                    else:  # c d=a, a b
+                        px, py, qx, qy, sx, sy = cx, cy, ax, ay, bx, by
+                    if _orient_sign(px, py, qx, qy, sx, sy) != 0:
+                        continue
+                    u = (px - qx) * (sx - qx)
+                    v = (py - qy) * (sy - qy)
+                    if u + v < -1e-12 * (abs(u) + abs(v)):
+                        continue
+                    code = -1
+                    continue
+                if (
+                    max(ax, bx) < min(cx, dx)
+                    or max(cx, dx) < min(ax, bx)
+                    or max(ay, by) < min(cy, dy)
+                    or max(cy, dy) < min(ay, by)
+                ):
+                    continue
+                s1 = _orient_sign(ax, ay, bx, by, cx, cy)
+                s2 = _orient_sign(ax, ay, bx, by, dx, dy)
+                if s1 * s2 > 0:
+                    continue
+                s3 = _orient_sign(cx, cy, dx, dy, ax, ay)
+                s4 = _orient_sign(cx, cy, dx, dy, bx, by)
+                if s3 * s4 > 0:
+                    continue
+                if s1 * s2 < 0 and s3 * s4 < 0:
+                    code = 0  # a proper crossing
+                    break
+                code = -1
+            if code == 0:
+                break
+        if code == 1:
+            area = 0.0
+            for i in range(n):
+                j = o0 + (i + 1) % n
+                area += pts[o0 + i, 0] * pts[j, 1] - pts[o0 + i, 1] * pts[j, 0]
+            if not abs(0.5 * area) > 1e-9 * size * size:
+                code = -1
+        codes[r] = code
+
+
+def _rings_ok_exact(rings: Sequence[np.ndarray], min_distance: float):
+    """:func:`rings_ok` by cKDTree and vectorised GEOS predicates (the exact branch)."""
     m = len(rings)
     ok = np.zeros(m, dtype=bool)
     size = np.full(m, np.nan)
@@ -617,6 +744,50 @@ def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.nd
     ok[fin] = ~close[fin] & shapely.is_simple(lr) & (np.abs(area) > 0)
     b = shapely.bounds(lr)
     size[fin] = np.maximum(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1])
+    return ok, size
+
+
+def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """The check of :func:`safe_displacement` for many sample rings at once.
+
+    A ring passes when it is finite, simple, of non-zero area and has no two
+    samples within ``min_distance``. A compiled test decides every ring whose answer
+    floating point certifies (:func:`_ring_certificates`: all pairs of samples and of
+    edges); the rest (touching or collinear edges, samples at about ``min_distance``)
+    get the exact test: one ``cKDTree`` over those rings (pairs of different rings
+    ignored) and vectorised GEOS predicates. Both give the same answers.
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (m,)
+    size : ndarray, shape (m,)
+        Largest bounding-box side of each ring (``nan`` for non-finite rings).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> bow = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
+    >>> pc.rings_ok([pc.circle(n=8), bow], min_distance=1e-9)[0].tolist()
+    [True, False]
+    """
+    m = len(rings)
+    if m == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0)
+    arrs = [np.asarray(r, dtype=float) for r in rings]
+    if any(a.ndim != 2 or a.shape[1:] != (2,) for a in arrs):
+        return _rings_ok_exact(arrs, min_distance)
+    lens = np.array([a.shape[0] for a in arrs], dtype=np.int64)
+    offsets = np.zeros(m + 1, dtype=np.int64)
+    np.cumsum(lens, out=offsets[1:])
+    pts = np.ascontiguousarray(np.concatenate(arrs), dtype=float)
+    codes = np.empty(m, dtype=np.int64)
+    size = np.empty(m)
+    _ring_certificates(pts, offsets, float(min_distance), codes, size)
+    ok = codes == 1
+    todo = np.flatnonzero(codes < 0)
+    if todo.size:
+        ok[todo], size[todo] = _rings_ok_exact([arrs[k] for k in todo], min_distance)
     return ok, size
 
 
