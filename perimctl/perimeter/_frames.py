@@ -3,8 +3,8 @@
 The kernels of :class:`perimctl.perimeter.fasteval.PerimeterBatch`. A batch stores every
 knot interval of every perimeter in its local power form ``P(u) = sum_q A[i, q] z^q``,
 ``z = (u - m_i) / r_i`` (see :mod:`perimctl.perimeter.fasteval`); the arrays of a batch are
-passed as the tuple ``tab = (key, mid, inv_half, power, unit, t0, period, calc)``
-(:meth:`PerimeterBatch.kernel_tables`):
+passed as the tuple ``tab = (key, mid, inv_half, power, unit, t0, period, calc, radii)``
+(:func:`_tables_of`):
 
 * ``key`` (T,): left breakpoint of every interval, shifted by ``2 s`` for slot ``s``
   (so one sorted search finds the interval of ``(s, u)``);
@@ -12,7 +12,9 @@ passed as the tuple ``tab = (key, mid, inv_half, power, unit, t0, period, calc)`
 * ``power`` (T, k + 1, 2): the power coefficients;
 * ``unit``: True when every knot vector has period ``[0, 1)``; else ``t0``, ``period`` (S,);
 * ``calc`` (S, N, 2): the calculated samples ``P(j / N)`` of every slot (start of the
-  closest-point search).
+  closest-point search), and ``radii`` (S, B): the radii of their blocks of ``isqrt(N)``
+  consecutive samples about the block's middle sample (:func:`_block_radii`), which
+  prune the search exactly.
 
 :func:`_frame_at` evaluates point, ``P_u`` and ``P_uu`` by Horner's rule with derivatives;
 :func:`_closest_at` is the algorithm of :meth:`perimctl.Perimeter.closest_point` (the
@@ -70,21 +72,82 @@ def _frame_at(tab, s, u):  # pragma: no cover - compiled
 
 
 @njit
+def _block_radii(calc):  # pragma: no cover - compiled
+    """Radii (S, B) of the blocks of ``m = isqrt(N)`` consecutive calculated samples.
+
+    Block ``b`` holds samples ``b m .. min(b m + m, N) - 1``; its representative is its
+    middle sample ``(first + last) // 2`` and its radius the largest distance from the
+    representative to a member.
+    """
+    n_slots, n = calc.shape[0], calc.shape[1]
+    m = max(1, int(math.sqrt(n)))  # = isqrt(n) (exact below 2**52)
+    n_blocks = (n + m - 1) // m
+    out = np.zeros((n_slots, n_blocks))
+    for s in range(n_slots):
+        for b in range(n_blocks):
+            first, last = b * m, min(b * m + m, n) - 1
+            rep = (first + last) // 2
+            r = 0.0
+            for j in range(first, last + 1):
+                r = max(
+                    r, math.hypot(calc[s, j, 0] - calc[s, rep, 0], calc[s, j, 1] - calc[s, rep, 1])
+                )
+            out[s, b] = r
+    return out
+
+
+@njit
+def _nearest_samples(calc, radii, s, qx, qy, best_d, best_i):  # pragma: no cover - compiled
+    """The ``len(best_d)`` nearest calculated samples of slot ``s``, nearest first (exact).
+
+    Squared distances into ``best_d`` and indices into ``best_i``. Exact block pruning:
+    the representatives are samples, so the ``kq``-th smallest representative distance
+    ``ub`` bounds the ``kq``-th nearest distance; a block whose lower bound
+    ``|q - rep| - radius`` exceeds ``ub`` cannot hold any of the nearest samples.
+    """
+    n = calc.shape[1]
+    kq = best_d.size
+    n_blocks = radii.shape[1]
+    m = max(1, int(math.sqrt(n)))  # = isqrt(n) (exact below 2**52)
+    best_d[:] = np.inf
+    dr = np.empty(n_blocks)
+    ub = np.inf
+    if kq <= n_blocks:
+        top = np.full(kq, np.inf)
+        for b in range(n_blocks):
+            rep = (b * m + min(b * m + m, n) - 1) // 2
+            dr[b] = math.hypot(calc[s, rep, 0] - qx, calc[s, rep, 1] - qy)
+            if dr[b] < top[kq - 1]:
+                c = kq - 1
+                while c > 0 and top[c - 1] > dr[b]:
+                    top[c] = top[c - 1]
+                    c -= 1
+                top[c] = dr[b]
+        ub = top[kq - 1] * (1.0 + 1e-12) + 1e-12
+    else:
+        dr[:] = 0.0
+    for b in range(n_blocks):
+        if dr[b] - radii[s, b] > ub:
+            continue
+        for j in range(b * m, min(b * m + m, n)):
+            d2 = (calc[s, j, 0] - qx) ** 2 + (calc[s, j, 1] - qy) ** 2
+            if d2 < best_d[kq - 1]:
+                c = kq - 1
+                while c > 0 and best_d[c - 1] > d2:
+                    best_d[c], best_i[c] = best_d[c - 1], best_i[c - 1]
+                    c -= 1
+                best_d[c], best_i[c] = d2, j
+
+
+@njit
 def _closest_at(tab, s, qx, qy, candidates, iterations, tol):  # pragma: no cover - compiled
     """``(u, distance)`` of the closest point of slot ``s`` to ``(qx, qy)``."""
-    calc = tab[7]
+    calc, radii = tab[7], tab[8]
     n = calc.shape[1]
     kq = min(candidates, n)
-    best_d = np.full(kq, np.inf)
+    best_d = np.empty(kq)
     best_i = np.zeros(kq, dtype=np.int64)
-    for m in range(n):  # the kq nearest calculated samples, nearest first (exact)
-        d2 = (calc[s, m, 0] - qx) ** 2 + (calc[s, m, 1] - qy) ** 2
-        if d2 < best_d[kq - 1]:
-            c = kq - 1
-            while c > 0 and best_d[c - 1] > d2:
-                best_d[c], best_i[c] = best_d[c - 1], best_i[c - 1]
-                c -= 1
-            best_d[c], best_i[c] = d2, m
+    _nearest_samples(calc, radii, s, qx, qy, best_d, best_i)
     h = 1.0 / n
     u_best, d_best = 0.0, np.inf
     for c in range(kq):
@@ -169,7 +232,9 @@ def _tables_of(batch) -> tuple:
     """The kernel tuple ``tab`` of a converted :class:`PerimeterBatch` (see module doc)."""
     if not batch.perimeters:
         z1, z0 = np.zeros(1), np.zeros(0)
-        return (z1, z1, z1, np.zeros((1, 1, 2)), True, z0, z0, np.zeros((0, 1, 2)))
+        return (
+            z1, z1, z1, np.zeros((1, 1, 2)), True, z0, z0, np.zeros((0, 1, 2)), np.zeros((0, 1))
+        )  # fmt: skip
     calc = batch._calc[0] if batch._calc is not None else None
     if calc is None:
         sizes = {p.n_calculated for p in batch.perimeters}
@@ -177,6 +242,7 @@ def _tables_of(batch) -> tuple:
             calc = np.stack([p.calculated_samples for p in batch.perimeters])
         else:  # closest points need one sample count; frames work regardless
             calc = np.zeros((len(batch.perimeters), 0, 2))
+    calc = np.ascontiguousarray(calc, dtype=np.float64)
     return (
         np.ascontiguousarray(batch._key, dtype=np.float64),
         np.ascontiguousarray(batch._mid, dtype=np.float64),
@@ -185,5 +251,6 @@ def _tables_of(batch) -> tuple:
         bool(batch._unit),
         np.ascontiguousarray(batch._t0, dtype=np.float64),
         np.ascontiguousarray(batch._period, dtype=np.float64),
-        np.ascontiguousarray(calc, dtype=np.float64),
+        calc,
+        _block_radii(calc),
     )
