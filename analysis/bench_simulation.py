@@ -7,8 +7,11 @@ dt = 0.05 s); the others are generated on a grid with the same ingredients. Only
 ``World.run`` is timed (building the World -- fitting the initial perimeters, validating
 the scenario, the initial allocation and the polynomial conversion of the initial curves
 -- is not; it is printed as ``setup s``). ``cpu s`` is the process CPU time of the same
-run: on a shared machine it varies less than the wall clock. Issue 5 targets: 4 robots /
-3 perimeters >= 500x real time, 256 robots >= 10x.
+run: on a shared machine it varies less than the wall clock. Before the timed runs, one
+short run (one perimeter update) loads the compiled kernels (numba; it compiles them on
+the first use in a fresh checkout) and is timed separately as ``warm-up s``: the timed
+runs measure the simulation, not the compiler. Issue 5 targets: 4 robots / 3 perimeters
+>= 500x real time, 256 robots >= 10x.
 
 OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
 before numpy is imported: on this busy 2-core machine a threaded OpenBLAS makes the
@@ -87,6 +90,9 @@ def run_case(n_robots: int, *, repeats: int = 1) -> dict:
     t0 = time.perf_counter()
     world = pc.World(sc)
     setup = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    world.run(duration=2.0 * sc.perimeter.update_interval)  # kernels compiled / loaded
+    warm = time.perf_counter() - t0
     wall = cpu = math.inf
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -103,6 +109,7 @@ def run_case(n_robots: int, *, repeats: int = 1) -> dict:
         "wall_s": wall,
         "cpu_s": cpu,
         "setup_s": setup,
+        "warmup_s": warm,
     }
 
 
@@ -118,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     print(
         f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'cpu s':>7} {'steps/s':>9} "
-        f"{'x real':>8} {'setup s':>8}"
+        f"{'x real':>8} {'setup s':>8} {'warm-up s':>9}"
     )
     cases = []
     for n in sizes:
@@ -127,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{c['robots']:6d} {c['perimeters']:6d} {c['simulated_s']:6.1f} {c['wall_s']:7.2f} "
             f"{c['cpu_s']:7.2f} {c['steps_per_second']:9.1f} {c['realtime_factor']:8.1f} "
-            f"{c['setup_s']:8.2f}",
+            f"{c['setup_s']:8.2f} {c['warmup_s']:9.2f}",
             flush=True,
         )
     if args.json:

@@ -421,30 +421,26 @@ class _Run:
         from ..perimeter._frames import _carry_many
 
         new_pers = self.pset.perimeters
-        tracking = np.flatnonzero(self.phase == NavigationPhase.TRACKING)
-        if tracking.size == 0:
+        tracking = self.phase == NavigationPhase.TRACKING
+        if not tracking.any():
             return
-        ids = self.assigned_arr[tracking]
-        order = np.argsort(ids, kind="stable")
-        ids, tracking = ids[order], tracking[order]
-        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
-        local = []
-        for a, b in zip(starts, np.r_[starts[1:], ids.size], strict=True):
-            name = self.pid_table[ids[a]]
-            per, old = new_pers.get(name), old_pers.get(name)
-            if per is None or old is None or per is old:
-                continue
-            idx = tracking[a:b]
-            if per.knot_params is old.knot_params:  # same parametrisation: local Newton
-                local.append(idx)
-            else:  # the refit re-parametrised the curve: project globally
-                self.params[idx] = carry_reference_params(per, old.evaluate(self.params[idx]))
-                self.knot_lo[idx] = self.knot_hi[idx] = np.nan
-        if local:
-            idx = np.concatenate(local)
-            u = np.ascontiguousarray(self.params[idx])
-            _carry_many(old_tab, old_slot[idx], new_tab, new_slot[idx], u, 3, 0.05)
-            self.params[idx] = u
+        # per perimeter id: 0 unchanged, 1 refitted on the same parametrisation, 2 re-fitted
+        code = np.zeros(len(self.pid_table), dtype=np.int8)
+        for name, per in new_pers.items():
+            old = old_pers.get(name)
+            if old is not None and per is not old:
+                code[self.pid_index[name]] = 1 if per.knot_params is old.knot_params else 2
+        how = np.where(tracking, code[np.maximum(self.assigned_arr, 0)], 0)
+        local = np.flatnonzero(how == 1)  # same parametrisation: local Newton
+        if local.size:
+            u = np.ascontiguousarray(self.params[local])
+            _carry_many(old_tab, old_slot[local], new_tab, new_slot[local], u, 3, 0.05)
+            self.params[local] = u
+        for i in np.flatnonzero(how == 2).tolist():  # re-parametrised: project globally
+            name = self.assigned[i]
+            q = old_pers[name].evaluate(self.params[i : i + 1])
+            self.params[i : i + 1] = carry_reference_params(new_pers[name], q)
+            self.knot_lo[i] = self.knot_hi[i] = np.nan
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
