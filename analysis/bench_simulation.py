@@ -8,9 +8,10 @@ dt = 0.05 s); the others are generated on a grid with the same ingredients. Only
 the scenario, the initial allocation and the polynomial conversion of the initial curves
 -- is not; it is printed as ``setup s``). ``cpu s`` is the process CPU time of the same
 run: on a shared machine it varies less than the wall clock. Before the timed runs, one
-short run (one perimeter update) loads the compiled kernels (numba; it compiles them on
-the first use in a fresh checkout) and is timed separately as ``warm-up s``: the timed
-runs measure the simulation, not the compiler. Issue 5 targets: 4 robots / 3 perimeters
+untimed run of the same case loads every compiled kernel it uses (numba compiles them
+on the first use in a fresh checkout and loads them from its on-disk cache, ~5-10 ms
+each, on the first call in a process); it is reported as ``warm-up s``, so the timed
+runs measure the simulation, not the compiler or the cache. Issue 5 targets: 4 robots / 3 perimeters
 >= 500x real time, 256 robots >= 10x.
 
 OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
@@ -91,7 +92,7 @@ def run_case(n_robots: int, *, repeats: int = 1) -> dict:
     world = pc.World(sc)
     setup = time.perf_counter() - t0
     t0 = time.perf_counter()
-    world.run(duration=2.0 * sc.perimeter.update_interval)  # kernels compiled / loaded
+    world.run()  # every kernel the case uses compiled / loaded
     warm = time.perf_counter() - t0
     wall = cpu = math.inf
     for _ in range(repeats):
