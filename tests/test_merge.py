@@ -229,3 +229,34 @@ def test_every_detected_group_can_be_merged(n, radius, d, eps, phase):
             res = pc.merge_samples([a, b], merge_distance=md)
             assert shapely.Polygon(res.samples).is_valid
             assert res.bridged
+
+
+def _groups_brute(pers, d):
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    i, j = pc.near_pairs([p.polygon for p in pers], merge_distance=d)
+    if i.size == 0:
+        return ()
+    _, lab = connected_components(coo_matrix((np.ones(i.size), (i, j)), shape=(len(pers),) * 2))
+    groups = [tuple(np.flatnonzero(lab == v).tolist()) for v in np.unique(lab)]
+    return tuple(sorted(g for g in groups if len(g) > 1))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_bounding_box_prefilter_keeps_the_groups_of_the_exact_predicate(seed):
+    rng = np.random.default_rng(seed)
+    pers = [
+        pc.Perimeter(pc.circle(n=24, radius=r, center=c), degree=3, n_calculated=200)
+        for c, r in zip(rng.uniform(0, 12, (14, 2)), rng.uniform(0.3, 1.2, 14), strict=True)
+    ]
+    for d in (0.0, 0.3, 1.0):
+        assert pc.merge_groups(pers, merge_distance=d) == _groups_brute(pers, d)
+
+
+def test_bounding_box_prefilter_at_the_exact_threshold():
+    # two squares 0.5 apart: gap of the boxes == distance == merge distance
+    a = pc.Perimeter([[0, 0], [1, 0], [1, 1], [0, 1]], degree=1, n_calculated=8)
+    b = pc.Perimeter([[1.5, 0], [2.5, 0], [2.5, 1], [1.5, 1]], degree=1, n_calculated=8)
+    assert pc.merge_groups([a, b], merge_distance=0.5) == ((0, 1),)
+    assert pc.merge_groups([a, b], merge_distance=0.4999) == ()

@@ -413,3 +413,70 @@ def test_refit_kernel_refuses_drift_and_clockwise_rings():
     assert b.refit(per.samples[:-1].copy(), 0.05) is None  # another sample count
     fresh = per._refit_valid(warped)  # falls back to a fresh chord-length fit
     assert fresh._basis is not b
+
+
+# ------------------------------------------------- compiled simplicity test
+def _ring_code(ring):
+    from perimctl.perimeter.spline import _simple_ring_code
+
+    return _simple_ring_code(np.ascontiguousarray(ring, dtype=float))
+
+
+def _check_against_geos(ring):
+    code = _ring_code(ring)
+    if code >= 0:
+        assert bool(code) == shapely.Polygon(ring).is_valid
+    return code
+
+
+_TOUCH = np.array([[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]], dtype=float)  # vertex on an edge
+_EIGHT = np.array([[0, 0], [1, 1], [2, 0], [2, 1], [1, 0], [0, 1]], dtype=float)
+
+
+@pytest.mark.parametrize(
+    ("ring", "code"),
+    [
+        (np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float), 1),  # axis-parallel edges
+        (np.array([[0, 0], [1, 1], [1, 0], [0, 1]], dtype=float), 0),  # bow tie
+        (_TOUCH, -1),
+        (_EIGHT, 0),
+        (np.array([[0, 0], [2, 0], [1, 0], [1, 1]], dtype=float), -1),  # spike
+        (np.array([[0, 0], [1, 0], [1, 0], [1, 1]], dtype=float), -1),  # repeated point
+        (np.array([[0, 0], [1, 0], [2, 0], [2, 1]], dtype=float), 1),  # collinear samples
+        (np.array([[0, 0], [1, 0], [np.nan, 1]], dtype=float), -1),
+    ],
+)
+def test_simple_ring_code_on_adversarial_rings(ring, code):
+    assert _check_against_geos(ring) == code
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5)), min_size=3, max_size=10))
+def test_simple_ring_code_agrees_with_geos_on_grid_rings(points):
+    _check_against_geos(np.array(points, dtype=float))
+
+
+@settings(max_examples=25, deadline=None)
+@given(radii_st, st.integers(1, 20))
+def test_simple_ring_code_decides_curves_like_geos(radii, degree):
+    # smooth curves, and high-degree curves of uneven samples that loop
+    per = pc.Perimeter(star_polygon(radii), degree=min(degree, len(radii) - 1), n_calculated=400)
+    c = per.calculated_samples
+    assert _check_against_geos(c) >= 0
+    assert per.is_simple == shapely.Polygon(c).is_valid
+
+
+def test_looping_curve_is_detected_by_the_compiled_test():
+    side = np.linspace(0.0, 1.0, 8, endpoint=False)
+    ring = np.vstack(
+        [
+            np.c_[4 * side, 0 * side],
+            np.c_[4 + 0 * side, side],
+            np.c_[4 - 4 * side, 1 + 0 * side],
+            np.c_[0 * side, 1 - side],
+        ]
+    )
+    per = pc.Perimeter(ring, degree=20)
+    assert _ring_code(per.calculated_samples) == 0
+    assert not per.is_simple
+    assert per._bounds == tuple(shapely.bounds(per.polygon).tolist())

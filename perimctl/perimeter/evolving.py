@@ -155,22 +155,9 @@ def _finite(name: str, value: float, *, positive: bool = False) -> float:
 
 
 def _check_curves(pers: Sequence[Perimeter]) -> None:
-    """Compute ``calculated_samples``, ``polygon`` and ``is_simple`` of many refits at once.
-
-    The same values as the cached properties (the evaluation matrix product,
-    the shapely polygon of the calculated samples, its validity), with one
-    vectorised shapely call for all perimeters instead of one per perimeter.
-    """
-    todo = [p for p in pers if "is_simple" not in p.__dict__]
-    if not todo:
-        return
-    calc = [p.calculated_samples for p in todo]
-    idx = np.repeat(np.arange(len(todo)), [c.shape[0] for c in calc])
-    polys = shapely.polygons(shapely.linearrings(np.concatenate(calc), indices=idx))
-    valid = shapely.is_valid(polys)
-    for p, poly, v in zip(todo, polys.tolist(), valid.tolist(), strict=True):
-        p.__dict__.setdefault("polygon", poly)
-        p.__dict__["is_simple"] = bool(v)
+    """Decide :attr:`Perimeter.is_simple` of many refits (compiled test, GEOS if undecided)."""
+    for p in pers:
+        p.is_simple  # noqa: B018
 
 
 class PerimeterSet:

@@ -145,7 +145,21 @@ def merge_groups(
     n = len(perimeters)
     if n < 2:
         return ()
-    i, j = near_pairs([p.polygon for p in perimeters], merge_distance=d)
+    # only perimeters whose bounding boxes are within d of another's can be near: the
+    # distance of two sets is at least the gap between their bounding boxes
+    box = np.array([p._bounds for p in perimeters])
+    gap = np.maximum(
+        np.maximum(box[:, None, 0] - box[None, :, 2], box[None, :, 0] - box[:, None, 2]),
+        np.maximum(box[:, None, 1] - box[None, :, 3], box[None, :, 1] - box[:, None, 3]),
+    )
+    scale = 1.0 + d + np.abs(box).max()
+    cand = gap <= d + 1e-9 * scale  # margin: the gaps' rounding
+    np.fill_diagonal(cand, False)
+    sub = np.flatnonzero(cand.any(axis=1))
+    if sub.size < 2:
+        return ()
+    i, j = near_pairs([perimeters[k].polygon for k in sub.tolist()], merge_distance=d)
+    i, j = sub[i], sub[j]
     if i.size == 0:
         return ()
     graph = coo_matrix((np.ones(i.size), (i, j)), shape=(n, n))

@@ -136,6 +136,22 @@ def _radial_kernel(p, cx, cy, step, stop_radius, rate):  # pragma: no cover
     return out
 
 
+@njit
+def _centroid_sums(p):  # pragma: no cover
+    """Shoelace area and the two first-moment sums of the polygon ``p`` (compiled)."""
+    n = p.shape[0]
+    a = 0.0
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        cr = p[i, 0] * p[j, 1] - p[j, 0] * p[i, 1]
+        a += cr
+        sx += (p[i, 0] + p[j, 0]) * cr
+        sy += (p[i, 1] + p[j, 1]) * cr
+    return 0.5 * a, sx, sy
+
+
 def centroid(samples: np.ndarray) -> np.ndarray:
     """Area centroid of the sample polygon (falls back to the mean if degenerate).
 
@@ -145,14 +161,11 @@ def centroid(samples: np.ndarray) -> np.ndarray:
     >>> pc.centroid(pc.circle(n=12, center=(1.0, -2.0))).round(12).tolist()
     [1.0, -2.0]
     """
-    p = np.asarray(samples, dtype=float)
-    x, y = p[:, 0], p[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cr = x * yn - xn * y
-    a = 0.5 * cr.sum()
+    p = np.ascontiguousarray(samples, dtype=float)
+    a, sx, sy = _centroid_sums(p)
     if abs(a) <= 1e-300:
         return p.mean(axis=0)
-    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (6.0 * a)
+    return np.array([sx, sy]) / (6.0 * a)
 
 
 def _check_point(name: str, value: ArrayLike) -> None:
