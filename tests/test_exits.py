@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 
 import numpy as np
@@ -242,3 +243,195 @@ def test_experiment_3_with_printed_eq_3_7_everybody_crowds_one_piece():
     history, swaps = _run_experiment3([("L", 3), ("L", 11), ("L", 19), ("R", 5)], "printed")
     assert history[-1] == Counter({"L": 4})
     assert swaps and swaps[0][2:] == ("R", "L")
+
+
+# -- fast paths: indexed table, batched exit points, AllocationCache ------------------------------
+
+
+def _reference_exit_points(pers):
+    """The per-pair definition: one k-d tree query of a's samples per pair (a, b), a < b."""
+    from scipy.spatial import cKDTree
+
+    out = []
+    for a in range(len(pers)):
+        for b in range(a + 1, len(pers)):
+            dist, j = cKDTree(pers[b].samples).query(pers[a].samples)
+            i = int(np.argmin(dist))
+            out.append((pers[a].name, i, pers[b].name, int(j[i]), float(dist[i])))
+    return out
+
+
+def _random_circles(seed, n, *, grid=False):
+    rng = np.random.default_rng(seed)
+    pers = []
+    for k in range(n):
+        c = (10.0 * (k % 4), 10.0 * (k // 4)) if grid else tuple(rng.uniform(-20, 20, 2))
+        pers.append(
+            C(
+                f"P{k}",
+                c,
+                float(rng.uniform(0.5, 3.0)),
+                int(rng.integers(3, 40)),
+                phase=float(rng.uniform(0, 1)),
+            )
+        )
+    return pers
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(1, 9), grid=st.booleans())
+def test_batched_exit_points_equal_the_per_pair_definition(seed, n, grid):
+    pers = _random_circles(seed, n, grid=grid)
+    t = pc.exit_points(pers)
+    got = [(e.perimeter_a, e.index_a, e.perimeter_b, e.index_b, e.distance) for e in t.pairs]
+    assert got == _reference_exit_points(pers)  # identical, distances bit for bit
+
+
+def test_batched_exit_points_break_ties_like_the_definition():
+    # equal circles on a grid with equal phases: many exactly tied sample distances
+    pers = [C(f"Q{k}", (4.0 * (k % 3), 4.0 * (k // 3)), 1.0, 8) for k in range(6)]
+    got = [
+        (e.perimeter_a, e.index_a, e.perimeter_b, e.index_b, e.distance)
+        for e in pc.exit_points(pers).pairs
+    ]
+    assert got == _reference_exit_points(pers)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 8))
+def test_table_lookups_equal_the_linear_scans(seed, n):
+    pers = _random_circles(seed, n)
+    t = pc.exit_points(pers)
+    for p in pers:
+        name = p.name
+        scan = tuple(e for e in t.pairs if name in (e.perimeter_a, e.perimeter_b))
+        assert t.of(name) == scan
+        for i in range(len(p.samples)):
+            at = tuple(e for e in scan if e.index_on(name) == i)
+            assert t.exits_at(name, i) == at
+            assert t.is_exit(name, i) is bool(at)
+        for q in pers:
+            if q is not p:
+                e = t.between(name, q.name)
+                assert {e.perimeter_a, e.perimeter_b} == {name, q.name}
+
+
+def _decisions(pers, table, counts, cache, *, as_mapping, unvisited, rng):
+    out = []
+    by_name = {p.name: p for p in pers}
+    for p in pers:
+        n = len(p.samples)
+        for j in range(n):
+            if not table.is_exit(p.name, j):
+                continue
+            v = pc.VisitedSamples.start(p.name, n, index=int(rng.integers(n))).advance(j)
+            pos = p.samples[j] + rng.normal(0, 0.05, 2)
+            arg = by_name if as_mapping else list(pers)
+            out.append(
+                (
+                    pc.decide_swap(v, pos, list(pers), table, counts, v_max=0.5),
+                    pc.decide_swap(
+                        v, pos, arg, table, counts, v_max=0.5, cache=cache, unvisited=unvisited
+                    ),
+                )
+            )
+    return out
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(2, 7),
+    as_mapping=st.booleans(),
+    unvisited=st.booleans(),
+)
+def test_cached_decide_swap_equals_the_plain_call(seed, n, as_mapping, unvisited):
+    rng = np.random.default_rng(seed)
+    pers = _random_circles(seed, n)
+    table = pc.exit_points(pers)
+    counts = {p.name: int(rng.integers(1, 4)) for p in pers if rng.random() < 0.8}  # 1..3 or none
+    cache = pc.AllocationCache()
+    for _ in range(2):  # second round: everything from the cache
+        for plain, fast in _decisions(
+            pers, table, counts, cache, as_mapping=as_mapping, unvisited=unvisited, rng=rng
+        ):
+            if unvisited:
+                assert fast == plain
+            else:
+                assert fast.own_unvisited_length is None
+                assert (
+                    dataclasses.replace(fast, own_unvisited_length=plain.own_unvisited_length)
+                    == plain
+                )
+
+
+def test_cache_is_not_stale_after_a_refit():
+    Perimeter = pc.Perimeter
+    a = Perimeter(pc.circle(n=30, radius=1.0, center=(0.0, 0.0)), name="A", degree=5)
+    b = Perimeter(pc.circle(n=30, radius=1.0, center=(3.0, 0.0)), name="B", degree=5)
+    table = pc.exit_points([a, b])
+    cache = pc.AllocationCache()
+    seg = cache.knot_segment_lengths(a)
+    assert_allclose(seg, pc.knot_segment_lengths(a), rtol=0, atol=0)
+    v = pc.VisitedSamples.start("A", 30, index=28).advance(2)
+    j = table.between("A", "B").index_a
+    v = v.advance(j)
+    first = pc.decide_swap(
+        v, a.samples[j], {"A": a, "B": b}, table, {"A": 2}, v_max=0.5, cache=cache
+    )
+    # a refit: a NEW object under the same name, 20 % larger
+    a2 = a.refit(a.samples * 1.2)
+    assert a2.name == "A" and a2 is not a
+    seg2 = cache.knot_segment_lengths(a2)
+    assert_allclose(seg2, pc.knot_segment_lengths(a2), rtol=0, atol=0)
+    assert_allclose(seg2, 1.2 * seg, rtol=1e-9)  # not the old object's lengths
+    after = pc.decide_swap(
+        v, a2.samples[j], {"A": a2, "B": b}, table, {"A": 2}, v_max=0.5, cache=cache
+    )
+    plain = pc.decide_swap(v, a2.samples[j], [a2, b], table, {"A": 2}, v_max=0.5)
+    assert after == plain and after != first
+    assert_allclose(after.own_unvisited_length, v.unvisited_length(a2), rtol=0, atol=0)
+    # the check follows the objects too: a refit with another knot count is refused
+    bad = Perimeter(pc.circle(n=24, radius=1.0, center=(3.0, 0.0)), name="B", degree=5)
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'B': has 24 knot samples"):
+        pc.decide_swap(
+            v, a2.samples[j], {"A": a2, "B": bad}, table, {"A": 2}, v_max=0.5, cache=cache
+        )
+
+
+def test_cache_stays_small_and_prunes():
+    cache = pc.AllocationCache()
+    pers = _random_circles(3, 4)
+    table = pc.exit_points(pers)
+    for k in range(30):  # thirty "updates": new objects every time
+        moved = [
+            C(p.name, p.center, p.radius * (1 + 0.001 * k), p.n_knots, phase=p.phase) for p in pers
+        ]
+        table.check({p.name: p for p in moved}, cache=cache)
+        for p in moved:
+            cache.knot_segment_lengths(p)
+        assert len(cache) <= 2 * len(pers) + 16 + len(pers)
+    cache.prune(moved[:1])
+    assert len(cache) == 1
+    cache.clear()
+    assert len(cache) == 0
+
+
+def test_check_accepts_a_mapping_and_rejects_a_wrong_key():
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    assert t.check({"L": L, "R": R}) == t.check([L, R]) == {"L": L, "R": R}
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'R': is stored under the key 'X'"):
+        t.check({"L": L, "X": R})
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'R': is stored under the key 'X'"):
+        t.check({"L": L, "X": R}, cache=pc.AllocationCache())
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'R': is gone"):
+        t.check({"L": L}, cache=pc.AllocationCache())
+
+
+def test_decide_swap_without_unvisited_length_still_checks_the_visited_set():
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    v = pc.VisitedSamples.start("L", 20, index=0)  # wrong knot count for L (24)
+    with pytest.raises(pc.AllocationError, match=r"has 24 knot samples, the visited set has 20"):
+        pc.decide_swap(v, L.samples[0], [L, R], t, {"L": 3}, v_max=0.5, unvisited=False)

@@ -30,9 +30,10 @@ crowded piece (erratum ``ALC-3.7-N``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from functools import cached_property
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +49,7 @@ from .efficiency import (
 )
 
 __all__ = [
+    "AllocationCache",
     "ExitPoint",
     "ExitPointTable",
     "SwapDecision",
@@ -69,6 +71,102 @@ def _samples(p: PerimeterLike, name: str) -> NDArray[np.float64]:
     if not np.isfinite(s).all():
         raise AllocationError(f"perimeter {name!r}", "has non-finite samples")
     return s
+
+
+class AllocationCache:
+    """Memo of what the swap decision derives from (immutable) perimeter objects.
+
+    :func:`decide_swap` needs, for every call, the validated knot samples of the
+    perimeters, the knot-interval arc lengths of the robot's own perimeter
+    (:func:`knot_segment_lengths`, a quadrature) and the check that the exit table
+    still fits the current perimeters. All depend only on the perimeter objects,
+    which never change (a refit, merge or split makes *new* objects, even under the
+    same name), so they are computed once per object and reused. Entries are keyed by
+    object identity and hold a reference to the object, so an id cannot be reused by
+    another object while its entry exists.
+
+    Hold one per simulation run and pass it to every :func:`decide_swap` call
+    (``cache=``). It stays small by itself: whenever the table check sees a new set of
+    perimeter objects, entries of objects not in that set are dropped
+    (:meth:`prune` does the same explicitly). No results are ever stale: a new
+    object is a new key.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> from perimctl.allocation.testing import AnalyticCircle as C
+    >>> a, b = C("a", (0, 0), 1.0, n_knots=8), C("b", (3, 0), 1.0, n_knots=8)
+    >>> cache = pc.AllocationCache()
+    >>> seg = cache.knot_segment_lengths(a)
+    >>> seg is cache.knot_segment_lengths(a), len(cache)
+    (True, 1)
+    >>> t = pc.exit_points([a, b])
+    >>> v = pc.VisitedSamples.start("a", 8, index=0)
+    >>> pc.decide_swap(v, a.samples[0], {"a": a, "b": b}, t, {"a": 2}, v_max=0.5,
+    ...                cache=cache).swap
+    True
+    >>> len(cache), cache.prune([b]), len(cache)
+    (2, None, 1)
+    """
+
+    def __init__(self) -> None:
+        self._entries: dict[int, tuple[PerimeterLike, dict[str, Any]]] = {}
+        self._check_key: tuple[Any, ...] | None = None
+        self._check_keep: tuple[Any, ...] = ()
+        self._check_result: dict[str, PerimeterLike] | None = None
+
+    def __len__(self) -> int:
+        """Number of perimeter objects with memoised quantities."""
+        return len(self._entries)
+
+    def _entry(self, perimeter: PerimeterLike) -> dict[str, Any]:
+        hit = self._entries.get(id(perimeter))
+        if hit is None or hit[0] is not perimeter:
+            hit = self._entries[id(perimeter)] = (perimeter, {})
+        return hit[1]
+
+    def samples(self, perimeter: PerimeterLike) -> NDArray[np.float64]:
+        """The perimeter's knot samples as a checked ``(n, 2)`` float array."""
+        e = self._entry(perimeter)
+        s = e.get("samples")
+        if s is None:
+            s = e["samples"] = _samples(perimeter, perimeter.name)
+        return s
+
+    def knot_segment_lengths(self, perimeter: PerimeterLike) -> NDArray[np.float64]:
+        """:func:`knot_segment_lengths` of the perimeter (computed once per object)."""
+        e = self._entry(perimeter)
+        s = e.get("segments")
+        if s is None:
+            s = knot_segment_lengths(perimeter)
+            s.setflags(write=False)
+            e["segments"] = s
+        return s
+
+    def prune(self, keep: Iterable[PerimeterLike]) -> None:
+        """Forget every perimeter object not in ``keep``."""
+        ids = {id(p) for p in keep}
+        self._entries = {i: v for i, v in self._entries.items() if i in ids}
+        if self._check_key is not None and not set(self._check_key[1]) <= ids:
+            self.clear_check()
+
+    def clear_check(self) -> None:
+        """Forget the last exit-table check (the next one is done in full)."""
+        self._check_key, self._check_keep, self._check_result = None, (), None
+
+    def clear(self) -> None:
+        """Forget everything."""
+        self._entries = {}
+        self.clear_check()
+
+
+def _as_objects(
+    perimeters: Sequence[PerimeterLike] | Mapping[str, PerimeterLike],
+) -> tuple[tuple[PerimeterLike, ...], tuple[str, ...] | None]:
+    """The perimeter objects and, for a mapping, its keys."""
+    if isinstance(perimeters, Mapping):
+        return tuple(perimeters.values()), tuple(perimeters.keys())
+    return tuple(perimeters), None
 
 
 def closest_sample_pair(samples_a: ArrayLike, samples_b: ArrayLike) -> tuple[int, int, float]:
@@ -106,6 +204,13 @@ class ExitPoint:
     index_b: int
     distance: float
 
+    @classmethod
+    def _make(cls, a: str, i: int, b: str, j: int, d: float) -> ExitPoint:
+        """Unchecked constructor for the table builder (the frozen ``__init__`` is slow)."""
+        e = object.__new__(cls)
+        e.__dict__.update(perimeter_a=a, index_a=i, perimeter_b=b, index_b=j, distance=d)
+        return e
+
     def index_on(self, perimeter: str) -> int:
         """Knot index of this pair's exit point on ``perimeter``."""
         if perimeter == self.perimeter_a:
@@ -118,6 +223,40 @@ class ExitPoint:
         """The perimeter on the other side of ``perimeter``."""
         self.index_on(perimeter)
         return self.perimeter_b if perimeter == self.perimeter_a else self.perimeter_a
+
+
+@dataclass(frozen=True, eq=False)
+class _ExitIndex:
+    """Dictionaries over the pairs of an :class:`ExitPointTable` (same order as its pairs)."""
+
+    ids: tuple[str, ...]
+    id_set: frozenset[str]
+    by_perimeter: dict[str, tuple[ExitPoint, ...]]
+    at: dict[tuple[str, int], tuple[ExitPoint, ...]]
+    pair: dict[tuple[str, str], ExitPoint]
+
+    @classmethod
+    def build(cls, table: ExitPointTable) -> _ExitIndex:
+        ids = tuple(p for p, _ in table.sample_counts)
+        by_perimeter: dict[str, list[ExitPoint]] = {}
+        at: dict[tuple[str, int], list[ExitPoint]] = {}
+        pair: dict[tuple[str, str], ExitPoint] = {}
+        for e in table.pairs:
+            a, b = e.perimeter_a, e.perimeter_b
+            by_perimeter.setdefault(a, []).append(e)
+            at.setdefault((a, e.index_a), []).append(e)
+            if b != a:  # (a pair of a perimeter with itself counts once, as index_on does)
+                by_perimeter.setdefault(b, []).append(e)
+                at.setdefault((b, e.index_b), []).append(e)
+                pair.setdefault((a, b), e)
+                pair.setdefault((b, a), e)
+        return cls(
+            ids,
+            frozenset(ids),
+            {k: tuple(v) for k, v in by_perimeter.items()},
+            {k: tuple(v) for k, v in at.items()},
+            pair,
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,39 +275,126 @@ class ExitPointTable:
     pairs: tuple[ExitPoint, ...]
     sample_counts: tuple[tuple[str, int], ...]
 
+    @cached_property
+    def _index(self) -> _ExitIndex:
+        """Lookups by perimeter, by (perimeter, knot) and by pair, built once per table."""
+        return _ExitIndex.build(self)
+
     @property
     def perimeter_ids(self) -> tuple[str, ...]:
-        return tuple(p for p, _ in self.sample_counts)
+        return self._index.ids
 
     def between(self, a: str, b: str) -> ExitPoint:
         """The pair between perimeters ``a`` and ``b``."""
-        for e in self.pairs:
-            if {e.perimeter_a, e.perimeter_b} == {a, b} and a != b:
-                return e
-        bad = a if a not in self.perimeter_ids else b
+        e = self._index.pair.get((a, b)) if a != b else None
+        if e is not None:
+            return e
+        bad = a if a not in self._index.id_set else b
         raise AllocationError(
             f"perimeter {bad!r}", f"has no exit pair with {a if bad == b else b!r}"
         )
 
     def of(self, perimeter: str) -> tuple[ExitPoint, ...]:
         """Every pair with an exit point on ``perimeter``."""
-        if perimeter not in self.perimeter_ids:
+        if perimeter not in self._index.id_set:
             raise AllocationError(f"perimeter {perimeter!r}", "is not in this exit-point table")
-        return tuple(e for e in self.pairs if perimeter in (e.perimeter_a, e.perimeter_b))
+        return self._index.by_perimeter.get(perimeter, ())
 
     def exits_at(self, perimeter: str, index: int) -> tuple[ExitPoint, ...]:
         """Pairs whose exit point on ``perimeter`` is knot sample ``index``."""
-        return tuple(e for e in self.of(perimeter) if e.index_on(perimeter) == int(index))
+        if perimeter not in self._index.id_set:
+            raise AllocationError(f"perimeter {perimeter!r}", "is not in this exit-point table")
+        return self._index.at.get((perimeter, int(index)), ())
 
-    def check(self, perimeters: Sequence[PerimeterLike]) -> dict[str, PerimeterLike]:
-        """Perimeters by id, after checking the stored indices are still valid for them."""
-        by_id = dict(zip(check_perimeters(perimeters), perimeters, strict=True))
+    def is_exit(self, perimeter: str, index: int) -> bool:
+        """Whether knot sample ``index`` of ``perimeter`` is an exit point (O(1)).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> from perimctl.allocation.testing import AnalyticCircle as C
+        >>> t = pc.exit_points([C("a", (0, 0), 1.0, n_knots=8), C("b", (3, 0), 1.0, n_knots=8)])
+        >>> t.is_exit("a", 0), t.is_exit("a", 1), t.is_exit("b", 4), t.is_exit("c", 0)
+        (True, False, True, False)
+        """
+        return (perimeter, int(index)) in self._index.at
+
+    def check(
+        self,
+        perimeters: Sequence[PerimeterLike] | Mapping[str, PerimeterLike],
+        *,
+        cache: AllocationCache | None = None,
+    ) -> dict[str, PerimeterLike]:
+        """Perimeters by id, after checking the stored indices are still valid for them.
+
+        Parameters
+        ----------
+        perimeters : sequence of PerimeterLike, or mapping of name to PerimeterLike
+            The current perimeters (a mapping's keys must be the perimeters' names).
+        cache : AllocationCache, optional
+            With the same table and the same perimeter objects as the last check made
+            with this cache, the check is not repeated.
+        """
+        return dict(self._checked(perimeters, cache))
+
+    def _checked(
+        self,
+        perimeters: Sequence[PerimeterLike] | Mapping[str, PerimeterLike],
+        cache: AllocationCache | None,
+    ) -> dict[str, PerimeterLike]:
+        objs, keys = _as_objects(perimeters)
+        if cache is None:
+            return self._check_full(objs, keys, None)
+        key = (id(self), tuple(map(id, objs)), keys)
+        if key == cache._check_key and cache._check_result is not None:
+            return cache._check_result
+        by_id = self._check_fast(objs, keys)
+        if by_id is None:
+            by_id = self._check_full(objs, keys, cache)
+        if len(cache) > 2 * len(objs) + 16:  # forget the objects of earlier updates
+            cache.prune(objs)
+        cache._check_key = key
+        cache._check_keep = (self, objs)  # keeps the ids of the key unique
+        cache._check_result = by_id
+        return by_id
+
+    def _check_fast(
+        self, objs: tuple[PerimeterLike, ...], keys: tuple[str, ...] | None
+    ) -> dict[str, PerimeterLike] | None:
+        """The usual case of :meth:`_checked` in a few list operations, or ``None``.
+
+        The samples' values are checked when they are used (:meth:`AllocationCache.samples`).
+        """
+        names = [getattr(p, "name", None) for p in objs]
+        if keys is None or names != list(keys) or not all(type(n) is str for n in names):
+            return None
+        try:
+            counts = tuple(zip(names, [len(p.samples) for p in objs], strict=True))
+        except TypeError:
+            return None
+        if counts != self.sample_counts:
+            return None
+        return dict(zip(names, objs, strict=True))
+
+    def _check_full(
+        self,
+        objs: tuple[PerimeterLike, ...],
+        keys: tuple[str, ...] | None,
+        cache: AllocationCache | None,
+    ) -> dict[str, PerimeterLike]:
+        ids = check_perimeters(objs)
+        if keys is not None:
+            for k, name in zip(keys, ids, strict=True):
+                if k != name:
+                    raise AllocationError(f"perimeter {name!r}", f"is stored under the key {k!r}")
+        by_id = dict(zip(ids, objs, strict=True))
         for name, n in self.sample_counts:
             if name not in by_id:
                 raise AllocationError(
                     f"perimeter {name!r}", "is gone; recompute the exit points (merge/split)"
                 )
-            m = len(_samples(by_id[name], name))
+            p = by_id[name]
+            m = len(cache.samples(p) if cache is not None else _samples(p, name))
             if m != n:
                 raise AllocationError(
                     f"perimeter {name!r}",
@@ -249,16 +475,58 @@ def exit_points(perimeters: Sequence[PerimeterLike]) -> ExitPointTable:
     """
     ids = check_perimeters(perimeters)
     samples = [_samples(p, n) for p, n in zip(perimeters, ids, strict=True)]
-    trees = [cKDTree(s) for s in samples]
-    pairs = []
-    for a in range(len(ids)):
-        for b in range(a + 1, len(ids)):
-            dist, j = trees[b].query(samples[a])
-            i = int(np.argmin(dist))
-            pairs.append(ExitPoint(ids[a], i, ids[b], int(j[i]), float(dist[i])))
+    P = len(ids)
+    sizes = np.array([len(s) for s in samples], dtype=np.intp)
+    starts = np.concatenate(([0], np.cumsum(sizes)))
+    stacked = np.concatenate(samples) if P else np.zeros((0, 2))
+    owner = np.repeat(np.arange(P), sizes)
+    centre = np.array([s.mean(axis=0) for s in samples]).reshape(P, 2)
+    reach = np.array([np.hypot(*(s - c).T).max() for s, c in zip(samples, centre, strict=True)])
+    ia = np.zeros((P, P), dtype=np.intp)
+    jb = np.zeros((P, P), dtype=np.intp)
+    dab = np.zeros((P, P))
+    for b in range(1, P):
+        # The pairs (a, b) of every a < b at once. The closest pair's sample of a is the
+        # first minimum over a's samples of the nearest-neighbour distance to b. A sample
+        # x of a can only attain it if |x - c_b| - reach_b (a lower bound of its distance
+        # to b) is at most the distance to b of any one sample of a, here the one nearest
+        # c_b; only those samples are queried, each with the same answer as alone.
+        n = starts[b]
+        seg, cnt = starts[:b], sizes[:b]
+        q = stacked[:n]
+        dc = np.hypot(q[:, 0] - centre[b, 0], q[:, 1] - centre[b, 1])
+        tree = cKDTree(samples[b])
+        upper, _ = tree.query(q[_first_min(dc, seg, cnt)])
+        keep = np.flatnonzero(dc - reach[b] <= upper[owner[:n]] * (1.0 + 1e-9) + 1e-12)
+        dist = np.full(n, np.inf)
+        j = np.zeros(n, dtype=np.intp)
+        dist[keep], j[keep] = tree.query(q[keep])
+        first = _first_min(dist, seg, cnt)  # lowest index of a on ties
+        ia[:b, b] = first - seg
+        jb[:b, b] = j[first]
+        dab[:b, b] = dist[first]
+    rows, cols = np.triu_indices(P, 1)  # (0, 1), (0, 2), ..., (1, 2), ...: input order
+    pairs = [
+        ExitPoint._make(ids[a], i, ids[b], k, d)
+        for a, b, i, k, d in zip(
+            rows.tolist(),
+            cols.tolist(),
+            ia[rows, cols].tolist(),
+            jb[rows, cols].tolist(),
+            dab[rows, cols].tolist(),
+            strict=True,
+        )
+    ]
     return ExitPointTable(
         tuple(pairs), tuple((n, len(s)) for n, s in zip(ids, samples, strict=True))
     )
+
+
+def _first_min(values: NDArray, starts: NDArray, sizes: NDArray) -> NDArray[np.intp]:
+    """Index of the first minimum of every segment ``values[starts[k] : starts[k] + sizes[k]]``."""
+    low = np.minimum.reduceat(values, starts)
+    hit = np.flatnonzero(values == np.repeat(low, sizes))
+    return hit[np.searchsorted(hit, starts)]
 
 
 def knot_index_at(perimeter: PerimeterLike, points: ArrayLike) -> NDArray[np.int64]:
@@ -392,26 +660,47 @@ class VisitedSamples:
         mask.setflags(write=False)
         return VisitedSamples(self.perimeter, mask, i, laps, self.max_jump)
 
-    def unvisited_length(
-        self, perimeter: PerimeterLike, *, rule: Literal["arc", "printed"] = "arc"
-    ) -> float:
-        """Eq. 3.27 for ``perimeter`` (must be the tracked one); see :func:`unvisited_length`."""
+    def _check_perimeter(
+        self, perimeter: PerimeterLike, cache: AllocationCache | None
+    ) -> NDArray[np.float64]:
+        """The knot samples of ``perimeter``, checked to be the tracked one with our count."""
         if perimeter.name != self.perimeter:
             raise AllocationError(
                 f"perimeter {perimeter.name!r}", f"is not the tracked {self.perimeter!r}"
             )
-        n = len(_samples(perimeter, perimeter.name))
+        samples = (
+            cache.samples(perimeter) if cache is not None else _samples(perimeter, perimeter.name)
+        )
+        n = len(samples)
         if n != self.n_samples:
             raise AllocationError(
                 f"perimeter {perimeter.name!r}",
                 f"has {n} knot samples, the visited set has {self.n_samples}; restart it",
             )
+        return samples
+
+    def unvisited_length(
+        self,
+        perimeter: PerimeterLike,
+        *,
+        rule: Literal["arc", "printed"] = "arc",
+        cache: AllocationCache | None = None,
+    ) -> float:
+        """Eq. 3.27 for ``perimeter`` (must be the tracked one); see :func:`unvisited_length`.
+
+        With ``cache`` the knot samples and the knot-interval lengths of the perimeter
+        object are computed once (:class:`AllocationCache`).
+        """
+        samples = self._check_perimeter(perimeter, cache)
         if rule == "arc":
-            return unvisited_length(
-                knot_segment_lengths(perimeter), self.mask, total=float(perimeter.length)
+            seg = (
+                cache.knot_segment_lengths(perimeter)
+                if cache is not None
+                else knot_segment_lengths(perimeter)
             )
+            return unvisited_length(seg, self.mask, total=float(perimeter.length))
         if rule == "printed":
-            s = _samples(perimeter, perimeter.name)[self.mask]
+            s = samples[self.mask]
             chords = (
                 float(np.sum(np.linalg.norm(np.diff(s, axis=0), axis=1))) if len(s) > 1 else 0.0
             )
@@ -472,7 +761,11 @@ class SwapDecision:
     own_perimeter, other_perimeter : str
     own_efficiency, other_efficiency : float
         :math:`C_e` compared.
-    own_unvisited_length, other_length, other_distance : float
+    own_unvisited_length : float or None
+        Eq. 3.27 of the own perimeter; ``None`` when :func:`decide_swap` was told not
+        to compute it (``unvisited=False``): it never changes the decision (erratum
+        ``ALC-3.27-MOOT``).
+    other_length, other_distance : float
     n_own, n_other : int
         Robots on the own perimeter (this one included) and on the other.
     entry_index : int
@@ -484,7 +777,7 @@ class SwapDecision:
     other_perimeter: str
     own_efficiency: float
     other_efficiency: float
-    own_unvisited_length: float
+    own_unvisited_length: float | None
     other_length: float
     other_distance: float
     n_own: int
@@ -573,18 +866,21 @@ def swap_decision(
 def decide_swap(
     visited: VisitedSamples,
     position: ArrayLike,
-    perimeters: Sequence[PerimeterLike],
+    perimeters: Sequence[PerimeterLike] | Mapping[str, PerimeterLike],
     exits: ExitPointTable,
-    counts: dict[str, int],
+    counts: Mapping[str, int],
     *,
     v_max: float,
     team: Team = "shared",
     rule: Literal["arc", "printed"] = "arc",
+    cache: AllocationCache | None = None,
+    unvisited: bool = True,
 ) -> SwapDecision | None:
     """Swap decision for a robot on ``visited.perimeter`` at knot ``visited.last``.
 
     Returns ``None`` when that knot is not an exit point of the robot's perimeter.
-    With several pairs at that knot, the best other perimeter is considered.
+    With several pairs at that knot, the best other perimeter is considered (the
+    highest :math:`C_e` of :func:`swap_decision`; the first such pair on a tie).
 
     Parameters
     ----------
@@ -592,19 +888,44 @@ def decide_swap(
         The robot's visited set; its :attr:`~VisitedSamples.last` is where it is.
     position : array_like, shape (2,)
         Robot position (the distance to the paired exit point gives :math:`t_t`).
-    perimeters : sequence of PerimeterLike
-        Current perimeters (lengths: ``polyline_length``, Eq. 3.4).
+    perimeters : sequence of PerimeterLike, or mapping of name to PerimeterLike
+        Current perimeters (lengths: ``polyline_length``, Eq. 3.4); e.g. the
+        simulator's ``PerimeterSet.perimeters`` mapping as it is.
     exits : ExitPointTable
-    counts : dict
+    counts : mapping
         Robots on each perimeter (this robot counted on its own).
     v_max, team, rule : optional
         See :func:`swap_decision` and :meth:`VisitedSamples.unvisited_length`.
+    cache : AllocationCache, optional
+        Memo of the per-perimeter quantities shared by the calls of one run; the
+        decisions are the same with or without it.
+    unvisited : bool, optional
+        Compute the own unvisited length (Eq. 3.27, default). With ``t_t = 0`` it
+        cannot change the decision (erratum ``ALC-3.27-MOOT``), and on a perimeter
+        object not seen before it costs two arc-length quadratures (about 4 ms at
+        degree 20), so a simulator that only needs the decision passes ``False``;
+        :attr:`SwapDecision.own_unvisited_length` is then ``None``. The decision and
+        every other field are the same.
 
     Returns
     -------
     SwapDecision or None
+
+    Examples
+    --------
+    Three robots on the left piece of Experiment 3, one on the right one:
+
+    >>> import perimctl as pc
+    >>> from perimctl.allocation.testing import AnalyticCircle as C
+    >>> L, R = C("L", (-1.2, 0), 1.0, n_knots=24), C("R", (1.6, 0), 1.5, n_knots=36)
+    >>> t, cache = pc.exit_points([L, R]), pc.AllocationCache()
+    >>> v = pc.VisitedSamples.start("L", 24, index=23).advance(0)
+    >>> d = pc.decide_swap(v, L.samples[0], {"L": L, "R": R}, t, {"L": 3, "R": 1},
+    ...                    v_max=0.5, cache=cache)
+    >>> d.swap, d.other_perimeter, d.entry_index
+    (True, 'R', 18)
     """
-    by_id = exits.check(perimeters)
+    by_id = exits._checked(perimeters, cache)
     own = visited.perimeter
     if own not in by_id:
         raise AllocationError(f"perimeter {own!r}", "is not among the current perimeters")
@@ -612,24 +933,53 @@ def decide_swap(
     if not here:
         return None
     x = check_positions(np.reshape(np.asarray(position, dtype=float), (1, -1)))[0]
-    Lu = visited.unvisited_length(by_id[own], rule=rule)
-    best: SwapDecision | None = None
-    for e in here:
-        other = e.other(own)
-        j = e.index_on(other)
-        entry = _samples(by_id[other], other)[j]
-        dec = swap_decision(
-            Lu,
-            float(by_id[other].polyline_length),
-            float(np.hypot(*(entry - x))),
-            n_own=int(counts.get(own, 1)),
-            n_other=int(counts.get(other, 0)),
-            v_max=v_max,
-            team=team,
-            own_perimeter=own,
-            other_perimeter=other,
-            entry_index=j,
-        )
-        if best is None or dec.other_efficiency > best.other_efficiency:
-            best = dec
-    return best
+    if unvisited:
+        Lu: float | None = visited.unvisited_length(by_id[own], rule=rule, cache=cache)
+        if not (np.isfinite(Lu) and Lu >= 0):
+            raise AllocationError("own_unvisited_length", f"must be finite and >= 0, got {Lu!r}")
+    else:
+        visited._check_perimeter(by_id[own], cache)
+        if rule not in ("arc", "printed"):
+            raise AllocationError("rule", f"must be 'arc' or 'printed', got {rule!r}")
+        Lu = None
+    n_own = int(counts.get(own, 1))
+    if n_own < 1:
+        raise AllocationError("n_own", f"must be an integer >= 1 (this robot), got {n_own!r}")
+    others = [e.other(own) for e in here]
+    entry = [e.index_on(o) for e, o in zip(here, others, strict=True)]
+    n_other = [int(counts.get(o, 0)) for o in others]
+    for n in n_other:
+        if n < 0:
+            raise AllocationError("n_other", f"must be an integer >= 0, got {n!r}")
+    if cache is not None:
+        xy = np.array([cache.samples(by_id[o])[j] for o, j in zip(others, entry, strict=True)])
+    else:
+        xy = np.array([_samples(by_id[o], o)[j] for o, j in zip(others, entry, strict=True)])
+    dist = np.hypot(xy[:, 0] - x[0], xy[:, 1] - x[1])
+    length = [float(by_id[o].polyline_length) for o in others]
+    # one vectorised Eq. 3.3-3.7 for the own value (first column) and every candidate;
+    # elementwise the same arithmetic as one swap_decision per pair
+    # t_t = 0: C_e = f(N) v_max for every L (L / (0 + L) == 1.0 exactly; the limit at 0)
+    own_L = Lu if Lu is not None and Lu > 0 else 1.0
+    ce = coverage_efficiency(
+        [own_L, *length],
+        np.concatenate(([0.0], dist))[None, :],
+        [n_own - 1, *n_other],
+        v_max=v_max,
+        count_self=True,
+        team=team,
+    )[0]
+    k = int(np.argmax(ce[1:]))  # the first of equally good pairs, as a strict '>' scan
+    return SwapDecision(
+        swap=bool(ce[1 + k] > ce[0]),
+        own_perimeter=own,
+        other_perimeter=others[k],
+        own_efficiency=float(ce[0]),
+        other_efficiency=float(ce[1 + k]),
+        own_unvisited_length=None if Lu is None else float(Lu),
+        other_length=length[k],
+        other_distance=float(dist[k]),
+        n_own=n_own,
+        n_other=n_other[k],
+        entry_index=int(entry[k]),
+    )
