@@ -255,6 +255,26 @@ def _exit_table(perimeters):
 
 
 @njit
+def _left_interval(u, lo, hi):  # pragma: no cover - compiled
+    """Whether parameter ``u`` is outside the (cyclic) knot interval ``[lo, hi)``."""
+    um = u % 1.0
+    inside = (um >= lo and um < hi) if lo < hi else (um >= lo or um < hi)
+    return not inside  # (a NaN interval: never inside)
+
+
+@njit
+def _leavers(params, phase, lo, hi):  # pragma: no cover - compiled
+    """Indices of the tracking robots whose reference left its knot interval."""
+    out = np.empty(params.size, dtype=np.int64)
+    m = 0
+    for r in range(params.size):
+        if phase[r] == _TRACKING and _left_interval(params[r], lo[r], hi[r]):
+            out[m] = r
+            m += 1
+    return out[:m]
+
+
+@njit
 def _team_step(
     poses, params, phase, slot, tab, trk, sched, dt, avoid_on, avo, pairs, pair_radius,
     knot_lo, knot_hi, rec_pose, rec_cmd, rec_ref, rec_err, rec_phase, new_poses,
@@ -297,9 +317,7 @@ def _team_step(
         rec_phase[r] = phase[r]
         finite &= math.isfinite(v[r]) and math.isfinite(w[r])
         if phase[r] == _TRACKING:
-            um, lo, hi = params[r] % 1.0, knot_lo[r], knot_hi[r]
-            inside = (um >= lo and um < hi) if lo < hi else (um >= lo or um < hi)
-            left |= not inside
+            left |= _left_interval(params[r], knot_lo[r], knot_hi[r])
     finite &= _unicycle_core(poses, v, w, dt, new_poses)
     return finite, left
 
@@ -456,15 +474,13 @@ class _Run:
             return False
         swapped = False
         pers = self.pset.perimeters
-        um = np.mod(self.params, 1.0)
         lo, hi = self.knot_lo, self.knot_hi
-        inside = np.where(lo < hi, (um >= lo) & (um < hi), (um >= lo) | (um < hi))
-        todo = np.flatnonzero((self.phase == NavigationPhase.TRACKING) & ~inside)
+        todo = _leavers(self.params, self.phase, lo, hi)
         counts = None
         for i in todo.tolist():
             name = self.assigned[i]
             kp = pers[name].knot_params
-            j = int((np.searchsorted(kp, um[i], side="right") - 1) % kp.size)
+            j = int((np.searchsorted(kp, self.params[i] % 1.0, side="right") - 1) % kp.size)
             lo[i], hi[i] = kp[j], kp[(j + 1) % kp.size]
             vis = self.visited[i]
             if vis is None or vis.perimeter != name:
