@@ -50,9 +50,25 @@ import numpy as np
 
 from .._jit import njit
 from ..errors import InputError, PerimctlError
-from ..navigation.avoidance import AvoidanceConfig, _avoid_core, _core_params, _pairs_brute
+from ..navigation.avoidance import (
+    AvoidanceConfig,
+    _avoid_core,
+    _core_params,
+    _neighbour_pairs,
+    _pair_radius,
+    _pairs_brute,
+)
+from ..navigation.reference import carry_reference_params
 from ..navigation.robot import _unicycle_core
-from ..navigation.tracker import _IDLE, _TRACKING, _kernel_params, _navigation_core
+from ..navigation.tracker import (
+    _IDLE,
+    _TRACKING,
+    _TRANSIT,
+    NavigationPhase,
+    _kernel_params,
+    _navigation_core,
+)
+from ..perimeter._frames import _carry_many, _tables_of
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .scenario import Scenario, ScenarioError, build_motion
 
@@ -396,7 +412,6 @@ class _Run:
     def _reallocate(self, events, old_pers, positions) -> None:
         """Successors, rerun of the allocation and reference carry after events."""
         from ..allocation import reallocate
-        from ..navigation import NavigationPhase, carry_reference_params
 
         prev = dataclasses.replace(self.allocation, assignment=tuple(self.assigned))
         new_pers = self.pset.perimeters
@@ -421,7 +436,7 @@ class _Run:
             self.params[idx] = carry_reference_params(new_pers[name], pts, near=near)
         restart = ~keep
         self.params[restart] = np.nan
-        self.phase[restart & (self.phase != NavigationPhase.IDLE)] = NavigationPhase.TRANSIT
+        self.phase[restart & (self.phase != _IDLE)] = _TRANSIT
         self.assigned = new_assigned
         self._set_exits()
 
@@ -435,11 +450,8 @@ class _Run:
         curves before and after the update, ``old_slot`` and ``new_slot`` index them by
         robot) find the projection.
         """
-        from ..navigation import NavigationPhase, carry_reference_params
-        from ..perimeter._frames import _carry_many
-
         new_pers = self.pset.perimeters
-        tracking = self.phase == NavigationPhase.TRACKING
+        tracking = self.phase == _TRACKING
         if not tracking.any():
             return
         # per perimeter id: 0 unchanged, 1 refitted on the same parametrisation, 2 re-fitted
@@ -468,7 +480,6 @@ class _Run:
         at an exit point, take the swap decision.
         """
         from ..allocation import VisitedSamples, decide_swap
-        from ..navigation import NavigationPhase
 
         if self.exits is None:
             return False
@@ -506,7 +517,7 @@ class _Run:
                 self.assigned[i] = dec.other_perimeter
                 self.assigned_arr[i] = self._pid(dec.other_perimeter)
                 self.params[i] = np.nan
-                self.phase[i] = NavigationPhase.TRANSIT
+                self.phase[i] = _TRANSIT
                 self.visited[i] = None
                 lo[i] = hi[i] = np.nan
                 counts = self._counts()
@@ -539,10 +550,6 @@ class _Run:
     # -------------------------------------------------------------- main loop
 
     def execute(self) -> SimulationResult:
-        from ..navigation import NavigationPhase
-        from ..navigation.avoidance import _neighbour_pairs, _pair_radius
-        from ..perimeter._frames import _tables_of
-
         wall0 = time.perf_counter()
         w, sc, dt, R = self.w, self.sc, self.dt, self.R
         T = self.n_steps + 1
