@@ -48,35 +48,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import BSpline
 
-from .._jit import njit
 from ..errors import InputError
 from .spline import Perimeter
 
 __all__ = ["PerimeterBatch", "SplineTables"]
-
-
-@njit
-def _power_kernel(matrix_t, c, out):  # pragma: no cover
-    """``out[i] = matrix_t[i].T @ c[i : i + k + 1]`` for every interval ``i`` (compiled).
-
-    ``matrix_t (n_int, k + 1, k + 1)`` is :attr:`_Pieces.matrix` with its last two axes
-    swapped, ``c (n_coef, 2)`` the B-spline coefficients, ``out (n_int, k + 1, 2)`` the
-    power coefficients (each sum in the order of the coefficients).
-    """
-    kp1 = matrix_t.shape[1]
-    for i in range(matrix_t.shape[0]):
-        for q in range(kp1):
-            out[i, q, 0] = 0.0
-            out[i, q, 1] = 0.0
-        for j in range(kp1):
-            cx = c[i + j, 0]
-            cy = c[i + j, 1]
-            for q in range(kp1):
-                w = matrix_t[i, j, q]
-                out[i, q, 0] += w * cx
-                out[i, q, 1] += w * cy
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,18 +74,10 @@ class _Pieces:
     matrix_t: NDArray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernel
 
     @classmethod
-    def build(cls, t: NDArray, k: int) -> _Pieces:
-        n_coef = t.size - k - 1
-        n_int = n_coef - k
-        left, right = t[k:n_coef], t[k + 1 : n_coef + 1]
-        mid, half = 0.5 * (left + right), 0.5 * (right - left)
-        unit = BSpline(t, np.eye(n_coef), k)
-        cols = np.arange(n_int)[:, None] + np.arange(k + 1)  # coefficients acting on interval i
-        rows = np.arange(n_int)[:, None]
-        m = np.empty((n_int, k + 1, k + 1))
-        for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
-            m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
-        return cls(t, k, left, mid, half, m, np.ascontiguousarray(m.transpose(0, 2, 1)))
+    def of(cls, per: Perimeter) -> _Pieces:
+        """The pieces of ``per``'s parametrisation (built once per knot vector, shared)."""
+        pf = per._basis.power_form
+        return cls(per.spline.t, per.degree, pf.left, pf.mid, pf.half, pf.matrix, pf.matrix_t)
 
 
 class SplineTables:
@@ -159,7 +127,7 @@ class SplineTables:
         t = per.spline.t
         pc = self._pieces.get(id(t))
         if pc is None or pc.knots is not t:
-            pc = self._pieces[id(t)] = _Pieces.build(t, per.spline.k)
+            pc = self._pieces[id(t)] = _Pieces.of(per)
         return pc
 
     def _power_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
@@ -167,9 +135,7 @@ class SplineTables:
         hit = self._coef.get(id(per))
         if hit is not None and hit[0] is per:
             return hit[1]
-        c = np.ascontiguousarray(per.spline.c, dtype=float)
-        a = np.empty((pieces.left.size, pieces.degree + 1, 2))
-        _power_kernel(pieces.matrix_t, c, a)  # A[i] = M[i] @ c[i : i + k + 1]
+        a = per._power_table  # A[i] = M[i] @ c[i : i + k + 1] (a refit made it already)
         self._coef[id(per)] = (per, a)
         return a
 

@@ -42,6 +42,7 @@ True
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -118,16 +119,71 @@ def _chord_params(p: np.ndarray) -> np.ndarray:
 
 
 @njit
-def _refit_kernel(p, params, max_drift, inverse_t, band_t, start, coef, calc):  # pragma: no cover
+def _power_kernel(matrix_t, c, out):  # pragma: no cover
+    """``out[i] = matrix_t[i].T @ c[i : i + k + 1]`` for every interval ``i`` (compiled).
+
+    ``matrix_t (n_int, k + 1, k + 1)`` is :attr:`_PowerForm.matrix` with its last two axes
+    swapped, ``c (n_coef, 2)`` the B-spline coefficients, ``out (n_int, k + 1, 2)`` the
+    power coefficients (each sum in the order of the coefficients).
+    """
+    kp1 = matrix_t.shape[1]
+    for i in range(matrix_t.shape[0]):
+        for q in range(kp1):
+            out[i, q, 0] = 0.0
+            out[i, q, 1] = 0.0
+        for j in range(kp1):
+            cx = c[i + j, 0]
+            cy = c[i + j, 1]
+            for q in range(kp1):
+                w = matrix_t[i, j, q]
+                out[i, q, 0] += w * cx
+                out[i, q, 1] += w * cy
+
+
+@njit
+def _horner_calc(power, g, z, calc):  # pragma: no cover
+    """Calculated samples from the power form: ``calc[r] = sum_q power[g[r], q] z[r]^q``.
+
+    Horner's rule, the powers from ``k`` down; rows on the same interval run together.
+    """
+    m = g.size
+    kp1 = power.shape[1]
+    sx = np.empty(m)
+    sy = np.empty(m)
+    r0 = 0
+    while r0 < m:
+        i = g[r0]
+        r1 = r0 + 1
+        while r1 < m and g[r1] == i:
+            r1 += 1
+        for r in range(r0, r1):
+            sx[r] = power[i, kp1 - 1, 0]
+            sy[r] = power[i, kp1 - 1, 1]
+        for q in range(kp1 - 2, -1, -1):
+            ax = power[i, q, 0]
+            ay = power[i, q, 1]
+            for r in range(r0, r1):
+                sx[r] = sx[r] * z[r] + ax
+                sy[r] = sy[r] * z[r] + ay
+        r0 = r1
+    for r in range(m):
+        calc[r, 0] = sx[r]
+        calc[r, 1] = sy[r]
+
+
+@njit
+def _refit_kernel(
+    p, params, max_drift, inverse_t, matrix_t, g, z, coef, power, calc
+):  # pragma: no cover
     """One refit with a fixed parametrisation, if it may keep it (compiled).
 
     Returns False, and writes nothing, when the signed area of the ring ``p`` (n, 2) is
     not positive or its chord-length parameters (:func:`_chord_params`) differ from
     ``params`` by more than ``max_drift``. Otherwise writes the wrapped coefficients
     ``coef (n_coef, 2) = wrap(inverse @ p)`` (:meth:`_Basis.coefficients`; ``inverse_t``
-    is the transposed inverse) and the calculated samples ``calc (N, 2)``, row ``j``
-    being ``band_t[:, j] @ coef[start[j] : start[j] + k + 1]`` (the ``k + 1`` nonzeros
-    of row ``j`` of :attr:`_Basis.calc_map`), and returns True.
+    is the transposed inverse), the power form ``power (n_int, k + 1, 2)``
+    (:func:`_power_kernel`) and the calculated samples ``calc (N, 2)`` from it
+    (:func:`_horner_calc`), and returns True.
     """
     n = p.shape[0]
     area = p[n - 1, 0] * p[0, 1] - p[n - 1, 1] * p[0, 0]
@@ -163,26 +219,8 @@ def _refit_kernel(p, params, max_drift, inverse_t, band_t, start, coef, calc):  
     for i in range(n_coef):
         coef[i, 0] = cx[i]
         coef[i, 1] = cy[i]
-    m = start.size
-    sx = np.zeros(m)
-    sy = np.zeros(m)
-    kp1 = band_t.shape[0]
-    r0 = 0
-    while r0 < m:  # runs of rows on the same span share their k + 1 coefficients
-        s0 = start[r0]
-        r1 = r0 + 1
-        while r1 < m and start[r1] == s0:
-            r1 += 1
-        for q in range(kp1):
-            ax = cx[s0 + q]
-            ay = cy[s0 + q]
-            for r in range(r0, r1):
-                sx[r] += band_t[q, r] * ax
-                sy[r] += band_t[q, r] * ay
-        r0 = r1
-    for r in range(m):
-        calc[r, 0] = sx[r]
-        calc[r, 1] = sy[r]
+    _power_kernel(matrix_t, coef, power)
+    _horner_calc(power, g, z, calc)
     return True
 
 
@@ -509,6 +547,47 @@ def periodic_knots(params: np.ndarray, degree: int) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+class _PowerForm:
+    """Local power form of a parametrisation (knots ``t``, degree ``k``, period 1).
+
+    On base interval ``i`` (``t[k + i] <= u < t[k + i + 1]``) with midpoint ``m_i`` and
+    half-width ``r_i``, ``P(u) = sum_q A[i, q] z^q`` with ``z = (u - m_i) / r_i`` in
+    ``[-1, 1]`` and ``A[i] = M[i] @ c[i : i + k + 1]`` (the ``k + 1`` B-spline
+    coefficients that act on the interval; ``M[i, q, j]`` is the Taylor coefficient
+    ``B_{i+j}^{(q)}(m_i) r_i^q / q!``). The calculated parameters ``u_j`` lie on
+    intervals ``calc_interval[j]`` at ``z = calc_z[j]``.
+    """
+
+    left: np.ndarray  # (n_int,) left breakpoints (base period)
+    mid: np.ndarray  # (n_int,)
+    half: np.ndarray  # (n_int,)
+    matrix: np.ndarray  # (n_int, k + 1, k + 1)
+    matrix_t: np.ndarray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernels
+    calc_interval: np.ndarray  # (N,) int64
+    calc_z: np.ndarray  # (N,)
+
+    @classmethod
+    def build(cls, t: np.ndarray, k: int, calc_params: np.ndarray) -> _PowerForm:
+        n_coef = t.size - k - 1
+        n_int = n_coef - k
+        left, right = t[k:n_coef], t[k + 1 : n_coef + 1]
+        mid, half = 0.5 * (left + right), 0.5 * (right - left)
+        unit = BSpline(t, np.eye(n_coef), k)
+        cols = np.arange(n_int)[:, None] + np.arange(k + 1)  # coefficients acting on interval i
+        rows = np.arange(n_int)[:, None]
+        m = np.empty((n_int, k + 1, k + 1))
+        for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
+            m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
+        g = np.clip(np.searchsorted(left, calc_params, side="right") - 1, 0, n_int - 1)
+        z = (calc_params - mid[g]) / half[g]
+        mt = np.ascontiguousarray(m.transpose(0, 2, 1))
+        arrays = (left, mid, half, m, mt, g.astype(np.int64), z)
+        for a in arrays:
+            a.setflags(write=False)
+        return cls(*arrays)
+
+
+@dataclass(frozen=True, eq=False)
 class _Basis:
     """Everything that depends only on the parametrisation (shared by refits).
 
@@ -554,48 +633,41 @@ class _Basis:
         return _readonly(dm)
 
     @cached_property
-    def calc_band(self) -> tuple[np.ndarray, np.ndarray]:
-        """Banded :attr:`calc_map`, transposed: values ``(k + 1, N)``, first column ``(N,)``.
-
-        Row ``j`` of the evaluation matrix has its ``k + 1`` nonzeros in consecutive
-        columns (the basis functions acting on the span of ``u_j``).
-        """
-        dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree)
-        kp1 = self.degree + 1
-        cols = dm.indices.reshape(-1, kp1).astype(np.int64)
-        if not np.all(np.diff(cols, axis=1) == 1):  # pragma: no cover (scipy guarantees it)
-            raise AssertionError("design matrix rows are not banded")
-        band = dm.data.reshape(-1, kp1).T
-        start = np.ascontiguousarray(cols[:, 0])
-        start.setflags(write=False)
-        return _readonly(band), start
+    def power_form(self) -> _PowerForm:
+        """The local power form of this parametrisation (:class:`_PowerForm`)."""
+        return _PowerForm.build(self.knots, self.degree, self.calc_params)
 
     @cached_property
     def inverse_t(self) -> np.ndarray:
         """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
         return _readonly(self.inverse.T)
 
-    def refit(self, p: np.ndarray, max_drift: float) -> tuple[np.ndarray, np.ndarray] | None:
-        """Coefficients and calculated samples of a refit keeping this parametrisation.
+    def refit(
+        self, p: np.ndarray, max_drift: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Coefficients, power form and calculated samples of a refit keeping the parametrisation.
 
         ``None`` when it cannot be kept: the ring ``p`` is clockwise (or degenerate) or its
         chord-length parameters drift by more than ``max_drift`` from :attr:`params`.
         """
-        band, start = self.calc_band
+        pf = self.power_form
         coef = np.empty((self.n_coef, 2))
+        power = np.empty((pf.left.size, self.degree + 1, 2))
         calc = np.empty((self.calc_params.size, 2))
         if p.shape[0] != self.params.size or not _refit_kernel(
             np.ascontiguousarray(p, dtype=float),
             self.params,
             float(max_drift),
             self.inverse_t,
-            band,
-            start,
+            pf.matrix_t,
+            pf.calc_interval,
+            pf.calc_z,
             coef,
+            power,
             calc,
         ):
             return None
-        return coef, calc
+        return coef, power, calc
 
     def _wrap(self, cb: np.ndarray) -> np.ndarray:
         return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
@@ -757,9 +829,24 @@ class Perimeter:
     @cached_property
     def calculated_samples(self) -> np.ndarray:
         """Calculated samples on the curve, shape (n_calculated, 2), read-only."""
-        if self._refitted:  # reuse the evaluation matrix of the fixed parametrisation
-            return _readonly(self._basis.calc_map @ self._coef)
+        if self._refitted:  # the power form of the fixed parametrisation (as the refit)
+            pf = self._basis.power_form
+            calc = np.empty((pf.calc_z.size, 2))
+            _horner_calc(self._power_table, pf.calc_interval, pf.calc_z, calc)
+            return _readonly(calc)
         return _readonly(self._spline(self._basis.calc_params))
+
+    @cached_property
+    def _power_table(self) -> np.ndarray:
+        """Power form ``A (n_int, k + 1, 2)`` of the curve on every knot interval.
+
+        See :class:`_PowerForm`; a refit computes it with the coefficients, a first
+        fit when it is first asked for (by :class:`~perimctl.perimeter.fasteval.SplineTables`).
+        """
+        pf = self._basis.power_form
+        a = np.empty((pf.left.size, self.degree + 1, 2))
+        _power_kernel(pf.matrix_t, self._coef, a)
+        return _readonly(a)
 
     def __repr__(self) -> str:
         return (
@@ -780,6 +867,9 @@ class Perimeter:
             raise InputError("perimeter name", f"must be a non-empty string, got {name!r}")
         new = object.__new__(Perimeter)
         new._init(self._samples, self._basis, name, self._coef, refitted=self._refitted)
+        for key in ("_power_table", "calculated_samples", "is_simple", "_bounds"):
+            if key in self.__dict__:  # the same curve: share what is already computed
+                new.__dict__[key] = self.__dict__[key]
         return new
 
     # ------------------------------------------------------------- evaluation
@@ -1124,7 +1214,8 @@ class Perimeter:
             return None
         new = object.__new__(Perimeter)
         new._init(p, b, self._name, out[0], refitted=True)
-        new.__dict__["calculated_samples"] = _readonly(out[1])
+        new.__dict__["_power_table"] = _readonly(out[1])
+        new.__dict__["calculated_samples"] = _readonly(out[2])
         return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
