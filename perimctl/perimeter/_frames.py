@@ -87,11 +87,11 @@ def _block_radii(calc):  # pragma: no cover - compiled
         for b in range(n_blocks):
             first, last = b * m, min(b * m + m, n) - 1
             rep = (first + last) // 2
-            r = 0.0
+            r2 = 0.0
             for j in range(first, last + 1):
-                r = max(
-                    r, math.hypot(calc[s, j, 0] - calc[s, rep, 0], calc[s, j, 1] - calc[s, rep, 1])
-                )
+                dx, dy = calc[s, j, 0] - calc[s, rep, 0], calc[s, j, 1] - calc[s, rep, 1]
+                r2 = max(r2, dx * dx + dy * dy)
+            r = math.sqrt(r2)
             out[s, b] = r
     return out
 
