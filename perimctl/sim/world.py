@@ -49,6 +49,7 @@ from functools import cached_property
 import numpy as np
 
 from .._jit import njit
+from ..allocation import AllocationCache
 from ..errors import InputError, PerimctlError
 from ..navigation.avoidance import (
     AvoidanceConfig,
@@ -129,7 +130,7 @@ class World:
             if m is not None:
                 self._motions[p.name] = m
         self._initial = sc.initial_perimeters
-        self._new_set()  # validates thresholds and containment once
+        self._set0 = self._new_set()  # validated once; every run starts from a copy
         # deterministic start-up work, done once per world (not per run)
         self._initial_allocation  # noqa: B018
         self._initial_exits  # noqa: B018
@@ -507,11 +508,12 @@ class _Run:
             dec = decide_swap(
                 vis,
                 positions[i],
-                list(pers.values()),
+                pers,
                 self.exits,
                 counts,
                 v_max=self.v_max,
                 team=self.sc.allocation.swap_team,
+                cache=self.alloc_cache,
             )
             if dec is not None and dec.swap:
                 self.assigned[i] = dec.other_perimeter
@@ -553,7 +555,8 @@ class _Run:
         wall0 = time.perf_counter()
         w, sc, dt, R = self.w, self.sc, self.dt, self.R
         T = self.n_steps + 1
-        self.pset = w._new_set()
+        self.pset = w._set0.copy()
+        self.alloc_cache = AllocationCache()  # swap-decision quantities per perimeter object
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}
         for name in self.pset.perimeters:
