@@ -127,48 +127,57 @@ def _power_kernel(matrix_t, c, out):  # pragma: no cover
     power coefficients (each sum in the order of the coefficients).
     """
     kp1 = matrix_t.shape[1]
+    ox = np.empty(kp1)  # contiguous accumulators (x and y apart): the loops vectorise
+    oy = np.empty(kp1)
     for i in range(matrix_t.shape[0]):
         for q in range(kp1):
-            out[i, q, 0] = 0.0
-            out[i, q, 1] = 0.0
+            ox[q] = 0.0
+            oy[q] = 0.0
         for j in range(kp1):
             cx = c[i + j, 0]
             cy = c[i + j, 1]
+            row = matrix_t[i, j]
             for q in range(kp1):
-                w = matrix_t[i, j, q]
-                out[i, q, 0] += w * cx
-                out[i, q, 1] += w * cy
+                ox[q] += row[q] * cx
+                oy[q] += row[q] * cy
+        for q in range(kp1):
+            out[i, q, 0] = ox[q]
+            out[i, q, 1] = oy[q]
 
 
 @njit
 def _horner_calc(power, g, z, calc):  # pragma: no cover
     """Calculated samples from the power form: ``calc[r] = sum_q power[g[r], q] z[r]^q``.
 
-    Horner's rule, the powers from ``k`` down; rows on the same interval run together.
+    Horner's rule, the powers from ``k`` down; rows on the same interval (up to 64 at a
+    time, in small contiguous buffers so the loops vectorise) run together.
     """
     m = g.size
     kp1 = power.shape[1]
-    sx = np.empty(m)
-    sy = np.empty(m)
+    zz = np.empty(64)
+    sx = np.empty(64)
+    sy = np.empty(64)
     r0 = 0
     while r0 < m:
         i = g[r0]
         r1 = r0 + 1
-        while r1 < m and g[r1] == i:
+        while r1 < m and g[r1] == i and r1 - r0 < 64:
             r1 += 1
-        for r in range(r0, r1):
-            sx[r] = power[i, kp1 - 1, 0]
-            sy[r] = power[i, kp1 - 1, 1]
+        size = r1 - r0
+        for t in range(size):
+            zz[t] = z[r0 + t]
+            sx[t] = power[i, kp1 - 1, 0]
+            sy[t] = power[i, kp1 - 1, 1]
         for q in range(kp1 - 2, -1, -1):
             ax = power[i, q, 0]
             ay = power[i, q, 1]
-            for r in range(r0, r1):
-                sx[r] = sx[r] * z[r] + ax
-                sy[r] = sy[r] * z[r] + ay
+            for t in range(size):
+                sx[t] = sx[t] * zz[t] + ax
+                sy[t] = sy[t] * zz[t] + ay
+        for t in range(size):
+            calc[r0 + t, 0] = sx[t]
+            calc[r0 + t, 1] = sy[t]
         r0 = r1
-    for r in range(m):
-        calc[r, 0] = sx[r]
-        calc[r, 1] = sy[r]
 
 
 @njit
