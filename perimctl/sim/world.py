@@ -3,9 +3,9 @@
 :class:`World` joins the pipeline of the thesis (Fig. 1.2, Ch. 3). At every
 step ``k`` (time ``t_k = k dt``) it
 
-1. runs :func:`perimctl.navigation_step` for the whole team (phase switching,
-   feed-forward tracking of the assigned splines, collision avoidance,
-   Sec. 3.3.2-3.3.4) and records the row ``k`` of the log;
+1. runs the navigation of :func:`perimctl.navigation_step` for the whole team
+   (phase switching, feed-forward tracking of the assigned splines, collision
+   avoidance, Sec. 3.3.2-3.3.4) and records the row ``k`` of the log;
 2. moves the robots with the exact unicycle step (Eq. 3.8-3.9);
 3. advances the :class:`perimctl.PerimeterSet` (motion models, refit, merge,
    split; Sec. 3.1.3-3.1.4) every ``perimeter.update_interval`` seconds
@@ -22,13 +22,17 @@ step ``k`` (time ``t_k = k dt``) it
    reaches an exit point of its perimeter, applies the swap decision
    (:func:`perimctl.decide_swap`, Sec. 3.3.5, Eq. 3.27).
 
-Everything per robot is vectorised: the curves of all assigned perimeters are
-stacked once per perimeter update in a
-:class:`~perimctl.perimeter.fasteval.PerimeterBatch` (converted to their local
-polynomial form only when refitted, :class:`~perimctl.perimeter.fasteval.SplineTables`),
-so frames, entry points and reference carries are one batched evaluation for the
-whole team; Python work per robot happens only at events and when a robot
-passes a knot sample (visited-set bookkeeping).
+Steps 1-2 are one call of a compiled kernel (:func:`_team_step`, numba) per step
+for the whole team: it runs the same compiled cores as the public functions
+(:func:`perimctl.navigation_step`, :func:`perimctl.avoid_collisions`,
+:func:`perimctl.unicycle_step`; one implementation of each equation), writes the
+log row in place and reports whether a reference left its knot interval. The
+curves of all assigned perimeters are stacked once per perimeter update in a
+:class:`~perimctl.perimeter.fasteval.PerimeterBatch` (their local polynomial
+form, :class:`~perimctl.perimeter.fasteval.SplineTables`), whose arrays the
+kernels read (:mod:`perimctl.perimeter._frames`). Python work per robot happens
+only at events and when a robot passes a knot sample (visited-set bookkeeping
+and the swap decision). ``analysis/bench_simulation.py`` measures the speed.
 
 Examples
 --------
