@@ -331,6 +331,32 @@ def _box(pts):  # pragma: no cover
 
 
 @njit
+def _clip_chain(pts, a0, a1, x0, x1, y0, y1):  # pragma: no cover
+    """First and one-past-last of edges ``a0 .. a1 - 1`` whose boxes meet ``[x0, x1] x [y0, y1]``.
+
+    ``(a0, a0)`` if none. Every edge of the chain that can meet an edge of another chain
+    lies in this range when the rectangle is the intersection of the two chains' boxes.
+    """
+    n = pts.shape[0]
+    first = -1
+    last = -1
+    for i in range(a0, a1):
+        j = (i + 1) % n
+        if (
+            max(pts[i, 0], pts[j, 0]) >= x0
+            and min(pts[i, 0], pts[j, 0]) <= x1
+            and max(pts[i, 1], pts[j, 1]) >= y0
+            and min(pts[i, 1], pts[j, 1]) <= y1
+        ):
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        return a0, a0
+    return first, last + 1
+
+
+@njit
 def _chain_pair_code(pts, a0, a1, sa, b0, b1, sb, axis):  # pragma: no cover
     """Worst :func:`_ring_pair_code` over edges of two monotone chains overlapping along ``axis``.
 
@@ -437,14 +463,23 @@ def _simple_ring_code(pts, max_chains=256):  # pragma: no cover
                 or ay1 < min(pts[b0, 1], pts[eb, 1])
             ):
                 continue
-            if sx[a] != 0 and sx[b] != 0:
-                c = _chain_pair_code(pts, a0, a1, sx[a], b0, b1, sx[b], 0)
+            # only edges inside the intersection of the two boxes can meet
+            x0 = max(ax0, min(pts[b0, 0], pts[eb, 0]))
+            x1 = min(ax1, max(pts[b0, 0], pts[eb, 0]))
+            y0 = max(ay0, min(pts[b0, 1], pts[eb, 1]))
+            y1 = min(ay1, max(pts[b0, 1], pts[eb, 1]))
+            c0, c1 = _clip_chain(pts, a0, a1, x0, x1, y0, y1)
+            d0, d1 = _clip_chain(pts, b0, b1, x0, x1, y0, y1)
+            if c0 == c1 or d0 == d1:
+                continue
+            if sx[a] != 0 and sx[b] != 0 and (sy[a] == 0 or sy[b] == 0 or x1 - x0 <= y1 - y0):
+                c = _chain_pair_code(pts, c0, c1, sx[a], d0, d1, sx[b], 0)
             elif sy[a] != 0 and sy[b] != 0:
-                c = _chain_pair_code(pts, a0, a1, sy[a], b0, b1, sy[b], 1)
+                c = _chain_pair_code(pts, c0, c1, sy[a], d0, d1, sy[b], 1)
             else:  # a vertical and a horizontal chain: every pair
                 c = 1
-                for i in range(a0, a1):
-                    for j in range(b0, b1):
+                for i in range(c0, c1):
+                    for j in range(d0, d1):
                         cc = _ring_pair_code(pts, i, j)
                         if cc == 0:
                             return 0
