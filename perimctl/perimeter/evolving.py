@@ -89,7 +89,7 @@ from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
 from .spline import ClosestPoint, Perimeter, PerimeterError, fit_simple
-from .split import split_name, split_perimeter
+from .split import _rings_with_gaps, split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
 
@@ -518,14 +518,10 @@ class PerimeterSet:
         pers = list(self._perimeters.items())
         if not pers:
             return ()
-        lens = np.array([len(p.samples) for _, p in pers])
+        offsets = np.zeros(len(pers) + 1, dtype=np.int64)
+        np.cumsum([len(p.samples) for _, p in pers], out=offsets[1:])
         allp = np.concatenate([p.samples for _, p in pers])
-        start = np.repeat(np.cumsum(lens) - lens, lens)
-        nxt = np.arange(allp.shape[0]) + 1
-        ends = np.cumsum(lens) - 1
-        nxt[ends] = start[ends]
-        gap = np.linalg.norm(allp[nxt] - allp, axis=1) > self.split_delta
-        has_gap = np.bincount(np.repeat(np.arange(len(pers)), lens), weights=gap) > 0
+        has_gap = _rings_with_gaps(allp, offsets, self.split_delta)
         for (name, per), maybe in zip(pers, has_gap.tolist(), strict=True):
             if not maybe:
                 continue

@@ -110,12 +110,14 @@ class SplineTables:
         self._convert = bool(convert)
         self._pieces: dict[int, _Pieces] = {}
         self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
+        self._derivs: dict[int, NDArray] = {}
 
     def copy(self) -> SplineTables:
         """A new cache that starts with this one's entries (they are never modified)."""
         new = SplineTables(convert=self._convert)
         new._pieces = dict(self._pieces)
         new._coef = dict(self._coef)
+        new._derivs = dict(self._derivs)
         return new
 
     @property
@@ -138,6 +140,19 @@ class SplineTables:
         a = per._power_table  # A[i] = M[i] @ c[i : i + k + 1] (a refit made it already)
         self._coef[id(per)] = (per, a)
         return a
+
+    def _deriv_of(self, kp1: int) -> NDArray:
+        """Powers ``z^0 .. z^k`` -> ``[z^m, m z^(m-1), m (m-1) z^(m-2)]``, one matmul (cached)."""
+        deriv = self._derivs.get(kp1)
+        if deriv is None:
+            m = np.arange(kp1)
+            deriv = np.zeros((kp1, 3 * kp1))
+            deriv[m, m] = 1.0
+            deriv[m[1:] - 1, kp1 + m[1:]] = m[1:]
+            deriv[m[2:] - 2, 2 * kp1 + m[2:]] = m[2:] * (m[2:] - 1)
+            deriv.setflags(write=False)
+            self._derivs[kp1] = deriv
+        return deriv
 
     def prune(self, keep: Sequence[Perimeter]) -> None:
         """Forget every perimeter (and parametrisation) not in ``keep``."""
@@ -216,17 +231,12 @@ class PerimeterBatch:
         a = np.concatenate(parts)  # (T, k + 1, 2) for all intervals of all slots
         n_int = [pc.left.size for pc in pieces]
         # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
-        self._key = np.concatenate([pc.left + 2.0 * j for j, pc in enumerate(pieces)])
+        self._key = np.concatenate([pc.left for pc in pieces])
+        self._key += np.repeat(2.0 * np.arange(len(pieces)), n_int)
         self._mid = np.concatenate([pc.mid for pc in pieces])
         self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
         self._power = a
-        # powers z^0..z^k -> [z^m, m z^(m-1), m (m-1) z^(m-2)] for m = 0..k, one matmul
-        kp1, m = kmax + 1, np.arange(kmax + 1)
-        deriv = np.zeros((kp1, 3 * kp1))
-        deriv[m, m] = 1.0
-        deriv[m[1:] - 1, kp1 + m[1:]] = m[1:]
-        deriv[m[2:] - 2, 2 * kp1 + m[2:]] = m[2:] * (m[2:] - 1)
-        self._deriv = deriv
+        self._deriv = tables._deriv_of(kmax + 1)
         self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
         self._period = (
             np.array([pc.knots[pc.degree + n] for pc, n in zip(pieces, n_int, strict=True)])
