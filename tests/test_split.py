@@ -189,3 +189,15 @@ def test_split_perimeter_vetoes_pieces_whose_curves_would_merge():
     assert pc.split_perimeter(per, delta=0.8, fov_area=1.0, merge_distance=d) == (per,)
     near = 0.9 * curve_gap
     assert len(pc.split_perimeter(per, delta=0.8, fov_area=1.0, merge_distance=near)) == 2
+
+
+@pytest.mark.parametrize("delta", [0.05, 0.3, 1.0, 2.9])
+def test_rings_with_gaps_kernel_agrees_with_find_gaps(delta):
+    from perimctl.perimeter.split import _rings_with_gaps
+
+    rng = np.random.default_rng(3)
+    rings = [rng.uniform(0, 3, (k, 2)) for k in (3, 5, 17, 40)]
+    rings.append(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))  # closing edge sqrt 2
+    offsets = np.concatenate(([0], np.cumsum([len(r) for r in rings]))).astype(np.int64)
+    got = _rings_with_gaps(np.concatenate(rings), offsets, delta)
+    assert got.tolist() == [pc.find_gaps(r, delta=delta).size > 0 for r in rings]
