@@ -165,3 +165,36 @@ def test_real_perimeter_circle_if_available():
     inp = pc.efficiency_inputs([[5.0, 0.0], [0.0, 0.5]], [circ], length="spline")
     assert_allclose(inp.lengths, [4 * np.pi], rtol=1e-3)
     assert_allclose(inp.distances[:, 0], [3.0, 1.5], atol=1e-2)
+
+
+def test_batched_closest_points_equal_the_per_perimeter_calls():
+    from perimctl.perimeter.fasteval import SplineTables
+
+    rng = np.random.default_rng(5)
+    pers = [
+        pc.Perimeter(
+            pc.circle(n=30, radius=1.0 + 0.3 * k, center=(5.0 * k, 0.0)), name=f"P{k}", degree=7
+        )
+        for k in range(4)
+    ]
+    x = rng.uniform(-3, 18, (9, 2))
+    plain = pc.efficiency_inputs(x, pers)
+    fast = pc.efficiency_inputs(x, pers, tables=SplineTables())
+    assert fast.perimeter_ids == plain.perimeter_ids
+    assert_allclose(fast.lengths, plain.lengths, rtol=0, atol=0)
+    assert_allclose(fast.distances, plain.distances, rtol=1e-12, atol=1e-12)
+    assert_allclose(fast.entry_points, plain.entry_points, rtol=0, atol=1e-10)
+    # independent check: a circle's distance is | |x - c| - r |
+    c = np.array([[5.0 * k, 0.0] for k in range(4)])
+    r = 1.0 + 0.3 * np.arange(4)
+    exact = np.abs(np.linalg.norm(x[:, None] - c[None], axis=-1) - r)
+    assert_allclose(fast.distances, exact, atol=1e-4)  # the spline is close to the circle
+
+
+def test_tables_are_ignored_for_other_perimeter_types():
+    from perimctl.allocation.testing import AnalyticCircle as C
+    from perimctl.perimeter.fasteval import SplineTables
+
+    pers = [C("a", (0, 0), 1.0), C("b", (4, 0), 2.0)]
+    inp = pc.efficiency_inputs([[0.0, 3.0]], pers, tables=SplineTables())
+    assert_allclose(inp.distances, [[2.0, np.hypot(4, 3) - 2.0]], rtol=1e-12)

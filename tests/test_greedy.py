@@ -223,3 +223,17 @@ def test_plot_returns_axes():
     ax = a.plot()
     assert ax.get_title() == "coverage efficiency (greedy-rank)"
     plt.close(ax.figure)
+
+
+def test_visiting_order_is_stable_under_rounding_of_tied_efficiencies():
+    from perimctl.allocation.greedy import _visiting_order
+
+    ce = np.array([[0.3, 0.5, 0.5 * (1 + 1e-15), 0.1], [0.2, 0.2, 0.7, 0.2 * (1 - 1e-14)]])
+    assert _visiting_order(ce).tolist() == [[1, 2, 0, 3], [2, 0, 1, 3]]
+    # without near-ties it is the plain stable descending sort
+    rng = np.random.default_rng(0)
+    v = rng.uniform(0, 1, (20, 15))
+    assert (_visiting_order(v) == np.argsort(-v, axis=1, kind="stable")).all()
+    # a symmetric layout: two equal circles either side of the robot, any rounding
+    a = pc.greedy_allocation([4.0, 4.0, 4.0], [[1.0, 3.0, 1.0 + 1e-15]], v_max=1.0)
+    assert a.visiting_order[0] == ("P0", "P2", "P1")

@@ -214,3 +214,27 @@ def test_nothing_changed_means_same_task_for_everybody(R, P, seed, method):
     r = pc.reallocate_arrays(prev, L, d, v_max=1.0, perimeter_ids=prev.perimeter_ids, method=method)
     assert r.allocation.assignment == prev.assignment
     assert r.outcomes == (SAME,) * R
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(1, 8),
+    seed=st.integers(0, 10_000),
+)
+def test_order_change_test_equals_the_mapped_order_definition(n, seed):
+    from perimctl.allocation.reallocation import _mapped_order, _order_changed
+
+    rng = np.random.default_rng(seed)
+    old = [f"o{k}" for k in range(n)]
+    new = [f"n{k}" for k in range(int(rng.integers(1, n + 2)))]
+    succ = {}
+    for p in old:
+        k = int(rng.integers(0, 3))  # vanished, one successor, or a split
+        succ[p] = tuple(rng.choice(new, size=min(k, len(new)), replace=False).tolist())
+    order = list(rng.permutation(old))
+    mapped = list(_mapped_order(order, succ, new))
+    rest = [q for q in new if q not in mapped]
+    for new_order in (list(rng.permutation(new)), mapped + rest, rest + mapped):
+        expected = _mapped_order(order, succ, new_order) != tuple(new_order)
+        split = [p for p, qs in succ.items() if len(qs) > 1]
+        assert _order_changed(order, succ, new_order, split) is expected

@@ -286,11 +286,19 @@ def check_perimeters(perimeters: Sequence[PerimeterLike]) -> tuple[str, ...]:
     return ids
 
 
+def _all_splines(perimeters: Sequence[PerimeterLike]) -> bool:
+    """Every perimeter is a :class:`perimctl.Perimeter` (what the batched tables take)."""
+    from ..perimeter import Perimeter
+
+    return all(isinstance(p, Perimeter) for p in perimeters)
+
+
 def efficiency_inputs(
     positions: ArrayLike,
     perimeters: Sequence[PerimeterLike],
     *,
     length: Literal["polyline", "spline"] = "polyline",
+    tables: Any = None,
 ) -> EfficiencyInputs:
     """Lengths and robot-to-entry-point distances for :func:`coverage_efficiency`.
 
@@ -303,6 +311,13 @@ def efficiency_inputs(
         ``"polyline"`` (default): Eq. 3.4 over the calculated samples *including the
         closing segment* (the printed sum stops at :math:`s_m` and would leave the
         curve open, erratum ``ALC-3.4``); ``"spline"``: the accurate arc length.
+    tables : perimctl.perimeter.fasteval.SplineTables, optional
+        When given and every perimeter is a :class:`perimctl.Perimeter`, the closest
+        points of all robots on all perimeters come from one batched
+        :meth:`~perimctl.perimeter.fasteval.PerimeterBatch.closest_point` call (the
+        algorithm of :meth:`Perimeter.closest_point`, equal to rounding) instead of
+        one call per perimeter; the simulator passes the run's tables, which already
+        hold the perimeters' polynomial forms.
 
     Returns
     -------
@@ -327,7 +342,15 @@ def efficiency_inputs(
     d = np.zeros((R, P))
     pts = np.zeros((R, P, 2))
     par = np.zeros((R, P))
-    if R:
+    if R and P and tables is not None and _all_splines(perimeters):
+        batch = tables.batch(list(perimeters))
+        slot = np.tile(batch.slot, R)  # row-major (robot, perimeter)
+        q = np.repeat(x, P, axis=0)
+        u, dist = batch.closest_point(slot, q)
+        par[:] = np.asarray(u, dtype=float).reshape(R, P)
+        d[:] = np.asarray(dist, dtype=float).reshape(R, P)
+        pts[:] = np.asarray(batch.frames(slot, u)[0], dtype=float).reshape(R, P, 2)
+    elif R:
         for j, p in enumerate(perimeters):  # loop over perimeters only; vectorised over robots
             cp = p.closest_point(x)
             d[:, j] = np.asarray(cp.distance, dtype=float).reshape(R)

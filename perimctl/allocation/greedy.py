@@ -67,7 +67,8 @@ class Allocation:
         Perimeters nobody was assigned to (only when robots < perimeters).
     visiting_order : tuple of tuple of str
         For each robot all perimeters by decreasing :attr:`efficiency` (ties: lower
-        perimeter index first).
+        perimeter index first; values within a relative ``1e-12`` of the next higher
+        one count as tied, so the order does not depend on rounding).
     strategy : str
         ``"greedy-rank"``, ``"greedy-list"`` or ``"optimal"``.
     team : str
@@ -339,6 +340,25 @@ def greedy_allocation(
     )
 
 
+def _visiting_order(ce1: NDArray[np.float64], tie_rtol: float = 1e-12) -> NDArray[np.intp]:
+    """Perimeter indices of every row by decreasing value; near-ties by lower index.
+
+    Sorted by value, a value less than ``tie_rtol`` (relative) below its predecessor
+    joins the predecessor's group, and each group is ordered by index: mathematically
+    equal efficiencies (symmetric layouts) that differ by rounding keep a fixed order.
+    """
+    R, P = ce1.shape
+    if P == 0:
+        return np.zeros((R, 0), dtype=np.intp)
+    order = np.argsort(-ce1, axis=1, kind="stable")
+    v = np.take_along_axis(ce1, order, axis=1)
+    brk = v[:, 1:] < v[:, :-1] - tie_rtol * np.abs(v[:, :-1])
+    group = np.concatenate((np.zeros((R, 1), dtype=np.intp), np.cumsum(brk, axis=1)), axis=1)
+    rows = np.repeat(np.arange(R), P)
+    k = np.lexsort((order.ravel(), group.ravel(), rows))
+    return order.ravel()[k].reshape(R, P)
+
+
 def _make_allocation(
     rids: tuple[str, ...],
     pids: tuple[str, ...],
@@ -351,7 +371,7 @@ def _make_allocation(
     count_self: bool,
 ) -> Allocation:
     R, P = len(rids), len(pids)
-    order = np.argsort(-ce1, axis=1, kind="stable") if P else np.zeros((R, 0), dtype=np.int64)
+    order = _visiting_order(ce1.reshape(R, P))
     covered = np.zeros(P, dtype=bool)
     covered[assigned[assigned >= 0]] = True
     return Allocation(

@@ -29,6 +29,7 @@ import dataclasses
 import enum
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from itertools import chain
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -185,6 +186,27 @@ def _mapped_order(
     return tuple(out)
 
 
+def _order_changed(
+    order: Sequence[str],
+    succ: Mapping[str, tuple[str, ...]],
+    new_order: Sequence[str],
+    split: Sequence[str] = (),
+) -> bool:
+    """``_mapped_order(order, succ, new_order) != tuple(new_order)``, in C-level loops.
+
+    ``succ`` must map every id of ``order`` (use ``()`` for none); ``split`` lists the
+    ids with more than one successor (ordered per robot by its new visiting order).
+    """
+    if split:
+        rank = {q: i for i, q in enumerate(new_order)}
+        succ = {
+            **succ,
+            **{p: tuple(sorted(succ[p], key=lambda x: rank.get(x, len(rank)))) for p in split},
+        }
+    mapped = dict.fromkeys(chain.from_iterable(map(succ.__getitem__, order)))
+    return tuple(mapped) != tuple(new_order)
+
+
 def reallocate_arrays(
     previous: Allocation,
     lengths: ArrayLike,
@@ -285,15 +307,15 @@ def reallocate_arrays(
     if entry_points is not None:
         new = dataclasses.replace(new, entry_points=np.asarray(entry_points, dtype=float))
 
+    full_succ = dict.fromkeys(chain.from_iterable(previous.visiting_order), ())
+    full_succ.update(succ)
+    split = [p for p, qs in full_succ.items() if len(qs) > 1]
     outcomes = []
     for i in range(R):
         lost = new.assignment[i] is None and previous.assignment[i] is not None
         if lost or new.assignment[i] != robot_succ[i]:
             outcomes.append(ReallocationOutcome.DIFFERENT_TASK)
-        elif (
-            _mapped_order(previous.visiting_order[i], succ, new.visiting_order[i])
-            != (new.visiting_order[i])
-        ):
+        elif _order_changed(previous.visiting_order[i], full_succ, new.visiting_order[i], split):
             outcomes.append(ReallocationOutcome.VISITING_ORDER_CHANGED)
         else:
             outcomes.append(ReallocationOutcome.SAME_TASK)
@@ -318,6 +340,7 @@ def reallocate(
     method: Method = "rank",
     team: Team | None = None,
     count_self: bool | None = None,
+    tables: Any = None,
 ) -> Reallocation:
     """Rerun the allocation after merge/split ``events`` (Sec. 3.2.4, Fig. 3.6).
 
@@ -335,6 +358,9 @@ def reallocate(
         The merge/split events since ``previous`` (``perimctl.PerimeterEvent``).
     v_max, length, strategy, method, team, count_self : optional
         See :func:`reallocate_arrays` and :func:`perimctl.efficiency_inputs`.
+    tables : perimctl.perimeter.fasteval.SplineTables, optional
+        Batched closest points (see :func:`perimctl.efficiency_inputs`); the simulator
+        passes its run's tables. Same result to rounding.
 
     Returns
     -------
@@ -359,7 +385,7 @@ def reallocate(
     >>> r.allocation.uncovered, r.outcome_of(0).value
     (('R',), 'same task')
     """
-    inp = efficiency_inputs(positions, perimeters, length=length)
+    inp = efficiency_inputs(positions, perimeters, length=length, tables=tables)
     succ = perimeter_successors(previous.perimeter_ids, inp.perimeter_ids, events)
     return reallocate_arrays(
         previous,
