@@ -287,10 +287,39 @@ def check_perimeters(perimeters: Sequence[PerimeterLike]) -> tuple[str, ...]:
 
 
 def _all_splines(perimeters: Sequence[PerimeterLike]) -> bool:
-    """Every perimeter is a :class:`perimctl.Perimeter` (what the batched tables take)."""
+    """Every perimeter is a :class:`perimctl.Perimeter` with one calculated-sample count.
+
+    What a batched closest-point search takes (it starts from the calculated samples).
+    """
     from ..perimeter import Perimeter
 
-    return all(isinstance(p, Perimeter) for p in perimeters)
+    if not all(isinstance(p, Perimeter) for p in perimeters):
+        return False
+    return len({p.n_calculated for p in perimeters}) == 1
+
+
+def _batched_closest(batch: Any, slot: NDArray, q: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """Parameter, distance and point of the closest point of every query ``(slot, q)``.
+
+    The algorithm of :meth:`perimctl.Perimeter.closest_point` (4 candidates, 8 Newton
+    steps, stopping once converged) over a :class:`~perimctl.perimeter.fasteval.
+    PerimeterBatch`, by the perimeter package's compiled kernels (as the simulator
+    uses them) when present, else by the batch's numpy methods.
+    """
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    slot = np.ascontiguousarray(slot, dtype=np.int64)
+    try:
+        from ..perimeter._frames import _closest_many, _frames_many, _tables_of
+    except ImportError:  # pragma: no cover - the kernels are part of the package
+        u, dist = batch.closest_point(slot, q)
+        return np.asarray(u), np.asarray(dist), np.asarray(batch.frames(slot, u)[0])
+    tab = _tables_of(batch)
+    n = q.shape[0]
+    u, dist = np.empty(n), np.empty(n)
+    _closest_many(tab, slot, q, 4, 8, 1e-13, u, dist)
+    out = np.empty((n, 3, 2))
+    _frames_many(tab, slot, u, out)
+    return u, dist, out[:, 0]
 
 
 def efficiency_inputs(
@@ -345,11 +374,10 @@ def efficiency_inputs(
     if R and P and tables is not None and _all_splines(perimeters):
         batch = tables.batch(list(perimeters))
         slot = np.tile(batch.slot, R)  # row-major (robot, perimeter)
-        q = np.repeat(x, P, axis=0)
-        u, dist = batch.closest_point(slot, q)
-        par[:] = np.asarray(u, dtype=float).reshape(R, P)
-        d[:] = np.asarray(dist, dtype=float).reshape(R, P)
-        pts[:] = np.asarray(batch.frames(slot, u)[0], dtype=float).reshape(R, P, 2)
+        u, dist, point = _batched_closest(batch, slot, np.repeat(x, P, axis=0))
+        par[:] = u.reshape(R, P)
+        d[:] = dist.reshape(R, P)
+        pts[:] = point.reshape(R, P, 2)
     elif R:
         for j, p in enumerate(perimeters):  # loop over perimeters only; vectorised over robots
             cp = p.closest_point(x)
