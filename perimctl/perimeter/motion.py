@@ -45,6 +45,7 @@ from scipy.spatial import cKDTree
 
 from .._jit import njit
 from ..errors import InputError
+from .spline import _simple_ring_code
 
 __all__ = [
     "ComposedMotion",
@@ -581,25 +582,6 @@ def _ring_ok(p: np.ndarray, min_distance: float) -> bool:
 
 
 @njit
-def _orient_sign(ax, ay, bx, by, cx, cy):  # pragma: no cover
-    """Sign of the orientation of ``c`` about line ``a -> b``: +1, -1, or 0 if uncertain.
-
-    The floating-point determinant has the exact sign when its magnitude exceeds
-    ``1e-12`` times the sum of its two products' magnitudes (Shewchuk's bound for
-    double inputs is ``(3 + 16 eps) eps`` times that sum, ``eps = 2^-53``).
-    """
-    u = (bx - ax) * (cy - ay)
-    v = (by - ay) * (cx - ax)
-    det = u - v
-    bound = 1e-12 * (abs(u) + abs(v))
-    if det > bound:
-        return 1
-    if det < -bound:
-        return -1
-    return 0
-
-
-@njit
 def _ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no cover
     """Decide :func:`rings_ok` for each ring where floating point is certain (compiled).
 
@@ -612,14 +594,9 @@ def _ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no 
       ``min_distance^2 (1 - 1e-9)``; all pairs pass when every squared distance exceeds
       ``min_distance^2 (1 + 1e-9)`` (the margins exceed the rounding of the squared
       distances, so the KD-tree's ``distance <= min_distance`` agrees);
-    * two non-adjacent edges are disjoint when their bounding boxes are strictly
-      separated, or when both ends of one lie strictly on one side of the other's line
-      (certified orientation signs, :func:`_orient_sign`); they cross properly (the ring
-      is not simple) when all four signs are certain and alternate;
-    * two adjacent edges ``a b``, ``b c`` meet only at ``b`` when the orientation of
-      ``c`` about ``a b`` is certainly non-zero, or when ``(a - b) . (c - b) < 0`` with a
-      margin ``1e-12`` of the products (an angle above 90 degrees at ``b``: ``b + s u =
-      b + t v`` with ``s, t > 0`` needs ``u`` and ``v`` parallel and equally directed);
+    * pairs of edges are decided by the monotone-chain test of the curves
+      (:func:`perimctl.perimeter.spline._simple_ring_code`: certified orientation signs,
+      bounding boxes; touching, collinear overlaps and zero-length edges undecided);
     * a ring whose edges meet only at shared vertices is a simple polygon (Jordan), so
       its area is positive; the shoelace area must also exceed ``1e-9 size^2`` (else
       undecided) so that the float area test of the exact branch agrees.
@@ -674,53 +651,13 @@ def _ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no 
         if code == 0:
             codes[r] = 0
             continue
-        # pairs of edges: i -> i + 1 and j -> j + 1 (mod n)
-        for i in range(n):
-            ax = pts[o0 + i, 0]
-            ay = pts[o0 + i, 1]
-            i1 = o0 + (i + 1) % n
-            bx = pts[i1, 0]
-            by = pts[i1, 1]
-            for j in range(i + 1, n):
-                cx = pts[o0 + j, 0]
-                cy = pts[o0 + j, 1]
-                j1 = o0 + (j + 1) % n
-                dx = pts[j1, 0]
-                dy = pts[j1, 1]
-                if j == i + 1 or (i == 0 and j == n - 1):  # adjacent: shared vertex
-                    if j == i + 1:  # a b, b d
-                        px, py, qx, qy, sx, sy = ax, ay, bx, by, dx, dy
-                    else:  # c d=a, a b
-                        px, py, qx, qy, sx, sy = cx, cy, ax, ay, bx, by
-                    if _orient_sign(px, py, qx, qy, sx, sy) != 0:
-                        continue
-                    u = (px - qx) * (sx - qx)
-                    v = (py - qy) * (sy - qy)
-                    if u + v < -1e-12 * (abs(u) + abs(v)):
-                        continue
-                    code = -1
-                    continue
-                if (
-                    max(ax, bx) < min(cx, dx)
-                    or max(cx, dx) < min(ax, bx)
-                    or max(ay, by) < min(cy, dy)
-                    or max(cy, dy) < min(ay, by)
-                ):
-                    continue
-                s1 = _orient_sign(ax, ay, bx, by, cx, cy)
-                s2 = _orient_sign(ax, ay, bx, by, dx, dy)
-                if s1 * s2 > 0:
-                    continue
-                s3 = _orient_sign(cx, cy, dx, dy, ax, ay)
-                s4 = _orient_sign(cx, cy, dx, dy, bx, by)
-                if s3 * s4 > 0:
-                    continue
-                if s1 * s2 < 0 and s3 * s4 < 0:
-                    code = 0  # a proper crossing
-                    break
-                code = -1
-            if code == 0:
-                break
+        # pairs of edges: the monotone-chain test of the curves (same certificates)
+        e = _simple_ring_code(pts[o0 : o0 + n])
+        if e == 0:
+            codes[r] = 0
+            continue
+        if e < 0:
+            code = -1
         if code == 1:
             area = 0.0
             for i in range(n):
@@ -765,8 +702,9 @@ def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.nd
 
     A ring passes when it is finite, simple, of non-zero area and has no two
     samples within ``min_distance``. A compiled test decides every ring whose answer
-    floating point certifies (:func:`_ring_certificates`: all pairs of samples and of
-    edges); the rest (touching or collinear edges, samples at about ``min_distance``)
+    floating point certifies (:func:`_ring_certificates`: all pairs of samples, and the
+    edges by monotone chains); the rest (touching or collinear edges, samples at about
+    ``min_distance``)
     get the exact test: one ``cKDTree`` over those rings (pairs of different rings
     ignored) and vectorised GEOS predicates. Both give the same answers.
 
