@@ -704,9 +704,8 @@ def rings_ok(rings: Sequence[np.ndarray], *, min_distance: float) -> tuple[np.nd
     samples within ``min_distance``. A compiled test decides every ring whose answer
     floating point certifies (:func:`_ring_certificates`: all pairs of samples, and the
     edges by monotone chains); the rest (touching or collinear edges, samples at about
-    ``min_distance``)
-    get the exact test: one ``cKDTree`` over those rings (pairs of different rings
-    ignored) and vectorised GEOS predicates. Both give the same answers.
+    ``min_distance``) get the exact test: one ``cKDTree`` over those rings (pairs of
+    different rings ignored) and vectorised GEOS predicates. Both give the same answers.
 
     Returns
     -------
