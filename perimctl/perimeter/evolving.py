@@ -450,13 +450,16 @@ class PerimeterSet:
             shrunk += 0.0 < scale < 1.0
             rejected += scale == 0.0
             self._perimeters[name] = new
-        self._stats = replace(
-            self._stats,
-            moves=self._stats.moves + moves,
-            shrunk=self._stats.shrunk + shrunk,
-            rejected=self._stats.rejected + rejected,
-            reparametrised=self._stats.reparametrised + reparametrised,
-        )
+        st = self._stats
+        if moves or shrunk or rejected or reparametrised:
+            self._stats = MotionStats(
+                st.moves + moves,
+                st.shrunk + shrunk,
+                st.rejected + rejected,
+                st.reparametrised + reparametrised,
+                st.refined,
+                st.vetoed,
+            )
         if dt > 0:
             if dt != self._dt_run:
                 self._t_base, self._dt_run, self._k = t0, dt, 0

@@ -72,12 +72,17 @@ class _Pieces:
     half: NDArray  # (n_int,)
     matrix: NDArray  # (n_int, k + 1, k + 1)
     matrix_t: NDArray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernel
+    t0: float  # start of the base period, t[k]
+    period: float  # t[k + n_int] - t[k]
 
     @classmethod
     def of(cls, per: Perimeter) -> _Pieces:
         """The pieces of ``per``'s parametrisation (built once per knot vector, shared)."""
         pf = per._basis.power_form
-        return cls(per.spline.t, per.degree, pf.left, pf.mid, pf.half, pf.matrix, pf.matrix_t)
+        t, k = per.spline.t, per.degree
+        t0 = float(t[k])
+        period = float(t[k + pf.left.size]) - t0
+        return cls(t, k, pf.left, pf.mid, pf.half, pf.matrix, pf.matrix_t, t0, period)
 
 
 class SplineTables:
@@ -237,12 +242,9 @@ class PerimeterBatch:
         self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
         self._power = a
         self._deriv = tables._deriv_of(kmax + 1)
-        self._t0 = np.array([pc.knots[pc.degree] for pc in pieces])
-        self._period = (
-            np.array([pc.knots[pc.degree + n] for pc, n in zip(pieces, n_int, strict=True)])
-            - self._t0
-        )
-        self._unit = bool(np.all(self._t0 == 0.0) and np.all(self._period == 1.0))
+        self._t0 = np.array([pc.t0 for pc in pieces])
+        self._period = np.array([pc.period for pc in pieces])
+        self._unit = all(pc.t0 == 0.0 and pc.period == 1.0 for pc in pieces)
         self._kp1 = kmax + 1
 
     def frames(self, slot: ArrayLike, u: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
