@@ -22,11 +22,19 @@ Conventions (fixed for the whole package):
 * **Calculated samples** (the thesis's "calculated samples", the robot's
   waypoints) are taken **uniformly in u**: ``u_j = j / n_calculated``.
 * **Refit.** :meth:`Perimeter.refit` keeps the parametrisation of the first
-  fit while the sample count is unchanged (so the inverse of the collocation
-  matrix, computed once from its LU factorisation, and the evaluation matrix
-  of the calculated samples are reused: a refit is two matrix products),
-  unless the chord-length parameters of the moved samples drift by more than
-  ``max_param_drift``; then it refits from scratch.
+  fit while the sample count is unchanged, unless the chord-length parameters
+  of the moved samples drift by more than ``max_param_drift``; then it refits
+  from scratch. Everything a refit derives is then a linear map of the samples
+  fixed by the parametrisation: the inverse of the collocation matrix (computed
+  once from its LU factorisation) gives the coefficients, the local power form
+  of every knot interval (:class:`_PowerForm`, also the table of
+  :class:`~perimctl.perimeter.fasteval.SplineTables`) follows from them, and
+  the calculated samples from it by Horner's rule: one compiled kernel
+  (:func:`_refit_kernel`) per refit.
+* **Simple curves.** :attr:`Perimeter.is_simple` (the calculated-sample polygon
+  is valid) is decided by a compiled monotone-chain test with certified
+  floating-point predicates (:func:`_simple_ring_code`); the few rings it
+  leaves undecided (touching, collinear or repeated points) go to GEOS.
 
 Examples
 --------
@@ -638,9 +646,9 @@ class _Basis:
     The collocation matrix of the periodic interpolation depends only on the
     knot parameters; it is built once with
     :meth:`scipy.interpolate.BSpline.design_matrix` (the periodic wrap folds
-    coefficient ``n + j`` onto ``j``), its inverse (via LU) and the
-    evaluation matrix of the calculated samples are computed lazily, at the
-    first refit.
+    coefficient ``n + j`` onto ``j``), its inverse (via LU), the power form
+    and the evaluation matrix of the calculated samples are computed lazily,
+    at the first refit (or conversion) that needs them.
     """
 
     params: np.ndarray  # (n,) knot-sample parameters
@@ -1267,7 +1275,7 @@ class Perimeter:
 
         Same name, degree and number of calculated samples. With the same
         sample count the knot parameters, the inverse collocation matrix and
-        the calculated-sample evaluation matrix are reused. A fresh
+        the power-form matrices are reused. A fresh
         chord-length fit is made instead when the sample count changes, the
         orientation flips, or the chord-length parameters of the new samples
         differ from the fixed ones by more than ``max_param_drift``.
