@@ -17,7 +17,11 @@ before timing; the median over ``--updates`` timed updates counts):
 * ``update_ms``: the two together (targets: 0.25 ms for ``dynamic_demo``, 8 ms for
   ``grid192``);
 * ``init_ms``: constructing the :class:`PerimeterSet` from the fitted initial perimeters
-  (validation; target 30 ms for ``grid192``), best of 3;
+  (validation; target 30 ms for ``grid192``), best of 3, once they have been validated
+  before (their simplicity and polygons cached, as for a second ``World.run``);
+* ``init_fresh_ms``: the same from freshly fitted perimeters whose calculated samples
+  are evaluated but nothing else (the simplicity test and the polygons of the
+  containment test are timed), best of 3;
 * ``copy_ms``: :meth:`PerimeterSet.copy` of the initial set (what ``World.run`` may use
   instead of re-validating), best of 3, when the method exists.
 
@@ -57,14 +61,14 @@ def _grid_scenario():
     return mod.grid_scenario
 
 
-def _make_set(sc: pc.Scenario) -> pc.PerimeterSet:
+def _make_set(sc: pc.Scenario, perimeters=None) -> pc.PerimeterSet:
     motions = {}
     for p in sc.perimeters:
         m = build_motion(p.motion, source=sc.source, key="motion")
         if m is not None:
             motions[p.name] = m
     return pc.PerimeterSet(
-        sc.initial_perimeters,
+        sc.initial_perimeters if perimeters is None else perimeters,
         motions=motions,
         merge_distance=sc.perimeter.merge_distance,
         split_delta=sc.perimeter.split_delta,
@@ -85,7 +89,19 @@ def _best(fn, repeats: int = 3) -> float:
 def measure(sc: pc.Scenario, *, updates: int, warmup: int) -> dict:
     """The numbers of the module docstring for one scenario."""
     sc.initial_perimeters  # noqa: B018  (fitting is not timed)
+    _make_set(sc)  # numba kernels loaded, is_simple and polygons cached
     init = _best(lambda: _make_set(sc))
+    fresh = []
+    for _ in range(3):  # validation of fresh fits (curves evaluated, nothing else cached)
+        pers = [
+            pc.Perimeter(p.samples, name=p.name, degree=p.degree, n_calculated=p.n_calculated)
+            for p in sc.initial_perimeters
+        ]
+        for p in pers:
+            p.calculated_samples  # noqa: B018
+        t0 = time.perf_counter()
+        _make_set(sc, pers)
+        fresh.append(time.perf_counter() - t0)
     pset = _make_set(sc)
     copy = _best(pset.copy) if hasattr(pset, "copy") else None
     dt = sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt
@@ -111,6 +127,7 @@ def measure(sc: pc.Scenario, *, updates: int, warmup: int) -> dict:
         "batch_ms": 1e3 * statistics.median(batches),
         "update_ms": 1e3 * statistics.median(tot),
         "init_ms": 1e3 * init,
+        "init_fresh_ms": 1e3 * min(fresh),
         "copy_ms": None if copy is None else 1e3 * copy,
         "events": len(pset.events),
         "stats": pset.motion_stats.__dict__,
@@ -130,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     print(
         f"{'scene':>14} {'perims':>6} {'step ms':>8} {'batch ms':>8} {'update ms':>9} "
-        f"{'init ms':>8} {'copy ms':>8}"
+        f"{'init ms':>8} {'fresh ms':>8} {'copy ms':>8}"
     )
     rows = []
     for sc in scenes:
@@ -139,11 +156,20 @@ def main(argv: list[str] | None = None) -> int:
         cp = math.nan if r["copy_ms"] is None else r["copy_ms"]
         print(
             f"{r['scene']:>14} {r['perimeters']:6d} {r['step_ms']:8.3f} {r['batch_ms']:8.3f} "
-            f"{r['update_ms']:9.3f} {r['init_ms']:8.2f} {cp:8.3f}",
+            f"{r['update_ms']:9.3f} {r['init_ms']:8.2f} {r['init_fresh_ms']:8.2f} {cp:8.3f}",
             flush=True,
         )
     if args.json:
-        keys = ("scene", "perimeters", "step_ms", "batch_ms", "update_ms", "init_ms", "copy_ms")
+        keys = (
+            "scene",
+            "perimeters",
+            "step_ms",
+            "batch_ms",
+            "update_ms",
+            "init_ms",
+            "init_fresh_ms",
+            "copy_ms",
+        )
         print(json.dumps({"scenes": [{k: r[k] for k in keys} for r in rows]}))
     return 0
 
