@@ -237,3 +237,58 @@ def test_visiting_order_is_stable_under_rounding_of_tied_efficiencies():
     # a symmetric layout: two equal circles either side of the robot, any rounding
     a = pc.greedy_allocation([4.0, 4.0, 4.0], [[1.0, 3.0, 1.0 + 1e-15]], v_max=1.0)
     assert a.visiting_order[0] == ("P0", "P2", "P1")
+
+
+def _rank_reference(L, d, v, team, count_self, current, tie_rtol=1e-12):
+    """The rank rule recomputing the whole masked matrix at every pick (the definition)."""
+    L, d = np.asarray(L, float), np.asarray(d, float)
+    R, P = d.shape
+    ce1 = v * (L[None, :] / (d + L[None, :]))
+    base = ce1.copy()
+    cur = np.array([-1 if c is None else int(c[1:]) for c in current])
+    incumbent = cur[:, None] == np.arange(P)[None, :]
+
+    def pick(vals):
+        m = vals.max()
+        rr, cc = np.nonzero(vals >= m - tie_rtol * abs(m))
+        k = np.lexsort((cc, ~incumbent[rr, cc], rr))[0]
+        return int(rr[k]), int(cc[k])
+
+    def factor(n):
+        N = (n + 1 if count_self else np.maximum(n, 1)).astype(float)
+        return N if team == "printed" else 1.0 / N
+
+    assigned, counts, free = np.full(R, -1), np.zeros(P, dtype=int), np.ones(R, dtype=bool)
+    utility = np.zeros(R)
+    for _ in range(min(R, P)):
+        r, p = pick(np.where(free[:, None] & (counts == 0)[None, :], ce1, -np.inf))
+        assigned[r], utility[r], free[r] = p, ce1[r, p], False
+        counts[p] += 1
+    for _ in range(int(free.sum())):
+        vals = np.where(free[:, None], factor(counts) * base, -np.inf)
+        r, p = pick(vals)
+        assigned[r], utility[r], free[r] = p, vals[r, p], False
+        counts[p] += 1
+    return assigned, utility
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    R=st.integers(1, 12),
+    P=st.integers(1, 8),
+    seed=st.integers(0, 10_000),
+    team=st.sampled_from(["printed", "shared"]),
+    count_self=st.booleans(),
+    coarse=st.booleans(),
+)
+def test_incremental_rank_rule_equals_the_full_recomputation(R, P, seed, team, count_self, coarse):
+    rng = np.random.default_rng(seed)
+    L = rng.uniform(1, 10, P)
+    d = rng.uniform(0, 10, (R, P))
+    if coarse:  # many exact ties
+        L, d = np.round(L), np.round(d)
+    current = [None if rng.random() < 0.3 else f"P{rng.integers(P)}" for _ in range(R)]
+    a = pc.greedy_allocation(L, d, v_max=0.5, team=team, count_self=count_self, current=current)
+    assigned, utility = _rank_reference(L, d, 0.5, team, count_self, current)
+    assert a.assignment_index.tolist() == assigned.tolist()
+    assert_allclose(a.utility, utility, rtol=0, atol=0)

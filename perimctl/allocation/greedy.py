@@ -213,6 +213,40 @@ def _pick(
     return int(rr[k]), int(cc[k])
 
 
+class _RankTable:
+    """The masked value matrix of the rank rule with per-row maxima kept up to date.
+
+    :func:`_pick` on the whole matrix costs O(R P) per pick; here a pick costs O(R + P)
+    plus the rows whose maximum was in the changed column (the same picks: a row has a
+    candidate exactly when its maximum is within the tie tolerance of the global one).
+    """
+
+    def __init__(self, vals: NDArray[np.float64]) -> None:
+        self.vals = vals
+        self.rowmax = vals.max(axis=1) if vals.shape[1] else np.full(vals.shape[0], -np.inf)
+
+    def pick(self, incumbent: NDArray[np.bool_], tie_rtol: float) -> tuple[int, int]:
+        m = self.rowmax.max()
+        thr = m - tie_rtol * abs(m)
+        r = int(np.argmax(self.rowmax >= thr))  # lowest row with a candidate
+        cols = np.flatnonzero(self.vals[r] >= thr)
+        inc = cols[incumbent[r, cols]]
+        return r, int(inc[0] if inc.size else cols[0])  # incumbent, then lowest column
+
+    def remove_row(self, r: int) -> None:
+        self.vals[r, :] = -np.inf
+        self.rowmax[r] = -np.inf
+
+    def set_column(self, p: int, col: NDArray[np.float64]) -> None:
+        old = self.vals[:, p].copy()
+        self.vals[:, p] = col
+        grow = col > self.rowmax
+        self.rowmax[grow] = col[grow]
+        stale = (old == self.rowmax) & (col < old)  # the row's maximum may have left
+        if stale.any():
+            self.rowmax[stale] = self.vals[stale].max(axis=1)
+
+
 def _team_factor(n: NDArray[np.int64], team: Team, count_self: bool) -> NDArray[np.float64]:
     N = team_size(n, count_self=count_self).astype(float)
     return N if team == "printed" else 1.0 / N
@@ -298,13 +332,14 @@ def greedy_allocation(
     # Phase one: every perimeter gets one robot while robots remain.
     if P and R:
         if method == "rank":
-            free = np.ones(R, dtype=bool)
+            table = _RankTable(ce1.copy())  # free robots x empty perimeters
+            gone = np.full(R, -np.inf)
             for _ in range(min(R, P)):
-                vals = np.where(free[:, None] & (counts == 0)[None, :], ce1, -np.inf)
-                r, p = _pick(vals, incumbent, tie_rtol)
+                r, p = table.pick(incumbent, tie_rtol)
                 assigned[r], slot[r], utility[r] = p, 0, ce1[r, p]
                 counts[p] += 1
-                free[r] = False
+                table.remove_row(r)
+                table.set_column(p, gone)
         else:
             for r in range(R):
                 if (counts > 0).all():
@@ -320,14 +355,17 @@ def greedy_allocation(
         if method == "rank":
             free = np.zeros(R, dtype=bool)
             free[rest] = True
+            table = _RankTable(
+                np.where(free[:, None], _team_factor(counts, team, count_self) * base, -np.inf)
+            )
             for _ in range(rest.size):
-                vals = np.where(
-                    free[:, None], _team_factor(counts, team, count_self) * base, -np.inf
-                )
-                r, p = _pick(vals, incumbent, tie_rtol)
-                assigned[r], slot[r], utility[r] = p, counts[p], vals[r, p]
+                r, p = table.pick(incumbent, tie_rtol)
+                assigned[r], slot[r], utility[r] = p, counts[p], table.vals[r, p]
                 counts[p] += 1
                 free[r] = False
+                table.remove_row(r)
+                factor = _team_factor(counts[p : p + 1], team, count_self)[0]
+                table.set_column(p, np.where(free, factor * base[:, p], -np.inf))
         else:
             for r in rest:
                 vals = (_team_factor(counts, team, count_self) * base[r])[None, :]
