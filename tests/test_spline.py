@@ -480,3 +480,20 @@ def test_looping_curve_is_detected_by_the_compiled_test():
     assert _ring_code(per.calculated_samples) == 0
     assert not per.is_simple
     assert per._bounds == tuple(shapely.bounds(per.polygon).tolist())
+
+
+@settings(max_examples=25, deadline=None)
+@given(radii_st, st.integers(1, 20), st.floats(0.0, 0.01))
+def test_refit_kernel_matches_scipy_on_random_rings(radii, degree, shift):
+    k = min(degree, len(radii) - 1)
+    per = pc.Perimeter(star_polygon(radii), degree=k, n_calculated=300)
+    q = per.samples + shift * np.sin(np.arange(len(radii)))[:, None]
+    new = per.refit(q)
+    if new._basis is not per._basis:  # the parametrisation drifted: a fresh fit
+        return
+    b = new._basis
+    assert_allclose(new.spline.c, b._wrap(np.linalg.solve(b.collocation, q)), atol=1e-9)
+    assert_allclose(new.calculated_samples, new.spline(b.calc_params), atol=1e-10)
+    pf = b.power_form
+    win = new.spline.c[np.arange(pf.left.size)[:, None] + np.arange(k + 1)]
+    assert_allclose(new._power_table, pf.matrix @ win, atol=1e-10)
