@@ -190,24 +190,25 @@ def _horner_calc(power, g, z, calc):  # pragma: no cover
 
 @njit
 def _refit_kernel(
-    p, params, max_drift, inverse_t, matrix_t, g, z, coef, power, calc
+    p, params, max_drift, inverse_t, matrix_t, g, z, coef, power, calc, box
 ):  # pragma: no cover
     """One refit with a fixed parametrisation, if it may keep it (compiled).
 
-    Returns False, and writes nothing, when the signed area of the ring ``p`` (n, 2) is
+    Returns -2, and writes nothing, when the signed area of the ring ``p`` (n, 2) is
     not positive or its chord-length parameters (:func:`_chord_params`) differ from
     ``params`` by more than ``max_drift``. Otherwise writes the wrapped coefficients
     ``coef (n_coef, 2) = wrap(inverse @ p)`` (:meth:`_Basis.coefficients`; ``inverse_t``
     is the transposed inverse), the power form ``power (n_int, k + 1, 2)``
-    (:func:`_power_kernel`) and the calculated samples ``calc (N, 2)`` from it
-    (:func:`_horner_calc`), and returns True.
+    (:func:`_power_kernel`), the calculated samples ``calc (N, 2)`` from it
+    (:func:`_horner_calc`) and their bounding box ``box (4,)`` (:func:`_box`), and
+    returns the simplicity code of the calculated samples (:func:`_simple_ring_code`).
     """
     n = p.shape[0]
     area = p[n - 1, 0] * p[0, 1] - p[n - 1, 1] * p[0, 0]
     for i in range(n - 1):
         area += p[i, 0] * p[i + 1, 1] - p[i, 1] * p[i + 1, 0]
     if not area > 0.0:
-        return False
+        return -2
     cum = np.empty(n)
     c = 0.0
     for i in range(n):
@@ -218,7 +219,7 @@ def _refit_kernel(
         c += np.sqrt(dx * dx + dy * dy)
     for i in range(n):
         if not abs(cum[i] / c - params[i]) <= max_drift:
-            return False
+            return -2
     # loops ordered so that every accumulation is independent of the previous one (no
     # reduction chains: the sums keep their order, the rows run in parallel)
     n_coef = coef.shape[0]
@@ -238,7 +239,8 @@ def _refit_kernel(
         coef[i, 1] = cy[i]
     _power_kernel(matrix_t, coef, power)
     _horner_calc(power, g, z, calc)
-    return True
+    box[0], box[1], box[2], box[3] = _box(calc)
+    return _simple_ring_code(calc)
 
 
 @njit
@@ -694,10 +696,9 @@ class _Basis:
         """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
         return _readonly(self.inverse.T)
 
-    def refit(
-        self, p: np.ndarray, max_drift: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """Coefficients, power form and calculated samples of a refit keeping the parametrisation.
+    def refit(self, p: np.ndarray, max_drift: float) -> tuple | None:
+        """A refit keeping the parametrisation: coefficients, power form, calculated samples,
+        their bounding box and simplicity code (:func:`_refit_kernel`).
 
         ``None`` when it cannot be kept: the ring ``p`` is clockwise (or degenerate) or its
         chord-length parameters drift by more than ``max_drift`` from :attr:`params`.
@@ -706,7 +707,10 @@ class _Basis:
         coef = np.empty((self.n_coef, 2))
         power = np.empty((pf.left.size, self.degree + 1, 2))
         calc = np.empty((self.calc_params.size, 2))
-        if p.shape[0] != self.params.size or not _refit_kernel(
+        box = np.empty(4)
+        if p.shape[0] != self.params.size:
+            return None
+        code = _refit_kernel(
             np.ascontiguousarray(p, dtype=float),
             self.params,
             float(max_drift),
@@ -717,9 +721,11 @@ class _Basis:
             coef,
             power,
             calc,
-        ):
+            box,
+        )
+        if code == -2:
             return None
-        return coef, power, calc
+        return coef, power, calc, box, code
 
     def _wrap(self, cb: np.ndarray) -> np.ndarray:
         return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
@@ -1266,8 +1272,12 @@ class Perimeter:
             return None
         new = object.__new__(Perimeter)
         new._init(p, b, self._name, out[0], refitted=True)
-        new.__dict__["_power_table"] = _readonly(out[1])
-        new.__dict__["calculated_samples"] = _readonly(out[2])
+        d = new.__dict__
+        d["_power_table"] = _readonly(out[1])
+        d["calculated_samples"] = _readonly(out[2])
+        d["_bounds"] = tuple(out[3].tolist())
+        if out[4] >= 0:  # else undecided: GEOS decides when is_simple is asked
+            d["is_simple"] = bool(out[4])
         return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
