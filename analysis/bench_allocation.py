@@ -1,0 +1,262 @@
+"""Benchmark of the allocation calls the simulator makes, at 192 perimeters / 256 robots.
+
+The scene is the initial state of ``grid_scenario(256)`` of ``bench_simulation.py`` (192
+fitted perimeters on a 10 m grid, 256 robots at their start poses, the World's initial
+allocation). Timed (wall clock, one core; the best of ``--repeats`` rounds):
+
+``decide_swap``
+    A tracking robot at an exit point of its perimeter: for every perimeter, the robot
+    stands on the knot sample that carries the most exit pairs (the typical exit point at
+    192 perimeters carries ~17 pairs), its visited set has come from the knot before. Per
+    call, averaged over the 192 calls of a round, the perimeter objects being the same as
+    in the previous round (``decide_swap_ms``: the calls between two perimeter updates),
+    and over 24 calls each made on a freshly refitted set of all perimeters
+    (``decide_swap_fresh_ms``: the first call after an update, nothing memoised). Calls are
+    made as the World should make them -- the name -> perimeter mapping, one
+    :class:`perimctl.AllocationCache` per run, ``unvisited=False`` -- and checked to decide
+    exactly as the plain call; ``--legacy`` (or a tree without the cache) makes the old call
+    (a list of the perimeters, no cache, Eq. 3.27 computed).
+``exit_points``
+    The exit-point table of all 192 perimeters (18 336 pairs), as at a merge/split event.
+``reallocate``
+    The rerun of the allocation after an event (no-op event list): efficiency inputs of
+    256 robots x 192 perimeters, then the greedy rule; plain (192 ``Perimeter.closest_point``
+    calls) and with ``tables=`` (a warm ``SplineTables``, as the World holds; one compiled
+    batched closest-point call), checked to give the same assignment and outcomes.
+
+Numbers go to a table; with ``--json`` the last line is one JSON object with ``robots``,
+``perimeters``, ``pairs`` and the times in ms (``decide_swap_ms``, ``decide_swap_fresh_ms``,
+``exit_points_ms``, ``reallocate_ms``, ``reallocate_tables_ms``; null where the API does not
+exist). ``OPENBLAS_NUM_THREADS`` is limited to one as in ``bench_simulation.py``.
+
+Usage::
+
+    .venv/bin/python analysis/bench_allocation.py [--json] [--repeats N] [--legacy]
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import importlib.util
+import json
+import math
+import pathlib
+import time
+
+import numpy as np
+
+import perimctl as pc
+
+
+def _grid_scenario():
+    path = pathlib.Path(__file__).with_name("bench_simulation.py")
+    spec = importlib.util.spec_from_file_location("bench_simulation", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.grid_scenario
+
+
+def build_scene(n_robots: int = 256) -> dict:
+    """Perimeters, positions, the initial allocation and the exit table of the grid scene."""
+    sc = _grid_scenario()(n_robots, duration=1.0)
+    world = pc.World(sc)
+    pers = list(world._initial)
+    return {
+        "scenario": sc,
+        "perimeters": pers,
+        "positions": np.array(sc.start_poses[:, :2], dtype=float),
+        "allocation": world._initial_allocation,
+        "exits": pc.exit_points(pers),
+        "v_max": float(sc.robot.v_max),
+        "team": sc.allocation.swap_team,
+        "alloc_kw": {
+            "strategy": sc.allocation.strategy,
+            "method": sc.allocation.method,
+            "length": sc.allocation.length,
+        },
+    }
+
+
+def swap_calls(scene: dict) -> list[dict]:
+    """One typical ``decide_swap`` call per perimeter (see the module docstring)."""
+    exits = scene["exits"]
+    counts: dict[str, int] = {}
+    for a in scene["allocation"].assignment:
+        if a is not None:
+            counts[a] = counts.get(a, 0) + 1
+    calls = []
+    for p in scene["perimeters"]:
+        idx = [e.index_on(p.name) for e in exits.of(p.name)]
+        j = int(np.bincount(idx).argmax())
+        n = len(p.samples)
+        vis = pc.VisitedSamples.start(p.name, n, index=(j - 1) % n).advance(j)
+        c = dict(counts)
+        c[p.name] = c.get(p.name, 0) + 1  # the calling robot is on it
+        calls.append({"visited": vis, "position": np.array(p.samples[j]), "counts": c})
+    return calls
+
+
+def _best(fn, repeats: int, setup=None) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        arg = setup() if setup is not None else None
+        t0 = time.perf_counter()
+        fn(arg)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _refitted(perimeters: list) -> list:
+    """New perimeter objects (same curves), as after a perimeter update of the World."""
+    return [p.refit(p.samples) for p in perimeters]
+
+
+def run(*, repeats: int = 3, legacy: bool = False) -> dict:
+    scene = build_scene()
+    pers, exits = scene["perimeters"], scene["exits"]
+    calls = swap_calls(scene)
+    kw = {"v_max": scene["v_max"], "team": scene["team"]}
+    new_api = hasattr(pc, "AllocationCache") and not legacy
+
+    def swaps(perimeters, cache=None):
+        if new_api:  # the way the World is meant to call: mapping, one cache per run
+            by_name = {p.name: p for p in perimeters}
+            return [
+                pc.decide_swap(
+                    c["visited"],
+                    c["position"],
+                    by_name,
+                    exits,
+                    c["counts"],
+                    cache=cache,
+                    unvisited=False,
+                    **kw,
+                )
+                for c in calls
+            ]
+        return [  # the call of the World before the cache
+            pc.decide_swap(c["visited"], c["position"], list(perimeters), exits, c["counts"], **kw)
+            for c in calls
+        ]
+
+    cache = pc.AllocationCache() if new_api else None
+    decisions = swaps(pers, cache)
+    if new_api:  # the fast call decides exactly as the plain one
+        reference = [
+            pc.decide_swap(c["visited"], c["position"], list(pers), exits, c["counts"], **kw)
+            for c in calls
+        ]
+        for d, r in zip(decisions, reference, strict=True):
+            assert (d.swap, d.other_perimeter, d.other_efficiency, d.own_efficiency) == (
+                r.swap,
+                r.other_perimeter,
+                r.other_efficiency,
+                r.own_efficiency,
+            )
+    # steady state: the same perimeter objects as the previous calls (cache warm)
+    t_swap = _best(lambda _: swaps(pers, cache), repeats) / len(calls)
+    # first call after a perimeter update: every perimeter object is new (refitted), so
+    # nothing memoised on the objects or in the cache helps; one call per 8 perimeters,
+    # each on its own refitted set
+    t_fresh = 0.0
+    some = calls[::8]
+    for c in some:
+        group = _refitted(pers)
+        by_name = {p.name: p for p in group}
+        t0 = time.perf_counter()
+        if new_api:
+            pc.decide_swap(
+                c["visited"],
+                c["position"],
+                by_name,
+                exits,
+                c["counts"],
+                cache=cache,
+                unvisited=False,
+                **kw,
+            )
+        else:
+            pc.decide_swap(c["visited"], c["position"], group, exits, c["counts"], **kw)
+        t_fresh += time.perf_counter() - t0
+    t_fresh /= len(some)
+    t_exits = _best(lambda _: pc.exit_points(pers), repeats)
+    prev = scene["allocation"]
+    real_kw = dict(v_max=scene["v_max"], **scene["alloc_kw"])
+    t_real = _best(lambda _: pc.reallocate(prev, scene["positions"], pers, (), **real_kw), repeats)
+    t_real_tables = math.nan
+    if new_api:  # with the run's spline tables, as the World holds them (already warm)
+        from perimctl.perimeter.fasteval import SplineTables
+
+        tables = SplineTables()
+        tables.batch(pers)
+        fast = pc.reallocate(prev, scene["positions"], pers, (), tables=tables, **real_kw)
+        plain = pc.reallocate(prev, scene["positions"], pers, (), **real_kw)
+        assert fast.allocation.assignment == plain.allocation.assignment
+        assert fast.outcomes == plain.outcomes
+        np.testing.assert_allclose(
+            fast.allocation.efficiency, plain.allocation.efficiency, rtol=1e-12, atol=0
+        )
+        t_real_tables = _best(
+            lambda _: pc.reallocate(prev, scene["positions"], pers, (), tables=tables, **real_kw),
+            repeats,
+        )
+    n_pairs = sum(len(exits.exits_at(c["visited"].perimeter, c["visited"].last)) for c in calls)
+    return {
+        "robots": len(scene["positions"]),
+        "perimeters": len(pers),
+        "pairs": len(exits.pairs),
+        "pairs_per_swap_call": n_pairs / len(calls),
+        "swaps_decided": sum(bool(d is not None and d.swap) for d in decisions),
+        "api": "cache" if new_api else "legacy",
+        "decide_swap_ms": 1e3 * t_swap,
+        "decide_swap_fresh_ms": 1e3 * t_fresh,
+        "exit_points_ms": 1e3 * t_exits,
+        "reallocate_ms": 1e3 * t_real,
+        "reallocate_tables_ms": 1e3 * t_real_tables,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
+    ap.add_argument("--repeats", type=int, default=3, help="rounds; the fastest counts")
+    ap.add_argument(
+        "--legacy",
+        action="store_true",
+        help="call decide_swap as the World did before the cache (list, no cache)",
+    )
+    args = ap.parse_args(argv)
+    r = run(repeats=max(1, args.repeats), legacy=args.legacy)
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    print(
+        f"{r['robots']} robots, {r['perimeters']} perimeters, {r['pairs']} exit pairs; "
+        f"{r['pairs_per_swap_call']:.1f} pairs per decide_swap call, "
+        f"{r['swaps_decided']} of {r['perimeters']} calls swap; decide_swap API: {r['api']}"
+    )
+    print(f"{'decide_swap':>12} {r['decide_swap_ms']:10.4f} ms per call (same objects)")
+    print(f"{'':>12} {r['decide_swap_fresh_ms']:10.4f} ms per call (new objects: after a refit)")
+    print(f"{'exit_points':>12} {r['exit_points_ms']:10.2f} ms")
+    print(f"{'reallocate':>12} {r['reallocate_ms']:10.2f} ms")
+    print(f"{'':>12} {r['reallocate_tables_ms']:10.2f} ms (tables=: batched closest points)")
+    if args.json:
+        keys = (
+            "robots",
+            "perimeters",
+            "pairs",
+            "decide_swap_ms",
+            "decide_swap_fresh_ms",
+            "exit_points_ms",
+            "reallocate_ms",
+            "reallocate_tables_ms",
+        )
+        nan = lambda v: isinstance(v, float) and math.isnan(v)  # noqa: E731
+        print(json.dumps({k: None if nan(r[k]) else r[k] for k in keys}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
