@@ -341,29 +341,60 @@ def _box(pts):  # pragma: no cover
 
 
 @njit
-def _clip_chain(pts, a0, a1, x0, x1, y0, y1):  # pragma: no cover
-    """First and one-past-last of edges ``a0 .. a1 - 1`` whose boxes meet ``[x0, x1] x [y0, y1]``.
+def _mono_range(pts, a0, a1, axis, sgn, lo, hi):  # pragma: no cover
+    """Edges ``t0 .. t1 - 1`` of a chain monotone along ``axis`` that meet ``[lo, hi]`` there.
 
-    ``(a0, a0)`` if none. Every edge of the chain that can meet an edge of another chain
-    lies in this range when the rectangle is the intersection of the two chains' boxes.
+    The chain is edges ``a0 .. a1 - 1`` (vertices ``a0 .. a1``, modulo the ring size),
+    strictly increasing along ``axis`` when ``sgn > 0``, decreasing when ``sgn < 0``,
+    constant when ``sgn == 0``. An edge meets the interval when its larger end is
+    ``>= lo`` and its smaller end ``<= hi``; by monotonicity these edges are consecutive,
+    found by two binary searches.
     """
     n = pts.shape[0]
-    first = -1
-    last = -1
-    for i in range(a0, a1):
-        j = (i + 1) % n
-        if (
-            max(pts[i, 0], pts[j, 0]) >= x0
-            and min(pts[i, 0], pts[j, 0]) <= x1
-            and max(pts[i, 1], pts[j, 1]) >= y0
-            and min(pts[i, 1], pts[j, 1]) <= y1
-        ):
-            if first < 0:
-                first = i
-            last = i
-    if first < 0:
+    m = a1 - a0
+    if sgn == 0:
+        v = pts[a0, axis]
+        if lo <= v <= hi:
+            return a0, a1
         return a0, a0
-    return first, last + 1
+    # first edge t whose far end has reached the interval
+    t_lo, t_hi = 0, m
+    while t_lo < t_hi:
+        t = (t_lo + t_hi) // 2
+        v = pts[(a0 + t + 1) % n, axis]
+        if (v >= lo) if sgn > 0 else (v <= hi):
+            t_hi = t
+        else:
+            t_lo = t + 1
+    first = t_lo
+    # first edge t whose near end has passed the interval
+    t_lo, t_hi = first, m
+    while t_lo < t_hi:
+        t = (t_lo + t_hi) // 2
+        v = pts[(a0 + t) % n, axis]
+        if (v > hi) if sgn > 0 else (v < lo):
+            t_hi = t
+        else:
+            t_lo = t + 1
+    return a0 + first, a0 + t_lo
+
+
+@njit
+def _clip_chain(pts, a0, a1, sx, sy, x0, x1, y0, y1):  # pragma: no cover
+    """Edges ``c0 .. c1 - 1`` of a monotone chain whose boxes meet ``[x0, x1] x [y0, y1]``.
+
+    ``c0 == c1`` if none (:func:`_mono_range` along ``x`` and ``y``, intersected). Every
+    edge of the chain that can meet an edge of another chain lies in this range when the
+    rectangle is the intersection of the two chains' boxes.
+    """
+    c0, c1 = _mono_range(pts, a0, a1, 0, sx, x0, x1)
+    if c0 < c1:
+        e0, e1 = _mono_range(pts, a0, a1, 1, sy, y0, y1)
+        c0 = max(c0, e0)
+        c1 = min(c1, e1)
+    if c1 < c0:
+        c1 = c0
+    return c0, c1
 
 
 @njit
@@ -478,8 +509,8 @@ def _simple_ring_code(pts, max_chains=256):  # pragma: no cover
             x1 = min(ax1, max(pts[b0, 0], pts[eb, 0]))
             y0 = max(ay0, min(pts[b0, 1], pts[eb, 1]))
             y1 = min(ay1, max(pts[b0, 1], pts[eb, 1]))
-            c0, c1 = _clip_chain(pts, a0, a1, x0, x1, y0, y1)
-            d0, d1 = _clip_chain(pts, b0, b1, x0, x1, y0, y1)
+            c0, c1 = _clip_chain(pts, a0, a1, sx[a], sy[a], x0, x1, y0, y1)
+            d0, d1 = _clip_chain(pts, b0, b1, sx[b], sy[b], x0, x1, y0, y1)
             if c0 == c1 or d0 == d1:
                 continue
             if sx[a] != 0 and sx[b] != 0 and (sy[a] == 0 or sy[b] == 0 or x1 - x0 <= y1 - y0):
