@@ -497,3 +497,15 @@ def test_refit_kernel_matches_scipy_on_random_rings(radii, degree, shift):
     pf = b.power_form
     win = new.spline.c[np.arange(pf.left.size)[:, None] + np.arange(k + 1)]
     assert_allclose(new._power_table, pf.matrix @ win, atol=1e-10)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 100_000), st.integers(5, 200), st.floats(0.0, 0.8), st.booleans())
+def test_simple_ring_code_on_random_polygons(seed, n, jitter, shuffle):
+    # jagged star polygons (many monotone chains) and random-order ones (crossings)
+    rng = np.random.default_rng(seed)
+    th = np.sort(rng.uniform(0, 2 * np.pi, n))
+    ring = (1 + jitter * rng.uniform(-1, 1, n))[:, None] * np.c_[np.cos(th), np.sin(th)]
+    if shuffle:
+        ring = ring[rng.permutation(n)]
+    assert _check_against_geos(ring) >= 0  # general position: always decided
