@@ -544,14 +544,14 @@ class _Run:
         )
 
     def _guard_perimeters(self, k: int, old_pers) -> None:
-        for name, per in self.pset.perimeters.items():
-            if old_pers.get(name) is per:
-                continue
-            if not np.all(np.isfinite(per.samples)):
-                raise SimulationError(
-                    f"perimeter {name!r}: non-finite samples at step {k} "
-                    f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
-                )
+        changed = [p for n, p in self.pset.perimeters.items() if old_pers.get(n) is not p]
+        if not changed or np.isfinite(np.concatenate([p.samples for p in changed])).all():
+            return
+        bad = next(p for p in changed if not np.isfinite(p.samples).all())
+        raise SimulationError(
+            f"perimeter {bad.name!r}: non-finite samples at step {k} "
+            f"(t = {k * self.dt:.3f} s) in scenario {self.sc.name!r}"
+        )
 
     # -------------------------------------------------------------- main loop
 
