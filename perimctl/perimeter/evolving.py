@@ -12,8 +12,9 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    ``max_halvings``) or rejected. Both cases are
    counted in :attr:`PerimeterSet.motion_stats`. Static perimeters are not
    refitted. The full steps of all perimeters are checked at once
-   (:func:`~perimctl.rings_ok`: one KD-tree, vectorised shapely), and so are
-   the refitted curves (one vectorised validity test);
+   (:func:`~perimctl.rings_ok`: one compiled call, GEOS only for rings it
+   cannot certify), and every refit's curve by the compiled simplicity test
+   of its refit (:attr:`Perimeter.is_simple`);
 2. **merge**: the connected components of the "within ``merge_distance``"
    graph (inclusive, :func:`~perimctl.near_pairs`, the same predicate the
    merge itself bridges with) merge (:func:`~perimctl.merge_groups`,
@@ -78,6 +79,7 @@ Examples
 from __future__ import annotations
 
 import copy
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
@@ -216,7 +218,7 @@ class PerimeterSet:
         if not pers or not all(isinstance(p, Perimeter) for p in pers):
             raise InputError("perimeters", "must be a non-empty sequence of Perimeter objects")
         names = [p.name for p in pers]
-        dup = sorted({n for n in names if names.count(n) > 1})
+        dup = sorted(n for n, c in Counter(names).items() if c > 1)
         if dup:
             raise InputError("perimeters", f"duplicate names {dup}")
         self.merge_distance = _finite("merge_distance", merge_distance)
@@ -400,9 +402,9 @@ class PerimeterSet:
             d = model.displace(per.samples, t0, dt, self._rng)
             if np.any(d):
                 moving.append((name, per, d))
-        # 1b. full steps checked for all perimeters at once (one KD-tree, vectorised
-        # shapely); refits of the safe ones skip re-validation; their curves are
-        # checked for loops in one vectorised call
+        # 1b. full steps checked for all perimeters at once (one compiled call);
+        # refits of the safe ones skip re-validation; the refit kernel also decides
+        # whether their curves loop
         moved = [per.samples + d for _, per, d in moving]
         ok, size = rings_ok(moved, min_distance=self.min_sample_distance)
         trusted = self.min_sample_distance >= 1e-12 * size
