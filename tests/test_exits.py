@@ -435,3 +435,23 @@ def test_decide_swap_without_unvisited_length_still_checks_the_visited_set():
     v = pc.VisitedSamples.start("L", 20, index=0)  # wrong knot count for L (24)
     with pytest.raises(pc.AllocationError, match=r"has 24 knot samples, the visited set has 20"):
         pc.decide_swap(v, L.samples[0], [L, R], t, {"L": 3}, v_max=0.5, unvisited=False)
+
+
+def test_index_of_a_hand_built_table_with_repeats_and_a_self_pair():
+    E = pc.ExitPoint
+    pairs = (
+        E("a", 1, "b", 2, 1.0),
+        E("a", 1, "a", 3, 0.0),  # a pair of a perimeter with itself: counted once, on index_a
+        E("b", 2, "a", 1, 0.5),  # the same two perimeters again (between keeps the first)
+        E("c", 0, "b", 2, 2.0),
+    )
+    t = pc.ExitPointTable(pairs, (("a", 4), ("b", 4), ("c", 4)))
+    for name in "abc":
+        scan = tuple(e for e in pairs if name in (e.perimeter_a, e.perimeter_b))
+        assert t.of(name) == scan
+        for i in range(4):
+            assert t.exits_at(name, i) == tuple(e for e in scan if e.index_on(name) == i)
+    assert t.between("a", "b") is pairs[0] and t.between("b", "a") is pairs[0]
+    assert t.exits_at("a", 3) == () and t.exits_at("a", 1) == pairs[:3]
+    with pytest.raises(pc.AllocationError, match=r"perimeter 'a': has no exit pair with 'a'"):
+        t.between("a", "a")

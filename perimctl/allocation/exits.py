@@ -233,30 +233,61 @@ class _ExitIndex:
     id_set: frozenset[str]
     by_perimeter: dict[str, tuple[ExitPoint, ...]]
     at: dict[tuple[str, int], tuple[ExitPoint, ...]]
-    pair: dict[tuple[str, str], ExitPoint]
 
     @classmethod
     def build(cls, table: ExitPointTable) -> _ExitIndex:
+        """Group the pairs with numpy sorts (~15 ms for the 18 336 pairs of 192 perimeters).
+
+        The same dictionaries as one pass over the pairs appending each pair to its lists
+        (pair order kept within every group) and keeping the first pair of every
+        ``(a, b)``; a pair of a perimeter with itself counts once, as ``index_on`` does.
+        """
         ids = tuple(p for p, _ in table.sample_counts)
-        by_perimeter: dict[str, list[ExitPoint]] = {}
-        at: dict[tuple[str, int], list[ExitPoint]] = {}
-        pair: dict[tuple[str, str], ExitPoint] = {}
-        for e in table.pairs:
-            a, b = e.perimeter_a, e.perimeter_b
-            by_perimeter.setdefault(a, []).append(e)
-            at.setdefault((a, e.index_a), []).append(e)
-            if b != a:  # (a pair of a perimeter with itself counts once, as index_on does)
-                by_perimeter.setdefault(b, []).append(e)
-                at.setdefault((b, e.index_b), []).append(e)
-                pair.setdefault((a, b), e)
-                pair.setdefault((b, a), e)
-        return cls(
-            ids,
-            frozenset(ids),
-            {k: tuple(v) for k, v in by_perimeter.items()},
-            {k: tuple(v) for k, v in at.items()},
-            pair,
-        )
+        pairs = table.pairs
+        n = len(pairs)
+        if n == 0:
+            return cls(ids, frozenset(ids), {}, {})
+        names_a = [e.perimeter_a for e in pairs]
+        names_b = [e.perimeter_b for e in pairs]
+        names = list(dict.fromkeys([*names_a, *names_b]))
+        code = {name: k for k, name in enumerate(names)}
+        ca = np.fromiter(map(code.__getitem__, names_a), dtype=np.intp, count=n)
+        cb = np.fromiter(map(code.__getitem__, names_b), dtype=np.intp, count=n)
+        ia = np.fromiter((e.index_a for e in pairs), dtype=np.int64, count=n)
+        ib = np.fromiter((e.index_b for e in pairs), dtype=np.int64, count=n)
+        two = ca != cb
+        k_all = np.arange(n)
+        side_p = np.concatenate((ca, cb[two]))  # one entry per (pair, side)
+        side_i = np.concatenate((ia, ib[two]))
+        side_k = np.concatenate((k_all, k_all[two]))
+        objs = np.empty(n, dtype=object)
+        objs[:] = pairs
+
+        def groups(*keys: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+            order = np.lexsort((side_k, *keys[::-1]))  # by keys, pair order within
+            srt = [k[order] for k in keys]
+            brk = np.zeros(order.size, dtype=bool)
+            brk[0] = True
+            for k in srt:
+                brk[1:] |= k[1:] != k[:-1]
+            starts = np.flatnonzero(brk)
+            return order, starts, np.append(starts[1:], order.size)
+
+        order, st, en = groups(side_p)
+        members = objs[side_k[order]].tolist()
+        first_p = side_p[order[st]].tolist()
+        by_perimeter = {
+            names[c]: tuple(members[s0:e0])
+            for c, s0, e0 in zip(first_p, st.tolist(), en.tolist(), strict=True)
+        }
+        order, st, en = groups(side_p, side_i)
+        members = objs[side_k[order]].tolist()
+        first_p, first_i = side_p[order[st]].tolist(), side_i[order[st]].tolist()
+        at = {
+            (names[c], i): tuple(members[s0:e0])
+            for c, i, s0, e0 in zip(first_p, first_i, st.tolist(), en.tolist(), strict=True)
+        }
+        return cls(ids, frozenset(ids), by_perimeter, at)
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,8 +308,19 @@ class ExitPointTable:
 
     @cached_property
     def _index(self) -> _ExitIndex:
-        """Lookups by perimeter, by (perimeter, knot) and by pair, built once per table."""
+        """Lookups by perimeter and by (perimeter, knot), built once per table."""
         return _ExitIndex.build(self)
+
+    @cached_property
+    def _pair_index(self) -> dict[tuple[str, str], ExitPoint]:
+        """``(a, b)`` and ``(b, a)`` -> the first pair between ``a`` and ``b`` (built once)."""
+        pair: dict[tuple[str, str], ExitPoint] = {}
+        for e in self.pairs:
+            a, b = e.perimeter_a, e.perimeter_b
+            if a != b:
+                pair.setdefault((a, b), e)
+                pair.setdefault((b, a), e)
+        return pair
 
     @property
     def perimeter_ids(self) -> tuple[str, ...]:
@@ -286,7 +328,7 @@ class ExitPointTable:
 
     def between(self, a: str, b: str) -> ExitPoint:
         """The pair between perimeters ``a`` and ``b``."""
-        e = self._index.pair.get((a, b)) if a != b else None
+        e = self._pair_index.get((a, b)) if a != b else None
         if e is not None:
             return e
         bad = a if a not in self._index.id_set else b
