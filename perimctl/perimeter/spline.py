@@ -1228,7 +1228,8 @@ class Perimeter:
         flag says so instead of silently repairing it. Decided by a compiled test
         where floating point is certain (:func:`_simple_ring_code`), else by GEOS.
         """
-        code = _simple_ring_code(self.calculated_samples)
+        # (a writable copy: the kernel is compiled for the arrays the refit kernel passes)
+        code = _simple_ring_code(np.array(self.calculated_samples))
         if code >= 0:
             return bool(code)
         return bool(self.polygon.is_valid)
@@ -1236,7 +1237,7 @@ class Perimeter:
     @cached_property
     def _bounds(self) -> tuple[float, float, float, float]:
         """``(xmin, ymin, xmax, ymax)`` of the calculated samples (= the polygon's bounds)."""
-        return _box(self.calculated_samples)
+        return _box(np.array(self.calculated_samples))
 
     @cached_property
     def _chord_error(self) -> float:
