@@ -81,13 +81,23 @@ def _smooth_ring(x, sigma):  # pragma: no cover
         tot += w[j + r]
     for j in range(2 * r + 1):
         w[j] /= tot
-    out = np.zeros((n, 2))
-    for j in range(-r, r + 1):
-        wj = w[j + r]
+    ex = np.empty(n + 2 * r)  # the ring extended periodically by r samples each side
+    ey = np.empty(n + 2 * r)
+    for i in range(n + 2 * r):
+        k = (i - r) % n
+        ex[i] = x[k, 0]
+        ey[i] = x[k, 1]
+    sx = np.zeros(n)
+    sy = np.zeros(n)
+    for j in range(2 * r + 1):
+        wj = w[j]
         for i in range(n):
-            k = (i + j) % n
-            out[i, 0] += wj * x[k, 0]
-            out[i, 1] += wj * x[k, 1]
+            sx[i] += wj * ex[i + j]
+            sy[i] += wj * ey[i + j]
+    out = np.empty((n, 2))
+    for i in range(n):
+        out[i, 0] = sx[i]
+        out[i, 1] = sy[i]
     return out
 
 
