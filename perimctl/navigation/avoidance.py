@@ -270,6 +270,16 @@ def _pair_radius(robot: RobotParams, config: AvoidanceConfig, dt: float) -> floa
     return max(config.distance, reach) * (1.0 + 1e-9)
 
 
+def _check_reach(robot: RobotParams, config: AvoidanceConfig) -> None:
+    """The interaction distance must exceed the clearance ``2 radius + margin``."""
+    d_safe = robot.min_separation + config.margin
+    if config.distance <= d_safe:
+        raise InputError(
+            "avoidance.distance",
+            f"{config.distance} m must exceed 2*radius + margin = {d_safe} m",
+        )
+
+
 def _core_params(robot: RobotParams, config: AvoidanceConfig) -> tuple:
     """The scalar arguments of :func:`_avoid_core` (after the positional arrays and ``dt``)."""
     return (
@@ -519,12 +529,7 @@ def avoid_collisions(
         raise InputError("dt", f"must be a number, got {dt!r}") from None
     if not math.isfinite(dt) or dt <= 0.0:
         raise InputError("dt", f"must be a finite number > 0, got {dt}")
-    d_safe = robot.min_separation + config.margin
-    if config.distance <= d_safe:
-        raise InputError(
-            "avoidance.distance",
-            f"{config.distance} m must exceed 2*radius + margin = {d_safe} m",
-        )
+    _check_reach(robot, config)
     if goals is None:
         g = np.full((n_rob, 2), np.nan)
     else:
