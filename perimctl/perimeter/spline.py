@@ -189,6 +189,49 @@ def _horner_calc(power, g, z, calc):  # pragma: no cover
 
 
 @njit
+def _speed_z(power, i, z):  # pragma: no cover
+    """``|dP/dz|`` of the power form on interval ``i`` at ``z`` (Horner)."""
+    kp1 = power.shape[1]
+    dx = dy = 0.0
+    for q in range(kp1 - 1, 0, -1):
+        dx = dx * z + q * power[i, q, 0]
+        dy = dy * z + q * power[i, q, 1]
+    return math.hypot(dx, dy)
+
+
+@njit
+def _span_lengths(power, xg, wg, out):  # pragma: no cover
+    """Arc length of every knot interval by Gauss-Legendre in ``z``.
+
+    ``ds = |dP/du| du = |dP/dz| dz`` (``z = (u - m_i) / r_i``), so the length of
+    interval ``i`` is ``sum_g w_g |dP/dz(x_g)|`` whatever its width.
+    """
+    for i in range(power.shape[0]):
+        acc = 0.0
+        for g in range(xg.size):
+            acc += wg[g] * _speed_z(power, i, xg[g])
+        out[i] = acc
+
+
+@njit
+def _partial_lengths(power, left, mid, half, cum, xg, wg, u, out):  # pragma: no cover
+    """``s(u)`` from 0 for ``u`` in ``[0, 1)``: whole intervals ``cum``, then the partial one.
+
+    On interval ``j`` the partial length from its left end to ``u`` is the Gauss-Legendre
+    rule on ``[-1, z_u]``: ``(z_u + 1) / 2 sum_g w_g |dP/dz(-1 + (z_u + 1)(x_g + 1) / 2)|``.
+    """
+    n_int = left.size
+    for r in range(u.size):
+        j = min(max(np.searchsorted(left, u[r], side="right") - 1, 0), n_int - 1)
+        zu = (u[r] - mid[j]) / half[j]
+        h = 0.5 * (zu + 1.0)
+        acc = 0.0
+        for g in range(xg.size):
+            acc += wg[g] * _speed_z(power, j, -1.0 + h * (xg[g] + 1.0))
+        out[r] = cum[j] + h * acc
+
+
+@njit
 def _refit_kernel(
     p, params, max_drift, inverse_t, matrix_t, g, z, coef, power, calc, box
 ):  # pragma: no cover
@@ -718,6 +761,12 @@ class _Basis:
         return _readonly(dm)
 
     @cached_property
+    def gauss(self) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss-Legendre nodes and weights on ``[-1, 1]`` for the quadratures of a curve."""
+        xg, wg = np.polynomial.legendre.leggauss(max(self.degree + 1, 12))
+        return _readonly(xg), _readonly(wg)
+
+    @cached_property
     def power_form(self) -> _PowerForm:
         """The local power form of this parametrisation (:class:`_PowerForm`)."""
         return _PowerForm.build(self.knots, self.degree, self.calc_params)
@@ -1013,14 +1062,18 @@ class Perimeter:
     # --------------------------------------------------- quadrature machinery
     @cached_property
     def _quad(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Span breakpoints, Gauss nodes/weights on [-1, 1], cumulative length."""
-        t = self._basis.knots
-        b = np.unique(np.concatenate(([0.0, 1.0], t[(t > 0.0) & (t < 1.0)])))
-        xg, wg = np.polynomial.legendre.leggauss(max(self.degree + 1, 12))
-        a, h = b[:-1], np.diff(b)
-        nodes = a[:, None] + 0.5 * h[:, None] * (xg + 1.0)
-        speed = np.linalg.norm(self._spline(nodes, nu=1), axis=-1)
-        span_len = 0.5 * h * (speed @ wg)
+        """Span breakpoints, Gauss nodes/weights on [-1, 1], cumulative length.
+
+        The spans are the knot intervals of the period ``[0, 1)`` (the intervals of the
+        power form, :class:`_PowerForm`); each span's length is the Gauss-Legendre rule
+        with ``max(k + 1, 12)`` nodes on ``|P_u|``, evaluated on the power form
+        (:func:`_span_lengths`).
+        """
+        pf = self._basis.power_form
+        b = np.append(pf.left, 1.0)
+        xg, wg = self._basis.gauss
+        span_len = np.empty(pf.left.size)
+        _span_lengths(self._power_table, xg, wg, span_len)
         cum = np.concatenate(([0.0], np.cumsum(span_len)))
         return b, xg, wg, cum
 
@@ -1066,14 +1119,13 @@ class Perimeter:
         >>> bool(np.allclose(per.arclength([0.25, 0.5]), [np.pi / 2, np.pi], rtol=1e-5))
         True
         """
-        b, xg, wg, cum = self._quad
+        _, xg, wg, cum = self._quad
         u = np.mod(np.asarray(u, dtype=float), 1.0)
-        j = np.clip(np.searchsorted(b, u, side="right") - 1, 0, b.size - 2)
-        a = b[j]
-        du = u - a
-        nodes = a[..., None] + 0.5 * du[..., None] * (xg + 1.0)
-        speed = np.linalg.norm(self._spline(nodes, nu=1), axis=-1)
-        s = cum[j] + 0.5 * du * (speed @ wg)
+        pf = self._basis.power_form
+        flat = np.ascontiguousarray(u).reshape(-1)
+        s = np.empty(flat.size)
+        _partial_lengths(self._power_table, pf.left, pf.mid, pf.half, cum, xg, wg, flat, s)
+        s = s.reshape(u.shape)
         return np.where(s >= self.length, s - self.length, s)
 
     def param_at_arclength(self, s: ArrayLike, *, iterations: int = 6) -> np.ndarray:
