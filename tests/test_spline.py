@@ -509,3 +509,21 @@ def test_simple_ring_code_on_random_polygons(seed, n, jitter, shuffle):
     if shuffle:
         ring = ring[rng.permutation(n)]
     assert _check_against_geos(ring) >= 0  # general position: always decided
+
+
+@pytest.mark.parametrize("degree", [3, 4, 20])
+def test_arclength_matches_adaptive_quadrature_of_the_speed(degree):
+    """s(u) of the power-form Gauss-Legendre equals scipy.integrate.quad of |P_u|."""
+    from scipy.integrate import quad
+
+    shape = pc.rough_circle(radius=3.0, roughness=0.1, modes=4, n=60, seed=3)
+    per = pc.Perimeter(shape, degree=degree).refit(shape * 1.01)
+    kp = per.knot_params
+
+    def speed(u):
+        return float(np.linalg.norm(per.spline(u, 1)))
+
+    u = np.array([0.0, 0.137, 0.5, 0.999, kp[7], 0.5 * (kp[20] + kp[21])])
+    want = [quad(speed, 0.0, x, points=kp[(kp > 0) & (kp < x)], limit=200)[0] for x in u]
+    assert_allclose(per.arclength(u), want, rtol=1e-10, atol=1e-12)
+    assert_allclose(per.length, quad(speed, 0.0, 1.0, points=kp[1:], limit=200)[0], rtol=1e-10)
