@@ -17,11 +17,10 @@ def _perimeters(degree):
     ]
 
 
-@pytest.mark.parametrize("convert", [True, False])
 @pytest.mark.parametrize("degree", [1, 2, 3, 5, 20])
-def test_frames_equal_scipy_derivatives(degree, convert):
+def test_frames_equal_scipy_derivatives(degree):
     pers = _perimeters(degree)
-    batch = SplineTables(convert=convert).batch([pers[2], None, pers[0], pers[1], pers[0]])
+    batch = SplineTables().batch([pers[2], None, pers[0], pers[1], pers[0]])
     assert batch.slot.tolist() == [0, -1, 1, 2, 1]
     rng = np.random.default_rng(1)
     slot = rng.integers(0, 3, 300)
@@ -63,11 +62,10 @@ def test_two_dimensional_parameters():
     np.testing.assert_allclose(p[1], pers[1].spline(u[1]), atol=1e-12)
 
 
-@pytest.mark.parametrize("convert", [True, False])
 @pytest.mark.parametrize(("candidates", "iterations"), [(1, 0), (4, 8), (2, 3)])
-def test_closest_point_matches_perimeter_method(candidates, iterations, convert):
+def test_closest_point_matches_perimeter_method(candidates, iterations):
     pers = _perimeters(20)
-    batch = SplineTables(convert=convert).batch(pers)
+    batch = SplineTables().batch(pers)
     rng = np.random.default_rng(2)
     q = rng.uniform(-4.0, 4.0, (60, 2))
     slot = rng.integers(0, 3, 60)
@@ -111,9 +109,20 @@ def test_bad_entry_is_rejected():
         SplineTables().batch([None, "P1"])
 
 
-@pytest.mark.parametrize("brute_max", [0, 16_000])
+def _kernel_nearest(batch, slot, q, k):
+    """The compiled block-pruned search of the batch for every query (indices, nearest first)."""
+    from perimctl.perimeter._frames import _nearest_samples
+
+    tab = batch.kernel_tables()
+    out = np.empty((q.shape[0], k), dtype=np.int64)
+    best_d = np.empty(k)
+    for r in range(q.shape[0]):
+        _nearest_samples(tab[7], tab[8], int(slot[r]), q[r, 0], q[r, 1], best_d, out[r])
+    return out
+
+
 @pytest.mark.parametrize(("n_calculated", "k"), [(1000, 1), (1000, 4), (50, 4), (10, 4), (7, 1)])
-def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated, k, brute_max):
+def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated, k):
     pers = [
         pc.Perimeter(pc.star(n=30), degree=3, n_calculated=n_calculated),
         pc.Perimeter(pc.ellipse(a=3.0, b=0.5, n=40), degree=3, n_calculated=n_calculated),
@@ -122,7 +131,7 @@ def test_block_pruned_search_finds_the_brute_force_nearest_samples(n_calculated,
     rng = np.random.default_rng(k)
     q = rng.uniform(-4.0, 4.0, (200, 2))
     slot = rng.integers(0, 2, 200)
-    got = batch._nearest_samples(slot, q, k, brute_max=brute_max)
+    got = _kernel_nearest(batch, slot, q, k)
     calc = np.stack([p.calculated_samples for p in pers])[slot]
     d2 = ((calc - q[:, None, :]) ** 2).sum(-1)
     want = np.sort(d2, axis=1)[:, :k]
@@ -144,7 +153,7 @@ def test_more_candidates_than_blocks_falls_back_to_all_samples():
     per = pc.Perimeter(pc.circle(n=8), degree=3, n_calculated=4)  # 2 blocks of 2
     batch = SplineTables().batch([per])
     q = np.array([[0.3, 0.1], [2.0, -1.0]])
-    got = batch._nearest_samples(np.zeros(2, dtype=int), q, 3, brute_max=0)
+    got = _kernel_nearest(batch, np.zeros(2, dtype=int), q, 3)
     d2 = ((per.calculated_samples[None] - q[:, None]) ** 2).sum(-1)
     np.testing.assert_array_equal(got, np.argsort(d2, axis=1)[:, :3])
 

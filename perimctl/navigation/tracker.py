@@ -47,7 +47,7 @@ from ..control import GainSchedule
 from ..control.gains import _error_core, _k2_core, _law_core
 from ..errors import InputError
 from ..perimeter import Perimeter
-from ..perimeter._frames import _closest_at, _frame_at, _tables_of
+from ..perimeter._frames import _closest_at, _frame_at
 from ..perimeter.fasteval import PerimeterBatch, SplineTables
 from .avoidance import (
     AvoidanceConfig,
@@ -391,11 +391,11 @@ def navigation_step(
         raise InputError(
             "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
         )
-    if batch is None or batch._direct:
+    if batch is None:
         batch = SplineTables().batch(perimeters)
     elif batch.slot.shape != (n,):
         raise InputError("batch", f"must be made from the {n} perimeters of this step")
-    tab = _tables_of(batch)
+    tab = batch.kernel_tables()
     if tab[7].shape[1] == 0 and np.any((batch.slot >= 0) & (ph_in != _TRACKING)):
         raise InputError("perimeters", "must share one number of calculated samples")
     if config.avoidance is not None:

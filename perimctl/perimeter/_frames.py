@@ -4,7 +4,7 @@ The kernels of :class:`perimctl.perimeter.fasteval.PerimeterBatch`. A batch stor
 knot interval of every perimeter in its local power form ``P(u) = sum_q A[i, q] z^q``,
 ``z = (u - m_i) / r_i`` (see :mod:`perimctl.perimeter.fasteval`); the arrays of a batch are
 passed as the tuple ``tab = (key, mid, inv_half, power, unit, t0, period, calc, radii)``
-(:func:`_tables_of`):
+(:meth:`PerimeterBatch.kernel_tables`, made by :func:`_tables_of`):
 
 * ``key`` (T,): left breakpoint of every interval, shifted by ``2 s`` for slot ``s``
   (so one sorted search finds the interval of ``(s, u)``);
@@ -235,13 +235,10 @@ def _tables_of(batch) -> tuple:
         return (
             z1, z1, z1, np.zeros((1, 1, 2)), True, z0, z0, np.zeros((0, 1, 2)), np.zeros((0, 1))
         )  # fmt: skip
-    calc = batch._calc[0] if batch._calc is not None else None
-    if calc is None:
-        sizes = {p.n_calculated for p in batch.perimeters}
-        if len(sizes) == 1:
-            calc = np.stack([p.calculated_samples for p in batch.perimeters])
-        else:  # closest points need one sample count; frames work regardless
-            calc = np.zeros((len(batch.perimeters), 0, 2))
+    if len({p.n_calculated for p in batch.perimeters}) == 1:
+        calc = np.stack([p.calculated_samples for p in batch.perimeters])
+    else:  # closest points need one sample count; frames work regardless
+        calc = np.zeros((len(batch.perimeters), 0, 2))
     calc = np.ascontiguousarray(calc, dtype=np.float64)
     return (
         np.ascontiguousarray(batch._key, dtype=np.float64),

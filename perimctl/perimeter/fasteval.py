@@ -10,8 +10,9 @@ This module converts each spline, once per refit, to its local polynomial form o
 knot interval (the B-spline to piecewise-polynomial conversion
 of :meth:`scipy.interpolate.PPoly.from_spline`, expanded about the interval midpoints) and
 stacks the pieces of all perimeters in one table, so that point, ``P_u`` and ``P_uu`` of
-any number of (robot, perimeter) pairs come from one gather and one batched matrix
-product.
+any number of (robot, perimeter) pairs come from one compiled pass (Horner's rule on the
+interval's piece, :mod:`perimctl.perimeter._frames`; the simulator's per-step kernels read
+the same tables).
 
 * :class:`SplineTables` caches what depends only on a parametrisation (the matrix that maps
   B-spline coefficients to the local power coefficients of every interval, keyed by the
@@ -42,7 +43,6 @@ True
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
+from ._frames import _closest_many, _frames_many, _tables_of
 from .spline import Perimeter
 
 __all__ = ["PerimeterBatch", "SplineTables"]
@@ -88,16 +89,10 @@ class _Pieces:
 class SplineTables:
     """Cache of the local polynomial forms of perimeters (one per simulation run).
 
-    Parameters
-    ----------
-    convert : bool
-        True (default): convert the curves to the stacked polynomial table. The matrix that
-        maps B-spline coefficients to local power coefficients is built once per knot vector
-        (about 2.5 ms for 60 samples at degree 20); every refit that keeps the
-        parametrisation then costs one small matrix product (~0.1 ms). False: no conversion;
-        batches evaluate each perimeter's scipy spline directly (three calls per perimeter
-        and evaluation), which is cheaper for curves evaluated only a few times, e.g. in a
-        single :func:`perimctl.navigation_step` call.
+    The matrix that maps B-spline coefficients to local power coefficients is built once
+    per knot vector (about 2.5 ms for 60 samples at degree 20, :class:`Perimeter`'s power
+    form); a refit that keeps the parametrisation comes with its power table already
+    computed (:meth:`Perimeter.refit`).
 
     Examples
     --------
@@ -111,18 +106,15 @@ class SplineTables:
     ([0, 1, -1], 1)
     """
 
-    def __init__(self, *, convert: bool = True) -> None:
-        self._convert = bool(convert)
+    def __init__(self) -> None:
         self._pieces: dict[int, _Pieces] = {}
         self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
-        self._derivs: dict[int, NDArray] = {}
 
     def copy(self) -> SplineTables:
         """A new cache that starts with this one's entries (they are never modified)."""
-        new = SplineTables(convert=self._convert)
+        new = SplineTables()
         new._pieces = dict(self._pieces)
         new._coef = dict(self._coef)
-        new._derivs = dict(self._derivs)
         return new
 
     @property
@@ -145,19 +137,6 @@ class SplineTables:
         a = per._power_table  # A[i] = M[i] @ c[i : i + k + 1] (a refit made it already)
         self._coef[id(per)] = (per, a)
         return a
-
-    def _deriv_of(self, kp1: int) -> NDArray:
-        """Powers ``z^0 .. z^k`` -> ``[z^m, m z^(m-1), m (m-1) z^(m-2)]``, one matmul (cached)."""
-        deriv = self._derivs.get(kp1)
-        if deriv is None:
-            m = np.arange(kp1)
-            deriv = np.zeros((kp1, 3 * kp1))
-            deriv[m, m] = 1.0
-            deriv[m[1:] - 1, kp1 + m[1:]] = m[1:]
-            deriv[m[2:] - 2, 2 * kp1 + m[2:]] = m[2:] * (m[2:] - 1)
-            deriv.setflags(write=False)
-            self._derivs[kp1] = deriv
-        return deriv
 
     def prune(self, keep: Sequence[Perimeter]) -> None:
         """Forget every perimeter (and parametrisation) not in ``keep``."""
@@ -224,9 +203,8 @@ class PerimeterBatch:
         self.perimeters = perimeters
         self.slot = slot
         self._tables = tables
-        self._calc: NDArray | None = None
-        self._direct = not tables._convert
-        if self._direct or not perimeters:
+        self._tab: tuple | None = None
+        if not perimeters:
             return
         pieces = [tables._pieces_of(p) for p in perimeters]
         kmax = max(pc.degree for pc in pieces)
@@ -241,7 +219,6 @@ class PerimeterBatch:
         self._mid = np.concatenate([pc.mid for pc in pieces])
         self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
         self._power = a
-        self._deriv = tables._deriv_of(kmax + 1)
         self._t0 = np.array([pc.t0 for pc in pieces])
         self._period = np.array([pc.period for pc in pieces])
         self._unit = all(pc.t0 == 0.0 and pc.period == 1.0 for pc in pieces)
@@ -262,108 +239,31 @@ class PerimeterBatch:
         p, d1, d2 : ndarray, shape ``u.shape + (2,)``
             Equal to ``spline(u)``, ``spline(u, 1)``, ``spline(u, 2)`` to rounding.
         """
-        s = np.asarray(slot, dtype=np.intp)
+        s = np.asarray(slot, dtype=np.int64)
         u = np.asarray(u, dtype=float)
         if u.ndim == 2:
             s = np.broadcast_to(s[:, None], u.shape)
         shape = u.shape
-        s, u = s.reshape(-1), u.reshape(-1)
-        if self._direct:
-            return self._frames_direct(s, u, shape)
-        if self._unit:  # the perimeters' knot vectors have period [0, 1)
-            u = np.mod(u, 1.0)
-        else:
-            t0 = self._t0[s]
-            u = t0 + np.mod(u - t0, self._period[s])
-        gi = np.searchsorted(self._key, u + 2.0 * s, side="right") - 1
-        ih = self._inv_half[gi]
-        z = (u - self._mid[gi]) * ih
-        w = (np.vander(z, self._kp1, increasing=True) @ self._deriv).reshape(z.size, 3, -1)
-        out = w @ self._power[gi]  # (P, 3, 2): d^j/dz^j of P
-        out[:, 1] *= ih[:, None]  # chain rule, dz/du = 1 / r_i
-        out[:, 2] *= (ih * ih)[:, None]
+        out = np.empty((u.size, 3, 2))
+        _frames_many(
+            self.kernel_tables(), np.ascontiguousarray(s).reshape(-1),
+            np.ascontiguousarray(u).reshape(-1), out,
+        )  # fmt: skip
         return (
             out[:, 0].reshape((*shape, 2)),
             out[:, 1].reshape((*shape, 2)),
             out[:, 2].reshape((*shape, 2)),
         )
 
-    def _frames_direct(self, s: NDArray, u: NDArray, shape) -> tuple[NDArray, NDArray, NDArray]:
-        """:meth:`frames` by the perimeters' own scipy splines (``convert=False``)."""
-        out = np.empty((3, u.size, 2))
-        for j in np.unique(s).tolist():
-            m = s == j
-            spl = self.perimeters[j].spline
-            for der in range(3):
-                out[der, m] = spl(u[m], der)
-        return tuple(o.reshape((*shape, 2)) for o in out)
+    def kernel_tables(self) -> tuple:
+        """The batch's arrays as the tuple the compiled kernels take (built once).
 
-    def _calculated(self) -> tuple[NDArray, NDArray, NDArray]:
-        """Calculated samples (S, N, 2) and their blocks: representatives and radii.
-
-        Block ``b`` holds samples ``b m .. b m + m - 1`` (``m ~ sqrt N``); its
-        representative is its middle sample and its radius the longest chord path from
-        the representative to a block member, so every member is within the radius of it
-        (triangle inequality).
+        ``(key, mid, inv_half, power, unit, t0, period, calc, radii)``, see
+        :mod:`perimctl.perimeter._frames`.
         """
-        if self._calc is None:
-            sizes = {p.n_calculated for p in self.perimeters}
-            if len(sizes) != 1:
-                raise InputError("perimeters", "must share one number of calculated samples")
-            calc = np.stack([p.calculated_samples for p in self.perimeters])
-            n = calc.shape[1]
-            m = max(1, math.isqrt(n))
-            chord = np.hypot(*np.moveaxis(np.diff(calc, axis=1), -1, 0))  # (S, N - 1)
-            path = np.concatenate((np.zeros((calc.shape[0], 1)), np.cumsum(chord, axis=1)), 1)
-            first = np.arange(0, n, m)
-            last = np.minimum(first + m - 1, n - 1)
-            rep = (first + last) // 2
-            radius = np.maximum(path[:, rep] - path[:, first], path[:, last] - path[:, rep])
-            self._calc = (calc, calc[:, rep], radius, m)
-        return self._calc
-
-    def _nearest_samples(
-        self, s: NDArray, q: NDArray, kq: int, *, brute_max: int = 16_000
-    ) -> NDArray:
-        """Indices (P, kq) of the ``kq`` nearest calculated samples, nearest first.
-
-        Up to ``brute_max`` query-sample distances are simply all computed. Beyond, exact
-        pruning: blocks whose lower bound ``|q - rep| - radius`` exceeds the ``kq``-th
-        smallest representative distance cannot hold any of the ``kq`` nearest samples,
-        so only the others (typically two or three blocks) are searched.
-        """
-        calc, rep, radius, m = self._calculated()
-        n_calc = calc.shape[1]
-        n_blocks = rep.shape[1]
-        if q.shape[0] * n_calc > brute_max and kq <= n_blocks:
-            dr = np.hypot(rep[s, :, 0] - q[:, 0, None], rep[s, :, 1] - q[:, 1, None])  # (P, B)
-            if kq == 1:
-                ub = dr.min(axis=1, keepdims=True)
-            else:
-                ub = np.partition(dr, kq - 1, axis=1)[:, kq - 1 : kq]
-            lower = dr - radius[s]
-            n_blocks = int((lower <= ub * (1.0 + 1e-12) + 1e-12).sum(axis=1).max())
-        if n_blocks * m * 2 < n_calc:  # search the candidate blocks only
-            blocks = np.argsort(lower, axis=1, kind="stable")[:, :n_blocks]
-            idx = (blocks[:, :, None] * m + np.arange(m)).reshape(q.shape[0], -1)
-            past = idx >= n_calc  # the last block may be short
-            idx = np.minimum(idx, n_calc - 1)
-            pts = calc[s[:, None], idx]
-        else:  # few queries (or no pruning possible): all samples
-            idx = np.broadcast_to(np.arange(n_calc), (q.shape[0], n_calc))
-            past = None
-            pts = calc[s]
-        d2 = (pts[..., 0] - q[:, 0, None]) ** 2 + (pts[..., 1] - q[:, 1, None]) ** 2
-        if past is not None:
-            d2[past] = np.inf
-        if kq == 1:
-            pick = np.argmin(d2, axis=1)[:, None]
-        else:
-            part = np.argpartition(d2, kq - 1, axis=1)[:, :kq]
-            pick = np.take_along_axis(
-                part, np.argsort(np.take_along_axis(d2, part, axis=1), axis=1, kind="stable"), 1
-            )
-        return np.take_along_axis(idx, pick, axis=1)
+        if self._tab is None:
+            self._tab = _tables_of(self)
+        return self._tab
 
     def closest_point(
         self,
@@ -379,9 +279,10 @@ class PerimeterBatch:
         The ``candidates`` nearest calculated samples of the query's perimeter (an exact
         block-pruned search over its calculated samples) start ``iterations`` Newton steps on
         ``(P(u) - q) . P_u(u) = 0``, each limited to one calculated-sample spacing, with
-        the same safeguard; the closest result wins. Unlike the method, the iteration stops
-        early once every step is below ``tol`` (the remaining steps of the quadratically
-        converging iteration would only move ``u`` by rounding).
+        the same safeguard; the closest result wins. Unlike the method, a candidate's
+        iteration stops once its step is below ``tol`` (the remaining steps of the
+        quadratically converging iteration would only move ``u`` by rounding). Compiled:
+        :func:`perimctl.perimeter._frames._closest_at`.
 
         Parameters
         ----------
@@ -397,27 +298,11 @@ class PerimeterBatch:
         param, distance : ndarray, shape (P,)
             Parameters in ``[0, 1)`` and distances.
         """
-        s = np.asarray(slot, dtype=np.intp)
-        q = np.asarray(points, dtype=float).reshape(-1, 2)
-        n_calc = self._calculated()[0].shape[1]
-        idx = self._nearest_samples(s, q, min(candidates, n_calc))
-        u = idx / n_calc
-        h = 1.0 / n_calc
-        qq = q[:, None, :]
-        for _ in range(iterations):
-            r, d1, d2v = self.frames(s, u)
-            e = r - qq
-            f = np.einsum("ijk,ijk->ij", e, d1)
-            g = np.einsum("ijk,ijk->ij", d1, d1)
-            fp = g + np.einsum("ijk,ijk->ij", e, d2v)
-            fp = np.where(fp > 1e-3 * g, fp, g)
-            step = np.clip(f / fp, -h, h)
-            u = u - step
-            if not np.any(np.abs(step) > tol):  # converged: further steps change only rounding
-                break
-        u = np.mod(u, 1.0)
-        r = self.frames(s, u)[0]
-        dist = np.hypot(r[..., 0] - qq[..., 0], r[..., 1] - qq[..., 1])
-        best = np.argmin(dist, axis=1)
-        rows = np.arange(q.shape[0])
-        return u[rows, best], dist[rows, best]
+        s = np.ascontiguousarray(slot, dtype=np.int64).reshape(-1)
+        q = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        tab = self.kernel_tables()
+        if tab[7].shape[1] == 0:
+            raise InputError("perimeters", "must share one number of calculated samples")
+        u, dist = np.empty(s.size), np.empty(s.size)
+        _closest_many(tab, s, q, int(candidates), int(iterations), float(tol), u, dist)
+        return u, dist

@@ -73,7 +73,7 @@ from ..navigation.tracker import (
     _kernel_params,
     _navigation_core,
 )
-from ..perimeter._frames import _carry_many, _tables_of
+from ..perimeter._frames import _carry_many
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .scenario import Scenario, ScenarioError, build_motion
 
@@ -256,14 +256,14 @@ def project_locally(
     >>> np.abs(u2 - moved.closest_point(per.evaluate(u)).param).max() < 1e-9
     np.True_
     """
-    from ..perimeter._frames import _project_many, _tables_of
+    from ..perimeter._frames import _project_many
     from ..perimeter.fasteval import SplineTables
 
     u = np.array(params, dtype=np.float64).reshape(-1)
     q = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
     if q.shape[0] != u.size:
         raise InputError("points", f"must have shape ({u.size}, 2), got {q.shape}")
-    tab = _tables_of(SplineTables().batch([perimeter]))
+    tab = SplineTables().batch([perimeter]).kernel_tables()
     slot = np.zeros(u.size, dtype=np.int64)
     _project_many(tab, slot, q, u, iterations, window)
     return u
@@ -603,7 +603,7 @@ class _Run:
         tables = w._initial_tables.copy()  # curve conversions, reused until a refit
         per_list = self._perimeter_list()
         batch = tables.batch(per_list)
-        tab = _tables_of(batch)
+        tab = batch.kernel_tables()
         slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
         for k in range(T):
             self.t = k * dt
@@ -638,7 +638,7 @@ class _Run:
                 if not events:
                     per_list, old_tab, old_slot = self._perimeter_list(), tab, slot
                     batch = tables.batch(per_list)
-                    tab = _tables_of(batch)
+                    tab = batch.kernel_tables()
                     slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
                     self._carry_refits(old_pers, old_tab, old_slot, tab, slot)
                 left = True  # references were carried (or reset): recheck the knot intervals
@@ -658,7 +658,7 @@ class _Run:
             if per_list is None:
                 per_list = self._perimeter_list()
                 batch = tables.batch(per_list)
-                tab = _tables_of(batch)
+                tab = batch.kernel_tables()
                 slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
             if (k + 1) % update_every == 0:
                 tables.prune(per_list)  # forget the curves of the previous update
