@@ -421,3 +421,25 @@ def test_containment_needs_nested_bounding_boxes_and_the_exact_test():
     inside = circle_per("I", (-2.5, 0.0), radius=0.2)
     with pytest.raises(pc.PerimeterError, match=r"'I': lies totally inside perimeter 'C'"):
         pc.PerimeterSet([c_shape, inside], merge_distance=0.1, split_delta=0.5, fov_area=0.01)
+
+
+def test_a_non_finite_motion_step_raises_a_named_error():
+    """A model that returns NaN must not be counted as a 'rejected' step silently."""
+
+    class Broken(pc.RandomWalkMotion):
+        def displace(self, samples, t, dt, rng):
+            d = super().displace(samples, t, dt, rng)
+            if t >= 0.2:
+                d = d.copy()
+                d[3, 0] = np.nan
+            return d
+
+    a = pc.Perimeter(pc.circle(n=30), name="A", degree=3)
+    s = pc.PerimeterSet(
+        [a], motions={"A": Broken(speed=0.1)}, merge_distance=0.1, split_delta=0.5, fov_area=0.1
+    )
+    s.step(0.1)
+    s.step(0.1)
+    with pytest.raises(pc.PerimeterError, match=r"perimeter 'A'.*non-finite displacement"):
+        s.step(0.1)
+    assert s.motion_stats.rejected == 0

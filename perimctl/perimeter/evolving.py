@@ -402,6 +402,13 @@ class PerimeterSet:
             d = model.displace(per.samples, t0, dt, self._rng)
             if np.any(d):
                 moving.append((name, per, d))
+        if moving and not np.isfinite(np.concatenate([d for _, _, d in moving])).all():
+            bad = next(n for n, _, d in moving if not np.isfinite(d).all())
+            raise PerimeterError(
+                bad,
+                f"its motion model {type(self._motions[bad]).__name__} returned a non-finite "
+                f"displacement at t = {t0:g} s",
+            )
         # 1b. full steps checked for all perimeters at once (one compiled call);
         # refits of the safe ones skip re-validation; the refit kernel also decides
         # whether their curves loop
