@@ -164,8 +164,8 @@ def run(*, repeats: int = 3, legacy: bool = False) -> dict:
     # each on its own refitted set
     t_fresh = 0.0
     some = calls[::8]
-    for c in some:
-        group = _refitted(pers)
+    groups = [_refitted(pers) for _ in some]  # kept alive: freeing them is not timed
+    for c, group in zip(some, groups, strict=True):
         by_name = {p.name: p for p in group}
         t0 = time.perf_counter()
         if new_api:

@@ -455,3 +455,51 @@ def test_index_of_a_hand_built_table_with_repeats_and_a_self_pair():
     assert t.exits_at("a", 3) == () and t.exits_at("a", 1) == pairs[:3]
     with pytest.raises(pc.AllocationError, match=r"perimeter 'a': has no exit pair with 'a'"):
         t.between("a", "a")
+
+
+def _spline_scene(seed, n):
+    rng = np.random.default_rng(seed)
+    pers = []
+    for k in range(n):
+        c = (7.0 * (k % 3) + rng.uniform(-1, 1), 7.0 * (k // 3) + rng.uniform(-1, 1))
+        if k % 2:
+            shape = pc.circle(n=int(rng.integers(16, 40)), radius=float(rng.uniform(1, 2.5)))
+        else:
+            shape = pc.ellipse(n=int(rng.integers(16, 40)), a=float(rng.uniform(1.5, 3)), b=1.0)
+        pers.append(
+            pc.Perimeter(shape + np.asarray(c), name=f"S{k}", degree=int(rng.integers(3, 9)))
+        )
+    return pers
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_control_polygon_bounds_the_polyline_length(seed):
+    from perimctl.allocation.exits import _polyline_bound
+
+    for p in _spline_scene(seed, 6):
+        for q in (p, p.refit(p.samples * 1.05)):
+            U = _polyline_bound(q)
+            assert q.polyline_length <= U  # Eq. 3.4 <= arc length <= control polygon
+            assert U < 1.1 * q.polyline_length  # and tight enough to prune
+    assert _polyline_bound(C("a")) == np.inf  # no spline: no bound, always scored
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), team=st.sampled_from(["shared", "printed"]))
+def test_pruned_candidates_decide_like_scoring_all(seed, team):
+    rng = np.random.default_rng(seed)
+    pers = _spline_scene(seed, 9)
+    table = pc.exit_points(pers)
+    counts = {p.name: int(rng.integers(1, 4)) for p in pers}
+    cache = pc.AllocationCache()
+    by_name = {p.name: p for p in pers}
+    for p in pers:
+        for j in range(len(p.samples)):
+            here = table.exits_at(p.name, j)
+            if len(here) < 2:
+                continue
+            v = pc.VisitedSamples.start(p.name, len(p.samples), index=j)
+            pos = p.samples[j] + rng.normal(0, 0.1, 2)
+            plain = pc.decide_swap(v, pos, list(pers), table, counts, v_max=0.5, team=team)
+            fast = pc.decide_swap(v, pos, by_name, table, counts, v_max=0.5, team=team, cache=cache)
+            assert fast == plain

@@ -30,6 +30,7 @@ crowded piece (erratum ``ALC-3.7-N``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -39,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from .._jit import njit
 from .efficiency import (
     AllocationError,
     PerimeterLike,
@@ -993,31 +995,45 @@ def decide_swap(
     for n in n_other:
         if n < 0:
             raise AllocationError("n_other", f"must be an integer >= 0, got {n!r}")
-    if cache is not None:
-        xy = np.array([cache.samples(by_id[o])[j] for o, j in zip(others, entry, strict=True)])
-    else:
+    # the paired exit points: only these samples are used, so only these are checked
+    # (the full per-perimeter check, with its error message, when something is off)
+    try:
+        xy = np.array(
+            [np.asarray(by_id[o].samples)[j] for o, j in zip(others, entry, strict=True)],
+            dtype=float,
+        )
+    except (TypeError, ValueError, IndexError):
+        xy = np.zeros((0, 0))
+    if xy.shape != (len(others), 2) or not np.isfinite(xy).all():
         xy = np.array([_samples(by_id[o], o)[j] for o, j in zip(others, entry, strict=True)])
     dist = np.hypot(xy[:, 0] - x[0], xy[:, 1] - x[1])
-    length = [float(by_id[o].polyline_length) for o in others]
-    # one vectorised Eq. 3.3-3.7 for the own value (first column) and every candidate;
+    # only candidates that can be the best are scored: Eq. 3.4 of a new perimeter object
+    # costs a pass over its calculated samples, and an exit knot carries ~17 pairs at 192
+    # perimeters; the others are bounded above by the control-polygon length
+    sub = _candidates_to_score([by_id[o] for o in others], dist, n_other, v_max, team, cache)
+    length = {i: float(by_id[others[i]].polyline_length) for i in sub}
+    # one vectorised Eq. 3.3-3.7 for the own value (first column) and the candidates;
     # elementwise the same arithmetic as one swap_decision per pair
     # t_t = 0: C_e = f(N) v_max for every L (L / (0 + L) == 1.0 exactly; the limit at 0)
     own_L = Lu if Lu is not None and Lu > 0 else 1.0
     ce = coverage_efficiency(
-        [own_L, *length],
-        np.concatenate(([0.0], dist))[None, :],
-        [n_own - 1, *n_other],
+        [own_L, *(length[i] for i in sub)],
+        np.concatenate(([0.0], dist[sub]))[None, :],
+        [n_own - 1, *(n_other[i] for i in sub)],
         v_max=v_max,
         count_self=True,
         team=team,
     )[0]
-    k = int(np.argmax(ce[1:]))  # the first of equally good pairs, as a strict '>' scan
+    best = int(np.argmax(ce[1:]))  # the first of equally good pairs, as a strict '>' scan
+    k = sub[best]
+    ce = np.concatenate((ce[:1], ce[1 + best : 2 + best]))
+    k_ce = 1
     return SwapDecision(
-        swap=bool(ce[1 + k] > ce[0]),
+        swap=bool(ce[k_ce] > ce[0]),
         own_perimeter=own,
         other_perimeter=others[k],
         own_efficiency=float(ce[0]),
-        other_efficiency=float(ce[1 + k]),
+        other_efficiency=float(ce[k_ce]),
         own_unvisited_length=None if Lu is None else float(Lu),
         other_length=length[k],
         other_distance=float(dist[k]),
@@ -1025,3 +1041,102 @@ def decide_swap(
         n_other=n_other[k],
         entry_index=int(entry[k]),
     )
+
+
+@njit
+def _control_polygon_length(c, k):  # pragma: no cover - compiled
+    """Length of the control polygon of a 2-D B-spline; one closed period if periodic."""
+    m = c.shape[0]
+    wrap = m - k >= 2
+    if wrap:
+        for j in range(k):
+            if c[m - k + j, 0] != c[j, 0] or c[m - k + j, 1] != c[j, 1]:
+                wrap = False
+                break
+    n = m - k if wrap else m
+    total = 0.0
+    for i in range(n - 1):
+        total += math.hypot(c[i + 1, 0] - c[i, 0], c[i + 1, 1] - c[i, 1])
+    if wrap:
+        total += math.hypot(c[0, 0] - c[n - 1, 0], c[0, 1] - c[n - 1, 1])
+    return total
+
+
+def _polyline_bound(p: PerimeterLike) -> float:
+    """An upper bound of ``p.polyline_length`` (inf if unknown), without sampling the curve.
+
+    The polyline through points of a curve is at most its arc length, and the arc length
+    of a B-spline over its base interval is at most the length of its control polygon
+    (its derivative is a B-spline on the coefficient differences; each basis function
+    integrates to at most ``(t_{i+k} - t_i) / k``). With periodic coefficients
+    (``c[m - k:] == c[:k]``) one period of the polygon, closed, is enough.
+    """
+    spl = getattr(p, "spline", None)
+    c = getattr(spl, "c", None)
+    k = getattr(spl, "k", None)
+    if not (isinstance(c, np.ndarray) and c.ndim == 2 and c.shape[1] == 2 and c.shape[0] >= 2):
+        return np.inf
+    if not isinstance(k, (int, np.integer)) or getattr(spl, "extrapolate", None) != "periodic":
+        return np.inf
+    return float(_control_polygon_length(np.ascontiguousarray(c, dtype=np.float64), int(k)))
+
+
+def _candidates_to_score(
+    perimeters: Sequence[PerimeterLike],
+    dist: NDArray[np.float64],
+    n_other: Sequence[int],
+    v_max: Any,
+    team: Any,
+    cache: AllocationCache | None = None,
+) -> list[int]:
+    """Indices (ascending) of the candidates whose exact :math:`C_e` can be the highest.
+
+    Candidates are scored in decreasing order of an upper bound of :math:`C_e` (the
+    polyline length replaced by :func:`_polyline_bound`, with a 1e-9 margin, or by the
+    length itself when the cache already knows it) until the next bound is below the
+    best exact value: the rest cannot reach it, nor tie. Whenever the bound cannot be
+    used (unknown inputs) every candidate is scored, so validation and errors stay
+    those of the full computation.
+    """
+    m = len(perimeters)
+    everything = list(range(m))
+    if m <= 1 or team not in ("printed", "shared"):
+        return everything
+    try:
+        va = np.asarray(v_max, dtype=float)
+    except (TypeError, ValueError):
+        return everything
+    if va.size != 1:
+        return everything
+    v = float(va.reshape(-1)[0])
+    if not (np.isfinite(v) and v > 0):
+        return everything
+    if cache is None:
+        U = np.array([_polyline_bound(p) * (1.0 + 1e-9) for p in perimeters])
+    else:
+        entries = [cache._entry(p) for p in perimeters]
+        if all("polyline" in e for e in entries):
+            return everything  # all lengths known: scoring them all costs nothing more
+        for p, e in zip(perimeters, entries, strict=True):
+            if "polyline" not in e and "bound" not in e:
+                e["bound"] = _polyline_bound(p) * (1.0 + 1e-9)
+        U = np.array([e["polyline"] if "polyline" in e else e["bound"] for e in entries])
+    if not np.isfinite(U).any():
+        return everything
+    N = np.asarray(n_other, dtype=float) + 1.0
+    fac = N if team == "printed" else 1.0 / N
+    with np.errstate(invalid="ignore"):
+        ub = np.where(np.isfinite(U), fac * v * (U / (dist + U)), np.inf)
+    chosen: list[int] = []
+    best = -np.inf
+    for i in np.argsort(-ub, kind="stable").tolist():
+        if ub[i] < best:
+            break
+        L = float(perimeters[i].polyline_length)
+        if not (np.isfinite(L) and L > 0):
+            return everything  # let the full computation report it
+        if cache is not None:
+            cache._entry(perimeters[i])["polyline"] = L
+        chosen.append(i)
+        best = max(best, float(fac[i] * v * (L / (dist[i] + L))))
+    return sorted(chosen)
