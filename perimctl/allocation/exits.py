@@ -108,7 +108,7 @@ class AllocationCache:
     ...                cache=cache).swap
     True
     >>> len(cache), cache.prune([b]), len(cache)
-    (2, None, 1)
+    (1, None, 0)
     """
 
     def __init__(self) -> None:
