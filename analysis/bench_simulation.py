@@ -37,7 +37,7 @@ import time
 import perimctl as pc
 
 #: Simulated seconds per case (keeps the whole benchmark well under two minutes).
-DURATIONS = {4: 30.0, 16: 15.0, 64: 6.0, 256: 3.0}
+DURATIONS = {4: 30.0, 16: 30.0, 64: 30.0, 256: 30.0}
 
 
 def grid_scenario(n_robots: int, *, duration: float, seed: int = 0) -> pc.Scenario:

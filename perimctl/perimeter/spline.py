@@ -196,7 +196,7 @@ def _speed_z(power, i, z):  # pragma: no cover
     for q in range(kp1 - 1, 0, -1):
         dx = dx * z + q * power[i, q, 0]
         dy = dy * z + q * power[i, q, 1]
-    return math.hypot(dx, dy)
+    return math.sqrt(dx * dx + dy * dy)  # (no overflow at curve scales; hypot is slower)
 
 
 @njit
