@@ -1102,41 +1102,51 @@ def _candidates_to_score(
     everything = list(range(m))
     if m <= 1 or team not in ("printed", "shared"):
         return everything
-    try:
-        va = np.asarray(v_max, dtype=float)
-    except (TypeError, ValueError):
-        return everything
-    if va.size != 1:
-        return everything
-    v = float(va.reshape(-1)[0])
-    if not (np.isfinite(v) and v > 0):
+    if isinstance(v_max, (int, float, np.floating, np.integer)) and not isinstance(v_max, bool):
+        v = float(v_max)
+    else:
+        try:
+            va = np.asarray(v_max, dtype=float)
+        except (TypeError, ValueError):
+            return everything
+        if va.size != 1:
+            return everything
+        v = float(va.reshape(-1)[0])
+    if not (math.isfinite(v) and v > 0):
         return everything
     if cache is None:
-        U = np.array([_polyline_bound(p) * (1.0 + 1e-9) for p in perimeters])
+        U = [_polyline_bound(p) * (1.0 + 1e-9) for p in perimeters]
     else:
         entries = [cache._entry(p) for p in perimeters]
         if all("polyline" in e for e in entries):
             return everything  # all lengths known: scoring them all costs nothing more
+        U = []
         for p, e in zip(perimeters, entries, strict=True):
-            if "polyline" not in e and "bound" not in e:
-                e["bound"] = _polyline_bound(p) * (1.0 + 1e-9)
-        U = np.array([e["polyline"] if "polyline" in e else e["bound"] for e in entries])
-    if not np.isfinite(U).any():
+            u = e.get("polyline")
+            if u is None:
+                u = e.get("bound")
+                if u is None:
+                    u = e["bound"] = _polyline_bound(p) * (1.0 + 1e-9)
+            U.append(u)
+    # small lists (tens of candidates): plain float arithmetic beats numpy's call overhead
+    fac = [(n + 1.0) if team == "printed" else 1.0 / (n + 1.0) for n in n_other]
+    d = dist.tolist()
+    ub = [
+        f * v * (u / (di + u)) if math.isfinite(u) else math.inf
+        for f, u, di in zip(fac, U, d, strict=True)
+    ]
+    if all(x == math.inf for x in ub):
         return everything
-    N = np.asarray(n_other, dtype=float) + 1.0
-    fac = N if team == "printed" else 1.0 / N
-    with np.errstate(invalid="ignore"):
-        ub = np.where(np.isfinite(U), fac * v * (U / (dist + U)), np.inf)
     chosen: list[int] = []
-    best = -np.inf
-    for i in np.argsort(-ub, kind="stable").tolist():
+    best = -math.inf
+    for i in sorted(range(m), key=lambda i: -ub[i]):  # stable: ties keep index order
         if ub[i] < best:
             break
         L = float(perimeters[i].polyline_length)
-        if not (np.isfinite(L) and L > 0):
+        if not (math.isfinite(L) and L > 0):
             return everything  # let the full computation report it
         if cache is not None:
             cache._entry(perimeters[i])["polyline"] = L
         chosen.append(i)
-        best = max(best, float(fac[i] * v * (L / (dist[i] + L))))
+        best = max(best, fac[i] * v * (L / (d[i] + L)))
     return sorted(chosen)
