@@ -303,23 +303,10 @@ def _batched_closest(batch: Any, slot: NDArray, q: NDArray) -> tuple[NDArray, ND
 
     The algorithm of :meth:`perimctl.Perimeter.closest_point` (4 candidates, 8 Newton
     steps, stopping once converged) over a :class:`~perimctl.perimeter.fasteval.
-    PerimeterBatch`, by the perimeter package's compiled kernels (as the simulator
-    uses them) when present, else by the batch's numpy methods.
+    PerimeterBatch` (its compiled kernels, the ones the simulator uses).
     """
-    q = np.ascontiguousarray(q, dtype=np.float64)
-    slot = np.ascontiguousarray(slot, dtype=np.int64)
-    try:
-        from ..perimeter._frames import _closest_many, _frames_many, _tables_of
-    except ImportError:  # pragma: no cover - the kernels are part of the package
-        u, dist = batch.closest_point(slot, q)
-        return np.asarray(u), np.asarray(dist), np.asarray(batch.frames(slot, u)[0])
-    tab = _tables_of(batch)
-    n = q.shape[0]
-    u, dist = np.empty(n), np.empty(n)
-    _closest_many(tab, slot, q, 4, 8, 1e-13, u, dist)
-    out = np.empty((n, 3, 2))
-    _frames_many(tab, slot, u, out)
-    return u, dist, out[:, 0]
+    u, dist = batch.closest_point(slot, q)
+    return u, dist, batch.frames(slot, u)[0]
 
 
 def efficiency_inputs(

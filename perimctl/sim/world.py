@@ -392,11 +392,6 @@ class _Run:
     def _set_exits(self, exits=None) -> None:
         pers = list(self.pset.perimeters.values())
         self.exits = exits if exits is not None else _exit_table(pers)
-        self.exit_keys: set[tuple[str, int]] = set()
-        if self.exits is not None:
-            for e in self.exits.pairs:
-                self.exit_keys.add((e.perimeter_a, e.index_a))
-                self.exit_keys.add((e.perimeter_b, e.index_b))
         self.visited: list = [None] * self.R
         self.knot_lo = np.full(self.R, np.nan)  # knot interval of each reference
         self.knot_hi = np.full(self.R, np.nan)
@@ -414,13 +409,19 @@ class _Run:
         self.allocation = self.w._initial_allocation
         self.assigned = list(self.allocation.assignment)
 
-    def _reallocate(self, events, old_pers, positions) -> None:
-        """Successors, rerun of the allocation and reference carry after events."""
+    def _reallocate(self, events, old_pers, positions, tables) -> None:
+        """Successors, rerun of the allocation and reference carry after events.
+
+        ``tables`` is the run's :class:`~perimctl.perimeter.fasteval.SplineTables` (the
+        allocation's closest points are one batched, compiled search over it).
+        """
         from ..allocation import reallocate
 
         prev = dataclasses.replace(self.allocation, assignment=tuple(self.assigned))
         new_pers = self.pset.perimeters
-        r = reallocate(prev, positions, list(new_pers.values()), events, **self.alloc_kw)
+        r = reallocate(
+            prev, positions, list(new_pers.values()), events, tables=tables, **self.alloc_kw
+        )
         self.allocation = r.allocation
         new_assigned = list(r.allocation.assignment)
         # reference points on the old curves (params are already those of t + dt)
@@ -505,7 +506,7 @@ class _Run:
             if vis.last == j:
                 continue
             self.visited[i] = vis = vis.advance(j)
-            if (name, j) not in self.exit_keys:
+            if not self.exits.is_exit(name, j):
                 continue
             if counts is None:
                 counts = self._counts()
@@ -518,6 +519,7 @@ class _Run:
                 v_max=self.v_max,
                 team=self.sc.allocation.swap_team,
                 cache=self.alloc_cache,
+                unvisited=False,  # Eq. 3.27 cannot change the decision (ALC-3.27-MOOT)
             )
             if dec is not None and dec.swap:
                 self.assigned[i] = dec.other_perimeter
@@ -649,7 +651,7 @@ class _Run:
                     )
                     for pid in e.after:
                         self._pid(pid)
-                self._reallocate(events, old_pers, poses[:, :2])
+                self._reallocate(events, old_pers, poses[:, :2], tables)
                 self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
                 self._snapshot(self.t)
                 per_list = None
