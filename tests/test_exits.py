@@ -503,3 +503,38 @@ def test_pruned_candidates_decide_like_scoring_all(seed, team):
             plain = pc.decide_swap(v, pos, list(pers), table, counts, v_max=0.5, team=team)
             fast = pc.decide_swap(v, pos, by_name, table, counts, v_max=0.5, team=team, cache=cache)
             assert fast == plain
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    n_own=st.integers(1, 5),
+    n_other=st.integers(0, 5),
+    d=st.floats(0.0, 5.0),
+    length=st.floats(0.5, 20.0),
+    team=st.sampled_from(["shared", "printed"]),
+)
+def test_swap_ruled_out_is_a_necessary_condition(n_own, n_other, d, length, team):
+    """Whenever the team sizes rule a swap out, the full decision does not swap."""
+    dec = pc.swap_decision(2.0, length, d, n_own=n_own, n_other=n_other, v_max=0.5, team=team)
+    if pc.swap_ruled_out(n_own, [n_other], team=team):
+        assert not dec.swap
+
+
+@pytest.mark.parametrize(
+    ("n_own", "n_others", "team", "want"),
+    [
+        (1, [0, 0], "shared", True),
+        (2, [0], "shared", False),
+        (3, [2, 1], "shared", False),
+        (3, [2, 2], "shared", True),
+        (1, [0], "printed", True),
+        (1, [1], "printed", False),
+    ],
+)
+def test_swap_ruled_out_cases(n_own, n_others, team, want):
+    assert pc.swap_ruled_out(n_own, n_others, team=team) is want
+
+
+def test_swap_ruled_out_rejects_an_unknown_team():
+    with pytest.raises(pc.AllocationError, match="team"):
+        pc.swap_ruled_out(1, [0], team="bigger")

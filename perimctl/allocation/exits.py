@@ -62,6 +62,7 @@ __all__ = [
     "knot_index_at",
     "knot_segment_lengths",
     "swap_decision",
+    "swap_ruled_out",
     "unvisited_length",
 ]
 
@@ -905,6 +906,43 @@ def swap_decision(
         n_other=int(n_other),
         entry_index=int(entry_index),
     )
+
+
+def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "shared") -> bool:
+    r"""Whether no swap can happen at an exit point, from the team sizes alone (Sec. 3.3.5).
+
+    With :math:`C_e = f(N)\, v_{max}\, L / (d + L)` (Eq. 3.3-3.7), the own perimeter
+    (:math:`t_t = 0`) scores :math:`f(n_{own}) v_{max}` and another one at most
+    :math:`f(n_{other} + 1) v_{max}`, since :math:`L / (d + L) \le 1`. :func:`swap_decision`
+    swaps only for a strictly higher value, so when :math:`f(n_{other} + 1) \le f(n_{own})`
+    for every candidate no swap is possible, whatever the lengths and distances:
+    ``"shared"`` (:math:`f = 1/N`): every :math:`n_{other} + 1 \ge n_{own}`; ``"printed"``
+    (:math:`f = N`): every :math:`n_{other} + 1 \le n_{own}`. A necessary condition only:
+    ``False`` means "decide with :func:`decide_swap`". The simulator uses it to skip the
+    decision of a robot that cannot leave (e.g. the only robot on its perimeter).
+
+    Parameters
+    ----------
+    n_own : int
+        Robots on the own perimeter, this one included.
+    n_others : sequence of int
+        Robots on each candidate perimeter at this exit point.
+    team : {"shared", "printed"}
+        As in :func:`swap_decision`.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.swap_ruled_out(1, [0, 2])            # alone on its perimeter: never leaves
+    True
+    >>> pc.swap_ruled_out(3, [1, 4])            # 3 robots here, 1 there: decide
+    False
+    """
+    if team == "shared":
+        return all(n + 1 >= n_own for n in n_others)
+    if team == "printed":
+        return all(n + 1 <= n_own for n in n_others)
+    raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
 
 
 def decide_swap(

@@ -485,7 +485,7 @@ class _Run:
         in; only robots that left it (vectorised test) update their visited set and,
         at an exit point, take the swap decision.
         """
-        from ..allocation import VisitedSamples, decide_swap
+        from ..allocation import VisitedSamples, decide_swap, swap_ruled_out
 
         if self.exits is None:
             return False
@@ -510,6 +510,10 @@ class _Run:
                 continue
             if counts is None:
                 counts = self._counts()
+            team = self.sc.allocation.swap_team
+            others = [counts.get(e.other(name), 0) for e in self.exits.exits_at(name, j)]
+            if swap_ruled_out(counts.get(name, 1), others, team=team):
+                continue  # the team sizes alone rule the swap out (no decision needed)
             dec = decide_swap(
                 vis,
                 positions[i],
@@ -517,7 +521,7 @@ class _Run:
                 self.exits,
                 counts,
                 v_max=self.v_max,
-                team=self.sc.allocation.swap_team,
+                team=team,
                 cache=self.alloc_cache,
                 unvisited=False,  # Eq. 3.27 cannot change the decision (ALC-3.27-MOOT)
             )
