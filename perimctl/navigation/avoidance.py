@@ -543,7 +543,24 @@ def avoid_collisions(
         if still.shape != (n_rob,):
             raise InputError("parked", f"must have shape ({n_rob},), got {still.shape}")
 
-    p = np.ascontiguousarray(p)
+    return _avoid_arrays(p, v, w, g, still, robot=robot, config=config, dt=dt)
+
+
+def _avoid_arrays(
+    p: NDArray,
+    v: NDArray,
+    w: NDArray,
+    goals: NDArray,
+    still: NDArray,
+    *,
+    robot: RobotParams,
+    config: AvoidanceConfig,
+    dt: float,
+    params: tuple | None = None,
+) -> AvoidanceResult:
+    """:func:`avoid_collisions` on validated arrays (neighbour search + :func:`_avoid_core`)."""
+    n_rob = p.shape[0]
+    p = np.ascontiguousarray(p, dtype=np.float64)
     pairs = _neighbour_pairs(p[:, :2], _pair_radius(robot, config, dt))
     out_v, out_w = np.empty(n_rob), np.empty(n_rob)
     repulsion = np.empty((n_rob, 2))
@@ -552,14 +569,14 @@ def avoid_collisions(
     limited = np.empty(n_rob, dtype=np.bool_)
     dist = np.empty(pairs.shape[0])
     violated = _avoid_core(
-        p, np.ascontiguousarray(v), np.ascontiguousarray(w), np.ascontiguousarray(g),
-        np.ascontiguousarray(still), pairs, dt, *_core_params(robot, config),
+        p, np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(w, dtype=np.float64),
+        np.ascontiguousarray(goals, dtype=np.float64), np.ascontiguousarray(still, dtype=np.bool_),
+        pairs, dt, *(params or _core_params(robot, config)),
         out_v, out_w, repulsion, resultant, slowed, limited, dist,
     )  # fmt: skip
-    v, w = out_v, out_w
     return AvoidanceResult(
-        v=v,
-        w=w,
+        v=out_v,
+        w=out_w,
         repulsion=repulsion,
         resultant=resultant,
         slowed=slowed,

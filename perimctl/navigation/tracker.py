@@ -52,11 +52,9 @@ from ..perimeter.fasteval import PerimeterBatch, SplineTables
 from .avoidance import (
     AvoidanceConfig,
     AvoidanceResult,
-    _avoid_core,
+    _avoid_arrays,
     _check_reach,
     _core_params,
-    _neighbour_pairs,
-    _pair_radius,
 )
 from .reference import _advance_core, _governed_core
 from .robot import RobotParams, _saturate_core
@@ -416,7 +414,10 @@ def navigation_step(
     avoid = None
     v_out, w_out = nominal_v, nominal_w
     if avo is not None:
-        avoid = _avoid_step(p, nominal_v, nominal_w, reference, ph, robot, config, dt, avo)
+        avoid = _avoid_arrays(
+            p, nominal_v, nominal_w, reference[:, :2], ph == _IDLE,
+            robot=robot, config=config.avoidance, dt=dt, params=avo,
+        )  # fmt: skip
         v_out, w_out = avoid.v, avoid.w
     return NavigationStep(
         v=v_out,
@@ -429,29 +430,4 @@ def navigation_step(
         phase=ph,
         gains_adjusted=adjusted,
         avoidance=avoid,
-    )
-
-
-def _avoid_step(p, v, w, reference, ph, robot, config, dt, avo) -> AvoidanceResult:
-    """Collision avoidance of :func:`navigation_step` (goals: the references; idle: parked)."""
-    n = p.shape[0]
-    pairs = _neighbour_pairs(p[:, :2], _pair_radius(robot, config.avoidance, dt))
-    out_v, out_w = np.empty(n), np.empty(n)
-    repulsion, resultant = np.empty((n, 2)), np.empty(n)
-    slowed, limited = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
-    dist = np.empty(pairs.shape[0])
-    violated = _avoid_core(
-        np.ascontiguousarray(p), v, w, np.ascontiguousarray(reference[:, :2]), ph == _IDLE,
-        pairs, dt, *avo, out_v, out_w, repulsion, resultant, slowed, limited, dist,
-    )  # fmt: skip
-    return AvoidanceResult(
-        v=out_v,
-        w=out_w,
-        repulsion=repulsion,
-        resultant=resultant,
-        slowed=slowed,
-        limited=limited,
-        pairs=pairs,
-        pair_distance=dist,
-        violated=bool(violated),
     )
