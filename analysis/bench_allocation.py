@@ -1,8 +1,9 @@
 """Benchmark of the allocation calls the simulator makes, at 192 perimeters / 256 robots.
 
-The scene is the initial state of ``grid_scenario(256)`` of ``bench_simulation.py`` (192
-fitted perimeters on a 10 m grid, 256 robots at their start poses, the World's initial
-allocation). Timed (wall clock, one core; the best of ``--repeats`` rounds):
+The scene is the initial state of ``perimctl.grid_scenario(256)``, the 256-robot case of
+``bench_simulation.py`` (192 fitted perimeters on a 10 m grid, 256 robots at their start
+poses, the World's initial allocation). Timed (wall clock, one core; the best of
+``--repeats`` rounds):
 
 ``decide_swap``
     A tracking robot at an exit point of its perimeter: for every perimeter, the robot
@@ -41,10 +42,8 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import importlib.util
 import json
 import math
-import pathlib
 import time
 
 import numpy as np
@@ -52,17 +51,9 @@ import numpy as np
 import perimctl as pc
 
 
-def _grid_scenario():
-    path = pathlib.Path(__file__).with_name("bench_simulation.py")
-    spec = importlib.util.spec_from_file_location("bench_simulation", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.grid_scenario
-
-
 def build_scene(n_robots: int = 256) -> dict:
     """Perimeters, positions, the initial allocation and the exit table of the grid scene."""
-    sc = _grid_scenario()(n_robots, duration=1.0)
+    sc = pc.grid_scenario(n_robots, duration=1.0)
     world = pc.World(sc)
     pers = list(world._initial)
     return {

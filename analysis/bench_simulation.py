@@ -3,7 +3,8 @@
 Cases: 4, 16, 64 and 256 robots with perimeters in proportion (3 per 4 robots), all
 perimeters dynamic (bounded random walk, smoothed noise, slow radial growth). The
 4-robot case is the built-in ``dynamic_demo`` scenario (4 robots, 3 dynamic perimeters,
-dt = 0.05 s); the others are generated on a grid with the same ingredients. Only
+dt = 0.05 s); the others are :func:`perimctl.grid_scenario` scenes (the same ingredients
+on a grid). Only
 ``World.run`` is timed (building the World -- fitting the initial perimeters, validating
 the scenario, the initial allocation and the polynomial conversion of the initial curves
 -- is not; it is printed as ``setup s``). ``cpu s`` is the process CPU time of the same
@@ -40,54 +41,13 @@ import perimctl as pc
 DURATIONS = {4: 30.0, 16: 30.0, 64: 30.0, 256: 30.0}
 
 
-def grid_scenario(n_robots: int, *, duration: float, seed: int = 0) -> pc.Scenario:
-    """``n_robots`` robots and ``round(0.75 n_robots)`` dynamic perimeters on a grid."""
-    n_per = max(1, round(0.75 * n_robots))
-    cols = math.ceil(math.sqrt(n_per))
-    spacing = 10.0
-    perimeters, centres = [], []
-    for j in range(n_per):
-        c = [spacing * (j % cols), spacing * (j // cols)]
-        centres.append(c)
-        kind = j % 3
-        if kind == 0:
-            shape = {
-                "kind": "rough_circle",
-                "radius": 2.5,
-                "roughness": 0.1,
-                "modes": 4,
-                "n": 60,
-                "center": c,
-                "seed": j,
-            }
-            motion = {"kind": "random_walk", "speed": 0.03, "smooth": 3.0}
-        elif kind == 1:
-            shape = {"kind": "circle", "radius": 2.0, "n": 40, "center": c}
-            motion = {"kind": "noise", "sigma": 0.01, "smooth": 4.0}
-        else:
-            shape = {"kind": "ellipse", "a": 2.5, "b": 1.5, "n": 48, "center": c}
-            motion = {"kind": "radial", "rate": 0.02, "stop": 30.0}
-        perimeters.append({"name": f"P{j}", "shape": shape, "motion": motion})
-    robots = []
-    for i in range(n_robots):
-        cx, cy = centres[i % n_per]
-        side = -1.0 if (i // n_per) % 2 == 0 else 1.0
-        robots.append({"name": f"r{i}", "pose": [cx, cy + side * 4.0, side * -math.pi / 2]})
-    data = {
-        "simulation": {"duration": duration, "dt": 0.05, "seed": seed, "snapshot_interval": 10.0},
-        "robots": robots,
-        "perimeters": perimeters,
-    }
-    return pc.scenario_from_dict(data, source=f"grid{n_robots}", name=f"grid{n_robots}")
-
-
 def run_case(n_robots: int, *, repeats: int = 1) -> dict:
     """Time ``World.run`` (best of ``repeats`` runs; wall clock, and CPU time alongside)."""
     duration = DURATIONS.get(n_robots, 5.0)
     if n_robots == 4:
         sc = pc.load_scenario("dynamic_demo").with_overrides(duration=duration)
     else:
-        sc = grid_scenario(n_robots, duration=duration)
+        sc = pc.grid_scenario(n_robots, duration=duration)
     t0 = time.perf_counter()
     world = pc.World(sc)
     setup = time.perf_counter() - t0

@@ -376,3 +376,21 @@ def test_overlap_check_flags_exactly_the_close_pairs(xy):
             pc.scenario_from_dict(doc, source="h.toml", check_paths=False)
     else:
         assert len(pc.scenario_from_dict(doc, source="h.toml", check_paths=False).robots) == len(xy)
+
+
+@pytest.mark.parametrize("n", [1, 4, 16, 256])
+def test_grid_scenario_scales_perimeters_with_the_team(n):
+    sc = pc.grid_scenario(n, duration=2.0)
+    n_per = max(1, round(0.75 * n))
+    assert len(sc.robots) == n and len(sc.perimeters) == n_per
+    starts = sc.start_poses[:, :2]
+    d = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))
+    np.fill_diagonal(d, np.inf)
+    assert d.min() >= 2 * sc.robot.radius  # valid start poses
+    assert {p.motion[0].kind if isinstance(p.motion, tuple) else p.motion.kind
+            for p in sc.perimeters} <= {"random_walk", "noise", "radial"}  # fmt: skip
+
+
+def test_grid_scenario_rejects_a_bad_team_size():
+    with pytest.raises(pc.InputError, match="n_robots"):
+        pc.grid_scenario(0, duration=1.0)
