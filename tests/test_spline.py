@@ -415,6 +415,47 @@ def test_refit_kernel_refuses_drift_and_clockwise_rings():
     assert fresh._basis is not b
 
 
+def test_batched_refit_is_bit_identical_to_one_refit_each():
+    from perimctl.perimeter.spline import _refit_many
+
+    rng = np.random.default_rng(5)
+    th = 2 * np.pi * np.arange(40) / 40
+    th[1:5] = th[5] - 0.01 * np.arange(4, 0, -1)  # drifts: falls back to a fresh fit
+    pers = [
+        pc.Perimeter(pc.circle(n=60), name="A", degree=20),
+        pc.Perimeter(pc.ellipse(n=30, a=2.0, b=1.0), name="B", degree=3, n_calculated=77),
+        pc.Perimeter(pc.circle(n=40, radius=2.0), name="C", degree=5),
+        pc.Perimeter(pc.circle(n=60), name="A2", degree=20),
+    ]
+    rings = [p.samples + rng.normal(scale=0.003, size=p.samples.shape) for p in pers]
+    rings[2] = 2.0 * np.c_[np.cos(th), np.sin(th)]
+    got, pack = _refit_many(pers, rings, None)
+    want = [p._refit_valid(q) for p, q in zip(pers, rings, strict=True)]
+    for g, w, p in zip(got, want, pers, strict=True):
+        assert g.name == w.name == p.name
+        assert (g._basis is p._basis) == (w._basis is p._basis)
+        assert (g.samples == w.samples).all()
+        assert (g.spline.c == w.spline.c).all()
+        assert (g.calculated_samples == w.calculated_samples).all()
+        assert (g._power_table == w._power_table).all()
+        assert g._bounds == w._bounds
+        assert g.is_simple == w.is_simple
+        assert g.length == w.length
+        assert not g.calculated_samples.flags.writeable
+        assert not g._power_table.flags.writeable
+        assert g._power_table.flags.c_contiguous
+    assert got[2]._basis is not pers[2]._basis  # the drifted ring was refitted afresh
+    again, pack2 = _refit_many(pers, rings, pack)
+    assert pack2 is pack  # same parametrisations: the pack is reused
+    assert all(
+        (a.calculated_samples == g.calculated_samples).all()
+        for a, g in zip(again, got, strict=True)
+    )
+    _, pack3 = _refit_many(pers[:2], rings[:2], pack)
+    assert pack3 is not pack
+    assert _refit_many([], [], None)[0] == []
+
+
 # ------------------------------------------------- compiled simplicity test
 def _ring_code(ring):
     from perimctl.perimeter.spline import _simple_ring_code

@@ -90,7 +90,7 @@ import shapely
 from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
-from .spline import ClosestPoint, Perimeter, PerimeterError, fit_simple
+from .spline import ClosestPoint, Perimeter, PerimeterError, _refit_many, fit_simple
 from .split import _rings_with_gaps, split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
@@ -256,6 +256,8 @@ class PerimeterSet:
         self._t_base, self._dt_run, self._k = 0.0, 0.0, 0
         self._events: list[PerimeterEvent] = []
         self._stats = MotionStats()
+        # parametrisations of the last batched refit (reused while they stay the same)
+        self._refit_pack = None
 
     @staticmethod
     def _check_simple(pers: Sequence[Perimeter]) -> None:
@@ -416,9 +418,16 @@ class PerimeterSet:
         ok, size = rings_ok(moved, min_distance=self.min_sample_distance)
         trusted = self.min_sample_distance >= 1e-12 * size
         fits: list[Perimeter | None] = [None] * len(moving)
+        batch = [k for k in range(len(moving)) if ok[k] and trusted[k]]
+        if batch:  # one compiled refit of all of them (as per._refit_valid each)
+            done, self._refit_pack = _refit_many(
+                [moving[k][1] for k in batch], [moved[k] for k in batch], self._refit_pack
+            )
+            for k, q in zip(batch, done, strict=True):
+                fits[k] = q
         for k, (_, per, _) in enumerate(moving):
-            if ok[k]:
-                fits[k] = per._refit_valid(moved[k]) if trusted[k] else per.refit(moved[k])
+            if ok[k] and not trusted[k]:
+                fits[k] = per.refit(moved[k])
         _check_curves([q for q in fits if q is not None])
         for k, (name, per, d) in enumerate(moving):
             new, scale = fits[k], 1.0

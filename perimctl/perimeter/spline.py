@@ -51,6 +51,7 @@ True
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -284,6 +285,52 @@ def _refit_kernel(
     _horner_calc(power, g, z, calc)
     box[0], box[1], box[2], box[3] = _box(calc)
     return _simple_ring_code(calc)
+
+
+@njit
+def _refit_batch(
+    p_all,
+    off,
+    max_drift,
+    params_l,
+    inv_l,
+    mt_l,
+    g_l,
+    z_l,
+    coef_all,
+    power_all,
+    calc_all,
+    box_all,
+    codes,
+):  # pragma: no cover
+    """:func:`_refit_kernel` of many rings, each with its own parametrisation (compiled).
+
+    Ring ``r`` is ``p_all[off[r, 0] : off[r + 1, 0]]``; its parametrisation's arrays are
+    item ``r`` of the typed lists (knot parameters, transposed inverse, transposed
+    power-form matrices, calculated intervals and ``z``, as :meth:`_Basis.refit` passes
+    them); its outputs are rows ``off[r, 1] .. off[r + 1, 1]`` of ``coef_all``, rows
+    ``off[r, 2] ..`` of ``power_all`` (the ``(n_int, k + 1, 2)`` table flattened to
+    ``(n_int (k + 1), 2)``), rows ``off[r, 3] ..`` of ``calc_all`` and ``box_all[r]``;
+    ``codes[r]`` is what :func:`_refit_kernel` returns (-2: the parametrisation cannot
+    be kept; that ring's outputs are not written). The same arithmetic in the same
+    order as one :func:`_refit_kernel` call per ring: the results are bit-identical.
+    """
+    for r in range(off.shape[0] - 1):
+        mt = mt_l[r]
+        power = power_all[off[r, 2] : off[r + 1, 2]].reshape((mt.shape[0], mt.shape[1], 2))
+        codes[r] = _refit_kernel(
+            p_all[off[r, 0] : off[r + 1, 0]],
+            params_l[r],
+            max_drift,
+            inv_l[r],
+            mt,
+            g_l[r],
+            z_l[r],
+            coef_all[off[r, 1] : off[r + 1, 1]],
+            power,
+            calc_all[off[r, 3] : off[r + 1, 3]],
+            box_all[r],
+        )
 
 
 @njit
@@ -817,6 +864,109 @@ class _Basis:
     def solve(self, p: np.ndarray) -> np.ndarray:
         """Coefficients by one dense solve (first fits)."""
         return self._wrap(np.linalg.solve(self.collocation, p))
+
+
+class _RefitPack:
+    """The parametrisations of many rings packed for :func:`_refit_batch` (built once).
+
+    ``bases`` is the tuple of :class:`_Basis` objects (one per ring, repeats allowed);
+    the typed lists hold their arrays and ``off (m + 1, 4)`` the row offsets of the
+    rings' samples, coefficients, flattened power tables and calculated samples in the
+    concatenated arrays. Everything depends only on the parametrisations, so a caller
+    refitting the same perimeters step after step (:class:`~perimctl.PerimeterSet`)
+    keeps the pack while ``bases`` is unchanged.
+    """
+
+    __slots__ = ("bases", "lists", "off", "shapes")
+
+    def __init__(self, bases: tuple[_Basis, ...]) -> None:
+        from numba.typed import List
+
+        self.bases = bases
+        pfs = [b.power_form for b in bases]
+        self.lists = (
+            List([b.params for b in bases]),
+            List([b.inverse_t for b in bases]),
+            List([pf.matrix_t for pf in pfs]),
+            List([pf.calc_interval for pf in pfs]),
+            List([pf.calc_z for pf in pfs]),
+        )
+        sizes = np.array(
+            [
+                (b.params.size, b.n_coef, pf.left.size * (b.degree + 1), b.calc_params.size)
+                for b, pf in zip(bases, pfs, strict=True)
+            ],
+            dtype=np.int64,
+        ).reshape(-1, 4)
+        self.off = np.zeros((len(bases) + 1, 4), dtype=np.int64)
+        np.cumsum(sizes, axis=0, out=self.off[1:])
+        #: per ring: (n_int, k + 1) of its power table
+        self.shapes = [(pf.left.size, b.degree + 1) for b, pf in zip(bases, pfs, strict=True)]
+
+
+def _refit_many(
+    pers: Sequence[Perimeter],
+    rings: Sequence[np.ndarray],
+    pack: _RefitPack | None,
+    *,
+    max_param_drift: float = 0.05,
+) -> tuple[list[Perimeter], _RefitPack]:
+    """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
+
+    For :class:`~perimctl.PerimeterSet` (the same preconditions as
+    :meth:`Perimeter._refit_valid`: every ring is valid, finite and has its perimeter's
+    sample count). The rings whose parametrisation can be kept are refitted together by
+    :func:`_refit_batch` (bit-identical to one :func:`_refit_kernel` call each); the others
+    fall back to :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack``
+    is the previous call's :class:`_RefitPack`, reused when the perimeters'
+    parametrisations are the same; the one used is returned.
+    """
+    if not pers:
+        return [], pack
+    bases = tuple(per._basis for per in pers)
+    if pack is None or pack.bases != bases:
+        pack = _RefitPack(bases)
+    off = pack.off
+    m = len(bases)
+    p_all = np.concatenate(rings)
+    coef_all = np.empty((off[m, 1], 2))
+    power_all = np.empty((off[m, 2], 2))
+    calc_all = np.empty((off[m, 3], 2))
+    box_all = np.empty((m, 4))
+    codes = np.empty(m, dtype=np.int64)
+    _refit_batch(
+        p_all,
+        off,
+        float(max_param_drift),
+        *pack.lists,
+        coef_all,
+        power_all,
+        calc_all,
+        box_all,
+        codes,
+    )
+    for a in (coef_all, power_all, calc_all):
+        a.setflags(write=False)
+    boxes = box_all.tolist()
+    out = []
+    new_perimeter = object.__new__
+    for r, (per, p, code) in enumerate(zip(pers, rings, codes.tolist(), strict=True)):
+        if code == -2:
+            out.append(per.refit(p, max_param_drift=max_param_drift))
+            continue
+        b = bases[r]
+        o0, o1 = off[r], off[r + 1]
+        new = new_perimeter(Perimeter)
+        new._init(p, b, per._name, coef_all[o0[1] : o1[1]], refitted=True)
+        d = new.__dict__
+        n_int, kp1 = pack.shapes[r]
+        d["_power_table"] = power_all[o0[2] : o1[2]].reshape(n_int, kp1, 2)
+        d["calculated_samples"] = calc_all[o0[3] : o1[3]]
+        d["_bounds"] = tuple(boxes[r])
+        if code >= 0:  # else undecided: GEOS decides when is_simple is asked
+            d["is_simple"] = bool(code)
+        out.append(new)
+    return out, pack
 
 
 def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[np.ndarray, _Basis]:
