@@ -5,7 +5,7 @@ Two scenes, built like :class:`perimctl.World` builds its perimeter set (the sce
 
 * ``dynamic_demo``: 3 moving perimeters (rough circle n=60 random walk, circle n=40 noise,
   ellipse n=48 radial; degree 20, 1000 calculated samples);
-* ``grid192``: the 192 perimeters of ``grid_scenario(256)`` of ``bench_simulation.py``.
+* ``grid192``: the 192 perimeters of :func:`perimctl.grid_scenario` for 256 robots.
 
 Numbers (milliseconds; the process is warm, the set is advanced ``--warmup`` updates
 before timing; the median over ``--updates`` timed updates counts):
@@ -40,25 +40,14 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import importlib.util
 import json
 import math
-import pathlib
 import statistics
 import time
 
 import perimctl as pc
 from perimctl.perimeter.fasteval import SplineTables
 from perimctl.sim.scenario import build_motion
-
-
-def _grid_scenario():
-    """``grid_scenario`` of the sibling ``bench_simulation.py`` (loaded by file path)."""
-    path = pathlib.Path(__file__).with_name("bench_simulation.py")
-    spec = importlib.util.spec_from_file_location("_bench_simulation", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.grid_scenario
 
 
 def _make_set(sc: pc.Scenario, perimeters=None) -> pc.PerimeterSet:
@@ -143,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     scenes = [
         pc.load_scenario("dynamic_demo"),
-        _grid_scenario()(256, duration=10.0).with_overrides(),
+        pc.grid_scenario(256, duration=10.0),
     ]
     print(
         f"{'scene':>14} {'perims':>6} {'step ms':>8} {'batch ms':>8} {'update ms':>9} "
