@@ -238,3 +238,32 @@ def test_order_change_test_equals_the_mapped_order_definition(n, seed):
         expected = _mapped_order(order, succ, new_order) != tuple(new_order)
         split = [p for p, qs in succ.items() if len(qs) > 1]
         assert _order_changed(order, succ, new_order, split) is expected
+
+
+def test_reallocation_after_a_real_split_of_a_perimeter_set():
+    """A PerimeterSet split (pinched ellipse) fed to reallocate: every robot of the parent
+    gets a piece, the robot on each side keeps the piece on its side."""
+    e = pc.Perimeter(pc.ellipse(n=80, a=2.5, b=1.0), name="E", degree=3)
+    s = pc.PerimeterSet(
+        [e],
+        motions={"E": pc.PinchMotion(speed=0.2, squeeze=0.1, width=0.5)},
+        merge_distance=0.3,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    robots = np.array([[-2.4, 0.0], [2.4, 0.0]])
+    before = pc.allocate_robots(robots, [e], v_max=0.5, robot_ids=("west", "east"))
+    assert before.assignment == ("E", "E")
+    events = [ev for _ in range(100) for ev in s.step(0.1)]
+    assert [ev.kind for ev in events] == ["split"]
+    pieces = list(s.perimeters.values())
+    r = pc.reallocate(before, robots, pieces, events, v_max=0.5)
+    west, east = sorted(pieces, key=lambda p: p.polygon.centroid.x)
+    assert dict(r.successors)["E"] == tuple(sorted((west.name, east.name)))
+    assert r.allocation.assignment == (west.name, east.name)
+    # the same with the batched closest points of a SplineTables
+    from perimctl.perimeter.fasteval import SplineTables
+
+    r2 = pc.reallocate(before, robots, pieces, events, v_max=0.5, tables=SplineTables())
+    assert r2.allocation.assignment == r.allocation.assignment
+    assert r2.outcomes == r.outcomes
