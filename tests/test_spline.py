@@ -445,6 +445,11 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
         assert not g._power_table.flags.writeable
         assert g._power_table.flags.c_contiguous
     assert got[2]._basis is not pers[2]._basis  # the drifted ring was refitted afresh
+    # A and A2 are equal parametrisations in distinct objects: one set of arrays, refitted
+    # one after the other
+    assert pers[0]._basis is not pers[3]._basis
+    assert pack.lists[2][0] is pack.lists[2][3] and pack.lists[2][0] is not pack.lists[2][1]
+    assert pack.order.tolist() == [0, 3, 1, 2]
     again, pack2 = _refit_many(pers, rings, pack)
     assert pack2 is pack  # same parametrisations: the pack is reused
     assert all(
@@ -454,6 +459,30 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
     _, pack3 = _refit_many(pers[:2], rings[:2], pack)
     assert pack3 is not pack
     assert _refit_many([], [], None)[0] == []
+
+
+def test_batched_refit_reuses_only_output_buffers_nothing_refers_to():
+    from perimctl.perimeter.spline import _refit_many
+
+    pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
+    rng = np.random.default_rng(1)
+    rings = [p.samples + rng.normal(scale=1e-3, size=p.samples.shape) for p in pers]
+    first, pack = _refit_many(pers, rings, None)
+    kept = [(q.calculated_samples.copy(), np.array(q._power_table)) for q in first]
+    for k in range(5):  # the first batch's perimeters are alive: their buffers stay theirs
+        later, pack = _refit_many(pers, [r * (1.0 + 0.01 * (k + 1)) for r in rings], pack)
+    for q, (calc, power) in zip(first, kept, strict=True):
+        assert (q.calculated_samples == calc).all() and (q._power_table == power).all()
+    assert len(pack._pool) == 3  # (the last three buffer sets stay pooled)
+    pooled = {id(a) for bufs in pack._pool for a in bufs}
+    assert id(later[0].calculated_samples.base) in pooled
+    del later, q  # no perimeter refers to the pooled buffers: the next batch reuses one
+    again, pack = _refit_many(pers, rings, pack)
+    assert id(again[0].calculated_samples.base) in pooled
+    assert len(pack._pool) == 3
+    assert again[0].calculated_samples.base is not first[0].calculated_samples.base
+    assert (again[0].calculated_samples == first[0].calculated_samples).all()
+    assert not again[0].calculated_samples.flags.writeable
 
 
 # ------------------------------------------------- compiled simplicity test

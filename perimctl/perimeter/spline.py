@@ -51,6 +51,7 @@ True
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -302,6 +303,7 @@ def _refit_batch(
     calc_all,
     box_all,
     codes,
+    order,
 ):  # pragma: no cover
     """:func:`_refit_kernel` of many rings, each with its own parametrisation (compiled).
 
@@ -312,10 +314,13 @@ def _refit_batch(
     ``off[r, 2] ..`` of ``power_all`` (the ``(n_int, k + 1, 2)`` table flattened to
     ``(n_int (k + 1), 2)``), rows ``off[r, 3] ..`` of ``calc_all`` and ``box_all[r]``;
     ``codes[r]`` is what :func:`_refit_kernel` returns (-2: the parametrisation cannot
-    be kept; that ring's outputs are not written). The same arithmetic in the same
-    order as one :func:`_refit_kernel` call per ring: the results are bit-identical.
+    be kept; that ring's outputs are not written). The rings are refitted in the order
+    ``order`` (a permutation: rings sharing a parametrisation run one after the other,
+    its matrices still in cache). The same arithmetic in the same order as one
+    :func:`_refit_kernel` call per ring: the results are bit-identical.
     """
-    for r in range(off.shape[0] - 1):
+    for t in range(order.size):
+        r = order[t]
         mt = mt_l[r]
         power = power_all[off[r, 2] : off[r + 1, 2]].reshape((mt.shape[0], mt.shape[1], 2))
         codes[r] = _refit_kernel(
@@ -869,24 +874,42 @@ class _Basis:
 class _RefitPack:
     """The parametrisations of many rings packed for :func:`_refit_batch` (built once).
 
-    ``bases`` is the tuple of :class:`_Basis` objects (one per ring, repeats allowed);
-    the typed lists hold their arrays and ``off (m + 1, 4)`` the row offsets of the
-    rings' samples, coefficients, flattened power tables and calculated samples in the
-    concatenated arrays. Everything depends only on the parametrisations, so a caller
-    refitting the same perimeters step after step (:class:`~perimctl.PerimeterSet`)
-    keeps the pack while ``bases`` is unchanged.
+    ``bases`` is the tuple of :class:`_Basis` objects (one per ring); the typed lists
+    hold their arrays and ``off (m + 1, 4)`` the row offsets of the rings' samples,
+    coefficients, flattened power tables and calculated samples in the concatenated
+    arrays. Everything depends only on the parametrisations, so a caller refitting the
+    same perimeters step after step (:class:`~perimctl.PerimeterSet`) keeps the pack
+    while ``bases`` is unchanged.
+
+    Rings whose parametrisations are equal (distinct objects with the same degree,
+    knot parameters and arrays, e.g. translated copies of one sampled shape) share one
+    set of arrays, and ``order`` refits them one after the other: the second reads the
+    ``(n_int, k + 1, k + 1)`` matrices from cache instead of memory. Equal arrays give
+    the same arithmetic, so the results do not change.
     """
 
-    __slots__ = ("bases", "lists", "off", "shapes")
+    __slots__ = ("_pool", "bases", "lists", "off", "order", "shapes")
 
     def __init__(self, bases: tuple[_Basis, ...]) -> None:
         from numba.typed import List
 
         self.bases = bases
-        pfs = [b.power_form for b in bases]
+        canon: dict[tuple, list[int]] = {}  # key -> indices of the distinct bases with it
+        first: list[int] = []  # per ring: index of the first ring with an equal basis
+        for r, b in enumerate(bases):
+            key = (b.degree, b.calc_params.size, b.params.tobytes())
+            for j in canon.setdefault(key, []):
+                if bases[j] is b or _same_arrays(bases[j], b):
+                    first.append(j)
+                    break
+            else:
+                canon[key].append(r)
+                first.append(r)
+        shared = [bases[j] for j in first]
+        pfs = [b.power_form for b in shared]
         self.lists = (
-            List([b.params for b in bases]),
-            List([b.inverse_t for b in bases]),
+            List([b.params for b in shared]),
+            List([b.inverse_t for b in shared]),
             List([pf.matrix_t for pf in pfs]),
             List([pf.calc_interval for pf in pfs]),
             List([pf.calc_z for pf in pfs]),
@@ -894,14 +917,51 @@ class _RefitPack:
         sizes = np.array(
             [
                 (b.params.size, b.n_coef, pf.left.size * (b.degree + 1), b.calc_params.size)
-                for b, pf in zip(bases, pfs, strict=True)
+                for b, pf in zip(shared, pfs, strict=True)
             ],
             dtype=np.int64,
         ).reshape(-1, 4)
         self.off = np.zeros((len(bases) + 1, 4), dtype=np.int64)
         np.cumsum(sizes, axis=0, out=self.off[1:])
+        self.order = np.argsort(np.array(first, dtype=np.int64), kind="stable")
         #: per ring: (n_int, k + 1) of its power table
-        self.shapes = [(pf.left.size, b.degree + 1) for b, pf in zip(bases, pfs, strict=True)]
+        self.shapes = [(pf.left.size, b.degree + 1) for b, pf in zip(shared, pfs, strict=True)]
+        self._pool: list[tuple[np.ndarray, ...]] = []
+
+    def outputs(self, *, keep: int = 3) -> tuple[np.ndarray, ...]:
+        """Writable ``(coef_all, power_all, calc_all)`` for one :func:`_refit_batch` call.
+
+        A set from an earlier call is reused when nothing but the pool refers to its
+        arrays any more (every view of a refitted perimeter holds a reference to its
+        array, so no live perimeter can see the overwrite); else a new set is allocated
+        and pooled (the last ``keep``). Reusing warm memory instead of fresh pages saves
+        the page faults of several MB per update.
+        """
+        for bufs in self._pool:
+            if all(sys.getrefcount(a) <= 3 for a in bufs):  # pool's tuple, bufs, argument
+                for a in bufs:
+                    a.setflags(write=True)
+                return bufs
+        m = len(self.bases)
+        bufs = tuple(np.empty((self.off[m, c], 2)) for c in (1, 2, 3))
+        self._pool.append(bufs)
+        if len(self._pool) > keep:
+            del self._pool[0]
+        return bufs
+
+
+def _same_arrays(a: _Basis, b: _Basis) -> bool:
+    """Whether two parametrisations have equal arrays (the refit kernel's inputs)."""
+    pa, pb = a.power_form, b.power_form
+    return (
+        a.degree == b.degree
+        and np.array_equal(a.params, b.params)
+        and np.array_equal(a.calc_params, b.calc_params)
+        and np.array_equal(a.inverse_t, b.inverse_t)
+        and np.array_equal(pa.matrix_t, pb.matrix_t)
+        and np.array_equal(pa.calc_interval, pb.calc_interval)
+        and np.array_equal(pa.calc_z, pb.calc_z)
+    )
 
 
 def _refit_many(
@@ -929,9 +989,7 @@ def _refit_many(
     off = pack.off
     m = len(bases)
     p_all = np.concatenate(rings)
-    coef_all = np.empty((off[m, 1], 2))
-    power_all = np.empty((off[m, 2], 2))
-    calc_all = np.empty((off[m, 3], 2))
+    coef_all, power_all, calc_all = pack.outputs()
     box_all = np.empty((m, 4))
     codes = np.empty(m, dtype=np.int64)
     _refit_batch(
@@ -944,6 +1002,7 @@ def _refit_many(
         calc_all,
         box_all,
         codes,
+        pack.order,
     )
     for a in (coef_all, power_all, calc_all):
         a.setflags(write=False)
