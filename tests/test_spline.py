@@ -448,7 +448,7 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
     # A and A2 are equal parametrisations in distinct objects: one set of arrays, refitted
     # one after the other
     assert pers[0]._basis is not pers[3]._basis
-    assert pack.lists[2][0] is pack.lists[2][3] and pack.lists[2][0] is not pack.lists[2][1]
+    assert pack.shared[0] is pack.shared[3] and pack.ptr[0, 2] == pack.ptr[3, 2] != pack.ptr[1, 2]
     assert pack.order.tolist() == [0, 3, 1, 2]
     again, pack2 = _refit_many(pers, rings, pack)
     assert pack2 is pack  # same parametrisations: the pack is reused
@@ -459,6 +459,24 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
     _, pack3 = _refit_many(pers[:2], rings[:2], pack)
     assert pack3 is not pack
     assert _refit_many([], [], None)[0] == []
+
+
+def test_parallel_batched_refit_equals_the_serial_loop():
+    from perimctl.perimeter.spline import _refit_many
+
+    pers = [
+        pc.Perimeter(pc.ellipse(n=24 + i, a=1.0 + 0.1 * i, b=1.0, center=(4.0 * i, 0.0)), degree=7)
+        for i in range(6)
+    ]
+    rng = np.random.default_rng(3)
+    rings = [p.samples + rng.normal(scale=2e-3, size=p.samples.shape) for p in pers]
+    par, _ = _refit_many(pers, rings, None, parallel_from=1)
+    ser, _ = _refit_many(pers, rings, None, parallel_from=len(pers) + 1)
+    for a, b in zip(par, ser, strict=True):
+        assert (a.spline.c == b.spline.c).all()
+        assert (a._power_table == b._power_table).all()
+        assert (a.calculated_samples == b.calculated_samples).all()
+        assert a._bounds == b._bounds and a.is_simple == b.is_simple
 
 
 def test_batched_refit_reuses_only_output_buffers_nothing_refers_to():

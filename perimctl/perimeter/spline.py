@@ -56,8 +56,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba
 import numpy as np
 import shapely
+from numba import types
+from numba.extending import intrinsic
 from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
 from scipy.linalg import lu_factor, lu_solve
@@ -288,53 +291,104 @@ def _refit_kernel(
     return _simple_ring_code(calc)
 
 
+@intrinsic
+def _as_pointer(typingctx, addr):  # pragma: no cover
+    """The integer address ``addr`` as a ``void *`` (for :func:`numba.carray`)."""
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.voidptr))
+
+    return types.voidptr(addr), codegen
+
+
+@njit
+def _refit_ring(
+    r, p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes
+):  # pragma: no cover
+    """Ring ``r`` of :func:`_refit_batch` (one :func:`_refit_kernel` call on its slices).
+
+    Its parametrisation's arrays are read in place through their addresses ``ptr[r]``
+    (knot parameters, transposed inverse, transposed power-form matrices, calculated
+    intervals, calculated ``z``; C-contiguous, kept alive by the caller) with the
+    sizes ``dims[r] = (n, n_coef, n_int, k + 1, N)``.
+    """
+    n = dims[r, 0]
+    n_int = dims[r, 2]
+    kp1 = dims[r, 3]
+    n_calc = dims[r, 4]
+    mt = numba.carray(_as_pointer(ptr[r, 2]), (n_int, kp1, kp1), np.float64)
+    power = power_all[off[r, 2] : off[r + 1, 2]].reshape((n_int, kp1, 2))
+    codes[r] = _refit_kernel(
+        p_all[off[r, 0] : off[r + 1, 0]],
+        numba.carray(_as_pointer(ptr[r, 0]), (n,), np.float64),
+        max_drift,
+        numba.carray(_as_pointer(ptr[r, 1]), (n, n), np.float64),
+        mt,
+        numba.carray(_as_pointer(ptr[r, 3]), (n_calc,), np.int64),
+        numba.carray(_as_pointer(ptr[r, 4]), (n_calc,), np.float64),
+        coef_all[off[r, 1] : off[r + 1, 1]],
+        power,
+        calc_all[off[r, 3] : off[r + 1, 3]],
+        box_all[r],
+    )
+
+
 @njit
 def _refit_batch(
-    p_all,
-    off,
-    max_drift,
-    params_l,
-    inv_l,
-    mt_l,
-    g_l,
-    z_l,
-    coef_all,
-    power_all,
-    calc_all,
-    box_all,
-    codes,
-    order,
+    p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes, order
 ):  # pragma: no cover
     """:func:`_refit_kernel` of many rings, each with its own parametrisation (compiled).
 
     Ring ``r`` is ``p_all[off[r, 0] : off[r + 1, 0]]``; its parametrisation's arrays are
-    item ``r`` of the typed lists (knot parameters, transposed inverse, transposed
-    power-form matrices, calculated intervals and ``z``, as :meth:`_Basis.refit` passes
-    them); its outputs are rows ``off[r, 1] .. off[r + 1, 1]`` of ``coef_all``, rows
-    ``off[r, 2] ..`` of ``power_all`` (the ``(n_int, k + 1, 2)`` table flattened to
-    ``(n_int (k + 1), 2)``), rows ``off[r, 3] ..`` of ``calc_all`` and ``box_all[r]``;
-    ``codes[r]`` is what :func:`_refit_kernel` returns (-2: the parametrisation cannot
-    be kept; that ring's outputs are not written). The rings are refitted in the order
-    ``order`` (a permutation: rings sharing a parametrisation run one after the other,
-    its matrices still in cache). The same arithmetic in the same order as one
-    :func:`_refit_kernel` call per ring: the results are bit-identical.
+    at the addresses ``ptr[r]`` with the sizes ``dims[r]`` (:func:`_refit_ring`; the
+    arrays :meth:`_Basis.refit` passes); its outputs are rows ``off[r, 1] .. off[r + 1,
+    1]`` of ``coef_all``, rows ``off[r, 2] ..`` of ``power_all`` (the ``(n_int, k + 1,
+    2)`` table flattened to ``(n_int (k + 1), 2)``), rows ``off[r, 3] ..`` of
+    ``calc_all`` and ``box_all[r]``; ``codes[r]`` is what :func:`_refit_kernel` returns
+    (-2: the parametrisation cannot be kept; that ring's outputs are not written). The
+    rings are refitted in the order ``order`` (a permutation: rings sharing a
+    parametrisation run one after the other, its matrices still in cache). The same
+    arithmetic in the same order as one :func:`_refit_kernel` call per ring: the
+    results are bit-identical.
     """
     for t in range(order.size):
-        r = order[t]
-        mt = mt_l[r]
-        power = power_all[off[r, 2] : off[r + 1, 2]].reshape((mt.shape[0], mt.shape[1], 2))
-        codes[r] = _refit_kernel(
-            p_all[off[r, 0] : off[r + 1, 0]],
-            params_l[r],
+        _refit_ring(
+            order[t],
+            p_all,
+            off,
             max_drift,
-            inv_l[r],
-            mt,
-            g_l[r],
-            z_l[r],
-            coef_all[off[r, 1] : off[r + 1, 1]],
-            power,
-            calc_all[off[r, 3] : off[r + 1, 3]],
-            box_all[r],
+            ptr,
+            dims,
+            coef_all,
+            power_all,
+            calc_all,
+            box_all,
+            codes,
+        )
+
+
+@njit(parallel=True)
+def _refit_batch_parallel(
+    p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes, order
+):  # pragma: no cover
+    """:func:`_refit_batch` with the rings shared out among numba's threads (``prange``).
+
+    The rings are independent (disjoint outputs), so the results are bit-identical to
+    the serial loop; only their schedule differs.
+    """
+    for t in numba.prange(order.size):
+        _refit_ring(
+            order[t],
+            p_all,
+            off,
+            max_drift,
+            ptr,
+            dims,
+            coef_all,
+            power_all,
+            calc_all,
+            box_all,
+            codes,
         )
 
 
@@ -828,6 +882,23 @@ class _Basis:
         """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
         return _readonly(self.inverse.T)
 
+    @cached_property
+    def _addresses(self) -> tuple[int, int, int, int, int]:
+        """Addresses of the refit kernel's arrays (:func:`_refit_ring`; they live as long
+        as this object)."""
+        pf = self.power_form
+        arrays = (self.params, self.inverse_t, pf.matrix_t, pf.calc_interval, pf.calc_z)
+        for a, dtype in zip(arrays, (float, float, float, np.int64, float), strict=True):
+            assert a.flags.c_contiguous and a.dtype == dtype  # (what the kernel reads)
+        return tuple(a.ctypes.data for a in arrays)
+
+    @cached_property
+    def _dims(self) -> tuple[int, int, int, int, int]:
+        """``(n, n_coef, n_int, k + 1, N)``: the sizes of :attr:`_addresses`' arrays."""
+        pf = self.power_form
+        n_int = pf.left.size
+        return (self.params.size, self.n_coef, n_int, self.degree + 1, self.calc_params.size)
+
     def refit(self, p: np.ndarray, max_drift: float) -> tuple | None:
         """A refit keeping the parametrisation: coefficients, power form, calculated samples,
         their bounding box and simplicity code (:func:`_refit_kernel`).
@@ -874,12 +945,14 @@ class _Basis:
 class _RefitPack:
     """The parametrisations of many rings packed for :func:`_refit_batch` (built once).
 
-    ``bases`` is the tuple of :class:`_Basis` objects (one per ring); the typed lists
-    hold their arrays and ``off (m + 1, 4)`` the row offsets of the rings' samples,
-    coefficients, flattened power tables and calculated samples in the concatenated
-    arrays. Everything depends only on the parametrisations, so a caller refitting the
-    same perimeters step after step (:class:`~perimctl.PerimeterSet`) keeps the pack
-    while ``bases`` is unchanged.
+    ``bases`` is the tuple of :class:`_Basis` objects (one per ring); ``ptr (m, 5)`` and
+    ``dims (m, 5)`` give the addresses and sizes of their arrays
+    (:attr:`_Basis._addresses`; the pack holds the bases, which keep the arrays alive:
+    the kernel reads them in place, nothing is copied) and ``off (m + 1, 4)`` the row
+    offsets of the rings' samples, coefficients, flattened power tables and calculated
+    samples in the concatenated arrays. Everything depends only on the
+    parametrisations, so a caller refitting the same perimeters step after step
+    (:class:`~perimctl.PerimeterSet`) keeps the pack while ``bases`` is unchanged.
 
     Rings whose parametrisations are equal (distinct objects with the same degree,
     knot parameters and arrays, e.g. translated copies of one sampled shape) share one
@@ -888,11 +961,9 @@ class _RefitPack:
     the same arithmetic, so the results do not change.
     """
 
-    __slots__ = ("_pool", "bases", "lists", "off", "order", "shapes")
+    __slots__ = ("_pool", "bases", "dims", "off", "order", "ptr", "shapes", "shared")
 
     def __init__(self, bases: tuple[_Basis, ...]) -> None:
-        from numba.typed import List
-
         self.bases = bases
         canon: dict[tuple, list[int]] = {}  # key -> indices of the distinct bases with it
         first: list[int] = []  # per ring: index of the first ring with an equal basis
@@ -906,26 +977,17 @@ class _RefitPack:
                 canon[key].append(r)
                 first.append(r)
         shared = [bases[j] for j in first]
-        pfs = [b.power_form for b in shared]
-        self.lists = (
-            List([b.params for b in shared]),
-            List([b.inverse_t for b in shared]),
-            List([pf.matrix_t for pf in pfs]),
-            List([pf.calc_interval for pf in pfs]),
-            List([pf.calc_z for pf in pfs]),
-        )
-        sizes = np.array(
-            [
-                (b.params.size, b.n_coef, pf.left.size * (b.degree + 1), b.calc_params.size)
-                for b, pf in zip(shared, pfs, strict=True)
-            ],
-            dtype=np.int64,
-        ).reshape(-1, 4)
+        self.ptr = np.array([b._addresses for b in shared], dtype=np.int64).reshape(-1, 5)
+        self.dims = np.array([b._dims for b in shared], dtype=np.int64).reshape(-1, 5)
+        self.shared = shared  # (keeps the arrays at those addresses alive)
+        sizes = self.dims[:, :4].copy()
+        sizes[:, 2] *= self.dims[:, 3]  # rows of the flattened power table: n_int (k + 1)
+        sizes[:, 3] = self.dims[:, 4]
         self.off = np.zeros((len(bases) + 1, 4), dtype=np.int64)
         np.cumsum(sizes, axis=0, out=self.off[1:])
         self.order = np.argsort(np.array(first, dtype=np.int64), kind="stable")
         #: per ring: (n_int, k + 1) of its power table
-        self.shapes = [(pf.left.size, b.degree + 1) for b, pf in zip(shared, pfs, strict=True)]
+        self.shapes = [(int(d[2]), int(d[3])) for d in self.dims]
         self._pool: list[tuple[np.ndarray, ...]] = []
 
     def outputs(self, *, keep: int = 3) -> tuple[np.ndarray, ...]:
@@ -970,6 +1032,7 @@ def _refit_many(
     pack: _RefitPack | None,
     *,
     max_param_drift: float = 0.05,
+    parallel_from: int = 32,
 ) -> tuple[list[Perimeter], _RefitPack]:
     """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
 
@@ -979,7 +1042,10 @@ def _refit_many(
     :func:`_refit_batch` (bit-identical to one :func:`_refit_kernel` call each); the others
     fall back to :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack``
     is the previous call's :class:`_RefitPack`, reused when the perimeters'
-    parametrisations are the same; the one used is returned.
+    parametrisations are the same; the one used is returned. From ``parallel_from``
+    rings on, :func:`_refit_batch_parallel` shares them out among numba's threads (same
+    results; at 192 perimeters on 2 idle cores the step takes ~25 % less, with the other
+    core busy ~10 % more; below, thread start-up costs more than it saves).
     """
     if not pers:
         return [], pack
@@ -992,11 +1058,13 @@ def _refit_many(
     coef_all, power_all, calc_all = pack.outputs()
     box_all = np.empty((m, 4))
     codes = np.empty(m, dtype=np.int64)
-    _refit_batch(
+    kernel = _refit_batch_parallel if m >= parallel_from else _refit_batch
+    kernel(
         p_all,
         off,
         float(max_param_drift),
-        *pack.lists,
+        pack.ptr,
+        pack.dims,
         coef_all,
         power_all,
         calc_all,
