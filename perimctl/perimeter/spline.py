@@ -899,36 +899,48 @@ class _Basis:
         n_int = pf.left.size
         return (self.params.size, self.n_coef, n_int, self.degree + 1, self.calc_params.size)
 
+    @cached_property
+    def _single(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(off, ptr, dims, order)`` of a :func:`_refit_batch` call on one ring."""
+        n, n_coef, n_int, kp1, n_calc = self._dims
+        off = np.array([[0, 0, 0, 0], [n, n_coef, n_int * kp1, n_calc]], dtype=np.int64)
+        ptr = np.array([self._addresses], dtype=np.int64)
+        dims = np.array([self._dims], dtype=np.int64)
+        return off, ptr, dims, np.zeros(1, dtype=np.int64)
+
     def refit(self, p: np.ndarray, max_drift: float) -> tuple | None:
         """A refit keeping the parametrisation: coefficients, power form, calculated samples,
-        their bounding box and simplicity code (:func:`_refit_kernel`).
+        their bounding box and simplicity code (:func:`_refit_kernel`, through
+        :func:`_refit_batch` on one ring: one compiled specialisation for both paths).
 
         ``None`` when it cannot be kept: the ring ``p`` is clockwise (or degenerate) or its
         chord-length parameters drift by more than ``max_drift`` from :attr:`params`.
         """
-        pf = self.power_form
-        coef = np.empty((self.n_coef, 2))
-        power = np.empty((pf.left.size, self.degree + 1, 2))
-        calc = np.empty((self.calc_params.size, 2))
-        box = np.empty(4)
         if p.shape[0] != self.params.size:
             return None
-        code = _refit_kernel(
+        _, n_coef, n_int, kp1, n_calc = self._dims
+        off, ptr, dims, order = self._single
+        coef = np.empty((n_coef, 2))
+        power = np.empty((n_int * kp1, 2))
+        calc = np.empty((n_calc, 2))
+        box = np.empty((1, 4))
+        code = np.empty(1, dtype=np.int64)
+        _refit_batch(
             np.ascontiguousarray(p, dtype=float),
-            self.params,
+            off,
             float(max_drift),
-            self.inverse_t,
-            pf.matrix_t,
-            pf.calc_interval,
-            pf.calc_z,
+            ptr,
+            dims,
             coef,
             power,
             calc,
             box,
+            code,
+            order,
         )
-        if code == -2:
+        if code[0] == -2:
             return None
-        return coef, power, calc, box, code
+        return coef, power.reshape(n_int, kp1, 2), calc, box[0], int(code[0])
 
     def _wrap(self, cb: np.ndarray) -> np.ndarray:
         return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
