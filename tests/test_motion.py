@@ -310,3 +310,40 @@ def test_ring_certificates_agree_with_geos_on_random_rings(seed, n, jitter):
     r = 1.0 + jitter * rng.uniform(-1, 1, n)
     ring = np.c_[r * np.cos(th), r * np.sin(th)] + jitter * rng.normal(size=(n, 2))
     _assert_same_as_exact([ring, pc.circle(n=n)], 1e-3)
+
+
+def _pair_code_all_pairs(ring, min_distance):
+    """The sample-pair part of the certificate by visiting every pair (the reference)."""
+    r2 = min_distance * min_distance
+    code = 1
+    for i in range(len(ring)):
+        for j in range(i + 1, len(ring)):
+            dx, dy = ring[j] - ring[i]
+            d2 = dx * dx + dy * dy
+            if (dx == 0.0 and dy == 0.0) or d2 < r2 * (1.0 - 1e-9):
+                return 0
+            if d2 <= r2 * (1.0 + 1e-9):
+                code = -1
+    return code
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 60), st.sampled_from([1e-6, 0.05, 0.3]))
+def test_ring_certificates_sample_pairs_sweep_equals_all_pairs(seed, n, min_distance):
+    # rings with pairs well inside, at about and just beyond min_distance (x ties too)
+    rng = np.random.default_rng(seed)
+    th = np.sort(rng.uniform(0, 2 * np.pi, n))
+    ring = np.round(np.c_[np.cos(th), np.sin(th)], 2)
+    k = rng.integers(0, n)
+    ring[k] = ring[k - 1] + min_distance * np.array([0.0, 1.0 + rng.choice([-1e-6, 0, 1e-12])])
+    codes, _ = _codes([ring], min_distance)
+    want = _pair_code_all_pairs(ring, min_distance)
+    # the edges and the area can only make it worse (pass -> undecided -> fails)
+    rank = {0: 0, -1: 1, 1: 2}
+    assert rank[int(codes[0])] <= rank[want]
+    if want == 0:
+        assert codes[0] == 0
+    from perimctl.perimeter.spline import _simple_ring_code
+
+    if _simple_ring_code(np.ascontiguousarray(ring)) == 1:  # edges certainly fine: equal
+        assert codes[0] == want

@@ -645,10 +645,18 @@ def _ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no 
             codes[r] = -1
             continue
         code = 1
-        # pairs of samples
-        for i in range(o0, o0 + n):
-            for j in range(i + 1, o0 + n):
+        # pairs of samples, swept in order of x: once (x_j - x_i)^2 > r2_hi the pair and
+        # every later one pass (the rounded d2 >= the rounded dx^2), so only pairs that
+        # can fail or be undecided are visited; the outcome (0 if any pair fails, else -1
+        # if any is undecided) does not depend on the order they are visited in
+        srt = o0 + np.argsort(pts[o0 : o0 + n, 0])
+        for a in range(n):
+            i = srt[a]
+            for b in range(a + 1, n):
+                j = srt[b]
                 dx = pts[j, 0] - pts[i, 0]
+                if dx * dx > r2_hi:
+                    break
                 dy = pts[j, 1] - pts[i, 1]
                 d2 = dx * dx + dy * dy
                 if (dx == 0.0 and dy == 0.0) or d2 < r2_lo:
