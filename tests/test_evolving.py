@@ -443,3 +443,21 @@ def test_a_non_finite_motion_step_raises_a_named_error():
     with pytest.raises(pc.PerimeterError, match=r"perimeter 'A'.*non-finite displacement"):
         s.step(0.1)
     assert s.motion_stats.rejected == 0
+
+
+def test_nonzero_displacements_equal_np_any_per_perimeter():
+    from perimctl.perimeter.evolving import _nonzero
+
+    per = pc.Perimeter(pc.circle(n=12), degree=3)
+    z = np.zeros((12, 2))
+    one = z.copy()
+    one[11, 1] = -1e-300
+    nan = z.copy()
+    nan[0, 0] = np.nan
+    ds = [z, one, nan, z, 0.5 + z]
+    drawn = [("P", per, d) for d in ds]
+    want = [bool(np.any(d)) for d in ds]
+    assert want == [False, True, True, False, True]
+    assert _nonzero(drawn) == want
+    assert _nonzero([*drawn, ("P", per, z.tolist())]) == [*want, False]  # (not an array)
+    assert _nonzero([]) == []

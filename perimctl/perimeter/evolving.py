@@ -156,6 +156,20 @@ def _finite(name: str, value: float, *, positive: bool = False) -> float:
     return v
 
 
+def _nonzero(drawn: Sequence[tuple[str, Perimeter, np.ndarray]]) -> list[bool]:
+    """``[np.any(d) for _, _, d in drawn]`` (one vectorised test when all are arrays of
+    their perimeter's sample shape; NaN counts as non-zero either way)."""
+    if not drawn:
+        return []
+    ds = [d for _, _, d in drawn]
+    if not all(type(d) is np.ndarray and d.shape == per.samples.shape for (_, per, d) in drawn):
+        return [bool(np.any(d)) for d in ds]
+    starts = np.zeros(len(ds), dtype=np.int64)
+    np.cumsum([2 * d.shape[0] for d in ds[:-1]], out=starts[1:])
+    flat = np.concatenate(ds).reshape(-1)
+    return np.logical_or.reduceat(flat != 0, starts).tolist()
+
+
 def _check_curves(pers: Sequence[Perimeter]) -> None:
     """Decide :attr:`Perimeter.is_simple` of many refits (compiled test, GEOS if undecided)."""
     for p in pers:
@@ -395,15 +409,14 @@ class PerimeterSet:
         t0 = self._t
         moves = shrunk = rejected = reparametrised = 0
         # 1a. displacements, in set order (the order the generator is drawn in)
-        moving: list[tuple[str, Perimeter, np.ndarray]] = []
+        drawn: list[tuple[str, Perimeter, np.ndarray]] = []
         for name, per in self._perimeters.items():
             model = self._motions[name]
             if model.is_static or dt == 0:
                 continue
-            moves += 1
-            d = model.displace(per.samples, t0, dt, self._rng)
-            if np.any(d):
-                moving.append((name, per, d))
+            drawn.append((name, per, model.displace(per.samples, t0, dt, self._rng)))
+        moves = len(drawn)
+        moving = [item for item, nz in zip(drawn, _nonzero(drawn), strict=True) if nz]
         if moving and not np.isfinite(np.concatenate([d for _, _, d in moving])).all():
             bad = next(n for n, _, d in moving if not np.isfinite(d).all())
             raise PerimeterError(
