@@ -13,8 +13,9 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    counted in :attr:`PerimeterSet.motion_stats`. Static perimeters are not
    refitted. The full steps of all perimeters are checked at once
    (:func:`~perimctl.rings_ok`: one compiled call, GEOS only for rings it
-   cannot certify), and every refit's curve by the compiled simplicity test
-   of its refit (:attr:`Perimeter.is_simple`);
+   cannot certify), the safe ones are refitted together (one compiled call,
+   bit-identical to :meth:`Perimeter.refit` of each), and every refit's curve is
+   checked by the compiled simplicity test of its refit (:attr:`Perimeter.is_simple`);
 2. **merge**: the connected components of the "within ``merge_distance``"
    graph (inclusive, :func:`~perimctl.near_pairs`, the same predicate the
    merge itself bridges with) merge (:func:`~perimctl.merge_groups`,

@@ -30,7 +30,9 @@ Conventions (fixed for the whole package):
   of every knot interval (:class:`_PowerForm`, also the table of
   :class:`~perimctl.perimeter.fasteval.SplineTables`) follows from them, and
   the calculated samples from it by Horner's rule: one compiled kernel
-  (:func:`_refit_kernel`) per refit.
+  (:func:`_refit_kernel`) per refit. :class:`~perimctl.PerimeterSet` refits all its
+  moving perimeters of a step in one compiled call (:func:`_refit_many`,
+  :func:`_refit_batch`; bit-identical to one refit each).
 * **Simple curves.** :attr:`Perimeter.is_simple` (the calculated-sample polygon
   is valid) is decided by a compiled monotone-chain test with certified
   floating-point predicates (:func:`_simple_ring_code`); the few rings it
