@@ -615,3 +615,27 @@ def test_arclength_matches_adaptive_quadrature_of_the_speed(degree):
     want = [quad(speed, 0.0, x, points=kp[(kp > 0) & (kp < x)], limit=200)[0] for x in u]
     assert_allclose(per.arclength(u), want, rtol=1e-10, atol=1e-12)
     assert_allclose(per.length, quad(speed, 0.0, 1.0, points=kp[1:], limit=200)[0], rtol=1e-10)
+
+
+def test_refit_arrays_addresses_are_not_pickled():
+    import copy
+    import pickle
+
+    from perimctl.perimeter.spline import _refit_many
+
+    pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
+    rings = [p.samples * 1.01 for p in pers]
+    want, pack = _refit_many(pers, rings, None)
+    assert "_addresses" in pers[0]._basis.__dict__
+    assert "_addresses" not in pers[0]._basis.__getstate__()
+    for clone in (pickle.loads(pickle.dumps((pers, pack))), copy.deepcopy((pers, pack))):
+        pers2, pack2 = clone
+        b2 = pers2[0]._basis
+        assert b2._addresses[2] == b2.power_form.matrix_t.ctypes.data  # (fresh, not copied)
+        assert pack2.bases == tuple(p._basis for p in pers2)  # (the copies' own bases)
+        assert not np.array_equal(pack2.ptr, pack.ptr)  # their own arrays' addresses
+        got, _ = _refit_many(pers2, rings, pack2)
+        for g, w in zip(got, want, strict=True):
+            assert (g.calculated_samples == w.calculated_samples).all()
+        single = pers2[1].refit(rings[1])
+        assert (single.calculated_samples == want[1].calculated_samples).all()

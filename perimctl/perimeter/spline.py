@@ -884,6 +884,10 @@ class _Basis:
         """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
         return _readonly(self.inverse.T)
 
+    def __getstate__(self) -> dict:
+        # memory addresses are meaningless in another process or copy: not pickled
+        return {k: v for k, v in self.__dict__.items() if k not in ("_addresses", "_single")}
+
     @cached_property
     def _addresses(self) -> tuple[int, int, int, int, int]:
         """Addresses of the refit kernel's arrays (:func:`_refit_ring`; they live as long
@@ -1003,6 +1007,10 @@ class _RefitPack:
         #: per ring: (n_int, k + 1) of its power table
         self.shapes = [(int(d[2]), int(d[3])) for d in self.dims]
         self._pool: list[tuple[np.ndarray, ...]] = []
+
+    def __reduce__(self):
+        # rebuilt from the bases (fresh addresses) when pickled or deep-copied
+        return (_RefitPack, (self.bases,))
 
     def outputs(self, *, keep: int = 3) -> tuple[np.ndarray, ...]:
         """Writable ``(coef_all, power_all, calc_all)`` for one :func:`_refit_batch` call.
