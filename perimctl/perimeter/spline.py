@@ -979,7 +979,7 @@ class _RefitPack:
     the same arithmetic, so the results do not change.
     """
 
-    __slots__ = ("_pool", "bases", "dims", "off", "order", "ptr", "shapes", "shared")
+    __slots__ = ("_pool", "bases", "dims", "off", "order", "ptr", "rows", "shapes", "shared")
 
     def __init__(self, bases: tuple[_Basis, ...]) -> None:
         self.bases = bases
@@ -1003,6 +1003,7 @@ class _RefitPack:
         sizes[:, 3] = self.dims[:, 4]
         self.off = np.zeros((len(bases) + 1, 4), dtype=np.int64)
         np.cumsum(sizes, axis=0, out=self.off[1:])
+        self.rows = self.off.tolist()
         self.order = np.argsort(np.array(first, dtype=np.int64), kind="stable")
         #: per ring: (n_int, k + 1) of its power table
         self.shapes = [(int(d[2]), int(d[3])) for d in self.dims]
@@ -1097,6 +1098,7 @@ def _refit_many(
     for a in (coef_all, power_all, calc_all):
         a.setflags(write=False)
     boxes = box_all.tolist()
+    rows = pack.rows
     out = []
     new_perimeter = object.__new__
     for r, (per, p, code) in enumerate(zip(pers, rings, codes.tolist(), strict=True)):
@@ -1104,7 +1106,7 @@ def _refit_many(
             out.append(per.refit(p, max_param_drift=max_param_drift))
             continue
         b = bases[r]
-        o0, o1 = off[r], off[r + 1]
+        o0, o1 = rows[r], rows[r + 1]
         new = new_perimeter(Perimeter)
         new._init(p, b, per._name, coef_all[o0[1] : o1[1]], refitted=True)
         d = new.__dict__
