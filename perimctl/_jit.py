@@ -1,10 +1,12 @@
 """The one place that configures numba compilation for perimctl's compiled kernels.
 
 Every kernel is compiled in nopython mode, cached on disk next to its module (the first
-import in a fresh checkout compiles; later processes load the cache), without
+import in a fresh checkout compiles; later processes load the cache) and without
 ``fastmath`` (IEEE semantics: the kernels give the same results as the numpy code they
-replaced, to rounding) and without threads (``parallel=False``: the callers already
-vectorise over robots and the machine is small).
+replaced, to rounding). Kernels are serial, with one exception: the batched refit of many
+moving perimeters (:func:`perimctl.perimeter.spline._refit_batch_parallel`, used from 32
+perimeters on) shares the perimeters out among numba's threads with ``prange``; each
+perimeter's arithmetic is the serial one, so the results are bit-identical.
 
 Kernels are private (``_``-prefixed) functions of the module that owns the concept; the
 public, validated API of that module calls them, so there is one implementation of each
