@@ -109,13 +109,41 @@ class SplineTables:
     def __init__(self) -> None:
         self._pieces: dict[int, _Pieces] = {}
         self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
+        self._layouts: dict[tuple[int, ...], tuple] = {}
 
     def copy(self) -> SplineTables:
         """A new cache that starts with this one's entries (they are never modified)."""
         new = SplineTables()
         new._pieces = dict(self._pieces)
         new._coef = dict(self._coef)
+        new._layouts = dict(self._layouts)
         return new
+
+    def _layout_of(self, pieces: list[_Pieces]) -> tuple:
+        """Search keys, midpoints, inverse half-widths and periods of a slot sequence.
+
+        They depend only on the parametrisations in slot order, which refits keep, so
+        they are cached per sequence (the entry keeps its pieces, hence their ids, alive).
+        """
+        ids = tuple(id(pc) for pc in pieces)
+        hit = self._layouts.get(ids)
+        if hit is not None and all(a is b for a, b in zip(hit[0], pieces, strict=True)):
+            return hit[1]
+        n_int = [pc.left.size for pc in pieces]
+        # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
+        key = np.concatenate([pc.left for pc in pieces])
+        key += np.repeat(2.0 * np.arange(len(pieces)), n_int)
+        layout = (
+            key,
+            np.concatenate([pc.mid for pc in pieces]),
+            1.0 / np.concatenate([pc.half for pc in pieces]),
+            np.array([pc.t0 for pc in pieces]),
+            np.array([pc.period for pc in pieces]),
+            all(pc.t0 == 0.0 and pc.period == 1.0 for pc in pieces),
+        )
+        # (left writable: read-only arrays would give the kernels a second signature)
+        self._layouts[ids] = (tuple(pieces), layout)
+        return layout
 
     @property
     def n_parametrisations(self) -> int:
@@ -144,6 +172,8 @@ class SplineTables:
         self._coef = {i: v for i, v in self._coef.items() if i in ids}
         knots = {id(p.spline.t) for p in keep if p is not None}
         self._pieces = {i: v for i, v in self._pieces.items() if i in knots}
+        live = {id(pc) for pc in self._pieces.values()}
+        self._layouts = {k: v for k, v in self._layouts.items() if set(k) <= live}
 
     def batch(self, perimeters: Sequence[Perimeter | None]) -> PerimeterBatch:
         """Stack the given perimeters (None entries get slot -1).
@@ -211,17 +241,9 @@ class PerimeterBatch:
         parts = [tables._power_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
         if any(pc.degree < kmax for pc in pieces):  # mixed degrees: pad with zero powers
             parts = [np.pad(t, ((0, 0), (0, kmax + 1 - t.shape[1]), (0, 0))) for t in parts]
-        a = np.concatenate(parts)  # (T, k + 1, 2) for all intervals of all slots
-        n_int = [pc.left.size for pc in pieces]
-        # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
-        self._key = np.concatenate([pc.left for pc in pieces])
-        self._key += np.repeat(2.0 * np.arange(len(pieces)), n_int)
-        self._mid = np.concatenate([pc.mid for pc in pieces])
-        self._inv_half = 1.0 / np.concatenate([pc.half for pc in pieces])
-        self._power = a
-        self._t0 = np.array([pc.t0 for pc in pieces])
-        self._period = np.array([pc.period for pc in pieces])
-        self._unit = all(pc.t0 == 0.0 and pc.period == 1.0 for pc in pieces)
+        self._power = np.concatenate(parts)  # (T, k + 1, 2): all intervals of all slots
+        layout = tables._layout_of(pieces)
+        self._key, self._mid, self._inv_half, self._t0, self._period, self._unit = layout
         self._kp1 = kmax + 1
 
     def frames(self, slot: ArrayLike, u: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
