@@ -113,26 +113,22 @@ def run(*, repeats: int = 3, legacy: bool = False) -> dict:
     kw = {"v_max": scene["v_max"], "team": scene["team"]}
     new_api = hasattr(pc, "AllocationCache") and not legacy
 
+    def as_given(perimeters):
+        """What the call takes: a name -> perimeter mapping (new API) or the list (old)."""
+        return {p.name: p for p in perimeters} if new_api else list(perimeters)
+
+    def one(c, given, cache):
+        """One decision as the World makes it (mapping, one cache per run), or the old call."""
+        if new_api:
+            return pc.decide_swap(
+                c["visited"], c["position"], given, exits, c["counts"],
+                cache=cache, unvisited=False, **kw,
+            )  # fmt: skip
+        return pc.decide_swap(c["visited"], c["position"], given, exits, c["counts"], **kw)
+
     def swaps(perimeters, cache=None):
-        if new_api:  # the way the World is meant to call: mapping, one cache per run
-            by_name = {p.name: p for p in perimeters}
-            return [
-                pc.decide_swap(
-                    c["visited"],
-                    c["position"],
-                    by_name,
-                    exits,
-                    c["counts"],
-                    cache=cache,
-                    unvisited=False,
-                    **kw,
-                )
-                for c in calls
-            ]
-        return [  # the call of the World before the cache
-            pc.decide_swap(c["visited"], c["position"], list(perimeters), exits, c["counts"], **kw)
-            for c in calls
-        ]
+        given = as_given(perimeters)
+        return [one(c, given, cache) for c in calls]
 
     cache = pc.AllocationCache() if new_api else None
     decisions = swaps(pers, cache)
@@ -157,21 +153,9 @@ def run(*, repeats: int = 3, legacy: bool = False) -> dict:
     some = calls[::8]
     groups = [_refitted(pers) for _ in some]  # kept alive: freeing them is not timed
     for c, group in zip(some, groups, strict=True):
-        by_name = {p.name: p for p in group}
+        given = as_given(group)
         t0 = time.perf_counter()
-        if new_api:
-            pc.decide_swap(
-                c["visited"],
-                c["position"],
-                by_name,
-                exits,
-                c["counts"],
-                cache=cache,
-                unvisited=False,
-                **kw,
-            )
-        else:
-            pc.decide_swap(c["visited"], c["position"], group, exits, c["counts"], **kw)
+        one(c, given, cache)
         t_fresh += time.perf_counter() - t0
     t_fresh /= len(some)
     t_exits = _best(lambda _: pc.exit_points(pers), repeats)

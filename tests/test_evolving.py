@@ -330,16 +330,8 @@ def test_growing_merged_circles_do_not_flap():
     assert len(pc.find_gaps(s.perimeters["L+R"].samples, delta=0.5)) >= 2  # gaps did open
 
 
-def test_initial_perimeter_with_looping_curve_is_rejected():
-    side = np.linspace(0.0, 1.0, 8, endpoint=False)
-    ring = np.vstack(
-        [
-            np.c_[4 * side, 0 * side],
-            np.c_[4 + 0 * side, side],
-            np.c_[4 - 4 * side, 1 + 0 * side],
-            np.c_[0 * side, 1 - side],
-        ]
-    )
+def test_initial_perimeter_with_looping_curve_is_rejected(looping_box_ring):
+    ring = looping_box_ring
     per = pc.Perimeter(ring, name="Box", degree=20)
     assert not per.is_simple
     with pytest.raises(pc.PerimeterError, match=r"'Box'.*curve self-intersects"):

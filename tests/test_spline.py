@@ -356,20 +356,8 @@ def test_degree20_interpolates_non_convex_shapes(kind, seed, neck, n):
     assert_allclose(per.area, dense.area, rtol=5e-3)
 
 
-def _uneven_box():
-    side = np.linspace(0.0, 1.0, 8, endpoint=False)
-    return np.vstack(
-        [
-            np.c_[4 * side, 0 * side],
-            np.c_[4 + 0 * side, side],
-            np.c_[4 - 4 * side, 1 + 0 * side],
-            np.c_[0 * side, 1 - side],
-        ]
-    )
-
-
-def test_fit_simple_adds_edge_samples_until_the_curve_is_simple():
-    ring = _uneven_box()
+def test_fit_simple_adds_edge_samples_until_the_curve_is_simple(looping_box_ring):
+    ring = looping_box_ring
     assert not pc.Perimeter(ring, degree=20).is_simple
     fit = pc.fit_simple(ring, name="B", degree=20)
     per = fit.perimeter
@@ -554,16 +542,8 @@ def test_simple_ring_code_decides_curves_like_geos(radii, degree):
     assert per.is_simple == shapely.Polygon(c).is_valid
 
 
-def test_looping_curve_is_detected_by_the_compiled_test():
-    side = np.linspace(0.0, 1.0, 8, endpoint=False)
-    ring = np.vstack(
-        [
-            np.c_[4 * side, 0 * side],
-            np.c_[4 + 0 * side, side],
-            np.c_[4 - 4 * side, 1 + 0 * side],
-            np.c_[0 * side, 1 - side],
-        ]
-    )
+def test_looping_curve_is_detected_by_the_compiled_test(looping_box_ring):
+    ring = looping_box_ring
     per = pc.Perimeter(ring, degree=20)
     assert _ring_code(per.calculated_samples) == 0
     assert not per.is_simple

@@ -353,20 +353,9 @@ def _refit_batch(
     arithmetic in the same order as one :func:`_refit_kernel` call per ring: the
     results are bit-identical.
     """
+    args = (p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes)
     for t in range(order.size):
-        _refit_ring(
-            order[t],
-            p_all,
-            off,
-            max_drift,
-            ptr,
-            dims,
-            coef_all,
-            power_all,
-            calc_all,
-            box_all,
-            codes,
-        )
+        _refit_ring(order[t], *args)
 
 
 @njit(parallel=True)
@@ -378,20 +367,9 @@ def _refit_batch_parallel(
     The rings are independent (disjoint outputs), so the results are bit-identical to
     the serial loop; only their schedule differs.
     """
+    args = (p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes)
     for t in numba.prange(order.size):
-        _refit_ring(
-            order[t],
-            p_all,
-            off,
-            max_drift,
-            ptr,
-            dims,
-            coef_all,
-            power_all,
-            calc_all,
-            box_all,
-            codes,
-        )
+        _refit_ring(order[t], *args)
 
 
 @njit
