@@ -453,3 +453,28 @@ def test_nonzero_displacements_equal_np_any_per_perimeter():
     assert _nonzero(drawn) == want
     assert _nonzero([*drawn, ("P", per, z.tolist())]) == [*want, False]  # (not an array)
     assert _nonzero([]) == []
+
+
+@pytest.mark.parametrize("max_refine", [0, 4])
+def test_looping_merge_is_refined_or_raises(max_refine):
+    """A dense and a sparse circle bridged by sparse fill samples: the degree-20 fit of the
+    merged ring loops. With refinement rounds it is refitted with intermediate samples
+    (counted); without, the merge can be neither made nor skipped, so it raises."""
+    a = pc.Perimeter(pc.circle(n=200, radius=1.0, center=(-1.125, 0.0)), name="A", degree=20)
+    b = pc.Perimeter(pc.circle(n=30, radius=1.0, center=(1.125, 0.0)), name="B", degree=20)
+    s = pc.PerimeterSet(
+        [a, b],
+        merge_distance=0.3,
+        split_delta=2.0,
+        fov_area=0.1,
+        fill_spacing=2.0,
+        max_refine=max_refine,
+    )
+    if max_refine == 0:
+        with pytest.raises(pc.PerimeterError, match=r"'A\+B'.*self-intersects even after 0"):
+            s.step(0.0)
+        return
+    events = s.step(0.0)
+    assert [(e.kind, e.before, e.after) for e in events] == [("merge", ("A", "B"), ("A+B",))]
+    assert s.motion_stats.refined == 1
+    assert s.perimeters["A+B"].is_simple
