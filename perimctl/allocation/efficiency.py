@@ -128,6 +128,20 @@ def _check_distances(distances: ArrayLike, n_perimeters: int) -> NDArray[np.floa
     return d
 
 
+def _team_factor(allocated: ArrayLike, team: Team, count_self: bool) -> NDArray[np.float64]:
+    """The team factor of Eq. 3.7: ``N`` (``"printed"``) or ``1 / N`` (``"shared"``).
+
+    ``N`` is :func:`team_size` of ``allocated``. The one place that maps a team size to
+    its share of :math:`C_e` (the efficiency, both allocations and the swap rule use it).
+    """
+    n = team_size(allocated, count_self=count_self).astype(float)
+    if team == "printed":
+        return n
+    if team == "shared":
+        return 1.0 / n
+    raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+
+
 def team_size(allocated: ArrayLike, *, count_self: bool = False) -> NDArray[np.int64]:
     """The :math:`N` of Eq. 3.7 from the number of robots already allocated.
 
@@ -215,21 +229,16 @@ def coverage_efficiency(
     L = _check_lengths(lengths)
     d = _check_distances(distances, L.size)
     v = _check_v_max(v_max, d.shape[0])
-    if allocated is None:
-        n = np.ones(L.size, dtype=np.int64)
+    if allocated is None:  # N = 1 everywhere
+        a = np.zeros(L.size, dtype=np.int64)
+        count_self = False
     else:
         a = np.asarray(allocated)
         if a.shape not in ((L.size,), d.shape):
             raise AllocationError(
                 "allocated", f"must have shape ({L.size},) or {d.shape}, got {a.shape}"
             )
-        n = team_size(a, count_self=count_self)
-    if team == "printed":
-        factor = n.astype(float)
-    elif team == "shared":
-        factor = 1.0 / n
-    else:
-        raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    factor = _team_factor(a, team, count_self)
     # L / E_ct = L N / ((d + L) / v) written so that d == 0 gives exactly N v.
     return factor * v[:, None] * (L[None, :] / (d + L[None, :]))
 

@@ -45,6 +45,7 @@ from .efficiency import (
     AllocationError,
     PerimeterLike,
     Team,
+    _team_factor,
     check_perimeters,
     check_positions,
     coverage_efficiency,
@@ -938,11 +939,8 @@ def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "shared"
     >>> pc.swap_ruled_out(3, [1, 4])            # 3 robots here, 1 there: decide
     False
     """
-    if team == "shared":
-        return all(n + 1 >= n_own for n in n_others)
-    if team == "printed":
-        return all(n + 1 <= n_own for n in n_others)
-    raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    own = _team_factor([int(n_own) - 1], team, True)[0]  # N = n_own (this robot included)
+    return bool(np.all(_team_factor(list(n_others), team, True) <= own))  # N = n_other + 1
 
 
 def decide_swap(

@@ -36,8 +36,8 @@ from .efficiency import (
     _check_distances,
     _check_lengths,
     _check_v_max,
+    _team_factor,
     coverage_efficiency,
-    team_size,
 )
 
 __all__ = ["Allocation", "greedy_allocation"]
@@ -245,11 +245,6 @@ class _RankTable:
         stale = (old == self.rowmax) & (col < old)  # the row's maximum may have left
         if stale.any():
             self.rowmax[stale] = self.vals[stale].max(axis=1)
-
-
-def _team_factor(n: NDArray[np.int64], team: Team, count_self: bool) -> NDArray[np.float64]:
-    N = team_size(n, count_self=count_self).astype(float)
-    return N if team == "printed" else 1.0 / N
 
 
 def greedy_allocation(

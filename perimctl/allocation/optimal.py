@@ -34,9 +34,10 @@ from .efficiency import (
     _check_distances,
     _check_lengths,
     _check_v_max,
+    _team_factor,
     coverage_efficiency,
 )
-from .greedy import Allocation, _ids, _make_allocation, _team_factor
+from .greedy import Allocation, _ids, _make_allocation
 
 __all__ = ["optimal_allocation"]
 
