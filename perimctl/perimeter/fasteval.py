@@ -72,7 +72,6 @@ class _Pieces:
     mid: NDArray  # (n_int,)
     half: NDArray  # (n_int,)
     matrix: NDArray  # (n_int, k + 1, k + 1)
-    matrix_t: NDArray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernel
     t0: float  # start of the base period, t[k]
     period: float  # t[k + n_int] - t[k]
 
@@ -83,7 +82,7 @@ class _Pieces:
         t, k = per.spline.t, per.degree
         t0 = float(t[k])
         period = float(t[k + pf.left.size]) - t0
-        return cls(t, k, pf.left, pf.mid, pf.half, pf.matrix, pf.matrix_t, t0, period)
+        return cls(t, k, pf.left, pf.mid, pf.half, pf.matrix, t0, period)
 
 
 class SplineTables:
@@ -232,7 +231,6 @@ class PerimeterBatch:
     ) -> None:
         self.perimeters = perimeters
         self.slot = slot
-        self._tables = tables
         self._tab: tuple | None = None
         if not perimeters:
             return
