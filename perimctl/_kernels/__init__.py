@@ -1,0 +1,45 @@
+"""The compiled kernels of perimctl: the one internal boundary behind which numba code lives.
+
+Every numba kernel of the package is defined in a module of this private subpackage, one
+module per concept (power-form curves and closest points, refits, ring geometry, motion
+certificates, control law cores, navigation, avoidance, the team step of the simulator).
+The public modules validate their input and call these kernels; no public module imports a
+private name from another public package. Kernels take arrays and *parameter records*
+(``typing.NamedTuple`` instances built in one place per record, by the module that owns the
+concept), never raw memory addresses or long positional lists whose order must match
+tuples built elsewhere.
+
+Compilation is configured once, by :func:`njit`: nopython mode, cached on disk next to the
+kernel's module (the first import in a fresh checkout compiles; later processes load the
+cache), ``nogil``, and no ``fastmath`` (IEEE semantics, so a kernel gives the same results
+as the numpy code it replaced, to rounding).
+
+Examples
+--------
+>>> from perimctl._kernels import njit
+>>> @njit(cache=False)           # (a doctest has no file to cache into)
+... def twice(x):
+...     return 2.0 * x
+>>> twice(1.5)
+3.0
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numba
+
+__all__ = ["njit"]
+
+
+def njit(fn: Callable[..., Any] | None = None, **options: Any) -> Any:
+    """``numba.njit`` with perimctl's defaults (``cache=True``, ``nogil=True``).
+
+    Usable bare (``@njit``) or with extra numba options (``@njit(inline="always")``).
+    """
+    opts = {"cache": True, "nogil": True, **options}
+    if fn is None:
+        return numba.njit(**opts)
+    return numba.njit(**opts)(fn)
