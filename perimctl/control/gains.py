@@ -4,9 +4,9 @@ This is the fast side of the tracking controller: the simulator evaluates it for
 every robot at every step. Each formula here is the closed form of a CasADi
 derivation in :mod:`perimctl.control.symbolic`; the tests check the two against
 each other on a grid to 1e-12. Each formula is written once, as a compiled scalar
-kernel (``_error_core``, ``_k2_core``, ``_law_core``): the public, broadcasting
-functions below loop over it, and the simulator's per-step navigation kernel
-(:mod:`perimctl.navigation.tracker`) calls it directly.
+kernel in :mod:`perimctl._kernels.control`: the public, broadcasting functions below
+validate their input and loop over it, and the simulator's per-step navigation kernel
+calls it directly.
 
 Conventions (all verified by derivation, see :mod:`perimctl.control.errata`):
 
@@ -34,13 +34,19 @@ Examples
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._jit import njit
+from .._kernels.control import (  # noqa: F401 - the scalar cores are re-exported for tracker
+    _error_core,
+    _errors_many,
+    _k2_core,
+    _k2_many,
+    _law_core,
+    _law_many,
+)
 from ..errors import InputError
 
 __all__ = [
@@ -52,65 +58,6 @@ __all__ = [
 ]
 
 _FORMS = ("corrected", "thesis")
-
-
-# ----------------------------------------------------------------- compiled scalar kernels
-
-
-@njit
-def _error_core(x, y, th, xd, yd, thd):  # pragma: no cover - compiled
-    """Eq. 3.10 for one robot: ``(e_x, e_y, e_theta)``, ``e_theta`` in ``(-pi, pi]``."""
-    dx, dy = xd - x, yd - y
-    c, s = math.cos(th), math.sin(th)
-    # pi - mod(pi - a, 2 pi), with numpy's floor-mod semantics (Python's % on floats)
-    eth = math.pi - (math.pi - (thd - th)) % (2.0 * math.pi)
-    return c * dx + s * dy, -s * dx + c * dy, eth
-
-
-@njit
-def _k2_core(vd, wd, wn, vd_min, wd_clip, corrected):  # pragma: no cover - compiled
-    """Eq. 3.22 (corrected or as printed) for one operating point: ``(k2, floored, clipped)``."""
-    speed = abs(vd)
-    floored = speed < vd_min
-    speed = max(speed, vd_min)
-    lim = wd_clip * wn
-    clipped = abs(wd) > lim
-    wd_eff = min(max(wd, -lim), lim)
-    numer = wn * wn - wd_eff * wd_eff
-    if corrected and vd < 0.0:
-        return numer / -speed, floored, clipped
-    return numer / speed, floored, clipped
-
-
-@njit
-def _law_core(ex, ey, eth, vd, wd, k1, k2, k3, nonlinear):  # pragma: no cover - compiled
-    """Eq. 3.13 with the feedback of Eq. 3.15 (linear or De Luca) for one robot: ``(v, w)``."""
-    ky = k2
-    if nonlinear and eth != 0.0:
-        ky = k2 * (math.sin(eth) / eth)
-    return vd * math.cos(eth) + k1 * ex, wd + ky * ey + k3 * eth
-
-
-@njit
-def _errors_many(p, r, out):  # pragma: no cover - compiled
-    for i in range(p.shape[0]):
-        out[i, 0], out[i, 1], out[i, 2] = _error_core(
-            p[i, 0], p[i, 1], p[i, 2], r[i, 0], r[i, 1], r[i, 2]
-        )
-
-
-@njit
-def _k2_many(vd, wd, wn, vd_min, wd_clip, corrected, k2, floored, clipped):  # pragma: no cover
-    for i in range(vd.size):
-        k2[i], floored[i], clipped[i] = _k2_core(vd[i], wd[i], wn, vd_min, wd_clip, corrected)
-
-
-@njit
-def _law_many(e, vd, wd, k1, k2, k3, nonlinear, v, w):  # pragma: no cover - compiled
-    for i in range(vd.size):
-        v[i], w[i] = _law_core(
-            e[i, 0], e[i, 1], e[i, 2], vd[i], wd[i], k1[i], k2[i], k3[i], nonlinear
-        )
 
 
 def _flat(*arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndarray]]:
