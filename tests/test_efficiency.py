@@ -89,7 +89,10 @@ def test_zero_robots_and_zero_perimeters_give_empty_matrices():
         (dict(v_max=1.0, allocated=[0, -1]), r"allocated: must be non-negative"),
         (dict(v_max=1.0, allocated=[0.5, 1]), r"allocated: must be whole numbers"),
         (dict(v_max=1.0, allocated=[0, 1, 2]), r"allocated: must have shape"),
-        (dict(v_max=1.0, team="crowd"), r"team: must be 'printed' or 'shared'"),
+        (
+            dict(v_max=1.0, team="crowd"),
+            r"team: must be 'multiply' or 'divide' \(thesis aliases 'printed', 'shared'\)",
+        ),
     ],
 )
 def test_bad_input_names_the_item(kwargs, match):
@@ -198,3 +201,47 @@ def test_tables_are_ignored_for_other_perimeter_types():
     pers = [C("a", (0, 0), 1.0), C("b", (4, 0), 2.0)]
     inp = pc.efficiency_inputs([[0.0, 3.0]], pers, tables=SplineTables())
     assert_allclose(inp.distances, [[2.0, np.hypot(4, 3) - 2.0]], rtol=1e-12)
+
+
+# -- the team option: new names and thesis aliases ---------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("value", "canonical"),
+    [("multiply", "multiply"), ("printed", "multiply"), ("divide", "divide"), ("shared", "divide")],
+)
+def test_canonical_team_maps_aliases_to_the_names_that_say_what_they_do(value, canonical):
+    assert pc.canonical_team(value) == canonical
+    assert pc.TEAM_ALIASES[value] == canonical
+
+
+@pytest.mark.parametrize("bad", ["Printed", "", None, 1, "crowd"])
+def test_canonical_team_rejects_anything_else_naming_the_field(bad):
+    with pytest.raises(pc.AllocationError, match=r"^swap_team: must be 'multiply' or 'divide'"):
+        pc.canonical_team(bad, field="swap_team")
+
+
+def test_team_aliases_are_read_only():
+    with pytest.raises(TypeError):
+        pc.TEAM_ALIASES["more"] = "multiply"  # type: ignore[index]
+
+
+@pytest.mark.parametrize(("alias", "name"), [("printed", "multiply"), ("shared", "divide")])
+@pytest.mark.parametrize("n", [0, 1, 3])
+def test_both_spellings_give_identical_efficiencies(alias, name, n):
+    L, d = np.array([10.0, 3.0]), np.array([[4.0, 0.5], [0.0, 2.0]])
+    a = pc.coverage_efficiency(L, d, [n, 2], v_max=0.7, team=alias)
+    b = pc.coverage_efficiency(L, d, [n, 2], v_max=0.7, team=name)
+    assert np.array_equal(a, b)
+    N = np.maximum([n, 2], 1)
+    base = 0.7 * L / (d + L)
+    assert_allclose(b, base * N if name == "multiply" else base / N, rtol=1e-14)
+
+
+def test_default_team_multiplies_by_n():
+    L, d = np.array([10.0]), np.array([[4.0]])
+    assert_allclose(
+        pc.coverage_efficiency(L, d, [3], v_max=1.0),
+        pc.coverage_efficiency(L, d, [3], v_max=1.0, team="multiply"),
+        rtol=0,
+    )

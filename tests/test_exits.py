@@ -535,6 +535,24 @@ def test_swap_ruled_out_cases(n_own, n_others, team, want):
     assert pc.swap_ruled_out(n_own, n_others, team=team) is want
 
 
+@pytest.mark.parametrize(("alias", "name"), [("shared", "divide"), ("printed", "multiply")])
+@pytest.mark.parametrize(("n_own", "n_other"), [(3, 1), (1, 3), (2, 2)])
+def test_swap_team_aliases_decide_identically(alias, name, n_own, n_other):
+    a = pc.swap_decision(4.0, 3 * np.pi, 0.3, n_own=n_own, n_other=n_other, v_max=0.5, team=alias)
+    b = pc.swap_decision(4.0, 3 * np.pi, 0.3, n_own=n_own, n_other=n_other, v_max=0.5, team=name)
+    assert a == b
+    assert pc.swap_ruled_out(n_own, [n_other], team=alias) is pc.swap_ruled_out(
+        n_own, [n_other], team=name
+    )
+    L, R = _pieces()
+    t = pc.exit_points([L, R])
+    v = pc.VisitedSamples.start("L", 24, index=23).advance(0)
+    counts = {"L": n_own, "R": n_other}
+    da = pc.decide_swap(v, L.samples[0], [L, R], t, counts, v_max=0.5, team=alias)
+    db = pc.decide_swap(v, L.samples[0], [L, R], t, counts, v_max=0.5, team=name)
+    assert da == db
+
+
 def test_swap_ruled_out_rejects_an_unknown_team():
     with pytest.raises(pc.AllocationError, match="team"):
         pc.swap_ruled_out(1, [0], team="bigger")

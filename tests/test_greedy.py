@@ -93,6 +93,24 @@ def test_phase_two_with_printed_n_snowballs_and_shared_spreads():
     assert_allclose(printed.utility[r], 3 * 20 / 22, rtol=1e-14)
 
 
+@pytest.mark.parametrize(("alias", "name"), [("printed", "multiply"), ("shared", "divide")])
+def test_team_aliases_allocate_identically_and_are_stored_canonically(alias, name):
+    allocate = pc.greedy_allocation
+    L = np.array([20.0, 10.0])
+    d = np.array([[0.0, 5.0], [5.0, 0.0], [2.0, 1.0], [2.0, 1.0], [2.0, 1.0]])
+    a = allocate(L, d, v_max=1.0, team=alias, count_self=True)
+    b = allocate(L, d, v_max=1.0, team=name, count_self=True)
+    assert a.assignment == b.assignment and a.slot == b.slot
+    assert np.array_equal(a.utility, b.utility)
+    assert a.team == b.team == name
+    assert allocate(L, d, v_max=1.0).team == "multiply"  # the default keeps its meaning
+
+
+def test_unknown_team_lists_the_names_and_the_aliases():
+    with pytest.raises(pc.AllocationError, match=r"team: must be 'multiply' or 'divide' \(thesis"):
+        pc.greedy_allocation([1.0], [[0.0]], v_max=1.0, team="crowd")
+
+
 # -- the thesis experiments on analytic circles ----------------------------------------------
 
 

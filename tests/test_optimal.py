@@ -125,3 +125,20 @@ def test_never_worse_than_greedy(prob, conv, method):
     assert o.objective >= g.objective - 1e-9 * max(1.0, abs(g.objective))
     assert o.uncovered == () or len(o.uncovered) == len(g.uncovered)
     assert (o.counts >= 1).all() or d.shape[0] < d.shape[1]
+
+
+@pytest.mark.parametrize(("alias", "name"), [("printed", "multiply"), ("shared", "divide")])
+def test_team_aliases_allocate_identically_and_are_stored_canonically(alias, name):
+    L = np.array([20.0, 10.0])
+    d = np.array([[0.0, 5.0], [5.0, 0.0], [2.0, 1.0], [2.0, 1.0], [2.0, 1.0]])
+    a = pc.optimal_allocation(L, d, v_max=1.0, team=alias, count_self=True)
+    b = pc.optimal_allocation(L, d, v_max=1.0, team=name, count_self=True)
+    assert a.assignment == b.assignment and a.slot == b.slot
+    assert np.array_equal(a.utility, b.utility)
+    assert a.team == b.team == name
+    assert pc.optimal_allocation(L, d, v_max=1.0).team == "multiply"
+
+
+def test_unknown_team_lists_the_names_and_the_aliases():
+    with pytest.raises(pc.AllocationError, match=r"team: must be 'multiply' or 'divide' \(thesis"):
+        pc.optimal_allocation([1.0], [[0.0]], v_max=1.0, team="crowd")

@@ -192,6 +192,9 @@ def test_real_merge_event_from_the_perimeter_set():
     # ... but the merged perimeter now beats C in black's visiting order (C, A, B -> A+B, C)
     assert shared.allocation.visiting_order[3] == ("A+B", "C")
     assert shared.outcome_of("black") is ORDER
+    divide = pc.reallocate(prev, robots, pers, events, v_max=0.5, team="divide")
+    assert divide.allocation.assignment == shared.allocation.assignment
+    assert divide.outcomes == shared.outcomes and divide.allocation.team == "divide"
     # exit points must be recomputed after the merge
     with pytest.raises(pc.AllocationError, match=r"perimeter 'A': is gone; recompute"):
         table.coordinates(pers)

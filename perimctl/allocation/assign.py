@@ -26,7 +26,7 @@ def allocate_robots(
     strategy: Strategy = "greedy",
     method: Method = "rank",
     length: Literal["polyline", "spline"] = "polyline",
-    team: Team = "printed",
+    team: Team = "multiply",
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
 ) -> Allocation:

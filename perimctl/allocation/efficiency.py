@@ -17,10 +17,18 @@ here, which is exact (``L / (0 + L) == 1.0``) when the robot is on the curve:
     C_e = N \\, v_{max} \\, \\frac{L}{d + L}.
 
 So :math:`C_e` grows linearly with :math:`N`: a perimeter that already has robots
-attracts more (erratum ``ALC-3.7-N``). The ``team="shared"`` variant uses
-:math:`E_{ct} = N (t_t + ct)`, i.e. the per-robot share
-:math:`C_e = v_{max} L / (N (d + L))`, which falls with :math:`N`; it is what the
-perimeter swap needs to reproduce Experiment 3 (see :mod:`perimctl.allocation.exits`).
+attracts more (erratum ``ALC-3.7-N``). The option ``team`` says what the team size does:
+
+``team="multiply"`` (thesis alias ``"printed"``)
+    :math:`C_e` multiplied by :math:`N`, Eq. 3.7 as printed.
+``team="divide"`` (thesis alias ``"shared"``)
+    :math:`C_e` divided by :math:`N`: the robots share the work,
+    :math:`E_{ct} = N (t_t + ct)` and :math:`C_e = v_{max} L / (N (d + L))`, which falls
+    with :math:`N`; it is what the perimeter swap needs to reproduce Experiment 3 (see
+    :mod:`perimctl.allocation.swap`).
+
+Both spellings are accepted everywhere; :func:`canonical_team` maps them to the first
+(:data:`TEAM_ALIASES`), and results (e.g. :attr:`perimctl.Allocation.team`) carry it.
 
 The core works on arrays (lengths ``(P,)``, distances ``(R, P)``) so it can be
 tested with hand-computed numbers; :func:`efficiency_inputs` builds those arrays
@@ -29,8 +37,9 @@ from robot positions and perimeter objects (:class:`PerimeterLike`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -39,15 +48,30 @@ from numpy.typing import ArrayLike, NDArray
 from perimctl.errors import InputError
 
 __all__ = [
+    "TEAM_ALIASES",
     "AllocationError",
     "EfficiencyInputs",
     "PerimeterLike",
+    "canonical_team",
     "coverage_efficiency",
     "efficiency_inputs",
     "team_size",
 ]
 
-Team = Literal["printed", "shared"]
+CanonicalTeam = Literal["multiply", "divide"]
+"""What the team size :math:`N` does to :math:`C_e` (Eq. 3.7): multiply or divide it."""
+Team = Literal["multiply", "divide", "printed", "shared"]
+"""A :data:`CanonicalTeam` or its thesis alias (``"printed"``, ``"shared"``)."""
+
+TEAM_ALIASES: Mapping[str, CanonicalTeam] = MappingProxyType(
+    {"multiply": "multiply", "divide": "divide", "printed": "multiply", "shared": "divide"}
+)
+"""Every accepted spelling of the ``team`` option -> its canonical name (read-only).
+
+``"multiply"`` (alias ``"printed"``: Eq. 3.7 as printed) multiplies :math:`C_e` by the
+team size :math:`N`; ``"divide"`` (alias ``"shared"``: the robots share the work) divides
+it by :math:`N`.
+"""
 
 
 class AllocationError(InputError):
@@ -128,18 +152,61 @@ def _check_distances(distances: ArrayLike, n_perimeters: int) -> NDArray[np.floa
     return d
 
 
+def canonical_team(value: object, *, field: str = "team") -> CanonicalTeam:
+    """The canonical name of a ``team`` option value (Eq. 3.7): ``"multiply"`` or ``"divide"``.
+
+    The one place that reads the option: ``"multiply"`` and its thesis alias
+    ``"printed"`` multiply :math:`C_e` by the team size :math:`N` (Eq. 3.7 as printed);
+    ``"divide"`` and its alias ``"shared"`` divide it by :math:`N` (the robots share the
+    work). See :data:`TEAM_ALIASES`.
+
+    Parameters
+    ----------
+    value : str
+        One of the keys of :data:`TEAM_ALIASES`.
+    field : str, optional
+        Name of the option in the error message (e.g. ``"swap_team"``).
+
+    Returns
+    -------
+    str
+        ``"multiply"`` or ``"divide"``.
+
+    Raises
+    ------
+    AllocationError
+        Any other value.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.canonical_team("printed"), pc.canonical_team("divide")
+    ('multiply', 'divide')
+    >>> pc.canonical_team("crowd")
+    Traceback (most recent call last):
+    ...
+    perimctl.allocation.efficiency.AllocationError: team: must be 'multiply' or 'divide' \
+(thesis aliases 'printed', 'shared'), got 'crowd'
+    """
+    try:
+        return TEAM_ALIASES[value]  # type: ignore[index]
+    except (KeyError, TypeError):
+        raise AllocationError(
+            field,
+            f"must be 'multiply' or 'divide' (thesis aliases 'printed', 'shared'), got {value!r}",
+        ) from None
+
+
 def _team_factor(allocated: ArrayLike, team: Team, count_self: bool) -> NDArray[np.float64]:
-    """The team factor of Eq. 3.7: ``N`` (``"printed"``) or ``1 / N`` (``"shared"``).
+    """The team factor of Eq. 3.7: ``N`` (``"multiply"``) or ``1 / N`` (``"divide"``).
 
     ``N`` is :func:`team_size` of ``allocated``. The one place that maps a team size to
     its share of :math:`C_e` (the efficiency, both allocations and the swap rule use it).
     """
     n = team_size(allocated, count_self=count_self).astype(float)
-    if team == "printed":
+    if canonical_team(team) == "multiply":
         return n
-    if team == "shared":
-        return 1.0 / n
-    raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    return 1.0 / n
 
 
 def team_size(allocated: ArrayLike, *, count_self: bool = False) -> NDArray[np.int64]:
@@ -181,7 +248,7 @@ def coverage_efficiency(
     *,
     v_max: ArrayLike,
     count_self: bool = False,
-    team: Team = "printed",
+    team: Team = "multiply",
 ) -> NDArray[np.float64]:
     """Coverage efficiency matrix of every robot for every perimeter (Eq. 3.3-3.7, Alg. 4).
 
@@ -198,14 +265,16 @@ def coverage_efficiency(
         Maximum speed of each robot, finite and positive.
     count_self : bool, optional
         How :math:`N` is counted, see :func:`team_size`.
-    team : {"printed", "shared"}, optional
-        ``"printed"``: :math:`E_{ct} = (t_t + ct) / N` (Eq. 3.7), :math:`C_e \\propto N`.
-        ``"shared"``: :math:`E_{ct} = N (t_t + ct)`, :math:`C_e \\propto 1/N`.
+    team : {"multiply", "divide"}, optional
+        What the team size does to :math:`C_e` (thesis aliases ``"printed"``,
+        ``"shared"``, see :func:`canonical_team`). ``"multiply"`` (default):
+        :math:`E_{ct} = (t_t + ct) / N` (Eq. 3.7 as printed), :math:`C_e \\propto N`.
+        ``"divide"``: :math:`E_{ct} = N (t_t + ct)`, :math:`C_e \\propto 1/N`.
 
     Returns
     -------
     ndarray, shape (R, P)
-        :math:`C_e = N v_{max} L / (d + L)` (printed) in length per time.
+        :math:`C_e = N v_{max} L / (d + L)` (``"multiply"``) in length per time.
 
     Raises
     ------

@@ -39,9 +39,10 @@ ERRATA: tuple[Erratum, ...] = (
         where="Eq. 3.7, Eq. 3.3",
         printed="E_ct = (t_t + ct) / N, so C_e = L / E_ct = N v_max L / (d + L)",
         correct="As printed C_e grows linearly with N: a perimeter that already has robots "
-        "attracts more. Kept as the default of the allocation (team='printed'), which "
-        "reproduces Experiments 5-7; the per-robot share E_ct = N (t_t + ct) "
-        "(team='shared', C_e ~ 1/N) is the default of the exit-point swap, because only a "
+        "attracts more. Kept as the default of the allocation (team='multiply', thesis "
+        "alias 'printed'), which reproduces Experiments 5-7; the per-robot share "
+        "E_ct = N (t_t + ct) (team='divide', alias 'shared', C_e ~ 1/N) is the default of "
+        "the exit-point swap, because only a "
         "C_e that falls with N reproduces Experiment 3.",
         evidence="Experiments 5-7 have one extra robot, so either form gives 'the largest "
         "perimeter gets the extra robot' (test_greedy::test_experiment_5_6_...). With more "

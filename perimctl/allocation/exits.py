@@ -23,9 +23,10 @@ other side (:math:`t_t` = distance to the paired exit point / :math:`v_{max}`,
 higher. With :math:`t_t = 0` the own value is :math:`f(N) v_{max}` whatever the
 unvisited length (erratum ``ALC-3.27-MOOT``), so the decision is decided by the team
 sizes and by :math:`L_o / (d + L_o)`. Only the per-robot share
-(``team="shared"``, default here) reproduces Experiment 3, robots ending two per
-piece; the printed Eq. 3.7 (:math:`C_e \\propto N`) makes every robot join the
-crowded piece (erratum ``ALC-3.7-N``).
+(``team="divide"``, thesis alias ``"shared"``, default here) reproduces Experiment 3,
+robots ending two per piece; the printed Eq. 3.7 (``team="multiply"``, alias
+``"printed"``, :math:`C_e \\propto N`) makes every robot join the crowded piece
+(erratum ``ALC-3.7-N``).
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from scipy.spatial import cKDTree
 
 from .._jit import njit
 from .efficiency import (
+    TEAM_ALIASES,
     AllocationError,
     PerimeterLike,
     Team,
@@ -839,7 +841,7 @@ def swap_decision(
     n_own: int,
     n_other: int,
     v_max: float,
-    team: Team = "shared",
+    team: Team = "divide",
     own_perimeter: str = "own",
     other_perimeter: str = "other",
     entry_index: int = -1,
@@ -861,9 +863,10 @@ def swap_decision(
     n_other : int
         Robots on the other perimeter (>= 0).
     v_max : float
-    team : {"shared", "printed"}, optional
-        ``"shared"`` (default): :math:`C_e \\propto 1/N`, reproduces Experiment 3.
-        ``"printed"``: Eq. 3.7 as printed, :math:`C_e \\propto N`.
+    team : {"divide", "multiply"}, optional
+        ``"divide"`` (default; thesis alias ``"shared"``): :math:`C_e` divided by
+        :math:`N`, reproduces Experiment 3. ``"multiply"`` (alias ``"printed"``): Eq. 3.7
+        as printed, :math:`C_e \\propto N`. See :func:`perimctl.canonical_team`.
 
     Returns
     -------
@@ -909,7 +912,7 @@ def swap_decision(
     )
 
 
-def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "shared") -> bool:
+def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "divide") -> bool:
     r"""Whether no swap can happen at an exit point, from the team sizes alone (Sec. 3.3.5).
 
     With :math:`C_e = f(N)\, v_{max}\, L / (d + L)` (Eq. 3.3-3.7), the own perimeter
@@ -917,7 +920,7 @@ def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "shared"
     :math:`f(n_{other} + 1) v_{max}`, since :math:`L / (d + L) \le 1`. :func:`swap_decision`
     swaps only for a strictly higher value, so when :math:`f(n_{other} + 1) \le f(n_{own})`
     for every candidate no swap is possible, whatever the lengths and distances:
-    ``"shared"`` (:math:`f = 1/N`): every :math:`n_{other} + 1 \ge n_{own}`; ``"printed"``
+    ``"divide"`` (:math:`f = 1/N`): every :math:`n_{other} + 1 \ge n_{own}`; ``"multiply"``
     (:math:`f = N`): every :math:`n_{other} + 1 \le n_{own}`. A necessary condition only:
     ``False`` means "decide with :func:`decide_swap`". The simulator uses it to skip the
     decision of a robot that cannot leave (e.g. the only robot on its perimeter).
@@ -928,8 +931,8 @@ def swap_ruled_out(n_own: int, n_others: Sequence[int], *, team: Team = "shared"
         Robots on the own perimeter, this one included.
     n_others : sequence of int
         Robots on each candidate perimeter at this exit point.
-    team : {"shared", "printed"}
-        As in :func:`swap_decision`.
+    team : {"divide", "multiply"}
+        As in :func:`swap_decision` (thesis aliases ``"shared"``, ``"printed"``).
 
     Examples
     --------
@@ -951,7 +954,7 @@ def decide_swap(
     counts: Mapping[str, int],
     *,
     v_max: float,
-    team: Team = "shared",
+    team: Team = "divide",
     rule: Literal["arc", "printed"] = "arc",
     cache: AllocationCache | None = None,
     unvisited: bool = True,
@@ -1136,7 +1139,7 @@ def _candidates_to_score(
     """
     m = len(perimeters)
     everything = list(range(m))
-    if m <= 1 or team not in ("printed", "shared"):
+    if m <= 1 or team not in TEAM_ALIASES:
         return everything
     if isinstance(v_max, (int, float, np.floating, np.integer)) and not isinstance(v_max, bool):
         v = float(v_max)
@@ -1165,7 +1168,8 @@ def _candidates_to_score(
                     u = e["bound"] = _polyline_bound(p) * (1.0 + 1e-9)
             U.append(u)
     # small lists (tens of candidates): plain float arithmetic beats numpy's call overhead
-    fac = [(n + 1.0) if team == "printed" else 1.0 / (n + 1.0) for n in n_other]
+    multiply = TEAM_ALIASES[team] == "multiply"
+    fac = [(n + 1.0) if multiply else 1.0 / (n + 1.0) for n in n_other]
     d = dist.tolist()
     ub = [
         f * v * (u / (di + u)) if math.isfinite(u) else math.inf

@@ -37,6 +37,7 @@ from .efficiency import (
     _check_lengths,
     _check_v_max,
     _team_factor,
+    canonical_team,
     coverage_efficiency,
 )
 
@@ -71,9 +72,10 @@ class Allocation:
         one count as tied, so the order does not depend on rounding).
     strategy : str
         ``"greedy-rank"``, ``"greedy-list"`` or ``"optimal"``.
-    team : str
+    team : {"multiply", "divide"}
     count_self : bool
-        The :math:`N` convention used (see :func:`perimctl.coverage_efficiency`).
+        The :math:`N` convention used (see :func:`perimctl.coverage_efficiency`);
+        ``team`` is the canonical name (:func:`perimctl.canonical_team`).
     entry_points : ndarray, shape (R, P, 2), optional
         Entry point (closest curve point) of each perimeter for each robot, when the
         allocation was made from positions (:func:`perimctl.allocate_robots`).
@@ -96,7 +98,7 @@ class Allocation:
     uncovered: tuple[str, ...]
     visiting_order: tuple[tuple[str, ...], ...]
     strategy: str
-    team: str = "printed"
+    team: str = "multiply"
     count_self: bool = False
     entry_points: NDArray[np.float64] | None = None
 
@@ -255,7 +257,7 @@ def greedy_allocation(
     robot_ids: Sequence[str] | None = None,
     perimeter_ids: Sequence[str] | None = None,
     method: Method = "rank",
-    team: Team = "printed",
+    team: Team = "multiply",
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
     tie_rtol: float = 1e-12,
@@ -309,8 +311,7 @@ def greedy_allocation(
     pids = _ids(perimeter_ids, P, "P", "perimeter_ids")
     if method not in ("rank", "list"):
         raise AllocationError("method", f"must be 'rank' or 'list', got {method!r}")
-    if team not in ("printed", "shared"):
-        raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    team = canonical_team(team)
     if not (np.isfinite(tie_rtol) and 0 <= tie_rtol < 1):
         raise AllocationError("tie_rtol", f"must be in [0, 1), got {tie_rtol!r}")
     cur = _current_index(current, R, pids)

@@ -8,11 +8,11 @@ rule: with :math:`R \\ge P` every perimeter gets a robot, with :math:`R < P` the
 robots go to :math:`R` distinct perimeters. Solved with
 :func:`scipy.optimize.linear_sum_assignment` over robots x perimeter slots:
 
-* when the team factor does not grow with :math:`k` (``team="shared"``) one
+* when the team factor does not grow with :math:`k` (``team="divide"``) one
   assignment over all slots is exact (slot 0 columns get a bonus that forces
   every perimeter first; lower slots are worth at least as much, so the optimum
   fills them contiguously);
-* when it grows (``team="printed"``, :math:`C_e \\propto N`) an unconstrained
+* when it grows (``team="multiply"``, :math:`C_e \\propto N`) an unconstrained
   assignment would skip slots, so every split of the extra robots over the
   perimeters is solved exactly and the best kept (:math:`\\binom{R-1}{P-1}`
   assignments, capped by ``max_team_vectors``).
@@ -35,6 +35,7 @@ from .efficiency import (
     _check_lengths,
     _check_v_max,
     _team_factor,
+    canonical_team,
     coverage_efficiency,
 )
 from .greedy import Allocation, _ids, _make_allocation
@@ -60,7 +61,7 @@ def optimal_allocation(
     v_max: ArrayLike,
     robot_ids: Sequence[str] | None = None,
     perimeter_ids: Sequence[str] | None = None,
-    team: Team = "printed",
+    team: Team = "multiply",
     count_self: bool = False,
     max_team_vectors: int = 100_000,
 ) -> Allocation:
@@ -80,7 +81,7 @@ def optimal_allocation(
         :math:`N` convention, see :func:`perimctl.coverage_efficiency`.
     max_team_vectors : int, optional
         Limit on the number of team-size splits enumerated when the team factor
-        grows with :math:`N` (``team="printed"``).
+        grows with :math:`N` (``team="multiply"``).
 
     Returns
     -------
@@ -110,8 +111,7 @@ def optimal_allocation(
     v = _check_v_max(v_max, R)
     rids = _ids(robot_ids, R, "R", "robot_ids")
     pids = _ids(perimeter_ids, P, "P", "perimeter_ids")
-    if team not in ("printed", "shared"):
-        raise AllocationError("team", f"must be 'printed' or 'shared', got {team!r}")
+    team = canonical_team(team)
     ce1 = coverage_efficiency(L, d, v_max=v)
     base = v[:, None] * (L[None, :] / (d + L[None, :]))
 
@@ -137,7 +137,7 @@ def optimal_allocation(
                     raise AllocationError(
                         "max_team_vectors",
                         f"{R} robots over {P} perimeters need {n_vec} team-size splits "
-                        f"(> {max_team_vectors}); raise it or use team='shared'",
+                        f"(> {max_team_vectors}); raise it or use team='divide'",
                     )
                 best = -np.inf
                 for extra in _compositions(R - P, P):
