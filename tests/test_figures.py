@@ -180,7 +180,7 @@ def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
     assert summary["scenario"] == "exp5_static_top" and summary["duration"] == pytest.approx(4.0)
     assert (tmp_path / "REPORT.md").read_text().startswith("# Reproduction of thesis Chapter 4")
     assert "total time" in capsys.readouterr().out
-    assert not list(tmp_path.rglob("*.tmp"))  # atomic writes leave no temp files
+    assert not list(tmp_path.rglob(".*"))  # atomic writes leave no (hidden) temp files
 
 
 def test_driver_rejects_an_unknown_experiment(tmp_path, capsys):

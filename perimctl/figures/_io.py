@@ -1,4 +1,7 @@
-"""Atomic file output for the figures and the report (temp file, then ``os.replace``)."""
+"""File output of the figures and the report, atomic through :mod:`perimctl._io`.
+
+Each helper creates the parent directory first (the output tree is built on the fly).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +11,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..sim.result import atomic_write_bytes
+from .._io import atomic_write_bytes, atomic_write_text
 
 __all__ = ["save_figure", "write_json", "write_text"]
 
@@ -17,8 +20,7 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     """Write UTF-8 text atomically (creating the parent directory); returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(path, text.encode("utf-8"))
-    return path
+    return atomic_write_text(path, text)
 
 
 def write_json(path: str | os.PathLike, data: Any) -> Path:
@@ -38,5 +40,4 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 110) -> Path:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
-    return path
+    return atomic_write_bytes(path, buf.getvalue())

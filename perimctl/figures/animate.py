@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+
+from .._io import atomic_path
 
 __all__ = ["animate_result", "save_animation"]
 
@@ -104,17 +105,10 @@ def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     a = animate_result(res, frame_dt=frame_dt)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".gif")
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the GIF normal permissions
     try:
         anim = FuncAnimation(a.figure, a.draw, frames=a.frames, blit=False)
-        anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:  # the temporary name keeps ".gif" for Pillow
+            anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)
     finally:
         plt.close(a.figure)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path

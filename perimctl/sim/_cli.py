@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
 from typing import TextIO
+
+from .._io import atomic_path, atomic_write_text
 
 __all__: list[str] = []
 
@@ -48,12 +49,6 @@ class _ProgressBar:
         self.stream.flush()
 
 
-def _write_text_atomic(path: Path, text: str) -> None:
-    from .result import atomic_write_bytes
-
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -77,16 +72,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     ax = result.plot()
     fig = ax.figure
-    tmp = out / f".trajectory.{os.getpid()}.png"
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.replace(tmp, out / "trajectory.png")
+        with atomic_path(out / "trajectory.png") as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
     summary = result.summary()
-    _write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     print(
         f"{scenario.name}: {summary['duration']:g} s simulated in {summary['wall_time_s']:.2f} s "
         f"({len(summary['events'])} events) -> {out}"

@@ -22,7 +22,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,13 +29,14 @@ from typing import Any
 
 import numpy as np
 
+from .._io import atomic_write_bytes
+
 __all__ = [
     "CONVERGENCE_RADIUS",
     "EventRecord",
     "PerimeterSnapshot",
     "SimulationResult",
     "SwapRecord",
-    "atomic_write_bytes",
 ]
 
 #: Position error (m) below which a tracking robot counts as converged (issue 5 summary).
@@ -143,21 +143,6 @@ class PerimeterSnapshot:
             c = np.asarray(self.calculated[pid])
             closed = np.vstack([c, c[:1]])
             ax.plot(closed[:, 0], closed[:, 1], label=label if j == 0 else None, **style)
-
-
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temp file in the same dir, then replace)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; make the result like a normal file
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _ro(a: np.ndarray) -> np.ndarray:

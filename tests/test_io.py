@@ -1,0 +1,134 @@
+"""Atomic file output (perimctl._io)."""
+
+from __future__ import annotations
+
+import os
+import stat
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from perimctl._io import atomic_path, atomic_write_bytes, atomic_write_text
+
+
+class _WriterFailed(RuntimeError):
+    pass
+
+
+def _names(d):
+    return sorted(p.name for p in d.iterdir())
+
+
+@pytest.mark.parametrize("existing", [None, b"old content"])
+def test_write_bytes_creates_or_replaces(tmp_path, existing):
+    target = tmp_path / "f.bin"
+    if existing is not None:
+        target.write_bytes(existing)
+    assert atomic_write_bytes(target, b"\x00new\xff") == target
+    assert target.read_bytes() == b"\x00new\xff"
+    assert _names(tmp_path) == ["f.bin"]
+
+
+@pytest.mark.parametrize("text", ["plain\n", "accents: é ü ∑\r\n", ""])
+def test_write_text_round_trips_utf8_and_newlines(tmp_path, text):
+    target = atomic_write_text(tmp_path / "t.md", text)
+    assert target.read_bytes() == text.encode("utf-8")
+
+
+def test_failed_write_leaves_the_target_and_no_temp_file(tmp_path, monkeypatch):
+    target = tmp_path / "f.txt"
+    target.write_text("old")
+
+    def failing_replace(src, dst):
+        raise _WriterFailed("disk full")
+
+    monkeypatch.setattr(os, "replace", failing_replace)
+    with pytest.raises(_WriterFailed, match="disk full"):
+        atomic_write_text(target, "new")
+    assert target.read_text() == "old"
+    assert _names(tmp_path) == ["f.txt"]
+
+
+def test_failed_encoding_leaves_no_file(tmp_path):
+    with pytest.raises(UnicodeEncodeError):
+        atomic_write_text(tmp_path / "a.txt", "∑", encoding="ascii")
+    assert _names(tmp_path) == []
+
+
+def test_missing_parent_directory_raises(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        atomic_write_bytes(tmp_path / "no" / "f.bin", b"x")
+
+
+@pytest.mark.parametrize("existing", [None, "old"])
+def test_path_writer_that_raises_leaves_the_target_untouched(tmp_path, existing):
+    target = tmp_path / "fig.png"
+    if existing is not None:
+        target.write_text(existing)
+    with pytest.raises(_WriterFailed, match="half way"):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half")
+            raise _WriterFailed("half way")
+    assert _names(tmp_path) == ([] if existing is None else ["fig.png"])
+    if existing is not None:
+        assert target.read_text() == existing
+
+
+def test_path_writer_that_deletes_its_file_still_cleans_up(tmp_path):
+    with pytest.raises(_WriterFailed):
+        with atomic_path(tmp_path / "x.gif") as tmp:
+            tmp.unlink()
+            raise _WriterFailed("gone")
+    assert _names(tmp_path) == []
+
+
+def test_path_keeps_the_suffix_in_the_same_directory(tmp_path):
+    with atomic_path(tmp_path / "log.npz") as tmp:
+        assert tmp.parent == tmp_path and tmp.suffix == ".npz" and tmp.name.startswith(".")
+        assert tmp.exists()
+        np.savez(tmp, a=np.arange(4.0))
+        assert _names(tmp_path) == [tmp.name]  # numpy did not append another ".npz"
+    with np.load(tmp_path / "log.npz") as z:
+        assert_array_equal(z["a"], np.arange(4.0))
+    assert _names(tmp_path) == ["log.npz"]
+
+
+def test_savefig_through_a_path_gives_the_bytes_of_a_direct_savefig(tmp_path):
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([0, 1], [1, 0])
+    meta = {"Software": None}
+    fig.savefig(tmp_path / "direct.png", dpi=50, metadata=meta)
+    with atomic_path(tmp_path / "atomic.png") as tmp:
+        fig.savefig(tmp, dpi=50, metadata=meta)  # format chosen from the kept .png suffix
+    plt.close(fig)
+    assert (tmp_path / "atomic.png").read_bytes() == (tmp_path / "direct.png").read_bytes()
+
+
+def test_permissions_are_those_of_a_plain_open(tmp_path):
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    want = stat.S_IMODE(plain.stat().st_mode)
+    a = atomic_write_text(tmp_path / "a.txt", "x")
+    with atomic_path(tmp_path / "b.txt") as tmp:
+        tmp.write_text("x")
+    assert stat.S_IMODE(a.stat().st_mode) == want
+    assert stat.S_IMODE((tmp_path / "b.txt").stat().st_mode) == want
+
+
+def test_data_is_fsynced_before_the_rename(tmp_path, monkeypatch):
+    calls = []
+    real_fsync, real_replace = os.fsync, os.replace
+    monkeypatch.setattr(os, "fsync", lambda fd: (calls.append("fsync"), real_fsync(fd))[1])
+    monkeypatch.setattr(
+        os, "replace", lambda s, d: (calls.append("replace"), real_replace(s, d))[1]
+    )
+    atomic_write_bytes(tmp_path / "a", b"1")
+    with atomic_path(tmp_path / "b") as tmp:
+        tmp.write_bytes(b"2")
+    assert calls == ["fsync", "replace", "fsync", "replace"]
