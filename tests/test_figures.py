@@ -10,6 +10,7 @@ import pytest
 import perimctl as pc
 import perimctl.figures as pf
 from perimctl.figures._cli import main
+from perimctl.sim.result import _example_result
 
 EXPECTED = (
     "fig1-03b-degrees.png",
@@ -87,7 +88,7 @@ def test_thesis_table_values():
 def _synthetic(commands_scale: float = 1.0):
     """Two robots, 5 rows, two perimeters; robot 0 tracks P0 from row 1, robot 1 P1 from row 3."""
     T, R = 5, 2
-    ex = pc.SimulationResult.empty_example()
+    ex = _example_result()
     theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
     ring = np.c_[np.cos(theta), np.sin(theta)]
     phase = np.array([[0, 0], [1, 0], [1, 0], [1, 1], [1, 1]], dtype=np.int8)
@@ -135,7 +136,7 @@ def test_limit_claim_can_fail(scale, verdict):
 
 
 def test_panel_times_start_with_an_early_panel_then_the_events():
-    res = pc.SimulationResult.empty_example()
+    res = _example_result()
     ev = (pc.EventRecord(0.8, "split", ("P0",), ("P0.1", "P0.2")),)
     import dataclasses
 
@@ -147,7 +148,7 @@ def test_panel_times_start_with_an_early_panel_then_the_events():
 def test_report_lists_claims_and_verdicts(tmp_path):
     run = tmp_path / "runs" / "exp1"
     run.mkdir(parents=True)
-    summary = pc.SimulationResult.empty_example().summary()
+    summary = _example_result().summary()
     summary["scenario"] = "exp1_expanding"
     (run / "summary.json").write_text(json.dumps(summary))
     claim = pf.Claim("limits hold", "within", "max 0.5", "differs", "because")

@@ -11,7 +11,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 import perimctl as pc
-from perimctl.sim.result import _ARRAYS
+from perimctl.sim.result import _ARRAYS, _example_result
 
 matplotlib.use("Agg")
 
@@ -233,7 +233,7 @@ def test_mark_swaps_draws_one_diamond_per_swap_up_to_until(until, expected):
 
     import matplotlib.pyplot as plt
 
-    base = pc.SimulationResult.empty_example()
+    base = _example_result()
     swaps = (pc.SwapRecord(0.5, "r", "A", "B"), pc.SwapRecord(1.0, "r", "B", "A"))
     res = dataclasses.replace(base, swaps=swaps)
     fig, ax = plt.subplots()

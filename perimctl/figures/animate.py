@@ -2,9 +2,9 @@
 
 Examples
 --------
->>> import perimctl as pc
 >>> import perimctl.figures as pf
->>> anim = pf.animate_result(pc.SimulationResult.empty_example(), frame_dt=0.5)
+>>> from perimctl.sim.result import _example_result
+>>> anim = pf.animate_result(_example_result(), frame_dt=0.5)
 >>> anim.frames, len(anim.draw(2)) > 0
 (3, True)
 >>> import matplotlib.pyplot as plt; plt.close(anim.figure)
@@ -92,10 +92,10 @@ def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: 
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
+    >>> from perimctl.sim.result import _example_result
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = pf.save_animation(pc.SimulationResult.empty_example(), pathlib.Path(d) / "a.gif")
+    ...     p = pf.save_animation(_example_result(), pathlib.Path(d) / "a.gif")
     ...     p.stat().st_size > 0
     True
     """

@@ -9,9 +9,9 @@ where).
 
 Examples
 --------
->>> import perimctl as pc
 >>> import perimctl.figures as pf
->>> claims = pf.assess_experiment("exp1", pc.SimulationResult.empty_example())
+>>> from perimctl.sim.result import _example_result
+>>> claims = pf.assess_experiment("exp1", _example_result())
 >>> claims[0].claim, claims[0].verdict
 ('actuator limits hold (|v| <= 0.5 m/s, |w| <= pi/8 rad/s)', 'reproduced')
 """

@@ -15,9 +15,9 @@ Event times (merge, split) are dotted vertical lines in the time plots.
 
 Examples
 --------
->>> import perimctl as pc
 >>> import perimctl.figures as pf
->>> res = pc.SimulationResult.empty_example()
+>>> from perimctl.sim.result import _example_result
+>>> res = _example_result()
 >>> len(pf.plot_actuators(res).axes), len(pf.plot_tracking_errors(res).axes)
 (2, 2)
 """
@@ -105,9 +105,9 @@ def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
 
     Examples
     --------
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
-    >>> pf.panel_times(pc.SimulationResult.empty_example())
+    >>> from perimctl.sim.result import _example_result
+    >>> pf.panel_times(_example_result())
     (0.3333333333333333, 0.6666666666666666, 1.0)
     """
     T = float(res.time[-1])
@@ -154,9 +154,9 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
 
     Examples
     --------
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
-    >>> fig = pf.plot_trajectories(pc.SimulationResult.empty_example(), n_panels=2)
+    >>> from perimctl.sim.result import _example_result
+    >>> fig = pf.plot_trajectories(_example_result(), n_panels=2)
     >>> [ax.get_title() for ax in fig.axes]
     ['(a) t = 0.5 s', '(b) t = 1.0 s']
     """
@@ -247,9 +247,9 @@ def plot_actuators(res):
 
     Examples
     --------
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
-    >>> fig = pf.plot_actuators(pc.SimulationResult.empty_example())
+    >>> from perimctl.sim.result import _example_result
+    >>> fig = pf.plot_actuators(_example_result())
     >>> [ax.get_title() for ax in fig.axes]
     ['(a) angular velocity, r', '(b) linear velocity, r']
     """
@@ -308,9 +308,9 @@ def plot_tracking_errors(res, *, clip: float = 2.0):
 
     Examples
     --------
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
-    >>> fig = pf.plot_tracking_errors(pc.SimulationResult.empty_example())
+    >>> from perimctl.sim.result import _example_result
+    >>> fig = pf.plot_tracking_errors(_example_result())
     >>> fig.axes[1].get_title()
     '(b) tracking error in y, r'
     """

@@ -8,9 +8,9 @@ and splits marked.
 
 Examples
 --------
->>> import perimctl as pc
 >>> import perimctl.figures as pf
->>> cs = pf.coverage_series(pc.SimulationResult.empty_example())
+>>> from perimctl.sim.result import _example_result
+>>> cs = pf.coverage_series(_example_result())
 >>> cs.n_perimeters.tolist(), cs.n_covered.tolist(), cs.n_tracking.tolist()
 ([1, 1, 1], [0, 0, 0], [0, 0, 0])
 """
@@ -84,9 +84,9 @@ def plot_coverage(series: Mapping[str, CoverageSeries]):
 
     Examples
     --------
-    >>> import perimctl as pc
     >>> import perimctl.figures as pf
-    >>> cs = pf.coverage_series(pc.SimulationResult.empty_example())
+    >>> from perimctl.sim.result import _example_result
+    >>> cs = pf.coverage_series(_example_result())
     >>> len(pf.plot_coverage({"exp3": cs, "exp5": cs}).axes)
     2
     """

@@ -9,8 +9,8 @@ rows: the initial instant and the state after every step.
 Examples
 --------
 >>> import numpy as np
->>> import perimctl as pc
->>> res = pc.SimulationResult.empty_example()
+>>> from perimctl.sim.result import _example_result
+>>> res = _example_result()
 >>> res.poses.shape, res.perimeter_ids
 ((3, 1, 3), ('P0',))
 >>> sorted(res.summary())[:4]
@@ -131,8 +131,8 @@ class PerimeterSnapshot:
         Examples
         --------
         >>> import matplotlib.pyplot as plt
-        >>> import perimctl as pc
-        >>> snap = pc.SimulationResult.empty_example().snapshots[0]
+        >>> from perimctl.sim.result import _example_result
+        >>> snap = _example_result().snapshots[0]
         >>> fig, ax = plt.subplots()
         >>> snap.plot(ax, color="0.3", label="t = 0")
         >>> len(ax.lines), ax.lines[0].get_label()
@@ -468,9 +468,9 @@ class SimulationResult:
         Examples
         --------
         >>> import matplotlib.pyplot as plt
-        >>> import perimctl as pc
+        >>> from perimctl.sim.result import _example_result
         >>> fig, ax = plt.subplots()
-        >>> pc.SimulationResult.empty_example().mark_swaps(ax)
+        >>> _example_result().mark_swaps(ax)
         >>> plt.close(fig)
         """
         for sw in self.swaps:
@@ -549,32 +549,41 @@ class SimulationResult:
         ax.legend(loc="best", fontsize=8)
         return ax
 
-    # ------------------------------------------------------------------ example
 
-    @classmethod
-    def empty_example(cls) -> SimulationResult:
-        """A tiny hand-made result (one robot, three rows) for examples and tests."""
-        T, R = 3, 1
-        theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
-        circle = np.c_[np.cos(theta), np.sin(theta)]
-        return cls(
-            scenario="example",
-            seed=0,
-            dt=0.5,
-            robot_names=("r",),
-            robot_colours=("red",),
-            robot_radius=0.2,
-            v_max=0.5,
-            w_max=np.pi / 8,
-            time=np.arange(T) * 0.5,
-            poses=np.zeros((T, R, 3)),
-            commands=np.zeros((T, R, 2)),
-            references=np.zeros((T, R, 5)),
-            errors=np.full((T, R, 3), 1.0),
-            assigned=np.zeros((T, R), dtype=np.int16),
-            perimeter_ids=("P0",),
-            phase=np.zeros((T, R), dtype=np.int8),
-            phase_names=("transit", "tracking"),
-            n_perimeters=np.ones(T, dtype=np.int16),
-            snapshots=(PerimeterSnapshot(0.0, {"P0": circle}, {"P0": circle}),),
-        )
+def _example_result() -> SimulationResult:
+    """A tiny hand-made result (one robot, three rows, one circle) for doctests and tests.
+
+    A test double, not part of the API: the robot sits still at the origin with every
+    tracking-error component equal to 1, so plots, summaries and claims have data to show.
+
+    Examples
+    --------
+    >>> from perimctl.sim.result import _example_result
+    >>> res = _example_result()
+    >>> res.n_robots, len(res.time), res.snapshots[0].ids
+    (1, 3, ('P0',))
+    """
+    T, R = 3, 1
+    theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
+    circle = np.c_[np.cos(theta), np.sin(theta)]
+    return SimulationResult(
+        scenario="example",
+        seed=0,
+        dt=0.5,
+        robot_names=("r",),
+        robot_colours=("red",),
+        robot_radius=0.2,
+        v_max=0.5,
+        w_max=np.pi / 8,
+        time=np.arange(T) * 0.5,
+        poses=np.zeros((T, R, 3)),
+        commands=np.zeros((T, R, 2)),
+        references=np.zeros((T, R, 5)),
+        errors=np.full((T, R, 3), 1.0),
+        assigned=np.zeros((T, R), dtype=np.int16),
+        perimeter_ids=("P0",),
+        phase=np.zeros((T, R), dtype=np.int8),
+        phase_names=("transit", "tracking"),
+        n_perimeters=np.ones(T, dtype=np.int16),
+        snapshots=(PerimeterSnapshot(0.0, {"P0": circle}, {"P0": circle}),),
+    )
