@@ -209,3 +209,15 @@ def test_a_failed_experiment_replaces_its_old_results(tmp_path, monkeypatch, cap
     (claim,) = json.loads((run / "claims.json").read_text())
     assert claim["verdict"] == "differs" and "broken on purpose" in claim["measured"]
     assert "broken on purpose" in (tmp_path / "REPORT.md").read_text()
+
+
+def test_experiment_workers_run_numba_kernels_on_one_thread():
+    import numba
+
+    from perimctl.figures._cli import _worker_pool
+
+    default = numba.get_num_threads()
+    with _worker_pool(1) as pool:
+        in_worker = pool.submit(numba.get_num_threads).result()
+    assert in_worker == 1
+    assert numba.get_num_threads() == default  # the main process keeps numba's default

@@ -3,6 +3,13 @@
 ``make figures`` runs it with the defaults: the interpolation figures and
 tables (Sec. 4.1), the seven experiments from their built-in scenarios with
 fixed seeds (two at a time on two cores), Fig. 4.24, and ``report/REPORT.md``.
+
+With ``--jobs N > 1`` the experiments run in ``N`` worker processes, which already
+fill the cores: each worker is started with one BLAS thread and with numba's
+threaded kernels (the batched spline refit) set to one thread
+(:func:`numba.set_num_threads`), since threads competing with the other workers for
+the same cores make those kernels slower, not faster. With ``--jobs 1`` the
+experiments run in the main process with numba's default thread count.
 ``make animations`` runs it with ``--animations`` (one GIF per experiment,
 re-simulated with a perimeter snapshot every second).
 
@@ -57,7 +64,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="override every experiment's duration (a quick check; verdicts then refer "
         "to the short runs)",
     )
-    p.add_argument("--jobs", type=int, default=2, help="experiments run in parallel (default 2)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=2,
+        help="experiments run in parallel worker processes, each with serial kernels "
+        "(default 2; 1 runs them in this process)",
+    )
     p.add_argument(
         "--repeats", type=int, default=21, help="timing repeats for Tables 4.1-4.2 (default 21)"
     )
@@ -100,6 +113,22 @@ def _interpolation(out: Path, repeats: int) -> None:
         ],
     }
     write_json(out / "runs" / "interpolation.json", data)
+
+
+def _serial_kernels() -> None:
+    """Initializer of every experiment worker process: numba's threaded kernels use one thread.
+
+    The workers already keep the cores busy; a kernel spreading its loop over threads
+    would only compete with the other workers.
+    """
+    import numba
+
+    numba.set_num_threads(1)
+
+
+def _worker_pool(jobs: int) -> ProcessPoolExecutor:
+    """``jobs`` fresh (spawned) worker processes, each started by :func:`_serial_kernels`."""
+    return ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=_serial_kernels)
 
 
 def _run_one(key: str, out: str, duration: float | None) -> tuple[str, float, int, int]:
@@ -203,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
             # one BLAS thread per worker: the workers already fill the cores
             for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
                 os.environ.setdefault(var, "1")
-            with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
+            with _worker_pool(jobs) as pool:
                 futs = {k: pool.submit(_run_one, k, str(out), args.short) for k in keys}
                 for k, f in futs.items():
                     try:
