@@ -79,7 +79,9 @@ def animate_result(res, *, frame_dt: float = 1.0, figsize: tuple[float, float] =
             paths[r].set_data(p[:, 0], p[:, 1])
             x, y, th = p[-1]
             marks[r].set_data([x], [y])
-            marks[r].set_marker((3, 0, math.degrees(th) - 90.0))
+            # matplotlib's stub types the rotation of a (numsides, 0, angle) marker as int;
+            # matplotlib takes any real angle in degrees
+            marks[r].set_marker((3, 0, math.degrees(th) - 90.0))  # type: ignore[arg-type]
         title.set_text(f"{res.scenario}  t = {t:5.1f} s")
         return [*paths, *marks, *per_lines, title]
 

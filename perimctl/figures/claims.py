@@ -25,6 +25,7 @@ from types import MappingProxyType
 import numpy as np
 import shapely
 
+from ..sim.result import EventRecord
 from .summary import coverage_series
 
 __all__ = ["THESIS_REPORTS", "Claim", "assess_experiment", "claims_from_dicts"]
@@ -187,7 +188,7 @@ def _common(res, *, settle: float = 10.0, tol: float = 0.2) -> list[Claim]:
         sel = last & tr[:, r]
         finals.append(float(np.sqrt(np.mean(e[sel, r] ** 2))) if sel.sum() > 0 else None)
     all_tr = all(f is not None for f in finals)
-    ok = all_tr and max(finals) < tol  # type: ignore[type-var]
+    ok = all_tr and max(f for f in finals if f is not None) < tol
     meas = ", ".join(
         f"{n} {'-' if f is None else f'{1000 * f:.1f} mm'}"
         for n, f in zip(res.robot_names, finals, strict=True)
@@ -253,11 +254,13 @@ def _exp2(res) -> list[Claim]:
     return [_shape_change(res, expanding=False), _all_on_one(res)]
 
 
-def _events_of(res, kind: str) -> list:
+def _events_of(res, kind: str) -> list[EventRecord]:
     return [e for e in sorted(res.events, key=lambda e: e.t) if e.kind == kind]
 
 
-def _event_claim(res, kind: str, thesis_t: float, lo: float, hi: float) -> tuple[Claim, object]:
+def _event_claim(
+    res, kind: str, thesis_t: float, lo: float, hi: float
+) -> tuple[Claim, EventRecord | None]:
     evs = _events_of(res, kind)
     times = ", ".join(f"{e.t:.1f} s" for e in evs) or "none"
     ok = len(evs) == 1 and lo <= evs[0].t <= hi

@@ -119,12 +119,12 @@ def time_interpolation(
     """
     if repeats < 1:
         raise InputError("repeats", f"must be >= 1, got {repeats!r}")
-    rings = [np.asarray(r, dtype=float) for r in rings]
-    _fit_all(rings, degree, n_calculated)
+    arrays = [np.asarray(r, dtype=float) for r in rings]
+    _fit_all(arrays, degree, n_calculated)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        _fit_all(rings, degree, n_calculated)
+        _fit_all(arrays, degree, n_calculated)
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
 

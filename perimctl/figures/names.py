@@ -155,7 +155,8 @@ def experiment_figure_names(key: str) -> tuple[str, str, str]:
     """
     spec = experiment_by_key(key)
     n = spec.first_figure
-    return tuple(f"fig4-{n + i:02d}-{spec.key}-{kind}.png" for i, kind in enumerate(_KINDS))
+    traj, act, err = (f"fig4-{n + i:02d}-{spec.key}-{kind}.png" for i, kind in enumerate(_KINDS))
+    return traj, act, err
 
 
 def figure_names(experiments: Iterable[str] | None = None) -> tuple[str, ...]:

@@ -387,25 +387,28 @@ class SimulationResult:
         import io
 
         meta = self._meta()
-        index, s_parts, c_parts = [], [], []
+        index: list[dict[str, Any]] = []
+        s_parts: list[np.ndarray] = []
+        c_parts: list[np.ndarray] = []
         s_off = c_off = 0
         for snap in self.snapshots:
-            entry = {"t": float(snap.t), "perimeters": []}
+            # one [id, samples start, samples end, calculated start, calculated end] each
+            table: list[list[str | int]] = []
             for pid in snap.samples:
                 s, c = np.asarray(snap.samples[pid], float), np.asarray(snap.calculated[pid], float)
-                entry["perimeters"].append([pid, s_off, s_off + len(s), c_off, c_off + len(c)])
+                table.append([pid, s_off, s_off + len(s), c_off, c_off + len(c)])
                 s_parts.append(s.reshape(-1, 2))
                 c_parts.append(c.reshape(-1, 2))
                 s_off += len(s)
                 c_off += len(c)
-            index.append(entry)
+            index.append({"t": float(snap.t), "perimeters": table})
         meta["snapshots"] = index
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
         arrays["snap_samples"] = np.concatenate(s_parts) if s_parts else np.zeros((0, 2))
         arrays["snap_calculated"] = np.concatenate(c_parts) if c_parts else np.zeros((0, 2))
         arrays["meta"] = np.array(json.dumps(meta))
         buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
+        np.savez_compressed(buf, allow_pickle=False, **arrays)
         path = Path(path)
         atomic_write_bytes(path, buf.getvalue())
         return path
