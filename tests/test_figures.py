@@ -41,7 +41,7 @@ EXPECTED = (
 )
 
 
-def test_figure_names_are_the_issue_list():
+def test_figure_names_are_the_expected_list():
     assert pf.FIGURE_NAMES == EXPECTED
     assert pf.figure_names() == EXPECTED
 

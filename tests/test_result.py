@@ -146,7 +146,7 @@ def test_load_rejects_other_files(tmp_path):
         pc.SimulationResult.load(p)
 
 
-def test_summary_keys_are_exactly_the_issue_keys():
+def test_summary_keys_are_exactly_the_documented_keys():
     s = _hand_made().summary()
     assert set(s) == SUMMARY_KEYS
     assert all(set(r) == ROBOT_KEYS for r in s["robots"])

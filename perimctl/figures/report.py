@@ -4,7 +4,7 @@ The report is assembled from what the driver wrote to disk, so a partial run
 (``--only exp3``) regenerates the report with the latest results of every
 experiment that has them:
 
-* ``runs/<key>/summary.json`` -- the simulator's summary (issue 5 keys);
+* ``runs/<key>/summary.json`` -- the run summary (:meth:`perimctl.SimulationResult.summary`);
 * ``runs/<key>/claims.json`` -- the :class:`~perimctl.figures.Claim` list;
 * ``runs/interpolation.json`` -- the timings of Tables 4.1 and 4.2;
 * ``figures/*.png`` -- embedded when present.

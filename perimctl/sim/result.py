@@ -39,7 +39,7 @@ __all__ = [
     "SwapRecord",
 ]
 
-#: Position error (m) below which a tracking robot counts as converged (issue 5 summary).
+#: Position error (m) below which a tracking robot counts as converged (summary).
 CONVERGENCE_RADIUS = 0.2
 
 _FORMAT = "perimctl-simulation-log/1"
@@ -276,7 +276,7 @@ class SimulationResult:
     # ------------------------------------------------------------------ summary
 
     def summary(self) -> dict[str, Any]:
-        """The run summary written to ``summary.json`` (keys of issue 5).
+        """The run summary written to ``summary.json``.
 
         Returns
         -------
