@@ -99,8 +99,37 @@ def test_complex_shape_has_narrow_neck():
         (pc.rough_circle, {"roughness": 1.5}, "roughness"),
         (pc.dumbbell, {"pinch": 1.0}, "pinch"),
         (pc.complex_shape, {"neck": 0.5}, "neck"),
+        (pc.circle, {"radius": "big"}, r"^radius: must be a number, got 'big'$"),
+        (pc.circle, {"radius": np.inf}, r"^radius: must be a finite number > 0"),
+        (pc.ellipse, {"center": (1.0, 2.0, 3.0)}, r"^center: must be 2 finite numbers"),
+        (pc.star, {"points": 1}, "points"),
+        (pc.complex_shape, {"size": 0.0}, r"^size: must be a finite number > 0"),
+        (pc.complex_shape, {"n": 2.5}, "n: must be an integer"),
     ],
 )
 def test_bad_shape_parameters(fn, kw, match):
     with pytest.raises(pc.InputError, match=match):
         fn(**kw)
+
+
+def test_radial_shape_rejects_bad_radii():
+    with pytest.raises(pc.InputError, match=r"^radius_fn: must return positive finite radii"):
+        pc.radial_shape(lambda th: np.cos(th), n=10)
+
+
+@pytest.mark.parametrize("center", [(0.0, 0.0), (3.0, -1.0)])
+@pytest.mark.parametrize("size", [1.0, 10.0])
+def test_complex_shape_extent_and_centre(center, size):
+    # the documented extent: 1.3 size by 0.7 size, its bounding box centred on center
+    p = pc.complex_shape(n=400, size=size, center=center)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    assert_allclose(hi - lo, [1.3 * size, 0.7 * size], rtol=2e-3)
+    assert_allclose(0.5 * (lo + hi), center, atol=2e-3 * size)
+
+
+@pytest.mark.parametrize("name", ["circle", "complex_shape", "dumbbell", "ellipse", "star"])
+def test_every_scenario_kind_is_a_generator_of_this_module(name):
+    from perimctl.perimeter import shapes
+
+    assert name in shapes.__all__ and getattr(pc, name) is getattr(shapes, name)
+    assert getattr(shapes, name)(n=12).shape == (12, 2)

@@ -1,11 +1,23 @@
-"""Sample rings of test and scenario shapes (for Chapter 4 scenarios and tests).
+"""The test and scenario shapes: sample rings of circles, ellipses, stars, dumbbells, ...
+
+These generators make the ordered knot samples a :class:`~perimctl.Perimeter` is fitted
+through (thesis Sec. 3.1.2): the Chapter 4 scenarios name them in their files
+(``shape = { kind = "circle", radius = 3.0 }`` calls :func:`circle` with those keywords;
+every name of ``__all__`` but :func:`radial_shape` is a ``kind``), a
+:class:`~perimctl.MorphMotion` can take one as its target, and the tests and examples
+use them as reference geometry.
+
+They stay here, beside the perimeter they feed, rather than in the simulator: they
+depend on nothing but numpy and shapely, the perimeter tests and examples use them
+without loading scenarios, and the scenario loader needs only their names.
 
 Every function returns an ``(n, 2)`` float array of unique samples in
 **counter-clockwise** order, **equally spaced in arc length** along the
 shape's boundary (so that high-degree chord-length interpolation is well
 conditioned: see erratum PER-DEG20), starting at polar angle 0 about
 ``center`` (for the non-star-shaped :func:`complex_shape`, at its lobe tip).
-All tuning parameters are keyword-only.
+All tuning parameters are keyword-only; bad values raise
+:class:`~perimctl.InputError` naming the parameter.
 
 Examples
 --------
@@ -16,10 +28,13 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike
 
+from .._validate import point2, positive
 from ..errors import InputError
 
 __all__ = [
@@ -39,20 +54,9 @@ def _angles(n: int, phase: float = 0.0) -> np.ndarray:
     return phase + 2.0 * np.pi * np.arange(n) / n
 
 
-def _center(center: ArrayLike) -> np.ndarray:
-    c = np.asarray(center, dtype=float)
-    if c.shape != (2,) or not np.isfinite(c).all():
-        raise InputError("center", f"must be 2 finite numbers, got {center!r}")
-    return c
-
-
-def _positive(name: str, value: float) -> float:
-    if not np.isfinite(value) or value <= 0:
-        raise InputError(name, f"must be a positive finite number, got {value!r}")
-    return float(value)
-
-
-def _equal_arc_params(curve, n: int, t0: float = 0.0) -> np.ndarray:
+def _equal_arc_params(
+    curve: Callable[[np.ndarray], np.ndarray], n: int, t0: float = 0.0
+) -> np.ndarray:
     """Parameters in ``[t0, t0 + 2 pi)`` of ``n`` points of the closed parametric
     ``curve(t)`` equally spaced in arc length (dense-polyline arc length, then
     the exact curve is evaluated at the interpolated parameters)."""
@@ -64,10 +68,28 @@ def _equal_arc_params(curve, n: int, t0: float = 0.0) -> np.ndarray:
 
 
 def radial_shape(
-    radius_fn, *, n: int = 100, center: ArrayLike = (0.0, 0.0), phase: float = 0.0
+    radius_fn: Callable[[np.ndarray], ArrayLike],
+    *,
+    n: int = 100,
+    center: ArrayLike = (0.0, 0.0),
+    phase: float = 0.0,
 ) -> np.ndarray:
     """Samples of the star-shaped curve ``r = radius_fn(theta)`` about ``center``,
     equally spaced in arc length, the first at polar angle ``phase``.
+
+    The generator behind the star-shaped ones below (not a scenario ``kind``: a file
+    cannot hold a function).
+
+    Parameters
+    ----------
+    radius_fn : callable
+        ``theta (m,) -> r (m,)``, positive finite radii for polar angles ``theta``.
+    n : int, optional
+        Number of samples (>= 3).
+    center : (2,) array_like, optional
+        The pole of the polar curve.
+    phase : float, optional
+        Polar angle (rad) of the first sample.
 
     Examples
     --------
@@ -85,11 +107,20 @@ def radial_shape(
             raise InputError("radius_fn", "must return positive finite radii")
         return r[:, None] * np.c_[np.cos(th), np.sin(th)]
 
-    return _center(center) + curve(_equal_arc_params(curve, n, phase))
+    return point2("center", center) + curve(_equal_arc_params(curve, n, phase))
 
 
 def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0)) -> np.ndarray:
     """``n`` equally spaced samples of a circle of ``radius`` about ``center``.
+
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    radius : float, optional
+        Radius (> 0).
+    center : (2,) array_like, optional
+        Centre.
 
     Examples
     --------
@@ -97,7 +128,7 @@ def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0))
     >>> pc.circle(n=50, radius=3.0, center=(1.0, 2.0)).shape
     (50, 2)
     """
-    r = _positive("radius", radius)
+    r = positive("radius", radius)
     return radial_shape(lambda th: np.full_like(th, r), n=n, center=center)
 
 
@@ -111,13 +142,24 @@ def ellipse(
 ) -> np.ndarray:
     """Ellipse with semi-axes ``a`` (along ``angle``) and ``b``.
 
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    a, b : float, optional
+        Semi-axes (> 0): ``a`` along the direction ``angle``, ``b`` across it.
+    center : (2,) array_like, optional
+        Centre.
+    angle : float, optional
+        Direction of the ``a`` axis (rad, counter-clockwise from the x axis).
+
     Examples
     --------
     >>> import perimctl as pc
     >>> pc.ellipse(n=4, a=2.0, b=1.0).round(6).tolist()
     [[2.0, 0.0], [0.0, 1.0], [-2.0, 0.0], [0.0, -1.0]]
     """
-    a, b = _positive("a", a), _positive("b", b)
+    a, b = positive("a", a), positive("b", b)
     _angles(n)
 
     def curve(t: np.ndarray) -> np.ndarray:
@@ -125,7 +167,7 @@ def ellipse(
 
     xy = curve(_equal_arc_params(curve, n))
     c, s = np.cos(angle), np.sin(angle)
-    return _center(center) + xy @ np.array([[c, s], [-s, c]])
+    return point2("center", center) + xy @ np.array([[c, s], [-s, c]])
 
 
 def star(
@@ -143,6 +185,19 @@ def star(
     (a smooth star); otherwise the polygonal star: the radius goes linearly in
     angle between tips and notches.
 
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    points : int, optional
+        Number of tips (>= 2).
+    inner, outer : float, optional
+        Radii of the notches and of the tips (``0 < inner < outer``).
+    center : (2,) array_like, optional
+        Centre.
+    smooth : bool, optional
+        Cosine radius (True) or the polygonal star (False).
+
     Examples
     --------
     >>> import numpy as np
@@ -151,7 +206,7 @@ def star(
     >>> float(r.min()), float(r.max())
     (0.5, 1.0)
     """
-    inner, outer = _positive("inner", inner), _positive("outer", outer)
+    inner, outer = positive("inner", inner), positive("outer", outer)
     if inner >= outer:
         raise InputError("inner", f"must be smaller than outer ({inner} >= {outer})")
     if points < 2:
@@ -181,6 +236,21 @@ def rough_circle(
     ``r(theta) = radius (1 + sum_k a_k cos(k theta + phi_k))`` with the
     amplitudes scaled so that ``max |r / radius - 1| = roughness`` (< 1).
 
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    radius : float, optional
+        Mean radius (> 0).
+    roughness : float, optional
+        Largest relative deviation of the radius, in ``[0, 1)``.
+    modes : int, optional
+        Number of Fourier modes (wave numbers ``2 .. modes + 1``).
+    center : (2,) array_like, optional
+        Centre.
+    seed : int, optional
+        Seed of the amplitudes and phases (the same seed gives the same shape).
+
     Examples
     --------
     >>> import numpy as np
@@ -189,7 +259,7 @@ def rough_circle(
     >>> bool(np.abs(r - 1).max() <= 0.2 + 1e-12)
     True
     """
-    radius = _positive("radius", radius)
+    radius = positive("radius", radius)
     if not 0 <= roughness < 1:
         raise InputError("roughness", f"must be in [0, 1), got {roughness!r}")
     rng = np.random.default_rng(seed)
@@ -224,6 +294,17 @@ def dumbbell(
     at the waist is ``b (1 - pinch)``; ``pinch = 0`` is the ellipse, ``pinch -> 1``
     closes the waist (a dumbbell about to split).
 
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    a, b : float, optional
+        Semi-axes of the ellipse (> 0), ``a`` along x.
+    pinch : float, optional
+        Relative narrowing of the waist, in ``[0, 1)``.
+    center : (2,) array_like, optional
+        Centre.
+
     Examples
     --------
     >>> import numpy as np
@@ -232,7 +313,7 @@ def dumbbell(
     >>> bool(np.isclose(p[2, 1], 0.5))  # waist half-width b (1 - pinch)
     True
     """
-    a, b = _positive("a", a), _positive("b", b)
+    a, b = positive("a", a), positive("b", b)
     if not 0 <= pinch < 1:
         raise InputError("pinch", f"must be in [0, 1), got {pinch!r}")
 
@@ -253,6 +334,18 @@ def complex_shape(
     Built as a shapely polygon and resampled at ``n`` equally spaced
     (arc-length) points of its boundary, counter-clockwise.
 
+    Parameters
+    ----------
+    n : int, optional
+        Number of samples (>= 3).
+    size : float, optional
+        Scale (m, > 0): the shape spans ``1.3 size`` along x and ``0.7 size`` along y.
+    neck : float, optional
+        Width of the corridor relative to ``size``, in ``(0, 0.4)``.
+    center : (2,) array_like, optional
+        Centre of the bounding box; the big lobe is centred ``0.3 size`` to its
+        left, the corridor and the small lobe lie to its right.
+
     Examples
     --------
     >>> import shapely
@@ -262,7 +355,7 @@ def complex_shape(
     >>> poly.is_valid, poly.convex_hull.area > 1.2 * poly.area
     (True, True)
     """
-    size = _positive("size", size)
+    size = positive("size", size)
     if not 0 < neck < 0.4:
         raise InputError("neck", f"must be in (0, 0.4), got {neck!r}")
     big = shapely.Point(0.0, 0.0).buffer(0.35, quad_segs=32)
@@ -278,4 +371,4 @@ def complex_shape(
     area = 0.5 * np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - pts[:, 1] * np.roll(pts[:, 0], -1))
     if area < 0:
         pts = np.concatenate((pts[:1], pts[:0:-1]))
-    return _center(center) + size * pts
+    return point2("center", center) + size * pts
