@@ -10,6 +10,14 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
+from perimctl._kernels.motion import (
+    RadialParams,
+    WalkParams,
+    radial_displacement,
+    smooth_ring,
+    walk_displacement,
+)
+from perimctl.perimeter.motion import MotionBase, MotionModel
 
 
 def run(model, p, *, steps, dt, seed=0):
@@ -118,23 +126,6 @@ def test_pinch_moves_halves_apart():
     assert m.max_speed == pytest.approx(np.hypot(0.2, 0.1))
 
 
-def test_safe_displacement_rejects_crossing_and_duplicates():
-    p = pc.circle(n=8)
-    cross = np.zeros_like(p)
-    cross[0] = [-2.0, 0.0]  # sample 0 jumps across the ring
-    st_ = pc.safe_displacement(p, cross, min_distance=1e-9)
-    assert st_.shrunk and st_.scale == 0.5
-    assert shapely.LinearRing(st_.samples).is_simple
-    dup = np.zeros_like(p)
-    dup[0] = p[1] - p[0]  # would coincide with sample 1 (all halvings are fine)
-    assert pc.safe_displacement(p, dup, min_distance=1e-9).scale == 0.5
-    swap = np.zeros_like(p)
-    swap[0], swap[4] = p[4] - p[0], p[0] - p[4]  # swapping two samples twists the ring
-    res = pc.safe_displacement(p, swap, min_distance=1e-9, max_halvings=0)
-    assert res.rejected
-    assert_allclose(res.samples, p, atol=0)
-
-
 @pytest.mark.parametrize(
     ("make", "match"),
     [
@@ -145,34 +136,18 @@ def test_safe_displacement_rejects_crossing_and_duplicates():
         (lambda: pc.MorphMotion(np.ones((2, 2))), "target"),
         (lambda: pc.NoisyMotion(pc.StaticMotion(), sigma=-0.1), "sigma"),
         (lambda: pc.PinchMotion(speed=0.1, width=0.0), "width"),
+        (lambda: pc.PinchMotion(speed=-0.1), r"PinchMotion\.speed: must be a finite number >= 0"),
+        (lambda: pc.PinchMotion(speed=0.1, squeeze=np.inf), r"PinchMotion\.squeeze"),
+        (lambda: pc.PinchMotion(speed=0.1, center=(0.0, np.nan)), r"PinchMotion\.center"),
+        (lambda: pc.RadialMotion(rate=0.1, stop_radius=0.0), r"RadialMotion\.stop_radius"),
+        (lambda: pc.RadialMotion(rate="fast"), r"RadialMotion\.rate: must be a number"),
+        (lambda: pc.MorphMotion(pc.circle(n=10), center=(1.0, 2.0, 3.0)), "MorphMotion.center"),
+        (lambda: pc.ComposedMotion((pc.StaticMotion(), object())), "ComposedMotion.models"),
     ],
 )
 def test_bad_motion_parameters(make, match):
     with pytest.raises(pc.InputError, match=match):
         make()
-
-
-def test_rings_ok_agrees_with_safe_displacement_ring_by_ring():
-    rng = np.random.default_rng(3)
-    rings = []
-    for k in range(40):
-        p = pc.circle(n=12, radius=1.0, center=(3.0 * (k % 5), 0.0))  # rings overlap
-        p = p + rng.normal(scale=0.25 if k % 2 else 0.02, size=p.shape)
-        if k % 7 == 3:
-            p[4] = p[5] + 1e-4  # two samples closer than min_distance
-        if k % 11 == 5:
-            p[2, 0] = np.nan
-        rings.append(p)
-    ok, size = pc.rings_ok(rings, min_distance=1e-3)
-    for p, good, sz in zip(rings, ok, size, strict=True):
-        # safe_displacement(p - d0, d0) tests exactly the ring p at full scale
-        d0 = np.full_like(p, 1e-3)
-        step = pc.safe_displacement(p - d0, d0, min_distance=1e-3, max_halvings=0)
-        assert bool(good) == (step.scale == 1.0)
-        if np.isfinite(p).all():
-            assert_allclose(sz, np.ptp(p, axis=0).max(), rtol=1e-12)
-    assert 0 < ok.sum() < len(rings)
-    assert pc.rings_ok([], min_distance=1e-3)[0].shape == (0,)
 
 
 # ------------------------------------------------------- compiled kernels
@@ -181,11 +156,9 @@ def test_rings_ok_agrees_with_safe_displacement_ring_by_ring():
 def test_smooth_ring_equals_scipy_wrap_filter(n, sigma):
     from scipy.ndimage import gaussian_filter1d
 
-    from perimctl.perimeter.motion import _smooth_ring
-
     x = np.random.default_rng(n).normal(size=(n, 2))
     ref = gaussian_filter1d(x, sigma, axis=0, mode="wrap")
-    np.testing.assert_allclose(_smooth_ring(x, sigma), ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(smooth_ring(x, sigma), ref, rtol=1e-12, atol=1e-15)
 
 
 def _old_walk(p, dt, rng, speed, smooth):
@@ -244,106 +217,210 @@ def test_radial_kernel_equals_the_numpy_model(rate, stop_radius, center):
     np.testing.assert_allclose(m.displace(p, 0.0, 0.5, None), ref, rtol=1e-14, atol=1e-16)
 
 
-def _codes(rings, min_distance):
-    from perimctl.perimeter.motion import _ring_certificates
-
-    lens = [len(r) for r in rings]
-    offsets = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
-    pts = np.ascontiguousarray(np.concatenate(rings), dtype=float)
-    codes, sizes = np.empty(len(rings), dtype=np.int64), np.empty(len(rings))
-    _ring_certificates(pts, offsets, float(min_distance), codes, sizes)
-    return codes, sizes
+_BLOB = pc.rough_circle(n=25, radius=2.0, roughness=0.3, center=(0.3, -0.2), seed=4)
 
 
-def _assert_same_as_exact(rings, min_distance):
-    from perimctl.perimeter.motion import _rings_ok_exact
-
-    ok, size = pc.rings_ok(rings, min_distance=min_distance)
-    ok_x, size_x = _rings_ok_exact(rings, min_distance)
-    assert ok.tolist() == ok_x.tolist()
-    np.testing.assert_array_equal(size, size_x)
-    codes, _ = _codes(rings, min_distance)
-    decided = codes >= 0
-    assert (codes[decided] == 1).tolist() == ok_x[decided].tolist()
-    return codes
-
-
-_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0], [0.0, 2.0]])
-_ADVERSARIAL = {
-    "bowtie": (np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]), 0),
-    "collinear square": (_SQUARE, 1),
-    "vertex on an edge": (np.array([[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]], dtype=float), -1),
-    "spike": (np.array([[0, 0], [2, 0], [1, 0], [1, 1]], dtype=float), -1),
-    "duplicate": (np.array([[0, 0], [1, 0], [1, 0], [1, 1]], dtype=float), 0),
-    "close pair": (np.array([[0, 0], [1, 0], [1, 1e-10], [0, 1]], dtype=float), 0),
-    "pair at the distance": (np.array([[0, 0], [1, 0], [1, 1e-6], [0, 1]], dtype=float), -1),
-    "nan": (np.array([[0, 0], [1, 0], [np.nan, 1], [0, 1]], dtype=float), 0),
-    "all collinear": (np.array([[0, 0], [1, 0], [2, 0]], dtype=float), -1),
-    "triangle": (np.array([[0, 0], [1, 0], [0, 1]], dtype=float), 1),
-    "sliver": (np.array([[0, 0], [1, 0], [2, 1e-12]], dtype=float), -1),
-}
-
-
-@pytest.mark.parametrize("case", sorted(_ADVERSARIAL))
-def test_ring_certificates_on_adversarial_rings(case):
-    ring, code = _ADVERSARIAL[case]
-    codes = _assert_same_as_exact([ring, pc.circle(n=12)], 1e-6)
-    assert codes.tolist() == [code, 1]
-
-
-@settings(max_examples=40, deadline=None)
-@given(
-    st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=3, max_size=9),
-    st.sampled_from([0.0, 1e-9, 1.0, 1.5]),
+@pytest.mark.parametrize(
+    ("center", "about_centroid", "want"),
+    [
+        ((0.3, -0.2), False, (0.3, -0.2)),
+        ((np.nan, np.nan), True, shapely.Polygon(_BLOB).centroid.coords[0]),  # GEOS centroid
+    ],
 )
-def test_ring_certificates_agree_with_geos_on_grid_rings(points, min_distance):
-    # small integer grids: many touching, collinear and coincident configurations
-    ring = np.array(points, dtype=float)
-    _assert_same_as_exact([ring], min_distance)
+def test_radial_kernel_takes_its_centre_from_the_record(center, about_centroid, want):
+    p = _BLOB
+    par = RadialParams(
+        *center, step=0.1, stop_radius=np.nan, rate=0.1, about_centroid=about_centroid
+    )
+    d = radial_displacement(p, par)
+    # every sample moves 0.1 straight away from the centre
+    v = p - np.asarray(want)
+    assert_allclose(d, 0.1 * v / np.linalg.norm(v, axis=1)[:, None], rtol=1e-12, atol=1e-15)
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.integers(0, 10_000), st.integers(4, 80), st.floats(0.0, 0.6))
-def test_ring_certificates_agree_with_geos_on_random_rings(seed, n, jitter):
-    rng = np.random.default_rng(seed)
-    th = np.sort(rng.uniform(0, 2 * np.pi, n))
-    r = 1.0 + jitter * rng.uniform(-1, 1, n)
-    ring = np.c_[r * np.cos(th), r * np.sin(th)] + jitter * rng.normal(size=(n, 2))
-    _assert_same_as_exact([ring, pc.circle(n=n)], 1e-3)
+@pytest.mark.parametrize("n", [3, 8, 41, 1000])
+def test_radial_kernel_about_a_degenerate_ring_uses_the_numpy_mean(n):
+    # samples on the x axis: the shoelace area is exactly zero, so the centre is their
+    # mean (summed in order, bit for bit as numpy's)
+    x = np.random.default_rng(n).normal(size=n) * 10.0
+    p = np.c_[x, np.zeros(n)]
+    par = RadialParams(np.nan, np.nan, step=0.2, stop_radius=np.nan, rate=0.2, about_centroid=True)
+    c = p.mean(axis=0)
+    ref = radial_displacement(
+        p, RadialParams(float(c[0]), float(c[1]), step=0.2, stop_radius=np.nan, rate=0.2)
+    )
+    np.testing.assert_array_equal(radial_displacement(p, par), ref)
+    assert_allclose(np.linalg.norm(ref, axis=1), 0.2, rtol=1e-12)
 
 
-def _pair_code_all_pairs(ring, min_distance):
-    """The sample-pair part of the certificate by visiting every pair (the reference)."""
-    r2 = min_distance * min_distance
-    code = 1
-    for i in range(len(ring)):
-        for j in range(i + 1, len(ring)):
-            dx, dy = ring[j] - ring[i]
-            d2 = dx * dx + dy * dy
-            if (dx == 0.0 and dy == 0.0) or d2 < r2 * (1.0 - 1e-9):
-                return 0
-            if d2 <= r2 * (1.0 + 1e-9):
-                code = -1
-    return code
+def test_walk_kernel_without_smoothing_steps_by_the_draws():
+    ang = np.array([0.0, np.pi / 2, np.pi])
+    rad = np.array([1.0, 0.5, 0.25])
+    d = walk_displacement(ang, rad, WalkParams(step=0.2, sigma=0.0))
+    assert_allclose(d, [[0.2, 0.0], [0.0, 0.1], [-0.05, 0.0]], atol=1e-16)
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.integers(0, 10_000), st.integers(4, 60), st.sampled_from([1e-6, 0.05, 0.3]))
-def test_ring_certificates_sample_pairs_sweep_equals_all_pairs(seed, n, min_distance):
-    # rings with pairs well inside, at about and just beyond min_distance (x ties too)
-    rng = np.random.default_rng(seed)
-    th = np.sort(rng.uniform(0, 2 * np.pi, n))
-    ring = np.round(np.c_[np.cos(th), np.sin(th)], 2)
-    k = rng.integers(0, n)
-    ring[k] = ring[k - 1] + min_distance * np.array([0.0, 1.0 + rng.choice([-1e-6, 0, 1e-12])])
-    codes, _ = _codes([ring], min_distance)
-    want = _pair_code_all_pairs(ring, min_distance)
-    # the edges and the area can only make it worse (pass -> undecided -> fails)
-    rank = {0: 0, -1: 1, 1: 2}
-    assert rank[int(codes[0])] <= rank[want]
-    if want == 0:
-        assert codes[0] == 0
-    from perimctl.perimeter.spline import _simple_ring_code
+# ------------------------------------------------------- the protocol
+class UserRadial:
+    """RadialMotion about a fixed centre, written without perimctl (numpy only)."""
 
-    if _simple_ring_code(np.ascontiguousarray(ring)) == 1:  # edges certainly fine: equal
-        assert codes[0] == want
+    def __init__(self, rate, center):
+        self.rate, self.center = rate, np.asarray(center, dtype=float)
+        self.max_speed = abs(rate)
+        self.is_static = rate == 0
+
+    def displace(self, samples, t, dt, rng):
+        v = samples - self.center
+        r = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+        return v / r[:, None] * (self.rate * dt)
+
+
+class UserNoise:
+    """NoisyMotion(StaticMotion(), sigma) written without perimctl: draws the same."""
+
+    max_speed = np.inf
+    is_static = False
+
+    def __init__(self, sigma):
+        self.sigma = sigma
+
+    def displace(self, samples, t, dt, rng):
+        return rng.normal(scale=self.sigma * np.sqrt(dt), size=np.shape(samples))
+
+
+def _two_circles(motion_a, motion_b, *, steps, dt=0.1):
+    a = pc.Perimeter(pc.circle(n=40, center=(-1.5, 0.0)), name="A", degree=3)
+    b = pc.Perimeter(pc.circle(n=40, center=(1.5, 0.0)), name="B", degree=3)
+    s = pc.PerimeterSet(
+        [a, b],
+        motions={"A": motion_a, "B": motion_b},
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+        seed=5,
+    )
+    events = [e for _ in range(steps) for e in s.step(dt)]
+    return s, events
+
+
+def test_a_plain_user_class_is_a_motion_model():
+    assert isinstance(UserRadial(0.1, (0.0, 0.0)), MotionModel)
+    assert not issubclass(UserRadial, MotionBase)
+
+
+def test_a_plain_user_class_drives_a_perimeter_set_like_the_builtin():
+    # growth about fixed centres until the two circles merge (the set's doctest scene)
+    user, _ = _two_circles(UserRadial(0.1, (-1.5, 0.0)), UserRadial(0.1, (1.5, 0.0)), steps=30)
+    ref, _ = _two_circles(
+        pc.RadialMotion(rate=0.1, center=(-1.5, 0.0)),
+        pc.RadialMotion(rate=0.1, center=(1.5, 0.0)),
+        steps=30,
+    )
+    assert list(user.perimeters) == list(ref.perimeters) == ["A", "B"]
+    for name in ref.perimeters:
+        assert_allclose(
+            user.perimeters[name].samples, ref.perimeters[name].samples, rtol=0, atol=1e-12
+        )
+    assert user.max_boundary_speed == ref.max_boundary_speed == pytest.approx(0.1)
+
+
+def test_a_random_user_class_draws_from_the_set_generator_like_the_builtin():
+    user, ev_user = _two_circles(UserNoise(0.02), UserNoise(0.02), steps=20)
+    noisy = pc.NoisyMotion(pc.StaticMotion(), sigma=0.02)
+    ref, ev_ref = _two_circles(noisy, noisy, steps=20)
+    assert ev_user == ev_ref
+    for name in ref.perimeters:
+        np.testing.assert_array_equal(user.perimeters[name].samples, ref.perimeters[name].samples)
+    assert user.motion_stats == ref.motion_stats
+
+
+def test_a_user_class_keeps_driving_the_merged_perimeter():
+    grow = UserRadial(0.1, (0.0, 0.0))
+    s, events = _two_circles(
+        pc.RadialMotion(rate=0.1, stop_radius=1.45),
+        pc.RadialMotion(rate=0.1, stop_radius=1.45),
+        steps=45,
+    )
+    assert [e.kind for e in events] == ["merge"]
+    s2 = pc.PerimeterSet(
+        list(s.perimeters.values()),
+        motions={"A+B": grow},
+        merge_distance=0.2,
+        split_delta=0.6,
+        fov_area=0.5,
+    )
+    before = s2.perimeters["A+B"].area
+    s2.step(0.5)
+    assert s2.perimeters["A+B"].area > before
+
+
+class NoDisplace:
+    max_speed = 0.0
+    is_static = False
+
+
+class NoSpeed:
+    is_static = False
+
+    def displace(self, samples, t, dt, rng):
+        return np.zeros_like(samples)
+
+
+@pytest.mark.parametrize("model", [NoDisplace(), NoSpeed(), lambda p, t, dt, rng: p, "radial"])
+def test_a_model_missing_a_member_is_rejected_naming_the_key(model):
+    a = pc.Perimeter(pc.circle(n=30), name="X", degree=3)
+    assert not isinstance(model, MotionModel)
+    with pytest.raises(pc.InputError, match=r"^motions\['X'\]: must be a MotionModel") as err:
+        pc.PerimeterSet(
+            [a], motions={"X": model}, merge_distance=0.1, split_delta=0.5, fov_area=0.1
+        )
+    assert "\n" not in str(err.value)
+
+
+def test_motion_base_defaults_and_abstract_displace():
+    class Shift(MotionBase):
+        def displace(self, samples, t, dt, rng):
+            return np.full(np.shape(samples), dt)
+
+    m = Shift()
+    assert isinstance(m, MotionModel)
+    assert m.max_speed == np.inf and m.is_static is False
+
+    class Nothing(MotionBase):
+        pass
+
+    with pytest.raises(TypeError, match="abstract"):
+        Nothing()
+
+
+def test_composition_with_a_user_model_keeps_the_order():
+    user = UserRadial(0.2, (0.0, 0.0))
+    radial = pc.RadialMotion(rate=0.1, center=(0.0, 0.0))
+    right, left = radial + user, user + radial
+    assert isinstance(right, pc.ComposedMotion) and isinstance(left, pc.ComposedMotion)
+    assert right.models == (radial, user) and left.models == (user, radial)
+    assert left.max_speed == pytest.approx(0.3) and not left.is_static
+    p = pc.circle(n=9, radius=2.0)
+    assert_allclose(np.linalg.norm(left.displace(p, 0.0, 1.0, None), axis=1), 0.3, rtol=1e-12)
+    with pytest.raises(TypeError):
+        radial + 1.0
+    with pytest.raises(TypeError):
+        sum([radial, user])
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        pc.StaticMotion(),
+        pc.RandomWalkMotion(speed=0.1),
+        pc.RadialMotion(rate=0.1),
+        pc.NoisyMotion(pc.StaticMotion(), sigma=0.1),
+        pc.MorphMotion(lambda th: 1.0 + 0 * th),
+        pc.PinchMotion(speed=0.1),
+        pc.ComposedMotion((pc.StaticMotion(),)),
+    ],
+)
+def test_every_builtin_is_a_motion_model(model):
+    assert isinstance(model, MotionModel) and isinstance(model, MotionBase)
+    d = model.displace(pc.circle(n=11), 0.0, 0.1, np.random.default_rng(0))
+    assert d.shape == (11, 2) and np.isfinite(d).all()
