@@ -6,7 +6,7 @@ value converted to the type the caller computes with, and raises
 :class:`perimctl.errors.InputError` ``(field, problem)`` otherwise, so every module
 reports bad input with the same words. Values that are not numbers at all are reported
 as such (``must be a number``: anything ``float()`` does not convert) rather than as a
-``TypeError`` from numpy.
+``TypeError`` from numpy; other messages show the value as converted.
 
 Examples
 --------
@@ -59,7 +59,7 @@ def finite(field: str, value: Any) -> float:
     """
     v = _number(field, value)
     if not math.isfinite(v):
-        raise InputError(field, f"must be a finite number, got {value!r}")
+        raise InputError(field, f"must be a finite number, got {v!r}")
     return v
 
 
@@ -79,7 +79,7 @@ def positive(field: str, value: Any) -> float:
     """
     v = _number(field, value)
     if not math.isfinite(v) or v <= 0.0:
-        raise InputError(field, f"must be a finite number > 0, got {value!r}")
+        raise InputError(field, f"must be a finite number > 0, got {v!r}")
     return v
 
 
@@ -99,7 +99,7 @@ def nonnegative(field: str, value: Any) -> float:
     """
     v = _number(field, value)
     if not math.isfinite(v) or v < 0.0:
-        raise InputError(field, f"must be a finite number >= 0, got {value!r}")
+        raise InputError(field, f"must be a finite number >= 0, got {v!r}")
     return v
 
 

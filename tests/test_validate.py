@@ -32,7 +32,7 @@ def test_valid_scalars_come_back_as_float(fn, value, want):
     ("fn", "value", "message"),
     [
         (positive, 0.0, "x: must be a finite number > 0, got 0.0"),
-        (positive, -1, "x: must be a finite number > 0, got -1"),
+        (positive, -1, "x: must be a finite number > 0, got -1.0"),  # as converted
         (positive, np.inf, "x: must be a finite number > 0, got inf"),
         (positive, np.nan, "x: must be a finite number > 0, got nan"),
         (nonnegative, -1e-300, "x: must be a finite number >= 0, got -1e-300"),
