@@ -207,20 +207,20 @@ def test_summary_names_the_robots_in_scenario_order(dynamic_run):
 
 
 def test_non_finite_state_raises_a_named_error(monkeypatch):
-    import perimctl.sim.world as world
+    import perimctl.sim._engine as engine
 
-    real = world._team_step
+    real = engine.team_step
     calls = []
 
-    def broken(*args):
+    def broken(arrays, *args):
         calls.append(1)
-        finite, left = real(*args)
+        finite, left = real(arrays, *args)
         if len(calls) == 6:  # the sixth step goes wrong
-            args[-1][0, 1] = np.nan  # the new poses
+            arrays.new_poses[0, 1] = np.nan
             finite = False
         return finite, left
 
-    monkeypatch.setattr(world, "_team_step", broken)
+    monkeypatch.setattr(engine, "team_step", broken)
     with pytest.raises(
         pc.SimulationError,
         match=r"robot 'red': non-finite pose or command at step 5 \(t = 0\.250 s\)",
@@ -275,15 +275,21 @@ def test_exit_point_swap_rebalances_three_one_into_two_two(exit_swaps):
 
 @pytest.mark.parametrize("seed", range(5))
 def test_local_projection_matches_the_closest_point(seed):
-    """The cheap Newton carry after a refit equals the global closest point."""
-    from perimctl.sim.world import project_locally
+    """The cheap Newton carry after a refit (the world's batched kernel) equals the
+    windowed closest point."""
+    from perimctl.perimeter._frames import _carry_many
+    from perimctl.perimeter.fasteval import SplineTables
 
     rng = np.random.default_rng(seed)
     per = pc.Perimeter(pc.rough_circle(n=60, radius=2.0, seed=seed), degree=20)
     moved = per.refit(per.samples + rng.normal(scale=0.01, size=per.samples.shape))
     u = rng.uniform(0, 1, 16)
     q = per.evaluate(u)
-    got = project_locally(moved, q, u)
+    slot = np.zeros(u.size, dtype=np.int64)
+    old_tab = SplineTables().batch([per]).kernel_tables()
+    new_tab = SplineTables().batch([moved]).kernel_tables()
+    got = u.copy()
+    _carry_many(old_tab, slot, new_tab, slot, got, 3, 0.05)
     cp = moved.closest_point(q, near=u)
     # same point to well below a micrometre, and never farther than the closest point
     assert np.linalg.norm(moved.evaluate(got) - cp.point, axis=1).max() < 1e-8

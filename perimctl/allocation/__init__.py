@@ -1,18 +1,37 @@
 """Task assignment: coverage efficiency, greedy and optimal allocation, reallocation
-on merge and split, exit points and perimeter swapping (thesis Sec. 3.2, 3.3.5).
+on merge and split, exit points and perimeter swapping (thesis Sec. 3.2, 3.3.5), and the
+allocation policies the simulator asks (:mod:`perimctl.allocation.policy`).
 
 The cores are pure functions over arrays (perimeter lengths ``(P,)``, robot to
 entry-point distances ``(R, P)``); thin adapters take robot positions and
 perimeter objects (:class:`PerimeterLike`).
 """
 
-from . import assign, efficiency, exits, greedy, optimal, reallocation
+from . import (
+    assign,
+    efficiency,
+    exit_table,
+    exits,  # noqa: F401  (the old home of the exit-point names)
+    greedy,
+    optimal,
+    policy,
+    reallocation,
+    swap,
+    visited,
+)
+
+# the simulator's per-run memo, private (the policies own theirs); importable until the
+# simulator asks a policy
+from ._cache import _AllocationCache as AllocationCache  # noqa: F401
 from .assign import *  # noqa: F403
 from .efficiency import *  # noqa: F403
-from .exits import *  # noqa: F403
+from .exit_table import *  # noqa: F403
 from .greedy import *  # noqa: F403
 from .optimal import *  # noqa: F403
+from .policy import *  # noqa: F403
 from .reallocation import *  # noqa: F403
+from .swap import *  # noqa: F403
+from .visited import *  # noqa: F403
 
 __all__: list[str] = [
     *efficiency.__all__,
@@ -20,5 +39,8 @@ __all__: list[str] = [
     *optimal.__all__,
     *assign.__all__,
     *reallocation.__all__,
-    *exits.__all__,
+    *exit_table.__all__,
+    *visited.__all__,
+    *swap.__all__,
+    *policy.__all__,
 ]

@@ -392,7 +392,7 @@ def efficiency_inputs(
     perimeters: Sequence[PerimeterLike],
     *,
     length: Literal["polyline", "spline"] = "polyline",
-    tables: Any = None,
+    **compat: Any,
 ) -> EfficiencyInputs:
     """Lengths and robot-to-entry-point distances for :func:`coverage_efficiency`.
 
@@ -405,13 +405,15 @@ def efficiency_inputs(
         ``"polyline"`` (default): Eq. 3.4 over the calculated samples *including the
         closing segment* (the printed sum stops at :math:`s_m` and would leave the
         curve open, erratum ``ALC-3.4``); ``"spline"``: the accurate arc length.
-    tables : perimctl.perimeter.fasteval.SplineTables, optional
-        When given and every perimeter is a :class:`perimctl.Perimeter`, the closest
-        points of all robots on all perimeters come from one batched
+    **compat
+        ``tables``, accepted for callers that predate the policies: a
+        :class:`~perimctl.perimeter.fasteval.SplineTables`; when every perimeter is a
+        :class:`perimctl.Perimeter`, the closest points of all robots on all perimeters
+        then come from one batched
         :meth:`~perimctl.perimeter.fasteval.PerimeterBatch.closest_point` call (the
-        algorithm of :meth:`Perimeter.closest_point`, equal to rounding) instead of
-        one call per perimeter; the simulator passes the run's tables, which already
-        hold the perimeters' polynomial forms.
+        algorithm of :meth:`Perimeter.closest_point`, equal to rounding) instead of one
+        call per perimeter. The allocation policies (:class:`perimctl.GreedyAllocation`)
+        own such tables.
 
     Returns
     -------
@@ -426,6 +428,23 @@ def efficiency_inputs(
     >>> round(float(inp.lengths[0]), 6), float(inp.distances[0, 0])
     (6.283185, 2.0)
     """
+    tables = compat.pop("tables", None)
+    if compat:
+        raise TypeError(
+            f"efficiency_inputs() got an unexpected keyword argument {next(iter(compat))!r}"
+        )
+    return _efficiency_inputs(positions, perimeters, length=length, tables=tables)
+
+
+def _efficiency_inputs(
+    positions: ArrayLike,
+    perimeters: Sequence[PerimeterLike],
+    *,
+    length: Literal["polyline", "spline"],
+    tables: Any,
+) -> EfficiencyInputs:
+    """:func:`efficiency_inputs`; ``tables``: a ``SplineTables`` for one batched
+    closest-point search (when every perimeter is a ``Perimeter``), or ``None``."""
     x = check_positions(positions)
     ids = check_perimeters(perimeters)
     if length not in ("polyline", "spline"):

@@ -35,12 +35,13 @@ from typing import Any, Literal, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .assign import Strategy
 from .efficiency import (
     AllocationError,
     PerimeterLike,
     Team,
     _check_distances,
-    efficiency_inputs,
+    _efficiency_inputs,
 )
 from .greedy import Allocation, Method, _ids, greedy_allocation
 from .optimal import optimal_allocation
@@ -215,7 +216,7 @@ def reallocate_arrays(
     v_max: ArrayLike,
     perimeter_ids: Sequence[str],
     successors: Mapping[str, Sequence[str]] | None = None,
-    strategy: Literal["greedy", "optimal"] = "greedy",
+    strategy: Strategy = "greedy",
     method: Method = "rank",
     team: Team | None = None,
     count_self: bool | None = None,
@@ -237,8 +238,14 @@ def reallocate_arrays(
     successors : mapping, optional
         Previous id -> new ids (see :func:`perimeter_successors`). A previous id
         not in it is its own successor if still present, else it vanished.
-    strategy, method : optional
-        Rerun with the greedy rule (default, as the thesis) or the optimal baseline.
+    strategy : {"greedy", "optimal"}, optional
+        How the allocation is rerun: ``"greedy"`` (default), the thesis's greedy rule
+        (:func:`perimctl.greedy_allocation`); ``"optimal"``, the assignment that maximises
+        the summed coverage efficiency (:func:`perimctl.optimal_allocation`, a baseline).
+    method : {"rank", "list"}, optional
+        Greedy only: ``"rank"`` (default) serves first the robot-perimeter pair with the
+        highest :math:`C_e` (the thesis's text); ``"list"`` lets the robots choose in list
+        order (Algorithm 5 as printed). See :mod:`perimctl.allocation.greedy`.
     team, count_self : optional
         Default: those of ``previous``.
     entry_points : ndarray, shape (R, P, 2), optional
@@ -336,11 +343,11 @@ def reallocate(
     *,
     v_max: ArrayLike,
     length: Literal["polyline", "spline"] = "polyline",
-    strategy: Literal["greedy", "optimal"] = "greedy",
+    strategy: Strategy = "greedy",
     method: Method = "rank",
     team: Team | None = None,
     count_self: bool | None = None,
-    tables: Any = None,
+    **compat: Any,
 ) -> Reallocation:
     """Rerun the allocation after merge/split ``events`` (Sec. 3.2.4, Fig. 3.6).
 
@@ -358,9 +365,11 @@ def reallocate(
         The merge/split events since ``previous`` (``perimctl.PerimeterEvent``).
     v_max, length, strategy, method, team, count_self : optional
         See :func:`reallocate_arrays` and :func:`perimctl.efficiency_inputs`.
-    tables : perimctl.perimeter.fasteval.SplineTables, optional
-        Batched closest points (see :func:`perimctl.efficiency_inputs`); the simulator
-        passes its run's tables. Same result to rounding.
+    **compat
+        ``tables``, accepted for callers that predate the policies: the simulator's
+        :class:`~perimctl.perimeter.fasteval.SplineTables` (one batched, compiled
+        closest-point search; same result to rounding). The allocation policies
+        (:class:`perimctl.GreedyAllocation`) own such tables.
 
     Returns
     -------
@@ -385,7 +394,41 @@ def reallocate(
     >>> r.allocation.uncovered, r.outcome_of(0).value
     (('R',), 'same task')
     """
-    inp = efficiency_inputs(positions, perimeters, length=length, tables=tables)
+    tables = compat.pop("tables", None)
+    if compat:
+        raise TypeError(f"reallocate() got an unexpected keyword argument {next(iter(compat))!r}")
+    return _reallocate(
+        previous,
+        positions,
+        perimeters,
+        events,
+        v_max=v_max,
+        length=length,
+        strategy=strategy,
+        method=method,
+        team=team,
+        count_self=count_self,
+        tables=tables,
+    )
+
+
+def _reallocate(
+    previous: Allocation,
+    positions: ArrayLike,
+    perimeters: Sequence[PerimeterLike],
+    events: Iterable[PerimeterEventLike],
+    *,
+    v_max: ArrayLike,
+    length: Literal["polyline", "spline"],
+    strategy: Strategy,
+    method: Method,
+    team: Team | None,
+    count_self: bool | None,
+    tables: Any,
+) -> Reallocation:
+    """:func:`reallocate`; ``tables``: a :class:`~perimctl.perimeter.fasteval.SplineTables`
+    for one batched closest-point search (the policies pass theirs), or ``None``."""
+    inp = _efficiency_inputs(positions, perimeters, length=length, tables=tables)
     succ = perimeter_successors(previous.perimeter_ids, inp.perimeter_ids, events)
     return reallocate_arrays(
         previous,

@@ -5,6 +5,11 @@
   feed-forward, and carrying it across refits, merges and splits;
 * :mod:`~perimctl.navigation.avoidance` -- Algorithm 6 and a proven clearance;
 * :mod:`~perimctl.navigation.tracker` -- :func:`navigation_step`, the per-step entry point;
+* :mod:`~perimctl.navigation.vehicle` -- the :class:`VehicleModel` protocol and the unicycle;
+* :mod:`~perimctl.navigation.controller` -- the :class:`Controller` protocol, the linear
+  tangent law and the De Luca law;
+* :mod:`~perimctl.navigation.transit` -- the :class:`TransitPlanner` protocol and the
+  straight-line transit;
 * :mod:`~perimctl.navigation.errata` -- what the thesis gets wrong here.
 
 Examples
@@ -14,10 +19,16 @@ Examples
 0.5
 """
 
-from . import avoidance, errata, reference, robot, tracker  # noqa: F401
+from . import avoidance, controller, errata, reference, robot, tracker, transit, vehicle  # noqa: F401
 from .avoidance import *  # noqa: F403
+from .controller import *  # noqa: F403
 from .reference import *  # noqa: F403
 from .robot import *  # noqa: F403
 from .tracker import *  # noqa: F403
+from .transit import *  # noqa: F403
+from .vehicle import *  # noqa: F403
 
-__all__ = [*robot.__all__, *reference.__all__, *avoidance.__all__, *tracker.__all__]
+__all__ = [
+    *robot.__all__, *reference.__all__, *avoidance.__all__, *tracker.__all__,
+    *vehicle.__all__, *controller.__all__, *transit.__all__,
+]  # fmt: skip

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,9 +62,36 @@ from .robot import RobotParams, _saturate_core
 __all__ = [
     "AvoidanceConfig",
     "AvoidanceResult",
+    "CollisionAvoidance",
     "avoid_collisions",
     "min_interrobot_distance",
 ]
+
+
+@runtime_checkable
+class CollisionAvoidance(Protocol):
+    """A collision-avoidance layer between the robots' nominal and final commands.
+
+    Methods
+    -------
+    adjust(poses, commands, goals, parked, dt) -> (R, 2) array
+        ``poses`` (R, 3) of the whole team, their saturated nominal ``commands`` (R, 2),
+        ``goals`` (R, 2) (the reference or entry point each robot is attracted to; NaN rows:
+        no goal), ``parked`` (R,) bool (idle robots that must stand still) and the step
+        ``dt``. Returns the commands to hold during the step.
+
+    The built-in layer is :class:`perimctl.AvoidanceConfig` (Algorithm 6 with the proven
+    clearance layer of :func:`perimctl.avoid_collisions`), for unicycle teams.
+    """
+
+    def adjust(
+        self,
+        poses: NDArray[np.float64],
+        commands: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        parked: NDArray[np.bool_],
+        dt: float,
+    ) -> NDArray[np.float64]: ...
 
 
 @dataclass(frozen=True)

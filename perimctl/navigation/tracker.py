@@ -413,7 +413,7 @@ def navigation_step(
     )  # fmt: skip
     avoid = None
     v_out, w_out = nominal_v, nominal_w
-    if avo is not None:
+    if avo is not None and config.avoidance is not None:
         avoid = _avoid_arrays(
             p, nominal_v, nominal_w, reference[:, :2], ph == _IDLE,
             robot=robot, config=config.avoidance, dt=dt, params=avo,

@@ -3,7 +3,10 @@ that joins perimeters, allocation and navigation at a fixed step, and the run lo
 
 * :mod:`~perimctl.sim.scenario` -- TOML scenario files -> validated :class:`Scenario`;
 * :mod:`~perimctl.sim.result` -- :class:`SimulationResult`: arrays, ``.npz`` I/O, summary, plot;
-* :mod:`~perimctl.sim.world` -- :class:`World`: the fixed-step simulator;
+* :mod:`~perimctl.sim.team` -- :class:`Team`: start poses, names, body and vehicle;
+* :mod:`~perimctl.sim.world` -- :class:`World`: the simulator built from parts, with
+  ``step()``, ``state``, ``reset()`` and ``run()``;
+* :mod:`~perimctl.sim.state` -- :class:`WorldState`: what a world looks like between steps;
 
 Examples
 --------
@@ -14,9 +17,13 @@ True
 
 from __future__ import annotations
 
-from . import result, scenario, world
+from . import result, scenario, state, team, world
 from .result import *  # noqa: F403
 from .scenario import *  # noqa: F403
+from .state import *  # noqa: F403
+from .team import *  # noqa: F403
 from .world import *  # noqa: F403
 
-__all__: list[str] = [*scenario.__all__, *result.__all__, *world.__all__]
+__all__: list[str] = [
+    *scenario.__all__, *result.__all__, *team.__all__, *state.__all__, *world.__all__
+]

@@ -1,0 +1,129 @@
+"""The simulator's per-step kernel: navigation, avoidance, log row and motion of a team.
+
+Records (built in one place, :meth:`perimctl.World` construction, by
+:func:`step_params`):
+
+* :class:`TeamArrays` -- the team's state arrays, updated in place;
+* :class:`LogRow` -- the row ``k`` views of the run log, written in place;
+* :class:`StepParams` -- the step's constant parameters (tracker, gain schedule and
+  avoidance records, ``dt``, whether avoidance is on and the neighbour radius).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..navigation.avoidance import _avoid_core, _pairs_brute
+from ..navigation.robot import _unicycle_core
+from ..navigation.tracker import _IDLE, _TRACKING, _navigation_core
+from . import njit
+
+__all__ = ["LogRow", "StepParams", "TeamArrays", "leavers", "navigate", "team_step"]
+
+
+class TeamArrays(NamedTuple):
+    """State arrays of a team of ``R`` robots (float64 / int8 / int64, C-contiguous)."""
+
+    poses: np.ndarray  #: (R, 3) poses at t
+    params: np.ndarray  #: (R,) reference parameters, advanced in place to t + dt
+    phase: np.ndarray  #: (R,) int8 phase codes, updated in place
+    slot: np.ndarray  #: (R,) int64 curve slot of each robot in the batch (-1: none)
+    knot_lo: np.ndarray  #: (R,) knot interval [lo, hi) each reference was last seen in
+    knot_hi: np.ndarray
+    new_poses: np.ndarray  #: (R, 3) output: poses at t + dt
+
+
+class LogRow(NamedTuple):
+    """Row ``k`` of the run log (views into the log arrays)."""
+
+    pose: np.ndarray  #: (R, 3)
+    cmd: np.ndarray  #: (R, 2)
+    ref: np.ndarray  #: (R, 5)
+    err: np.ndarray  #: (R, 3)
+    phase: np.ndarray  #: (R,) int8
+
+
+class StepParams(NamedTuple):
+    """Constant parameters of a step (see :func:`perimctl.sim.world.World`)."""
+
+    trk: Any  #: tracker record of the navigation kernel
+    sched: Any  #: gain-schedule record
+    avoid: Any  #: avoidance record (a default one when avoidance is off)
+    dt: float
+    avoid_on: bool
+    pair_radius: float  #: neighbour radius of the avoidance
+
+
+@njit
+def _left_interval(u, lo, hi):  # pragma: no cover - compiled
+    """Whether parameter ``u`` is outside the (cyclic) knot interval ``[lo, hi)``."""
+    um = u % 1.0
+    inside = (um >= lo and um < hi) if lo < hi else (um >= lo or um < hi)
+    return not inside  # (a NaN interval: never inside)
+
+
+@njit
+def leavers(params, phase, lo, hi):  # pragma: no cover - compiled
+    """Indices of the tracking robots whose reference left its knot interval."""
+    out = np.empty(params.size, dtype=np.int64)
+    m = 0
+    for r in range(params.size):
+        if phase[r] == _TRACKING and _left_interval(params[r], lo[r], hi[r]):
+            out[m] = r
+            m += 1
+    return out[:m]
+
+
+@njit
+def navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
+    """Phases, references (advanced in place) and the built-in nominal commands."""
+    adjusted = np.empty(a.poses.shape[0], dtype=np.bool_)
+    _navigation_core(
+        a.poses, a.params, a.phase, a.slot, tab, prm.trk, prm.sched, prm.dt,
+        a.params, a.phase, ref, err, nom_v, nom_w, adjusted,
+    )  # fmt: skip
+
+
+@njit
+def team_step(a, tab, prm, pairs, row):  # pragma: no cover - compiled
+    """One step of the whole team: navigation, avoidance, log row, unicycle motion.
+
+    :func:`perimctl.navigation_step` (its compiled core and the compiled Algorithm 6, with
+    the references as goals and idle robots parked) followed by the exact unicycle step,
+    writing the log row and ``a.new_poses``; ``a.params`` and ``a.phase`` are updated in
+    place (to ``t + dt``). ``pairs`` are the neighbour pairs of a large team (k-d tree, by
+    the caller); for an empty ``pairs`` of a team of at most 48 robots they are found
+    here. Returns ``(finite, left)``: whether all commands and new poses are finite, and
+    whether some tracking robot's reference left its knot interval (then the caller
+    updates its visited set).
+    """
+    poses = a.poses
+    n = poses.shape[0]
+    row.pose[:, :] = poses
+    nom_v, nom_w = np.empty(n), np.empty(n)
+    navigate(a, tab, prm, row.ref, row.err, nom_v, nom_w)
+    v, w = nom_v, nom_w
+    if prm.avoid_on:
+        if pairs.shape[0] == 0 and n <= 48:
+            pairs = _pairs_brute(poses[:, :2], prm.pair_radius)
+        v, w = np.empty(n), np.empty(n)
+        a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14 = prm.avoid
+        _avoid_core(
+            poses, nom_v, nom_w, row.ref[:, :2], a.phase == _IDLE, pairs, prm.dt,
+            a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14,
+            v, w, np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.bool_),
+            np.empty(n, dtype=np.bool_), np.empty(pairs.shape[0]),
+        )  # fmt: skip
+    finite = True
+    left = False
+    for r in range(n):
+        row.cmd[r, 0], row.cmd[r, 1] = v[r], w[r]
+        row.phase[r] = a.phase[r]
+        finite &= math.isfinite(v[r]) and math.isfinite(w[r])
+        if a.phase[r] == _TRACKING:
+            left |= _left_interval(a.params[r], a.knot_lo[r], a.knot_hi[r])
+    finite &= _unicycle_core(poses, v, w, prm.dt, a.new_poses)
+    return finite, left

@@ -1,0 +1,410 @@
+"""Allocation policies: what the simulator asks to (re)allocate robots and swap perimeters.
+
+The simulator (:class:`perimctl.World`) does not call the allocation functions itself; it
+asks a *policy*, any object with the methods of :class:`AllocationPolicy` (and, for robots
+that may change perimeter at exit points, those of :class:`SwapPolicy`). Both are
+:class:`typing.Protocol` classes checked at run time: a policy needs no base class.
+
+* ``allocate`` once at the start of a run (thesis Sec. 3.2, Eq. 3.3-3.7, Algorithm 5);
+* ``reallocate`` after the merge and split events of a perimeter update (Sec. 3.2.4);
+* ``decide_swap``, optional (:class:`SwapPolicy`), when a tracking robot reaches an exit
+  point of its perimeter (Sec. 3.3.5, Eq. 3.27);
+* ``reset()``, optional: the simulator calls it, if present, at the start of every run so
+  the policy can drop what it memoised over the previous one.
+
+Two reference policies implement both protocols: :class:`GreedyAllocation` (the thesis)
+and :class:`OptimalAllocation` (the :func:`scipy.optimize.linear_sum_assignment`
+baseline). Their configuration is keyword-only and frozen; what they memoise over a run
+(the per-perimeter quantities of the swap decisions, the polynomial forms of the
+perimeters for the batched closest-point search) is private, keyed by the perimeter
+objects themselves, and never changes a result.
+
+Examples
+--------
+>>> import numpy as np, perimctl as pc
+>>> from perimctl.allocation.testing import AnalyticCircle as C
+>>> policy = pc.GreedyAllocation()
+>>> isinstance(policy, pc.AllocationPolicy), isinstance(policy, pc.SwapPolicy)
+(True, True)
+>>> L, R = C("L", (-1.2, 0), 1.0, n_knots=24), C("R", (1.6, 0), 1.5, n_knots=36)
+>>> a = policy.allocate(np.array([[-2.5, 0.0], [3.5, 0.0]]), [L, R], robot_ids=("a", "b"),
+...                     v_max=0.5)
+>>> a.assignment
+('L', 'R')
+>>> v = pc.VisitedSamples.start("L", 24, index=23).advance(0)
+>>> d = policy.decide_swap(v, L.samples[0], {"L": L, "R": R}, pc.exit_points([L, R]),
+...                        {"L": 3, "R": 1}, v_max=0.5)
+>>> d.swap, d.other_perimeter
+(True, 'R')
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, runtime_checkable
+
+from numpy.typing import ArrayLike
+
+from ._cache import _AllocationCache
+from .assign import Strategy, allocate_robots
+from .efficiency import AllocationError, PerimeterLike, Team, canonical_team
+from .exit_table import ExitPointTable
+from .greedy import Allocation, Method
+from .reallocation import PerimeterEventLike, Reallocation, _reallocate
+from .swap import SwapDecision, _decide_swap, swap_ruled_out
+from .visited import VisitedSamples
+
+if TYPE_CHECKING:
+    from ..perimeter.fasteval import SplineTables
+
+__all__ = ["AllocationPolicy", "GreedyAllocation", "OptimalAllocation", "SwapPolicy"]
+
+Length = Literal["polyline", "spline"]
+
+
+@runtime_checkable
+class AllocationPolicy(Protocol):
+    """What the simulator asks to allocate robots to perimeters (Sec. 3.2).
+
+    Any object with these two methods is a policy (no base class needed). A policy may
+    also have ``reset()``: the simulator calls it, if present, at the start of every run.
+
+    Methods
+    -------
+    allocate(positions, perimeters, *, robot_ids, v_max) -> Allocation
+        The allocation at the start of a run. ``positions``: ``(R, 2)`` array of robot
+        positions; ``perimeters``: sequence of :class:`~perimctl.allocation.PerimeterLike`
+        (``perimctl.Perimeter``); ``robot_ids``: sequence of ``R`` unique names;
+        ``v_max``: the robots' maximum speed (float or ``(R,)``). The result names every
+        perimeter of ``perimeters`` and every robot, in that order.
+    reallocate(previous, positions, perimeters, events, *, v_max) -> Reallocation
+        The allocation after merge/split ``events`` (the tuple of
+        :class:`perimctl.PerimeterEvent` returned by ``PerimeterSet.step``): ``previous``
+        is the allocation before them (its assignment as the robots are now, after any
+        swaps), ``perimeters`` the perimeters after them.
+
+    Examples
+    --------
+    A policy written from scratch, sending every robot to the first perimeter:
+
+    >>> import numpy as np, perimctl as pc
+    >>> class AllOnFirst:
+    ...     def allocate(self, positions, perimeters, *, robot_ids, v_max):
+    ...         d = np.zeros((len(positions), len(perimeters)))
+    ...         d[:, 1:] = 1e9
+    ...         return pc.greedy_allocation([p.length for p in perimeters], d, v_max=v_max,
+    ...             robot_ids=robot_ids, perimeter_ids=[p.name for p in perimeters])
+    ...     def reallocate(self, previous, positions, perimeters, events, *, v_max):
+    ...         raise NotImplementedError
+    >>> isinstance(AllOnFirst(), pc.AllocationPolicy), isinstance(AllOnFirst(), pc.SwapPolicy)
+    (True, False)
+    """
+
+    def allocate(
+        self,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        *,
+        robot_ids: Sequence[str],
+        v_max: ArrayLike,
+    ) -> Allocation: ...
+
+    def reallocate(
+        self,
+        previous: Allocation,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        events: Iterable[PerimeterEventLike],
+        *,
+        v_max: ArrayLike,
+    ) -> Reallocation: ...
+
+
+@runtime_checkable
+class SwapPolicy(Protocol):
+    """Optional part of a policy: swapping perimeters at exit points (Sec. 3.3.5).
+
+    Methods
+    -------
+    decide_swap(visited, position, perimeters, exits, counts, *, v_max) -> SwapDecision or None
+        Asked when a tracking robot's reference reaches a new knot sample that is an exit
+        point of its perimeter. ``visited``: the robot's
+        :class:`~perimctl.VisitedSamples` (its ``last`` is the knot reached);
+        ``position``: the robot's ``(2,)`` position; ``perimeters``: name -> perimeter
+        mapping of the current perimeters; ``exits``: the current
+        :class:`~perimctl.ExitPointTable`; ``counts``: robots per perimeter name, the
+        asking robot counted on its own (a perimeter absent from it: none, the own one
+        counts as 1); ``v_max``: the robot's maximum speed. ``None`` or a decision with
+        ``swap=False``: the robot stays.
+    """
+
+    def decide_swap(
+        self,
+        visited: VisitedSamples,
+        position: ArrayLike,
+        perimeters: Mapping[str, PerimeterLike],
+        exits: ExitPointTable,
+        counts: Mapping[str, int],
+        *,
+        v_max: float,
+    ) -> SwapDecision | None: ...
+
+
+class _RunMemo:
+    """What a reference policy memoises over one run (never changes a result)."""
+
+    __slots__ = ("_tables", "swaps")
+
+    def __init__(self) -> None:
+        self.swaps = _AllocationCache()
+        self._tables: SplineTables | None = None
+
+    @property
+    def tables(self) -> SplineTables:
+        """Polynomial forms of the perimeters, for one batched closest-point search."""
+        if self._tables is None:
+            from ..perimeter.fasteval import SplineTables
+
+            self._tables = SplineTables()
+        return self._tables
+
+    def reset(self) -> None:
+        self.swaps = _AllocationCache()
+        self._tables = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class _ReferencePolicy:
+    """Configuration and behaviour shared by the two reference policies."""
+
+    length: Length = "polyline"
+    team: Team = "multiply"
+    swap_team: Team = "divide"
+    exit_swaps: bool = True
+    _memo: _RunMemo = field(default_factory=_RunMemo, init=False, repr=False, compare=False)
+    _strategy: ClassVar[Strategy] = "greedy"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "team", canonical_team(self.team, field="team"))
+        object.__setattr__(self, "swap_team", canonical_team(self.swap_team, field="swap_team"))
+        if self.length not in ("polyline", "spline"):
+            raise AllocationError("length", f"must be 'polyline' or 'spline', got {self.length!r}")
+        if not isinstance(self.exit_swaps, bool):
+            raise AllocationError("exit_swaps", f"must be True or False, got {self.exit_swaps!r}")
+
+    @property
+    def _method(self) -> Method:
+        return "rank"
+
+    def reset(self) -> None:
+        """Drop what was memoised over the previous run (the simulator calls it per run)."""
+        self._memo.reset()
+
+    def allocate(
+        self,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        *,
+        robot_ids: Sequence[str] | None = None,
+        v_max: ArrayLike,
+    ) -> Allocation:
+        """The allocation at the start of a run (:func:`perimctl.allocate_robots`).
+
+        Parameters
+        ----------
+        positions : array_like, shape (R, 2) or (R, 3)
+        perimeters : sequence of PerimeterLike
+        robot_ids : sequence of str, optional
+        v_max : float or array_like, shape (R,)
+
+        Returns
+        -------
+        Allocation
+        """
+        return allocate_robots(
+            positions,
+            list(perimeters),
+            v_max=v_max,
+            robot_ids=robot_ids,
+            strategy=self._strategy,
+            method=self._method,
+            length=self.length,
+            team=self.team,
+        )
+
+    def reallocate(
+        self,
+        previous: Allocation,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        events: Iterable[PerimeterEventLike] = (),
+        *,
+        v_max: ArrayLike,
+    ) -> Reallocation:
+        """The allocation after merge/split ``events`` (:func:`perimctl.reallocate`).
+
+        The :math:`N` convention is the one of ``previous`` (the policy's ``team`` when
+        the policy made it). The closest points of all robots on all perimeters come from
+        one batched search over the policy's own polynomial forms of the perimeters (the
+        algorithm of :meth:`perimctl.Perimeter.closest_point`, equal to rounding).
+
+        Parameters
+        ----------
+        previous : Allocation
+        positions : array_like, shape (R, 2) or (R, 3)
+        perimeters : sequence of PerimeterLike
+            The perimeters after the events.
+        events : iterable of PerimeterEventLike
+        v_max : float or array_like, shape (R,)
+
+        Returns
+        -------
+        Reallocation
+        """
+        pers = list(perimeters)
+        tables = self._memo.tables
+        r = _reallocate(
+            previous,
+            positions,
+            pers,
+            events,
+            v_max=v_max,
+            length=self.length,
+            strategy=self._strategy,
+            method=self._method,
+            team=None,
+            count_self=None,
+            tables=tables,
+        )
+        from ..perimeter import Perimeter
+
+        tables.prune([p for p in pers if isinstance(p, Perimeter)])  # the next event's
+        return r
+
+    def decide_swap(
+        self,
+        visited: VisitedSamples,
+        position: ArrayLike,
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+        exits: ExitPointTable,
+        counts: Mapping[str, int],
+        *,
+        v_max: float,
+    ) -> SwapDecision | None:
+        """The exit-point swap decision (:func:`perimctl.decide_swap`, ``team=swap_team``).
+
+        ``None`` when ``exit_swaps`` is false, when the robot is not at an exit point, or
+        when the team sizes alone rule every swap out (:func:`perimctl.swap_ruled_out`).
+        Otherwise the decision of :func:`perimctl.decide_swap`, except that Eq. 3.27 is
+        not computed (:attr:`SwapDecision.own_unvisited_length` is ``None``): with
+        :math:`t_t = 0` it cannot change the decision (erratum ``ALC-3.27-MOOT``). The
+        per-perimeter quantities are memoised over the run.
+
+        Parameters
+        ----------
+        visited : VisitedSamples
+        position : array_like, shape (2,)
+        perimeters : mapping of name to PerimeterLike (or a sequence)
+        exits : ExitPointTable
+        counts : mapping of str to int
+            Robots per perimeter, this one counted on its own (absent: none; the own
+            perimeter then counts 1).
+        v_max : float
+
+        Returns
+        -------
+        SwapDecision or None
+        """
+        if not self.exit_swaps:
+            return None
+        own, j = visited.perimeter, visited.last
+        if j >= 0 and exits.is_exit(own, j):
+            others = [counts.get(e.other(own), 0) for e in exits.exits_at(own, j)]
+            if swap_ruled_out(counts.get(own, 1), others, team=self.swap_team):
+                return None  # the team sizes alone rule the swap out
+        return _decide_swap(
+            visited,
+            position,
+            perimeters,
+            exits,
+            counts,
+            v_max=v_max,
+            team=self.swap_team,
+            rule="arc",
+            cache=self._memo.swaps,
+            unvisited=False,
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class GreedyAllocation(_ReferencePolicy):
+    """The thesis's allocation policy: greedy by coverage efficiency, swaps at exit points.
+
+    Parameters
+    ----------
+    method : {"rank", "list"}, optional
+        ``"rank"`` (default): the robot-perimeter pair with the highest :math:`C_e` is
+        served first (the text of Sec. 3.2.4); ``"list"``: robots choose in list order
+        (Algorithm 5 as printed). See :mod:`perimctl.allocation.greedy`.
+    length : {"polyline", "spline"}, optional
+        Length in :math:`C_e`: ``"polyline"`` (default), Eq. 3.4 over the calculated
+        samples; ``"spline"``, the exact arc length.
+    team : {"multiply", "divide"}, optional
+        What the team size :math:`N` does to :math:`C_e` in (re)allocation: ``"multiply"``
+        (default; Eq. 3.7 as printed, thesis alias ``"printed"``) or ``"divide"`` (alias
+        ``"shared"``). See :func:`perimctl.canonical_team`.
+    swap_team : {"divide", "multiply"}, optional
+        The same at exit-point swaps; ``"divide"`` (default) reproduces Experiment 3.
+    exit_swaps : bool, optional
+        Whether robots consider swapping perimeters at exit points (default true).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.GreedyAllocation(team="printed")
+    GreedyAllocation(length='polyline', team='multiply', swap_team='divide', exit_swaps=True, \
+method='rank')
+    >>> pc.GreedyAllocation(method="best")
+    Traceback (most recent call last):
+    ...
+    perimctl.allocation.efficiency.AllocationError: method: must be 'rank' or 'list', got 'best'
+    """
+
+    method: Method = "rank"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.method not in ("rank", "list"):
+            raise AllocationError("method", f"must be 'rank' or 'list', got {self.method!r}")
+
+    @property
+    def _method(self) -> Method:
+        return self.method
+
+
+@dataclass(frozen=True, kw_only=True)
+class OptimalAllocation(_ReferencePolicy):
+    """Baseline policy: the assignment maximising the summed coverage efficiency.
+
+    Allocates and reallocates with :func:`perimctl.optimal_allocation`
+    (:func:`scipy.optimize.linear_sum_assignment`, every perimeter first); swaps at exit
+    points as :class:`GreedyAllocation`.
+
+    Parameters
+    ----------
+    length, team, swap_team, exit_swaps : optional
+        As in :class:`GreedyAllocation`.
+
+    Examples
+    --------
+    >>> import numpy as np, perimctl as pc
+    >>> from perimctl.allocation.testing import AnalyticCircle as C
+    >>> a, b = C("A", (0, 0), 5.0), C("B", (0, 20), 5.0)
+    >>> x = np.array([[0.0, 6.0], [0.0, 14.0]])      # 1 m from A, 1 m from B
+    >>> pc.OptimalAllocation().allocate(x, [a, b], robot_ids=("r", "s"), v_max=1.0).assignment
+    ('A', 'B')
+    >>> pc.OptimalAllocation(exit_swaps=False).decide_swap(None, None, {}, None, {}, v_max=1.0)
+    """
+
+    _strategy: ClassVar[Strategy] = "optimal"

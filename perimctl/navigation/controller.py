@@ -1,0 +1,133 @@
+"""Tracking controllers: commands that drive a robot onto its moving reference (Sec. 3.3.4).
+
+A :class:`Controller` is one part of the simulation loop (:class:`perimctl.World`): given
+the poses of the robots that are tracking and their references (pose and feed-forward
+velocities, Eq. 3.23-3.24), it returns their commands. Two reference implementations:
+
+* :class:`TangentLinearController` -- the thesis's controller: the error dynamics
+  linearised about the reference (Eq. 3.14-3.18) with pole-placement gains scheduled on
+  ``(v_d, w_d)`` (Eq. 3.21-3.22, :class:`perimctl.GainSchedule`);
+* :class:`DeLucaController` -- the nonlinear law of De Luca, Oriolo and Vendittelli with
+  the same gains, for which the Lyapunov decrease of Eq. 3.26 holds.
+
+The simulator runs both through its compiled kernel; a user's own controller (any object
+with a :meth:`Controller.command` method) runs as Python, once per step for the whole
+tracking subset of the team.
+
+Examples
+--------
+>>> import numpy as np
+>>> import perimctl as pc
+>>> ctrl = pc.TangentLinearController()
+>>> poses = np.array([[2.1, 0.0, np.pi / 2]])
+>>> ref = np.array([[2.0, 0.0, np.pi / 2, 0.3, 0.15]])    # x_d, y_d, theta_d, v_d, w_d
+>>> ctrl.command(poses, ref, 0.05).round(4).tolist()
+[[0.3, 0.4758]]
+>>> isinstance(ctrl, pc.Controller)
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..control import GainSchedule, control_law, tracking_error
+from ..errors import InputError
+
+__all__ = ["Controller", "DeLucaController", "TangentLinearController"]
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """Tracking law of the robots that follow their perimeter's reference.
+
+    Methods
+    -------
+    command(poses, references, dt) -> (k, 2) array
+        ``poses`` are the ``(k, 3)`` poses of the ``k`` tracking robots; ``references``
+        their ``(k, 5)`` references ``x_d, y_d, theta_d, v_d, w_d`` (pose and feed-forward
+        velocities of the reference point, Eq. 3.23-3.24); ``dt`` the step (s). Returns the
+        commands in the vehicle's input space (:attr:`perimctl.VehicleModel.input_names`);
+        the vehicle saturates them.
+    """
+
+    def command(
+        self, poses: NDArray[np.float64], references: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]: ...
+
+
+def _check(poses: NDArray[np.float64], references: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+    p = np.asarray(poses, dtype=float)
+    r = np.asarray(references, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise InputError("poses", f"must have shape (k, 3), got {p.shape}")
+    if r.shape != (p.shape[0], 5):
+        raise InputError("references", f"must have shape ({p.shape[0]}, 5), got {r.shape}")
+    return p, r
+
+
+@dataclass(frozen=True)
+class TangentLinearController:
+    """The thesis's tangent-linearisation tracking controller (Eq. 3.13, 3.15, 3.21-3.22).
+
+    ``v = v_d cos(e_theta) + k1 e_x``, ``w = w_d + k2 e_y + k3 e_theta`` with the error in
+    the robot frame (Eq. 3.10) and the gains of :class:`perimctl.GainSchedule` at the
+    reference's ``(v_d, w_d)``.
+
+    Parameters
+    ----------
+    schedule : GainSchedule
+        Pole placement (damping ``xi``, natural frequency ``wn``) and the floor on ``v_d``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> c = pc.TangentLinearController(pc.GainSchedule(xi=0.7, wn=1.0))
+    >>> c.command(np.zeros((1, 3)), np.array([[0.0, 0.1, 0.0, 0.4, 0.0]]), 0.05).round(3)
+    array([[0.4 , 0.25]])
+    """
+
+    schedule: GainSchedule = field(default_factory=GainSchedule)
+
+    nonlinear = False  #: the linear law (class constant; see DeLucaController)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.schedule, GainSchedule):
+            raise InputError("controller.schedule", "must be a GainSchedule")
+
+    def command(
+        self, poses: NDArray[np.float64], references: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        """Commands ``(v, w)`` of the tracking robots (before saturation)."""
+        p, r = _check(poses, references)
+        err = tracking_error(p, r[:, :3])
+        gains = self.schedule(r[:, 3], r[:, 4])
+        v, w = control_law(err, r[:, 3], r[:, 4], gains, nonlinear=self.nonlinear)
+        return np.column_stack([np.atleast_1d(v), np.atleast_1d(w)])
+
+
+@dataclass(frozen=True)
+class DeLucaController(TangentLinearController):
+    """The nonlinear tracking law of De Luca, Oriolo and Vendittelli (Lyapunov Eq. 3.26).
+
+    Same gains as :class:`TangentLinearController`; ``u2 = -k2 sinc(e_theta) e_y - k3
+    e_theta`` instead of the linearised ``-k2 e_y - k3 e_theta``. It reduces to the linear
+    law as ``e_theta -> 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> lin, nl = pc.TangentLinearController(), pc.DeLucaController()
+    >>> ref = np.array([[0.0, 0.1, 0.5, 0.4, 0.0]])
+    >>> bool(np.allclose(lin.command(np.zeros((1, 3)), ref, 0.05),
+    ...                  nl.command(np.zeros((1, 3)), ref, 0.05)))
+    False
+    """
+
+    nonlinear = True

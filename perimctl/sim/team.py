@@ -1,0 +1,153 @@
+"""The robot team of a simulation: start poses, names, colours, body size and vehicle model.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> team = pc.Team([[5.0, 0.0, 3.14], [-5.0, 0.0, 0.0]], names=("red", "green"))
+>>> team.names, team.colours, team.size
+(('red', 'green'), ('C0', 'C1'), 2)
+>>> team.vehicle
+Unicycle(v_max=0.5, w_max=0.39269908169872414, saturation='scale', input_names=('v', 'w'))
+>>> pc.Team([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]])
+Traceback (most recent call last):
+...
+perimctl.errors.InputError: team.poses: robots robot0 and robot1 start 0.1 m apart, ...
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+from ..navigation import RobotParams, Unicycle, VehicleModel
+
+__all__ = ["Team"]
+
+
+@dataclass(frozen=True)
+class Team:
+    """The robots of a :class:`perimctl.World`.
+
+    Parameters
+    ----------
+    poses : array_like, shape (R, 3)
+        Start poses ``(x, y, theta)`` (m, m, rad); robots start at least two radii apart.
+    names : sequence of str, optional
+        Unique robot names (default ``robot0``, ``robot1``, ...).
+    colours : sequence of str, optional
+        Matplotlib colours for the figures (default ``C0``, ``C1``, ...).
+    radius : float
+        Radius of the disc circumscribing a robot (m); collision avoidance keeps centres at
+        least ``2 radius`` apart.
+    fov_radius : float
+        Field-of-view radius (m); its disc area is the split significance threshold lambda
+        of Sec. 3.1.3.4 unless the perimeter set says otherwise.
+    vehicle : VehicleModel
+        Kinematics and limits, shared by the team (default :class:`perimctl.Unicycle` with
+        the thesis's limits).
+
+    Raises
+    ------
+    InputError
+        On bad shapes, non-finite poses, duplicate names or robots starting too close.
+    """
+
+    poses: NDArray[np.float64]
+    names: tuple[str, ...] = ()
+    colours: tuple[str, ...] = ()
+    radius: float = 0.2
+    fov_radius: float = 1.0
+    vehicle: Any = field(default_factory=Unicycle)
+
+    def __post_init__(self) -> None:
+        p = np.array(self.poses, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] == 0:
+            raise InputError("team.poses", f"must have shape (R, 3) with R >= 1, got {p.shape}")
+        if not np.isfinite(p).all():
+            raise InputError("team.poses", "contain NaN or infinite values")
+        p.setflags(write=False)
+        object.__setattr__(self, "poses", p)
+        n = p.shape[0]
+        names = tuple(str(s) for s in self.names) or tuple(f"robot{i}" for i in range(n))
+        colours = tuple(str(c) for c in self.colours) or tuple(f"C{i}" for i in range(n))
+        for key, vals in (("names", names), ("colours", colours)):
+            if len(vals) != n:
+                raise InputError(
+                    f"team.{key}", f"must have one entry per robot ({n}), got {len(vals)}"
+                )
+        if len(set(names)) != n:
+            dup = sorted({s for s in names if names.count(s) > 1})
+            raise InputError("team.names", f"duplicate names {dup}")
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "colours", colours)
+        if not isinstance(self.vehicle, VehicleModel):
+            raise InputError(
+                "team.vehicle",
+                "must be a VehicleModel (input_names, v_max, saturate(), step())",
+            )
+        body = RobotParams(radius=self.radius, fov_radius=self.fov_radius)
+        object.__setattr__(self, "radius", body.radius)
+        object.__setattr__(self, "fov_radius", body.fov_radius)
+        v_max = getattr(self.vehicle, "v_max", None)
+        if not isinstance(v_max, int | float) or not math.isfinite(v_max) or v_max <= 0:
+            raise InputError("team.vehicle.v_max", f"must be a finite number > 0, got {v_max!r}")
+        if n > 1:
+            sep = 2.0 * self.radius
+            pairs = cKDTree(p[:, :2]).query_pairs(sep * (1.0 - 1e-12), output_type="ndarray")
+            if len(pairs):
+                i, j = sorted(int(k) for k in pairs[np.lexsort(pairs.T[::-1])][0])
+                d = math.hypot(*(p[i, :2] - p[j, :2]))
+                raise InputError(
+                    "team.poses",
+                    f"robots {names[i]} and {names[j]} start {d:.3g} m apart, closer than "
+                    f"2 radii ({sep:.3g} m)",
+                )
+
+    @property
+    def size(self) -> int:
+        """Number of robots ``R``."""
+        return int(self.poses.shape[0])
+
+    @property
+    def v_max(self) -> float:
+        """Top speed of the vehicle (m/s)."""
+        return float(self.vehicle.v_max)
+
+    def robot_params(self) -> RobotParams:
+        """Limits and body of a unicycle team as the :class:`perimctl.RobotParams` record.
+
+        Raises
+        ------
+        InputError
+            If the vehicle is not a :class:`perimctl.Unicycle`.
+        """
+        if not isinstance(self.vehicle, Unicycle):
+            raise InputError("team.vehicle", "RobotParams describe unicycle teams only")
+        return self.vehicle.robot(radius=self.radius, fov_radius=self.fov_radius)
+
+    @classmethod
+    def from_robot(
+        cls,
+        poses: ArrayLike,
+        robot: RobotParams,
+        *,
+        names: Sequence[str] = (),
+        colours: Sequence[str] = (),
+    ) -> Team:
+        """A unicycle team with the limits and body of a :class:`perimctl.RobotParams`."""
+        vehicle = Unicycle(v_max=robot.v_max, w_max=robot.w_max, saturation=robot.saturation)
+        return cls(
+            np.asarray(poses, dtype=float),
+            names=tuple(names),
+            colours=tuple(colours),
+            radius=robot.radius,
+            fov_radius=robot.fov_radius,
+            vehicle=vehicle,
+        )
