@@ -221,3 +221,11 @@ def test_experiment_workers_run_numba_kernels_on_one_thread():
         in_worker = pool.submit(numba.get_num_threads).result()
     assert in_worker == 1
     assert numba.get_num_threads() == default  # the main process keeps numba's default
+
+
+def test_claims_on_a_run_without_snapshots_say_so():
+    import dataclasses
+
+    bare = dataclasses.replace(_example_result(), snapshots=())
+    with pytest.raises(ValueError, match="stored no perimeter snapshots"):
+        pf.assess_experiment("exp5", bare)

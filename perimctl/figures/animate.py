@@ -16,15 +16,24 @@ import math
 import os
 from pathlib import Path
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._io import atomic_path
 
+if TYPE_CHECKING:
+    from matplotlib.artist import Artist
+    from matplotlib.lines import Line2D
+
+    from ..sim.result import SimulationResult
+
 __all__ = ["animate_result", "save_animation"]
 
 
-def animate_result(res, *, frame_dt: float = 1.0, figsize: tuple[float, float] = (6.0, 6.0)):
+def animate_result(
+    res: SimulationResult, *, frame_dt: float = 1.0, figsize: tuple[float, float] = (6.0, 6.0)
+) -> SimpleNamespace:
     """Build the animation of a run: perimeters (latest snapshot), paths, robots.
 
     Parameters
@@ -57,12 +66,12 @@ def animate_result(res, *, frame_dt: float = 1.0, figsize: tuple[float, float] =
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
-    per_lines: list = []
+    per_lines: list[Line2D] = []
     paths = [ax.plot([], [], "--", lw=0.9, color=c)[0] for c in res.robot_colours]
     marks = [ax.plot([], [], ls="none", ms=10, color=c)[0] for c in res.robot_colours]
     title = ax.set_title("")
 
-    def draw(i: int):
+    def draw(i: int) -> list[Artist]:
         k = int(rows[i])
         t = float(res.time[k])
         for ln in per_lines:
@@ -88,7 +97,9 @@ def animate_result(res, *, frame_dt: float = 1.0, figsize: tuple[float, float] =
     return SimpleNamespace(figure=fig, draw=draw, frames=len(rows))
 
 
-def save_animation(res, path: str | os.PathLike, *, frame_dt: float = 1.0, fps: int = 10) -> Path:
+def save_animation(
+    res: SimulationResult, path: str | os.PathLike[str], *, frame_dt: float = 1.0, fps: int = 10
+) -> Path:
     """Write the animation of ``res`` as a GIF at ``path`` atomically; returns the path.
 
     Examples

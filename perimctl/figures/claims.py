@@ -25,7 +25,7 @@ from types import MappingProxyType
 import numpy as np
 import shapely
 
-from ..sim.result import EventRecord
+from ..sim.result import EventRecord, PerimeterSnapshot, SimulationResult
 from .summary import coverage_series
 
 __all__ = ["THESIS_REPORTS", "Claim", "assess_experiment", "claims_from_dicts"]
@@ -103,25 +103,28 @@ def _verdict(ok: bool) -> str:
     return REPRODUCED if ok else DIFFERS
 
 
-def _tracking(res) -> np.ndarray:
+def _tracking(res: SimulationResult) -> np.ndarray:
     if "tracking" not in res.phase_names:
         return np.zeros(res.assigned.shape, dtype=bool)
     return res.phase == res.phase_code("tracking")
 
 
-def _pos_err(res) -> np.ndarray:
+def _pos_err(res: SimulationResult) -> np.ndarray:
     return np.hypot(res.errors[..., 0], res.errors[..., 1])
 
 
-def _snap_at(res, t: float):
+def _snap_at(res: SimulationResult, t: float) -> PerimeterSnapshot:
+    """The snapshot at or right after ``t`` (the last one if none is later)."""
     snaps = sorted(res.snapshots, key=lambda s: s.t)
+    if not snaps:
+        raise ValueError(f"run {res.scenario!r} stored no perimeter snapshots to check")
     for s in snaps:
         if s.t >= t - 1e-6:
             return s
-    return snaps[-1] if snaps else None
+    return snaps[-1]
 
 
-def _polys(snap) -> dict[str, shapely.Polygon]:
+def _polys(snap: PerimeterSnapshot) -> dict[str, shapely.Polygon]:
     return {pid: shapely.Polygon(np.asarray(c)) for pid, c in snap.calculated.items()}
 
 
@@ -133,15 +136,15 @@ def _radial_variation(c: np.ndarray) -> float:
     return float((r.max() - r.min()) / r.mean())
 
 
-def _final_ids(res) -> list[str | None]:
+def _final_ids(res: SimulationResult) -> list[str | None]:
     return [res.assigned_id(len(res.time) - 1, r) for r in range(res.n_robots)]
 
 
-def _name_index(res, name: str) -> int | None:
+def _name_index(res: SimulationResult, name: str) -> int | None:
     return res.robot_names.index(name) if name in res.robot_names else None
 
 
-def _sequence(res, r: int, k0: int) -> list[str]:
+def _sequence(res: SimulationResult, r: int, k0: int) -> list[str]:
     """Distinct consecutive perimeters robot ``r`` was assigned from row ``k0`` on."""
     ids = res.assigned[k0:, r]
     out: list[str] = []
@@ -156,7 +159,7 @@ def _sequence(res, r: int, k0: int) -> list[str]:
 # ------------------------------------------------------------------ common claims
 
 
-def _common(res, *, settle: float = 10.0, tol: float = 0.2) -> list[Claim]:
+def _common(res: SimulationResult, *, settle: float = 10.0, tol: float = 0.2) -> list[Claim]:
     out = []
     vmax = float(np.max(np.abs(res.commands[..., 0]))) if res.commands.size else 0.0
     wmax = float(np.max(np.abs(res.commands[..., 1]))) if res.commands.size else 0.0
@@ -211,7 +214,7 @@ def _common(res, *, settle: float = 10.0, tol: float = 0.2) -> list[Claim]:
 # ------------------------------------------------------------------ per experiment
 
 
-def _shape_change(res, *, expanding: bool) -> Claim:
+def _shape_change(res: SimulationResult, *, expanding: bool) -> Claim:
     snaps = sorted(res.snapshots, key=lambda s: s.t)
     if not snaps:
         return Claim("shape change", "", "no snapshots", DIFFERS, "the run stored no snapshots")
@@ -234,7 +237,7 @@ def _shape_change(res, *, expanding: bool) -> Claim:
     )
 
 
-def _all_on_one(res) -> Claim:
+def _all_on_one(res: SimulationResult) -> Claim:
     ids = _final_ids(res)
     tr = _tracking(res)[-1]
     ok = len(set(ids)) == 1 and ids[0] is not None and bool(tr.all())
@@ -246,20 +249,20 @@ def _all_on_one(res) -> Claim:
     )
 
 
-def _exp1(res) -> list[Claim]:
+def _exp1(res: SimulationResult) -> list[Claim]:
     return [_shape_change(res, expanding=True), _all_on_one(res)]
 
 
-def _exp2(res) -> list[Claim]:
+def _exp2(res: SimulationResult) -> list[Claim]:
     return [_shape_change(res, expanding=False), _all_on_one(res)]
 
 
-def _events_of(res, kind: str) -> list[EventRecord]:
+def _events_of(res: SimulationResult, kind: str) -> list[EventRecord]:
     return [e for e in sorted(res.events, key=lambda e: e.t) if e.kind == kind]
 
 
 def _event_claim(
-    res, kind: str, thesis_t: float, lo: float, hi: float
+    res: SimulationResult, kind: str, thesis_t: float, lo: float, hi: float
 ) -> tuple[Claim, EventRecord | None]:
     evs = _events_of(res, kind)
     times = ", ".join(f"{e.t:.1f} s" for e in evs) or "none"
@@ -279,7 +282,7 @@ def _event_claim(
     return claim, (evs[0] if evs else None)
 
 
-def _exp3(res) -> list[Claim]:
+def _exp3(res: SimulationResult) -> list[Claim]:
     out = []
     c, ev = _event_claim(res, "split", 26.0, 15.0, 40.0)
     out.append(c)
@@ -351,7 +354,7 @@ def _exp3(res) -> list[Claim]:
     return out
 
 
-def _exp4(res, *, avoidance_distance: float = 1.0) -> list[Claim]:
+def _exp4(res: SimulationResult, *, avoidance_distance: float = 1.0) -> list[Claim]:
     out = []
     c, ev = _event_claim(res, "merge", float("nan"), 0.0, float(res.time[-1]))
     c = Claim("the two circles merge into one perimeter", "one merge", c.measured, c.verdict)
@@ -409,12 +412,12 @@ def _exp4(res, *, avoidance_distance: float = 1.0) -> list[Claim]:
     return out
 
 
-def _largest(snap) -> str:
+def _largest(snap: PerimeterSnapshot) -> str:
     polys = _polys(snap)
     return max(polys, key=lambda p: polys[p].area)
 
 
-def _static_allocation(res) -> list[Claim]:
+def _static_allocation(res: SimulationResult) -> list[Claim]:
     out = []
     snap = _snap_at(res, float(res.time[-1]))
     big = _largest(snap)
@@ -455,7 +458,7 @@ def _static_allocation(res) -> list[Claim]:
 
 
 def _inside_fraction(
-    res, r: int, poly: shapely.Polygon, mask: np.ndarray, *, depth: float = 0.1
+    res: SimulationResult, r: int, poly: shapely.Polygon, mask: np.ndarray, *, depth: float = 0.1
 ) -> float:
     """Fraction of the rows in ``mask`` where robot ``r`` is more than ``depth`` m inside."""
     xy = res.poses[mask, r, :2]
@@ -465,7 +468,7 @@ def _inside_fraction(
     return float(shapely.contains_xy(core, xy[:, 0], xy[:, 1]).mean())
 
 
-def _exp5(res) -> list[Claim]:
+def _exp5(res: SimulationResult) -> list[Claim]:
     out = _static_allocation(res)
     snap = _snap_at(res, float(res.time[-1]))
     polys = _polys(snap)
@@ -492,7 +495,7 @@ def _exp5(res) -> list[Claim]:
     return out
 
 
-def _exp6(res) -> list[Claim]:
+def _exp6(res: SimulationResult) -> list[Claim]:
     out = _static_allocation(res)
     snap = _snap_at(res, float(res.time[-1]))
     big = _largest(snap)
@@ -517,7 +520,7 @@ def _exp6(res) -> list[Claim]:
     return out
 
 
-def _exp7(res) -> list[Claim]:
+def _exp7(res: SimulationResult) -> list[Claim]:
     out = []
     cs = coverage_series(res)
     t_full = cs.first_full_coverage()
@@ -629,7 +632,7 @@ _SPECIFIC = MappingProxyType(
 )
 
 
-def assess_experiment(key: str, res) -> tuple[Claim, ...]:
+def assess_experiment(key: str, res: SimulationResult) -> tuple[Claim, ...]:
     """The claims of experiment ``key`` checked against ``res`` (common ones first).
 
     Parameters

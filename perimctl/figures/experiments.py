@@ -26,13 +26,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from .names import ExperimentSpec
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from ..sim.result import EventRecord, PerimeterSnapshot, SimulationResult
 
 __all__ = [
     "panel_times",
@@ -52,8 +59,8 @@ def run_experiment(
     *,
     duration: float | None = None,
     snapshot_interval: float | None = None,
-    progress=None,
-):
+    progress: Callable[[int, int], None] | None = None,
+) -> SimulationResult:
     """Run one experiment from its built-in scenario (fixed seed) and return the result.
 
     Parameters
@@ -87,15 +94,14 @@ def run_experiment(
             raise InputError("snapshot_interval", f"must be > 0, got {snapshot_interval!r}")
         sim = dataclasses.replace(sc.simulation, snapshot_interval=float(snapshot_interval))
         sc = dataclasses.replace(sc, simulation=sim)
-    kwargs = {} if progress is None else {"progress": progress}
-    return World(sc).run(**kwargs)
+    return World(sc).run(progress=progress)
 
 
-def _events(res) -> list:
+def _events(res: SimulationResult) -> list[EventRecord]:
     return sorted(res.events, key=lambda e: e.t)
 
 
-def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
+def panel_times(res: SimulationResult, *, n_panels: int = 3) -> tuple[float, ...]:
     """Instants of the trajectory panels: an early one, every event, then to the end.
 
     Without events: ``n_panels`` instants evenly spaced over ``(0, T]``. With
@@ -122,7 +128,7 @@ def panel_times(res, *, n_panels: int = 3) -> tuple[float, ...]:
     return tuple(head + ev + tail)
 
 
-def _snapshot_at(res, t: float):
+def _snapshot_at(res: SimulationResult, t: float) -> PerimeterSnapshot | None:
     """The snapshot at or right after ``t`` (the last one if none is later)."""
     snaps = sorted(res.snapshots, key=lambda s: s.t)
     if not snaps:
@@ -133,12 +139,14 @@ def _snapshot_at(res, t: float):
     return snaps[-1]
 
 
-def _triangle(ax, pose, colour: str, *, ms: float = 10.0) -> None:
+def _triangle(ax: Axes, pose: np.ndarray, colour: str, *, ms: float = 10.0) -> None:
     x, y, th = pose
     ax.plot(x, y, marker=(3, 0, math.degrees(th) - 90.0), ms=ms, color=colour, ls="none")
 
 
-def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: int = 3):
+def plot_trajectories(
+    res: SimulationResult, *, times: Sequence[float] | None = None, n_panels: int = 3
+) -> Figure:
     """Trajectories figure: one panel per instant in ``times`` (default :func:`panel_times`).
 
     Each panel draws the perimeters at that instant (solid blue) and at the
@@ -232,13 +240,13 @@ def plot_trajectories(res, *, times: Sequence[float] | None = None, n_panels: in
     return fig
 
 
-def _mark_events(ax, res) -> None:
+def _mark_events(ax: Axes, res: SimulationResult) -> None:
     for ev in _events(res):
         col, _ = _EVENT_STYLE.get(ev.kind, ("k", ev.kind))
         ax.axvline(ev.t, color=col, ls=":", lw=1.0)
 
 
-def plot_actuators(res):
+def plot_actuators(res: SimulationResult) -> Figure:
     """Actuators figure: ``w`` (top row) and ``v`` (bottom row) per robot, limits dashed.
 
     Returns
@@ -283,7 +291,7 @@ def plot_actuators(res):
     return fig
 
 
-def _shade_not_tracking(ax, res, r: int) -> None:
+def _shade_not_tracking(ax: Axes, res: SimulationResult, r: int) -> None:
     if "tracking" not in res.phase_names:
         return
     off = res.phase[:, r] != res.phase_code("tracking")
@@ -295,7 +303,7 @@ def _shade_not_tracking(ax, res, r: int) -> None:
         ax.axvspan(res.time[a], t1, color="0.85", lw=0)
 
 
-def plot_tracking_errors(res, *, clip: float = 2.0):
+def plot_tracking_errors(res: SimulationResult, *, clip: float = 2.0) -> Figure:
     """Tracking-error figure: ``e_x`` and ``e_y`` (Eq. 3.10) per robot, one row each.
 
     Grey bands mark the time a robot is not tracking (transit/idle), when the

@@ -24,6 +24,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -32,6 +33,10 @@ from ..errors import InputError
 from ..perimeter import Perimeter
 from .names import INTERPOLATION_SCENES, InterpolationScene
 from .scenes import scene_perimeters, smooth_blob
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = [
     "InterpolationTiming",
@@ -227,7 +232,7 @@ def timings_markdown(rows: Sequence[InterpolationTiming], *, reduced: bool) -> s
     return "\n".join(lines)
 
 
-def _draw_ring(ax, per: Perimeter | None, samples: np.ndarray, *, curve: bool) -> None:
+def _draw_ring(ax: Axes, per: Perimeter | None, samples: np.ndarray, *, curve: bool) -> None:
     if curve and per is not None:
         c = np.vstack((per.calculated_samples, per.calculated_samples[:1]))
         ax.plot(c[:, 0], c[:, 1], color="tab:blue", lw=1.2)
@@ -243,7 +248,7 @@ def plot_interpolation(
     seed: int = 0,
     degree: int = 20,
     n_calculated: int = 1000,
-):
+) -> Figure:
     """Fig. 4.1 (or 4.2 with ``reduced=True``): samples and interpolation of every scene.
 
     Returns
@@ -295,7 +300,7 @@ def plot_degrees(
     *,
     degrees: Sequence[int] = (1, 2, 3, 5, 10, 20),
     n_calculated: int = 1000,
-):
+) -> Figure:
     """Fig. 1.3: (a) the samples of a perimeter, (b) its B-spline at several degrees.
 
     Parameters

@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .claims import THESIS_REPORTS, claims_from_dicts
+from .claims import THESIS_REPORTS, Claim, claims_from_dicts
 from .names import (
     EXPERIMENTS,
     INTERPOLATION_SCENES,
@@ -148,7 +149,7 @@ def _robot_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _claims_table(claims) -> str:
+def _claims_table(claims: Sequence[Claim]) -> str:
     lines = ["| claim | thesis | measured | verdict |", "|---|---|---|---|"]
     for c in claims:
         verdict = f"**{c.verdict}**" + (f": {c.note}" if c.note else "")

@@ -19,8 +19,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..sim.result import SimulationResult
 
 __all__ = ["CoverageSeries", "coverage_series", "plot_coverage"]
 
@@ -54,7 +60,7 @@ class CoverageSeries:
         return float(self.time[int(np.argmax(ok))]) if ok.any() else None
 
 
-def coverage_series(res) -> CoverageSeries:
+def coverage_series(res: SimulationResult) -> CoverageSeries:
     """Coverage counts of a :class:`perimctl.SimulationResult` at every step (vectorised)."""
     T, R = res.assigned.shape
     if "tracking" in res.phase_names:
@@ -75,7 +81,7 @@ def coverage_series(res) -> CoverageSeries:
     )
 
 
-def plot_coverage(series: Mapping[str, CoverageSeries]):
+def plot_coverage(series: Mapping[str, CoverageSeries]) -> Figure:
     """Fig. 4.24: one panel per experiment (key -> :class:`CoverageSeries`).
 
     Returns

@@ -70,8 +70,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    ax = result.plot()
-    fig = ax.figure
+    fig, ax = plt.subplots(figsize=(7, 7))
+    result.plot(ax)
     try:
         with atomic_path(out / "trajectory.png") as tmp:
             fig.savefig(tmp, dpi=120, bbox_inches="tight")

@@ -25,11 +25,14 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._io import atomic_write_bytes
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = [
     "CONVERGENCE_RADIUS",
@@ -122,7 +125,7 @@ class PerimeterSnapshot:
         """Perimeter ids present at this instant."""
         return tuple(self.samples)
 
-    def plot(self, ax, *, label: str | None = None, **style) -> None:
+    def plot(self, ax: Axes, *, label: str | None = None, **style: Any) -> None:
         """Draw every perimeter of the snapshot as a closed curve on ``ax``.
 
         ``style`` goes to ``ax.plot`` (colour, lw, alpha, ...); ``label`` is given
@@ -461,7 +464,7 @@ class SimulationResult:
 
     # ------------------------------------------------------------------ plot
 
-    def mark_swaps(self, ax, *, until: float | None = None) -> None:
+    def mark_swaps(self, ax: Axes, *, until: float | None = None) -> None:
         """Mark the exit-point swaps up to time ``until`` (all by default) on ``ax``.
 
         Each swap is an open diamond, in the robot's colour, where the robot left
@@ -493,7 +496,7 @@ class SimulationResult:
                 color=col,
             )
 
-    def plot(self, ax=None, *, n_instants: int = 3):
+    def plot(self, ax: Axes | None = None, *, n_instants: int = 3) -> Axes:
         """Trajectory overview: perimeters at a few instants, dashed robot paths,
         robots as triangles at their final pose, merges/splits (stars) and
         exit-point swaps (diamonds) marked.
