@@ -297,7 +297,7 @@ def test_a_non_finite_command_from_a_user_part_is_a_named_error():
     [
         ({"controller": object()}, "controller: must have a command"),
         ({"transit": object()}, "transit: must have a command"),
-        ({"allocation": object()}, "allocation: must have an allocate"),
+        ({"allocation": object()}, "allocation: must have allocate"),
         ({"avoidance": object()}, "avoidance: must be an AvoidanceConfig"),
         ({"dt": 0.0}, "dt: must be a finite number > 0"),
         ({"update_interval": 0.07}, "update_interval: 0.07 s must be a whole number"),

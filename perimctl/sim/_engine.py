@@ -288,6 +288,8 @@ class Engine:
             ]
         )
         for name in {new_assigned[i] for i in np.flatnonzero(keep)}:
+            if name is None:  # (kept robots have a perimeter)
+                continue
             idx = np.flatnonzero(keep & np.array([a == name for a in new_assigned]))
             old_ids = [self.assigned[i] for i in idx]
             pts = np.array(

@@ -12,8 +12,9 @@ of each:
   :class:`perimctl.TangentLinearController`; also :class:`perimctl.DeLucaController`);
 * the transit planner, :class:`perimctl.TransitPlanner` (reference:
   :class:`perimctl.StraightLineTransit`);
-* the allocation policy, ``AllocationPolicy`` (reference: the greedy allocation, Sec. 3.2,
-  with exit-point swaps, Sec. 3.3.5);
+* the allocation policy, :class:`perimctl.AllocationPolicy` (reference:
+  :class:`perimctl.GreedyAllocation`, Sec. 3.2, with exit-point swaps, Sec. 3.3.5; also
+  :class:`perimctl.OptimalAllocation`);
 * collision avoidance, :class:`perimctl.CollisionAvoidance` (reference:
   :class:`perimctl.AvoidanceConfig`, Algorithm 6 with the proven clearance layer).
 
@@ -69,6 +70,7 @@ from typing import Any
 import numpy as np
 
 from .._kernels.team import StepParams
+from ..allocation import AllocationPolicy, SwapPolicy
 from ..control import GainSchedule
 from ..errors import InputError
 from ..navigation import (
@@ -126,7 +128,8 @@ class World:
         tracker's ``transit_speed`` and ``heading_gain``.
     allocation : AllocationPolicy, optional
         Who covers which perimeter, at the start, at merges and splits and at exit points.
-        Default: the thesis's greedy allocation with exit-point swaps.
+        Default: :class:`perimctl.GreedyAllocation` (the thesis's greedy allocation with
+        exit-point swaps).
     avoidance : AvoidanceConfig, CollisionAvoidance or None, optional
         Collision avoidance between robots (default: the tracker's, i.e. Algorithm 6 with
         the default tuning); None switches it off.
@@ -168,7 +171,7 @@ class World:
         *,
         controller: Controller | None = None,
         transit: TransitPlanner | None = None,
-        allocation: Any = None,
+        allocation: AllocationPolicy | None = None,
         avoidance: Any = _FROM_TRACKER,
         tracker: TrackerConfig | None = None,
         dt: float = 0.05,
@@ -296,13 +299,11 @@ class World:
         # --- allocation
         if allocation is None:
             allocation = _default_policy()
-        for method in ("allocate", "reallocate"):
-            if not callable(getattr(allocation, method, None)):
-                raise InputError("allocation", f"must have an {method}() method")
+        if not isinstance(allocation, AllocationPolicy):
+            raise InputError("allocation", "must have allocate() and reallocate() methods")
         self.allocation = allocation
-        swaps = callable(getattr(allocation, "decide_swap", None))
-        swaps = swaps and bool(getattr(allocation, "exit_swaps", True))
-        self._swap_policy = allocation if swaps else None
+        swaps = isinstance(allocation, SwapPolicy) and bool(getattr(allocation, "exit_swaps", True))
+        self._swap_policy: SwapPolicy | None = allocation if swaps else None  # type: ignore[assignment]
         # --- perimeters
         self._set0 = perimeters.copy()  # every run starts from a copy
         self.seed = int(getattr(perimeters, "seed", 0) if seed is None else seed)
@@ -539,7 +540,10 @@ def _duration(value: Any, dt: float) -> float:
     return d
 
 
-def _default_policy(**kw: Any) -> Any:
-    from ._policy import _ThesisPolicy
+def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any) -> Any:
+    """The thesis's policy (or the optimal baseline) as a scenario's ``[allocation]`` says."""
+    from ..allocation import GreedyAllocation, OptimalAllocation
 
-    return _ThesisPolicy(**kw)
+    if strategy == "optimal":
+        return OptimalAllocation(**kw)
+    return GreedyAllocation(method=method, **kw)  # type: ignore[arg-type]
