@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
-from typing import Literal
+from typing import Any, Literal
 
 from numpy.typing import ArrayLike
 
@@ -63,7 +63,7 @@ def allocate_robots(
     (('big', 'big', 'small'), [7.0, 0.0])
     """
     inp = efficiency_inputs(positions, perimeters, length=length)
-    common = dict(
+    common: dict[str, Any] = dict(
         v_max=v_max,
         robot_ids=robot_ids,
         perimeter_ids=inp.perimeter_ids,

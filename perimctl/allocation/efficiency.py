@@ -40,7 +40,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Literal, Protocol, runtime_checkable
+from typing import Any, Literal, Protocol, cast, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -111,7 +111,7 @@ def _check_v_max(v_max: ArrayLike, n_robots: int) -> NDArray[np.float64]:
     v = np.asarray(v_max, dtype=float)
     if v.ndim == 0:
         v = np.full(n_robots, float(v))
-        if not (np.isfinite(v_max) and float(v_max) > 0):
+        if not (np.isfinite(v_max) and float(cast(Any, v_max)) > 0):
             raise AllocationError("v_max", f"must be a finite positive speed, got {v_max!r}")
         return v
     if v.shape != (n_robots,):
@@ -352,16 +352,18 @@ def check_positions(positions: ArrayLike) -> NDArray[np.float64]:
 
 def check_perimeters(perimeters: Sequence[PerimeterLike]) -> tuple[str, ...]:
     """The perimeter names, checked to be unique strings."""
-    ids = tuple(getattr(p, "name", None) for p in perimeters)
-    for i, name in enumerate(ids):
+    names: list[str] = []
+    for i, p in enumerate(perimeters):
+        name = getattr(p, "name", None)
         if not isinstance(name, str):
             raise AllocationError(f"perimeters[{i}]", f"needs a str name, got {name!r}")
+        names.append(name)
     seen: set[str] = set()
-    for name in ids:
+    for name in names:
         if name in seen:
             raise AllocationError(f"perimeter {name!r}", "appears twice")
         seen.add(name)
-    return ids
+    return tuple(names)
 
 
 def _all_splines(perimeters: Sequence[PerimeterLike]) -> bool:
@@ -371,9 +373,10 @@ def _all_splines(perimeters: Sequence[PerimeterLike]) -> bool:
     """
     from ..perimeter import Perimeter
 
-    if not all(isinstance(p, Perimeter) for p in perimeters):
+    splines: list[Any] = [p for p in perimeters if isinstance(p, Perimeter)]
+    if len(splines) != len(perimeters):
         return False
-    return len({p.n_calculated for p in perimeters}) == 1
+    return len({p.n_calculated for p in splines}) == 1
 
 
 def _batched_closest(batch: Any, slot: NDArray, q: NDArray) -> tuple[NDArray, NDArray, NDArray]:

@@ -108,7 +108,7 @@ class Allocation:
                 raise AllocationError(f"robots[{robot}]", "no such robot")
             return int(robot)
         try:
-            return self.robot_ids.index(robot)  # type: ignore[arg-type]
+            return self.robot_ids.index(robot)
         except ValueError:
             raise AllocationError(f"robot {robot!r}", "is not in this allocation") from None
 
@@ -363,7 +363,7 @@ def greedy_allocation(
                 factor = _team_factor(counts[p : p + 1], team, count_self)[0]
                 table.set_column(p, np.where(free, factor * base[:, p], -np.inf))
         else:
-            for r in rest:
+            for r in rest.tolist():
                 vals = (_team_factor(counts, team, count_self) * base[r])[None, :]
                 _, p = _pick(vals, incumbent[r : r + 1], tie_rtol)
                 assigned[r], slot[r], utility[r] = p, counts[p], vals[0, p]

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, cast, runtime_checkable
 
 from numpy.typing import ArrayLike
 
@@ -279,7 +279,7 @@ class _ReferencePolicy:
         )
         from ..perimeter import Perimeter
 
-        tables.prune([p for p in pers if isinstance(p, Perimeter)])  # the next event's
+        tables.prune(cast(list[Perimeter], [p for p in pers if isinstance(p, Perimeter)]))
         return r
 
     def decide_swap(

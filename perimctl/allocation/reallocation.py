@@ -277,6 +277,7 @@ def reallocate_arrays(
         raise AllocationError(
             "distances", f"has {d.shape[0]} robot rows, the previous allocation has {R} robots"
         )
+    succ: dict[str, tuple[str, ...]]
     if successors is None:
         succ = {p: ((p,) if p in pids else ()) for p in previous.perimeter_ids}
     else:
@@ -289,8 +290,8 @@ def reallocate_arrays(
             succ[p] = qs
     col = {p: j for j, p in enumerate(pids)}
     robot_succ: list[str | None] = []
-    for i, p in enumerate(previous.assignment):
-        qs = succ.get(p, ()) if p is not None else ()
+    for i, a in enumerate(previous.assignment):
+        qs = succ.get(a, ()) if a is not None else ()
         if not qs:
             robot_succ.append(None)
         elif len(qs) == 1:
@@ -298,7 +299,7 @@ def reallocate_arrays(
         else:  # split: the piece nearest to the robot (first listed on a tie)
             j = [col[q] for q in qs]
             robot_succ.append(qs[int(np.argmin(d[i, j]))])
-    kw = dict(
+    kw: dict[str, Any] = dict(
         v_max=v_max,
         robot_ids=previous.robot_ids,
         perimeter_ids=pids,
@@ -314,7 +315,9 @@ def reallocate_arrays(
     if entry_points is not None:
         new = dataclasses.replace(new, entry_points=np.asarray(entry_points, dtype=float))
 
-    full_succ = dict.fromkeys(chain.from_iterable(previous.visiting_order), ())
+    full_succ: dict[str, tuple[str, ...]] = dict.fromkeys(
+        chain.from_iterable(previous.visiting_order), ()
+    )
     full_succ.update(succ)
     split = [p for p, qs in full_succ.items() if len(qs) > 1]
     outcomes = []

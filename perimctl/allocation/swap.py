@@ -307,10 +307,11 @@ def _decide_swap(
     if not here:
         return None
     x = check_positions(np.reshape(np.asarray(position, dtype=float), (1, -1)))[0]
+    Lu: float | None
     if unvisited:
-        Lu: float | None = visited._unvisited_length(by_id[own], rule, cache)
-        if not (np.isfinite(Lu) and Lu >= 0):
-            raise AllocationError("own_unvisited_length", f"must be finite and >= 0, got {Lu!r}")
+        Lu = lu = visited._unvisited_length(by_id[own], rule, cache)
+        if not (np.isfinite(lu) and lu >= 0):
+            raise AllocationError("own_unvisited_length", f"must be finite and >= 0, got {lu!r}")
     else:
         visited._check_perimeter(by_id[own], cache)
         if rule not in ("arc", "printed"):
