@@ -242,8 +242,13 @@ def test_decide_swap_is_what_the_simulator_does(seed, swap_team, splines):
     pers = spline_scene(seed, 7) if splines else random_circles(seed, 7)
     table = pc.exit_points(pers)
     by_name = {p.name: p for p in pers}
-    # robots per perimeter; some perimeters absent (no robot; the own one then counts 1)
+    # robots per perimeter; some perimeters absent (no robot; the own one then counts 1);
+    # the first one crowded ("divide") or alone ("multiply"): its robots must be decided
     counts = {p.name: int(rng.integers(1, 4)) for p in pers if rng.random() < 0.8}
+    counts[pers[0].name] = 3 if swap_team == "divide" else 1
+    for p in pers[1:]:
+        if p.name in counts:
+            counts[p.name] = min(counts[p.name], 1) if swap_team == "divide" else counts[p.name]
     policies = [pc.GreedyAllocation(swap_team=swap_team), pc.OptimalAllocation(swap_team=swap_team)]
     cache = allocation.AllocationCache()
     n_decided = 0
@@ -312,7 +317,67 @@ def test_the_memo_never_serves_another_object():
     assert decisions[0] == decisions[2]
 
 
-# -- a whole simulation: every call of the simulator, asked again of the policy --------------------
+# -- a whole simulation: every answer of the policy, asked again of the plain functions ----------
+
+
+@pytest.mark.parametrize("name", ["exp3_split", "merge_demo", "split_demo", "exp4_merge"])
+def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monkeypatch):
+    """The simulator asks its policy; each answer equals what the plain public functions
+    give on the same inputs, called as the simulator called them before the policies
+    (``reallocate(tables=)``; ``swap_ruled_out`` then ``decide_swap(cache=,
+    unvisited=False)``)."""
+    from perimctl.allocation.policy import _ReferencePolicy
+
+    calls = {"allocate": [], "reallocate": [], "decide_swap": []}
+    orig = {k: getattr(_ReferencePolicy, k) for k in calls}
+
+    def allocate(self, positions, perimeters, **kw):
+        out = orig["allocate"](self, positions, perimeters, **kw)
+        calls["allocate"].append((self, np.array(positions), list(perimeters), kw, out))
+        return out
+
+    def reallocate(self, previous, positions, perimeters, events=(), **kw):
+        out = orig["reallocate"](self, previous, positions, perimeters, events, **kw)
+        snap = (self, previous, np.array(positions), list(perimeters), tuple(events), kw, out)
+        calls["reallocate"].append(snap)
+        return out
+
+    def decide_swap(self, visited, position, perimeters, exits, counts, **kw):
+        out = orig["decide_swap"](self, visited, position, perimeters, exits, counts, **kw)
+        snap = (self, visited, np.array(position), dict(perimeters), exits, dict(counts), kw, out)
+        calls["decide_swap"].append(snap)
+        return out
+
+    for k, f in (("allocate", allocate), ("reallocate", reallocate), ("decide_swap", decide_swap)):
+        monkeypatch.setattr(_ReferencePolicy, k, f)
+    sc = pc.load_scenario(name)
+    pc.World(sc).run()
+    monkeypatch.undo()
+    assert calls["allocate"] and calls["reallocate"]
+    a = sc.allocation
+    for policy, positions, perimeters, kw, out in calls["allocate"]:
+        assert policy == _policy_of(sc)
+        want = pc.allocate_robots(
+            positions, perimeters, v_max=kw["v_max"], robot_ids=kw["robot_ids"],
+            strategy=a.strategy, method=a.method, length=a.length, team=a.team,
+        )  # fmt: skip
+        _same_allocation(out, want)
+    tables = SplineTables()
+    for _, previous, positions, perimeters, events, kw, out in calls["reallocate"]:
+        want = pc.reallocate(
+            previous, positions, perimeters, events, tables=tables, v_max=kw["v_max"],
+            strategy=a.strategy, method=a.method, length=a.length,
+        )  # fmt: skip
+        _same_reallocation(out, want)
+    cache = allocation.AllocationCache()
+    for _, visited, position, perimeters, exits, counts, kw, out in calls["decide_swap"]:
+        want = _world_swap(
+            visited, position, perimeters, exits, counts, v_max=kw["v_max"],
+            team=a.swap_team, cache=cache,
+        )  # fmt: skip
+        assert out == want
+    if name == "exp3_split":
+        assert any(out is not None and out.swap for *_, out in calls["decide_swap"])
 
 
 def _policy_of(scenario):
@@ -321,52 +386,3 @@ def _policy_of(scenario):
     if a.strategy == "optimal":
         return pc.OptimalAllocation(**kw)
     return pc.GreedyAllocation(method=a.method, **kw)
-
-
-@pytest.mark.parametrize("name", ["exp3_split", "merge_demo", "split_demo"])
-def test_policy_answers_every_call_of_a_simulation_as_the_simulator_got(name, monkeypatch):
-    calls = {"allocate": [], "reallocate": [], "decide_swap": []}
-    originals = {
-        k: getattr(allocation, k) for k in ("allocate_robots", "reallocate", "decide_swap")
-    }
-
-    def allocate_robots(positions, perimeters, **kw):
-        out = originals["allocate_robots"](positions, perimeters, **kw)
-        calls["allocate"].append((np.array(positions), list(perimeters), kw, out))
-        return out
-
-    def reallocate(previous, positions, perimeters, events=(), **kw):
-        out = originals["reallocate"](previous, positions, perimeters, events, **kw)
-        calls["reallocate"].append(
-            (previous, np.array(positions), list(perimeters), events, kw, out)
-        )
-        return out
-
-    def decide_swap(visited, position, perimeters, exits, counts, **kw):
-        out = originals["decide_swap"](visited, position, perimeters, exits, counts, **kw)
-        snap = (visited, np.array(position), dict(perimeters), exits, dict(counts), kw, out)
-        calls["decide_swap"].append(snap)
-        return out
-
-    monkeypatch.setattr(allocation, "allocate_robots", allocate_robots)
-    monkeypatch.setattr(allocation, "reallocate", reallocate)
-    monkeypatch.setattr(allocation, "decide_swap", decide_swap)
-    sc = pc.load_scenario(name)
-    pc.World(sc).run()
-    monkeypatch.undo()
-    if not calls["allocate"]:
-        pytest.skip("the simulator asks a policy itself: no plain calls to compare with")
-    assert calls["reallocate"]
-    policy = _policy_of(sc)
-    policy.reset()
-    for positions, perimeters, kw, out in calls["allocate"]:
-        got = policy.allocate(positions, perimeters, robot_ids=kw["robot_ids"], v_max=kw["v_max"])
-        _same_allocation(got, out)
-    for previous, positions, perimeters, events, kw, out in calls["reallocate"]:
-        got = policy.reallocate(previous, positions, perimeters, events, v_max=kw["v_max"])
-        _same_reallocation(got, out)
-    for visited, position, perimeters, exits, counts, kw, out in calls["decide_swap"]:
-        got = policy.decide_swap(visited, position, perimeters, exits, counts, v_max=kw["v_max"])
-        assert got == out
-    if name == "exp3_split":
-        assert any(out is not None and out.swap for *_, out in calls["decide_swap"])
