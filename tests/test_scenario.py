@@ -1,4 +1,5 @@
-"""Scenario files: every key is read with its default, every bad input is one precise line."""
+"""Scenario files (validation and I/O): every key is read with its default, every bad input is
+one precise line."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
-from perimctl.sim.scenario import SCENARIO_KEYS
+from perimctl.sim.scenario import FORMAT, SCENARIO_KEYS
 
 GOOD = textwrap.dedent(
     """\
@@ -229,7 +230,7 @@ BAD = [
             "[[12.5, 0.0], [11.25, 2.165], [12.165, 1.25],",
             "[[12.5, 0.0], [12.165, 1.25], [11.25, 2.165],",
         ),
-        r"perimeters\[1\]\.samples: samples form a self-intersecting polygon",
+        r"perimeters\[1\]\.samples: the sample polygon is self-intersecting",
     ),
     (
         "duplicate sample",
@@ -237,7 +238,7 @@ BAD = [
             "[[12.5, 0.0], [12.5, 0.0], [11.25, 2.165],",
             "[[12.5, 0.0], [12.165, 1.25], [11.25, 2.165],",
         ),
-        r"perimeters\[1\]\.samples: has 1 duplicate sample",
+        r"perimeters\[1\]\.samples: samples 0 and 1 are repeated",
     ),
     (
         "both samples and shape",
@@ -247,7 +248,7 @@ BAD = [
     (
         "perimeter inside another",
         _with('[[perimeters]]\nname = "C"\nshape = { kind = "circle", radius = 0.5, n = 30 }\n'),
-        r"perimeters\[2\]: 'C' lies inside perimeters\[0\] \('A'\)",
+        r"perimeters\[2\]: lies totally inside perimeter 'A' \(Sec\. 3\.1\.1",
     ),
     ("no robots", GOOD.split("[[robots]]")[0], r"robots: missing"),
     ("toml syntax", GOOD + "\n[simulation\n", r"^bad\.toml: invalid TOML: "),
@@ -297,7 +298,9 @@ def test_square_samples_are_accepted_and_nesting_checks_polygons():
 
     sc = pc.scenario_from_dict(doc(far), source="sq.toml", check_paths=False)
     assert len(sc.perimeters) == 2
-    with pytest.raises(pc.ScenarioError, match=r"perimeters\[1\]: 'P1' lies inside"):
+    with pytest.raises(
+        pc.ScenarioError, match=r"perimeters\[1\]: lies totally inside perimeter 'P0'"
+    ):
         pc.scenario_from_dict(doc(inner), source="sq.toml", check_paths=False)
 
 
@@ -378,19 +381,107 @@ def test_overlap_check_flags_exactly_the_close_pairs(xy):
         assert len(pc.scenario_from_dict(doc, source="h.toml", check_paths=False).robots) == len(xy)
 
 
-@pytest.mark.parametrize("n", [1, 4, 16, 256])
-def test_grid_scenario_scales_perimeters_with_the_team(n):
-    sc = pc.grid_scenario(n, duration=2.0)
-    n_per = max(1, round(0.75 * n))
-    assert len(sc.robots) == n and len(sc.perimeters) == n_per
-    starts = sc.start_poses[:, :2]
-    d = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))
-    np.fill_diagonal(d, np.inf)
-    assert d.min() >= 2 * sc.robot.radius  # valid start poses
-    assert {p.motion[0].kind if isinstance(p.motion, tuple) else p.motion.kind
-            for p in sc.perimeters} <= {"random_walk", "noise", "radial"}  # fmt: skip
+# --------------------------------------------------------------------------- format version
 
 
-def test_grid_scenario_rejects_a_bad_team_size():
-    with pytest.raises(pc.InputError, match="n_robots"):
-        pc.grid_scenario(0, duration=1.0)
+def test_a_file_without_format_is_version_1():
+    sc = pc.scenario_from_toml(GOOD, source="old.toml")
+    assert sc.format == "perimctl-scenario/1" == FORMAT
+
+
+def test_the_format_key_is_read():
+    sc = pc.scenario_from_toml('format = "perimctl-scenario/1"\n' + GOOD, source="v1.toml")
+    assert sc.format == FORMAT
+    assert sc.description == ""  # the description is the *leading* comment block
+
+
+@pytest.mark.parametrize(
+    "value,shown",
+    [('"perimctl-scenario/2"', "string 'perimctl-scenario/2'"), ("1", "int 1"), ('"v1"', "string")],
+)
+def test_any_other_format_is_an_error_naming_format(value, shown):
+    text = GOOD.replace("[simulation]", f"format = {value}\n[simulation]", 1)
+    pattern = rf"^v\.toml: format: must be 'perimctl-scenario/1' \(or absent\), got {shown}"
+    with pytest.raises(pc.ScenarioError, match=pattern):
+        pc.scenario_from_toml(text, source="v.toml")
+
+
+def test_an_unknown_format_is_reported_before_unknown_keys():
+    text = GOOD.replace("[simulation]", 'format = "perimctl-scenario/9"\n[simulation]', 1)
+    with pytest.raises(pc.ScenarioError, match=r"format: must be"):
+        pc.scenario_from_toml(text + "\n[new_table]\nx = 1\n", source="v.toml")
+
+
+@pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
+def test_builtins_declare_the_format_after_their_description(name):
+    from perimctl.sim.scenario.files import builtin_dir
+
+    lines = (builtin_dir() / f"{name}.toml").read_text(encoding="utf-8").splitlines()
+    first_key = next(s for s in lines if s.strip() and not s.startswith("#"))
+    assert first_key == 'format = "perimctl-scenario/1"'
+    assert pc.load_scenario(name).format == FORMAT
+
+
+# --------------------------------------------------------------------------- allocation names
+
+
+@pytest.mark.parametrize("key", ["team", "swap_team"])
+@pytest.mark.parametrize("value", ["multiply", "divide", "printed", "shared"])
+def test_allocation_team_names_and_aliases_pass_through_unchanged(key, value):
+    sc = pc.scenario_from_toml(_with(f'[allocation]\n{key} = "{value}"\n'), source="a.toml")
+    assert getattr(sc.allocation, key) == value
+
+
+def test_allocation_defaults_keep_their_meaning():
+    a = pc.AllocationSettings()
+    assert (a.team, a.swap_team) == ("printed", "shared")  # = multiply, divide
+
+
+def test_an_unknown_team_lists_the_names_and_aliases():
+    with pytest.raises(
+        pc.ScenarioError,
+        match=r"allocation\.team: must be one of multiply, divide, printed, shared, got 'many'",
+    ):
+        pc.scenario_from_toml(_with('[allocation]\nteam = "many"\n'), source="a.toml")
+
+
+# --------------------------------------------------------------------------- shared sample checks
+
+
+@pytest.mark.parametrize(
+    "samples,pattern",
+    [
+        ("[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]", r"has 4 samples; degree 5 needs"),
+        ("[[1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0]]",
+         r"all samples coincide"),
+        ("[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 3.0], [0.0, 2.0], [0.0, 1.0], [0.0, 0.0]]",
+         r"samples 0 and 6 are repeated"),
+        ("[[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0], [-1.0, 1.0], [-1.0, 0.5]]",
+         r"the sample polygon is self-intersecting"),
+    ],
+)  # fmt: skip
+def test_sample_checks_are_those_of_the_perimeter_package(samples, pattern):
+    """The scenario reports validate_samples' own problem at the key path."""
+    text = GOOD.split("[[perimeters]]")[0] + f"[[perimeters]]\nsamples = {samples}\n"
+    with pytest.raises(pc.ScenarioError, match=r"^s\.toml: perimeters\[0\]\.samples: " + pattern):
+        pc.scenario_from_toml(text, source="s.toml")
+
+
+def test_a_fitted_curve_that_self_intersects_is_reported_at_its_perimeter(looping_box_ring):
+    """Simple samples whose degree-20 curve loops: the perimeter set's check, at the key path."""
+    doc = {
+        "robots": [{"pose": [0.0, -8.0, 0.0]}],
+        "perimeters": [{"shape": {"kind": "circle", "radius": 1.0, "n": 30, "center": [20, 0]}},
+                       {"samples": looping_box_ring.tolist()}],
+    }  # fmt: skip
+    with pytest.raises(pc.ScenarioError, match=r"^f\.toml: perimeters\[1\]: its degree-20 curve"):
+        pc.scenario_from_dict(doc, source="f.toml", check_paths=False)
+    doc["perimeter"] = {"degree": 3}  # the cubic interpolant of the same samples is simple
+    assert len(pc.scenario_from_dict(doc, source="f.toml", check_paths=False).perimeters) == 2
+
+
+def test_validation_fits_the_initial_perimeters_once():
+    sc = pc.scenario_from_toml(GOOD, source="good.toml", check_paths=False)
+    assert "initial_perimeters" in sc.__dict__  # fitted while checking containment
+    assert [p.name for p in sc.initial_perimeters] == ["A", "B"]
+    assert sc.with_overrides(seed=1).initial_perimeters is sc.initial_perimeters

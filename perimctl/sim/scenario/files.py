@@ -1,0 +1,192 @@
+"""Scenario I/O: TOML text, parsed dicts, files and the built-in scenarios.
+
+The built-in scenarios are the ``.toml`` files of ``perimctl/sim/scenarios/``; a
+file's description is its leading comment block (the first line is what
+``perimctl scenarios`` shows). Files are read with the standard library's
+:mod:`tomllib`.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> sc = pc.load_scenario("single_circle")
+>>> sc.name, sc.format
+('single_circle', 'perimctl-scenario/1')
+>>> pc.list_scenarios()["collision_course"]
+'Two robots meet head-on on the same circle; avoidance must keep them apart.'
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from importlib.abc import Traversable
+from pathlib import Path
+from typing import Any
+
+from .errors import ScenarioError
+from .schema import Scenario
+from .validate import validate_scenario
+
+__all__ = [
+    "builtin_dir",
+    "description_of",
+    "list_scenarios",
+    "load_scenario",
+    "scenario_from_dict",
+    "scenario_from_toml",
+]
+
+
+def description_of(text: str) -> str:
+    """The leading comment block of a TOML text, without the ``#`` marks."""
+    lines = []
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("#"):
+            lines.append(s.lstrip("#").strip())
+        elif s:
+            break
+        elif lines:
+            break
+    return "\n".join(lines).strip()
+
+
+def scenario_from_dict(
+    data: Mapping[str, Any],
+    *,
+    source: str = "<scenario>",
+    name: str | None = None,
+    description: str = "",
+    check_paths: bool = True,
+) -> Scenario:
+    """Validate a parsed scenario (the dict :func:`tomllib.loads` returns).
+
+    Parameters
+    ----------
+    data : mapping
+        Parsed TOML document.
+    source : str
+        File name used in error messages.
+    name : str, optional
+        Scenario name (default: the stem of ``source``).
+    description : str
+        One-paragraph description (normally the file's leading comment block).
+    check_paths : bool
+        Also check that ``controller.wn`` is above the largest
+        ``|w_d| = |curvature| * reference_speed`` the initial paths need.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        With a one-line ``<source>: <key path>: <problem>`` message.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> doc = {"format": "v2", "robots": [], "perimeters": []}
+    >>> try:
+    ...     pc.scenario_from_dict(doc, source="new.toml")
+    ... except pc.ScenarioError as err:
+    ...     print(err)
+    new.toml: format: must be 'perimctl-scenario/1' (or absent), got string 'v2'
+    """
+    return validate_scenario(
+        data, source=source, name=name, description=description, check_paths=check_paths
+    )
+
+
+def scenario_from_toml(
+    text: str, *, source: str = "<scenario>", name: str | None = None, check_paths: bool = True
+) -> Scenario:
+    """Parse and validate TOML text (see :func:`scenario_from_dict`).
+
+    The leading comment block becomes :attr:`Scenario.description`.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> try:
+    ...     pc.scenario_from_toml("[simulation]\\ndt = 0\\n", source="bad.toml")
+    ... except pc.ScenarioError as err:
+    ...     print(err)
+    bad.toml: simulation.dt: must be > 0, got 0
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(source, "", f"invalid TOML: {' '.join(str(err).split())}") from None
+    return scenario_from_dict(
+        data, source=source, name=name, description=description_of(text), check_paths=check_paths
+    )
+
+
+def builtin_dir() -> Traversable:
+    """The directory of the built-in scenario files (package data)."""
+    return resources.files("perimctl.sim") / "scenarios"
+
+
+def list_scenarios() -> dict[str, str]:
+    """Built-in scenarios: name -> first line of its description, sorted by name.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.list_scenarios()["collision_course"]
+    'Two robots meet head-on on the same circle; avoidance must keep them apart.'
+    """
+    out = {}
+    for entry in sorted(builtin_dir().iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            desc = description_of(entry.read_text(encoding="utf-8"))
+            out[entry.name[:-5]] = desc.splitlines()[0] if desc else ""
+    return out
+
+
+def load_scenario(name_or_path: str | Path, *, check_paths: bool = True) -> Scenario:
+    """Load and validate a scenario: a built-in name or a path to a ``.toml`` file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        ``"single_circle"`` (see :func:`list_scenarios`) or a file path.
+    check_paths : bool
+        See :func:`scenario_from_dict`.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file, the key path and the problem.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> sc = pc.load_scenario("single_circle")
+    >>> sc.name, len(sc.robots), sc.simulation.dt
+    ('single_circle', 1, 0.05)
+    """
+    arg = str(name_or_path)
+    path = Path(arg)
+    if path.suffix == ".toml" or path.exists() or "/" in arg:
+        if not path.is_file():
+            raise ScenarioError(arg, "", "no such scenario file")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            raise ScenarioError(arg, "", f"cannot read: {err}") from None
+        return scenario_from_toml(text, source=arg, name=path.stem, check_paths=check_paths)
+    entry = builtin_dir() / f"{arg}.toml"
+    if not entry.is_file():
+        known = ", ".join(list_scenarios())
+        raise ScenarioError(arg, "", f"no such built-in scenario or file (built-ins: {known})")
+    return scenario_from_toml(
+        entry.read_text(encoding="utf-8"), source=f"{arg}.toml", name=arg, check_paths=check_paths
+    )

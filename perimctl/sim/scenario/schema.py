@@ -1,0 +1,629 @@
+"""The scenario schema: typed, immutable records of every table, each default written once.
+
+Every key of a scenario file is a field of one of the frozen dataclasses below. A
+field's default is the file's default; its metadata (a :class:`KeyInfo`, attached
+with :func:`setting`) holds the unit, the meaning and the bounds of the value. The
+validator (:mod:`~perimctl.sim.scenario.validate`) checks a file against these
+fields and the key table (:mod:`~perimctl.sim.scenario.keys`, the README's table)
+is rendered from them, so neither repeats a default, a unit or a bound. The value
+type of a key is its annotation: ``float``, ``int``, ``bool``, ``str``, a
+``Literal`` of choices, or ``tuple[float, ...]`` of a fixed length.
+
+The ``[navigation]`` keys are the fields of :class:`perimctl.TrackerConfig` and
+``[navigation.avoidance]`` those of :class:`perimctl.AvoidanceConfig`: their
+defaults and checks live there; :data:`NAVIGATION_DOCS` and :data:`AVOIDANCE_DOCS`
+only add a unit and a meaning to each for the key table.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> from perimctl.sim.scenario.schema import key_info
+>>> pc.SimulationSettings().dt, key_info(pc.SimulationSettings, "dt").unit
+(0.05, 's')
+>>> key_info(pc.ControllerSettings, "xi").bounds()
+'in (0, 1)'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from functools import cached_property
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from ...navigation import TrackerConfig
+
+__all__ = [
+    "AVOIDANCE_DOCS",
+    "FILE_TABLES",
+    "FORMAT",
+    "MOTION_KINDS",
+    "NAVIGATION_DOCS",
+    "AllocationSettings",
+    "ControllerSettings",
+    "KeyInfo",
+    "ModelSpec",
+    "PerimeterSettings",
+    "PerimeterSource",
+    "RobotSettings",
+    "RobotStart",
+    "Scenario",
+    "SimulationSettings",
+    "freeze",
+    "key_doc",
+    "key_info",
+    "setting",
+    "thaw",
+]
+
+#: The value of the top-level ``format`` key this version reads (a file without the
+#: key is read as this version).
+FORMAT = "perimctl-scenario/1"
+
+_T = TypeVar("_T")
+
+
+@dataclass(frozen=True)
+class KeyInfo:
+    """What the schema says about one key besides its type and default.
+
+    Attributes
+    ----------
+    meaning : str
+        One phrase for the key table.
+    unit : str
+        Unit of the value (``"-"``: none).
+    gt, ge, lt : float or None
+        Bounds of a number: ``> gt``, ``>= ge``, ``< lt``.
+    why : str
+        Reason shown after a violated bound, e.g. ``"C2 paths need degree 3+"``.
+    shown : str or None
+        The default as the key table shows it, when not the value itself
+        (``"pi/8"``, ``"robot<i>"``, ``"required"``).
+    also : str
+        A rule relating the key to others (``"<= duration"``), for the key table;
+        :mod:`~perimctl.sim.scenario.validate` checks it.
+    aliases : tuple of (str, str)
+        ``(alias, name)`` pairs of a choice key: the alias is accepted and means
+        the same as ``name``.
+    """
+
+    meaning: str
+    unit: str = "-"
+    gt: float | None = None
+    ge: float | None = None
+    lt: float | None = None
+    why: str = ""
+    shown: str | None = None
+    aliases: tuple[tuple[str, str], ...] = ()
+    also: str = ""
+
+    def bounds(self) -> str:
+        """The bounds as a phrase (``"> 0"``, ``"in (0, 1)"``, ``">= 3"``; empty if none).
+
+        Examples
+        --------
+        >>> KeyInfo("m", gt=0).bounds(), KeyInfo("-", ge=16).bounds()
+        ('> 0', '>= 16')
+        """
+        if self.gt is not None and self.lt is not None:
+            return f"in ({self.gt:g}, {self.lt:g})"
+        parts = []
+        if self.gt is not None:
+            parts.append(f"> {self.gt:g}")
+        if self.ge is not None:
+            parts.append(f">= {self.ge:g}")
+        if self.lt is not None:
+            parts.append(f"< {self.lt:g}")
+        return ", ".join(parts)
+
+
+def setting(
+    default: _T,
+    meaning: str,
+    *,
+    unit: str = "-",
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    why: str = "",
+    shown: str | None = None,
+    aliases: tuple[tuple[str, str], ...] = (),
+    also: str = "",
+) -> _T:
+    """A dataclass field with a default and its :class:`KeyInfo` (the schema of one key).
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... class T:
+    ...     step: float = setting(0.1, "a step", unit="s", gt=0)
+    >>> T().step, key_info(T, "step").bounds()
+    (0.1, '> 0')
+    """
+    info = KeyInfo(meaning, unit, gt, ge, lt, why, shown, aliases, also)
+    out: Any = field(default=default, metadata={"key": info})  # typed as the default for mypy
+    return out
+
+
+def key_doc(meaning: str, *, unit: str = "-", shown: str = "required") -> dict[str, KeyInfo]:
+    """Field metadata of a key without a default: ``field(metadata=key_doc(...))``.
+
+    ``shown`` is the default the key table shows (the reader may fill one in per
+    entry, e.g. ``robot<i>``).
+    """
+    return {"key": KeyInfo(meaning, unit, shown=shown)}
+
+
+def key_info(cls: type, name: str) -> KeyInfo:
+    """The :class:`KeyInfo` of field ``name`` of the schema record ``cls``."""
+    for f in fields(cls):
+        if f.name == name:
+            info = f.metadata.get("key")
+            if isinstance(info, KeyInfo):
+                return info
+            break
+    raise KeyError(f"{cls.__name__}.{name} has no key metadata")
+
+
+# --------------------------------------------------------------------------- tables
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """``[simulation]``: the time grid.
+
+    Attributes
+    ----------
+    duration : float
+        Simulated time in s.
+    dt : float
+        Fixed step in s.
+    seed : int
+        Seed of every random source of the run (perimeter motion, split ties).
+    snapshot_interval : float
+        Perimeter samples are stored every this many simulated seconds (s),
+        and additionally right after every merge or split.
+    """
+
+    duration: float = setting(60.0, "simulated time", unit="s", gt=0)
+    dt: float = setting(0.05, "fixed integration step", unit="s", gt=0, also="<= duration")
+    seed: int = setting(0, "seed of every random source (motion noise, split ties)", ge=0)
+    snapshot_interval: float = setting(
+        5.0, "perimeter snapshots are stored this often (and at every event)", unit="s", gt=0
+    )
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps of ``dt`` that cover ``duration`` (rounded to nearest)."""
+        return max(1, round(self.duration / self.dt))
+
+
+@dataclass(frozen=True)
+class RobotSettings:
+    """``[robot]``: parameters shared by every robot of the team.
+
+    Attributes
+    ----------
+    v_max : float
+        Linear speed limit in m/s (thesis Ch. 4: 0.5).
+    w_max : float
+        Angular speed limit in rad/s (thesis Ch. 4: pi/8).
+    radius : float
+        Radius of the circle circumscribing a robot, m.
+    fov_radius : float
+        Field-of-view radius, m (its disc area is the default split threshold lambda).
+    """
+
+    v_max: float = setting(0.5, "linear speed limit abs(v) (saturation)", unit="m/s", gt=0)
+    w_max: float = setting(
+        math.pi / 8, "angular speed limit abs(w) (saturation)", unit="rad/s", gt=0, shown="pi/8"
+    )
+    radius: float = setting(
+        0.2,
+        "radius of the circle circumscribing a robot; starts must be >= 2 radii apart",
+        unit="m",
+        gt=0,
+    )
+    fov_radius: float = setting(
+        1.0, "field-of-view radius (the default lambda is its disc area)", unit="m", gt=0
+    )
+
+
+@dataclass(frozen=True)
+class RobotStart:
+    """One ``[[robots]]`` entry: identity and start pose of a robot."""
+
+    name: str = field(metadata=key_doc("unique robot name", shown="robot<i>"))
+    colour: str = field(metadata=key_doc("matplotlib colour of the robot in plots", shown="C<i>"))
+    pose: tuple[float, float, float] = field(
+        metadata=key_doc("start pose [x, y, theta]", unit="m, m, rad")
+    )
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """``[controller]``: tracking controller design (thesis Eq. 3.17-3.22).
+
+    Attributes
+    ----------
+    xi : float
+        Damping of the designed closed-loop poles, in (0, 1).
+    wn : float
+        Natural frequency, rad/s; must exceed the largest |w_d| of the paths.
+    reference_speed : float
+        Speed of the reference point along the perimeter, m/s (0 < . < v_max).
+    vd_min : float
+        Floor on |v_d| in the gain schedule so k2 stays bounded, m/s.
+    form : str
+        Gain-schedule form: ``"corrected"`` (signed v_d) or ``"thesis"`` (|v_d|).
+    """
+
+    xi: float = setting(0.7, "damping of the designed poles (Eq. 3.17)", gt=0, lt=1)
+    wn: float = setting(
+        1.0,
+        "natural frequency; must exceed max(curvature x reference_speed) of the initial paths",
+        unit="rad/s",
+        gt=0,
+    )
+    reference_speed: float = setting(
+        0.3, "speed of the reference along the perimeter", unit="m/s", gt=0, also="< robot.v_max"
+    )
+    vd_min: float = setting(
+        0.05,
+        "floor on abs(v_d) in k2 = (wn^2 - w_d^2) / v_d",
+        unit="m/s",
+        gt=0,
+        also="<= reference_speed",
+    )
+    form: Literal["corrected", "thesis"] = setting(
+        "corrected", "gain form: corrected (signed v_d in Eq. 3.22) or thesis (abs(v_d) as printed)"
+    )
+
+
+@dataclass(frozen=True)
+class PerimeterSettings:
+    """``[perimeter]``: B-spline and merge/split parameters (thesis Sec. 3.1).
+
+    Attributes
+    ----------
+    degree : int
+        B-spline degree (thesis: 20; >= 3 for C2 paths).
+    n_calculated : int
+        Number of calculated samples per perimeter (thesis: 1000).
+    merge_distance : float
+        Perimeters whose samples come closer than this merge, m.
+    split_delta : float
+        A gap between neighbouring samples wider than this may split, m.
+    fov_area : float
+        lambda: both split pieces must enclose more than this area, m^2. A file
+        without the key gets the field-of-view disc, pi * fov_radius^2 (the default
+        here is that of the default ``fov_radius``).
+    update_interval : float
+        The perimeters (motion, refit, merge, split) are advanced every this
+        many seconds, rounded to a whole number of steps ``dt`` (at least one).
+        Boundaries move much slower than robots (Eq. 3.2), so a perception
+        rate of a few hertz changes the curves by millimetres per update while
+        dividing the cost of the perimeter pipeline; set it to ``dt`` to update
+        at every step.
+    """
+
+    degree: int = setting(20, "B-spline degree", ge=3, why="C2 paths need degree 3+")
+    n_calculated: int = setting(1000, "calculated samples per perimeter", ge=16)
+    merge_distance: float = setting(
+        0.5, "perimeters closer than this merge", unit="m", gt=0, also="<= split_delta"
+    )
+    split_delta: float = setting(
+        0.5, "neighbouring samples farther apart than this open a split gap (delta)", unit="m", gt=0
+    )
+    fov_area: float = setting(
+        math.pi * RobotSettings.fov_radius**2,
+        "lambda: both split pieces must enclose more than this",
+        unit="m^2",
+        gt=0,
+        shown="pi*fov_radius^2",
+    )
+    update_interval: float = setting(
+        0.25,
+        "perimeters move and are refitted this often",
+        unit="s",
+        gt=0,
+        also=">= simulation.dt",
+    )
+
+    def update_every(self, dt: float) -> int:
+        """Steps between perimeter updates for a step ``dt`` (>= 1)."""
+        return max(1, round(self.update_interval / dt))
+
+
+_TEAM_ALIASES = (("printed", "multiply"), ("shared", "divide"))
+Team = Literal["multiply", "divide", "printed", "shared"]
+
+
+@dataclass(frozen=True)
+class AllocationSettings:
+    """``[allocation]``: task assignment (thesis Sec. 3.2, 3.3.5; see perimctl.allocation).
+
+    Attributes
+    ----------
+    strategy : str
+        ``"greedy"`` (Algorithm 5) or ``"optimal"`` (assignment baseline).
+    method : str
+        Greedy rule: ``"rank"`` (the text of Sec. 3.2.4) or ``"list"`` (Algorithm 5 as printed).
+    team : str
+        N convention of Eq. 3.7 in (re)allocations: ``"multiply"`` (C_e grows with N,
+        as printed; alias ``"printed"``) or ``"divide"`` (C_e / N; alias ``"shared"``).
+        Passed to the allocation as written (it canonicalises the aliases).
+    swap_team : str
+        N convention of the exit-point swap decision (``"divide"`` = ``"shared"``
+        reproduces Exp. 3).
+    length : str
+        Perimeter length used in C_e: ``"polyline"`` (Eq. 3.4) or ``"spline"`` (arc length).
+    exit_swaps : bool
+        Whether robots consider swapping perimeters at exit points (Sec. 3.3.5).
+    """
+
+    strategy: Literal["greedy", "optimal"] = setting(
+        "greedy", "greedy (Algorithm 5) or optimal (linear_sum_assignment baseline)"
+    )
+    method: Literal["rank", "list"] = setting(
+        "rank", "greedy rule: rank (Sec. 3.2.4 text) or list (Algorithm 5 as printed)"
+    )
+    team: Team = setting(  # noqa: RUF009 (setting returns a dataclasses.Field)
+        "printed",
+        "N of Eq. 3.7 in (re)allocations: multiply (C_e grows with N, as printed) or divide "
+        "(C_e / N, the per-robot share)",
+        aliases=_TEAM_ALIASES,
+    )
+    swap_team: Team = setting(  # noqa: RUF009
+        "shared",
+        "N of Eq. 3.7 at exit-point swaps (divide reproduces Exp. 3)",
+        aliases=_TEAM_ALIASES,
+    )
+    length: Literal["polyline", "spline"] = setting(
+        "polyline", "length in C_e: polyline (Eq. 3.4) or spline (exact arc length)"
+    )
+    exit_swaps: bool = setting(True, "robots consider swapping perimeters at exit points")
+
+
+# --------------------------------------------------------------------------- perimeters
+
+#: Motion kinds of ``perimeters[j].motion`` -> (model class name in perimctl.perimeter, keys).
+MOTION_KINDS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "static": ("StaticMotion", ()),
+    "random_walk": ("RandomWalkMotion", ("speed", "smooth")),
+    "radial": ("RadialMotion", ("rate", "center", "start", "stop", "stop_radius")),
+    "morph": ("MorphMotion", ("target", "center", "start", "end")),
+    "noise": ("NoisyMotion", ("sigma", "smooth")),
+    "pinch": ("PinchMotion", ("speed", "squeeze", "width", "center", "angle", "start", "stop")),
+}
+
+
+def freeze(value: Any) -> Any:
+    """A parsed TOML value with lists as tuples and tables as ``(key, value)`` tuples."""
+    if isinstance(value, list):
+        return tuple(freeze(v) for v in value)
+    if isinstance(value, dict):
+        return tuple((k, freeze(v)) for k, v in value.items())
+    return value
+
+
+def thaw(value: Any) -> Any:
+    """The inverse of :func:`freeze` (fresh lists and dicts)."""
+    if isinstance(value, tuple):
+        if value and all(
+            isinstance(v, tuple) and len(v) == 2 and isinstance(v[0], str) for v in value
+        ):
+            return {k: thaw(v) for k, v in value}
+        return [thaw(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A ``{kind = "...", ...}`` table naming a shape generator or a motion model.
+
+    Attributes
+    ----------
+    kind : str
+        The generator / model name.
+    params : tuple of (str, value)
+        Its keyword arguments, in file order (lists become tuples).
+    """
+
+    kind: str
+    params: tuple[tuple[str, Any], ...] = ()
+
+    def kwargs(self) -> dict[str, Any]:
+        """The parameters as a fresh keyword-argument dict."""
+        return {k: thaw(v) for k, v in self.params}
+
+
+@dataclass(frozen=True, eq=False)
+class PerimeterSource:
+    """One ``[[perimeters]]`` entry.
+
+    Attributes
+    ----------
+    name : str
+        Perimeter id (also the id the perimeter set uses).
+    samples : numpy.ndarray
+        (n, 2) initial knot samples, read-only (given explicitly or generated
+        from ``shape``).
+    shape : ModelSpec or None
+        The shape generator the samples came from, if any.
+    motion : tuple of ModelSpec
+        Motion models, composed in order (empty: static).
+    """
+
+    name: str = field(metadata=key_doc("unique perimeter id", shown="P<j>"))
+    samples: np.ndarray = field(
+        repr=False,
+        metadata={
+            "key": KeyInfo(
+                "[[x, y], ...]: ordered, unique, not self-intersecting, not inside another "
+                "perimeter (or give shape)",
+                unit="m",
+                shown="-",
+            )
+        },
+    )
+    shape: ModelSpec | None = setting(  # noqa: RUF009
+        None,
+        "instead of samples: {kind = <shape>, ...keyword arguments of that generator}",
+        shown="-",
+    )
+    motion: tuple[ModelSpec, ...] = setting(
+        (),
+        "{kind = <motion>, ...model keys} or a list of them (displacements add); "
+        "morph target = a shape table",
+        shown="static",
+    )
+
+
+# --------------------------------------------------------------------------- navigation
+
+#: ``[navigation]`` keys (fields of :class:`perimctl.TrackerConfig` but ``speed``, which is
+#: ``controller.reference_speed``): unit and meaning for the key table.
+NAVIGATION_DOCS: Mapping[str, KeyInfo] = MappingProxyType(
+    {
+        "d_in": KeyInfo("transit -> tracking below this distance to the entry point", "m"),
+        "d_out": KeyInfo("tracking -> transit above this position error (> d_in)", "m"),
+        "transit_speed": KeyInfo("cruise speed in transit", "m/s", shown="v_max"),
+        "heading_gain": KeyInfo("w = heading_gain x heading error in transit", "1/s"),
+        "governor_free": KeyInfo("along-track lag where the reference starts slowing", "m"),
+        "governor_stop": KeyInfo("along-track lag where the reference waits", "m"),
+        "nonlinear": KeyInfo("nonlinear (De Luca) control law instead of Eq. 3.15"),
+        "avoidance": KeyInfo(
+            "[navigation.avoidance] table (keys below), or false: no avoidance", shown="{}"
+        ),
+    }
+)
+
+#: ``[navigation.avoidance]`` keys (fields of :class:`perimctl.AvoidanceConfig`).
+AVOIDANCE_DOCS: Mapping[str, KeyInfo] = MappingProxyType(
+    {
+        "distance": KeyInfo("range d of the potential-field repulsion", "m"),
+        "repel_speed": KeyInfo("potential-field shaping: repulsion speed", "m/s"),
+        "turn_gain": KeyInfo("potential-field shaping: turn gain"),
+        "keep_right": KeyInfo("potential-field shaping: keep-right bias"),
+        "attraction_gain": KeyInfo("potential-field shaping: attraction to the reference"),
+        "slow_speed": KeyInfo("MIN_SPEED of Algorithm 6", "m/s"),
+        "yield_rule": KeyInfo(
+            "which robot of a close pair slows: larger resultant (Algorithm 6) or smaller"
+        ),
+        "resultant": KeyInfo("forces added as vectors, or scalar as Algorithm 6 prints"),
+        "closing_only": KeyInfo("avoid only approaching pairs"),
+        "margin": KeyInfo("extra clearance above 2 radii kept by the safety layer", "m"),
+        "priority": KeyInfo("Algorithm 6 slowing of one robot of a close pair"),
+        "safety": KeyInfo("the proven clearance layer"),
+    }
+)
+
+
+# --------------------------------------------------------------------------- scenario
+
+#: The tables of a file, in the order of the key table: name -> schema record
+#: (``[navigation]`` is :class:`perimctl.TrackerConfig`, documented by NAVIGATION_DOCS).
+FILE_TABLES: Mapping[str, type | None] = MappingProxyType(
+    {
+        "simulation": SimulationSettings,
+        "robot": RobotSettings,
+        "robots": RobotStart,
+        "controller": ControllerSettings,
+        "navigation": None,
+        "allocation": AllocationSettings,
+        "perimeter": PerimeterSettings,
+        "perimeters": PerimeterSource,
+    }
+)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (see :mod:`perimctl.sim.scenario` for the file layout).
+
+    Use :func:`~perimctl.load_scenario` (file or built-in name),
+    :func:`~perimctl.scenario_from_toml` or :func:`~perimctl.scenario_from_dict`
+    to build one; they validate everything.
+
+    Attributes
+    ----------
+    format : str
+        The file format version (``"perimctl-scenario/1"``; also for files without
+        a ``format`` key).
+    """
+
+    name: str
+    source: str
+    description: str
+    simulation: SimulationSettings
+    robot: RobotSettings
+    robots: tuple[RobotStart, ...]
+    controller: ControllerSettings
+    perimeter: PerimeterSettings
+    perimeters: tuple[PerimeterSource, ...]
+    navigation: tuple[tuple[str, Any], ...] = ()
+    allocation: AllocationSettings = field(default_factory=AllocationSettings)
+    format: str = FORMAT
+
+    @property
+    def robot_names(self) -> tuple[str, ...]:
+        """Robot names in team order."""
+        return tuple(r.name for r in self.robots)
+
+    @property
+    def start_poses(self) -> np.ndarray:
+        """(R, 3) start poses ``[x, y, theta]``."""
+        return np.array([r.pose for r in self.robots], dtype=float).reshape(-1, 3)
+
+    def navigation_kwargs(self) -> dict[str, Any]:
+        """``[navigation]`` keys as given in the file (``avoidance`` as a dict or False)."""
+        return {k: thaw(v) for k, v in self.navigation}
+
+    def tracker_config(self) -> TrackerConfig:
+        """The :class:`perimctl.TrackerConfig` of ``[navigation]`` (speed from the controller)."""
+        from ...navigation import AvoidanceConfig, TrackerConfig
+
+        kw = self.navigation_kwargs()
+        av = kw.pop("avoidance", {})
+        avoidance = None if av is False else AvoidanceConfig(**(av or {}))
+        return TrackerConfig(speed=self.controller.reference_speed, avoidance=avoidance, **kw)
+
+    @cached_property
+    def initial_perimeters(self) -> tuple:
+        """The initial perimeters fitted as :class:`perimctl.Perimeter` (cached)."""
+        from .builders import fit_perimeters
+
+        return fit_perimeters(self)
+
+    def with_overrides(self, *, seed: int | None = None, duration: float | None = None) -> Scenario:
+        """A copy with a different seed and/or duration (validated like the file keys).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> pc.load_scenario("single_circle").with_overrides(duration=2.0).simulation.duration
+        2.0
+        """
+        from .errors import ScenarioError
+        from .validate import check_setting
+
+        sim = self.simulation
+        if seed is not None:
+            sim = replace(sim, seed=check_setting(self.source, "--seed", seed, sim, "seed"))
+        if duration is not None:
+            d = check_setting(self.source, "--duration", duration, sim, "duration")
+            if d < sim.dt:
+                raise ScenarioError(self.source, "--duration", f"{d:g} s is shorter than dt")
+            sim = replace(sim, duration=d)
+        out = replace(self, simulation=sim)
+        if "initial_perimeters" in self.__dict__:  # same perimeters: keep the fitted ones
+            out.__dict__["initial_perimeters"] = self.__dict__["initial_perimeters"]
+        return out

@@ -1,0 +1,397 @@
+"""Validation of a parsed scenario document: every key, every rule, before anything runs.
+
+:func:`validate_scenario` turns the dict :func:`tomllib.loads` returns into a
+:class:`~perimctl.sim.scenario.schema.Scenario`, checking in file order:
+
+1. ``format`` (absent: ``"perimctl-scenario/1"``; any other value is an error);
+2. every key of every table against its schema field (type, bounds, choices;
+   unknown keys are errors everywhere);
+3. the rules between keys: ``dt <= duration``, ``vd_min <= reference_speed <
+   v_max``, ``merge_distance <= split_delta``, ``update_interval >= dt``;
+4. the robots: unique names, matplotlib colours, start discs that do not overlap;
+5. the perimeters: exactly one of ``samples`` and ``shape``, the samples
+   (:func:`perimctl.perimeter.spline.validate_samples`: enough for the degree,
+   finite, not repeated, not self-intersecting), the motion tables (built once);
+6. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
+7. the initial perimeters, fitted, as a :class:`perimctl.PerimeterSet` (no
+   perimeter inside another, Sec. 3.1.1; no self-intersecting curve);
+8. optionally, ``controller.wn`` above the largest ``|w_d|`` the initial paths
+   need (Eq. 3.17-3.22: ``k2 = (wn^2 - w_d^2) / v_d`` must stay positive).
+
+The first failing check raises a :class:`~perimctl.sim.scenario.errors.ScenarioError`
+``<file>: <key path>: <problem>``.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> from perimctl.sim.scenario.validate import validate_scenario
+>>> doc = {"robots": [{"pose": [0.0, -4.0, 0.0]}],
+...        "perimeters": [{"shape": {"kind": "circle", "radius": 2.0, "n": 40}}]}
+>>> validate_scenario(doc, source="mini.toml").robots[0].name
+'robot0'
+>>> doc["controller"] = {"reference_speed": 0.6}
+>>> try:
+...     validate_scenario(doc, source="mini.toml")
+... except pc.ScenarioError as err:
+...     print(err)
+mini.toml: controller.reference_speed: 0.6 m/s must be below robot.v_max = 0.5 m/s
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import Field, fields, replace
+from pathlib import Path
+from typing import Any, get_type_hints
+
+import numpy as np
+
+from ...errors import InputError
+from .builders import build_motion_one, shape_samples
+from .errors import ScenarioError
+from .schema import (
+    FILE_TABLES,
+    FORMAT,
+    AllocationSettings,
+    ControllerSettings,
+    PerimeterSettings,
+    PerimeterSource,
+    RobotSettings,
+    RobotStart,
+    Scenario,
+    SimulationSettings,
+    freeze,
+)
+from .values import (
+    array_of_tables,
+    check_setting,
+    check_value,
+    describe,
+    model_spec,
+    table,
+    text,
+    vector,
+)
+
+__all__ = ["check_setting", "validate_scenario"]
+
+
+def validate_scenario(
+    data: Mapping[str, Any],
+    *,
+    source: str = "<scenario>",
+    name: str | None = None,
+    description: str = "",
+    check_paths: bool = True,
+) -> Scenario:
+    """Validate a parsed scenario document (see the module docstring for the checks).
+
+    Parameters
+    ----------
+    data : mapping
+        Parsed TOML document.
+    source : str
+        File name used in error messages.
+    name : str, optional
+        Scenario name (default: the stem of ``source``).
+    description : str
+        One-paragraph description (normally the file's leading comment block).
+    check_paths : bool
+        Also check that ``controller.wn`` is above the largest
+        ``|w_d| = |curvature| * reference_speed`` the initial paths need.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        With a one-line ``<source>: <key path>: <problem>`` message.
+    """
+    src = source
+    fmt = _format(src, data)
+    table(src, "", dict(data), {"format", *FILE_TABLES})
+    sim = _settings(src, data, "simulation", SimulationSettings)
+    if sim.dt > sim.duration:
+        raise ScenarioError(src, "simulation.dt", f"{sim.dt:g} s exceeds the duration")
+
+    robot = _settings(src, data, "robot", RobotSettings)
+
+    ctrl = _settings(src, data, "controller", ControllerSettings)
+    if ctrl.reference_speed >= robot.v_max:
+        raise ScenarioError(
+            src,
+            "controller.reference_speed",
+            f"{ctrl.reference_speed:g} m/s must be below robot.v_max = {robot.v_max:g} m/s",
+        )
+    if ctrl.vd_min > ctrl.reference_speed:
+        raise ScenarioError(
+            src,
+            "controller.vd_min",
+            f"{ctrl.vd_min:g} m/s exceeds controller.reference_speed = {ctrl.reference_speed:g}",
+        )
+
+    nav = _navigation(src, data.get("navigation", {}))
+    alloc = _settings(src, data, "allocation", AllocationSettings)
+
+    per = _settings(src, data, "perimeter", PerimeterSettings)
+    if "fov_area" not in data.get("perimeter", {}):
+        per = replace(per, fov_area=math.pi * robot.fov_radius**2)
+    if per.merge_distance > per.split_delta:
+        raise ScenarioError(
+            src,
+            "perimeter.merge_distance",
+            f"{per.merge_distance:g} m exceeds split_delta = {per.split_delta:g} m "
+            "(the pieces of a split would merge back at once)",
+        )
+    if per.update_interval < sim.dt:
+        raise ScenarioError(
+            src,
+            "perimeter.update_interval",
+            f"{per.update_interval:g} s is shorter than simulation.dt = {sim.dt:g} s",
+        )
+
+    robots = _robots(src, data.get("robots"), robot)
+    perims = _perimeters(src, data.get("perimeters"), per)
+
+    sc = Scenario(
+        name=name if name is not None else Path(source).stem,
+        source=src,
+        description=description,
+        simulation=sim,
+        robot=robot,
+        robots=robots,
+        controller=ctrl,
+        perimeter=per,
+        perimeters=perims,
+        navigation=tuple((k, freeze(v)) for k, v in nav.items()),
+        allocation=alloc,
+        format=fmt,
+    )
+    _check_navigation(sc)
+    _check_perimeter_set(sc)
+    if check_paths:
+        _check_paths(sc)
+    return sc
+
+
+def _format(src: str, data: Mapping[str, Any]) -> str:
+    fmt = data.get("format", FORMAT)
+    if fmt != FORMAT:
+        raise ScenarioError(src, "format", f"must be {FORMAT!r} (or absent), got {describe(fmt)}")
+    return FORMAT
+
+
+def _settings(src: str, data: Mapping[str, Any], name: str, cls: type) -> Any:
+    """The table ``name`` of ``data`` as the schema record ``cls`` (defaults for absent keys)."""
+    fs = fields(cls)
+    tbl = table(src, name, data.get(name, {}), {f.name for f in fs})
+    hints = get_type_hints(cls)
+    return cls(
+        **{
+            f.name: check_value(src, f"{name}.{f.name}", tbl[f.name], hints[f.name], _info(f))
+            for f in fs
+            if f.name in tbl
+        }
+    )
+
+
+def _info(f: Field) -> Any:
+    return f.metadata.get("key")
+
+
+def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...]:
+    if value is None:
+        raise ScenarioError(src, "robots", "missing: add at least one [[robots]] table")
+    from matplotlib.colors import is_color_like
+
+    allowed = {f.name for f in fields(RobotStart)}
+    out: list[RobotStart] = []
+    for i, tbl in enumerate(array_of_tables(src, "robots", value)):
+        key = f"robots[{i}]"
+        table(src, key, tbl, allowed)
+        name = check_setting(src, f"{key}.name", tbl.get("name", f"robot{i}"), RobotStart, "name")
+        colour = check_setting(
+            src, f"{key}.colour", tbl.get("colour", f"C{i % 10}"), RobotStart, "colour"
+        )
+        if not is_color_like(colour):
+            raise ScenarioError(src, f"{key}.colour", f"{colour!r} is not a matplotlib colour")
+        if "pose" not in tbl:
+            raise ScenarioError(src, f"{key}.pose", "missing (pose = [x, y, theta])")
+        pose = check_setting(src, f"{key}.pose", tbl["pose"], RobotStart, "pose")
+        if any(r.name == name for r in out):
+            raise ScenarioError(src, f"{key}.name", f"duplicate robot name {name!r}")
+        out.append(RobotStart(name, colour, pose))
+    _check_start_discs(src, out, robot)
+    return tuple(out)
+
+
+def _check_start_discs(src: str, robots: list[RobotStart], robot: RobotSettings) -> None:
+    """No two start positions closer than ``2 * robot.radius`` (the first such pair is named)."""
+    if len(robots) < 2:
+        return
+    from scipy.spatial import cKDTree
+
+    xy = np.array([r.pose[:2] for r in robots])
+    pairs = cKDTree(xy).query_pairs(2 * robot.radius, output_type="ndarray")
+    if len(pairs):
+        i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
+        d = float(np.hypot(*(xy[i] - xy[j])))
+        raise ScenarioError(
+            src,
+            f"robots[{j}].pose",
+            f"starts {d:.3g} m from robots[{i}] ({robots[i].name!r}), closer than "
+            f"2 * robot.radius = {2 * robot.radius:g} m",
+        )
+
+
+def _perimeters(src: str, value: Any, per: PerimeterSettings) -> tuple[PerimeterSource, ...]:
+    if value is None:
+        raise ScenarioError(src, "perimeters", "missing: add at least one [[perimeters]] table")
+    allowed = {f.name for f in fields(PerimeterSource)}
+    out: list[PerimeterSource] = []
+    for j, tbl in enumerate(array_of_tables(src, "perimeters", value)):
+        key = f"perimeters[{j}]"
+        table(src, key, tbl, allowed)
+        name = text(src, f"{key}.name", tbl.get("name", f"P{j}"))
+        if any(p.name == name for p in out):
+            raise ScenarioError(src, f"{key}.name", f"duplicate perimeter name {name!r}")
+        has_s, has_g = "samples" in tbl, "shape" in tbl
+        if has_s == has_g:
+            raise ScenarioError(src, key, "give exactly one of samples or shape")
+        shape = None
+        if has_s:
+            raw = tbl["samples"]
+            if not isinstance(raw, list):
+                raise ScenarioError(
+                    src, f"{key}.samples", f"must be an array of [x, y] pairs, got {describe(raw)}"
+                )
+            pts = np.array(
+                [vector(src, f"{key}.samples[{i}]", p, 2) for i, p in enumerate(raw)], dtype=float
+            ).reshape(-1, 2)
+            skey = f"{key}.samples"
+        else:
+            shape = model_spec(src, f"{key}.shape", tbl["shape"])
+            pts = shape_samples(src, f"{key}.shape", shape)
+            skey = f"{key}.shape"
+        _check_samples(src, skey, pts, name, per.degree)
+        pts.setflags(write=False)
+        out.append(PerimeterSource(name, pts, shape, _motion(src, key, tbl.get("motion", []))))
+    return tuple(out)
+
+
+def _check_samples(src: str, key: str, pts: np.ndarray, name: str, degree: int) -> None:
+    """The perimeter package's sample checks, reported at ``key``."""
+    from ...perimeter.spline import validate_samples
+
+    try:
+        validate_samples(pts, name=name, degree=degree)
+    except InputError as err:
+        raise ScenarioError(src, key, err.problem) from None
+
+
+def _motion(src: str, key: str, raw: Any) -> tuple:
+    """The motion table(s) of a perimeter, each built once to check its keys and values."""
+    if isinstance(raw, dict):
+        raw = [raw]
+    if not isinstance(raw, list):
+        raise ScenarioError(
+            src, f"{key}.motion", f"must be a table or an array of tables, got {describe(raw)}"
+        )
+    keys = [f"{key}.motion[{i}]" if len(raw) > 1 else f"{key}.motion" for i in range(len(raw))]
+    motion = tuple(model_spec(src, k, m) for k, m in zip(keys, raw, strict=True))
+    for k, m in zip(keys, motion, strict=True):
+        build_motion_one(src, k, m)
+    return motion
+
+
+def _navigation(src: str, value: Any) -> dict[str, Any]:
+    """``[navigation]``: the keys of :class:`perimctl.TrackerConfig` typed by their defaults."""
+    from ...navigation import AvoidanceConfig, TrackerConfig
+
+    tf = {f.name: f for f in fields(TrackerConfig) if f.name not in {"speed", "avoidance"}}
+    tbl = table(src, "navigation", value, set(tf) | {"avoidance"})
+    out: dict[str, Any] = {}
+    for k, v in tbl.items():
+        if k == "avoidance":
+            if v is False:
+                out[k] = False
+                continue
+            af = {f.name: f for f in fields(AvoidanceConfig)}
+            sub = table(src, "navigation.avoidance", v, set(af))
+            out[k] = {
+                kk: _typed_like_default(src, f"navigation.avoidance.{kk}", vv, af[kk])
+                for kk, vv in sub.items()
+            }
+        else:
+            out[k] = _typed_like_default(src, f"navigation.{k}", v, tf[k])
+    return out
+
+
+def _typed_like_default(src: str, key: str, value: Any, f: Field) -> Any:
+    """A ``[navigation]`` value of the type of the config field's default (None: a number)."""
+    default = f.default
+    if isinstance(default, bool):
+        return check_value(src, key, value, bool)
+    if isinstance(default, str):
+        return check_value(src, key, value, str)
+    return check_value(src, key, value, float)
+
+
+def _check_navigation(sc: Scenario) -> None:
+    try:
+        sc.tracker_config()
+    except InputError as err:
+        field_ = err.field.replace("tracker.", "navigation.", 1)
+        if field_.startswith("avoidance."):
+            field_ = "navigation." + field_
+        raise ScenarioError(sc.source, field_, err.problem) from None
+
+
+def _check_perimeter_set(sc: Scenario) -> None:
+    """The fitted initial perimeters form a :class:`perimctl.PerimeterSet` (its checks)."""
+    from ...perimeter import PerimeterError, PerimeterSet
+
+    perims = sc.initial_perimeters
+    try:
+        PerimeterSet(
+            perims,
+            merge_distance=sc.perimeter.merge_distance,
+            split_delta=sc.perimeter.split_delta,
+            fov_area=sc.perimeter.fov_area,
+        )
+    except PerimeterError as err:
+        names = [p.name for p in sc.perimeters]
+        key = f"perimeters[{names.index(err.name)}]" if err.name in names else "perimeters"
+        raise ScenarioError(sc.source, key, err.problem) from None
+    except InputError as err:
+        raise ScenarioError(sc.source, f"perimeter.{err.field}", err.problem) from None
+
+
+def _check_paths(sc: Scenario) -> None:
+    """``wn`` must exceed the largest |w_d| = |kappa| v_ref of every initial path."""
+    perims = sc.initial_perimeters
+    worst, where, kmax = 0.0, "", 0.0
+    for p in perims:
+        k = float(np.max(np.abs(p.curvature(p.calculated_params))))
+        if k * sc.controller.reference_speed > worst:
+            worst, where, kmax = k * sc.controller.reference_speed, p.name, k
+    from ...control import GainSchedule
+
+    c = sc.controller
+    try:
+        gs = GainSchedule(xi=c.xi, wn=c.wn, vd_min=c.vd_min, form=c.form)
+    except InputError as err:
+        raise ScenarioError(sc.source, "controller", str(err)) from None
+    try:
+        gs.check_path(worst)
+    except InputError:
+        raise ScenarioError(
+            sc.source,
+            "controller.wn",
+            f"{c.wn:g} rad/s is not above the largest |w_d| = {worst:.3g} rad/s the paths need "
+            f"(perimeter {where!r}: curvature {kmax:.3g} 1/m at reference_speed "
+            f"{c.reference_speed:g} m/s)",
+        ) from None

@@ -1,0 +1,203 @@
+"""Reading one TOML value against its schema type, with one-line errors.
+
+Each reader takes the source (file name), the key path of the value (for the
+message) and the parsed value, and returns the checked value or raises
+:class:`~perimctl.sim.scenario.errors.ScenarioError`. :func:`check_value` picks
+the reader from a schema field's annotation (``float``, ``int``, ``bool``,
+``str``, ``Literal[...]``, ``tuple[float, ...]``) and applies the bounds of its
+:class:`~perimctl.sim.scenario.schema.KeyInfo`; :func:`check_setting` does that
+for a named field of a schema record.
+
+Examples
+--------
+>>> import perimctl as pc
+>>> from perimctl.sim.scenario.values import check_setting
+>>> check_setting("f.toml", "simulation.dt", 1, pc.SimulationSettings, "dt")
+1.0
+>>> try:
+...     check_setting("f.toml", "controller.xi", 1.5, pc.ControllerSettings, "xi")
+... except pc.ScenarioError as err:
+...     print(err)
+f.toml: controller.xi: must be in (0, 1), got 1.5
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+from typing import Any, Literal, get_args, get_origin, get_type_hints
+
+from .errors import ScenarioError
+from .schema import KeyInfo, ModelSpec, freeze
+
+__all__ = [
+    "array_of_tables",
+    "check_setting",
+    "check_value",
+    "describe",
+    "model_spec",
+    "number",
+    "table",
+    "text",
+    "vector",
+]
+
+
+def describe(value: Any) -> str:
+    """A parsed TOML value as the messages name it (``string 'x'``, ``an array``, ...)."""
+    if isinstance(value, bool):
+        return f"boolean {value!r}".lower()
+    if isinstance(value, str):
+        return f"string {value!r}"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    return f"{type(value).__name__} {value!r}"
+
+
+def number(src: str, key: str, value: Any) -> float:
+    """A finite number (an integer is read as a float; a boolean is not a number)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(src, key, f"must be a number, got {describe(value)}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ScenarioError(src, key, f"must be finite, got {value!r}")
+    return x
+
+
+def _integer(src: str, key: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ScenarioError(src, key, f"must be an integer, got {describe(value)}")
+    return int(value)
+
+
+def _boolean(src: str, key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ScenarioError(src, key, f"must be true or false, got {describe(value)}")
+    return value
+
+
+def text(src: str, key: str, value: Any) -> str:
+    """A non-empty string."""
+    if not isinstance(value, str) or not value.strip():
+        raise ScenarioError(src, key, f"must be a non-empty string, got {describe(value)}")
+    return value
+
+
+def _choice(src: str, key: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ScenarioError(src, key, f"must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
+def vector(src: str, key: str, value: Any, n: int) -> tuple[float, ...]:
+    """An array of ``n`` finite numbers, as a tuple."""
+    if not isinstance(value, list):
+        raise ScenarioError(src, key, f"must be an array of {n} numbers, got {describe(value)}")
+    if len(value) != n:
+        raise ScenarioError(src, key, f"must have {n} numbers, got {len(value)}")
+    return tuple(number(src, f"{key}[{i}]", v) for i, v in enumerate(value))
+
+
+def _bounded(src: str, key: str, x: float, info: KeyInfo) -> None:
+    why = f" ({info.why})" if info.why else ""
+    if info.gt is not None and info.lt is not None:
+        if not info.gt < x < info.lt:
+            raise ScenarioError(src, key, f"must be {info.bounds()}{why}, got {x:g}")
+        return
+    if info.gt is not None and not x > info.gt:
+        raise ScenarioError(src, key, f"must be > {info.gt:g}{why}, got {x:g}")
+    if info.ge is not None and not x >= info.ge:
+        raise ScenarioError(src, key, f"must be >= {info.ge:g}{why}, got {x:g}")
+    if info.lt is not None and not x < info.lt:
+        raise ScenarioError(src, key, f"must be < {info.lt:g}{why}, got {x:g}")
+
+
+def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None = None) -> Any:
+    """``value`` checked against the type ``hint`` and the bounds of ``info``.
+
+    Parameters
+    ----------
+    src, key : str
+        Source and key path named in the error message.
+    value : object
+        The parsed TOML value.
+    hint : type
+        ``float``, ``int``, ``bool``, ``str``, ``Literal[...]`` of strings or
+        ``tuple[float, ...]`` of a fixed length.
+    info : KeyInfo, optional
+        Bounds of a number.
+
+    Returns
+    -------
+    object
+        The value (``float`` for a float key, a tuple for a vector).
+
+    Raises
+    ------
+    ScenarioError
+        The value does not fit; the message names ``key``.
+    TypeError
+        ``hint`` is none of the supported types (a schema error, not an input error).
+    """
+    origin = get_origin(hint)
+    if hint is bool:
+        return _boolean(src, key, value)
+    if hint is str:
+        return text(src, key, value)
+    if origin is Literal:
+        return _choice(src, key, value, get_args(hint))
+    if origin is tuple:
+        return vector(src, key, value, len(get_args(hint)))
+    if hint is int:
+        out: float = _integer(src, key, value)
+    elif hint is float:
+        out = number(src, key, value)
+    else:
+        raise TypeError(f"{key}: no reader for the schema type {hint!r}")
+    if info is not None:
+        _bounded(src, key, out, info)
+    return out
+
+
+def check_setting(src: str, key: str, value: Any, record: Any, name: str) -> Any:
+    """``value`` checked as field ``name`` of the schema record (class or instance) ``record``."""
+    cls = record if isinstance(record, type) else type(record)
+    f = next(f for f in fields(cls) if f.name == name)
+    hint = get_type_hints(cls)[name]
+    return check_value(src, key, value, hint, f.metadata.get("key"))
+
+
+def table(src: str, key: str, value: Any, allowed: set[str] | None) -> dict[str, Any]:
+    """A TOML table whose keys are all in ``allowed`` (None: any keys)."""
+    if not isinstance(value, dict):
+        raise ScenarioError(src, key, f"must be a table, got {describe(value)}")
+    if allowed is not None:
+        for k in value:
+            if k not in allowed:
+                path = f"{key}.{k}" if key else k
+                raise ScenarioError(
+                    src, path, f"unknown key (allowed: {', '.join(sorted(allowed))})"
+                )
+    return value
+
+
+def array_of_tables(src: str, key: str, value: Any) -> list[dict[str, Any]]:
+    """A non-empty ``[[key]]`` array of tables."""
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ScenarioError(
+            src, key, f"must be an array of tables ([[{key}]]), got {describe(value)}"
+        )
+    if not value:
+        raise ScenarioError(src, key, "needs at least one entry")
+    return value
+
+
+def model_spec(src: str, key: str, value: Any) -> ModelSpec:
+    """A ``{kind = "...", ...}`` table as a :class:`ModelSpec` (the parameters unchecked)."""
+    tbl = table(src, key, value, None)
+    if "kind" not in tbl:
+        raise ScenarioError(src, f"{key}.kind", 'missing (e.g. kind = "circle")')
+    kind = text(src, f"{key}.kind", tbl["kind"])
+    return ModelSpec(kind, tuple((k, freeze(v)) for k, v in tbl.items() if k != "kind"))

@@ -1,0 +1,155 @@
+"""The key table is rendered from the schema, and the README shows exactly that table."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import typing
+from pathlib import Path
+
+import pytest
+
+import perimctl as pc
+from perimctl.sim.scenario import __main__ as cli
+from perimctl.sim.scenario.keys import SCENARIO_KEYS, readme_table, scenario_keys
+from perimctl.sim.scenario.schema import (
+    AVOIDANCE_DOCS,
+    FILE_TABLES,
+    NAVIGATION_DOCS,
+    KeyInfo,
+    key_info,
+)
+from perimctl.sim.scenario.values import check_setting
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+START, END = "<!-- scenario-keys:start -->", "<!-- scenario-keys:end -->"
+RECORDS = {
+    "simulation": pc.SimulationSettings,
+    "robot": pc.RobotSettings,
+    "robots[i]": pc.RobotStart,
+    "controller": pc.ControllerSettings,
+    "allocation": pc.AllocationSettings,
+    "perimeter": pc.PerimeterSettings,
+    "perimeters[j]": pc.PerimeterSource,
+}
+
+
+def test_readme_table_is_the_generated_one():
+    text = README.read_text(encoding="utf-8")
+    assert text.count(START) == 1 and text.count(END) == 1
+    block = text.split(START, 1)[1].split(END, 1)[0].strip()
+    assert block == readme_table(), (
+        "the README's scenario key table is stale: regenerate it with "
+        "`python -m perimctl.sim.scenario --readme-table`"
+    )
+
+
+def test_the_command_prints_the_table(capsys):
+    assert cli.main(["--readme-table"]) == 0
+    assert capsys.readouterr().out == readme_table() + "\n"
+    assert cli.main([]) == 2
+
+
+def test_every_schema_field_has_exactly_one_row():
+    keys = [k for k, *_ in SCENARIO_KEYS]
+    assert len(keys) == len(set(keys))
+    want = {"format"}
+    for prefix, cls in RECORDS.items():
+        want |= {f"{prefix}.{f.name}" for f in dataclasses.fields(cls)}
+    want |= {f"navigation.{f.name}" for f in dataclasses.fields(pc.TrackerConfig)} - {
+        "navigation.speed"  # = controller.reference_speed
+    }
+    want |= {f"navigation.avoidance.{f.name}" for f in dataclasses.fields(pc.AvoidanceConfig)}
+    assert set(keys) == want
+    assert scenario_keys() == SCENARIO_KEYS
+
+
+def test_navigation_docs_name_exactly_the_config_fields():
+    assert set(NAVIGATION_DOCS) == {f.name for f in dataclasses.fields(pc.TrackerConfig)} - {
+        "speed"
+    }
+    assert set(AVOIDANCE_DOCS) == {f.name for f in dataclasses.fields(pc.AvoidanceConfig)}
+
+
+def test_file_tables_are_the_documented_tables():
+    tables = {k.split(".")[0].split("[")[0] for k, *_ in SCENARIO_KEYS} - {"format"}
+    assert tables == set(FILE_TABLES)
+
+
+@pytest.mark.parametrize("prefix,cls", RECORDS.items())
+def test_numeric_defaults_in_the_table_are_the_record_defaults(prefix, cls):
+    rows = {k: d for k, _, d, _ in SCENARIO_KEYS}
+    for f in dataclasses.fields(cls):
+        if f.default is dataclasses.MISSING or isinstance(f.default, bool):
+            continue
+        info = f.metadata["key"]
+        if isinstance(f.default, int | float) and info.shown is None:
+            assert float(rows[f"{prefix}.{f.name}"]) == f.default, f.name
+
+
+def test_navigation_defaults_in_the_table_are_the_config_defaults():
+    rows = {k: d for k, _, d, _ in SCENARIO_KEYS}
+    configs = ((pc.TrackerConfig, "navigation"), (pc.AvoidanceConfig, "navigation.avoidance"))
+    for cls, prefix in configs:
+        for f in dataclasses.fields(cls):
+            key = f"{prefix}.{f.name}"
+            if key == "navigation.speed":  # not a key: controller.reference_speed
+                continue
+            if isinstance(f.default, float):
+                assert float(rows[key]) == f.default, key
+            elif isinstance(f.default, bool):
+                assert rows[key] == str(f.default).lower(), key
+            elif isinstance(f.default, str):
+                assert rows[key] == f.default, key
+
+
+def _bounded_fields():
+    for prefix, cls in RECORDS.items():
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            info = f.metadata.get("key")
+            if isinstance(info, KeyInfo) and info.bounds():
+                yield pytest.param(cls, f.name, hints[f.name], id=f"{prefix}.{f.name}")
+
+
+@pytest.mark.parametrize("cls,name,hint", list(_bounded_fields()))
+def test_documented_bounds_are_the_checked_ones(cls, name, hint):
+    """Each bound in the table rejects the value on it and accepts one just inside."""
+    info = key_info(cls, name)
+    row = next(m for k, _, _, m in SCENARIO_KEYS if k.endswith(f".{name}") and k.split(".")[0]
+               in {"simulation", "robot", "controller", "perimeter"})  # fmt: skip
+    assert f"({info.bounds()}" in row
+    step = 1 if hint is int else 1e-9
+    edges = []
+    if info.gt is not None:
+        edges.append((info.gt, info.gt + step))
+    if info.ge is not None:
+        edges.append((info.ge - step, info.ge))
+    if info.lt is not None:
+        edges.append((info.lt, info.lt - step))
+    for bad, good in edges:
+        value = hint(bad)
+        with pytest.raises(pc.ScenarioError, match=rf"^f: k: must be .*{re.escape(info.bounds())}"):
+            check_setting("f", "k", value, cls, name)
+        assert check_setting("f", "k", hint(good), cls, name) == hint(good)
+
+
+def test_team_rows_show_the_new_names_with_the_aliases():
+    rows = {k: (d, m) for k, _, d, m in SCENARIO_KEYS}
+    assert rows["allocation.team"][0] == "multiply (= printed)"
+    assert rows["allocation.swap_team"][0] == "divide (= shared)"
+    assert "aliases: printed = multiply, shared = divide" in rows["allocation.team"][1]
+    assert "| `allocation.team` | - | `multiply` (= `printed`) |" in readme_table()
+
+
+def test_kind_lists_follow_the_packages():
+    from perimctl.sim.scenario.builders import shape_kinds
+
+    rows = {k: m for k, _, _, m in SCENARIO_KEYS}
+    assert "|".join(shape_kinds()) in rows["perimeters[j].shape"]
+    assert "|".join(pc.MOTION_KINDS) in rows["perimeters[j].motion"]
+
+
+def test_table_cells_escape_pipes():
+    table = readme_table((("a.b", "-", "x", "p | q"),))
+    assert table.splitlines()[2] == "| `a.b` | - | `x` | p \\| q |"

@@ -1,0 +1,123 @@
+"""One TOML value against its schema type: accepted values and the one-line problems."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import pytest
+
+import perimctl as pc
+from perimctl.sim.scenario.schema import KeyInfo
+from perimctl.sim.scenario.values import (
+    array_of_tables,
+    check_setting,
+    check_value,
+    describe,
+    model_spec,
+    table,
+)
+
+
+@pytest.mark.parametrize(
+    "value,hint,info,want",
+    [
+        (1, float, None, 1.0),
+        (0.25, float, KeyInfo("", gt=0), 0.25),
+        (3, int, KeyInfo("", ge=3), 3),
+        (True, bool, None, True),
+        ("red", str, None, "red"),
+        ("b", Literal["a", "b"], None, "b"),
+        ([1, 2.5, 0], tuple[float, float, float], None, (1.0, 2.5, 0.0)),
+    ],
+)
+def test_good_values_are_returned_typed(value, hint, info, want):
+    got = check_value("f", "k", value, hint, info)
+    assert got == want and type(got) is type(want)
+
+
+@pytest.mark.parametrize(
+    "value,hint,info,problem",
+    [
+        ("fast", float, None, "must be a number, got string 'fast'"),
+        (True, float, None, "must be a number, got boolean true"),
+        (math.inf, float, None, "must be finite, got inf"),
+        (0, float, KeyInfo("", gt=0), "must be > 0, got 0"),
+        (-0.5, float, KeyInfo("", gt=0), "must be > 0, got -0.5"),
+        (1.0, float, KeyInfo("", gt=0, lt=1), "must be in (0, 1), got 1"),
+        (2, int, KeyInfo("", ge=3, why="C2 paths need degree 3+"),
+         "must be >= 3 (C2 paths need degree 3+), got 2"),
+        (1.5, int, None, "must be an integer, got float 1.5"),
+        (False, int, None, "must be an integer, got boolean false"),
+        (1, bool, None, "must be true or false, got int 1"),
+        ("  ", str, None, "must be a non-empty string, got string '  '"),
+        (3, str, None, "must be a non-empty string, got int 3"),
+        ("c", Literal["a", "b"], None, "must be one of a, b, got 'c'"),
+        ([1.0, 2.0], tuple[float, float, float], None, "must have 3 numbers, got 2"),
+        ("x", tuple[float, float], None, "must be an array of 2 numbers, got string 'x'"),
+    ],
+)  # fmt: skip
+def test_bad_values_raise_one_line_naming_the_key(value, hint, info, problem):
+    with pytest.raises(pc.ScenarioError) as exc:
+        check_value("f.toml", "a.b", value, hint, info)
+    assert str(exc.value) == f"f.toml: a.b: {problem}"
+    assert (exc.value.source, exc.value.key, exc.value.problem) == ("f.toml", "a.b", problem)
+
+
+def test_a_bad_vector_element_is_named_by_its_index():
+    with pytest.raises(pc.ScenarioError, match=r"^f: pose\[1\]: must be a number, got string"):
+        check_value("f", "pose", [0.0, "x", 1.0], tuple[float, float, float])
+
+
+def test_an_unsupported_schema_type_is_a_programming_error():
+    with pytest.raises(TypeError, match="no reader"):
+        check_value("f", "k", 1, complex)
+
+
+@pytest.mark.parametrize(
+    "record,name,value,problem",
+    [
+        (pc.SimulationSettings, "dt", 0, "must be > 0, got 0"),
+        (pc.SimulationSettings(), "seed", -1, "must be >= 0, got -1"),
+        (pc.ControllerSettings, "form", "magic", "must be one of corrected, thesis, got 'magic'"),
+        (pc.PerimeterSettings, "n_calculated", 8, "must be >= 16, got 8"),
+    ],
+)
+def test_check_setting_reads_the_field_of_a_record(record, name, value, problem):
+    with pytest.raises(pc.ScenarioError, match=rf"^f: k: {problem}$".replace("(", r"\(")):
+        check_setting("f", "k", value, record, name)
+
+
+@pytest.mark.parametrize(
+    "value,want",
+    [(True, "boolean true"), ("x", "string 'x'"), ([1], "an array"), ({}, "a table"),
+     (2, "int 2"), (0.5, "float 0.5")],
+)  # fmt: skip
+def test_describe(value, want):
+    assert describe(value) == want
+
+
+def test_tables_reject_unknown_keys_and_list_the_allowed_ones():
+    assert table("f", "t", {"a": 1}, {"a", "b"}) == {"a": 1}
+    with pytest.raises(pc.ScenarioError, match=r"^f: t\.c: unknown key \(allowed: a, b\)$"):
+        table("f", "t", {"c": 1}, {"b", "a"})
+    with pytest.raises(pc.ScenarioError, match=r"^f: c: unknown key"):
+        table("f", "", {"c": 1}, {"a"})
+    with pytest.raises(pc.ScenarioError, match=r"^f: t: must be a table, got int 3$"):
+        table("f", "t", 3, None)
+
+
+def test_arrays_of_tables():
+    assert array_of_tables("f", "robots", [{}]) == [{}]
+    with pytest.raises(pc.ScenarioError, match=r"robots: needs at least one entry"):
+        array_of_tables("f", "robots", [])
+    with pytest.raises(pc.ScenarioError, match=r"robots: must be an array of tables \(\[\[robots"):
+        array_of_tables("f", "robots", {"pose": [0, 0, 0]})
+
+
+def test_model_specs_keep_file_order_and_freeze_lists():
+    spec = model_spec("f", "s", {"kind": "circle", "radius": 2.0, "center": [1, 2]})
+    assert spec == pc.ModelSpec("circle", (("radius", 2.0), ("center", (1, 2))))
+    assert spec.kwargs() == {"radius": 2.0, "center": [1, 2]}
+    with pytest.raises(pc.ScenarioError, match=r"^f: s\.kind: missing"):
+        model_spec("f", "s", {"radius": 2.0})
