@@ -10,7 +10,6 @@ from numpy.testing import assert_allclose
 from scipy.spatial.distance import pdist
 
 import perimctl as pc
-from perimctl.perimeter.fasteval import SplineTables
 
 ROBOT = pc.RobotParams()
 TRACKING = int(pc.NavigationPhase.TRACKING)
@@ -31,11 +30,9 @@ def run(poses, perimeters, *, duration, dt=0.05, schedule=None, config=None, hol
     u = np.full(n, np.nan)
     ph = np.zeros(n, dtype=int)
     log = {"t": [], "pose": [], "error": [], "phase": [], "v": [], "w": [], "ref": []}
-    batch = SplineTables().batch(perimeters)  # the curves do not change: convert them once
     for k in range(round(duration / dt)):
         out = pc.navigation_step(
             poses, perimeters, u, ph, schedule=schedule, robot=ROBOT, config=config, dt=dt,
-            batch=batch,
         )  # fmt: skip
         for key, val in (
             ("t", k * dt),
@@ -83,11 +80,9 @@ def test_small_error_decays_at_the_designed_rate(circle, xi, wn):
     dt = 0.05
     u, ph = np.array([0.0]), np.array([TRACKING])
     norms, wd = [], []
-    batch = SplineTables().batch([circle])
     for _ in range(int(12 / dt)):
         out = pc.navigation_step(
             poses, [circle], u, ph, schedule=sched, robot=ROBOT, config=config, dt=dt,
-            batch=batch,
         )  # fmt: skip
         norms.append(np.linalg.norm(out.error[0]))
         wd.append(out.reference[0, 4])

@@ -12,14 +12,14 @@ Records (built in one place, :meth:`perimctl.World` construction, by
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
-from ..navigation.avoidance import _avoid_core, _pairs_brute
-from ..navigation.robot import _unicycle_core
-from ..navigation.tracker import _IDLE, _TRACKING, _navigation_core
 from . import njit
+from .avoidance import AvoidParams, _avoid_core, _pairs_brute
+from .navigation import _IDLE, _TRACKING, ScheduleParams, TrackerParams, _navigation_core
+from .unicycle import _unicycle_core
 
 __all__ = ["LogRow", "StepParams", "TeamArrays", "leavers", "navigate", "team_step"]
 
@@ -49,9 +49,9 @@ class LogRow(NamedTuple):
 class StepParams(NamedTuple):
     """Constant parameters of a step (see :func:`perimctl.sim.world.World`)."""
 
-    trk: Any  #: tracker record of the navigation kernel
-    sched: Any  #: gain-schedule record
-    avoid: Any  #: avoidance record (a default one when avoidance is off)
+    trk: TrackerParams  #: tracker record of the navigation kernel
+    sched: ScheduleParams  #: gain-schedule record
+    avoid: AvoidParams  #: avoidance record (a default one when avoidance is off)
     dt: float
     avoid_on: bool
     pair_radius: float  #: neighbour radius of the avoidance
@@ -110,10 +110,8 @@ def team_step(a, tab, prm, pairs, row):  # pragma: no cover - compiled
         if pairs.shape[0] == 0 and n <= 48:
             pairs = _pairs_brute(poses[:, :2], prm.pair_radius)
         v, w = np.empty(n), np.empty(n)
-        a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14 = prm.avoid
         _avoid_core(
-            poses, nom_v, nom_w, row.ref[:, :2], a.phase == _IDLE, pairs, prm.dt,
-            a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14,
+            poses, nom_v, nom_w, row.ref[:, :2], a.phase == _IDLE, pairs, prm.dt, prm.avoid,
             v, w, np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.bool_),
             np.empty(n, dtype=np.bool_), np.empty(pairs.shape[0]),
         )  # fmt: skip

@@ -29,20 +29,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._jit import njit
+from .._kernels.unicycle import _saturate_many, _unicycle_core
+from .._validate import positive as _positive
 from ..errors import InputError
 
 __all__ = ["RobotParams", "saturate_commands", "unicycle_step", "wrap_angle"]
-
-
-def _positive(name: str, value: float) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, f"must be a number, got {value!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise InputError(name, f"must be a finite number > 0, got {value!r}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -175,23 +166,6 @@ def saturate_commands(
     return _saturate(v, w, v_max, w_max, mode)
 
 
-@njit
-def _saturate_core(v, w, v_max, w_max, scale):  # pragma: no cover - compiled
-    """:func:`saturate_commands` for one robot (``scale``: the ``"scale"`` mode)."""
-    if scale:
-        # s = min(1, v_max/|v|, w_max/|w|), written without dividing by zero.
-        s = 1.0 / max(max(abs(v) / v_max, abs(w) / w_max), 1.0)
-        v, w = v * s, w * s
-    # the final clip absorbs rounding of the scaling: the limits hold exactly
-    return min(max(v, -v_max), v_max), min(max(w, -w_max), w_max)
-
-
-@njit
-def _saturate_many(v, w, v_max, w_max, scale, out_v, out_w):  # pragma: no cover - compiled
-    for i in range(v.size):
-        out_v[i], out_w[i] = _saturate_core(v[i], w[i], v_max, w_max, scale)
-
-
 def _saturate(
     v: NDArray, w: NDArray, v_max: float, w_max: float, mode: str
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -203,23 +177,6 @@ def _saturate(
     out_v, out_w = np.empty(vf.size), np.empty(vf.size)
     _saturate_many(vf, wf, float(v_max), float(w_max), mode == "scale", out_v, out_w)
     return out_v.reshape(shape), out_w.reshape(shape)
-
-
-@njit
-def _unicycle_core(poses, v, w, dt, out):  # pragma: no cover - compiled
-    """:func:`unicycle_step` on validated arrays; returns False if a new pose is not finite."""
-    ok = True
-    two_pi = 2.0 * math.pi
-    for i in range(poses.shape[0]):
-        half = 0.5 * w[i] * dt
-        sinc = math.sin(half) / half if half != 0.0 else 1.0
-        chord = v[i] * dt * sinc
-        mid = poses[i, 2] + half
-        out[i, 0] = poses[i, 0] + chord * math.cos(mid)
-        out[i, 1] = poses[i, 1] + chord * math.sin(mid)
-        out[i, 2] = (poses[i, 2] + w[i] * dt + math.pi) % two_pi - math.pi  # wrap_angle
-        ok &= math.isfinite(out[i, 0]) and math.isfinite(out[i, 1]) and math.isfinite(out[i, 2])
-    return ok
 
 
 def unicycle_step(poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: float) -> NDArray[np.float64]:

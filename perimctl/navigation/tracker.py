@@ -42,13 +42,13 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._jit import njit
+from .._kernels import navigation as _nav
+from .._kernels.avoidance import AvoidParams
+from .._kernels.navigation import ScheduleParams, TrackerParams, _navigation_core
 from ..control import GainSchedule
-from ..control.gains import _error_core, _k2_core, _law_core
 from ..errors import InputError
 from ..perimeter import Perimeter
-from ..perimeter._frames import _closest_at, _frame_at
-from ..perimeter.fasteval import PerimeterBatch, SplineTables
+from ..perimeter.fasteval import SplineTables
 from .avoidance import (
     AvoidanceConfig,
     AvoidanceResult,
@@ -56,8 +56,7 @@ from .avoidance import (
     _check_reach,
     _core_params,
 )
-from .reference import _advance_core, _governed_core
-from .robot import RobotParams, _saturate_core
+from .robot import RobotParams
 
 __all__ = ["NavigationPhase", "NavigationStep", "TrackerConfig", "navigation_step"]
 
@@ -65,9 +64,9 @@ __all__ = ["NavigationPhase", "NavigationStep", "TrackerConfig", "navigation_ste
 class NavigationPhase(IntEnum):
     """Phase codes of a robot (stored as ``int8`` in :attr:`NavigationStep.phase`)."""
 
-    IDLE = 0  #: no perimeter assigned: stop (still avoided by, and avoiding, the others)
-    TRANSIT = 1  #: driving to the entry point (closest point of the perimeter)
-    TRACKING = 2  #: following the moving reference with the tracking controller
+    IDLE = _nav._IDLE  #: no perimeter assigned: stop (still avoided by, and avoiding, the others)
+    TRANSIT = _nav._TRANSIT  #: driving to the entry point (closest point of the perimeter)
+    TRACKING = _nav._TRACKING  #: following the moving reference with the tracking controller
 
 
 _IDLE, _TRANSIT, _TRACKING = (int(c) for c in NavigationPhase)  # plain ints: fast compares
@@ -201,94 +200,33 @@ class NavigationStep:
 
 def _kernel_params(
     schedule: GainSchedule, robot: RobotParams, config: TrackerConfig
-) -> tuple[tuple, tuple, tuple | None]:
-    """Scalar arguments of :func:`_navigation_core`: tracker, schedule and avoidance tuples."""
+) -> tuple[TrackerParams, ScheduleParams, AvoidParams | None]:
+    """The parameter records of :func:`_navigation_core` (the one place they are built)."""
     v_transit = (
         robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
     )
-    trk = (
-        config.speed, config.d_in, config.d_out, float(v_transit), config.heading_gain,
-        config.governor_free, config.governor_stop, bool(config.nonlinear),
-        float(robot.v_max), float(robot.w_max), robot.saturation == "scale",
-    )  # fmt: skip
-    sched = (
-        float(schedule.xi), float(schedule.wn), float(schedule.vd_min),
-        float(schedule.wd_clip), schedule.form == "corrected",
-    )  # fmt: skip
+    trk = TrackerParams(
+        speed=config.speed,
+        d_in=config.d_in,
+        d_out=config.d_out,
+        v_transit=float(v_transit),
+        heading_gain=config.heading_gain,
+        governor_free=config.governor_free,
+        governor_stop=config.governor_stop,
+        nonlinear=bool(config.nonlinear),
+        v_max=float(robot.v_max),
+        w_max=float(robot.w_max),
+        scale=robot.saturation == "scale",
+    )
+    sched = ScheduleParams(
+        xi=float(schedule.xi),
+        wn=float(schedule.wn),
+        vd_min=float(schedule.vd_min),
+        wd_clip=float(schedule.wd_clip),
+        corrected=schedule.form == "corrected",
+    )
     avo = None if config.avoidance is None else _core_params(robot, config.avoidance)
     return trk, sched, avo
-
-
-@njit
-def _navigation_core(
-    p, u_in, ph_in, slot, tab, trk, sched, dt,
-    u, ph, reference, error, v, w, adjusted,
-):  # pragma: no cover - compiled  # fmt: skip
-    """Phases, references, feed-forward and saturated nominal commands of a team.
-
-    The per-robot body of :func:`navigation_step` (steps 1, 2 and 4 of the module
-    docstring) on validated arrays; ``tab`` is the kernel tuple of the batch
-    (:mod:`perimctl.perimeter._frames`), ``trk`` and ``sched`` come from
-    :func:`_kernel_params`. Writes every output array; collision avoidance is applied
-    afterwards by the caller (:func:`perimctl.navigation.avoidance._avoid_core`).
-    """
-    speed, d_in, d_out, v_transit, k_head, free, stop, nonlinear, v_max, w_max, scale = trk
-    xi, wn, vd_min, wd_clip, corrected = sched
-    k13 = 2.0 * xi * wn
-    two_pi = 2.0 * math.pi
-    for r in range(p.shape[0]):
-        x, y, th = p[r, 0], p[r, 1], p[r, 2]
-        s = slot[r]
-        v[r] = w[r] = 0.0
-        adjusted[r] = False
-        if s < 0:  # unassigned: idle, no goal
-            ph[r] = _IDLE
-            u[r] = np.nan
-            for c in range(5):
-                reference[r, c] = np.nan
-            error[r, 0] = error[r, 1] = error[r, 2] = np.nan
-            continue
-        phase, ur = ph_in[r], u_in[r]
-        if phase == _IDLE or not math.isfinite(ur):
-            phase = _TRANSIT
-        # --- 1. phase and curve frame
-        if phase == _TRACKING:
-            px, py, ax, ay, bx, by = _frame_at(tab, s, ur)
-            if math.hypot(px - x, py - y) > d_out:  # too far from the reference: hysteresis
-                phase = _TRANSIT
-        if phase == _TRANSIT:
-            # entry point = closest point (Sec. 3.1.3.1): the closest calculated sample while
-            # far, refined to the exact closest point within d_out
-            ur, dist = _closest_at(tab, s, x, y, 1, 0, 1e-13)
-            if dist < d_out:
-                ur, dist = _closest_at(tab, s, x, y, 4, 8, 1e-13)
-            if dist < d_in:
-                phase = _TRACKING
-            px, py, ax, ay, bx, by = _frame_at(tab, s, ur)
-        # --- 2. reference and feed-forward
-        reference[r, 0], reference[r, 1] = px, py
-        reference[r, 2] = math.atan2(ay, ax)
-        reference[r, 3] = reference[r, 4] = 0.0
-        ex, ey, eth = _error_core(x, y, th, px, py, reference[r, 2])
-        error[r, 0], error[r, 1], error[r, 2] = ex, ey, eth
-        if phase == _TRACKING:
-            su = math.hypot(ax, ay)  # |P_u|
-            lag = ((px - x) * ax + (py - y) * ay) / su
-            vd = _governed_core(speed, lag, free, stop)
-            wd = (ax * by - ay * bx) / su**3 * vd  # Eq. 3.24 = kappa s (erratum NAV-FF)
-            reference[r, 3], reference[r, 4] = vd, wd
-            # --- 3. commands (Eq. 3.13, 3.15, 3.21-3.22)
-            k2, floored, clipped = _k2_core(vd, wd, wn, vd_min, wd_clip, corrected)
-            vr, wr = _law_core(ex, ey, eth, vd, wd, k13, k2, k13, nonlinear)
-            adjusted[r] = floored or clipped
-            # --- 4. advance the reference by v_d dt along the curve
-            ur = _advance_core(ur, vd * dt, ax, ay, bx, by)
-        else:  # transit: go to the entry point
-            alpha = (math.atan2(py - y, px - x) - th + math.pi) % two_pi - math.pi
-            vr = v_transit * max(math.cos(alpha), 0.0)
-            wr = k_head * alpha
-        v[r], w[r] = _saturate_core(vr, wr, v_max, w_max, scale)
-        ph[r], u[r] = phase, ur
 
 
 def navigation_step(
@@ -301,7 +239,6 @@ def navigation_step(
     robot: RobotParams,
     config: TrackerConfig,
     dt: float,
-    batch: PerimeterBatch | None = None,
 ) -> NavigationStep:
     """Compute one step of commands for a team (transit / tracking / avoidance).
 
@@ -330,11 +267,6 @@ def navigation_step(
         Tracker tuning.
     dt : float
         Step length (s).
-    batch : PerimeterBatch, optional
-        ``SplineTables.batch(perimeters)`` made by the caller, who keeps one
-        :class:`~perimctl.perimeter.fasteval.SplineTables` across steps (the simulator
-        does) so that the curves are converted once per refit, not once per call; it must
-        have been made from this ``perimeters`` list. Default: made here.
 
     Returns
     -------
@@ -389,10 +321,7 @@ def navigation_step(
         raise InputError(
             "perimeters", f"must have one entry per robot ({n}), got {len(perimeters)}"
         )
-    if batch is None:
-        batch = SplineTables().batch(perimeters)
-    elif batch.slot.shape != (n,):
-        raise InputError("batch", f"must be made from the {n} perimeters of this step")
+    batch = SplineTables().batch(perimeters)
     tab = batch.kernel_tables()
     if tab[7].shape[1] == 0 and np.any((batch.slot >= 0) & (ph_in != _TRACKING)):
         raise InputError("perimeters", "must share one number of calculated samples")

@@ -1,0 +1,185 @@
+"""Collision-avoidance kernels: neighbour pairs and the three layers of Algorithm 6.
+
+Called by :mod:`perimctl.navigation.avoidance` (validated API and the proof) and the team kernel.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from . import njit
+from .unicycle import _saturate_core
+
+__all__ = ["AvoidParams", "_avoid_core", "_pairs_brute"]
+
+
+class AvoidParams(NamedTuple):
+    """Constant parameters of :func:`_avoid_core` (built by ``avoidance._core_params``)."""
+
+    v_max: float
+    w_max: float
+    scale: bool  #: "scale" saturation (else "clip")
+    d_safe: float  #: clearance 2 radius + margin
+    distance: float
+    repel_speed: float
+    turn_gain: float
+    keep_right: float
+    attraction_gain: float
+    slow_speed: float
+    yield_larger: bool
+    vector: bool
+    closing_only: bool
+    priority: bool
+    safety: bool
+
+
+@njit
+def _pairs_brute(xy, radius):  # pragma: no cover - compiled
+    """All pairs ``i < j`` (row-major order) at most ``radius`` apart."""
+    n = xy.shape[0]
+    out = np.empty((n * (n - 1) // 2, 2), dtype=np.int64)
+    r2 = radius * radius
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx, dy = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
+            if dx * dx + dy * dy <= r2:
+                out[m, 0], out[m, 1] = i, j
+                m += 1
+    return out[:m]
+
+
+@njit
+def _avoid_core(
+    p, v, w, goals, still, pairs, dt, prm,
+    out_v, out_w, repulsion, resultant, slowed, limited, dist,
+):  # pragma: no cover - compiled  # fmt: skip
+    """The three layers of :func:`perimctl.avoid_collisions` on validated arrays.
+
+    Returns ``violated``. ``goals`` rows with a NaN mean "no goal"; ``pairs`` are the
+    neighbour pairs within the avoidance's pair radius; ``prm`` is the :class:`AvoidParams`
+    record. Outputs are written into the ``out_*`` and result arrays.
+    """
+    (
+        v_max, w_max, scale, d_safe, distance, repel_speed, turn_gain, keep_right,
+        attraction_gain, slow_speed, yield_larger, vector, closing_only, priority, safety,
+    ) = prm  # fmt: skip
+    n = p.shape[0]
+    n_pairs = pairs.shape[0]
+    to_goal = np.zeros((n, 2))
+    for k in range(n):
+        vk, wk = (0.0, 0.0) if still[k] else (v[k], w[k])
+        out_v[k], out_w[k] = _saturate_core(vk, wk, v_max, w_max, scale)
+        gx, gy = goals[k, 0], goals[k, 1]
+        if math.isfinite(gx) and math.isfinite(gy):
+            to_goal[k, 0], to_goal[k, 1] = gx - p[k, 0], gy - p[k, 1]
+        repulsion[k, 0] = repulsion[k, 1] = 0.0
+        slowed[k] = limited[k] = False
+    if n_pairs == 0:  # nobody near anybody: nothing to do
+        gain = attraction_gain if vector else 1.0
+        for k in range(n):
+            resultant[k] = gain * math.hypot(to_goal[k, 0], to_goal[k, 1])
+        return False
+    hx, hy = np.cos(p[:, 2]), np.sin(p[:, 2])
+    normal = np.empty((n_pairs, 2))
+    close = np.empty(n_pairs, dtype=np.bool_)
+    closing = np.empty(n_pairs, dtype=np.bool_)
+    takeover = np.zeros(n)
+    violated = False
+    inv_far = 1.0 / distance
+    cb, sb = math.cos(keep_right), math.sin(keep_right)
+
+    # --- 1. potential-field repulsion (Sec. 3.3.3) -------------------------------------
+    for q in range(n_pairs):
+        i, j = pairs[q, 0], pairs[q, 1]
+        dx, dy = p[i, 0] - p[j, 0], p[i, 1] - p[j, 1]
+        d = math.hypot(dx, dy)
+        dist[q] = d
+        if d > 0.0:
+            nx, ny = dx / d, dy / d
+        else:  # arbitrary but deterministic; reported as violated
+            nx, ny = 1.0, 0.0
+        normal[q, 0], normal[q, 1] = nx, ny
+        violated |= d < d_safe - 1e-9  # 1 nm: rounding at the clearance
+        close[q] = d < distance
+        # nominal relative velocity
+        rvx = out_v[i] * hx[i] - out_v[j] * hx[j]
+        rvy = out_v[i] * hy[i] - out_v[j] * hy[j]
+        closing[q] = dx * rvx + dy * rvy < 0.0
+        level = min(max((1.0 / max(d, d_safe) - inv_far) / (1.0 / d_safe - inv_far), 0.0), 1.0)
+        mag = repel_speed * level if close[q] else 0.0
+        px, py = (cb * nx - sb * ny) * mag, (sb * nx + cb * ny) * mag
+        repulsion[i, 0] += px
+        repulsion[i, 1] += py
+        repulsion[j, 0] -= px
+        repulsion[j, 1] -= py
+        if priority and close[q] and closing[q]:
+            takeover[i] = max(takeover[i], level)
+            takeover[j] = max(takeover[j], level)
+    for k in range(n):
+        along = repulsion[k, 0] * hx[k] + repulsion[k, 1] * hy[k]
+        lateral = hx[k] * repulsion[k, 1] - hy[k] * repulsion[k, 0]
+        vk, wk = _saturate_core(
+            out_v[k] + along, (1.0 - takeover[k]) * out_w[k] + turn_gain * lateral,
+            v_max, w_max, scale,
+        )  # fmt: skip
+        out_v[k], out_w[k] = (0.0, 0.0) if still[k] else (vk, wk)
+
+    # --- 2. Algorithm 6's slowing rule ----------------------------------------------------
+    for k in range(n):
+        if vector:
+            resultant[k] = math.hypot(
+                attraction_gain * to_goal[k, 0] + repulsion[k, 0],
+                attraction_gain * to_goal[k, 1] + repulsion[k, 1],
+            )
+        else:  # Algorithm 6 lines 2-6 as printed: distances added as scalars
+            resultant[k] = math.hypot(to_goal[k, 0], to_goal[k, 1])
+    for q in range(n_pairs):
+        if not close[q] or (closing_only and not closing[q]):
+            continue
+        i, j = pairs[q, 0], pairs[q, 1]
+        r_i, r_j = resultant[i], resultant[j]
+        if not vector:
+            r_i, r_j = r_i + dist[q], r_j + dist[q]
+        # printed: if r_i < r_j then slow j else slow i  (ties slow i)
+        slow_j = r_i < r_j if yield_larger else r_j < r_i
+        slowed[j if slow_j else i] = True
+    for k in range(n):
+        slowed[k] &= not still[k]
+        if slowed[k]:
+            out_v[k] = min(max(out_v[k], -slow_speed), slow_speed)
+
+    # --- 3. safety layer (proof: avoid_collisions, Notes) ---------------------------------
+    if not safety:
+        return violated
+    cx, cy = np.empty(n), np.empty(n)
+    for k in range(n):
+        half = 0.5 * out_w[k] * dt
+        chord = dt * (math.sin(half) / half if half != 0.0 else 1.0)
+        cx[k], cy[k] = chord * math.cos(p[k, 2] + half), chord * math.sin(p[k, 2] + half)
+    hi = np.full(n, np.inf)
+    lo = np.full(n, -np.inf)
+    for q in range(n_pairs):
+        i, j = pairs[q, 0], pairs[q, 1]
+        gap = max(dist[q] - d_safe, 0.0)
+        a_i = normal[q, 0] * cx[i] + normal[q, 1] * cy[i]
+        a_j = -(normal[q, 0] * cx[j] + normal[q, 1] * cy[j])
+        # split the gap in proportion to each robot's intended approach (any split works)
+        s_i = max(-out_v[i] * a_i, 0.0)
+        s_j = max(-out_v[j] * a_j, 0.0)
+        total = s_i + s_j
+        share = s_i / total if total > 0.0 else 0.5
+        # constraint v_k * a >= -b:  a < 0 -> v_k <= b/(-a);  a > 0 -> v_k >= -b/a
+        for k, a, b in ((i, a_i, gap * share), (j, a_j, gap * (1.0 - share))):
+            if a < 0.0:
+                hi[k] = min(hi[k], b / -a)
+            elif a > 0.0:
+                lo[k] = max(lo[k], -b / a)
+    for k in range(n):
+        v_safe = min(max(out_v[k], lo[k]), hi[k]) + 0.0  # (+0.0 turns -0.0 into 0.0)
+        limited[k] = v_safe != out_v[k]
+        out_v[k] = v_safe
+    return violated
