@@ -478,3 +478,34 @@ def test_looping_merge_is_refined_or_raises(max_refine):
     assert [(e.kind, e.before, e.after) for e in events] == [("merge", ("A", "B"), ("A+B",))]
     assert s.motion_stats.refined == 1
     assert s.perimeters["A+B"].is_simple
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_refit_threads_give_bit_identical_sets(threads):
+    # 40 moving perimeters: the automatic setting is threaded; 1 is serial, 2 threaded
+    pers = [
+        pc.Perimeter(pc.circle(n=30, radius=0.5, center=(2.0 * (i % 8), 2.0 * (i // 8))),
+                     name=f"P{i}", degree=7)
+        for i in range(40)
+    ]  # fmt: skip
+    walk = pc.RandomWalkMotion(speed=0.05)
+    kw = dict(merge_distance=0.1, split_delta=0.5, fov_area=0.05, seed=3)
+    auto = pc.PerimeterSet(pers, motions={p.name: walk for p in pers}, **kw)
+    fixed = pc.PerimeterSet(
+        pers, motions={p.name: walk for p in pers}, refit_threads=threads, **kw
+    ).copy()
+    assert auto.refit_threads is None and fixed.refit_threads == threads  # copy keeps it
+    for _ in range(4):
+        auto.step(0.2)
+        fixed.step(0.2)
+    for name, p in auto.perimeters.items():
+        q = fixed.perimeters[name]
+        assert (p.samples == q.samples).all() and (p.spline.c == q.spline.c).all()
+        assert (p.calculated_samples == q.calculated_samples).all()
+
+
+@pytest.mark.parametrize("bad", [0, 1.5, "2"])
+def test_refit_threads_must_be_a_positive_integer(bad):
+    a = pc.Perimeter(pc.circle(n=30), name="A", degree=3)
+    with pytest.raises(pc.InputError, match="refit_threads"):
+        pc.PerimeterSet([a], merge_distance=0.1, split_delta=0.5, fov_area=0.1, refit_threads=bad)

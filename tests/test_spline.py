@@ -13,6 +13,7 @@ from numpy.testing import assert_allclose
 from scipy.spatial import cKDTree
 
 import perimctl as pc
+from perimctl.errors import InputError
 
 
 def star_polygon(radii: list[float], phase: float = 0.0) -> np.ndarray:
@@ -436,7 +437,7 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
     # A and A2 are equal parametrisations in distinct objects: one set of arrays, refitted
     # one after the other
     assert pers[0]._basis is not pers[3]._basis
-    assert pack.shared[0] is pack.shared[3] and pack.ptr[0, 2] == pack.ptr[3, 2] != pack.ptr[1, 2]
+    assert pack.which[0] == pack.which[3] != pack.which[1]  # one arena entry for A and A2
     assert pack.order.tolist() == [0, 3, 1, 2]
     again, pack2 = _refit_many(pers, rings, pack)
     assert pack2 is pack  # same parametrisations: the pack is reused
@@ -458,8 +459,8 @@ def test_parallel_batched_refit_equals_the_serial_loop():
     ]
     rng = np.random.default_rng(3)
     rings = [p.samples + rng.normal(scale=2e-3, size=p.samples.shape) for p in pers]
-    par, _ = _refit_many(pers, rings, None, parallel_from=1)
-    ser, _ = _refit_many(pers, rings, None, parallel_from=len(pers) + 1)
+    par, _ = _refit_many(pers, rings, None, threads=2)
+    ser, _ = _refit_many(pers, rings, None, threads=1)
     for a, b in zip(par, ser, strict=True):
         assert (a.spline.c == b.spline.c).all()
         assert (a._power_table == b._power_table).all()
@@ -467,7 +468,7 @@ def test_parallel_batched_refit_equals_the_serial_loop():
         assert a._bounds == b._bounds and a.is_simple == b.is_simple
 
 
-def test_batched_refit_reuses_only_output_buffers_nothing_refers_to():
+def test_batched_refit_outputs_are_fresh_and_read_only():
     from perimctl.perimeter.spline import _refit_many
 
     pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
@@ -475,20 +476,44 @@ def test_batched_refit_reuses_only_output_buffers_nothing_refers_to():
     rings = [p.samples + rng.normal(scale=1e-3, size=p.samples.shape) for p in pers]
     first, pack = _refit_many(pers, rings, None)
     kept = [(q.calculated_samples.copy(), np.array(q._power_table)) for q in first]
-    for k in range(5):  # the first batch's perimeters are alive: their buffers stay theirs
+    for k in range(5):  # later batches never write the first batch's arrays
         later, pack = _refit_many(pers, [r * (1.0 + 0.01 * (k + 1)) for r in rings], pack)
+        assert later[0].calculated_samples.base is not first[0].calculated_samples.base
     for q, (calc, power) in zip(first, kept, strict=True):
         assert (q.calculated_samples == calc).all() and (q._power_table == power).all()
-    assert len(pack._pool) == 3  # (the last three buffer sets stay pooled)
-    pooled = {id(a) for bufs in pack._pool for a in bufs}
-    assert id(later[0].calculated_samples.base) in pooled
-    del later, q  # no perimeter refers to the pooled buffers: the next batch reuses one
-    again, pack = _refit_many(pers, rings, pack)
-    assert id(again[0].calculated_samples.base) in pooled
-    assert len(pack._pool) == 3
-    assert again[0].calculated_samples.base is not first[0].calculated_samples.base
-    assert (again[0].calculated_samples == first[0].calculated_samples).all()
-    assert not again[0].calculated_samples.flags.writeable
+        assert not q.calculated_samples.flags.writeable and not q.spline.c.flags.writeable
+
+
+def test_refit_arena_holds_each_parametrisation_once_and_grows_in_place():
+    from perimctl.perimeter.refit import RefitPack, refit_batch
+
+    pers = [pc.Perimeter(pc.circle(n=30 + i, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
+    bases = tuple(p._basis for p in pers)
+    pack = RefitPack(bases[:2])
+    arena = pack.arena
+    for a, b in enumerate(bases[:2]):  # the arena holds copies of the kernel's arrays
+        n = b.params.size
+        assert (arena.params[arena.start[a, 0] : arena.start[a, 0] + n] == b.params).all()
+        got = arena.inverse_t[arena.start[a, 1] : arena.start[a, 1] + n * n].reshape(n, n)
+        assert (got == b.inverse_t).all()
+        assert tuple(arena.dims[a]) == b.dims
+    assert not any(x.flags.writeable for x in arena)
+    more = RefitPack(bases, previous=pack)  # the third is appended, the others kept
+    assert more.store is pack.store
+    assert more.arena.start[:2].tolist() == arena.start.tolist()
+    with pytest.raises(InputError, match="rings"):
+        refit_batch(pack, [p.samples for p in pers], max_drift=0.05)
+    short = refit_batch(more, [pers[0].samples[:-1], *[p.samples for p in pers[1:]]], max_drift=1)
+    assert short.codes.tolist() == [-2, 1, 1]  # another sample count cannot keep it
+
+
+def test_refit_threads_setting_is_checked():
+    from perimctl.perimeter.refit import check_threads
+
+    assert check_threads(None) is None and check_threads(2) == 2
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(InputError, match="refit_threads"):
+            check_threads(bad)
 
 
 # ------------------------------------------------- compiled simplicity test
@@ -597,7 +622,7 @@ def test_arclength_matches_adaptive_quadrature_of_the_speed(degree):
     assert_allclose(per.length, quad(speed, 0.0, 1.0, points=kp[1:], limit=200)[0], rtol=1e-10)
 
 
-def test_refit_arrays_addresses_are_not_pickled():
+def test_refit_arena_is_not_pickled_but_rebuilt():
     import copy
     import pickle
 
@@ -606,14 +631,13 @@ def test_refit_arrays_addresses_are_not_pickled():
     pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
     rings = [p.samples * 1.01 for p in pers]
     want, pack = _refit_many(pers, rings, None)
-    assert "_addresses" in pers[0]._basis.__dict__
-    assert "_addresses" not in pers[0]._basis.__getstate__()
+    pers[0].refit(rings[0])
+    assert "_arena" in pers[0]._basis.__dict__
+    assert "_arena" not in pers[0]._basis.__getstate__()
     for clone in (pickle.loads(pickle.dumps((pers, pack))), copy.deepcopy((pers, pack))):
         pers2, pack2 = clone
-        b2 = pers2[0]._basis
-        assert b2._addresses[2] == b2.power_form.matrix_t.ctypes.data  # (fresh, not copied)
         assert pack2.bases == tuple(p._basis for p in pers2)  # (the copies' own bases)
-        assert not np.array_equal(pack2.ptr, pack.ptr)  # their own arrays' addresses
+        assert pack2.store is not pack.store
         got, _ = _refit_many(pers2, rings, pack2)
         for g, w in zip(got, want, strict=True):
             assert (g.calculated_samples == w.calculated_samples).all()

@@ -37,6 +37,7 @@ __all__ = [
     "_simple_ring_code",
 ]
 
+
 @njit
 def _orient_sign(ax, ay, bx, by, cx, cy):  # pragma: no cover
     """Sign of the orientation of ``c`` about line ``a -> b``: +1, -1, or 0 if uncertain.

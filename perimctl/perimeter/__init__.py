@@ -10,17 +10,19 @@ Examples
 
 from __future__ import annotations
 
-from . import evolving, fasteval, merge, motion, shapes, spline, split
+from . import evolving, fasteval, merge, motion, samples, shapes, simple, spline, split  # noqa: F401
 from .evolving import *  # noqa: F403
 from .fasteval import *  # noqa: F403
 from .merge import *  # noqa: F403
 from .motion import *  # noqa: F403
 from .shapes import *  # noqa: F403
+from .simple import *  # noqa: F403
 from .spline import *  # noqa: F403
 from .split import *  # noqa: F403
 
 __all__: list[str] = [
     *spline.__all__,
+    *simple.__all__,
     *shapes.__all__,
     *motion.__all__,
     *merge.__all__,

@@ -91,7 +91,9 @@ import shapely
 from ..errors import InputError
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
-from .spline import ClosestPoint, Perimeter, PerimeterError, _refit_many, fit_simple
+from .refit import RefitPack, check_threads
+from .simple import fit_simple
+from .spline import ClosestPoint, Perimeter, PerimeterError, _refit_many
 from .split import _rings_with_gaps, split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
@@ -206,6 +208,14 @@ class PerimeterSet:
     max_refine : int
         Rounds of extra samples tried when the fresh fit of a merge or split
         loops (see "Simple curves" in the module docstring).
+    refit_threads : int or None
+        Threads of the batched refit of the moving perimeters (numba's threads).
+        ``None`` (automatic): threaded from
+        :data:`~perimctl.perimeter.refit.THREADED_FROM` (32) moving perimeters on,
+        serial below; ``1``: always serial; ``k > 1``: up to ``k`` threads. The
+        results are bit-identical whatever the setting (the perimeters are refitted
+        independently); threads help on an otherwise idle machine and cost time when
+        other processes keep the cores busy (then choose 1). :meth:`copy` keeps it.
 
     Raises
     ------
@@ -228,6 +238,7 @@ class PerimeterSet:
         min_sample_distance: float = 1e-6,
         max_halvings: int = 4,
         max_refine: int = 4,
+        refit_threads: int | None = None,
     ) -> None:
         pers = list(perimeters)
         if not pers or not all(isinstance(p, Perimeter) for p in pers):
@@ -252,6 +263,7 @@ class PerimeterSet:
         self.min_sample_distance = _finite("min_sample_distance", min_sample_distance)
         self.max_halvings = int(max_halvings)
         self.max_refine = int(max_refine)
+        self._refit_threads = check_threads(refit_threads)
         motions = dict(motions or {})
         unknown = sorted(set(motions) - set(names))
         if unknown:
@@ -271,8 +283,9 @@ class PerimeterSet:
         self._t_base, self._dt_run, self._k = 0.0, 0.0, 0
         self._events: list[PerimeterEvent] = []
         self._stats = MotionStats()
-        # parametrisations of the last batched refit (reused while they stay the same)
-        self._refit_pack = None
+        # parametrisations of the last batched refit (reused while they stay the same;
+        # shared with copies: its arena store is append-only)
+        self._refit_pack: RefitPack | None = None
 
     @staticmethod
     def _check_simple(pers: Sequence[Perimeter]) -> None:
@@ -362,6 +375,11 @@ class PerimeterSet:
         return self._stats
 
     @property
+    def refit_threads(self) -> int | None:
+        """Threads of the batched refit (``None``: automatic; see the class docstring)."""
+        return self._refit_threads
+
+    @property
     def max_boundary_speed(self) -> float:
         """Largest knot-sample speed bound of the current models (for Eq. 3.2)."""
         return max((m.max_speed for m in self._motions.values()), default=0.0)
@@ -435,7 +453,10 @@ class PerimeterSet:
         batch = [k for k in range(len(moving)) if ok[k] and trusted[k]]
         if batch:  # one compiled refit of all of them (as per._refit_valid each)
             done, self._refit_pack = _refit_many(
-                [moving[k][1] for k in batch], [moved[k] for k in batch], self._refit_pack
+                [moving[k][1] for k in batch],
+                [moved[k] for k in batch],
+                self._refit_pack,
+                threads=self._refit_threads,
             )
             for k, q in zip(batch, done, strict=True):
                 fits[k] = q

@@ -25,25 +25,28 @@ Conventions (fixed for the whole package):
   fit while the sample count is unchanged, unless the chord-length parameters
   of the moved samples drift by more than ``max_param_drift``; then it refits
   from scratch. Everything a refit derives is then a linear map of the samples
-  fixed by the parametrisation: the inverse of the collocation matrix (computed
-  once from its LU factorisation) gives the coefficients, the local power form
-  of every knot interval (:class:`_PowerForm`, also the table of
-  :class:`~perimctl.perimeter.fasteval.SplineTables`) follows from them, and
-  the calculated samples from it by Horner's rule: one compiled kernel
-  (:func:`_refit_kernel`) per refit. :class:`~perimctl.PerimeterSet` refits all its
-  moving perimeters of a step in one compiled call (:func:`_refit_many`,
-  :func:`_refit_batch`; bit-identical to one refit each).
+  fixed by the parametrisation (:mod:`perimctl.perimeter.basis`): the inverse of
+  the collocation matrix gives the coefficients, the local power form of every
+  knot interval follows from them, and the calculated samples from it by Horner's
+  rule: one compiled kernel per refit (:mod:`perimctl._kernels.refit`).
+  :class:`~perimctl.PerimeterSet` refits all its moving perimeters of a step in
+  one compiled call (:func:`_refit_many`, :mod:`perimctl.perimeter.refit`;
+  bit-identical to one refit each).
 * **Simple curves.** :attr:`Perimeter.is_simple` (the calculated-sample polygon
   is valid) is decided by a compiled monotone-chain test with certified
-  floating-point predicates (:func:`_simple_ring_code`); the few rings it
+  floating-point predicates (:mod:`perimctl._kernels.rings`); the few rings it
   leaves undecided (touching, collinear or repeated points) go to GEOS.
+
+Sample validation (:func:`validate_samples`) lives in
+:mod:`perimctl.perimeter.samples`, the curve-loop repair (:func:`fit_simple`) in
+:mod:`perimctl.perimeter.simple`; both are re-exported here.
 
 Examples
 --------
 >>> import numpy as np
 >>> import perimctl as pc
 >>> th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
->>> per = pc.Perimeter.fit(np.c_[np.cos(th), np.sin(th)], name="A", degree=5)
+>>> per = pc.Perimeter(np.c_[np.cos(th), np.sin(th)], name="A", degree=5)
 >>> round(per.area, 4), round(per.length, 4)   # unit circle: pi, 2 pi
 (3.1416, 6.2832)
 >>> bool(per.contains(np.array([0.0, 0.0])))
@@ -52,24 +55,29 @@ True
 
 from __future__ import annotations
 
-import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
-import numba
 import numpy as np
 import shapely
-from numba import types
-from numba.extending import intrinsic
 from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
-from scipy.linalg import lu_factor, lu_solve
 from scipy.spatial import cKDTree
 
-from .._jit import njit
-from .._kernels.rings import (  # noqa: F401  (re-exported: old import path)
+# old import paths of names that moved to their own modules (re-exported, not public here)
+from .._kernels.power import (
+    _horner_calc,
+    _partial_lengths,
+    _power_kernel,
+    _span_lengths,
+    _speed_z,  # noqa: F401
+)
+from .._kernels.refit import (
+    CANNOT_KEEP,
+    _refit_kernel,  # noqa: F401
+)
+from .._kernels.rings import (  # noqa: F401
     _box,
     _chain_pair_code,
     _clip_chain,
@@ -81,30 +89,24 @@ from .._kernels.rings import (  # noqa: F401  (re-exported: old import path)
     _simple_ring_code,
 )
 from ..errors import InputError
+from .basis import (
+    _Basis,
+    _first_fit,
+    _PowerForm,  # noqa: F401
+)
+from .refit import RefitPack, refit_batch
+from .samples import (  # noqa: F401
+    PerimeterError,
+    _chord_params,
+    _orient,
+    _readonly,
+    periodic_knots,
+    signed_area,
+    validate_samples,
+)
+from .samples import signed_area as _signed_area  # noqa: F401
 
-__all__ = ["ClosestPoint", "Perimeter", "PerimeterError", "SimpleFit", "fit_simple"]
-
-
-class PerimeterError(InputError):
-    """Bad perimeter input; the message names the perimeter and the problem.
-
-    Parameters
-    ----------
-    name : str
-        Name of the offending perimeter.
-    problem : str
-        What is wrong, as a short phrase.
-
-    Examples
-    --------
-    >>> import perimctl as pc
-    >>> print(pc.PerimeterError("P2", "has 3 samples; degree 20 needs at least 21"))
-    perimeter 'P2': has 3 samples; degree 20 needs at least 21
-    """
-
-    def __init__(self, name: str, problem: str) -> None:
-        self.name = name
-        super().__init__(f"perimeter {name!r}", problem)
+__all__ = ["ClosestPoint", "Perimeter", "PerimeterError"]
 
 
 @dataclass(frozen=True)
@@ -124,712 +126,6 @@ class ClosestPoint:
     param: np.ndarray
     point: np.ndarray
     distance: np.ndarray
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.setflags(write=False)
-    return a
-
-
-def _signed_area(p: np.ndarray) -> float:
-    # shoelace without np.roll (called on every refit)
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(x[:-1] @ y[1:] - y[:-1] @ x[1:] + x[-1] * y[0] - y[-1] * x[0])
-
-
-def _chord_params(p: np.ndarray) -> np.ndarray:
-    d = np.linalg.norm(np.diff(p, axis=0, append=p[:1]), axis=1)
-    c = np.concatenate(([0.0], np.cumsum(d)))
-    return c[:-1] / c[-1]
-
-
-@njit
-def _power_kernel(matrix_t, c, out):  # pragma: no cover
-    """``out[i] = matrix_t[i].T @ c[i : i + k + 1]`` for every interval ``i`` (compiled).
-
-    ``matrix_t (n_int, k + 1, k + 1)`` is :attr:`_PowerForm.matrix` with its last two axes
-    swapped, ``c (n_coef, 2)`` the B-spline coefficients, ``out (n_int, k + 1, 2)`` the
-    power coefficients (each sum in the order of the coefficients).
-    """
-    kp1 = matrix_t.shape[1]
-    ox = np.empty(kp1)  # contiguous accumulators (x and y apart): the loops vectorise
-    oy = np.empty(kp1)
-    for i in range(matrix_t.shape[0]):
-        for q in range(kp1):
-            ox[q] = 0.0
-            oy[q] = 0.0
-        for j in range(kp1):
-            cx = c[i + j, 0]
-            cy = c[i + j, 1]
-            row = matrix_t[i, j]
-            for q in range(kp1):
-                ox[q] += row[q] * cx
-                oy[q] += row[q] * cy
-        for q in range(kp1):
-            out[i, q, 0] = ox[q]
-            out[i, q, 1] = oy[q]
-
-
-@njit
-def _horner_calc(power, g, z, calc):  # pragma: no cover
-    """Calculated samples from the power form: ``calc[r] = sum_q power[g[r], q] z[r]^q``.
-
-    Horner's rule, the powers from ``k`` down; rows on the same interval (up to 64 at a
-    time, in small contiguous buffers so the loops vectorise) run together.
-    """
-    m = g.size
-    kp1 = power.shape[1]
-    zz = np.empty(64)
-    sx = np.empty(64)
-    sy = np.empty(64)
-    r0 = 0
-    while r0 < m:
-        i = g[r0]
-        r1 = r0 + 1
-        while r1 < m and g[r1] == i and r1 - r0 < 64:
-            r1 += 1
-        size = r1 - r0
-        for t in range(size):
-            zz[t] = z[r0 + t]
-            sx[t] = power[i, kp1 - 1, 0]
-            sy[t] = power[i, kp1 - 1, 1]
-        for q in range(kp1 - 2, -1, -1):
-            ax = power[i, q, 0]
-            ay = power[i, q, 1]
-            for t in range(size):
-                sx[t] = sx[t] * zz[t] + ax
-                sy[t] = sy[t] * zz[t] + ay
-        for t in range(size):
-            calc[r0 + t, 0] = sx[t]
-            calc[r0 + t, 1] = sy[t]
-        r0 = r1
-
-
-@njit
-def _speed_z(power, i, z):  # pragma: no cover
-    """``|dP/dz|`` of the power form on interval ``i`` at ``z`` (Horner)."""
-    kp1 = power.shape[1]
-    dx = dy = 0.0
-    for q in range(kp1 - 1, 0, -1):
-        dx = dx * z + q * power[i, q, 0]
-        dy = dy * z + q * power[i, q, 1]
-    return math.sqrt(dx * dx + dy * dy)  # (no overflow at curve scales; hypot is slower)
-
-
-@njit
-def _span_lengths(power, xg, wg, out):  # pragma: no cover
-    """Arc length of every knot interval by Gauss-Legendre in ``z``.
-
-    ``ds = |dP/du| du = |dP/dz| dz`` (``z = (u - m_i) / r_i``), so the length of
-    interval ``i`` is ``sum_g w_g |dP/dz(x_g)|`` whatever its width.
-    """
-    for i in range(power.shape[0]):
-        acc = 0.0
-        for g in range(xg.size):
-            acc += wg[g] * _speed_z(power, i, xg[g])
-        out[i] = acc
-
-
-@njit
-def _partial_lengths(power, left, mid, half, cum, xg, wg, u, out):  # pragma: no cover
-    """``s(u)`` from 0 for ``u`` in ``[0, 1)``: whole intervals ``cum``, then the partial one.
-
-    On interval ``j`` the partial length from its left end to ``u`` is the Gauss-Legendre
-    rule on ``[-1, z_u]``: ``(z_u + 1) / 2 sum_g w_g |dP/dz(-1 + (z_u + 1)(x_g + 1) / 2)|``.
-    """
-    n_int = left.size
-    for r in range(u.size):
-        j = min(max(np.searchsorted(left, u[r], side="right") - 1, 0), n_int - 1)
-        zu = (u[r] - mid[j]) / half[j]
-        h = 0.5 * (zu + 1.0)
-        acc = 0.0
-        for g in range(xg.size):
-            acc += wg[g] * _speed_z(power, j, -1.0 + h * (xg[g] + 1.0))
-        out[r] = cum[j] + h * acc
-
-
-@njit
-def _refit_kernel(
-    p, params, max_drift, inverse_t, matrix_t, g, z, coef, power, calc, box
-):  # pragma: no cover
-    """One refit with a fixed parametrisation, if it may keep it (compiled).
-
-    Returns -2, and writes nothing, when the signed area of the ring ``p`` (n, 2) is
-    not positive or its chord-length parameters (:func:`_chord_params`) differ from
-    ``params`` by more than ``max_drift``. Otherwise writes the wrapped coefficients
-    ``coef (n_coef, 2) = wrap(inverse @ p)`` (:meth:`_Basis.coefficients`; ``inverse_t``
-    is the transposed inverse), the power form ``power (n_int, k + 1, 2)``
-    (:func:`_power_kernel`), the calculated samples ``calc (N, 2)`` from it
-    (:func:`_horner_calc`) and their bounding box ``box (4,)`` (:func:`_box`), and
-    returns the simplicity code of the calculated samples (:func:`_simple_ring_code`).
-    """
-    n = p.shape[0]
-    area = p[n - 1, 0] * p[0, 1] - p[n - 1, 1] * p[0, 0]
-    for i in range(n - 1):
-        area += p[i, 0] * p[i + 1, 1] - p[i, 1] * p[i + 1, 0]
-    if not area > 0.0:
-        return -2
-    cum = np.empty(n)
-    c = 0.0
-    for i in range(n):
-        j = i + 1 if i + 1 < n else 0
-        dx = p[j, 0] - p[i, 0]
-        dy = p[j, 1] - p[i, 1]
-        cum[i] = c
-        c += np.sqrt(dx * dx + dy * dy)
-    for i in range(n):
-        if not abs(cum[i] / c - params[i]) <= max_drift:
-            return -2
-    # loops ordered so that every accumulation is independent of the previous one (no
-    # reduction chains: the sums keep their order, the rows run in parallel)
-    n_coef = coef.shape[0]
-    cx = np.zeros(n_coef)
-    cy = np.zeros(n_coef)
-    for j in range(n):
-        px = p[j, 0]
-        py = p[j, 1]
-        for i in range(n):
-            cx[i] += inverse_t[j, i] * px
-            cy[i] += inverse_t[j, i] * py
-    for i in range(n, n_coef):
-        cx[i] = cx[i - n]
-        cy[i] = cy[i - n]
-    for i in range(n_coef):
-        coef[i, 0] = cx[i]
-        coef[i, 1] = cy[i]
-    _power_kernel(matrix_t, coef, power)
-    _horner_calc(power, g, z, calc)
-    box[0], box[1], box[2], box[3] = _box(calc)
-    return _simple_ring_code(calc)
-
-
-@intrinsic
-def _as_pointer(typingctx, addr):  # pragma: no cover
-    """The integer address ``addr`` as a ``void *`` (for :func:`numba.carray`)."""
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.voidptr))
-
-    return types.voidptr(addr), codegen
-
-
-@njit
-def _refit_ring(
-    r, p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes
-):  # pragma: no cover
-    """Ring ``r`` of :func:`_refit_batch` (one :func:`_refit_kernel` call on its slices).
-
-    Its parametrisation's arrays are read in place through their addresses ``ptr[r]``
-    (knot parameters, transposed inverse, transposed power-form matrices, calculated
-    intervals, calculated ``z``; C-contiguous, kept alive by the caller) with the
-    sizes ``dims[r] = (n, n_coef, n_int, k + 1, N)``.
-    """
-    n = dims[r, 0]
-    n_int = dims[r, 2]
-    kp1 = dims[r, 3]
-    n_calc = dims[r, 4]
-    mt = numba.carray(_as_pointer(ptr[r, 2]), (n_int, kp1, kp1), np.float64)
-    power = power_all[off[r, 2] : off[r + 1, 2]].reshape((n_int, kp1, 2))
-    codes[r] = _refit_kernel(
-        p_all[off[r, 0] : off[r + 1, 0]],
-        numba.carray(_as_pointer(ptr[r, 0]), (n,), np.float64),
-        max_drift,
-        numba.carray(_as_pointer(ptr[r, 1]), (n, n), np.float64),
-        mt,
-        numba.carray(_as_pointer(ptr[r, 3]), (n_calc,), np.int64),
-        numba.carray(_as_pointer(ptr[r, 4]), (n_calc,), np.float64),
-        coef_all[off[r, 1] : off[r + 1, 1]],
-        power,
-        calc_all[off[r, 3] : off[r + 1, 3]],
-        box_all[r],
-    )
-
-
-@njit
-def _refit_batch(
-    p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes, order
-):  # pragma: no cover
-    """:func:`_refit_kernel` of many rings, each with its own parametrisation (compiled).
-
-    Ring ``r`` is ``p_all[off[r, 0] : off[r + 1, 0]]``; its parametrisation's arrays are
-    at the addresses ``ptr[r]`` with the sizes ``dims[r]`` (:func:`_refit_ring`; the
-    arrays :meth:`_Basis.refit` passes); its outputs are rows ``off[r, 1] .. off[r + 1,
-    1]`` of ``coef_all``, rows ``off[r, 2] ..`` of ``power_all`` (the ``(n_int, k + 1,
-    2)`` table flattened to ``(n_int (k + 1), 2)``), rows ``off[r, 3] ..`` of
-    ``calc_all`` and ``box_all[r]``; ``codes[r]`` is what :func:`_refit_kernel` returns
-    (-2: the parametrisation cannot be kept; that ring's outputs are not written). The
-    rings are refitted in the order ``order`` (a permutation: rings sharing a
-    parametrisation run one after the other, its matrices still in cache). The same
-    arithmetic in the same order as one :func:`_refit_kernel` call per ring: the
-    results are bit-identical.
-    """
-    args = (p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes)
-    for t in range(order.size):
-        _refit_ring(order[t], *args)
-
-
-@njit(parallel=True)
-def _refit_batch_parallel(
-    p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes, order
-):  # pragma: no cover
-    """:func:`_refit_batch` with the rings shared out among numba's threads (``prange``).
-
-    The rings are independent (disjoint outputs), so the results are bit-identical to
-    the serial loop; only their schedule differs.
-    """
-    args = (p_all, off, max_drift, ptr, dims, coef_all, power_all, calc_all, box_all, codes)
-    for t in numba.prange(order.size):
-        _refit_ring(order[t], *args)
-
-
-
-
-def validate_samples(samples: ArrayLike, *, name: str, degree: int) -> np.ndarray:
-    """Check a knot-sample ring and return it as a counter-clockwise float array.
-
-    Raises :class:`PerimeterError` for a wrong shape, too few samples for the
-    degree, non-finite coordinates, repeated samples (closer than ``1e-12`` of
-    the ring's size) and a self-intersecting sample polygon.
-
-    Parameters
-    ----------
-    samples : array_like, shape (n, 2)
-        Ordered ring of samples (not closed: the last sample is not repeated).
-    name : str
-        Perimeter name used in error messages.
-    degree : int
-        Spline degree; at least ``degree + 1`` samples (and at least 3) are needed.
-
-    Returns
-    -------
-    ndarray, shape (n, 2)
-        The samples, counter-clockwise (reversed if the input was clockwise).
-
-    Examples
-    --------
-    >>> import perimctl as pc
-    >>> pc.perimeter.spline.validate_samples([[0, 0], [0, 1], [1, 0]], name="T", degree=1)
-    array([[0., 0.],
-           [1., 0.],
-           [0., 1.]])
-    """
-    try:
-        p = np.array(samples, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise PerimeterError(name, f"samples are not numeric ({err})") from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise PerimeterError(name, f"samples must have shape (n, 2), got {p.shape}")
-    n = p.shape[0]
-    need = max(degree + 1, 3)
-    if n < need:
-        raise PerimeterError(name, f"has {n} samples; degree {degree} needs at least {need}")
-    bad = ~np.isfinite(p).all(axis=1)
-    if bad.any():
-        raise PerimeterError(
-            name, f"sample {int(np.flatnonzero(bad)[0])} has a NaN or infinite coordinate"
-        )
-    size = float(np.ptp(p, axis=0).max())
-    if size == 0.0:
-        raise PerimeterError(name, "all samples coincide")
-    pairs = cKDTree(p).query_pairs(1e-12 * size, output_type="ndarray")
-    if len(pairs):
-        i, j = sorted(pairs[0])
-        raise PerimeterError(name, f"samples {i} and {j} are repeated (coincide)")
-    if not shapely.LinearRing(p).is_simple:
-        raise PerimeterError(name, "the sample polygon is self-intersecting")
-    return _orient(p)[0]
-
-
-def _orient(p: np.ndarray) -> tuple[np.ndarray, bool]:
-    if _signed_area(p) < 0:
-        return np.concatenate((p[:1], p[:0:-1])), True
-    return p, False
-
-
-def periodic_knots(params: np.ndarray, degree: int) -> np.ndarray:
-    """Knot vector of the periodic interpolating spline with period 1.
-
-    The same construction as :func:`scipy.interpolate.make_interp_spline`
-    with ``bc_type="periodic"`` (for ``degree >= 2``): breakpoints at the
-    parameters (odd degree) or at the midpoints between them (even degree),
-    extended periodically by ``degree`` knots on each side.
-
-    Parameters
-    ----------
-    params : ndarray, shape (n,)
-        Increasing parameters in ``[0, 1)``, ``params[0] == 0``.
-    degree : int
-
-    Returns
-    -------
-    ndarray, shape (n + 1 + 2 degree,)
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import perimctl as pc
-    >>> pc.perimeter.spline.periodic_knots(np.array([0.0, 0.25, 0.5, 0.75]), 3)
-    array([-0.75, -0.5 , -0.25,  0.  ,  0.25,  0.5 ,  0.75,  1.  ,  1.25,  1.5 ,  1.75])
-    """
-    xc = np.concatenate((params, [1.0]))
-    k = degree
-    if k % 2 == 0:
-        xc[1:-1] -= 0.5 * np.diff(xc)[:-1]
-    dx = np.diff(xc)
-    m = np.arange(k) % dx.size
-    left = xc[0] - np.cumsum(dx[::-1][m])[::-1]
-    right = xc[-1] + np.cumsum(dx[m])
-    return np.concatenate((left, xc, right))
-
-
-@dataclass(frozen=True, eq=False)
-class _PowerForm:
-    """Local power form of a parametrisation (knots ``t``, degree ``k``, period 1).
-
-    On base interval ``i`` (``t[k + i] <= u < t[k + i + 1]``) with midpoint ``m_i`` and
-    half-width ``r_i``, ``P(u) = sum_q A[i, q] z^q`` with ``z = (u - m_i) / r_i`` in
-    ``[-1, 1]`` and ``A[i] = M[i] @ c[i : i + k + 1]`` (the ``k + 1`` B-spline
-    coefficients that act on the interval; ``M[i, q, j]`` is the Taylor coefficient
-    ``B_{i+j}^{(q)}(m_i) r_i^q / q!``). The calculated parameters ``u_j`` lie on
-    intervals ``calc_interval[j]`` at ``z = calc_z[j]``.
-    """
-
-    left: np.ndarray  # (n_int,) left breakpoints (base period)
-    mid: np.ndarray  # (n_int,)
-    half: np.ndarray  # (n_int,)
-    matrix: np.ndarray  # (n_int, k + 1, k + 1)
-    matrix_t: np.ndarray  # (n_int, k + 1, k + 1), C-contiguous transpose for the kernels
-    calc_interval: np.ndarray  # (N,) int64
-    calc_z: np.ndarray  # (N,)
-
-    @classmethod
-    def build(cls, t: np.ndarray, k: int, calc_params: np.ndarray) -> _PowerForm:
-        n_coef = t.size - k - 1
-        n_int = n_coef - k
-        left, right = t[k:n_coef], t[k + 1 : n_coef + 1]
-        mid, half = 0.5 * (left + right), 0.5 * (right - left)
-        unit = BSpline(t, np.eye(n_coef), k)
-        cols = np.arange(n_int)[:, None] + np.arange(k + 1)  # coefficients acting on interval i
-        rows = np.arange(n_int)[:, None]
-        m = np.empty((n_int, k + 1, k + 1))
-        for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
-            m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
-        g = np.clip(np.searchsorted(left, calc_params, side="right") - 1, 0, n_int - 1)
-        z = (calc_params - mid[g]) / half[g]
-        mt = np.ascontiguousarray(m.transpose(0, 2, 1))
-        arrays = (left, mid, half, m, mt, g.astype(np.int64), z)
-        for a in arrays:
-            a.setflags(write=False)
-        return cls(*arrays)
-
-
-@dataclass(frozen=True, eq=False)
-class _Basis:
-    """Everything that depends only on the parametrisation (shared by refits).
-
-    The collocation matrix of the periodic interpolation depends only on the
-    knot parameters; it is built once with
-    :meth:`scipy.interpolate.BSpline.design_matrix` (the periodic wrap folds
-    coefficient ``n + j`` onto ``j``), its inverse (via LU), the power form
-    and the evaluation matrix of the calculated samples are computed lazily,
-    at the first refit (or conversion) that needs them.
-    """
-
-    params: np.ndarray  # (n,) knot-sample parameters
-    knots: np.ndarray  # B-spline knot vector (periodic)
-    degree: int
-    calc_params: np.ndarray  # (N,)
-
-    @cached_property
-    def n_coef(self) -> int:
-        return self.knots.size - self.degree - 1
-
-    @cached_property
-    def collocation(self) -> np.ndarray:
-        """(n, n) periodic collocation matrix: samples = collocation @ base coefficients."""
-        n = self.params.size
-        d = BSpline.design_matrix(self.params, self.knots, self.degree).toarray()
-        a = d[:, :n].copy()
-        a[:, : self.n_coef - n] += d[:, n:]  # periodic: c[n + j] == c[j]
-        return _readonly(a)
-
-    @cached_property
-    def inverse(self) -> np.ndarray:
-        """Inverse of the collocation matrix, from its LU factorisation.
-
-        A refit is then one small matrix product (a LAPACK triangular solve per
-        refit costs more in call overhead than the product for n ~ 100).
-        """
-        return _readonly(lu_solve(lu_factor(self.collocation), np.eye(self.params.size)))
-
-    @cached_property
-    def calc_map(self) -> np.ndarray:
-        """(N, n_coef) evaluation matrix of the calculated samples."""
-        dm = BSpline.design_matrix(self.calc_params, self.knots, self.degree).toarray()
-        return _readonly(dm)
-
-    @cached_property
-    def gauss(self) -> tuple[np.ndarray, np.ndarray]:
-        """Gauss-Legendre nodes and weights on ``[-1, 1]`` for the quadratures of a curve."""
-        xg, wg = np.polynomial.legendre.leggauss(max(self.degree + 1, 12))
-        return _readonly(xg), _readonly(wg)
-
-    @cached_property
-    def power_form(self) -> _PowerForm:
-        """The local power form of this parametrisation (:class:`_PowerForm`)."""
-        return _PowerForm.build(self.knots, self.degree, self.calc_params)
-
-    @cached_property
-    def inverse_t(self) -> np.ndarray:
-        """Transpose of :attr:`inverse` (C-contiguous, for the refit kernel)."""
-        return _readonly(self.inverse.T)
-
-    def __getstate__(self) -> dict:
-        # memory addresses are meaningless in another process or copy: not pickled
-        return {k: v for k, v in self.__dict__.items() if k not in ("_addresses", "_single")}
-
-    @cached_property
-    def _addresses(self) -> tuple[int, int, int, int, int]:
-        """Addresses of the refit kernel's arrays (:func:`_refit_ring`; they live as long
-        as this object)."""
-        pf = self.power_form
-        arrays = (self.params, self.inverse_t, pf.matrix_t, pf.calc_interval, pf.calc_z)
-        for a, dtype in zip(arrays, (float, float, float, np.int64, float), strict=True):
-            assert a.flags.c_contiguous and a.dtype == dtype  # (what the kernel reads)
-        return tuple(a.ctypes.data for a in arrays)
-
-    @cached_property
-    def _dims(self) -> tuple[int, int, int, int, int]:
-        """``(n, n_coef, n_int, k + 1, N)``: the sizes of :attr:`_addresses`' arrays."""
-        pf = self.power_form
-        n_int = pf.left.size
-        return (self.params.size, self.n_coef, n_int, self.degree + 1, self.calc_params.size)
-
-    @cached_property
-    def _single(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(off, ptr, dims, order)`` of a :func:`_refit_batch` call on one ring."""
-        n, n_coef, n_int, kp1, n_calc = self._dims
-        off = np.array([[0, 0, 0, 0], [n, n_coef, n_int * kp1, n_calc]], dtype=np.int64)
-        ptr = np.array([self._addresses], dtype=np.int64)
-        dims = np.array([self._dims], dtype=np.int64)
-        return off, ptr, dims, np.zeros(1, dtype=np.int64)
-
-    def refit(self, p: np.ndarray, max_drift: float) -> tuple | None:
-        """A refit keeping the parametrisation: coefficients, power form, calculated samples,
-        their bounding box and simplicity code (:func:`_refit_kernel`, through
-        :func:`_refit_batch` on one ring: one compiled specialisation for both paths).
-
-        ``None`` when it cannot be kept: the ring ``p`` is clockwise (or degenerate) or its
-        chord-length parameters drift by more than ``max_drift`` from :attr:`params`.
-        """
-        if p.shape[0] != self.params.size:
-            return None
-        _, n_coef, n_int, kp1, n_calc = self._dims
-        off, ptr, dims, order = self._single
-        coef = np.empty((n_coef, 2))
-        power = np.empty((n_int * kp1, 2))
-        calc = np.empty((n_calc, 2))
-        box = np.empty((1, 4))
-        code = np.empty(1, dtype=np.int64)
-        _refit_batch(
-            np.ascontiguousarray(p, dtype=float),
-            off,
-            float(max_drift),
-            ptr,
-            dims,
-            coef,
-            power,
-            calc,
-            box,
-            code,
-            order,
-        )
-        if code[0] == -2:
-            return None
-        return coef, power.reshape(n_int, kp1, 2), calc, box[0], int(code[0])
-
-    def _wrap(self, cb: np.ndarray) -> np.ndarray:
-        return np.concatenate((cb, cb[: self.n_coef - cb.shape[0]]))
-
-    def coefficients(self, p: np.ndarray) -> np.ndarray:
-        """Coefficients reusing the cached inverse (refits)."""
-        return self._wrap(self.inverse @ p)
-
-    def solve(self, p: np.ndarray) -> np.ndarray:
-        """Coefficients by one dense solve (first fits)."""
-        return self._wrap(np.linalg.solve(self.collocation, p))
-
-
-class _RefitPack:
-    """The parametrisations of many rings packed for :func:`_refit_batch` (built once).
-
-    ``bases`` is the tuple of :class:`_Basis` objects (one per ring); ``ptr (m, 5)`` and
-    ``dims (m, 5)`` give the addresses and sizes of their arrays
-    (:attr:`_Basis._addresses`; the pack holds the bases, which keep the arrays alive:
-    the kernel reads them in place, nothing is copied) and ``off (m + 1, 4)`` the row
-    offsets of the rings' samples, coefficients, flattened power tables and calculated
-    samples in the concatenated arrays. Everything depends only on the
-    parametrisations, so a caller refitting the same perimeters step after step
-    (:class:`~perimctl.PerimeterSet`) keeps the pack while ``bases`` is unchanged.
-
-    Rings whose parametrisations are equal (distinct objects with the same degree,
-    knot parameters and arrays, e.g. translated copies of one sampled shape) share one
-    set of arrays, and ``order`` refits them one after the other: the second reads the
-    ``(n_int, k + 1, k + 1)`` matrices from cache instead of memory. Equal arrays give
-    the same arithmetic, so the results do not change.
-    """
-
-    __slots__ = ("_pool", "bases", "dims", "off", "order", "ptr", "rows", "shapes", "shared")
-
-    def __init__(self, bases: tuple[_Basis, ...]) -> None:
-        self.bases = bases
-        canon: dict[tuple, list[int]] = {}  # key -> indices of the distinct bases with it
-        first: list[int] = []  # per ring: index of the first ring with an equal basis
-        for r, b in enumerate(bases):
-            key = (b.degree, b.calc_params.size, b.params.tobytes())
-            for j in canon.setdefault(key, []):
-                if bases[j] is b or _same_arrays(bases[j], b):
-                    first.append(j)
-                    break
-            else:
-                canon[key].append(r)
-                first.append(r)
-        shared = [bases[j] for j in first]
-        self.ptr = np.array([b._addresses for b in shared], dtype=np.int64).reshape(-1, 5)
-        self.dims = np.array([b._dims for b in shared], dtype=np.int64).reshape(-1, 5)
-        self.shared = shared  # (keeps the arrays at those addresses alive)
-        sizes = self.dims[:, :4].copy()
-        sizes[:, 2] *= self.dims[:, 3]  # rows of the flattened power table: n_int (k + 1)
-        sizes[:, 3] = self.dims[:, 4]
-        self.off = np.zeros((len(bases) + 1, 4), dtype=np.int64)
-        np.cumsum(sizes, axis=0, out=self.off[1:])
-        self.rows = self.off.tolist()
-        self.order = np.argsort(np.array(first, dtype=np.int64), kind="stable")
-        #: per ring: (n_int, k + 1) of its power table
-        self.shapes = [(int(d[2]), int(d[3])) for d in self.dims]
-        self._pool: list[tuple[np.ndarray, ...]] = []
-
-    def __reduce__(self):
-        # rebuilt from the bases (fresh addresses) when pickled or deep-copied
-        return (_RefitPack, (self.bases,))
-
-    def outputs(self, *, keep: int = 3) -> tuple[np.ndarray, ...]:
-        """Writable ``(coef_all, power_all, calc_all)`` for one :func:`_refit_batch` call.
-
-        A set from an earlier call is reused when nothing but the pool refers to its
-        arrays any more (every view of a refitted perimeter holds a reference to its
-        array, so no live perimeter can see the overwrite); else a new set is allocated
-        and pooled (the last ``keep``). Reusing warm memory instead of fresh pages saves
-        the page faults of several MB per update.
-        """
-        for bufs in self._pool:
-            if all(sys.getrefcount(a) <= 3 for a in bufs):  # pool's tuple, bufs, argument
-                for a in bufs:
-                    a.setflags(write=True)
-                return bufs
-        m = len(self.bases)
-        bufs = tuple(np.empty((self.off[m, c], 2)) for c in (1, 2, 3))
-        self._pool.append(bufs)
-        if len(self._pool) > keep:
-            del self._pool[0]
-        return bufs
-
-
-def _same_arrays(a: _Basis, b: _Basis) -> bool:
-    """Whether two parametrisations have equal arrays (the refit kernel's inputs)."""
-    pa, pb = a.power_form, b.power_form
-    return (
-        a.degree == b.degree
-        and np.array_equal(a.params, b.params)
-        and np.array_equal(a.calc_params, b.calc_params)
-        and np.array_equal(a.inverse_t, b.inverse_t)
-        and np.array_equal(pa.matrix_t, pb.matrix_t)
-        and np.array_equal(pa.calc_interval, pb.calc_interval)
-        and np.array_equal(pa.calc_z, pb.calc_z)
-    )
-
-
-def _refit_many(
-    pers: Sequence[Perimeter],
-    rings: Sequence[np.ndarray],
-    pack: _RefitPack | None,
-    *,
-    max_param_drift: float = 0.05,
-    parallel_from: int = 32,
-) -> tuple[list[Perimeter], _RefitPack]:
-    """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
-
-    For :class:`~perimctl.PerimeterSet` (the same preconditions as
-    :meth:`Perimeter._refit_valid`: every ring is valid, finite and has its perimeter's
-    sample count). The rings whose parametrisation can be kept are refitted together by
-    :func:`_refit_batch` (bit-identical to one :func:`_refit_kernel` call each); the others
-    fall back to :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack``
-    is the previous call's :class:`_RefitPack`, reused when the perimeters'
-    parametrisations are the same; the one used is returned. From ``parallel_from``
-    rings on, :func:`_refit_batch_parallel` shares them out among numba's threads (same
-    results; at 192 perimeters on 2 idle cores the step takes ~25 % less, with the other
-    core busy ~10 % more; below, thread start-up costs more than it saves).
-    """
-    if not pers:
-        return [], pack
-    bases = tuple(per._basis for per in pers)
-    if pack is None or pack.bases != bases:
-        pack = _RefitPack(bases)
-    off = pack.off
-    m = len(bases)
-    p_all = np.concatenate(rings)
-    coef_all, power_all, calc_all = pack.outputs()
-    box_all = np.empty((m, 4))
-    codes = np.empty(m, dtype=np.int64)
-    kernel = _refit_batch_parallel if m >= parallel_from else _refit_batch
-    kernel(
-        p_all,
-        off,
-        float(max_param_drift),
-        pack.ptr,
-        pack.dims,
-        coef_all,
-        power_all,
-        calc_all,
-        box_all,
-        codes,
-        pack.order,
-    )
-    for a in (coef_all, power_all, calc_all):
-        a.setflags(write=False)
-    boxes = box_all.tolist()
-    rows = pack.rows
-    out = []
-    new_perimeter = object.__new__
-    for r, (per, p, code) in enumerate(zip(pers, rings, codes.tolist(), strict=True)):
-        if code == -2:
-            out.append(per.refit(p, max_param_drift=max_param_drift))
-            continue
-        b = bases[r]
-        o0, o1 = rows[r], rows[r + 1]
-        new = new_perimeter(Perimeter)
-        new._init(p, b, per._name, coef_all[o0[1] : o1[1]], refitted=True)
-        d = new.__dict__
-        n_int, kp1 = pack.shapes[r]
-        d["_power_table"] = power_all[o0[2] : o1[2]].reshape(n_int, kp1, 2)
-        d["calculated_samples"] = calc_all[o0[3] : o1[3]]
-        d["_bounds"] = tuple(boxes[r])
-        if code >= 0:  # else undecided: GEOS decides when is_simple is asked
-            d["is_simple"] = bool(code)
-        out.append(new)
-    return out, pack
-
-
-def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[np.ndarray, _Basis]:
-    params = _chord_params(p)
-    basis = _Basis(
-        params=_readonly(params),
-        knots=_readonly(periodic_knots(params, degree)),
-        degree=degree,
-        calc_params=_readonly(np.arange(n_calculated) / n_calculated),
-    )
-    return basis.solve(p), basis
 
 
 class Perimeter:
@@ -1389,7 +685,7 @@ class Perimeter:
         """
         name, k = self._name, self.degree
         p = validate_samples(samples, name=name, degree=k)
-        flipped = _signed_area(np.asarray(samples, dtype=float)) < 0
+        flipped = signed_area(np.asarray(samples, dtype=float)) < 0
         if not flipped:
             new = self._refit_fixed(p, max_param_drift)
             if new is not None:
@@ -1417,77 +713,61 @@ class Perimeter:
         return ax
 
 
-@dataclass(frozen=True)
-class SimpleFit:
-    """Result of :func:`fit_simple`.
-
-    Attributes
-    ----------
-    perimeter : Perimeter
-        A fit whose curve is simple (:attr:`Perimeter.is_simple`).
-    rounds : int
-        Refinement rounds needed (0: the plain fit was simple).
-    added : int
-        Intermediate samples added (points of the straight sample edges).
-    """
-
-    perimeter: Perimeter
-    rounds: int
-    added: int
-
-
-def fit_simple(
-    samples: ArrayLike,
+def _refit_many(
+    pers: Sequence[Perimeter],
+    rings: Sequence[np.ndarray],
+    pack: RefitPack | None,
     *,
-    name: str = "P",
-    degree: int = 20,
-    n_calculated: int = 1000,
-    max_rounds: int = 4,
-    shrink: float = 0.7,
-) -> SimpleFit:
-    """Fit a perimeter whose curve does not self-intersect, adding samples if needed.
+    max_param_drift: float = 0.05,
+    threads: int | None = None,
+) -> tuple[list[Perimeter], RefitPack | None]:
+    """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
 
-    A high-degree interpolant (Sec. 3.1.3, degree 20) of a simple sample ring
-    can loop where the sample spacing is uneven (erratum PER-DEG20). If the
-    plain fit loops, every edge longer than ``shrink**r`` times the longest
-    edge gets equally spaced intermediate samples on the straight edge and the
-    ring is refitted, for ``r = 1 .. max_rounds``. The repair is reported
-    (``rounds``, ``added``), never silent.
-
-    Raises
-    ------
-    PerimeterError
-        The curve still loops after ``max_rounds`` rounds (or bad samples).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import perimctl as pc
-    >>> side = np.linspace(0.0, 1.0, 8, endpoint=False)
-    >>> ring = np.vstack([np.c_[4 * side, 0 * side], np.c_[4 + 0 * side, side],
-    ...                   np.c_[4 - 4 * side, 1 + 0 * side], np.c_[0 * side, 1 - side]])
-    >>> pc.Perimeter(ring, degree=20).is_simple
-    False
-    >>> fit = pc.fit_simple(ring, degree=20)
-    >>> fit.perimeter.is_simple, fit.rounds, fit.added
-    (True, 1, 16)
+    For :class:`~perimctl.PerimeterSet` (the preconditions of
+    :meth:`Perimeter._refit_valid`: every ring is valid and finite). The rings whose
+    parametrisation can be kept are refitted together
+    (:func:`~perimctl.perimeter.refit.refit_batch`, bit-identical to one refit each); a
+    ring that cannot keep it (another sample count, drift, orientation) falls back to
+    :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack`` is the
+    previous call's :class:`~perimctl.perimeter.refit.RefitPack`, reused when the
+    perimeters' parametrisations are the same; the one used is returned. ``threads``:
+    see :mod:`perimctl.perimeter.refit` (the results do not depend on it).
     """
-    per = Perimeter(samples, name=name, degree=degree, n_calculated=n_calculated)
-    if per.is_simple:
-        return SimpleFit(per, 0, 0)
-    p = per.samples
-    nxt = np.roll(p, -1, axis=0)
-    edge = np.linalg.norm(nxt - p, axis=1)
-    for r in range(1, int(max_rounds) + 1):
-        m = np.ceil(edge / (shrink**r * edge.max())).astype(int)
-        idx = np.repeat(np.arange(p.shape[0]), m)
-        w = (np.arange(idx.size) - np.repeat(np.cumsum(m) - m, m)) / m[idx]
-        q = p[idx] + w[:, None] * (nxt[idx] - p[idx])
-        per = Perimeter(q, name=name, degree=degree, n_calculated=n_calculated)
-        if per.is_simple:
-            return SimpleFit(per, r, int(idx.size - p.shape[0]))
-    raise PerimeterError(
-        name,
-        f"the degree-{degree} curve self-intersects even after {max_rounds} rounds of "
-        "intermediate samples",
-    )
+    if not pers:
+        return [], pack
+    bases = tuple(per._basis for per in pers)
+    if pack is None or pack.bases != bases:
+        pack = RefitPack(bases, previous=pack)
+    out = refit_batch(pack, rings, max_drift=max_param_drift, threads=threads)
+    coef_all, power_all, calc_all = out.coef, out.power, out.calc
+    for a in (coef_all, power_all, calc_all):
+        a.setflags(write=False)
+    boxes = out.box.tolist()
+    rows = pack.rows
+    res = []
+    new_perimeter = object.__new__
+    for r, (per, p, code) in enumerate(zip(pers, rings, out.codes.tolist(), strict=True)):
+        if code == CANNOT_KEEP:
+            res.append(per.refit(p, max_param_drift=max_param_drift))
+            continue
+        o0, o1 = rows[r], rows[r + 1]
+        new = new_perimeter(Perimeter)
+        new._init(p, bases[r], per._name, coef_all[o0[0] : o1[0]], refitted=True)
+        d = new.__dict__
+        n_int, kp1 = pack.shapes[r]
+        d["_power_table"] = power_all[o0[1] : o1[1]].reshape(n_int, kp1, 2)
+        d["calculated_samples"] = calc_all[o0[2] : o1[2]]
+        d["_bounds"] = tuple(boxes[r])
+        if code >= 0:  # else undecided: GEOS decides when is_simple is asked
+            d["is_simple"] = bool(code)
+        res.append(new)
+    return res, pack
+
+
+def __getattr__(name: str):
+    # old import path of the curve-loop repair (its module imports this one)
+    if name in ("SimpleFit", "fit_simple"):
+        from . import simple
+
+        return getattr(simple, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
