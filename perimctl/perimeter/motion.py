@@ -54,7 +54,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -71,6 +71,11 @@ from ..errors import InputError
 from .certificates import MotionStep, rings_ok, safe_displacement
 from .certificates import _ring_ok as _ring_ok
 from .certificates import _rings_ok_exact as _rings_ok_exact
+
+if TYPE_CHECKING:
+    from typing import _ProtocolMeta
+else:
+    _ProtocolMeta = type(Protocol)
 
 __all__ = [
     "ComposedMotion",
@@ -113,8 +118,24 @@ def centroid(samples: np.ndarray) -> np.ndarray:
     return np.array([sx, sy]) / (6.0 * a)
 
 
+class _MotionModelMeta(_ProtocolMeta):
+    """Metaclass of :class:`MotionModel`: ``isinstance`` without lookups for the built-ins.
+
+    The structural check of a runtime-checkable protocol looks up every member on every
+    call (tens of microseconds: a perimeter set checks each of its models). An instance
+    of :class:`MotionBase` has all members by construction (a subclass without
+    ``displace`` cannot be instantiated), so it is accepted at once; any other object
+    gets the structural check.
+    """
+
+    def __instancecheck__(cls, instance: object) -> bool:
+        if cls is MotionModel and isinstance(instance, MotionBase):
+            return True
+        return super().__instancecheck__(instance)
+
+
 @runtime_checkable
-class MotionModel(Protocol):
+class MotionModel(Protocol, metaclass=_MotionModelMeta):
     """Protocol of a knot-sample motion model (see the module docstring).
 
     All three members are required: :class:`~perimctl.PerimeterSet` checks
