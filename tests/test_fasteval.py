@@ -162,8 +162,8 @@ def test_more_candidates_than_blocks_falls_back_to_all_samples():
 def test_power_kernel_equals_the_batched_matrix_product(degree):
     per = pc.Perimeter(pc.ellipse(a=2.0, b=1.0, n=45), degree=degree)
     tables = SplineTables()
-    pieces = tables._pieces_of(per)
-    a = tables._power_of(per, pieces)
+    pieces = per._basis.power_form
+    a = per._power_table
     c = per.spline.c
     win = c[np.arange(pieces.left.size)[:, None] + np.arange(degree + 1)]
     np.testing.assert_allclose(a, pieces.matrix @ win, rtol=0, atol=1e-12 * np.abs(c).max())

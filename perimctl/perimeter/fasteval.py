@@ -44,45 +44,21 @@ True
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._kernels.frames import (
+    FrameTables,
+    _block_radii,
+    _closest_many,
+    _frames_many,
+)
 from ..errors import InputError
-from ._frames import _closest_many, _frames_many, _tables_of
+from .basis import _PowerForm
 from .spline import Perimeter
 
 __all__ = ["PerimeterBatch", "SplineTables"]
-
-
-@dataclass(frozen=True, eq=False)
-class _Pieces:
-    """Local power form of one parametrisation (knots ``t``, degree ``k``).
-
-    On base interval ``i`` (``t[k + i] <= u < t[k + i + 1]``) with midpoint ``m_i`` and
-    half-width ``r_i``, ``P(u) = sum_q A[i, q] z^q`` with ``z = (u - m_i) / r_i`` in
-    ``[-1, 1]`` and ``A[i] = M[i] @ c[i : i + k + 1]`` (the ``k + 1`` B-spline coefficients
-    that act on the interval).
-    """
-
-    knots: NDArray  # kept alive: the cache key is its id
-    degree: int
-    left: NDArray  # (n_int,) left breakpoints (base period)
-    mid: NDArray  # (n_int,)
-    half: NDArray  # (n_int,)
-    matrix: NDArray  # (n_int, k + 1, k + 1)
-    t0: float  # start of the base period, t[k]
-    period: float  # t[k + n_int] - t[k]
-
-    @classmethod
-    def of(cls, per: Perimeter) -> _Pieces:
-        """The pieces of ``per``'s parametrisation (built once per knot vector, shared)."""
-        pf = per._basis.power_form
-        t, k = per.spline.t, per.degree
-        t0 = float(t[k])
-        period = float(t[k + pf.left.size]) - t0
-        return cls(t, k, pf.left, pf.mid, pf.half, pf.matrix, t0, period)
 
 
 class SplineTables:
@@ -106,73 +82,55 @@ class SplineTables:
     """
 
     def __init__(self) -> None:
-        self._pieces: dict[int, _Pieces] = {}
-        self._coef: dict[int, tuple[Perimeter, NDArray]] = {}
-        self._layouts: dict[tuple[int, ...], tuple] = {}
+        # parametrisations seen (their power forms, hashed by identity) and the layouts
+        # of slot sequences of them; both forget what prune does not keep
+        self._forms: dict[_PowerForm, None] = {}
+        self._layouts: dict[tuple[_PowerForm, ...], tuple] = {}
 
     def copy(self) -> SplineTables:
         """A new cache that starts with this one's entries (they are never modified)."""
         new = SplineTables()
-        new._pieces = dict(self._pieces)
-        new._coef = dict(self._coef)
+        new._forms = dict(self._forms)
         new._layouts = dict(self._layouts)
         return new
 
-    def _layout_of(self, pieces: list[_Pieces]) -> tuple:
+    def _layout_of(self, forms: tuple[_PowerForm, ...]) -> tuple:
         """Search keys, midpoints, inverse half-widths and periods of a slot sequence.
 
         They depend only on the parametrisations in slot order, which refits keep, so
-        they are cached per sequence (the entry keeps its pieces, hence their ids, alive).
+        they are cached per sequence (keyed by the power forms themselves).
         """
-        ids = tuple(id(pc) for pc in pieces)
-        hit = self._layouts.get(ids)
-        if hit is not None and all(a is b for a, b in zip(hit[0], pieces, strict=True)):
-            return hit[1]
-        n_int = [pc.left.size for pc in pieces]
+        hit = self._layouts.get(forms)
+        if hit is not None:
+            return hit
+        n_int = [pf.left.size for pf in forms]
         # search key: slot s occupies [2 s, 2 s + 1) (period 1 plus a gap of 1)
-        key = np.concatenate([pc.left for pc in pieces])
-        key += np.repeat(2.0 * np.arange(len(pieces)), n_int)
+        key = np.concatenate([pf.left for pf in forms])
+        key += np.repeat(2.0 * np.arange(len(forms)), n_int)
         layout = (
             key,
-            np.concatenate([pc.mid for pc in pieces]),
-            1.0 / np.concatenate([pc.half for pc in pieces]),
-            np.array([pc.t0 for pc in pieces]),
-            np.array([pc.period for pc in pieces]),
-            all(pc.t0 == 0.0 and pc.period == 1.0 for pc in pieces),
+            np.concatenate([pf.mid for pf in forms]),
+            1.0 / np.concatenate([pf.half for pf in forms]),
+            np.array([pf.t0 for pf in forms]),
+            np.array([pf.period for pf in forms]),
+            all(pf.t0 == 0.0 and pf.period == 1.0 for pf in forms),
         )
         # (left writable: read-only arrays would give the kernels a second signature)
-        self._layouts[ids] = (tuple(pieces), layout)
+        self._layouts[forms] = layout
+        for pf in forms:
+            self._forms[pf] = None
         return layout
 
     @property
     def n_parametrisations(self) -> int:
         """Number of cached parametrisations (knot vectors)."""
-        return len(self._pieces)
+        return len(self._forms)
 
-    def _pieces_of(self, per: Perimeter) -> _Pieces:
-        t = per.spline.t
-        pc = self._pieces.get(id(t))
-        if pc is None or pc.knots is not t:
-            pc = self._pieces[id(t)] = _Pieces.of(per)
-        return pc
-
-    def _power_of(self, per: Perimeter, pieces: _Pieces) -> NDArray:
-        """(n_int, k + 1, 2) coefficients ``A`` of ``P`` in powers of ``z`` (cached)."""
-        hit = self._coef.get(id(per))
-        if hit is not None and hit[0] is per:
-            return hit[1]
-        a = per._power_table  # A[i] = M[i] @ c[i : i + k + 1] (a refit made it already)
-        self._coef[id(per)] = (per, a)
-        return a
-
-    def prune(self, keep: Sequence[Perimeter]) -> None:
-        """Forget every perimeter (and parametrisation) not in ``keep``."""
-        ids = {id(p) for p in keep if p is not None}
-        self._coef = {i: v for i, v in self._coef.items() if i in ids}
-        knots = {id(p.spline.t) for p in keep if p is not None}
-        self._pieces = {i: v for i, v in self._pieces.items() if i in knots}
-        live = {id(pc) for pc in self._pieces.values()}
-        self._layouts = {k: v for k, v in self._layouts.items() if set(k) <= live}
+    def prune(self, keep: Sequence[Perimeter | None]) -> None:
+        """Forget every parametrisation (and layout) not of a perimeter in ``keep``."""
+        live = {p._basis.power_form: None for p in keep if p is not None}
+        self._forms = {pf: None for pf in self._forms if pf in live}
+        self._layouts = {k: v for k, v in self._layouts.items() if all(pf in live for pf in k)}
 
     def batch(self, perimeters: Sequence[Perimeter | None]) -> PerimeterBatch:
         """Stack the given perimeters (None entries get slot -1).
@@ -231,16 +189,16 @@ class PerimeterBatch:
     ) -> None:
         self.perimeters = perimeters
         self.slot = slot
-        self._tab: tuple | None = None
+        self._tab: FrameTables | None = None
         if not perimeters:
             return
-        pieces = [tables._pieces_of(p) for p in perimeters]
-        kmax = max(pc.degree for pc in pieces)
-        parts = [tables._power_of(p, pc) for p, pc in zip(perimeters, pieces, strict=True)]
-        if any(pc.degree < kmax for pc in pieces):  # mixed degrees: pad with zero powers
+        forms = tuple(p._basis.power_form for p in perimeters)
+        kmax = max(pf.degree for pf in forms)
+        parts = [p._power_table for p in perimeters]  # (computed by the refit, or once)
+        if any(pf.degree < kmax for pf in forms):  # mixed degrees: pad with zero powers
             parts = [np.pad(t, ((0, 0), (0, kmax + 1 - t.shape[1]), (0, 0))) for t in parts]
         self._power = np.concatenate(parts)  # (T, k + 1, 2): all intervals of all slots
-        layout = tables._layout_of(pieces)
+        layout = tables._layout_of(forms)
         self._key, self._mid, self._inv_half, self._t0, self._period, self._unit = layout
         self._kp1 = kmax + 1
 
@@ -275,11 +233,11 @@ class PerimeterBatch:
             out[:, 2].reshape((*shape, 2)),
         )
 
-    def kernel_tables(self) -> tuple:
-        """The batch's arrays as the tuple the compiled kernels take (built once).
+    def kernel_tables(self) -> FrameTables:
+        """The batch's arrays as the record the compiled kernels take (built once).
 
-        ``(key, mid, inv_half, power, unit, t0, period, calc, radii)``, see
-        :mod:`perimctl.perimeter._frames`.
+        :class:`~perimctl._kernels.frames.FrameTables` (a named tuple
+        ``(key, mid, inv_half, power, unit, t0, period, calc, radii)``).
         """
         if self._tab is None:
             self._tab = _tables_of(self)
@@ -326,3 +284,28 @@ class PerimeterBatch:
         u, dist = np.empty(s.size), np.empty(s.size)
         _closest_many(tab, s, q, int(candidates), int(iterations), float(tol), u, dist)
         return u, dist
+
+
+def _tables_of(batch: PerimeterBatch) -> FrameTables:
+    """The kernel record of a converted :class:`PerimeterBatch` (built here only)."""
+    if not batch.perimeters:
+        z1, z0 = np.zeros(1), np.zeros(0)
+        return FrameTables(
+            z1, z1, z1, np.zeros((1, 1, 2)), True, z0, z0, np.zeros((0, 1, 2)), np.zeros((0, 1))
+        )
+    if len({p.n_calculated for p in batch.perimeters}) == 1:
+        calc = np.stack([p.calculated_samples for p in batch.perimeters])
+    else:  # closest points need one sample count; frames work regardless
+        calc = np.zeros((len(batch.perimeters), 0, 2))
+    calc = np.ascontiguousarray(calc, dtype=np.float64)
+    return FrameTables(
+        np.ascontiguousarray(batch._key, dtype=np.float64),
+        np.ascontiguousarray(batch._mid, dtype=np.float64),
+        np.ascontiguousarray(batch._inv_half, dtype=np.float64),
+        np.ascontiguousarray(batch._power, dtype=np.float64),
+        bool(batch._unit),
+        np.ascontiguousarray(batch._t0, dtype=np.float64),
+        np.ascontiguousarray(batch._period, dtype=np.float64),
+        calc,
+        _block_radii(calc),
+    )
