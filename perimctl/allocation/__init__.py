@@ -5,6 +5,15 @@ allocation policies the simulator asks (:mod:`perimctl.allocation.policy`).
 The cores are pure functions over arrays (perimeter lengths ``(P,)``, robot to
 entry-point distances ``(R, P)``); thin adapters take robot positions and
 perimeter objects (:class:`PerimeterLike`).
+
+Modules: :mod:`~perimctl.allocation.efficiency` (Eq. 3.3-3.7, the ``team`` option),
+:mod:`~perimctl.allocation.greedy` (Algorithm 5), :mod:`~perimctl.allocation.optimal` (the
+baseline), :mod:`~perimctl.allocation.assign` (from positions),
+:mod:`~perimctl.allocation.reallocation` (merge and split),
+:mod:`~perimctl.allocation.exit_table`, :mod:`~perimctl.allocation.visited` and
+:mod:`~perimctl.allocation.swap` (Sec. 3.3.5), :mod:`~perimctl.allocation.policy` (what
+the simulator asks) and :mod:`~perimctl.allocation.testing` (a closed-form reference
+perimeter for examples and tests; not exported at package level).
 """
 
 from . import (

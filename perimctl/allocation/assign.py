@@ -15,6 +15,7 @@ from .optimal import optimal_allocation
 __all__ = ["allocate_robots"]
 
 Strategy = Literal["greedy", "optimal"]
+"""How robots are assigned: the thesis's greedy rule or the optimal baseline."""
 
 
 def allocate_robots(
@@ -44,8 +45,17 @@ def allocate_robots(
     v_max : float or array_like, shape (R,)
     robot_ids : sequence of str, optional
     strategy : {"greedy", "optimal"}, optional
-    method, team, count_self, current : optional
-        See :func:`perimctl.greedy_allocation` (``method`` and ``current`` are greedy only).
+        ``"greedy"`` (default): the thesis's greedy rule (:func:`perimctl.greedy_allocation`):
+        every perimeter first gets one robot, then the remaining robots choose by
+        :math:`C_e`. ``"optimal"``: the assignment with the highest summed :math:`C_e`
+        under the same "every perimeter first" rule (:func:`perimctl.optimal_allocation`,
+        a baseline to judge the greedy rule against).
+    method : {"rank", "list"}, optional
+        Greedy only. ``"rank"`` (default): the free robot-perimeter pair with the highest
+        :math:`C_e` is served first (the text of Sec. 3.2.4). ``"list"``: the robots choose
+        one after the other in list order (Algorithm 5 as printed).
+    team, count_self, current : optional
+        See :func:`perimctl.greedy_allocation` (``current`` is greedy only).
     length : {"polyline", "spline"}, optional
         See :func:`perimctl.efficiency_inputs`.
 

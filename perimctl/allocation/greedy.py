@@ -44,6 +44,7 @@ from .efficiency import (
 __all__ = ["Allocation", "greedy_allocation"]
 
 Method = Literal["rank", "list"]
+"""The greedy rule's order: best pair first (``"rank"``) or robot list order (``"list"``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -274,9 +275,15 @@ def greedy_allocation(
     robot_ids, perimeter_ids : sequence of str, optional
         Default ``"R0", "R1", ...`` and ``"P0", "P1", ...``.
     method : {"rank", "list"}, optional
-        The text's rule (default) or Algorithm 5's robot list order; see the module docs.
-    team, count_self : optional
-        The :math:`N` convention of phase two (:func:`perimctl.coverage_efficiency`).
+        ``"rank"`` (default): the free robot-perimeter pair with the highest :math:`C_e` is
+        served first (the text of Sec. 3.2.4). ``"list"``: the robots choose one after
+        the other in list order (Algorithm 5 as printed). See the module docs.
+    team : {"multiply", "divide"}, optional
+        What the team size :math:`N` does to :math:`C_e` in phase two: ``"multiply"``
+        (default; Eq. 3.7 as printed, thesis alias ``"printed"``) or ``"divide"`` (the
+        robots share the work, alias ``"shared"``); see :func:`perimctl.canonical_team`.
+    count_self : bool, optional
+        How :math:`N` is counted (:func:`perimctl.team_size`).
     current : sequence of (str or None), optional
         Each robot's current perimeter; only breaks exact ties (a robot keeps its
         perimeter rather than move to an equally good one).

@@ -1,13 +1,23 @@
-"""An analytic circle satisfying :class:`~perimctl.allocation.PerimeterLike`.
+"""A reference :class:`~perimctl.allocation.PerimeterLike`: the analytic circle.
 
-Used by the allocation examples and tests so that lengths and distances have
-closed forms (:math:`L = 2 \\pi r`, distance of a point :math:`= |\\,|p - c| - r\\,|`)
-independent of the B-spline implementation. Not exported at package level.
+The allocation needs little of a perimeter (:class:`~perimctl.allocation.PerimeterLike`:
+a name, knot samples and their parameters, two lengths, arc length and closest points).
+:class:`AnalyticCircle` provides exactly that in closed form -- :math:`L = 2 \\pi r`, the
+polyline length of :math:`m` calculated samples :math:`2 m r \\sin(\\pi / m)` (Eq. 3.4),
+the distance of a point :math:`p` is :math:`|\\,|p - c| - r\\,|` (Eq. 3.6) -- independent of
+the B-spline implementation. The examples of :mod:`perimctl.allocation` use it so their
+numbers can be checked by hand; use it the same way to test an allocation policy
+(:mod:`perimctl.allocation.policy`) or any code written against ``PerimeterLike``. It is
+not a ``perimctl.Perimeter``: paths that need B-splines (batched closest points,
+merges and splits) take the per-perimeter route or do not apply.
 
 Examples
 --------
+>>> from perimctl.allocation import PerimeterLike
 >>> from perimctl.allocation.testing import AnalyticCircle
 >>> c = AnalyticCircle("A", center=(1.0, 0.0), radius=2.0, n_knots=8)
+>>> isinstance(c, PerimeterLike)
+True
 >>> c.samples.shape, round(c.length, 6)
 ((8, 2), 12.566371)
 >>> float(c.closest_point([[1.0, 5.0]]).distance[0])
