@@ -13,26 +13,40 @@ poses, the World's initial allocation). Timed (wall clock, one core; the best of
     in the previous round (``decide_swap_ms``: the calls between two perimeter updates),
     and over 24 calls each made on a freshly refitted set of all perimeters
     (``decide_swap_fresh_ms``: the first call after an update, nothing memoised). Calls are
-    made as the World should make them -- the name -> perimeter mapping, one
-    :class:`perimctl.AllocationCache` per run, ``unvisited=False`` -- and checked to decide
-    exactly as the plain call; ``--legacy`` (or a tree without the cache) makes the old call
-    (a list of the perimeters, no cache, Eq. 3.27 computed).
+    made as the World makes them (``--api``):
+
+    ``policy`` (default)
+        :meth:`perimctl.GreedyAllocation.decide_swap` (the name -> perimeter mapping; the
+        policy's per-run memo; the team-size short-cut :func:`perimctl.swap_ruled_out`
+        first, then the decision without Eq. 3.27);
+    ``compat``
+        the call the World made before the policies, through the compatibility keywords:
+        ``decide_swap(..., cache=<per-run memo>, unvisited=False)`` (no short-cut);
+    ``legacy``
+        the oldest call: a list of the perimeters, no memo, Eq. 3.27 computed.
+
+    Every decision is checked to equal the plain call's. ``ruled_out`` counts the calls
+    the short-cut answers.
 ``exit_points``
     The exit-point table of all 192 perimeters (18 336 pairs), as at a merge/split event.
 ``reallocate``
     The rerun of the allocation after an event (no-op event list): efficiency inputs of
     256 robots x 192 perimeters, then the greedy rule; plain (192 ``Perimeter.closest_point``
-    calls) and with ``tables=`` (a warm ``SplineTables``, as the World holds; one compiled
-    batched closest-point call), checked to give the same assignment and outcomes.
+    calls), with ``tables=`` (a warm ``SplineTables``, as the World held; one compiled
+    batched closest-point call), and as :meth:`perimctl.GreedyAllocation.reallocate` with
+    its own tables (``reallocate_policy_ms``: a fresh policy, its first event of a run;
+    ``reallocate_policy_warm_ms``: a later event), checked to give the same assignment
+    and outcomes.
 
 Numbers go to a table; with ``--json`` the last line is one JSON object with ``robots``,
-``perimeters``, ``pairs`` and the times in ms (``decide_swap_ms``, ``decide_swap_fresh_ms``,
-``exit_points_ms``, ``reallocate_ms``, ``reallocate_tables_ms``; null where the API does not
+``perimeters``, ``pairs``, ``api`` and the times in ms (``decide_swap_ms``,
+``decide_swap_fresh_ms``, ``exit_points_ms``, ``reallocate_ms``, ``reallocate_tables_ms``,
+``reallocate_policy_ms``, ``reallocate_policy_warm_ms``; null where the API does not
 exist). ``OPENBLAS_NUM_THREADS`` is limited to one as in ``bench_simulation.py``.
 
 Usage::
 
-    .venv/bin/python analysis/bench_allocation.py [--json] [--repeats N] [--legacy]
+    .venv/bin/python analysis/bench_allocation.py [--json] [--repeats N] [--api API]
 """
 
 from __future__ import annotations
@@ -55,7 +69,7 @@ def build_scene(n_robots: int = 256) -> dict:
     """Perimeters, positions, the initial allocation and the exit table of the grid scene."""
     sc = pc.grid_scenario(n_robots, duration=1.0)
     world = pc.World(sc)
-    pers = list(world._initial)
+    pers = list(sc.initial_perimeters)
     return {
         "scenario": sc,
         "perimeters": pers,
@@ -106,48 +120,64 @@ def _refitted(perimeters: list) -> list:
     return [p.refit(p.samples) for p in perimeters]
 
 
-def run(*, repeats: int = 3, legacy: bool = False) -> dict:
+def run(*, repeats: int = 3, api: str = "policy") -> dict:
     scene = build_scene()
     pers, exits = scene["perimeters"], scene["exits"]
     calls = swap_calls(scene)
-    kw = {"v_max": scene["v_max"], "team": scene["team"]}
-    new_api = hasattr(pc, "AllocationCache") and not legacy
+    team = scene["team"]
+    kw = {"v_max": scene["v_max"], "team": team}
+    has_policy = hasattr(pc, "GreedyAllocation")
+    if api == "policy" and not has_policy:
+        api = "compat"
+    memo_cls = getattr(getattr(pc, "allocation", None), "AllocationCache", None)
+    if api == "compat" and memo_cls is None:
+        api = "legacy"
 
     def as_given(perimeters):
-        """What the call takes: a name -> perimeter mapping (new API) or the list (old)."""
-        return {p.name: p for p in perimeters} if new_api else list(perimeters)
+        """What the call takes: a name -> perimeter mapping, or the list (legacy)."""
+        return list(perimeters) if api == "legacy" else {p.name: p for p in perimeters}
 
-    def one(c, given, cache):
-        """One decision as the World makes it (mapping, one cache per run), or the old call."""
-        if new_api:
-            return pc.decide_swap(
-                c["visited"], c["position"], given, exits, c["counts"],
-                cache=cache, unvisited=False, **kw,
-            )  # fmt: skip
-        return pc.decide_swap(c["visited"], c["position"], given, exits, c["counts"], **kw)
+    def new_memo():
+        """Per-run state: a policy (its memo inside) or the simulator's old memo object."""
+        if api == "policy":
+            return pc.GreedyAllocation(swap_team=team, method=scene["alloc_kw"]["method"])
+        return memo_cls() if api == "compat" else None
 
-    def swaps(perimeters, cache=None):
+    def one(c, given, memo):
+        """One decision as the World makes it (see the module docstring)."""
+        args = (c["visited"], c["position"], given, exits, c["counts"])
+        if api == "policy":
+            return memo.decide_swap(*args, v_max=kw["v_max"])
+        if api == "compat":
+            return pc.decide_swap(*args, cache=memo, unvisited=False, **kw)
+        return pc.decide_swap(*args, **kw)
+
+    def swaps(perimeters, memo=None):
         given = as_given(perimeters)
-        return [one(c, given, cache) for c in calls]
+        return [one(c, given, memo) for c in calls]
 
-    cache = pc.AllocationCache() if new_api else None
-    decisions = swaps(pers, cache)
-    if new_api:  # the fast call decides exactly as the plain one
-        reference = [
-            pc.decide_swap(c["visited"], c["position"], list(pers), exits, c["counts"], **kw)
-            for c in calls
-        ]
-        for d, r in zip(decisions, reference, strict=True):
-            assert (d.swap, d.other_perimeter, d.other_efficiency, d.own_efficiency) == (
-                r.swap,
-                r.other_perimeter,
-                r.other_efficiency,
-                r.own_efficiency,
-            )
-    # steady state: the same perimeter objects as the previous calls (cache warm)
-    t_swap = _best(lambda _: swaps(pers, cache), repeats) / len(calls)
+    memo = new_memo()
+    decisions = swaps(pers, memo)
+    reference = [
+        pc.decide_swap(c["visited"], c["position"], list(pers), exits, c["counts"], **kw)
+        for c in calls
+    ]
+    ruled_out = 0
+    for d, r in zip(decisions, reference, strict=True):
+        if d is None:  # the team sizes alone rule the swap out: the plain call does not swap
+            assert not r.swap
+            ruled_out += 1
+            continue
+        assert (d.swap, d.other_perimeter, d.other_efficiency, d.own_efficiency) == (
+            r.swap,
+            r.other_perimeter,
+            r.other_efficiency,
+            r.own_efficiency,
+        )
+    # steady state: the same perimeter objects as the previous calls (memo warm)
+    t_swap = _best(lambda _: swaps(pers, memo), repeats) / len(calls)
     # first call after a perimeter update: every perimeter object is new (refitted), so
-    # nothing memoised on the objects or in the cache helps; one call per 8 perimeters,
+    # nothing memoised on the objects or in the memo helps; one call per 8 perimeters,
     # each on its own refitted set
     t_fresh = 0.0
     some = calls[::8]
@@ -155,29 +185,44 @@ def run(*, repeats: int = 3, legacy: bool = False) -> dict:
     for c, group in zip(some, groups, strict=True):
         given = as_given(group)
         t0 = time.perf_counter()
-        one(c, given, cache)
+        one(c, given, memo)
         t_fresh += time.perf_counter() - t0
     t_fresh /= len(some)
     t_exits = _best(lambda _: pc.exit_points(pers), repeats)
     prev = scene["allocation"]
+    positions = scene["positions"]
     real_kw = dict(v_max=scene["v_max"], **scene["alloc_kw"])
-    t_real = _best(lambda _: pc.reallocate(prev, scene["positions"], pers, (), **real_kw), repeats)
-    t_real_tables = math.nan
-    if new_api:  # with the run's spline tables, as the World holds them (already warm)
+    t_real = _best(lambda _: pc.reallocate(prev, positions, pers, (), **real_kw), repeats)
+    t_real_tables = t_policy = t_policy_warm = math.nan
+    plain = pc.reallocate(prev, positions, pers, (), **real_kw)
+    if memo_cls is not None or has_policy:  # with the run's spline tables (already warm)
         from perimctl.perimeter.fasteval import SplineTables
 
         tables = SplineTables()
         tables.batch(pers)
-        fast = pc.reallocate(prev, scene["positions"], pers, (), tables=tables, **real_kw)
-        plain = pc.reallocate(prev, scene["positions"], pers, (), **real_kw)
+        fast = pc.reallocate(prev, positions, pers, (), tables=tables, **real_kw)
         assert fast.allocation.assignment == plain.allocation.assignment
         assert fast.outcomes == plain.outcomes
         np.testing.assert_allclose(
             fast.allocation.efficiency, plain.allocation.efficiency, rtol=1e-12, atol=0
         )
         t_real_tables = _best(
-            lambda _: pc.reallocate(prev, scene["positions"], pers, (), tables=tables, **real_kw),
+            lambda _: pc.reallocate(prev, positions, pers, (), tables=tables, **real_kw),
             repeats,
+        )
+    if has_policy:  # the policy's own tables: cold at its first event, then warm
+        a = scene["alloc_kw"]
+        mk = lambda: pc.GreedyAllocation(method=a["method"], length=a["length"])  # noqa: E731
+        v = scene["v_max"]
+        t_policy = _best(
+            lambda p: p.reallocate(prev, positions, pers, (), v_max=v), repeats, setup=mk
+        )
+        warm = mk()
+        got = warm.reallocate(prev, positions, pers, (), v_max=v)
+        assert got.allocation.assignment == plain.allocation.assignment
+        assert got.outcomes == plain.outcomes
+        t_policy_warm = _best(
+            lambda _: warm.reallocate(prev, positions, pers, (), v_max=v), repeats
         )
     n_pairs = sum(len(exits.exits_at(c["visited"].perimeter, c["visited"].last)) for c in calls)
     return {
@@ -186,12 +231,15 @@ def run(*, repeats: int = 3, legacy: bool = False) -> dict:
         "pairs": len(exits.pairs),
         "pairs_per_swap_call": n_pairs / len(calls),
         "swaps_decided": sum(bool(d is not None and d.swap) for d in decisions),
-        "api": "cache" if new_api else "legacy",
+        "ruled_out": ruled_out,
+        "api": api,
         "decide_swap_ms": 1e3 * t_swap,
         "decide_swap_fresh_ms": 1e3 * t_fresh,
         "exit_points_ms": 1e3 * t_exits,
         "reallocate_ms": 1e3 * t_real,
         "reallocate_tables_ms": 1e3 * t_real_tables,
+        "reallocate_policy_ms": 1e3 * t_policy,
+        "reallocate_policy_warm_ms": 1e3 * t_policy_warm,
     }
 
 
@@ -200,23 +248,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
     ap.add_argument("--repeats", type=int, default=3, help="rounds; the fastest counts")
     ap.add_argument(
-        "--legacy",
-        action="store_true",
-        help="call decide_swap as the World did before the cache (list, no cache)",
+        "--api",
+        choices=("policy", "compat", "legacy"),
+        default="policy",
+        help="how decide_swap is called (see the module docstring)",
     )
     args = ap.parse_args(argv)
-    r = run(repeats=max(1, args.repeats), legacy=args.legacy)
+    r = run(repeats=max(1, args.repeats), api=args.api)
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     print(
         f"{r['robots']} robots, {r['perimeters']} perimeters, {r['pairs']} exit pairs; "
         f"{r['pairs_per_swap_call']:.1f} pairs per decide_swap call, "
-        f"{r['swaps_decided']} of {r['perimeters']} calls swap; decide_swap API: {r['api']}"
+        f"{r['swaps_decided']} of {r['perimeters']} calls swap, {r['ruled_out']} ruled out "
+        f"by the team sizes; decide_swap API: {r['api']}"
     )
     print(f"{'decide_swap':>12} {r['decide_swap_ms']:10.4f} ms per call (same objects)")
     print(f"{'':>12} {r['decide_swap_fresh_ms']:10.4f} ms per call (new objects: after a refit)")
     print(f"{'exit_points':>12} {r['exit_points_ms']:10.2f} ms")
     print(f"{'reallocate':>12} {r['reallocate_ms']:10.2f} ms")
     print(f"{'':>12} {r['reallocate_tables_ms']:10.2f} ms (tables=: batched closest points)")
+    print(f"{'':>12} {r['reallocate_policy_ms']:10.2f} ms (policy, its first event: cold tables)")
+    print(f"{'':>12} {r['reallocate_policy_warm_ms']:10.2f} ms (policy, a later event)")
     if args.json:
         keys = (
             "robots",
@@ -227,6 +279,9 @@ def main(argv: list[str] | None = None) -> int:
             "exit_points_ms",
             "reallocate_ms",
             "reallocate_tables_ms",
+            "reallocate_policy_ms",
+            "reallocate_policy_warm_ms",
+            "api",
         )
         nan = lambda v: isinstance(v, float) and math.isnan(v)  # noqa: E731
         print(json.dumps({k: None if nan(r[k]) else r[k] for k in keys}))
