@@ -643,3 +643,42 @@ def test_refit_arena_is_not_pickled_but_rebuilt():
             assert (g.calculated_samples == w.calculated_samples).all()
         single = pers2[1].refit(rings[1])
         assert (single.calculated_samples == want[1].calculated_samples).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-3.5, 3.5), st.floats(-2.5, 2.5), st.floats(0.0, 1.0))
+def test_closest_point_entry_points_agree_with_dense_sampling(x, y, guess):
+    """Perimeter.closest_point (global and windowed) and PerimeterBatch.closest_point run one
+    algorithm: the same answer, the distance of dense sampling refined by Brent's method
+    to 1e-10."""
+    from scipy.optimize import minimize_scalar
+
+    from perimctl.perimeter.fasteval import SplineTables
+
+    per = _CP_ELLIPSE
+    q = np.array([[x, y]])
+    grid = np.linspace(0.0, 1.0, 20_000, endpoint=False)
+    dense = per.spline(grid)
+    j = int(np.argmin(np.hypot(dense[:, 0] - x, dense[:, 1] - y)))
+
+    def dist_at(t):
+        return float(np.hypot(*(per.spline(t % 1.0) - [x, y])))
+
+    h = 1.0 / grid.size
+    ref = minimize_scalar(dist_at, bounds=(grid[j] - h, grid[j] + h), method="bounded",
+                          options={"xatol": 1e-13})  # fmt: skip
+    best = min(ref.fun, dist_at(grid[j]))
+    cp = per.closest_point(q)
+    u, dist = SplineTables().batch([per]).closest_point(np.array([0]), q)
+    assert cp.param[0] == u[0] and cp.distance[0] == dist[0]
+    assert_allclose(cp.distance[0], best, rtol=0, atol=1e-10)
+    assert_allclose(cp.point[0], per.spline(cp.param[0]), rtol=0, atol=1e-12)
+    # the windowed search from the exact parameter finds the same point
+    near = per.closest_point(q, near=[cp.param[0]])
+    assert_allclose(near.distance[0], cp.distance[0], rtol=0, atol=1e-12)
+    # and it stays near its guess (the nearest sample within the window starts it)
+    local = per.closest_point(q, near=[guess], window=0.02)
+    assert abs((local.param[0] - guess + 0.5) % 1.0 - 0.5) <= 0.02 + 9 / per.n_calculated
+
+
+_CP_ELLIPSE = pc.Perimeter(pc.ellipse(a=2.5, b=1.5, n=48), degree=7)

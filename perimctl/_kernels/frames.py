@@ -228,7 +228,7 @@ def _closest_near(tab, s, qx, qy, u0, window, iterations, tol):  # pragma: no co
     """
     calc = tab[7]
     n = calc.shape[1]
-    w = max(1, int(math.ceil(window * n)))
+    w = max(1, math.ceil(window * n))
     j0 = int(np.rint((u0 % 1.0) * n))
     best_j, best_d = 0, np.inf
     for o in range(-w, w + 1):

@@ -63,7 +63,8 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
-from scipy.spatial import cKDTree
+
+from .._kernels.frames import FrameTables, _closest_many, _closest_near_many, _frames_many
 
 # old import paths of names that moved to their own modules (re-exported, not public here)
 from .._kernels.power import (
@@ -455,8 +456,11 @@ class Perimeter:
 
     # ------------------------------------------------------------ proximity
     @cached_property
-    def _tree(self) -> cKDTree:
-        return cKDTree(self.calculated_samples)
+    def _frame_tables(self) -> FrameTables:
+        """The kernel record of this curve alone (slot 0; the batched evaluation's form)."""
+        from .fasteval import SplineTables  # (it builds on this module)
+
+        return SplineTables().batch([self]).kernel_tables()
 
     def closest_point(
         self,
@@ -466,12 +470,17 @@ class Perimeter:
         window: float = 0.05,
         candidates: int = 4,
         iterations: int = 8,
+        tol: float = 1e-13,
     ) -> ClosestPoint:
-        """Closest points on the curve to many query points (vectorised).
+        """Closest points on the curve to many query points (compiled).
 
-        Coarse search on the calculated samples (the ``candidates`` nearest,
-        or, with ``near``, the nearest within ``+-window`` in ``u`` of the
-        guess), then safeguarded Newton steps on ``(r(u) - p) . r'(u) = 0``.
+        Coarse search on the calculated samples (the ``candidates`` nearest, or, with
+        ``near``, the nearest within ``+-window`` in ``u`` of the guess), then
+        safeguarded Newton steps on ``(r(u) - p) . r'(u) = 0`` (each at most one
+        calculated-sample spacing, stopping once a step is at most ``tol``); the closest
+        result wins. The one algorithm of the package
+        (:func:`perimctl._kernels.frames._polish`), also that of
+        :meth:`~perimctl.perimeter.fasteval.PerimeterBatch.closest_point`.
 
         Parameters
         ----------
@@ -484,7 +493,9 @@ class Perimeter:
         candidates : int
             Number of global start points per query (without ``near``).
         iterations : int
-            Newton iterations.
+            Maximum number of Newton steps per start point.
+        tol : float
+            Newton steps (in ``u``) below which the iteration has converged.
 
         Returns
         -------
@@ -505,42 +516,24 @@ class Perimeter:
         if not np.isfinite(pts).all():
             raise InputError("points", "contain NaN or infinite coordinates")
         shape = pts.shape[:-1]
-        p = pts.reshape(-1, 2)
-        N = self.n_calculated
-        calc = self.calculated_samples
+        q = np.ascontiguousarray(pts.reshape(-1, 2))
+        m = q.shape[0]
+        tab = self._frame_tables
+        slot = np.zeros(m, dtype=np.int64)
+        u, dist = np.empty(m), np.empty(m)
         if near is None:
-            kq = min(candidates, N)
-            _, idx = self._tree.query(p, k=kq)
-            idx = np.asarray(idx).reshape(p.shape[0], kq)
+            _closest_many(tab, slot, q, int(candidates), int(iterations), float(tol), u, dist)
         else:
-            u0 = np.broadcast_to(np.asarray(near, dtype=float), shape).reshape(-1)
-            w = max(1, int(np.ceil(window * N)))
-            offs = np.arange(-w, w + 1)
-            win = (np.rint(np.mod(u0, 1.0) * N).astype(int)[:, None] + offs) % N
-            d2 = np.sum((calc[win] - p[:, None, :]) ** 2, axis=-1)
-            idx = win[np.arange(p.shape[0]), np.argmin(d2, axis=1)][:, None]
-        u = self.calculated_params[idx]
-        q = p[:, None, :]
-        h = 1.0 / N
-        for _ in range(iterations):
-            r = self._spline(np.mod(u, 1.0))
-            d1 = self._spline(np.mod(u, 1.0), nu=1)
-            d2v = self._spline(np.mod(u, 1.0), nu=2)
-            e = r - q
-            f = np.sum(e * d1, axis=-1)
-            g = np.sum(d1 * d1, axis=-1)
-            fp = g + np.sum(e * d2v, axis=-1)
-            fp = np.where(fp > 1e-3 * g, fp, g)
-            u = u - np.clip(f / fp, -h, h)
-        u = np.mod(u, 1.0)
-        r = self._spline(u)
-        dist = np.linalg.norm(r - q, axis=-1)
-        best = np.argmin(dist, axis=1)
-        rows = np.arange(p.shape[0])
+            u0 = np.ascontiguousarray(np.broadcast_to(np.asarray(near, dtype=float), shape))
+            _closest_near_many(
+                tab, slot, q, u0.reshape(-1), float(window), int(iterations), float(tol), u, dist
+            )
+        frames = np.empty((m, 3, 2))
+        _frames_many(tab, slot, u, frames)
         return ClosestPoint(
-            param=u[rows, best].reshape(shape),
-            point=r[rows, best].reshape((*shape, 2)),
-            distance=dist[rows, best].reshape(shape),
+            param=u.reshape(shape),
+            point=frames[:, 0].reshape((*shape, 2)),
+            distance=dist.reshape(shape),
         )
 
     @cached_property
