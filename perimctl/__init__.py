@@ -23,6 +23,7 @@ True
 from __future__ import annotations
 
 from . import allocation, control, errata, navigation, perimeter, sim
+from ._version import __version__
 from .allocation import *  # noqa: F403
 from .control import *  # noqa: F403
 from .errata import Erratum
@@ -30,8 +31,6 @@ from .errors import InputError, PerimctlError
 from .navigation import *  # noqa: F403
 from .perimeter import *  # noqa: F403
 from .sim import *  # noqa: F403
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Erratum",
