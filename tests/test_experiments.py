@@ -1,4 +1,4 @@
-"""The seven Chapter 4 experiment scenarios (issue 6): short runs and full-length claims."""
+"""The seven Chapter 4 experiment scenarios: short runs and full-length claims."""
 
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose
 import perimctl as pc
 
 
-def test_defaults_match_issue():
+def test_defaults_are_the_thesis_limits():
     r = pc.RobotParams()
     assert r.v_max == 0.5
     assert_allclose(r.w_max, math.pi / 8, rtol=0, atol=0)

@@ -62,8 +62,8 @@ def test_small_error_decays_at_the_designed_rate(xi, wn):
 
     The logged errors are projected on the modes of the linearised closed loop
     (Eq. 3.16 with the scheduled gains): its eigenvalues are the design poles of
-    Eq. 3.17 and the oscillating mode's magnitude decays as exp(-xi wn t) (issue 5
-    asks for 20 %; the simulation gives it to a few per cent).
+    Eq. 3.17 and the oscillating mode's magnitude decays as exp(-xi wn t) (within
+    20 % is asked; the simulation gives it to a few per cent).
     """
     text = f"""
     [simulation]

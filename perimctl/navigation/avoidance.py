@@ -22,8 +22,8 @@ Three layers act, in this order, on the nominal commands of the tracker (which r
    if the pair is closing), one robot is slowed to ``|v| <= slow_speed`` (MIN_SPEED) according
    to the resultant of attraction and repulsion, see :class:`AvoidanceConfig` (``yield_rule``,
    ``resultant``) and errata NAV-A6-RULE / NAV-A6-SUM.
-3. **Safety layer** (not in the thesis; it is what makes the issue's requirement "never
-   closer than twice the radius" hold). See :func:`avoid_collisions` for the proof.
+3. **Safety layer** (not in the thesis; it is what makes the requirement "robots never come
+   closer than twice their radius" hold). See :func:`avoid_collisions` for the proof.
 
 Neighbours come from :meth:`scipy.spatial.cKDTree.query_pairs`, so the cost is
 O(R log R + pairs), about linear in the number of robots at bounded density (teams of at
@@ -119,8 +119,8 @@ class AvoidanceConfig:
         Which robot of a close pair slows: ``"larger"`` (default) is Algorithm 6 as printed
         (lines 7-11: ``R_j`` slows when ``R_i``'s resultant is smaller), i.e. the robot with
         the larger resultant -- the one farther from its goal, typically a robot in transit --
-        yields, so a robot already tracking keeps its perimeter. ``"smaller"`` is the issue
-        text's paraphrase. See erratum NAV-A6-RULE.
+        yields, so a robot already tracking keeps its perimeter. ``"smaller"`` is the common
+        paraphrase "the robot with the smaller resultant slows". See erratum NAV-A6-RULE.
     resultant : {"vector", "scalar"}
         ``"vector"`` (default): ``|F_A + sum F_R|`` (force vectors). ``"scalar"``: Algorithm 6
         lines 2-6 as printed, ``dist(p, goal) + dist(p_i, p_j)`` (erratum NAV-A6-SUM).

@@ -19,14 +19,15 @@ ERRATA: tuple[Erratum, ...] = (
         where="Algorithm 6, lines 7-11 (Sec. 3.3.2)",
         printed=(
             "if R_i.resultantForce < R_j.resultantForce then V_j.linVel <- MIN_SPEED else "
-            "V_i.linVel <- MIN_SPEED, i.e. the robot with the LARGER resultant slows; the "
-            "issue text paraphrases it as 'slowing the robot with the smaller resultant'."
+            "V_i.linVel <- MIN_SPEED, i.e. the robot with the LARGER resultant slows; it is "
+            "easily paraphrased the other way, as 'slowing the robot with the smaller "
+            "resultant'."
         ),
         correct=(
             "Default yield_rule='larger' (Algorithm 6 as printed): the robot with the larger "
             "resultant -- farther from its goal, typically in transit -- yields, so a robot "
             "already tracking keeps patrolling; ties slow R_i as the printed else-branch. "
-            "yield_rule='smaller' implements the issue's paraphrase. The slowing rule is "
+            "yield_rule='smaller' implements that paraphrase. The slowing rule is "
             "applied only to closing pairs by default (closing_only=True); the printed "
             "algorithm slows any pair within delta."
         ),

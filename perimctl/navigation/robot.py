@@ -43,9 +43,9 @@ class RobotParams:
     Parameters
     ----------
     v_max : float
-        Linear speed limit ``|v| <= v_max`` in m/s (issue 5 default 0.5 m/s).
+        Linear speed limit ``|v| <= v_max`` in m/s (the thesis's 0.5 m/s by default).
     w_max : float
-        Angular speed limit ``|w| <= w_max`` in rad/s (issue 5 default pi/8 rad/s).
+        Angular speed limit ``|w| <= w_max`` in rad/s (the thesis's pi/8 rad/s by default).
     radius : float
         Radius in m of the disc that circumscribes the robot. The thesis gives no
         value; 0.2 m is a typical small differential robot (e.g. a TurtleBot-class
