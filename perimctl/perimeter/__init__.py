@@ -10,7 +10,19 @@ Examples
 
 from __future__ import annotations
 
-from . import evolving, fasteval, merge, motion, samples, shapes, simple, spline, split  # noqa: F401
+from . import (  # noqa: F401
+    containment,
+    evolving,
+    fasteval,
+    merge,
+    motion,
+    samples,
+    shapes,
+    simple,
+    spline,
+    split,
+)
+from .containment import *  # noqa: F403
 from .evolving import *  # noqa: F403
 from .fasteval import *  # noqa: F403
 from .merge import *  # noqa: F403
@@ -22,6 +34,7 @@ from .split import *  # noqa: F403
 
 __all__: list[str] = [
     *spline.__all__,
+    *containment.__all__,
     *simple.__all__,
     *shapes.__all__,
     *motion.__all__,

@@ -89,6 +89,7 @@ import numpy as np
 import shapely
 
 from ..errors import InputError
+from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
 from .refit import RefitPack, check_threads
@@ -300,20 +301,9 @@ class PerimeterSet:
 
     @staticmethod
     def _check_containment(pers: Sequence[Perimeter]) -> None:
-        """Raise if a perimeter's polygon lies within another's (Sec. 3.1.1).
-
-        Only pairs whose bounding boxes nest are tested exactly: ``a`` within ``b``
-        implies ``bounds(a)`` within ``bounds(b)``, so the other pairs cannot fail.
-        """
-        polys = np.array([p.polygon for p in pers], dtype=object)
-        inner, outer = shapely.STRtree(polys).query(polys)  # bounding boxes intersect
-        b = shapely.bounds(polys)
-        bi, bo = b[inner], b[outer]
-        nest = (inner != outer) & np.all(bi[:, :2] >= bo[:, :2], axis=1)
-        nest &= np.all(bi[:, 2:] <= bo[:, 2:], axis=1)
-        inner, outer = inner[nest], outer[nest]
-        within = shapely.within(polys[inner], polys[outer])
-        for i, j in zip(inner[within].tolist(), outer[within].tolist(), strict=True):
+        """Raise if a perimeter's polygon lies within another's (Sec. 3.1.1,
+        :func:`~perimctl.perimeter.containment.nested_pairs`)."""
+        for i, j in nested_pairs(pers):
             raise PerimeterError(
                 pers[i].name,
                 f"lies totally inside perimeter {pers[j].name!r} (Sec. 3.1.1 forbids it)",

@@ -59,6 +59,7 @@ from scipy.spatial import cKDTree
 
 from .._jit import njit
 from ..errors import InputError
+from .samples import signed_area
 from .spline import Perimeter, PerimeterError
 
 __all__ = [
@@ -398,8 +399,7 @@ def merge_samples(
     out = allp[idx]
     out_src = src[idx]
     # orient counter-clockwise
-    x, y = out[:, 0], out[:, 1]
-    if np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)) < 0:
+    if signed_area(out) < 0:
         out, out_src, idx = out[::-1], out_src[::-1], idx[::-1]
     filled = 0
     if fill_spacing is not None:

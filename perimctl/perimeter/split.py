@@ -47,6 +47,7 @@ from numpy.typing import ArrayLike
 from .._jit import njit
 from ..errors import InputError
 from .merge import near_pairs
+from .samples import signed_area
 from .spline import Perimeter
 
 __all__ = [
@@ -95,11 +96,6 @@ def find_gaps(samples: ArrayLike, *, delta: float) -> np.ndarray:
     return np.flatnonzero(d > delta)
 
 
-def _area(p: np.ndarray) -> float:
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-
-
 def _close(arc: np.ndarray, spacing: float) -> np.ndarray:
     """Arc plus equally spaced points on its closing edge (last -> first)."""
     a, b = arc[-1], arc[0]
@@ -140,7 +136,7 @@ def _best_cut(
         pa, pb = _close(p[a_idx], spacing), _close(p[b_idx], spacing)
         if min(len(pa), len(pb)) < min_samples:
             continue
-        aa, ab = _area(pa), _area(pb)
+        aa, ab = signed_area(pa), signed_area(pb)
         if not (aa > min_area and ab > min_area):
             continue
         ra, rb = shapely.LinearRing(pa), shapely.LinearRing(pb)
