@@ -12,8 +12,13 @@ run: on a shared machine it varies less than the wall clock. Before the timed ru
 untimed run of the same case loads every compiled kernel it uses (numba compiles them
 on the first use in a fresh checkout and loads them from its on-disk cache, ~5-10 ms
 each, on the first call in a process); it is reported as ``warm-up s``, so the timed
-runs measure the simulation, not the compiler or the cache. Issue 5 targets: 4 robots / 3 perimeters
+runs measure the simulation, not the compiler or the cache. Targets: 4 robots / 3 perimeters
 >= 500x real time, 256 robots >= 10x.
+
+``--mode`` chooses what is timed: ``run`` (``World.run``, default), ``step`` (``reset()``,
+one ``World.step()`` call per step, then ``result()``: the cost of driving the loop from
+outside) or ``python`` (the tracking controller replaced by a Python object computing the
+same law: the cost of a user's own part, which runs outside the compiled team kernel).
 
 OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
 before numpy is imported: on this busy 2-core machine a threaded OpenBLAS makes the
@@ -22,6 +27,7 @@ tiny per-perimeter LU solves of the spline refit 40x slower or worse.
 Usage::
 
     .venv/bin/python analysis/bench_simulation.py [--json] [--cases 4,16,64,256] [--repeats N]
+        [--mode run|step|python]
 """
 
 from __future__ import annotations
@@ -41,8 +47,25 @@ import perimctl as pc
 DURATIONS = {4: 30.0, 16: 30.0, 64: 30.0, 256: 30.0}
 
 
-def run_case(n_robots: int, *, repeats: int = 1) -> dict:
-    """Time ``World.run`` (best of ``repeats`` runs; wall clock, and CPU time alongside)."""
+class PythonLaw:
+    """The thesis's tracking law as a user's own (Python) controller."""
+
+    def __init__(self, schedule: pc.GainSchedule) -> None:
+        self.inner = pc.TangentLinearController(schedule)
+
+    def command(self, poses, references, dt):
+        return self.inner.command(poses, references, dt)
+
+
+def _stepped(world: pc.World) -> pc.SimulationResult:
+    world.reset()
+    for _ in range(round(world.duration / world.dt)):
+        world.step()
+    return world.result()
+
+
+def run_case(n_robots: int, *, repeats: int = 1, mode: str = "run") -> dict:
+    """Time one case (best of ``repeats`` runs; wall clock, and CPU time alongside)."""
     duration = DURATIONS.get(n_robots, 5.0)
     if n_robots == 4:
         sc = pc.load_scenario("dynamic_demo").with_overrides(duration=duration)
@@ -50,14 +73,21 @@ def run_case(n_robots: int, *, repeats: int = 1) -> dict:
         sc = pc.grid_scenario(n_robots, duration=duration)
     t0 = time.perf_counter()
     world = pc.World(sc)
+    if mode == "python":
+        world = pc.World(
+            world.perimeters, world.team, controller=PythonLaw(world.schedule),
+            allocation=world.allocation, tracker=world.tracker, dt=world.dt,
+            duration=world.duration, update_interval=world.update_interval,
+        )  # fmt: skip
     setup = time.perf_counter() - t0
+    simulate = _stepped if mode == "step" else (lambda w: w.run())
     t0 = time.perf_counter()
-    world.run()  # every kernel the case uses compiled / loaded
+    simulate(world)  # every kernel the case uses compiled / loaded
     warm = time.perf_counter() - t0
     wall = cpu = math.inf
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
-        res = world.run()
+        res = simulate(world)
         wall = min(wall, time.perf_counter() - t0)
         cpu = min(cpu, time.process_time() - c0)
     steps = len(res.time) - 1
@@ -81,16 +111,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--repeats", type=int, default=1, help="runs per case; the fastest counts (default 1)"
     )
+    ap.add_argument("--mode", choices=("run", "step", "python"), default="run",
+                    help="World.run, World.step() loop, or a user's Python controller")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.cases.split(",") if s.strip()]
-    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, mode {args.mode}")
     print(
         f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'cpu s':>7} {'steps/s':>9} "
         f"{'x real':>8} {'setup s':>8} {'warm-up s':>9}"
     )
     cases = []
     for n in sizes:
-        c = run_case(n, repeats=max(1, args.repeats))
+        c = run_case(n, repeats=max(1, args.repeats), mode=args.mode)
         cases.append(c)
         print(
             f"{c['robots']:6d} {c['perimeters']:6d} {c['simulated_s']:6.1f} {c['wall_s']:7.2f} "
@@ -100,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.json:
         keys = ("robots", "perimeters", "steps_per_second", "realtime_factor")
-        print(json.dumps({"cases": [{k: c[k] for k in keys} for c in cases]}))
+        print(json.dumps({"mode": args.mode, "cases": [{k: c[k] for k in keys} for c in cases]}))
     return 0
 
 
