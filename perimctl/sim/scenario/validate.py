@@ -10,7 +10,7 @@
    v_max``, ``merge_distance <= split_delta``, ``update_interval >= dt``;
 4. the robots: unique names, matplotlib colours, start discs that do not overlap;
 5. the perimeters: exactly one of ``samples`` and ``shape``, the samples
-   (:func:`perimctl.perimeter.spline.validate_samples`: enough for the degree,
+   (:func:`perimctl.perimeter.samples.validate_samples`: enough for the degree,
    finite, not repeated, not self-intersecting), the motion tables (built once);
 6. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
 7. the initial perimeters, fitted, as a :class:`perimctl.PerimeterSet` (no
@@ -284,7 +284,7 @@ def _perimeters(src: str, value: Any, per: PerimeterSettings) -> tuple[Perimeter
 
 def _check_samples(src: str, key: str, pts: np.ndarray, name: str, degree: int) -> None:
     """The perimeter package's sample checks, reported at ``key``."""
-    from ...perimeter.spline import validate_samples
+    from ...perimeter.samples import validate_samples
 
     try:
         validate_samples(pts, name=name, degree=degree)
