@@ -314,3 +314,22 @@ def test_world_needs_a_perimeter_set_and_a_team():
         pc.World([pc.Perimeter(pc.circle(n=40), degree=5)], pc.Team([[5.0, 0.0, 0.0]]))
     with pytest.raises(pc.InputError, match="team: must be a Team"):
         _circle_world(team=np.zeros((1, 3)))
+
+
+class RecordingTransit:
+    """A planner with a state per robot: it receives the team indices of its rows."""
+
+    def __init__(self):
+        self.seen: set[int] = set()
+
+    def command(self, poses, goals, *, dt, perimeters, robots):
+        assert len(robots) == len(poses)
+        self.seen.update(int(r) for r in robots)
+        return pc.StraightLineTransit().command(poses, goals, dt=dt, v_max=0.5)
+
+
+def test_parts_that_take_robots_get_the_team_indices():
+    plan = RecordingTransit()
+    res = _circle_world(transit=plan).run(duration=2.0)
+    assert plan.seen == {0, 1}
+    assert (res.phase[1:] == 1).all()  # both were in transit throughout

@@ -52,7 +52,9 @@ class Controller(Protocol):
         their ``(k, 5)`` references ``x_d, y_d, theta_d, v_d, w_d`` (pose and feed-forward
         velocities of the reference point, Eq. 3.23-3.24); ``dt`` the step (s). Returns the
         commands in the vehicle's input space (:attr:`perimctl.VehicleModel.input_names`);
-        the vehicle saturates them.
+        the vehicle saturates them. A ``command`` that also takes a keyword ``robots``
+        receives the ``(k,)`` team indices of the rows (for a part that keeps a state per
+        robot, e.g. a planned path); the world checks the signature once.
     """
 
     def command(

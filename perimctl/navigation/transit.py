@@ -46,7 +46,9 @@ class TransitPlanner(Protocol):
         ``dt`` the step (s) and ``perimeters`` every current perimeter (the hazard regions,
         :class:`perimctl.Perimeter`). Returns commands in the vehicle's input space; the
         vehicle saturates them. A robot switches to tracking once within ``d_in`` of its
-        entry point (:class:`perimctl.TrackerConfig`).
+        entry point (:class:`perimctl.TrackerConfig`). A ``command`` that also takes a
+        keyword ``robots`` receives the ``(k,)`` team indices of the rows (for a planner
+        that keeps a path per robot); the world checks the signature once.
     """
 
     def command(

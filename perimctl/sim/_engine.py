@@ -213,13 +213,15 @@ class Engine:
         idle = phase == _IDLE
         custom = False
         if not w._builtin_controller and tracking.size:
-            out = w.controller.command(a.poses[tracking], rec_ref[tracking], self.dt)
+            kw = {"robots": tracking} if w._robots_kw[0] else {}
+            out = w.controller.command(a.poses[tracking], rec_ref[tracking], self.dt, **kw)
             cmd[tracking] = self._checked("controller", out, tracking)
             custom = True
         if not w._builtin_transit and transit.size:
+            kw = {"robots": transit} if w._robots_kw[1] else {}
             out = w.transit.command(
                 a.poses[transit], rec_ref[transit, :3], dt=self.dt,
-                perimeters=tuple(self.pset.perimeters.values()),
+                perimeters=tuple(self.pset.perimeters.values()), **kw,
             )  # fmt: skip
             cmd[transit] = self._checked("transit planner", out, transit)
             custom = True

@@ -62,6 +62,7 @@ The same world from parts, stepped from outside:
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from collections.abc import Callable
 from functools import cached_property
@@ -121,10 +122,12 @@ class World:
     team : Team
         Start poses, names, body size and vehicle model of the robots.
     controller : Controller, optional
-        Tracking law. Default: :class:`TangentLinearController` (or
+        Tracking law (a ``command`` that accepts a ``robots`` keyword also gets the team
+        indices of its rows, for a law with a state per robot). Default: :class:`TangentLinearController` (or
         :class:`DeLucaController` when ``tracker.nonlinear``) with the default gain schedule.
     transit : TransitPlanner, optional
-        How robots drive to their entry points. Default: :class:`StraightLineTransit` with the
+        How robots drive to their entry points (with a ``robots`` keyword, as the
+        controller). Default: :class:`StraightLineTransit` with the
         tracker's ``transit_speed`` and ``heading_gain``.
     allocation : AllocationPolicy, optional
         Who covers which perimeter, at the start, at merges and splits and at exit points.
@@ -276,6 +279,7 @@ class World:
                     f"{part} of its own" + (" or None" if part == "avoidance" else ""),
                 )
         self.controller, self.transit, self.avoidance = controller, transit, avoidance
+        self._robots_kw = (_takes_robots(controller.command), _takes_robots(transit.command))
         builtin_ctrl = controller if isinstance(controller, TangentLinearController) else None
         self.schedule = GainSchedule() if builtin_ctrl is None else builtin_ctrl.schedule
         line = transit if isinstance(transit, StraightLineTransit) else None
@@ -531,6 +535,15 @@ class World:
         if progress is not None:
             progress(n_steps, n_steps)
         return res
+
+
+def _takes_robots(method: Any) -> bool:
+    """Whether a part's ``command`` accepts the optional ``robots`` keyword (team indices)."""
+    try:
+        params = inspect.signature(method).parameters.values()
+    except (TypeError, ValueError):  # (a builtin without a signature)
+        return False
+    return any(p.name == "robots" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def _duration(value: Any, dt: float) -> float:
