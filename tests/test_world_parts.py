@@ -107,7 +107,7 @@ def test_external_poses_drive_the_loop():
         s = sim.step()
         world.step(poses=world.state.poses)
     assert_array_equal(world.state.poses, s.poses)
-    moved = world.state.poses + [[0.3, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    moved = world.state.poses + np.array([[0.3, 0.0, 0.0], [0.0, 0.0, 0.0]])
     nudged = world.step(poses=moved)
     assert not np.allclose(nudged.poses, sim.step().poses)
     assert_array_equal(world.result().poses[-2], moved)  # the row of the measured poses

@@ -123,8 +123,9 @@ class World:
         Start poses, names, body size and vehicle model of the robots.
     controller : Controller, optional
         Tracking law (a ``command`` that accepts a ``robots`` keyword also gets the team
-        indices of its rows, for a law with a state per robot). Default: :class:`TangentLinearController` (or
-        :class:`DeLucaController` when ``tracker.nonlinear``) with the default gain schedule.
+        indices of its rows, for a law with a state per robot). Default:
+        :class:`TangentLinearController` (or :class:`DeLucaController` when
+        ``tracker.nonlinear``) with the default gain schedule.
     transit : TransitPlanner, optional
         How robots drive to their entry points (with a ``robots`` keyword, as the
         controller). Default: :class:`StraightLineTransit` with the
