@@ -399,14 +399,12 @@ class PerimeterSet:
         ids = list(self._perimeters) if among is None else list(among)
         if not ids:
             raise InputError("among", "is empty")
-        best = None
+        found: list[tuple[str, ClosestPoint]] = []
         for name in ids:
             if name not in self._perimeters:
                 raise InputError("among", f"{name!r} is not a current perimeter")
-            cp = self._perimeters[name].closest_point(np.asarray(point, dtype=float))
-            if best is None or float(cp.distance) < float(best[1].distance):
-                best = (name, cp)
-        return best
+            found.append((name, self._perimeters[name].closest_point(np.asarray(point, float))))
+        return min(found, key=lambda item: float(item[1].distance))  # (the first on a tie)
 
     # ----------------------------------------------------------------- step
     def step(self, dt: float) -> tuple[PerimeterEvent, ...]:
@@ -493,15 +491,15 @@ class PerimeterSet:
             shrunk += 0.0 < scale < 1.0
             rejected += scale == 0.0
             self._perimeters[name] = new
-        st = self._stats
+        was = self._stats
         if moves or shrunk or rejected or reparametrised:
             self._stats = MotionStats(
-                st.moves + moves,
-                st.shrunk + shrunk,
-                st.rejected + rejected,
-                st.reparametrised + reparametrised,
-                st.refined,
-                st.vetoed,
+                was.moves + moves,
+                was.shrunk + shrunk,
+                was.rejected + rejected,
+                was.reparametrised + reparametrised,
+                was.refined,
+                was.vetoed,
             )
         if dt > 0:
             if dt != self._dt_run:
@@ -514,7 +512,7 @@ class PerimeterSet:
 
     def _replace(self, old: Sequence[str], new: Sequence[tuple[Perimeter, MotionModel]]) -> None:
         """Replace ids ``old`` by ``new`` at the position of ``old[0]``."""
-        items = []
+        items: list[tuple[str, Perimeter]] = []
         for name, per in self._perimeters.items():
             if name == old[0]:
                 items.extend((p.name, p) for p, _ in new)
@@ -584,11 +582,11 @@ class PerimeterSet:
             if self._approaching(pieces, model):
                 continue
             try:
-                pieces = [self._fresh_fit(q) for q in pieces]
+                fitted = [self._fresh_fit(q) for q in pieces]
             except PerimeterError:  # a piece still loops: keep the (simple) parent
                 self._stats = replace(self._stats, vetoed=self._stats.vetoed + 1)
                 continue
-            new = [q.with_name(self._unique(split_name(name, k))) for k, q in enumerate(pieces)]
+            new = [q.with_name(self._unique(split_name(name, k))) for k, q in enumerate(fitted)]
             self._replace((name,), [(p, model) for p in new])
             events.append(PerimeterEvent(self._t, "split", (name,), tuple(p.name for p in new)))
         return tuple(events)

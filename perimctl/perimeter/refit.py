@@ -85,7 +85,10 @@ def arena_of(bases: Sequence[_Basis]) -> RefitArena:
         b = bases[0]
         start = np.zeros((1, 5), dtype=np.int64)
         dims = np.array([b.dims], dtype=np.int64)
-        return RefitArena(*_columns(b), _frozen(start), _frozen(dims))
+        params, inverse_t, matrix_t, calc_interval, calc_z = _columns(b)
+        return RefitArena(
+            params, inverse_t, matrix_t, calc_interval, calc_z, _frozen(start), _frozen(dims)
+        )
     store = _ArenaStore()
     store.reserve(bases)
     return store.arena([store.add(b) for b in bases])
@@ -163,7 +166,10 @@ class _ArenaStore:
         dims = np.array([self.dims[e] for e in entries], dtype=np.int64).reshape(-1, 5)
         n, n_int, kp1, n_calc = dims[:, 0], dims[:, 2], dims[:, 3], dims[:, 4]
         self.live = int((n + n * n + n_int * kp1 * kp1 + 2 * n_calc).sum())
-        return RefitArena(*views, _frozen(start), _frozen(dims))
+        params, inverse_t, matrix_t, calc_interval, calc_z = views
+        return RefitArena(
+            params, inverse_t, matrix_t, calc_interval, calc_z, _frozen(start), _frozen(dims)
+        )
 
 
 def _out_start(dims: np.ndarray) -> np.ndarray:
@@ -239,6 +245,7 @@ class RefitPack:
     """
 
     __slots__ = ("arena", "bases", "order", "out_start", "rows", "shapes", "store", "which")
+    store: _ArenaStore
 
     def __init__(self, bases: tuple[_Basis, ...], *, previous: RefitPack | None = None) -> None:
         self.bases = bases
@@ -255,7 +262,7 @@ class RefitPack:
                 canon[key].append(len(distinct))
                 which.append(len(distinct))
                 distinct.append(b)
-        store = None if previous is None else previous.store
+        store: _ArenaStore | None = None if previous is None else previous.store
         if store is None or store.held > 2 * store.live + (1 << 20):
             store = _ArenaStore()  # (first pack, or mostly unused entries: compact)
         self.store = store
@@ -318,7 +325,9 @@ def refit_batch(
         return out
     before = numba.get_num_threads()
     if threads is not None:
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        # (numba.config sets its attributes at run time: no stub knows them)
+        most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
+        numba.set_num_threads(min(threads, most))
     try:
         _refit_rings_threaded(pack.arena, job, out)
     finally:

@@ -419,12 +419,12 @@ class Perimeter:
         True
         """
         _, xg, wg, cum = self._quad
-        u = np.mod(np.asarray(u, dtype=float), 1.0)
+        uu = np.mod(np.asarray(u, dtype=float), 1.0)
         pf = self._basis.power_form
-        flat = np.ascontiguousarray(u).reshape(-1)
+        flat = np.ascontiguousarray(uu).reshape(-1)
         s = np.empty(flat.size)
         _partial_lengths(self._power_table, pf.left, pf.mid, pf.half, cum, xg, wg, flat, s)
-        s = s.reshape(u.shape)
+        s = s.reshape(uu.shape)
         return np.where(s >= self.length, s - self.length, s)
 
     def param_at_arclength(self, s: ArrayLike, *, iterations: int = 6) -> np.ndarray:
@@ -443,15 +443,15 @@ class Perimeter:
         """
         b, _, _, cum = self._quad
         L = self.length
-        s = np.mod(np.asarray(s, dtype=float), L)
-        u = np.interp(s, cum, b)
+        sm = np.mod(np.asarray(s, dtype=float), L)
+        u = np.interp(sm, cum, b)
         for _ in range(iterations):
             si = self.arclength(u)
             # unwrap s(u) near the seam so the residual is continuous
-            si = np.where(si - s > 0.5 * L, si - L, si)
-            si = np.where(s - si > 0.5 * L, si + L, si)
+            si = np.where(si - sm > 0.5 * L, si - L, si)
+            si = np.where(sm - si > 0.5 * L, si + L, si)
             speed = np.linalg.norm(self.evaluate(u, 1), axis=-1)
-            u = u - (si - s) / speed
+            u = u - (si - sm) / speed
         return np.mod(u, 1.0)
 
     # ------------------------------------------------------------ proximity
