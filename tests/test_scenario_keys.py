@@ -127,6 +127,8 @@ def test_documented_bounds_are_the_checked_ones(cls, name, hint):
         edges.append((info.ge - step, info.ge))
     if info.lt is not None:
         edges.append((info.lt, info.lt - step))
+    if info.le is not None:
+        edges.append((info.le + step, info.le))
     for bad, good in edges:
         value = hint(bad)
         with pytest.raises(pc.ScenarioError, match=rf"^f: k: must be .*{re.escape(info.bounds())}"):

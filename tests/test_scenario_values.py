@@ -25,6 +25,7 @@ from perimctl.sim.scenario.values import (
         (1, float, None, 1.0),
         (0.25, float, KeyInfo("", gt=0), 0.25),
         (3, int, KeyInfo("", ge=3), 3),
+        (256, int, KeyInfo("", ge=1, le=256), 256),
         (True, bool, None, True),
         ("red", str, None, "red"),
         ("b", Literal["a", "b"], None, "b"),
@@ -45,6 +46,8 @@ def test_good_values_are_returned_typed(value, hint, info, want):
         (0, float, KeyInfo("", gt=0), "must be > 0, got 0"),
         (-0.5, float, KeyInfo("", gt=0), "must be > 0, got -0.5"),
         (1.0, float, KeyInfo("", gt=0, lt=1), "must be in (0, 1), got 1"),
+        (257, int, KeyInfo("", ge=1, le=256), "must be <= 256, got 257"),
+        (0.5, float, KeyInfo("", lt=0.5), "must be < 0.5, got 0.5"),
         (2, int, KeyInfo("", ge=3, why="C2 paths need degree 3+"),
          "must be >= 3 (C2 paths need degree 3+), got 2"),
         (1.5, int, None, "must be an integer, got float 1.5"),
@@ -121,3 +124,16 @@ def test_model_specs_keep_file_order_and_freeze_lists():
     assert spec.kwargs() == {"radius": 2.0, "center": [1, 2]}
     with pytest.raises(pc.ScenarioError, match=r"^f: s\.kind: missing"):
         model_spec("f", "s", {"radius": 2.0})
+
+
+@pytest.mark.parametrize(
+    "info,phrase",
+    [
+        (KeyInfo("", gt=0), "> 0"),
+        (KeyInfo("", gt=0, lt=1), "in (0, 1)"),
+        (KeyInfo("", ge=1, le=256), ">= 1, <= 256"),
+        (KeyInfo(""), ""),
+    ],
+)
+def test_bounds_phrases(info, phrase):
+    assert info.bounds() == phrase

@@ -68,13 +68,14 @@ bad.toml: simulation.dt: must be > 0, got 0
 
 from __future__ import annotations
 
-from .builders import build_motion
+from .builders import build_motion as build_motion
 from .errors import ScenarioError
 from .files import list_scenarios, load_scenario, scenario_from_dict, scenario_from_toml
 from .grid import grid_scenario
-from .keys import SCENARIO_KEYS, readme_table
+from .keys import SCENARIO_KEYS
+from .keys import readme_table as readme_table
+from .schema import FORMAT as FORMAT
 from .schema import (
-    FORMAT,
     MOTION_KINDS,
     AllocationSettings,
     ControllerSettings,
@@ -106,6 +107,3 @@ __all__ = [
     "scenario_from_dict",
     "scenario_from_toml",
 ]
-
-# importable from here, not exported to the perimctl namespace
-_MODULE_API = (FORMAT, build_motion, readme_table)

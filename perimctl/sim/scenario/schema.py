@@ -14,6 +14,13 @@ The ``[navigation]`` keys are the fields of :class:`perimctl.TrackerConfig` and
 defaults and checks live there; :data:`NAVIGATION_DOCS` and :data:`AVOIDANCE_DOCS`
 only add a unit and a meaning to each for the key table.
 
+A new key is one field here, ``name: float = setting(default, "meaning", unit="s",
+gt=0)``; the validator, :data:`~perimctl.sim.scenario.keys.SCENARIO_KEYS` and the
+README table follow from it. The same form fits what is checked elsewhere today:
+the parameters of a motion kind (now the key lists of :data:`MOTION_KINDS`, their
+values checked by the models when the builders construct them) become one record
+per kind, and resource limits become upper bounds (``le=``).
+
 Examples
 --------
 >>> import perimctl as pc
@@ -78,8 +85,9 @@ class KeyInfo:
         One phrase for the key table.
     unit : str
         Unit of the value (``"-"``: none).
-    gt, ge, lt : float or None
-        Bounds of a number: ``> gt``, ``>= ge``, ``< lt``.
+    gt, ge, lt, le : float or None
+        Bounds of a number: ``> gt``, ``>= ge``, ``< lt``, ``<= le`` (an upper
+        bound is also how a resource limit is declared).
     why : str
         Reason shown after a violated bound, e.g. ``"C2 paths need degree 3+"``.
     shown : str or None
@@ -102,6 +110,7 @@ class KeyInfo:
     shown: str | None = None
     aliases: tuple[tuple[str, str], ...] = ()
     also: str = ""
+    le: float | None = None
 
     def bounds(self) -> str:
         """The bounds as a phrase (``"> 0"``, ``"in (0, 1)"``, ``">= 3"``; empty if none).
@@ -120,6 +129,8 @@ class KeyInfo:
             parts.append(f">= {self.ge:g}")
         if self.lt is not None:
             parts.append(f"< {self.lt:g}")
+        if self.le is not None:
+            parts.append(f"<= {self.le:g}")
         return ", ".join(parts)
 
 
@@ -131,6 +142,7 @@ def setting(
     gt: float | None = None,
     ge: float | None = None,
     lt: float | None = None,
+    le: float | None = None,
     why: str = "",
     shown: str | None = None,
     aliases: tuple[tuple[str, str], ...] = (),
@@ -147,7 +159,7 @@ def setting(
     >>> T().step, key_info(T, "step").bounds()
     (0.1, '> 0')
     """
-    info = KeyInfo(meaning, unit, gt, ge, lt, why, shown, aliases, also)
+    info = KeyInfo(meaning, unit, gt, ge, lt, why, shown, aliases, also, le)
     out: Any = field(default=default, metadata={"key": info})  # typed as the default for mypy
     return out
 

@@ -112,6 +112,8 @@ def _bounded(src: str, key: str, x: float, info: KeyInfo) -> None:
         raise ScenarioError(src, key, f"must be >= {info.ge:g}{why}, got {x:g}")
     if info.lt is not None and not x < info.lt:
         raise ScenarioError(src, key, f"must be < {info.lt:g}{why}, got {x:g}")
+    if info.le is not None and not x <= info.le:
+        raise ScenarioError(src, key, f"must be <= {info.le:g}{why}, got {x:g}")
 
 
 def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None = None) -> Any:
