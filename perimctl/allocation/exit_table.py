@@ -248,6 +248,10 @@ class ExitPointTable:
         """
         return (perimeter, int(index)) in self._index.at
 
+    def _pairs_at(self, perimeter: str, index: int) -> tuple[ExitPoint, ...]:
+        """:meth:`exits_at`, empty for an unknown perimeter (one lookup: the hot path)."""
+        return self._index.at.get((perimeter, index), ())
+
     def check(
         self, perimeters: Sequence[PerimeterLike] | Mapping[str, PerimeterLike]
     ) -> dict[str, PerimeterLike]:

@@ -318,9 +318,10 @@ class _ReferencePolicy:
         """
         if not self.exit_swaps:
             return None
-        own, j = visited.perimeter, visited.last
-        if j >= 0 and exits.is_exit(own, j):
-            others = [counts.get(e.other(own), 0) for e in exits.exits_at(own, j)]
+        own = visited.perimeter
+        here = exits._pairs_at(own, visited.last)
+        if here:
+            others = [counts.get(e.other(own), 0) for e in here]
             if swap_ruled_out(counts.get(own, 1), others, team=self.swap_team):
                 return None  # the team sizes alone rule the swap out
         return _decide_swap(
