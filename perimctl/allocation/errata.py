@@ -51,7 +51,7 @@ ERRATA: tuple[Erratum, ...] = (
         "exit point t_t = 0 gives own C_e = f(N_own) v_max and the other side "
         "f(N_other) v_max L_o/(d + L_o) < f(N_other) v_max; with f increasing no counting "
         "of N can make 3+1 swap but keep 2+2, so Experiment 3 (two robots per piece) "
-        "contradicts the printed form: scripted in test_exits::test_experiment_3_with_"
+        "contradicts the printed form: scripted in test_swap::test_experiment_3_with_"
         "printed_eq_3_7_everybody_crowds_one_piece (ends 4+0) vs ..._end_two_per_piece.",
         status="both",
     ),
@@ -126,7 +126,7 @@ ERRATA: tuple[Erratum, ...] = (
         "end.",
         evidence="If V is not contiguous the printed sum also subtracts the chord across "
         "the unvisited gap: visiting knots {0, 1, 4} of an 8-knot unit circle, the printed "
-        "form removes 0.765 + 1.848 m, the arc form 0.785 m (test_exits::test_unvisited_"
+        "form removes 0.765 + 1.848 m, the arc form 0.785 m (test_visited::test_unvisited_"
         "length_arc_form_and_printed_form).",
         status="both",
     ),
@@ -140,7 +140,7 @@ ERRATA: tuple[Erratum, ...] = (
         "decision, which depends only on the team sizes and L_o / (d + L_o) of the other "
         "side. Eq. 3.27 is computed and reported (SwapDecision.own_unvisited_length) but "
         "has no effect.",
-        evidence="Algebra; test_exits::test_own_value_does_not_depend_on_the_unvisited_"
+        evidence="Algebra; test_swap::test_own_value_does_not_depend_on_the_unvisited_"
         "length (L_u = 0, 0.5, 3, 6 give the same own value).",
         status="clarified",
     ),
@@ -155,7 +155,7 @@ ERRATA: tuple[Erratum, ...] = (
         "the needed robots swap and the end state 2+2 is stable. Red's reported swap "
         "cannot come from its distance: on its own piece t_t is 0.",
         evidence="Scripted two-circle Experiment 3 (no simulator): 3+1, 4+0 and 0+4 starts "
-        "end 2+2 with |n_left - 2| swaps and stay there (test_exits::test_experiment_3_"
+        "end 2+2 with |n_left - 2| swaps and stay there (test_swap::test_experiment_3_"
         "robots_end_two_per_piece).",
         status="clarified",
     ),
@@ -167,7 +167,8 @@ ERRATA: tuple[Erratum, ...] = (
         correct="They are indices of knot samples (the interpolated points), valid until the "
         "next re-interpolation with a different sample count (merge/split); stale tables "
         "raise AllocationError. The metric is the one of Sec. 3.2.3.",
-        evidence="test_exits::test_coordinates_follow_the_deformation_and_refuse_new_knot_vectors.",
+        evidence="test_exit_table::test_coordinates_follow_the_deformation_and_refuse_new_knot_"
+        "vectors.",
         status="clarified",
     ),
 )
