@@ -34,7 +34,7 @@ from scipy.interpolate import BSpline
 from scipy.linalg import lu_factor, lu_solve
 
 from .._kernels.refit import CANNOT_KEEP, _refit_rings
-from .refit import arena_of, one_ring_job, outputs_for
+from .refit import arena_of, one_ring_job, one_ring_tables, outputs_for
 from .samples import _chord_params, _readonly, periodic_knots
 
 __all__: list[str] = []
@@ -156,12 +156,17 @@ class _Basis:
 
     def __getstate__(self) -> dict:
         # the one-ring refit tables are rebuilt on demand (views of the arrays pickled)
-        return {k: v for k, v in self.__dict__.items() if k != "_arena"}
+        return {k: v for k, v in self.__dict__.items() if k not in ("_arena", "_job_tables")}
 
     @cached_property
     def _arena(self):
         """The one-parametrisation arena of :meth:`refit` (views of this basis's arrays)."""
         return arena_of((self,))
+
+    @cached_property
+    def _job_tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """The offset tables of a one-ring refit job (:func:`one_ring_tables`)."""
+        return one_ring_tables(self.dims)
 
     def refit(self, p: np.ndarray, max_drift: float) -> tuple | None:
         """A refit keeping the parametrisation: coefficients, power form, calculated samples,
@@ -174,7 +179,7 @@ class _Basis:
         """
         if p.shape[0] != self.params.size:
             return None
-        job = one_ring_job(self.dims, p, max_drift)
+        job = one_ring_job(self._job_tables, p, max_drift)
         out = outputs_for(job.out_start, 1)
         _refit_rings(self._arena, job, out, 0, 1)
         if out.codes[0] == CANNOT_KEEP:

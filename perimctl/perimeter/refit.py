@@ -55,7 +55,16 @@ from ..errors import InputError
 if TYPE_CHECKING:
     from .basis import _Basis
 
-__all__ = ["THREADED_FROM", "RefitPack", "arena_of", "check_threads", "refit_batch"]
+__all__ = [
+    "THREADED_FROM",
+    "RefitPack",
+    "arena_of",
+    "check_threads",
+    "one_ring_job",
+    "one_ring_tables",
+    "outputs_for",
+    "refit_batch",
+]
 
 #: ring count from which the automatic setting refits in numba's threads
 THREADED_FROM = 32
@@ -183,12 +192,19 @@ def _out_start(dims: np.ndarray) -> np.ndarray:
 _ONE = _frozen(np.zeros(1, dtype=np.int64))
 
 
-def one_ring_job(dims: tuple[int, ...], p: np.ndarray, max_drift: float) -> RefitJob:
-    """The job of one ring ``p`` with the parametrisation of a one-parametrisation arena."""
-    samples = np.array(p, dtype=np.float64, order="C")
+def one_ring_tables(dims: tuple[int, int, int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """``(sample_start, out_start)`` of a one-ring job with sizes ``dims`` (read-only)."""
     d = np.array([dims], dtype=np.int64)
-    sample_start = _frozen(np.array([0, samples.shape[0]], dtype=np.int64))
-    return RefitJob(samples, sample_start, _ONE, _out_start(d), _ONE, float(max_drift))
+    return _frozen(np.array([0, dims[0]], dtype=np.int64)), _out_start(d)
+
+
+def one_ring_job(
+    tables: tuple[np.ndarray, np.ndarray], p: np.ndarray, max_drift: float
+) -> RefitJob:
+    """The job of one ring ``p`` with the tables of :func:`one_ring_tables` (the ring of a
+    one-parametrisation arena)."""
+    samples = np.array(p, dtype=np.float64, order="C")
+    return RefitJob(samples, tables[0], _ONE, tables[1], _ONE, float(max_drift))
 
 
 def outputs_for(out_start: np.ndarray, m: int) -> RefitOutput:
