@@ -43,7 +43,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import Field, fields, replace
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import Any
 
 import numpy as np
 
@@ -69,6 +69,7 @@ from .values import (
     check_value,
     describe,
     model_spec,
+    schema_of,
     table,
     text,
     vector,
@@ -186,20 +187,15 @@ def _format(src: str, data: Mapping[str, Any]) -> str:
 
 def _settings(src: str, data: Mapping[str, Any], name: str, cls: type) -> Any:
     """The table ``name`` of ``data`` as the schema record ``cls`` (defaults for absent keys)."""
-    fs = fields(cls)
-    tbl = table(src, name, data.get(name, {}), {f.name for f in fs})
-    hints = get_type_hints(cls)
+    schema = schema_of(cls)
+    tbl = table(src, name, data.get(name, {}), set(schema))
     return cls(
         **{
-            f.name: check_value(src, f"{name}.{f.name}", tbl[f.name], hints[f.name], _info(f))
-            for f in fs
-            if f.name in tbl
+            k: check_value(src, f"{name}.{k}", tbl[k], hint, info)
+            for k, (hint, info) in schema.items()
+            if k in tbl
         }
     )
-
-
-def _info(f: Field) -> Any:
-    return f.metadata.get("key")
 
 
 def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...]:
@@ -207,7 +203,7 @@ def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...
         raise ScenarioError(src, "robots", "missing: add at least one [[robots]] table")
     from matplotlib.colors import is_color_like
 
-    allowed = {f.name for f in fields(RobotStart)}
+    allowed = set(schema_of(RobotStart))
     out: list[RobotStart] = []
     for i, tbl in enumerate(array_of_tables(src, "robots", value)):
         key = f"robots[{i}]"

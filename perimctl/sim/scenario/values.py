@@ -24,7 +24,10 @@ f.toml: controller.xi: must be in (0, 1), got 1.5
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import fields
+from functools import cache
+from types import MappingProxyType
 from typing import Any, Literal, get_args, get_origin, get_type_hints
 
 from .errors import ScenarioError
@@ -37,6 +40,7 @@ __all__ = [
     "describe",
     "model_spec",
     "number",
+    "schema_of",
     "table",
     "text",
     "vector",
@@ -163,12 +167,22 @@ def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None 
     return out
 
 
+@cache
+def schema_of(cls: type) -> Mapping[str, tuple[Any, KeyInfo | None]]:
+    """Field name -> (type, :class:`KeyInfo` or None) of a schema record, in field order.
+
+    Resolving the annotations costs a fraction of a millisecond, so it is done once
+    per record class (the classes are immutable).
+    """
+    hints = get_type_hints(cls)
+    return MappingProxyType({f.name: (hints[f.name], f.metadata.get("key")) for f in fields(cls)})
+
+
 def check_setting(src: str, key: str, value: Any, record: Any, name: str) -> Any:
     """``value`` checked as field ``name`` of the schema record (class or instance) ``record``."""
     cls = record if isinstance(record, type) else type(record)
-    f = next(f for f in fields(cls) if f.name == name)
-    hint = get_type_hints(cls)[name]
-    return check_value(src, key, value, hint, f.metadata.get("key"))
+    hint, info = schema_of(cls)[name]
+    return check_value(src, key, value, hint, info)
 
 
 def table(src: str, key: str, value: Any, allowed: set[str] | None) -> dict[str, Any]:
