@@ -132,6 +132,22 @@ def test_configuration_is_keyword_only_frozen_and_canonical(policy):
     assert q.length == "spline" and q._memo is not p._memo
 
 
+@pytest.mark.parametrize("policy", POLICIES)
+def test_copies_and_pickles_start_with_an_empty_memo(policy):
+    import copy
+    import pickle
+
+    L, R = pieces()
+    t = pc.exit_points([L, R])
+    p = policy()
+    v = pc.VisitedSamples.start("L", 24, index=23).advance(0)
+    d = p.decide_swap(v, L.samples[0], {"L": L, "R": R}, t, {"L": 3, "R": 1}, v_max=0.5)
+    assert d.swap and len(p._memo.swaps) > 0
+    for q in (copy.copy(p), copy.deepcopy(p), pickle.loads(pickle.dumps(p))):
+        assert q == p and q._memo is not p._memo and len(q._memo.swaps) == 0
+        assert q.decide_swap(v, L.samples[0], {"L": L, "R": R}, t, {"L": 3, "R": 1}, v_max=0.5) == d
+
+
 def test_greedy_defaults_are_the_thesis():
     p = pc.GreedyAllocation()
     assert (p.method, p.length, p.team, p.swap_team, p.exit_swaps) == (

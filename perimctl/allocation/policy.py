@@ -40,9 +40,10 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, cast, runtime_checkable
+from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, Self, cast, runtime_checkable
 
 from numpy.typing import ArrayLike
 
@@ -173,6 +174,10 @@ class _RunMemo:
         self.swaps = _AllocationCache()
         self._tables = None
 
+    def __reduce__(self) -> tuple[type[_RunMemo], tuple[()]]:
+        """Copies and pickles of a policy start with an empty memo (it never travels)."""
+        return (_RunMemo, ())
+
 
 @dataclass(frozen=True, kw_only=True)
 class _ReferencePolicy:
@@ -200,6 +205,13 @@ class _ReferencePolicy:
     def reset(self) -> None:
         """Drop what was memoised over the previous run (the simulator calls it per run)."""
         self._memo.reset()
+
+    def __copy__(self) -> Self:
+        """The same configuration with an empty memo (so are deep copies and pickles)."""
+        return dataclasses.replace(self)
+
+    def __deepcopy__(self, memo: dict[int, object]) -> Self:
+        return dataclasses.replace(self)
 
     def allocate(
         self,
