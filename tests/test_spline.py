@@ -405,7 +405,7 @@ def test_refit_kernel_refuses_drift_and_clockwise_rings():
 
 
 def test_batched_refit_is_bit_identical_to_one_refit_each():
-    from perimctl.perimeter.spline import _refit_many
+    from perimctl.perimeter.refit import _refit_many
 
     rng = np.random.default_rng(5)
     th = 2 * np.pi * np.arange(40) / 40
@@ -451,7 +451,7 @@ def test_batched_refit_is_bit_identical_to_one_refit_each():
 
 
 def test_parallel_batched_refit_equals_the_serial_loop():
-    from perimctl.perimeter.spline import _refit_many
+    from perimctl.perimeter.refit import _refit_many
 
     pers = [
         pc.Perimeter(pc.ellipse(n=24 + i, a=1.0 + 0.1 * i, b=1.0, center=(4.0 * i, 0.0)), degree=7)
@@ -469,7 +469,7 @@ def test_parallel_batched_refit_equals_the_serial_loop():
 
 
 def test_batched_refit_outputs_are_fresh_and_read_only():
-    from perimctl.perimeter.spline import _refit_many
+    from perimctl.perimeter.refit import _refit_many
 
     pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
     rng = np.random.default_rng(1)
@@ -518,7 +518,7 @@ def test_refit_threads_setting_is_checked():
 
 # ------------------------------------------------- compiled simplicity test
 def _ring_code(ring):
-    from perimctl.perimeter.spline import _simple_ring_code
+    from perimctl._kernels.rings import _simple_ring_code
 
     return _simple_ring_code(np.ascontiguousarray(ring, dtype=float))
 
@@ -626,7 +626,7 @@ def test_refit_arena_is_not_pickled_but_rebuilt():
     import copy
     import pickle
 
-    from perimctl.perimeter.spline import _refit_many
+    from perimctl.perimeter.refit import _refit_many
 
     pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=5) for i in range(3)]
     rings = [p.samples * 1.01 for p in pers]

@@ -92,9 +92,9 @@ from ..errors import InputError
 from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
-from .refit import RefitPack, check_threads
+from .refit import RefitPack, _refit_many, check_threads
 from .simple import fit_simple
-from .spline import ClosestPoint, Perimeter, PerimeterError, _refit_many
+from .spline import ClosestPoint, Perimeter, PerimeterError
 from .split import _rings_with_gaps, split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]

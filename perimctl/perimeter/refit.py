@@ -1,8 +1,8 @@
 """Memory of the batched refit: the arena of parametrisations, jobs and outputs.
 
 :class:`~perimctl.PerimeterSet` refits all its moving perimeters of a step (thesis Sec.
-3.1.3.2) in one compiled call (:mod:`perimctl._kernels.refit`). This module builds
-the kernels' records, in one place:
+3.1.3.2) in one compiled call (:mod:`perimctl._kernels.refit`; :func:`_refit_many`).
+This module builds the kernels' records, in one place:
 
 * :func:`arena_of`: the :class:`~perimctl._kernels.refit.RefitArena` of a sequence of
   parametrisations, their arrays concatenated (one parametrisation: views of its own
@@ -44,6 +44,7 @@ import numba
 import numpy as np
 
 from .._kernels.refit import (
+    CANNOT_KEEP,
     RefitArena,
     RefitJob,
     RefitOutput,
@@ -54,6 +55,7 @@ from ..errors import InputError
 
 if TYPE_CHECKING:
     from .basis import _Basis
+    from .spline import Perimeter
 
 __all__ = [
     "THREADED_FROM",
@@ -349,3 +351,47 @@ def refit_batch(
     finally:
         numba.set_num_threads(before)
     return out
+
+
+def _refit_many(
+    pers: Sequence[Perimeter],
+    rings: Sequence[np.ndarray],
+    pack: RefitPack | None,
+    *,
+    max_param_drift: float = 0.05,
+    threads: int | None = None,
+) -> tuple[list[Perimeter], RefitPack | None]:
+    """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
+
+    For :class:`~perimctl.PerimeterSet` (the preconditions of
+    :meth:`Perimeter._refit_valid`: every ring is valid and finite). The rings whose
+    parametrisation can be kept are refitted together
+    (:func:`~perimctl.perimeter.refit.refit_batch`, bit-identical to one refit each); a
+    ring that cannot keep it (another sample count, drift, orientation) falls back to
+    :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack`` is the
+    previous call's :class:`~perimctl.perimeter.refit.RefitPack`, reused when the
+    perimeters' parametrisations are the same; the one used is returned. ``threads``:
+    see :mod:`perimctl.perimeter.refit` (the results do not depend on it).
+    """
+    if not pers:
+        return [], pack
+    bases = tuple(per._basis for per in pers)
+    if pack is None or pack.bases != bases:
+        pack = RefitPack(bases, previous=pack)
+    out = refit_batch(pack, rings, max_drift=max_param_drift, threads=threads)
+    coef_all, power_all, calc_all = out.coef, out.power, out.calc
+    for a in (coef_all, power_all, calc_all):
+        a.setflags(write=False)
+    boxes = out.box.tolist()
+    rows = pack.rows
+    res = []
+    for r, (per, p, code) in enumerate(zip(pers, rings, out.codes.tolist(), strict=True)):
+        if code == CANNOT_KEEP:
+            res.append(per.refit(p, max_param_drift=max_param_drift))
+            continue
+        o0, o1 = rows[r], rows[r + 1]
+        n_int, kp1 = pack.shapes[r]
+        power = power_all[o0[1] : o1[1]].reshape(n_int, kp1, 2)
+        calc = calc_all[o0[2] : o1[2]]
+        res.append(per._with_refit(p, coef_all[o0[0] : o1[0]], power, calc, boxes[r], code))
+    return res, pack

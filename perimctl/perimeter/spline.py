@@ -65,47 +65,17 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline
 
 from .._kernels.frames import FrameTables, _closest_many, _closest_near_many, _frames_many
-
-# old import paths of names that moved to their own modules (re-exported, not public here)
-from .._kernels.power import (
-    _horner_calc,
-    _partial_lengths,
-    _power_kernel,
-    _span_lengths,
-    _speed_z,  # noqa: F401
-)
-from .._kernels.refit import (
-    CANNOT_KEEP,
-    _refit_kernel,  # noqa: F401
-)
-from .._kernels.rings import (  # noqa: F401
-    _box,
-    _chain_pair_code,
-    _clip_chain,
-    _corner_code,
-    _edge_code,
-    _mono_range,
-    _orient_sign,
-    _ring_pair_code,
-    _simple_ring_code,
-)
+from .._kernels.power import _horner_calc, _partial_lengths, _power_kernel, _span_lengths
+from .._kernels.rings import _box, _simple_ring_code
 from ..errors import InputError
-from .basis import (
-    _Basis,
-    _first_fit,
-    _PowerForm,  # noqa: F401
-)
-from .refit import RefitPack, refit_batch
-from .samples import (  # noqa: F401
+from .basis import _Basis, _first_fit
+from .samples import (
     PerimeterError,
-    _chord_params,
-    _orient,
     _readonly,
-    periodic_knots,
+    periodic_knots,  # noqa: F401  (old import path)
     signed_area,
     validate_samples,
 )
-from .samples import signed_area as _signed_area  # noqa: F401
 
 __all__ = ["ClosestPoint", "Perimeter", "PerimeterError"]
 
@@ -641,18 +611,33 @@ class Perimeter:
 
     def _refit_fixed(self, p: np.ndarray, max_param_drift: float) -> Perimeter | None:
         """The refit with this parametrisation (None if :meth:`_Basis.refit` refuses)."""
-        b = self._basis
-        out = b.refit(p, max_param_drift)
+        out = self._basis.refit(p, max_param_drift)
         if out is None:
             return None
+        coef, power, calc, box, code = out
+        return self._with_refit(p, coef, _readonly(power), _readonly(calc), box.tolist(), code)
+
+    def _with_refit(
+        self,
+        p: np.ndarray,
+        coef: np.ndarray,
+        power: np.ndarray,
+        calc: np.ndarray,
+        box: Sequence[float],
+        code: int,
+    ) -> Perimeter:
+        """The perimeter of a refit of this one with its parametrisation, from the refit
+        kernel's outputs (samples ``p``, coefficients, power table, read-only calculated
+        samples, their bounding box and simplicity code; -1: undecided, GEOS decides
+        when :attr:`is_simple` is asked)."""
         new = object.__new__(Perimeter)
-        new._init(p, b, self._name, out[0], refitted=True)
+        new._init(p, self._basis, self._name, coef, refitted=True)
         d = new.__dict__
-        d["_power_table"] = _readonly(out[1])
-        d["calculated_samples"] = _readonly(out[2])
-        d["_bounds"] = tuple(out[3].tolist())
-        if out[4] >= 0:  # else undecided: GEOS decides when is_simple is asked
-            d["is_simple"] = bool(out[4])
+        d["_power_table"] = power
+        d["calculated_samples"] = calc
+        d["_bounds"] = tuple(box)
+        if code >= 0:
+            d["is_simple"] = bool(code)
         return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
@@ -706,61 +691,15 @@ class Perimeter:
         return ax
 
 
-def _refit_many(
-    pers: Sequence[Perimeter],
-    rings: Sequence[np.ndarray],
-    pack: RefitPack | None,
-    *,
-    max_param_drift: float = 0.05,
-    threads: int | None = None,
-) -> tuple[list[Perimeter], RefitPack | None]:
-    """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
-
-    For :class:`~perimctl.PerimeterSet` (the preconditions of
-    :meth:`Perimeter._refit_valid`: every ring is valid and finite). The rings whose
-    parametrisation can be kept are refitted together
-    (:func:`~perimctl.perimeter.refit.refit_batch`, bit-identical to one refit each); a
-    ring that cannot keep it (another sample count, drift, orientation) falls back to
-    :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack`` is the
-    previous call's :class:`~perimctl.perimeter.refit.RefitPack`, reused when the
-    perimeters' parametrisations are the same; the one used is returned. ``threads``:
-    see :mod:`perimctl.perimeter.refit` (the results do not depend on it).
-    """
-    if not pers:
-        return [], pack
-    bases = tuple(per._basis for per in pers)
-    if pack is None or pack.bases != bases:
-        pack = RefitPack(bases, previous=pack)
-    out = refit_batch(pack, rings, max_drift=max_param_drift, threads=threads)
-    coef_all, power_all, calc_all = out.coef, out.power, out.calc
-    for a in (coef_all, power_all, calc_all):
-        a.setflags(write=False)
-    boxes = out.box.tolist()
-    rows = pack.rows
-    res = []
-    new_perimeter = object.__new__
-    for r, (per, p, code) in enumerate(zip(pers, rings, out.codes.tolist(), strict=True)):
-        if code == CANNOT_KEEP:
-            res.append(per.refit(p, max_param_drift=max_param_drift))
-            continue
-        o0, o1 = rows[r], rows[r + 1]
-        new = new_perimeter(Perimeter)
-        new._init(p, bases[r], per._name, coef_all[o0[0] : o1[0]], refitted=True)
-        d = new.__dict__
-        n_int, kp1 = pack.shapes[r]
-        d["_power_table"] = power_all[o0[1] : o1[1]].reshape(n_int, kp1, 2)
-        d["calculated_samples"] = calc_all[o0[2] : o1[2]]
-        d["_bounds"] = tuple(boxes[r])
-        if code >= 0:  # else undecided: GEOS decides when is_simple is asked
-            d["is_simple"] = bool(code)
-        res.append(new)
-    return res, pack
-
-
 def __getattr__(name: str):
-    # old import path of the curve-loop repair (its module imports this one)
+    # old import paths of the curve-loop repair and the batched refit (their modules
+    # import this one)
     if name in ("SimpleFit", "fit_simple"):
         from . import simple
 
         return getattr(simple, name)
+    if name == "_refit_many":
+        from . import refit
+
+        return refit._refit_many
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
