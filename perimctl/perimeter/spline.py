@@ -187,7 +187,9 @@ class Perimeter:
         degree: int = 20,
         n_calculated: int = 1000,
     ) -> Perimeter:
-        """Fit a perimeter to knot samples (same as the constructor).
+        """Alias of the constructor, ``Perimeter(samples, ...)`` (the one way to fit).
+
+        Kept for existing callers only; new code calls the constructor.
 
         Examples
         --------
