@@ -77,7 +77,7 @@ BAD = [
     (
         "perimeter inside another",
         GOOD + '[[perimeters]]\nname = "B"\nshape = { kind = "circle", radius = 0.5, n = 40 }\n',
-        "perimeters[1]: 'B' lies inside perimeters[0] ('A')",
+        "perimeters[1]: lies totally inside perimeter 'A'",
     ),
 ]
 
