@@ -1,4 +1,6 @@
-"""Write the Chapter 3 control notebooks (run: ``.venv/bin/python notebooks/_make_notebooks.py``).
+"""Write the notebooks (run: ``.venv/bin/python notebooks/_make_notebooks.py``).
+
+01-03 derive and verify the Chapter 3 controller; 04 analyses a study with pandas.
 
 The notebooks are generated so that their code stays small and reviewable; they are written
 without outputs (``make test`` executes them via ``tests/test_notebooks.py``).
@@ -284,10 +286,78 @@ def nb_stability() -> nbformat.NotebookNode:
     )
 
 
+def nb_study() -> nbformat.NotebookNode:
+    md, code = new_markdown_cell, new_code_cell
+    return new_notebook(
+        cells=[
+            md(
+                "# 04 - Analysing a study with pandas\n\n"
+                "A *study* runs scenarios over parameter axes and seeds and records one row of "
+                "metrics per run (`perimctl study`, `perimctl.study.run_study`). Here the "
+                "built-in `smoke` study runs in this process (`workers=0`; on a machine or a "
+                "cluster, `workers=N` or `scheduler=ADDRESS` runs the same batches on Dask) "
+                "and the table is analysed with pandas."
+            ),
+            code(
+                "%matplotlib inline\n"
+                "import tempfile\n"
+                "from pathlib import Path\n\n"
+                "import matplotlib.pyplot as plt\n"
+                "import pandas as pd\n\n"
+                "import perimctl as pc\n"
+                "from perimctl.study import load_study, plot_study, run_study\n\n"
+                "spec = load_study('smoke')\n"
+                "print(spec.description, '|', spec.n_runs, 'runs, axes', spec.axes)"
+            ),
+            code(
+                "out = Path(tempfile.mkdtemp()) / 'smoke'\n"
+                "result = run_study(spec, out, workers=0, progress=None)\n"
+                "table = pd.read_parquet(result.path)\n"
+                "table[['scenario', 'controller.reference_speed', 'seed', 'tracking_rms_mean',"
+                " 'coverage_mean', 'status']].head()"
+            ),
+            md(
+                "## Metric against parameter, spread over seeds\n\n"
+                "The median over seeds, per scenario and reference speed, and the worst seed:"
+            ),
+            code(
+                "ok = table[table.status == 'ok']\n"
+                "ok.groupby(['scenario', 'controller.reference_speed'])"
+                "[['tracking_rms_mean', 'time_to_converge_max']].agg(['median', 'max'])"
+            ),
+            code(
+                "fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))\n"
+                "plot_study(table, 'tracking_rms_mean', 'controller.reference_speed', ax=axes[0])\n"
+                "plot_study(table, 'time_to_converge_max', 'controller.reference_speed',"
+                " ax=axes[1])\n"
+                "fig.tight_layout()"
+            ),
+            md(
+                "## One run in detail\n\n"
+                "`SimulationResult.to_dataframe()` is the log as a tidy table (one row per step "
+                "and robot); here the position error of each robot of the worst run over time:"
+            ),
+            code(
+                "from perimctl.study import expand_runs, scenario_of\n\n"
+                "worst = ok.loc[ok.tracking_rms_mean.idxmax()]\n"
+                "run = expand_runs(spec)[int(worst.run)]\n"
+                "log = pc.World(scenario_of(run)).run().to_dataframe()\n"
+                "log['position_error'] = (log.e_x**2 + log.e_y**2) ** 0.5\n"
+                "ax = log.pivot(index='t', columns='robot', values='position_error').plot("
+                "figsize=(6, 3))\n"
+                "ax.set_ylabel('position error (m)')\n"
+                "print(worst.scenario, 'seed', worst.seed, 'speed',"
+                " worst['controller.reference_speed'])"
+            ),
+        ]
+    )
+
+
 NOTEBOOKS = {
     "01_error_dynamics.ipynb": nb_error_dynamics,
     "02_pole_placement.ipynb": nb_pole_placement,
     "03_stability.ipynb": nb_stability,
+    "04_study_analysis.ipynb": nb_study,
 }
 
 

@@ -10,7 +10,8 @@ The package follows the pipeline of the thesis (Chapter 3):
   tangent-linearisation tracking controller (Sec. 3.3.4);
 * :mod:`perimctl.navigation` -- unicycle robots, references, collision
   avoidance and the tracker (Sec. 3.3.2-3.3.4);
-* :mod:`perimctl.sim` -- the integrated simulator and scenario files;
+* :mod:`perimctl.sim` -- the simulation loop built from parts, and scenario files;
+* :mod:`perimctl.study` -- studies: many seeded runs on Dask into one table;
 * :mod:`perimctl.figures` -- the Chapter 4 figures and the report.
 
 Examples
@@ -22,7 +23,7 @@ True
 
 from __future__ import annotations
 
-from . import allocation, control, errata, navigation, perimeter, sim
+from . import allocation, control, errata, navigation, perimeter, sim, study
 from ._version import __version__
 from .allocation import *  # noqa: F403
 from .control import *  # noqa: F403
@@ -43,6 +44,7 @@ __all__ = [
     "navigation",
     "perimeter",
     "sim",
+    "study",
 ]
 __all__ += allocation.__all__ + control.__all__ + navigation.__all__
 __all__ += perimeter.__all__ + sim.__all__

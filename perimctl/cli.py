@@ -22,7 +22,7 @@ from .errors import PerimctlError
 __all__ = ["build_parser", "main"]
 
 #: Modules contributing subcommands, in the order ``--help`` lists them.
-_COMMAND_MODULES = ("perimctl.control._cli", "perimctl.sim._cli")
+_COMMAND_MODULES = ("perimctl.control._cli", "perimctl.sim._cli", "perimctl.study._cli")
 
 
 class _Parser(argparse.ArgumentParser):

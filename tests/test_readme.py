@@ -23,3 +23,12 @@ def test_readme_names_no_private_paths():
     text = README.read_text()
     assert "../shared" not in text
     assert not re.search(r"\(20\d\d-\d\d-\d\d\)", text), "dated timings belong in analysis/"
+
+
+def test_readme_documents_every_study_key():
+    from perimctl.study.spec import _TOP
+
+    text = README.read_text()
+    section = text[text.index("## Studies") :]
+    for key in _TOP:
+        assert f"| `{key}` |" in section, key

@@ -246,3 +246,19 @@ def test_mark_swaps_draws_one_diamond_per_swap_up_to_until(until, expected):
     np.testing.assert_allclose(got, want, atol=1e-12)
     assert [t.get_text() for t in ax.texts] == [f"swap {t:.1f} s" for t in expected]
     plt.close(fig)
+
+
+def test_to_dataframe_is_the_log_row_by_row():
+    res = pc.World(pc.load_scenario("split_demo")).run(duration=3.0)
+    df = res.to_dataframe()
+    T, R = res.assigned.shape
+    assert len(df) == T * R
+    k, r = T - 1, R - 1
+    row = df.iloc[k * R + r]
+    assert row["t"] == res.time[k] and row["robot"] == res.robot_names[r]
+    np.testing.assert_array_equal(row[["x", "y", "theta"]].to_numpy(float), res.poses[k, r])
+    np.testing.assert_array_equal(row[["v", "w"]].to_numpy(float), res.commands[k, r])
+    assert row["phase"] == res.phase_names[res.phase[k, r]]
+    assert row["perimeter"] == res.assigned_id(k, r)
+    s = res.summary_dataframe()
+    assert s["name"].tolist() == list(res.robot_names)

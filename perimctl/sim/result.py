@@ -355,6 +355,59 @@ class SimulationResult:
             "coverage": coverage,
         }
 
+    # ------------------------------------------------------------------ tables
+
+    def to_dataframe(self) -> Any:
+        """The log as a tidy table: one row per step and robot (pandas).
+
+        Columns ``t, robot, x, y, theta, v, w, e_x, e_y, e_theta, x_d, y_d, theta_d, v_d,
+        w_d, phase, perimeter`` (``phase`` by name; ``perimeter`` the assigned id, None if
+        none).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> res = pc.World(pc.load_scenario("dynamic_demo")).run(duration=1.0)
+        >>> df = res.to_dataframe()
+        >>> df.shape, df.loc[0, ["robot", "phase"]].tolist(), float(df["t"].max())
+        ((84, 17), ['red', 'transit'], 1.0)
+        """
+        import pandas as pd
+
+        T, R = self.assigned.shape
+        ids = np.array([*self.perimeter_ids, None], dtype=object)
+        cols: dict[str, Any] = {
+            "t": np.repeat(self.time, R),
+            "robot": np.tile(np.array(self.robot_names, dtype=object), T),
+        }
+        for j, name in enumerate(("x", "y", "theta")):
+            cols[name] = self.poses[..., j].reshape(-1)
+        for j, name in enumerate(("v", "w")):
+            cols[name] = self.commands[..., j].reshape(-1)
+        for j, name in enumerate(("e_x", "e_y", "e_theta")):
+            cols[name] = self.errors[..., j].reshape(-1)
+        for j, name in enumerate(("x_d", "y_d", "theta_d", "v_d", "w_d")):
+            cols[name] = self.references[..., j].reshape(-1)
+        cols["phase"] = np.array(self.phase_names, dtype=object)[self.phase.reshape(-1)]
+        cols["perimeter"] = ids[self.assigned.reshape(-1)]  # (-1 indexes the None)
+        return pd.DataFrame(cols)
+
+    def summary_dataframe(self) -> Any:
+        """The per-robot part of :meth:`summary` as a table, one row per robot (pandas).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> res = pc.World(pc.load_scenario("single_circle")).run(duration=20.0)
+        >>> res.summary_dataframe().columns.tolist()[:4]
+        ['scenario', 'seed', 'name', 'max_abs_v']
+        """
+        import pandas as pd
+
+        s = self.summary()
+        rows = [{"scenario": s["scenario"], "seed": s["seed"], **r} for r in s["robots"]]
+        return pd.DataFrame(rows)
+
     # ------------------------------------------------------------------ I/O
 
     def _meta(self) -> dict[str, Any]:

@@ -1,0 +1,115 @@
+"""Study files: parsing, validation, the derived runs and their scenarios."""
+
+from __future__ import annotations
+
+import pytest
+
+import perimctl as pc
+from perimctl.study import (
+    StudyError,
+    expand_runs,
+    list_studies,
+    load_study,
+    scenario_of,
+    study_from_toml,
+)
+
+BASE = 'scenarios = ["single_circle", "dynamic_demo"]\nseeds = 2\n'
+
+
+def test_grid_is_the_product_of_the_axes_in_file_order():
+    spec = study_from_toml(BASE + '[grid]\n"controller.wn" = [0.8, 1.2]\n'
+                           '"allocation.strategy" = ["greedy", "optimal"]\n', source="g.toml")
+    assert spec.axes == ("controller.wn", "allocation.strategy")
+    assert spec.points == (
+        (("controller.wn", 0.8), ("allocation.strategy", "greedy")),
+        (("controller.wn", 0.8), ("allocation.strategy", "optimal")),
+        (("controller.wn", 1.2), ("allocation.strategy", "greedy")),
+        (("controller.wn", 1.2), ("allocation.strategy", "optimal")),
+    )
+    runs = expand_runs(spec)
+    assert spec.n_runs == len(runs) == 2 * 4 * 2
+    assert [r.index for r in runs] == list(range(16))
+    assert len({r.run_id for r in runs}) == 16
+
+
+def test_samples_are_seeded_and_within_their_ranges():
+    text = BASE + '[sample]\nn = 6\nseed = 4\n"controller.xi" = { low = 0.5, high = 0.9 }\n' \
+        '"allocation.method" = ["rank", "list"]\n'  # fmt: skip
+    a, b = study_from_toml(text, source="s.toml"), study_from_toml(text, source="s.toml")
+    assert a.points == b.points and len(a.points) == 6
+    xi = [dict(p)["controller.xi"] for p in a.points]
+    assert all(0.5 <= x <= 0.9 for x in xi) and len(set(xi)) == 6
+    assert {dict(p)["allocation.method"] for p in a.points} <= {"rank", "list"}
+    c = study_from_toml(text.replace("seed = 4", "seed = 5"), source="s.toml")
+    assert c.points != a.points
+
+
+def test_run_ids_do_not_depend_on_order_or_the_study():
+    a = expand_runs(study_from_toml(BASE, source="a.toml"))
+    b = expand_runs(study_from_toml('scenarios = ["dynamic_demo", "single_circle"]\nseeds = 2\n',
+                                    source="b.toml"))  # fmt: skip
+    assert {r.run_id for r in a} == {r.run_id for r in b}
+
+
+def test_a_run_scenario_has_the_values_written_in():
+    spec = study_from_toml('scenarios = ["exp4_merge"]\nseeds = [7]\nduration = 3.0\n[grid]\n'
+                           '"navigation.avoidance.yield_rule" = ["smaller"]\n', source="x.toml")
+    (run,) = expand_runs(spec)
+    sc = scenario_of(run)
+    assert sc.simulation.seed == 7 and sc.simulation.duration == 3.0
+    assert pc.World(sc).tracker.avoidance.yield_rule == "smaller"
+    assert pc.World(pc.load_scenario("exp4_merge")).tracker.avoidance.yield_rule == "larger"
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("scenarios = []\n", r"bad.toml: scenarios: must be a non-empty list"),
+        ('scenarios = ["nope"]\n', r"scenarios\[0\]: 'nope' is neither a built-in scenario"),
+        (BASE + "colour = 1\n", r"colour: unknown key"),
+        (BASE + 'format = "v9"\n', r"format: must be 'perimctl-study/1'"),
+        ('scenarios = ["single_circle"]\nseeds = 0\n', r"seeds: must be a count >= 1"),
+        ('scenarios = ["single_circle"]\nseeds = [1, 1]\n', r"seeds: must be"),
+        (BASE + 'metrics = ["speed"]\n', r"metrics: unknown metric 'speed'"),
+        (BASE + '[grid]\n"controller.wn" = []\n', r"grid.controller.wn: must be a non-empty list"),
+        (BASE + '[grid]\n"controller.colour" = [1]\n', r"grid.controller.colour: is not a"),
+        (BASE + '[grid]\n"controller.wn" = [1.0]\n[sample]\nn = 2\n', r"sample: .* not both"),
+        (BASE + '[sample]\nn = 0\n"controller.xi" = [0.5]\n', r"sample.n: must be a whole"),
+        (BASE + '[sample]\nn = 2\n"controller.xi" = { low = 1, high = 0 }\n', r"low < high"),
+        ("scenarios = [\n", r"bad.toml: invalid TOML"),
+    ],
+)
+def test_bad_study_files_are_one_line_errors(text, match):
+    with pytest.raises(StudyError, match=match) as info:
+        study_from_toml(text, source="bad.toml")
+    assert "\n" not in str(info.value)
+
+
+def test_a_value_the_scenario_rejects_names_the_run():
+    spec = study_from_toml('scenarios = ["single_circle"]\n[grid]\n"controller.xi" = [1.5]\n',
+                           source="v.toml")  # fmt: skip
+    with pytest.raises(StudyError, match=r"single_circle.toml with controller.xi = 1.5: "
+                       r"controller.xi: "):  # fmt: skip
+        scenario_of(expand_runs(spec)[0])
+
+
+def test_study_paths_are_relative_to_the_study_file(tmp_path):
+    (tmp_path / "scene.toml").write_text(
+        (pc.sim.scenario.files.builtin_dir() / "single_circle.toml").read_text()
+    )
+    (tmp_path / "s.toml").write_text('scenarios = ["scene.toml"]\n')
+    spec = load_study(tmp_path / "s.toml")
+    assert spec.scenarios == (str((tmp_path / "scene.toml").resolve()),)
+    assert expand_runs(spec)[0].scenario_name == "scene"
+    with pytest.raises(StudyError, match="no such study file"):
+        load_study(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize("name", sorted(list_studies()))
+def test_every_built_in_study_makes_valid_scenarios(name):
+    spec = load_study(name)
+    runs = expand_runs(spec)
+    assert spec.n_runs == len(runs) > 0 and list_studies()[name]
+    for point in spec.points:  # every parameter point of the first seed
+        scenario_of(next(r for r in runs if r.params == point), check_paths=True)
