@@ -57,8 +57,9 @@ def test_the_table_equals_running_the_runs_directly(spec, local):
             assert (math.isnan(v) and math.isnan(got[k])) or got[k] == v, k
 
 
-def test_two_dask_workers_give_the_same_table(spec, local, tmp_path):
-    res = run_study(spec, tmp_path, workers=2, progress=None, batch_size=3)
+@pytest.mark.parametrize("workers", [1, 2])
+def test_dask_workers_give_the_same_table(spec, local, tmp_path, workers):
+    res = run_study(spec, tmp_path, workers=workers, progress=None, batch_size=3)
     assert_frame_equal(_no_wall(res.table), _no_wall(local.table))
 
 

@@ -113,3 +113,17 @@ def test_every_built_in_study_makes_valid_scenarios(name):
     assert spec.n_runs == len(runs) > 0 and list_studies()[name]
     for point in spec.points:  # every parameter point of the first seed
         scenario_of(next(r for r in runs if r.params == point), check_paths=True)
+
+
+def test_random_scenes_are_drawn_from_each_seed():
+    spec = study_from_toml('scenarios = ["random:5x3"]\nseeds = 3\n', source="r.toml")
+    runs = expand_runs(spec)
+    scenes = [scenario_of(r) for r in runs]
+    assert all(len(s.robots) == 5 and len(s.perimeters) == 3 for s in scenes)
+    assert len({tuple(map(tuple, s.start_poses)) for s in scenes}) == 3  # three layouts
+    assert scenario_of(runs[1]).start_poses.tolist() == scenes[1].start_poses.tolist()
+    assert runs[0].scenario_name == "random_5x3"
+    res = pc.World(scenes[0].with_overrides(duration=2.0)).run()
+    assert res.interrobot_distance().min() >= 2 * res.robot_radius
+    with pytest.raises(StudyError, match="needs >= 1 robot"):
+        study_from_toml('scenarios = ["random:0x3"]\n', source="r.toml")

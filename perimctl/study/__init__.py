@@ -2,6 +2,7 @@
 
 * :mod:`~perimctl.study.spec` -- study files (TOML) -> :class:`StudySpec`;
 * :mod:`~perimctl.study.runs` -- the runs of a study and their scenarios;
+* :mod:`~perimctl.study.scenes` -- random scenes drawn from a run's seed;
 * :mod:`~perimctl.study.metrics` -- the per-run metrics (the table's columns);
 * :mod:`~perimctl.study.runner` -- :func:`run_study` (LocalCluster by default, an existing
   scheduler by address, resumable, one Parquet or CSV table);
@@ -20,11 +21,15 @@ True
 
 from __future__ import annotations
 
-from . import metrics, plot, runner, runs, spec
+from . import metrics, plot, runner, runs, scenes, spec
 from .metrics import *  # noqa: F403
 from .plot import *  # noqa: F403
 from .runner import *  # noqa: F403
 from .runs import *  # noqa: F403
+from .scenes import *  # noqa: F403
 from .spec import *  # noqa: F403
 
-__all__ = [*spec.__all__, *runs.__all__, *metrics.__all__, *runner.__all__, *plot.__all__]
+__all__ = [
+    *spec.__all__, *runs.__all__, *scenes.__all__, *metrics.__all__, *runner.__all__,
+    *plot.__all__,
+]  # fmt: skip

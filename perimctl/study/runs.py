@@ -26,6 +26,7 @@ from typing import Any
 
 from ..sim import Scenario, ScenarioError, scenario_from_dict
 from ..sim.scenario.files import builtin_dir, description_of
+from .scenes import parse_random, random_scene
 from .spec import StudyError, StudySpec
 
 __all__ = ["RunSpec", "expand_runs", "scenario_of"]
@@ -55,7 +56,9 @@ class RunSpec:
     @property
     def scenario_name(self) -> str:
         """The scenario's name (a file's stem)."""
-        return Path(self.scenario).stem if self.scenario.endswith(".toml") else self.scenario
+        if self.scenario.endswith(".toml"):
+            return Path(self.scenario).stem
+        return self.scenario.replace(":", "_")
 
 
 def expand_runs(spec: StudySpec) -> list[RunSpec]:
@@ -106,13 +109,21 @@ def _set(doc: dict[str, Any], key: str, value: Any) -> None:
 def scenario_of(run: RunSpec, *, check_paths: bool = True) -> Scenario:
     """The validated scenario of ``run`` (the base file with the run's values written in).
 
+    A ``"random:RxP"`` scenario is the scene :func:`perimctl.study.scenes.random_scene`
+    draws from the run's seed.
+
     Raises
     ------
     StudyError
         If a value makes the scenario invalid (one line naming the run and the key).
     """
-    text, source = _text(run.scenario)
-    doc = copy.deepcopy(tomllib.loads(text))
+    rnd = parse_random(run.scenario)
+    if rnd is not None:
+        text, source = "", f"{run.scenario} (seed {run.seed})"
+        doc = random_scene(*rnd, seed=run.seed)
+    else:
+        text, source = _text(run.scenario)
+        doc = copy.deepcopy(tomllib.loads(text))
     where = f"{source} with " + ", ".join(f"{k} = {v!r}" for k, v in run.params)
     try:
         for key, value in run.params:

@@ -5,7 +5,8 @@ A study runs one or more base scenarios over parameter axes and seeds. Layout::
     # One-line description (shown by `perimctl studies`).
     format = "perimctl-study/1"       # optional; any other value is an error
     scenarios = ["exp1_expanding", "my_scene.toml"]   # built-in names or paths (relative
-                                                      # to the study file)
+                                                      # to the study file), or "random:RxP"
+                                                      # (a scene drawn from each seed)
     seeds = 5                         # seeds 0..4, or an explicit list [0, 7, 11]
     duration = 30.0                   # optional: overrides simulation.duration (s)
     metrics = ["tracking_rms_mean", "min_distance"]   # optional: default every metric
@@ -125,6 +126,13 @@ def _scenario_ref(src: str, base: Path | None, i: int, value: Any) -> str:
     if not isinstance(value, str) or not value:
         raise _err(src, key, f"must be a scenario name or path, got {value!r}")
     if value in list_scenarios():
+        return value
+    from .scenes import parse_random
+
+    rnd = parse_random(value)
+    if rnd is not None:
+        if min(rnd) < 1:
+            raise _err(src, key, f"{value!r}: a random scene needs >= 1 robot and perimeter")
         return value
     path = Path(value)
     if not path.is_absolute() and base is not None:
