@@ -128,7 +128,12 @@ _BASE_ELLIPSE = pc.Perimeter(pc.ellipse(n=60, a=2.0, b=1.2), degree=7)
 @settings(max_examples=25, deadline=None)
 @given(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(0.97, 1.03), st.floats(0, 1))
 def test_carry_across_refit_is_continuous(dx, dy, scale, u0):
-    """After a refit the reference point moves by at most how much the curve moved."""
+    """After a refit the reference point moves by at most how much the curve moved there.
+
+    (The bound is the displacement of the curve point of the same parameter, which the
+    local search sees; the knot samples' displacement is not a bound: between samples the
+    interpolant can move a little more than they do.)
+    """
     per = _BASE_ELLIPSE
     moved_samples = per.samples * scale + np.array([dx, dy])
     moved = per.refit(moved_samples)
@@ -136,8 +141,8 @@ def test_carry_across_refit_is_continuous(dx, dy, scale, u0):
     old = per.evaluate(u)
     u2 = pc.carry_reference_params(moved, old, near=u)
     jump = np.linalg.norm(moved.evaluate(u2) - old, axis=1)
-    curve_motion = np.max(np.linalg.norm(moved_samples - per.samples, axis=1))
-    assert jump[0] <= curve_motion + 1e-6
+    curve_motion = np.linalg.norm(moved.evaluate(u) - old, axis=1)
+    assert jump[0] <= curve_motion[0] + 1e-12
     # and it is the closest point (never beaten by a dense search) without a hop along u
     dense = moved.evaluate(np.linspace(0, 1, 20_000, endpoint=False))
     assert jump[0] <= np.min(np.linalg.norm(dense - old, axis=1)) + 1e-9
