@@ -248,7 +248,8 @@ BAD = [
     (
         "perimeter inside another",
         _with('[[perimeters]]\nname = "C"\nshape = { kind = "circle", radius = 0.5, n = 30 }\n'),
-        r"perimeters\[2\]: lies totally inside perimeter 'A' \(Sec\. 3\.1\.1",
+        r"perimeters\[2\]: lies totally inside perimeter 'A' \(perimeters\[0\]\); no perimeter "
+        r"may lie inside another \(Sec\. 3\.1\.1\)$",
     ),
     ("no robots", GOOD.split("[[robots]]")[0], r"robots: missing"),
     ("toml syntax", GOOD + "\n[simulation\n", r"^bad\.toml: invalid TOML: "),
@@ -299,7 +300,8 @@ def test_square_samples_are_accepted_and_nesting_checks_polygons():
     sc = pc.scenario_from_dict(doc(far), source="sq.toml", check_paths=False)
     assert len(sc.perimeters) == 2
     with pytest.raises(
-        pc.ScenarioError, match=r"perimeters\[1\]: lies totally inside perimeter 'P0'"
+        pc.ScenarioError,
+        match=r"perimeters\[1\]: lies totally inside perimeter 'P0' \(perimeters\[0\]\)",
     ):
         pc.scenario_from_dict(doc(inner), source="sq.toml", check_paths=False)
 
@@ -485,3 +487,20 @@ def test_validation_fits_the_initial_perimeters_once():
     assert "initial_perimeters" in sc.__dict__  # fitted while checking containment
     assert [p.name for p in sc.initial_perimeters] == ["A", "B"]
     assert sc.with_overrides(seed=1).initial_perimeters is sc.initial_perimeters
+
+
+@pytest.mark.parametrize("inner_first", [False, True])
+def test_a_nested_perimeter_is_named_with_the_key_path_of_the_outer_one(inner_first):
+    """Containment is the perimeter package's test on the fitted curves, either file order."""
+    outer = {"name": "big", "shape": {"kind": "circle", "radius": 3.0, "n": 40}}
+    inner = {"name": "small", "shape": {"kind": "circle", "radius": 1.0, "n": 30}}
+    perims = [inner, outer] if inner_first else [outer, inner]
+    doc = {"robots": [{"pose": [0.0, -6.0, 0.0]}], "perimeters": perims}
+    i, j = (0, 1) if inner_first else (1, 0)
+    pattern = (
+        rf"^n\.toml: perimeters\[{i}\]: lies totally inside perimeter 'big' \(perimeters\[{j}\]\)"
+    )
+    with pytest.raises(pc.ScenarioError, match=pattern):
+        pc.scenario_from_dict(doc, source="n.toml", check_paths=False)
+    inner["shape"]["center"] = [10.0, 0.0]  # moved out: accepted
+    assert len(pc.scenario_from_dict(doc, source="n.toml", check_paths=False).perimeters) == 2

@@ -14,7 +14,8 @@
    finite, not repeated, not self-intersecting), the motion tables (built once);
 6. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
 7. the initial perimeters, fitted, as a :class:`perimctl.PerimeterSet` (no
-   perimeter inside another, Sec. 3.1.1; no self-intersecting curve);
+   perimeter inside another, Sec. 3.1.1, by :func:`perimctl.nested_pairs`; no
+   self-intersecting curve);
 8. optionally, ``controller.wn`` above the largest ``|w_d|`` the initial paths
    need (Eq. 3.17-3.22: ``k2 = (wn^2 - w_d^2) / v_d`` must stay positive).
 
@@ -347,10 +348,23 @@ def _check_navigation(sc: Scenario) -> None:
 
 
 def _check_perimeter_set(sc: Scenario) -> None:
-    """The fitted initial perimeters form a :class:`perimctl.PerimeterSet` (its checks)."""
-    from ...perimeter import PerimeterError, PerimeterSet
+    """The fitted initial perimeters form a :class:`perimctl.PerimeterSet` (its checks).
+
+    Containment is the perimeter package's own test (:func:`perimctl.nested_pairs`,
+    the one the set runs), reported here with the key paths of both perimeters.
+    """
+    from ...perimeter import PerimeterError, PerimeterSet, nested_pairs
 
     perims = sc.initial_perimeters
+    pairs = nested_pairs(perims)
+    if pairs:
+        i, j = min(pairs)
+        raise ScenarioError(
+            sc.source,
+            f"perimeters[{i}]",
+            f"lies totally inside perimeter {perims[j].name!r} (perimeters[{j}]); "
+            "no perimeter may lie inside another (Sec. 3.1.1)",
+        )
     try:
         PerimeterSet(
             perims,
