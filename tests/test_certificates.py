@@ -96,7 +96,9 @@ def _codes(rings, min_distance):
     lens = [len(r) for r in rings]
     offsets = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
     pts = np.ascontiguousarray(np.concatenate(rings), dtype=float)
-    return ring_certificates(pts, offsets, float(min_distance))
+    codes, sizes = np.empty(len(rings), dtype=np.int64), np.empty(len(rings))
+    ring_certificates(pts, offsets, float(min_distance), codes, sizes)
+    return codes, sizes
 
 
 def _assert_same_as_exact(rings, min_distance):

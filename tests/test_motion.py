@@ -255,8 +255,8 @@ def test_radial_kernel_about_a_degenerate_ring_uses_the_numpy_mean(n):
 
 def test_walk_kernel_without_smoothing_steps_by_the_draws():
     ang = np.array([0.0, np.pi / 2, np.pi])
-    rad = np.array([1.0, 0.5, 0.25])
-    d = walk_displacement(ang, rad, WalkParams(step=0.2, sigma=0.0))
+    u = np.array([1.0, 0.25, 0.0625])  # radii sqrt(u) = 1, 1/2, 1/4 of the step
+    d = walk_displacement(ang, u, WalkParams(step=0.2, sigma=0.0))
     assert_allclose(d, [[0.2, 0.0], [0.0, 0.1], [-0.05, 0.0]], atol=1e-16)
 
 

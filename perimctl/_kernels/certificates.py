@@ -13,7 +13,8 @@ Examples
 >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 >>> bow_tie = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
 >>> pts = np.concatenate((square, bow_tie))
->>> codes, sizes = ring_certificates(pts, np.array([0, 4, 8]), 1e-9)
+>>> codes, sizes = np.empty(2, dtype=np.int64), np.empty(2)
+>>> ring_certificates(pts, np.array([0, 4, 8]), 1e-9, codes, sizes)
 >>> codes.tolist(), sizes.tolist()
 ([1, 0], [1.0, 1.0])
 """
@@ -29,13 +30,14 @@ __all__ = ["ring_certificates"]
 
 
 @njit
-def ring_certificates(pts, offsets, min_distance):  # pragma: no cover
+def ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no cover
     """Certified :func:`perimctl.rings_ok` answers of the rings packed in ``pts``.
 
     Ring ``r`` is ``pts[offsets[r] : offsets[r + 1]]`` (``offsets`` int64, ``m + 1``
-    entries). Returns ``codes`` (int64, ``(m,)``: 1 passes, 0 fails, -1 undecided: the
-    exact test must decide) and ``sizes`` (``(m,)``: the largest bounding-box side,
-    ``nan`` if not finite). Certified conclusions, each exact:
+    entries). Fills the caller's ``codes`` (int64, ``(m,)``: 1 passes, 0 fails, -1
+    undecided: the exact test must decide) and ``sizes`` (``(m,)``: the largest
+    bounding-box side, ``nan`` if not finite); filling arrays the caller allocated saves
+    boxing two new arrays per call. Certified conclusions, each exact:
 
     * a non-finite coordinate fails;
     * a pair of samples fails when identical or when its squared distance is below
@@ -53,8 +55,6 @@ def ring_certificates(pts, offsets, min_distance):  # pragma: no cover
     the exact branch.
     """
     m = offsets.size - 1
-    codes = np.empty(m, dtype=np.int64)
-    sizes = np.empty(m)
     r2 = min_distance * min_distance
     r2_lo = r2 * (1.0 - 1e-9)
     r2_hi = r2 * (1.0 + 1e-9)
@@ -124,4 +124,3 @@ def ring_certificates(pts, offsets, min_distance):  # pragma: no cover
             if not abs(0.5 * area) > 1e-9 * size * size:
                 code = -1
         codes[r] = code
-    return codes, sizes

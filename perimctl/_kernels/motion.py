@@ -115,10 +115,11 @@ def smooth_ring(x, sigma):  # pragma: no cover
 
 
 @njit
-def walk_displacement(ang, rad, par):  # pragma: no cover
+def walk_displacement(ang, u, par):  # pragma: no cover
     """The displacement of ``RandomWalkMotion`` from its random draws.
 
-    Sample ``i`` steps ``par.step * rad[i]`` in direction ``ang[i]``; with
+    Sample ``i`` steps ``par.step * sqrt(u[i])`` in direction ``ang[i]`` (``u`` uniform in
+    ``[0, 1)``: a uniform point of the disc of radius ``par.step``); with
     ``par.sigma > 0`` the steps are smoothed along the ring (:func:`smooth_ring`) and
     rescaled so that the longest is ``par.step`` again (the speed bound of Eq. 3.2).
     """
@@ -127,7 +128,7 @@ def walk_displacement(ang, rad, par):  # pragma: no cover
     sigma = par.sigma
     d = np.empty((n, 2))
     for i in range(n):
-        a = step * rad[i]
+        a = step * np.sqrt(u[i])
         d[i, 0] = a * np.cos(ang[i])
         d[i, 1] = a * np.sin(ang[i])
     if sigma > 0:

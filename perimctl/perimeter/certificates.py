@@ -158,7 +158,9 @@ def rings_ok(
     offsets = np.zeros(m + 1, dtype=np.int64)
     np.cumsum(lens, out=offsets[1:])
     pts = np.ascontiguousarray(np.concatenate(arrs), dtype=float)
-    codes, size = ring_certificates(pts, offsets, float(min_distance))
+    codes = np.empty(m, dtype=np.int64)
+    size = np.empty(m)
+    ring_certificates(pts, offsets, float(min_distance), codes, size)
     ok = codes == 1
     todo = np.flatnonzero(codes < 0)
     if todo.size:

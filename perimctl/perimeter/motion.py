@@ -359,11 +359,10 @@ class RandomWalkMotion(MotionBase):
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
     ) -> np.ndarray:
-        p = np.asarray(samples, dtype=float)
-        n = p.shape[0]
+        n = len(samples)
         ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
-        rad = np.sqrt(rng.uniform(0.0, 1.0, size=n))
-        return walk_displacement(ang, rad, WalkParams(float(self.speed * dt), float(self.smooth)))
+        u = rng.uniform(0.0, 1.0, size=n)  # the kernel takes the square root
+        return walk_displacement(ang, u, WalkParams(float(self.speed * dt), float(self.smooth)))
 
     @property
     def max_speed(self) -> float:
