@@ -6,8 +6,9 @@ A motion model maps the current knot samples of one perimeter to their
     delta = model.displace(samples, t, dt, rng)     # (n, 2) -> (n, 2)
 
 :class:`MotionModel` is the protocol (structural: a user's class need not inherit from
-anything); :class:`MotionBase` gives the defaults of its optional members and ``+``
-composition, and the built-in models derive from it. A model works for any sample count
+anything, it needs ``displace``, ``max_speed`` and ``is_static``); :class:`MotionBase`
+gives defaults for the last two and ``+`` composition, and the built-in models derive
+from it. A model works for any sample count
 (merged and split perimeters change counts), is stateless (everything it needs comes
 from the samples, the time and the random generator the owning
 :class:`~perimctl.PerimeterSet` seeds), and is composable: :class:`ComposedMotion` adds
