@@ -96,11 +96,20 @@ class PerimeterLike(Protocol):
         Accurate arc length of the curve.
     """
 
-    name: str
-    samples: Any
-    knot_params: Any
-    polyline_length: float
-    length: float
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def samples(self) -> Any: ...
+
+    @property
+    def knot_params(self) -> Any: ...
+
+    @property
+    def polyline_length(self) -> float: ...
+
+    @property
+    def length(self) -> float: ...
 
     def arclength(self, u: Any) -> Any: ...
 
