@@ -25,6 +25,7 @@ venv: $(STAMP)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m ruff check .
+	$(PY) -m mypy
 	MPLBACKEND=Agg $(PY) -m pytest perimctl tests
 
 test-fast: $(STAMP)
@@ -32,6 +33,7 @@ test-fast: $(STAMP)
 
 lint: $(STAMP)
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 
 figures: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m perimctl.figures
