@@ -4,6 +4,7 @@ one precise line."""
 from __future__ import annotations
 
 import math
+import re
 import textwrap
 
 import numpy as np
@@ -504,3 +505,21 @@ def test_a_nested_perimeter_is_named_with_the_key_path_of_the_outer_one(inner_fi
         pc.scenario_from_dict(doc, source="n.toml", check_paths=False)
     inner["shape"]["center"] = [10.0, 0.0]  # moved out: accepted
     assert len(pc.scenario_from_dict(doc, source="n.toml", check_paths=False).perimeters) == 2
+
+
+def test_new_team_names_run_exactly_like_the_thesis_names():
+    """multiply = printed and divide = shared through the simulator (the names pass through)."""
+    from perimctl.sim.scenario.files import builtin_dir
+
+    text = (builtin_dir() / "exp4_merge.toml").read_text(encoding="utf-8")
+    runs = {}
+    for team in ("printed", "multiply", "shared", "divide"):
+        edited = re.sub(r'^team = "shared"$', f'team = "{team}"', text, flags=re.M)
+        sc = pc.scenario_from_toml(edited, source="t.toml").with_overrides(duration=1.0)
+        res = pc.World(sc).run()
+        runs[team] = ([res.perimeter_ids[a] for a in res.assigned[-1]], res.poses)
+    for new, old in (("multiply", "printed"), ("divide", "shared")):
+        assert runs[new][0] == runs[old][0]
+        np.testing.assert_array_equal(runs[new][1], runs[old][1])
+    # the convention matters in this scene: 3 + 1 robots (printed) vs 2 + 2 (shared)
+    assert sorted(runs["printed"][0]) != sorted(runs["shared"][0])
