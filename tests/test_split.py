@@ -193,7 +193,7 @@ def test_split_perimeter_vetoes_pieces_whose_curves_would_merge():
 
 @pytest.mark.parametrize("delta", [0.05, 0.3, 1.0, 2.9])
 def test_rings_with_gaps_kernel_agrees_with_find_gaps(delta):
-    from perimctl.perimeter.split import _rings_with_gaps
+    from perimctl._kernels.merge import _rings_with_gaps
 
     rng = np.random.default_rng(3)
     rings = [rng.uniform(0, 3, (k, 2)) for k in (3, 5, 17, 40)]

@@ -88,6 +88,7 @@ from types import MappingProxyType
 import numpy as np
 import shapely
 
+from .._kernels.merge import _rings_with_gaps
 from ..errors import InputError
 from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
@@ -95,7 +96,7 @@ from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
 from .refit import RefitPack, _refit_many, check_threads
 from .simple import fit_simple
 from .spline import ClosestPoint, Perimeter, PerimeterError
-from .split import _rings_with_gaps, split_name, split_perimeter
+from .split import split_name, split_perimeter
 
 __all__ = ["MotionStats", "PerimeterEvent", "PerimeterSet"]
 

@@ -57,7 +57,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .._jit import njit
+from .._kernels.merge import _box_candidates
 from ..errors import InputError
 from .samples import signed_area
 from .spline import Perimeter, PerimeterError
@@ -124,34 +124,6 @@ def near_pairs(
     keep = i < j
     order = np.lexsort((j[keep], i[keep]))
     return i[keep][order], j[keep][order]
-
-
-@njit
-def _box_candidates(box, d):  # pragma: no cover
-    """Whether box ``i`` (``xmin, ymin, xmax, ymax``) is within about ``d`` of another (compiled).
-
-    The gap between two boxes (the larger of the ``x`` and ``y`` gaps) is a lower bound
-    of the distance between anything inside them; boxes whose gap exceeds ``d`` plus a
-    margin of ``1e-9 (1 + d + max |coordinate|)`` (above the rounding of the gap) hold no
-    pair within ``d``.
-    """
-    n = box.shape[0]
-    big = 0.0
-    for i in range(n):
-        for c in range(4):
-            big = max(big, abs(box[i, c]))
-    lim = d + 1e-9 * (1.0 + d + big)
-    out = np.zeros(n, dtype=np.bool_)
-    for i in range(n):
-        for j in range(i + 1, n):
-            if out[i] and out[j]:
-                continue
-            gx = max(box[i, 0] - box[j, 2], box[j, 0] - box[i, 2])
-            gy = max(box[i, 1] - box[j, 3], box[j, 1] - box[i, 3])
-            if max(gx, gy) <= lim:
-                out[i] = True
-                out[j] = True
-    return out
 
 
 def merge_groups(

@@ -44,7 +44,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike
 
-from .._jit import njit
+from .._kernels.merge import _rings_with_gaps  # noqa: F401  (old import path)
 from ..errors import InputError
 from .merge import near_pairs
 from .samples import signed_area
@@ -58,28 +58,6 @@ __all__ = [
     "split_perimeter",
     "split_samples",
 ]
-
-
-@njit
-def _rings_with_gaps(pts, offsets, delta):  # pragma: no cover
-    """Whether ring ``r`` (``pts[offsets[r] : offsets[r + 1]]``) has a gap (compiled).
-
-    The test of :func:`find_gaps` (``sqrt(dx^2 + dy^2) > delta`` for some edge, the
-    closing edge included), for many rings at once.
-    """
-    m = offsets.size - 1
-    out = np.zeros(m, dtype=np.bool_)
-    for r in range(m):
-        o0 = offsets[r]
-        n = offsets[r + 1] - o0
-        for i in range(n):
-            j = o0 + (i + 1) % n
-            dx = pts[j, 0] - pts[o0 + i, 0]
-            dy = pts[j, 1] - pts[o0 + i, 1]
-            if np.sqrt(dx * dx + dy * dy) > delta:
-                out[r] = True
-                break
-    return out
 
 
 def find_gaps(samples: ArrayLike, *, delta: float) -> np.ndarray:
