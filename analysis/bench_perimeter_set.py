@@ -1,4 +1,4 @@
-"""Benchmark of the perimeter side of a simulation step (issue 5 speed targets).
+"""Benchmark of the perimeter side of a simulation step (against its speed targets).
 
 Two scenes, built like :class:`perimctl.World` builds its perimeter set (the scenario's
 ``initial_perimeters`` and ``build_motion`` of each perimeter's motion spec):
@@ -25,12 +25,17 @@ before timing; the median over ``--updates`` timed updates counts):
 * ``copy_ms``: :meth:`PerimeterSet.copy` of the initial set (what ``World.run`` may use
   instead of re-validating), best of 3, when the method exists.
 
+``--refit-threads`` sets :attr:`PerimeterSet.refit_threads` (default: automatic, threaded
+from 32 moving perimeters; ``1``: serial). The results do not depend on it, the time does:
+threads help on an idle machine and cost time when other processes keep the cores busy.
+
 OpenBLAS threads are limited to one (``OPENBLAS_NUM_THREADS=1`` unless already set)
 before numpy is imported, as in ``bench_simulation.py``.
 
 Usage::
 
     .venv/bin/python analysis/bench_perimeter_set.py [--json] [--updates N] [--warmup N]
+        [--refit-threads K]
 """
 
 from __future__ import annotations
@@ -50,7 +55,7 @@ from perimctl.perimeter.fasteval import SplineTables
 from perimctl.sim.scenario import build_motion
 
 
-def _make_set(sc: pc.Scenario, perimeters=None) -> pc.PerimeterSet:
+def _make_set(sc: pc.Scenario, perimeters=None, refit_threads=None) -> pc.PerimeterSet:
     motions = {}
     for p in sc.perimeters:
         m = build_motion(p.motion, source=sc.source, key="motion")
@@ -63,6 +68,7 @@ def _make_set(sc: pc.Scenario, perimeters=None) -> pc.PerimeterSet:
         split_delta=sc.perimeter.split_delta,
         fov_area=sc.perimeter.fov_area,
         seed=sc.simulation.seed,
+        **({} if refit_threads is None else {"refit_threads": refit_threads}),
     )
 
 
@@ -75,7 +81,7 @@ def _best(fn, repeats: int = 3) -> float:
     return best
 
 
-def measure(sc: pc.Scenario, *, updates: int, warmup: int) -> dict:
+def measure(sc: pc.Scenario, *, updates: int, warmup: int, refit_threads=None) -> dict:
     """The numbers of the module docstring for one scenario."""
     sc.initial_perimeters  # noqa: B018  (fitting is not timed)
     _make_set(sc)  # numba kernels loaded, is_simple and polygons cached
@@ -91,7 +97,7 @@ def measure(sc: pc.Scenario, *, updates: int, warmup: int) -> dict:
         t0 = time.perf_counter()
         _make_set(sc, pers)
         fresh.append(time.perf_counter() - t0)
-    pset = _make_set(sc)
+    pset = _make_set(sc, refit_threads=refit_threads)
     copy = _best(pset.copy) if hasattr(pset, "copy") else None
     dt = sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt
     tables = SplineTables()
@@ -128,6 +134,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print one JSON object as last line")
     ap.add_argument("--updates", type=int, default=40, help="timed updates (default 40)")
     ap.add_argument("--warmup", type=int, default=5, help="untimed updates first (default 5)")
+    ap.add_argument(
+        "--refit-threads", type=int, default=None, help="PerimeterSet refit_threads (default auto)"
+    )
     args = ap.parse_args(argv)
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     scenes = [
@@ -140,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     rows = []
     for sc in scenes:
-        r = measure(sc, updates=args.updates, warmup=args.warmup)
+        r = measure(sc, updates=args.updates, warmup=args.warmup, refit_threads=args.refit_threads)
         rows.append(r)
         cp = math.nan if r["copy_ms"] is None else r["copy_ms"]
         print(

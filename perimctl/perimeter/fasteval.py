@@ -2,28 +2,25 @@
 
 The simulator evaluates, at every step and for every robot, the point and the first and
 second ``u``-derivatives of the robot's perimeter (the feed-forward of Eq. 3.23-3.24) and,
-for robots in transit, the closest point of the curve (Sec. 3.1.3.1). Calling
-:class:`scipy.interpolate.BSpline` three times per perimeter costs 6-15 us per call
-(degree-20 de Boor, O(k^2) per point, plus call overhead), and the loop over perimeters
-dominates large teams (192 perimeters: ~600 scipy calls per step for the frames alone).
-This module converts each spline, once per refit, to its local polynomial form on every
-knot interval (the B-spline to piecewise-polynomial conversion
-of :meth:`scipy.interpolate.PPoly.from_spline`, expanded about the interval midpoints) and
-stacks the pieces of all perimeters in one table, so that point, ``P_u`` and ``P_uu`` of
-any number of (robot, perimeter) pairs come from one compiled pass (Horner's rule on the
-interval's piece, :mod:`perimctl.perimeter._frames`; the simulator's per-step kernels read
-the same tables).
+for robots in transit, the closest point of the curve (Sec. 3.1.3.1). Evaluating the
+B-splines one perimeter at a time (degree-20 de Boor, O(k^2) per point, plus a call per
+perimeter) makes the loop over perimeters dominate large teams. Every perimeter already
+has its local polynomial form on every knot interval (the power form of its
+parametrisation, :class:`~perimctl.perimeter.basis._PowerForm`, and its power table,
+computed by the refit); this module stacks those of all perimeters in one table, so that
+point, ``P_u`` and ``P_uu`` of any number of (robot, perimeter) pairs come from one
+compiled pass (Horner's rule on the interval's piece, :mod:`perimctl._kernels.frames`;
+the simulator's per-step kernels read the same tables).
 
-* :class:`SplineTables` caches what depends only on a parametrisation (the matrix that maps
-  B-spline coefficients to the local power coefficients of every interval, keyed by the
-  knot vector, which :meth:`Perimeter.refit` shares) and the power coefficients of each
-  perimeter (keyed by the perimeter object). Make one per simulation run; it holds
-  references to the perimeters it has seen until :meth:`SplineTables.prune`.
+* :class:`SplineTables` caches what depends only on the parametrisations of a slot
+  sequence (the search keys, midpoints and half-widths of all intervals; refits keep
+  them), keyed by the power forms themselves. Make one per simulation run; it holds the
+  parametrisations it has seen until :meth:`SplineTables.prune`.
 * :class:`PerimeterBatch` is the stacked table of a list of perimeters, with
   :meth:`~PerimeterBatch.frames` (point, ``P_u``, ``P_uu``) and
-  :meth:`~PerimeterBatch.closest_point` (the algorithm of :meth:`Perimeter.closest_point`:
-  nearest calculated samples, then safeguarded Newton steps, vectorised over all
-  perimeters).
+  :meth:`~PerimeterBatch.closest_point` (the one closest-point algorithm of the package,
+  also behind :meth:`Perimeter.closest_point`: nearest calculated samples, then
+  safeguarded Newton steps, compiled over all queries).
 
 The results equal the scipy evaluation to rounding (about 1e-13 relative at degree 20,
 ``tests/test_fasteval.py``).
@@ -64,10 +61,9 @@ __all__ = ["PerimeterBatch", "SplineTables"]
 class SplineTables:
     """Cache of the local polynomial forms of perimeters (one per simulation run).
 
-    The matrix that maps B-spline coefficients to local power coefficients is built once
-    per knot vector (about 2.5 ms for 60 samples at degree 20, :class:`Perimeter`'s power
-    form); a refit that keeps the parametrisation comes with its power table already
-    computed (:meth:`Perimeter.refit`).
+    The power form of a parametrisation is built once, by its perimeter, and shared by
+    its refits; a refit that keeps the parametrisation comes with its power table already
+    computed (:meth:`Perimeter.refit`), so a batch only stacks tables.
 
     Examples
     --------
@@ -257,10 +253,11 @@ class PerimeterBatch:
         The ``candidates`` nearest calculated samples of the query's perimeter (an exact
         block-pruned search over its calculated samples) start ``iterations`` Newton steps on
         ``(P(u) - q) . P_u(u) = 0``, each limited to one calculated-sample spacing, with
-        the same safeguard; the closest result wins. Unlike the method, a candidate's
-        iteration stops once its step is below ``tol`` (the remaining steps of the
-        quadratically converging iteration would only move ``u`` by rounding). Compiled:
-        :func:`perimctl.perimeter._frames._closest_at`.
+        the same safeguard; the closest result wins. A candidate's iteration stops once
+        its step is below ``tol`` (the remaining steps of the quadratically converging
+        iteration would only move ``u`` by rounding). Compiled:
+        :func:`perimctl._kernels.frames._closest_at`, the kernel of
+        :meth:`Perimeter.closest_point` too (same results for the same query).
 
         Parameters
         ----------
