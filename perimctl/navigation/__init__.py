@@ -10,6 +10,8 @@
   tangent law and the De Luca law;
 * :mod:`~perimctl.navigation.transit` -- the :class:`TransitPlanner` protocol and the
   straight-line transit;
+* :mod:`~perimctl.navigation.planning` -- hazard-aware transit on shortest paths that keep
+  out of the regions;
 * :mod:`~perimctl.navigation.errata` -- what the thesis gets wrong here.
 
 Examples
@@ -19,9 +21,20 @@ Examples
 0.5
 """
 
-from . import avoidance, controller, errata, reference, robot, tracker, transit, vehicle  # noqa: F401
+from . import (  # noqa: F401
+    avoidance,
+    controller,
+    errata,
+    planning,
+    reference,
+    robot,
+    tracker,
+    transit,
+    vehicle,
+)  # fmt: skip
 from .avoidance import *  # noqa: F403
 from .controller import *  # noqa: F403
+from .planning import *  # noqa: F403
 from .reference import *  # noqa: F403
 from .robot import *  # noqa: F403
 from .tracker import *  # noqa: F403
@@ -30,5 +43,5 @@ from .vehicle import *  # noqa: F403
 
 __all__ = [
     *robot.__all__, *reference.__all__, *avoidance.__all__, *tracker.__all__,
-    *vehicle.__all__, *controller.__all__, *transit.__all__,
+    *vehicle.__all__, *controller.__all__, *transit.__all__, *planning.__all__,
 ]  # fmt: skip

@@ -86,9 +86,10 @@ class Engine:
         self.v_max = w.team.v_max
         self.wall0 = time.perf_counter()
         self.policy = w.allocation
-        reset = getattr(self.policy, "reset", None)
-        if callable(reset):
-            reset()
+        for part in (w.allocation, w.controller, w.transit, w.avoidance):
+            reset = getattr(part, "reset", None)  # parts with a state per run start afresh
+            if callable(reset):
+                reset()
         self.swap_policy = w._swap_policy
         self.pset = w._set0.copy()
         self.pid_table: list[str] = []
