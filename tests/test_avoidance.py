@@ -281,7 +281,7 @@ def test_avoid_rejects_bad_input(poses, v, goals, dt, match):
 
 @pytest.mark.parametrize("n", [0, 1, 2, 7, 40])
 def test_brute_force_pairs_equal_the_kd_tree_pairs(n):
-    from perimctl.navigation.avoidance import _neighbour_pairs
+    from perimctl._kernels.avoidance import neighbour_pairs as _neighbour_pairs
 
     xy = np.random.default_rng(n).uniform(0.0, 4.0, (n, 2))
     brute = _neighbour_pairs(xy, 1.0)

@@ -6,18 +6,21 @@ Called by :mod:`perimctl.navigation.avoidance` (validated API and the proof) and
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from . import njit
 from .unicycle import _saturate_core
 
-__all__ = ["AvoidParams", "_avoid_core", "_pairs_brute"]
+__all__ = [
+    "AvoidParams", "_avoid_core", "_pairs_brute", "avoid_params", "neighbour_pairs", "pair_radius",
+]  # fmt: skip
 
 
 class AvoidParams(NamedTuple):
-    """Constant parameters of :func:`_avoid_core` (built by ``avoidance._core_params``)."""
+    """Constant parameters of :func:`_avoid_core` (built by :func:`avoid_params`)."""
 
     v_max: float
     w_max: float
@@ -183,3 +186,49 @@ def _avoid_core(
         limited[k] = v_safe != out_v[k]
         out_v[k] = v_safe
     return violated
+
+
+def avoid_params(robot: Any, config: Any) -> AvoidParams:
+    """The :class:`AvoidParams` record of a robot record and an avoidance configuration.
+
+    The one place the record is built (``robot``: a :class:`perimctl.RobotParams`,
+    ``config``: a :class:`perimctl.AvoidanceConfig`).
+    """
+    return AvoidParams(
+        float(robot.v_max),
+        float(robot.w_max),
+        robot.saturation == "scale",
+        robot.min_separation + config.margin,
+        config.distance,
+        config.repel_speed,
+        config.turn_gain,
+        config.keep_right,
+        config.attraction_gain,
+        config.slow_speed,
+        config.yield_rule == "larger",
+        config.resultant == "vector",
+        bool(config.closing_only),
+        bool(config.priority),
+        bool(config.safety),
+    )
+
+
+def pair_radius(robot: Any, config: Any, dt: float) -> float:
+    """Neighbour radius: repulsion range, or what two robots can close in one step."""
+    reach = robot.min_separation + config.margin + 2.0 * robot.v_max * dt
+    return max(config.distance, reach) * (1.0 + 1e-9)
+
+
+def neighbour_pairs(xy: np.ndarray, radius: float, *, brute_max: int = 48) -> np.ndarray:
+    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2), int64.
+
+    :meth:`scipy.spatial.cKDTree.query_pairs` (O(R log R + P)) for large teams; for at most
+    ``brute_max`` robots all ``R (R - 1) / 2`` distances are cheaper than building a tree.
+    """
+    n = xy.shape[0]
+    if n < 2:
+        return np.empty((0, 2), dtype=np.int64)
+    if n > brute_max:
+        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
+        return np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
+    return _pairs_brute(np.ascontiguousarray(xy, dtype=np.float64), float(radius))

@@ -6,7 +6,7 @@ Called by :func:`perimctl.navigation_step` (validated API) and the team kernel.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -16,11 +16,11 @@ from .control import _error_core, _k2_core, _law_core
 from .reference import _advance_core, _governed_core
 from .unicycle import _saturate_core
 
-__all__ = ["ScheduleParams", "TrackerParams", "_navigation_core"]
+__all__ = ["ScheduleParams", "TrackerParams", "_navigation_core", "navigation_params"]
 
 
 class TrackerParams(NamedTuple):
-    """Tracker part of :func:`_navigation_core` (built by ``tracker._kernel_params``)."""
+    """Tracker part of :func:`_navigation_core` (built by :func:`navigation_params`)."""
 
     speed: float  #: reference speed along the perimeter
     d_in: float
@@ -36,7 +36,7 @@ class TrackerParams(NamedTuple):
 
 
 class ScheduleParams(NamedTuple):
-    """Gain-schedule part of :func:`_navigation_core` (built by ``tracker._kernel_params``)."""
+    """Gain-schedule part of :func:`_navigation_core` (built by :func:`navigation_params`)."""
 
     xi: float
     wn: float
@@ -119,3 +119,37 @@ def _navigation_core(
             wr = k_head * alpha
         v[r], w[r] = _saturate_core(vr, wr, v_max, w_max, scale)
         ph[r], u[r] = phase, ur
+
+
+def navigation_params(
+    schedule: Any, robot: Any, config: Any
+) -> tuple[TrackerParams, ScheduleParams]:
+    """The records of :func:`_navigation_core` (the one place they are built).
+
+    ``schedule`` a :class:`perimctl.GainSchedule`, ``robot`` a :class:`perimctl.RobotParams`,
+    ``config`` a :class:`perimctl.TrackerConfig` (its ``avoidance`` is not read).
+    """
+    v_transit = (
+        robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
+    )
+    trk = TrackerParams(
+        speed=config.speed,
+        d_in=config.d_in,
+        d_out=config.d_out,
+        v_transit=float(v_transit),
+        heading_gain=config.heading_gain,
+        governor_free=config.governor_free,
+        governor_stop=config.governor_stop,
+        nonlinear=bool(config.nonlinear),
+        v_max=float(robot.v_max),
+        w_max=float(robot.w_max),
+        scale=robot.saturation == "scale",
+    )
+    sched = ScheduleParams(
+        xi=float(schedule.xi),
+        wn=float(schedule.wn),
+        vd_min=float(schedule.vd_min),
+        wd_clip=float(schedule.wd_clip),
+        corrected=schedule.form == "corrected",
+    )
+    return trk, sched

@@ -55,7 +55,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from .._kernels.avoidance import AvoidParams, _avoid_core, _pairs_brute
+from .._kernels.avoidance import (
+    AvoidParams,
+    _avoid_core,
+    avoid_params,
+    neighbour_pairs,
+    pair_radius,
+)
 from ..errors import InputError
 from .robot import RobotParams
 
@@ -193,6 +199,24 @@ class AvoidanceConfig:
                     f"must be {allowed[0]!r} or {allowed[1]!r}, got {getattr(self, name)!r}",
                 )
 
+    def check_reach(self, robot: RobotParams) -> None:
+        """Raise if the interaction distance does not exceed the clearance ``2 radius + margin``.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> pc.AvoidanceConfig(distance=0.4).check_reach(pc.RobotParams())
+        Traceback (most recent call last):
+        ...
+        perimctl.errors.InputError: avoidance.distance: 0.4 m must exceed 2*radius + margin = 0.42 m
+        """
+        d_safe = robot.min_separation + self.margin
+        if self.distance <= d_safe:
+            raise InputError(
+                "avoidance.distance",
+                f"{self.distance} m must exceed 2*radius + margin = {d_safe} m",
+            )
+
 
 @dataclass(frozen=True)
 class AvoidanceResult:
@@ -258,58 +282,6 @@ def min_interrobot_distance(positions: ArrayLike) -> float:
         return math.inf
     dist, _ = cKDTree(xy[:, :2]).query(xy[:, :2], k=2)
     return float(dist[:, 1].min())
-
-
-def _neighbour_pairs(xy: NDArray, radius: float, *, brute_max: int = 48) -> NDArray[np.int64]:
-    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2), int64.
-
-    :meth:`scipy.spatial.cKDTree.query_pairs` (O(R log R + P)) for large teams; for at most
-    ``brute_max`` robots all ``R (R - 1) / 2`` distances are cheaper than building a tree.
-    """
-    n = xy.shape[0]
-    if n < 2:
-        return np.empty((0, 2), dtype=np.int64)
-    if n > brute_max:
-        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
-        return np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
-    return _pairs_brute(np.ascontiguousarray(xy, dtype=np.float64), float(radius))
-
-
-def _pair_radius(robot: RobotParams, config: AvoidanceConfig, dt: float) -> float:
-    """Neighbour radius: repulsion range, or what two robots can close in one step."""
-    reach = robot.min_separation + config.margin + 2.0 * robot.v_max * dt
-    return max(config.distance, reach) * (1.0 + 1e-9)
-
-
-def _check_reach(robot: RobotParams, config: AvoidanceConfig) -> None:
-    """The interaction distance must exceed the clearance ``2 radius + margin``."""
-    d_safe = robot.min_separation + config.margin
-    if config.distance <= d_safe:
-        raise InputError(
-            "avoidance.distance",
-            f"{config.distance} m must exceed 2*radius + margin = {d_safe} m",
-        )
-
-
-def _core_params(robot: RobotParams, config: AvoidanceConfig) -> AvoidParams:
-    """The parameter record of :func:`_avoid_core` (the one place it is built)."""
-    return AvoidParams(
-        float(robot.v_max),
-        float(robot.w_max),
-        robot.saturation == "scale",
-        robot.min_separation + config.margin,
-        config.distance,
-        config.repel_speed,
-        config.turn_gain,
-        config.keep_right,
-        config.attraction_gain,
-        config.slow_speed,
-        config.yield_rule == "larger",
-        config.resultant == "vector",
-        bool(config.closing_only),
-        bool(config.priority),
-        bool(config.safety),
-    )
 
 
 def avoid_collisions(
@@ -410,7 +382,7 @@ def avoid_collisions(
         raise InputError("dt", f"must be a number, got {dt!r}") from None
     if not math.isfinite(dt) or dt <= 0.0:
         raise InputError("dt", f"must be a finite number > 0, got {dt}")
-    _check_reach(robot, config)
+    config.check_reach(robot)
     if goals is None:
         g = np.full((n_rob, 2), np.nan)
     else:
@@ -442,7 +414,7 @@ def _avoid_arrays(
     """:func:`avoid_collisions` on validated arrays (neighbour search + :func:`_avoid_core`)."""
     n_rob = p.shape[0]
     p = np.ascontiguousarray(p, dtype=np.float64)
-    pairs = _neighbour_pairs(p[:, :2], _pair_radius(robot, config, dt))
+    pairs = neighbour_pairs(p[:, :2], pair_radius(robot, config, dt))
     out_v, out_w = np.empty(n_rob), np.empty(n_rob)
     repulsion = np.empty((n_rob, 2))
     resultant = np.empty(n_rob)
@@ -452,7 +424,7 @@ def _avoid_arrays(
     violated = _avoid_core(
         p, np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(w, dtype=np.float64),
         np.ascontiguousarray(goals, dtype=np.float64), np.ascontiguousarray(still, dtype=np.bool_),
-        pairs, dt, params or _core_params(robot, config),
+        pairs, dt, params or avoid_params(robot, config),
         out_v, out_w, repulsion, resultant, slowed, limited, dist,
     )  # fmt: skip
     return AvoidanceResult(

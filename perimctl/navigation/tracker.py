@@ -43,8 +43,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._kernels import navigation as _nav
-from .._kernels.avoidance import AvoidParams
-from .._kernels.navigation import ScheduleParams, TrackerParams, _navigation_core
+from .._kernels.avoidance import avoid_params
+from .._kernels.navigation import _navigation_core, navigation_params
 from ..control import GainSchedule
 from ..errors import InputError
 from ..perimeter import Perimeter
@@ -53,8 +53,6 @@ from .avoidance import (
     AvoidanceConfig,
     AvoidanceResult,
     _avoid_arrays,
-    _check_reach,
-    _core_params,
 )
 from .robot import RobotParams
 
@@ -198,37 +196,6 @@ class NavigationStep:
         return np.hypot(self.error[:, 0], self.error[:, 1])
 
 
-def _kernel_params(
-    schedule: GainSchedule, robot: RobotParams, config: TrackerConfig
-) -> tuple[TrackerParams, ScheduleParams, AvoidParams | None]:
-    """The parameter records of :func:`_navigation_core` (the one place they are built)."""
-    v_transit = (
-        robot.v_max if config.transit_speed is None else min(config.transit_speed, robot.v_max)
-    )
-    trk = TrackerParams(
-        speed=config.speed,
-        d_in=config.d_in,
-        d_out=config.d_out,
-        v_transit=float(v_transit),
-        heading_gain=config.heading_gain,
-        governor_free=config.governor_free,
-        governor_stop=config.governor_stop,
-        nonlinear=bool(config.nonlinear),
-        v_max=float(robot.v_max),
-        w_max=float(robot.w_max),
-        scale=robot.saturation == "scale",
-    )
-    sched = ScheduleParams(
-        xi=float(schedule.xi),
-        wn=float(schedule.wn),
-        vd_min=float(schedule.vd_min),
-        wd_clip=float(schedule.wd_clip),
-        corrected=schedule.form == "corrected",
-    )
-    avo = None if config.avoidance is None else _core_params(robot, config.avoidance)
-    return trk, sched, avo
-
-
 def navigation_step(
     poses: ArrayLike,
     perimeters: Sequence[Perimeter | None],
@@ -326,8 +293,9 @@ def navigation_step(
     if tab[7].shape[1] == 0 and np.any((batch.slot >= 0) & (ph_in != _TRACKING)):
         raise InputError("perimeters", "must share one number of calculated samples")
     if config.avoidance is not None:
-        _check_reach(robot, config.avoidance)
-    trk, sched, avo = _kernel_params(schedule, robot, config)
+        config.avoidance.check_reach(robot)
+    trk, sched = navigation_params(schedule, robot, config)
+    avo = None if config.avoidance is None else avoid_params(robot, config.avoidance)
     u = np.empty(n)
     ph = np.empty(n, dtype=np.int8)
     reference = np.empty((n, 5))

@@ -23,12 +23,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._kernels.avoidance import neighbour_pairs
+from .._kernels.frames import _carry_many
 from .._kernels.team import LogRow, StepParams, TeamArrays, leavers, navigate, team_step
 from ..errors import PerimctlError
-from ..navigation.avoidance import CollisionAvoidance, _avoid_arrays, _neighbour_pairs
+from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import _IDLE, _TRACKING, _TRANSIT, NavigationPhase
-from ..perimeter._frames import _carry_many
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
@@ -190,7 +191,7 @@ class Engine:
         phase = self.phase if commit else self.phase.copy()
         pairs = self.no_pairs
         if self.kd_tree:
-            pairs = _neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
+            pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
         arrays = TeamArrays(
             self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses
         )
@@ -233,9 +234,9 @@ class Engine:
         if av is not None:
             goals = np.ascontiguousarray(rec_ref[:, :2])
             if w._avoid_cfg is not None and w.robot is not None:
-                res = _avoid_arrays(
-                    a.poses, cmd[:, 0], cmd[:, 1], goals, idle, robot=w.robot,
-                    config=w._avoid_cfg, dt=self.dt, params=self.prm.avoid,
+                res = avoid_collisions(
+                    a.poses, cmd[:, 0], cmd[:, 1], goals=goals, parked=idle, robot=w.robot,
+                    config=w._avoid_cfg, dt=self.dt,
                 )  # fmt: skip
                 cmd = np.column_stack([res.v, res.w])
             elif isinstance(av, CollisionAvoidance):  # (World checked it is one of the two)

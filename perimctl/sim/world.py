@@ -70,6 +70,8 @@ from typing import Any
 
 import numpy as np
 
+from .._kernels.avoidance import avoid_params, pair_radius
+from .._kernels.navigation import navigation_params
 from .._kernels.team import StepParams
 from ..allocation import AllocationPolicy, SwapPolicy
 from ..control import GainSchedule
@@ -85,8 +87,6 @@ from ..navigation import (
     TransitPlanner,
     Unicycle,
 )
-from ..navigation.avoidance import _check_reach, _core_params, _pair_radius
-from ..navigation.tracker import _kernel_params
 from ..perimeter import PerimeterSet
 from ._engine import Engine, SimulationError, _exit_table
 from .result import SimulationResult
@@ -326,17 +326,15 @@ class World:
         cfg = self.tracker
         avoid_cfg = AvoidanceConfig() if self._avoid_cfg is None else self._avoid_cfg
         if self._avoid_cfg is not None:
-            _check_reach(robot, self._avoid_cfg)
-        trk, sched, _ = _kernel_params(
-            self.schedule, robot, dataclasses.replace(cfg, avoidance=None)
-        )
+            self._avoid_cfg.check_reach(robot)
+        trk, sched = navigation_params(self.schedule, robot, cfg)
         return StepParams(
             trk=trk,
             sched=sched,
-            avoid=_core_params(robot, avoid_cfg),
+            avoid=avoid_params(robot, avoid_cfg),
             dt=self.dt,
             avoid_on=self._avoid_on,
-            pair_radius=_pair_radius(robot, avoid_cfg, self.dt),
+            pair_radius=pair_radius(robot, avoid_cfg, self.dt),
         )
 
     @classmethod
