@@ -10,9 +10,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..perimeter._frames import _closest_at, _frame_at
 from . import njit
 from .control import _error_core, _k2_core, _law_core
+from .frames import _closest_at, _frame_at
 from .reference import _advance_core, _governed_core
 from .unicycle import _saturate_core
 

@@ -25,11 +25,12 @@ import numpy as np
 
 from .._kernels.avoidance import neighbour_pairs
 from .._kernels.frames import _carry_many
+from .._kernels.navigation import _IDLE, _TRACKING, _TRANSIT
 from .._kernels.team import LogRow, StepParams, TeamArrays, leavers, navigate, team_step
 from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
-from ..navigation.tracker import _IDLE, _TRACKING, _TRANSIT, NavigationPhase
+from ..navigation.tracker import NavigationPhase
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
