@@ -111,7 +111,7 @@ def test_bad_entry_is_rejected():
 
 def _kernel_nearest(batch, slot, q, k):
     """The compiled block-pruned search of the batch for every query (indices, nearest first)."""
-    from perimctl.perimeter._frames import _nearest_samples
+    from perimctl._kernels.frames import _nearest_samples
 
     tab = batch.kernel_tables()
     out = np.empty((q.shape[0], k), dtype=np.int64)

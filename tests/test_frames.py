@@ -1,4 +1,4 @@
-"""Tests of perimctl.perimeter._frames: the compiled frame and closest-point kernels."""
+"""Tests of perimctl._kernels.frames: the compiled frame and closest-point kernels."""
 
 from __future__ import annotations
 
@@ -9,15 +9,16 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
-from perimctl.perimeter._frames import (
+from perimctl._kernels.frames import (
+    FrameTables,
     _block_radii,
     _closest_many,
+    _closest_near_many,
     _frames_many,
     _nearest_samples,
     _project_many,
-    _tables_of,
 )
-from perimctl.perimeter.fasteval import SplineTables
+from perimctl.perimeter.fasteval import SplineTables, _tables_of
 
 
 def _shapes():
@@ -109,3 +110,31 @@ def test_local_projection_after_a_refit(team):
     _project_many(tab, np.zeros(u.size, dtype=np.int64), q, u, 3, 0.05)
     ref = moved.closest_point(q)
     assert_allclose(moved.evaluate(u), moved.evaluate(ref.param), atol=1e-9)
+
+
+def test_kernel_tables_are_a_frame_tables_record_that_indexes_like_the_tuple():
+    batch = SplineTables().batch(_shapes())
+    tab = batch.kernel_tables()
+    assert isinstance(tab, FrameTables) and tab is batch.kernel_tables()  # (built once)
+    assert (
+        tab[7] is tab.calc and tab[8] is tab.radii and tab[:3] == (tab.key, tab.mid, tab.inv_half)
+    )
+
+
+@pytest.mark.parametrize("window", [0.01, 0.05, 0.3])
+def test_windowed_closest_point_starts_at_the_nearest_sample_in_the_window(window):
+    per = pc.Perimeter(pc.ellipse(a=2.0, b=1.0, n=50), degree=5)
+    tab = SplineTables().batch([per]).kernel_tables()
+    n = per.n_calculated
+    rng = np.random.default_rng(7)
+    q = rng.uniform(-2.5, 2.5, size=(20, 2))
+    u0 = rng.uniform(0.0, 1.0, 20)
+    u, dist = np.empty(20), np.empty(20)
+    slot = np.zeros(20, dtype=np.int64)
+    _closest_near_many(tab, slot, q, u0, window, 0, 1e-13, u, dist)  # no Newton step
+    w = max(1, int(np.ceil(window * n)))
+    for i in range(20):  # independent answer: argmin over the window (first on a tie)
+        win = (int(np.rint(u0[i] * n)) + np.arange(-w, w + 1)) % n
+        d2 = ((per.calculated_samples[win] - q[i]) ** 2).sum(axis=1)
+        assert u[i] == win[int(np.argmin(d2))] / n
+        assert_allclose(dist[i], np.sqrt(d2.min()), rtol=1e-12)
