@@ -133,6 +133,7 @@ def test_cli_runs_a_study_and_plots_it(tmp_path, capsys):
     ("study", "args", "match"),
     [
         ('scenarios = ["nope"]\n', [], r"scenarios\[0\]: 'nope' is neither"),
+        ('scenarios = ["single_circle"]\nrepeats = 3\n', [], r"s.toml: repeats: unknown key"),
         ('scenarios = ["single_circle"]\n[grid]\n"controller.wn" = []\n', [],
          r"grid.controller.wn: must be a non-empty list"),
         ('scenarios = ["single_circle"]\n[grid]\n"controller.xi" = [3.0]\n', [],
