@@ -284,18 +284,25 @@ def test_merge_closing_a_ring_absorbs_the_enclosed_perimeter():
     assert s.perimeters["C+I+B"].contains(np.zeros(2))
 
 
-def test_merge_exactly_at_the_threshold():
-    # radius 1.5 + 0.05 t, centres 4.4 apart: the gap 1.4 - 0.1 t is exactly 0.5 at t = 9
+@pytest.mark.parametrize(("excess", "t_merge"), [(1e-12, 9.0), (-1e-12, 9.25)])
+def test_merge_at_the_threshold(excess, t_merge):
+    # radius 1.5 + 0.05 t, centres 4.4 apart: the gap 1.4 - 0.1 t is 0.5 at t = 9 (up to
+    # the rounding of the motion and of GEOS, far below 1e-12): a threshold just above
+    # it merges at t = 9, one just below at the next step
     g = pc.RadialMotion(rate=0.05)
     pers = [
         pc.Perimeter(pc.circle(n=40, radius=1.5, center=(x, 0.0)), name=k, degree=20)
         for k, x in (("L", -2.2), ("R", 2.2))
     ]
     s = pc.PerimeterSet(
-        pers, motions={"L": g, "R": g}, merge_distance=0.5, split_delta=1.0, fov_area=0.5
+        pers,
+        motions={"L": g, "R": g},
+        merge_distance=0.5 + excess,
+        split_delta=1.0,
+        fov_area=0.5,
     )
     events = run(s, 40, 0.25)
-    assert [(e.t, e.kind, e.after) for e in events][:1] == [(9.0, "merge", ("L+R",))]
+    assert [(e.t, e.kind, e.after) for e in events][:1] == [(t_merge, "merge", ("L+R",))]
 
 
 @pytest.mark.parametrize(("dt", "steps"), [(0.05, 181), (0.1, 90), (0.25, 36)])
