@@ -59,6 +59,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
+from .._kernels.certificates import ring_certificates
 from .._kernels.motion import (
     RadialParams,
     WalkParams,
@@ -97,6 +98,7 @@ __all__ = [
 # the old private names of the kernels and of the exact ring test (same signatures)
 _smooth_ring = smooth_ring
 _centroid_sums = centroid_sums
+_ring_certificates = ring_certificates
 
 
 def centroid(samples: np.ndarray) -> np.ndarray:
