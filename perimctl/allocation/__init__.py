@@ -29,8 +29,8 @@ from . import (
     visited,
 )
 
-# the simulator's per-run memo, private (the policies own theirs); importable until the
-# simulator asks a policy
+# the per-run memo of the swap decisions, private (the policies own theirs); importable
+# for callers of decide_swap's compatibility keywords
 from ._cache import _AllocationCache as AllocationCache  # noqa: F401
 from .assign import *  # noqa: F403
 from .efficiency import *  # noqa: F403

@@ -12,7 +12,7 @@ The names of three modules in one place:
 
 The per-run memo of the swap decisions is private; the allocation policies
 (:mod:`perimctl.allocation.policy`) own one per run. ``AllocationCache`` remains
-importable from here for the simulator until it asks a policy.
+importable from here for callers of ``decide_swap``'s compatibility keywords.
 """
 
 from __future__ import annotations
