@@ -277,7 +277,7 @@ def test_exit_point_swap_rebalances_three_one_into_two_two(exit_swaps):
 def test_local_projection_matches_the_closest_point(seed):
     """The cheap Newton carry after a refit (the world's batched kernel) equals the
     windowed closest point."""
-    from perimctl.perimeter._frames import _carry_many
+    from perimctl._kernels.frames import _carry_many
     from perimctl.perimeter.fasteval import SplineTables
 
     rng = np.random.default_rng(seed)

@@ -57,7 +57,7 @@ def _navigation_core(
 
     The per-robot body of :func:`navigation_step` (steps 1, 2 and 4 of the module
     docstring) on validated arrays; ``tab`` is the kernel tuple of the batch
-    (:mod:`perimctl.perimeter._frames`), ``trk`` and ``sched`` are the
+    (:mod:`perimctl._kernels.frames`), ``trk`` and ``sched`` are the
     :class:`TrackerParams` and :class:`ScheduleParams` records. Writes every output array;
     collision avoidance is applied afterwards by the caller
     (:func:`perimctl._kernels.avoidance._avoid_core`).

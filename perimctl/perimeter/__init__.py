@@ -11,6 +11,7 @@ Examples
 from __future__ import annotations
 
 from . import (  # noqa: F401
+    certificates,
     containment,
     evolving,
     fasteval,
@@ -22,6 +23,7 @@ from . import (  # noqa: F401
     spline,
     split,
 )
+from .certificates import *  # noqa: F403
 from .containment import *  # noqa: F403
 from .evolving import *  # noqa: F403
 from .fasteval import *  # noqa: F403
@@ -34,6 +36,7 @@ from .split import *  # noqa: F403
 
 __all__: list[str] = [
     *spline.__all__,
+    *certificates.__all__,
     *containment.__all__,
     *simple.__all__,
     *shapes.__all__,

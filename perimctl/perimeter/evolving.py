@@ -90,9 +90,10 @@ import shapely
 
 from .._kernels.merge import _rings_with_gaps
 from ..errors import InputError
+from .certificates import rings_ok, safe_displacement
 from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
-from .motion import MotionModel, StaticMotion, rings_ok, safe_displacement
+from .motion import MotionModel, StaticMotion
 from .refit import RefitPack, _refit_many, check_threads
 from .simple import fit_simple
 from .spline import ClosestPoint, Perimeter, PerimeterError

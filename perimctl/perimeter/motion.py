@@ -70,7 +70,6 @@ from .._kernels.motion import (
 )
 from .._validate import finite, nonnegative, point2, positive
 from ..errors import InputError
-from .certificates import MotionStep, rings_ok, safe_displacement
 from .certificates import _ring_ok as _ring_ok
 from .certificates import _rings_ok_exact as _rings_ok_exact
 
@@ -84,15 +83,12 @@ __all__ = [
     "MorphMotion",
     "MotionBase",
     "MotionModel",
-    "MotionStep",
     "NoisyMotion",
     "PinchMotion",
     "RadialMotion",
     "RandomWalkMotion",
     "StaticMotion",
     "centroid",
-    "rings_ok",
-    "safe_displacement",
 ]
 
 # the old private names of the kernels and of the exact ring test (same signatures)

@@ -178,27 +178,6 @@ class Perimeter:
             basis.knots, self._coef, basis.degree, extrapolate="periodic"
         )
 
-    @classmethod
-    def fit(
-        cls,
-        samples: ArrayLike,
-        *,
-        name: str = "P",
-        degree: int = 20,
-        n_calculated: int = 1000,
-    ) -> Perimeter:
-        """Alias of the constructor, ``Perimeter(samples, ...)`` (the one way to fit).
-
-        Kept for existing callers only; new code calls the constructor.
-
-        Examples
-        --------
-        >>> import perimctl as pc
-        >>> pc.Perimeter.fit(pc.circle(n=30), name="C", degree=3).name
-        'C'
-        """
-        return cls(samples, name=name, degree=degree, n_calculated=n_calculated)
-
     # ------------------------------------------------------------------ basics
     @property
     def name(self) -> str:

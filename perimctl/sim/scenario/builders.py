@@ -141,7 +141,7 @@ def fit_perimeters(sc: Scenario) -> tuple:
     for j, p in enumerate(sc.perimeters):
         try:
             out.append(
-                Perimeter.fit(
+                Perimeter(
                     p.samples,
                     name=p.name,
                     degree=sc.perimeter.degree,
