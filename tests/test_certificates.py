@@ -16,10 +16,9 @@ from perimctl.perimeter import certificates, motion
 from perimctl.perimeter.certificates import MotionStep, _rings_ok_exact
 
 
-def test_the_certificates_are_their_own_module_and_still_reach_the_old_path():
+def test_the_certificates_are_their_own_module():
     for name in certificates.__all__:
-        assert getattr(motion, name) is getattr(certificates, name)  # the old import path
-        assert name not in motion.__all__  # documented once, in perimctl.perimeter.certificates
+        assert name not in motion.__all__  # one home: perimctl.perimeter.certificates
         assert getattr(pc, name) is getattr(certificates, name)
 
 

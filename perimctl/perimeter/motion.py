@@ -59,7 +59,6 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from .._kernels.certificates import ring_certificates
 from .._kernels.motion import (
     RadialParams,
     WalkParams,
@@ -90,11 +89,6 @@ __all__ = [
     "StaticMotion",
     "centroid",
 ]
-
-# the old private names of the kernels and of the exact ring test (same signatures)
-_smooth_ring = smooth_ring
-_centroid_sums = centroid_sums
-_ring_certificates = ring_certificates
 
 
 def centroid(samples: np.ndarray) -> np.ndarray:
