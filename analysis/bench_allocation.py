@@ -19,11 +19,12 @@ poses, the World's initial allocation). Timed (wall clock, one core; the best of
         :meth:`perimctl.GreedyAllocation.decide_swap` (the name -> perimeter mapping; the
         policy's per-run memo; the team-size short-cut :func:`perimctl.swap_ruled_out`
         first, then the decision without Eq. 3.27);
-    ``compat``
-        the call the World made before the policies, through the compatibility keywords:
-        ``decide_swap(..., cache=<per-run memo>, unvisited=False)`` (no short-cut);
-    ``legacy``
-        the oldest call: a list of the perimeters, no memo, Eq. 3.27 computed.
+    ``memo``
+        the policy's decision without its team-size short-cut: the memoised decision
+        without Eq. 3.27 (``perimctl.allocation.swap._decide_swap`` with a per-run memo);
+    ``plain``
+        the public :func:`perimctl.decide_swap`: a list of the perimeters, no memo,
+        Eq. 3.27 computed.
 
     Every decision is checked to equal the plain call's. ``ruled_out`` counts the calls
     the short-cut answers.
@@ -32,9 +33,10 @@ poses, the World's initial allocation). Timed (wall clock, one core; the best of
 ``reallocate``
     The rerun of the allocation after an event (no-op event list): efficiency inputs of
     256 robots x 192 perimeters, then the greedy rule; plain (192 ``Perimeter.closest_point``
-    calls), with ``tables=`` (a warm ``SplineTables``, as the World held; one compiled
-    batched closest-point call), and as :meth:`perimctl.GreedyAllocation.reallocate` with
-    its own tables (``reallocate_policy_ms``: a fresh policy, its first event of a run;
+    calls), with a warm ``SplineTables`` (one compiled batched closest-point call, as the
+    private ``_reallocate`` the policies call), and as
+    :meth:`perimctl.GreedyAllocation.reallocate` with its own tables
+    (``reallocate_policy_ms``: a fresh policy, its first event of a run;
     ``reallocate_policy_warm_ms``: a later event), checked to give the same assignment
     and outcomes.
 
@@ -126,30 +128,27 @@ def run(*, repeats: int = 3, api: str = "policy") -> dict:
     calls = swap_calls(scene)
     team = scene["team"]
     kw = {"v_max": scene["v_max"], "team": team}
-    has_policy = hasattr(pc, "GreedyAllocation")
-    if api == "policy" and not has_policy:
-        api = "compat"
-    memo_cls = getattr(getattr(pc, "allocation", None), "AllocationCache", None)
-    if api == "compat" and memo_cls is None:
-        api = "legacy"
+    from perimctl.allocation._cache import _AllocationCache
+    from perimctl.allocation.reallocation import _reallocate
+    from perimctl.allocation.swap import _decide_swap
 
     def as_given(perimeters):
-        """What the call takes: a name -> perimeter mapping, or the list (legacy)."""
-        return list(perimeters) if api == "legacy" else {p.name: p for p in perimeters}
+        """What the call takes: a name -> perimeter mapping, or the list (plain)."""
+        return list(perimeters) if api == "plain" else {p.name: p for p in perimeters}
 
     def new_memo():
-        """Per-run state: a policy (its memo inside) or the simulator's old memo object."""
+        """Per-run state: a policy (its memo inside) or a bare memo."""
         if api == "policy":
             return pc.GreedyAllocation(swap_team=team, method=scene["alloc_kw"]["method"])
-        return memo_cls() if api == "compat" else None
+        return _AllocationCache() if api == "memo" else None
 
     def one(c, given, memo):
         """One decision as the World makes it (see the module docstring)."""
         args = (c["visited"], c["position"], given, exits, c["counts"])
         if api == "policy":
             return memo.decide_swap(*args, v_max=kw["v_max"])
-        if api == "compat":
-            return pc.decide_swap(*args, cache=memo, unvisited=False, **kw)
+        if api == "memo":
+            return _decide_swap(*args, rule="arc", cache=memo, unvisited=False, **kw)
         return pc.decide_swap(*args, **kw)
 
     def swaps(perimeters, memo=None):
@@ -195,35 +194,36 @@ def run(*, repeats: int = 3, api: str = "policy") -> dict:
     t_real = _best(lambda _: pc.reallocate(prev, positions, pers, (), **real_kw), repeats)
     t_real_tables = t_policy = t_policy_warm = math.nan
     plain = pc.reallocate(prev, positions, pers, (), **real_kw)
-    if memo_cls is not None or has_policy:  # with the run's spline tables (already warm)
-        from perimctl.perimeter.fasteval import SplineTables
+    # with the run's spline tables (already warm)
+    from perimctl.perimeter.fasteval import SplineTables
 
-        tables = SplineTables()
-        tables.batch(pers)
-        fast = pc.reallocate(prev, positions, pers, (), tables=tables, **real_kw)
-        assert fast.allocation.assignment == plain.allocation.assignment
-        assert fast.outcomes == plain.outcomes
-        np.testing.assert_allclose(
-            fast.allocation.efficiency, plain.allocation.efficiency, rtol=1e-12, atol=0
-        )
-        t_real_tables = _best(
-            lambda _: pc.reallocate(prev, positions, pers, (), tables=tables, **real_kw),
-            repeats,
-        )
-    if has_policy:  # the policy's own tables: cold at its first event, then warm
-        a = scene["alloc_kw"]
-        mk = lambda: pc.GreedyAllocation(method=a["method"], length=a["length"])  # noqa: E731
-        v = scene["v_max"]
-        t_policy = _best(
-            lambda p: p.reallocate(prev, positions, pers, (), v_max=v), repeats, setup=mk
-        )
-        warm = mk()
-        got = warm.reallocate(prev, positions, pers, (), v_max=v)
-        assert got.allocation.assignment == plain.allocation.assignment
-        assert got.outcomes == plain.outcomes
-        t_policy_warm = _best(
-            lambda _: warm.reallocate(prev, positions, pers, (), v_max=v), repeats
-        )
+    tables = SplineTables()
+    tables.batch(pers)
+    more = dict(team=None, count_self=None, tables=tables)
+    fast = _reallocate(prev, positions, pers, (), **more, **real_kw)
+    assert fast.allocation.assignment == plain.allocation.assignment
+    assert fast.outcomes == plain.outcomes
+    np.testing.assert_allclose(
+        fast.allocation.efficiency, plain.allocation.efficiency, rtol=1e-12, atol=0
+    )
+    t_real_tables = _best(
+        lambda _: _reallocate(prev, positions, pers, (), **more, **real_kw),
+        repeats,
+    )
+    # the policy's own tables: cold at its first event, then warm
+    a = scene["alloc_kw"]
+    mk = lambda: pc.GreedyAllocation(method=a["method"], length=a["length"])  # noqa: E731
+    v = scene["v_max"]
+    t_policy = _best(
+        lambda p: p.reallocate(prev, positions, pers, (), v_max=v), repeats, setup=mk
+    )
+    warm = mk()
+    got = warm.reallocate(prev, positions, pers, (), v_max=v)
+    assert got.allocation.assignment == plain.allocation.assignment
+    assert got.outcomes == plain.outcomes
+    t_policy_warm = _best(
+        lambda _: warm.reallocate(prev, positions, pers, (), v_max=v), repeats
+    )
     n_pairs = sum(len(exits.exits_at(c["visited"].perimeter, c["visited"].last)) for c in calls)
     return {
         "robots": len(scene["positions"]),
@@ -249,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="rounds; the fastest counts")
     ap.add_argument(
         "--api",
-        choices=("policy", "compat", "legacy"),
+        choices=("policy", "memo", "plain"),
         default="policy",
         help="how decide_swap is called (see the module docstring)",
     )
@@ -266,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'':>12} {r['decide_swap_fresh_ms']:10.4f} ms per call (new objects: after a refit)")
     print(f"{'exit_points':>12} {r['exit_points_ms']:10.2f} ms")
     print(f"{'reallocate':>12} {r['reallocate_ms']:10.2f} ms")
-    print(f"{'':>12} {r['reallocate_tables_ms']:10.2f} ms (tables=: batched closest points)")
+    print(f"{'':>12} {r['reallocate_tables_ms']:10.2f} ms (SplineTables: batched closest points)")
     print(f"{'':>12} {r['reallocate_policy_ms']:10.2f} ms (policy, its first event: cold tables)")
     print(f"{'':>12} {r['reallocate_policy_warm_ms']:10.2f} ms (policy, a later event)")
     if args.json:

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
+from perimctl.allocation.efficiency import _efficiency_inputs
 from perimctl.allocation.testing import AnalyticCircle
 
 
@@ -182,7 +183,7 @@ def test_batched_closest_points_equal_the_per_perimeter_calls():
     ]
     x = rng.uniform(-3, 18, (9, 2))
     plain = pc.efficiency_inputs(x, pers)
-    fast = pc.efficiency_inputs(x, pers, tables=SplineTables())
+    fast = _efficiency_inputs(x, pers, length="polyline", tables=SplineTables())
     assert fast.perimeter_ids == plain.perimeter_ids
     assert_allclose(fast.lengths, plain.lengths, rtol=0, atol=0)
     assert_allclose(fast.distances, plain.distances, rtol=1e-12, atol=1e-12)
@@ -199,7 +200,7 @@ def test_tables_are_ignored_for_other_perimeter_types():
     from perimctl.perimeter.fasteval import SplineTables
 
     pers = [C("a", (0, 0), 1.0), C("b", (4, 0), 2.0)]
-    inp = pc.efficiency_inputs([[0.0, 3.0]], pers, tables=SplineTables())
+    inp = _efficiency_inputs([[0.0, 3.0]], pers, length="polyline", tables=SplineTables())
     assert_allclose(inp.distances, [[2.0, np.hypot(4, 3) - 2.0]], rtol=1e-12)
 
 

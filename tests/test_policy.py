@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
-import perimctl.allocation as allocation
+from perimctl.allocation._cache import _AllocationCache
+from perimctl.allocation.reallocation import _reallocate
+from perimctl.allocation.swap import _decide_swap
 from perimctl.allocation.testing import AnalyticCircle as C
 from perimctl.perimeter.fasteval import SplineTables
 
@@ -43,9 +45,10 @@ def _world_swap(vis, position, pers, exits, counts, *, v_max, team, cache):
     others = [counts.get(e.other(name), 0) for e in exits.exits_at(name, j)]
     if pc.swap_ruled_out(counts.get(name, 1), others, team=team):
         return None
-    return pc.decide_swap(
-        vis, position, pers, exits, counts, v_max=v_max, team=team, cache=cache, unvisited=False
-    )
+    return _decide_swap(
+        vis, position, pers, exits, counts, v_max=v_max, team=team, rule="arc", cache=cache,
+        unvisited=False,
+    )  # fmt: skip
 
 
 # -- the protocols ------------------------------------------------------------------------------
@@ -237,7 +240,8 @@ def test_reallocate_is_reallocate_with_the_simulators_tables(strategy, team, met
     kw = dict(v_max=0.5, strategy=strategy, method=method, length="polyline")
     tables = SplineTables()
     tables.batch(before_pers)  # warm, as the simulator's are
-    want = pc.reallocate(prev, robots, after, events, tables=tables, **kw)
+    want = _reallocate(prev, robots, after, events, tables=tables, team=None, count_self=None,
+                       **kw)  # fmt: skip
     got = policy.reallocate(prev, robots, after, events, v_max=0.5)
     _same_reallocation(got, want)
     again = policy.reallocate(prev, robots, after, events, v_max=0.5)  # its tables now warm
@@ -266,7 +270,7 @@ def test_decide_swap_is_what_the_simulator_does(seed, swap_team, splines):
         if p.name in counts:
             counts[p.name] = min(counts[p.name], 1) if swap_team == "divide" else counts[p.name]
     policies = [pc.GreedyAllocation(swap_team=swap_team), pc.OptimalAllocation(swap_team=swap_team)]
-    cache = allocation.AllocationCache()
+    cache = _AllocationCache()
     n_decided = 0
     for _ in range(2):  # the second round from the memo
         for p in pers:
@@ -380,12 +384,12 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
         _same_allocation(out, want)
     tables = SplineTables()
     for _, previous, positions, perimeters, events, kw, out in calls["reallocate"]:
-        want = pc.reallocate(
+        want = _reallocate(
             previous, positions, perimeters, events, tables=tables, v_max=kw["v_max"],
-            strategy=a.strategy, method=a.method, length=a.length,
+            strategy=a.strategy, method=a.method, length=a.length, team=None, count_self=None,
         )  # fmt: skip
         _same_reallocation(out, want)
-    cache = allocation.AllocationCache()
+    cache = _AllocationCache()
     for _, visited, position, perimeters, exits, counts, kw, out in calls["decide_swap"]:
         want = _world_swap(
             visited, position, perimeters, exits, counts, v_max=kw["v_max"],

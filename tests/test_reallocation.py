@@ -265,8 +265,11 @@ def test_reallocation_after_a_real_split_of_a_perimeter_set():
     assert dict(r.successors)["E"] == tuple(sorted((west.name, east.name)))
     assert r.allocation.assignment == (west.name, east.name)
     # the same with the batched closest points of a SplineTables
+    from perimctl.allocation.reallocation import _reallocate
     from perimctl.perimeter.fasteval import SplineTables
 
-    r2 = pc.reallocate(before, robots, pieces, events, v_max=0.5, tables=SplineTables())
+    r2 = _reallocate(before, robots, pieces, events, v_max=0.5, tables=SplineTables(),
+                     length="polyline", strategy="greedy", method="rank", team=None,
+                     count_self=None)  # fmt: skip
     assert r2.allocation.assignment == r.allocation.assignment
     assert r2.outcomes == r.outcomes

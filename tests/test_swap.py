@@ -182,7 +182,7 @@ def test_decide_swap_without_unvisited_length_still_checks_the_visited_set():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_control_polygon_bounds_the_polyline_length(seed):
-    from perimctl.allocation.exits import _polyline_bound
+    from perimctl.allocation.swap import _polyline_bound
 
     for p in spline_scene(seed, 6):
         for q in (p, p.refit(p.samples * 1.05)):

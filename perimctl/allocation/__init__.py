@@ -20,7 +20,6 @@ from . import (
     assign,
     efficiency,
     exit_table,
-    exits,  # noqa: F401  (the old home of the exit-point names)
     greedy,
     optimal,
     policy,
@@ -28,10 +27,6 @@ from . import (
     swap,
     visited,
 )
-
-# the per-run memo of the swap decisions, private (the policies own theirs); importable
-# for callers of decide_swap's compatibility keywords
-from ._cache import _AllocationCache as AllocationCache  # noqa: F401
 from .assign import *  # noqa: F403
 from .efficiency import *  # noqa: F403
 from .exit_table import *  # noqa: F403

@@ -404,7 +404,6 @@ def efficiency_inputs(
     perimeters: Sequence[PerimeterLike],
     *,
     length: Literal["polyline", "spline"] = "polyline",
-    **compat: Any,
 ) -> EfficiencyInputs:
     """Lengths and robot-to-entry-point distances for :func:`coverage_efficiency`.
 
@@ -417,15 +416,6 @@ def efficiency_inputs(
         ``"polyline"`` (default): Eq. 3.4 over the calculated samples *including the
         closing segment* (the printed sum stops at :math:`s_m` and would leave the
         curve open, erratum ``ALC-3.4``); ``"spline"``: the accurate arc length.
-    **compat
-        ``tables``, accepted for callers that predate the policies: a
-        :class:`~perimctl.perimeter.fasteval.SplineTables`; when every perimeter is a
-        :class:`perimctl.Perimeter`, the closest points of all robots on all perimeters
-        then come from one batched
-        :meth:`~perimctl.perimeter.fasteval.PerimeterBatch.closest_point` call (the
-        algorithm of :meth:`Perimeter.closest_point`, equal to rounding) instead of one
-        call per perimeter. The allocation policies (:class:`perimctl.GreedyAllocation`)
-        own such tables.
 
     Returns
     -------
@@ -440,12 +430,7 @@ def efficiency_inputs(
     >>> round(float(inp.lengths[0]), 6), float(inp.distances[0, 0])
     (6.283185, 2.0)
     """
-    tables = compat.pop("tables", None)
-    if compat:
-        raise TypeError(
-            f"efficiency_inputs() got an unexpected keyword argument {next(iter(compat))!r}"
-        )
-    return _efficiency_inputs(positions, perimeters, length=length, tables=tables)
+    return _efficiency_inputs(positions, perimeters, length=length, tables=None)
 
 
 def _efficiency_inputs(

@@ -350,7 +350,6 @@ def reallocate(
     method: Method = "rank",
     team: Team | None = None,
     count_self: bool | None = None,
-    **compat: Any,
 ) -> Reallocation:
     """Rerun the allocation after merge/split ``events`` (Sec. 3.2.4, Fig. 3.6).
 
@@ -368,11 +367,10 @@ def reallocate(
         The merge/split events since ``previous`` (``perimctl.PerimeterEvent``).
     v_max, length, strategy, method, team, count_self : optional
         See :func:`reallocate_arrays` and :func:`perimctl.efficiency_inputs`.
-    **compat
-        ``tables``, accepted for callers that predate the policies: the simulator's
-        :class:`~perimctl.perimeter.fasteval.SplineTables` (one batched, compiled
-        closest-point search; same result to rounding). The allocation policies
-        (:class:`perimctl.GreedyAllocation`) own such tables.
+
+    A run with many events should ask an allocation policy
+    (:meth:`perimctl.GreedyAllocation.reallocate`): it keeps the polynomial forms of the
+    perimeters for one batched closest-point search and reallocates exactly as this.
 
     Returns
     -------
@@ -397,9 +395,6 @@ def reallocate(
     >>> r.allocation.uncovered, r.outcome_of(0).value
     (('R',), 'same task')
     """
-    tables = compat.pop("tables", None)
-    if compat:
-        raise TypeError(f"reallocate() got an unexpected keyword argument {next(iter(compat))!r}")
     return _reallocate(
         previous,
         positions,
@@ -411,7 +406,7 @@ def reallocate(
         method=method,
         team=team,
         count_self=count_self,
-        tables=tables,
+        tables=None,
     )
 
 

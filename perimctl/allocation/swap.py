@@ -204,7 +204,6 @@ def decide_swap(
     v_max: float,
     team: Team = "divide",
     rule: Literal["arc", "printed"] = "arc",
-    **compat: Any,
 ) -> SwapDecision | None:
     """Swap decision for a robot on ``visited.perimeter`` at knot ``visited.last`` (Sec. 3.3.5).
 
@@ -231,11 +230,6 @@ def decide_swap(
         from it has no robot, the own one counts as 1).
     v_max, team, rule : optional
         See :func:`swap_decision` and :meth:`VisitedSamples.unvisited_length`.
-    **compat
-        Accepted for callers that predate the policies: ``cache`` (a per-run memo
-        object from the simulator) and ``unvisited=False`` (skip Eq. 3.27, which with
-        ``t_t = 0`` cannot change the decision, erratum ``ALC-3.27-MOOT``;
-        :attr:`SwapDecision.own_unvisited_length` is then ``None``). Same decisions.
 
     Returns
     -------
@@ -255,14 +249,6 @@ def decide_swap(
     >>> d.swap, d.other_perimeter, d.entry_index
     (True, 'R', 18)
     """
-    cache = compat.pop("cache", None)
-    unvisited = compat.pop("unvisited", True)
-    if compat:
-        raise TypeError(f"decide_swap() got an unexpected keyword argument {next(iter(compat))!r}")
-    if cache is not None and not isinstance(cache, _AllocationCache):
-        raise AllocationError("cache", f"must be the simulator's per-run memo, got {cache!r}")
-    if not isinstance(unvisited, bool):
-        raise AllocationError("unvisited", f"must be True or False, got {unvisited!r}")
     return _decide_swap(
         visited,
         position,
@@ -272,8 +258,8 @@ def decide_swap(
         v_max=v_max,
         team=team,
         rule=rule,
-        cache=cache,
-        unvisited=unvisited,
+        cache=None,
+        unvisited=True,
     )
 
 
