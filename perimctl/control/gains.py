@@ -39,14 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._kernels.control import (  # noqa: F401 - the scalar cores are re-exported for tracker
-    _error_core,
-    _errors_many,
-    _k2_core,
-    _k2_many,
-    _law_core,
-    _law_many,
-)
+from .._kernels.control import _errors_many, _k2_many, _law_many
 from ..errors import InputError
 
 __all__ = [

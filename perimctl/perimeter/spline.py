@@ -72,7 +72,6 @@ from .basis import _Basis, _first_fit
 from .samples import (
     PerimeterError,
     _readonly,
-    periodic_knots,  # noqa: F401  (old import path)
     signed_area,
     validate_samples,
 )
@@ -671,16 +670,3 @@ class Perimeter:
         ax.set_aspect("equal")
         return ax
 
-
-def __getattr__(name: str):
-    # old import paths of the curve-loop repair and the batched refit (their modules
-    # import this one)
-    if name in ("SimpleFit", "fit_simple"):
-        from . import simple
-
-        return getattr(simple, name)
-    if name == "_refit_many":
-        from . import refit
-
-        return refit._refit_many
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
