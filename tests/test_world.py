@@ -208,6 +208,7 @@ def test_summary_names_the_robots_in_scenario_order(dynamic_run):
 
 def test_non_finite_state_raises_a_named_error(monkeypatch):
     import perimctl.sim._engine as engine
+    from perimctl._kernels.team import TeamArrays
 
     real = engine.team_step
     calls = []
@@ -216,7 +217,7 @@ def test_non_finite_state_raises_a_named_error(monkeypatch):
         calls.append(1)
         finite, left = real(arrays, *args)
         if len(calls) == 6:  # the sixth step goes wrong
-            arrays.new_poses[0, 1] = np.nan
+            TeamArrays(*arrays).new_poses[0, 1] = np.nan  # (the record crosses flattened)
             finite = False
         return finite, left
 

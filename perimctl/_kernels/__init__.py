@@ -9,6 +9,12 @@ private name from another public package. Kernels take arrays and *parameter rec
 concept), never raw memory addresses or long positional lists whose order must match
 tuples built elsewhere.
 
+Records cross the boundary flattened (:func:`flat`: a plain tuple, nested records
+included) and the kernel rebuilds them with their constructor, which costs nothing at run
+time: numba types a plain tuple on its compiled fast path, while a ``NamedTuple`` argument
+is typed field by field in Python on every call (about 0.3 us a field; a step of the
+simulator passes some sixty).
+
 Compilation is configured once, by :func:`njit`: nopython mode, cached on disk next to the
 kernel's module (the first import in a fresh checkout compiles; later processes load the
 cache), ``nogil``, and no ``fastmath`` (IEEE semantics, so a kernel gives the same results
@@ -31,7 +37,7 @@ from typing import Any
 
 import numba
 
-__all__ = ["njit"]
+__all__ = ["flat", "njit"]
 
 
 def njit(fn: Callable[..., Any] | None = None, **options: Any) -> Any:
@@ -43,3 +49,21 @@ def njit(fn: Callable[..., Any] | None = None, **options: Any) -> Any:
     if fn is None:
         return numba.njit(**opts)
     return numba.njit(**opts)(fn)
+
+
+def flat(record: tuple[Any, ...]) -> tuple[Any, ...]:
+    """``record`` (a ``NamedTuple``, possibly of records) as nested plain tuples.
+
+    Examples
+    --------
+    >>> from typing import NamedTuple
+    >>> from perimctl._kernels import flat
+    >>> class Inner(NamedTuple):
+    ...     a: float
+    >>> class Outer(NamedTuple):
+    ...     inner: Inner
+    ...     b: int
+    >>> flat(Outer(Inner(1.5), 2)), type(flat(Outer(Inner(1.5), 2))) is tuple
+    (((1.5,), 2), True)
+    """
+    return tuple(flat(x) if isinstance(x, tuple) else x for x in record)

@@ -1,10 +1,10 @@
 """The simulator's per-step kernel: navigation, avoidance, log row and motion of a team.
 
-Records (built in one place, :meth:`perimctl.World` construction, by
-:func:`step_params`):
+Records (the engine of :class:`perimctl.World` builds them; they cross into the kernels
+flattened by :func:`perimctl._kernels.flat` and are rebuilt here):
 
 * :class:`TeamArrays` -- the team's state arrays, updated in place;
-* :class:`LogRow` -- the row ``k`` views of the run log, written in place;
+* :class:`LogArrays` -- the arrays of the run log; the kernel writes row ``k``;
 * :class:`StepParams` -- the step's constant parameters (tracker, gain schedule and
   avoidance records, ``dt``, whether avoidance is on and the neighbour radius).
 """
@@ -21,7 +21,7 @@ from .avoidance import AvoidParams, _avoid_core, _pairs_brute
 from .navigation import _IDLE, _TRACKING, ScheduleParams, TrackerParams, _navigation_core
 from .unicycle import _unicycle_core
 
-__all__ = ["LogRow", "StepParams", "TeamArrays", "leavers", "navigate", "team_step"]
+__all__ = ["LogArrays", "StepParams", "TeamArrays", "leavers", "navigate", "team_step"]
 
 
 class TeamArrays(NamedTuple):
@@ -36,14 +36,14 @@ class TeamArrays(NamedTuple):
     new_poses: np.ndarray  #: (R, 3) output: poses at t + dt
 
 
-class LogRow(NamedTuple):
-    """Row ``k`` of the run log (views into the log arrays)."""
+class LogArrays(NamedTuple):
+    """The run log (rows are steps)."""
 
-    pose: np.ndarray  #: (R, 3)
-    cmd: np.ndarray  #: (R, 2)
-    ref: np.ndarray  #: (R, 5)
-    err: np.ndarray  #: (R, 3)
-    phase: np.ndarray  #: (R,) int8
+    pose: np.ndarray  #: (T, R, 3)
+    cmd: np.ndarray  #: (T, R, 2)
+    ref: np.ndarray  #: (T, R, 5)
+    err: np.ndarray  #: (T, R, 3)
+    phase: np.ndarray  #: (T, R) int8
 
 
 class StepParams(NamedTuple):
@@ -78,8 +78,15 @@ def leavers(params, phase, lo, hi):  # pragma: no cover - compiled
 
 
 @njit
-def navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
-    """Phases, references (advanced in place) and the built-in nominal commands."""
+def _step_params(p):  # pragma: no cover - compiled
+    """:class:`StepParams` from its flattened form."""
+    return StepParams(
+        TrackerParams(*p[0]), ScheduleParams(*p[1]), AvoidParams(*p[2]), p[3], p[4], p[5]
+    )
+
+
+@njit
+def _navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
     adjusted = np.empty(a.poses.shape[0], dtype=np.bool_)
     _navigation_core(
         a.poses, a.params, a.phase, a.slot, tab, prm.trk, prm.sched, prm.dt,
@@ -88,8 +95,20 @@ def navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compile
 
 
 @njit
-def team_step(a, tab, prm, pairs, row):  # pragma: no cover - compiled
-    """One step of the whole team: navigation, avoidance, log row, unicycle motion.
+def navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
+    """Phases, references (advanced in place) and the built-in nominal commands.
+
+    ``a`` and ``prm`` are the flattened :class:`TeamArrays` and :class:`StepParams`.
+    """
+    _navigate(TeamArrays(*a), tab, _step_params(prm), ref, err, nom_v, nom_w)
+
+
+@njit
+def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - compiled
+    """One step of the whole team: navigation, avoidance, log row ``k``, unicycle motion.
+
+    ``a_flat``, ``prm_flat`` and ``log_flat`` are the flattened :class:`TeamArrays`,
+    :class:`StepParams` and :class:`LogArrays`; ``tab`` the batch's frame tables.
 
     :func:`perimctl.navigation_step` (its compiled core and the compiled Algorithm 6, with
     the references as goals and idle robots parked) followed by the exact unicycle step,
@@ -100,26 +119,28 @@ def team_step(a, tab, prm, pairs, row):  # pragma: no cover - compiled
     whether some tracking robot's reference left its knot interval (then the caller
     updates its visited set).
     """
+    a, prm, log = TeamArrays(*a_flat), _step_params(prm_flat), LogArrays(*log_flat)
+    row_cmd, row_ref, row_phase = log.cmd[k], log.ref[k], log.phase[k]
     poses = a.poses
     n = poses.shape[0]
-    row.pose[:, :] = poses
+    log.pose[k, :, :] = poses
     nom_v, nom_w = np.empty(n), np.empty(n)
-    navigate(a, tab, prm, row.ref, row.err, nom_v, nom_w)
+    _navigate(a, tab, prm, row_ref, log.err[k], nom_v, nom_w)
     v, w = nom_v, nom_w
     if prm.avoid_on:
         if pairs.shape[0] == 0 and n <= 48:
             pairs = _pairs_brute(poses[:, :2], prm.pair_radius)
         v, w = np.empty(n), np.empty(n)
         _avoid_core(
-            poses, nom_v, nom_w, row.ref[:, :2], a.phase == _IDLE, pairs, prm.dt, prm.avoid,
+            poses, nom_v, nom_w, row_ref[:, :2], a.phase == _IDLE, pairs, prm.dt, prm.avoid,
             v, w, np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.bool_),
             np.empty(n, dtype=np.bool_), np.empty(pairs.shape[0]),
         )  # fmt: skip
     finite = True
     left = False
     for r in range(n):
-        row.cmd[r, 0], row.cmd[r, 1] = v[r], w[r]
-        row.phase[r] = a.phase[r]
+        row_cmd[r, 0], row_cmd[r, 1] = v[r], w[r]
+        row_phase[r] = a.phase[r]
         finite &= math.isfinite(v[r]) and math.isfinite(w[r])
         if a.phase[r] == _TRACKING:
             left |= _left_interval(a.params[r], a.knot_lo[r], a.knot_hi[r])

@@ -23,10 +23,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._kernels import flat
 from .._kernels.avoidance import neighbour_pairs
 from .._kernels.frames import _carry_many
 from .._kernels.navigation import _IDLE, _TRACKING, _TRANSIT
-from .._kernels.team import LogRow, StepParams, TeamArrays, leavers, navigate, team_step
+from .._kernels.team import LogArrays, StepParams, TeamArrays, leavers, navigate, team_step
 from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
@@ -67,6 +68,8 @@ class _Log:
         self.asg = np.empty((cap, R), dtype=np.int16)
         self.phase = np.empty((cap, R), dtype=np.int8)
         self.nper = np.empty(cap, dtype=np.int16)
+        #: the kernel's record of the log, flattened (see perimctl._kernels.flat)
+        self.arrays = flat(LogArrays(self.pose, self.cmd, self.ref, self.err, self.phase))
 
     def ensure(self, k: int) -> None:
         if k < self.cap:
@@ -118,6 +121,8 @@ class Engine:
         self.k = 0
         self.t = 0.0
         self.prm: StepParams = w._step_params
+        self._prm_flat = flat(self.prm)
+        self._team_flat: tuple = ()
         self.kd_tree = w._avoid_on and self.R > 48  # large teams: neighbour pairs by k-d tree
         self.no_pairs = np.empty((0, 2), dtype=np.int64)
         self.snap_every = max(1, round(w.snapshot_interval / self.dt))
@@ -158,6 +163,7 @@ class Engine:
         self.per_list = self._perimeter_list()
         batch = self.tables.batch(self.per_list)
         self.tab = batch.kernel_tables()
+        self._tab_flat = flat(self.tab)
         self.slot = np.ascontiguousarray(batch.slot, dtype=np.int64)
 
     def _set_exits(self, exits: Any = None) -> None:
@@ -193,22 +199,27 @@ class Engine:
         pairs = self.no_pairs
         if self.kd_tree:
             pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
-        arrays = TeamArrays(
-            self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses
-        )
-        row = LogRow(log.pose[k], log.cmd[k], log.ref[k], log.err[k], log.phase[k])
+        parts = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses)
+        team = self._team_flat  # the flattened record, rebuilt only when an array changed
+        if len(team) != len(parts) or any(x is not y for x, y in zip(team, parts, strict=True)):
+            team = flat(TeamArrays(*parts))
+            if commit:
+                self._team_flat = team
         if self.w._compiled:
-            finite, left = team_step(arrays, self.tab, self.prm, pairs, row)
+            finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
-        return self._python_commands(arrays, row)
+        return self._python_commands(TeamArrays(*parts), team, k)
 
-    def _python_commands(self, a: TeamArrays, row: LogRow) -> tuple[bool, bool]:
+    def _python_commands(self, a: TeamArrays, team: tuple, k: int) -> tuple[bool, bool]:
         """The step with a user's part: kernel phases/references, then the parts' commands."""
         w = self.w
-        rec_pose, rec_cmd, rec_ref, rec_err, rec_phase = row
+        log = self.log
+        rec_pose, rec_cmd, rec_ref, rec_err, rec_phase = (
+            log.pose[k], log.cmd[k], log.ref[k], log.err[k], log.phase[k]
+        )
         rec_pose[:, :] = a.poses
         nom_v, nom_w = np.empty(self.R), np.empty(self.R)
-        navigate(a, self.tab, self.prm, rec_ref, rec_err, nom_v, nom_w)
+        navigate(team, self._tab_flat, self._prm_flat, rec_ref, rec_err, nom_v, nom_w)
         cmd = np.column_stack([nom_v, nom_w])
         phase = a.phase
         tracking = np.flatnonzero(phase == _TRACKING)
