@@ -104,8 +104,7 @@ class Engine:
         self.snapshots: list[PerimeterSnapshot] = []
         self.events: list[EventRecord] = []
         self.swaps: list[SwapRecord] = []
-        self.step_events: tuple[EventRecord, ...] = ()
-        self.step_swaps: tuple[SwapRecord, ...] = ()
+        self._step_marks = (0, 0)  # events and swaps recorded before the last step
 
         self.poses = np.ascontiguousarray(w.team.poses, dtype=np.float64).copy()
         self.new_poses = np.empty_like(self.poses)
@@ -115,14 +114,14 @@ class Engine:
         self.params = np.full(self.R, np.nan)
         self.phase = np.zeros(self.R, dtype=np.int8)
         self._set_exits(w._initial_exits)
-        self.last_cmd = np.full((self.R, 2), np.nan)
 
         self.log = _Log(self.R, capacity)
         self.k = 0
         self.t = 0.0
         self.prm: StepParams = w._step_params
         self._prm_flat = flat(self.prm)
-        self._team_flat: tuple = ()
+        self._team_flat: dict[bool, tuple] = {}  # by which buffer holds the poses
+        self._flip = False
         self.kd_tree = w._avoid_on and self.R > 48  # large teams: neighbour pairs by k-d tree
         self.no_pairs = np.empty((0, 2), dtype=np.int64)
         self.snap_every = max(1, round(w.snapshot_interval / self.dt))
@@ -200,11 +199,12 @@ class Engine:
         if self.kd_tree:
             pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
         parts = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses)
-        team = self._team_flat  # the flattened record, rebuilt only when an array changed
-        if len(team) != len(parts) or any(x is not y for x, y in zip(team, parts, strict=True)):
+        # the flattened record, rebuilt only when one of its arrays was replaced
+        team = self._team_flat.get(self._flip, ())
+        if not commit or not team or any(x is not y for x, y in zip(team, parts, strict=True)):
             team = flat(TeamArrays(*parts))
             if commit:
-                self._team_flat = team
+                self._team_flat[self._flip] = team
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
@@ -440,7 +440,8 @@ class Engine:
     def advance(self) -> None:
         """One step: commands at ``t_k`` (log row ``k``), motion, perimeters, allocation."""
         k, dt, log = self.k, self.dt, self.log
-        log.ensure(k)
+        if k >= log.cap:
+            log.ensure(k)
         self.t = k * dt
         finite, left = self._commands(k, commit=True)
         log.asg[k] = self.assigned_arr
@@ -449,9 +450,9 @@ class Engine:
             self._snapshot(self.t)
         if not finite:
             self._guard(k, log.cmd[k], self.new_poses)
-        self.last_cmd = log.cmd[k].copy()
         self.poses, self.new_poses = self.new_poses, self.poses
-        n_events, n_swaps = len(self.events), len(self.swaps)
+        self._flip = not self._flip
+        self._step_marks = (len(self.events), len(self.swaps))
 
         self.t = (k + 1) * dt
         events: Any = ()
@@ -488,8 +489,6 @@ class Engine:
             self._rebatch()
         if (k + 1) % ue == 0:
             self.tables.prune(self.per_list)  # forget the curves of the previous update
-        self.step_events = tuple(self.events[n_events:])
-        self.step_swaps = tuple(self.swaps[n_swaps:])
         self.k = k + 1
 
     # -------------------------------------------------------------- views
@@ -501,13 +500,13 @@ class Engine:
             step=self.k,
             robot_names=self.names,
             poses=self.poses,
-            commands=self.last_cmd,
+            commands=self.log.cmd[self.k - 1] if self.k else np.full((self.R, 2), np.nan),
             phase=self.phase,
             params=self.params,
             assignment=tuple(self.assigned),
             perimeters=dict(pers),
-            events=self.step_events,
-            swaps=self.step_swaps,
+            events=tuple(self.events[self._step_marks[0] :]),
+            swaps=tuple(self.swaps[self._step_marks[1] :]),
         )
 
     def result(self) -> SimulationResult:
