@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..sim.scenario.files import description_of
 from .metrics import METRICS
 
 __all__ = [
@@ -259,15 +260,6 @@ def study_from_dict(
     )
 
 
-def _description(text: str) -> str:
-    lines = []
-    for line in text.splitlines():
-        if not line.startswith("#"):
-            break
-        lines.append(line[1:].strip())
-    return "\n".join(lines).strip()
-
-
 def study_from_toml(
     text: str, *, source: str = "<study>", name: str | None = None, base: Path | None = None
 ) -> StudySpec:
@@ -277,7 +269,7 @@ def study_from_toml(
     except tomllib.TOMLDecodeError as err:
         raise _err(source, "", f"invalid TOML: {' '.join(str(err).split())}") from None
     return study_from_dict(
-        data, source=source, name=name, description=_description(text), base=base
+        data, source=source, name=name, description=description_of(text), base=base
     )
 
 
@@ -297,7 +289,7 @@ def list_studies() -> dict[str, str]:
     out = {}
     for entry in sorted(_builtin_dir().iterdir(), key=lambda e: e.name):
         if entry.name.endswith(".toml"):
-            desc = _description(entry.read_text(encoding="utf-8"))
+            desc = description_of(entry.read_text(encoding="utf-8"))
             out[entry.name[:-5]] = desc.splitlines()[0] if desc else ""
     return out
 

@@ -18,11 +18,9 @@ Examples
 from __future__ import annotations
 
 import tomllib
-from collections.abc import Mapping
 from importlib import resources
 from importlib.abc import Traversable
 from pathlib import Path
-from typing import Any
 
 from .errors import ScenarioError
 from .schema import Scenario
@@ -52,52 +50,9 @@ def description_of(text: str) -> str:
     return "\n".join(lines).strip()
 
 
-def scenario_from_dict(
-    data: Mapping[str, Any],
-    *,
-    source: str = "<scenario>",
-    name: str | None = None,
-    description: str = "",
-    check_paths: bool = True,
-) -> Scenario:
-    """Validate a parsed scenario (the dict :func:`tomllib.loads` returns).
-
-    Parameters
-    ----------
-    data : mapping
-        Parsed TOML document.
-    source : str
-        File name used in error messages.
-    name : str, optional
-        Scenario name (default: the stem of ``source``).
-    description : str
-        One-paragraph description (normally the file's leading comment block).
-    check_paths : bool
-        Also check that ``controller.wn`` is above the largest
-        ``|w_d| = |curvature| * reference_speed`` the initial paths need.
-
-    Returns
-    -------
-    Scenario
-
-    Raises
-    ------
-    ScenarioError
-        With a one-line ``<source>: <key path>: <problem>`` message.
-
-    Examples
-    --------
-    >>> import perimctl as pc
-    >>> doc = {"format": "v2", "robots": [], "perimeters": []}
-    >>> try:
-    ...     pc.scenario_from_dict(doc, source="new.toml")
-    ... except pc.ScenarioError as err:
-    ...     print(err)
-    new.toml: format: must be 'perimctl-scenario/1' (or absent), got string 'v2'
-    """
-    return validate_scenario(
-        data, source=source, name=name, description=description, check_paths=check_paths
-    )
+scenario_from_dict = validate_scenario
+"""Validate a parsed scenario (the dict :func:`tomllib.loads` returns); see
+:func:`perimctl.sim.scenario.validate.validate_scenario`."""
 
 
 def scenario_from_toml(

@@ -111,6 +111,16 @@ def validate_scenario(
     ------
     ScenarioError
         With a one-line ``<source>: <key path>: <problem>`` message.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> doc = {"format": "v2", "robots": [], "perimeters": []}
+    >>> try:
+    ...     pc.scenario_from_dict(doc, source="new.toml")
+    ... except pc.ScenarioError as err:
+    ...     print(err)
+    new.toml: format: must be 'perimctl-scenario/1' (or absent), got string 'v2'
     """
     src = source
     fmt = _format(src, data)
