@@ -18,6 +18,7 @@ import numpy as np
 
 from . import njit
 from .avoidance import AvoidParams, _avoid_core, _pairs_brute
+from .frames import FrameTables
 from .navigation import _IDLE, _TRACKING, ScheduleParams, TrackerParams, _navigation_core
 from .unicycle import _unicycle_core
 
@@ -98,9 +99,10 @@ def _navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compil
 def navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
     """Phases, references (advanced in place) and the built-in nominal commands.
 
-    ``a`` and ``prm`` are the flattened :class:`TeamArrays` and :class:`StepParams`.
+    ``a``, ``tab`` and ``prm`` are the flattened :class:`TeamArrays`, frame tables and
+    :class:`StepParams`.
     """
-    _navigate(TeamArrays(*a), tab, _step_params(prm), ref, err, nom_v, nom_w)
+    _navigate(TeamArrays(*a), FrameTables(*tab), _step_params(prm), ref, err, nom_v, nom_w)
 
 
 @njit
@@ -120,6 +122,7 @@ def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - 
     updates its visited set).
     """
     a, prm, log = TeamArrays(*a_flat), _step_params(prm_flat), LogArrays(*log_flat)
+    tab = FrameTables(*tab)  # (the record type every frame kernel is compiled for)
     row_cmd, row_ref, row_phase = log.cmd[k], log.ref[k], log.phase[k]
     poses = a.poses
     n = poses.shape[0]
