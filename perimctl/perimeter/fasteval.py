@@ -295,7 +295,7 @@ def _tables_of(batch: PerimeterBatch) -> FrameTables:
     else:  # closest points need one sample count; frames work regardless
         calc = np.zeros((len(batch.perimeters), 0, 2))
     calc = np.ascontiguousarray(calc, dtype=np.float64)
-    return FrameTables(
+    tab = FrameTables(
         np.ascontiguousarray(batch._key, dtype=np.float64),
         np.ascontiguousarray(batch._mid, dtype=np.float64),
         np.ascontiguousarray(batch._inv_half, dtype=np.float64),
@@ -306,3 +306,9 @@ def _tables_of(batch: PerimeterBatch) -> FrameTables:
         calc,
         _block_radii(calc),
     )
+    # every table read-only, whether shared with a perimeter or concatenated here: one
+    # record type, so each frame kernel is compiled once (numba types read-only apart)
+    for a in tab:
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+    return tab

@@ -232,7 +232,9 @@ class Perimeter:
         """
         pf = self._basis.power_form
         a = np.empty((pf.left.size, self.degree + 1, 2))
-        _power_kernel(pf.matrix_t, self._coef, a)
+        # (a writable copy of the coefficients: the refit kernel passes writable ones, so
+        # the power kernel is compiled for one argument type)
+        _power_kernel(pf.matrix_t, np.array(self._coef), a)
         return _readonly(a)
 
     def __repr__(self) -> str:
