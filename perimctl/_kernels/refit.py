@@ -202,18 +202,25 @@ def _refit_ring(r, arena, job, out):  # pragma: no cover
 
 
 @njit
+def _rings(arena, job, out, lo, hi):  # pragma: no cover
+    for t in range(lo, hi):
+        _refit_ring(job.order[t], arena, job, out)
+
+
+@njit
 def _refit_rings(arena, job, out, lo, hi):  # pragma: no cover
     """Rings ``job.order[lo:hi]`` of ``job`` (:func:`_refit_ring` each): the one loop.
 
+    ``arena``, ``job`` and ``out`` are the flattened records (:func:`perimctl._kernels.flat`).
     The same arithmetic in the same order as one :func:`_refit_kernel` call per ring, so
     the results are bit-identical to refitting the rings one by one.
     """
-    for t in range(lo, hi):
-        _refit_ring(job.order[t], arena, job, out)
+    _rings(RefitArena(*arena), RefitJob(*job), RefitOutput(*out), lo, hi)
 
 
 @njit(parallel=True)
 def _refit_rings_threaded(arena, job, out):  # pragma: no cover
     """:func:`_refit_rings` of every ring, shared out among numba's threads (``prange``)."""
-    for t in numba.prange(job.order.size):
-        _refit_rings(arena, job, out, t, t + 1)
+    a, j, o = RefitArena(*arena), RefitJob(*job), RefitOutput(*out)
+    for t in numba.prange(j.order.size):
+        _rings(a, j, o, t, t + 1)

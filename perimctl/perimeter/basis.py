@@ -33,6 +33,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 from scipy.linalg import lu_factor, lu_solve
 
+from .._kernels import flat
 from .._kernels.refit import CANNOT_KEEP, _refit_rings
 from .refit import arena_of, one_ring_job, one_ring_tables, outputs_for
 from .samples import _chord_params, _readonly, periodic_knots
@@ -156,12 +157,18 @@ class _Basis:
 
     def __getstate__(self) -> dict:
         # the one-ring refit tables are rebuilt on demand (views of the arrays pickled)
-        return {k: v for k, v in self.__dict__.items() if k not in ("_arena", "_job_tables")}
+        skip = ("_arena", "_arena_flat", "_job_tables")
+        return {k: v for k, v in self.__dict__.items() if k not in skip}
 
     @cached_property
     def _arena(self):
         """The one-parametrisation arena of :meth:`refit` (views of this basis's arrays)."""
         return arena_of((self,))
+
+    @cached_property
+    def _arena_flat(self) -> tuple:
+        """:attr:`_arena` flattened for the kernel (:func:`perimctl._kernels.flat`)."""
+        return flat(self._arena)
 
     @cached_property
     def _job_tables(self) -> tuple[np.ndarray, np.ndarray]:
@@ -181,7 +188,7 @@ class _Basis:
             return None
         job = one_ring_job(self._job_tables, p, max_drift)
         out = outputs_for(job.out_start, 1)
-        _refit_rings(self._arena, job, out, 0, 1)
+        _refit_rings(self._arena_flat, flat(job), flat(out), 0, 1)
         if out.codes[0] == CANNOT_KEEP:
             return None
         _, _, n_int, kp1, _ = self.dims

@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
+from .._kernels import flat
 from .._kernels.refit import (
     CANNOT_KEEP,
     RefitArena,
@@ -339,7 +340,7 @@ def refit_batch(
     out = outputs_for(pack.out_start, m)
     threaded = m >= THREADED_FROM if threads is None else threads > 1
     if not threaded:
-        _refit_rings(pack.arena, job, out, 0, m)
+        _refit_rings(flat(pack.arena), flat(job), flat(out), 0, m)
         return out
     before = numba.get_num_threads()
     if threads is not None:
@@ -347,7 +348,7 @@ def refit_batch(
         most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
         numba.set_num_threads(min(threads, most))
     try:
-        _refit_rings_threaded(pack.arena, job, out)
+        _refit_rings_threaded(flat(pack.arena), flat(job), flat(out))
     finally:
         numba.set_num_threads(before)
     return out
