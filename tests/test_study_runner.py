@@ -159,3 +159,18 @@ def test_cli_lists_the_built_in_studies(capsys):
     assert main(["studies"]) == 0
     names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
     assert names == sorted(pc.study.list_studies()) and "smoke" in names
+
+
+def test_a_missing_extra_is_one_line_not_a_traceback(tmp_path, monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "pyarrow" else real(name, *a))  # fmt: skip
+    (tmp_path / "s.toml").write_text('scenarios = ["single_circle"]\n')
+    out = tmp_path / "out"
+    assert main(["study", str(tmp_path / "s.toml"), "--out", str(out), "--workers", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("perimctl study: error: perimctl study: needs pyarrow: install the study "
+                   "extra (pip install 'perimctl[study]')")  # fmt: skip
+    assert not out.exists()

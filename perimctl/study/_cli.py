@@ -40,6 +40,9 @@ def _cmd_studies(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
+    from .runner import require_extra
+
+    require_extra("pandas", "pyarrow")
     import matplotlib
 
     matplotlib.use("Agg")

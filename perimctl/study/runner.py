@@ -118,6 +118,18 @@ def run_batch(runs: Sequence[RunSpec]) -> list[dict[str, Any]]:
     return [_run_one(r) for r in runs]
 
 
+def require_extra(*modules: str) -> None:
+    """Raise a one-line error when a module of the ``study`` extra is not installed."""
+    import importlib.util
+
+    missing = [m for m in modules if importlib.util.find_spec(m.split(".")[0]) is None]
+    if missing:
+        raise StudyError(
+            "perimctl study", "", f"needs {', '.join(missing)}: install the study extra "
+            "(pip install 'perimctl[study]')",
+        )  # fmt: skip
+
+
 def _columns(spec: StudySpec) -> list[str]:
     return [*_FIXED, *spec.axes, "seed", *spec.metrics, *_TAIL]
 
@@ -250,6 +262,7 @@ def run_study(
         For a run whose scenario is invalid, a folder holding another study, a scheduler
         that does not answer or a bad option; nothing is written then.
     """
+    require_extra("pandas", "pyarrow", *(["distributed"] if workers != 0 else []))
     if table_format not in ("parquet", "csv"):
         raise StudyError("--format", "", f"must be 'parquet' or 'csv', got {table_format!r}")
     if workers is not None and (not isinstance(workers, int) or workers < 0):
