@@ -20,7 +20,11 @@ def _length(path):
 
 
 def _tangent_arc_tangent(s, g, c, r):
-    """Exact shortest length from s to g around the disc (c, r) when the segment crosses it."""
+    """Exact shortest length from s to g outside the disc (c, r)."""
+    d = g - s
+    t = np.clip(np.dot(c - s, d) / np.dot(d, d), 0.0, 1.0)
+    if np.hypot(*(s + t * d - c)) >= r:  # the segment misses the disc: straight
+        return float(np.hypot(*d))
     ds, dg = np.hypot(*(s - c)), np.hypot(*(g - c))
     ang = math.acos(np.clip(np.dot(s - c, g - c) / (ds * dg), -1, 1))
     arc = ang - math.acos(r / ds) - math.acos(r / dg)
@@ -43,9 +47,9 @@ def test_around_a_disc_the_path_is_tangent_arc_tangent(rs, phi, rg, dphi, radius
     line = shapely.LineString(path)
     assert not disc.relate_pattern(line, "T********")  # never inside the obstacle
     # the inscribed 64-gon makes the path at most ~0.1 % shorter than round the circle
+    # (and never longer than the exact path: the polygon lies inside the circle)
     exact = _tangent_arc_tangent(s, g, np.zeros(2), radius)
-    straight = float(np.hypot(*(g - s)))
-    assert exact * (1 - 2e-3) <= _length(path) <= max(exact, straight) * (1 + 1e-9)
+    assert exact * (1 - 2e-3) <= _length(path) <= exact * (1 + 1e-9)
 
 
 @settings(max_examples=30, deadline=None)
