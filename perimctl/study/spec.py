@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..sim.scenario.files import description_of
+from ..sim.scenario.files import catalogue, description_of
 from .metrics import METRICS
 
 __all__ = [
@@ -286,12 +286,7 @@ def list_studies() -> dict[str, str]:
     >>> "smoke" in list_studies()
     True
     """
-    out = {}
-    for entry in sorted(_builtin_dir().iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".toml"):
-            desc = description_of(entry.read_text(encoding="utf-8"))
-            out[entry.name[:-5]] = desc.splitlines()[0] if desc else ""
-    return out
+    return catalogue(_builtin_dir())
 
 
 def load_study(name_or_path: str | Path) -> StudySpec:

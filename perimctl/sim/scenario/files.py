@@ -28,6 +28,7 @@ from .validate import validate_scenario
 
 __all__ = [
     "builtin_dir",
+    "catalogue",
     "description_of",
     "list_scenarios",
     "load_scenario",
@@ -94,8 +95,16 @@ def list_scenarios() -> dict[str, str]:
     >>> pc.list_scenarios()["collision_course"]
     'Two robots meet head-on on the same circle; avoidance must keep them apart.'
     """
+    return catalogue(builtin_dir())
+
+
+def catalogue(folder: Traversable) -> dict[str, str]:
+    """The ``.toml`` files of ``folder``: stem -> first line of its description, by name.
+
+    (The built-in scenarios and the built-in studies are listed this way.)
+    """
     out = {}
-    for entry in sorted(builtin_dir().iterdir(), key=lambda e: e.name):
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
         if entry.name.endswith(".toml"):
             desc = description_of(entry.read_text(encoding="utf-8"))
             out[entry.name[:-5]] = desc.splitlines()[0] if desc else ""
