@@ -120,9 +120,8 @@ class Engine:
         self.t = 0.0
         self.prm: StepParams = w._step_params
         self._prm_flat = flat(self.prm)
-        self._team_flat: dict[bool, tuple] = {}  # by which buffer holds the poses
-        self._flip = False
-        self.kd_tree = w._avoid_on and self.R > 48  # large teams: neighbour pairs by k-d tree
+        # large teams: neighbour pairs from a k-d tree
+        self.kd_tree = w._avoid_cfg is not None and self.R > 48
         self.no_pairs = np.empty((0, 2), dtype=np.int64)
         self.snap_every = max(1, round(w.snapshot_interval / self.dt))
         self.update_every = w.update_every
@@ -198,17 +197,12 @@ class Engine:
         pairs = self.no_pairs
         if self.kd_tree:
             pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
-        parts = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses)
-        # the flattened record, rebuilt only when one of its arrays was replaced
-        team = self._team_flat.get(self._flip, ())
-        if not commit or not team or any(x is not y for x, y in zip(team, parts, strict=True)):
-            team = flat(TeamArrays(*parts))
-            if commit:
-                self._team_flat[self._flip] = team
+        # (TeamArrays holds arrays only: its flattened form is the tuple of them)
+        team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses)
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
-        return self._python_commands(TeamArrays(*parts), team, k)
+        return self._python_commands(TeamArrays(*team), team, k)
 
     def _python_commands(self, a: TeamArrays, team: tuple, k: int) -> tuple[bool, bool]:
         """The step with a user's part: kernel phases/references, then the parts' commands."""
@@ -451,7 +445,6 @@ class Engine:
         if not finite:
             self._guard(k, log.cmd[k], self.new_poses)
         self.poses, self.new_poses = self.new_poses, self.poses
-        self._flip = not self._flip
         self._step_marks = (len(self.events), len(self.swaps))
 
         self.t = (k + 1) * dt

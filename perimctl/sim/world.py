@@ -266,11 +266,11 @@ class World:
         self._builtin_controller = type(controller) in (TangentLinearController, DeLucaController)
         self._builtin_transit = type(transit) is StraightLineTransit
         self._builtin_vehicle = type(vehicle) is Unicycle
-        self._builtin_avoidance = isinstance(avoidance, AvoidanceConfig)
+        self._avoid_cfg = avoidance if isinstance(avoidance, AvoidanceConfig) else None
         for part, builtin in (
             ("controller", self._builtin_controller),
             ("transit", self._builtin_transit),
-            ("avoidance", self._builtin_avoidance),
+            ("avoidance", self._avoid_cfg is not None),
         ):
             if builtin and not unicycle_cmds:
                 raise InputError(
@@ -284,7 +284,6 @@ class World:
         builtin_ctrl = controller if isinstance(controller, TangentLinearController) else None
         self.schedule = GainSchedule() if builtin_ctrl is None else builtin_ctrl.schedule
         line = transit if isinstance(transit, StraightLineTransit) else None
-        self._avoid_cfg = avoidance if isinstance(avoidance, AvoidanceConfig) else None
         self.tracker = dataclasses.replace(
             tr,
             nonlinear=tr.nonlinear if builtin_ctrl is None else builtin_ctrl.nonlinear,
@@ -299,7 +298,7 @@ class World:
             )
         self._compiled = (
             self._builtin_controller and self._builtin_transit and self._builtin_vehicle
-            and (avoidance is None or self._builtin_avoidance)
+            and (avoidance is None or self._avoid_cfg is not None)
         )  # fmt: skip
         # --- allocation
         if allocation is None:
@@ -313,7 +312,6 @@ class World:
         self._set0 = perimeters.copy()  # every run starts from a copy
         self.seed = int(getattr(perimeters, "seed", 0) if seed is None else seed)
         # --- the kernel's parameter records
-        self._avoid_on = self._builtin_avoidance
         self._step_params = self._kernel_records()
         # deterministic start-up work, done once per world (not per run)
         self._initial_allocation  # noqa: B018
@@ -333,7 +331,7 @@ class World:
             sched=sched,
             avoid=avoid_params(robot, avoid_cfg),
             dt=self.dt,
-            avoid_on=self._avoid_on,
+            avoid_on=self._avoid_cfg is not None,
             pair_radius=pair_radius(robot, avoid_cfg, self.dt),
         )
 
