@@ -283,9 +283,17 @@ class HazardAwareTransit:
     def _path(
         self, robot: int, pos: NDArray, goal: NDArray, perimeters: Sequence[Any]
     ) -> NDArray[np.float64]:
-        target = min(perimeters, key=lambda p: float(p.closest_point(goal[None]).distance[0]))
         paths = self._state["paths"]
         old = paths.get(robot)
+        # the target is the perimeter the goal (its entry point) lies on: the previous one
+        # while the goal still does (one closest-point query), else the nearest of all
+        target = None
+        if old is not None:
+            last = next((p for p in perimeters if p.name == old[0]), None)
+            if last is not None and float(last.closest_point(goal[None]).distance[0]) < 1e-6:
+                target = last
+        if target is None:
+            target = min(perimeters, key=lambda p: float(p.closest_point(goal[None]).distance[0]))
         new = old is None or old[0] != target.name
         fresh = new or float(np.hypot(*(old[1] - goal))) > self.replan_distance
         if not fresh and not _same(old[3], perimeters):
