@@ -63,7 +63,6 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
-import math
 from collections.abc import Callable
 from functools import cached_property
 from typing import Any
@@ -73,6 +72,7 @@ import numpy as np
 from .._kernels.avoidance import avoid_params, pair_radius
 from .._kernels.navigation import navigation_params
 from .._kernels.team import StepParams
+from .._validate import positive as _positive
 from ..allocation import AllocationPolicy, SwapPolicy
 from ..control import GainSchedule
 from ..errors import InputError
@@ -99,16 +99,6 @@ __all__ = ["SimulationError", "World"]
 ProgressCallback = Callable[[int, int], None]
 
 _FROM_TRACKER: Any = object()  # sentinel: "the avoidance of the tracker configuration"
-
-
-def _positive(field: str, value: Any) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(field, f"must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(field, f"must be a finite number > 0, got {value!r}")
-    return v
 
 
 class World:
