@@ -13,7 +13,7 @@ import perimctl as pc
 from perimctl._kernels.certificates import ring_certificates
 from perimctl._kernels.rings import _simple_ring_code
 from perimctl.perimeter import certificates, motion
-from perimctl.perimeter.certificates import MotionStep, _rings_ok_exact
+from perimctl.perimeter.certificates import MotionStep, _rings_ok_exact, _x_order
 
 
 def test_the_certificates_are_their_own_module():
@@ -95,9 +95,24 @@ def _codes(rings, min_distance):
     lens = [len(r) for r in rings]
     offsets = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
     pts = np.ascontiguousarray(np.concatenate(rings), dtype=float)
+    # a stable order of x (lexsort), where rings_ok uses an unstable argsort: the codes
+    # must not depend on the order among ties
+    order = np.lexsort((pts[:, 0], np.repeat(np.arange(len(rings)), lens)))
     codes, sizes = np.empty(len(rings), dtype=np.int64), np.empty(len(rings))
-    ring_certificates(pts, offsets, float(min_distance), codes, sizes)
+    ring_certificates(pts, offsets, order, float(min_distance), codes, sizes)
     return codes, sizes
+
+
+@pytest.mark.parametrize("lens", [[5], [3, 3, 3], [4, 7, 4, 9, 7]])
+def test_x_order_sorts_every_ring_by_x(lens):
+    rng = np.random.default_rng(len(lens))
+    x = rng.integers(0, 4, sum(lens)).astype(float)  # many ties
+    offsets = np.concatenate(([0], np.cumsum(lens))).astype(np.int64)
+    order = _x_order(x, offsets, np.array(lens))
+    for r in range(len(lens)):
+        lo, hi = offsets[r], offsets[r + 1]
+        assert sorted(order[lo:hi].tolist()) == list(range(lo, hi))
+        assert np.all(np.diff(x[order[lo:hi]]) >= 0)
 
 
 def _assert_same_as_exact(rings, min_distance):

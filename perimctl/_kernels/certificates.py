@@ -13,8 +13,10 @@ Examples
 >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 >>> bow_tie = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
 >>> pts = np.concatenate((square, bow_tie))
+>>> offsets = np.array([0, 4, 8])
+>>> order = np.lexsort((pts[:, 0], np.repeat([0, 1], 4)))
 >>> codes, sizes = np.empty(2, dtype=np.int64), np.empty(2)
->>> ring_certificates(pts, np.array([0, 4, 8]), 1e-9, codes, sizes)
+>>> ring_certificates(pts, offsets, order, 1e-9, codes, sizes)
 >>> codes.tolist(), sizes.tolist()
 ([1, 0], [1.0, 1.0])
 """
@@ -30,11 +32,15 @@ __all__ = ["ring_certificates"]
 
 
 @njit
-def ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no cover
+def ring_certificates(pts, offsets, order, min_distance, codes, sizes):  # pragma: no cover
     """Certified :func:`perimctl.rings_ok` answers of the rings packed in ``pts``.
 
     Ring ``r`` is ``pts[offsets[r] : offsets[r + 1]]`` (``offsets`` int64, ``m + 1``
-    entries). Fills the caller's ``codes`` (int64, ``(m,)``: 1 passes, 0 fails, -1
+    entries); ``order[offsets[r] : offsets[r + 1]]`` are the indices (into ``pts``) of
+    ring ``r``'s samples in order of increasing x (any order among ties), sorted by the
+    caller with numpy (:func:`perimctl.perimeter.certificates._x_order`): sorting outside
+    the kernel spares compiling numba's sort, a large part of a fresh checkout's first
+    run. Fills the caller's ``codes`` (int64, ``(m,)``: 1 passes, 0 fails, -1
     undecided: the exact test must decide) and ``sizes`` (``(m,)``: the largest
     bounding-box side, ``nan`` if not finite); filling arrays the caller allocated saves
     boxing two new arrays per call. Certified conclusions, each exact:
@@ -89,7 +95,7 @@ def ring_certificates(pts, offsets, min_distance, codes, sizes):  # pragma: no c
         # every later one pass (the rounded d2 >= the rounded dx^2), so only pairs that
         # can fail or be undecided are visited; the outcome (0 if any pair fails, else -1
         # if any is undecided) does not depend on the order they are visited in
-        srt = o0 + np.argsort(pts[o0 : o0 + n, 0])
+        srt = order[o0 : o0 + n]
         for a in range(n):
             i = srt[a]
             for b in range(a + 1, n):

@@ -89,9 +89,11 @@ def _navigation_core(
         if phase == _TRANSIT:
             # entry point = closest point (Sec. 3.1.3.1): the closest calculated sample while
             # far, refined to the exact closest point within d_out
-            ur, dist = _closest_at(tab, s, x, y, 1, 0, 1e-13)
+            # (np.int64 counts, not literals: one compiled closest-point search serves
+            # these calls and Perimeter.closest_point alike, instead of one per literal)
+            ur, dist = _closest_at(tab, s, x, y, np.int64(1), np.int64(0), 1e-13)
             if dist < d_out:
-                ur, dist = _closest_at(tab, s, x, y, 4, 8, 1e-13)
+                ur, dist = _closest_at(tab, s, x, y, np.int64(4), np.int64(8), 1e-13)
             if dist < d_in:
                 phase = _TRACKING
             px, py, ax, ay, bx, by = _frame_at(tab, s, ur)

@@ -126,7 +126,9 @@ def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - 
     row_cmd, row_ref, row_phase = log.cmd[k], log.ref[k], log.phase[k]
     poses = a.poses
     n = poses.shape[0]
-    log.pose[k, :, :] = poses
+    for r in range(n):  # (element copies: an array assignment compiles numba's shape checks)
+        for c in range(3):
+            log.pose[k, r, c] = poses[r, c]
     nom_v, nom_w = np.empty(n), np.empty(n)
     _navigate(a, tab, prm, row_ref, log.err[k], nom_v, nom_w)
     v, w = nom_v, nom_w

@@ -113,6 +113,19 @@ def _rings_ok_exact(
     return ok, size
 
 
+def _x_order(x: np.ndarray, offsets: np.ndarray, lens: np.ndarray) -> np.ndarray:
+    """Indices into ``x`` sorting every ring's slice ``offsets[r] : offsets[r + 1]`` by x.
+
+    One row-wise ``argsort`` per distinct ring length (rings of a set mostly share one),
+    which is several times faster than one ``lexsort`` over all rings.
+    """
+    order = np.empty(x.size, dtype=np.int64)
+    for n in np.unique(lens):
+        idx = offsets[:-1][lens == n][:, None] + np.arange(n)
+        order[idx] = np.take_along_axis(idx, np.argsort(x[idx], axis=1), axis=1)
+    return order
+
+
 def rings_ok(
     rings: Sequence[np.ndarray], *, min_distance: float
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
@@ -160,7 +173,8 @@ def rings_ok(
     pts = np.ascontiguousarray(np.concatenate(arrs), dtype=float)
     codes = np.empty(m, dtype=np.int64)
     size = np.empty(m)
-    ring_certificates(pts, offsets, float(min_distance), codes, size)
+    order = _x_order(pts[:, 0], offsets, lens)
+    ring_certificates(pts, offsets, order, float(min_distance), codes, size)
     ok = codes == 1
     todo = np.flatnonzero(codes < 0)
     if todo.size:
