@@ -18,7 +18,9 @@ simulator passes some sixty).
 Compilation is configured once, by :func:`njit`: nopython mode, cached on disk next to the
 kernel's module (the first import in a fresh checkout compiles; later processes load the
 cache), ``nogil``, and no ``fastmath`` (IEEE semantics, so a kernel gives the same results
-as the numpy code it replaced, to rounding).
+as the numpy code it replaced, to rounding). numba stamps a cached kernel with its own
+file only, so importing this package first removes the cached kernels when any kernel
+module changed since they were compiled (:mod:`perimctl._kernels._freshness`).
 
 Examples
 --------
@@ -33,9 +35,12 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numba
+
+from ._freshness import cache_dirs, purge_stale, source_digest
 
 __all__ = ["flat", "njit"]
 
@@ -49,6 +54,17 @@ def njit(fn: Callable[..., Any] | None = None, **options: Any) -> Any:
     if fn is None:
         return numba.njit(**opts)
     return numba.njit(**opts)(fn)
+
+
+def _guard_cache() -> None:
+    """Remove this package's cached kernels if any kernel module changed since (see above)."""
+    here = Path(__file__).parent
+    digest = source_digest(here, numba.__version__)
+    for folder in cache_dirs(here):
+        purge_stale(folder, digest)
+
+
+_guard_cache()
 
 
 def flat(record: tuple[Any, ...]) -> tuple[Any, ...]:
