@@ -5,7 +5,9 @@
   feed-forward, and carrying it across refits, merges and splits;
 * :mod:`~perimctl.navigation.avoidance` -- Algorithm 6 and a proven clearance;
 * :mod:`~perimctl.navigation.tracker` -- :func:`navigation_step`, the per-step entry point;
-* :mod:`~perimctl.navigation.vehicle` -- the :class:`VehicleModel` protocol and the unicycle;
+* :mod:`~perimctl.navigation.vehicle` -- the :class:`VehicleModel` protocol, the unicycle,
+  the drone and the car;
+* :mod:`~perimctl.navigation.fleet` -- mixed teams (one vehicle model per robot);
 * :mod:`~perimctl.navigation.controller` -- the :class:`Controller` protocol, the linear
   tangent law and the De Luca law;
 * :mod:`~perimctl.navigation.transit` -- the :class:`TransitPlanner` protocol and the
@@ -25,6 +27,7 @@ from . import (  # noqa: F401
     avoidance,
     controller,
     errata,
+    fleet,
     planning,
     reference,
     robot,
@@ -34,6 +37,7 @@ from . import (  # noqa: F401
 )  # fmt: skip
 from .avoidance import *  # noqa: F403
 from .controller import *  # noqa: F403
+from .fleet import *  # noqa: F403
 from .planning import *  # noqa: F403
 from .reference import *  # noqa: F403
 from .robot import *  # noqa: F403
@@ -44,4 +48,5 @@ from .vehicle import *  # noqa: F403
 __all__ = [
     *robot.__all__, *reference.__all__, *avoidance.__all__, *tracker.__all__,
     *vehicle.__all__, *controller.__all__, *transit.__all__, *planning.__all__,
+    *fleet.__all__,
 ]  # fmt: skip

@@ -8,7 +8,10 @@ velocities, Eq. 3.23-3.24), it returns their commands. Two reference implementat
   linearised about the reference (Eq. 3.14-3.18) with pole-placement gains scheduled on
   ``(v_d, w_d)`` (Eq. 3.21-3.22, :class:`perimctl.GainSchedule`);
 * :class:`DeLucaController` -- the nonlinear law of De Luca, Oriolo and Vendittelli with
-  the same gains, for which the Lyapunov decrease of Eq. 3.26 holds.
+  the same gains, for which the Lyapunov decrease of Eq. 3.26 holds;
+* :class:`DesignedController` -- the law the design pipeline derives for any vehicle with a
+  symbolic model (:func:`perimctl.control.design.design_tracking`): the drone's, the
+  car's, or a user's own model.
 
 The simulator runs both through its compiled kernel; a user's own controller (any object
 with a :meth:`Controller.command` method) runs as Python, once per step for the whole
@@ -30,7 +33,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +41,7 @@ from numpy.typing import NDArray
 from ..control import GainSchedule, control_law, tracking_error
 from ..errors import InputError
 
-__all__ = ["Controller", "DeLucaController", "TangentLinearController"]
+__all__ = ["Controller", "DeLucaController", "DesignedController", "TangentLinearController"]
 
 
 @runtime_checkable
@@ -133,3 +136,77 @@ class DeLucaController(TangentLinearController):
     """
 
     nonlinear = True
+
+
+class DesignedController:
+    """The tracking law the design pipeline derives for a vehicle (any model).
+
+    ``u~ = u~*(s, kappa) - K(s, kappa) (z - z*)``: the path-frame state ``z`` of the robot
+    relative to its reference, the feed-forward ``u~*`` of the spline's speed ``s = v_d``
+    and curvature ``kappa = w_d / v_d`` (Eq. 3.23-3.24) and the scheduled gains of
+    :meth:`perimctl.control.design.TrackingDesign.gains`, rotated back to world inputs; the
+    vehicle saturates the result.
+
+    Parameters
+    ----------
+    vehicle : object
+        A vehicle with ``spec()`` (its :class:`perimctl.control.design.VehicleSpec`) and
+        ``model_state(poses, robots)`` (its states; e.g. :class:`perimctl.Drone`,
+        :class:`perimctl.Car`).
+    xi, wn : float
+        Damping and natural frequency of the dominant poles (as the unicycle's schedule).
+    kappa_max : float, optional
+        Largest scheduled curvature (1/m; default 1.5, or 90 % of a car's tightest turn).
+    design : TrackingDesign, optional
+        A design made beforehand (then ``xi``, ``wn``, ``kappa_max`` are not used).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> ctrl = pc.DesignedController(pc.Drone(v_max=0.5))
+    >>> ref = np.array([[0.0, 0.0, 0.0, 0.3, 0.0]])     # on the x axis at 0.3 m/s
+    >>> ctrl.command(np.array([[0.0, 0.1, 0.0]]), ref, 0.05).round(4).tolist()
+    [[0.3714, -0.07]]
+    """
+
+    def __init__(
+        self,
+        vehicle: Any,
+        *,
+        xi: float = 0.7,
+        wn: float = 1.0,
+        kappa_max: float | None = None,
+        design: Any = None,
+    ) -> None:
+        from ..control.design import TrackingDesign, design_tracking
+
+        if not (callable(getattr(vehicle, "spec", None))
+                and callable(getattr(vehicle, "model_state", None))):  # fmt: skip
+            raise InputError("controller.vehicle", "needs spec() and model_state(poses, robots)")
+        self.vehicle = vehicle
+        if design is None:
+            spec = vehicle.spec()
+            if kappa_max is None:
+                kappa_max = 1.5
+                if hasattr(vehicle, "min_turn_radius"):
+                    kappa_max = min(kappa_max, 0.9 / float(vehicle.min_turn_radius()))
+            design = design_tracking(spec, xi=xi, wn=wn, kappa_max=kappa_max, n_s=7, n_kappa=13)
+        if not isinstance(design, TrackingDesign):
+            raise InputError("controller.design", "must be a TrackingDesign")
+        self.design = design
+
+    def command(
+        self,
+        poses: NDArray[np.float64],
+        references: NDArray[np.float64],
+        dt: float,
+        *,
+        robots: Any = None,
+    ) -> NDArray[np.float64]:
+        """Commands in the vehicle's inputs (before saturation)."""
+        p, r = _check(poses, references)
+        if p.shape[0] == 0:
+            return np.zeros((0, self.design.spec.m))
+        x = self.vehicle.model_state(p, robots)
+        return self.design.command(x, r)

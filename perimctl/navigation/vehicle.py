@@ -3,10 +3,15 @@
 A :class:`VehicleModel` is one part of the simulation loop (:class:`perimctl.World`): it
 names the two components of its command, bounds them (actuator limits) and integrates the
 pose ``(x, y, theta)`` of every robot of a team over one step. The thesis's robots are
-differential-drive unicycles (:class:`Unicycle`, the reference implementation); a
-holonomic single integrator (command ``(v_x, v_y)``) or a car-like model (command
-``(v, steering angle)``) fits the same interface: the pose stays ``(x, y, theta)``, the
-command stays two numbers per robot.
+differential-drive unicycles (:class:`Unicycle`, the reference implementation). Two more
+models come with the package, each with a tracking law derived by the design pipeline
+(:mod:`perimctl.control.design`): :class:`Drone`, a multirotor at fixed altitude
+(holonomic, command ``(v_x, v_y)``, optionally a first-order velocity lag) and
+:class:`Car`, a kinematic bicycle (command ``(v, steering rate)``, forward only). The pose
+stays ``(x, y, theta)`` and the command two numbers per robot; a model with more states
+(the drone's velocity under lag, the car's steering angle) keeps them itself: ``step``
+returns the poses without changing them and ``commit`` makes the step's new states
+current (the simulator calls it once per real step).
 
 Examples
 --------
@@ -26,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,7 +39,10 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from .robot import RobotParams, _saturate, unicycle_step
 
-__all__ = ["Unicycle", "VehicleModel"]
+if TYPE_CHECKING:
+    from ..control.design import VehicleSpec
+
+__all__ = ["Car", "Drone", "Unicycle", "VehicleModel"]
 
 
 @runtime_checkable
@@ -108,6 +116,8 @@ class Unicycle:
 
     input_names: tuple[str, str] = ("v", "w")
 
+    kind = "unicycle"  #: model name (class constant)
+
     def __post_init__(self) -> None:
         # one validation of the limits: the robot record's
         p = RobotParams(v_max=self.v_max, w_max=self.w_max, saturation=self.saturation)
@@ -125,6 +135,16 @@ class Unicycle:
             fov_radius=fov_radius,
             saturation=self.saturation,
         )
+
+    def limits(self) -> dict[str, float]:
+        """The actuator limits by name (for the run summary)."""
+        return {"v_max": float(self.v_max), "w_max": float(self.w_max)}
+
+    def spec(self) -> VehicleSpec:
+        """The symbolic model (:func:`perimctl.control.design.unicycle_spec`)."""
+        from ..control.design import unicycle_spec
+
+        return unicycle_spec(v_max=self.v_max, w_max=self.w_max)
 
     def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(R, 2)`` commands ``(v, w)`` within ``v_max`` and ``w_max``."""
@@ -150,3 +170,252 @@ def _commands(commands: NDArray[np.float64]) -> NDArray[np.float64]:
     if not np.isfinite(c).all():
         raise InputError("commands", "contain NaN or infinite values")
     return c
+
+
+def _limit(name: str, value: Any, *, zero: bool = False, below: float | None = None) -> float:
+    ok = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if not (math.isfinite(v) and (v >= 0 if zero else v > 0)) or (below is not None and v >= below):
+        rng = (
+            f"in ({'0' if not zero else '[0'}, {below:g})" if below else (">= 0" if zero else "> 0")
+        )
+        raise InputError(f"robot.{name}", f"must be a finite number {rng}, got {value!r}")
+    return v
+
+
+class _Extra:
+    """Per-robot extra states of a vehicle (velocity under lag, steering angle): the current
+    ones and those of the last :meth:`step`, made current by :meth:`commit`."""
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.now: NDArray[np.float64] | None = None
+        self.pending: NDArray[np.float64] | None = None
+
+    def get(self, n: int) -> NDArray[np.float64]:
+        if self.now is None or self.now.shape[0] != n:
+            self.now = np.zeros((n, self.width))
+        return self.now
+
+
+@dataclass(frozen=True)
+class Drone:
+    """A multirotor at fixed altitude: holonomic, velocity-commanded, ``|v| <= v_max``.
+
+    The command is the horizontal velocity ``(v_x, v_y)`` (world frame); ``saturate`` scales
+    it onto the disc ``|v| <= v_max``. With ``lag > 0`` the velocity follows the command
+    through a first-order lag ``v' = (c - v) / lag``, integrated exactly over a step (the
+    velocity then stays inside the same disc). The pose's ``theta`` is the direction of
+    travel (kept while hovering). Tracking law: :class:`perimctl.DesignedController`.
+
+    Parameters
+    ----------
+    v_max : float
+        Speed limit (m/s).
+    lag : float
+        Velocity time constant (s); 0: the velocity is the command.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> d = pc.Drone(v_max=0.5)
+    >>> c = d.saturate(np.array([[3.0, 4.0]]))
+    >>> c.tolist()
+    [[0.3, 0.4]]
+    >>> d.step(np.zeros((1, 3)), c, 1.0).round(4).tolist()
+    [[0.3, 0.4, 0.9273]]
+    """
+
+    v_max: float = 0.5
+    lag: float = 0.0
+
+    input_names: tuple[str, str] = ("vx", "vy")
+
+    kind = "drone"  #: model name (class constant)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "v_max", _limit("v_max", self.v_max))
+        object.__setattr__(self, "lag", _limit("lag", self.lag, zero=True))
+        object.__setattr__(self, "_extra", _Extra(2))
+
+    def limits(self) -> dict[str, float]:
+        """The actuator limits by name."""
+        return {"v_max": float(self.v_max), "lag": float(self.lag)}
+
+    def spec(self) -> VehicleSpec:
+        """The symbolic model (:func:`perimctl.control.design.drone_spec`)."""
+        from ..control.design import drone_spec
+
+        return drone_spec(v_max=self.v_max, lag=self.lag)
+
+    def reset(self) -> None:
+        """Forget the velocities (a new run starts at rest)."""
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        ex.now = ex.pending = None
+
+    def velocity(self, n: int) -> NDArray[np.float64]:
+        """``(n, 2)`` current velocities (the commands without lag)."""
+        return self._extra.get(n).copy()  # type: ignore[attr-defined]
+
+    def model_state(self, poses: NDArray[np.float64], robots: Any = None) -> NDArray[np.float64]:
+        """States of :meth:`spec`: ``(x, y)``, or ``(x, y, v_x, v_y)`` with lag."""
+        p = np.asarray(poses, dtype=float)
+        if self.lag == 0.0:
+            return p[:, :2].copy()
+        v = self._extra.get(self._n(p, robots))  # type: ignore[attr-defined]
+        rows = np.arange(p.shape[0]) if robots is None else np.asarray(robots)
+        return np.column_stack([p[:, :2], v[rows]])
+
+    def _n(self, p: NDArray[np.float64], robots: Any) -> int:
+        now = self._extra.now  # type: ignore[attr-defined]
+        return p.shape[0] if robots is None and now is None else (
+            now.shape[0] if now is not None else int(np.max(robots)) + 1)  # fmt: skip
+
+    def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(R, 2)`` velocities scaled onto ``|v| <= v_max`` (direction kept)."""
+        c = _commands(commands)
+        speed = np.hypot(c[:, 0], c[:, 1])
+        scale = np.minimum(1.0, self.v_max / np.maximum(speed, 1e-300))
+        return c * scale[:, None]
+
+    def step(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        """Poses after ``dt`` (exact for the lag); the new velocities wait for :meth:`commit`."""
+        c = _commands(commands)
+        p = np.asarray(poses, dtype=float)
+        new = p.copy()
+        if self.lag == 0.0:
+            vel_end, disp = c, c * dt
+        else:
+            v0 = self._extra.get(p.shape[0])  # type: ignore[attr-defined]
+            a = math.exp(-dt / self.lag)
+            vel_end = c + (v0 - c) * a
+            disp = c * dt + (v0 - c) * self.lag * (1.0 - a)
+            self._extra.pending = vel_end  # type: ignore[attr-defined]
+        new[:, :2] += disp
+        moving = np.hypot(vel_end[:, 0], vel_end[:, 1]) > 1e-9
+        new[moving, 2] = np.arctan2(vel_end[moving, 1], vel_end[moving, 0])
+        return new
+
+    def commit(self) -> None:
+        """Make the velocities of the last :meth:`step` current."""
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        if ex.pending is not None:
+            ex.now, ex.pending = ex.pending, None
+
+
+@dataclass(frozen=True)
+class Car:
+    """A car-like robot: kinematic bicycle, forward only, steering angle and rate limits.
+
+    ``x' = v cos(theta)``, ``y' = v sin(theta)``, ``theta' = v tan(delta) / L``,
+    ``delta' = sigma`` about the rear-axle midpoint. The command is ``(v, sigma)``: speed
+    ``0 <= v <= v_max`` and steering rate ``|sigma| <= steer_rate_max``; the steering angle
+    ``delta`` (kept by the model) stays within ``|delta| <= steer_max``. A step integrates
+    ``delta`` and drives the arc of the mean curvature of the step. Tracking law:
+    :class:`perimctl.DesignedController`.
+
+    Parameters
+    ----------
+    wheelbase : float
+        ``L`` (m).
+    v_max : float
+        Top speed (m/s).
+    steer_max : float
+        Steering-angle limit (rad, below pi/2).
+    steer_rate_max : float
+        Steering-rate limit (rad/s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> car = pc.Car(wheelbase=0.3)
+    >>> car.saturate(np.array([[-0.2, 9.0], [0.9, -0.5]])).tolist()
+    [[0.0, 1.5], [0.5, -0.5]]
+    >>> car.min_turn_radius().round(4)
+    np.float64(0.4392)
+    """
+
+    wheelbase: float = 0.3
+    v_max: float = 0.5
+    steer_max: float = 0.6
+    steer_rate_max: float = 1.5
+
+    input_names: tuple[str, str] = ("v", "sigma")
+
+    kind = "car"  #: model name (class constant)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "wheelbase", _limit("wheelbase", self.wheelbase))
+        object.__setattr__(self, "v_max", _limit("v_max", self.v_max))
+        object.__setattr__(self, "steer_max", _limit("steer_max", self.steer_max,
+                                                     below=math.pi / 2))  # fmt: skip
+        object.__setattr__(self, "steer_rate_max", _limit("steer_rate_max", self.steer_rate_max))
+        object.__setattr__(self, "_extra", _Extra(1))
+
+    def limits(self) -> dict[str, float]:
+        """The actuator limits by name."""
+        return {"v_max": float(self.v_max), "wheelbase": float(self.wheelbase),
+                "steer_max": float(self.steer_max),
+                "steer_rate_max": float(self.steer_rate_max)}  # fmt: skip
+
+    def min_turn_radius(self) -> float:
+        """``L / tan(steer_max)`` (m)."""
+        return np.float64(self.wheelbase / math.tan(self.steer_max))  # type: ignore[return-value]
+
+    def spec(self) -> VehicleSpec:
+        """The symbolic model (:func:`perimctl.control.design.car_spec`)."""
+        from ..control.design import car_spec
+
+        return car_spec(wheelbase=self.wheelbase, v_max=self.v_max, steer_max=self.steer_max,
+                        steer_rate_max=self.steer_rate_max)  # fmt: skip
+
+    def reset(self) -> None:
+        """Straighten the wheels (a new run starts with ``delta = 0``)."""
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        ex.now = ex.pending = None
+
+    def steering(self, n: int) -> NDArray[np.float64]:
+        """``(n,)`` current steering angles."""
+        return self._extra.get(n)[:, 0].copy()  # type: ignore[attr-defined]
+
+    def model_state(self, poses: NDArray[np.float64], robots: Any = None) -> NDArray[np.float64]:
+        """States of :meth:`spec`: ``(x, y, theta, delta)``."""
+        p = np.asarray(poses, dtype=float)
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        n = p.shape[0] if robots is None else (
+            ex.now.shape[0] if ex.now is not None else int(np.max(robots)) + 1)  # fmt: skip
+        d = ex.get(n)[:, 0]
+        rows = np.arange(p.shape[0]) if robots is None else np.asarray(robots)
+        return np.column_stack([p, d[rows]])
+
+    def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(R, 2)`` commands with ``0 <= v <= v_max`` and ``|sigma| <= steer_rate_max``."""
+        c = _commands(commands)
+        return np.column_stack(
+            [
+                np.clip(c[:, 0], 0.0, self.v_max),
+                np.clip(c[:, 1], -self.steer_rate_max, self.steer_rate_max),
+            ]
+        )
+
+    def step(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        """Poses after ``dt``; the new steering angles wait for :meth:`commit`."""
+        c = _commands(commands)
+        p = np.asarray(poses, dtype=float)
+        d0 = self._extra.get(p.shape[0])[:, 0]  # type: ignore[attr-defined]
+        d1 = np.clip(d0 + c[:, 1] * dt, -self.steer_max, self.steer_max)
+        self._extra.pending = d1[:, None]  # type: ignore[attr-defined]
+        w = c[:, 0] * np.tan(0.5 * (d0 + d1)) / self.wheelbase
+        return unicycle_step(p, c[:, 0], w, dt)
+
+    def commit(self) -> None:
+        """Make the steering angles of the last :meth:`step` current."""
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        if ex.pending is not None:
+            ex.now, ex.pending = ex.pending, None

@@ -91,7 +91,8 @@ class Engine:
         self.v_max = w.team.v_max
         self.wall0 = time.perf_counter()
         self.policy = w.allocation
-        for part in (w.allocation, w.controller, w.transit, w.avoidance):
+        self.v_alloc = w.team.allocation_speeds()  # (R,) for a team of different speeds
+        for part in (w.allocation, w.controller, w.transit, w.avoidance, w.team.vehicle):
             reset = getattr(part, "reset", None)  # parts with a state per run start afresh
             if callable(reset):
                 reset()
@@ -202,9 +203,11 @@ class Engine:
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
-        return self._python_commands(TeamArrays(*team), team, k)
+        return self._python_commands(TeamArrays(*team), team, k, commit=commit)
 
-    def _python_commands(self, a: TeamArrays, team: tuple, k: int) -> tuple[bool, bool]:
+    def _python_commands(
+        self, a: TeamArrays, team: tuple, k: int, *, commit: bool = True
+    ) -> tuple[bool, bool]:
         """The step with a user's part: kernel phases/references, then the parts' commands."""
         w = self.w
         log = self.log
@@ -260,6 +263,9 @@ class Engine:
                 )
             a.new_poses[:, :] = new
             finite = bool(np.isfinite(new).all())
+            keep = getattr(w.team.vehicle, "commit", None)  # a model's own states (steering...)
+            if commit and callable(keep):
+                keep()
         left = leavers(a.params, phase, a.knot_lo, a.knot_hi).size > 0
         return finite, left
 
@@ -286,7 +292,7 @@ class Engine:
         prev = dataclasses.replace(self.allocation, assignment=tuple(self.assigned))
         new_pers = self.pset.perimeters
         r = self.policy.reallocate(
-            prev, positions, list(new_pers.values()), events, v_max=self.v_max
+            prev, positions, list(new_pers.values()), events, v_max=self.v_alloc
         )
         self.allocation = r.allocation
         new_assigned = list(r.allocation.assignment)
@@ -382,8 +388,9 @@ class Engine:
             if counts is None:
                 counts = self._counts()
             dec = self.swap_policy.decide_swap(
-                vis, positions[i], pers, self.exits, counts, v_max=self.v_max
-            )
+                vis, positions[i], pers, self.exits, counts,
+                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]),
+            )  # fmt: skip
             if dec is not None and dec.swap:
                 self.assigned[i] = dec.other_perimeter
                 self.assigned_arr[i] = self._pid(dec.other_perimeter)
@@ -546,4 +553,5 @@ class Engine:
             swaps=tuple(self.swaps),
             snapshots=tuple(snaps),
             wall_time=time.perf_counter() - self.wall0,
+            robot_models=w.team.models(),
         )

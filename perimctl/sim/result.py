@@ -196,6 +196,9 @@ class SimulationResult:
     snapshots : tuple of PerimeterSnapshot
     wall_time : float
         Wall-clock seconds the run took.
+    robot_models : tuple of dict
+        Per robot: vehicle ``model`` name, actuator ``limits`` and footprint ``radius``
+        (empty for a result built without them).
     """
 
     scenario: str
@@ -220,6 +223,7 @@ class SimulationResult:
     swaps: tuple[SwapRecord, ...] = ()
     snapshots: tuple[PerimeterSnapshot, ...] = field(default=(), repr=False)
     wall_time: float = 0.0
+    robot_models: tuple[dict[str, Any], ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         for name in _ARRAYS:
@@ -290,7 +294,9 @@ class SimulationResult:
             tracking with position error ``hypot(e_x, e_y) < 0.2 m`` (None if
             never); ``rms_tracking_error`` is the RMS position error over the
             tracking rows from then on (None if never converged);
-            ``final_perimeter`` the id assigned at the end (None if none).
+            ``final_perimeter`` the id assigned at the end (None if none);
+            ``model``, ``limits`` and ``radius``: the robot's vehicle model, its actuator
+            limits and footprint (when the result has them).
             ``coverage`` is sampled once per simulated second: perimeters in
             existence, perimeters with at least one robot tracking them, robots
             tracking.
@@ -322,6 +328,7 @@ class SimulationResult:
                     "time_to_converge": t_conv,
                     "rms_tracking_error": rms,
                     "final_perimeter": self.assigned_id(T - 1, r) if T else None,
+                    **(self.robot_models[r] if r < len(self.robot_models) else {}),
                 }
             )
         dmin = float(self.interrobot_distance().min()) if R > 1 and T else None
@@ -426,6 +433,7 @@ class SimulationResult:
             "events": [e.as_dict() for e in self.events],
             "swaps": [w.as_dict() for w in self.swaps],
             "wall_time": float(self.wall_time),
+            "robot_models": [dict(m) for m in self.robot_models],
         }
 
     def save(self, path: str | os.PathLike) -> Path:
@@ -512,6 +520,7 @@ class SimulationResult:
             events=events,
             snapshots=tuple(snaps),
             wall_time=meta["wall_time"],
+            robot_models=tuple(meta.get("robot_models", ())),
             **{name: data[name] for name in _ARRAYS},
         )
 

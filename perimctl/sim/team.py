@@ -1,5 +1,8 @@
 """The robot team of a simulation: start poses, names, colours, body size and vehicle model.
 
+A team shares one vehicle model, or is *mixed* (:meth:`Team.mixed`): one model per robot
+(:class:`perimctl.Fleet`) and one footprint radius per robot.
+
 Examples
 --------
 >>> import perimctl as pc
@@ -26,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from ..errors import InputError
-from ..navigation import RobotParams, Unicycle, VehicleModel
+from ..navigation import Fleet, RobotParams, Unicycle, VehicleModel
 
 __all__ = ["Team"]
 
@@ -51,7 +54,10 @@ class Team:
         of Sec. 3.1.3.4 unless the perimeter set says otherwise.
     vehicle : VehicleModel
         Kinematics and limits, shared by the team (default :class:`perimctl.Unicycle` with
-        the thesis's limits).
+        the thesis's limits), or a :class:`perimctl.Fleet` of one model per robot.
+    radii : sequence of float, optional
+        Footprint radius of every robot (m; default ``radius`` for all). With radii,
+        ``radius`` is their largest and start discs are checked pairwise (``r_i + r_j``).
 
     Raises
     ------
@@ -65,6 +71,7 @@ class Team:
     radius: float = 0.2
     fov_radius: float = 1.0
     vehicle: Any = field(default_factory=Unicycle)
+    radii: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         p = np.array(self.poses, dtype=float)
@@ -92,6 +99,18 @@ class Team:
                 "team.vehicle",
                 "must be a VehicleModel (input_names, v_max, saturate(), step())",
             )
+        if self.radii:
+            rr = tuple(RobotParams(radius=float(r)).radius for r in self.radii)
+            if len(rr) != n:
+                raise InputError(
+                    "team.radii", f"must have one entry per robot ({n}), got {len(rr)}"
+                )
+            object.__setattr__(self, "radii", rr)
+            object.__setattr__(self, "radius", max(rr))
+        if isinstance(self.vehicle, Fleet) and len(self.vehicle.vehicles) != n:
+            raise InputError(
+                "team.vehicle", f"the fleet has {len(self.vehicle.vehicles)} models for {n} robots"
+            )
         body = RobotParams(radius=self.radius, fov_radius=self.fov_radius)
         object.__setattr__(self, "radius", body.radius)
         object.__setattr__(self, "fov_radius", body.fov_radius)
@@ -101,14 +120,91 @@ class Team:
         if n > 1:
             sep = 2.0 * self.radius
             pairs = cKDTree(p[:, :2]).query_pairs(sep * (1.0 - 1e-12), output_type="ndarray")
+            if len(pairs) and self.radii:  # own footprints: r_i + r_j
+                rr = np.asarray(self.radii)
+                dd = np.hypot(*(p[pairs[:, 0], :2] - p[pairs[:, 1], :2]).T)
+                pairs = pairs[dd < (rr[pairs[:, 0]] + rr[pairs[:, 1]]) * (1.0 - 1e-12)]
             if len(pairs):
                 i, j = sorted(int(k) for k in pairs[np.lexsort(pairs.T[::-1])][0])
                 d = math.hypot(*(p[i, :2] - p[j, :2]))
+                if self.radii:
+                    sep = self.radii[i] + self.radii[j]
                 raise InputError(
                     "team.poses",
                     f"robots {names[i]} and {names[j]} start {d:.3g} m apart, closer than "
                     f"2 radii ({sep:.3g} m)",
                 )
+
+    @classmethod
+    def mixed(
+        cls,
+        poses: ArrayLike,
+        vehicles: Sequence[Any],
+        *,
+        radii: Sequence[float] = (),
+        names: Sequence[str] = (),
+        colours: Sequence[str] = (),
+        fov_radius: float = 1.0,
+    ) -> Team:
+        """A team with one vehicle model (and optionally one footprint) per robot.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> t = pc.Team.mixed([[0, 0, 0], [2, 0, 0]], [pc.Drone(v_max=1.0), pc.Car()],
+        ...                   radii=(0.3, 0.25))
+        >>> t.kinds, t.speeds.tolist(), t.radius
+        (('drone', 'car'), [1.0, 0.5], 0.3)
+        """
+        p = np.asarray(poses, dtype=float)
+        rad = tuple(radii) or (0.2,) * len(p)
+        return cls(p, names=tuple(names), colours=tuple(colours), radius=max(rad),
+                   fov_radius=fov_radius, vehicle=Fleet(vehicles), radii=rad)  # fmt: skip
+
+    @property
+    def is_mixed(self) -> bool:
+        """Whether the robots have their own vehicle models (a :class:`perimctl.Fleet`)."""
+        return isinstance(self.vehicle, Fleet)
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Vehicle model name of every robot."""
+        if isinstance(self.vehicle, Fleet):
+            return self.vehicle.kinds
+        return (str(getattr(self.vehicle, "kind", type(self.vehicle).__name__)),) * self.size
+
+    @property
+    def speeds(self) -> NDArray[np.float64]:
+        """``(R,)`` top speed of every robot."""
+        if isinstance(self.vehicle, Fleet):
+            return self.vehicle.speeds
+        return np.full(self.size, self.v_max)
+
+    @property
+    def footprints(self) -> NDArray[np.float64]:
+        """``(R,)`` footprint radius of every robot."""
+        return (
+            np.asarray(self.radii, dtype=float) if self.radii else np.full(self.size, self.radius)
+        )
+
+    def allocation_speeds(self) -> Any:
+        """The ``v_max`` the allocation uses: one float, or every robot's own speed."""
+        s = self.speeds
+        return self.v_max if np.all(s == s[0]) else s
+
+    def models(self) -> tuple[dict[str, Any], ...]:
+        """Model name, limits and footprint of every robot (for the run summary)."""
+        vs = (
+            self.vehicle.vehicles
+            if isinstance(self.vehicle, Fleet)
+            else (self.vehicle,) * self.size
+        )
+        fp = self.footprints
+        out = []
+        for i, v in enumerate(vs):
+            lim = v.limits() if callable(getattr(v, "limits", None)) else {"v_max": float(v.v_max)}
+            out.append({"model": self.kinds[i], "limits": dict(lim), "radius": float(fp[i])})
+        return tuple(out)
 
     @property
     def size(self) -> int:

@@ -78,9 +78,12 @@ from ..control import GainSchedule
 from ..errors import InputError
 from ..navigation import (
     AvoidanceConfig,
+    Car,
     CollisionAvoidance,
     Controller,
     DeLucaController,
+    Drone,
+    Fleet,
     StraightLineTransit,
     TangentLinearController,
     TrackerConfig,
@@ -235,6 +238,18 @@ class World:
                 f"{tr.speed} m/s must be below v_max = {team.v_max} m/s to let robots catch up",
             )
         # --- parts
+        if isinstance(vehicle, Fleet | Drone | Car):  # the built-in models' own parts
+            controller, transit, avoidance = _model_parts(
+                team, tr, controller=controller, transit=transit,
+                avoidance=None if avoidance is None else (
+                    tr.avoidance if avoidance is _FROM_TRACKER else avoidance),
+            )  # fmt: skip
+            slowest = float(np.min(team.speeds))
+            if tr.speed >= slowest:
+                raise InputError(
+                    "tracker.speed",
+                    f"{tr.speed} m/s must be below every robot's v_max (slowest {slowest} m/s)",
+                )
         if controller is None:
             controller = DeLucaController() if tr.nonlinear else TangentLinearController()
         if not isinstance(controller, Controller):
@@ -371,9 +386,12 @@ class World:
         except InputError as err:
             field_ = err.field if err.field.startswith("perimeter") else f"perimeter.{err.field}"
             raise ScenarioError(src, field_, err.problem) from None
-        team = Team.from_robot(
-            sc.start_poses, robot, names=sc.robot_names, colours=[r.colour for r in sc.robots]
-        )
+        if all(r.is_default_unicycle() for r in sc.robots):
+            team = Team.from_robot(
+                sc.start_poses, robot, names=sc.robot_names, colours=[r.colour for r in sc.robots]
+            )
+        else:
+            team = _mixed_team(sc, robot)
         controller_cls = DeLucaController if config.nonlinear else TangentLinearController
         a = sc.allocation
         w = cls.__new__(cls)
@@ -412,7 +430,7 @@ class World:
             np.array(self.team.poses[:, :2]),
             list(self._set0.perimeters.values()),
             robot_ids=self.team.names,
-            v_max=self.team.v_max,
+            v_max=self.team.allocation_speeds(),
         )
 
     @cached_property
@@ -522,6 +540,51 @@ class World:
         if progress is not None:
             progress(n_steps, n_steps)
         return res
+
+
+def _mixed_team(sc: Scenario, robot: Any) -> Team:
+    """The team of a scenario whose robots have their own models, speeds or footprints."""
+    models: list[Any] = []
+    for j, r in enumerate(sc.robots):
+        try:
+            v = r.vehicle(sc.robot)
+        except InputError as err:
+            raise ScenarioError(sc.source, f"robots[{j}]", str(err)) from None
+        same = [m for m in models if m == v and type(m) is type(v)]
+        models.append(same[0] if same else v)  # equal models share one object (one group)
+    try:
+        return Team.mixed(
+            sc.start_poses, models, radii=[r.radius or robot.radius for r in sc.robots],
+            names=sc.robot_names, colours=[r.colour for r in sc.robots],
+            fov_radius=robot.fov_radius,
+        )  # fmt: skip
+    except InputError as err:
+        raise ScenarioError(sc.source, "robots", str(err)) from None
+
+
+def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any,
+                 avoidance: Any) -> tuple[Any, Any, Any]:  # fmt: skip
+    """Default controller, transit and avoidance of a team of built-in non-unicycle models.
+
+    ``avoidance``: an :class:`AvoidanceConfig` (its ``margin`` is kept, around every robot's
+    own footprint), a user's layer (kept) or None.
+    """
+    from ..navigation.fleet import Fleet, FleetController, FleetTransit, FootprintAvoidance
+
+    vehicle = team.vehicle
+    fleet = vehicle if isinstance(vehicle, Fleet) else Fleet.uniform(vehicle, team.size)
+    if controller is None:
+        controller = FleetController(fleet, nonlinear=tr.nonlinear)
+    elif isinstance(controller, TangentLinearController) and isinstance(vehicle, Fleet):
+        controller = FleetController(fleet, schedule=controller.schedule,
+                                     nonlinear=controller.nonlinear)  # fmt: skip
+    if transit is None:
+        transit = FleetTransit(fleet, speed=tr.transit_speed, heading_gain=tr.heading_gain)
+    if isinstance(avoidance, AvoidanceConfig):
+        avoidance = FootprintAvoidance(
+            tuple(float(r) for r in team.footprints), fleet.kinds, margin=avoidance.margin
+        )
+    return controller, transit, avoidance
 
 
 def _takes_robots(method: Any) -> bool:

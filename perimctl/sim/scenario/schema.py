@@ -257,6 +257,36 @@ class RobotStart:
     pose: tuple[float, float, float] = field(
         metadata=key_doc("start pose [x, y, theta]", unit="m, m, rad")
     )
+    model: Literal["unicycle", "drone", "car"] = setting(
+        "unicycle", "vehicle model: unicycle (thesis), drone (holonomic) or car (bicycle)"
+    )
+    v_max: float = setting(
+        0.0, "the robot's own top speed (0: robot.v_max)", unit="m/s", ge=0, shown="robot.v_max"
+    )
+    radius: float = setting(
+        0.0, "the robot's own footprint radius (0: robot.radius)", unit="m", ge=0,
+        shown="robot.radius",
+    )  # fmt: skip
+    lag: float = setting(0.0, "drone: velocity time constant (0: none)", unit="s", ge=0)
+    wheelbase: float = setting(0.3, "car: wheelbase", unit="m", gt=0)
+    steer_max: float = setting(0.6, "car: steering-angle limit", unit="rad", gt=0, lt=1.5707963)
+    steer_rate_max: float = setting(1.5, "car: steering-rate limit", unit="rad/s", gt=0)
+
+    def vehicle(self, robot: RobotSettings) -> Any:
+        """The :class:`perimctl.VehicleModel` of this robot (``robot``: the shared limits)."""
+        from ...navigation import Car, Drone, Unicycle
+
+        v = self.v_max or robot.v_max
+        if self.model == "drone":
+            return Drone(v_max=v, lag=self.lag)
+        if self.model == "car":
+            return Car(wheelbase=self.wheelbase, v_max=v, steer_max=self.steer_max,
+                       steer_rate_max=self.steer_rate_max)  # fmt: skip
+        return Unicycle(v_max=v, w_max=robot.w_max)
+
+    def is_default_unicycle(self) -> bool:
+        """A thesis robot: unicycle with the shared speed and footprint."""
+        return self.model == "unicycle" and self.v_max == 0.0 and self.radius == 0.0
 
 
 @dataclass(frozen=True)

@@ -230,7 +230,13 @@ def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...
         pose = check_setting(src, f"{key}.pose", tbl["pose"], RobotStart, "pose")
         if any(r.name == name for r in out):
             raise ScenarioError(src, f"{key}.name", f"duplicate robot name {name!r}")
-        out.append(RobotStart(name, colour, pose))
+        own = {  # vehicle model and its parameters (schema defaults where absent)
+            k: check_setting(src, f"{key}.{k}", tbl[k], RobotStart, k)
+            for k in ("model", "v_max", "radius", "lag", "wheelbase", "steer_max",
+                      "steer_rate_max")
+            if k in tbl
+        }  # fmt: skip
+        out.append(RobotStart(name, colour, pose, **own))
     _check_start_discs(src, out, robot)
     return tuple(out)
 
