@@ -1,4 +1,14 @@
-"""The ``perimctl design`` command: design and verify the tracking controller at a point.
+"""The ``perimctl design`` command: design and verify a tracking controller.
+
+Two forms:
+
+* ``perimctl design --vd V --wd W [--xi --wn]``: the thesis's unicycle controller at one
+  operating point (Eq. 3.21-3.22), verified with python-control;
+* ``perimctl design --model unicycle|drone|car [model parameters] [--xi --wn ...]``: the
+  design pipeline (:mod:`perimctl.control.design`) over the envelope of reference speeds and
+  curvatures: gains, poles, margins and a ``checks`` object of named booleans.
+
+Exit code 0 if every check passes, 1 if one fails, 2 for invalid parameters (one line).
 
 Examples
 --------
@@ -7,14 +17,29 @@ Examples
 ... # doctest: +ELLIPSIS
 {"xi": 0.7, "wn": 1.0, "vd": 0.4, "wd": 0.1, "k1": 1.4, "k2": 2.475..., "k3": 1.4, ...}
 0
+>>> main(["design", "--model", "drone", "--v-max", "-1"])
+Traceback (most recent call last):
+...
+perimctl.control.gains.ControlDesignError: v_max: must be a finite number > 0, got -1.0
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 
 __all__ = ["register"]
+
+#: ``--option`` -> (model parameter, help with the default of each model that has it)
+_MODEL_OPTIONS = {
+    "--v-max": ("v_max", "top speed (m/s) [all models: 0.5]"),
+    "--w-max": ("w_max", "unicycle: turn-rate limit (rad/s) [pi/8]"),
+    "--lag": ("lag", "drone: velocity time constant (s), 0 for none [0]"),
+    "--wheelbase": ("wheelbase", "car: wheelbase (m) [0.3]"),
+    "--steer-max": ("steer_max", "car: steering-angle limit (rad, < pi/2) [0.6]"),
+    "--steer-rate-max": ("steer_rate_max", "car: steering-rate limit (rad/s) [1.5]"),
+}
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -32,24 +57,58 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """
     p = subparsers.add_parser(
         "design",
-        help="design the tracking controller at an operating point and verify it (Sec. 3.3.4)",
+        help="design a tracking controller and verify it (Sec. 3.3.4; any vehicle model)",
         description=(
-            "Compute the gains k1, k2, k3 (Eq. 3.21-3.22, signed v_d) that place the poles of "
-            "the linearised tracking loop (Eq. 3.16) at the roots of Eq. 3.17, and verify them "
-            "with python-control: eigenvalues, ct.place, ct.damp, margin, Lyapunov. Exit code "
-            "0 if every check passes, 1 if one fails, 2 for invalid parameters."
+            "Without --model: the gains k1, k2, k3 of the thesis's unicycle (Eq. 3.21-3.22, "
+            "signed v_d) at the operating point --vd/--wd, verified with python-control "
+            "(eigenvalues, ct.place, ct.damp, margin, Lyapunov). With --model: the design "
+            "pipeline for that vehicle over the envelope of reference speeds [--s-min, v_max] "
+            "and curvatures [-kappa_max, kappa_max]: gains, poles, margins and checks. "
+            "Exit code 0 if every check passes, 1 if one fails, 2 for invalid parameters."
         ),
     )
     p.add_argument("--xi", type=float, default=0.7, help="damping ratio in (0, 1) [0.7]")
-    p.add_argument("--wn", type=float, default=1.0, help="natural frequency > |w_d| [1.0]")
-    p.add_argument("--vd", type=float, required=True, help="feed-forward v_d (m/s), non-zero")
-    p.add_argument("--wd", type=float, required=True, help="feed-forward w_d (rad/s)")
+    p.add_argument(
+        "--wn", type=float, default=1.0, help="natural frequency in [0.01, 100] rad/s [1.0]"
+    )
+    p.add_argument(
+        "--vd", type=float, help="unicycle point: feed-forward v_d (m/s), 1e-3 <= |v_d| <= 100"
+    )
+    p.add_argument("--wd", type=float, help="unicycle point: feed-forward w_d (rad/s), < wn")
+    p.add_argument(
+        "--model", choices=("unicycle", "drone", "car"), help="design over the envelope"
+    )
+    for opt, (_, text) in _MODEL_OPTIONS.items():
+        p.add_argument(opt, type=float, default=None, help=text)
+    p.add_argument("--s-min", type=float, default=0.05, help="lowest reference speed (m/s) [0.05]")
+    p.add_argument(
+        "--kappa-max", type=float, default=0.5, help="largest path curvature (1/m) [0.5]"
+    )
+    p.add_argument(
+        "--nodes", type=int, default=9, help="schedule nodes per axis, in [2, 101] [9]"
+    )
+    p.add_argument("--no-simulate", action="store_true", help="skip the simulated decay check")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_run)
     return p
 
 
 def _run(args: argparse.Namespace) -> int:
+    from .gains import ControlDesignError
+
+    if args.model is None:
+        given = [o for o, (k, _) in _MODEL_OPTIONS.items() if getattr(args, k) is not None]
+        if given:
+            raise ControlDesignError(given[0], "needs --model")
+        if args.vd is None or args.wd is None:
+            raise ControlDesignError("--vd/--wd", "give both (or --model for an envelope design)")
+        return _run_point(args)
+    if args.vd is not None or args.wd is not None:
+        raise ControlDesignError("--vd/--wd", "apply without --model only (one operating point)")
+    return _run_model(args)
+
+
+def _run_point(args: argparse.Namespace) -> int:
     from .verify import verify_design
 
     result = verify_design(xi=args.xi, wn=args.wn, vd=args.vd, wd=args.wd)
@@ -58,3 +117,39 @@ def _run(args: argparse.Namespace) -> int:
     else:
         print(result.summary())
     return 0 if result.passed else 1
+
+
+def _run_model(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .design import design_tracking, model_spec
+
+    params = {
+        k: getattr(args, k) for k, _ in _MODEL_OPTIONS.values() if getattr(args, k) is not None
+    }
+    spec = model_spec(args.model, **params)
+    design = design_tracking(
+        spec, xi=args.xi, wn=args.wn, s_min=args.s_min, kappa_max=args.kappa_max,
+        n_s=args.nodes, n_kappa=args.nodes,
+    )  # fmt: skip
+    checks = design.verify(simulate=not args.no_simulate)
+    out = design.to_dict(checks)
+    if args.json:
+        print(json.dumps(out, allow_nan=False))
+    else:
+        print(f"model {spec.name}: states {spec.state_names}, inputs {spec.input_names}")
+        print(f"envelope s in {out['envelope']['s']} m/s, kappa in {out['envelope']['kappa']} 1/m")
+        print(f"gains by {design.how}; nominal motion {design.nominal_motion.how}")
+        poles = ", ".join(f"{z.real:+.4f}{z.imag:+.4f}j" for z in design.poles)
+        print(f"design poles: {poles}")
+        print(f"K at s = {out['gains_at']['s']:g}, kappa = 0:")
+        print(np.array2string(np.asarray(out["gains_at"]["K"]), precision=4))
+        for k, v in out["margins"].items():
+            print(f"  {k:32s} {v}")
+        for r in checks.decay_rates:
+            print(f"  decay at s={r['s']:g} kappa={r['kappa']:g}: measured {r['measured']:.4f}, "
+                  f"design {r['design']:.4f}")  # fmt: skip
+        print("checks:")
+        for name, ok in checks.checks.items():
+            print(f"  {name:28s} {'PASS' if ok else 'FAIL'}")
+    return 0 if checks.passed and math.isfinite(checks.pole_error) else 1

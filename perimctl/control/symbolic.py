@@ -449,11 +449,16 @@ def solve_gains(cp: CharacteristicPolynomial | None = None) -> GainSolution:
     )
 
 
+_WN_RANGE = (1e-2, 1e2)  #: admissible natural frequencies (rad/s) of a design point
+_VD_RANGE = (1e-3, 1e2)  #: admissible |v_d| (m/s) of a design point
+
+
 def validate_design_point(*, xi: float, wn: float, vd: float, wd: float) -> None:
     """Raise :class:`ControlDesignError` unless ``(xi, wn, vd, wd)`` is a valid design point.
 
-    Valid means: all finite, ``0 < xi < 1``, ``wn > |w_d|`` (so ``k2 v_d > 0``) and
-    ``v_d != 0`` (Eq. 3.17, 3.22).
+    Valid means: all finite, ``0 < xi < 1``, ``wn > |w_d|`` (so ``k2 v_d > 0``),
+    ``v_d != 0`` (Eq. 3.17, 3.22), and within the ranges where the numerics are meaningful:
+    ``0.01 <= wn <= 100`` rad/s and ``1e-3 <= |v_d| <= 100`` m/s.
 
     Examples
     --------
@@ -477,6 +482,24 @@ def validate_design_point(*, xi: float, wn: float, vd: float, wd: float) -> None
     if vd == 0.0:
         raise ControlDesignError(
             "vd", "must be non-zero (k2 = (wn^2 - w_d^2) / v_d is unbounded at v_d = 0)"
+        )
+    # numerically meaningful ranges: outside them k2 = (wn^2 - w_d^2) / v_d and the
+    # closed-loop matrix overflow or lose every digit (the checks would be noise)
+    if not _WN_RANGE[0] <= wn <= _WN_RANGE[1]:
+        raise ControlDesignError(
+            "wn", f"must lie in [{_WN_RANGE[0]:g}, {_WN_RANGE[1]:g}] rad/s, got {wn:g}"
+        )
+    if not _VD_RANGE[0] <= abs(vd) <= _VD_RANGE[1]:
+        raise ControlDesignError(
+            "vd", f"|v_d| must lie in [{_VD_RANGE[0]:g}, {_VD_RANGE[1]:g}] m/s, got {vd:g}"
+        )
+    k2 = (wn**2 - wd**2) / abs(vd)
+    if not 1e-6 <= k2 * max(1.0, 1.0 / wn) <= 1e5 or not k2 / wn**2 <= 1e5:
+        raise ControlDesignError(
+            "vd",
+            f"with wn = {wn:g} rad/s, |v_d| = {abs(vd):g} m/s gives k2 = {k2:.3g}: outside "
+            "the range where the loop's numerics are meaningful (keep (wn^2 - w_d^2) / |v_d| "
+            "within [1e-6, 1e5] x min(1, wn) and below 1e5 wn^2)",
         )
 
 

@@ -240,9 +240,12 @@ def verify_design(
         ),
         "place_poles_match": bool(_pole_distance(eig_place, target) <= 1e3 * tol),
         "lyapunov_positive_definite": bool(
-            np.allclose(P, P.T, atol=1e-12)
+            np.allclose(P, P.T, atol=1e-12 * max(1.0, np.abs(P).max()))
             and np.linalg.eigvalsh(0.5 * (P + P.T)).min() > 0
-            and np.allclose(A_cl.T @ P + P @ A_cl, -np.eye(3), atol=1e-9)
+            and np.allclose(  # (residual relative to the size of the equation's terms)
+                A_cl.T @ P + P @ A_cl, -np.eye(3),
+                atol=1e-9 * max(1.0, np.abs(A_cl).max() * np.abs(P).max()),
+            )  # fmt: skip
         ),
     }
     if wd == 0.0:

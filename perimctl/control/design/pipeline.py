@@ -114,7 +114,8 @@ class DesignChecks:
     min_margin_nodes, min_margin_between : float
         Smallest stability margins (minus the largest real part).
     gain_margin, phase_margin : numpy.ndarray
-        Smallest loop-at-a-time gain margin (ratio) and phase margin (deg) per input over the
+        Smallest loop-at-a-time gain margin (ratio, as ``control.stability_margins`` reports
+        it: below 1 it is a lower gain margin) and phase margin (deg) per input over the
         nodes.
     lyapunov_min_eig : float
         Smallest eigenvalue of ``P`` over the nodes.
@@ -338,7 +339,10 @@ class TrackingDesign:
                 res = float(np.abs(Acl.T @ P + P @ Acl + np.eye(n)).max())
                 ev = float(np.linalg.eigvalsh(0.5 * (P + P.T)).min())
                 min_eigP = min(min_eigP, ev)
-                ok_lyap &= bool(ev > 0 and res < 1e-8 and np.allclose(P, P.T, atol=1e-10))
+                scale = max(1.0, float(np.abs(Acl).max() * np.abs(P).max()))
+                ok_lyap &= bool(
+                    ev > 0 and res < 1e-9 * scale and np.allclose(P, P.T, atol=1e-12 * scale)
+                )
                 for j in range(m):
                     others = [i for i in range(m) if i != j]
                     Ao = A - B[:, others] @ K[others, :] if others else A

@@ -1,0 +1,193 @@
+"""The generic tracking-controller design pipeline (perimctl.control.design)."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import perimctl as pc
+from perimctl.control.design import (
+    NotControllableError,
+    VehicleSpec,
+    car_spec,
+    design_tracking,
+    drone_spec,
+    model_spec,
+    path_error_dynamics,
+    unicycle_spec,
+)
+
+MODELS = {
+    "unicycle": lambda: unicycle_spec(),
+    "drone": lambda: drone_spec(),
+    "car": lambda: car_spec(wheelbase=0.3),
+}
+
+
+@pytest.fixture(scope="module")
+def designs():
+    return {k: design_tracking(f(), n_s=4, n_kappa=5) for k, f in MODELS.items()}
+
+
+@pytest.fixture(scope="module")
+def checks(designs):
+    return {k: d.verify() for k, d in designs.items()}
+
+
+def test_unicycle_equals_the_closed_form_of_today(designs):
+    d = designs["unicycle"]
+    assert d.how == "closed form" and d.closed_form.names == ("k1", "k2")
+    rng = np.random.default_rng(3)
+    s = rng.uniform(0.05, 0.5, 50)
+    kappa = rng.uniform(-0.5, 0.5, 50)
+    for xi, wn in ((0.7, 1.0), (0.4, 2.0)):
+        dd = design_tracking(unicycle_spec(), xi=xi, wn=wn, n_s=2, n_kappa=2)
+        K = dd.gains(s, kappa)
+        g = pc.GainSchedule(xi=xi, wn=wn)(s, kappa * s)  # today's runtime schedule
+        assert_allclose(K[:, 0, 0], g.k1, rtol=1e-13)
+        assert_allclose(K[:, 1, 1], g.k2, rtol=1e-12)
+        assert_allclose(K[:, 1, 2], g.k3, rtol=1e-13)
+        assert_allclose(K[:, 0, 1:], 0.0, atol=0)
+        assert_allclose(K[:, 1, 0], 0.0, atol=0)
+    # the linearisation is Eq. 3.16 (symbolic.linearize) at w_d = kappa v_d
+    lin = pc.linearize()
+    for sv, kv in ((0.4, 0.25), (0.1, -0.5)):
+        A, B = d.linearized.numeric(sv, kv)
+        A0, B0 = lin.numeric(sv, kv * sv)
+        assert_allclose(A, A0, atol=1e-15)
+        assert_allclose(B, B0, atol=0)
+    # and the s^0 matching equation holds identically (Eq. 3.19 with the k3 w_d^2 term)
+    r = ca.Function("r", [d.closed_form.xi, d.closed_form.wn, d.dynamics.s, d.dynamics.kappa],
+                    [d.closed_form.residual])  # fmt: skip
+    assert float(np.abs(np.array(r(0.3, 1.7, 0.2, 0.4))).max()) < 1e-12
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_gains_place_the_design_poles(designs, model):
+    d = designs[model]
+    rng = np.random.default_rng(1)
+    if d.closed_form is not None:  # anywhere in the envelope
+        pts = zip(rng.uniform(0.05, 0.5, 12), rng.uniform(-0.5, 0.5, 12), strict=True)
+    else:  # the schedule's nodes
+        pts = ((s, k) for s in d.s_grid for k in d.kappa_grid)
+    for s, k in pts:
+        eig = np.linalg.eigvals(d.closed_loop(s, k))
+        dist = np.abs(eig[:, None] - d.poles[None, :])
+        assert max(dist.min(0).max(), dist.min(1).max()) <= 1e-9, (model, s, k)
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_margins_lyapunov_and_decay_pass_over_the_envelope(checks, model):
+    r = checks[model]
+    assert r.passed, {k: v for k, v in r.checks.items() if not v}
+    assert r.min_margin_nodes >= 0.7 - 1e-9
+    assert np.all(r.phase_margin >= 30.0)
+    assert r.lyapunov_min_eig > 0
+    for rate in r.decay_rates:  # simulated nonlinear decay within 10 % of xi wn
+        assert rate["measured"] == pytest.approx(0.7, rel=0.1)
+
+
+def test_decay_check_can_fail(designs):
+    """A loop whose gains are halved decays visibly slower than designed: the check sees it."""
+    d = designs["drone"]
+    half = design_tracking(drone_spec(), xi=0.7, wn=0.5, n_s=2, n_kappa=2)
+    measured = half.simulate_decay()[0]["measured"]
+    assert abs(measured - d.decay_rate) > 0.1 * d.decay_rate
+
+
+def test_model_defined_here_goes_through_the_pipeline():
+    """An acceleration-commanded unicycle (not built in): x, y, theta, v; inputs a, w."""
+    x, y, th, v, a, w = (ca.SX.sym(n) for n in ("x", "y", "theta", "v", "a", "w"))
+    spec = VehicleSpec(
+        "accel_unicycle",
+        state=ca.vertcat(x, y, th, v),
+        inputs=ca.vertcat(a, w),
+        f=ca.vertcat(v * ca.cos(th), v * ca.sin(th), w, a),
+        state_roles=("x", "y", "heading", "speed"),
+        input_roles=("other", "other"),
+        tracked=ca.vertcat(x, y),
+        input_bounds=((-1.0, 1.0), (-1.0, 1.0)),
+        v_max=0.5,
+    )
+    d = design_tracking(spec, n_s=3, n_kappa=3)
+    r = d.verify()
+    assert r.passed, r.checks
+    assert r.pole_error <= 1e-9
+    # the runtime law tracks a circle of radius 2 m at 0.3 m/s on the model itself
+    R, s, dt = 2.0, 0.3, 0.02
+    state = np.array([R + 0.15, -0.1, np.pi / 2 + 0.1, 0.0])
+    f = ca.Function("f", [spec.state, spec.inputs], [spec.f])
+
+    def rk4(xk, u):
+        k1 = np.array(f(xk, u)).ravel()
+        k2 = np.array(f(xk + 0.5 * dt * k1, u)).ravel()
+        k3 = np.array(f(xk + 0.5 * dt * k2, u)).ravel()
+        k4 = np.array(f(xk + dt * k3, u)).ravel()
+        return xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    errs = []
+    for k in range(1200):
+        ang = s * k * dt / R
+        ref = np.array([[R * np.cos(ang), R * np.sin(ang), ang + np.pi / 2, s, s / R]])
+        errs.append(np.hypot(state[0] - ref[0, 0], state[1] - ref[0, 1]))
+        state = rk4(state, d.command(state[None, :], ref)[0])
+    assert errs[0] > 0.1 and max(errs[-200:]) < 1e-3
+
+
+def test_uncontrollable_model_is_refused_with_the_reason():
+    x, y, th, b, v, w = (ca.SX.sym(n) for n in ("x", "y", "theta", "b", "v", "w"))
+    spec = VehicleSpec(
+        "with_dead_state",
+        state=ca.vertcat(x, y, th, b),
+        inputs=ca.vertcat(v, w),
+        f=ca.vertcat(v * ca.cos(th), v * ca.sin(th), w, 0 * b),
+        state_roles=("x", "y", "heading", "other"),
+        input_roles=("speed", "other"),
+        tracked=ca.vertcat(x, y),
+        input_bounds=((-1, 1), (-1, 1)),
+        v_max=0.5,
+    )
+    with pytest.raises(NotControllableError, match=r"not controllable .*z_b.* cannot be moved"):
+        design_tracking(spec, n_s=2, n_kappa=2)
+
+
+def test_model_that_is_not_invariant_is_refused():
+    x, y, th, v, w = (ca.SX.sym(n) for n in ("x", "y", "theta", "v", "w"))
+    spec = VehicleSpec(
+        "world_fixed",
+        state=ca.vertcat(x, y, th),
+        inputs=ca.vertcat(v, w),
+        f=ca.vertcat(v, 0 * x, w),  # drives along world x whatever the heading
+        state_roles=("x", "y", "heading"),
+        input_roles=("speed", "other"),
+        tracked=ca.vertcat(x, y),
+        input_bounds=((-1, 1), (-1, 1)),
+        v_max=0.5,
+    )
+    with pytest.raises(pc.InputError, match="not invariant under planar rotations"):
+        path_error_dynamics(spec)
+
+
+@pytest.mark.parametrize(
+    "kw,match",
+    [
+        ({"xi": 1.0}, "xi: must lie in"),
+        ({"wn": 1e9}, "wn: must lie in"),
+        ({"s_min": 0.0}, "s_min: must lie in"),
+        ({"n_s": 1}, "n_s: must be an integer"),
+        ({"kappa_max": float("nan")}, "kappa_max: must be finite"),
+    ],
+)
+def test_bad_design_parameters(kw, match):
+    with pytest.raises(pc.InputError, match=match):
+        design_tracking(unicycle_spec(), **kw)
+
+
+def test_model_spec_parameters():
+    assert model_spec("car", wheelbase=0.5).f.shape == (4, 1)
+    with pytest.raises(pc.InputError, match="wheelbase: is not a parameter of the drone"):
+        model_spec("drone", wheelbase=0.3)
+    with pytest.raises(pc.InputError, match="lag: must be a finite number >= 0"):
+        drone_spec(lag=-1.0)
