@@ -1,0 +1,132 @@
+"""Drone and car vehicles, mixed teams (Fleet) and their parts in the simulator."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import perimctl as pc
+
+
+def _circle_world(team, **kw):
+    per = pc.Perimeter(pc.circle(n=60, radius=3.0), name="C", degree=5)
+    hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
+    return pc.World(hz, team, dt=0.05, **kw)
+
+
+@pytest.fixture(scope="module")
+def mixed_run():
+    team = pc.Team.mixed(
+        [[6.0, 0.0, 0.0], [-6.0, 0.0, 0.0], [0.0, 6.0, 0.0], [0.0, -6.0, 1.0]],
+        [pc.Unicycle(), pc.Drone(v_max=0.8), pc.Car(), pc.Drone(lag=0.2)],
+        radii=(0.2, 0.3, 0.25, 0.3),
+    )
+    world = _circle_world(team)
+    return world, world.run(duration=30.0)
+
+
+def test_mixed_team_tracks_and_reports_models(mixed_run):
+    world, res = mixed_run
+    assert not world._compiled
+    s = res.summary()
+    assert [r["model"] for r in s["robots"]] == ["unicycle", "drone", "car", "drone"]
+    assert s["robots"][1]["limits"] == {"v_max": 0.8, "lag": 0.0}
+    assert s["robots"][2]["limits"]["steer_max"] == 0.6
+    assert [r["radius"] for r in s["robots"]] == [0.2, 0.3, 0.25, 0.3]
+    for r in s["robots"]:
+        assert r["time_to_converge"] is not None and r["rms_tracking_error"] < 0.06
+    assert (res.phase[-1] == res.phase_code("tracking")).all()
+
+
+def test_limits_are_never_exceeded(mixed_run):
+    world, res = mixed_run
+    c = res.commands
+    assert np.all(np.abs(c[:, 0, 0]) <= 0.5 + 1e-12)  # unicycle
+    assert np.all(np.abs(c[:, 0, 1]) <= math.pi / 8 + 1e-12)
+    assert np.all(np.hypot(c[:, 1, 0], c[:, 1, 1]) <= 0.8 + 1e-12)  # drone
+    assert np.all(np.hypot(c[:, 3, 0], c[:, 3, 1]) <= 0.5 + 1e-12)
+    assert np.all((c[:, 2, 0] >= 0) & (c[:, 2, 0] <= 0.5 + 1e-12))  # car: forward only
+    assert np.all(np.abs(c[:, 2, 1]) <= 1.5 + 1e-12)
+    step = np.hypot(*np.diff(res.poses[:, :, :2], axis=0).transpose(2, 0, 1))
+    speeds = np.array([0.5, 0.8, 0.5, 0.5])
+    assert np.all(step <= speeds * res.dt + 1e-9)
+    # the car's steering angle (its own state): turning rate v tan(delta) / L within limits
+    car = world.team.vehicle.vehicles[2]
+    dth = np.abs(np.angle(np.exp(1j * np.diff(res.poses[:, 2, 2]))))
+    bound = 0.5 * math.tan(car.steer_max) / car.wheelbase * res.dt
+    assert np.all(dth <= bound + 1e-9)
+    assert np.all(np.abs(car.steering(1)) <= car.steer_max)
+
+
+def test_footprints_are_kept():
+    """Head-on on one circle (as collision_course): a drone and a car that cannot turn on the spot."""
+    per = pc.Perimeter(pc.circle(n=40, radius=2.0), name="C", degree=5)
+    hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
+    team = pc.Team.mixed([[2.0, -0.6, math.pi / 2], [2.0, 0.6, -math.pi / 2]],
+                         [pc.Drone(), pc.Car()], radii=(0.3, 0.25))  # fmt: skip
+    res = pc.World(hz, team, dt=0.05).run(duration=12.0)
+    assert res.interrobot_distance().min() >= 0.55 - 1e-9
+    off = pc.World(hz, team, dt=0.05, avoidance=None).run(duration=12.0)
+    assert off.interrobot_distance().min() < 0.55  # the layer is what keeps them apart
+
+
+def test_footprint_layer_one_step():
+    av = pc.FootprintAvoidance((0.3, 0.2), ("drone", "unicycle"), margin=0.05)
+    poses = np.array([[0.0, 0.0, 0.0], [0.6, 0.0, math.pi]])
+    cmd = np.array([[0.5, 0.0], [0.5, 0.1]])  # straight at each other
+    out = av.adjust(poses, cmd, np.zeros((2, 2)), np.zeros(2, bool), 0.1)
+    assert out[1, 1] == 0.1  # the turn command is kept
+    new = poses[:, :2] + 0.1 * np.array([out[0], [-out[1, 0], 0.0]])
+    assert np.hypot(*(new[0] - new[1])) >= 0.55 - 1e-9
+    assert out[0, 0] > 0  # slowed, not stopped: 0.05 m of the gap may still close
+
+
+def test_allocation_uses_each_robots_speed():
+    team = pc.Team.mixed([[8.0, 0.0, 0.0], [0.0, 8.0, 0.0]], [pc.Unicycle(), pc.Drone(v_max=1.2)])
+    assert team.allocation_speeds().tolist() == [0.5, 1.2]
+    uniform = pc.Team([[8.0, 0.0, 0.0], [0.0, 8.0, 0.0]])
+    assert uniform.allocation_speeds() == 0.5
+
+
+def test_drone_team_and_car_team_default_parts():
+    for vehicle in (pc.Drone(), pc.Car()):
+        team = pc.Team([[6.0, 0.0, 0.0], [-6.0, 0.0, 0.0]], vehicle=vehicle)
+        res = _circle_world(team).run(duration=25.0)
+        s = res.summary()
+        assert all(r["model"] == vehicle.kind for r in s["robots"])
+        assert all(r["rms_tracking_error"] is not None for r in s["robots"])
+
+
+def test_vehicle_states_commit_only_on_real_steps():
+    car = pc.Car()
+    p = np.zeros((1, 3))
+    car.step(p, np.array([[0.3, 1.0]]), 0.1)
+    assert car.steering(1)[0] == 0.0  # not yet committed
+    car.commit()
+    assert car.steering(1)[0] == pytest.approx(0.1)
+    car.reset()
+    assert car.steering(1)[0] == 0.0
+
+
+def test_bad_vehicle_parameters():
+    with pytest.raises(pc.InputError, match=r"robot.steer_max: must be a finite number in \(0"):
+        pc.Car(steer_max=2.0)
+    with pytest.raises(pc.InputError, match="robot.lag: must be a finite number >= 0"):
+        pc.Drone(lag=-0.1)
+    with pytest.raises(pc.InputError, match="team.vehicle: the fleet has 1 models for 2 robots"):
+        pc.Team([[0, 0, 0], [2, 0, 0]], vehicle=pc.Fleet([pc.Drone()]))
+
+
+def test_scenario_robot_models():
+    sc = pc.load_scenario("exp7_mixed")
+    assert [r.model for r in sc.robots] == ["drone", "drone", "car", "unicycle"]
+    world = pc.World(sc)
+    assert world.team.kinds == ("drone", "drone", "car", "unicycle")
+    assert world.team.speeds.tolist() == [0.7, 0.5, 0.5, 0.5]
+    assert pc.World(pc.load_scenario("exp7_dynamic_multi"))._compiled  # thesis robots: kernel
+    doc = {"robots": [{"pose": [0.0, -4.0, 0.0], "model": "boat"}],
+           "perimeters": [{"shape": {"kind": "circle", "radius": 2.0}}]}  # fmt: skip
+    with pytest.raises(pc.ScenarioError, match=r"robots\[0\].model"):
+        pc.scenario_from_dict(doc)
