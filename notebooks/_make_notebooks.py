@@ -1,6 +1,7 @@
 """Write the notebooks (run: ``.venv/bin/python notebooks/_make_notebooks.py``).
 
-01-03 derive and verify the Chapter 3 controller; 04 analyses a study with pandas.
+01-03 derive and verify the Chapter 3 controller; 04 analyses a study with pandas; 05 designs
+a tracking controller for another vehicle (the car-like robot) with the design pipeline.
 
 The notebooks are generated so that their code stays small and reviewable; they are written
 without outputs (``make test`` executes them via ``tests/test_notebooks.py``).
@@ -353,11 +354,139 @@ def nb_study() -> nbformat.NotebookNode:
     )
 
 
+def nb_own_vehicle() -> nbformat.NotebookNode:
+    md, code = new_markdown_cell, new_code_cell
+    return new_notebook(
+        cells=[
+            md(
+                "# 05 - Design a tracking controller for your own vehicle\n\n"
+                "The thesis derives its controller by hand for the unicycle (Sec. 3.3.4). "
+                "`perimctl.control.design` does every step for any planar vehicle given "
+                "symbolically: here the car-like robot (kinematic bicycle, forward only, "
+                "steering-angle and steering-rate limits). Replace `car_spec` by your own "
+                "`VehicleSpec` and the same cells run."
+            ),
+            code(SETUP + "\nfrom perimctl.control import design as cd"),
+            md(
+                "## The model: kinematics, roles, tracked point, limits\n\n"
+                "The *roles* say how each state moves under a planar rigid motion (position, "
+                "heading, invariant scalar); they are all the pipeline needs to write the "
+                "error in the frame of the path."
+            ),
+            code(
+                "spec = cd.car_spec(wheelbase=0.3, v_max=0.5, steer_max=0.6, steer_rate_max=1.5)\n"
+                "print('x  =', spec.state, ' roles', spec.state_roles)\n"
+                "print('u  =', spec.inputs, ' roles', spec.input_roles)\n"
+                "print('f  =', spec.f)\n"
+                "print('input bounds', spec.input_bounds, ' steering', spec.state_bounds[3])"
+            ),
+            md(
+                "## Path-frame error dynamics (Eq. 3.10-3.14 generalised)\n\n"
+                "The reference point moves along the spline at speed $s$ with curvature "
+                "$\\kappa$; $z$ is the car's state in the reference's frame. Derived by the "
+                "chain rule with CasADi, and checked to be independent of the reference "
+                "pose:"
+            ),
+            code(
+                "dyn = cd.path_error_dynamics(spec)\n"
+                "for name, row in zip(spec.state_names, ca.vertsplit(dyn.F)):\n"
+                "    print(f'd z_{name}/dt =', row)\n"
+                "print('invariance residual', dyn.invariance_residual)"
+            ),
+            md(
+                "## Nominal motion and linearisation\n\n"
+                "The motion that keeps the rear axle on the path: $F(z^*, u^*) = 0$ with "
+                "the tracked point's error zero. The pipeline tries symbolic Newton steps "
+                "(accepted only where the residual vanishes over the envelope) and otherwise "
+                "finds the roots numerically (`casadi.rootfinder`); `nom.how` says which. "
+                "The steering angle found is the bicycle's $\\arctan(L\\kappa)$:"
+            ),
+            code(
+                "nom = dyn.nominal(s_range=(0.05, 0.5), kappa_max=1.0)\n"
+                "print('found:', nom.how)\n"
+                "for k in (-1.0, 0.0, 0.5, 1.0):\n"
+                "    z, u = nom.numeric(0.3, k)\n"
+                "    print(f'kappa={k:+.1f}: delta*={z[3]:+.6f}  atan(L kappa)={np.arctan(0.3 * k):+.6f}'\n"
+                "          f'  v*={u[0]:.3f}  sigma*={u[1]:+.1e}')"
+            ),
+            code(
+                "lin = dyn.linearize(nom)\n"
+                "# readable closed forms on a straight path, where the cell above found\n"
+                "# z* = 0, u* = (s, 0)\n"
+                "pt, straight = ca.vertcat(dyn.z, dyn.u), ca.vertcat(0, 0, 0, 0, dyn.s, 0)\n"
+                "A0 = ca.simplify(ca.substitute(ca.jacobian(dyn.F, dyn.z), pt, straight))\n"
+                "B0 = ca.simplify(ca.substitute(ca.jacobian(dyn.F, dyn.u), pt, straight))\n"
+                "A0, B0 = ca.substitute(A0, dyn.kappa, 0), ca.substitute(B0, dyn.kappa, 0)\n"
+                "print('A(s, 0) =', A0)\n"
+                "print('B(s, 0) =', B0)\n"
+                "print('A(0.3, 0.8) =\\n', lin.numeric(0.3, 0.8)[0].round(4))"
+            ),
+            md(
+                "## Controllability\n\n"
+                "Moving, the car is controllable; standing still it is not (steering does "
+                "nothing at $v = 0$), and the pipeline says which mode:"
+            ),
+            code(
+                "A, B = lin.numeric(0.3, 0.5)\n"
+                "cd.check_controllable(A, B, state_names=spec.state_names, where='s = 0.3')\n"
+                "try:\n"
+                "    A, B = lin.numeric(0.0, 0.5)\n"
+                "    cd.check_controllable(A, B, state_names=spec.state_names, where='s = 0')\n"
+                "except pc.InputError as err:\n"
+                "    print(err)"
+            ),
+            md(
+                "## Gains over the envelope\n\n"
+                "No gain structure is given for the car, so the gains come from "
+                "`control.place` at every node of the (speed, curvature) grid, for the "
+                "thesis's poles (a pair at $\\xi = 0.7$, $\\omega_n = 1$) plus real poles "
+                "at $-2\\xi\\omega_n$ and $-3\\xi\\omega_n$; between nodes they are "
+                "interpolated."
+            ),
+            code(
+                "design = cd.design_tracking(spec, xi=0.7, wn=1.0, kappa_max=1.0, n_s=5, n_kappa=7)\n"
+                "print(design.how, design.K_table.shape)\n"
+                "print('poles', design.poles.round(4))\n"
+                "print('K(0.3, 0.5) =\\n', design.gains(0.3, 0.5)[0].round(3))"
+            ),
+            md(
+                "## Verification: eigenvalues, margins, Lyapunov, simulated decay"
+            ),
+            code(
+                "checks = design.verify()\n"
+                "for name, ok in checks.checks.items():\n"
+                "    print(f'{name:28s} {ok}')\n"
+                "print('phase margins [deg]', checks.phase_margin.round(1))\n"
+                "print('decay rates', [round(r['measured'], 3) for r in checks.decay_rates],\n"
+                "      'design', design.decay_rate)"
+            ),
+            code("ax = design.plot_poles()"),
+            md(
+                "## A short simulation\n\n"
+                "Three cars survey a circle; the simulator uses the same pipeline "
+                "(`pc.DesignedController`), steering of its kind in transit and each car's "
+                "own footprint in collision avoidance."
+            ),
+            code(
+                "per = pc.Perimeter(pc.circle(n=60, radius=3.0), name='C', degree=5)\n"
+                "hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)\n"
+                "team = pc.Team([[6.0, 0.0, 0.0], [-6.0, 0.0, 0.0], [0.0, 6.0, 0.0]], vehicle=pc.Car())\n"
+                "res = pc.World(hz, team, dt=0.05).run(duration=25.0)\n"
+                "for r in res.summary()['robots']:\n"
+                "    print(r['name'], r['model'], 'converged at', r['time_to_converge'], 's, RMS',\n"
+                "          round(100 * r['rms_tracking_error'], 2), 'cm')\n"
+                "ax = res.plot()"
+            ),
+        ]
+    )
+
+
 NOTEBOOKS = {
     "01_error_dynamics.ipynb": nb_error_dynamics,
     "02_pole_placement.ipynb": nb_pole_placement,
     "03_stability.ipynb": nb_stability,
     "04_study_analysis.ipynb": nb_study,
+    "05_own_vehicle.ipynb": nb_own_vehicle,
 }
 
 

@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         action="append",
         metavar="WHAT",
-        help="exp1..exp7 and/or 'interpolation' (repeatable or comma-separated); "
+        help="exp1..exp7, 'interpolation' and/or 'vehicles' (repeatable or comma-separated); "
         "default: everything",
     )
     p.add_argument("--animations", action="store_true", help="write one GIF per experiment instead")
@@ -84,7 +84,7 @@ def _selection(only: list[str] | None) -> tuple[list[str], bool]:
         return [s.key for s in EXPERIMENTS], True
     items = [w.strip() for arg in only for w in arg.split(",") if w.strip()]
     interp = "interpolation" in items
-    keys = [w for w in items if w != "interpolation"]
+    keys = [w for w in items if w not in ("interpolation", "vehicles")]
     for k in keys:
         experiment_by_key(k)
     order = [s.key for s in EXPERIMENTS]
@@ -242,9 +242,20 @@ def main(argv: list[str] | None = None) -> int:
                         status = 1
     if _coverage(out):
         print("Fig. 4.24 (coverage) written", flush=True)
+    if not args.only or any("vehicles" in a for a in args.only):  # other vehicles' page
+        from .vehicles import build_vehicles_report
+
+        t = time.perf_counter()
+        build_vehicles_report(out, duration=args.short)
+        print(f"VEHICLES.md written in {time.perf_counter() - t:.1f} s", flush=True)
     total = time.perf_counter() - t0
     full = not args.only and args.short is None
-    write_text(out / "REPORT.md", build_report(out, total_time_s=total if full else None))
+    from .vehicles import REPORT_LINK
+
+    text = build_report(out, total_time_s=total if full else None)
+    if (out / "VEHICLES.md").exists():
+        text = text.rstrip("\n") + "\n\n" + REPORT_LINK + "\n"
+    write_text(out / "REPORT.md", text)
     print(f"report written to {out / 'REPORT.md'}")
     print(f"total time {total:.1f} s")
     return status
