@@ -374,7 +374,9 @@ def nb_own_vehicle() -> nbformat.NotebookNode:
                 "error in the frame of the path."
             ),
             code(
-                "spec = cd.car_spec(wheelbase=0.3, v_max=0.5, steer_max=0.6, steer_rate_max=1.5)\n"
+                "spec = cd.car_spec(\n"
+                "    wheelbase=0.3, v_max=0.5, steer_max=0.6, steer_rate_max=1.5\n"
+                ")\n"
                 "print('x  =', spec.state, ' roles', spec.state_roles)\n"
                 "print('u  =', spec.inputs, ' roles', spec.input_roles)\n"
                 "print('f  =', spec.f)\n"
@@ -406,7 +408,8 @@ def nb_own_vehicle() -> nbformat.NotebookNode:
                 "print('found:', nom.how)\n"
                 "for k in (-1.0, 0.0, 0.5, 1.0):\n"
                 "    z, u = nom.numeric(0.3, k)\n"
-                "    print(f'kappa={k:+.1f}: delta*={z[3]:+.6f}  atan(L kappa)={np.arctan(0.3 * k):+.6f}'\n"
+                "    print(f'kappa={k:+.1f}: delta*={z[3]:+.6f}',\n"
+                "          f'atan(L kappa)={np.arctan(0.3 * k):+.6f}'\n"
                 "          f'  v*={u[0]:.3f}  sigma*={u[1]:+.1e}')"
             ),
             code(
@@ -444,7 +447,9 @@ def nb_own_vehicle() -> nbformat.NotebookNode:
                 "interpolated."
             ),
             code(
-                "design = cd.design_tracking(spec, xi=0.7, wn=1.0, kappa_max=1.0, n_s=5, n_kappa=7)\n"
+                "design = cd.design_tracking(\n"
+                "    spec, xi=0.7, wn=1.0, kappa_max=1.0, n_s=5, n_kappa=7\n"
+                ")\n"
                 "print(design.how, design.K_table.shape)\n"
                 "print('poles', design.poles.round(4))\n"
                 "print('K(0.3, 0.5) =\\n', design.gains(0.3, 0.5)[0].round(3))"
@@ -469,11 +474,14 @@ def nb_own_vehicle() -> nbformat.NotebookNode:
             ),
             code(
                 "per = pc.Perimeter(pc.circle(n=60, radius=3.0), name='C', degree=5)\n"
-                "hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)\n"
-                "team = pc.Team([[6.0, 0.0, 0.0], [-6.0, 0.0, 0.0], [0.0, 6.0, 0.0]], vehicle=pc.Car())\n"
+                "hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5,\n"
+                "                     fov_area=np.pi)\n"
+                "team = pc.Team([[6.0, 0.0, 0.0], [-6.0, 0.0, 0.0], [0.0, 6.0, 0.0]],\n"
+                "               vehicle=pc.Car())\n"
                 "res = pc.World(hz, team, dt=0.05).run(duration=25.0)\n"
                 "for r in res.summary()['robots']:\n"
-                "    print(r['name'], r['model'], 'converged at', r['time_to_converge'], 's, RMS',\n"
+                "    print(r['name'], r['model'], 'converged at', r['time_to_converge'],\n"
+                "          's, RMS',\n"
                 "          round(100 * r['rms_tracking_error'], 2), 'cm')\n"
                 "ax = res.plot()"
             ),

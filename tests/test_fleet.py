@@ -61,7 +61,7 @@ def test_limits_are_never_exceeded(mixed_run):
 
 
 def test_footprints_are_kept():
-    """Head-on on one circle (as collision_course): a drone and a car that cannot turn on the spot."""
+    """Head-on on one circle (as collision_course): a drone and a car (no turn on the spot)."""
     per = pc.Perimeter(pc.circle(n=40, radius=2.0), name="C", degree=5)
     hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
     team = pc.Team.mixed([[2.0, -0.6, math.pi / 2], [2.0, 0.6, -math.pi / 2]],
@@ -113,9 +113,9 @@ def test_vehicle_states_commit_only_on_real_steps():
 def test_bad_vehicle_parameters():
     with pytest.raises(pc.InputError, match=r"robot.steer_max: must be a finite number in \(0"):
         pc.Car(steer_max=2.0)
-    with pytest.raises(pc.InputError, match="robot.lag: must be a finite number >= 0"):
+    with pytest.raises(pc.InputError, match=r"robot\.lag: must be a finite number >= 0"):
         pc.Drone(lag=-0.1)
-    with pytest.raises(pc.InputError, match="team.vehicle: the fleet has 1 models for 2 robots"):
+    with pytest.raises(pc.InputError, match=r"team\.vehicle: the fleet has 1 models for 2 robots"):
         pc.Team([[0, 0, 0], [2, 0, 0]], vehicle=pc.Fleet([pc.Drone()]))
 
 

@@ -17,10 +17,8 @@ Examples
 ... # doctest: +ELLIPSIS
 {"xi": 0.7, "wn": 1.0, "vd": 0.4, "wd": 0.1, "k1": 1.4, "k2": 2.475..., "k3": 1.4, ...}
 0
->>> main(["design", "--model", "drone", "--v-max", "-1"])
-Traceback (most recent call last):
-...
-perimctl.control.gains.ControlDesignError: v_max: must be a finite number > 0, got -1.0
+>>> main(["design", "--model", "drone", "--v-max", "-1"])  # (stderr: one line naming v_max)
+2
 """
 
 from __future__ import annotations

@@ -245,7 +245,7 @@ def verify_design(
             and np.allclose(  # (residual relative to the size of the equation's terms)
                 A_cl.T @ P + P @ A_cl, -np.eye(3),
                 atol=1e-9 * max(1.0, np.abs(A_cl).max() * np.abs(P).max()),
-            )  # fmt: skip
+            )
         ),
     }
     if wd == 0.0:

@@ -37,15 +37,15 @@ REPORT_LINK = (
 
 def run_vehicles(duration: float | None = None) -> dict[str, Any]:
     """Run the four scenarios; name -> (result, wall seconds)."""
-    import perimctl as pc
+    from ..sim import World, load_scenario
 
     out = {}
     for name in VEHICLE_SCENARIOS:
-        sc = pc.load_scenario(name)
+        sc = load_scenario(name)
         if duration is not None:
             sc = sc.with_overrides(duration=duration)
         t = time.perf_counter()
-        res = pc.World(sc).run()
+        res = World(sc).run()
         out[name] = (res, time.perf_counter() - t)
     return out
 
@@ -173,7 +173,7 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
     # measured claims
     base = per_run[0]
     claims = []
-    for name, t_full, fin, dmin, _wall, events in per_run[1:]:
+    for name, _t_full, fin, _dmin, _wall, events in per_run[1:]:
         same_events = [k for _, k in events] == [k for _, k in base[5]]
         claims.append(
             f"* {VEHICLE_SCENARIOS[name]}: every perimeter covered at the end: "
@@ -182,15 +182,15 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
             "the robots)."
         )
     design_rows = []
-    for model, kw in (("unicycle", {}), ("drone", {}), ("car", {})):
-        from ..control.design import design_tracking, model_spec
+    from ..control.design import design_tracking, model_spec
 
-        d = design_tracking(model_spec(model, **kw), n_s=5, n_kappa=5)
-        r = d.verify()
-        rates = ", ".join(f"{x['measured']:.3f}" for x in r.decay_rates)
+    for model in ("unicycle", "drone", "car"):
+        des = design_tracking(model_spec(model), n_s=5, n_kappa=5)
+        chk = des.verify()
+        rates = ", ".join(f"{x['measured']:.3f}" for x in chk.decay_rates)
         design_rows.append(
-            f"| {model} | {d.how} | {r.pole_error:.1e} | {r.min_margin_nodes:.3f} | "
-            f"{min(r.phase_margin):.0f} | {rates} | {'yes' if r.passed else 'no'} |"
+            f"| {model} | {des.how} | {chk.pole_error:.1e} | {chk.min_margin_nodes:.3f} | "
+            f"{min(chk.phase_margin):.0f} | {rates} | {'yes' if chk.passed else 'no'} |"
         )
     lines += [
         "",

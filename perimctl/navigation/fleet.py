@@ -22,7 +22,7 @@ Examples
 >>> fleet.kinds, fleet.speeds.tolist()
 (('unicycle', 'drone', 'car'), [0.5, 0.8, 0.5])
 >>> fleet.saturate(np.array([[1.0, 1.0], [1.0, 1.0], [-1.0, 9.0]])).round(3).tolist()
-[[0.5, 0.5], [0.566, 0.566], [0.0, 1.5]]
+[[0.393, 0.393], [0.566, 0.566], [0.0, 1.5]]
 """
 
 from __future__ import annotations

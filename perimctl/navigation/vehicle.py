@@ -335,8 +335,8 @@ class Car:
     >>> car = pc.Car(wheelbase=0.3)
     >>> car.saturate(np.array([[-0.2, 9.0], [0.9, -0.5]])).tolist()
     [[0.0, 1.5], [0.5, -0.5]]
-    >>> car.min_turn_radius().round(4)
-    np.float64(0.4392)
+    >>> round(car.min_turn_radius(), 4)
+    0.4385
     """
 
     wheelbase: float = 0.3
@@ -364,7 +364,7 @@ class Car:
 
     def min_turn_radius(self) -> float:
         """``L / tan(steer_max)`` (m)."""
-        return np.float64(self.wheelbase / math.tan(self.steer_max))  # type: ignore[return-value]
+        return float(np.float64(self.wheelbase / math.tan(self.steer_max)))
 
     def spec(self) -> VehicleSpec:
         """The symbolic model (:func:`perimctl.control.design.car_spec`)."""

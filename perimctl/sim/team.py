@@ -121,9 +121,9 @@ class Team:
             sep = 2.0 * self.radius
             pairs = cKDTree(p[:, :2]).query_pairs(sep * (1.0 - 1e-12), output_type="ndarray")
             if len(pairs) and self.radii:  # own footprints: r_i + r_j
-                rr = np.asarray(self.radii)
+                ra = np.asarray(self.radii)
                 dd = np.hypot(*(p[pairs[:, 0], :2] - p[pairs[:, 1], :2]).T)
-                pairs = pairs[dd < (rr[pairs[:, 0]] + rr[pairs[:, 1]]) * (1.0 - 1e-12)]
+                pairs = pairs[dd < (ra[pairs[:, 0]] + ra[pairs[:, 1]]) * (1.0 - 1e-12)]
             if len(pairs):
                 i, j = sorted(int(k) for k in pairs[np.lexsort(pairs.T[::-1])][0])
                 d = math.hypot(*(p[i, :2] - p[j, :2]))

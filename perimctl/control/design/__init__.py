@@ -17,9 +17,16 @@ and limits (:class:`VehicleSpec`):
 Examples
 --------
 >>> from perimctl.control.design import car_spec, design_tracking
->>> design = design_tracking(car_spec(wheelbase=0.3), n_s=3, n_kappa=3)
+>>> design = design_tracking(car_spec(wheelbase=0.3), n_s=4, n_kappa=5)
 >>> design.verify(simulate=False).passed
 True
+
+Too coarse a schedule: the gains interpolated between its nodes lose margin, and the check
+says so:
+
+>>> coarse = design_tracking(car_spec(wheelbase=0.3), n_s=3, n_kappa=3).verify(simulate=False)
+>>> [name for name, ok in coarse.checks.items() if not ok], round(coarse.min_margin_between, 2)
+(['margin_between_nodes'], 0.57)
 """
 
 from __future__ import annotations

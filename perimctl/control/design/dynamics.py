@@ -25,7 +25,7 @@ Examples
 >>> from perimctl.control.design import path_error_dynamics, unicycle_spec
 >>> dyn = path_error_dynamics(unicycle_spec())
 >>> print(dyn.F)
-[((((v*cos(z_theta))-s)+((kappa*s)*z_y))), ((v*sin(z_theta))-((kappa*s)*z_x)), (w-(kappa*s))]
+@1=(kappa*s), [((v*cos(z_theta))+((z_y*@1)-s)), ((v*sin(z_theta))-(z_x*@1)), (w-@1)]
 >>> A, B = dyn.linearize().numeric(0.4, 0.25)
 >>> A
 array([[ 0. ,  0.1,  0. ],
@@ -250,7 +250,7 @@ def path_error_dynamics(spec: VehicleSpec, *, tol: float = 1e-9) -> PathErrorDyn
     --------
     >>> from perimctl.control.design import drone_spec, path_error_dynamics
     >>> print(path_error_dynamics(drone_spec()).F)
-    [((vx-s)+((kappa*s)*z_y)), (vy-((kappa*s)*z_x))]
+    @1=(kappa*s), [(vx+((z_y*@1)-s)), (vy-(z_x*@1))]
     """
     n, m = spec.n, spec.m
     z = ca.vertcat(*[ca.SX.sym(f"z_{nm}") for nm in spec.state_names])
@@ -366,7 +366,7 @@ def nominal_motion(
         zz, uu = spec.nominal(dyn.s, dyn.kappa)
         zz, uu = ca.vertcat(*zz) if isinstance(zz, list | tuple) else zz, uu
         uu = ca.vertcat(*uu) if isinstance(uu, list | tuple) else uu
-        res = residual(ca.vertcat(zz, uu))
+        res = residual(ca.SX(ca.vertcat(zz, uu)))
         if not res <= tol:
             raise ControlDesignError(
                 f"{spec.name}.nominal", f"does not solve F = 0, h = 0 (residual {res:.3g})"

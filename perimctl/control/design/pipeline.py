@@ -25,8 +25,11 @@ Examples
 >>> d = design_tracking(unicycle_spec(), xi=0.7, wn=1.0)
 >>> d.how, d.closed_form.names
 ('closed form', ('k1', 'k2'))
->>> print(d.closed_form.gains()["k2"])
-(((sq(w_n)+(4*sq((xi*w_n))))-(sq((2*(xi*w_n)))+sq((kappa*s))))/s)
+>>> import casadi as ca
+>>> k2 = ca.Function("k2", [d.closed_form.xi, d.closed_form.wn, d.dynamics.s,
+...                         d.dynamics.kappa], [d.closed_form.gains()["k2"]])
+>>> float(k2(0.7, 1.0, 0.4, 0.25)), (1.0**2 - (0.25 * 0.4) ** 2) / 0.4   # Eq. 3.22
+(2.475, 2.475)
 >>> K = d.gains(0.4, 0.25)[0]
 >>> K.round(4)
 array([[1.4  , 0.   , 0.   ],
@@ -352,9 +355,9 @@ class TrackingDesign:
                     gm[j], pm[j] = min(gm[j], g), min(pm[j], p)
                     ok_loops &= bool(p >= 30.0)
                     for alpha in (0.5, 2.0):  # the loop's gain halved or doubled
-                        scale = np.ones(m)
-                        scale[j] = alpha
-                        Aa = A - B @ (scale[:, None] * K)
+                        gain = np.ones(m)
+                        gain[j] = alpha
+                        Aa = A - B @ (gain[:, None] * K)
                         ok_loops &= bool(np.linalg.eigvals(Aa).real.max() < 0)
         # between the nodes (interpolated gains)
         sc = 0.5 * (self.s_grid[1:] + self.s_grid[:-1])
@@ -578,7 +581,9 @@ def design_tracking(
     >>> from perimctl.control.design import car_spec, design_tracking
     >>> d = design_tracking(car_spec(), n_s=3, n_kappa=3)
     >>> d.how, d.nominal_motion.how, d.K_table.shape
-    ('control.place', 'numeric', (3, 3, 2, 4))
+    ('control.place', 'symbolic', (3, 3, 2, 4))
+    >>> design_tracking(car_spec(), kappa_max=1.5, n_s=3, n_kappa=3).nominal_motion.how
+    'numeric'
     """
     xi, wn = _number("xi", xi), _number("wn", wn)
     s_min, kappa_max = _number("s_min", s_min), _number("kappa_max", kappa_max)

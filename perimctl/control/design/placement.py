@@ -95,7 +95,7 @@ def check_controllable(
     worst = None
     for i in range(n):
         w = vl[:, i]
-        if np.linalg.norm(w.conj() @ B) < 1e-7 * max(1.0, np.linalg.norm(B)):
+        if float(np.linalg.norm(w.conj() @ B)) < 1e-7 * max(1.0, float(np.linalg.norm(B))):
             worst = (lam[i], w)
             break
     if worst is None:  # (a repeated eigenvalue: PBH on the rank of [lam I - A, B])
@@ -209,8 +209,8 @@ def closed_form_gains(
     residual = ca.substitute(res, ca.vertcat(*[syms[nm] for nm in names]), values)
     rfn = ca.Function("r", [xi, wn, s, kappa], [residual])
     for pt in check:
-        r = np.abs(np.array(rfn(*pt)))
-        if not (np.isfinite(r).all() and r.max() <= 1e-9):
+        err = np.abs(np.array(rfn(*pt)))
+        if not (np.isfinite(err).all() and err.max() <= 1e-9):
             return None
     return ClosedFormGains(
         names=tuple(names),
