@@ -116,8 +116,8 @@ def _bounded_fields():
 def test_documented_bounds_are_the_checked_ones(cls, name, hint):
     """Each bound in the table rejects the value on it and accepts one just inside."""
     info = key_info(cls, name)
-    row = next(m for k, _, _, m in SCENARIO_KEYS if k.endswith(f".{name}") and k.split(".")[0]
-               in {"simulation", "robot", "controller", "perimeter"})  # fmt: skip
+    prefix = next(p for p, c in RECORDS.items() if c is cls)
+    row = next(m for k, _, _, m in SCENARIO_KEYS if k == f"{prefix}.{name}")
     assert f"({info.bounds()}" in row
     step = 1 if hint is int else 1e-9
     edges = []
