@@ -19,16 +19,18 @@ from perimctl.control.design import (
     unicycle_spec,
 )
 
-MODELS = {
-    "unicycle": lambda: unicycle_spec(),
-    "drone": lambda: drone_spec(),
-    "car": lambda: car_spec(wheelbase=0.3),
+MODELS = {  # spec, top speed of the envelope
+    "unicycle": (lambda: unicycle_spec(), 0.5),
+    "drone": (lambda: drone_spec(), 0.5),
+    # a lagged drone needs s sqrt(1 + (kappa s lag)^2) > s on curves: envelope below v_max
+    "drone_lag": (lambda: drone_spec(lag=0.2), 0.45),
+    "car": (lambda: car_spec(wheelbase=0.3), 0.5),
 }
 
 
 @pytest.fixture(scope="module")
 def designs():
-    return {k: design_tracking(f(), n_s=4, n_kappa=5) for k, f in MODELS.items()}
+    return {k: design_tracking(f(), s_max=s, n_s=4, n_kappa=5) for k, (f, s) in MODELS.items()}
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +71,8 @@ def test_gains_place_the_design_poles(designs, model):
     d = designs[model]
     rng = np.random.default_rng(1)
     if d.closed_form is not None:  # anywhere in the envelope
+        pts = zip(rng.uniform(0.05, 0.5, 12), rng.uniform(-0.5, 0.5, 12), strict=True)
+    elif model == "drone":  # between the nodes too: the gains keep the poles exactly
         pts = zip(rng.uniform(0.05, 0.5, 12), rng.uniform(-0.5, 0.5, 12), strict=True)
     else:  # the schedule's nodes
         pts = ((s, k) for s in d.s_grid for k in d.kappa_grid)

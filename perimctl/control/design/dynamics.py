@@ -384,22 +384,30 @@ def nominal_motion(
     for _ in range(3):
         Jk = ca.substitute(J, w, it)
         Gk = ca.substitute(G, w, it)
-        it = ca.simplify(it - ca.solve(Jk, Gk))
+        try:
+            it = ca.simplify(it - ca.solve(Jk, Gk))
+        except RuntimeError:  # (a structurally singular Jacobian)
+            break
         if residual(it) <= tol:
             return make(it[:n], it[n:], "symbolic")
     # numeric roots
-    rf = ca.rootfinder(
-        "nominal_root",
-        "newton",
-        ca.Function("g", [w, ca.vertcat(dyn.s, dyn.kappa)], [G]),
-        {"abstol": 1e-13},
-    )
     s_mx, k_mx = ca.MX.sym("s"), ca.MX.sym("kappa")
     if spec.guess is not None:
         g0 = ca.vertcat(*spec.guess(s_mx, k_mx))  # type: ignore[arg-type]
     else:
         g0 = ca.vertcat(*_role_guess(spec, s_mx))
-    sol = rf(g0, ca.vertcat(s_mx, k_mx))
+    try:
+        g_fn = ca.Function("g", [w, ca.vertcat(dyn.s, dyn.kappa)], [G])
+        rf = ca.rootfinder("nominal_root", "newton", g_fn, {"abstol": 1e-13})
+        sol = rf(g0, ca.vertcat(s_mx, k_mx))
+    except RuntimeError:
+        # a singular Jacobian (a state no equation fixes, e.g. one nothing drives): damped
+        # least-squares steps keep it at its guess; the controllability check then names it
+        gj = ca.Function("gj", [w, dyn.s, dyn.kappa], [G, J])
+        sol = g0
+        for _ in range(40):
+            Gk, Jk = gj(sol, s_mx, k_mx)
+            sol = sol - ca.solve(Jk.T @ Jk + 1e-12 * ca.MX.eye(n + m), Jk.T @ Gk)
     fn = ca.Function("nominal", [s_mx, k_mx], [sol[:n], sol[n:]], ["s", "kappa"], ["z", "u"])
     worst = 0.0
     for a, b in pts:

@@ -81,7 +81,10 @@ def drone_spec(*, v_max: float = 0.5, lag: float = 0.0) -> VehicleSpec:
         Speed limit (m/s), a bound on the norm of the commanded velocity.
     lag : float
         Time constant (s) of a first-order lag between commanded and actual velocity
-        (0: none, the velocity is the command).
+        (0: none, the velocity is the command). The closed loop keeps the lag's own
+        poles (``-1/lag``, ``-1.01/lag``: distinct) beside the dominant pair; at top speed
+        on a curve a lagged drone must command slightly more than ``v_max``
+        (``s sqrt(1 + (kappa s lag)^2)``), so its envelope should end below ``v_max``.
 
     Examples
     --------
@@ -119,6 +122,7 @@ def drone_spec(*, v_max: float = 0.5, lag: float = 0.0) -> VehicleSpec:
         v_max=v_max,
         norm_bound=(0, 1, v_max),
         state_bounds=((-math.inf, math.inf),) * 2 + ((-v_max, v_max),) * 2,
+        extra_poles=(-1.0 / lag, -1.01 / lag),  # the velocity loop keeps its own speed
     )
 
 

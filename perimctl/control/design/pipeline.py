@@ -605,7 +605,7 @@ def design_tracking(
     nom = dyn.nominal(s_range=(s_min, s_hi), kappa_max=max(kappa_max, 1e-3))
     lin = dyn.linearize(nom)
     n, m = spec.n, spec.m
-    poles = design_poles(n, xi, wn)
+    poles = design_poles(n, xi, wn, spec.extra_poles)
     s_grid = np.linspace(s_min, s_hi, n_s)
     k_grid = (
         np.linspace(-kappa_max, kappa_max, n_kappa) if kappa_max > 0 else np.array([-1e-9, 1e-9])
@@ -630,7 +630,9 @@ def design_tracking(
             for s in s_grid[:: max(1, n_s // 3)]
             for k in k_grid[:: max(1, n_kappa // 3)]
         ]
-        cf = closed_form_gains(lin.A, lin.B, spec.structure, dyn.s, dyn.kappa, check=pts)
+        cf = closed_form_gains(
+            lin.A, lin.B, spec.structure, dyn.s, dyn.kappa, check=pts, extra=spec.extra_poles
+        )
     how = "closed form" if cf is not None else ("control.acker" if m == 1 else "control.place")
     K_tab = np.empty((n_s, k_grid.size, m, n))
     z_tab = np.empty((n_s, k_grid.size, n))

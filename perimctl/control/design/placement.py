@@ -48,25 +48,33 @@ class NotControllableError(ControlDesignError):
     """The linearised error dynamics are not controllable at an operating point."""
 
 
-def design_poles(n: int, xi: float, wn: float) -> np.ndarray:
+def design_poles(
+    n: int, xi: float, wn: float, extra: tuple[float, ...] | None = None
+) -> np.ndarray:
     """Desired closed-loop poles of an ``n``-state loop (Eq. 3.17 for ``n = 3``).
 
     ``n = 1``: ``-xi wn``; ``n >= 2``: ``-xi wn +/- j wn sqrt(1 - xi^2)`` then
-    ``-2 xi wn, -3 xi wn, ...``.
+    ``-2 xi wn, -3 xi wn, ...``; ``extra`` replaces the poles after the pair.
     """
     sig = xi * wn
     if n == 1:
         return np.array([-sig + 0j])
     wd = wn * np.sqrt(1.0 - xi**2)
-    return np.array([-sig + 1j * wd, -sig - 1j * wd] + [-(k + 2) * sig + 0j for k in range(n - 2)])
+    reals = [-(k + 2) * sig for k in range(n - 2)]
+    if extra is not None and n > 2:
+        reals = list(extra)
+    return np.array([-sig + 1j * wd, -sig - 1j * wd] + [r + 0j for r in reals])
 
 
-def _desired_poly(n: int, xi: Any, wn: Any, lam: Any) -> Any:
+def _desired_poly(n: int, xi: Any, wn: Any, lam: Any, extra: Any = None) -> Any:
     if n == 1:
         return lam + xi * wn
     p = lam**2 + 2 * xi * wn * lam + wn**2
     for k in range(n - 2):
-        p = p * (lam + (k + 2) * xi * wn)
+        if extra is not None:
+            p = p * (lam - extra[k])
+        else:
+            p = p * (lam + (k + 2) * xi * wn)
     return p
 
 
@@ -159,6 +167,7 @@ def closed_form_gains(
     kappa: ca.SX,
     *,
     check: list[tuple[float, float, float, float]],
+    extra: tuple[float, ...] | None = None,
 ) -> ClosedFormGains | None:
     """Solve ``det(sI - A + BK) = desired`` for a structured ``K`` with CasADi, or None.
 
@@ -182,7 +191,7 @@ def closed_form_gains(
         ]
     )
     g = ca.det(lam * ca.SX.eye(n) - A + B @ K)
-    res = ca.poly_coeff(g, lam)[1:] - ca.poly_coeff(_desired_poly(n, xi, wn, lam), lam)[1:]
+    res = ca.poly_coeff(g, lam)[1:] - ca.poly_coeff(_desired_poly(n, xi, wn, lam, extra), lam)[1:]
     eqs = [res[i] for i in range(res.shape[0])]
     solved: dict[str, ca.SX] = {}
     progress = True

@@ -93,6 +93,11 @@ class VehicleSpec:
         zero, a name for a free gain (the same name twice ties two entries). Without one
         (or where CasADi cannot solve the coefficient matching) the gains come from
         ``control.place`` / ``control.acker``.
+    extra_poles : tuple of float, optional
+        Closed-loop poles (1/s, negative reals) after the dominant pair (default ``-2 xi wn,
+        -3 xi wn, ...``; distinct: ``control.place`` handles a repeated pole poorly): e.g. a
+        drone's velocity lag keeps its own fast poles instead of being slowed down (which would
+        need high gains and cost gain margin).
     nominal : callable(s, kappa) -> (z, u), optional
         Closed form of the nominal motion in the path frame (path-frame states and inputs
         while moving at speed ``s`` on a curve of curvature ``kappa``). Without it the
@@ -119,6 +124,7 @@ class VehicleSpec:
     norm_bound: tuple[int, int, float] | None = None
     state_bounds: tuple[tuple[float, float], ...] | None = None
     structure: tuple[tuple[Any, ...], ...] | None = None
+    extra_poles: tuple[float, ...] | None = None
     nominal: Callable[[Any, Any], tuple[Any, Any]] | None = None
     guess: Callable[[float, float], list[float]] | None = None
     input_names: tuple[str, ...] = field(init=False)
@@ -164,6 +170,13 @@ class VehicleSpec:
                 raise ControlDesignError(f"{self.name}.input_bounds[{i}]", "need lo < hi")
         if not (math.isfinite(self.v_max) and self.v_max > 0):
             raise ControlDesignError(f"{self.name}.v_max", "must be a finite number > 0")
+        if self.extra_poles is not None:
+            ep = tuple(float(p) for p in self.extra_poles)
+            if len(ep) != max(0, n - 2) or not all(math.isfinite(p) and p < 0 for p in ep):
+                raise ControlDesignError(
+                    f"{self.name}.extra_poles", f"need {max(0, n - 2)} negative real poles"
+                )
+            object.__setattr__(self, "extra_poles", ep)
         if self.state_bounds is not None and len(self.state_bounds) != n:
             raise ControlDesignError(f"{self.name}.state_bounds", f"need {n} (lo, hi) pairs")
         if self.structure is not None:
