@@ -61,10 +61,9 @@ def test_invalid_parameters_exit_2_with_one_line(capsys, argv, match):
 
 
 def test_missing_argument_exits_2(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["design", "--xi", "0.7"])
-    assert exc.value.code == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert main(["design", "--xi", "0.7"]) == 2  # (--vd/--wd or --model)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--vd/--wd: give both" in err[0]
 
 
 def test_console_script_subprocess():
@@ -78,3 +77,49 @@ def test_console_script_subprocess():
     assert bad.returncode == 2
     expected = "perimctl design: error: xi: must lie in (0, 1) (Eq. 3.17), got 1.5"
     assert bad.stderr.strip() == expected
+
+
+def test_model_drone_json_alone(capsys):
+    assert main(["design", "--model", "drone", "--nodes", "3", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["model"] == "drone" and d["method"] == "control.place"
+    assert {"poles", "gains_at", "margins", "checks", "decay_rates"} <= d.keys()
+    assert d["checks"] and all(v is True for v in d["checks"].values())
+    assert_allclose(d["margins"]["stability_margin_nodes"], 0.7, rtol=1e-9)
+    for r in d["decay_rates"]:
+        assert abs(r["measured"] - 0.7) <= 0.07
+
+
+def test_model_car_wheelbase(capsys):
+    assert main(["design", "--model", "car", "--wheelbase", "0.4", "--nodes", "4",
+                 "--no-simulate", "--json"]) == 0  # fmt: skip
+    d = json.loads(capsys.readouterr().out)
+    assert d["states"] == ["x", "y", "theta", "delta"] and len(d["poles"]) == 4
+    assert all(d["checks"].values()) and "decay_rate_matches" not in d["checks"]
+
+
+def test_model_unicycle_closed_form(capsys):
+    assert main(["design", "--model", "unicycle", "--nodes", "3", "--no-simulate", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["method"] == "closed form" and set(d["closed_form"]) == {"k1", "k2"}
+    s = d["gains_at"]["s"]
+    assert_allclose(d["gains_at"]["K"], [[1.4, 0, 0], [0, 1.0 / s, 1.4]], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "argv,match",
+    [
+        (["--model", "unicycle", "--wheelbase", "0.3"], "wheelbase: is not a parameter"),
+        (["--model", "car", "--steer-max", "2"], "steer_max: must lie in (0, pi/2)"),
+        (["--model", "drone", "--nodes", "1"], "n_s: must be an integer in [2, 101]"),
+        (["--wheelbase", "0.3"], "--wheelbase: needs --model"),
+        (["--model", "drone", "--vd", "0.3"], "--vd/--wd: apply without --model"),
+        (["--vd", "0.4", "--wd", "0.0", "--wn", "1e200"], "wn: must lie in [0.01, 100]"),
+        (["--vd", "1e-300", "--wd", "0.0"], "vd: |v_d| must lie in [0.001, 100]"),
+        (["--vd", "1e-3", "--wd", "0.0", "--wn", "100"], "vd: with wn = 100 rad/s"),
+    ],
+)
+def test_bad_parameters_exit_2_one_line(capsys, argv, match):
+    assert main(["design", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and match in err and "Traceback" not in err

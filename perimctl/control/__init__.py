@@ -8,12 +8,14 @@
   operating envelope;
 * :mod:`~perimctl.control.lyapunov` -- Lyapunov analysis (Eq. 3.25-3.26): ``ct.lyap`` of the
   linear loop, symbolic V-dot, and seeded nonlinear simulations;
-* :mod:`~perimctl.control.errata` -- what Sec. 3.3.4 prints wrongly, with the evidence.
+* :mod:`~perimctl.control.errata` -- what Sec. 3.3.4 prints wrongly, with the evidence;
+* :mod:`~perimctl.control.design` -- the same design for any vehicle model given in CasADi
+  (drone, car, your own): error dynamics, schedule, verification.
 """
 
 from __future__ import annotations
 
-from . import gains, lyapunov, symbolic, verify
+from . import design, gains, lyapunov, symbolic, verify  # noqa: F401
 from .gains import *  # noqa: F403
 from .lyapunov import *  # noqa: F403
 from .symbolic import *  # noqa: F403
