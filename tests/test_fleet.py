@@ -130,3 +130,20 @@ def test_scenario_robot_models():
            "perimeters": [{"shape": {"kind": "circle", "radius": 2.0}}]}  # fmt: skip
     with pytest.raises(pc.ScenarioError, match=r"robots\[0\].model"):
         pc.scenario_from_dict(doc)
+
+
+def test_mixed_team_through_a_merge():
+    """merge_demo with a drone and a car: the merge reallocates, both end on the merged one."""
+    import tomllib
+    from importlib.resources import files
+
+    doc = tomllib.loads(files("perimctl.sim").joinpath("scenarios/merge_demo.toml").read_text())
+    doc["robots"][0].update(model="drone", radius=0.25)
+    doc["robots"][1].update(model="car")
+    doc["simulation"]["duration"] = 20.0
+    res = pc.World(pc.scenario_from_dict(doc, source="merge_mixed")).run()
+    assert [e.kind for e in res.events] == ["merge"]
+    assert [m["model"] for m in res.robot_models] == ["drone", "car"]
+    final = {res.assigned_id(len(res.time) - 1, r) for r in range(2)}
+    assert final == {res.events[0].after[0]}
+    assert res.interrobot_distance().min() >= 0.25 + 0.2 - 1e-9

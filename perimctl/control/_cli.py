@@ -80,6 +80,9 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         p.add_argument(opt, type=float, default=None, help=text)
     p.add_argument("--s-min", type=float, default=0.05, help="lowest reference speed (m/s) [0.05]")
     p.add_argument(
+        "--s-max", type=float, default=None, help="highest reference speed (m/s) [v_max]"
+    )
+    p.add_argument(
         "--kappa-max", type=float, default=0.5, help="largest path curvature (1/m) [0.5]"
     )
     p.add_argument(
@@ -127,7 +130,8 @@ def _run_model(args: argparse.Namespace) -> int:
     }
     spec = model_spec(args.model, **params)
     design = design_tracking(
-        spec, xi=args.xi, wn=args.wn, s_min=args.s_min, kappa_max=args.kappa_max,
+        spec, xi=args.xi, wn=args.wn, s_min=args.s_min, s_max=args.s_max,
+        kappa_max=args.kappa_max,
         n_s=args.nodes, n_kappa=args.nodes,
     )  # fmt: skip
     checks = design.verify(simulate=not args.no_simulate)

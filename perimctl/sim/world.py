@@ -7,7 +7,9 @@ of each:
 * perimeters and their motion: a :class:`perimctl.PerimeterSet` whose motion models follow
   the :class:`perimctl.MotionModel` protocol;
 * the team and its vehicle: a :class:`perimctl.Team` whose vehicle follows
-  :class:`perimctl.VehicleModel` (reference: :class:`perimctl.Unicycle`);
+  :class:`perimctl.VehicleModel` (reference: :class:`perimctl.Unicycle`; also
+  :class:`perimctl.Drone`, :class:`perimctl.Car` and a mixed :class:`perimctl.Fleet`, whose
+  default parts are those of :mod:`perimctl.navigation.fleet`);
 * the tracking controller, :class:`perimctl.Controller` (reference:
   :class:`perimctl.TangentLinearController`; also :class:`perimctl.DeLucaController`);
 * the transit planner, :class:`perimctl.TransitPlanner` (reference:
