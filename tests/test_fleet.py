@@ -147,3 +147,23 @@ def test_mixed_team_through_a_merge():
     final = {res.assigned_id(len(res.time) - 1, r) for r in range(2)}
     assert final == {res.events[0].after[0]}
     assert res.interrobot_distance().min() >= 0.25 + 0.2 - 1e-9
+
+
+@pytest.mark.parametrize("vehicle", [pc.Drone(), pc.Car(), pc.Drone(lag=0.2)], ids=repr)
+def test_simulated_decay_rate_matches_the_design(vehicle):
+    """In the World (dt = 0.05 s, saturation, reference governor): the position error after
+    the switch to tracking decays at xi wn = 0.7 within 10 %, about its steady floor (the
+    drone's zero-order hold leaves about 1 mm on a 3 m circle)."""
+    per = pc.Perimeter(pc.circle(n=80, radius=3.0), name="C", degree=5)
+    hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
+    team = pc.Team([[3.25, 0.0, math.pi / 2]], vehicle=vehicle)
+    res = pc.World(hz, team, dt=0.05).run(duration=25.0)
+    tr = res.phase[:, 0] == res.phase_code("tracking")
+    t0 = res.time[int(np.argmax(tr))]
+    pe = np.hypot(res.errors[:, 0, 0], res.errors[:, 0, 1])
+    floor = float(np.median(pe[res.time > 20.0]))
+    assert floor < 2e-3
+    sel = tr & (res.time > t0 + 1.0) & (pe > 30 * floor)
+    assert sel.sum() > 30
+    rate = -np.polyfit(res.time[sel], np.log(pe[sel] - floor), 1)[0]
+    assert rate == pytest.approx(0.7, rel=0.1)
