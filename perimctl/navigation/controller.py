@@ -209,4 +209,4 @@ class DesignedController:
         if p.shape[0] == 0:
             return np.zeros((0, self.design.spec.m))
         x = self.vehicle.model_state(p, robots)
-        return self.design.command(x, r)
+        return self.design.command(x, r, dt)

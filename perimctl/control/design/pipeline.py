@@ -268,7 +268,7 @@ class TrackingDesign:
             z[:, h] = _wrap(z[:, h])
         return z
 
-    def command(self, x: ArrayLike, references: ArrayLike) -> np.ndarray:
+    def command(self, x: ArrayLike, references: ArrayLike, dt: float | None = None) -> np.ndarray:
         """World-frame inputs of the tracking law (before saturation).
 
         Parameters
@@ -278,6 +278,11 @@ class TrackingDesign:
         references : array_like, shape (N, 5)
             ``x_d, y_d, theta_d, v_d, w_d`` (Eq. 3.23-3.24): the speed is ``s = v_d`` and the
             curvature ``kappa = w_d / v_d`` (0 where ``v_d = 0``).
+        dt : float, optional
+            The step over which the inputs are held: world-vector inputs (roles ``vx``,
+            ``vy``) are then rotated back with the path's heading at mid-step,
+            ``theta_d + w_d dt / 2`` (the midpoint rule for a held vector while the path
+            frame turns), which removes the chord error of a zero-order hold on curves.
 
         Returns
         -------
@@ -295,9 +300,8 @@ class TrackingDesign:
         K = self.gains(s, kappa)
         ut = us - np.einsum("kij,kj->ki", K, dz)
         N = ut.shape[0]
-        return np.array(
-            self._map("to_world", self.dynamics.to_world_fn, N)(ut.T, r[:, 2][None, :])
-        ).T
+        th = r[:, 2] if dt is None else r[:, 2] + 0.5 * w * float(dt)
+        return np.array(self._map("to_world", self.dynamics.to_world_fn, N)(ut.T, th[None, :])).T
 
     # ------------------------------------------------------------------ verification
 
