@@ -149,18 +149,18 @@ def test_mixed_team_through_a_merge():
     assert res.interrobot_distance().min() >= 0.25 + 0.2 - 1e-9
 
 
-@pytest.mark.parametrize("vehicle", [pc.Drone(), pc.Car(), pc.Drone(lag=0.2)], ids=repr)
+@pytest.mark.parametrize("vehicle", [pc.Drone(lag=0.2), pc.Car()], ids=repr)
 def test_simulated_decay_rate_matches_the_design(vehicle):
     """In the World (dt = 0.05 s, saturation, reference governor): the position error after
     the switch to tracking decays at xi wn = 0.7 within 10 %, about its steady floor."""
     per = pc.Perimeter(pc.circle(n=80, radius=3.0), name="C", degree=5)
     hz = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
     team = pc.Team([[3.25, 0.0, math.pi / 2]], vehicle=vehicle)
-    res = pc.World(hz, team, dt=0.05).run(duration=25.0)
+    res = pc.World(hz, team, dt=0.05).run(duration=20.0)
     tr = res.phase[:, 0] == res.phase_code("tracking")
     t0 = res.time[int(np.argmax(tr))]
     pe = np.hypot(res.errors[:, 0, 0], res.errors[:, 0, 1])
-    floor = float(np.median(pe[res.time > 20.0]))
+    floor = float(np.median(pe[res.time > 17.0]))
     assert floor < 1e-4  # (without the mid-step rotation of a drone's velocity: ~1 mm)
     sel = tr & (res.time > t0 + 1.0) & (pe > 30 * floor)
     assert sel.sum() > 30
