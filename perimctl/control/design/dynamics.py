@@ -396,6 +396,7 @@ def nominal_motion(
         g0 = ca.vertcat(*spec.guess(s_mx, k_mx))  # type: ignore[arg-type]
     else:
         g0 = ca.vertcat(*_role_guess(spec, s_mx))
+    sol: Any
     try:
         g_fn = ca.Function("g", [w, ca.vertcat(dyn.s, dyn.kappa)], [G])
         rf = ca.rootfinder("nominal_root", "newton", g_fn, {"abstol": 1e-13})
@@ -406,8 +407,8 @@ def nominal_motion(
         gj = ca.Function("gj", [w, dyn.s, dyn.kappa], [G, J])
         sol = g0
         for _ in range(40):
-            Gk, Jk = gj(sol, s_mx, k_mx)
-            sol = sol - ca.solve(Jk.T @ Jk + 1e-12 * ca.MX.eye(n + m), Jk.T @ Gk)
+            Gm, Jm = gj(sol, s_mx, k_mx)
+            sol = sol - ca.solve(Jm.T @ Jm + 1e-12 * ca.MX.eye(n + m), Jm.T @ Gm)
     fn = ca.Function("nominal", [s_mx, k_mx], [sol[:n], sol[n:]], ["s", "kappa"], ["z", "u"])
     worst = 0.0
     for a, b in pts:
