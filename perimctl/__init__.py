@@ -11,6 +11,8 @@ The package follows the pipeline of the thesis (Chapter 3):
 * :mod:`perimctl.navigation` -- unicycle robots, references, collision
   avoidance and the tracker (Sec. 3.3.2-3.3.4);
 * :mod:`perimctl.sim` -- the simulation loop built from parts, and scenario files;
+* :mod:`perimctl.bridge` -- the pipeline on live robots: a ROS 2 bridge over DDS;
+* :mod:`perimctl.recording` -- MCAP recordings of runs for Foxglove;
 * :mod:`perimctl.study` -- studies: many seeded runs on Dask into one table;
 * :mod:`perimctl.figures` -- the Chapter 4 figures and the report.
 
@@ -23,7 +25,7 @@ True
 
 from __future__ import annotations
 
-from . import allocation, control, errata, navigation, perimeter, sim, study
+from . import allocation, bridge, control, errata, navigation, perimeter, recording, sim, study
 from ._version import __version__
 from .allocation import *  # noqa: F403
 from .control import *  # noqa: F403
@@ -39,10 +41,12 @@ __all__ = [
     "PerimctlError",
     "__version__",
     "allocation",
+    "bridge",
     "control",
     "errata",
     "navigation",
     "perimeter",
+    "recording",
     "sim",
     "study",
 ]

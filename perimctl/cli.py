@@ -22,7 +22,13 @@ from .errors import PerimctlError
 __all__ = ["build_parser", "main"]
 
 #: Modules contributing subcommands, in the order ``--help`` lists them.
-_COMMAND_MODULES = ("perimctl.control._cli", "perimctl.sim._cli", "perimctl.study._cli")
+_COMMAND_MODULES = (
+    "perimctl.control._cli",
+    "perimctl.sim._cli",
+    "perimctl.study._cli",
+    "perimctl.bridge._cli",
+    "perimctl.recording._cli",
+)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,130 @@
+"""``perimctl bridge`` and ``perimctl bridge-play``.
+
+Examples
+--------
+>>> from perimctl.cli import main
+>>> main(["bridge", "missing.toml"])  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+
+__all__: list[str] = []
+
+
+def _need_dds(command: str) -> None:
+    from ..errors import InputError
+
+    try:
+        import cyclonedds  # noqa: F401
+    except ImportError:
+        raise InputError(
+            command, "needs Cyclone DDS: pip install 'perimctl[ros]'"
+        ) from None
+
+
+def _cmd_bridge(args: argparse.Namespace) -> int:
+    from .config import load_bridge_config
+
+    cfg = load_bridge_config(args.config)  # validated before anything joins the graph
+    if args.domain is not None:
+        cfg = _with_domain(cfg, args.domain)
+    if args.mcap is not None and not Path(args.mcap).parent.exists():
+        from ..errors import InputError
+
+        raise InputError("--mcap", f"directory {str(Path(args.mcap).parent)!r} does not exist")
+    _need_dds("bridge")
+    from .node import BridgeNode
+
+    node = BridgeNode(cfg, log=None if not args.quiet else (lambda s: None))
+    stopping = {"now": False}
+
+    def _stop(signum: int, frame: object) -> None:
+        stopping["now"] = True
+
+    signal.signal(signal.SIGTERM, _stop)
+    signal.signal(signal.SIGINT, _stop)
+    print(
+        f"perimctl bridge: domain {cfg.domain_id}, {len(cfg.robots)} robots, "
+        f"{len(cfg.perimeters)} perimeter inputs, {cfg.rate:g} Hz",
+        file=sys.stderr,
+        flush=True,
+    )
+    node.spin(duration=args.duration, stop=lambda: stopping["now"])
+    if args.mcap is not None:
+        from ..recording import write_mcap
+
+        write_mcap(args.mcap, node.core.segments)
+    ticks = node.tick_seconds
+    if ticks:
+        import numpy as np
+
+        print(
+            f"perimctl bridge: {node.ticks} ticks, compute median {1e3 * np.median(ticks):.2f} ms, "
+            f"max {1e3 * max(ticks):.2f} ms, {node.late_ticks} late, "
+            f"{node.core.rebuilds} allocations",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def _with_domain(cfg, domain: int):  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    from .config import BridgeConfigError
+
+    if not 0 <= domain <= 232:
+        raise BridgeConfigError("--domain", "", f"must be 0-232, got {domain}")
+    return dataclasses.replace(cfg, domain_id=domain)
+
+
+def _cmd_play(args: argparse.Namespace) -> int:
+    from ..sim.scenario import load_scenario
+    from .config import load_bridge_config
+
+    cfg = load_bridge_config(args.config)
+    if args.domain is not None:
+        cfg = _with_domain(cfg, args.domain)
+    sc = load_scenario(args.scenario)
+    _need_dds("bridge-play")
+    from .player import RobotPlayer
+
+    player = RobotPlayer(cfg, sc, rate=args.rate)
+    log = player.run(args.duration, wait_for_commands=args.wait)
+    print(f"perimctl bridge-play: {len(log.time)} steps of {len(log.names)} robots", file=sys.stderr)
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``bridge`` and ``bridge-play`` commands to the ``perimctl`` parser."""
+    p = subparsers.add_parser(
+        "bridge",
+        help="run the pipeline on a ROS 2 graph over DDS (odometry in, cmd_vel out)",
+        description=(
+            "Join a ROS 2 graph over DDS, subscribe to the robots' odometry and the perimeter "
+            "samples, and publish velocity commands at a fixed rate (see the README, 'ROS 2 bridge')."
+        ),
+    )
+    p.add_argument("config", metavar="CONFIG.toml", help="bridge configuration file")
+    p.add_argument("--duration", metavar="S", type=float, default=None, help="stop after S seconds")
+    p.add_argument("--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id")
+    p.add_argument("--mcap", metavar="FILE", default=None, help="record the run to an MCAP file")
+    p.add_argument("--quiet", action="store_true", help="no status lines on stderr")
+    p.set_defaults(func=_cmd_bridge)
+
+    q = subparsers.add_parser(
+        "bridge-play",
+        help="play a scenario's robots and perimeters over DDS (simulated unicycles)",
+        description="Simulated unicycle robots and perimeter sensors of a scenario, over DDS.",
+    )
+    q.add_argument("config", metavar="CONFIG.toml", help="bridge configuration file (topics)")
+    q.add_argument("scenario", metavar="SCENARIO", help="built-in name or .toml path")
+    q.add_argument("--duration", metavar="S", type=float, default=30.0, help="play time (s)")
+    q.add_argument("--rate", metavar="HZ", type=float, default=50.0, help="odometry rate")
+    q.add_argument("--wait", metavar="S", type=float, default=30.0, help="wait for the bridge (s)")
+    q.add_argument("--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id")
+    q.set_defaults(func=_cmd_play)

@@ -1,0 +1,126 @@
+"""The live loop over DDS on 127.0.0.1: ``perimctl bridge`` against simulated unicycles.
+
+A subprocess runs the bridge (as a user would, from the command line); this process plays
+two unicycles and the perimeter sensor over DDS (:class:`perimctl.bridge.player.RobotPlayer`),
+on the loopback interface only, without multicast and in a random domain, so parallel runs
+do not meet. The robots must converge to and track the circle as in the simulator, and the
+robot whose odometry stops must receive zero commands. Bounded: the bridge stops by itself
+after ``--duration``, the player after its play time (and is killed after a timeout).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cyclonedds")
+
+import perimctl as pc  # noqa: E402
+from perimctl.bridge import load_bridge_config  # noqa: E402
+from perimctl.bridge.localhost import free_domain_id, loopback_env, loopback_uri  # noqa: E402
+
+SCENE = """# two robots converge to a circle and track it
+[simulation]
+duration = 10.0
+dt = 0.05
+[[robots]]
+name = "red"
+pose = [2.6, 0.0, 2.356]
+[[robots]]
+name = "blue"
+pose = [-2.6, 0.0, -0.785]
+[[perimeters]]
+name = "circle"
+shape = { kind = "circle", radius = 2.0, n = 40 }
+"""
+
+BRIDGE = """# the bridge for SCENE
+[bridge]
+rate = 20.0
+odom_timeout = 0.5
+domain_id = {domain}
+[[robots]]
+name = "red"
+[[robots]]
+name = "blue"
+[[perimeters]]
+name = "circle"
+"""
+
+PLAY, STOP = 10.0, 7.5  # play time, and when blue's odometry stops (s)
+
+
+def _distance(poses: np.ndarray) -> np.ndarray:
+    """Distance of each robot to the circle of radius 2 (independent of the pipeline)."""
+    return np.abs(np.hypot(poses[..., 0], poses[..., 1]) - 2.0)
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory):
+    import os
+
+    os.environ["CYCLONEDDS_URI"] = loopback_uri()  # this process too: 127.0.0.1 only
+    d = tmp_path_factory.mktemp("bridge")
+    (d / "scene.toml").write_text(SCENE)
+    cfg_path = d / "bridge.toml"
+    cfg_path.write_text(BRIDGE.format(domain=free_domain_id()))
+    cfg = load_bridge_config(cfg_path)
+    mcap = d / "bridge.mcap"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "perimctl", "bridge", str(cfg_path), "--duration", "60",
+         "--mcap", str(mcap)],
+        env=loopback_env(), stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        from perimctl.bridge.player import RobotPlayer
+
+        player = RobotPlayer(cfg, pc.load_scenario(d / "scene.toml"), odom_stop={"blue": STOP})
+        log = player.run(PLAY, wait_for_commands=40.0)
+    finally:
+        proc.terminate()  # (SIGTERM: the bridge stops its robots, records and exits 0)
+        try:
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+    return log, err, proc.returncode, mcap, pc.load_scenario(d / "scene.toml")
+
+
+def test_bridge_exits_cleanly_and_reports(live):
+    log, err, code, mcap, _ = live
+    assert code == 0, err
+    assert "robot blue: odometry" in err and "stopped (zero command)" in err, err
+    assert mcap.exists()
+
+
+def test_robots_track_as_in_the_simulator(live):
+    log, err, _, _, sc = live
+    sim = pc.World(sc).run(duration=PLAY)
+    t0, t1 = 6.0, STOP  # converged, before the odometry stops
+    live_d = _distance(log.poses[(log.time >= t0) & (log.time < t1)])
+    sim_d = _distance(sim.poses[(sim.time >= t0) & (sim.time < t1)])
+    assert np.isfinite(live_d).all() and len(live_d) > 20
+    # both converged, and the live tracking error within a few cm of the simulated one
+    assert sim_d.max() < 0.05
+    np.testing.assert_allclose(live_d.mean(axis=0), sim_d.mean(axis=0), atol=0.03)
+    assert live_d.max() < sim_d.max() + 0.05
+    # red goes on tracking after blue drops out (reallocated alone)
+    late = _distance(log.poses[log.time >= STOP + 1.5, 0])
+    assert late.max() < 0.08
+
+
+def test_robot_without_odometry_gets_zero_commands(live):
+    log, err, *_ = live
+    got = np.array(log.received["blue"])
+    before = got[got[:, 0] < STOP]
+    after = got[got[:, 0] > STOP + 0.5 + 0.3]  # timeout + a few ticks of slack
+    assert len(after) > 10 and np.abs(before[:, 1]).max() > 0.1  # it was moving before
+    assert (after[:, 1:] == 0.0).all()
+    still = log.poses[log.time > STOP + 1.0, 1]
+    np.testing.assert_allclose(still, still[:1].repeat(len(still), 0), atol=1e-12)
+    red = np.array(log.received["red"])
+    assert np.abs(red[red[:, 0] > STOP + 1.0, 1]).max() > 0.1  # red still driven
