@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
-from pathlib import Path
 
 __all__: list[str] = []
 
@@ -33,10 +32,10 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
     cfg = load_bridge_config(args.config)  # validated before anything joins the graph
     if args.domain is not None:
         cfg = _with_domain(cfg, args.domain)
-    if args.mcap is not None and not Path(args.mcap).parent.exists():
-        from ..errors import InputError
+    if args.mcap is not None:
+        from ..recording._cli import check_target
 
-        raise InputError("--mcap", f"directory {str(Path(args.mcap).parent)!r} does not exist")
+        check_target("--mcap", args.mcap)
     _need_dds("bridge")
     from .node import BridgeNode
 
@@ -58,7 +57,9 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
     if args.mcap is not None:
         from ..recording import write_mcap
 
-        write_mcap(args.mcap, node.core.segments)
+        segments = node.core.segments
+        if segments:
+            write_mcap(args.mcap, segments, messages=node.messages)
     ticks = node.tick_seconds
     if ticks:
         import numpy as np

@@ -141,6 +141,8 @@ class BridgeNode:
         self._marker_ids: tuple[str, ...] = ()
         self._last_asg: dict[str, str | None] = {}
         self.ticks = 0
+        #: every status line with its bridge time (s)
+        self.messages: list[tuple[float, str]] = []
         self.late_ticks = 0
         self.tick_seconds: list[float] = []
 
@@ -173,6 +175,7 @@ class BridgeNode:
             self._cmd[name].write(self._twist(v, w, out.stamps.get(name, 0.0)))
         for msg in out.messages:
             self._log(f"t = {out.t:.2f} s: {msg}")
+            self.messages.append((out.t, msg))
             self._status.write(String(msg))
         periodic = out.t - self._last_markers >= 1.0
         if out.assignment != self._last_asg or periodic:

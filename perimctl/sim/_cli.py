@@ -59,6 +59,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .world import World
 
     world = World(scenario)  # everything is validated before DIR is created
+    mcap = _mcap_target(args)
     out = Path(args.out) if args.out is not None else Path("runs") / scenario.name
     progress = None
     if sys.stderr.isatty():
@@ -79,11 +80,24 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plt.close(fig)
     summary = result.summary()
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    if mcap is not None:
+        from ..recording import write_mcap
+
+        write_mcap(mcap, result)
     print(
         f"{scenario.name}: {summary['duration']:g} s simulated in {summary['wall_time_s']:.2f} s "
         f"({len(summary['events'])} events) -> {out}"
     )
     return 0
+
+
+def _mcap_target(args: argparse.Namespace) -> Path | None:
+    """The ``--mcap`` file, checked before the run (None without the option)."""
+    if getattr(args, "mcap", None) is None:
+        return None
+    from ..recording._cli import check_target
+
+    return check_target("--mcap", args.mcap)
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -110,6 +124,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", metavar="N", type=int, default=None, help="override simulation.seed")
     p.add_argument(
         "--duration", metavar="S", type=float, default=None, help="override simulation.duration (s)"
+    )
+    p.add_argument(
+        "--mcap", metavar="FILE", default=None, help="also write an MCAP recording (Foxglove)"
     )
     p.set_defaults(func=_cmd_simulate)
 
