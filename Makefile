@@ -10,14 +10,14 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: all venv test test-fast lint figures animations bench clean
+.PHONY: all venv test test-fast lint figures animations bench docs clean
 
 all: test
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,bench,study]'
+	$(PY) -m pip install --quiet -e '.[dev,bench,study,ros,docs]'
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	@touch $(STAMP)
 
@@ -44,5 +44,9 @@ animations: $(STAMP)
 bench: $(STAMP)
 	$(PY) analysis/bench_interpolation.py
 
+# the API reference and user guide; tests/test_docs.py runs the same build with -W
+docs: $(STAMP)
+	$(PY) -m sphinx -b html -W --keep-going docs docs/_build/html
+
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis docs/_build

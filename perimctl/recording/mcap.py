@@ -2,18 +2,19 @@
 
 A file holds, on these channels (``<robot>`` is each robot's name, times are the run's):
 
-=============================== ======================= ====================================
-channel                         schema                  content
-=============================== ======================= ====================================
+=============================== ======================== ===================================
+channel                         schema                   content
+=============================== ======================== ===================================
 ``/robots/<robot>/pose``        ``foxglove.PoseInFrame`` pose at every step (frame ``map``)
 ``/robots/<robot>/command``     ``perimctl.Command``     ``v``, ``w`` held from that step
-``/robots/<robot>/tracking``    ``perimctl.Tracking``    ``e_x, e_y, e_theta`` (Eq. 3.10), the
-                                                        position error, phase and perimeter
+``/robots/<robot>/tracking``    ``perimctl.Tracking``    ``e_x, e_y, e_theta`` (Eq. 3.10),
+                                                         the position error, phase and
+                                                         perimeter
 ``/paths``                      ``foxglove.SceneUpdate`` every robot's path so far (1 Hz)
 ``/perimeters``                 ``foxglove.SceneUpdate`` the fitted curves at each snapshot
-``/events``                     ``foxglove.Log``         merges, splits, swaps (and, from the
-                                                        bridge, its status lines)
-=============================== ======================= ====================================
+``/events``                     ``foxglove.Log``         merges, splits, swaps (and, from
+                                                         the bridge, its status lines)
+=============================== ======================== ===================================
 
 Foxglove's 3D panel draws the poses, paths and perimeters, its Plot panel the commands and
 tracking errors (e.g. ``/robots/red/tracking.position_error``), its Log panel the events.

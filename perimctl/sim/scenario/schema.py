@@ -268,13 +268,13 @@ class ControllerSettings:
     xi : float
         Damping of the designed closed-loop poles, in (0, 1).
     wn : float
-        Natural frequency, rad/s; must exceed the largest |w_d| of the paths.
+        Natural frequency, rad/s; must exceed the largest ``|w_d|`` of the paths.
     reference_speed : float
         Speed of the reference point along the perimeter, m/s (0 < . < v_max).
     vd_min : float
-        Floor on |v_d| in the gain schedule so k2 stays bounded, m/s.
+        Floor on ``|v_d|`` in the gain schedule so k2 stays bounded, m/s.
     form : str
-        Gain-schedule form: ``"corrected"`` (signed v_d) or ``"thesis"`` (|v_d|).
+        Gain-schedule form: ``"corrected"`` (signed v_d) or ``"thesis"`` (``|v_d|``).
     """
 
     xi: float = setting(0.7, "damping of the designed poles (Eq. 3.17)", gt=0, lt=1)
