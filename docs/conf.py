@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).parent / "_ext"))  # the local extension b
 project = "perimctl"
 author = "perimctl developers"
 release = version = perimctl.__version__
-copyright = "perimctl developers"  # noqa: A001
+copyright = "perimctl developers"
 
 extensions = [
     "sphinx.ext.autodoc",

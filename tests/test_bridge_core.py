@@ -69,7 +69,7 @@ def test_lockstep_equals_the_simulator():
     np.testing.assert_allclose(np.array(cmds), sim.commands[:120], atol=1e-9)
     np.testing.assert_allclose(poses, sim.poses[120], atol=1e-9)
     assert core.rebuilds == 1
-    (t0, seg), = core.segments
+    ((_, seg),) = core.segments
     np.testing.assert_allclose(seg.errors[:120], sim.errors[:120], atol=1e-9, equal_nan=True)
 
 

@@ -12,16 +12,15 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
 pytest.importorskip("cyclonedds")
 
-import perimctl as pc  # noqa: E402
-from perimctl.bridge import load_bridge_config  # noqa: E402
-from perimctl.bridge.localhost import free_domain_id, loopback_env, loopback_uri  # noqa: E402
+import perimctl as pc
+from perimctl.bridge import load_bridge_config
+from perimctl.bridge.localhost import free_domain_id, loopback_env, loopback_uri
 
 SCENE = """# two robots converge to a circle and track it
 [simulation]
@@ -51,7 +50,7 @@ name = "blue"
 name = "circle"
 """
 
-PLAY, STOP = 10.0, 7.5  # play time, and when blue's odometry stops (s)
+PLAY, STOP = 9.0, 7.0  # play time, and when blue's odometry stops (s)
 
 
 def _distance(poses: np.ndarray) -> np.ndarray:
@@ -91,18 +90,20 @@ def live(tmp_path_factory):
 
 
 def test_bridge_exits_cleanly_and_reports(live):
-    log, err, code, mcap, _ = live
+    _, err, code, mcap, _ = live
     assert code == 0, err
     assert "robot blue: odometry" in err and "stopped (zero command)" in err, err
     assert mcap.exists()
 
 
 def test_robots_track_as_in_the_simulator(live):
-    log, err, _, _, sc = live
+    log, _, _, _, sc = live
     sim = pc.World(sc).run(duration=PLAY)
-    t0, t1 = 6.0, STOP  # converged, before the odometry stops
+    t0, t1 = 5.5, STOP  # converged, before the odometry stops
     live_d = _distance(log.poses[(log.time >= t0) & (log.time < t1)])
     sim_d = _distance(sim.poses[(sim.time >= t0) & (sim.time < t1)])
+    print(f"distance to the circle over [{t0}, {t1}) s: live mean {live_d.mean(axis=0)}, "
+          f"max {live_d.max(axis=0)}; simulated mean {sim_d.mean(axis=0)}, max {sim_d.max(axis=0)}")
     assert np.isfinite(live_d).all() and len(live_d) > 20
     # both converged, and the live tracking error within a few cm of the simulated one
     assert sim_d.max() < 0.05
@@ -114,7 +115,7 @@ def test_robots_track_as_in_the_simulator(live):
 
 
 def test_robot_without_odometry_gets_zero_commands(live):
-    log, err, *_ = live
+    log, *_ = live
     got = np.array(log.received["blue"])
     before = got[got[:, 0] < STOP]
     after = got[got[:, 0] > STOP + 0.5 + 0.3]  # timeout + a few ticks of slack

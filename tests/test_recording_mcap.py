@@ -10,9 +10,9 @@ import pytest
 
 pytest.importorskip("mcap")
 
-import perimctl as pc  # noqa: E402
-from perimctl.cli import main  # noqa: E402
-from perimctl.recording import CHANNELS, read_mcap, write_mcap  # noqa: E402
+import perimctl as pc
+from perimctl.cli import main
+from perimctl.recording import CHANNELS, read_mcap, write_mcap
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,8 @@ The last four need the ``ros`` extra (``cyclonedds``); the first two do not.
 Examples
 --------
 >>> import perimctl as pc
->>> cfg = pc.bridge.bridge_config_from_toml('[[robots]]\\nname = "r1"\\n[[perimeters]]\\nname = "A"\\n')
+>>> text = '[[robots]]\\nname = "r1"\\n[[perimeters]]\\nname = "A"\\n'
+>>> cfg = pc.bridge.bridge_config_from_toml(text)
 >>> cfg.robots[0].odom, cfg.rate
 ('/r1/odom', 20.0)
 """

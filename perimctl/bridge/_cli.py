@@ -11,6 +11,10 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .config import BridgeConfig
 
 __all__: list[str] = []
 
@@ -21,9 +25,7 @@ def _need_dds(command: str) -> None:
     try:
         import cyclonedds  # noqa: F401
     except ImportError:
-        raise InputError(
-            command, "needs Cyclone DDS: pip install 'perimctl[ros]'"
-        ) from None
+        raise InputError(command, "needs Cyclone DDS: pip install 'perimctl[ros]'") from None
 
 
 def _cmd_bridge(args: argparse.Namespace) -> int:
@@ -73,7 +75,7 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
     return 0
 
 
-def _with_domain(cfg, domain: int):  # type: ignore[no-untyped-def]
+def _with_domain(cfg: BridgeConfig, domain: int) -> BridgeConfig:
     import dataclasses
 
     from .config import BridgeConfigError
@@ -96,7 +98,9 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
     player = RobotPlayer(cfg, sc, rate=args.rate)
     log = player.run(args.duration, wait_for_commands=args.wait)
-    print(f"perimctl bridge-play: {len(log.time)} steps of {len(log.names)} robots", file=sys.stderr)
+    print(
+        f"perimctl bridge-play: {len(log.time)} steps of {len(log.names)} robots", file=sys.stderr
+    )
     return 0
 
 
@@ -107,12 +111,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run the pipeline on a ROS 2 graph over DDS (odometry in, cmd_vel out)",
         description=(
             "Join a ROS 2 graph over DDS, subscribe to the robots' odometry and the perimeter "
-            "samples, and publish velocity commands at a fixed rate (see the README, 'ROS 2 bridge')."
+            "samples, and publish velocity commands at a fixed rate "
+            "(see the README, 'ROS 2 bridge')."
         ),
     )
     p.add_argument("config", metavar="CONFIG.toml", help="bridge configuration file")
     p.add_argument("--duration", metavar="S", type=float, default=None, help="stop after S seconds")
-    p.add_argument("--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id")
+    p.add_argument(
+        "--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id"
+    )
     p.add_argument("--mcap", metavar="FILE", default=None, help="record the run to an MCAP file")
     p.add_argument("--quiet", action="store_true", help="no status lines on stderr")
     p.set_defaults(func=_cmd_bridge)
@@ -127,5 +134,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     q.add_argument("--duration", metavar="S", type=float, default=30.0, help="play time (s)")
     q.add_argument("--rate", metavar="HZ", type=float, default=50.0, help="odometry rate")
     q.add_argument("--wait", metavar="S", type=float, default=30.0, help="wait for the bridge (s)")
-    q.add_argument("--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id")
+    q.add_argument(
+        "--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id"
+    )
     q.set_defaults(func=_cmd_play)

@@ -235,7 +235,9 @@ def bridge_config_from_dict(data: Mapping[str, Any], *, source: str = "<bridge>"
     if isinstance(dom, bool) or not isinstance(dom, int) or not 0 <= dom <= 232:
         raise BridgeConfigError(src, "bridge.domain_id", f"must be an integer 0-232, got {dom!r}")
     if not isinstance(b["stamped"], bool):
-        raise BridgeConfigError(src, "bridge.stamped", f"must be true or false, got {b['stamped']!r}")
+        raise BridgeConfigError(
+            src, "bridge.stamped", f"must be true or false, got {b['stamped']!r}"
+        )
     if not isinstance(b["frame_id"], str) or not b["frame_id"]:
         raise BridgeConfigError(src, "bridge.frame_id", "must be a non-empty string")
     status = _topic(src, "bridge.status_topic", b["status_topic"])
@@ -265,7 +267,9 @@ def bridge_config_from_dict(data: Mapping[str, Any], *, source: str = "<bridge>"
         if "name" not in p:
             raise BridgeConfigError(src, f"{key}.name", "missing")
         name = _name(src, f"{key}.name", p["name"])
-        pers.append(PerimeterTopic(name, _topic(src, f"{key}.topic", p.get("topic", f"/perimeters/{name}"))))
+        pers.append(
+            PerimeterTopic(name, _topic(src, f"{key}.topic", p.get("topic", f"/perimeters/{name}")))
+        )
     _unique(src, "perimeters", [p.name for p in pers], "perimeter name")
     topics = [t for r in robots for t in (r.odom, r.cmd_vel, r.assignment)]
     topics += [p.topic for p in pers] + [status, markers]
@@ -292,7 +296,9 @@ def _settings(src: str, data: Mapping[str, Any], dt: float) -> Scenario:
     doc: dict[str, Any] = {k: data[k] for k in PIPELINE_TABLES if k in data}
     doc["simulation"] = {"dt": dt, "duration": max(1.0, dt), "seed": 0}
     doc["robots"] = [{"name": "placeholder", "pose": [1e3, 1e3, 0.0]}]
-    doc["perimeters"] = [{"name": "placeholder", "shape": {"kind": "circle", "radius": 5.0, "n": 40}}]
+    doc["perimeters"] = [
+        {"name": "placeholder", "shape": {"kind": "circle", "radius": 5.0, "n": 40}}
+    ]
     try:
         return scenario_from_dict(doc, source=src, name=Path(src).stem, check_paths=False)
     except BridgeConfigError:

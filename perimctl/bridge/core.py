@@ -235,7 +235,9 @@ class BridgeCore:
             elif not self._waiting_said:
                 msgs.append("waiting for " + ("odometry" if not robots else "perimeter samples"))
                 self._waiting_said = True
-            return TickOutput(now, commands, stamps, assignment, self._stale_tuple(), {}, tuple(msgs))
+            return TickOutput(
+                now, commands, stamps, assignment, self._stale_tuple(), {}, tuple(msgs)
+            )
         if self._needs_world(robots):
             self._build_world(robots, now, msgs)
         world = self._world
@@ -250,7 +252,9 @@ class BridgeCore:
         except PerimctlError as err:
             msgs.append(f"pipeline stopped: {err}")
             self._close_world()
-            return TickOutput(now, commands, stamps, assignment, self._stale_tuple(), {}, tuple(msgs))
+            return TickOutput(
+                now, commands, stamps, assignment, self._stale_tuple(), {}, tuple(msgs)
+            )
         for i, n in enumerate(robots):
             v, w = state.commands[i]
             commands[n] = (float(v), float(w))
@@ -278,7 +282,9 @@ class BridgeCore:
             if s is None:
                 continue
             try:
-                fitted.append(Perimeter(s, name=p.name, degree=self._degree, n_calculated=self._n_calc))
+                fitted.append(
+                    Perimeter(s, name=p.name, degree=self._degree, n_calculated=self._n_calc)
+                )
             except PerimctlError as err:
                 msgs.append(f"perimeter {p.name}: samples rejected: {err}")
                 self._samples.pop(p.name)
@@ -328,9 +334,9 @@ class BridgeCore:
         self._world_robots = ()
 
     def _build_world(self, robots: tuple[str, ...], now: float, msgs: list[str]) -> None:
-        from ..sim.world import _default_policy
         from ..control import GainSchedule
         from ..navigation import DeLucaController, RobotParams, TangentLinearController
+        from ..sim.world import _default_policy
 
         self._close_world()
         sc = self.config.settings
@@ -347,7 +353,9 @@ class BridgeCore:
         )  # fmt: skip
         dt = self.config.dt
         try:
-            team = Team.from_robot(np.array([self._odom[n].pose for n in robots]), robot, names=robots)
+            team = Team.from_robot(
+                np.array([self._odom[n].pose for n in robots]), robot, names=robots
+            )
             pset = self._perimeter_set(list(self._settled.values()), motions=True)
             world = World(
                 pset, team, controller=ctrl, allocation=policy, tracker=tracker, dt=dt,
@@ -362,5 +370,7 @@ class BridgeCore:
         asg = world.state.assignment
         msgs.append(
             "allocation: "
-            + ", ".join(f"{n} -> {a if a is not None else '-'}" for n, a in zip(robots, asg, strict=True))
+            + ", ".join(
+                f"{n} -> {a if a is not None else '-'}" for n, a in zip(robots, asg, strict=True)
+            )
         )

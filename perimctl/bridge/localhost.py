@@ -27,11 +27,11 @@ def loopback_uri(*, max_participants: int = 16) -> str:
     """
     return (
         "<CycloneDDS><Domain><General>"
-        "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+        '<Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
         "<AllowMulticast>false</AllowMulticast></General>"
         "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
         f"<MaxAutoParticipantIndex>{int(max_participants)}</MaxAutoParticipantIndex>"
-        "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+        '<Peers><Peer address="127.0.0.1"/></Peers></Discovery>'
         "</Domain></CycloneDDS>"
     )
 

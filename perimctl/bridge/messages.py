@@ -1,3 +1,5 @@
+# mypy: disable-error-code="type-arg,valid-type,assignment"
+# (the annotations are Cyclone DDS's IDL type language: sequence[T], array[T, n])
 """The ROS 2 messages of the bridge as IDL structs for Cyclone DDS (no ROS installation).
 
 ROS 2 maps a message ``pkg/msg/Name`` to the DDS type ``pkg::msg::dds_::Name_`` and a
@@ -18,7 +20,6 @@ Examples
 >>> Twist(Vector3(0.5, 0.0, 0.0), Vector3(0.0, 0.0, 0.1)).serialize()[:4].hex()
 '00010000'
 """
-
 
 from dataclasses import dataclass, field
 

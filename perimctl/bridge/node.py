@@ -53,11 +53,11 @@ from .messages import (
 
 __all__ = [
     "BridgeNode",
-    "valid_samples",
     "pose_of",
     "reader_qos",
     "stamp_of",
     "time_msg",
+    "valid_samples",
     "writer_qos",
     "yaw_of",
 ]
@@ -77,7 +77,9 @@ def reader_qos() -> Qos:
 
 def writer_qos(depth: int = 10) -> Qos:
     """Reliable, keep last ``depth``, volatile: the ROS 2 default profile."""
-    return Qos(Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(depth))
+    return Qos(
+        Policy.Reliability.Reliable(duration(milliseconds=100)), Policy.History.KeepLast(depth)
+    )
 
 
 def yaw_of(q: Any) -> float:
@@ -130,7 +132,9 @@ class BridgeNode:
             p.name: DataReader(dp, topic(p.topic, PolygonStamped), qos=rq)
             for p in config.perimeters
         }
-        self._cmd = {r.name: DataWriter(dp, topic(r.cmd_vel, cmd_type), qos=wq) for r in config.robots}
+        self._cmd = {
+            r.name: DataWriter(dp, topic(r.cmd_vel, cmd_type), qos=wq) for r in config.robots
+        }
         self._asg = {
             r.name: DataWriter(dp, topic(r.assignment, String), qos=wq) for r in config.robots
         }
@@ -194,23 +198,33 @@ class BridgeNode:
         for k, (pid, per) in enumerate(out.perimeters.items()):
             c = np.asarray(per.calculated_samples)
             c = c[:: max(1, len(c) // 200)]
-            pts = [Point(float(x), float(y), 0.0) for x, y in c] + [Point(float(c[0, 0]), float(c[0, 1]), 0.0)]
+            pts = [Point(float(x), float(y), 0.0) for x, y in c] + [
+                Point(float(c[0, 0]), float(c[0, 1]), 0.0)
+            ]
             r, g, b = _PALETTE[k % len(_PALETTE)]
             ms.append(
                 Marker(
-                    header=header, ns="perimeters", id=k, type=Marker.LINE_STRIP,
-                    action=Marker.ADD, scale=Vector3(0.05, 0.0, 0.0),
-                    color=ColorRGBA(r, g, b, 1.0), points=pts, text=pid,
-                )  # fmt: skip
+                    header=header,
+                    ns="perimeters",
+                    id=k,
+                    type=Marker.LINE_STRIP,
+                    action=Marker.ADD,
+                    scale=Vector3(0.05, 0.0, 0.0),
+                    color=ColorRGBA(r, g, b, 1.0),
+                    points=pts,  # type: ignore[arg-type]  # (an IDL sequence is a list)
+                    text=pid,
+                )
             )
-        return MarkerArray(ms)
+        return MarkerArray(ms)  # type: ignore[arg-type]
 
     def stop_robots(self) -> None:
         """Send every configured robot a zero command."""
-        for name, w in self._cmd.items():
+        for w in self._cmd.values():
             w.write(self._twist(0.0, 0.0, time.time()))
 
-    def spin(self, *, duration: float | None = None, stop: Callable[[], bool] | None = None) -> None:
+    def spin(
+        self, *, duration: float | None = None, stop: Callable[[], bool] | None = None
+    ) -> None:
         """Tick at the configured rate until ``duration`` s have passed or ``stop()`` is true."""
         dt = self.config.dt
         nxt = self.now()

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+
 import numpy as np
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
@@ -62,8 +63,8 @@ class PlayerLog:
     received : dict of str to list of (t, v, w)
         Every command received, with the player time of its arrival.
     latencies : list of float
-        With ``stamped`` commands: arrival time minus the stamp of the odometry the
-        command was computed from (s).
+        With ``stamped`` commands: arrival time of the first command computed from an
+        odometry message minus that message's stamp (s), per robot and message.
     """
 
     names: tuple[str, ...]
@@ -106,7 +107,9 @@ class RobotPlayer:
         if unknown:
             from ..errors import InputError
 
-            raise InputError("robots", f"{unknown} of the scenario are not in the bridge configuration")
+            raise InputError(
+                "robots", f"{unknown} of the scenario are not in the bridge configuration"
+            )
         r = scenario.robot
         self.vehicle = Unicycle(v_max=r.v_max, w_max=r.w_max)
         self.poses = np.array(scenario.start_poses, dtype=float)
@@ -126,7 +129,8 @@ class RobotPlayer:
         by_name = {t.name: t for t in config.robots}
         cmd_type = TwistStamped if config.stamped else Twist
         self._odom_w = {
-            n: DataWriter(dp, Topic(dp, ros_topic(by_name[n].odom), Odometry), qos=wq) for n in self.names
+            n: DataWriter(dp, Topic(dp, ros_topic(by_name[n].odom), Odometry), qos=wq)
+            for n in self.names
         }
         self._cmd_r = {
             n: DataReader(dp, Topic(dp, ros_topic(by_name[n].cmd_vel), cmd_type), qos=rq)
@@ -152,7 +156,8 @@ class RobotPlayer:
     def _publish_perimeters(self, stamp: float) -> None:
         for n, w in self._poly_w.items():
             pts = [Point32(float(x), float(y), 0.0) for x, y in self._samples[n]]
-            w.write(PolygonStamped(Header(time_msg(stamp), self.config.frame_id), Polygon(pts)))
+            poly = Polygon(pts)  # type: ignore[arg-type]  # (an IDL sequence is a list)
+            w.write(PolygonStamped(Header(time_msg(stamp), self.config.frame_id), poly))
 
     def run(self, duration: float, *, wait_for_commands: float = 10.0) -> PlayerLog:
         """Play for ``duration`` s of player time; returns the log.
@@ -168,6 +173,7 @@ class RobotPlayer:
         log_c: list[np.ndarray] = []
         received: dict[str, list[tuple[float, float, float]]] = {n: [] for n in self.names}
         latencies: list[float] = []
+        last_stamp = [math.nan] * R
         t_per = 1.0 / self.perimeter_rate
         started: float | None = None
         wall0 = time.monotonic()
@@ -184,8 +190,11 @@ class RobotPlayer:
                     if started is None:
                         started, t = wall, 0.0
                     received[n].append((t, float(cmd[i, 0]), float(cmd[i, 1])))
-                    if self.config.stamped:
-                        latencies.append(time.time() - stamp_of(m.header))
+                    if self.config.stamped:  # the first command computed from each odometry
+                        st = stamp_of(m.header)
+                        if st != last_stamp[i]:
+                            latencies.append(time.time() - st)
+                            last_stamp[i] = st
             if started is None and wall - wall0 > wait_for_commands:
                 raise TimeoutError(f"no command within {wait_for_commands:g} s")
             if started is not None and t >= duration:

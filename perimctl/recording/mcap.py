@@ -162,11 +162,16 @@ CHANNELS: dict[str, str] = {
     "/events": "foxglove.Log",
 }
 
-_PALETTE = ((0.85, 0.1, 0.1, 1.0), (0.1, 0.45, 0.85, 1.0), (0.1, 0.65, 0.25, 1.0), (0.9, 0.55, 0.0, 1.0))
+_PALETTE = (
+    (0.85, 0.1, 0.1, 1.0),
+    (0.1, 0.45, 0.85, 1.0),
+    (0.1, 0.65, 0.25, 1.0),
+    (0.9, 0.55, 0.0, 1.0),
+)
 
 
 def _ns(t: float) -> int:
-    return int(round(t * 1e9))
+    return round(t * 1e9)
 
 
 def _stamp(t: float) -> dict[str, int]:
@@ -219,12 +224,12 @@ def _messages(segs: list[tuple[float, SimulationResult]], extra: Sequence[tuple[
     """Every ``(time, topic, message dict)`` of the recording."""
     out: list[tuple[float, str, dict[str, Any]]] = []
     names: list[str] = []
-    for t0, res in segs:
+    for _, res in segs:
         for n in res.robot_names:
             if n not in names:
                 names.append(n)
     for t0, res in segs:
-        T, R = res.assigned.shape
+        T = res.assigned.shape[0]
         times = t0 + np.asarray(res.time, dtype=float)
         ids = np.array([*res.perimeter_ids, ""], dtype=object)
         phase_names = np.array(res.phase_names, dtype=object)
@@ -233,11 +238,21 @@ def _messages(segs: list[tuple[float, SimulationResult]], extra: Sequence[tuple[
             for k in range(T):
                 t = float(times[k])
                 x, y, th = res.poses[k, r]
-                out.append((t, f"/robots/{name}/pose", {
-                    "timestamp": _stamp(t), "frame_id": _FRAME, "pose": _pose(x, y, th)}))
+                out.append(
+                    (
+                        t,
+                        f"/robots/{name}/pose",
+                        {"timestamp": _stamp(t), "frame_id": _FRAME, "pose": _pose(x, y, th)},
+                    )
+                )
                 v, w = res.commands[k, r]
-                out.append((t, f"/robots/{name}/command",
-                            {"timestamp": _stamp(t), "v": _num(v), "w": _num(w)}))
+                out.append(
+                    (
+                        t,
+                        f"/robots/{name}/command",
+                        {"timestamp": _stamp(t), "v": _num(v), "w": _num(w)},
+                    )
+                )
                 ex, ey, eth = res.errors[k, r]
                 out.append((t, f"/robots/{name}/tracking", {
                     "timestamp": _stamp(t), "e_x": _num(ex), "e_y": _num(ey),
@@ -254,9 +269,9 @@ def _messages(segs: list[tuple[float, SimulationResult]], extra: Sequence[tuple[
                 p = res.poses[: k + 1, r, :2]
                 p = p[:: max(1, len(p) // _PATH_POINTS)]
                 col = _PALETTE[names.index(name) % len(_PALETTE)]
+                line = _line(p, col, closed=False, width=0.03)
                 ents.append({"timestamp": _stamp(t), "frame_id": _FRAME, "id": f"path/{name}",
-                             "frame_locked": False,
-                             "lines": [_line(p, col, closed=False, width=0.03)], "texts": []})  # fmt: skip
+                             "frame_locked": False, "lines": [line], "texts": []})  # fmt: skip
             out.append((t, "/paths", {"deletions": [], "entities": ents}))
         for snap in res.snapshots:
             t = t0 + float(snap.t)
@@ -272,11 +287,21 @@ def _messages(segs: list[tuple[float, SimulationResult]], extra: Sequence[tuple[
                                "scale_invariant": True,
                                "color": {"r": 0.2, "g": 0.2, "b": 0.2, "a": 1.0}, "text": pid}],
                 })  # fmt: skip
-            out.append((t, "/perimeters", {
-                "deletions": [{"timestamp": _stamp(t), "type": 1, "id": ""}], "entities": ents}))
+            out.append(
+                (
+                    t,
+                    "/perimeters",
+                    {
+                        "deletions": [{"timestamp": _stamp(t), "type": 1, "id": ""}],
+                        "entities": ents,
+                    },
+                )
+            )
         for e in res.events:
             t = t0 + float(e.t)
-            out.append((t, "/events", _log(t, f"{e.kind}: {' '.join(e.before)} -> {' '.join(e.after)}")))
+            out.append(
+                (t, "/events", _log(t, f"{e.kind}: {' '.join(e.before)} -> {' '.join(e.after)}"))
+            )
         for s in res.swaps:
             t = t0 + float(s.t)
             out.append((t, "/events", _log(t, f"swap: {s.robot} {s.before} -> {s.after}")))
@@ -330,7 +355,9 @@ def write_mcap(
         }
         chans: dict[str, int] = {}
         for pattern, schema in CHANNELS.items():
-            for topic in {pattern.format(robot=n) for n in names} if "{robot}" in pattern else [pattern]:
+            for topic in (
+                {pattern.format(robot=n) for n in names} if "{robot}" in pattern else [pattern]
+            ):
                 chans[topic] = w.register_channel(topic, "json", sid[schema])
         w.add_metadata("perimctl", meta)
         for seq, (t, topic, m) in enumerate(msgs):
@@ -414,7 +441,9 @@ def read_mcap(path: str | os.PathLike[str]) -> McapRecording:
                     d["tracking"].append(m)
             elif topic == "/perimeters":
                 perims[round(t, 9)] = {
-                    e["id"].split("/", 1)[1]: np.array([[p["x"], p["y"]] for p in e["lines"][0]["points"][:-1]])
+                    e["id"].split("/", 1)[1]: np.array(
+                        [[p["x"], p["y"]] for p in e["lines"][0]["points"][:-1]]
+                    )
                     for e in m["entities"]
                 }
             elif topic == "/events":
@@ -432,10 +461,18 @@ def read_mcap(path: str | os.PathLike[str]) -> McapRecording:
         robot_names=names,
         time=np.array(per[names[0]]["t"][:T]) if names and T else np.zeros(0),
         poses=np.asarray(poses, dtype=float).reshape(T, len(names), 3),
-        commands=np.asarray(stack("command", tuple) if T else [], dtype=float).reshape(T, len(names), 2),
-        errors=np.asarray(stack("tracking", trk) if T else [], dtype=float).reshape(T, len(names), 3),
-        phases=np.asarray(stack("tracking", lambda x: x["phase"]) if T else [], dtype=object).reshape(T, len(names)),
-        assigned=np.asarray(stack("tracking", lambda x: x["perimeter"]) if T else [], dtype=object).reshape(T, len(names)),
+        commands=np.asarray(stack("command", tuple) if T else [], dtype=float).reshape(
+            T, len(names), 2
+        ),
+        errors=np.asarray(stack("tracking", trk) if T else [], dtype=float).reshape(
+            T, len(names), 3
+        ),
+        phases=np.asarray(
+            stack("tracking", lambda x: x["phase"]) if T else [], dtype=object
+        ).reshape(T, len(names)),
+        assigned=np.asarray(
+            stack("tracking", lambda x: x["perimeter"]) if T else [], dtype=object
+        ).reshape(T, len(names)),
         perimeters=perims,
         events=events,
         schemas=schemas,
