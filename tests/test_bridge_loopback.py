@@ -10,6 +10,7 @@ after ``--duration``, the player after its play time (and is killed after a time
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -21,6 +22,7 @@ pytest.importorskip("cyclonedds")
 import perimctl as pc
 from perimctl.bridge import load_bridge_config
 from perimctl.bridge.localhost import free_domain_id, loopback_env, loopback_uri
+from perimctl.recording import read_mcap
 
 SCENE = """# two robots converge to a circle and track it
 [simulation]
@@ -60,9 +62,18 @@ def _distance(poses: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def live(tmp_path_factory):
-    import os
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("CYCLONEDDS_URI", loopback_uri())  # this process too: 127.0.0.1 only
+        return _live(tmp_path_factory)
 
-    os.environ["CYCLONEDDS_URI"] = loopback_uri()  # this process too: 127.0.0.1 only
+
+def _live(tmp_path_factory):
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from perimctl.bridge.messages import MarkerArray, String, ros_topic
+    from perimctl.bridge.node import valid_samples, writer_qos
+
     d = tmp_path_factory.mktemp("bridge")
     (d / "scene.toml").write_text(SCENE)
     cfg_path = d / "bridge.toml"
@@ -71,33 +82,58 @@ def live(tmp_path_factory):
     mcap = d / "bridge.mcap"
     proc = subprocess.Popen(
         [sys.executable, "-m", "perimctl", "bridge", str(cfg_path), "--duration", "60",
-         "--mcap", str(mcap)],
+         "--idle-exit", "1.0", "--mcap", str(mcap)],
         env=loopback_env(), stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     try:
         from perimctl.bridge.player import RobotPlayer
 
         player = RobotPlayer(cfg, pc.load_scenario(d / "scene.toml"), odom_stop={"blue": STOP})
+        dp, q = player.participant, writer_qos(100)  # (reliable, deep: keep every message)
+        readers = {
+            name: DataReader(dp, Topic(dp, ros_topic(topic), cls), qos=q)
+            for name, topic, cls in [
+                ("assignment", "/red/assignment", String),
+                ("status", "/perimctl/status", String),
+                ("markers", "/perimctl/perimeters", MarkerArray),
+            ]
+        }
         log = player.run(PLAY, wait_for_commands=40.0)
+        topics = {k: valid_samples(r.take(N=1000)) for k, r in readers.items()}
+        # the odometry has stopped: the bridge finds every robot stale and exits by itself
+        _, err = proc.communicate(timeout=30)
     finally:
-        proc.terminate()  # (SIGTERM: the bridge stops its robots, records and exits 0)
-        try:
-            _, err = proc.communicate(timeout=30)
-        except subprocess.TimeoutExpired:
+        if proc.poll() is None:  # (only if it did not stop in time: the test then fails)
             proc.kill()
             _, err = proc.communicate()
-    return log, err, proc.returncode, mcap, pc.load_scenario(d / "scene.toml")
+    return log, err, proc.returncode, mcap, pc.load_scenario(d / "scene.toml"), topics
 
 
-def test_bridge_exits_cleanly_and_reports(live):
-    _, err, code, mcap, _ = live
+def test_bridge_exits_by_itself_and_reports(live):
+    _, err, code, _, _, topics = live
     assert code == 0, err
     assert "robot blue: odometry" in err and "stopped (zero command)" in err, err
-    assert mcap.exists()
+    # status lines, assignments and fitted perimeters reach ordinary subscribers
+    status = [m.data for m in topics["status"]]
+    assert any(s.startswith("robot blue: odometry") for s in status), status
+    assert {m.data for m in topics["assignment"]} == {"circle"}
+    strip = [k for m in topics["markers"] for k in m.markers if k.type == 4]  # LINE_STRIP
+    assert strip and {k.text for k in strip} == {"circle"}
+    radii = np.hypot([p.x for p in strip[-1].points], [p.y for p in strip[-1].points])
+    np.testing.assert_allclose(radii, 2.0, atol=0.02)  # the fitted circle of radius 2
+
+
+def test_bridge_recording(live):
+    mcap = live[3]
+    rec = read_mcap(mcap)
+    assert set(rec.robot_names) == {"red", "blue"}
+    assert any("robot blue: odometry" in m for _, m in rec.events)
+    assert len(json.loads(rec.metadata["segments"])) >= 2  # blue left: a new allocation
+    assert np.isfinite(rec.poses).all() and len(rec.time) > 50
 
 
 def test_robots_track_as_in_the_simulator(live):
-    log, _, _, _, sc = live
+    log, _, _, _, sc, _ = live
     sim = pc.World(sc).run(duration=PLAY)
     t0, t1 = 5.5, STOP  # converged, before the odometry stops
     live_d = _distance(log.poses[(log.time >= t0) & (log.time < t1)])

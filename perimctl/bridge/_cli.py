@@ -55,7 +55,14 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
         file=sys.stderr,
         flush=True,
     )
-    node.spin(duration=args.duration, stop=lambda: stopping["now"])
+    def _stop_now() -> bool:
+        if stopping["now"]:
+            return True
+        last = node.core.last_active
+        idle = args.idle_exit
+        return idle is not None and last is not None and node.now() - last > idle
+
+    node.spin(duration=args.duration, stop=_stop_now)
     if args.mcap is not None:
         from ..recording import write_mcap
 
@@ -97,7 +104,12 @@ def _cmd_play(args: argparse.Namespace) -> int:
     from .player import RobotPlayer
 
     player = RobotPlayer(cfg, sc, rate=args.rate)
-    log = player.run(args.duration, wait_for_commands=args.wait)
+    try:
+        log = player.run(args.duration, wait_for_commands=args.wait)
+    except TimeoutError as err:
+        print(f"perimctl bridge-play: error: {err} (is a bridge running in domain "
+              f"{cfg.domain_id}?)", file=sys.stderr)  # fmt: skip
+        return 1
     print(
         f"perimctl bridge-play: {len(log.time)} steps of {len(log.names)} robots", file=sys.stderr
     )
@@ -121,6 +133,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id"
     )
     p.add_argument("--mcap", metavar="FILE", default=None, help="record the run to an MCAP file")
+    p.add_argument(
+        "--idle-exit",
+        metavar="S",
+        type=float,
+        default=None,
+        help="stop when no robot has been active for S seconds (after the first one)",
+    )
     p.add_argument("--quiet", action="store_true", help="no status lines on stderr")
     p.set_defaults(func=_cmd_bridge)
 

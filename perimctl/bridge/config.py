@@ -294,7 +294,8 @@ def bridge_config_from_dict(data: Mapping[str, Any], *, source: str = "<bridge>"
 def _settings(src: str, data: Mapping[str, Any], dt: float) -> Scenario:
     """The pipeline tables validated as a scenario (placeholder robot and perimeter)."""
     doc: dict[str, Any] = {k: data[k] for k in PIPELINE_TABLES if k in data}
-    doc["simulation"] = {"dt": dt, "duration": max(1.0, dt), "seed": 0}
+    # perimeter snapshots (the recording's perimeters over time) once a second
+    doc["simulation"] = {"dt": dt, "duration": max(1.0, dt), "seed": 0, "snapshot_interval": 1.0}
     doc["robots"] = [{"name": "placeholder", "pose": [1e3, 1e3, 0.0]}]
     doc["perimeters"] = [
         {"name": "placeholder", "shape": {"kind": "circle", "radius": 5.0, "n": 40}}

@@ -164,10 +164,13 @@ class BridgeCore:
         self._motions: dict[str, MeasuredMotion] = {}
         self._segments: list[tuple[float, SimulationResult]] = []
         self._waiting_said = False
+        self._build_error = ""  # the last reason a world could not be built (said once)
         sc = config.settings
         self._degree = sc.perimeter.degree
         self._n_calc = sc.perimeter.n_calculated
         self.rebuilds = 0
+        #: bridge time of the last tick with an active robot (None before the first)
+        self.last_active: float | None = None
 
     # ------------------------------------------------------------------ inputs
 
@@ -225,6 +228,8 @@ class BridgeCore:
         if self._fresh_samples:
             self._settle(msgs)
         robots = tuple(active)
+        if robots:
+            self.last_active = float(now)
         commands = {n: (0.0, 0.0) for n in self._odom}
         stamps = {n: od.stamp for n, od in self._odom.items()}
         assignment: dict[str, str | None] = {}
@@ -363,9 +368,13 @@ class BridgeCore:
                 snapshot_interval=sc.simulation.snapshot_interval, name=self.config.settings.name,
             )  # fmt: skip
         except PerimctlError as err:
-            msgs.append(f"cannot run the pipeline: {err}")
+            text = f"cannot run the pipeline: {err}"
+            if text != self._build_error:
+                msgs.append(text)
+                self._build_error = text
             return
         self._world, self._world_t0, self._world_robots = world, float(now), robots
+        self._build_error = ""
         self.rebuilds += 1
         asg = world.state.assignment
         msgs.append(
