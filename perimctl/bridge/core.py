@@ -339,9 +339,9 @@ class BridgeCore:
         self._world_robots = ()
 
     def _build_world(self, robots: tuple[str, ...], now: float, msgs: list[str]) -> None:
+        from ..allocation import GreedyAllocation, OptimalAllocation
         from ..control import GainSchedule
         from ..navigation import DeLucaController, RobotParams, TangentLinearController
-        from ..sim.world import _default_policy
 
         self._close_world()
         sc = self.config.settings
@@ -352,10 +352,15 @@ class BridgeCore:
         tracker = sc.tracker_config()
         ctrl = (DeLucaController if tracker.nonlinear else TangentLinearController)(schedule)
         a = sc.allocation
-        policy = _default_policy(
-            strategy=a.strategy, method=a.method, length=a.length, team=a.team,
-            swap_team=a.swap_team, exit_swaps=a.exit_swaps,
-        )  # fmt: skip
+        kw: dict[str, Any] = {
+            "length": a.length, "team": a.team, "swap_team": a.swap_team,
+            "exit_swaps": a.exit_swaps,
+        }  # fmt: skip
+        policy = (
+            OptimalAllocation(**kw)
+            if a.strategy == "optimal"
+            else GreedyAllocation(method=a.method, **kw)
+        )  # (as a scenario file's [allocation] builds it)
         dt = self.config.dt
         try:
             team = Team.from_robot(
