@@ -8,8 +8,6 @@ section went missing or a notebook that does not render fails here.
 from __future__ import annotations
 
 import importlib
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -18,6 +16,9 @@ pytest.importorskip("sphinx")
 pytest.importorskip("numpydoc")
 pytest.importorskip("myst_parser")
 
+# myst-parser's include directive still uses an API Sphinx 11 removes (not ours to fix)
+pytestmark = pytest.mark.filterwarnings("ignore:'sphinx.environment.BuildEnvironment.app'")
+
 ROOT = Path(__file__).parents[1]
 SUBPACKAGES = ("perimeter", "allocation", "control", "navigation", "sim", "study", "bridge",
                "recording")  # fmt: skip
@@ -25,13 +26,16 @@ SUBPACKAGES = ("perimeter", "allocation", "control", "navigation", "sim", "study
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
-    out = tmp_path_factory.mktemp("docs") / "html"
-    proc = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q",
-         str(ROOT / "docs"), str(out)],
-        capture_output=True, text=True, timeout=600,
+    """The site built in this process (the package and its dependencies are imported once)."""
+    from sphinx.cmd.build import build_main
+
+    tmp = tmp_path_factory.mktemp("docs")
+    out, warnings = tmp / "html", tmp / "warnings.txt"
+    code = build_main(
+        ["-b", "html", "-W", "--keep-going", "-q", "-w", str(warnings), str(ROOT / "docs"),
+         str(out)]
     )  # fmt: skip
-    assert proc.returncode == 0, proc.stderr[-4000:]
+    assert code == 0, warnings.read_text()[-4000:] if warnings.exists() else code
     return out
 
 
