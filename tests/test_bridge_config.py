@@ -86,3 +86,16 @@ def test_bad_config_one_line_exit_2(tmp_path, capsys, case, text, message):
 def test_missing_file_exit_2(tmp_path, capsys):
     assert main(["bridge", str(tmp_path / "nope.toml")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_the_readme_example_is_valid():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "README.md").read_text()
+    section = text[text.index("## ROS 2 bridge") :]
+    block = re.search(r"```toml\n(.*?)```", section, flags=re.S).group(1)
+    cfg = bridge_config_from_toml(block, source="README.md")
+    assert cfg.robot_names == ("tb3_0", "tb3_1")
+    assert cfg.robots[1].odom == "/tb3_1/odometry/filtered"
+    assert cfg.settings.controller.reference_speed == 0.2

@@ -83,12 +83,31 @@ def writer_qos(depth: int = 10) -> Qos:
 
 
 def yaw_of(q: Any) -> float:
-    """Heading (rad) of a unit quaternion (rotation about z of a planar pose)."""
+    """Heading (rad) of a unit quaternion (rotation about z of a planar pose).
+
+    Examples
+    --------
+    >>> import math
+    >>> from perimctl.bridge.messages import Quaternion
+    >>> from perimctl.bridge.node import yaw_of
+    >>> round(yaw_of(Quaternion(0.0, 0.0, math.sin(0.5), math.cos(0.5))), 12)
+    1.0
+    """
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def pose_of(msg: Odometry) -> tuple[float, float, float]:
-    """``(x, y, theta)`` of an odometry message."""
+    """``(x, y, theta)`` of an odometry message.
+
+    Examples
+    --------
+    >>> from perimctl.bridge.messages import Odometry
+    >>> from perimctl.bridge.node import pose_of
+    >>> od = Odometry()
+    >>> od.pose.pose.position.x = 2.0
+    >>> pose_of(od)
+    (2.0, 0.0, 0.0)
+    """
     p = msg.pose.pose
     return (p.position.x, p.position.y, yaw_of(p.orientation))
 
@@ -99,7 +118,17 @@ def stamp_of(header: Header) -> float:
 
 
 def time_msg(t: float) -> Time:
-    """``builtin_interfaces/Time`` of ``t`` seconds."""
+    """``builtin_interfaces/Time`` of ``t`` seconds (and back with :func:`stamp_of`).
+
+    Examples
+    --------
+    >>> from perimctl.bridge.messages import Header
+    >>> from perimctl.bridge.node import stamp_of, time_msg
+    >>> time_msg(12.25)
+    Time(sec=12, nanosec=250000000)
+    >>> stamp_of(Header(time_msg(12.25)))
+    12.25
+    """
     sec = math.floor(t)
     return Time(int(sec), min(999_999_999, round((t - sec) * 1e9)))
 
