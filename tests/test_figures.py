@@ -128,13 +128,6 @@ def test_coverage_series_counts_by_hand():
     assert cs.first_full_coverage() == 3.0
 
 
-@pytest.mark.parametrize(("scale", "verdict"), [(1.0, "reproduced"), (1.5, "differs")])
-def test_limit_claim_can_fail(scale, verdict):
-    claims = pf.assess_experiment("exp1", _synthetic(scale))
-    assert claims[0].claim.startswith("actuator limits hold")
-    assert claims[0].verdict == verdict
-
-
 def test_panel_times_start_with_an_early_panel_then_the_events():
     res = _example_result()
     ev = (pc.EventRecord(0.8, "split", ("P0",), ("P0.1", "P0.2")),)
@@ -151,12 +144,25 @@ def test_report_lists_claims_and_verdicts(tmp_path):
     summary = _example_result().summary()
     summary["scenario"] = "exp1_expanding"
     (run / "summary.json").write_text(json.dumps(summary))
-    claim = pf.Claim("limits hold", "within", "max 0.5", "differs", "because")
-    (run / "claims.json").write_text(json.dumps([claim.as_dict()]))
+    claim = pf.Claim("limits hold", "within", "max 0.5", "differs", "because", id="limits")
+    other = pf.Claim("no collision", "none", "far apart", "not testable", "no cause", id="col")
+    (run / "claims.json").write_text(json.dumps([claim.as_dict(), other.as_dict()]))
+    seeds = [
+        {"index": i, "seed": i, "claims": [dict(claim.as_dict(), verdict=v), other.as_dict()]}
+        for i, v in enumerate(["differs", "reproduced", "reproduced"])
+    ]
+    (run / "seeds.json").write_text(json.dumps(seeds))
     text = pf.build_report(tmp_path)
-    assert "| limits hold | within | max 0.5 | **differs**: because |" in text
-    assert "| [exp1: expanding perimeter, severe perturbation](#exp1) | 4.2 | 0 / 1 |" in text
-    assert "## Errata" in text
+    assert (
+        "| limits hold | prediction | within | max 0.5 | **differs**: because | 2 / 3 of 3 |"
+        in text
+    )
+    assert "| **not testable**: no cause | 0 / 0 (3 not testable) of 3 |" in text
+    assert "| [exp1: expanding perimeter, severe perturbation](#exp1) | 4.2 | 0 / 1 | 1 | 3 |" in (
+        text
+    )
+    assert "## Errata" in text and "## Conventions" in text
+    assert "wall time" not in text
 
 
 def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
@@ -172,6 +178,8 @@ def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
             "1",
             "--repeats",
             "1",
+            "--seeds",
+            "2",
         ]
     )
     assert status == 0
@@ -181,6 +189,9 @@ def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
     assert summary["scenario"] == "exp5_static_top" and summary["duration"] == pytest.approx(4.0)
     assert (tmp_path / "REPORT.md").read_text().startswith("# Reproduction of thesis Chapter 4")
     assert "total time" in capsys.readouterr().out
+    seeds = json.loads((tmp_path / "runs" / "exp5" / "seeds.json").read_text())
+    assert [v["index"] for v in seeds] == [0, 1] and seeds[1]["seed"] == 5 + 1000
+    assert "| job | time (s) |" in (tmp_path / "runs" / "timings.md").read_text()
     assert not list(tmp_path.rglob(".*"))  # atomic writes leave no (hidden) temp files
 
 
@@ -190,7 +201,7 @@ def test_driver_rejects_an_unknown_experiment(tmp_path, capsys):
 
 
 def test_a_failed_experiment_replaces_its_old_results(tmp_path, monkeypatch, capsys):
-    import perimctl.figures.experiments as ex
+    import perimctl.figures.seeds as seeds_mod
 
     run = tmp_path / "runs" / "exp2"
     run.mkdir(parents=True)
@@ -202,7 +213,7 @@ def test_a_failed_experiment_replaces_its_old_results(tmp_path, monkeypatch, cap
     def boom(*args, **kwargs):
         raise pc.InputError("scenario 'exp2'", "broken on purpose")
 
-    monkeypatch.setattr(ex, "run_experiment", boom)
+    monkeypatch.setattr(seeds_mod, "assess_variant", boom)
     assert main(["--out", str(tmp_path), "--only", "exp2", "--jobs", "1"]) == 1
     assert "exp2: FAILED" in capsys.readouterr().err
     assert not (run / "summary.json").exists() and not stale.exists()

@@ -82,8 +82,10 @@ def test_phase_two_with_printed_n_snowballs_and_shared_spreads():
     # one perimeter clearly best for the extra robots; 5 robots, 2 perimeters
     L = np.array([20.0, 10.0])
     d = np.array([[0.0, 5.0], [5.0, 0.0], [2.0, 1.0], [2.0, 1.0], [2.0, 1.0]])
-    printed = pc.greedy_allocation(L, d, v_max=1.0)
-    shared = pc.greedy_allocation(L, d, v_max=1.0, team="shared", count_self=True)
+    printed = pc.greedy_allocation(L, d, v_max=1.0, phase_two="sequential")
+    shared = pc.greedy_allocation(
+        L, d, v_max=1.0, team="shared", count_self=True, phase_two="sequential"
+    )
     # printed: C_e grows with N, every extra robot joins the same perimeter
     assert printed.counts.tolist() == [4, 1]
     # shared: per-robot share falls with N, extra robots spread
@@ -91,6 +93,25 @@ def test_phase_two_with_printed_n_snowballs_and_shared_spreads():
     # utility of the 4th robot on P0 under printed N = max(1, 3) = 3
     r = next(i for i in range(5) if printed.slot[i] == 3)
     assert_allclose(printed.utility[r], 3 * 20 / 22, rtol=1e-14)
+
+
+@pytest.mark.parametrize("team", ["multiply", "divide"])
+@pytest.mark.parametrize("count_self", [False, True])
+def test_frozen_phase_two_lets_every_extra_robot_choose_alone(team, count_self):
+    # Algorithm 5 as printed: phase two uses the N of phase one (one robot everywhere),
+    # so each extra robot takes its own best L / (d + L), whatever the N convention
+    L = np.array([20.0, 10.0])
+    d = np.array([[0.0, 5.0], [5.0, 0.0], [1.0, 3.0], [3.0, 0.5], [1.0, 3.0], [4.0, 0.2]])
+    a = pc.greedy_allocation(L, d, v_max=1.0, team=team, count_self=count_self)
+    assert a.phase_two == "frozen"
+    assert a.assignment == ("P0", "P1", "P0", "P1", "P0", "P1")
+    # the utility is that of phase one's N: N = 1 (as printed) or N = 2 (counting itself)
+    n = 2 if count_self else 1
+    f = n if team == "multiply" else 1 / n
+    assert_allclose(a.utility[2], f * 20 / 21, rtol=1e-14)
+    assert_allclose(a.utility[5], f * 10 / 10.2, rtol=1e-14)
+    with pytest.raises(pc.AllocationError, match="phase_two: must be 'frozen' or 'sequential'"):
+        pc.greedy_allocation(L, d, v_max=1.0, phase_two="later")
 
 
 @pytest.mark.parametrize(("alias", "name"), [("printed", "multiply"), ("shared", "divide")])
@@ -306,7 +327,9 @@ def test_incremental_rank_rule_equals_the_full_recomputation(R, P, seed, team, c
     if coarse:  # many exact ties
         L, d = np.round(L), np.round(d)
     current = [None if rng.random() < 0.3 else f"P{rng.integers(P)}" for _ in range(R)]
-    a = pc.greedy_allocation(L, d, v_max=0.5, team=team, count_self=count_self, current=current)
+    a = pc.greedy_allocation(
+        L, d, v_max=0.5, team=team, count_self=count_self, current=current, phase_two="sequential"
+    )
     assigned, utility = _rank_reference(L, d, 0.5, team, count_self, current)
     assert a.assignment_index.tolist() == assigned.tolist()
     assert_allclose(a.utility, utility, rtol=0, atol=0)

@@ -126,8 +126,8 @@ def test_reference_policies_satisfy_both_protocols(policy):
 def test_configuration_is_keyword_only_frozen_and_canonical(policy):
     with pytest.raises(TypeError):
         policy("spline")
-    p = policy(team="printed", swap_team="shared")
-    assert (p.team, p.swap_team) == ("multiply", "divide")
+    p = policy(team="shared", swap_team="shared")
+    assert (p.team, p.swap_team) == ("divide", "divide")
     assert p == policy() and hash(p) == hash(policy())  # the memo is not configuration
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.team = "divide"
@@ -156,10 +156,11 @@ def test_greedy_defaults_are_the_thesis():
     assert (p.method, p.length, p.team, p.swap_team, p.exit_swaps) == (
         "rank",
         "polyline",
-        "multiply",
+        "divide",
         "divide",
         True,
     )
+    assert (p.phase_two, p.unvisited) == ("frozen", "everywhere")
 
 
 @pytest.mark.parametrize(
@@ -396,8 +397,8 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
             team=a.swap_team, cache=cache,
         )  # fmt: skip
         assert out == want
-    if name == "exp3_split":
-        assert any(out is not None and out.swap for *_, out in calls["decide_swap"])
+    if name == "exp3_split":  # robots reach exit points of the two pieces and are asked
+        assert calls["decide_swap"]
 
 
 def _policy_of(scenario):

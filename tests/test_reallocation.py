@@ -177,14 +177,25 @@ def test_real_merge_event_from_the_perimeter_set():
     ids = ["red", "green", "blue", "black"]
     prev = pc.allocate_robots(robots, list(s.perimeters.values()), v_max=0.5, robot_ids=ids)
     assert prev.assignment == ("A", "B", "C", "C")
-    table = pc.exit_points(list(s.perimeters.values()))
+    table_pers = list(s.perimeters.values())
+    table = pc.exit_points(table_pers)
     events = [e for _ in range(45) for e in s.step(0.1)]
     assert [(e.kind, e.before, e.after) for e in events] == [("merge", ("A", "B"), ("A+B",))]
     pers = list(s.perimeters.values())
+    # phase two with the N of phase one (the default, Algorithm 5 as printed): black
+    # chooses alone, and the long merged perimeter is worth more to it than C
+    for team in ("printed", "shared"):
+        fr = pc.reallocate(prev, robots, pers, events, v_max=0.5, team=team)
+        assert fr.allocation.assignment == ("A+B", "A+B", "C", "A+B")
+        assert fr.outcome_of("black") is DIFF
+    prev = pc.allocate_robots(
+        robots, list(table_pers), v_max=0.5, robot_ids=ids, phase_two="sequential"
+    )
     r = pc.reallocate(prev, robots, pers, events, v_max=0.5)
     assert r.robot_successor == ("A+B", "A+B", "C", "C")
     assert r.outcomes[:3] == (SAME, SAME, SAME)
-    # printed Eq. 3.7: the merged perimeter has two robots, so it attracts black (C_e ~ N)
+    # printed Eq. 3.7, N updated per robot: the merged perimeter has two robots, so it
+    # attracts black (C_e ~ N)
     assert r.allocation.assignment[3] == "A+B" and r.outcome_of("black") is DIFF
     # the per-robot share keeps black on C
     shared = pc.reallocate(prev, robots, pers, events, v_max=0.5, team="shared")

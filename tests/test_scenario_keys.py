@@ -138,10 +138,10 @@ def test_documented_bounds_are_the_checked_ones(cls, name, hint):
 
 def test_team_rows_show_the_new_names_with_the_aliases():
     rows = {k: (d, m) for k, _, d, m in SCENARIO_KEYS}
-    assert rows["allocation.team"][0] == "multiply (= printed)"
+    assert rows["allocation.team"][0] == "divide (= shared)"
     assert rows["allocation.swap_team"][0] == "divide (= shared)"
     assert "aliases: printed = multiply, shared = divide" in rows["allocation.team"][1]
-    assert "| `allocation.team` | - | `multiply` (= `printed`) |" in readme_table()
+    assert "| `allocation.team` | - | `divide` (= `shared`) |" in readme_table()
 
 
 def test_kind_lists_follow_the_packages():

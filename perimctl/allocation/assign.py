@@ -9,7 +9,7 @@ from typing import Any, Literal
 from numpy.typing import ArrayLike
 
 from .efficiency import AllocationError, PerimeterLike, Team, efficiency_inputs
-from .greedy import Allocation, Method, greedy_allocation
+from .greedy import Allocation, Method, PhaseTwo, greedy_allocation
 from .optimal import optimal_allocation
 
 __all__ = ["allocate_robots"]
@@ -30,6 +30,7 @@ def allocate_robots(
     team: Team = "multiply",
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
+    phase_two: PhaseTwo = "frozen",
 ) -> Allocation:
     """Assign robots at ``positions`` to ``perimeters`` (Sec. 3.2, Eq. 3.3-3.7, Alg. 5).
 
@@ -54,8 +55,9 @@ def allocate_robots(
         Greedy only. ``"rank"`` (default): the free robot-perimeter pair with the highest
         :math:`C_e` is served first (the text of Sec. 3.2.4). ``"list"``: the robots choose
         one after the other in list order (Algorithm 5 as printed).
-    team, count_self, current : optional
-        See :func:`perimctl.greedy_allocation` (``current`` is greedy only).
+    team, count_self, current, phase_two : optional
+        See :func:`perimctl.greedy_allocation` (``current`` and ``phase_two`` are greedy
+        only).
     length : {"polyline", "spline"}, optional
         See :func:`perimctl.efficiency_inputs`.
 
@@ -82,8 +84,9 @@ def allocate_robots(
     )
     if strategy == "greedy":
         alloc = greedy_allocation(
-            inp.lengths, inp.distances, method=method, current=current, **common
-        )
+            inp.lengths, inp.distances, method=method, current=current,
+            phase_two=phase_two, **common,
+        )  # fmt: skip
     elif strategy == "optimal":
         alloc = optimal_allocation(inp.lengths, inp.distances, **common)
     else:

@@ -23,6 +23,7 @@ Two readings of the thesis are implemented (erratum ``ALC-ALG5-ORDER``):
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -44,6 +45,8 @@ from .efficiency import (
 __all__ = ["Allocation", "greedy_allocation"]
 
 Method = Literal["rank", "list"]
+PhaseTwo = Literal["frozen", "sequential"]
+"""How phase two of Algorithm 5 counts :math:`N`: once from phase one, or after every robot."""
 """The greedy rule's order: best pair first (``"rank"``) or robot list order (``"list"``)."""
 
 
@@ -77,6 +80,8 @@ class Allocation:
     count_self : bool
         The :math:`N` convention used (see :func:`perimctl.coverage_efficiency`);
         ``team`` is the canonical name (:func:`perimctl.canonical_team`).
+    phase_two : {"frozen", "sequential"}
+        How phase two counted :math:`N` (see :func:`perimctl.greedy_allocation`).
     entry_points : ndarray, shape (R, P, 2), optional
         Entry point (closest curve point) of each perimeter for each robot, when the
         allocation was made from positions (:func:`perimctl.allocate_robots`).
@@ -102,6 +107,7 @@ class Allocation:
     team: str = "multiply"
     count_self: bool = False
     entry_points: NDArray[np.float64] | None = None
+    phase_two: str = "frozen"
 
     def _robot_index(self, robot: str | int) -> int:
         if isinstance(robot, (int, np.integer)) and not isinstance(robot, bool):
@@ -262,6 +268,7 @@ def greedy_allocation(
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
     tie_rtol: float = 1e-12,
+    phase_two: PhaseTwo = "frozen",
 ) -> Allocation:
     """Assign robots to perimeters greedily by coverage efficiency (Sec. 3.2.4, Alg. 5).
 
@@ -289,6 +296,13 @@ def greedy_allocation(
         perimeter rather than move to an equally good one).
     tie_rtol : float, optional
         Relative tolerance under which two efficiencies count as tied.
+    phase_two : {"frozen", "sequential"}, optional
+        ``"frozen"`` (default; Algorithm 5 as printed, where ``allocatedVehicles`` is never
+        incremented, and the text's "the remaining vehicles will recalculate their
+        Coverage Efficiency"): the remaining robots choose with the :math:`N` left by
+        phase one, not updated while they are assigned, so they do not influence each
+        other. ``"sequential"``: :math:`N` is updated after every robot (the printed
+        Eq. 3.7 then snowballs: every extra robot joins the same perimeter).
 
     Returns
     -------
@@ -318,6 +332,8 @@ def greedy_allocation(
     pids = _ids(perimeter_ids, P, "P", "perimeter_ids")
     if method not in ("rank", "list"):
         raise AllocationError("method", f"must be 'rank' or 'list', got {method!r}")
+    if phase_two not in ("frozen", "sequential"):
+        raise AllocationError("phase_two", f"must be 'frozen' or 'sequential', got {phase_two!r}")
     team = canonical_team(team)
     if not (np.isfinite(tie_rtol) and 0 <= tie_rtol < 1):
         raise AllocationError("tie_rtol", f"must be in [0, 1), got {tie_rtol!r}")
@@ -354,7 +370,20 @@ def greedy_allocation(
 
     # Phase two: remaining robots choose with N counting the robots already there.
     rest = np.flatnonzero(assigned < 0) if P else np.zeros(0, dtype=np.int64)
-    if rest.size:
+    if rest.size and phase_two == "frozen":
+        # every remaining robot chooses with the N of phase one (robot order: slots only)
+        # (slots in the order the rank rule serves them: the best value first)
+        vals = _team_factor(counts.copy(), team, count_self)[None, :] * base
+        picks = []
+        for r in rest.tolist():
+            _, p = _pick(vals[r : r + 1], incumbent[r : r + 1], tie_rtol)
+            picks.append((r, p))
+        if method == "rank":
+            picks.sort(key=lambda rp: (-vals[rp[0], rp[1]], rp[0]))
+        for r, p in picks:
+            assigned[r], slot[r], utility[r] = p, counts[p], vals[r, p]
+            counts[p] += 1
+    elif rest.size:
         if method == "rank":
             free = np.zeros(R, dtype=bool)
             free[rest] = True
@@ -376,9 +405,10 @@ def greedy_allocation(
                 assigned[r], slot[r], utility[r] = p, counts[p], vals[0, p]
                 counts[p] += 1
 
-    return _make_allocation(
+    alloc = _make_allocation(
         rids, pids, assigned, slot, utility, ce1, f"greedy-{method}", team, count_self
     )
+    return dataclasses.replace(alloc, phase_two=phase_two)
 
 
 def _visiting_order(ce1: NDArray[np.float64], tie_rtol: float = 1e-12) -> NDArray[np.intp]:

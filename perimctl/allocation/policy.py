@@ -51,9 +51,9 @@ from ._cache import _AllocationCache
 from .assign import Strategy, allocate_robots
 from .efficiency import AllocationError, PerimeterLike, Team, canonical_team
 from .exit_table import ExitPointTable
-from .greedy import Allocation, Method
+from .greedy import Allocation, Method, PhaseTwo
 from .reallocation import PerimeterEventLike, Reallocation, _reallocate
-from .swap import SwapDecision, _decide_swap, swap_ruled_out
+from .swap import SwapDecision, Unvisited, _decide_swap, _reward, swap_ruled_out
 from .visited import VisitedSamples
 
 if TYPE_CHECKING:
@@ -184,9 +184,11 @@ class _ReferencePolicy:
     """Configuration and behaviour shared by the two reference policies."""
 
     length: Length = "polyline"
-    team: Team = "multiply"
+    team: Team = "divide"
     swap_team: Team = "divide"
     exit_swaps: bool = True
+    phase_two: PhaseTwo = "frozen"
+    unvisited: Unvisited = "everywhere"
     _memo: _RunMemo = field(default_factory=_RunMemo, init=False, repr=False, compare=False)
     _strategy: ClassVar[Strategy] = "greedy"
 
@@ -195,6 +197,11 @@ class _ReferencePolicy:
         object.__setattr__(self, "swap_team", canonical_team(self.swap_team, field="swap_team"))
         if self.length not in ("polyline", "spline"):
             raise AllocationError("length", f"must be 'polyline' or 'spline', got {self.length!r}")
+        _reward(self.unvisited)
+        if self.phase_two not in ("frozen", "sequential"):
+            raise AllocationError(
+                "phase_two", f"must be 'frozen' or 'sequential', got {self.phase_two!r}"
+            )
         if not isinstance(self.exit_swaps, bool):
             raise AllocationError("exit_swaps", f"must be True or False, got {self.exit_swaps!r}")
 
@@ -243,6 +250,7 @@ class _ReferencePolicy:
             method=self._method,
             length=self.length,
             team=self.team,
+            phase_two=self.phase_two,
         )
 
     def reallocate(
@@ -332,7 +340,8 @@ class _ReferencePolicy:
             return None
         own = visited.perimeter
         here = exits._pairs_at(own, visited.last)
-        if here:
+        reward = _reward(self.unvisited)
+        if here and not reward:
             others = [counts.get(e.other(own), 0) for e in here]
             if swap_ruled_out(counts.get(own, 1), others, team=self.swap_team):
                 return None  # the team sizes alone rule the swap out
@@ -346,7 +355,8 @@ class _ReferencePolicy:
             team=self.swap_team,
             rule="arc",
             cache=self._memo.swaps,
-            unvisited=False,
+            unvisited=reward,
+            reward=reward,
         )
 
 

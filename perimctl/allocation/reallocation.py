@@ -307,7 +307,10 @@ def reallocate_arrays(
         count_self=previous.count_self if count_self is None else count_self,
     )
     if strategy == "greedy":
-        new = greedy_allocation(lengths, d, method=method, current=robot_succ, **kw)
+        new = greedy_allocation(
+            lengths, d, method=method, current=robot_succ,
+            phase_two=getattr(previous, "phase_two", "frozen"), **kw,
+        )  # fmt: skip
     elif strategy == "optimal":
         new = optimal_allocation(lengths, d, **kw)
     else:

@@ -43,7 +43,16 @@ from .efficiency import (
 from .exit_table import ExitPointTable, _samples
 from .visited import VisitedSamples
 
-__all__ = ["SwapDecision", "decide_swap", "swap_decision", "swap_ruled_out"]
+__all__ = ["SwapDecision", "Unvisited", "decide_swap", "swap_decision", "swap_ruled_out"]
+
+Unvisited = Literal["reward", "everywhere"]
+"""How Eq. 3.27's unvisited length enters the own coverage efficiency at an exit point."""
+
+
+def _reward(unvisited: object) -> bool:
+    if unvisited not in ("reward", "everywhere"):
+        raise AllocationError("unvisited", f"must be 'reward' or 'everywhere', got {unvisited!r}")
+    return unvisited == "reward"
 
 
 @dataclass(frozen=True)
@@ -93,6 +102,7 @@ def swap_decision(
     own_perimeter: str = "own",
     other_perimeter: str = "other",
     entry_index: int = -1,
+    own_length: float | None = None,
 ) -> SwapDecision:
     """Decide at an exit point whether to swap perimeters (Sec. 3.3.5, Eq. 3.27).
 
@@ -115,6 +125,15 @@ def swap_decision(
         ``"divide"`` (default; thesis alias ``"shared"``): :math:`C_e` divided by
         :math:`N`, reproduces Experiment 3. ``"multiply"`` (alias ``"printed"``): Eq. 3.7
         as printed, :math:`C_e \\propto N`. See :func:`perimctl.canonical_team`.
+
+    own_length : float, optional
+        The whole length of the own perimeter. Given, Eq. 3.27 is read as replacing
+        :math:`L` in the *reward* only: :math:`C_e = L_{unvisited} / E_{ct}` with
+        :math:`E_{ct}` the time to circumnavigate the whole perimeter, so the own value
+        is :math:`f(N) v_{max} L_{unvisited} / L` and falls as the robot covers its
+        perimeter (``unvisited="reward"`` of :func:`decide_swap`). ``None``: the
+        unvisited length replaces :math:`L` everywhere and cancels (erratum
+        ``ALC-3.27-MOOT``).
 
     Returns
     -------
@@ -142,6 +161,11 @@ def swap_decision(
     own = coverage_efficiency(
         [own_L], [[0.0]], [int(n_own) - 1], v_max=v_max, count_self=True, team=team
     )[0, 0]
+    if own_length is not None:
+        Lo = float(own_length)
+        if not (np.isfinite(Lo) and Lo > 0):
+            raise AllocationError("own_length", f"must be finite and > 0, got {own_length!r}")
+        own = own * min(Lu, Lo) / Lo
     other = coverage_efficiency(
         [other_length], [[other_distance]], [int(n_other)], v_max=v_max, count_self=True, team=team
     )[0, 0]
@@ -204,6 +228,7 @@ def decide_swap(
     v_max: float,
     team: Team = "divide",
     rule: Literal["arc", "printed"] = "arc",
+    unvisited: Unvisited = "everywhere",
 ) -> SwapDecision | None:
     """Swap decision for a robot on ``visited.perimeter`` at knot ``visited.last`` (Sec. 3.3.5).
 
@@ -230,6 +255,12 @@ def decide_swap(
         from it has no robot, the own one counts as 1).
     v_max, team, rule : optional
         See :func:`swap_decision` and :meth:`VisitedSamples.unvisited_length`.
+    unvisited : {"reward", "everywhere"}, optional
+        How Eq. 3.27 enters the own :math:`C_e`: ``"everywhere"`` (default, as printed:
+        Eq. 3.4 is rewritten, so :math:`L` changes in the coverage time too, where it
+        cancels, erratum ``ALC-3.27-MOOT``) or ``"reward"`` (the numerator only: the own
+        value falls as the robot covers its perimeter; erratum ``ALC-3.27-READING``).
+        See ``own_length`` of :func:`swap_decision`.
 
     Returns
     -------
@@ -260,6 +291,7 @@ def decide_swap(
         rule=rule,
         cache=None,
         unvisited=True,
+        reward=_reward(unvisited),
     )
 
 
@@ -275,6 +307,7 @@ def _decide_swap(
     rule: Literal["arc", "printed"],
     cache: _AllocationCache | None,
     unvisited: bool,
+    reward: bool = False,
 ) -> SwapDecision | None:
     """:func:`decide_swap` with its fast paths (what the policies and the public call run).
 
@@ -333,6 +366,12 @@ def _decide_swap(
     # elementwise the same arithmetic as one swap_decision per pair
     # t_t = 0: C_e = f(N) v_max for every L (L / (0 + L) == 1.0 exactly; the limit at 0)
     own_L = Lu if Lu is not None and Lu > 0 else 1.0
+    own_factor = 1.0
+    if reward:  # Eq. 3.27 in the reward only: C_e(own) = f(N) v_max L_u / L
+        if Lu is None:
+            raise AllocationError("unvisited", "the reward reading needs the unvisited length")
+        L_own = float(by_id[own].polyline_length)
+        own_factor = min(Lu, L_own) / L_own
     ce = coverage_efficiency(
         [own_L, *(length[i] for i in sub)],
         np.concatenate(([0.0], dist[sub]))[None, :],
@@ -341,6 +380,7 @@ def _decide_swap(
         count_self=True,
         team=team,
     )[0]
+    ce[0] *= own_factor
     best = int(np.argmax(ce[1:]))  # the first of equally good pairs, as a strict '>' scan
     k = sub[best]
     ce = np.concatenate((ce[:1], ce[1 + best : 2 + best]))

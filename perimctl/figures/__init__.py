@@ -8,6 +8,7 @@
 * :mod:`~perimctl.figures.experiments` -- running an experiment, its three figures;
 * :mod:`~perimctl.figures.summary` -- Sec. 4.7, Fig. 4.24 (coverage over time);
 * :mod:`~perimctl.figures.claims` -- the thesis's claims checked against a run;
+* :mod:`~perimctl.figures.seeds` -- the seed and start-pose variants of every experiment;
 * :mod:`~perimctl.figures.report` -- ``report/REPORT.md``;
 * :mod:`~perimctl.figures.animate` -- GIFs (``make animations``).
 
@@ -20,7 +21,7 @@ Examples
 
 from __future__ import annotations
 
-from . import animate, claims, experiments, interpolation, names, report, scenes, summary
+from . import animate, claims, experiments, interpolation, names, report, scenes, seeds, summary
 from .animate import *  # noqa: F403
 from .claims import *  # noqa: F403
 from .experiments import *  # noqa: F403
@@ -28,6 +29,7 @@ from .interpolation import *  # noqa: F403
 from .names import *  # noqa: F403
 from .report import *  # noqa: F403
 from .scenes import *  # noqa: F403
+from .seeds import *  # noqa: F403
 from .summary import *  # noqa: F403
 
 __all__: list[str] = [
@@ -37,6 +39,7 @@ __all__: list[str] = [
     *experiments.__all__,
     *summary.__all__,
     *claims.__all__,
+    *seeds.__all__,
     *report.__all__,
     *animate.__all__,
 ]

@@ -1,23 +1,30 @@
-"""The driver of ``python -m perimctl.figures``: every Chapter 4 figure, table and the report.
+"""The driver of ``python -m perimctl.figures``: every Chapter 3-4 figure, table and the report.
 
 ``make figures`` runs it with the defaults: the interpolation figures and
-tables (Sec. 4.1), the seven experiments from their built-in scenarios with
-fixed seeds (two at a time on two cores), Fig. 4.24, and ``report/REPORT.md``.
+tables (Sec. 4.1), the Chapter 3 figures, the seven experiments from their built-in
+scenarios (the reference run of each, with its three figures, plus
+:data:`~perimctl.figures.N_SEEDS` - 1 variants with other noise seeds and start poses,
+each also run without collision avoidance), Fig. 4.24, and ``report/REPORT.md``.
 
-With ``--jobs N > 1`` the experiments run in ``N`` worker processes, which already
-fill the cores: each worker is started with one BLAS thread and with numba's
-threaded kernels (the batched spline refit) set to one thread
-(:func:`numba.set_num_threads`), since threads competing with the other workers for
-the same cores make those kernels slower, not faster. With ``--jobs 1`` the
-experiments run in the main process with numba's default thread count.
+Every job runs in a pool of ``--jobs`` worker processes (default: the number of cores):
+each worker is started with one BLAS thread and with numba's threaded kernels set to
+one thread (:func:`numba.set_num_threads`), since threads competing with the other
+workers for the same cores make those kernels slower, not faster. With ``--jobs 1``
+everything runs in the main process.
+
+``REPORT.md`` depends only on the code: wall times and the interpolation timings,
+which change from run to run, go to ``runs/timings.md`` (not committed).
 ``make animations`` runs it with ``--animations`` (one GIF per experiment,
 re-simulated with a perimeter snapshot every second).
+
+Other figure generators register in :data:`FIGURE_JOBS` (a label and a function
+``f(out: Path) -> None`` named ``"module:function"``), so they run in the same pool.
 
 Output layout under ``--out`` (default ``report``)::
 
     figures/<thesis-numbered names>.png     (perimctl.figures.FIGURE_NAMES)
-    runs/<exp>/summary.json, claims.json    (log.npz too, not committed)
-    runs/interpolation.json
+    runs/<exp>/summary.json, claims.json, seeds.json   (log.npz too; runs/ is not committed)
+    runs/interpolation.json, runs/timings.md
     REPORT.md
     animations/<exp>.gif                    (--animations)
 
@@ -31,28 +38,37 @@ Examples
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
-__all__ = ["build_parser", "main"]
+__all__ = ["FIGURE_JOBS", "build_parser", "main"]
+
+#: Extra figure jobs of ``make figures``: (label, ``"module:function"``); the function
+#: takes the output directory and writes its figures under ``out / "figures"``.
+FIGURE_JOBS: tuple[tuple[str, str], ...] = ()
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The command-line parser of ``python -m perimctl.figures``."""
+    from .seeds import N_SEEDS
+
     p = argparse.ArgumentParser(
         prog="python -m perimctl.figures",
-        description="Regenerate the thesis Chapter 4 figures, tables and report/REPORT.md.",
+        description="Regenerate the thesis Chapter 3-4 figures, tables and report/REPORT.md.",
     )
     p.add_argument("--out", default="report", help="output directory (default: report)")
     p.add_argument(
         "--only",
         action="append",
         metavar="WHAT",
-        help="exp1..exp7, 'interpolation' and/or 'vehicles' (repeatable or comma-separated); "
+        help="exp1..exp7, 'interpolation' and/or 'chapter3' (repeatable or comma-separated); "
         "default: everything",
     )
     p.add_argument("--animations", action="store_true", help="write one GIF per experiment instead")
@@ -65,11 +81,17 @@ def build_parser() -> argparse.ArgumentParser:
         "to the short runs)",
     )
     p.add_argument(
+        "--seeds",
+        type=int,
+        default=N_SEEDS,
+        help=f"runs per experiment, the reference one included (default {N_SEEDS})",
+    )
+    p.add_argument(
         "--jobs",
         type=int,
-        default=2,
-        help="experiments run in parallel worker processes, each with serial kernels "
-        "(default 2; 1 runs them in this process)",
+        default=max(1, os.cpu_count() or 1),
+        help="worker processes, each with serial kernels (default: the number of cores; "
+        "1 runs everything in this process)",
     )
     p.add_argument(
         "--repeats", type=int, default=21, help="timing repeats for Tables 4.1-4.2 (default 21)"
@@ -77,27 +99,33 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _selection(only: list[str] | None) -> tuple[list[str], bool]:
+def _selection(only: list[str] | None) -> tuple[list[str], bool, bool]:
+    from ..errors import InputError
     from .names import EXPERIMENTS, experiment_by_key
 
     if not only:
-        return [s.key for s in EXPERIMENTS], True
+        return [s.key for s in EXPERIMENTS], True, True
     items = [w.strip() for arg in only for w in arg.split(",") if w.strip()]
     interp = "interpolation" in items
-    keys = [w for w in items if w not in ("interpolation", "vehicles")]
+    ch3 = "chapter3" in items
+    keys = [w for w in items if w not in ("interpolation", "chapter3")]
     for k in keys:
         experiment_by_key(k)
+    if not (keys or interp or ch3):
+        raise InputError("--only", "names nothing to regenerate")
     order = [s.key for s in EXPERIMENTS]
-    return sorted(set(keys), key=order.index), interp
+    return sorted(set(keys), key=order.index), interp, ch3
 
 
-def _interpolation(out: Path, repeats: int) -> None:
+def _interpolation(out: str, repeats: int) -> float:
+    """Job: Figs. 1.3b, 4.1, 4.2 and the Tables 4.1-4.2 measurements; returns its wall time."""
     from dataclasses import asdict
 
     from ._io import save_figure, write_json
     from .interpolation import interpolation_timings, plot_degrees, plot_interpolation
 
-    figs = out / "figures"
+    t0 = time.perf_counter()
+    figs = Path(out) / "figures"
     save_figure(plot_degrees(), figs / "fig1-03b-degrees.png")
     save_figure(plot_interpolation(), figs / "fig4-01-interpolation.png")
     save_figure(plot_interpolation(reduced=True), figs / "fig4-02-interpolation-reduced.png")
@@ -112,15 +140,27 @@ def _interpolation(out: Path, repeats: int) -> None:
             for r in rows
         ],
     }
-    write_json(out / "runs" / "interpolation.json", data)
+    write_json(Path(out) / "runs" / "interpolation.json", data)
+    return time.perf_counter() - t0
+
+
+def _figure_job(target: str, out: str) -> float:
+    """Job: one entry of :data:`FIGURE_JOBS`; returns its wall time."""
+    t0 = time.perf_counter()
+    mod, _, fn = target.partition(":")
+    getattr(importlib.import_module(mod), fn)(Path(out))
+    return time.perf_counter() - t0
 
 
 def _serial_kernels() -> None:
-    """Initializer of every experiment worker process: numba's threaded kernels use one thread.
+    """Initializer of every worker process: numba's threaded kernels use one thread.
 
     The workers already keep the cores busy; a kernel spreading its loop over threads
     would only compete with the other workers.
     """
+    import matplotlib
+
+    matplotlib.use("Agg")
     import numba
 
     numba.set_num_threads(1)
@@ -131,31 +171,45 @@ def _worker_pool(jobs: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=_serial_kernels)
 
 
-def _run_one(key: str, out: str, duration: float | None) -> tuple[str, float, int, int]:
-    """Worker: run one experiment, write its log, summary, claims and three figures."""
+def _run_reference(key: str, out: str, duration: float | None) -> dict[str, Any]:
+    """Job: the reference run of one experiment: its log, summary, claims and three figures."""
     import matplotlib
 
     matplotlib.use("Agg")
+    from ..sim import load_scenario
     from ._io import save_figure, write_json
-    from .claims import assess_experiment
-    from .experiments import plot_actuators, plot_tracking_errors, plot_trajectories, run_experiment
+    from .experiments import plot_actuators, plot_tracking_errors, plot_trajectories
     from .names import experiment_by_key, experiment_figure_names
+    from .seeds import assess_variant
 
+    t0 = time.perf_counter()
     spec = experiment_by_key(key)
-    res = run_experiment(spec, duration=duration)
+    res, claims = assess_variant(key, load_scenario(spec.scenario), 0, duration=duration)
     run = Path(out) / "runs" / key
     run.mkdir(parents=True, exist_ok=True)
     res.save(run / "log.npz")
-    write_json(run / "summary.json", res.summary())
-    claims = assess_experiment(key, res)
-    write_json(run / "claims.json", [c.as_dict() for c in claims])
+    summary = res.summary()
+    summary.pop("wall_time_s", None)  # run-to-run noise: kept out of the committed report
+    write_json(run / "summary.json", summary)
+    write_json(run / "claims.json", claims)
     figs = Path(out) / "figures"
     traj, act, err = experiment_figure_names(key)
     save_figure(plot_trajectories(res, n_panels=spec.panels), figs / traj)
     save_figure(plot_actuators(res), figs / act)
     save_figure(plot_tracking_errors(res), figs / err)
-    n_ok = sum(c.verdict == "reproduced" for c in claims)
-    return key, float(res.wall_time), n_ok, len(claims)
+    return {"index": 0, "seed": res.seed, "claims": claims, "wall": time.perf_counter() - t0}
+
+
+def _run_variant(key: str, index: int, duration: float | None) -> dict[str, Any]:
+    """Job: variant ``index`` of one experiment (with and without avoidance): its claims."""
+    from ..sim import load_scenario
+    from .names import experiment_by_key
+    from .seeds import assess_variant
+
+    t0 = time.perf_counter()
+    spec = experiment_by_key(key)
+    res, claims = assess_variant(key, load_scenario(spec.scenario), index, duration=duration)
+    return {"index": index, "seed": res.seed, "claims": claims, "wall": time.perf_counter() - t0}
 
 
 def _coverage(out: Path) -> bool:
@@ -187,20 +241,45 @@ def _animations(out: Path, keys: list[str], duration: float | None) -> None:
         print(f"  {path}", flush=True)
 
 
+class _Runner:
+    """Runs jobs in a process pool (or inline with one job) and keeps their futures."""
+
+    def __init__(self, jobs: int) -> None:
+        self.pool = _worker_pool(jobs) if jobs > 1 else None
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        if self.pool is not None:
+            return self.pool.submit(fn, *args)
+        f: Future = Future()
+        try:
+            f.set_result(fn(*args))
+        except Exception as err:  # reported by the caller, like a worker's error
+            f.set_exception(err)
+        return f
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (1 if an experiment failed)."""
+    """Entry point; returns the exit status (1 if an experiment failed, 2 for bad options)."""
     import matplotlib
 
     matplotlib.use("Agg")
     from ..errors import InputError
-    from ._io import write_text
-    from .report import build_report
+    from ._io import write_json, write_text
+    from .report import build_report, run_timings_markdown
 
     args = build_parser().parse_args(argv)
     t0 = time.perf_counter()
     out = Path(args.out)
     try:
-        keys, interp = _selection(args.only)
+        keys, interp, ch3 = _selection(args.only)
+        if args.seeds < 1:
+            raise InputError("--seeds", f"must be >= 1, got {args.seeds}")
+        if args.jobs < 1:
+            raise InputError("--jobs", f"must be >= 1, got {args.jobs}")
     except InputError as err:
         print(f"python -m perimctl.figures: {err}", file=sys.stderr)
         return 2
@@ -209,83 +288,94 @@ def main(argv: list[str] | None = None) -> int:
         _animations(out, keys, args.short)
         print(f"animations written in {time.perf_counter() - t0:.1f} s")
         return 0
+    # one BLAS thread per worker: the workers already fill the cores
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     status = 0
-    if interp:
-        t = time.perf_counter()
-        _interpolation(out, args.repeats)
-        print(
-            f"interpolation figures and Tables 4.1-4.2: {time.perf_counter() - t:.1f} s", flush=True
-        )
-    if keys:
-        jobs = max(1, min(args.jobs, len(keys)))
-        if jobs == 1:
-            results = []
-            for k in keys:
+    runner = _Runner(args.jobs)
+    walls: dict[str, float] = {}
+    try:
+        side: dict[str, Future] = {}
+        if interp:
+            side["interpolation figures and Tables 4.1-4.2"] = runner.submit(
+                _interpolation, str(out), args.repeats
+            )
+        if ch3:
+            for label, target in FIGURE_JOBS:
+                side[label] = runner.submit(_figure_job, target, str(out))
+        refs = {k: runner.submit(_run_reference, k, str(out), args.short) for k in keys}
+        variants = {
+            k: [runner.submit(_run_variant, k, i, args.short) for i in range(1, args.seeds)]
+            for k in keys
+        }
+        for label, f in side.items():
+            try:
+                walls[label] = f.result()
+                print(f"{label}: {walls[label]:.1f} s", flush=True)
+            except Exception as err:
+                print(f"{label}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+                status = 1
+        for k in keys:
+            try:
+                ref = refs[k].result()
+            except Exception as err:
+                _record_failure(out, k, err)
+                status = 1
+                continue
+            got = [ref]
+            for f in variants[k]:
                 try:
-                    results.append(_run_one(k, str(out), args.short))
+                    got.append(f.result())
                 except Exception as err:
-                    _record_failure(out, k, err)
-                    status = 1
-                else:
-                    _print_run(results[-1])
-        else:
-            # one BLAS thread per worker: the workers already fill the cores
-            for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-                os.environ.setdefault(var, "1")
-            with _worker_pool(jobs) as pool:
-                futs = {k: pool.submit(_run_one, k, str(out), args.short) for k in keys}
-                for k, f in futs.items():
-                    try:
-                        _print_run(f.result())
-                    except Exception as err:
-                        _record_failure(out, k, err)
-                        status = 1
+                    got.append({"index": -1, "seed": None, "claims": [_failed_claim(err)]})
+            walls[k] = sum(g.get("wall", 0.0) for g in got)
+            write_json(
+                out / "runs" / k / "seeds.json",
+                [{key: g[key] for key in ("index", "seed", "claims")} for g in got],
+            )
+            n_ok = sum(c["verdict"] == "reproduced" for c in ref["claims"])
+            print(
+                f"{k}: {n_ok}/{len(ref['claims'])} claims reproduced (reference seed); "
+                f"{len(got)} runs in {walls[k]:.1f} s of worker time",
+                flush=True,
+            )
+    finally:
+        runner.close()
     if _coverage(out):
         print("Fig. 4.24 (coverage) written", flush=True)
-    if not args.only or any("vehicles" in a for a in args.only):  # other vehicles' page
-        from .vehicles import build_vehicles_report
-
-        t = time.perf_counter()
-        build_vehicles_report(out, duration=args.short)
-        print(f"VEHICLES.md written in {time.perf_counter() - t:.1f} s", flush=True)
+    write_text(out / "REPORT.md", build_report(out))
     total = time.perf_counter() - t0
-    full = not args.only and args.short is None
-    from .vehicles import REPORT_LINK
-
-    text = build_report(out, total_time_s=total if full else None)
-    if (out / "VEHICLES.md").exists():
-        text = text.rstrip("\n") + "\n\n" + REPORT_LINK + "\n"
-    write_text(out / "REPORT.md", text)
-    print(f"report written to {out / 'REPORT.md'}")
+    walls["total (wall clock)"] = total
+    write_text(out / "runs" / "timings.md", run_timings_markdown(out, walls, jobs=args.jobs))
+    print(f"report written to {out / 'REPORT.md'} (timings: {out / 'runs' / 'timings.md'})")
     print(f"total time {total:.1f} s")
     return status
 
 
-def _record_failure(out: Path, key: str, err: BaseException) -> None:
-    """A failed run replaces the experiment's old results, so the report cannot show stale ones."""
-    from ._io import write_json
+def _failed_claim(err: BaseException) -> dict[str, str]:
     from .claims import Claim
 
-    print(f"{key}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
-    run = out / "runs" / key
-    from .names import experiment_figure_names
-
-    for name in ("summary.json", "log.npz"):
-        (run / name).unlink(missing_ok=True)
-    for name in experiment_figure_names(key):
-        (out / "figures" / name).unlink(missing_ok=True)
-    run.mkdir(parents=True, exist_ok=True)
     msg = f"{type(err).__name__}: {err}".splitlines()[0]
-    claim = Claim(
+    return Claim(
         "the experiment runs to the end",
         "runs",
         f"failed: {msg}",
         "differs",
         "the simulation raised an error; no figures or measurements for this run",
-    )
-    write_json(run / "claims.json", [claim.as_dict()])
+        id="runs",
+    ).as_dict()
 
 
-def _print_run(r: tuple[str, float, int, int]) -> None:
-    key, wall, n_ok, n = r
-    print(f"{key}: simulated in {wall:.1f} s; {n_ok}/{n} claims reproduced", flush=True)
+def _record_failure(out: Path, key: str, err: BaseException) -> None:
+    """A failed run replaces the experiment's old results, so the report cannot show stale ones."""
+    from ._io import write_json
+    from .names import experiment_figure_names
+
+    print(f"{key}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+    run = out / "runs" / key
+    for name in ("summary.json", "log.npz", "seeds.json"):
+        (run / name).unlink(missing_ok=True)
+    for name in experiment_figure_names(key):
+        (out / "figures" / name).unlink(missing_ok=True)
+    run.mkdir(parents=True, exist_ok=True)
+    write_json(run / "claims.json", [_failed_claim(err)])

@@ -5,8 +5,11 @@ The report is assembled from what the driver wrote to disk, so a partial run
 experiment that has them:
 
 * ``runs/<key>/summary.json`` -- the run summary (:meth:`perimctl.SimulationResult.summary`);
-* ``runs/<key>/claims.json`` -- the :class:`~perimctl.figures.Claim` list;
-* ``runs/interpolation.json`` -- the timings of Tables 4.1 and 4.2;
+* ``runs/<key>/claims.json`` -- the :class:`~perimctl.figures.Claim` list of the reference run;
+* ``runs/<key>/seeds.json`` -- the claims of every seed variant (:mod:`perimctl.figures.seeds`);
+* ``runs/interpolation.json`` -- the measurements of Tables 4.1 and 4.2 (the timings
+  themselves go to ``runs/timings.md``, :func:`run_timings_markdown`: they change from run to
+  run, and the report must not);
 * ``figures/*.png`` -- embedded when present.
 
 Examples
@@ -34,7 +37,13 @@ from .names import (
     experiment_figure_names,
 )
 
-__all__ = ["CHAPTER4_NOTES", "build_report", "interpolation_markdown"]
+__all__ = [
+    "CHAPTER4_NOTES",
+    "CONVENTIONS",
+    "build_report",
+    "interpolation_markdown",
+    "run_timings_markdown",
+]
 
 
 def _read_json(path: Path) -> Any:
@@ -83,23 +92,35 @@ def interpolation_markdown(data: dict) -> str:
     return "\n\n".join(parts)
 
 
+#: Table 4.2's gain counts as reproduced when the reduced sets take at most this fraction
+#: of the time of the full sets (the thesis's gains are 18-31 %; half the smallest).
+REDUCED_GAIN = 0.09
+
+
 def _reduced_verdict(rows: list[dict]) -> str:
-    """Is the thesis's 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?"""
+    """Is the thesis's 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?
+
+    Stated without the timings themselves (they are in ``runs/timings.md``): the verdict
+    only flips if the measured gain crosses :data:`REDUCED_GAIN`, far from both the thesis's
+    gains and the gains measured here.
+    """
     full = sum(r["full_s"] for r in rows)
     red = sum(r["reduced_s"] for r in rows)
     ratio = red / full if full > 0 else float("nan")
     head = (
-        "Thesis (Sec. 4.1): removing 15 % of the samples reduces the interpolation time. Here the "
-        f"reduced sets take {100 * ratio:.0f} % of the time of the full sets (sum over the "
-        "scenes): "
+        "Thesis (Sec. 4.1, Table 4.2): removing 15 % of the samples reduces the interpolation "
+        "time by 18-31 %. Criterion: the reduced sets take at most "
+        f"{100 * (1 - REDUCED_GAIN):.0f} % of the time of the full sets (sum over the scenes; "
+        "the measured times are in `runs/timings.md`, not here, since they change from run "
+        "to run): "
     )
     why = (
         "only the fit depends on the number of knot samples; evaluating the 1000 calculated "
-        "samples costs the same for any number, and the absolute times (milliseconds) are far "
-        "below the thesis's, so timing noise on a shared machine is of the same order."
+        "samples costs the same for any number, and the absolute times (milliseconds) are two "
+        "orders of magnitude below the thesis's, so the small gain is within timing noise."
     )
-    if ratio < 1.0:
-        return head + "**reproduced**, but the gain is small: " + why
+    if ratio <= 1.0 - REDUCED_GAIN:
+        return head + "**reproduced**."
     return head + "**differs**: " + why
 
 
@@ -149,11 +170,32 @@ def _robot_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _claims_table(claims: Sequence[Claim]) -> str:
-    lines = ["| claim | thesis | measured | verdict |", "|---|---|---|---|"]
+def _fraction(counts: dict[str, int] | None) -> str:
+    if not counts:
+        return "-"
+    n = sum(counts.values())
+    tested = counts.get("reproduced", 0) + counts.get("differs", 0)
+    text = f"{counts.get('reproduced', 0)} / {tested}"
+    rest = []
+    if counts.get("not testable"):
+        rest.append(f"{counts['not testable']} not testable")
+    if counts.get("missing"):
+        rest.append(f"{counts['missing']} not stated")
+    return text + (f" ({', '.join(rest)})" if rest else "") + f" of {n}"
+
+
+def _claims_table(
+    claims: Sequence[Claim], fractions: dict[str, dict[str, int]] | None = None
+) -> str:
+    lines = [
+        "| claim | kind | thesis | measured (reference seed) | verdict (reference seed) | "
+        "seeds reproducing |",
+        "|---|---|---|---|---|---|",
+    ]
     for c in claims:
         verdict = f"**{c.verdict}**" + (f": {c.note}" if c.note else "")
-        cells = (c.claim, c.thesis, c.measured, verdict)
+        frac = _fraction((fractions or {}).get(c.id)) if c.id else "-"
+        cells = (c.claim, c.kind, c.thesis, c.measured, verdict, frac)
         lines.append("| " + " | ".join(s.replace("|", "\\|") for s in cells) + " |")
     return "\n".join(lines)
 
@@ -185,11 +227,10 @@ CHAPTER4_NOTES: tuple[str, ...] = (
     "The thesis gives no arena size, shapes, motion laws, seeds or start poses for any "
     "experiment; each scenario file documents the choices made so that the reported behaviour "
     "happens (the geometry is the same across Experiments 1/3 and 5/6/7, as the tables imply).",
-    "Experiment 3: the four individual swaps reported cannot all come from the swap rule "
-    "(erratum ALC-4.3-EXP3); the end state, two robots per piece, is what is reproduced.",
-    "Experiment 4: with the printed Eq. 3.7 (C_e grows with N) the initial allocation puts "
-    "three robots on one circle; the scenario uses the per-robot share (erratum ALC-3.7-N) so "
-    "that 'each follows its respective perimeter' as reported.",
+    "Event times are inputs, not predictions: every scenario's motion (growth rates, pinch "
+    "speed, drift) was chosen so that the merges and splits happen near the times the "
+    "thesis reports, which gives no motion law. The claims marked 'input' check that the "
+    "design worked; the ones marked 'prediction' are what the pipeline produces from it.",
     "Split and merge thresholds: with split_delta equal to merge_distance the two pieces of a "
     "split are within the merge distance and merge back at the next step; the dynamic "
     "scenarios use split_delta = 2 merge_distance.",
@@ -206,55 +247,156 @@ def _events_text(summary: dict) -> str:
     )
 
 
-def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -> str:
+#: The conventions every scenario uses (the same in all seven experiment files).
+CONVENTIONS: tuple[str, ...] = (
+    "**Eq. 3.7, N.** The coverage efficiency is the robot's share of the work: "
+    "E_ct = N (t_t + ct), C_e = v_max L / (N (d + L)) (`team = \"divide\"`, alias "
+    "`\"shared\"`), where N is the team the robot would be part of, itself included "
+    "(1 on an empty perimeter, Algorithm 4 line 4's 'at least 1'). As printed, "
+    "E_ct = (t_t + ct) / N makes C_e grow with N, so a perimeter with robots attracts more: "
+    "at an exit point no robot could then leave a crowded piece for an emptier one, which "
+    "contradicts Experiment 3's 'two for each' and Experiment 5's 'all perimeters covered' "
+    "(erratum ALC-3.7-N). In the allocation the two readings give the same assignments "
+    "(next point), so this one reading is used everywhere: allocation, reallocation and swaps.",
+    "**Algorithm 5, phase two.** The remaining robots choose with the N left by phase one "
+    "(one robot on every perimeter), not updated while they are assigned "
+    "(`phase_two = \"frozen\"`). This is Algorithm 5 as printed (allocatedVehicles is "
+    "never incremented) and the text's 'the remaining vehicles will recalculate their "
+    "Coverage Efficiency ... and a new allocation round ... goes on'. Every perimeter has "
+    "the same N then, so each extra robot takes its best L / (d + L), whatever Eq. 3.7's "
+    "form: 2 + 2 in Experiment 4 (each robot follows its own circle, as reported) and Blue "
+    "staying on its perimeter at Experiment 7's merge. Updating N after every robot "
+    "(`\"sequential\"`) makes the printed form snowball (3 + 1 in Experiment 4).",
+    "**Eq. 3.27.** Read as printed: it rewrites Eq. 3.4, so the unvisited length replaces L "
+    "in the reward and in the coverage time alike, where it cancels (t_t = 0 on the own "
+    "perimeter; erratum ALC-3.27-MOOT): `unvisited = \"everywhere\"`. The other reading, "
+    "the unvisited length in the reward only (`\"reward\"`, the own value falling as the "
+    "robot covers its perimeter), was run on the reference seeds: in Experiment 5 Blue and "
+    "Black then trade their perimeters at their exit points (81 s and 89 s; the thesis has "
+    "them follow their own 'perfectly') and Experiment 3 ends 3 + 1, so it is not used.",
+    "**Visiting sequences.** The allocation computes each robot's visiting order of all "
+    "perimeters (Sec. 3.2.2); the simulator does not execute it: a robot tracks its one "
+    "assigned perimeter and changes only at reallocations and exit-point swaps. The order "
+    "is used to classify a reallocation's outcome ('reorder the visiting sequence', "
+    "Sec. 3.2.4).",
+    "No scenario file sets any of these keys: the seven experiments differ only in their "
+    "scene, motion, start poses and seed (`grep allocation perimctl/sim/scenarios/exp*.toml` "
+    "finds comments only; a test checks it).",
+)
+
+
+def _conventions_text() -> str:
+    return "\n".join(f"- {c}" for c in CONVENTIONS)
+
+
+def run_timings_markdown(out: str | os.PathLike, walls: dict[str, float], *, jobs: int) -> str:
+    """``runs/timings.md``: what changes from run to run (not committed).
+
+    The measured interpolation times of Tables 4.1-4.2 and the wall time of every job.
+    """
+    out = Path(out)
+    lines = [
+        "# Timings of the last `python -m perimctl.figures` run",
+        "",
+        f"Worker processes: {jobs}. These numbers depend on the machine and its load; "
+        "`REPORT.md` does not contain them.",
+        "",
+        "| job | time (s) |",
+        "|---|---|",
+    ]
+    lines += [f"| {k} | {v:.1f} |" for k, v in walls.items()]
+    interp = _read_json(out / "runs" / "interpolation.json")
+    if interp:
+        lines += ["", interpolation_markdown(interp)]
+    return "\n".join(lines) + "\n"
+
+
+def _inputs_vs_predictions(rows: list[tuple[str, Claim]]) -> str:
+    lines = [
+        "| experiment | claim | kind | verdict (reference seed) |",
+        "|---|---|---|---|",
+    ]
+    for key, c in rows:
+        lines.append(f"| {key} | {c.claim.replace('|', '/')} | {c.kind} | {c.verdict} |")
+    return "\n".join(lines)
+
+
+#: Fig. 4.24's statements (Sec. 4.7) and the claims that check them.
+FIG424: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("(b), (c)", "static scenes: the number of robots covering only increases until all "
+     "track, and stays", ("exp5:monotone", "exp6:monotone")),
+    ("(d)", "all areas covered at about 20 s", ("exp7:covered-20",)),
+    ("(d)", "a merge at about 80 s; the robots covering stay the same", ("exp7:merge",
+     "exp7:merge-tracking")),
+    ("(d)", "a split at about 90 s; robots tracking drop (Blue reassigned)", ("exp7:split",
+     "exp7:blue-reassigned", "exp7:three-tracking")),
+    ("(d)", "Blue reaches its goal at about 120 s; all covered to the end", ("exp7:blue-arrival",
+     "exp7:full-to-end")),
+)  # fmt: skip
+
+
+def build_report(out: str | os.PathLike) -> str:
     """The Markdown text of ``REPORT.md`` from the artifacts under ``out``.
+
+    The text depends only on the artifacts, never on how long they took, so two runs of
+    the same code write the same bytes.
 
     Parameters
     ----------
     out : path
         The report directory (``report/``).
-    total_time_s : float, optional
-        Wall time of the ``make figures`` run, shown in the header.
 
     Returns
     -------
     str
     """
     from ..errata import to_markdown
+    from .seeds import seed_fractions
 
     out = Path(out)
     text = [
         "# Reproduction of thesis Chapter 4 with perimctl",
         "",
         "Generated by `make figures` (`python -m perimctl.figures`): every number and figure "
-        "below comes from the built-in scenarios `perimctl/sim/scenarios/exp*.toml` run with "
-        "their fixed seeds (four robots red, green, blue, black; |v| <= 0.5 m/s, "
-        "|w| <= pi/8 rad/s; B-splines of degree 20 with 1000 calculated samples). Do not edit "
-        "by hand.",
+        "below comes from the built-in scenarios `perimctl/sim/scenarios/exp*.toml` (four "
+        "robots red, green, blue, black; |v| <= 0.5 m/s, |w| <= pi/8 rad/s; B-splines of "
+        "degree 20 with 1000 calculated samples). Each experiment is run with its file's seed "
+        "and start poses (the *reference seed*: its figures and measurements) and with "
+        "other noise seeds and start poses moved by up to 0.2 m and 0.1 rad "
+        "(`perimctl.figures.seeds`); every run is repeated without collision avoidance, the "
+        "counterfactual of the collision and push claims. Verdicts: **reproduced**, "
+        "**differs**, **not testable** (with the reason). A claim's *kind* says whether the "
+        "scenario was designed to produce it (*input*, e.g. event times) or the pipeline "
+        "predicts it (*prediction*). Do not edit by hand.",
     ]
-    if total_time_s is not None:
-        text.append(f"\nLast full run: {total_time_s:.0f} s wall time.")
-
-    # overview
+    text += ["", "## Conventions (the same in every scenario)", "", _conventions_text()]
     text += [
         "",
         "## Overview",
         "",
-        "| experiment | section | claims reproduced | wall time (s) |",
-        "|---|---|---|---|",
+        "| experiment | section | claims reproduced (reference seed) | not testable | seeds |",
+        "|---|---|---|---|---|",
     ]
     sections = []
+    io_rows: list[tuple[str, Claim]] = []
+    by_id: dict[str, tuple[Claim, dict[str, int] | None]] = {}
     for spec in EXPERIMENTS:
         run = out / "runs" / spec.key
         summary = _read_json(run / "summary.json")
         cl = _read_json(run / "claims.json")
         claims = claims_from_dicts(cl) if isinstance(cl, list) else ()
+        seeds = _read_json(run / "seeds.json")
+        fr = seed_fractions(seeds) if isinstance(seeds, list) and seeds else None
         n_ok = sum(c.verdict == "reproduced" for c in claims)
-        wt = summary.get("wall_time_s") if summary else None
+        n_nt = sum(c.verdict == "not testable" for c in claims)
         text.append(
             f"| [{spec.key}: {spec.title}](#{spec.key}) | {spec.section} | "
-            f"{n_ok} / {len(claims)} | {_fmt(wt, '.1f')} |"
+            f"{n_ok} / {len(claims) - n_nt} | {n_nt} | {len(seeds) if fr else '-'} |"
         )
+        for c in claims:
+            io_rows.append((spec.key, c))
+            if c.id:
+                by_id[f"{spec.key}:{c.id}"] = (c, (fr or {}).get(c.id))
         sec = [
             f'<a id="{spec.key}"></a>',
             "",
@@ -274,20 +416,19 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
         ]
         if summary is None:
             if claims:
-                sec += ["", _claims_table(claims)]
+                sec += ["", _claims_table(claims, fr)]
             else:
                 sec += ["", "*Not run yet: `make figures` (or `--only " + spec.key + "`).*"]
             sections.append("\n".join(sec))
             continue
         sec += [
             "",
-            f"Run: seed {summary['seed']}, {summary['duration']:.0f} s simulated at dt = "
-            f"{summary['dt']} s in {summary['wall_time_s']:.1f} s wall time; events: "
-            f"{_events_text(summary)}; minimum inter-robot distance "
-            f"{_fmt(summary.get('min_interrobot_distance'), '.3f')} m "
+            f"Reference run: seed {summary['seed']}, {summary['duration']:.0f} s simulated at "
+            f"dt = {summary['dt']} s; events: {_events_text(summary)}; minimum inter-robot "
+            f"distance {_fmt(summary.get('min_interrobot_distance'), '.3f')} m "
             f"(robot radius {summary['robot_radius']} m).",
             "",
-            _claims_table(claims),
+            _claims_table(claims, fr),
             "",
             _robot_table(summary),
             "",
@@ -298,12 +439,26 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
             sec.append(_fig(out, name, f"Fig. 4.{n + i}: {spec.key} {cap}"))
         sections.append("\n".join(sec))
 
+    text += [
+        "",
+        "## Inputs and predictions",
+        "",
+        "Which claims the scenarios were designed to produce (*input*: their motion and "
+        "geometry are tuned to the thesis's event times and shapes) and which the pipeline "
+        "produces from them (*prediction*: allocation, swaps, arrival times, coverage).",
+        "",
+        _inputs_vs_predictions(io_rows),
+    ]
     # interpolation
     text += ["", "## Sec. 4.1: B-spline interpolation (Figs. 1.3b, 4.1, 4.2; Tables 4.1, 4.2)", ""]
     interp = _read_json(out / "runs" / "interpolation.json")
     if interp:
         text += [
-            interpolation_markdown(interp),
+            "Table 4.1 (all samples) and Table 4.2 (15 % removed): the fit of every perimeter "
+            "of a scene plus the evaluation of its 1000 calculated samples, degree 20. The "
+            "times measured here depend on the machine and its load and are written to "
+            "`runs/timings.md` by every run; they are one to two orders of magnitude below the "
+            "thesis's (which gives no machine or language).",
             "",
             _reduced_verdict(interp["rows"]),
             "",
@@ -322,7 +477,25 @@ def build_report(out: str | os.PathLike, *, total_time_s: float | None = None) -
         "",
         "## Sec. 4.7: coverage over time (Fig. 4.24)",
         "",
+        "What the thesis reads from Fig. 4.24 and the claims that check it (verdicts of the "
+        "reference seed, seeds reproducing):",
+        "",
+        "| panel | thesis | claims |",
+        "|---|---|---|",
+    ]
+    for panel, thesis, ids in FIG424:
+        cells = []
+        for i in ids:
+            c, fr = by_id.get(i, (None, None))
+            cells.append(f"{i}: {c.verdict if c else 'not run'} ({_fraction(fr)})")
+        text.append(f"| {panel} | {thesis} | {'; '.join(cells)} |")
+    text += [
+        "",
         _fig(out, "fig4-24-coverage.png", "Fig. 4.24: perimeters and robots tracking"),
+        "",
+        "## Notes on Chapter 4",
+        "",
+        "\n".join(f"- {n}" for n in CHAPTER4_NOTES),
     ]
     text += [
         "",

@@ -405,7 +405,8 @@ class World:
                 transit=None,
                 allocation=_default_policy(
                     strategy=a.strategy, method=a.method, length=a.length, team=a.team,
-                    swap_team=a.swap_team, exit_swaps=a.exit_swaps,
+                    swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
+                    unvisited=a.unvisited,
                 ),
                 avoidance=_FROM_TRACKER,
                 tracker=config,

@@ -403,8 +403,11 @@ class AllocationSettings:
         as printed; alias ``"printed"``) or ``"divide"`` (C_e / N; alias ``"shared"``).
         Passed to the allocation as written (it canonicalises the aliases).
     swap_team : str
-        N convention of the exit-point swap decision (``"divide"`` = ``"shared"``
-        reproduces Exp. 3).
+        N convention of the exit-point swap decision (default the same as ``team``).
+    phase_two : str
+        Algorithm 5's phase two: ``"frozen"`` (N from phase one) or ``"sequential"``.
+    unvisited : str
+        How Eq. 3.27 enters the own C_e at an exit point: ``"reward"`` or ``"everywhere"``.
     length : str
         Perimeter length used in C_e: ``"polyline"`` (Eq. 3.4) or ``"spline"`` (arc length).
     exit_swaps : bool
@@ -418,15 +421,23 @@ class AllocationSettings:
         "rank", "greedy rule: rank (Sec. 3.2.4 text) or list (Algorithm 5 as printed)"
     )
     team: Team = setting(  # noqa: RUF009 (setting returns a dataclasses.Field)
-        "printed",
-        "N of Eq. 3.7 in (re)allocations: multiply (C_e grows with N, as printed) or divide "
-        "(C_e / N, the per-robot share)",
+        "shared",
+        "N of Eq. 3.7 in (re)allocations: divide (C_e / N, the per-robot share) or multiply "
+        "(C_e grows with N, as printed)",
         aliases=_TEAM_ALIASES,
     )
     swap_team: Team = setting(  # noqa: RUF009
         "shared",
-        "N of Eq. 3.7 at exit-point swaps (divide reproduces Exp. 3)",
+        "N of Eq. 3.7 at exit-point swaps (the same default as team)",
         aliases=_TEAM_ALIASES,
+    )
+    phase_two: Literal["frozen", "sequential"] = setting(
+        "frozen",
+        "Algorithm 5 phase two: N from phase one (frozen, as printed) or updated per robot",
+    )
+    unvisited: Literal["reward", "everywhere"] = setting(
+        "everywhere",
+        "Eq. 3.27 at exit points: unvisited length in the reward only, or everywhere (cancels)",
     )
     length: Literal["polyline", "spline"] = setting(
         "polyline", "length in C_e: polyline (Eq. 3.4) or spline (exact arc length)"
