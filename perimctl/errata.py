@@ -22,10 +22,15 @@ import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["Erratum", "all_errata", "errata_for", "to_markdown"]
+__all__ = ["KINDS", "Erratum", "all_errata", "errata_for", "to_markdown"]
 
 #: Subpackages that may define an ``errata`` module with an ``ERRATA`` tuple.
-_SOURCES = ("perimeter", "control", "allocation", "navigation", "sim")
+_SOURCES = ("perimeter", "control", "allocation", "navigation", "sim", "figures")
+
+#: What an entry records: an error or ambiguity of the thesis, or a design addition of
+#: ours that the thesis does not have (it changes or extends the method, the thesis is not
+#: wrong there).
+KINDS = ("thesis", "design")
 
 
 @dataclass(frozen=True)
@@ -48,6 +53,11 @@ class Erratum:
         ``"corrected"`` (implemented the correct form), ``"clarified"``
         (ambiguity resolved, choice documented) or ``"both"`` (correct form is
         the default, thesis form kept as an option for reproduction).
+    kind : str
+        ``"thesis"`` (default): the thesis is wrong or ambiguous here. ``"design"``: an
+        addition of ours (a safety layer, a governor, a simulation detail) that the thesis
+        does not describe; recorded so a reader knows where the implementation goes beyond
+        the text, but not an error of the thesis.
     """
 
     id: str
@@ -56,6 +66,7 @@ class Erratum:
     correct: str
     evidence: str
     status: str = "corrected"
+    kind: str = "thesis"
 
 
 def _sort_key(e: Erratum) -> tuple:
@@ -89,9 +100,11 @@ def _cell(text: str) -> str:
     return text.replace("|", r"\|").replace("\n", " ")
 
 
-def to_markdown(errata: Iterable[Erratum] | None = None) -> str:
-    """Render errata as a Markdown table (all of them by default)."""
+def to_markdown(errata: Iterable[Erratum] | None = None, *, kind: str | None = None) -> str:
+    """Render errata as a Markdown table (all of them by default; only ``kind`` if given)."""
     rows = all_errata() if errata is None else tuple(errata)
+    if kind is not None:
+        rows = tuple(e for e in rows if e.kind == kind)
     lines = [
         "| id | where | printed | correct | evidence | status |",
         "|---|---|---|---|---|---|",

@@ -424,3 +424,12 @@ def test_no_experiment_file_sets_an_allocation_convention():
         assert "allocation" not in table, spec.key  # every experiment uses the defaults
         sc = pc.load_scenario(spec.scenario)
         assert sc.allocation == type(sc.allocation)(), spec.key
+
+
+def test_a_run_where_avoidance_never_acts_is_its_own_counterfactual():
+    sc = pc.load_scenario("exp2_shrinking").with_overrides(duration=15.0)
+    on = pc.World(sc).run()
+    assert pf.avoidance_idle(sc, on)
+    off = pc.World(pf.without_avoidance(sc)).run()
+    np.testing.assert_array_equal(on.poses, off.poses)
+    np.testing.assert_array_equal(on.commands, off.commands)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import perimctl as pc
@@ -33,3 +34,22 @@ def test_all_errata_have_unique_ids_and_known_status():
     ids = [e.id for e in entries]
     assert len(ids) == len(set(ids))
     assert all(e.status in {"corrected", "clarified", "both"} for e in entries)
+
+
+def test_errata_separate_thesis_errors_from_design_additions():
+    entries = pc.errata.all_errata()
+    assert {e.kind for e in entries} == set(pc.errata.KINDS)
+    design = {e.id for e in entries if e.kind == "design"}
+    assert {"NAV-SAFETY", "NAV-GOV", "SIM-LOOP", "SIM-EQ3.2-RATE"} <= design
+    thesis_md = pc.errata.to_markdown(kind="thesis")
+    assert "NAV-SAFETY" not in thesis_md and "CTL-3.21-TEXT" in thesis_md
+    for eid in ("CTL-3.21-TEXT", "CTL-3.25-PD", "PER-ALG2-LOOP", "EXP-SINGLE", "EXP7-SIMUL"):
+        assert eid in thesis_md
+
+
+def test_a_gap_at_the_closing_pair_is_found():
+    # Algorithm 2 as printed never tests (points[n-1], points[0]); the closing gap is here
+    a = np.linspace(0.0, 1.5 * np.pi, 30)
+    ring = np.c_[np.cos(a), np.sin(a)] * 3.0
+    gaps = pc.find_gaps(ring, delta=1.0)
+    assert gaps.tolist() == [29]  # the pair (29, 0): 3 sqrt(2) = 4.2 m apart

@@ -264,3 +264,35 @@ def test_swap_team_aliases_decide_identically(alias, name, n_own, n_other):
 def test_swap_ruled_out_rejects_an_unknown_team():
     with pytest.raises(pc.AllocationError, match="team"):
         pc.swap_ruled_out(1, [0], team="bigger")
+
+
+def test_reward_reading_lets_a_lone_robot_leave():
+    # alone on its perimeter, 3/4 of it visited; the other side has 2 robots at 0.3 m
+    printed = pc.swap_decision(2.5, 3 * np.pi, 0.3, n_own=1, n_other=2, v_max=0.5)
+    reward = pc.swap_decision(2.5, 3 * np.pi, 0.3, n_own=1, n_other=2, v_max=0.5, own_length=10.0)
+    assert not printed.swap  # Eq. 3.27 cancels: alone, it never leaves
+    assert_allclose(reward.own_efficiency, 0.5 * 2.5 / 10.0, rtol=1e-14)
+    assert_allclose(reward.other_efficiency, 0.5 / 3 * 3 * np.pi / (0.3 + 3 * np.pi), rtol=1e-14)
+    assert reward.swap  # what is left of its own perimeter is worth less than a third share
+    fresh = pc.swap_decision(10.0, 3 * np.pi, 0.3, n_own=1, n_other=2, v_max=0.5, own_length=10.0)
+    assert not fresh.swap and fresh.own_efficiency == printed.own_efficiency
+    with pytest.raises(pc.AllocationError, match="own_length: must be finite and > 0"):
+        pc.swap_decision(1.0, 3.0, 0.3, n_own=1, n_other=0, v_max=0.5, own_length=0.0)
+
+
+def test_policy_reward_reading_computes_the_unvisited_length():
+    from perimctl.allocation.testing import AnalyticCircle as C
+
+    L, R = C("L", (-1.2, 0), 1.0, n_knots=24), C("R", (1.6, 0), 1.5, n_knots=36)
+    t = pc.exit_points([L, R])
+    v = pc.VisitedSamples.start("L", 24, index=23).advance(0)
+    for unvisited in ("everywhere", "reward"):
+        p = pc.GreedyAllocation(unvisited=unvisited)
+        d = p.decide_swap(v, L.samples[0], {"L": L, "R": R}, t, {"L": 1, "R": 1}, v_max=0.5)
+        if unvisited == "everywhere":
+            assert d is None  # alone: ruled out by the team sizes
+        else:
+            assert d is not None and d.own_unvisited_length is not None
+            assert_allclose(d.own_efficiency, 0.5 / 1 * d.own_unvisited_length / L.polyline_length)
+    with pytest.raises(pc.AllocationError, match="unvisited: must be 'reward' or 'everywhere'"):
+        pc.GreedyAllocation(unvisited="half")

@@ -39,32 +39,34 @@ ERRATA: tuple[Erratum, ...] = (
         where="Eq. 3.7, Eq. 3.3",
         printed="E_ct = (t_t + ct) / N, so C_e = L / E_ct = N v_max L / (d + L)",
         correct="As printed C_e grows linearly with N: a perimeter that already has robots "
-        "attracts more. Kept as the default of the allocation (team='multiply', thesis "
-        "alias 'printed'), which reproduces Experiments 5-7; the per-robot share "
-        "E_ct = N (t_t + ct) (team='divide', alias 'shared', C_e ~ 1/N) is the default of "
-        "the exit-point swap, because only a "
-        "C_e that falls with N reproduces Experiment 3.",
-        evidence="Experiments 5-7 have one extra robot, so either form gives 'the largest "
-        "perimeter gets the extra robot' (test_greedy::test_experiment_5_6_...). With more "
-        "extra robots the printed form puts all of them on one perimeter "
-        "(test_greedy::test_phase_two_with_printed_n_snowballs_and_shared_spreads). At an "
-        "exit point t_t = 0 gives own C_e = f(N_own) v_max and the other side "
+        "attracts more. Every scenario uses the per-robot share E_ct = N (t_t + ct) "
+        "(team='divide', alias 'shared', C_e ~ 1/N; the scenario default) in the allocation "
+        "and at the exit-point swaps alike; team='multiply' (alias 'printed') keeps the "
+        "printed form. With phase two of Algorithm 5 as printed (ALC-ALG5-N) the two forms "
+        "give the same allocations, so the choice matters only at exit points",
+        evidence="At an exit point t_t = 0 gives own C_e = f(N_own) v_max and the other side "
         "f(N_other) v_max L_o/(d + L_o) < f(N_other) v_max; with f increasing no counting "
         "of N can make 3+1 swap but keep 2+2, so Experiment 3 (two robots per piece) "
         "contradicts the printed form: scripted in test_swap::test_experiment_3_with_"
-        "printed_eq_3_7_everybody_crowds_one_piece (ends 4+0) vs ..._end_two_per_piece.",
+        "printed_eq_3_7_everybody_crowds_one_piece (ends 4+0) vs ..._end_two_per_piece. "
+        "The frozen phase two gives identical allocations for both forms "
+        "(test_greedy::test_frozen_phase_two_lets_every_extra_robot_choose_alone)",
         status="both",
     ),
     Erratum(
         id="ALC-3.7-SELF",
         where="Eq. 3.7, Alg. 4 line 4",
         printed="N = number of robots already allocated to the perimeter, at least 1",
-        correct="Implemented as printed (N = max(1, allocated), count_self=False): joining a "
-        "perimeter with one robot gives the same N = 1 as an empty one. count_self=True "
-        "counts the candidate (N = allocated + 1, the team it would be part of); the swap "
-        "decision uses that form.",
+        correct="Algorithm 4 line 4: N = max(1, allocated) (count_self=False) in the allocation "
+        "functions; count_self=True counts the candidate (N = allocated + 1, the team it "
+        "would be part of). The exit-point swap counts the robot on both sides (own: the "
+        "robots on it, itself included; other: the robots there plus itself). With the "
+        "frozen phase two both countings give the same allocations (every perimeter has "
+        "one robot after phase one), so the scenarios' single convention is 'the team the "
+        "robot would be part of'",
         evidence="team_size([0, 1, 2]) = [1, 1, 2] vs [1, 2, 3] (test_efficiency::"
-        "test_count_self_adds_the_candidate).",
+        "test_count_self_adds_the_candidate); test_greedy::test_frozen_phase_two_lets_"
+        "every_extra_robot_choose_alone runs both countings",
         status="both",
     ),
     Erratum(
@@ -90,13 +92,20 @@ ERRATA: tuple[Erratum, ...] = (
         printed="Only D.isAssigned is set; D.allocatedVehicles is never incremented, so "
         "phase two (line 29) evaluates every perimeter with N = 1. Line 20 assigns "
         "R_unassigned <- R_all[i] instead of appending.",
-        correct="Phase two recomputes C_e with N from the robots already allocated, updated "
-        "after every robot (as the text says: 'knowing that more than one vehicle can be "
-        "allocated'); unassigned robots are appended to a list.",
-        evidence="The text of Sec. 3.2.4 requires N >= 1 recomputation; the slot utilities "
-        "are checked by hand (test_greedy::test_phase_two_with_printed_n_snowballs_and_"
-        "shared_spreads: the 4th robot gets 3 * 20/22).",
-        status="corrected",
+        correct="Phase two as printed is the default (phase_two='frozen'): the remaining "
+        "robots choose with the N that phase one left (one robot everywhere), not updated "
+        "while they are assigned, as the text says ('the remaining vehicles will "
+        "recalculate their Coverage Efficiency ... and a new allocation round ... goes "
+        "on'). phase_two='sequential' updates N after every robot. Line 20's assignment is "
+        "read as appending to R_unassigned",
+        evidence="With the printed Eq. 3.7 the sequential form snowballs: Experiment 4's two extra "
+        "robots both join one circle (3 + 1), against 'each follows its respective "
+        "perimeter'; the frozen form gives 2 + 2 (report: claim exp4 own-circle) and keeps "
+        "Blue on its perimeter at Experiment 7's merge. Slot utilities by hand: "
+        "test_greedy::test_phase_two_with_printed_n_snowballs_and_shared_spreads "
+        "(sequential), test_greedy::test_frozen_phase_two_lets_every_extra_robot_choose_"
+        "alone (frozen)",
+        status="both",
     ),
     Erratum(
         id="ALC-3.2.4-OUT",
@@ -138,10 +147,16 @@ ERRATA: tuple[Erratum, ...] = (
         correct="On its own perimeter t_t = 0, so C_e = L_u / (L_u / v_max / N) = N v_max "
         "(or v_max / N) for every L_u > 0: the unvisited length cannot affect the "
         "decision, which depends only on the team sizes and L_o / (d + L_o) of the other "
-        "side. Eq. 3.27 is computed and reported (SwapDecision.own_unvisited_length) but "
-        "has no effect.",
+        "side. This reading (the printed one: Eq. 3.27 rewrites Eq. 3.4, so L changes in the "
+        "coverage time too) is the scenarios' default (unvisited='everywhere'). The other "
+        "reading, L_u in the reward only with the whole perimeter's coverage time "
+        "(unvisited='reward': own C_e = f(N) v_max L_u / L, falling as the robot covers "
+        "its perimeter), makes Eq. 3.27 matter but contradicts Chapter 4",
         evidence="Algebra; test_swap::test_own_value_does_not_depend_on_the_unvisited_"
-        "length (L_u = 0, 0.5, 3, 6 give the same own value).",
+        "length. Under unvisited='reward' the reference runs change: Experiment 5's Blue "
+        "and Black trade perimeters at their exit points (81 s, 89 s), where the thesis has "
+        "each follow its own, and Experiment 3 ends 3 + 1 instead of 2 + 2 "
+        "(test_swap::test_reward_reading_lets_a_lone_robot_leave)",
         status="clarified",
     ),
     Erratum(
@@ -153,10 +168,14 @@ ERRATA: tuple[Erratum, ...] = (
         "there + 1; C_e per robot) a robot leaves only a piece with at least two robots "
         "more than the other (n_own L_o/(d + L_o) > n_other + 1): from 3+1 or 4+0 exactly "
         "the needed robots swap and the end state 2+2 is stable. Red's reported swap "
-        "cannot come from its distance: on its own piece t_t is 0.",
+        "cannot come from its distance: on its own piece t_t is 0. In the scenario the "
+        "reallocation at the split already gives 2 + 2 (each robot to its nearest piece, "
+        "phase two frozen), so no robot swaps: the end state is reproduced, the four "
+        "individual moves are not",
         evidence="Scripted two-circle Experiment 3 (no simulator): 3+1, 4+0 and 0+4 starts "
         "end 2+2 with |n_left - 2| swaps and stay there (test_swap::test_experiment_3_"
-        "robots_end_two_per_piece).",
+        "robots_end_two_per_piece); report: exp3 claims 'swaps' and 'story-*' (differs), "
+        "'two-per-piece' (reproduced)",
         status="clarified",
     ),
     Erratum(

@@ -169,4 +169,29 @@ ERRATA: tuple[Erratum, ...] = (
         ),
         status="corrected",
     ),
+    Erratum(
+        id="CTL-3.21-TEXT",
+        where="Sec. 3.3.4, text before Eq. 3.21",
+        printed="'one possible configuration for the gains k1 and k2 is: k1 = k3 = 2 xi wn'",
+        correct="The configuration fixes k1 and k3 (Eq. 3.21); k2 follows from it (Eq. 3.22).",
+        evidence="Eq. 3.21 itself sets k1 = k3; solving Eq. 3.20 with it leaves k2 as the "
+        "unknown of the second line (control.symbolic.solve_gains; "
+        "tests/test_symbolic.py checks the closed forms).",
+        status="clarified",
+    ),
+    Erratum(
+        id="CTL-3.25-PD",
+        where="Sec. 3.3.4.1, text after Eq. 3.26",
+        printed="'a valid Lyapunov function ... must be semi-positive definite'; V-dot (Eq. 3.26) "
+        "is taken with k2 constant",
+        correct="A Lyapunov function must be positive definite (V(0) = 0 and V(e) > 0 for "
+        "e != 0; the text's own argument 'V(e) = 0 holds for V(0)' is that property); a "
+        "semi-definite V proves nothing. With the gain schedule k2 = (wn^2 - w_d^2) / v_d "
+        "varies with time, and V-dot gains the term (dk2/dt) (e_x^2 + e_y^2) / 2, which the "
+        "thesis drops; it is small only while v_d and w_d change slowly.",
+        evidence="Differentiating Eq. 3.25 with k2(t) gives the extra term by the product "
+        "rule; notebooks/03_stability.ipynb derives V-dot with casadi for both laws "
+        "(control.lyapunov.lyapunov_vdot) and shows the term.",
+        status="clarified",
+    ),
 )

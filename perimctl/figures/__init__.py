@@ -10,6 +10,7 @@
 * :mod:`~perimctl.figures.claims` -- the thesis's claims checked against a run;
 * :mod:`~perimctl.figures.seeds` -- the seed and start-pose variants of every experiment;
 * :mod:`~perimctl.figures.report` -- ``report/REPORT.md``;
+* :mod:`~perimctl.figures.chapter3` -- Chapter 3's method figures (3.4-3.7, 3.9);
 * :mod:`~perimctl.figures.animate` -- GIFs (``make animations``).
 
 Examples
@@ -21,8 +22,20 @@ Examples
 
 from __future__ import annotations
 
-from . import animate, claims, experiments, interpolation, names, report, scenes, seeds, summary
+from . import (
+    animate,
+    chapter3,
+    claims,
+    experiments,
+    interpolation,
+    names,
+    report,
+    scenes,
+    seeds,
+    summary,
+)
 from .animate import *  # noqa: F403
+from .chapter3 import *  # noqa: F403
 from .claims import *  # noqa: F403
 from .experiments import *  # noqa: F403
 from .interpolation import *  # noqa: F403
@@ -42,4 +55,5 @@ __all__: list[str] = [
     *seeds.__all__,
     *report.__all__,
     *animate.__all__,
+    *chapter3.__all__,
 ]

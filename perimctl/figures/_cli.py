@@ -52,7 +52,9 @@ __all__ = ["FIGURE_JOBS", "build_parser", "main"]
 
 #: Extra figure jobs of ``make figures``: (label, ``"module:function"``); the function
 #: takes the output directory and writes its figures under ``out / "figures"``.
-FIGURE_JOBS: tuple[tuple[str, str], ...] = ()
+FIGURE_JOBS: tuple[tuple[str, str], ...] = (
+    ("Chapter 3 figures (3.4-3.7, 3.9)", "perimctl.figures.chapter3:write_chapter3_figures"),
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

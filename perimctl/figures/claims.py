@@ -27,10 +27,10 @@ Examples
 >>> import perimctl.figures as pf
 >>> from perimctl.sim.result import _example_result
 >>> claims = pf.assess_experiment("exp1", _example_result())
->>> claims[0].id, claims[0].verdict
-('limits', 'reproduced')
->>> claims[1].id, claims[1].verdict          # no run without avoidance was given
-('collision', 'not testable')
+>>> [(c.id, c.verdict) for c in claims[:2]]   # 1 s: nobody tracks long enough to judge
+[('limits', 'not testable'), ('collision', 'not testable')]
+>>> claims[1].note
+'no run without avoidance to compare with'
 """
 
 from __future__ import annotations

@@ -52,6 +52,35 @@ __all__ = [
 _EVENT_STYLE = MappingProxyType(
     {"merge": ("tab:purple", "merge"), "split": ("tab:orange", "split")}
 )
+#: Colour of the perimeters in the trajectory panels: not a robot colour (the blue robot
+#: must stay visible on its perimeter).
+PERIMETER_COLOUR = "darkcyan"
+
+
+def event_location(res: SimulationResult, ev: EventRecord) -> np.ndarray | None:
+    """Where an event happened: the junction of a merge, the cut of a split.
+
+    The midpoint of the closest points of the perimeters that merged (in the last
+    snapshot before the merge) or of the pieces of a split (in the first one after it);
+    ``None`` without the snapshots.
+    """
+    import shapely
+    from shapely.ops import nearest_points
+
+    if ev.kind == "merge":
+        snaps = [s for s in res.snapshots if s.t < ev.t - 1e-9]
+        ids = ev.before
+    else:
+        snaps = [s for s in res.snapshots if s.t >= ev.t - 1e-6]
+        ids = ev.after
+    if not snaps or len(ids) < 2:
+        return None
+    snap = snaps[-1] if ev.kind == "merge" else snaps[0]
+    rings = [np.asarray(snap.calculated[i]) for i in ids[:2] if i in snap.calculated]
+    if len(rings) < 2:
+        return None
+    a, b = nearest_points(shapely.LinearRing(rings[0]), shapely.LinearRing(rings[1]))
+    return np.array([(a.x + b.x) / 2, (a.y + b.y) / 2])
 
 
 def run_experiment(
@@ -181,19 +210,27 @@ def plot_trajectories(
             lo, hi = np.minimum(lo, c.min(axis=0)), np.maximum(hi, c.max(axis=0))
     pad = 0.05 * float(np.max(hi - lo)) + 0.5
     aspect = float((hi[0] - lo[0] + 2 * pad) / (hi[1] - lo[1] + 2 * pad))
+    # wide scenes (Experiment 4) get two panels per row, so each stays readable
+    cols = 2 if aspect > 1.5 and n > 2 else n
+    rows = -(-n // cols)
     w = float(np.clip(4.6 * aspect, 3.2, 7.5))
-    fig, axes = plt.subplots(1, n, figsize=(w * n + 0.6, 5.6), squeeze=False)
+    h = float(np.clip(w / aspect, 3.0, 5.6))
+    fig, grid = plt.subplots(rows, cols, figsize=(w * cols + 0.6, h * rows + 1.2), squeeze=False)
+    axes = grid.reshape(1, -1)
+    for extra in axes[0, n:]:
+        extra.set_visible(False)
     letters = "abcdefghij"
-    for i, (ax, t) in enumerate(zip(axes[0], ts, strict=True)):
+    for i, (ax, t) in enumerate(zip(axes[0], ts, strict=False)):
         k = int(np.clip(np.searchsorted(res.time, t - 1e-9), 0, len(res.time) - 1))
-        for tp in (0.0, *ts[:i]):
+        for j, tp in enumerate((0.0, *ts[:i])):
             old = _snapshot_at(res, tp)
             if old is not None:
-                old.plot(ax, color="0.6", alpha=0.6, lw=0.8)
+                lab = "perimeters at the start and earlier panels" if j == 0 else None
+                old.plot(ax, color="0.6", alpha=0.6, lw=0.8, label=lab)
         snap = _snapshot_at(res, float(res.time[k]))
         if snap is not None:
             lab = f"perimeters at t = {snap.t:.1f} s"
-            snap.plot(ax, color="tab:blue", alpha=1.0, lw=1.4, label=lab)
+            snap.plot(ax, color=PERIMETER_COLOUR, alpha=1.0, lw=1.4, label=lab)
         for r in range(res.n_robots):
             col = res.robot_colours[r]
             p = res.poses[: k + 1, r]
@@ -203,22 +240,19 @@ def plot_trajectories(
         for ev in _events(res):
             if ev.t > res.time[k] + 1e-9:
                 continue
-            es = _snapshot_at(res, ev.t)
             col, _ = _EVENT_STYLE.get(ev.kind, ("k", ev.kind))
-            for j, pid in enumerate(ev.after):
-                if es is not None and pid in es.samples:
-                    cx, cy = np.asarray(es.samples[pid]).mean(axis=0)
-                    ax.plot(cx, cy, marker="*", ms=13, color=col, ls="none")
-                    if j:
-                        continue
-                    ax.annotate(
-                        f"{ev.kind} at {ev.t:.1f} s",
-                        (cx, cy),
-                        textcoords="offset points",
-                        xytext=(5, 5),
-                        fontsize=8,
-                        color=col,
-                    )
+            at = event_location(res, ev)
+            if at is None:
+                continue
+            ax.plot(*at, marker="*", ms=13, color=col, ls="none")
+            ax.annotate(
+                f"{ev.kind} at {ev.t:.1f} s",
+                tuple(at),
+                textcoords="offset points",
+                xytext=(5, 5),
+                fontsize=8,
+                color=col,
+            )
         res.mark_swaps(ax, until=res.time[k])
         ax.set_title(f"({letters[i]}) t = {res.time[k]:.1f} s", fontsize=10)
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -226,17 +260,38 @@ def plot_trajectories(
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m)")
         ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("y (m)")
-    handles, labels = axes[0, -1].get_legend_handles_labels()
+    for ax in axes[0, :n]:
+        ax.set_ylabel("y (m)")
+    import matplotlib.lines as mlines
+
+    handles, labels = axes[0, n - 1].get_legend_handles_labels()
     labels = [
-        "perimeters at the panel instant" if lab.startswith("perimeters") else lab for lab in labels
+        "perimeters at the panel instant" if lab.startswith("perimeters at t = ") else lab
+        for lab in labels
     ]
-    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    extra = [
+        mlines.Line2D([], [], color="0.3", marker="o", ms=3, ls="none", label="start position"),
+        mlines.Line2D([], [], color="0.3", marker=(3, 0, 0), ms=8, ls="none",
+                      label="robot at the panel instant"),
+    ]  # fmt: skip
+    for kind, (col, _) in _EVENT_STYLE.items():
+        if any(e.kind == kind for e in res.events):
+            where = "junction" if kind == "merge" else "cut"
+            extra.append(mlines.Line2D([], [], color=col, marker="*", ms=10, ls="none",
+                                       label=f"{kind} (at the {where})"))  # fmt: skip
+    if res.swaps:
+        extra.append(mlines.Line2D([], [], color="0.3", marker="D", mfc="none", ls="none",
+                                   label="exit-point swap"))  # fmt: skip
+    handles = [*handles, *extra]
+    labels = [*labels, *(h.get_label() for h in extra)]
+    ncol = min(len(labels), 6)
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False)
     fig.suptitle(
         f"{res.scenario}: perimeters (grey: start and earlier panels) and robot trajectories",
         fontsize=11,
     )
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    n_leg = -(-len(labels) // ncol)
+    fig.tight_layout(rect=(0, min(0.3, 0.035 * n_leg / rows + 0.02), 1, 0.97), h_pad=2.5)
     return fig
 
 

@@ -289,6 +289,8 @@ def plot_interpolation(
         for ax in (ax_s, ax_c):
             ax.set_aspect("equal", adjustable="datalim")
             ax.tick_params(labelsize=7)
+            ax.set_xlabel("x (m)", fontsize=8)
+            ax.set_ylabel("y (m)", fontsize=8)
     pct = f", {round(100 * fraction)} % of the samples removed (seed {seed})" if reduced else ""
     fig.suptitle(f"B-spline interpolation of every scene{pct}", fontsize=11)
     fig.tight_layout()
@@ -339,5 +341,7 @@ def plot_degrees(
     ax_b.legend(fontsize=8, loc="upper right")
     for ax in (ax_a, ax_b):
         ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
     fig.tight_layout()
     return fig

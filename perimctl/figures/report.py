@@ -502,9 +502,16 @@ def build_report(out: str | os.PathLike) -> str:
         "## Errata",
         "",
         "Where the thesis (the specification) is wrong or ambiguous, as recorded by each "
-        "part of the pipeline (`perimctl.errata.to_markdown()`):",
+        "part of the pipeline (`perimctl.errata.to_markdown(kind=\"thesis\")`):",
         "",
-        to_markdown(),
+        to_markdown(kind="thesis"),
+        "",
+        "### Design additions (not errors of the thesis)",
+        "",
+        "What the implementation adds to the method or the simulation, which the thesis "
+        "does not describe (`perimctl.errata.to_markdown(kind=\"design\")`):",
+        "",
+        to_markdown(kind="design"),
         "",
     ]
     return "\n".join(text)

@@ -9,7 +9,9 @@ would expect not to matter:
   turned by up to :data:`HEADING_JITTER` rad (uniform, drawn from the same seed).
 
 Every variant is also run without collision avoidance (:func:`without_avoidance`), the
-counterfactual of the collision and push claims. :func:`seed_study` gathers the
+counterfactual of the collision and push claims, unless avoidance never acted in it
+(:func:`avoidance_idle`: the robots never came within its interaction distance, so the
+run without it is the same run). :func:`seed_study` gathers the
 verdicts of all variants; :func:`seed_fractions` counts, per claim id, how many seeds
 reproduce it.
 
@@ -44,6 +46,7 @@ __all__ = [
     "N_SEEDS",
     "POSE_JITTER",
     "assess_variant",
+    "avoidance_idle",
     "scenario_variant",
     "seed_fractions",
     "without_avoidance",
@@ -107,9 +110,26 @@ def assess_variant(
     if duration is not None:
         sc = sc.with_overrides(duration=duration)
     res = World(sc).run()
-    off = World(without_avoidance(sc)).run()
+    off = res if avoidance_idle(sc, res) else World(without_avoidance(sc)).run()
     claims = assess_experiment(key, res, evidence_for(sc, off))
     return res, [c.as_dict() for c in claims]
+
+
+def avoidance_idle(scenario: Scenario, res: SimulationResult) -> bool:
+    """Whether collision avoidance never acted in ``res``: the run without it is the same.
+
+    Avoidance acts only on pairs closer than its interaction distance; if every pair
+    stays farther than that plus what two robots can close in one step
+    (``2 v_max dt``), every command was the nominal one, so the run without avoidance
+    is identical and need not be simulated.
+    """
+    cfg = scenario.tracker_config().avoidance
+    if cfg is None:
+        return True
+    d = res.interrobot_distance()
+    if not np.isfinite(d).any():
+        return True
+    return bool(float(np.nanmin(d)) > cfg.distance + 2 * res.v_max * res.dt)
 
 
 def seed_fractions(

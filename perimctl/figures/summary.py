@@ -105,21 +105,14 @@ def plot_coverage(series: Mapping[str, CoverageSeries]) -> Figure:
     letters = "abcdefgh"
     for i, (key, cs) in enumerate(series.items()):
         ax = axes[i // cols, i % cols]
-        ax.step(
-            cs.time, cs.n_perimeters, where="post", color="tab:blue", lw=1.6, label="perimeters"
-        )
-        ax.step(
-            cs.time,
-            cs.n_covered,
-            where="post",
-            color="tab:green",
-            lw=1.2,
-            ls="--",
-            label="perimeters covered",
-        )
-        ax.step(
-            cs.time, cs.n_tracking, where="post", color="tab:red", lw=1.2, label="robots tracking"
-        )
+        # the three counts often coincide: small vertical offsets and distinct dashes keep
+        # every line visible (the ticks are the whole numbers)
+        ax.step(cs.time, cs.n_perimeters + 0.06, where="post", color="tab:blue", lw=2.0,
+                label="perimeters")  # fmt: skip
+        ax.step(cs.time, cs.n_covered, where="post", color="tab:green", lw=1.5, ls="--",
+                label="perimeters covered")  # fmt: skip
+        ax.step(cs.time, cs.n_tracking - 0.06, where="post", color="tab:red", lw=1.2, ls=":",
+                label="robots tracking")  # fmt: skip
         top = int(max(cs.n_perimeters.max(initial=0), cs.n_tracking.max(initial=0))) + 1
         for j, (t, kind) in enumerate(cs.events):
             col = "tab:purple" if kind == "merge" else "tab:orange"
@@ -136,11 +129,12 @@ def plot_coverage(series: Mapping[str, CoverageSeries]) -> Figure:
         ax.set_yticks(range(top + 1))
         ax.set_title(f"({letters[i]}) {key}", fontsize=10)
         ax.set_xlabel("t (s)")
+        ax.set_ylabel("count")
         ax.grid(alpha=0.3)
-        if i == 0:
-            ax.legend(fontsize=8, loc="lower right")
     for j in range(len(series), rows * cols):
         axes[j // cols, j % cols].set_visible(False)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.suptitle("Coverage over time: perimeters, perimeters covered, robots tracking", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig

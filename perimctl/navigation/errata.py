@@ -103,6 +103,7 @@ ERRATA: tuple[Erratum, ...] = (
             "swap tests show the layer holds."
         ),
         status="corrected",
+        kind="design",
     ),
     Erratum(
         id="NAV-FF",
@@ -162,6 +163,7 @@ ERRATA: tuple[Erratum, ...] = (
             "tests/test_tracker.py::test_reference_waits_for_a_stuck_robot."
         ),
         status="clarified",
+        kind="design",
     ),
     Erratum(
         id="NAV-MOVING",

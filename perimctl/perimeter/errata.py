@@ -277,4 +277,47 @@ ERRATA: tuple[Erratum, ...] = (
         ),
         status="clarified",
     ),
+    Erratum(
+        id="PER-ALG2-LOOP",
+        where="Sec. 3.1.3.4, Algorithm 2 lines 4-12",
+        printed="i <- 0; while i < len(points): sample <- points[i]; neighbour <- "
+        "points[i + 1]; ... (i is never incremented)",
+        correct="Loop over every pair of neighbours i, i + 1 mod n, the closing pair "
+        "(points[n - 1], points[0]) included: as printed the loop never ends (i stays 0) "
+        "and, were i incremented, the last iteration would read points[n], past the end, "
+        "and a gap between the last and the first sample would never be found.",
+        evidence="perimeter.split.find_gaps scans the n cyclic pairs; "
+        "tests/test_errata.py::test_a_gap_at_the_closing_pair_is_found.",
+        status="corrected",
+    ),
+    Erratum(
+        id="PER-ORIENT-DIR",
+        where="Sec. 3.1, 3.1.3.1 (sample order and travel direction)",
+        printed="Clockwise-ordered samples; after the initial goal i the robot follows "
+        "i + 1, i + 2, ... (so it travels clockwise)",
+        correct="Open: the samples are stored counter-clockwise (PER-ORIENT) and the robots "
+        "travel in increasing index, so they go counter-clockwise, the opposite of the "
+        "thesis's direction. Nothing in Chapter 4 depends on the direction except where "
+        "robots meet (Experiment 4's Red and Blue at the waist, Experiment 3's exit points), "
+        "and the scenarios were laid out for counter-clockwise travel.",
+        evidence="tests/test_spline.py::test_orientation_normalised_to_ccw; the Experiment 4 "
+        "scenario comment ('all track counter-clockwise').",
+        status="clarified",
+    ),
+    Erratum(
+        id="PER-SPLIT-ORACLE",
+        where="Sec. 3.1.4 (unknown motion) with PER-SPLIT-SEP (b)",
+        printed="'those movements are random, which makes it impossible to create a model or "
+        "to establish a pattern that would define the perimeter movement'",
+        correct="The split veto (b) of PER-SPLIT-SEP moves the pieces one step further with "
+        "the motion they would inherit: it looks at the perimeter's future motion, which "
+        "Sec. 3.1.4 says nobody knows. It is a rule of the simulated world (it decides when "
+        "a split exists), not knowledge given to the robots, which only see the pieces "
+        "after the event; but it does shape when splits happen, one more reason the event "
+        "times of the report are inputs, not predictions.",
+        evidence="perimeter.evolving (MotionStats.vetoed); "
+        "tests/test_evolving.py::test_growing_merged_circles_do_not_flap.",
+        status="clarified",
+        kind="design",
+    ),
 )

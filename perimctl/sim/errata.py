@@ -36,6 +36,7 @@ ERRATA: tuple[Erratum, ...] = (
             "than reference_speed*dt plus the local curve change at the events."
         ),
         status="clarified",
+        kind="design",
     ),
     Erratum(
         id="SIM-EQ3.2-RATE",
@@ -54,5 +55,6 @@ ERRATA: tuple[Erratum, ...] = (
             "update_interval = dt."
         ),
         status="clarified",
+        kind="design",
     ),
 )
