@@ -32,6 +32,60 @@ def show_errata(*ids):
     rows = [e for e in pc.errata.errata_for("3.3.4") if e.id in ids]
     display(Markdown(pc.errata.to_markdown(rows)))"""
 
+POLY = """\
+import itertools
+import math
+
+
+def poly_terms(expr, syms, max_deg=4):
+    \"\"\"Monomials of a polynomial CasADi expression: {exponents: coefficient}.
+
+    The coefficient of x^a is the mixed derivative d^|a| expr / dx^a at 0 divided by a!,
+    so the terms are read off the expression, not typed in.\"\"\"
+    n, zero = len(syms), [0.0] * len(syms)
+    terms = {}
+    for deg in range(max_deg + 1):
+        for combo in itertools.combinations_with_replacement(range(n), deg):
+            d = expr
+            for i in combo:
+                d = ca.jacobian(d, syms[i])
+            c = float(ca.Function("d", syms, [d])(*zero))
+            if abs(c) > 1e-12:
+                exps = tuple(combo.count(i) for i in range(n))
+                terms[exps] = c / math.prod(math.factorial(e) for e in exps)
+    return terms
+
+
+def _mono(names, exps):
+    return " ".join(n if e == 1 else f"{n}^{{{e}}}" for n, e in zip(names, exps) if e)
+
+
+def _num(c, mono):
+    if not mono:
+        return f"{c:g}"
+    return {1.0: "", -1.0: "-"}.get(c, f"{c:g}\\\\,")
+
+
+def latex_collected(terms, names, n_outer):
+    \"\"\"LaTeX of a polynomial collected in its first ``n_outer`` variables.\"\"\"
+    groups = {}
+    for exps, c in terms.items():
+        groups.setdefault(exps[:n_outer], []).append((exps[n_outer:], c))
+    parts = []
+    for outer in sorted(groups, key=lambda e: (-sum(e), [-x for x in e])):
+        inner = [_num(c, _mono(names[n_outer:], e)) + _mono(names[n_outer:], e)
+                 for e, c in groups[outer]]
+        coef = " + ".join(inner).replace("+ -", "- ")
+        mono = _mono(names[:n_outer], outer)
+        if mono and len(inner) > 1:
+            coef = f"({coef})"
+        elif mono and coef in ("1", "-1"):
+            coef = coef[:-1]
+        if mono:
+            coef = coef if coef in ("", "-") else coef + "\\\\,"
+        parts.append(coef + mono)
+    return (" + ".join(parts) or "0").replace("+ -", "- ")"""
+
 
 def nb_error_dynamics() -> nbformat.NotebookNode:
     md, code = new_markdown_cell, new_code_cell
@@ -143,6 +197,22 @@ def nb_pole_placement() -> nbformat.NotebookNode:
                 "for p, c in zip((3, 2, 1, 0), ca.vertsplit(cp.g_coeffs)):\n"
                 "    print(f's^{p}:', c)"
             ),
+            md(
+                "CasADi prints the expressions as it builds them. Read off as polynomials in "
+                "the gains (each coefficient is the mixed derivative at zero, so nothing is "
+                "typed in), they are Eq. 3.19, with the $s^0$ term $k_3\\omega_d^2$:"
+            ),
+            code(
+                POLY + "\n\n"
+                "syms = [*ca.vertsplit(cp.k), cp.vd, cp.wd]\n"
+                "names = ['k_1', 'k_2', 'k_3', 'v_d', '\\\\omega_d']\n"
+                "rows = []\n"
+                "for p, c in zip((3, 2, 1, 0), ca.vertsplit(cp.g_coeffs)):\n"
+                "    tex = latex_collected(poly_terms(c, syms), names, 3)\n"
+                "    rows.append(f'| $s^{p}$ | ${tex}$ |')\n"
+                "head = '| power | coefficient of g(s) |\\n|---|---|\\n'\n"
+                "display(Markdown(head + '\\n'.join(rows)))"
+            ),
             md("## Eq. 3.17: the desired polynomial"),
             code(
                 "print('f(s) =', cp.f)\n"
@@ -237,6 +307,35 @@ def nb_stability() -> nbformat.NotebookNode:
                 "margin drops (to 0 at $v_d = \\omega_d = 0$, where $(A, B)$ loses "
                 "controllability)."
             ),
+            md(
+                "### The points that fail, one by one\n\n"
+                "Two kinds of grid points are not 'ok'. (1) $\\omega_n \\le |\\omega_d|$ "
+                "only happens for $\\omega_n = 0.3$ rad/s, below the largest turn rate "
+                "$\\pi/8 = 0.39$ rad/s of the envelope: Eq. 3.22 would make $k_2 \\le 0$; with "
+                "the clip the loop is still stable, so these points are a *design* failure (the "
+                "poles are not where Eq. 3.17 puts them), not a stability one. The check below "
+                "confirms that every one of them is stable. (2) $|v_d| < v_{d,min}$: the gain "
+                "$k_2$ would be unbounded (Sec. 3.3.4, condition 2), the schedule floors it, "
+                "and the only points that are not asymptotically stable are there: the least "
+                "damped eigenvalue reaches 0, because a reference that does not move cannot "
+                "steer a lateral error away ($(A, B)$ has rank 2). The simulator never runs "
+                "there: the reference moves at `reference_speed` (0.3 m/s by default), six "
+                "times the floor."
+            ),
+            code(
+                "by_kind = {}\n"
+                "for b in env.breaks():\n"
+                "    by_kind.setdefault(b['reason'].split(' (')[0], []).append(b)\n"
+                "for kind, rows in by_kind.items():\n"
+                "    n = sum(b['count'] for b in rows)\n"
+                "    stable = all(b['stable'] for b in rows)\n"
+                "    wns = sorted({b['wn'] for b in rows})\n"
+                "    print(f'{kind}: {n} points, wn in {wns}, all stable: {stable}')\n"
+                "unstable = [b for b in env.breaks() if not b['stable']]\n"
+                "assert all(max(map(abs, b['vd_range'])) < 0.05 for b in unstable)\n"
+                "assert all(b['stable'] for b in by_kind['wn <= |w_d|'])\n"
+                "print('every point that is not stable has |v_d| < vd_min = 0.05 m/s')"
+            ),
             code("show_errata('CTL-3.25-GAINS')"),
             md("## Linear loop: $A_{cl}^T P + P A_{cl} = -Q$ with `ct.lyap`"),
             code(
@@ -261,6 +360,58 @@ def nb_stability() -> nbformat.NotebookNode:
                 "      ' Eq. 3.26', float(ly.eq_3_26_fn(*args)),\n"
                 "      ' linearised', float(ly.vdot_linearized_fn(*args)))\n"
                 "show_errata('CTL-3.26')"
+            ),
+            md(
+                "### Both derivatives, collected in the errors\n\n"
+                "The linear law along the linearised model, read off as a polynomial in "
+                "$(e_x, e_y, e_\\theta)$ (coefficients in the gains and the feed-forward): the "
+                "cross term $k_2 (v_d - 1)\\, e_y e_\\theta$ is what Eq. 3.26 misses; it vanishes "
+                "only at $v_d = 1$, so $\\dot V$ is indefinite for the speeds the robots use."
+            ),
+            code(
+                POLY + "\n\n"
+                "syms = [*ca.vertsplit(ly.e), *ca.vertsplit(ly.k), ly.vd, ly.wd]\n"
+                "names = ['e_x', 'e_y', 'e_\\\\theta', 'k_1', 'k_2', 'k_3',\n"
+                "         'v_d', '\\\\omega_d']\n"
+                "lin_terms = poly_terms(ly.vdot_linearized, syms, max_deg=4)\n"
+                "tex = latex_collected(lin_terms, names, 3)\n"
+                "display(Markdown('$\\\\dot V_{lin} = ' + tex + '$'))\n"
+                "display(Markdown('$\\\\dot V_{3.26} = ' +\n"
+                "                 latex_collected(poly_terms(ly.eq_3_26, syms), names, 3) + '$'))"
+            ),
+            md(
+                "De Luca's nonlinear law is not polynomial ($\\sin e_\\theta / e_\\theta$); its "
+                "derivative is shown as CasADi simplifies it, and its difference to Eq. 3.26 "
+                "vanishes at random points:"
+            ),
+            code(
+                "print('V-dot (nonlinear law) =', ca.simplify(ly.vdot_nonlinear))\n"
+                "rng = np.random.default_rng(1)\n"
+                "gap = max(abs(float(ly.vdot_nonlinear_fn(e, k, vd, wd)) -\n"
+                "              float(ly.eq_3_26_fn(e, k, vd, wd)))\n"
+                "          for e, k, vd, wd in zip(rng.uniform(-1, 1, (200, 3)),\n"
+                "                                  rng.uniform(0.1, 5, (200, 3)),\n"
+                "                                  rng.uniform(0.05, 0.5, 200),\n"
+                "                                  rng.uniform(-0.4, 0.4, 200)))\n"
+                "print('max |V-dot(nonlinear) - Eq. 3.26| over 200 random points:', gap)"
+            ),
+            md(
+                "### The term the thesis drops: $k_2$ varies in time\n\n"
+                "With the gain schedule $k_2 = (\\omega_n^2 - \\omega_d^2)/v_d$ changes along the "
+                "path, and the product rule adds $\\partial V/\\partial k_2 \\cdot \\dot k_2$ to "
+                "$\\dot V$ (erratum CTL-3.25-PD). CasADi gives the factor:"
+            ),
+            code(
+                "k2 = ca.vertsplit(ly.k)[1]\n"
+                "print('dV/dk2 =', ca.simplify(ca.jacobian(ly.V, k2)))\n"
+                "sched = pc.GainSchedule(xi=0.7, wn=1.0)\n"
+                "# a path whose curvature changes: v_d = 0.3 m/s, w_d 0 -> 0.3 rad/s in 2 s\n"
+                "t = np.linspace(0, 2, 201)\n"
+                "k2_t = sched(np.full_like(t, 0.3), 0.15 * t).k2\n"
+                "print('k2 from', k2_t[0].round(3), 'to', k2_t[-1].round(3),\n"
+                "      '; max |dk2/dt| =', np.abs(np.gradient(k2_t, t)).max().round(3),\n"
+                "      '1/(m s)')\n"
+                "show_errata('CTL-3.25-PD')"
             ),
             md(
                 "## 200 nonlinear closed-loop runs (seeded)\n\n"

@@ -433,3 +433,21 @@ def test_a_run_where_avoidance_never_acts_is_its_own_counterfactual():
     off = pc.World(pf.without_avoidance(sc)).run()
     np.testing.assert_array_equal(on.poses, off.poses)
     np.testing.assert_array_equal(on.commands, off.commands)
+
+
+def test_reduced_tracking_claim_needs_larger_errors(runs):
+    res = runs["exp6"]
+    same = pf.reduced_tracking_claim({"exp6": res}, {"exp6": res})
+    assert same.verdict == DIFFERS and "1.00x" in same.measured
+    err = _copy(res, "errors")
+    err[..., :2] *= 1.5
+    worse = pf.reduced_tracking_claim({"exp6": res}, {"exp6": _with(res, errors=err)})
+    assert worse.verdict == REPRODUCED and "1.50x" in worse.measured
+
+
+def test_reduced_samples_keeps_the_scenario_but_the_samples():
+    sc = pc.load_scenario("exp5_static_top")
+    red = pf.reduced_samples(sc)
+    for a, b in zip(sc.perimeters, red.perimeters, strict=True):
+        assert len(b.samples) == round(0.85 * len(a.samples)) and b.motion == a.motion
+    assert red.robots == sc.robots and red.simulation == sc.simulation

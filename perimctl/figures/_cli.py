@@ -146,6 +146,31 @@ def _interpolation(out: str, repeats: int) -> float:
     return time.perf_counter() - t0
 
 
+#: Experiments re-run with the reduced sample sets (the shapes Fig. 4.2 says suffer most).
+REDUCED_TRACKING = ("exp2", "exp5")
+
+
+def _reduced_tracking(out: str, duration: float | None) -> float:
+    """Job: Sec. 4.1's tracking claim on the reduced sample sets; writes its claim."""
+    from ..sim import World, load_scenario
+    from ._io import write_json
+    from .claims import reduced_tracking_claim
+    from .names import experiment_by_key
+    from .seeds import reduced_samples
+
+    t0 = time.perf_counter()
+    full, red = {}, {}
+    for key in REDUCED_TRACKING:
+        sc = load_scenario(experiment_by_key(key).scenario)
+        if duration is not None:
+            sc = sc.with_overrides(duration=duration)
+        full[key] = World(sc).run()
+        red[key] = World(reduced_samples(sc)).run()
+    claim = reduced_tracking_claim(full, red)
+    write_json(Path(out) / "runs" / "reduced_tracking.json", claim.as_dict())
+    return time.perf_counter() - t0
+
+
 def _figure_job(target: str, out: str) -> float:
     """Job: one entry of :data:`FIGURE_JOBS`; returns its wall time."""
     t0 = time.perf_counter()
@@ -301,6 +326,9 @@ def main(argv: list[str] | None = None) -> int:
         if interp:
             side["interpolation figures and Tables 4.1-4.2"] = runner.submit(
                 _interpolation, str(out), args.repeats
+            )
+            side["tracking on the reduced sample sets"] = runner.submit(
+                _reduced_tracking, str(out), args.short
             )
         if ch3:
             for label, target in FIGURE_JOBS:

@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -53,6 +54,25 @@ CHAPTER3_FIGURES: tuple[str, ...] = (
 )
 
 
+def _api() -> SimpleNamespace:
+    """The package functions the figures run (imported lazily: matplotlib-only callers)."""
+    from ..allocation import allocate_robots, exit_points, reallocate
+    from ..navigation import AvoidanceConfig, RobotParams, avoid_collisions
+    from ..perimeter import (
+        Perimeter,
+        PerimeterEvent,
+        circle,
+        find_gaps,
+        merge_samples,
+        split_samples,
+    )
+
+    return SimpleNamespace(**{f.__name__: f for f in (
+        allocate_robots, exit_points, reallocate, AvoidanceConfig, RobotParams, avoid_collisions,
+        Perimeter, PerimeterEvent, circle, find_gaps, merge_samples, split_samples,
+    )})  # fmt: skip
+
+
 def _closed(xy: np.ndarray) -> np.ndarray:
     xy = np.asarray(xy)
     return np.vstack((xy, xy[:1]))
@@ -67,7 +87,7 @@ def _axes_style(ax: Axes, title: str) -> None:
 
 
 def _perimeter(points: np.ndarray, name: str):
-    import perimctl as pc
+    pc = _api()
 
     return pc.Perimeter(points, name=name, degree=3, n_calculated=200)
 
@@ -76,7 +96,7 @@ def plot_merge_example() -> Figure:
     """Fig. 3.4: two regions before, during and after the merge."""
     import matplotlib.pyplot as plt
 
-    import perimctl as pc
+    pc = _api()
 
     a = _perimeter(pc.circle(n=24, radius=1.5, center=(-1.2, 0.0)), "A")
     b = _perimeter(pc.circle(n=24, radius=1.5, center=(1.2, 0.0)), "B")
@@ -129,7 +149,7 @@ def plot_split_example() -> Figure:
     """Fig. 3.5: one perimeter that splits into two (gaps wider than delta)."""
     import matplotlib.pyplot as plt
 
-    import perimctl as pc
+    pc = _api()
 
     before = _dumbbell()
     # the two lobes drift apart: the waist opens two gaps (top and bottom)
@@ -190,7 +210,7 @@ def plot_allocation_example() -> Figure:
     """Fig. 3.6: coverage efficiency, allocation, a merge, and the reallocation."""
     import matplotlib.pyplot as plt
 
-    import perimctl as pc
+    pc = _api()
 
     perims = [
         _perimeter(pc.circle(n=30, radius=2.0, center=(0.0, 0.0)), "1"),
@@ -236,7 +256,7 @@ def plot_forces() -> Figure:
     """Fig. 3.7: attraction, repulsion and resultant on the red robot (avoid_collisions)."""
     import matplotlib.pyplot as plt
 
-    import perimctl as pc
+    pc = _api()
 
     curve = _perimeter(pc.circle(n=30, radius=3.0), "P")
     c = np.asarray(curve.calculated_samples)
@@ -274,7 +294,7 @@ def plot_exit_points() -> Figure:
     """Fig. 3.9: the exit-point pair of every two of three perimeters."""
     import matplotlib.pyplot as plt
 
-    import perimctl as pc
+    pc = _api()
 
     perims = [
         _perimeter(pc.circle(n=40, radius=2.5, center=(0.0, 0.0)), "A"),

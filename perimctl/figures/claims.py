@@ -63,6 +63,8 @@ __all__ = [
     "assess_experiment",
     "claims_from_dicts",
     "evidence_for",
+    "reduced_tracking_claim",
+    "settled_rms",
     "tracking_demand",
 ]
 
@@ -457,6 +459,40 @@ def _boundary_speed(res: SimulationResult) -> Claim:
     )
 
 
+def settled_rms(res: SimulationResult, *, after: float = 5.0) -> float:
+    """RMS position error (m) over every robot-step of settled tracking (nan if none)."""
+    st = _settled(res, _tracking(res), after)
+    if not st.any():
+        return float("nan")
+    return float(np.sqrt(np.mean(_pos_err(res)[st] ** 2)))
+
+
+def reduced_tracking_claim(
+    full: Mapping[str, SimulationResult], reduced: Mapping[str, SimulationResult]
+) -> Claim:
+    """Sec. 4.1: with 15 % of the samples removed the tracking errors should be larger.
+
+    ``full`` and ``reduced`` map an experiment key to its run with all samples and with
+    the reduced set; reproduced when the settled-tracking RMS error grows by at least
+    20 % in every experiment given.
+    """
+    parts, ok = [], bool(full)
+    for key, a in full.items():
+        b = reduced[key]
+        ea, eb = settled_rms(a), settled_rms(b)
+        grow = eb / ea if ea > 0 else float("inf")
+        ok &= bool(np.isfinite(eb)) and grow >= 1.2
+        parts.append(f"{key}: {100 * ea:.2f} cm -> {100 * eb:.2f} cm ({grow:.2f}x)")
+    return Claim(
+        "with 15 % of the samples removed the tracking errors are larger",
+        "'most likely ... a bigger tracking error on the x and y positions' (Sec. 4.1)",
+        "RMS position error in settled tracking, all samples -> reduced set: " + "; ".join(parts),
+        _verdict(ok),
+        "criterion: at least 20 % larger in every experiment run",
+        id="reduced-tracking",
+    )
+
+
 def _common(res: SimulationResult, ev: Evidence) -> list[Claim]:
     return [_limits(res, ev), _collision(res, ev), _errors(res), _boundary_speed(res)]
 
@@ -636,8 +672,8 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 "black goes to the closest sample (the exit point of the right piece)",
                 "closest sample, on the right piece, at its exit point",
                 f"nearest piece {side[nearest]} ({dist[nearest]:.2f} m); black assigned to "
-                f"{side.get(goes, goes)}; its entry point is {d_exit:.2f} m from that piece's "
-                "exit point",
+                f"{side.get(goes or '', goes)}; its entry point is {d_exit:.2f} m from that "
+                "piece's exit point",
                 _verdict(ok and nearest == right),
                 "criterion: assigned to the nearest piece, the right one, entry within 1.5 m "
                 "of the exit point",

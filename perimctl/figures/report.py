@@ -465,6 +465,16 @@ def build_report(out: str | os.PathLike) -> str:
             _shape_verdict(interp["rows"]),
             "",
         ]
+        red = _read_json(out / "runs" / "reduced_tracking.json")
+        if isinstance(red, dict):
+            c = claims_from_dicts([red])[0]
+            text += [
+                "Tracking on the reduced sample sets (Experiments 2 and 5 re-run with 15 % of "
+                "every perimeter's initial samples removed, reference seed):",
+                "",
+                _claims_table([c]),
+                "",
+            ]
     else:
         text.append("*Not measured yet.*\n")
     text.append(_fig(out, "fig1-03b-degrees.png", "Fig. 1.3: one perimeter at several degrees"))
@@ -485,9 +495,12 @@ def build_report(out: str | os.PathLike) -> str:
     ]
     for panel, thesis, ids in FIG424:
         cells = []
-        for i in ids:
-            c, fr = by_id.get(i, (None, None))
-            cells.append(f"{i}: {c.verdict if c else 'not run'} ({_fraction(fr)})")
+        for cid in ids:
+            got = by_id.get(cid)
+            if got is None:
+                cells.append(f"{cid}: not run")
+            else:
+                cells.append(f"{cid}: {got[0].verdict} ({_fraction(got[1])})")
         text.append(f"| {panel} | {thesis} | {'; '.join(cells)} |")
     text += [
         "",

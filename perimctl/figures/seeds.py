@@ -47,6 +47,7 @@ __all__ = [
     "POSE_JITTER",
     "assess_variant",
     "avoidance_idle",
+    "reduced_samples",
     "scenario_variant",
     "seed_fractions",
     "without_avoidance",
@@ -77,6 +78,31 @@ def scenario_variant(scenario: Scenario, index: int) -> Scenario:
     if "initial_perimeters" in scenario.__dict__:  # same perimeters: keep the fitted ones
         out.__dict__["initial_perimeters"] = scenario.__dict__["initial_perimeters"]
     return out
+
+
+def reduced_samples(scenario: Scenario, *, fraction: float = 0.15, seed: int = 0) -> Scenario:
+    """The scenario with ``fraction`` of every perimeter's initial samples removed (Fig. 4.2).
+
+    The samples removed are drawn as in the interpolation figures
+    (:func:`perimctl.figures.reduce_samples`, seed ``seed + j`` for perimeter ``j``).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> sc = pf.reduced_samples(pc.load_scenario("exp2_shrinking"))
+    >>> len(sc.perimeters[0].samples)
+    85
+    """
+    from .interpolation import reduce_samples
+
+    pers = tuple(
+        dataclasses.replace(
+            p, samples=reduce_samples(p.samples, fraction=fraction, seed=seed + j), shape=None
+        )
+        for j, p in enumerate(scenario.perimeters)
+    )
+    return dataclasses.replace(scenario, perimeters=pers)
 
 
 def without_avoidance(scenario: Scenario) -> Scenario:
