@@ -373,12 +373,18 @@ class GreedyAllocation(_ReferencePolicy):
     length : {"polyline", "spline"}, optional
         Length in :math:`C_e`: ``"polyline"`` (default), Eq. 3.4 over the calculated
         samples; ``"spline"``, the exact arc length.
-    team : {"multiply", "divide"}, optional
-        What the team size :math:`N` does to :math:`C_e` in (re)allocation: ``"multiply"``
-        (default; Eq. 3.7 as printed, thesis alias ``"printed"``) or ``"divide"`` (alias
-        ``"shared"``). See :func:`perimctl.canonical_team`.
+    team : {"divide", "multiply"}, optional
+        What the team size :math:`N` does to :math:`C_e` in (re)allocation: ``"divide"``
+        (default; the per-robot share, alias ``"shared"``) or ``"multiply"`` (Eq. 3.7 as
+        printed, alias ``"printed"``). See :func:`perimctl.canonical_team`.
     swap_team : {"divide", "multiply"}, optional
-        The same at exit-point swaps; ``"divide"`` (default) reproduces Experiment 3.
+        The same at exit-point swaps (default ``"divide"``, as ``team``).
+    phase_two : {"frozen", "sequential"}, optional
+        Algorithm 5's phase two (default ``"frozen"``: the N of phase one, as printed); see
+        :func:`perimctl.greedy_allocation`.
+    unvisited : {"everywhere", "reward"}, optional
+        How Eq. 3.27 enters the own :math:`C_e` at an exit point (default
+        ``"everywhere"``, as printed); see :func:`perimctl.decide_swap`.
     exit_swaps : bool, optional
         Whether robots consider swapping perimeters at exit points (default true).
 
@@ -387,7 +393,7 @@ class GreedyAllocation(_ReferencePolicy):
     >>> import perimctl as pc
     >>> pc.GreedyAllocation(team="printed")
     GreedyAllocation(length='polyline', team='multiply', swap_team='divide', exit_swaps=True, \
-method='rank')
+phase_two='frozen', unvisited='everywhere', method='rank')
     >>> pc.GreedyAllocation(method="best")
     Traceback (most recent call last):
     ...
