@@ -120,7 +120,8 @@ def test_never_worse_than_greedy(prob, conv, method):
     L, d = prob
     team, count_self = conv
     kw = dict(v_max=1.0, team=team, count_self=count_self)
-    g = pc.greedy_allocation(L, d, method=method, **kw)
+    # the optimal baseline maximises the slot utilities, the model of the sequential phase two
+    g = pc.greedy_allocation(L, d, method=method, phase_two="sequential", **kw)
     o = pc.optimal_allocation(L, d, **kw)
     assert o.objective >= g.objective - 1e-9 * max(1.0, abs(g.objective))
     assert o.uncovered == () or len(o.uncovered) == len(g.uncovered)

@@ -437,7 +437,10 @@ def test_allocation_team_names_and_aliases_pass_through_unchanged(key, value):
 
 def test_allocation_defaults_keep_their_meaning():
     a = pc.AllocationSettings()
-    assert (a.team, a.swap_team) == ("printed", "shared")  # = multiply, divide
+    # one convention for allocation and swaps (the per-robot share), Algorithm 5's phase two
+    # as printed, Eq. 3.27 as printed
+    assert (a.team, a.swap_team) == ("shared", "shared")  # = divide, divide
+    assert (a.phase_two, a.unvisited) == ("frozen", "everywhere")
 
 
 def test_an_unknown_team_lists_the_names_and_aliases():
@@ -514,7 +517,9 @@ def test_new_team_names_run_exactly_like_the_thesis_names():
     text = (builtin_dir() / "exp4_merge.toml").read_text(encoding="utf-8")
     runs = {}
     for team in ("printed", "multiply", "shared", "divide"):
-        edited = re.sub(r'^team = "shared"$', f'team = "{team}"', text, flags=re.M)
+        # phase two updating N after every robot, where the convention matters
+        table = f'[allocation]\nteam = "{team}"\nphase_two = "sequential"\n\n[[robots]]'
+        edited = text.replace("[[robots]]", table, 1)
         sc = pc.scenario_from_toml(edited, source="t.toml").with_overrides(duration=1.0)
         res = pc.World(sc).run()
         runs[team] = ([res.perimeter_ids[a] for a in res.assigned[-1]], res.poses)

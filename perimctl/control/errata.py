@@ -191,7 +191,8 @@ ERRATA: tuple[Erratum, ...] = (
         "thesis drops; it is small only while v_d and w_d change slowly.",
         evidence="Differentiating Eq. 3.25 with k2(t) gives the extra term by the product "
         "rule; notebooks/03_stability.ipynb derives V-dot with casadi for both laws "
-        "(control.lyapunov.lyapunov_vdot) and shows the term.",
+        "(control.lyapunov.lyapunov_vdot) and dV/dk2, executed by "
+        "tests/test_notebooks.py::test_notebook_executes.",
         status="clarified",
     ),
 )
