@@ -4,7 +4,6 @@ one precise line."""
 from __future__ import annotations
 
 import math
-import re
 import textwrap
 
 import numpy as np
