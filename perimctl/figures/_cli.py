@@ -56,6 +56,18 @@ FIGURE_JOBS: tuple[tuple[str, str], ...] = (
     ("Chapter 3 figures (3.4-3.7, 3.9)", "perimctl.figures.chapter3:write_chapter3_figures"),
 )
 
+#: Pages of their own beside ``REPORT.md``: (``--only`` name, ``"module:function"`` called
+#: as ``f(out, duration=...)``, ``"module:LINK"``: the line ``REPORT.md`` ends with when
+#: the page exists, page file name).
+PAGE_JOBS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "vehicles",
+        "perimctl.figures.vehicles:build_vehicles_report",
+        "perimctl.figures.vehicles:REPORT_LINK",
+        "VEHICLES.md",
+    ),
+)
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The command-line parser of ``python -m perimctl.figures``."""
@@ -70,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         action="append",
         metavar="WHAT",
-        help="exp1..exp7, 'interpolation' and/or 'chapter3' (repeatable or comma-separated); "
+        help="exp1..exp7, 'interpolation', 'chapter3' and/or a page "
+        f"({', '.join(p[0] for p in PAGE_JOBS)}) (repeatable or comma-separated); "
         "default: everything",
     )
     p.add_argument("--animations", action="store_true", help="write one GIF per experiment instead")
@@ -101,22 +114,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _selection(only: list[str] | None) -> tuple[list[str], bool, bool]:
+def _selection(only: list[str] | None) -> tuple[list[str], bool, bool, list[str]]:
     from ..errors import InputError
     from .names import EXPERIMENTS, experiment_by_key
 
+    pages = [p[0] for p in PAGE_JOBS]
     if not only:
-        return [s.key for s in EXPERIMENTS], True, True
+        return [s.key for s in EXPERIMENTS], True, True, pages
     items = [w.strip() for arg in only for w in arg.split(",") if w.strip()]
     interp = "interpolation" in items
     ch3 = "chapter3" in items
-    keys = [w for w in items if w not in ("interpolation", "chapter3")]
+    chosen = [p for p in pages if p in items]
+    keys = [w for w in items if w not in ("interpolation", "chapter3", *pages)]
     for k in keys:
         experiment_by_key(k)
-    if not (keys or interp or ch3):
+    if not (keys or interp or ch3 or chosen):
         raise InputError("--only", "names nothing to regenerate")
     order = [s.key for s in EXPERIMENTS]
-    return sorted(set(keys), key=order.index), interp, ch3
+    return sorted(set(keys), key=order.index), interp, ch3, chosen
 
 
 def _interpolation(out: str, repeats: int) -> float:
@@ -171,11 +186,22 @@ def _reduced_tracking(out: str, duration: float | None) -> float:
     return time.perf_counter() - t0
 
 
+def _target(spec: str) -> Any:
+    mod, _, name = spec.partition(":")
+    return getattr(importlib.import_module(mod), name)
+
+
+def _page_job(target: str, out: str, duration: float | None) -> float:
+    """Job: one entry of :data:`PAGE_JOBS`; returns its wall time."""
+    t0 = time.perf_counter()
+    _target(target)(Path(out), duration=duration)
+    return time.perf_counter() - t0
+
+
 def _figure_job(target: str, out: str) -> float:
     """Job: one entry of :data:`FIGURE_JOBS`; returns its wall time."""
     t0 = time.perf_counter()
-    mod, _, fn = target.partition(":")
-    getattr(importlib.import_module(mod), fn)(Path(out))
+    _target(target)(Path(out))
     return time.perf_counter() - t0
 
 
@@ -302,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     out = Path(args.out)
     try:
-        keys, interp, ch3 = _selection(args.only)
+        keys, interp, ch3, pages = _selection(args.only)
         if args.seeds < 1:
             raise InputError("--seeds", f"must be >= 1, got {args.seeds}")
         if args.jobs < 1:
@@ -333,6 +359,9 @@ def main(argv: list[str] | None = None) -> int:
         if ch3:
             for label, target in FIGURE_JOBS:
                 side[label] = runner.submit(_figure_job, target, str(out))
+        for name, target, _, page in PAGE_JOBS:
+            if name in pages:
+                side[page] = runner.submit(_page_job, target, str(out), args.short)
         refs = {k: runner.submit(_run_reference, k, str(out), args.short) for k in keys}
         variants = {
             k: [runner.submit(_run_variant, k, i, args.short) for i in range(1, args.seeds)]
@@ -373,7 +402,11 @@ def main(argv: list[str] | None = None) -> int:
         runner.close()
     if _coverage(out):
         print("Fig. 4.24 (coverage) written", flush=True)
-    write_text(out / "REPORT.md", build_report(out))
+    text = build_report(out)
+    for _, _, link, page in PAGE_JOBS:  # one line per page of its own that exists
+        if (out / page).exists():
+            text = text.rstrip("\n") + "\n\n" + _target(link) + "\n"
+    write_text(out / "REPORT.md", text)
     total = time.perf_counter() - t0
     walls["total (wall clock)"] = total
     write_text(out / "runs" / "timings.md", run_timings_markdown(out, walls, jobs=args.jobs))
