@@ -240,3 +240,14 @@ def test_claims_on_a_run_without_snapshots_say_so():
     bare = dataclasses.replace(_example_result(), snapshots=())
     with pytest.raises(ValueError, match="stored no perimeter snapshots"):
         pf.assess_experiment("exp5", bare)
+
+
+@pytest.mark.parametrize(
+    ("ratios", "verdict"),
+    [((0.7, 0.8, 0.75, 0.82), "**reproduced**"), ((0.7, 0.8, 0.99, 0.5), "**differs** (3 of 4")],
+)
+def test_table_4_2_gain_must_show_on_every_scene(ratios, verdict):
+    from perimctl.figures.report import _reduced_verdict
+
+    rows = [{"full_s": 0.01, "reduced_s": 0.01 * r} for r in ratios]
+    assert verdict in _reduced_verdict(rows)

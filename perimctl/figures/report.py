@@ -100,28 +100,28 @@ REDUCED_GAIN = 0.09
 def _reduced_verdict(rows: list[dict]) -> str:
     """Is the thesis's 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?
 
-    Stated without the timings themselves (they are in ``runs/timings.md``): the verdict
-    only flips if the measured gain crosses :data:`REDUCED_GAIN`, far from both the thesis's
-    gains and the gains measured here.
+    Stated without the timings themselves (they are in ``runs/timings.md``). Table 4.2
+    shows the gain on every row, so every scene must show it: reproduced only if each
+    scene's reduced set takes at most ``1 - REDUCED_GAIN`` of its full set's time. Timing
+    noise on a loaded machine moves single rows by tens of per cent, but it would have to
+    move all four the same way at once to flip the verdict.
     """
-    full = sum(r["full_s"] for r in rows)
-    red = sum(r["reduced_s"] for r in rows)
-    ratio = red / full if full > 0 else float("nan")
+    ratios = [r["reduced_s"] / r["full_s"] for r in rows if r["full_s"] > 0]
+    faster = sum(x <= 1.0 - REDUCED_GAIN for x in ratios)
     head = (
         "Thesis (Sec. 4.1, Table 4.2): removing 15 % of the samples reduces the interpolation "
-        "time by 18-31 %. Criterion: the reduced sets take at most "
-        f"{100 * (1 - REDUCED_GAIN):.0f} % of the time of the full sets (sum over the scenes; "
-        "the measured times are in `runs/timings.md`, not here, since they change from run "
-        "to run): "
+        "time by 18-31 %, on every row. Criterion: every scene's reduced set takes at most "
+        f"{100 * (1 - REDUCED_GAIN):.0f} % of the time of its full set (the measured times are "
+        "in `runs/timings.md`, not here, since they change from run to run): "
     )
     why = (
         "only the fit depends on the number of knot samples; evaluating the 1000 calculated "
         "samples costs the same for any number, and the absolute times (milliseconds) are two "
         "orders of magnitude below the thesis's, so the small gain is within timing noise."
     )
-    if ratio <= 1.0 - REDUCED_GAIN:
+    if ratios and faster == len(ratios):
         return head + "**reproduced**."
-    return head + "**differs**: " + why
+    return head + f"**differs** ({faster} of {len(ratios)} scenes): " + why
 
 
 def _shape_verdict(rows: list[dict]) -> str:
