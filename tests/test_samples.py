@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy.interpolate import make_interp_spline
@@ -22,6 +22,9 @@ def test_signed_area_is_shapely_area_with_orientation_sign(n, seed, clockwise):
     ring = rng.uniform(0.5, 2.0, n)[:, None] * np.c_[np.cos(th), np.sin(th)]
     if clockwise:
         ring = ring[::-1]
+    # samples in angular order form a simple ring only while no angular gap exceeds pi (a
+    # wider gap can make two edges cross; orientation and area then have no meaning)
+    assume(shapely.Polygon(ring).is_valid)
     sign = 1.0 if shapely.LinearRing(ring).is_ccw else -1.0
     want = sign * shapely.Polygon(ring).area
     assert_allclose(signed_area(ring), want, rtol=1e-12, atol=1e-14)
