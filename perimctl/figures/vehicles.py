@@ -113,7 +113,6 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
 
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
     runs = run_vehicles(duration)
     figs = _figures(runs, out)
     lines = [
@@ -133,7 +132,7 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
         "0.2 m; *RMS* the RMS position error over its tracking rows from then on; *max* the "
         "largest position error over the last 30 s while tracking. Per run: the first time "
         "every perimeter is covered, the covered fraction at the end, the smallest distance "
-        "between two robots and the run's wall time.",
+        "between two robots.",
         "",
         "| run | robot | model | limits | converge [s] | RMS [cm] | max last 30 s [cm] | "
         "final perimeter |",
@@ -161,15 +160,13 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
                         [(e.t, e.kind) for e in res.events]))  # fmt: skip
     lines += [
         "",
-        "| run | all covered at [s] | covered at the end | min distance [m] | events | "
-        "wall time [s] |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| run | all covered at [s] | covered at the end | min distance [m] | events |",
+        "| --- | --- | --- | --- | --- |",
     ]
-    for name, t_full, fin, dmin, wall, events in per_run:
+    for name, t_full, fin, dmin, _wall, events in per_run:
         ev = ", ".join(f"{k} {t:g} s" for t, k in events) or "none"
         tf = "never" if t_full is None else f"{t_full:g}"
-        lines.append(f"| {VEHICLE_SCENARIOS[name]} | {tf} | {fin:.0%} | {dmin:.2f} | {ev} | "
-                     f"{wall:.1f} |")  # fmt: skip
+        lines.append(f"| {VEHICLE_SCENARIOS[name]} | {tf} | {fin:.0%} | {dmin:.2f} | {ev} |")
     # measured claims
     base = per_run[0]
     claims = []
@@ -214,8 +211,8 @@ def build_vehicles_report(out: str | Path = "report", *, duration: float | None 
         "",
         f"![tracking errors and coverage](figures/{figs[1]})",
         "",
-        f"Total time of this page: {time.perf_counter() - t0:.0f} s "
-        f"(perimctl {pc.__version__}).",
+        f"(perimctl {pc.__version__}; the page has no timings, so that rerunning the same "
+        "code rewrites it byte for byte.)",
         "",
     ]
     return write_text(out / "VEHICLES.md", "\n".join(lines))
