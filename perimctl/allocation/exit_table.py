@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -500,3 +500,186 @@ def knot_segment_lengths(perimeter: PerimeterLike) -> NDArray[np.float64]:
     total = float(perimeter.length)
     seg = np.diff(np.append(s, s[0] + total))
     return np.maximum(seg, 0.0)
+
+
+#: Above this many perimeters the simulator uses :class:`RowExitPointTable` (pairs on demand).
+LAZY_EXIT_PERIMETERS = 64
+
+
+class RowExitPointTable(ExitPointTable):
+    """The exit-point table of :func:`exit_points`, computed one perimeter at a time on demand.
+
+    The same pairs as :func:`exit_points` (the closest pair of knot samples of every two
+    perimeters, in input order), but a perimeter's pairs are only computed when a lookup
+    on that perimeter needs them (:meth:`is_exit`, :meth:`exits_at`, :meth:`of`): one
+    k-d tree query of every other perimeter's samples, O(P) for a row instead of O(P^2)
+    for the table. Pairs already known for an unchanged perimeter pair are carried over
+    from a previous table (:meth:`successor`), so after a merge or split only the pairs
+    of the new perimeters are computed, and only when asked for.
+
+    Equal to :func:`exit_points` pair for pair, except possibly which of several samples
+    at exactly the same distance is named (a measure-zero tie; the eager table keeps the
+    lowest index on the first perimeter of the pair).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> from perimctl.allocation.exit_table import RowExitPointTable
+    >>> from perimctl.allocation.testing import AnalyticCircle as C
+    >>> ps = [C("a", (0, 0), 1.0, n_knots=8), C("b", (3, 0), 1.0, n_knots=8),
+    ...       C("c", (0, 5), 1.0, n_knots=8)]
+    >>> lazy, full = RowExitPointTable.of_perimeters(ps), pc.exit_points(ps)
+    >>> lazy.is_exit("a", 0), lazy.rows_computed
+    (True, 1)
+    >>> [(e.perimeter_a, e.index_a, e.perimeter_b, e.index_b) for e in lazy.pairs] == [
+    ...     (e.perimeter_a, e.index_a, e.perimeter_b, e.index_b) for e in full.pairs]
+    True
+    """
+
+    _state: dict[str, Any]  # what the rows are computed from, and the rows computed
+
+    def __init__(self) -> None:  # use of_perimeters()
+        raise TypeError("use RowExitPointTable.of_perimeters(perimeters)")
+
+    @classmethod
+    def of_perimeters(
+        cls,
+        perimeters: Sequence[PerimeterLike],
+        *,
+        known: Mapping[tuple[str, str], ExitPoint] | None = None,
+    ) -> RowExitPointTable:
+        """The table of ``perimeters`` (nothing computed yet; ``known``: pairs to keep)."""
+        ids = check_perimeters(perimeters)
+        samples = [_samples(p, n) for p, n in zip(perimeters, ids, strict=True)]
+        self = object.__new__(cls)
+        object.__setattr__(
+            self, "sample_counts", tuple((n, len(s)) for n, s in zip(ids, samples, strict=True))
+        )
+        sizes = np.array([len(s) for s in samples], dtype=np.intp)
+        state = {
+            "ids": ids,
+            "pos": {n: k for k, n in enumerate(ids)},
+            "samples": samples,
+            "stacked": np.concatenate(samples) if ids else np.zeros((0, 2)),
+            "starts": np.concatenate(([0], np.cumsum(sizes)))[:-1].astype(np.intp),
+            "sizes": sizes,
+            "pairs": dict(known or {}),  # (a, b) in input order -> ExitPoint
+            "rows": {},  # perimeter -> {knot: (ExitPoint, ...)}
+            "of": {},  # perimeter -> (ExitPoint, ...)
+        }
+        object.__setattr__(self, "_state", state)
+        return self
+
+    # the full table, materialised on demand (plots, coordinates, equality checks)
+    @property
+    def pairs(self) -> tuple[ExitPoint, ...]:
+        st = self._state
+        for name in st["ids"]:
+            self._row(name)
+        ids, pos, known = st["ids"], st["pos"], st["pairs"]
+        out = [known[(a, b)] for a in ids for b in ids if pos[a] < pos[b]]
+        return tuple(out)
+
+    @property
+    def rows_computed(self) -> int:
+        """How many perimeters' pairs have been computed so far."""
+        return len(self._state["rows"])
+
+    @property
+    def perimeter_ids(self) -> tuple[str, ...]:
+        return self._state["ids"]
+
+    def successor(self, perimeters: Sequence[PerimeterLike]) -> RowExitPointTable:
+        """A table of ``perimeters`` keeping the pairs known here that are still valid.
+
+        A pair stays valid while both perimeters exist under the same names with the same
+        knot-sample counts (its indices then still name the same samples, Sec. 3.3.5).
+        """
+        st = self._state
+        now = {p.name: len(_samples(p, p.name)) for p in perimeters}
+        old = dict(self.sample_counts)
+        keep = {
+            k: e
+            for k, e in st["pairs"].items()
+            if now.get(k[0]) == old.get(k[0]) and now.get(k[1]) == old.get(k[1])
+        }
+        return RowExitPointTable.of_perimeters(perimeters, known=keep)
+
+    def _row(self, perimeter: str) -> dict[int, tuple[ExitPoint, ...]]:
+        """The pairs of ``perimeter`` grouped by its knot index (computed once)."""
+        st = self._state
+        row = st["rows"].get(perimeter)
+        if row is not None:
+            return row
+        ids, pos, known = st["ids"], st["pos"], st["pairs"]
+        a = pos[perimeter]
+        others = [
+            b for b in range(len(ids))
+            if b != a and (ids[min(a, b)], ids[max(a, b)]) not in known
+        ]  # fmt: skip
+        if others:
+            self._compute(a, np.array(others, dtype=np.intp))
+        pairs = [
+            known[(ids[min(a, b)], ids[max(a, b)])] for b in range(len(ids)) if b != a
+        ]  # input order of the pairs of one perimeter: by the other perimeter's index
+        grouped: dict[int, list[ExitPoint]] = {}
+        for e in pairs:
+            grouped.setdefault(e.index_on(perimeter), []).append(e)
+        row = {j: tuple(es) for j, es in grouped.items()}
+        st["rows"][perimeter] = row
+        st["of"][perimeter] = tuple(pairs)
+        return row
+
+    def _compute(self, a: int, others: NDArray[np.intp]) -> None:
+        """Pairs of perimeter ``a`` with ``others`` (indices): one tree query for all."""
+        st = self._state
+        ids, samples, stacked = st["ids"], st["samples"], st["stacked"]
+        starts, sizes = st["starts"][others], st["sizes"][others]
+        pick = np.concatenate([np.arange(s, s + n) for s, n in zip(starts, sizes, strict=True)])
+        dist, near = cKDTree(samples[a]).query(stacked[pick])
+        seg = np.concatenate(([0], np.cumsum(sizes)))[:-1]
+        first = _first_min(dist, seg, sizes)  # the first sample of b at the least distance
+        for b, f, s0 in zip(others.tolist(), first.tolist(), seg.tolist(), strict=True):
+            y, x, d = f - s0, int(near[f]), float(dist[f])
+            if a < b:
+                e = ExitPoint._make(ids[a], x, ids[b], y, d)
+                st["pairs"][(ids[a], ids[b])] = e
+            else:
+                e = ExitPoint._make(ids[b], y, ids[a], x, d)
+                st["pairs"][(ids[b], ids[a])] = e
+
+    def _known(self, perimeter: str) -> None:
+        if perimeter not in self._state["pos"]:
+            raise AllocationError(f"perimeter {perimeter!r}", "is not in this exit-point table")
+
+    def between(self, a: str, b: str) -> ExitPoint:
+        self._known(a)
+        self._known(b)
+        if a == b:
+            raise AllocationError(f"perimeter {a!r}", f"has no exit pair with {b!r}")
+        pos = self._state["pos"]
+        self._row(a)
+        key = (a, b) if pos[a] < pos[b] else (b, a)
+        return self._state["pairs"][key]
+
+    def of(self, perimeter: str) -> tuple[ExitPoint, ...]:
+        self._known(perimeter)
+        self._row(perimeter)
+        return self._state["of"][perimeter]
+
+    def exits_at(self, perimeter: str, index: int) -> tuple[ExitPoint, ...]:
+        self._known(perimeter)
+        return self._row(perimeter).get(int(index), ())
+
+    def is_exit(self, perimeter: str, index: int) -> bool:
+        if perimeter not in self._state["pos"]:
+            return False
+        return int(index) in self._row(perimeter)
+
+    def _pairs_at(self, perimeter: str, index: int) -> tuple[ExitPoint, ...]:
+        if perimeter not in self._state["pos"]:
+            return ()
+        return self._row(perimeter).get(index, ())
+
+    def updated(self, perimeters: Sequence[PerimeterLike]) -> ExitPointTable:
+        return self if self.is_valid_for(perimeters) else self.successor(perimeters)

@@ -45,6 +45,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, Self, cast, runtime_checkable
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from ._cache import _AllocationCache
@@ -53,6 +54,7 @@ from .efficiency import AllocationError, PerimeterLike, Team, canonical_team
 from .exit_table import ExitPointTable
 from .greedy import Allocation, Method
 from .reallocation import PerimeterEventLike, Reallocation, _reallocate
+from .sparse import prefer_sparse, sparse_greedy, sparse_reallocate
 from .swap import SwapDecision, _decide_swap, swap_ruled_out
 from .visited import VisitedSamples
 
@@ -138,6 +140,12 @@ class SwapPolicy(Protocol):
         asking robot counted on its own (a perimeter absent from it: none, the own one
         counts as 1); ``v_max``: the robot's maximum speed. ``None`` or a decision with
         ``swap=False``: the robot stays.
+
+    A swap policy may also have ``may_swap(perimeter, counts, perimeters) -> bool``
+    (same ``counts`` and ``perimeters``): ``False`` promises that no robot on
+    ``perimeter`` would swap at any exit point with these team sizes, and the simulator
+    then skips the exit-point lookup and the question (for many perimeters the lookup
+    is what costs).
     """
 
     def decide_swap(
@@ -202,6 +210,13 @@ class _ReferencePolicy:
     def _method(self) -> Method:
         return "rank"
 
+    def _sparse(self, positions: ArrayLike, perimeters: Sequence[PerimeterLike]) -> bool:
+        """Whether the rank rule runs on few pairs (:mod:`perimctl.allocation.sparse`)."""
+        if self._strategy != "greedy":
+            return False
+        shape = np.shape(positions)
+        return bool(shape) and prefer_sparse(int(shape[0]), perimeters, self._method)
+
     def reset(self) -> None:
         """Drop what was memoised over the previous run (the simulator calls it per run)."""
         self._memo.reset()
@@ -233,7 +248,16 @@ class _ReferencePolicy:
         Returns
         -------
         Allocation
+            For a large team under the rank rule (:func:`~perimctl.allocation.sparse.
+            prefer_sparse`) the same assignment computed from few pairs, with a sparse
+            ``efficiency`` (:mod:`perimctl.allocation.sparse`).
         """
+        pers = list(perimeters)
+        if self._sparse(positions, pers):
+            return sparse_greedy(
+                positions, pers, v_max=v_max, robot_ids=robot_ids, tables=self._memo.tables,
+                length=self.length, team=self.team,
+            )  # fmt: skip
         return allocate_robots(
             positions,
             list(perimeters),
@@ -276,6 +300,11 @@ class _ReferencePolicy:
         """
         pers = list(perimeters)
         tables = self._memo.tables
+        if self._sparse(positions, pers):
+            return sparse_reallocate(
+                previous, positions, pers, events, v_max=v_max, length=self.length,
+                tables=tables,
+            )  # fmt: skip
         r = _reallocate(
             previous,
             positions,
@@ -293,6 +322,39 @@ class _ReferencePolicy:
 
         tables.prune(cast(list[Perimeter], [p for p in pers if isinstance(p, Perimeter)]))
         return r
+
+    def may_swap(
+        self,
+        perimeter: str,
+        counts: Mapping[str, int],
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+    ) -> bool:
+        """Whether a robot on ``perimeter`` could swap at all with these team sizes.
+
+        ``False`` exactly when :func:`perimctl.swap_ruled_out` holds against every other
+        perimeter (:meth:`decide_swap` would then answer ``None`` at every exit point):
+        with ``swap_team="divide"`` some other perimeter must have at most
+        ``n_own - 2`` robots, with ``"multiply"`` at least ``n_own``. ``counts`` as in
+        :meth:`decide_swap` (a perimeter absent from it has no robot).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> p, pers = pc.GreedyAllocation(), {"A": None, "B": None, "C": None}
+        >>> p.may_swap("A", {"A": 2, "B": 1, "C": 1}, pers), p.may_swap("A", {"A": 2, "B": 1}, pers)
+        (False, True)
+        """
+        if not self.exit_swaps:
+            return False
+        n_own = int(counts.get(perimeter, 1))
+        others = [n for name, n in counts.items() if name != perimeter and n > 0]
+        if self.swap_team == "divide":  # some other f(n + 1) = 1 / (n + 1) > 1 / n_own
+            if n_own < 2:
+                return False
+            if len(others) < len(perimeters) - 1:  # a perimeter without robots
+                return True
+            return bool(others) and min(others) + 1 < n_own
+        return bool(others) and max(others) + 1 > n_own  # multiply: f(n + 1) = n + 1 > n_own
 
     def decide_swap(
         self,

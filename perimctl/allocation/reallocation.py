@@ -314,7 +314,17 @@ def reallocate_arrays(
         raise AllocationError("strategy", f"must be 'greedy' or 'optimal', got {strategy!r}")
     if entry_points is not None:
         new = dataclasses.replace(new, entry_points=np.asarray(entry_points, dtype=float))
+    return _outcomes(previous, new, succ, robot_succ)
 
+
+def _outcomes(
+    previous: Allocation,
+    new: Allocation,
+    succ: Mapping[str, tuple[str, ...]],
+    robot_succ: Sequence[str | None],
+) -> Reallocation:
+    """The :class:`Reallocation` of ``new`` after ``previous`` (successors known)."""
+    R = len(previous.robot_ids)
     full_succ: dict[str, tuple[str, ...]] = dict.fromkeys(
         chain.from_iterable(previous.visiting_order), ()
     )

@@ -45,10 +45,19 @@ class SimulationError(PerimctlError):
     """The simulation produced a non-finite state (names the robot/perimeter and the step)."""
 
 
-def _exit_table(perimeters: list) -> Any:
+def _exit_table(perimeters: list, previous: Any = None) -> Any:
+    """The exit points of ``perimeters``: the full table, or for many perimeters one whose
+    rows are computed on demand (the pairs still valid carried over from ``previous``)."""
     from ..allocation import exit_points
+    from ..allocation.exit_table import LAZY_EXIT_PERIMETERS, RowExitPointTable
 
-    return exit_points(perimeters) if len(perimeters) > 1 else None
+    if len(perimeters) <= 1:
+        return None
+    if len(perimeters) <= LAZY_EXIT_PERIMETERS:
+        return exit_points(perimeters)
+    if isinstance(previous, RowExitPointTable):
+        return previous.successor(perimeters)
+    return RowExitPointTable.of_perimeters(perimeters)
 
 
 class _Log:
@@ -170,7 +179,8 @@ class Engine:
             self.exits = None
         else:
             pers = list(self.pset.perimeters.values())
-            self.exits = exits if exits is not None else _exit_table(pers)
+            previous = getattr(self, "exits", None)
+            self.exits = exits if exits is not None else _exit_table(pers, previous)
         self.visited: list = [None] * self.R
         self.knot_lo = np.full(self.R, np.nan)  # knot interval of each reference
         self.knot_hi = np.full(self.R, np.nan)
@@ -369,6 +379,7 @@ class Engine:
         lo, hi = self.knot_lo, self.knot_hi
         todo = leavers(self.params, self.phase, lo, hi)
         counts = None
+        may_swap = getattr(self.swap_policy, "may_swap", None)
         for i in todo.tolist():
             name = self.assigned[i]
             if name is None:  # (a tracking robot always has a perimeter)
@@ -383,6 +394,11 @@ class Engine:
             if vis.last == j:
                 continue
             self.visited[i] = vis = vis.advance(j)
+            if may_swap is not None:  # the team sizes alone rule every swap out
+                if counts is None:
+                    counts = self._counts()
+                if not may_swap(name, counts, pers):
+                    continue
             if not self.exits.is_exit(name, j):
                 continue
             if counts is None:
