@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import perimctl as pc
 from perimctl.allocation import sparse
+from perimctl.allocation.efficiency import _efficiency_inputs
 from perimctl.perimeter.fasteval import SplineTables
 
 
@@ -30,13 +31,19 @@ def _scene(seed: int, n_per: int, n_rob: int, spread: float):
     n_rob=st.integers(1, 20),
     team=st.sampled_from(["multiply", "divide"]),
     k0=st.integers(1, 4),
+    batched=st.booleans(),
 )
-def test_same_assignment_as_dense(seed, n_per, n_rob, team, k0):
+def test_same_assignment_as_dense(seed, n_per, n_rob, team, k0, batched):
     pers, x = _scene(seed, n_per, n_rob, 30.0)
     v = np.random.default_rng(seed).uniform(0.3, 1.0, size=n_rob)
-    dense = pc.allocate_robots(x, pers, v_max=v, team=team)
-    got = sparse.sparse_greedy(x, pers, v_max=v, robot_ids=None, tables=SplineTables(),
-                               team=team, k0=k0)  # fmt: skip
+    if batched:  # the distances of the policies' reallocation: one batched query
+        inp = _efficiency_inputs(x, pers, length="polyline", tables=SplineTables())
+        dense = pc.greedy_allocation(inp.lengths, inp.distances, v_max=v, team=team,
+                                     perimeter_ids=inp.perimeter_ids)  # fmt: skip
+    else:  # those of allocate_robots: each perimeter's own query
+        dense = pc.allocate_robots(x, pers, v_max=v, team=team)
+    got = sparse.sparse_greedy(x, pers, v_max=v, robot_ids=None, team=team, k0=k0,
+                               tables=SplineTables() if batched else None)  # fmt: skip
     assert got.assignment == dense.assignment
     assert got.slot == dense.slot
     np.testing.assert_allclose(got.utility, dense.utility, rtol=0, atol=0)
@@ -60,7 +67,7 @@ def test_ties_and_incumbents_match_dense():
         pc.efficiency_inputs(x, pers).distances, v_max=0.5, current=cur,
         perimeter_ids=[p.name for p in pers],
     )  # fmt: skip
-    got = sparse.sparse_greedy(x, pers, v_max=0.5, robot_ids=None, tables=SplineTables(),
+    got = sparse.sparse_greedy(x, pers, v_max=0.5, robot_ids=None, tables=None,
                                current=cur, k0=1)  # fmt: skip
     assert got.assignment == dense.assignment
     assert got.slot == dense.slot

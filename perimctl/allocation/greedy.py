@@ -58,7 +58,10 @@ class Allocation:
         Perimeter of each robot (``None``: no perimeter, only when there are none).
     efficiency : ndarray, shape (R, P)
         Coverage efficiency with nobody allocated (:math:`N = 1`): the matrix of
-        phase one and of the visiting orders.
+        phase one and of the visiting orders. For a large team a reference policy
+        allocates from few pairs (:mod:`perimctl.allocation.sparse`): then a
+        :class:`scipy.sparse.csr_array` of the pairs evaluated, and each
+        :attr:`visiting_order` is the leading part that is certain.
     utility : ndarray, shape (R,)
         :math:`C_e` each robot obtained for its perimeter at the slot it took
         (0.0 for an unassigned robot); :attr:`objective` is their sum.

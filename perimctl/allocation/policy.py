@@ -255,7 +255,7 @@ class _ReferencePolicy:
         pers = list(perimeters)
         if self._sparse(positions, pers):
             return sparse_greedy(
-                positions, pers, v_max=v_max, robot_ids=robot_ids, tables=self._memo.tables,
+                positions, pers, v_max=v_max, robot_ids=robot_ids, tables=None,
                 length=self.length, team=self.team,
             )  # fmt: skip
         return allocate_robots(

@@ -5,14 +5,18 @@ coverage efficiency :math:`C_e = f(N)\\, v\\, L / (d + L)` (Eq. 3.3-3.7) over th
 robots and open perimeters. :math:`C_e` falls with the distance :math:`d` to the entry
 point, and :math:`d` is bounded below by the distance to a disc around the perimeter:
 a B-spline lies in the convex hull of its control points, so every curve point is within
-``reach`` (the largest distance of a control point from their mean) of the mean. So each
-robot's exact closest points (the compiled kernel of
-:meth:`perimctl.Perimeter.closest_point`) are computed only for its ``k`` perimeters with
-the nearest centres; every other perimeter of that row is bounded above with the
-``(k+1)``-th centre distance, the largest length and the largest team factor. A pick
-whose tie window could hold an unevaluated pair doubles ``k`` and starts again, so the
-picks, and hence the assignment, slots and utilities, are those of the dense rule
-(Algorithm 5 in the rank form) exactly; the cost is O(R k log P) instead of O(R P).
+``reach`` (the largest distance of a control point from their mean) of the mean. Each
+robot's exact closest points (the algorithm of :meth:`perimctl.Perimeter.closest_point`)
+are first computed for its few perimeters with the nearest centres; each perimeter ``p``
+then keeps a radius within which every free robot's pair has been evaluated, which bounds
+the :math:`C_e` of all its other pairs (team factor, largest speed, its length, distance
+at least the radius minus its reach). Before every pick, a perimeter whose bound reaches
+the tie window of the best evaluated pair gets its radius widened (its robots inside
+evaluated) until the bound is below it. So the picks, and hence the assignment, slots and
+utilities, are those of the dense rule (Algorithm 5 in the rank form) exactly, while
+only the pairs that can matter are evaluated: about ``4 R`` plus the robots near a
+perimeter that the team factor makes attractive from afar (the printed Eq. 3.7 draws
+robots to crowded perimeters, erratum ``ALC-3.7-N``), instead of ``R P``.
 
 What changes is only what the result *stores* about the pairs never evaluated:
 :attr:`Allocation.efficiency` is a :class:`scipy.sparse.csr_array` holding the
@@ -27,11 +31,10 @@ Examples
 --------
 >>> import numpy as np, perimctl as pc
 >>> from perimctl.allocation.sparse import sparse_greedy
->>> from perimctl.perimeter.fasteval import SplineTables
 >>> pers = [pc.Perimeter(pc.circle(n=40, radius=1.0, center=(4.0 * j, 0.0)), name=f"P{j}",
 ...                      degree=3) for j in range(6)]
 >>> x = np.array([[4.0 * j, -2.0] for j in range(8)])
->>> a = sparse_greedy(x, pers, v_max=0.5, robot_ids=None, tables=SplineTables(), k0=2)
+>>> a = sparse_greedy(x, pers, v_max=0.5, robot_ids=None, tables=None, k0=2)
 >>> d = pc.allocate_robots(x, pers, v_max=0.5)
 >>> a.assignment == d.assignment, a.slot == d.slot, bool(np.allclose(a.utility, d.utility))
 (True, True, True)
@@ -84,49 +87,91 @@ def _discs(perimeters: Sequence[Any]) -> tuple[NDArray[np.float64], NDArray[np.f
     return centre, reach * (1.0 + 1e-9) + 1e-12
 
 
-class _Pairs:
-    """The evaluated pairs: ``cols[r]`` (the ``k`` nearest centres) and their distances."""
+class _Lazy:
+    """Exact distances of the robot-perimeter pairs evaluated so far, and what bounds the rest.
 
-    def __init__(self, x: NDArray, perimeters: Sequence[Any], tables: Any) -> None:
+    Every pair ``(r, p)`` with ``|x_r - c_p| <= radius[p]`` has been evaluated (and a few
+    more: each robot's nearest centres, the seed). Any other pair of column ``p`` is at
+    least ``radius[p] - reach[p]`` from its entry point.
+    """
+
+    def __init__(
+        self, x: NDArray, perimeters: Sequence[Any], tables: Any, L: NDArray, v: NDArray
+    ) -> None:
         self.x = x
+        self.v = v
         self.P = len(perimeters)
+        self.L = L
         self.centre, self.reach = _discs(perimeters)
-        self.tree = cKDTree(self.centre)
-        self.batch = tables.batch(list(perimeters))
-        self.k = 0
-        self.cols = np.zeros((x.shape[0], 0), dtype=np.intp)
-        self.d = np.zeros((x.shape[0], 0))
-        self.next_lb = np.zeros(x.shape[0])  # lower bound of d for the unevaluated pairs
+        self.robots = cKDTree(x)
+        self.centres = cKDTree(self.centre)
+        self.perimeters = list(perimeters)
+        self.batch = None if tables is None else tables.batch(self.perimeters)
+        self.radius = self.reach.copy()  # nothing guaranteed yet (no robot is closer)
+        self.entries: list[dict[int, float]] = [{} for _ in range(x.shape[0])]  # r: {p: d}
+        self.base: list[dict[int, float]] = [{} for _ in range(x.shape[0])]  # r: {p: C_e / f}
+        self.col_rows: list[list[int]] = [[] for _ in range(self.P)]
 
-    def grow(self, k: int) -> None:
-        """Evaluate the ``k`` nearest-centre perimeters of every robot (keeps the known)."""
+    def evaluate(self, rows: NDArray, cols: NDArray) -> list[tuple[int, int]]:
+        """Evaluate the pairs not known yet; returns the new ``(r, p)``."""
+        new = [
+            (r, p)
+            for r, p in zip(rows.tolist(), cols.tolist(), strict=True)
+            if p not in self.entries[r]
+        ]
+        new = list(dict.fromkeys(new))
+        if not new:
+            return []
+        rr = np.array([r for r, _ in new], dtype=np.intp)
+        pp = np.array([p for _, p in new], dtype=np.intp)
+        if self.batch is None:  # each perimeter's own closest-point query (as allocate_robots)
+            dist = np.empty(rr.size)
+            order = np.argsort(pp, kind="stable")
+            cuts = np.flatnonzero(np.diff(pp[order])) + 1
+            for grp in np.split(order, cuts):
+                cp = self.perimeters[int(pp[grp[0]])].closest_point(self.x[rr[grp]])
+                dist[grp] = np.asarray(cp.distance, dtype=float).reshape(-1)
+        else:  # one batched query (as the policies' reallocation)
+            _, dist = self.batch.closest_point(self.batch.slot[pp], self.x[rr])
+        base = self.v[rr] * (self.L[pp] / (dist + self.L[pp]))  # as the dense rule computes it
+        for (r, p), d, b in zip(new, dist.tolist(), base.tolist(), strict=True):
+            self.entries[r][p] = d
+            self.base[r][p] = b
+            self.col_rows[p].append(r)
+        return new
+
+    def seed(self, k: int) -> None:
+        """Each robot's ``k`` nearest centres."""
         k = min(k, self.P)
-        R = self.x.shape[0]
-        q = min(k + 1, self.P)
-        dc, cols = self.tree.query(self.x, k=q)
-        dc = np.asarray(dc).reshape(R, q)
-        cols = np.asarray(cols, dtype=np.intp).reshape(R, q)
-        if k < self.P:
-            self.next_lb = np.maximum(dc[:, k] - self.reach.max(), 0.0)
-            dc, cols = dc[:, :k], cols[:, :k]
-        else:
-            self.next_lb = np.full(R, np.inf)
-        order = np.argsort(cols, axis=1, kind="stable")  # columns ascending within a row
-        cols = np.take_along_axis(cols, order, axis=1)
-        d: NDArray[np.float64] = np.full(cols.shape, np.nan)
-        if self.k:  # reuse the distances already evaluated
-            for r in range(R):
-                known = dict(zip(self.cols[r].tolist(), self.d[r].tolist(), strict=True))
-                for c, col in enumerate(cols[r].tolist()):
-                    if col in known:
-                        d[r, c] = known[col]
-        todo = np.flatnonzero(np.isnan(d.ravel()))
-        if todo.size:
-            rows = todo // cols.shape[1]
-            slot = self.batch.slot[cols.ravel()[todo]]
-            _, dist = self.batch.closest_point(slot, self.x[rows])
-            d.ravel()[todo] = dist
-        self.k, self.cols, self.d = k, cols, np.asarray(d, dtype=float)
+        _, cols = self.centres.query(self.x, k=k)
+        cols = np.asarray(cols, dtype=np.intp).reshape(self.x.shape[0], k)
+        self.evaluate(np.repeat(np.arange(self.x.shape[0]), k), cols.ravel())
+
+    def widen(self, cols: NDArray, radii: NDArray, free: NDArray) -> list[tuple[int, int]]:
+        """Guarantee ``radii`` for ``cols`` (evaluating the free robots within them)."""
+        rows_l: list[int] = []
+        cols_l: list[int] = []
+        for p, rad in zip(cols.tolist(), radii.tolist(), strict=True):
+            inside = self.robots.query_ball_point(self.centre[p], rad)
+            inside = [r for r in inside if free[r]]
+            rows_l += inside
+            cols_l += [p] * len(inside)
+            self.radius[p] = max(self.radius[p], rad)
+        return self.evaluate(np.array(rows_l, dtype=np.intp), np.array(cols_l, dtype=np.intp))
+
+    def upper(self, fac: NDArray, vmax: float) -> NDArray:
+        """Upper bound of the C_e of every column's unevaluated pairs (team factor ``fac``)."""
+        lb = np.maximum(self.radius - self.reach, 0.0)
+        return fac * (vmax * (self.L / (lb + self.L)))
+
+    def radius_for(self, cols: NDArray, fac: NDArray, vmax: float, thr: float) -> NDArray:
+        """Radii beyond which column ``cols``' pairs are below ``thr`` (with a margin)."""
+        L = self.L[cols]
+        grow = 2.0 * self.radius[cols] - self.reach[cols] + L  # at least double the reach
+        if not (np.isfinite(thr) and thr > 0):
+            return grow
+        d = L * (fac[cols] * vmax / (0.5 * thr) - 1.0)  # fac v L / (d + L) = thr / 2
+        return np.maximum(np.maximum(d, 0.0) + self.reach[cols], grow)
 
 
 def sparse_greedy(
@@ -141,7 +186,7 @@ def sparse_greedy(
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
     tie_rtol: float = 1e-12,
-    k0: int = 8,
+    k0: int = 4,
 ) -> Allocation:
     """The rank-rule greedy allocation from positions, evaluating few pairs (module docs).
 
@@ -151,12 +196,15 @@ def sparse_greedy(
     perimeters : sequence of Perimeter
     v_max : float or array_like, shape (R,)
     robot_ids : sequence of str or None
-    tables : SplineTables
-        Polynomial forms for the batched closest-point search.
+    tables : SplineTables or None
+        Polynomial forms for one batched closest-point search (the distances of
+        :func:`perimctl.reallocate` through a policy), or None: each perimeter's own
+        :meth:`~perimctl.Perimeter.closest_point` (those of :func:`perimctl.allocate_robots`;
+        the two agree to rounding, ~1e-15 m).
     length, team, count_self, current, tie_rtol : optional
         As in :func:`perimctl.allocate_robots` and :func:`perimctl.greedy_allocation`.
     k0 : int
-        Perimeters evaluated per robot to begin with (doubled as needed).
+        Nearest perimeters evaluated per robot to begin with.
 
     Returns
     -------
@@ -173,104 +221,97 @@ def sparse_greedy(
     rids = _ids(robot_ids, R, "R", "robot_ids")
     team = canonical_team(team)
     cur = _current_index(current, R, pids)
-    pairs = _Pairs(x, perimeters, tables)
-    k = max(1, int(k0))
-    while True:
-        pairs.grow(k)
-        out = _rank(pairs, L, v, cur, team, count_self, tie_rtol)
-        if out is not None:
-            break
-        k *= 2
-    assigned, slot, utility, ce1, bound1 = out
-    return _result(rids, pids, assigned, slot, utility, ce1, bound1, pairs, team, count_self)
+    lazy = _Lazy(x, perimeters, tables, L, v)
+    if R and lazy.P:
+        lazy.seed(max(1, int(k0)))
+    assigned, slot, utility = _rank(lazy, v, cur, team, count_self, tie_rtol)
+    return _result(rids, pids, assigned, slot, utility, v, lazy, team, count_self)
 
 
 def _rank(
-    pairs: _Pairs,
-    L: NDArray,
+    lazy: _Lazy,
     v: NDArray,
     cur: NDArray,
     team: Team,
     count_self: bool,
     tol: float,
-) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray] | None:
-    """The two phases of the rank rule on the evaluated pairs, or None if ``k`` is short."""
-    R, P = pairs.x.shape[0], pairs.P
-    cols, d = pairs.cols, pairs.d
-    Lc = L[cols]
-    base = v[:, None] * (Lc / (d + Lc))  # as the dense rule: C_e per unit team factor
-    ce1 = 1.0 * base  # N = 1 (the dense rule's factor 1.0 times the same product)
-    Lmax = float(L.max()) if P else 0.0
-    bound1 = v * (Lmax / (pairs.next_lb + Lmax))  # C_e (N = 1) of any unevaluated pair
-    incumbent = cols == cur[:, None]
-    # inverse index: the (row, position) entries of every column
-    flat = cols.ravel()
-    order = np.argsort(flat, kind="stable")
-    starts = np.searchsorted(flat[order], np.arange(P + 1))
-    rows_of = order // max(cols.shape[1], 1)
-    pos_of = order % max(cols.shape[1], 1)
-
-    def entries(p: int) -> tuple[NDArray, NDArray]:
-        s = slice(starts[p], starts[p + 1])
-        return rows_of[s], pos_of[s]
-
+) -> tuple[NDArray, NDArray, NDArray]:
+    """The two phases of the rank rule, evaluating pairs as the bounds require."""
+    R, P = lazy.x.shape[0], lazy.P
+    vmax = float(v.max()) if R else 0.0
     assigned = np.full(R, -1, dtype=np.int64)
     slot = np.full(R, -1, dtype=np.int64)
     utility = np.zeros(R)
     counts = np.zeros(P, dtype=np.int64)
     free = np.ones(R, dtype=bool)
+    open_ = np.ones(P, dtype=bool)  # phase one: perimeters without a robot
+    fac = np.ones(P)
+    phase_one = True
+    rowmax = np.full(R, -np.inf)
+    rowarg = np.full(R, -1, dtype=np.int64)  # the column of each row's maximum
 
-    def pick(vals: NDArray, rowmax: NDArray, bound: NDArray) -> tuple[int, int, int] | None:
-        m = rowmax.max()
-        thr = m - tol * abs(m)
-        bf = bound[free]
-        if bf.size and bf.max() >= thr:
-            return None  # an unevaluated pair may be in the tie window: evaluate more
-        r = int(np.argmax(rowmax >= thr))
-        pos = np.flatnonzero(vals[r] >= thr)
-        c = cols[r, pos]
-        inc = pos[incumbent[r, pos]]
-        j = int(inc[0]) if inc.size else int(pos[np.argmin(c)])
-        return r, j, int(cols[r, j])
+    def value(r: int, p: int) -> float:
+        b = lazy.base[r][p]  # C_e per unit team factor (the N = 1 value of phase one)
+        return b if phase_one else float(fac[p] * b)
 
-    if P and R:  # phase one: every perimeter one robot while robots remain
-        vals = ce1.copy()
-        rowmax = vals.max(axis=1)
-        for _ in range(min(R, P)):
-            got = pick(vals, rowmax, bound1)
-            if got is None:
-                return None
-            r, j, p = got
-            assigned[r], slot[r], utility[r] = p, 0, ce1[r, j]
-            counts[p] += 1
-            free[r] = False
-            vals[r] = -np.inf
-            rowmax[r] = -np.inf
-            rr, pp = entries(p)
-            vals[rr, pp] = -np.inf
-            rowmax[rr] = vals[rr].max(axis=1)
-    rest = np.flatnonzero(assigned < 0) if P else np.zeros(0, dtype=np.int64)
-    if rest.size:  # phase two: the others choose with N counting the robots there
-        fac = _team_factor(counts, team, count_self)
-        vals = np.where(free[:, None], fac[cols] * base, -np.inf)
-        rowmax = vals.max(axis=1)
-        unit = v * (Lmax / (pairs.next_lb + Lmax))
-        for _ in range(rest.size):
-            got = pick(vals, rowmax, float(fac.max()) * unit)
-            if got is None:
-                return None
-            r, j, p = got
-            assigned[r], slot[r], utility[r] = p, counts[p], vals[r, j]
-            counts[p] += 1
-            free[r] = False
-            vals[r] = -np.inf
-            rowmax[r] = -np.inf
+    def refresh(r: int) -> None:
+        best, arg = -np.inf, -1
+        if free[r]:
+            for p in lazy.base[r]:
+                if open_[p]:
+                    val = value(r, p)
+                    if val > best or (val == best and p < arg):
+                        best, arg = val, p
+        rowmax[r], rowarg[r] = best, arg
+
+    def column_changed(p: int) -> None:
+        """Column ``p`` closed (phase one) or its team factor changed (phase two)."""
+        for q in lazy.col_rows[p]:
+            if not free[q]:
+                continue
+            if open_[p]:
+                val = value(q, p)
+                if val > rowmax[q]:
+                    rowmax[q], rowarg[q] = val, p
+                    continue
+            if rowarg[q] == p:
+                refresh(q)
+
+    for r in range(R):
+        refresh(r)
+    n_picks = min(R, P) if P else 0
+    for n in range(R if P else 0):
+        if phase_one and n == n_picks:  # phase two: every perimeter, N counts the robots
+            phase_one = False
+            open_[:] = True
+            fac = _team_factor(counts, team, count_self)
+            for r in np.flatnonzero(free).tolist():
+                refresh(r)
+        while True:  # make sure no unevaluated pair reaches the tie window
+            m = float(rowmax.max())
+            thr = m - tol * abs(m)
+            U = np.where(open_, lazy.upper(fac, vmax), -np.inf)
+            short = np.flatnonzero(U >= thr) if np.isfinite(m) else np.flatnonzero(open_)
+            if short.size == 0:
+                break
+            added = lazy.widen(short, lazy.radius_for(short, fac, vmax, thr), free)
+            for r in {r for r, _ in added}:
+                refresh(r)
+        r = int(np.argmax(rowmax >= thr))  # the lowest row with a candidate
+        cands = sorted(p for p in lazy.base[r] if open_[p] and value(r, p) >= thr)
+        inc = [p for p in cands if p == cur[r]]
+        p = inc[0] if inc else cands[0]
+        assigned[r], slot[r] = p, counts[p]
+        utility[r] = value(r, p)
+        counts[p] += 1
+        free[r] = False
+        rowmax[r] = -np.inf
+        if phase_one:
+            open_[p] = False
+        else:
             fac[p] = _team_factor(counts[p : p + 1], team, count_self)[0]
-            rr, pp = entries(p)
-            keep = free[rr]
-            vals[rr, pp] = np.where(keep, fac[p] * base[rr, pp], -np.inf)
-            rowmax[rr] = vals[rr].max(axis=1)
-    return assigned, slot, utility, ce1, bound1
+        column_changed(p)
+    return assigned, slot, utility
 
 
 def _result(
@@ -279,25 +320,42 @@ def _result(
     assigned: NDArray,
     slot: NDArray,
     utility: NDArray,
-    ce1: NDArray,
-    bound1: NDArray,
-    pairs: _Pairs,
+    v: NDArray,
+    lazy: _Lazy,
     team: str,
     count_self: bool,
 ) -> Allocation:
-    R, P = len(rids), len(pids)
-    k = pairs.cols.shape[1]
-    eff = _sp.csr_array(
-        (ce1.ravel(), (np.repeat(np.arange(R), k), pairs.cols.ravel())), shape=(R, P)
-    )
-    order = np.take_along_axis(pairs.cols, _visiting_order(ce1), axis=1)  # by C_e, ties: index
-    vals = np.take_along_axis(ce1, _visiting_order(ce1), axis=1)
-    certain = vals > bound1[:, None] * (1.0 + 1e-9)  # above every unevaluated pair
+    R, P, L = len(rids), len(pids), lazy.L
+    rows, cols, ce = [], [], []
+    for r, ent in enumerate(lazy.entries):
+        for p, d in ent.items():
+            rows.append(r)
+            cols.append(p)
+            ce.append(v[r] * (L[p] / (d + L[p])))
+    eff = _sp.csr_array((np.array(ce), (np.array(rows), np.array(cols))), shape=(R, P))
+    eff.sort_indices()
+    # the certain prefix of each visiting order: above the bound of every unevaluated pair
+    kq = min(P, max((len(e) for e in lazy.entries), default=0) + 1)
+    visiting: list[tuple[str, ...]] = []
+    if R and P:
+        dc, near = lazy.centres.query(lazy.x, k=kq)
+        dc = np.asarray(dc).reshape(R, kq)
+        near = np.asarray(near).reshape(R, kq)
+        Lmax, reach = float(L.max()), float(lazy.reach.max())
+        for r in range(R):
+            ent = lazy.entries[r]
+            out = [j for j in range(kq) if int(near[r, j]) not in ent]
+            dnext = float(dc[r, out[0]]) if out else (np.inf if len(ent) == P else dc[r, -1])
+            bound = v[r] * (Lmax / (max(dnext - reach, 0.0) + Lmax))
+            cs = np.array(sorted(ent), dtype=np.intp)
+            vals = v[r] * (L[cs] / (np.array([ent[c] for c in cs.tolist()]) + L[cs]))
+            order = cs[_visiting_order(vals[None, :])[0]]
+            vs = vals[_visiting_order(vals[None, :])[0]]
+            visiting.append(tuple(pids[j] for j in order[vs > bound * (1.0 + 1e-9)].tolist()))
+    else:
+        visiting = [()] * R
     covered = np.zeros(P, dtype=bool)
     covered[assigned[assigned >= 0]] = True
-    visiting = tuple(
-        tuple(pids[j] for j in row[ok].tolist()) for row, ok in zip(order, certain, strict=True)
-    )
     return Allocation(
         robot_ids=rids,
         perimeter_ids=pids,
@@ -306,7 +364,7 @@ def _result(
         utility=np.asarray(utility, dtype=float),
         slot=tuple(int(s) for s in slot.tolist()),
         uncovered=tuple(pids[j] for j in np.flatnonzero(~covered).tolist()),
-        visiting_order=visiting,
+        visiting_order=tuple(visiting),
         strategy="greedy-rank",
         team=team,
         count_self=count_self,

@@ -72,12 +72,19 @@ class _PowerForm:
         n_int = n_coef - k
         left, right = t[k:n_coef], t[k + 1 : n_coef + 1]
         mid, half = 0.5 * (left + right), 0.5 * (right - left)
-        unit = BSpline(t, np.eye(n_coef), k)
+        # The k + 1 basis functions acting on an interval have distinct indices mod k + 1, so
+        # one output per residue gives each of them alone (1.0 times it plus zeros: the same
+        # values as the identity coefficients of every basis function, k + 1 outputs instead
+        # of n_coef).
+        unit_c = np.zeros((n_coef, k + 1))
+        unit_c[np.arange(n_coef), np.arange(n_coef) % (k + 1)] = 1.0
+        unit = BSpline(t, unit_c, k)
         cols = np.arange(n_int)[:, None] + np.arange(k + 1)  # coefficients acting on interval i
         rows = np.arange(n_int)[:, None]
         m = np.empty((n_int, k + 1, k + 1))
         for q in range(k + 1):  # Taylor coefficients f^(q)(m_i) r_i^q / q! of each basis function
-            m[:, q, :] = unit(mid, nu=q)[rows, cols] * (half[:, None] ** q / math.factorial(q))
+            b = unit(mid, nu=q)[rows, cols % (k + 1)]
+            m[:, q, :] = b * (half[:, None] ** q / math.factorial(q))
         g = np.clip(np.searchsorted(left, calc_params, side="right") - 1, 0, n_int - 1)
         z = (calc_params - mid[g]) / half[g]
         mt = np.ascontiguousarray(m.transpose(0, 2, 1))
