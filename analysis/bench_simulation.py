@@ -13,7 +13,9 @@ untimed run of the same case loads every compiled kernel it uses (numba compiles
 on the first use in a fresh checkout and loads them from its on-disk cache, ~5-10 ms
 each, on the first call in a process); it is reported as ``warm-up s``, so the timed
 runs measure the simulation, not the compiler or the cache. Targets: 4 robots / 3 perimeters
->= 500x real time, 256 robots >= 10x.
+>= 500x real time, 256 robots >= 10x; the swarm case 1024 robots / 768 perimeters >= 10x
+with construction under 5 s (``--cases 1024``; 4096 robots / 3072 perimeters is measured
+over 10 simulated seconds). ``analysis/scale_simulation.py`` fits how both costs grow.
 
 ``--mode`` chooses what is timed: ``run`` (``World.run``, default), ``step`` (``reset()``,
 one ``World.step()`` call per step, then ``result()``: the cost of driving the loop from
@@ -43,8 +45,9 @@ import time
 
 import perimctl as pc
 
-#: Simulated seconds per case (keeps the whole benchmark well under two minutes).
-DURATIONS = {4: 30.0, 16: 30.0, 64: 30.0, 256: 30.0}
+#: Simulated seconds per case (keeps the default cases well under two minutes; the swarm
+#: cases 1024 and 4096 are run on request, ``--cases 1024,4096``).
+DURATIONS = {4: 30.0, 16: 30.0, 64: 30.0, 256: 30.0, 1024: 30.0, 4096: 10.0}
 
 
 class PythonLaw:

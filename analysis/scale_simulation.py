@@ -132,8 +132,10 @@ def main(argv: list[str] | None = None) -> int:
         cases = json.loads(Path(args.from_json).read_text())["cases"]
     else:
         cases = []
-        print(f"{'robots':>6} {'perims':>6} {'build cpu':>9} {'build wall':>10} "
-              f"{'step cpu ms':>11} {'step wall ms':>12} {'x real cpu':>10} {'x real wall':>11}")  # fmt: skip
+        print(
+            f"{'robots':>6} {'perims':>6} {'build cpu':>9} {'build wall':>10} {'step cpu ms':>11}"
+            f" {'step wall ms':>12} {'x real cpu':>10} {'x real wall':>11}"
+        )
         for n in [int(s) for s in args.cases.split(",") if s.strip()]:
             out = subprocess.run(
                 [sys.executable, __file__, "--one", str(n), "--duration", str(args.duration)],

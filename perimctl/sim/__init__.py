@@ -17,7 +17,8 @@ True
 
 from __future__ import annotations
 
-from . import result, scenario, state, team, world
+from . import idleness, result, scenario, state, team, world
+from .idleness import *  # noqa: F403
 from .result import *  # noqa: F403
 from .scenario import *  # noqa: F403
 from .state import *  # noqa: F403
@@ -25,5 +26,6 @@ from .team import *  # noqa: F403
 from .world import *  # noqa: F403
 
 __all__: list[str] = [
-    *scenario.__all__, *result.__all__, *team.__all__, *state.__all__, *world.__all__
+    *scenario.__all__, *result.__all__, *team.__all__, *state.__all__, *world.__all__,
+    *idleness.__all__,
 ]

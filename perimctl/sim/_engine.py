@@ -32,6 +32,7 @@ from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import NavigationPhase
+from .idleness import IdlenessTracker
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
@@ -137,6 +138,12 @@ class Engine:
         self.update_every = w.update_every
         self._snapshot(0.0)
         self.tables = w._initial_tables.copy()  # curve conversions, reused until a refit
+        self.idle: IdlenessTracker | None = None
+        if w.idleness is not None:
+            self.idle = IdlenessTracker(
+                w.idleness, fov_radius=w.team.fov_radius, t0=0.0, perimeters=self.pset.perimeters
+            )
+            self.idle.observe(0.0, self.poses[:, :2], self.pset.perimeters)
         self.per_list: list | None = self._perimeter_list()
         self._rebatch()
 
@@ -505,6 +512,8 @@ class Engine:
             self._rebatch()
         if (k + 1) % ue == 0:
             self.tables.prune(self.per_list)  # forget the curves of the previous update
+        if self.idle is not None and ((k + 1) % self.w._idle_every == 0 or events):
+            self.idle.observe(self.t, self.poses[:, :2], self.pset.perimeters, events)
         self.k = k + 1
 
     # -------------------------------------------------------------- views
@@ -570,4 +579,5 @@ class Engine:
             snapshots=tuple(snaps),
             wall_time=time.perf_counter() - self.wall0,
             robot_models=w.team.models(),
+            idleness=None if self.idle is None else self.idle.log(t_end),
         )

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._io import atomic_write_bytes
+from .idleness import IdlenessLog
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -199,6 +200,8 @@ class SimulationResult:
     robot_models : tuple of dict
         Per robot: vehicle ``model`` name, actuator ``limits`` and footprint ``radius``
         (empty for a result built without them).
+    idleness : IdlenessLog or None
+        Boundary idleness of every perimeter (:mod:`perimctl.sim.idleness`), if measured.
     """
 
     scenario: str
@@ -224,6 +227,7 @@ class SimulationResult:
     snapshots: tuple[PerimeterSnapshot, ...] = field(default=(), repr=False)
     wall_time: float = 0.0
     robot_models: tuple[dict[str, Any], ...] = field(default=(), repr=False)
+    idleness: IdlenessLog | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         for name in _ARRAYS:
@@ -360,6 +364,7 @@ class SimulationResult:
             "robots": robots,
             "events": [e.as_dict() for e in self.events],
             "coverage": coverage,
+            **({} if self.idleness is None else self.idleness.summary()),
         }
 
     # ------------------------------------------------------------------ tables
@@ -470,6 +475,9 @@ class SimulationResult:
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
         arrays["snap_samples"] = np.concatenate(s_parts) if s_parts else np.zeros((0, 2))
         arrays["snap_calculated"] = np.concatenate(c_parts) if c_parts else np.zeros((0, 2))
+        if self.idleness is not None:
+            meta["idleness"], idle_arrays = self.idleness.to_npz()
+            arrays.update(idle_arrays)
         arrays["meta"] = np.array(json.dumps(meta))
         buf = io.BytesIO()
         np.savez_compressed(buf, allow_pickle=False, **arrays)
@@ -521,6 +529,7 @@ class SimulationResult:
             snapshots=tuple(snaps),
             wall_time=meta["wall_time"],
             robot_models=tuple(meta.get("robot_models", ())),
+            idleness=IdlenessLog.from_npz(meta["idleness"], data) if "idleness" in meta else None,
             **{name: data[name] for name in _ARRAYS},
         )
 

@@ -94,6 +94,7 @@ from ..navigation import (
 )
 from ..perimeter import PerimeterSet
 from ._engine import Engine, SimulationError, _exit_table
+from .idleness import IdlenessConfig
 from .result import SimulationResult
 from .scenario import Scenario, ScenarioError, build_motion
 from .state import WorldState
@@ -104,6 +105,7 @@ __all__ = ["SimulationError", "World"]
 ProgressCallback = Callable[[int, int], None]
 
 _FROM_TRACKER: Any = object()  # sentinel: "the avoidance of the tracker configuration"
+_IDLENESS = IdlenessConfig()  # the default measurement of boundary idleness
 
 
 class World:
@@ -146,6 +148,10 @@ class World:
         Perimeter samples are stored in the result this often (s), and at every event.
     name : str
         Name of the run (in the result and in error messages).
+    idleness : IdlenessConfig or None, optional
+        How boundary idleness is measured (:mod:`perimctl.sim.idleness`; default: 64
+        points per perimeter, observed at every perimeter update, the team's field of
+        view); None: not measured.
 
     Raises
     ------
@@ -178,6 +184,7 @@ class World:
         update_interval: float = 0.25,
         snapshot_interval: float = 5.0,
         name: str = "world",
+        idleness: IdlenessConfig | None = _IDLENESS,
     ) -> None:
         if isinstance(perimeters, Scenario):
             if team is not None:
@@ -189,6 +196,7 @@ class World:
             perimeters, team, controller=controller, transit=transit, allocation=allocation,
             avoidance=avoidance, tracker=tracker, dt=dt, duration=duration,
             update_interval=update_interval, snapshot_interval=snapshot_interval, name=name,
+            idleness=idleness,
         )  # fmt: skip
 
     # ------------------------------------------------------------------ construction
@@ -209,6 +217,7 @@ class World:
         snapshot_interval: float,
         name: str,
         seed: int | None = None,
+        idleness: IdlenessConfig | None = _IDLENESS,
     ) -> None:
         if not isinstance(perimeters, PerimeterSet):
             raise InputError("perimeters", "must be a PerimeterSet (or a Scenario)")
@@ -228,6 +237,7 @@ class World:
                 "update_interval", f"{ui:g} s must be a whole number (>= 1) of steps dt = {dt:g} s"
             )
         self.update_interval, self.update_every = ui, int(every)
+        self.idleness, self._idle_every = _idleness_setting(idleness, self.dt, int(every))
         self.team = team
         vehicle = team.vehicle
         unicycle_cmds = tuple(getattr(vehicle, "input_names", ())) == ("v", "w")
@@ -587,6 +597,22 @@ def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any
             tuple(float(r) for r in team.footprints), fleet.kinds, margin=avoidance.margin
         )
     return controller, transit, avoidance
+
+
+def _idleness_setting(value: Any, dt: float, update_every: int) -> tuple[Any, int]:
+    """The idleness configuration and its observation period in steps."""
+    if value is None:
+        return None, 0
+    if not isinstance(value, IdlenessConfig):
+        raise InputError("idleness", "must be an IdlenessConfig or None")
+    if value.interval is None:
+        return value, update_every
+    every = round(value.interval / dt)
+    if every < 1 or abs(every * dt - value.interval) > 1e-9 * max(1.0, value.interval):
+        raise InputError(
+            "idleness.interval", f"{value.interval:g} s must be a whole number (>= 1) of steps"
+        )
+    return value, int(every)
 
 
 def _takes_robots(method: Any) -> bool:

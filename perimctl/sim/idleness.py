@@ -1,0 +1,502 @@
+"""Boundary idleness: how long each point of every perimeter has gone unseen.
+
+The measure of multi-robot patrolling (the *idleness* of Machado et al., "Multi-agent
+patrolling: an empirical analysis of alternative architectures", MABS 2002), applied to
+the boundaries: a point of a perimeter is *seen* at time ``t`` when some robot is within
+the field-of-view radius :math:`\\rho` of it (the disc the thesis's :math:`\\lambda` is the
+area of), and its instantaneous idleness is the time since it was last seen,
+
+.. math::  I(x, t) = t - \\max\\{s \\le t : \\min_r |p_r(s) - x| \\le \\rho\\},
+
+counted from the perimeter's appearance (the start of the run, or the merge or split
+that created it) when it was never seen. Each perimeter carries ``points`` boundary points
+equally spaced in its curve parameter (the chord-length parameter of the fit, about arc
+length; a refit keeps the parametrisation, so a point stays the same boundary point as
+the region moves); a perimeter created by a merge or split inherits, at every point, the
+last-seen time of the nearest point of the perimeters it came from.
+
+Per perimeter over its lifetime: the **mean idleness** (time average of the mean over its
+points), the **worst idleness** (largest instantaneous idleness of any point; a perimeter
+never seen has its lifetime), the **seen fraction** (share of its points seen at least
+once); over time: the mean, the worst and the fraction of points seen within the last
+``window`` seconds. One robot circling a perimeter of length ``L`` at speed ``v`` leaves
+each point unseen for ``L / v`` minus its time in view, at most; ``N`` evenly spaced
+robots for ``L / (N v)`` minus the same.
+
+The simulator observes at every perimeter update (and at every event), so times are
+resolved to ``update_interval``; :class:`IdlenessConfig` sets the resolution.
+
+Examples
+--------
+One robot on a circle of radius 2 m at 0.5 m/s, field of view 1 m: a lap takes
+:math:`8\\pi` s and a point stays in view :math:`16 \\arcsin(1/4)` s (the robot within
+1 m: an arc of :math:`2 \\cdot 2 \\arcsin(1/4)` rad at 0.25 rad/s).
+
+>>> import numpy as np, perimctl as pc
+>>> from perimctl.sim.idleness import IdlenessConfig, IdlenessTracker
+>>> per = pc.Perimeter(pc.circle(n=60, radius=2.0), name="C", degree=5)
+>>> tr = IdlenessTracker(IdlenessConfig(points=90), fov_radius=1.0, t0=0.0,
+...                      perimeters={"C": per})
+>>> for t in np.arange(0.05, 60.0, 0.05):
+...     a = 0.25 * t                                  # v / R rad/s
+...     tr.observe(t, np.array([[2 * np.cos(a), 2 * np.sin(a)]]), {"C": per})
+>>> log = tr.log(60.0)
+>>> lap, dwell = 8 * np.pi, 16 * np.arcsin(0.25)
+>>> round(float(lap - dwell), 2), round(log.worst_since(lap)["C"], 2)  # (every 0.05 s)
+(21.09, 21.1)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from .._kernels.idleness import seen_points
+from .._validate import positive as _positive
+from ..errors import InputError
+
+__all__ = ["IdlenessConfig", "IdlenessLog", "IdlenessTracker"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class IdlenessConfig:
+    """How boundary idleness is measured (module docs).
+
+    Parameters
+    ----------
+    points : int
+        Boundary points per perimeter, equally spaced in the curve parameter (>= 4).
+    window : float
+        The time series' seen fraction counts the points seen within this many seconds.
+    interval : float, optional
+        Seconds between observations (a whole number of steps); default: every perimeter
+        update (and at every merge or split).
+    profile_interval : float
+        Seconds between the stored idleness profiles along each boundary (the image of
+        :meth:`IdlenessLog.plot`).
+    fov_radius : float, optional
+        Field-of-view radius (m); default: the team's (``robot.fov_radius``).
+
+    Examples
+    --------
+    >>> from perimctl.sim.idleness import IdlenessConfig
+    >>> IdlenessConfig(points=2)
+    Traceback (most recent call last):
+    ...
+    perimctl.errors.InputError: idleness.points: must be an integer >= 4, got 2
+    """
+
+    points: int = 64
+    window: float = 30.0
+    interval: float | None = None
+    profile_interval: float = 1.0
+    fov_radius: float | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.points, bool) or int(self.points) != self.points or self.points < 4:
+            raise InputError("idleness.points", f"must be an integer >= 4, got {self.points!r}")
+        object.__setattr__(self, "points", int(self.points))
+        object.__setattr__(self, "window", _positive("idleness.window", self.window))
+        object.__setattr__(
+            self, "profile_interval", _positive("idleness.profile_interval", self.profile_interval)
+        )
+        if self.interval is not None:
+            object.__setattr__(self, "interval", _positive("idleness.interval", self.interval))
+        if self.fov_radius is not None:
+            object.__setattr__(
+                self, "fov_radius", _positive("idleness.fov_radius", self.fov_radius)
+            )
+
+
+@dataclass(eq=False)
+class _Boundary:
+    """The running record of one perimeter."""
+
+    index: int
+    born: float
+    last: NDArray[np.float64]  # last-seen time of every point
+    ever: NDArray[np.bool_]
+    obj: Any
+    gone: float | None = None
+    worst: float = 0.0
+    t: list[float] = field(default_factory=list)
+    mean: list[float] = field(default_factory=list)
+
+
+def _points_of(per: Any, m: int) -> NDArray[np.float64]:
+    """``m`` boundary points equally spaced in the curve parameter (calculated samples)."""
+    calc = np.asarray(per.calculated_samples, dtype=float)
+    n = calc.shape[0]
+    if n >= m:
+        return calc[(np.arange(m) * n) // m]
+    return np.asarray(per.evaluate(np.arange(m) / m), dtype=float).reshape(m, 2)
+
+
+class IdlenessTracker:
+    """Accumulates boundary idleness from observations (the simulator owns one per run).
+
+    Parameters
+    ----------
+    config : IdlenessConfig
+    fov_radius : float
+        Field-of-view radius (m), used when ``config.fov_radius`` is None.
+    t0 : float
+        Start time.
+    perimeters : mapping of str to Perimeter
+        The perimeters at ``t0`` (their points count as seen at ``t0`` only if a robot
+        sees them in the first observation).
+    """
+
+    def __init__(
+        self,
+        config: IdlenessConfig,
+        *,
+        fov_radius: float,
+        t0: float,
+        perimeters: Mapping[str, Any],
+    ) -> None:
+        self.config = config
+        self.fov = float(config.fov_radius if config.fov_radius is not None else fov_radius)
+        self.M = config.points
+        self.bounds: dict[str, _Boundary] = {}
+        self.order: list[str] = []
+        self.times: list[float] = []
+        self.rows: list[dict[int, tuple[float, float, float]]] = []
+        self.profile_t: list[float] = []
+        self.profiles: list[dict[int, NDArray[np.float32]]] = []
+        self._next_profile = float(t0)
+        self._pts: dict[str, NDArray[np.float64]] = {}
+        for name, per in perimeters.items():
+            self._add(name, per, t0, None)
+
+    def _add(self, name: str, per: Any, t: float, inherit: Any) -> None:
+        last = np.full(self.M, float(t))
+        ever = np.zeros(self.M, dtype=bool)
+        if inherit is not None:
+            tree, last_old, ever_old = inherit
+            _, j = tree.query(_points_of(per, self.M))
+            last, ever = last_old[j].copy(), ever_old[j].copy()
+        b = self.bounds.get(name)
+        if b is not None:  # a name used again (a perimeter re-created): a new record
+            name_key = f"{name}#{len(self.order)}"
+            self.bounds[name_key] = b
+            self.order[b.index] = name_key
+        self.bounds[name] = _Boundary(len(self.order), float(t), last, ever, per)
+        self.order.append(name)
+
+    def observe(
+        self,
+        t: float,
+        positions: NDArray[np.float64],
+        perimeters: Mapping[str, Any],
+        events: Iterable[Any] = (),
+    ) -> None:
+        """One observation at time ``t`` of robots at ``positions`` (R, 2)."""
+        events = tuple(events)
+        live = [n for n, b in self.bounds.items() if b.gone is None]
+        if events or any(n not in perimeters for n in live) or len(perimeters) != len(live):
+            self._events(t, perimeters, events)
+        names = list(perimeters)
+        pts = []
+        for name in names:
+            per = perimeters[name]
+            b = self.bounds[name]
+            if b.obj is not per or name not in self._pts:
+                b.obj = per
+                self._pts[name] = _points_of(per, self.M)
+            pts.append(self._pts[name])
+        xy = np.asarray(positions, dtype=float).reshape(-1, 2)
+        allp = np.concatenate(pts) if pts else np.zeros((0, 2))
+        seen = seen_points(allp, xy, self.fov).reshape(len(names), self.M)
+        row: dict[int, tuple[float, float, float]] = {}
+        profile = t >= self._next_profile - 1e-9
+        prof: dict[int, NDArray[np.float32]] = {}
+        for k, name in enumerate(names):
+            b = self.bounds[name]
+            b.last[seen[k]] = t
+            b.ever |= seen[k]
+            idle = t - b.last
+            worst = float(idle.max())
+            b.worst = max(b.worst, worst)
+            mean = float(idle.mean())
+            b.t.append(float(t))
+            b.mean.append(mean)
+            row[b.index] = (mean, worst, float(np.mean(idle <= self.config.window)))
+            if profile:
+                prof[b.index] = idle.astype(np.float32)
+        self.times.append(float(t))
+        self.rows.append(row)
+        if profile:
+            self.profile_t.append(float(t))
+            self.profiles.append(prof)
+            self._next_profile = float(t) + self.config.profile_interval
+
+    def _events(self, t: float, perimeters: Mapping[str, Any], events: tuple[Any, ...]) -> None:
+        """New perimeters inherit from the ones they came from; vanished ones end."""
+        origin: dict[str, tuple[str, ...]] = {}
+        for e in events:
+            for a in getattr(e, "after", ()):
+                origin[a] = tuple(getattr(e, "before", ()))
+        new = [
+            n for n in perimeters
+            if n not in self.bounds or self.bounds[n].gone is not None or n in origin
+        ]  # fmt: skip
+        inherit: dict[str, Any] = {}
+        for name in new:  # (before any record changes: the sources as they were)
+            src = [s for s in origin.get(name, ()) if s in self.bounds]
+            if src:
+                pts = [self._pts.get(s, _points_of(self.bounds[s].obj, self.M)) for s in src]
+                inherit[name] = (
+                    cKDTree(np.concatenate(pts)),
+                    np.concatenate([self.bounds[s].last for s in src]),
+                    np.concatenate([self.bounds[s].ever for s in src]),
+                )
+        for name, b in self.bounds.items():
+            if b.gone is None and (name not in perimeters or name in origin):
+                b.gone = float(t)
+        for name in new:
+            self._pts.pop(name, None)
+            self._add(name, perimeters[name], t, inherit.get(name))
+
+    def log(self, t_end: float) -> IdlenessLog:
+        """The record so far as an :class:`IdlenessLog` (``t_end``: end of the run)."""
+        n = len(self.order)
+        S = len(self.times)
+        mean = np.full((S, n), np.nan)
+        worst = np.full((S, n), np.nan)
+        seen = np.full((S, n), np.nan)
+        for s, row in enumerate(self.rows):
+            for j, (a, b, c) in row.items():
+                mean[s, j], worst[s, j], seen[s, j] = a, b, c
+        Q = len(self.profile_t)
+        prof = np.full((Q, n, self.M), np.nan, dtype=np.float32)
+        for q, pr in enumerate(self.profiles):
+            for j, arr in pr.items():
+                prof[q, j] = arr
+        recs = sorted(self.bounds.values(), key=lambda b: b.index)
+        # the idleness at the end, unseen since the last observation (at most one interval)
+        worst_end = [
+            r.worst if r.gone is not None else max(r.worst, float(t_end - r.last.min()))
+            for r in recs
+        ]
+        born = np.array([b.born for b in recs])
+        gone = np.array([np.nan if b.gone is None else b.gone for b in recs])
+        length = np.array([float(b.obj.length) for b in recs])
+        p_mean = np.empty(n)
+        for j, rec in enumerate(recs):
+            tt, mm = np.array(rec.t), np.array(rec.mean)
+            span = (tt[-1] - tt[0]) if tt.size > 1 else 0.0
+            p_mean[j] = float(np.trapezoid(mm, tt) / span) if span > 0 else (
+                float(mm[0]) if mm.size else 0.0)  # fmt: skip
+        return IdlenessLog(
+            fov_radius=self.fov,
+            window=self.config.window,
+            points=self.M,
+            perimeter_ids=tuple(self.order),
+            time=np.array(self.times),
+            mean=mean,
+            worst=worst,
+            seen=seen,
+            profile_time=np.array(self.profile_t),
+            profiles=prof,
+            born=born,
+            gone=gone,
+            length=length,
+            perimeter_mean=p_mean,
+            perimeter_worst=np.array(worst_end),
+            perimeter_seen=np.array([float(b.ever.mean()) for b in recs]),
+            t_end=float(t_end),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class IdlenessLog:
+    """Boundary idleness of a run (:attr:`perimctl.SimulationResult.idleness`).
+
+    Attributes
+    ----------
+    fov_radius, window : float
+        Field-of-view radius (m) and the window of :attr:`seen` (s).
+    points : int
+        Boundary points per perimeter.
+    perimeter_ids : tuple of str
+        Every perimeter that existed, in order of appearance.
+    time : (S,) array
+        Observation times.
+    mean, worst, seen : (S, n) arrays
+        Per observation and perimeter: mean and largest instantaneous idleness over its
+        points, and the fraction of its points seen within the last ``window`` s (NaN
+        where the perimeter did not exist).
+    profile_time : (Q,) array
+    profiles : (Q, n, points) float32 array
+        Instantaneous idleness of every point (NaN where the perimeter did not exist).
+    born, gone : (n,) arrays
+        When each perimeter appeared and vanished (NaN: existed at the end).
+    length : (n,) array
+        Arc length at its last observation (m).
+    perimeter_mean, perimeter_worst, perimeter_seen : (n,) arrays
+        Lifetime mean idleness, worst idleness (s) and seen fraction of each perimeter.
+    t_end : float
+    """
+
+    fov_radius: float
+    window: float
+    points: int
+    perimeter_ids: tuple[str, ...]
+    time: NDArray[np.float64] = field(repr=False)
+    mean: NDArray[np.float64] = field(repr=False)
+    worst: NDArray[np.float64] = field(repr=False)
+    seen: NDArray[np.float64] = field(repr=False)
+    profile_time: NDArray[np.float64] = field(repr=False)
+    profiles: NDArray[np.float32] = field(repr=False)
+    born: NDArray[np.float64] = field(repr=False)
+    gone: NDArray[np.float64] = field(repr=False)
+    length: NDArray[np.float64] = field(repr=False)
+    perimeter_mean: NDArray[np.float64] = field(repr=False)
+    perimeter_worst: NDArray[np.float64] = field(repr=False)
+    perimeter_seen: NDArray[np.float64] = field(repr=False)
+    t_end: float = 0.0
+
+    @property
+    def lifetime(self) -> NDArray[np.float64]:
+        """Seconds each perimeter existed."""
+        end = np.where(np.isnan(self.gone), self.t_end, self.gone)
+        return end - self.born
+
+    @property
+    def run_mean(self) -> float:
+        """Mean idleness of the run: perimeters weighted by length times lifetime."""
+        w = self.length * self.lifetime
+        if not w.size or w.sum() <= 0:
+            return float(np.mean(self.perimeter_mean)) if self.perimeter_mean.size else 0.0
+        return float(np.sum(w * self.perimeter_mean) / w.sum())
+
+    @property
+    def run_worst(self) -> float:
+        """Worst idleness of the run (over every perimeter)."""
+        return float(self.perimeter_worst.max()) if self.perimeter_worst.size else 0.0
+
+    def worst_since(self, t0: float) -> dict[str, float]:
+        """Largest instantaneous idleness of each perimeter observed at ``t >= t0``."""
+        sel = self.time >= t0 - 1e-9
+        out = {}
+        for j, name in enumerate(self.perimeter_ids):
+            w = self.worst[sel, j]
+            w = w[np.isfinite(w)]
+            out[name] = float(w.max()) if w.size else float("nan")
+        return out
+
+    def summary(self) -> dict[str, Any]:
+        """The idleness part of ``summary.json`` (module docs for the definitions)."""
+        per = [
+            {
+                "name": name,
+                "length": float(self.length[j]),
+                "mean_idleness": float(self.perimeter_mean[j]),
+                "worst_idleness": float(self.perimeter_worst[j]),
+                "seen_fraction": float(self.perimeter_seen[j]),
+            }
+            for j, name in enumerate(self.perimeter_ids)
+        ]
+        series = []
+        if self.time.size:
+            marks = np.arange(self.time[0], self.time[-1] + 1e-9, 1.0)
+            for k in np.unique(np.clip(np.searchsorted(self.time, marks - 1e-9), 0,
+                                       self.time.size - 1)):  # fmt: skip
+                row = np.isfinite(self.mean[k])
+                series.append(
+                    {
+                        "t": float(self.time[k]),
+                        "mean_idleness": float(np.mean(self.mean[k][row])) if row.any() else 0.0,
+                        "worst_idleness": float(np.max(self.worst[k][row])) if row.any() else 0.0,
+                        "seen_fraction": float(np.mean(self.seen[k][row])) if row.any() else 0.0,
+                    }
+                )
+        return {
+            "perimeters": per,
+            "mean_idleness": self.run_mean,
+            "worst_idleness": self.run_worst,
+            "idleness": {
+                "fov_radius": self.fov_radius,
+                "window": self.window,
+                "points": self.points,
+                "series": series,
+            },
+        }
+
+    def to_dataframe(self) -> Any:
+        """One row per perimeter (pandas): the lifetime figures of :meth:`summary`."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "name": list(self.perimeter_ids),
+                "length": self.length,
+                "born": self.born,
+                "gone": self.gone,
+                "mean_idleness": self.perimeter_mean,
+                "worst_idleness": self.perimeter_worst,
+                "seen_fraction": self.perimeter_seen,
+            }
+        )
+
+    def plot(self, perimeter: str | None = None, ax: Any = None) -> Any:
+        """Idleness along the boundary of ``perimeter`` over time, as an image; the Axes.
+
+        ``perimeter``: default the one that existed longest (the first on a tie).
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 4))
+        if not self.perimeter_ids:
+            raise InputError("perimeter", "the run had no perimeters")
+        j = int(np.argmax(self.lifetime)) if perimeter is None else self._index(perimeter)
+        img = self.profiles[:, j, :]
+        t = self.profile_time
+        extent = (0.0, 1.0, float(t[0]) if t.size else 0.0, float(t[-1]) if t.size else 1.0)
+        im = ax.imshow(img, aspect="auto", origin="lower", extent=extent, cmap="magma",
+                       interpolation="nearest")  # fmt: skip
+        ax.set_xlabel("position along the boundary (curve parameter)")
+        ax.set_ylabel("t (s)")
+        ax.set_title(f"idleness of {self.perimeter_ids[j]} (field of view {self.fov_radius:g} m)")
+        ax.figure.colorbar(im, ax=ax, label="idleness (s)")
+        return ax
+
+    def _index(self, perimeter: str) -> int:
+        try:
+            return self.perimeter_ids.index(perimeter)
+        except ValueError:
+            raise InputError(f"perimeter {perimeter!r}", "is not in this idleness log") from None
+
+    # ---------------------------------------------------------------- I/O (in log.npz)
+
+    _ARRAYS = (
+        "time", "mean", "worst", "seen", "profile_time", "profiles", "born", "gone", "length",
+        "perimeter_mean", "perimeter_worst", "perimeter_seen",
+    )  # fmt: skip
+
+    def to_npz(self) -> tuple[dict[str, Any], dict[str, NDArray]]:
+        """``(meta, arrays)`` for :meth:`perimctl.SimulationResult.save`."""
+        meta = {
+            "fov_radius": self.fov_radius, "window": self.window, "points": self.points,
+            "perimeter_ids": list(self.perimeter_ids), "t_end": self.t_end,
+        }  # fmt: skip
+        return meta, {f"idle_{k}": np.asarray(getattr(self, k)) for k in self._ARRAYS}
+
+    @classmethod
+    def from_npz(cls, meta: Mapping[str, Any], data: Mapping[str, NDArray]) -> IdlenessLog:
+        """The inverse of :meth:`to_npz`."""
+        return cls(
+            fov_radius=float(meta["fov_radius"]),
+            window=float(meta["window"]),
+            points=int(meta["points"]),
+            perimeter_ids=tuple(meta["perimeter_ids"]),
+            t_end=float(meta["t_end"]),
+            **{k: np.asarray(data[f"idle_{k}"]) for k in cls._ARRAYS},
+        )
