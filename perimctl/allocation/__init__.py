@@ -12,8 +12,9 @@ baseline), :mod:`~perimctl.allocation.assign` (from positions),
 :mod:`~perimctl.allocation.reallocation` (merge and split),
 :mod:`~perimctl.allocation.exit_table`, :mod:`~perimctl.allocation.visited` and
 :mod:`~perimctl.allocation.swap` (Sec. 3.3.5), :mod:`~perimctl.allocation.policy` (what
-the simulator asks) and :mod:`~perimctl.allocation.testing` (a closed-form reference
-perimeter for examples and tests; not exported at package level).
+the simulator asks), :mod:`~perimctl.allocation.patrol` (several perimeters per robot),
+:mod:`~perimctl.allocation.sparse` (large teams) and :mod:`~perimctl.allocation.testing`
+(a closed-form reference perimeter for examples and tests; not exported at package level).
 """
 
 from . import (
@@ -22,6 +23,7 @@ from . import (
     exit_table,
     greedy,
     optimal,
+    patrol,
     policy,
     reallocation,
     swap,
@@ -32,6 +34,7 @@ from .efficiency import *  # noqa: F403
 from .exit_table import *  # noqa: F403
 from .greedy import *  # noqa: F403
 from .optimal import *  # noqa: F403
+from .patrol import *  # noqa: F403
 from .policy import *  # noqa: F403
 from .reallocation import *  # noqa: F403
 from .swap import *  # noqa: F403
@@ -47,4 +50,5 @@ __all__: list[str] = [
     *visited.__all__,
     *swap.__all__,
     *policy.__all__,
+    *patrol.__all__,
 ]

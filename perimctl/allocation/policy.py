@@ -141,6 +141,10 @@ class SwapPolicy(Protocol):
         counts as 1); ``v_max``: the robot's maximum speed. ``None`` or a decision with
         ``swap=False``: the robot stays.
 
+    A ``decide_swap`` with a ``robot`` keyword also receives the asking robot's team
+    index (for a policy with a plan per robot, :class:`perimctl.PatrolAllocation`); a
+    policy whose ``every_knot`` attribute is true is asked at every new knot sample, not
+    only at exit points.
     A swap policy may also have ``may_swap(perimeter, counts, perimeters) -> bool``
     (same ``counts`` and ``perimeters``): ``False`` promises that no robot on
     ``perimeter`` would swap at any exit point with these team sizes, and the simulator

@@ -61,6 +61,19 @@ def _exit_table(perimeters: list, previous: Any = None) -> Any:
     return RowExitPointTable.of_perimeters(perimeters)
 
 
+def _robot_keyword(policy: Any) -> bool:
+    """Whether a swap policy's ``decide_swap`` takes the asking robot's index (``robot=``)."""
+    import inspect
+
+    method = getattr(policy, "decide_swap", None)
+    if method is None:
+        return False
+    try:
+        return "robot" in inspect.signature(method).parameters
+    except (TypeError, ValueError):
+        return False
+
+
 class _Log:
     """Growable per-step arrays of the run (rows ``0 .. k``)."""
 
@@ -107,6 +120,7 @@ class Engine:
             if callable(reset):
                 reset()
         self.swap_policy = w._swap_policy
+        self._swap_kw = _robot_keyword(self.swap_policy)  # decide_swap(..., robot=i)
         self.pset = w._set0.copy()
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}
@@ -387,6 +401,7 @@ class Engine:
         todo = leavers(self.params, self.phase, lo, hi)
         counts = None
         may_swap = getattr(self.swap_policy, "may_swap", None)
+        every_knot = bool(getattr(self.swap_policy, "every_knot", False))
         for i in todo.tolist():
             name = self.assigned[i]
             if name is None:  # (a tracking robot always has a perimeter)
@@ -406,13 +421,14 @@ class Engine:
                     counts = self._counts()
                 if not may_swap(name, counts, pers):
                     continue
-            if not self.exits.is_exit(name, j):
+            if not every_knot and not self.exits.is_exit(name, j):
                 continue
             if counts is None:
                 counts = self._counts()
+            kw = {"robot": i} if self._swap_kw else {}
             dec = self.swap_policy.decide_swap(
                 vis, positions[i], pers, self.exits, counts,
-                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]),
+                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]), **kw,
             )  # fmt: skip
             if dec is not None and dec.swap:
                 self.assigned[i] = dec.other_perimeter

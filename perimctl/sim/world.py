@@ -416,6 +416,7 @@ class World:
                 allocation=_default_policy(
                     strategy=a.strategy, method=a.method, length=a.length, team=a.team,
                     swap_team=a.swap_team, exit_swaps=a.exit_swaps,
+                    lap_fraction=a.lap_fraction,
                 ),
                 avoidance=_FROM_TRACKER,
                 tracker=config,
@@ -633,8 +634,15 @@ def _duration(value: Any, dt: float) -> float:
 
 def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any) -> Any:
     """The thesis's policy (or the optimal baseline) as a scenario's ``[allocation]`` says."""
-    from ..allocation import GreedyAllocation, OptimalAllocation
+    from ..allocation import GreedyAllocation, OptimalAllocation, PatrolAllocation
 
+    lap_fraction = kw.pop("lap_fraction", 1.0)
+    if strategy in ("patrol", "patrol-sequence", "patrol-tour"):
+        plan = "tour" if strategy == "patrol-tour" else "sequence"
+        return PatrolAllocation(
+            plan=plan, lap_fraction=lap_fraction, method=method, length=kw["length"],  # type: ignore[arg-type]
+            team=kw["team"],
+        )
     if strategy == "optimal":
         return OptimalAllocation(**kw)
     return GreedyAllocation(method=method, **kw)  # type: ignore[arg-type]

@@ -409,10 +409,16 @@ class AllocationSettings:
         Perimeter length used in C_e: ``"polyline"`` (Eq. 3.4) or ``"spline"`` (arc length).
     exit_swaps : bool
         Whether robots consider swapping perimeters at exit points (Sec. 3.3.5).
+    lap_fraction : float
+        Patrol policies (:class:`perimctl.PatrolAllocation`): lap share before leaving.
     """
 
-    strategy: Literal["greedy", "optimal"] = setting(
-        "greedy", "greedy (Algorithm 5) or optimal (linear_sum_assignment baseline)"
+    strategy: Literal["greedy", "optimal", "patrol", "patrol-sequence", "patrol-tour"] = setting(
+        "greedy",
+        "greedy (Algorithm 5), optimal (linear_sum_assignment baseline), or a patrol policy "
+        "visiting several perimeters per robot: patrol-sequence (the thesis's visiting "
+        "sequence), patrol-tour (one shortest tour, robots spread along it); patrol = "
+        "patrol-sequence",
     )
     method: Literal["rank", "list"] = setting(
         "rank", "greedy rule: rank (Sec. 3.2.4 text) or list (Algorithm 5 as printed)"
@@ -432,6 +438,10 @@ class AllocationSettings:
         "polyline", "length in C_e: polyline (Eq. 3.4) or spline (exact arc length)"
     )
     exit_swaps: bool = setting(True, "robots consider swapping perimeters at exit points")
+    lap_fraction: float = setting(
+        1.0, "patrol policies: fraction of a lap a robot covers before leaving for its next "
+        "perimeter", gt=0,
+    )  # fmt: skip
 
 
 # --------------------------------------------------------------------------- perimeters
