@@ -102,7 +102,7 @@ def test_world_result_summary_and_round_trip(tmp_path):
     res = pc.World(sc).run()
     log = res.idleness
     assert log is not None and log.perimeter_ids == res.perimeter_ids
-    np.testing.assert_allclose(np.diff(log.time), 0.25, atol=1e-9)  # every perimeter update
+    np.testing.assert_allclose(np.diff(log.time), 1.0, atol=1e-9)  # once a second (default)
     s = res.summary()
     assert {"perimeters", "mean_idleness", "worst_idleness", "idleness"} <= set(s)
     assert s["perimeters"][0]["worst_idleness"] <= 8.0 + 1e-9

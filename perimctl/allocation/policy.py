@@ -167,11 +167,29 @@ class SwapPolicy(Protocol):
 class _RunMemo:
     """What a reference policy memoises over one run (never changes a result)."""
 
-    __slots__ = ("_tables", "swaps")
+    __slots__ = ("_counts", "_tables", "swaps")
 
     def __init__(self) -> None:
         self.swaps = _AllocationCache()
         self._tables: SplineTables | None = None
+        self._counts: tuple[object, tuple[int, int, int, int]] | None = None
+
+    def count_stats(
+        self, counts: Mapping[str, int], perimeters: Mapping[str, object] | Sequence[object]
+    ) -> tuple[int, int, int, int]:
+        """``(least positive, largest, how many at the largest, how many positive)`` counts
+        of the perimeters in ``perimeters`` (once per ``counts`` object)."""
+        memo = self._counts
+        if memo is not None and memo[0] is counts:
+            return memo[1]
+        names = perimeters if isinstance(perimeters, Mapping) else None
+        pos = [
+            int(n) for k, n in counts.items() if n > 0 and (names is None or k in names)
+        ]  # fmt: skip
+        top = max(pos, default=0)
+        stats = (min(pos, default=0), top, pos.count(top), len(pos))
+        self._counts = (counts, stats)
+        return stats
 
     @property
     def tables(self) -> SplineTables:
@@ -185,6 +203,7 @@ class _RunMemo:
     def reset(self) -> None:
         self.swaps = _AllocationCache()
         self._tables = None
+        self._counts = None
 
     def __reduce__(self) -> tuple[type[_RunMemo], tuple[()]]:
         """Copies and pickles of a policy start with an empty memo (it never travels)."""
@@ -339,7 +358,9 @@ class _ReferencePolicy:
         perimeter (:meth:`decide_swap` would then answer ``None`` at every exit point):
         with ``swap_team="divide"`` some other perimeter must have at most
         ``n_own - 2`` robots, with ``"multiply"`` at least ``n_own``. ``counts`` as in
-        :meth:`decide_swap` (a perimeter absent from it has no robot).
+        :meth:`decide_swap` (a perimeter absent from it has no robot); its statistics are
+        computed once per mapping object: pass a new mapping when the counts change (the
+        simulator does).
 
         Examples
         --------
@@ -351,14 +372,16 @@ class _ReferencePolicy:
         if not self.exit_swaps:
             return False
         n_own = int(counts.get(perimeter, 1))
-        others = [n for name, n in counts.items() if name != perimeter and n > 0]
+        if self.swap_team == "divide" and n_own < 2:
+            return False  # 1 / (n + 1) <= 1 = 1 / n_own for every other perimeter
+        low, top, n_top, n_pos = self._memo.count_stats(counts, perimeters)
         if self.swap_team == "divide":  # some other f(n + 1) = 1 / (n + 1) > 1 / n_own
-            if n_own < 2:
-                return False
-            if len(others) < len(perimeters) - 1:  # a perimeter without robots
-                return True
-            return bool(others) and min(others) + 1 < n_own
-        return bool(others) and max(others) + 1 > n_own  # multiply: f(n + 1) = n + 1 > n_own
+            # (the least count is another perimeter's: the own one is n_own > n_own - 2)
+            return n_pos < len(perimeters) or low + 2 <= n_own
+        # multiply: some other f(n + 1) = n + 1 > n_own, i.e. another count >= n_own
+        if perimeter not in counts or counts[perimeter] <= 0:
+            return top >= n_own
+        return top > n_own or (top == n_own and n_top > 1)
 
     def decide_swap(
         self,

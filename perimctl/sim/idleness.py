@@ -23,8 +23,9 @@ once); over time: the mean, the worst and the fraction of points seen within the
 each point unseen for ``L / v`` minus its time in view, at most; ``N`` evenly spaced
 robots for ``L / (N v)`` minus the same.
 
-The simulator observes at every perimeter update (and at every event), so times are
-resolved to ``update_interval``; :class:`IdlenessConfig` sets the resolution.
+The simulator observes once a simulated second by default (at a perimeter update) and at
+every event, so times are resolved to about a second; :class:`IdlenessConfig` sets the
+resolution (the tests use every step).
 
 Examples
 --------
@@ -74,8 +75,9 @@ class IdlenessConfig:
     window : float
         The time series' seen fraction counts the points seen within this many seconds.
     interval : float, optional
-        Seconds between observations (a whole number of steps); default: every perimeter
-        update (and at every merge or split).
+        Seconds between observations (a whole number of steps); default: the first
+        perimeter update of every simulated second. There is one at every merge or split
+        too.
     profile_interval : float
         Seconds between the stored idleness profiles along each boundary (the image of
         :meth:`IdlenessLog.plot`).
@@ -115,17 +117,12 @@ class IdlenessConfig:
 
 @dataclass(eq=False)
 class _Boundary:
-    """The running record of one perimeter."""
+    """The running record of one perimeter (its points: row ``index`` of the tracker)."""
 
     index: int
     born: float
-    last: NDArray[np.float64]  # last-seen time of every point
-    ever: NDArray[np.bool_]
     obj: Any
     gone: float | None = None
-    worst: float = 0.0
-    t: list[float] = field(default_factory=list)
-    mean: list[float] = field(default_factory=list)
 
 
 def _points_of(per: Any, m: int) -> NDArray[np.float64]:
@@ -166,9 +163,12 @@ class IdlenessTracker:
         self.bounds: dict[str, _Boundary] = {}
         self.order: list[str] = []
         self.times: list[float] = []
-        self.rows: list[dict[int, tuple[float, float, float]]] = []
+        self.rows: list[tuple[NDArray, NDArray, NDArray, NDArray]] = []  # index, mean, worst, seen
+        self._last = np.zeros((16, self.M))  # last-seen time of every point, one row a record
+        self._ever = np.zeros((16, self.M), dtype=bool)
+        self._worst = np.zeros(16)
         self.profile_t: list[float] = []
-        self.profiles: list[dict[int, NDArray[np.float32]]] = []
+        self.profiles: list[tuple[NDArray, NDArray[np.float32]]] = []
         self._next_profile = float(t0)
         self._pts: dict[str, NDArray[np.float64]] = {}
         for name, per in perimeters.items():
@@ -186,7 +186,14 @@ class IdlenessTracker:
             name_key = f"{name}#{len(self.order)}"
             self.bounds[name_key] = b
             self.order[b.index] = name_key
-        self.bounds[name] = _Boundary(len(self.order), float(t), last, ever, per)
+        k = len(self.order)
+        if k >= self._last.shape[0]:  # grow the per-record arrays
+            cap = 2 * self._last.shape[0]
+            self._last = np.concatenate((self._last, np.zeros_like(self._last)))[:cap]
+            self._ever = np.concatenate((self._ever, np.zeros_like(self._ever)))[:cap]
+            self._worst = np.concatenate((self._worst, np.zeros_like(self._worst)))[:cap]
+        self._last[k], self._ever[k], self._worst[k] = last, ever, 0.0
+        self.bounds[name] = _Boundary(k, float(t), per)
         self.order.append(name)
 
     def observe(
@@ -213,27 +220,21 @@ class IdlenessTracker:
         xy = np.asarray(positions, dtype=float).reshape(-1, 2)
         allp = np.concatenate(pts) if pts else np.zeros((0, 2))
         seen = seen_points(allp, xy, self.fov).reshape(len(names), self.M)
-        row: dict[int, tuple[float, float, float]] = {}
-        profile = t >= self._next_profile - 1e-9
-        prof: dict[int, NDArray[np.float32]] = {}
-        for k, name in enumerate(names):
-            b = self.bounds[name]
-            b.last[seen[k]] = t
-            b.ever |= seen[k]
-            idle = t - b.last
-            worst = float(idle.max())
-            b.worst = max(b.worst, worst)
-            mean = float(idle.mean())
-            b.t.append(float(t))
-            b.mean.append(mean)
-            row[b.index] = (mean, worst, float(np.mean(idle <= self.config.window)))
-            if profile:
-                prof[b.index] = idle.astype(np.float32)
+        rows = np.array([self.bounds[n].index for n in names], dtype=np.intp)
+        last = self._last[rows]
+        last[seen] = t
+        self._last[rows] = last
+        self._ever[rows] |= seen
+        idle = t - last
+        worst = idle.max(axis=1) if names else np.zeros(0)
+        self._worst[rows] = np.maximum(self._worst[rows], worst)
+        mean = idle.mean(axis=1) if names else np.zeros(0)
+        frac = (idle <= self.config.window).mean(axis=1) if names else np.zeros(0)
         self.times.append(float(t))
-        self.rows.append(row)
-        if profile:
+        self.rows.append((rows, mean, worst, frac))
+        if t >= self._next_profile - 1e-9:
             self.profile_t.append(float(t))
-            self.profiles.append(prof)
+            self.profiles.append((rows, idle.astype(np.float32)))
             self._next_profile = float(t) + self.config.profile_interval
 
     def _events(self, t: float, perimeters: Mapping[str, Any], events: tuple[Any, ...]) -> None:
@@ -253,8 +254,8 @@ class IdlenessTracker:
                 pts = [self._pts.get(s, _points_of(self.bounds[s].obj, self.M)) for s in src]
                 inherit[name] = (
                     cKDTree(np.concatenate(pts)),
-                    np.concatenate([self.bounds[s].last for s in src]),
-                    np.concatenate([self.bounds[s].ever for s in src]),
+                    np.concatenate([self._last[self.bounds[s].index] for s in src]),
+                    np.concatenate([self._ever[self.bounds[s].index] for s in src]),
                 )
         for name, b in self.bounds.items():
             if b.gone is None and (name not in perimeters or name in origin):
@@ -270,26 +271,28 @@ class IdlenessTracker:
         mean = np.full((S, n), np.nan)
         worst = np.full((S, n), np.nan)
         seen = np.full((S, n), np.nan)
-        for s, row in enumerate(self.rows):
-            for j, (a, b, c) in row.items():
-                mean[s, j], worst[s, j], seen[s, j] = a, b, c
+        for s, (rows, a, b, c) in enumerate(self.rows):
+            mean[s, rows], worst[s, rows], seen[s, rows] = a, b, c
         Q = len(self.profile_t)
         prof = np.full((Q, n, self.M), np.nan, dtype=np.float32)
-        for q, pr in enumerate(self.profiles):
-            for j, arr in pr.items():
-                prof[q, j] = arr
+        for q, (rows, arr) in enumerate(self.profiles):
+            prof[q, rows] = arr
         recs = sorted(self.bounds.values(), key=lambda b: b.index)
         # the idleness at the end, unseen since the last observation (at most one interval)
+        last, ever = self._last[:n], self._ever[:n]
         worst_end = [
-            r.worst if r.gone is not None else max(r.worst, float(t_end - r.last.min()))
+            float(self._worst[r.index]) if r.gone is not None
+            else max(float(self._worst[r.index]), float(t_end - last[r.index].min()))
             for r in recs
-        ]
+        ]  # fmt: skip
         born = np.array([b.born for b in recs])
         gone = np.array([np.nan if b.gone is None else b.gone for b in recs])
         length = np.array([float(b.obj.length) for b in recs])
+        times = np.array(self.times)
         p_mean = np.empty(n)
-        for j, rec in enumerate(recs):
-            tt, mm = np.array(rec.t), np.array(rec.mean)
+        for j in range(n):  # time average of the mean idleness over the perimeter's life
+            ok = np.isfinite(mean[:, j])
+            tt, mm = times[ok], mean[ok, j]
             span = (tt[-1] - tt[0]) if tt.size > 1 else 0.0
             p_mean[j] = float(np.trapezoid(mm, tt) / span) if span > 0 else (
                 float(mm[0]) if mm.size else 0.0)  # fmt: skip
@@ -298,7 +301,7 @@ class IdlenessTracker:
             window=self.config.window,
             points=self.M,
             perimeter_ids=tuple(self.order),
-            time=np.array(self.times),
+            time=times,
             mean=mean,
             worst=worst,
             seen=seen,
@@ -309,7 +312,7 @@ class IdlenessTracker:
             length=length,
             perimeter_mean=p_mean,
             perimeter_worst=np.array(worst_end),
-            perimeter_seen=np.array([float(b.ever.mean()) for b in recs]),
+            perimeter_seen=ever.mean(axis=1) if n else np.zeros(0),
             t_end=float(t_end),
         )
 

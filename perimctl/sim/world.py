@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from collections.abc import Callable
 from functools import cached_property
 from typing import Any
@@ -150,8 +151,8 @@ class World:
         Name of the run (in the result and in error messages).
     idleness : IdlenessConfig or None, optional
         How boundary idleness is measured (:mod:`perimctl.sim.idleness`; default: 64
-        points per perimeter, observed at every perimeter update, the team's field of
-        view); None: not measured.
+        points per perimeter, observed at the first perimeter update of every simulated
+        second and at every event, the team's field of view); None: not measured.
 
     Raises
     ------
@@ -606,8 +607,8 @@ def _idleness_setting(value: Any, dt: float, update_every: int) -> tuple[Any, in
         return None, 0
     if not isinstance(value, IdlenessConfig):
         raise InputError("idleness", "must be an IdlenessConfig or None")
-    if value.interval is None:
-        return value, update_every
+    if value.interval is None:  # every perimeter update, at most once a simulated second
+        return value, update_every * max(1, math.ceil(1.0 / (dt * update_every) - 1e-9))
     every = round(value.interval / dt)
     if every < 1 or abs(every * dt - value.interval) > 1e-9 * max(1.0, value.interval):
         raise InputError(
