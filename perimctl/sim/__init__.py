@@ -17,15 +17,16 @@ True
 
 from __future__ import annotations
 
-from . import idleness, result, scenario, state, team, world
+from . import idleness, result, scenario, spacing, state, team, world
 from .idleness import *  # noqa: F403
 from .result import *  # noqa: F403
 from .scenario import *  # noqa: F403
+from .spacing import *  # noqa: F403
 from .state import *  # noqa: F403
 from .team import *  # noqa: F403
 from .world import *  # noqa: F403
 
 __all__: list[str] = [
     *scenario.__all__, *result.__all__, *team.__all__, *state.__all__, *world.__all__,
-    *idleness.__all__,
+    *idleness.__all__, *spacing.__all__,
 ]

@@ -384,6 +384,29 @@ class Engine:
             self.params[i : i + 1] = carry_reference_params(new_pers[pid], q)
             self.knot_lo[i] = self.knot_hi[i] = np.nan
 
+    def _space(self) -> None:
+        """Even spacing: the extra reference advance of robots sharing a perimeter."""
+        from .spacing import spacing_advance
+
+        cfg = self.w.spacing
+        tr = np.flatnonzero(self.phase == _TRACKING)
+        if cfg is None or tr.size < 2:
+            return
+        pid = np.full(self.R, -1, dtype=np.int64)
+        pid[tr] = self.assigned_arr[tr]
+        uniq, cnt = np.unique(pid[tr], return_counts=True)
+        shared = uniq[(cnt >= 2) & (uniq >= 0)]
+        if not shared.size:
+            return
+        lengths = np.ones(len(self.pid_table))
+        pers = self.pset.perimeters
+        for p in shared.tolist():
+            lengths[p] = float(pers[self.pid_table[p]].polyline_length)
+        pid[~np.isin(pid, shared)] = -1
+        du = spacing_advance(self.params, pid, lengths, self.w.tracker.speed, self.dt, cfg)
+        moved = du != 0.0
+        self.params[moved] = np.mod(self.params[moved] + du[moved], 1.0)
+
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
 
@@ -484,6 +507,8 @@ class Engine:
             log.ensure(k)
         self.t = k * dt
         finite, left = self._commands(k, commit=True)
+        if self.w.spacing is not None:
+            self._space()
         log.asg[k] = self.assigned_arr
         log.nper[k] = len(self.pset.perimeters)
         if k % self.snap_every == 0 and k > 0:

@@ -98,6 +98,7 @@ from ._engine import Engine, SimulationError, _exit_table
 from .idleness import IdlenessConfig
 from .result import SimulationResult
 from .scenario import Scenario, ScenarioError, build_motion
+from .spacing import SpacingConfig
 from .state import WorldState
 from .team import Team
 
@@ -149,6 +150,10 @@ class World:
         Perimeter samples are stored in the result this often (s), and at every event.
     name : str
         Name of the run (in the result and in error messages).
+    spacing : SpacingConfig or None, optional
+        Keep the robots that share a perimeter evenly spaced (a controller on their
+        reference speeds, :mod:`perimctl.sim.spacing`); default None (the thesis: one
+        reference speed for all).
     idleness : IdlenessConfig or None, optional
         How boundary idleness is measured (:mod:`perimctl.sim.idleness`; default: 64
         points per perimeter, observed at the first perimeter update of every simulated
@@ -186,6 +191,7 @@ class World:
         snapshot_interval: float = 5.0,
         name: str = "world",
         idleness: IdlenessConfig | None = _IDLENESS,
+        spacing: SpacingConfig | None = None,
     ) -> None:
         if isinstance(perimeters, Scenario):
             if team is not None:
@@ -197,7 +203,7 @@ class World:
             perimeters, team, controller=controller, transit=transit, allocation=allocation,
             avoidance=avoidance, tracker=tracker, dt=dt, duration=duration,
             update_interval=update_interval, snapshot_interval=snapshot_interval, name=name,
-            idleness=idleness,
+            idleness=idleness, spacing=spacing,
         )  # fmt: skip
 
     # ------------------------------------------------------------------ construction
@@ -219,6 +225,7 @@ class World:
         name: str,
         seed: int | None = None,
         idleness: IdlenessConfig | None = _IDLENESS,
+        spacing: SpacingConfig | None = None,
     ) -> None:
         if not isinstance(perimeters, PerimeterSet):
             raise InputError("perimeters", "must be a PerimeterSet (or a Scenario)")
@@ -250,6 +257,15 @@ class World:
                 "tracker.speed",
                 f"{tr.speed} m/s must be below v_max = {team.v_max} m/s to let robots catch up",
             )
+        if spacing is not None and not isinstance(spacing, SpacingConfig):
+            raise InputError("spacing", "must be a SpacingConfig or None")
+        if spacing is not None and tr.speed * (1 + spacing.max_change) >= team.v_max:
+            raise InputError(
+                "spacing.max_change",
+                f"reference speeds up to {tr.speed * (1 + spacing.max_change):g} m/s must stay "
+                f"below v_max = {team.v_max:g} m/s",
+            )
+        self.spacing = spacing
         # --- parts
         if isinstance(vehicle, Fleet | Drone | Car):  # the built-in models' own parts
             controller, transit, avoidance = _model_parts(
@@ -419,6 +435,7 @@ class World:
                     swap_team=a.swap_team, exit_swaps=a.exit_swaps,
                     lap_fraction=a.lap_fraction,
                 ),
+                spacing=SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
                 avoidance=_FROM_TRACKER,
                 tracker=config,
                 dt=sc.simulation.dt,

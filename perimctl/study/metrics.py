@@ -103,6 +103,19 @@ METRICS: dict[str, tuple[str, Callable[[Any], float]]] = {
     "max_v_ratio": ("largest |v| over v_max", lambda r: _ratio(r, 0, r.v_max)),
     "max_w_ratio": ("largest |w| over w_max", lambda r: _ratio(r, 1, r.w_max)),
     "sim_duration": ("simulated time (s)", lambda r: float(r.duration)),
+    "mean_idleness": (
+        "run mean boundary idleness (s; perimctl.sim.idleness; NaN if not measured)",
+        lambda r: float(r.summary.get("mean_idleness", float("nan"))),
+    ),
+    "worst_idleness": (
+        "run worst boundary idleness (s; NaN if not measured)",
+        lambda r: float(r.summary.get("worst_idleness", float("nan"))),
+    ),
+    "seen_fraction": (
+        "mean over perimeters of the fraction of the boundary ever seen (NaN if not measured)",
+        lambda r: float(np.mean([p["seen_fraction"] for p in r.summary["perimeters"]]))
+        if r.summary.get("perimeters") else float("nan"),
+    ),
 }
 
 

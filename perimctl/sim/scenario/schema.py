@@ -411,6 +411,8 @@ class AllocationSettings:
         Whether robots consider swapping perimeters at exit points (Sec. 3.3.5).
     lap_fraction : float
         Patrol policies (:class:`perimctl.PatrolAllocation`): lap share before leaving.
+    spacing, spacing_gain : bool, float
+        Even spacing of robots on a shared perimeter (:class:`perimctl.SpacingConfig`).
     """
 
     strategy: Literal["greedy", "optimal", "patrol", "patrol-sequence", "patrol-tour"] = setting(
@@ -442,6 +444,11 @@ class AllocationSettings:
         1.0, "patrol policies: fraction of a lap a robot covers before leaving for its next "
         "perimeter", gt=0,
     )  # fmt: skip
+    spacing: bool = setting(
+        False, "robots sharing a perimeter keep even gaps (a spacing controller on their "
+        "reference speeds, perimctl.sim.spacing)",
+    )  # fmt: skip
+    spacing_gain: float = setting(0.5, "gain k of the spacing controller", gt=0)
 
 
 # --------------------------------------------------------------------------- perimeters

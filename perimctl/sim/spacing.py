@@ -1,0 +1,143 @@
+"""Even spacing of the robots that share a perimeter: a controller on their reference speeds.
+
+With the thesis's loop every robot's reference runs along its perimeter at the same speed
+:math:`v_0` (``controller.reference_speed``), so robots that share a perimeter keep
+whatever arc-length gaps they arrived with; two robots close together leave most of the
+boundary unseen for a whole lap. The spacing controller of the boundary-tracking
+literature (the consensus on neighbour gaps of Zhang and Leonard, "Cooperative filters and
+control for cooperative exploration", IEEE TAC 2010, and Susca, Bullo and Martinez,
+"Monitoring environmental boundaries with a robotic sensor network", IEEE TCST 2008)
+changes each reference speed with the difference of the gaps ahead and behind:
+
+.. math::  v_i = v_0 \\left(1 + \\operatorname{clip}\\left(k \\frac{n}{2}
+           (g_i^{+} - g_i^{-}), -m, m\\right)\\right),
+
+with :math:`g^\\pm` the gaps to the next robot ahead and behind as fractions of the lap,
+:math:`n` the robots on the perimeter, gain :math:`k` and bound :math:`m`. The gaps then
+follow a discrete Laplacian, :math:`\\dot g_i \\propto (g_{i+1} - g_i) - (g_i - g_{i-1})`
+near the balance, and converge to :math:`1/n` each; :math:`v_i` never leaves
+:math:`[v_0 (1 - m), v_0 (1 + m)]`, which :class:`perimctl.World` requires to stay below
+the vehicle's top speed (robots must be able to catch up with their references). Evenly
+spaced robots leave each boundary point unseen for at most :math:`L / (n v_0)` minus the
+time in view (:mod:`perimctl.sim.idleness`).
+
+The gaps use the curve parameter (chord-length, about arc length); the extra motion
+:math:`(v_i - v_0)\\, dt` of each reference is added to the reference parameter after the
+step (``dt / L`` per unit speed), so the tracking law's feed-forward keeps :math:`v_0`
+and sees the difference as a slowly varying lead or lag (a few centimetres at the default
+bound).
+
+Examples
+--------
+Three references bunched on one perimeter (travel: increasing parameter): the one with
+the big gap ahead speeds up, the one with it behind slows down.
+
+>>> import numpy as np
+>>> from perimctl.sim.spacing import SpacingConfig, spacing_speeds
+>>> v = spacing_speeds(np.array([0.0, 0.1, 0.2]), 0.3, SpacingConfig())
+>>> np.round(v, 3).tolist()
+[0.21, 0.3, 0.39]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validate import positive as _positive
+from ..errors import InputError
+
+__all__ = ["SpacingConfig", "spacing_speeds"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpacingConfig:
+    """The even-spacing controller (module docs).
+
+    Parameters
+    ----------
+    gain : float
+        :math:`k`: relative speed change per unit of gap imbalance (> 0).
+    max_change : float
+        :math:`m`: largest relative change of a reference speed (in (0, 1)).
+
+    Examples
+    --------
+    >>> from perimctl.sim.spacing import SpacingConfig
+    >>> SpacingConfig(max_change=1.5)
+    Traceback (most recent call last):
+    ...
+    perimctl.errors.InputError: spacing.max_change: must be in (0, 1), got 1.5
+    """
+
+    gain: float = 0.5
+    max_change: float = 0.3
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "gain", _positive("spacing.gain", self.gain))
+        m = self.max_change
+        if isinstance(m, bool) or not isinstance(m, (int, float)) or not 0 < m < 1:
+            raise InputError("spacing.max_change", f"must be in (0, 1), got {m!r}")
+        object.__setattr__(self, "max_change", float(m))
+
+
+def spacing_speeds(params: NDArray[np.float64], speed: float, config: SpacingConfig) -> NDArray:
+    """Reference speeds of ``n`` robots on one perimeter at curve parameters ``params``.
+
+    Parameters
+    ----------
+    params : (n,) array
+        Reference parameters in [0, 1) (direction of travel: increasing).
+    speed : float
+        :math:`v_0`.
+    config : SpacingConfig
+
+    Returns
+    -------
+    (n,) array
+        :math:`v_i`, in the order of ``params``.
+    """
+    u = np.mod(np.asarray(params, dtype=float), 1.0)
+    n = u.size
+    if n < 2:
+        return np.full(n, float(speed))
+    order = np.argsort(u, kind="stable")
+    s = u[order]
+    ahead = np.mod(np.roll(s, -1) - s, 1.0)
+    ahead[ahead == 0.0] = 0.0
+    behind = np.roll(ahead, 1)
+    e = config.gain * 0.5 * n * (ahead - behind)
+    v_sorted = speed * (1.0 + np.clip(e, -config.max_change, config.max_change))
+    out = np.empty(n)
+    out[order] = v_sorted
+    return out
+
+
+def spacing_advance(
+    params: NDArray[np.float64],
+    perimeter_of: NDArray[np.int64],
+    lengths: NDArray[np.float64],
+    speed: float,
+    dt: float,
+    config: SpacingConfig,
+) -> NDArray[np.float64]:
+    """Extra parameter advance ``(v_i - v_0) dt / L`` of every robot (zero when alone).
+
+    ``perimeter_of``: each robot's perimeter index (-1: not tracking); ``lengths``: the
+    length of each perimeter index.
+    """
+    du = np.zeros(params.size)
+    on = np.flatnonzero(perimeter_of >= 0)
+    if on.size < 2:
+        return du
+    pid = perimeter_of[on]
+    order = np.argsort(pid, kind="stable")
+    cuts = np.flatnonzero(np.diff(pid[order])) + 1
+    for grp in np.split(on[order], cuts):
+        if grp.size < 2:
+            continue
+        v = spacing_speeds(params[grp], speed, config)
+        du[grp] = (v - speed) * dt / lengths[perimeter_of[grp[0]]]
+    return du

@@ -1,0 +1,61 @@
+"""Even spacing on a shared perimeter (perimctl.sim.spacing)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import perimctl as pc
+from perimctl.errors import InputError
+from perimctl.sim.spacing import SpacingConfig, spacing_speeds
+
+
+@settings(max_examples=60, deadline=None)
+@given(u=st.lists(st.floats(0, 1, exclude_max=True), min_size=1, max_size=8),
+       gain=st.floats(0.05, 5.0), m=st.floats(0.01, 0.95))  # fmt: skip
+def test_speeds_stay_within_the_bounds_and_balance(u, gain, m):
+    cfg = SpacingConfig(gain=gain, max_change=m)
+    v = spacing_speeds(np.array(u), 0.3, cfg)
+    assert np.all(v >= 0.3 * (1 - m) - 1e-12) and np.all(v <= 0.3 * (1 + m) + 1e-12)
+    even = (np.arange(len(u)) / len(u) + u[0]) % 1.0  # equal gaps: everybody at v_0
+    np.testing.assert_allclose(spacing_speeds(even, 0.3, cfg), 0.3, atol=1e-12)
+
+
+def _world(spacing):
+    per = pc.Perimeter(pc.circle(n=60, radius=3.0), name="C", degree=5)
+    ps = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
+    a = np.deg2rad([0.0, 25.0, 50.0])  # bunched on one side, 4 m from the centre
+    poses = np.c_[4 * np.cos(a), 4 * np.sin(a), a + np.pi / 2]
+    return pc.World(ps, pc.Team(poses), spacing=spacing, duration=240.0)
+
+
+def _gaps(res):
+    k = np.flatnonzero((res.phase == res.phase_code("tracking")).all(axis=1))[-1]
+    ang = np.sort(np.mod(np.arctan2(res.poses[k, :, 1], res.poses[k, :, 0]), 2 * np.pi))
+    return np.diff(np.append(ang, ang[0] + 2 * np.pi))
+
+
+def test_converges_to_equal_gaps_within_the_limits():
+    res = _world(SpacingConfig()).run()
+    gaps = _gaps(res)
+    np.testing.assert_allclose(gaps, 2 * np.pi / 3, atol=0.05 * 2 * np.pi / 3)
+    assert np.all(np.abs(res.commands[..., 0]) <= res.v_max * (1 + 1e-12))
+    assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
+    # evenly spaced, every boundary point waits at most a third of a lap (minus the view)
+    lap = 2 * np.pi * 3.0 / 0.3
+    tail = res.idleness.worst_since(180.0)["C"]
+    assert tail < lap / 3
+
+
+def test_without_spacing_the_gaps_stay_uneven():
+    gaps = _gaps(_world(None).run())
+    assert np.ptp(gaps) > 0.5  # still bunched: the spacing controller is what evens them
+
+
+def test_bad_settings():
+    with pytest.raises(InputError, match=r"spacing\.gain"):
+        SpacingConfig(gain=0.0)
+    per = pc.Perimeter(pc.circle(n=60, radius=3.0), name="C", degree=5)
+    ps = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
+    with pytest.raises(InputError, match=r"spacing\.max_change"):
+        pc.World(ps, pc.Team([[4.0, 0.0, 0.0]]), spacing=SpacingConfig(max_change=0.9))
