@@ -35,10 +35,11 @@ from typing import Any
 
 from .._io import atomic_path, atomic_write_text
 
-__all__ = ["aggregate", "main", "plot", "write_report"]
+__all__ = ["aggregate", "main", "plot", "spacing_section", "write_report"]
 
-_RANDOM = re.compile(r"^random:(\d+)x(\d+)$")
+_RANDOM = re.compile(r"^random[:_](\d+)x(\d+)$")  # (the table names it random_RxP)
 STRATEGY = "allocation.strategy"
+SPACING = "allocation.spacing"
 LABELS = {
     "greedy": "greedy (thesis, Algorithm 5)",
     "optimal": "optimal assignment",
@@ -55,10 +56,11 @@ def _ratio(scenario: str) -> float:
 
 
 def aggregate(table: Any) -> Any:
-    """Per (ratio, strategy): mean, min and max over seeds of the idleness metrics."""
+    """Per (ratio, strategy[, spacing]): mean, min and max over seeds of the idleness metrics."""
     ok = table[table["status"] == "ok"].copy()
     ok["ratio"] = ok["scenario"].map(_ratio)
-    g = ok.groupby(["ratio", STRATEGY], sort=True)
+    keys = ["ratio", STRATEGY] + ([SPACING] if SPACING in ok.columns else [])
+    g = ok.groupby(keys, sort=True)
     out = g.agg(
         worst_mean=("worst_idleness", "mean"),
         worst_min=("worst_idleness", "min"),
@@ -82,12 +84,16 @@ def plot(agg: Any, path: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     panels = ((axes[0], "worst", "worst idleness"), (axes[1], "mean", "mean idleness"))
     for ax, key, title in panels:
-        for strat, grp in agg.groupby(STRATEGY, sort=False):
+        by = [STRATEGY] + ([SPACING] if SPACING in agg.columns else [])
+        for k, grp in agg.groupby(by, sort=False):
+            strat, spaced = (k[0], bool(k[1])) if len(by) == 2 else (k[0], False)
             x = grp["ratio"].to_numpy()
             y = grp[f"{key}_mean"].to_numpy()
             lo = y - grp[f"{key}_min"].to_numpy()
             hi = grp[f"{key}_max"].to_numpy() - y
-            ax.errorbar(x, y, yerr=[lo, hi], marker="o", capsize=3, label=LABELS.get(strat, strat))
+            label = LABELS.get(strat, strat) + (" + even spacing" if spaced else "")
+            ax.errorbar(x, y, yerr=[lo, hi], marker="s" if spaced else "o", capsize=3,
+                        ls="--" if spaced else "-", label=label)  # fmt: skip
         ax.set_xscale("log", base=2)
         ax.set_xlabel("robots / perimeters")
         ax.set_ylabel(f"{title} (s)")
@@ -102,9 +108,10 @@ def plot(agg: Any, path: Path) -> Path:
     return path
 
 
-def write_report(table: Any, report: Path, *, source: str) -> Path:
-    """``report/PATROL.md`` and its figure from the study table."""
+def write_report(table: Any, report: Path, *, source: str, duration: float = 240.0) -> Path:
+    """``report/PATROL.md`` and its figure from the study table (runs of ``duration`` s)."""
     agg = aggregate(table)
+    dur_s = float(duration)
     fig = plot(agg, report / "figures" / "patrol-idleness.png")
     dur = ""
     lines = [
@@ -119,34 +126,83 @@ def write_report(table: Any, report: Path, *, source: str) -> Path:
         "",
         f"![idleness vs robots per perimeter](figures/{fig.name})",
         "",
-        "| robots / perimeters | strategy | worst idleness s (mean, range) | mean idleness s | "
-        "seen fraction | seeds |",
-        "|---|---|---|---|---|---|",
+        "| robots / perimeters | strategy | even spacing | worst idleness s (mean, range) | "
+        "mean idleness s | seen fraction | seeds |",
+        "|---|---|---|---|---|---|---|",
     ]
     for _, r in agg.iterrows():
+        sp = ("yes" if bool(r[SPACING]) else "no") if SPACING in agg.columns else "no"
         lines.append(
-            f"| {r['ratio']:g} | {r[STRATEGY]} | {r['worst_mean']:.1f} "
+            f"| {r['ratio']:g} | {r[STRATEGY]} | {sp} | {r['worst_mean']:.1f} "
             f"({r['worst_min']:.1f}-{r['worst_max']:.1f}) | {r['mean_mean']:.1f} | "
             f"{r['seen_mean']:.2f} | {int(r['n'])} |"
         )
     below = agg[agg["ratio"] < 1]
     if not below.empty:
-        best = below.loc[below.groupby("ratio")["worst_mean"].idxmin()]
         lines += ["", "Lowest worst idleness with fewer robots than perimeters:", ""]
-        lines += [f"* {r['ratio']:g}: {r[STRATEGY]} ({r['worst_mean']:.1f} s)"
-                  for _, r in best.iterrows()]  # fmt: skip
+        for ratio, grp in below.groupby("ratio"):
+            low = grp["worst_mean"].min()
+            best = grp[grp["worst_mean"] <= low + 1e-9]
+            who = ", ".join(sorted({str(x) for x in best[STRATEGY]}))
+            full = " (the whole run: some perimeter was never seen)" if low >= dur_s - 1e-6 else ""
+            lines.append(f"* {ratio:g}: {who}, {low:.1f} s{full}")
     lines += [
         "",
         "Reading: with fewer robots than perimeters the greedy and optimal allocations leave",
         "perimeters uncovered, whose worst idleness is the whole run; the patrol policies visit",
         "every perimeter in turn. The sequence plan keeps the thesis's criterion (decreasing",
         "coverage efficiency); the tour is the cyclic strategy of the patrolling literature.",
-        "Even spacing of the robots that share a perimeter is not part of this study.",
+        "With at least as many robots as perimeters nothing is left uncovered and a patrol",
+        "policy is the greedy allocation without exit-point swaps (so at ratio 2 it differs",
+        "from `greedy`, which lets robots swap at exit points).",
+        "Even spacing (`allocation.spacing`) matters where robots share perimeters (ratio",
+        "above 1); below it each perimeter has at most one robot at a time.",
         "",
+        *spacing_section(),
     ]
     path = report / "PATROL.md"
     atomic_write_text(path, "\n".join(lines))
     return path
+
+
+def spacing_section(*, duration: float = 240.0) -> list[str]:
+    """Three robots bunched on one circle, with and without even spacing (measured here).
+
+    Evenly spaced robots leave each boundary point unseen for at most ``L / (N v)`` minus
+    its time in view; bunched ones for nearly a lap.
+    """
+    import numpy as np
+
+    import perimctl as pc
+
+    radius, n = 3.0, 3
+    rows = []
+    for spacing in (None, pc.SpacingConfig()):
+        per = pc.Perimeter(pc.circle(n=60, radius=radius), name="C", degree=5)
+        ps = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
+        a = np.deg2rad([0.0, 25.0, 50.0])
+        team = pc.Team(np.c_[4 * np.cos(a), 4 * np.sin(a), a + np.pi / 2])
+        world = pc.World(ps, team, spacing=spacing, duration=duration)
+        res = world.run()
+        rows.append(res.idleness.worst_since(duration - 60.0)["C"] if res.idleness else np.nan)
+        v, fov = world.tracker.speed, team.fov_radius
+    L = 2 * np.pi * radius
+    dwell = 2 * (2 * np.arcsin(fov / (2 * radius))) * radius / v
+    even = L / (n * v) - dwell
+    return [
+        "## Even spacing on one perimeter",
+        "",
+        f"Three robots start bunched (0, 25 and 50 degrees) on a circle of radius {radius:g} m",
+        f"(L = {L:.2f} m, reference speed {v:g} m/s, field of view {fov:g} m); worst",
+        f"idleness over the last 60 s of {duration:g} s (measured when this page was written):",
+        "",
+        "| | worst idleness s |",
+        "|---|---|",
+        f"| one reference speed (the thesis) | {rows[0]:.1f} |",
+        f"| even spacing | {rows[1]:.1f} |",
+        f"| evenly spaced, L / (N v) minus the time in view | {even:.1f} |",
+        "",
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -162,7 +218,11 @@ def main(argv: list[str] | None = None) -> int:
     if table_path is None:
         print(f"{d}: no results.parquet or results.csv (run the study first)")
         return 2
-    path = write_report(_read_table(table_path), Path(args.report), source="patrol_idleness")
+    try:
+        path = write_report(_read_table(table_path), Path(args.report), source="patrol_idleness")
+    except (KeyError, ValueError) as err:
+        print(f"{table_path}: not a patrol_idleness table ({err})")
+        return 2
     print(f"wrote {path}")
     return 0
 
