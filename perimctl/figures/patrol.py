@@ -173,16 +173,17 @@ def spacing_section(*, duration: float = 240.0) -> list[str]:
     """
     import numpy as np
 
-    import perimctl as pc
+    from ..perimeter import Perimeter, PerimeterSet, circle
+    from ..sim import SpacingConfig, Team, World
 
     radius, n = 3.0, 3
     rows = []
-    for spacing in (None, pc.SpacingConfig()):
-        per = pc.Perimeter(pc.circle(n=60, radius=radius), name="C", degree=5)
-        ps = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
+    for spacing in (None, SpacingConfig()):
+        per = Perimeter(circle(n=60, radius=radius), name="C", degree=5)
+        ps = PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
         a = np.deg2rad([0.0, 25.0, 50.0])
-        team = pc.Team(np.c_[4 * np.cos(a), 4 * np.sin(a), a + np.pi / 2])
-        world = pc.World(ps, team, spacing=spacing, duration=duration)
+        team = Team(np.c_[4 * np.cos(a), 4 * np.sin(a), a + np.pi / 2])
+        world = World(ps, team, spacing=spacing, duration=duration)
         res = world.run()
         rows.append(res.idleness.worst_since(duration - 60.0)["C"] if res.idleness else np.nan)
         v, fov = world.tracker.speed, team.fov_radius
