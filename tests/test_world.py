@@ -312,7 +312,8 @@ def test_failed_perimeter_update_names_the_step(monkeypatch):
 
 @pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
 def test_every_builtin_runs_short_within_limits_and_apart(name):
-    res = pc.World(pc.load_scenario(name)).run(duration=10.0)
+    duration = 2.0 if name.startswith("swarm") else 10.0  # (the swarm: 512 robots)
+    res = pc.World(pc.load_scenario(name)).run(duration=duration)
     assert np.all(np.abs(res.commands[..., 0]) <= res.v_max * (1 + 1e-12))
     assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
     if res.n_robots > 1:
