@@ -211,7 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("study_dir", help="folder of a finished patrol_idleness study")
     ap.add_argument("--report", default="report", help="report folder (default: report)")
     args = ap.parse_args(argv)
-    from ..study.runner import _read_table
+    import pandas as pd
 
     d = Path(args.study_dir)
     table_path = next((d / n for n in ("results.parquet", "results.csv") if (d / n).exists()),
@@ -220,7 +220,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{d}: no results.parquet or results.csv (run the study first)")
         return 2
     try:
-        path = write_report(_read_table(table_path), Path(args.report), source="patrol_idleness")
+        table = (pd.read_parquet(table_path) if table_path.suffix == ".parquet"
+                 else pd.read_csv(table_path))  # fmt: skip
+        path = write_report(table, Path(args.report), source="patrol_idleness")
     except (KeyError, ValueError) as err:
         print(f"{table_path}: not a patrol_idleness table ({err})")
         return 2
