@@ -341,7 +341,9 @@ def test_the_memo_never_serves_another_object():
 # -- a whole simulation: every answer of the policy, asked again of the plain functions ----------
 
 
-@pytest.mark.parametrize("name", ["exp3_split", "merge_demo", "split_demo", "exp4_merge"])
+@pytest.mark.parametrize(
+    "name", ["exp3_split", "exp3_split:other-readings", "merge_demo", "split_demo", "exp4_merge"]
+)
 def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monkeypatch):
     """The simulator asks its policy; each answer equals what the plain public functions
     give on the same inputs, called as the simulator called them before the policies
@@ -371,7 +373,13 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
 
     for k, f in (("allocate", allocate), ("reallocate", reallocate), ("decide_swap", decide_swap)):
         monkeypatch.setattr(_ReferencePolicy, k, f)
-    sc = pc.load_scenario(name)
+    base, _, variant = name.partition(":")
+    sc = pc.load_scenario(base)
+    if variant:  # the other readings of Eq. 3.7 and Algorithm 5, under which Exp. 3's
+        # robots are asked to swap at the pieces' exit points (under the default ones, the
+        # reallocation at the split already gives 2 + 2 and no robot may swap)
+        alloc = dataclasses.replace(sc.allocation, phase_two="sequential", team="multiply")
+        sc = dataclasses.replace(sc, allocation=alloc)
     pc.World(sc).run()
     monkeypatch.undo()
     assert calls["allocate"] and calls["reallocate"]
@@ -381,6 +389,7 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
         want = pc.allocate_robots(
             positions, perimeters, v_max=kw["v_max"], robot_ids=kw["robot_ids"],
             strategy=a.strategy, method=a.method, length=a.length, team=a.team,
+            phase_two=a.phase_two,
         )  # fmt: skip
         _same_allocation(out, want)
     tables = SplineTables()
@@ -397,13 +406,14 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
             team=a.swap_team, cache=cache,
         )  # fmt: skip
         assert out == want
-    if name == "exp3_split":  # robots reach exit points of the two pieces and are asked
+    if variant:  # robots reach exit points of the two pieces and are asked
         assert calls["decide_swap"]
 
 
 def _policy_of(scenario):
     a = scenario.allocation
-    kw = dict(length=a.length, team=a.team, swap_team=a.swap_team, exit_swaps=a.exit_swaps)
+    kw = dict(length=a.length, team=a.team, swap_team=a.swap_team, exit_swaps=a.exit_swaps,
+              phase_two=a.phase_two, unvisited=a.unvisited)
     if a.strategy == "optimal":
         return pc.OptimalAllocation(**kw)
     return pc.GreedyAllocation(method=a.method, **kw)

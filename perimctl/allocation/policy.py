@@ -45,6 +45,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, Self, cast, runtime_checkable
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from ._cache import _AllocationCache
@@ -53,6 +54,7 @@ from .efficiency import AllocationError, PerimeterLike, Team, canonical_team
 from .exit_table import ExitPointTable
 from .greedy import Allocation, Method, PhaseTwo
 from .reallocation import PerimeterEventLike, Reallocation, _reallocate
+from .sparse import prefer_sparse, sparse_greedy, sparse_reallocate
 from .swap import SwapDecision, Unvisited, _decide_swap, _reward, swap_ruled_out
 from .visited import VisitedSamples
 
@@ -138,6 +140,16 @@ class SwapPolicy(Protocol):
         asking robot counted on its own (a perimeter absent from it: none, the own one
         counts as 1); ``v_max``: the robot's maximum speed. ``None`` or a decision with
         ``swap=False``: the robot stays.
+
+    A ``decide_swap`` with a ``robot`` keyword also receives the asking robot's team
+    index (for a policy with a plan per robot, :class:`perimctl.PatrolAllocation`); a
+    policy whose ``every_knot`` attribute is true is asked at every new knot sample, not
+    only at exit points.
+    A swap policy may also have ``may_swap(perimeter, counts, perimeters) -> bool``
+    (same ``counts`` and ``perimeters``): ``False`` promises that no robot on
+    ``perimeter`` would swap at any exit point with these team sizes, and the simulator
+    then skips the exit-point lookup and the question (for many perimeters the lookup
+    is what costs).
     """
 
     def decide_swap(
@@ -155,11 +167,29 @@ class SwapPolicy(Protocol):
 class _RunMemo:
     """What a reference policy memoises over one run (never changes a result)."""
 
-    __slots__ = ("_tables", "swaps")
+    __slots__ = ("_counts", "_tables", "swaps")
 
     def __init__(self) -> None:
         self.swaps = _AllocationCache()
         self._tables: SplineTables | None = None
+        self._counts: tuple[object, tuple[int, int, int, int]] | None = None
+
+    def count_stats(
+        self, counts: Mapping[str, int], perimeters: Mapping[str, object] | Sequence[object]
+    ) -> tuple[int, int, int, int]:
+        """``(least positive, largest, how many at the largest, how many positive)`` counts
+        of the perimeters in ``perimeters`` (once per ``counts`` object)."""
+        memo = self._counts
+        if memo is not None and memo[0] is counts:
+            return memo[1]
+        names = perimeters if isinstance(perimeters, Mapping) else None
+        pos = [
+            int(n) for k, n in counts.items() if n > 0 and (names is None or k in names)
+        ]  # fmt: skip
+        top = max(pos, default=0)
+        stats = (min(pos, default=0), top, pos.count(top), len(pos))
+        self._counts = (counts, stats)
+        return stats
 
     @property
     def tables(self) -> SplineTables:
@@ -173,6 +203,7 @@ class _RunMemo:
     def reset(self) -> None:
         self.swaps = _AllocationCache()
         self._tables = None
+        self._counts = None
 
     def __reduce__(self) -> tuple[type[_RunMemo], tuple[()]]:
         """Copies and pickles of a policy start with an empty memo (it never travels)."""
@@ -209,6 +240,13 @@ class _ReferencePolicy:
     def _method(self) -> Method:
         return "rank"
 
+    def _sparse(self, positions: ArrayLike, perimeters: Sequence[PerimeterLike]) -> bool:
+        """Whether the rank rule runs on few pairs (:mod:`perimctl.allocation.sparse`)."""
+        if self._strategy != "greedy":
+            return False
+        shape = np.shape(positions)
+        return bool(shape) and prefer_sparse(int(shape[0]), perimeters, self._method)
+
     def reset(self) -> None:
         """Drop what was memoised over the previous run (the simulator calls it per run)."""
         self._memo.reset()
@@ -240,7 +278,16 @@ class _ReferencePolicy:
         Returns
         -------
         Allocation
+            For a large team under the rank rule (:func:`~perimctl.allocation.sparse.
+            prefer_sparse`) the same assignment computed from few pairs, with a sparse
+            ``efficiency`` (:mod:`perimctl.allocation.sparse`).
         """
+        pers = list(perimeters)
+        if self._sparse(positions, pers):
+            return sparse_greedy(
+                positions, pers, v_max=v_max, robot_ids=robot_ids, tables=None,
+                length=self.length, team=self.team, phase_two=self.phase_two,
+            )  # fmt: skip
         return allocate_robots(
             positions,
             list(perimeters),
@@ -284,6 +331,11 @@ class _ReferencePolicy:
         """
         pers = list(perimeters)
         tables = self._memo.tables
+        if self._sparse(positions, pers):
+            return sparse_reallocate(
+                previous, positions, pers, events, v_max=v_max, length=self.length,
+                tables=tables,
+            )  # fmt: skip
         r = _reallocate(
             previous,
             positions,
@@ -301,6 +353,43 @@ class _ReferencePolicy:
 
         tables.prune(cast(list[Perimeter], [p for p in pers if isinstance(p, Perimeter)]))
         return r
+
+    def may_swap(
+        self,
+        perimeter: str,
+        counts: Mapping[str, int],
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+    ) -> bool:
+        """Whether a robot on ``perimeter`` could swap at all with these team sizes.
+
+        ``False`` exactly when :func:`perimctl.swap_ruled_out` holds against every other
+        perimeter (:meth:`decide_swap` would then answer ``None`` at every exit point):
+        with ``swap_team="divide"`` some other perimeter must have at most
+        ``n_own - 2`` robots, with ``"multiply"`` at least ``n_own``. ``counts`` as in
+        :meth:`decide_swap` (a perimeter absent from it has no robot); its statistics are
+        computed once per mapping object: pass a new mapping when the counts change (the
+        simulator does).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> p, pers = pc.GreedyAllocation(), {"A": None, "B": None, "C": None}
+        >>> p.may_swap("A", {"A": 2, "B": 1, "C": 1}, pers), p.may_swap("A", {"A": 2, "B": 1}, pers)
+        (False, True)
+        """
+        if not self.exit_swaps:
+            return False
+        n_own = int(counts.get(perimeter, 1))
+        if self.swap_team == "divide" and n_own < 2:
+            return False  # 1 / (n + 1) <= 1 = 1 / n_own for every other perimeter
+        low, top, n_top, n_pos = self._memo.count_stats(counts, perimeters)
+        if self.swap_team == "divide":  # some other f(n + 1) = 1 / (n + 1) > 1 / n_own
+            # (the least count is another perimeter's: the own one is n_own > n_own - 2)
+            return n_pos < len(perimeters) or low + 2 <= n_own
+        # multiply: some other f(n + 1) = n + 1 > n_own, i.e. another count >= n_own
+        if perimeter not in counts or counts[perimeter] <= 0:
+            return top >= n_own
+        return top > n_own or (top == n_own and n_top > 1)
 
     def decide_swap(
         self,

@@ -32,6 +32,7 @@ from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import NavigationPhase
+from .idleness import IdlenessTracker
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
@@ -45,10 +46,32 @@ class SimulationError(PerimctlError):
     """The simulation produced a non-finite state (names the robot/perimeter and the step)."""
 
 
-def _exit_table(perimeters: list) -> Any:
+def _exit_table(perimeters: list, previous: Any = None) -> Any:
+    """The exit points of ``perimeters``: the full table, or for many perimeters one whose
+    rows are computed on demand (the pairs still valid carried over from ``previous``)."""
     from ..allocation import exit_points
+    from ..allocation.exit_table import LAZY_EXIT_PERIMETERS, RowExitPointTable
 
-    return exit_points(perimeters) if len(perimeters) > 1 else None
+    if len(perimeters) <= 1:
+        return None
+    if len(perimeters) <= LAZY_EXIT_PERIMETERS:
+        return exit_points(perimeters)
+    if isinstance(previous, RowExitPointTable):
+        return previous.successor(perimeters)
+    return RowExitPointTable.of_perimeters(perimeters)
+
+
+def _robot_keyword(policy: Any) -> bool:
+    """Whether a swap policy's ``decide_swap`` takes the asking robot's index (``robot=``)."""
+    import inspect
+
+    method = getattr(policy, "decide_swap", None)
+    if method is None:
+        return False
+    try:
+        return "robot" in inspect.signature(method).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 class _Log:
@@ -97,6 +120,7 @@ class Engine:
             if callable(reset):
                 reset()
         self.swap_policy = w._swap_policy
+        self._swap_kw = _robot_keyword(self.swap_policy)  # decide_swap(..., robot=i)
         self.pset = w._set0.copy()
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}
@@ -128,6 +152,12 @@ class Engine:
         self.update_every = w.update_every
         self._snapshot(0.0)
         self.tables = w._initial_tables.copy()  # curve conversions, reused until a refit
+        self.idle: IdlenessTracker | None = None
+        if w.idleness is not None:
+            self.idle = IdlenessTracker(
+                w.idleness, fov_radius=w.team.fov_radius, t0=0.0, perimeters=self.pset.perimeters
+            )
+            self.idle.observe(0.0, self.poses[:, :2], self.pset.perimeters)
         self.per_list: list | None = self._perimeter_list()
         self._rebatch()
 
@@ -170,7 +200,8 @@ class Engine:
             self.exits = None
         else:
             pers = list(self.pset.perimeters.values())
-            self.exits = exits if exits is not None else _exit_table(pers)
+            previous = getattr(self, "exits", None)
+            self.exits = exits if exits is not None else _exit_table(pers, previous)
         self.visited: list = [None] * self.R
         self.knot_lo = np.full(self.R, np.nan)  # knot interval of each reference
         self.knot_hi = np.full(self.R, np.nan)
@@ -353,6 +384,29 @@ class Engine:
             self.params[i : i + 1] = carry_reference_params(new_pers[pid], q)
             self.knot_lo[i] = self.knot_hi[i] = np.nan
 
+    def _space(self) -> None:
+        """Even spacing: the extra reference advance of robots sharing a perimeter."""
+        from .spacing import spacing_advance
+
+        cfg = self.w.spacing
+        tr = np.flatnonzero(self.phase == _TRACKING)
+        if cfg is None or tr.size < 2:
+            return
+        pid = np.full(self.R, -1, dtype=np.int64)
+        pid[tr] = self.assigned_arr[tr]
+        uniq, cnt = np.unique(pid[tr], return_counts=True)
+        shared = uniq[(cnt >= 2) & (uniq >= 0)]
+        if not shared.size:
+            return
+        lengths = np.ones(len(self.pid_table))
+        pers = self.pset.perimeters
+        for p in shared.tolist():
+            lengths[p] = float(pers[self.pid_table[p]].polyline_length)
+        pid[~np.isin(pid, shared)] = -1
+        du = spacing_advance(self.params, pid, lengths, self.w.tracker.speed, self.dt, cfg)
+        moved = du != 0.0
+        self.params[moved] = np.mod(self.params[moved] + du[moved], 1.0)
+
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
 
@@ -369,6 +423,8 @@ class Engine:
         lo, hi = self.knot_lo, self.knot_hi
         todo = leavers(self.params, self.phase, lo, hi)
         counts = None
+        may_swap = getattr(self.swap_policy, "may_swap", None)
+        every_knot = bool(getattr(self.swap_policy, "every_knot", False))
         for i in todo.tolist():
             name = self.assigned[i]
             if name is None:  # (a tracking robot always has a perimeter)
@@ -383,13 +439,19 @@ class Engine:
             if vis.last == j:
                 continue
             self.visited[i] = vis = vis.advance(j)
-            if not self.exits.is_exit(name, j):
+            if may_swap is not None:  # the team sizes alone rule every swap out
+                if counts is None:
+                    counts = self._counts()
+                if not may_swap(name, counts, pers):
+                    continue
+            if not every_knot and not self.exits.is_exit(name, j):
                 continue
             if counts is None:
                 counts = self._counts()
+            kw = {"robot": i} if self._swap_kw else {}
             dec = self.swap_policy.decide_swap(
                 vis, positions[i], pers, self.exits, counts,
-                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]),
+                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]), **kw,
             )  # fmt: skip
             if dec is not None and dec.swap:
                 self.assigned[i] = dec.other_perimeter
@@ -445,6 +507,8 @@ class Engine:
             log.ensure(k)
         self.t = k * dt
         finite, left = self._commands(k, commit=True)
+        if self.w.spacing is not None:
+            self._space()
         log.asg[k] = self.assigned_arr
         log.nper[k] = len(self.pset.perimeters)
         if k % self.snap_every == 0 and k > 0:
@@ -489,6 +553,8 @@ class Engine:
             self._rebatch()
         if (k + 1) % ue == 0:
             self.tables.prune(self.per_list)  # forget the curves of the previous update
+        if self.idle is not None and ((k + 1) % self.w._idle_every == 0 or events):
+            self.idle.observe(self.t, self.poses[:, :2], self.pset.perimeters, events)
         self.k = k + 1
 
     # -------------------------------------------------------------- views
@@ -554,4 +620,5 @@ class Engine:
             snapshots=tuple(snaps),
             wall_time=time.perf_counter() - self.wall0,
             robot_models=w.team.models(),
+            idleness=None if self.idle is None else self.idle.log(t_end),
         )

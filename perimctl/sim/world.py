@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from collections.abc import Callable
 from functools import cached_property
 from typing import Any
@@ -94,8 +95,10 @@ from ..navigation import (
 )
 from ..perimeter import PerimeterSet
 from ._engine import Engine, SimulationError, _exit_table
+from .idleness import IdlenessConfig
 from .result import SimulationResult
 from .scenario import Scenario, ScenarioError, build_motion
+from .spacing import SpacingConfig
 from .state import WorldState
 from .team import Team
 
@@ -104,6 +107,7 @@ __all__ = ["SimulationError", "World"]
 ProgressCallback = Callable[[int, int], None]
 
 _FROM_TRACKER: Any = object()  # sentinel: "the avoidance of the tracker configuration"
+_IDLENESS = IdlenessConfig()  # the default measurement of boundary idleness
 
 
 class World:
@@ -146,6 +150,14 @@ class World:
         Perimeter samples are stored in the result this often (s), and at every event.
     name : str
         Name of the run (in the result and in error messages).
+    spacing : SpacingConfig or None, optional
+        Keep the robots that share a perimeter evenly spaced (a controller on their
+        reference speeds, :mod:`perimctl.sim.spacing`); default None (the thesis: one
+        reference speed for all).
+    idleness : IdlenessConfig or None, optional
+        How boundary idleness is measured (:mod:`perimctl.sim.idleness`; default: 64
+        points per perimeter, observed at the first perimeter update of every simulated
+        second and at every event, the team's field of view); None: not measured.
 
     Raises
     ------
@@ -178,6 +190,8 @@ class World:
         update_interval: float = 0.25,
         snapshot_interval: float = 5.0,
         name: str = "world",
+        idleness: IdlenessConfig | None = _IDLENESS,
+        spacing: SpacingConfig | None = None,
     ) -> None:
         if isinstance(perimeters, Scenario):
             if team is not None:
@@ -189,6 +203,7 @@ class World:
             perimeters, team, controller=controller, transit=transit, allocation=allocation,
             avoidance=avoidance, tracker=tracker, dt=dt, duration=duration,
             update_interval=update_interval, snapshot_interval=snapshot_interval, name=name,
+            idleness=idleness, spacing=spacing,
         )  # fmt: skip
 
     # ------------------------------------------------------------------ construction
@@ -209,6 +224,8 @@ class World:
         snapshot_interval: float,
         name: str,
         seed: int | None = None,
+        idleness: IdlenessConfig | None = _IDLENESS,
+        spacing: SpacingConfig | None = None,
     ) -> None:
         if not isinstance(perimeters, PerimeterSet):
             raise InputError("perimeters", "must be a PerimeterSet (or a Scenario)")
@@ -228,6 +245,7 @@ class World:
                 "update_interval", f"{ui:g} s must be a whole number (>= 1) of steps dt = {dt:g} s"
             )
         self.update_interval, self.update_every = ui, int(every)
+        self.idleness, self._idle_every = _idleness_setting(idleness, self.dt, int(every))
         self.team = team
         vehicle = team.vehicle
         unicycle_cmds = tuple(getattr(vehicle, "input_names", ())) == ("v", "w")
@@ -239,6 +257,15 @@ class World:
                 "tracker.speed",
                 f"{tr.speed} m/s must be below v_max = {team.v_max} m/s to let robots catch up",
             )
+        if spacing is not None and not isinstance(spacing, SpacingConfig):
+            raise InputError("spacing", "must be a SpacingConfig or None")
+        if spacing is not None and tr.speed * (1 + spacing.max_change) >= team.v_max:
+            raise InputError(
+                "spacing.max_change",
+                f"reference speeds up to {tr.speed * (1 + spacing.max_change):g} m/s must stay "
+                f"below v_max = {team.v_max:g} m/s",
+            )
+        self.spacing = spacing
         # --- parts
         if isinstance(vehicle, Fleet | Drone | Car):  # the built-in models' own parts
             controller, transit, avoidance = _model_parts(
@@ -406,8 +433,9 @@ class World:
                 allocation=_default_policy(
                     strategy=a.strategy, method=a.method, length=a.length, team=a.team,
                     swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
-                    unvisited=a.unvisited,
+                    unvisited=a.unvisited, lap_fraction=a.lap_fraction,
                 ),
+                spacing=SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
                 avoidance=_FROM_TRACKER,
                 tracker=config,
                 dt=sc.simulation.dt,
@@ -590,6 +618,22 @@ def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any
     return controller, transit, avoidance
 
 
+def _idleness_setting(value: Any, dt: float, update_every: int) -> tuple[Any, int]:
+    """The idleness configuration and its observation period in steps."""
+    if value is None:
+        return None, 0
+    if not isinstance(value, IdlenessConfig):
+        raise InputError("idleness", "must be an IdlenessConfig or None")
+    if value.interval is None:  # every perimeter update, at most once a simulated second
+        return value, update_every * max(1, math.ceil(1.0 / (dt * update_every) - 1e-9))
+    every = round(value.interval / dt)
+    if every < 1 or abs(every * dt - value.interval) > 1e-9 * max(1.0, value.interval):
+        raise InputError(
+            "idleness.interval", f"{value.interval:g} s must be a whole number (>= 1) of steps"
+        )
+    return value, int(every)
+
+
 def _takes_robots(method: Any) -> bool:
     """Whether a part's ``command`` accepts the optional ``robots`` keyword (team indices)."""
     try:
@@ -608,8 +652,15 @@ def _duration(value: Any, dt: float) -> float:
 
 def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any) -> Any:
     """The thesis's policy (or the optimal baseline) as a scenario's ``[allocation]`` says."""
-    from ..allocation import GreedyAllocation, OptimalAllocation
+    from ..allocation import GreedyAllocation, OptimalAllocation, PatrolAllocation
 
+    lap_fraction = kw.pop("lap_fraction", 1.0)
+    if strategy in ("patrol", "patrol-sequence", "patrol-tour"):
+        plan = "tour" if strategy == "patrol-tour" else "sequence"
+        return PatrolAllocation(
+            plan=plan, lap_fraction=lap_fraction, method=method, length=kw["length"],  # type: ignore[arg-type]
+            team=kw["team"],
+        )
     if strategy == "optimal":
         return OptimalAllocation(**kw)
     return GreedyAllocation(method=method, **kw)  # type: ignore[arg-type]
