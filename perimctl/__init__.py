@@ -25,17 +25,30 @@ True
 
 from __future__ import annotations
 
-from . import allocation, bridge, control, errata, navigation, perimeter, recording, sim, study
+# _startup first: importing it guards the perimctl command's start-up against Ctrl-C
+from . import (  # noqa: F401
+    _startup,
+    allocation,
+    bridge,
+    control,
+    errata,
+    navigation,
+    perimeter,
+    recording,
+    sim,
+    study,
+)
 from ._version import __version__
 from .allocation import *  # noqa: F403
 from .control import *  # noqa: F403
 from .errata import Erratum
-from .errors import InputError, PerimctlError
+from .errors import CorruptFileError, InputError, PerimctlError
 from .navigation import *  # noqa: F403
 from .perimeter import *  # noqa: F403
 from .sim import *  # noqa: F403
 
 __all__ = [
+    "CorruptFileError",
     "Erratum",
     "InputError",
     "PerimctlError",

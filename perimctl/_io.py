@@ -11,7 +11,11 @@ the target is left as it was. The temporary file is created with the permissions
 * :func:`atomic_write_bytes`, :func:`atomic_write_text` -- content already in memory;
 * :func:`atomic_path` -- a context manager for writers that need a file name (matplotlib's
   ``savefig``, ``numpy.savez``, animation writers): it yields the temporary path, which ends
-  with the target's suffix so that writers choosing the format by extension still do.
+  with the target's suffix so that writers choosing the format by extension still do;
+* :func:`atomic_directory` -- a *set* of files (a simulation's log, summary and figure)
+  written into a hidden staging folder beside the target folder and renamed into place
+  as a whole, so the folder holds the previous complete set or the new one, never a mix;
+  :func:`check_output_dir` is its check of the target, for use before any work.
 
 Examples
 --------
@@ -34,11 +38,23 @@ from __future__ import annotations
 
 import os
 import secrets
-from collections.abc import Iterator
+import shutil
+import signal
+import tempfile
+import threading
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text"]
+from .errors import InputError
+
+__all__ = [
+    "atomic_directory",
+    "atomic_path",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "check_output_dir",
+]
 
 _ATTEMPTS = 100
 
@@ -165,3 +181,187 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     except BaseException:
         _remove(tmp)
         raise
+
+
+# --------------------------------------------------------------------------- result folders
+
+
+@contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Hold back SIGINT (Ctrl-C) during a few renames; it is delivered right after."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = mask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        mask(signal.SIG_SETMASK, old)
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # e.g. Windows: directories cannot be opened
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _problem(err: OSError) -> str:
+    return (err.strerror or str(err)).lower()
+
+
+def check_output_dir(path: str | os.PathLike[str], *, owned: Collection[str]) -> Path:
+    """Check that ``path`` can become a result folder holding the files ``owned``.
+
+    Nothing is created. ``path`` is fine when it does not exist yet (its parents are
+    created later) or is a folder holding nothing but ``owned`` files (a previous run's
+    output, replaced as a whole).
+
+    Raises
+    ------
+    InputError
+        ``"--out 'x': exists and is not a folder"``, ``"... lies under the file 'a'"``,
+        ``"... holds other files (notes.txt): ..."``, ``"... cannot write into '/'"``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from perimctl._io import check_output_dir
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _ = (Path(d) / "f").write_text("x")
+    ...     try:
+    ...         check_output_dir(Path(d) / "f" / "run", owned=["log.npz"])
+    ...     except InputError as err:
+    ...         print(err.problem.replace(d, "D"))
+    lies under the file 'D/f', not in a folder
+    """
+    target = Path(path)
+    label = f"--out {str(path)!r}"
+    if target.exists() or target.is_symlink():
+        if not target.is_dir():
+            raise InputError(label, "exists and is not a folder")
+        try:
+            others = sorted(p.name for p in target.iterdir() if p.name not in set(owned))
+        except OSError as err:
+            raise InputError(label, f"cannot list the folder: {_problem(err)}") from None
+        if others:
+            shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
+            raise InputError(
+                label,
+                f"holds other files ({shown}); the result set replaces the folder as a "
+                "whole: give a new or empty folder, or a previous run's output",
+            )
+    parent = target.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(label, f"lies under the file {str(parent)!r}, not in a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(label, f"cannot write into {str(parent)!r}: permission denied")
+    return target
+
+
+@contextmanager
+def atomic_directory(path: str | os.PathLike[str], *, owned: Collection[str]) -> Iterator[Path]:
+    """A folder of results that appears (or replaces the previous one) as a whole.
+
+    On entry ``path`` is checked (:func:`check_output_dir`), its missing parents are
+    created and an empty hidden staging folder is made beside it (this is where an
+    unwritable place is found, before any work). The block writes the files ``owned``
+    into the yielded folder. On normal exit the files are ``fsync``-ed and the staging
+    folder is renamed to ``path``; a previous folder at ``path`` is first renamed
+    aside and deleted afterwards, with Ctrl-C held back between the two renames. If the
+    block raises (also ``KeyboardInterrupt``), the staging folder and the parents
+    created on entry are removed and ``path`` is untouched. So ``path`` always holds
+    either the previous complete set or the new complete set, never a mix.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The result folder.
+    owned : collection of str
+        The names of the files of a result set (an existing folder may hold only these).
+
+    Yields
+    ------
+    pathlib.Path
+        The staging folder (same file system as ``path``).
+
+    Raises
+    ------
+    InputError
+        ``path`` cannot be a result folder (see :func:`check_output_dir`), or its
+        parent cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from perimctl._io import atomic_directory
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with atomic_directory(Path(d) / "run", owned=["a.txt"]) as stage:
+    ...         _ = (stage / "a.txt").write_text("new")
+    ...     try:
+    ...         with atomic_directory(Path(d) / "run", owned=["a.txt"]) as stage:
+    ...             _ = (stage / "a.txt").write_text("newer, half")
+    ...             raise KeyboardInterrupt
+    ...     except KeyboardInterrupt:
+    ...         pass
+    ...     print(sorted(p.name for p in Path(d).iterdir()), (Path(d) / "run/a.txt").read_text())
+    ['run'] new
+    """
+    target = check_output_dir(path, owned=owned).absolute()
+    label = f"--out {str(path)!r}"
+    created: Path | None = None  # the topmost parent made here (removed again on failure)
+    missing = [p for p in target.parents if not p.exists()]
+    try:
+        if missing:
+            created = missing[-1]
+            target.parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    except OSError as err:
+        if created is not None:
+            shutil.rmtree(created, ignore_errors=True)
+        raise InputError(label, f"cannot create the folder: {_problem(err)}") from None
+    try:
+        yield stage
+        for p in stage.iterdir():
+            fd = os.open(p, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        _fsync_dir(stage)
+        with _sigint_deferred():
+            _swap_in(stage, target)
+    except BaseException:
+        with _sigint_deferred():
+            shutil.rmtree(stage, ignore_errors=True)
+            if created is not None:
+                shutil.rmtree(created, ignore_errors=True)
+        raise
+
+
+def _swap_in(stage: Path, target: Path) -> None:
+    """Rename ``stage`` to ``target``, moving a previous ``target`` aside and deleting it."""
+    old: Path | None = None
+    if target.exists():
+        old = target.with_name(f".{target.name}.{secrets.token_hex(4)}.old")
+        os.replace(target, old)
+    try:
+        os.replace(stage, target)
+    except BaseException:
+        if old is not None:
+            os.replace(old, target)
+        raise
+    _fsync_dir(target.parent)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

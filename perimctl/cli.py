@@ -17,6 +17,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from . import _startup
 from .errors import PerimctlError
 
 __all__ = ["build_parser", "main"]
@@ -57,17 +58,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run the CLI; returns the process exit code.
+
+    A :class:`~perimctl.errors.PerimctlError` is one line on stderr and exit code 2;
+    Ctrl-C at any moment (building the parser, loading, simulating, writing) is the
+    line ``perimctl <command>: interrupted`` and exit code 130 (128 + SIGINT).
+    """
+    command = ""
     try:
+        _startup.release()  # from here on, Ctrl-C is handled below
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        command = args.command
         return int(args.func(args) or 0)
     except PerimctlError as err:
-        print(f"perimctl {args.command}: error: {err}", file=sys.stderr)
+        print(f"perimctl {command}: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"perimctl {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(command)
+
+
+def _interrupted(command: str) -> int:
+    """Report Ctrl-C in one line; exit code 130."""
+    print(f"perimctl{' ' + command if command else ''}: interrupted", file=sys.stderr)
+    return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,7 +17,7 @@ robots[2].pose: must have 3 finite numbers
 
 from __future__ import annotations
 
-__all__ = ["InputError", "PerimctlError"]
+__all__ = ["CorruptFileError", "InputError", "PerimctlError"]
 
 
 class PerimctlError(Exception):
@@ -39,3 +39,21 @@ class InputError(PerimctlError, ValueError):
         self.field = field
         self.problem = problem
         super().__init__(f"{field}: {problem}")
+
+
+class CorruptFileError(InputError):
+    """A file perimctl reads is truncated, corrupt, or not the kind of file expected.
+
+    Parameters
+    ----------
+    what : str
+        The file as the message names it (``"log 'runs/a/log.npz'"``).
+    problem : str
+        What is wrong (``"truncated or corrupt (not a readable .npz archive)"``).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> print(pc.CorruptFileError("log 'a.npz'", "truncated or corrupt"))
+    log 'a.npz': truncated or corrupt
+    """

@@ -14,7 +14,14 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from perimctl._io import atomic_path, atomic_write_bytes, atomic_write_text
+import perimctl as pc
+from perimctl._io import (
+    atomic_directory,
+    atomic_path,
+    atomic_write_bytes,
+    atomic_write_text,
+    check_output_dir,
+)
 
 
 class _WriterFailed(RuntimeError):
@@ -132,3 +139,78 @@ def test_data_is_fsynced_before_the_rename(tmp_path, monkeypatch):
     with atomic_path(tmp_path / "b") as tmp:
         tmp.write_bytes(b"2")
     assert calls == ["fsync", "replace", "fsync", "replace"]
+
+
+# --------------------------------------------------------------------------- result folders
+
+OWNED = ("log.npz", "summary.json")
+
+
+def test_atomic_directory_creates_then_replaces_the_set_as_a_whole(tmp_path):
+    target = tmp_path / "a" / "b" / "run"
+    with atomic_directory(target, owned=OWNED) as stage:
+        assert stage.parent == target.parent and not target.exists()
+        (stage / "log.npz").write_bytes(b"1")
+        (stage / "summary.json").write_text("{}")
+    assert sorted(p.name for p in target.iterdir()) == ["log.npz", "summary.json"]
+    with atomic_directory(target, owned=OWNED) as stage:  # a rerun writes only the log
+        (stage / "log.npz").write_bytes(b"2")
+    assert sorted(p.name for p in target.iterdir()) == ["log.npz"]  # no stale summary
+    assert (target / "log.npz").read_bytes() == b"2"
+    assert sorted(p.name for p in target.parent.iterdir()) == ["run"]  # no staging left
+
+
+def test_atomic_directory_failure_keeps_the_previous_set_and_removes_new_parents(tmp_path):
+    old = tmp_path / "run"
+    with atomic_directory(old, owned=OWNED) as stage:
+        (stage / "log.npz").write_bytes(b"old")
+    with pytest.raises(KeyboardInterrupt), atomic_directory(old, owned=OWNED) as stage:
+        (stage / "log.npz").write_bytes(b"new, half")
+        raise KeyboardInterrupt
+    assert (old / "log.npz").read_bytes() == b"old"
+    fresh = tmp_path / "x" / "y" / "run"
+    with pytest.raises(RuntimeError), atomic_directory(fresh, owned=OWNED):
+        raise RuntimeError("the run failed")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+@pytest.mark.parametrize(
+    ("setup", "target", "problem"),
+    [
+        (lambda d: (d / "f").write_text("x"), "f", "exists and is not a folder"),
+        (lambda d: (d / "f").write_text("x"), "f/run", "lies under the file"),
+        (lambda d: (d / "f").write_text("x"), "f/a/b", "lies under the file"),
+        (
+            lambda d: (d / "run").mkdir() or (d / "run" / "notes.txt").write_text("mine"),
+            "run",
+            r"holds other files \(notes.txt\)",
+        ),
+    ],
+)
+def test_bad_output_folders_are_refused_before_anything_is_written(
+    setup, target, problem, tmp_path
+):
+    setup(tmp_path)
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    with pytest.raises(pc.InputError, match=problem):
+        check_output_dir(tmp_path / target, owned=OWNED)
+    with (
+        pytest.raises(pc.InputError, match=problem),
+        atomic_directory(tmp_path / target, owned=OWNED),
+    ):
+        pass
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+@pytest.mark.skipif(
+    not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root may write anywhere"
+)
+def test_an_unwritable_place_is_refused(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        with pytest.raises(pc.InputError, match="cannot write into"):
+            check_output_dir(ro / "run", owned=OWNED)
+    finally:
+        ro.chmod(0o700)

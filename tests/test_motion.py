@@ -136,7 +136,46 @@ def test_pinch_moves_halves_apart():
         (lambda: pc.MorphMotion(np.ones((2, 2))), "target"),
         (lambda: pc.NoisyMotion(pc.StaticMotion(), sigma=-0.1), "sigma"),
         (lambda: pc.PinchMotion(speed=0.1, width=0.0), "width"),
-        (lambda: pc.PinchMotion(speed=-0.1), r"PinchMotion\.speed: must be a finite number >= 0"),
+        (
+            lambda: pc.PinchMotion(speed=-0.1),
+            r"PinchMotion\.speed: must be a finite number in \[0, 1000\]",
+        ),
+        (
+            lambda: pc.PinchMotion(speed=0.1, start="soon"),
+            r"PinchMotion\.start: must be a number, got 'soon'",
+        ),
+        (lambda: pc.PinchMotion(speed=0.1, angle="x"), r"PinchMotion\.angle: must be a number"),
+        (lambda: pc.PinchMotion(speed=0.1, stop=-np.inf), r"PinchMotion\.stop: must be a finite"),
+        (
+            lambda: pc.PinchMotion(speed=0.1, start=5.0, stop=5.0),
+            r"PinchMotion\.stop: must be after start",
+        ),
+        (lambda: pc.RadialMotion(rate=0.1, start=np.nan), r"RadialMotion\.start: must be a finite"),
+        (lambda: pc.RadialMotion(rate=0.1, start="soon"), r"RadialMotion\.start: must be a number"),
+        (
+            lambda: pc.RadialMotion(rate=1e9),
+            r"RadialMotion\.rate: must be a finite number in \[-1000, 1000\]",
+        ),
+        (
+            lambda: pc.RandomWalkMotion(speed=0.1, smooth=[1.0]),
+            r"RandomWalkMotion\.smooth: must be a number",
+        ),
+        (lambda: pc.RandomWalkMotion(speed=0.1, smooth=-1.0), r"RandomWalkMotion\.smooth"),
+        (
+            lambda: pc.NoisyMotion(pc.StaticMotion(), sigma=True),
+            r"NoisyMotion\.sigma: must be a number, got True",
+        ),
+        (lambda: pc.NoisyMotion(pc.StaticMotion(), sigma=0.1, smooth="x"), r"NoisyMotion\.smooth"),
+        (lambda: pc.NoisyMotion(None, sigma=0.1), r"NoisyMotion\.model"),
+        (
+            lambda: pc.MorphMotion(pc.circle(n=10), end=np.inf),
+            r"MorphMotion\.end: must be a finite",
+        ),
+        (
+            lambda: pc.MorphMotion(pc.circle(n=10), start="a"),
+            r"MorphMotion\.start: must be a number",
+        ),
+        (lambda: pc.MorphMotion("abc"), r"MorphMotion\.target"),
         (lambda: pc.PinchMotion(speed=0.1, squeeze=np.inf), r"PinchMotion\.squeeze"),
         (lambda: pc.PinchMotion(speed=0.1, center=(0.0, np.nan)), r"PinchMotion\.center"),
         (lambda: pc.RadialMotion(rate=0.1, stop_radius=0.0), r"RadialMotion\.stop_radius"),

@@ -262,3 +262,30 @@ def test_to_dataframe_is_the_log_row_by_row():
     assert row["perimeter"] == res.assigned_id(k, r)
     s = res.summary_dataframe()
     assert s["name"].tolist() == list(res.robot_names)
+
+
+@pytest.mark.parametrize("cut", [0, 10, 0.5, -5])
+def test_truncated_logs_raise_the_named_error(cut, tmp_path):
+    path = _example_result().save(tmp_path / "log.npz")
+    data = path.read_bytes()
+    n = (
+        cut
+        if isinstance(cut, int) and cut >= 0
+        else int(len(data) * cut)
+        if cut > 0
+        else len(data) + cut
+    )
+    path.write_bytes(data[:n])
+    with pytest.raises(
+        pc.CorruptFileError, match=r"^log '.*log\.npz': (truncated or corrupt|is not)"
+    ):
+        pc.SimulationResult.load(path)
+
+
+def test_a_corrupt_member_raises_the_named_error(tmp_path):
+    path = _example_result().save(tmp_path / "log.npz")
+    data = bytearray(path.read_bytes())
+    data[len(data) // 3 : len(data) // 3 + 64] = bytes(64)  # zeros inside a compressed member
+    path.write_bytes(bytes(data))
+    with pytest.raises(pc.CorruptFileError, match=r"truncated or corrupt"):
+        pc.SimulationResult.load(path)

@@ -42,7 +42,7 @@ GOOD = textwrap.dedent(
     degree = 5
     n_calculated = 200
     merge_distance = 0.4
-    split_delta = 0.6
+    split_delta = 1.5
 
     [[robots]]
     name = "red"
@@ -89,7 +89,7 @@ def test_good_file_reads_every_key():
     assert sc.robot == pc.RobotSettings(0.5, 0.4, 0.25, 1.5)
     assert sc.controller == pc.ControllerSettings(0.6, 1.2, 0.3, 0.05, "corrected")
     # lambda defaults to the field-of-view disc
-    assert sc.perimeter == pc.PerimeterSettings(5, 200, 0.4, 0.6, math.pi * 1.5**2)
+    assert sc.perimeter == pc.PerimeterSettings(5, 200, 0.4, 1.5, math.pi * 1.5**2)
     assert sc.robot_names == ("red", "blue")
     assert_allclose(sc.start_poses, [[4, 0, 0], [-4, 0, 3.14]])
     a, b = sc.perimeters
@@ -160,9 +160,21 @@ BAD = [
     ("dt negative", _with("dt = -0.1", "dt = 0.1"), r"simulation\.dt: must be > 0"),
     ("dt type", _with('dt = "fast"', "dt = 0.1"), r"simulation\.dt: must be a number, got string"),
     ("seed type", _with("seed = 1.5", "seed = 3"), r"simulation\.seed: must be an integer"),
-    ("v_max zero", _with("v_max = 0", "v_max = 0.5"), r"robot\.v_max: must be > 0"),
-    ("w_max neg", _with("w_max = -1.0", "w_max = 0.4"), r"robot\.w_max: must be > 0"),
-    ("radius", _with("radius = 0.0", "radius = 0.25"), r"robot\.radius: must be > 0"),
+    (
+        "v_max zero",
+        _with("v_max = 0", "v_max = 0.5"),
+        r"robot\.v_max: must be in \(0, 1000\], got 0",
+    ),
+    (
+        "w_max neg",
+        _with("w_max = -1.0", "w_max = 0.4"),
+        r"robot\.w_max: must be in \(0, 1000\], got -1",
+    ),
+    (
+        "radius",
+        _with("radius = 0.0", "radius = 0.25"),
+        r"robot\.radius: must be in \(0, 1e\+06\], got 0",
+    ),
     ("xi", _with("xi = 1.5", "xi = 0.6"), r"controller\.xi: must be in \(0, 1\)"),
     (
         "speed above v_max",
@@ -178,12 +190,12 @@ BAD = [
     ("degree", _with("degree = 2", "degree = 5"), r"perimeter\.degree: must be >= 3"),
     (
         "merge above split",
-        _with("merge_distance = 0.9", "merge_distance = 0.4"),
-        r"perimeter\.merge_distance: 0\.9 m exceeds split_delta = 0\.6 m",
+        _with("merge_distance = 1.6", "merge_distance = 0.4"),
+        r"perimeter\.merge_distance: 1\.6 m exceeds split_delta = 1\.5 m",
     ),
     (
         "update faster than dt",
-        _with("split_delta = 0.6\nupdate_interval = 0.01", "split_delta = 0.6"),
+        _with("split_delta = 1.5\nupdate_interval = 0.01", "split_delta = 1.5"),
         r"perimeter\.update_interval: 0\.01 s is shorter than simulation\.dt",
     ),
     (
@@ -222,7 +234,7 @@ BAD = [
     (
         "shape param",
         _with("radius = -2.0", "radius = 2.0"),
-        r"perimeters\[0\]\.shape: ",
+        r"perimeters\[0\]\.shape\.radius: must be in \(0, 1e\+06\], got -2$",
     ),
     (
         "self intersecting",
@@ -280,7 +292,7 @@ def test_overrides_are_validated():
     sc = pc.scenario_from_toml(GOOD, source="good.toml")
     assert sc.with_overrides(seed=9).simulation.seed == 9
     assert sc.with_overrides(duration=2.5).simulation.n_steps == 25
-    with pytest.raises(pc.ScenarioError, match=r"--duration: must be > 0"):
+    with pytest.raises(pc.ScenarioError, match=r"--duration: must be in \(0, 1e\+09\]"):
         sc.with_overrides(duration=-1.0)
     with pytest.raises(pc.ScenarioError, match=r"--seed: must be >= 0"):
         sc.with_overrides(seed=-1)
@@ -292,7 +304,7 @@ def test_square_samples_are_accepted_and_nesting_checks_polygons():
 
     def doc(b):
         return {
-            "perimeter": {"degree": 3, "n_calculated": 100},
+            "perimeter": {"degree": 3, "n_calculated": 100, "split_delta": 1.0},
             "robots": [{"pose": [5.0, 5.0, 0.0]}],
             "perimeters": [{"samples": outer.tolist()}, {"samples": b.tolist()}],
         }
@@ -527,3 +539,76 @@ def test_new_team_names_run_exactly_like_the_thesis_names():
         np.testing.assert_array_equal(runs[new][1], runs[old][1])
     # the convention matters in this scene: 3 + 1 robots (printed) vs 2 + 2 (shared)
     assert sorted(runs["printed"][0]) != sorted(runs["shared"][0])
+
+
+def test_a_builtin_name_wins_over_a_same_named_local_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "single_circle").mkdir()
+    assert pc.load_scenario("single_circle").source == "single_circle.toml"
+    with pytest.raises(pc.ScenarioError, match=r"^\./single_circle: is a directory"):
+        pc.load_scenario("./single_circle")
+
+
+def test_a_byte_order_mark_is_not_invalid_toml(tmp_path):
+    path = tmp_path / "bom.toml"
+    text = (
+        "[[robots]]\npose = [0.0, -4.0, 0.0]\n"
+        '[[perimeters]]\nshape = {kind = "circle", radius = 2.0, n = 40}\n'
+    )
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert len(pc.load_scenario(path).robots) == 1
+    assert len(pc.scenario_from_toml("\ufeff" + text).robots) == 1
+
+
+@pytest.mark.parametrize(
+    ("perimeters", "message"),
+    [
+        (
+            [{"shape": {"kind": "circle", "radius": 10.0, "n": 100}}],
+            r"perimeters\[0\]\.shape: samples \d+ and \d+ are 0\.628 m apart, more than "
+            r"perimeter\.split_delta = 0\.5 m: .*use n >= 127",
+        ),
+        (
+            [{"samples": [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]] * 1}],
+            r"perimeters\[0\]\.samples: samples 0 and 1 are 2 m apart",
+        ),
+        (
+            [
+                {"shape": {"kind": "circle", "radius": 2.0, "n": 40}},
+                {"shape": {"kind": "circle", "radius": 2.0, "n": 40, "center": [3.0, 0.0]}},
+            ],
+            r"perimeters\[1\]: overlaps perimeter 'P0' \(perimeters\[0\]\), within "
+            r"perimeter\.merge_distance = 0\.5 m",
+        ),
+        (
+            [
+                {"shape": {"kind": "circle", "radius": 2.0, "n": 40}},
+                {"shape": {"kind": "circle", "radius": 2.0, "n": 40, "center": [4.3, 0.0]}},
+            ],
+            r"perimeters\[1\]: lies 0\.3 m from perimeter 'P0'",
+        ),
+    ],
+)
+def test_initial_perimeters_are_checked_against_the_split_and_merge_rules(perimeters, message):
+    doc = {
+        "perimeter": {"degree": 3},
+        "robots": [{"pose": [0.0, -14.0, 0.0]}],
+        "perimeters": perimeters,
+    }
+    with pytest.raises(pc.ScenarioError, match=message):
+        pc.scenario_from_dict(doc, source="x.toml", check_paths=False)
+
+
+def test_a_sharp_shape_error_names_the_shape_the_controller_and_the_fixes():
+    doc = {"robots": [{"pose": [0.0, -14.0, 0.0]}], "perimeters": [{"shape": {"kind": "dumbbell"}}]}
+    with pytest.raises(pc.ScenarioError) as err:
+        pc.scenario_from_dict(doc, source="x.toml")
+    msg = str(err.value)
+    assert msg.startswith("x.toml: controller.wn: 1 rad/s is not above the largest |w_d| = ")
+    for part in ("perimeters[0].shape", "curvature", "controller.reference_speed = 0.3 m/s",
+                 "raise controller.wn above", "lower controller.reference_speed below",
+                 "larger or smoother"):  # fmt: skip
+        assert part in msg, part
+    k = float(msg.split("curvature ")[1].split()[0])
+    wd = float(msg.split("|w_d| = ")[1].split()[0])
+    assert wd == pytest.approx(0.3 * k, rel=1e-2)

@@ -47,8 +47,11 @@ def test_circle_samples_lie_on_the_circle():
     "spec,pattern",
     [
         (pc.ModelSpec("blob"), r"^s: k\.kind: unknown shape 'blob' \(known: "),
-        (pc.ModelSpec("circle", (("radius", -1.0),)), r"^s: k: "),
-        (pc.ModelSpec("circle", (("colour", "red"),)), r"^s: k: .*colour"),
+        (pc.ModelSpec("circle", (("radius", -1.0),)), r"^s: k\.radius: must be in \(0, 1e\+06\]"),
+        (
+            pc.ModelSpec("circle", (("colour", "red"),)),
+            r"^s: k\.colour: unknown key for shape 'circle'",
+        ),
     ],
 )
 def test_bad_shapes_name_the_key(spec, pattern):

@@ -15,7 +15,9 @@ from perimctl.sim.scenario.keys import SCENARIO_KEYS, readme_table, scenario_key
 from perimctl.sim.scenario.schema import (
     AVOIDANCE_DOCS,
     FILE_TABLES,
+    MOTION_PARAMS,
     NAVIGATION_DOCS,
+    SHAPE_PARAMS,
     KeyInfo,
     key_info,
 )
@@ -60,6 +62,9 @@ def test_every_schema_field_has_exactly_one_row():
         "navigation.speed"  # = controller.reference_speed
     }
     want |= {f"navigation.avoidance.{f.name}" for f in dataclasses.fields(pc.AvoidanceConfig)}
+    for family, records in (("shape", SHAPE_PARAMS), ("motion", MOTION_PARAMS)):
+        for kind, cls in records.items():
+            want |= {f"perimeters[j].{family}.{f.name} ({kind})" for f in dataclasses.fields(cls)}
     assert set(keys) == want
     assert scenario_keys() == SCENARIO_KEYS
 
@@ -119,21 +124,33 @@ def test_documented_bounds_are_the_checked_ones(cls, name, hint):
     prefix = next(p for p, c in RECORDS.items() if c is cls)
     row = next(m for k, _, _, m in SCENARIO_KEYS if k == f"{prefix}.{name}")
     assert f"({info.bounds()}" in row
-    step = 1 if hint is int else 1e-9
+
+    def step(edge):
+        return 1 if hint is int else max(1e-9, 1e-12 * abs(edge))
+
     edges = []
     if info.gt is not None:
-        edges.append((info.gt, info.gt + step))
+        edges.append((info.gt, info.gt + step(info.gt)))
     if info.ge is not None:
-        edges.append((info.ge - step, info.ge))
+        edges.append((info.ge - step(info.ge), info.ge))
     if info.lt is not None:
-        edges.append((info.lt, info.lt - step))
+        edges.append((info.lt, info.lt - step(info.lt)))
     if info.le is not None:
-        edges.append((info.le + step, info.le))
+        edges.append((info.le + step(info.le), info.le))
+    n = len(typing.get_args(hint)) if typing.get_origin(hint) is tuple else 0
+
+    def make(x):  # a vector key's bounds hold for each entry
+        return [float(x)] * n if n else hint(x)
+
+    def back(x):
+        return tuple(make(x)) if n else hint(x)
+
     for bad, good in edges:
-        value = hint(bad)
-        with pytest.raises(pc.ScenarioError, match=rf"^f: k: must be .*{re.escape(info.bounds())}"):
-            check_setting("f", "k", value, cls, name)
-        assert check_setting("f", "k", hint(good), cls, name) == hint(good)
+        with pytest.raises(
+            pc.ScenarioError, match=rf"^f: k.*: must be .*{re.escape(info.bounds())}"
+        ):
+            check_setting("f", "k", make(bad), cls, name)
+        assert check_setting("f", "k", make(good), cls, name) == back(good)
 
 
 def test_team_rows_show_the_new_names_with_the_aliases():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Literal
 
 import pytest
@@ -46,7 +47,7 @@ def test_good_values_are_returned_typed(value, hint, info, want):
         (0, float, KeyInfo("", gt=0), "must be > 0, got 0"),
         (-0.5, float, KeyInfo("", gt=0), "must be > 0, got -0.5"),
         (1.0, float, KeyInfo("", gt=0, lt=1), "must be in (0, 1), got 1"),
-        (257, int, KeyInfo("", ge=1, le=256), "must be <= 256, got 257"),
+        (257, int, KeyInfo("", ge=1, le=256), "must be in [1, 256], got 257"),
         (0.5, float, KeyInfo("", lt=0.5), "must be < 0.5, got 0.5"),
         (2, int, KeyInfo("", ge=3, why="C2 paths need degree 3+"),
          "must be >= 3 (C2 paths need degree 3+), got 2"),
@@ -83,11 +84,11 @@ def test_an_unsupported_schema_type_is_a_programming_error():
         (pc.SimulationSettings, "dt", 0, "must be > 0, got 0"),
         (pc.SimulationSettings(), "seed", -1, "must be >= 0, got -1"),
         (pc.ControllerSettings, "form", "magic", "must be one of corrected, thesis, got 'magic'"),
-        (pc.PerimeterSettings, "n_calculated", 8, "must be >= 16, got 8"),
+        (pc.PerimeterSettings, "n_calculated", 8, "must be in [16, 100000], got 8"),
     ],
 )
 def test_check_setting_reads_the_field_of_a_record(record, name, value, problem):
-    with pytest.raises(pc.ScenarioError, match=rf"^f: k: {problem}$".replace("(", r"\(")):
+    with pytest.raises(pc.ScenarioError, match=rf"^f: k: {re.escape(problem)}$"):
         check_setting("f", "k", value, record, name)
 
 
@@ -131,7 +132,9 @@ def test_model_specs_keep_file_order_and_freeze_lists():
     [
         (KeyInfo("", gt=0), "> 0"),
         (KeyInfo("", gt=0, lt=1), "in (0, 1)"),
-        (KeyInfo("", ge=1, le=256), ">= 1, <= 256"),
+        (KeyInfo("", ge=1, le=256), "in [1, 256]"),
+        (KeyInfo("", gt=0, le=5), "in (0, 5]"),
+        (KeyInfo("", ge=-1, lt=1), "in [-1, 1)"),
         (KeyInfo(""), ""),
     ],
 )

@@ -63,7 +63,7 @@ BAD = [
     ),
     ("zero dt", _edit("dt = 0.05", "dt = 0.0"), "simulation.dt: must be > 0, got 0"),
     ("negative dt", _edit("dt = 0.05", "dt = -0.05"), "simulation.dt: must be > 0"),
-    ("zero limit", _edit("v_max = 0.5", "v_max = 0.0"), "robot.v_max: must be > 0"),
+    ("zero limit", _edit("v_max = 0.5", "v_max = 0.0"), "robot.v_max: must be in (0, 1000], got 0"),
     (
         "wn too low",
         _edit("wn = 1.0", "wn = 0.1"),
@@ -101,7 +101,7 @@ def test_bad_scenario_exits_2_with_one_line_and_writes_nothing(
 @pytest.mark.parametrize(
     "args,message",
     [
-        (["--duration", "-1"], "--duration: must be > 0"),
+        (["--duration", "-1"], "--duration: must be in (0, 1e+09], got -1"),
         (["--seed", "-3"], "--seed: must be >= 0"),
     ],
 )
@@ -191,3 +191,34 @@ def test_failure_during_the_run_exits_2_and_writes_nothing(tmp_path, monkeypatch
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "exploded" in err[0]
     assert not out.exists()
+
+
+@pytest.mark.parametrize("where", ["file", "under a file", "foreign folder"])
+def test_bad_out_is_refused_before_the_run(where, tmp_path, capsys, monkeypatch):
+    def no_run(self, *a, **k):
+        raise AssertionError("the simulation ran before --out was checked")
+
+    monkeypatch.setattr(pc.World, "run", no_run)
+    (tmp_path / "f").write_text("x")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    out = {"file": "f", "under a file": "f/run", "foreign folder": "mine"}[where]
+    rc = main(["simulate", "single_circle", "--out", str(tmp_path / out)])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1
+    assert lines[0].startswith(f"perimctl simulate: error: --out '{tmp_path / out}': ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f", "mine"]
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"
+
+
+def test_a_rerun_replaces_the_whole_set(tmp_path, capsys):
+    path = tmp_path / "good.toml"
+    path.write_text(GOOD)
+    out = tmp_path / "run"
+    assert main(["simulate", str(path), "--out", str(out), "--seed", "1"]) == 0
+    first = (out / "log.npz").read_bytes()
+    assert main(["simulate", str(path), "--out", str(out), "--seed", "2"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["log.npz", "summary.json", "trajectory.png"]
+    assert (out / "log.npz").read_bytes() != first
+    assert json.loads((out / "summary.json").read_text())["seed"] == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "run"]

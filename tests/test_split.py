@@ -201,3 +201,72 @@ def test_rings_with_gaps_kernel_agrees_with_find_gaps(delta):
     offsets = np.concatenate(([0], np.cumsum([len(r) for r in rings]))).astype(np.int64)
     got = _rings_with_gaps(np.concatenate(rings), offsets, delta)
     assert got.tolist() == [pc.find_gaps(r, delta=delta).size > 0 for r in rings]
+
+
+def _best_cut_reference(p, *, delta, min_area, spacing, min_samples, min_separation):
+    """The exhaustive search over all gap pairs (the definition the fast search must meet)."""
+    from itertools import combinations
+
+    import shapely
+
+    from perimctl.perimeter.merge import near_pairs
+    from perimctl.perimeter.samples import signed_area
+    from perimctl.perimeter.split import _close
+
+    n = p.shape[0]
+    best = None
+    for i, j in combinations(pc.find_gaps(p, delta=delta).tolist(), 2):
+        a_idx, b_idx = np.arange(i + 1, j + 1), np.arange(j + 1, i + 1 + n) % n
+        if a_idx.size < 2 or b_idx.size < 2:
+            continue
+        pa, pb = _close(p[a_idx], spacing), _close(p[b_idx], spacing)
+        if min(len(pa), len(pb)) < min_samples:
+            continue
+        if not (signed_area(pa) > min_area and signed_area(pb) > min_area):
+            continue
+        ra, rb = shapely.LinearRing(pa), shapely.LinearRing(pb)
+        if not (ra.is_simple and rb.is_simple):
+            continue
+        polys = [shapely.Polygon(ra), shapely.Polygon(rb)]
+        if near_pairs(polys, merge_distance=min_separation)[0].size:
+            continue
+        cut = float(np.linalg.norm(p[j] - p[(i + 1) % n]) + np.linalg.norm(p[i] - p[(j + 1) % n]))
+        if best is None or cut < best[1]:
+            best = ((i, j), cut)
+    return best
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(12, 60),
+    seed=st.integers(0, 2**16),
+    keep=st.floats(0.3, 1.0),
+    delta=st.floats(0.2, 1.5),
+    min_area=st.floats(0.0, 3.0),
+    min_separation=st.floats(0.0, 0.5),
+    min_samples=st.integers(3, 8),
+)
+def test_fast_split_search_picks_the_cut_of_the_exhaustive_search(
+    n, seed, keep, delta, min_area, min_separation, min_samples
+):
+    """The sorted, early-exit search returns the pair the exhaustive search returns."""
+    from perimctl.perimeter.split import _best_cut
+
+    rng = np.random.default_rng(seed)
+    ring = pc.rough_circle(n=n, radius=3.0, roughness=0.3, seed=seed)
+    mask = rng.random(n) < keep
+    mask[:3] = True
+    p = ring[mask]
+    kw = dict(
+        delta=delta,
+        min_area=min_area,
+        spacing=delta / 2,
+        min_samples=min_samples,
+        min_separation=min_separation,
+    )
+    want = _best_cut_reference(p, **kw)
+    got = _best_cut(p, **kw)
+    if want is None:
+        assert got is None
+    else:
+        assert got is not None and got.gaps == want[0] and got.cut_length == want[1]

@@ -18,6 +18,9 @@ __all__ = [
     "AvoidParams", "_avoid_core", "_pairs_brute", "avoid_params", "neighbour_pairs", "pair_radius",
 ]  # fmt: skip
 
+#: A request below this fraction of ``v_max`` that the safety layer cuts is not "stopped".
+STOP_SPEED = 0.05
+
 
 class AvoidParams(NamedTuple):
     """Constant parameters of :func:`_avoid_core` (built by :func:`avoid_params`)."""
@@ -37,6 +40,7 @@ class AvoidParams(NamedTuple):
     closing_only: bool
     priority: bool
     safety: bool
+    unblock: bool  #: right-hand rule for robots the safety layer stopped
 
 
 @njit
@@ -69,6 +73,7 @@ def _avoid_core(
     (
         v_max, w_max, scale, d_safe, distance, repel_speed, turn_gain, keep_right,
         attraction_gain, slow_speed, yield_larger, vector, closing_only, priority, safety,
+        unblock,
     ) = prm  # fmt: skip
     n = p.shape[0]
     n_pairs = pairs.shape[0]
@@ -158,6 +163,20 @@ def _avoid_core(
     # --- 3. safety layer (proof: avoid_collisions, Notes) ---------------------------------
     if not safety:
         return violated
+    want = out_v.copy()  # the speeds the layer is asked for
+    _clearance(p, out_v, out_w, pairs, dist, normal, dt, d_safe, limited)
+    # --- 4. right-hand rule for robots the layer stopped (no cluster deadlock) -----------
+    if unblock and _unblock(want, out_v, out_w, still, limited, v_max, w_max, slow_speed):
+        out_v[:] = want  # the whole layer again on the new requests: still proven
+        _clearance(p, out_v, out_w, pairs, dist, normal, dt, d_safe, limited)
+    return violated
+
+
+@njit
+def _clearance(p, out_v, out_w, pairs, dist, normal, dt, d_safe, limited):  # pragma: no cover
+    """The safety layer: clip each ``out_v`` into its proven interval (keeps ``out_w``)."""
+    n = p.shape[0]
+    n_pairs = pairs.shape[0]
     cx, cy = np.empty(n), np.empty(n)
     for k in range(n):
         half = 0.5 * out_w[k] * dt
@@ -185,7 +204,35 @@ def _avoid_core(
         v_safe = min(max(out_v[k], lo[k]), hi[k]) + 0.0  # (+0.0 turns -0.0 into 0.0)
         limited[k] = v_safe != out_v[k]
         out_v[k] = v_safe
-    return violated
+
+
+@njit
+def _unblock(want, out_v, out_w, still, limited, v_max, w_max, slow_speed):  # pragma: no cover
+    """Right-hand rule: a robot the clearance layer stopped turns right and creeps forward.
+
+    A robot is *stopped* when the layer cut a request of at least ``STOP_SPEED`` to less
+    than a tenth of it: a neighbour (or several, or a parked robot) stands in its way.
+    Its request becomes a clockwise turn at ``w_max`` with a forward creep of
+    ``max(slow_speed, v_max / 10)`` (the caller runs the clearance layer again, which
+    cuts the creep while the way ahead is still closed): it turns on the spot until its
+    heading leaves the blocking neighbours behind and then drives around them on their
+    right, the side ``keep_right`` also passes on. Without it, repulsion forces that
+    cancel in a cluster (likeliest with ``keep_right`` near pi/2, where the repulsion is
+    almost tangential) and the faded nominal steering of the priority rule can leave
+    robots pressed at the clearance, stopped for good. ``want`` is overwritten with the
+    new requests (the old ones for the others). Returns whether any robot was stopped.
+    """
+    n = want.shape[0]
+    creep = min(v_max, max(slow_speed, 0.1 * v_max))
+    stopped = False
+    for k in range(n):
+        if still[k] or not limited[k]:
+            continue
+        if abs(want[k]) >= STOP_SPEED * v_max and abs(out_v[k]) < 0.1 * abs(want[k]):
+            want[k] = creep
+            out_w[k] = -w_max
+            stopped = True
+    return stopped
 
 
 def avoid_params(robot: Any, config: Any) -> AvoidParams:
@@ -210,6 +257,7 @@ def avoid_params(robot: Any, config: Any) -> AvoidParams:
         bool(config.closing_only),
         bool(config.priority),
         bool(config.safety),
+        bool(getattr(config, "unblock", True)),
     )
 
 

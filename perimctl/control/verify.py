@@ -195,7 +195,7 @@ def verify_design(
     vd, wd : float
         Operating point (feed-forward velocities), ``vd != 0``.
     tol : float, default 1e-9
-        Tolerance of the pole comparisons.
+        Tolerance of the pole comparisons, in ``(0, 1)``.
 
     Returns
     -------
@@ -216,6 +216,9 @@ def verify_design(
     """
     import control as ct  # lazy: python-control costs ~1.5 s at import
 
+    from .._validate import bounded
+
+    tol = bounded("tol", tol, gt=0.0, lt=1.0)  # tol <= 0 would fail every valid design
     d = design_gains(xi=xi, wn=wn, vd=vd, wd=wd)
     A_cl = d.A_cl
     sys = ct.ss(A_cl, np.zeros((3, 1)), np.eye(3), np.zeros((3, 1)))

@@ -24,6 +24,9 @@ Three layers act, in this order, on the nominal commands of the tracker (which r
    ``resultant``) and errata NAV-A6-RULE / NAV-A6-SUM.
 3. **Safety layer** (not in the thesis; it is what makes the requirement "robots never come
    closer than twice their radius" hold). See :func:`avoid_collisions` for the proof.
+4. **Right-hand rule** (not in the thesis): a robot the safety layer stopped turns right and
+   creeps around what blocks it, and the safety layer runs again (``unblock``), so that no
+   cluster stays deadlocked at the clearance.
 
 Neighbours come from :meth:`scipy.spatial.cKDTree.query_pairs`, so the cost is
 O(R log R + pairs), about linear in the number of robots at bounded density (teams of at
@@ -112,6 +115,11 @@ class AvoidanceConfig:
         ``2 radius + margin`` (checked by :func:`avoid_collisions`).
     repel_speed : float
         Repulsive velocity (m/s) at the clearance distance; it falls to 0 at ``distance``.
+        It is what separates a jammed cluster: clusters are shown to untangle for
+        ``repel_speed`` in [0.05, 0.5] m/s with ``turn_gain`` in [0.5, 5] (any
+        ``keep_right``, ``priority``, ``closing_only``, ``yield_rule``; property test in
+        ``tests/test_deadlock.py``); with weaker shaping (0 disables the field) only the
+        clearance layer and the right-hand rule act and a cluster can stay jammed.
     turn_gain : float
         rad/s of turn per m/s of lateral repulsion.
     keep_right : float
@@ -120,7 +128,10 @@ class AvoidanceConfig:
     attraction_gain : float
         ``k_att`` in 1/s of the attraction ``F_A = k_att (goal - p)`` used in the resultant.
     slow_speed : float
-        MIN_SPEED of Algorithm 6 (m/s, >= 0): the yielding robot's ``|v|`` is limited to it.
+        MIN_SPEED of Algorithm 6 (m/s, > 0): the yielding robot's ``|v|`` is limited to it.
+        Zero is refused: a yielding robot would stand still, and one that yields to a
+        neighbour waiting for it would never move again (a deadlock the right-hand rule
+        cannot see, as the clearance layer did not stop it).
     yield_rule : {"larger", "smaller"}
         Which robot of a close pair slows: ``"larger"`` (default) is Algorithm 6 as printed
         (lines 7-11: ``R_j`` slows when ``R_i``'s resultant is smaller), i.e. the robot with
@@ -145,6 +156,17 @@ class AvoidanceConfig:
     safety : bool
         Enable the safety layer (default True). Disabling it voids the guarantee; it exists
         to show that the potential field alone does not give one.
+    unblock : bool
+        Right-hand rule (default True; needs ``safety``): a robot whose requested speed
+        the safety layer cut to almost nothing -- a neighbour or a parked robot stands in
+        its way -- turns clockwise at ``w_max`` and creeps forward (``max(slow_speed,
+        v_max / 10)``, again limited by the safety layer) instead, so it turns until the
+        way ahead is free and passes the blocking robots on their right. Without it,
+        repulsions that cancel in a cluster (likeliest with ``keep_right`` near pi/2,
+        where the repulsion is almost tangential, or with ``repel_speed`` or
+        ``turn_gain`` 0) and the faded nominal steering of ``priority`` can leave robots
+        pressed together at the clearance for good (see ``tests/test_avoidance.py``).
+        The guarantee is unaffected: the layer runs again on the new requests.
 
     Examples
     --------
@@ -169,6 +191,7 @@ class AvoidanceConfig:
     margin: float = 0.02
     priority: bool = True
     safety: bool = True
+    unblock: bool = True
 
     def __post_init__(self) -> None:
         def num(name: str, *, positive: bool) -> None:
@@ -184,7 +207,10 @@ class AvoidanceConfig:
             object.__setattr__(self, name, value)
 
         num("distance", positive=True)
-        for name in ("repel_speed", "turn_gain", "attraction_gain", "slow_speed", "margin"):
+        # slow_speed > 0: a yielding robot at MIN_SPEED = 0 stands still, and a robot that
+        # yields to a neighbour waiting for it never moves again (a deadlock)
+        num("slow_speed", positive=True)
+        for name in ("repel_speed", "turn_gain", "attraction_gain", "margin"):
             num(name, positive=False)
         num("keep_right", positive=False)
         if self.keep_right >= math.pi / 2:

@@ -106,6 +106,28 @@ ERRATA: tuple[Erratum, ...] = (
         kind="design",
     ),
     Erratum(
+        id="NAV-DEADLOCK",
+        where="Algorithm 6 and Sec. 3.3.3 (potential fields)",
+        printed=(
+            "robots avoid each other by potential-field repulsion and by slowing one robot of "
+            "each close pair; nothing is said about robots that block each other"
+        ),
+        correct=(
+            "Repulsions can cancel in a cluster and the slowing and clearance rules then hold "
+            "robots pressed together for good (a local minimum of the field). A right-hand "
+            "rule (AvoidanceConfig.unblock, default on) lets a robot the clearance layer "
+            "stopped turn clockwise and creep around what blocks it, the clearance layer "
+            "running again on the new commands (the guarantee is kept)."
+        ),
+        evidence=(
+            "tests/test_deadlock.py: a 6-robot cluster with keep_right = 1.5 keeps 5 robots "
+            "still without the rule and none with it; random clusters over the documented "
+            "ranges (hypothesis) all untangle; the built-in scenarios give identical logs "
+            "with the rule (it never triggers there)."
+        ),
+        status="corrected",
+    ),
+    Erratum(
         id="NAV-FF",
         where="Eq. 3.23-3.24 (Sec. 3.3.4)",
         printed=(

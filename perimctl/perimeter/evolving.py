@@ -27,7 +27,9 @@ random generator. :meth:`PerimeterSet.step` advances time by ``dt``:
    approach each other when moved one more step by the model they inherit,
    so step 2 does not merge them back (erratum PER-SPLIT-SEP)
    (:func:`~perimctl.split_perimeter`). Only perimeters with a gap are
-   searched (one vectorised test over all of them).
+   searched (one vectorised test over all of them), cheapest cut first, and a
+   perimeter that has not changed since a search found no split (a static one)
+   is not searched again.
 
 Time: ``t = t_base + k dt`` over each run of equal ``dt`` (no accumulated
 rounding: 181 steps of 0.05 s give ``t == 181 * 0.05``, not 9.049999...).
@@ -289,6 +291,9 @@ class PerimeterSet:
         # parametrisations of the last batched refit (reused while they stay the same;
         # shared with copies: its arena store is append-only)
         self._refit_pack: RefitPack | None = None
+        # perimeters (the objects: they are immutable) whose split search found no
+        # split: a static one is not searched again at every update
+        self._no_split: dict[str, Perimeter] = {}
 
     @staticmethod
     def _check_simple(pers: Sequence[Perimeter]) -> None:
@@ -338,6 +343,7 @@ class PerimeterSet:
         new._used = set(self._used)
         new._events = list(self._events)
         new._rng = copy.deepcopy(self._rng)
+        new._no_split = dict(self._no_split)
         return new
 
     # ----------------------------------------------------------- properties
@@ -569,8 +575,8 @@ class PerimeterSet:
         allp = np.concatenate([p.samples for _, p in pers])
         has_gap = _rings_with_gaps(allp, offsets, self.split_delta)
         for (name, per), maybe in zip(pers, has_gap.tolist(), strict=True):
-            if not maybe:
-                continue
+            if not maybe or self._no_split.get(name) is per:
+                continue  # no gap, or the very perimeter already searched in vain
             pieces = split_perimeter(
                 per,
                 delta=self.split_delta,
@@ -578,7 +584,9 @@ class PerimeterSet:
                 fill_spacing=self.fill_spacing,
                 merge_distance=self.merge_distance,
             )
-            if len(pieces) == 1:
+            if len(pieces) == 1:  # depends on the perimeter and the thresholds only
+                self._no_split = {n: q for n, q in self._no_split.items() if n in self._perimeters}
+                self._no_split[name] = per
                 continue
             model = self._motions[name]
             if self._approaching(pieces, model):

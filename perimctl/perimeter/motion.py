@@ -67,7 +67,7 @@ from .._kernels.motion import (
     smooth_ring,
     walk_displacement,
 )
-from .._validate import finite, nonnegative, point2, positive
+from .._validate import MAX_LENGTH, MAX_SMOOTH, MAX_SPEED, MAX_TIME, bounded, finite, point2
 from ..errors import InputError
 from .certificates import _ring_ok as _ring_ok
 from .certificates import _rings_ok_exact as _rings_ok_exact
@@ -89,6 +89,30 @@ __all__ = [
     "StaticMotion",
     "centroid",
 ]
+
+
+def _speed(field: str, value: object) -> float:
+    """A speed in ``[0, MAX_SPEED]`` m/s."""
+    return bounded(field, value, ge=0.0, le=MAX_SPEED)
+
+
+def _window(
+    owner: object, start: object, stop: object, *, stop_name: str = "stop", required: bool = False
+) -> tuple[float, float | None]:
+    """Validated ``(start, stop)`` of an activity window: ``0 <= start < stop <= MAX_TIME``.
+
+    ``stop`` may be None (forever) unless ``required``. Sets both on the frozen ``owner``.
+    """
+    cls = type(owner).__name__
+    t0 = bounded(f"{cls}.start", start, ge=0.0, le=MAX_TIME)
+    t1: float | None = None
+    if stop is not None or required:
+        t1 = bounded(f"{cls}.{stop_name}", stop, ge=0.0, le=MAX_TIME)
+        if not t1 > t0:
+            raise InputError(f"{cls}.{stop_name}", f"must be after start ({t1:g} <= {t0:g} s)")
+    object.__setattr__(owner, "start", t0)
+    object.__setattr__(owner, stop_name, t1)
+    return t0, t1
 
 
 def centroid(samples: np.ndarray) -> np.ndarray:
@@ -308,7 +332,12 @@ class NoisyMotion(MotionBase):
     smooth: float = 0.0
 
     def __post_init__(self) -> None:
-        nonnegative("NoisyMotion.sigma", self.sigma)
+        if not isinstance(self.model, MotionModel):
+            raise InputError("NoisyMotion.model", f"must be a MotionModel, got {self.model!r}")
+        object.__setattr__(self, "sigma", _speed("NoisyMotion.sigma", self.sigma))
+        object.__setattr__(
+            self, "smooth", bounded("NoisyMotion.smooth", self.smooth, ge=0.0, le=MAX_SMOOTH)
+        )
 
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
@@ -347,7 +376,10 @@ class RandomWalkMotion(MotionBase):
     smooth: float = 0.0
 
     def __post_init__(self) -> None:
-        nonnegative("RandomWalkMotion.speed", self.speed)
+        object.__setattr__(self, "speed", _speed("RandomWalkMotion.speed", self.speed))
+        object.__setattr__(
+            self, "smooth", bounded("RandomWalkMotion.smooth", self.smooth, ge=0.0, le=MAX_SMOOTH)
+        )
 
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
@@ -389,11 +421,16 @@ class RadialMotion(MotionBase):
     stop_radius: float | None = None
 
     def __post_init__(self) -> None:
-        finite("RadialMotion.rate", self.rate)
+        rate = bounded("RadialMotion.rate", self.rate, ge=-MAX_SPEED, le=MAX_SPEED)
+        object.__setattr__(self, "rate", rate)
         if self.stop_radius is not None:
-            positive("RadialMotion.stop_radius", self.stop_radius)
+            r = bounded("RadialMotion.stop_radius", self.stop_radius, gt=0.0, le=MAX_LENGTH)
+            object.__setattr__(self, "stop_radius", r)
         if self.center is not None:
-            point2("RadialMotion.center", self.center)
+            object.__setattr__(
+                self, "center", tuple(point2("RadialMotion.center", self.center).tolist())
+            )
+        _window(self, self.start, self.stop)
 
     def _active_time(self, t: float, dt: float) -> float:
         lo = max(t, self.start)
@@ -488,13 +525,23 @@ class MorphMotion(MotionBase):
     end: float = 1.0
 
     def __post_init__(self) -> None:
-        if not self.end > self.start:
-            raise InputError("MorphMotion.end", f"must be after start ({self.end} <= {self.start})")
-        point2("MorphMotion.center", self.center)
+        _window(self, self.start, self.end, stop_name="end", required=True)
+        object.__setattr__(
+            self, "center", tuple(point2("MorphMotion.center", self.center).tolist())
+        )
         if not callable(self.target):
-            poly = np.asarray(self.target, dtype=float)
+            try:
+                poly = np.asarray(self.target, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError(
+                    "MorphMotion.target", "must be a function or an array of [x, y] points"
+                ) from None
             if poly.ndim != 2 or poly.shape[1] != 2 or poly.shape[0] < 3:
                 raise InputError("MorphMotion.target", "array must have shape (k >= 3, 2)")
+            if not np.isfinite(poly).all() or np.abs(poly).max() > MAX_LENGTH:
+                raise InputError(
+                    "MorphMotion.target", f"points must be finite and within {MAX_LENGTH:g} m"
+                )
             object.__setattr__(self, "target", poly)
 
     def target_points(self, theta: np.ndarray) -> np.ndarray:
@@ -554,10 +601,15 @@ class PinchMotion(MotionBase):
     stop: float | None = None
 
     def __post_init__(self) -> None:
-        nonnegative("PinchMotion.speed", self.speed)
-        nonnegative("PinchMotion.squeeze", self.squeeze)
-        positive("PinchMotion.width", self.width)
-        point2("PinchMotion.center", self.center)
+        object.__setattr__(self, "speed", _speed("PinchMotion.speed", self.speed))
+        object.__setattr__(self, "squeeze", _speed("PinchMotion.squeeze", self.squeeze))
+        width = bounded("PinchMotion.width", self.width, gt=0.0, le=MAX_LENGTH)
+        object.__setattr__(self, "width", width)
+        object.__setattr__(
+            self, "center", tuple(point2("PinchMotion.center", self.center).tolist())
+        )
+        object.__setattr__(self, "angle", finite("PinchMotion.angle", self.angle))
+        _window(self, self.start, self.stop)
 
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator

@@ -28,6 +28,7 @@ import shapely
 from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
+from .._validate import MAX_LENGTH
 from ..errors import InputError
 
 __all__ = ["PerimeterError", "periodic_knots", "signed_area", "validate_samples"]
@@ -128,6 +129,13 @@ def validate_samples(samples: ArrayLike, *, name: str, degree: int) -> np.ndarra
     if bad.any():
         raise PerimeterError(
             name, f"sample {int(np.flatnonzero(bad)[0])} has a NaN or infinite coordinate"
+        )
+    far = np.abs(p).max(axis=1) > MAX_LENGTH
+    if far.any():
+        raise PerimeterError(
+            name,
+            f"sample {int(np.flatnonzero(far)[0])} lies farther than {MAX_LENGTH:g} m from the "
+            "origin (coordinates must be in [-1e+06, 1e+06] m)",
         )
     size = float(np.ptp(p, axis=0).max())
     if size == 0.0:

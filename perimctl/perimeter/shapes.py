@@ -34,7 +34,17 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike
 
-from .._validate import point2, positive
+from .._validate import (
+    MAX_LENGTH,
+    MAX_MODES,
+    MAX_POINTS,
+    MAX_SAMPLES,
+    boolean,
+    bounded,
+    finite,
+    integer,
+    point2,
+)
 from ..errors import InputError
 
 __all__ = [
@@ -48,9 +58,18 @@ __all__ = [
 ]
 
 
+def _count(n: object) -> int:
+    """The sample count ``n``: an integer in ``[3, MAX_SAMPLES]``."""
+    return integer("n", n, ge=3, le=MAX_SAMPLES)
+
+
+def _length(field: str, value: object) -> float:
+    """A length in ``(0, MAX_LENGTH]`` m."""
+    return bounded(field, value, gt=0.0, le=MAX_LENGTH)
+
+
 def _angles(n: int, phase: float = 0.0) -> np.ndarray:
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
-        raise InputError("n", f"must be an integer >= 3, got {n!r}")
+    n = _count(n)
     return phase + 2.0 * np.pi * np.arange(n) / n
 
 
@@ -99,7 +118,9 @@ def radial_shape(
     >>> bool(np.allclose(np.hypot(*p.T), 1.0))
     True
     """
-    _angles(n)
+    n = _count(n)
+    phase = finite("phase", phase)
+    c = point2("center", center)
 
     def curve(th: np.ndarray) -> np.ndarray:
         r = np.broadcast_to(np.asarray(radius_fn(th), dtype=float), th.shape)
@@ -107,7 +128,7 @@ def radial_shape(
             raise InputError("radius_fn", "must return positive finite radii")
         return r[:, None] * np.c_[np.cos(th), np.sin(th)]
 
-    return point2("center", center) + curve(_equal_arc_params(curve, n, phase))
+    return c + curve(_equal_arc_params(curve, n, phase))
 
 
 def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0)) -> np.ndarray:
@@ -128,7 +149,7 @@ def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0))
     >>> pc.circle(n=50, radius=3.0, center=(1.0, 2.0)).shape
     (50, 2)
     """
-    r = positive("radius", radius)
+    r = _length("radius", radius)
     return radial_shape(lambda th: np.full_like(th, r), n=n, center=center)
 
 
@@ -159,15 +180,17 @@ def ellipse(
     >>> pc.ellipse(n=4, a=2.0, b=1.0).round(6).tolist()
     [[2.0, 0.0], [0.0, 1.0], [-2.0, 0.0], [0.0, -1.0]]
     """
-    a, b = positive("a", a), positive("b", b)
-    _angles(n)
+    a, b = _length("a", a), _length("b", b)
+    n = _count(n)
+    angle = finite("angle", angle)
+    origin = point2("center", center)
 
     def curve(t: np.ndarray) -> np.ndarray:
         return np.c_[a * np.cos(t), b * np.sin(t)]
 
     xy = curve(_equal_arc_params(curve, n))
     c, s = np.cos(angle), np.sin(angle)
-    return point2("center", center) + xy @ np.array([[c, s], [-s, c]])
+    return origin + xy @ np.array([[c, s], [-s, c]])
 
 
 def star(
@@ -206,11 +229,11 @@ def star(
     >>> float(r.min()), float(r.max())
     (0.5, 1.0)
     """
-    inner, outer = positive("inner", inner), positive("outer", outer)
+    inner, outer = _length("inner", inner), _length("outer", outer)
     if inner >= outer:
-        raise InputError("inner", f"must be smaller than outer ({inner} >= {outer})")
-    if points < 2:
-        raise InputError("points", f"must be >= 2, got {points!r}")
+        raise InputError("inner", f"must be smaller than outer ({inner:g} >= {outer:g})")
+    points = integer("points", points, ge=2, le=MAX_POINTS)
+    smooth = boolean("smooth", smooth)
     m, h = 0.5 * (inner + outer), 0.5 * (outer - inner)
 
     def fn(th: np.ndarray) -> np.ndarray:
@@ -259,9 +282,11 @@ def rough_circle(
     >>> bool(np.abs(r - 1).max() <= 0.2 + 1e-12)
     True
     """
-    radius = positive("radius", radius)
-    if not 0 <= roughness < 1:
-        raise InputError("roughness", f"must be in [0, 1), got {roughness!r}")
+    radius = _length("radius", radius)
+    roughness = bounded("roughness", roughness, ge=0.0, lt=1.0)
+    modes = integer("modes", modes, ge=0, le=MAX_MODES)
+    seed = integer("seed", seed, ge=0)
+    n = _count(n)
     rng = np.random.default_rng(seed)
     k = np.arange(2, modes + 2)
     amp = rng.normal(size=k.size) / k
@@ -313,9 +338,8 @@ def dumbbell(
     >>> bool(np.isclose(p[2, 1], 0.5))  # waist half-width b (1 - pinch)
     True
     """
-    a, b = positive("a", a), positive("b", b)
-    if not 0 <= pinch < 1:
-        raise InputError("pinch", f"must be in [0, 1), got {pinch!r}")
+    a, b = _length("a", a), _length("b", b)
+    pinch = bounded("pinch", pinch, ge=0.0, lt=1.0)
 
     def fn(th: np.ndarray) -> np.ndarray:
         re = a * b / np.sqrt((b * np.cos(th)) ** 2 + (a * np.sin(th)) ** 2)
@@ -355,20 +379,19 @@ def complex_shape(
     >>> poly.is_valid, poly.convex_hull.area > 1.2 * poly.area
     (True, True)
     """
-    size = positive("size", size)
-    if not 0 < neck < 0.4:
-        raise InputError("neck", f"must be in (0, 0.4), got {neck!r}")
+    size = _length("size", size)
+    neck = bounded("neck", neck, gt=0.0, lt=0.4)
+    n = _count(n)
+    origin = point2("center", center)
     big = shapely.Point(0.0, 0.0).buffer(0.35, quad_segs=32)
     small = shapely.box(0.55, -0.3, 0.95, 0.3).difference(shapely.box(0.7, -0.15, 1.0, 0.15))
     corridor = shapely.box(0.2, -0.5 * neck, 0.6, 0.5 * neck)
     shape = shapely.union_all([big, small, corridor]).simplify(1e-4)
     ring = shapely.LineString(shapely.get_coordinates(shape.exterior))
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
-        raise InputError("n", f"must be an integer >= 3, got {n!r}")
     d = ring.length * np.arange(n) / n
     pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, d))
     pts = pts - np.array([0.3, 0.0])
     area = 0.5 * np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - pts[:, 1] * np.roll(pts[:, 0], -1))
     if area < 0:
         pts = np.concatenate((pts[:1], pts[:0:-1]))
-    return point2("center", center) + size * pts
+    return origin + size * pts

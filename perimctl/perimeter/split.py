@@ -38,7 +38,6 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 import shapely
@@ -94,6 +93,49 @@ class SplitPlan:
     cut_length: float
 
 
+def _candidates(
+    p: np.ndarray, gaps: np.ndarray, *, min_area: float, spacing: float, min_samples: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Gap pairs that may be admissible, cheapest cut first: ``(i, j, cut, rank)`` arrays.
+
+    ``rank`` is the position of the pair in :func:`itertools.combinations` of the gaps.
+
+    All pairs at once (vectorised): the sizes of the two arcs (exact), their sample
+    counts with the closing-edge fill and their areas (shoelace prefix sums; closing
+    fill points are collinear, so they add no area) as *lenient* bounds -- the exact
+    checks of :func:`_best_cut` decide -- and the cut length. Sorted stably by cut, so
+    pairs of equal cut keep the order of :func:`itertools.combinations`.
+    """
+    n = p.shape[0]
+    a, b = np.triu_indices(gaps.size, 1)
+    i, j = gaps[a], gaps[b]
+    size_a = j - i
+    size_b = n - size_a
+    q = p - p.mean(axis=0)  # centred: smaller rounding in the cross products
+    nxt = np.roll(q, -1, axis=0)
+    cross = q[:, 0] * nxt[:, 1] - q[:, 1] * nxt[:, 0]
+    pref = np.concatenate(([0.0], np.cumsum(cross)))
+    i1, j1 = (i + 1) % n, (j + 1) % n
+
+    def cr(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return q[u, 0] * q[v, 1] - q[u, 1] * q[v, 0]
+
+    area_a = 0.5 * (pref[j] - pref[i + 1] + cr(j, i1))
+    area_b = 0.5 * (pref[n] - (pref[j + 1] - pref[i]) + cr(i, j1))
+    edge_a = np.hypot(*(p[i1] - p[j]).T)  # closing edge of arc a: j -> i + 1
+    edge_b = np.hypot(*(p[j1] - p[i]).T)  # closing edge of arc b: i -> j + 1
+    fill_a = np.maximum(np.ceil(edge_a / spacing) - 1.0, 0.0)
+    fill_b = np.maximum(np.ceil(edge_b / spacing) - 1.0, 0.0)
+    tol = 1e-6 * (abs(0.5 * pref[n]) + min_area) + 1e-12
+    keep = (size_a >= 2) & (size_b >= 2)
+    keep &= (size_a + fill_a + 1 >= min_samples) & (size_b + fill_b + 1 >= min_samples)
+    keep &= (area_a > min_area - tol) & (area_b > min_area - tol)
+    cut = edge_a + edge_b
+    order = np.flatnonzero(keep)
+    order = order[np.argsort(cut[order], kind="stable")]
+    return i[order], j[order], cut[order], order
+
+
 def _best_cut(
     p: np.ndarray,
     *,
@@ -103,14 +145,25 @@ def _best_cut(
     min_samples: int,
     min_separation: float,
 ) -> SplitPlan | None:
+    """The admissible gap pair with the shortest cut (the first of equal cuts), or None.
+
+    The candidates come cheapest cut first (:func:`_candidates`), so the search stops
+    at the first admissible pair (and the few whose cut ties with it) instead of
+    testing the geometry of every pair of gaps: when nothing can split, the pairs the
+    vectorised bounds leave are tested once each.
+    """
     n = p.shape[0]
     gaps = find_gaps(p, delta=delta)
+    if gaps.size < 2:
+        return None
+    cand = _candidates(p, gaps, min_area=min_area, spacing=spacing, min_samples=min_samples)
     best: SplitPlan | None = None
-    for i, j in combinations(gaps.tolist(), 2):
+    best_rank = -1
+    for i, j, est, r in zip(*(c.tolist() for c in cand), strict=True):
+        if best is not None and est > best.cut_length * (1.0 + 1e-9) + 1e-12:
+            break  # sorted by cut: nothing later can be shorter (or tie)
         a_idx = np.arange(i + 1, j + 1)
         b_idx = np.arange(j + 1, i + 1 + n) % n
-        if a_idx.size < 2 or b_idx.size < 2:
-            continue
         pa, pb = _close(p[a_idx], spacing), _close(p[b_idx], spacing)
         if min(len(pa), len(pb)) < min_samples:
             continue
@@ -127,8 +180,9 @@ def _best_cut(
         ].size:
             continue
         cut = float(np.linalg.norm(p[j] - p[(i + 1) % n]) + np.linalg.norm(p[i] - p[(j + 1) % n]))
-        if best is None or cut < best.cut_length:
+        if best is None or cut < best.cut_length or (cut == best.cut_length and r < best_rank):
             best = SplitPlan(gaps=(i, j), pieces=(pa, pb), areas=(aa, ab), cut_length=cut)
+            best_rank = r
     return best
 
 

@@ -15,9 +15,9 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
-from .._io import atomic_path, atomic_write_text
+from .._io import atomic_directory, atomic_path, atomic_write_text
 
 __all__: list[str] = []
 
@@ -49,9 +49,11 @@ class _ProgressBar:
         self.stream.flush()
 
 
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    import matplotlib
+#: The files of a result folder, written and replaced together.
+RESULT_FILES = ("log.npz", "summary.json", "trajectory.png")
 
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -64,22 +66,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     progress = None
     if sys.stderr.isatty():
         progress = _ProgressBar(sys.stderr, label=scenario.name)
-    result = world.run(progress=progress)
-
-    out.mkdir(parents=True, exist_ok=True)
-    result.save(out / "log.npz")
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 7))
-    result.plot(ax)
-    try:
-        with atomic_path(out / "trajectory.png") as tmp:
-            fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    finally:
-        plt.close(fig)
-    summary = result.summary()
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    with atomic_directory(out, owned=RESULT_FILES) as stage:  # --out checked before the run
+        result = world.run(progress=progress)
+        summary = _write_result_set(result, stage)
     if mcap is not None:
         from ..recording import write_mcap
 
@@ -89,6 +78,26 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"({len(summary['events'])} events) -> {out}"
     )
     return 0
+
+
+def _write_result_set(result: Any, folder: Path) -> dict[str, Any]:
+    """Write ``log.npz``, ``trajectory.png`` and ``summary.json`` into ``folder``; the summary."""
+    import matplotlib
+
+    result.save(folder / "log.npz")
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 7))
+    result.plot(ax)
+    try:
+        with atomic_path(folder / "trajectory.png") as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    summary: dict[str, Any] = result.summary()
+    atomic_write_text(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary
 
 
 def _mcap_target(args: argparse.Namespace) -> Path | None:
@@ -115,7 +124,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "simulate",
         help="run a scenario (built-in name or .toml path)",
-        description="Run a scenario and write log.npz, trajectory.png and summary.json.",
+        description=(
+            "Run a scenario and write log.npz, trajectory.png and summary.json into DIR. "
+            "DIR is checked before the run; the three files appear (or replace a previous "
+            "run's) together, so an interrupted run leaves the previous set or none."
+        ),
     )
     p.add_argument("scenario", metavar="SCENARIO", help="built-in name or path to a .toml file")
     p.add_argument(

@@ -487,14 +487,55 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimulationResult:
-        """Read a log written by :meth:`save` (identical round trip)."""
-        from ..errors import InputError
+        """Read a log written by :meth:`save` (identical round trip).
+
+        Raises
+        ------
+        perimctl.CorruptFileError
+            The file is truncated, corrupt or not a simulation log (one line naming it).
+        perimctl.InputError
+            The file cannot be read (missing, a directory, no permission).
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> from pathlib import Path
+        >>> import perimctl as pc
+        >>> with tempfile.TemporaryDirectory() as d:
+        ...     _ = (Path(d) / "log.npz").write_bytes(b"PK\\x03\\x04 cut short")
+        ...     try:
+        ...         pc.SimulationResult.load(Path(d) / "log.npz")
+        ...     except pc.CorruptFileError as err:
+        ...         print(err.problem)
+        truncated or corrupt (BadZipFile: File is not a zip file)
+        """
+        import zipfile
+        import zlib
+
+        from ..errors import CorruptFileError, InputError
+
+        try:
+            return cls._read(path)
+        except InputError:
+            raise
+        except (zipfile.BadZipFile, zlib.error, EOFError, KeyError, TypeError, ValueError) as err:
+            raise CorruptFileError(
+                f"log {str(path)!r}", f"truncated or corrupt ({type(err).__name__}: {err})"
+            ) from None
+
+    @classmethod
+    def _read(cls, path: str | os.PathLike) -> SimulationResult:
+        from ..errors import CorruptFileError, InputError
 
         try:
             with np.load(path, allow_pickle=False) as z:
                 data = {k: z[k] for k in z.files}
-        except (OSError, ValueError) as err:
+        except OSError as err:
             raise InputError(f"log {str(path)!r}", f"cannot read: {err}") from None
+        except ValueError:
+            raise CorruptFileError(
+                f"log {str(path)!r}", "is not a .npz archive (corrupt, or another kind of file)"
+            ) from None
         try:
             meta = json.loads(str(data["meta"]))
         except (KeyError, ValueError):

@@ -26,8 +26,8 @@ import numpy as np
 
 from ...errors import InputError
 from .errors import ScenarioError
-from .schema import MOTION_KINDS, ModelSpec
-from .values import model_spec, vector
+from .schema import MOTION_KINDS, MOTION_PARAMS, SHAPE_PARAMS, ModelSpec
+from .values import check_params, model_spec, vector
 
 if TYPE_CHECKING:
     from .schema import Scenario
@@ -58,10 +58,13 @@ def shape_samples(src: str, key: str, spec: ModelSpec) -> np.ndarray:
         raise ScenarioError(
             src, f"{key}.kind", f"unknown shape {spec.kind!r} (known: {', '.join(names)})"
         )
+    kwargs = spec.kwargs()
+    if spec.kind in SHAPE_PARAMS:
+        kwargs = check_params(src, key, spec, SHAPE_PARAMS[spec.kind], what="shape")
     try:
-        pts = fn(**spec.kwargs())
+        pts = fn(**kwargs)
     except InputError as err:
-        raise ScenarioError(src, key, str(err)) from None
+        raise _rekeyed(src, key, err, kwargs) from None
     except (TypeError, ValueError) as err:
         raise ScenarioError(src, key, str(err).splitlines()[0]) from None
     return np.array(pts, dtype=float).reshape(-1, 2)
@@ -86,7 +89,9 @@ def build_motion_one(src: str, key: str, spec: ModelSpec) -> Any:
                 f"{key}.{k}",
                 f"unknown key for motion {spec.kind!r} (allowed: {', '.join(allowed) or 'none'})",
             )
-    if "center" in kwargs:
+    if spec.kind in MOTION_PARAMS:
+        kwargs = check_params(src, key, spec, MOTION_PARAMS[spec.kind], what="motion")
+    elif "center" in kwargs:
         kwargs["center"] = vector(src, f"{key}.center", kwargs["center"], 2)
     if spec.kind == "morph":
         if "target" not in kwargs:
@@ -101,9 +106,22 @@ def build_motion_one(src: str, key: str, spec: ModelSpec) -> Any:
     try:
         return getattr(perimeter, cls_name)(**kwargs)
     except InputError as err:
-        raise ScenarioError(src, key, str(err)) from None
+        raise _rekeyed(src, key, err, kwargs) from None
     except (TypeError, ValueError) as err:
         raise ScenarioError(src, key, str(err).splitlines()[0]) from None
+
+
+def _rekeyed(src: str, key: str, err: InputError, kwargs: dict[str, Any]) -> ScenarioError:
+    """A generator's or model's error at the key path of the parameter it names.
+
+    ``PinchMotion.stop: must be after start`` of the table at ``perimeters[0].motion``
+    becomes ``perimeters[0].motion.stop: must be after start``; an error naming no
+    parameter of the table keeps the table's path and the whole message.
+    """
+    name = err.field.rsplit(".", 1)[-1]
+    if name in kwargs:
+        return ScenarioError(src, f"{key}.{name}", err.problem)
+    return ScenarioError(src, key, str(err))
 
 
 def build_motion(

@@ -72,6 +72,7 @@ def scenario_from_toml(
     ...     print(err)
     bad.toml: simulation.dt: must be > 0, got 0
     """
+    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the TOML
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -114,6 +115,11 @@ def catalogue(folder: Traversable) -> dict[str, str]:
 def load_scenario(name_or_path: str | Path, *, check_paths: bool = True) -> Scenario:
     """Load and validate a scenario: a built-in name or a path to a ``.toml`` file.
 
+    A bare name (no ``.toml`` suffix, no directory part) that is a built-in scenario
+    means the built-in one, even when the working directory holds a file or folder of
+    that name: write ``./name`` for a local file. A file may start with a UTF-8
+    byte-order mark.
+
     Parameters
     ----------
     name_or_path : str or Path
@@ -139,18 +145,29 @@ def load_scenario(name_or_path: str | Path, *, check_paths: bool = True) -> Scen
     """
     arg = str(name_or_path)
     path = Path(arg)
-    if path.suffix == ".toml" or path.exists() or "/" in arg:
+    entry = builtin_dir() / f"{arg}.toml"
+    looks_like_path = path.suffix == ".toml" or "/" in arg or "\\" in arg
+    if not looks_like_path and entry.is_file():  # a built-in name wins over a local file
+        return scenario_from_toml(
+            entry.read_text(encoding="utf-8"),
+            source=f"{arg}.toml",
+            name=arg,
+            check_paths=check_paths,
+        )
+    if looks_like_path or path.exists():
+        if path.is_dir():
+            raise ScenarioError(arg, "", "is a directory, not a scenario file (.toml)")
         if not path.is_file():
             raise ScenarioError(arg, "", "no such scenario file")
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as err:
-            raise ScenarioError(arg, "", f"cannot read: {err}") from None
+            raw = path.read_bytes()
+            text = raw.decode("utf-8-sig")  # a byte-order mark is not part of the TOML
+        except OSError as err:
+            raise ScenarioError(arg, "", f"cannot read: {err.strerror or err}") from None
+        except UnicodeDecodeError as err:
+            raise ScenarioError(
+                arg, "", f"is not UTF-8 text (byte {err.start}: {raw[err.start]:#04x})"
+            ) from None
         return scenario_from_toml(text, source=arg, name=path.stem, check_paths=check_paths)
-    entry = builtin_dir() / f"{arg}.toml"
-    if not entry.is_file():
-        known = ", ".join(list_scenarios())
-        raise ScenarioError(arg, "", f"no such built-in scenario or file (built-ins: {known})")
-    return scenario_from_toml(
-        entry.read_text(encoding="utf-8"), source=f"{arg}.toml", name=arg, check_paths=check_paths
-    )
+    known = ", ".join(list_scenarios())
+    raise ScenarioError(arg, "", f"no such built-in scenario or file (built-ins: {known})")

@@ -17,9 +17,9 @@ Examples
 --------
 >>> from perimctl.sim.scenario.keys import SCENARIO_KEYS, readme_table
 >>> SCENARIO_KEYS[1]
-('simulation.duration', 's', '60', 'simulated time (> 0)')
+('simulation.duration', 's', '60', 'simulated time (in (0, 1e+09])')
 >>> print(readme_table().splitlines()[3])
-| `simulation.duration` | s | 60 | simulated time (> 0) |
+| `simulation.duration` | s | 60 | simulated time (in (0, 1e+09]) |
 """
 
 from __future__ import annotations
@@ -34,7 +34,9 @@ from .schema import (
     FILE_TABLES,
     FORMAT,
     MOTION_KINDS,
+    MOTION_PARAMS,
     NAVIGATION_DOCS,
+    SHAPE_PARAMS,
     KeyInfo,
 )
 
@@ -48,6 +50,8 @@ def _value(x: Any) -> str:
     """A default as the table shows it (``60`` for 60.0, ``true``, ``pi/8`` via ``shown``)."""
     if isinstance(x, bool):
         return str(x).lower()
+    if isinstance(x, tuple):
+        return "[" + ", ".join(_value(v) for v in x) + "]"
     if isinstance(x, float):
         short = f"{x:g}"
         return short if float(short) == x else repr(x)
@@ -119,7 +123,16 @@ def scenario_keys() -> tuple[tuple[str, str, str, str], ...]:
             rows += _config_rows("navigation.avoidance", AvoidanceConfig, AVOIDANCE_DOCS)
         else:
             rows += _record_rows(_PREFIX.get(name, name), cls)
+    rows += _param_rows()
     return tuple(rows)
+
+
+def _param_rows() -> Iterator[tuple[str, str, str, str]]:
+    """The keys of every shape and motion table: ``perimeters[j].shape.<key> (<kind>)``."""
+    for family, records in (("shape", SHAPE_PARAMS), ("motion", MOTION_PARAMS)):
+        for kind, cls in records.items():
+            for key, unit, default, meaning in _record_rows(f"perimeters[j].{family}", cls):
+                yield (f"{key} ({kind})", unit, default, meaning)
 
 
 #: Every key of a scenario file: (key path, unit, default, meaning).

@@ -42,6 +42,17 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 
+from ..._validate import (
+    MAX_LENGTH,
+    MAX_MODES,
+    MAX_POINTS,
+    MAX_RATE,
+    MAX_SAMPLES,
+    MAX_SMOOTH,
+    MAX_SPEED,
+    MAX_TIME,
+)
+
 if TYPE_CHECKING:
     from ...navigation import TrackerConfig
 
@@ -50,7 +61,9 @@ __all__ = [
     "FILE_TABLES",
     "FORMAT",
     "MOTION_KINDS",
+    "MOTION_PARAMS",
     "NAVIGATION_DOCS",
+    "SHAPE_PARAMS",
     "AllocationSettings",
     "ControllerSettings",
     "KeyInfo",
@@ -120,8 +133,12 @@ class KeyInfo:
         >>> KeyInfo("m", gt=0).bounds(), KeyInfo("-", ge=16).bounds()
         ('> 0', '>= 16')
         """
-        if self.gt is not None and self.lt is not None:
-            return f"in ({self.gt:g}, {self.lt:g})"
+        lo = f"({self.gt:g}" if self.gt is not None else None
+        lo = f"[{self.ge:g}" if lo is None and self.ge is not None else lo
+        hi = f"{self.lt:g})" if self.lt is not None else None
+        hi = f"{self.le:g}]" if hi is None and self.le is not None else hi
+        if lo is not None and hi is not None:
+            return f"in {lo}, {hi}"
         parts = []
         if self.gt is not None:
             parts.append(f"> {self.gt:g}")
@@ -204,11 +221,15 @@ class SimulationSettings:
         and additionally right after every merge or split.
     """
 
-    duration: float = setting(60.0, "simulated time", unit="s", gt=0)
+    duration: float = setting(60.0, "simulated time", unit="s", gt=0, le=MAX_TIME)
     dt: float = setting(0.05, "fixed integration step", unit="s", gt=0, also="<= duration")
     seed: int = setting(0, "seed of every random source (motion noise, split ties)", ge=0)
     snapshot_interval: float = setting(
-        5.0, "perimeter snapshots are stored this often (and at every event)", unit="s", gt=0
+        5.0,
+        "perimeter snapshots are stored this often (and at every event)",
+        unit="s",
+        gt=0,
+        le=MAX_TIME,
     )
 
     @property
@@ -233,18 +254,30 @@ class RobotSettings:
         Field-of-view radius, m (its disc area is the default split threshold lambda).
     """
 
-    v_max: float = setting(0.5, "linear speed limit abs(v) (saturation)", unit="m/s", gt=0)
+    v_max: float = setting(
+        0.5, "linear speed limit abs(v) (saturation)", unit="m/s", gt=0, le=MAX_SPEED
+    )
     w_max: float = setting(
-        math.pi / 8, "angular speed limit abs(w) (saturation)", unit="rad/s", gt=0, shown="pi/8"
+        math.pi / 8,
+        "angular speed limit abs(w) (saturation)",
+        unit="rad/s",
+        gt=0,
+        le=MAX_RATE,
+        shown="pi/8",
     )
     radius: float = setting(
         0.2,
         "radius of the circle circumscribing a robot; starts must be >= 2 radii apart",
         unit="m",
         gt=0,
+        le=MAX_LENGTH,
     )
     fov_radius: float = setting(
-        1.0, "field-of-view radius (the default lambda is its disc area)", unit="m", gt=0
+        1.0,
+        "field-of-view radius (the default lambda is its disc area)",
+        unit="m",
+        gt=0,
+        le=MAX_LENGTH,
     )
 
 
@@ -255,7 +288,15 @@ class RobotStart:
     name: str = field(metadata=key_doc("unique robot name", shown="robot<i>"))
     colour: str = field(metadata=key_doc("matplotlib colour of the robot in plots", shown="C<i>"))
     pose: tuple[float, float, float] = field(
-        metadata=key_doc("start pose [x, y, theta]", unit="m, m, rad")
+        metadata={
+            "key": KeyInfo(
+                "start pose [x, y, theta]",
+                "m, m, rad",
+                ge=-MAX_LENGTH,
+                le=MAX_LENGTH,
+                shown="required",
+            )
+        }
     )
     model: Literal["unicycle", "drone", "car"] = setting(
         "unicycle", "vehicle model: unicycle (thesis), drone (holonomic) or car (bicycle)"
@@ -313,6 +354,7 @@ class ControllerSettings:
         "natural frequency; must exceed max(curvature x reference_speed) of the initial paths",
         unit="rad/s",
         gt=0,
+        le=MAX_RATE,
     )
     reference_speed: float = setting(
         0.3, "speed of the reference along the perimeter", unit="m/s", gt=0, also="< robot.v_max"
@@ -357,18 +399,28 @@ class PerimeterSettings:
     """
 
     degree: int = setting(20, "B-spline degree", ge=3, why="C2 paths need degree 3+")
-    n_calculated: int = setting(1000, "calculated samples per perimeter", ge=16)
+    n_calculated: int = setting(1000, "calculated samples per perimeter", ge=16, le=MAX_SAMPLES)
     merge_distance: float = setting(
-        0.5, "perimeters closer than this merge", unit="m", gt=0, also="<= split_delta"
+        0.5,
+        "perimeters closer than this merge",
+        unit="m",
+        gt=0,
+        le=MAX_LENGTH,
+        also="<= split_delta",
     )
     split_delta: float = setting(
-        0.5, "neighbouring samples farther apart than this open a split gap (delta)", unit="m", gt=0
+        0.5,
+        "neighbouring samples farther apart than this open a split gap (delta)",
+        unit="m",
+        gt=0,
+        le=MAX_LENGTH,
     )
     fov_area: float = setting(
         math.pi * RobotSettings.fov_radius**2,
         "lambda: both split pieces must enclose more than this",
         unit="m^2",
         gt=0,
+        le=MAX_LENGTH**2,
         shown="pi*fov_radius^2",
     )
     update_interval: float = setting(
@@ -376,6 +428,7 @@ class PerimeterSettings:
         "perimeters move and are refitted this often",
         unit="s",
         gt=0,
+        le=MAX_TIME,
         also=">= simulation.dt",
     )
 
@@ -473,6 +526,186 @@ MOTION_KINDS: dict[str, tuple[str, tuple[str, ...]]] = {
     "noise": ("NoisyMotion", ("sigma", "smooth")),
     "pinch": ("PinchMotion", ("speed", "squeeze", "width", "center", "angle", "start", "stop")),
 }
+
+
+# --------------------------------------------------------------------------- shape / motion keys
+# One record per shape generator (perimctl.perimeter.shapes) and per motion kind: the
+# keys of a ``shape`` / ``motion`` table with the generator's or model's defaults and
+# ranges. The loader checks a table against its record before calling the generator or
+# building the model (which check the same ranges themselves, for callers of the API);
+# tests check that both agree and that the defaults are the signatures' defaults.
+
+_CENTER: dict[str, Any] = {"unit": "m", "ge": -MAX_LENGTH, "le": MAX_LENGTH}
+_N: dict[str, Any] = {"ge": 3, "le": MAX_SAMPLES}
+
+
+@dataclass(frozen=True)
+class CircleKeys:
+    """``shape = {kind = "circle", ...}`` (:func:`perimctl.circle`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    radius: float = setting(1.0, "radius", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+
+
+@dataclass(frozen=True)
+class EllipseKeys:
+    """``shape = {kind = "ellipse", ...}`` (:func:`perimctl.ellipse`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    a: float = setting(2.0, "semi-axis along angle", unit="m", gt=0, le=MAX_LENGTH)
+    b: float = setting(1.0, "semi-axis across angle", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    angle: float = setting(0.0, "direction of the a axis", unit="rad")
+
+
+@dataclass(frozen=True)
+class StarKeys:
+    """``shape = {kind = "star", ...}`` (:func:`perimctl.star`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    points: int = setting(5, "number of tips", ge=2, le=MAX_POINTS)
+    inner: float = setting(
+        0.5, "radius of the notches", unit="m", gt=0, le=MAX_LENGTH, also="< outer"
+    )
+    outer: float = setting(1.0, "radius of the tips", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    smooth: bool = setting(True, "cosine radius (true) or the polygonal star (false)")
+
+
+@dataclass(frozen=True)
+class RoughCircleKeys:
+    """``shape = {kind = "rough_circle", ...}`` (:func:`perimctl.rough_circle`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    radius: float = setting(1.0, "mean radius", unit="m", gt=0, le=MAX_LENGTH)
+    roughness: float = setting(0.1, "largest relative deviation of the radius", ge=0, lt=1)
+    modes: int = setting(8, "number of random Fourier modes", ge=0, le=MAX_MODES)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    seed: int = setting(0, "seed of the amplitudes and phases", ge=0)
+
+
+@dataclass(frozen=True)
+class DumbbellKeys:
+    """``shape = {kind = "dumbbell", ...}`` (:func:`perimctl.dumbbell`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    a: float = setting(2.0, "semi-axis along x", unit="m", gt=0, le=MAX_LENGTH)
+    b: float = setting(1.0, "semi-axis along y", unit="m", gt=0, le=MAX_LENGTH)
+    pinch: float = setting(0.5, "relative narrowing of the waist", ge=0, lt=1)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+
+
+@dataclass(frozen=True)
+class ComplexShapeKeys:
+    """``shape = {kind = "complex_shape", ...}`` (:func:`perimctl.complex_shape`)."""
+
+    n: int = setting(150, "number of samples", **_N)
+    size: float = setting(10.0, "scale (spans 1.3 size x 0.7 size)", unit="m", gt=0, le=MAX_LENGTH)
+    neck: float = setting(0.15, "corridor width relative to size", gt=0, lt=0.4)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre of the bounding box", **_CENTER)
+
+
+#: Shape kind -> the record of its keys (the generators of perimctl.perimeter.shapes).
+SHAPE_PARAMS: Mapping[str, type] = MappingProxyType(
+    {
+        "circle": CircleKeys,
+        "complex_shape": ComplexShapeKeys,
+        "dumbbell": DumbbellKeys,
+        "ellipse": EllipseKeys,
+        "rough_circle": RoughCircleKeys,
+        "star": StarKeys,
+    }
+)
+
+_START: dict[str, Any] = {"unit": "s", "ge": 0, "le": MAX_TIME}
+_SPEED: dict[str, Any] = {"unit": "m/s", "ge": 0, "le": MAX_SPEED}
+
+
+@dataclass(frozen=True)
+class StaticKeys:
+    """``motion = {kind = "static"}`` (:class:`perimctl.StaticMotion`): no keys."""
+
+
+@dataclass(frozen=True)
+class RandomWalkKeys:
+    """``motion = {kind = "random_walk", ...}`` (:class:`perimctl.RandomWalkMotion`)."""
+
+    speed: float = field(
+        metadata={"key": KeyInfo("largest sample speed", shown="required", **_SPEED)}
+    )
+    smooth: float = setting(0.0, "smoothing along the ring", unit="samples", ge=0, le=MAX_SMOOTH)
+
+
+@dataclass(frozen=True)
+class RadialKeys:
+    """``motion = {kind = "radial", ...}`` (:class:`perimctl.RadialMotion`)."""
+
+    rate: float = field(
+        metadata={
+            "key": KeyInfo(
+                "radial speed (> 0 expands)", "m/s", ge=-MAX_SPEED, le=MAX_SPEED, shown="required"
+            )
+        }
+    )
+    center: tuple[float, float] | None = setting(
+        None, "centre (absent: the samples' centroid)", shown="centroid", **_CENTER
+    )
+    start: float = setting(0.0, "start of the motion", **_START)
+    stop: float | None = setting(None, "end of the motion", shown="never", also="> start", **_START)
+    stop_radius: float | None = setting(
+        None, "samples stop at this distance", unit="m", gt=0, le=MAX_LENGTH, shown="none"
+    )
+
+
+@dataclass(frozen=True)
+class MorphKeys:
+    """``motion = {kind = "morph", ...}`` (:class:`perimctl.MorphMotion`)."""
+
+    target: ModelSpec = field(metadata=key_doc("shape table of the target"))
+    center: tuple[float, float] = setting((0.0, 0.0), "pole of the polar matching", **_CENTER)
+    start: float = setting(0.0, "start of the morph", **_START)
+    end: float = setting(1.0, "time the target is reached", also="> start", **_START)
+
+
+@dataclass(frozen=True)
+class NoiseKeys:
+    """``motion = {kind = "noise", ...}`` (:class:`perimctl.NoisyMotion` of a static model)."""
+
+    sigma: float = field(
+        metadata={
+            "key": KeyInfo("Brownian intensity", "m/sqrt(s)", ge=0, le=MAX_SPEED, shown="required")
+        }
+    )
+    smooth: float = setting(0.0, "smoothing along the ring", unit="samples", ge=0, le=MAX_SMOOTH)
+
+
+@dataclass(frozen=True)
+class PinchKeys:
+    """``motion = {kind = "pinch", ...}`` (:class:`perimctl.PinchMotion`)."""
+
+    speed: float = field(
+        metadata={"key": KeyInfo("speed of the halves", shown="required", **_SPEED)}
+    )
+    squeeze: float = setting(0.0, "speed of the waist", **_SPEED)
+    width: float = setting(1.0, "width of the pinch field", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre of the pinch", **_CENTER)
+    angle: float = setting(0.0, "direction the halves move along", unit="rad")
+    start: float = setting(0.0, "start of the pinch", **_START)
+    stop: float | None = setting(None, "end of the pinch", shown="never", also="> start", **_START)
+
+
+#: Motion kind -> the record of its keys (the keys of :data:`MOTION_KINDS`).
+MOTION_PARAMS: Mapping[str, type] = MappingProxyType(
+    {
+        "static": StaticKeys,
+        "random_walk": RandomWalkKeys,
+        "radial": RadialKeys,
+        "morph": MorphKeys,
+        "noise": NoiseKeys,
+        "pinch": PinchKeys,
+    }
+)
 
 
 def freeze(value: Any) -> Any:
@@ -584,7 +817,9 @@ AVOIDANCE_DOCS: Mapping[str, KeyInfo] = MappingProxyType(
         "turn_gain": KeyInfo("potential-field shaping: turn gain"),
         "keep_right": KeyInfo("potential-field shaping: keep-right bias"),
         "attraction_gain": KeyInfo("potential-field shaping: attraction to the reference"),
-        "slow_speed": KeyInfo("MIN_SPEED of Algorithm 6", "m/s"),
+        "slow_speed": KeyInfo(
+            "MIN_SPEED of Algorithm 6 (> 0: a robot yielding at 0 can deadlock)", "m/s"
+        ),
         "yield_rule": KeyInfo(
             "which robot of a close pair slows: larger resultant (Algorithm 6) or smaller"
         ),
@@ -593,6 +828,9 @@ AVOIDANCE_DOCS: Mapping[str, KeyInfo] = MappingProxyType(
         "margin": KeyInfo("extra clearance above 2 radii kept by the safety layer", "m"),
         "priority": KeyInfo("Algorithm 6 slowing of one robot of a close pair"),
         "safety": KeyInfo("the proven clearance layer"),
+        "unblock": KeyInfo(
+            "right-hand rule: a robot the clearance layer stops turns right and creeps around"
+        ),
     }
 )
 
@@ -694,6 +932,10 @@ class Scenario:
                 raise ScenarioError(self.source, "--duration", f"{d:g} s is shorter than dt")
             sim = replace(sim, duration=d)
         out = replace(self, simulation=sim)
+        if duration is not None:
+            from .limits import check_run
+
+            check_run(out)
         if "initial_perimeters" in self.__dict__:  # same perimeters: keep the fitted ones
             out.__dict__["initial_perimeters"] = self.__dict__["initial_perimeters"]
         return out

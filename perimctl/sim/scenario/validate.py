@@ -9,14 +9,20 @@
 3. the rules between keys: ``dt <= duration``, ``vd_min <= reference_speed <
    v_max``, ``merge_distance <= split_delta``, ``update_interval >= dt``;
 4. the robots: unique names, matplotlib colours, start discs that do not overlap;
-5. the perimeters: exactly one of ``samples`` and ``shape``, the samples
+5. the perimeters: exactly one of ``samples`` and ``shape``, the shape and motion
+   keys (type and range from their records), the samples
    (:func:`perimctl.perimeter.samples.validate_samples`: enough for the degree,
    finite, not repeated, not self-intersecting), the motion tables (built once);
-6. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
-7. the initial perimeters, fitted, as a :class:`perimctl.PerimeterSet` (no
+6. the memory the run needs (:func:`~perimctl.sim.scenario.limits.check_run`),
+   against what this machine has available;
+7. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
+8. the initial perimeters against the split and merge rules (Sec. 3.1.3): no two
+   neighbouring samples farther apart than ``split_delta`` (a static perimeter would
+   split at the first update), fitted as a :class:`perimctl.PerimeterSet` (no
    perimeter inside another, Sec. 3.1.1, by :func:`perimctl.nested_pairs`; no
-   self-intersecting curve);
-8. optionally, ``controller.wn`` above the largest ``|w_d|`` the initial paths
+   self-intersecting curve), and no two perimeters within ``merge_distance`` of each
+   other, overlapping or not (they would merge at the first update);
+9. optionally, ``controller.wn`` above the largest ``|w_d|`` the initial paths
    need (Eq. 3.17-3.22: ``k2 = (wn^2 - w_d^2) / v_d`` must stay positive).
 
 The first failing check raises a :class:`~perimctl.sim.scenario.errors.ScenarioError`
@@ -51,6 +57,7 @@ import numpy as np
 from ...errors import InputError
 from .builders import build_motion_one, shape_samples
 from .errors import ScenarioError
+from .limits import check_run
 from .schema import (
     FILE_TABLES,
     FORMAT,
@@ -182,8 +189,11 @@ def validate_scenario(
         allocation=alloc,
         format=fmt,
     )
+    check_run(sc)  # the memory of the run, before anything is fitted or allocated
     _check_navigation(sc)
+    _check_split_gaps(sc)
     _check_perimeter_set(sc)
+    _check_merge_distance(sc)
     if check_paths:
         _check_paths(sc)
     return sc
@@ -396,6 +406,62 @@ def _check_perimeter_set(sc: Scenario) -> None:
         raise ScenarioError(sc.source, f"perimeter.{err.field}", err.problem) from None
 
 
+def _check_split_gaps(sc: Scenario) -> None:
+    """No initial perimeter has neighbouring samples farther apart than ``split_delta``.
+
+    Such a gap is where a split opens (Sec. 3.1.3.4): the initial perimeters would
+    start splitting (a circle of radius 10 m with 100 samples, 0.63 m apart, splits into
+    pieces at the first update although nothing moved). The first offending sample
+    pair is named with the sample count a shape would need.
+    """
+    delta = sc.perimeter.split_delta
+    for j, p in enumerate(sc.perimeters):
+        pts = p.samples
+        gaps = np.hypot(*(np.roll(pts, -1, axis=0) - pts).T)
+        k = int(np.argmax(gaps))
+        if gaps[k] <= delta:
+            continue
+        if p.shape is None:
+            fix = "add samples between them"
+            key = f"perimeters[{j}].samples"
+        else:
+            need = math.ceil(len(pts) * float(gaps.max()) / delta * 1.01)
+            fix = f"use n >= {need}"
+            key = f"perimeters[{j}].shape"
+        raise ScenarioError(
+            sc.source,
+            key,
+            f"samples {k} and {(k + 1) % len(pts)} are {gaps[k]:.3g} m apart, more than "
+            f"perimeter.split_delta = {delta:g} m: the perimeter would split where nothing "
+            f"moved; {fix} or raise perimeter.split_delta",
+        )
+
+
+def _check_merge_distance(sc: Scenario) -> None:
+    """No two initial perimeters within ``merge_distance`` (overlapping or close).
+
+    They would be merged at the first update (:func:`perimctl.merge_groups`, the
+    predicate the perimeter set applies), so the file would not describe the scene
+    that is simulated.
+    """
+    from ...perimeter import merge_groups
+
+    perims = sc.initial_perimeters
+    groups = merge_groups(perims, merge_distance=sc.perimeter.merge_distance)
+    if not groups:
+        return
+    i, j = sorted(groups[0])[:2]
+    gap = perims[i].polygon.distance(perims[j].polygon)
+    how = "overlaps" if gap == 0.0 else f"lies {gap:.3g} m from"
+    raise ScenarioError(
+        sc.source,
+        f"perimeters[{j}]",
+        f"{how} perimeter {perims[i].name!r} (perimeters[{i}]), within "
+        f"perimeter.merge_distance = {sc.perimeter.merge_distance:g} m: the two would merge at "
+        "the first update; move them apart or give them as one perimeter",
+    )
+
+
 def _check_paths(sc: Scenario) -> None:
     """``wn`` must exceed the largest |w_d| = |kappa| v_ref of every initial path."""
     perims = sc.initial_perimeters
@@ -415,9 +481,25 @@ def _check_paths(sc: Scenario) -> None:
         gs.check_path(worst)
     except InputError:
         raise ScenarioError(
-            sc.source,
-            "controller.wn",
-            f"{c.wn:g} rad/s is not above the largest |w_d| = {worst:.3g} rad/s the paths need "
-            f"(perimeter {where!r}: curvature {kmax:.3g} 1/m at reference_speed "
-            f"{c.reference_speed:g} m/s)",
+            sc.source, "controller.wn", _path_problem(sc, worst, where, kmax)
         ) from None
+
+
+def _path_problem(sc: Scenario, wd: float, where: str, kmax: float) -> str:
+    """Why ``wn`` cannot follow the sharpest bend, naming both causes and the fixes.
+
+    The turn rate the tracker must hold is ``|w_d| = curvature x reference_speed``
+    (Eq. 3.22 needs ``wn > |w_d|``): either the controller is too slow for the shape
+    or the shape bends too sharply for the controller.
+    """
+    c = sc.controller
+    j = [p.name for p in sc.perimeters].index(where)
+    src = "samples" if sc.perimeters[j].shape is None else "shape"
+    return (
+        f"{c.wn:g} rad/s is not above the largest |w_d| = {wd:.3g} rad/s the paths need: "
+        f"perimeter {where!r} (perimeters[{j}].{src}) bends with curvature {kmax:.3g} 1/m "
+        f"(radius {1 / kmax:.3g} m) and the reference runs at controller.reference_speed = "
+        f"{c.reference_speed:g} m/s; raise controller.wn above {wd:.3g} rad/s, or lower "
+        f"controller.reference_speed below {c.wn / kmax:.3g} m/s, or give the shape no bend "
+        f"sharper than radius {c.reference_speed / c.wn:.3g} m (larger or smoother)"
+    )

@@ -24,17 +24,19 @@ f.toml: controller.xi: must be in (0, 1), got 1.5
 from __future__ import annotations
 
 import math
+import types
 from collections.abc import Mapping
-from dataclasses import fields
+from dataclasses import MISSING, fields
 from functools import cache
 from types import MappingProxyType
-from typing import Any, Literal, get_args, get_origin, get_type_hints
+from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from .errors import ScenarioError
 from .schema import KeyInfo, ModelSpec, freeze
 
 __all__ = [
     "array_of_tables",
+    "check_params",
     "check_setting",
     "check_value",
     "describe",
@@ -105,19 +107,12 @@ def vector(src: str, key: str, value: Any, n: int) -> tuple[float, ...]:
 
 
 def _bounded(src: str, key: str, x: float, info: KeyInfo) -> None:
-    why = f" ({info.why})" if info.why else ""
-    if info.gt is not None and info.lt is not None:
-        if not info.gt < x < info.lt:
-            raise ScenarioError(src, key, f"must be {info.bounds()}{why}, got {x:g}")
-        return
-    if info.gt is not None and not x > info.gt:
-        raise ScenarioError(src, key, f"must be > {info.gt:g}{why}, got {x:g}")
-    if info.ge is not None and not x >= info.ge:
-        raise ScenarioError(src, key, f"must be >= {info.ge:g}{why}, got {x:g}")
-    if info.lt is not None and not x < info.lt:
-        raise ScenarioError(src, key, f"must be < {info.lt:g}{why}, got {x:g}")
-    if info.le is not None and not x <= info.le:
-        raise ScenarioError(src, key, f"must be <= {info.le:g}{why}, got {x:g}")
+    ok = (info.gt is None or x > info.gt) and (info.ge is None or x >= info.ge)
+    ok = ok and (info.lt is None or x < info.lt) and (info.le is None or x <= info.le)
+    if not ok:
+        why = f" ({info.why})" if info.why else ""
+        shown = repr(x) if isinstance(x, int) else f"{x:g}"
+        raise ScenarioError(src, key, f"must be {info.bounds()}{why}, got {shown}")
 
 
 def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None = None) -> Any:
@@ -148,6 +143,10 @@ def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None 
         ``hint`` is none of the supported types (a schema error, not an input error).
     """
     origin = get_origin(hint)
+    if origin in (Union, types.UnionType):  # ``X | None``: TOML has no null, absent is None
+        args = [a for a in get_args(hint) if a is not type(None)]
+        if len(args) == 1:
+            return check_value(src, key, value, args[0], info)
     if hint is bool:
         return _boolean(src, key, value)
     if hint is str:
@@ -155,7 +154,11 @@ def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None 
     if origin is Literal:
         return _choice(src, key, value, get_args(hint))
     if origin is tuple:
-        return vector(src, key, value, len(get_args(hint)))
+        vec = vector(src, key, value, len(get_args(hint)))
+        if info is not None:
+            for i, x in enumerate(vec):
+                _bounded(src, f"{key}[{i}]", x, info)
+        return vec
     if hint is int:
         out: float = _integer(src, key, value)
     elif hint is float:
@@ -183,6 +186,42 @@ def check_setting(src: str, key: str, value: Any, record: Any, name: str) -> Any
     cls = record if isinstance(record, type) else type(record)
     hint, info = schema_of(cls)[name]
     return check_value(src, key, value, hint, info)
+
+
+def check_params(src: str, key: str, spec: ModelSpec, record: type, *, what: str) -> dict[str, Any]:
+    """The parameters of a ``{kind = ..., ...}`` table checked against its key record.
+
+    Unknown and missing keys are errors, every given value is checked like a file key
+    (type, bounds); a key typed :class:`~perimctl.sim.scenario.schema.ModelSpec` (a
+    nested shape table) is passed on unchecked, for the builder. ``what`` names the
+    family in messages (``"shape"``, ``"motion"``).
+
+    Returns
+    -------
+    dict
+        Keyword arguments of the generator or model (numbers as floats, vectors as tuples).
+    """
+    schema = schema_of(record)
+    kwargs = spec.kwargs()
+    for k in kwargs:
+        if k not in schema:
+            raise ScenarioError(
+                src,
+                f"{key}.{k}",
+                f"unknown key for {what} {spec.kind!r} (allowed: {', '.join(schema) or 'none'})",
+            )
+    required = {
+        f.name for f in fields(record) if f.default is MISSING and f.default_factory is MISSING
+    }
+    for k, (hint, info) in schema.items():
+        if k not in kwargs:
+            if k in required:
+                raise ScenarioError(
+                    src, f"{key}.{k}", f"missing (required by {what} {spec.kind!r})"
+                )
+        elif hint is not ModelSpec:
+            kwargs[k] = check_value(src, f"{key}.{k}", kwargs[k], hint, info)
+    return kwargs
 
 
 def table(src: str, key: str, value: Any, allowed: set[str] | None) -> dict[str, Any]:
