@@ -297,8 +297,16 @@ def _settings(src: str, data: Mapping[str, Any], dt: float) -> Scenario:
     # perimeter snapshots (the recording's perimeters over time) once a second
     doc["simulation"] = {"dt": dt, "duration": max(1.0, dt), "seed": 0, "snapshot_interval": 1.0}
     doc["robots"] = [{"name": "placeholder", "pose": [1e3, 1e3, 0.0]}]
+    # samples closer than split_delta (the loader refuses wider gaps: they would split)
+    delta = (
+        doc.get("perimeter", {}).get("split_delta", 0.5)
+        if isinstance(doc.get("perimeter"), dict)
+        else 0.5
+    )
+    ok = isinstance(delta, int | float) and not isinstance(delta, bool) and 0 < delta < math.inf
+    n = max(40, min(100_000, math.ceil(2 * math.pi / (0.5 * delta)))) if ok else 40
     doc["perimeters"] = [
-        {"name": "placeholder", "shape": {"kind": "circle", "radius": 5.0, "n": 40}}
+        {"name": "placeholder", "shape": {"kind": "circle", "radius": 1.0, "n": n}}
     ]
     try:
         return scenario_from_dict(doc, source=src, name=Path(src).stem, check_paths=False)
