@@ -43,7 +43,7 @@ from .efficiency import (
 from .exit_table import ExitPointTable, _samples
 from .visited import VisitedSamples
 
-__all__ = ["SwapDecision", "Unvisited", "decide_swap", "swap_decision", "swap_ruled_out"]
+__all__ = ["SwapDecision", "decide_swap", "swap_decision", "swap_ruled_out"]
 
 Unvisited = Literal["reward", "everywhere"]
 """How Eq. 3.27's unvisited length enters the own coverage efficiency at an exit point."""
