@@ -17,6 +17,11 @@ runs measure the simulation, not the compiler or the cache. Targets: 4 robots / 
 with construction under 5 s (``--cases 1024``; 4096 robots / 3072 perimeters is measured
 over 10 simulated seconds). ``analysis/scale_simulation.py`` fits how both costs grow.
 
+``--transit hazard_aware`` runs every case with the hazard-aware transit planner
+(:class:`perimctl.HazardAwareTransit`, scenario key ``navigation.transit``; paths planned
+around the other perimeters and replanned as they move, allocation by path length)
+instead of the thesis's straight-line transit (``straight``, default).
+
 ``--mode`` chooses what is timed: ``run`` (``World.run``, default), ``step`` (``reset()``,
 one ``World.step()`` call per step, then ``result()``: the cost of driving the loop from
 outside) or ``python`` (the tracking controller replaced by a Python object computing the
@@ -29,7 +34,7 @@ tiny per-perimeter LU solves of the spline refit 40x slower or worse.
 Usage::
 
     .venv/bin/python analysis/bench_simulation.py [--json] [--cases 4,16,64,256] [--repeats N]
-        [--mode run|step|python]
+        [--mode run|step|python] [--transit straight|hazard_aware]
 """
 
 from __future__ import annotations
@@ -67,18 +72,23 @@ def _stepped(world: pc.World) -> pc.SimulationResult:
     return world.result()
 
 
-def run_case(n_robots: int, *, repeats: int = 1, mode: str = "run") -> dict:
+def run_case(
+    n_robots: int, *, repeats: int = 1, mode: str = "run", transit: str = "straight"
+) -> dict:
     """Time one case (best of ``repeats`` runs; wall clock, and CPU time alongside)."""
     duration = DURATIONS.get(n_robots, 5.0)
     if n_robots == 4:
         sc = pc.load_scenario("dynamic_demo").with_overrides(duration=duration)
     else:
         sc = pc.grid_scenario(n_robots, duration=duration)
+    if transit != "straight":
+        sc = sc.with_overrides(transit=transit)
     t0 = time.perf_counter()
     world = pc.World(sc)
     if mode == "python":
         world = pc.World(
             world.perimeters, world.team, controller=PythonLaw(world.schedule),
+            transit=world.transit if transit != "straight" else None,
             allocation=world.allocation, tracker=world.tracker, dt=world.dt,
             duration=world.duration, update_interval=world.update_interval,
         )  # fmt: skip
@@ -116,16 +126,21 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--mode", choices=("run", "step", "python"), default="run",
                     help="World.run, World.step() loop, or a user's Python controller")
+    ap.add_argument("--transit", choices=("straight", "hazard_aware"), default="straight",
+                    help="transit planner of every case (scenario key navigation.transit)")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.cases.split(",") if s.strip()]
-    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, mode {args.mode}")
+    print(
+        f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, mode {args.mode}, "
+        f"transit {args.transit}"
+    )
     print(
         f"{'robots':>6} {'perims':>6} {'sim s':>6} {'wall s':>7} {'cpu s':>7} {'steps/s':>9} "
         f"{'x real':>8} {'setup s':>8} {'warm-up s':>9}"
     )
     cases = []
     for n in sizes:
-        c = run_case(n, repeats=max(1, args.repeats), mode=args.mode)
+        c = run_case(n, repeats=max(1, args.repeats), mode=args.mode, transit=args.transit)
         cases.append(c)
         print(
             f"{c['robots']:6d} {c['perimeters']:6d} {c['simulated_s']:6.1f} {c['wall_s']:7.2f} "
@@ -135,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.json:
         keys = ("robots", "perimeters", "steps_per_second", "realtime_factor")
-        print(json.dumps({"mode": args.mode, "cases": [{k: c[k] for k in keys} for c in cases]}))
+        print(json.dumps({"mode": args.mode, "transit": args.transit,
+                          "cases": [{k: c[k] for k in keys} for c in cases]}))
     return 0
 
 

@@ -27,6 +27,10 @@ SUMMARY_KEYS = {
     "robots",
     "events",
     "coverage",
+    "hazard_exposure_s",
+    "hazard_exposure_m",
+    "hazard_exposure_transit_s",
+    "transit_time_s",
 }
 ROBOT_KEYS = {
     "name",
@@ -35,6 +39,12 @@ ROBOT_KEYS = {
     "time_to_converge",
     "rms_tracking_error",
     "final_perimeter",
+    "hazard_exposure_s",
+    "hazard_exposure_m",
+    "hazard_exposure_transit_s",
+    "transit_time_s",
+    "started_inside",
+    "time_leaving_s",
 }
 
 

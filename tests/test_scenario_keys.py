@@ -31,6 +31,8 @@ RECORDS = {
     "allocation": pc.AllocationSettings,
     "perimeter": pc.PerimeterSettings,
     "perimeters[j]": pc.PerimeterSource,
+    "navigation": pc.TransitSettings,
+    "navigation.planner": pc.PlannerSettings,
 }
 
 

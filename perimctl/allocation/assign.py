@@ -8,7 +8,7 @@ from typing import Any, Literal
 
 from numpy.typing import ArrayLike
 
-from .efficiency import AllocationError, PerimeterLike, Team, efficiency_inputs
+from .efficiency import AllocationError, PerimeterLike, Team, TravelDistance, efficiency_inputs
 from .greedy import Allocation, Method, PhaseTwo, greedy_allocation
 from .optimal import optimal_allocation
 
@@ -31,6 +31,7 @@ def allocate_robots(
     count_self: bool = False,
     current: Sequence[str | None] | None = None,
     phase_two: PhaseTwo = "frozen",
+    travel: TravelDistance | None = None,
 ) -> Allocation:
     """Assign robots at ``positions`` to ``perimeters`` (Sec. 3.2, Eq. 3.3-3.7, Alg. 5).
 
@@ -60,6 +61,9 @@ def allocate_robots(
         only).
     length : {"polyline", "spline"}, optional
         See :func:`perimctl.efficiency_inputs`.
+    travel : TravelDistance, optional
+        Travel distances of :math:`t_t` (default: straight); see
+        :func:`perimctl.efficiency_inputs`.
 
     Returns
     -------
@@ -74,7 +78,7 @@ def allocate_robots(
     >>> a.assignment, a.target(2).round(6).tolist()
     (('big', 'big', 'small'), [7.0, 0.0])
     """
-    inp = efficiency_inputs(positions, perimeters, length=length)
+    inp = efficiency_inputs(positions, perimeters, length=length, travel=travel)
     common: dict[str, Any] = dict(
         v_max=v_max,
         robot_ids=robot_ids,

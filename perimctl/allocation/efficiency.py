@@ -33,6 +33,12 @@ Both spellings are accepted everywhere; :func:`canonical_team` maps them to the 
 The core works on arrays (lengths ``(P,)``, distances ``(R, P)``) so it can be
 tested with hand-computed numbers; :func:`efficiency_inputs` builds those arrays
 from robot positions and perimeter objects (:class:`PerimeterLike`).
+
+The travel distance :math:`d` of :math:`t_t` is the straight distance to the entry point,
+as in the thesis. A :class:`TravelDistance` (``travel=``; e.g.
+:meth:`perimctl.HazardAwareTransit.travel_distances`) replaces it by the length of the
+path the robots will drive (round the other regions), so a robot behind a large region is
+not ranked as if it could drive through it; without one nothing changes.
 """
 
 from __future__ import annotations
@@ -52,6 +58,7 @@ __all__ = [
     "AllocationError",
     "EfficiencyInputs",
     "PerimeterLike",
+    "TravelDistance",
     "canonical_team",
     "coverage_efficiency",
     "efficiency_inputs",
@@ -114,6 +121,21 @@ class PerimeterLike(Protocol):
     def arclength(self, u: Any) -> Any: ...
 
     def closest_point(self, points: Any) -> Any: ...
+
+
+@runtime_checkable
+class TravelDistance(Protocol):
+    """The travel distance of :math:`t_t` (Eq. 3.6) when it is not the straight one.
+
+    Called as ``travel(positions, entry_points, perimeters)`` with the ``(R, 2)`` robot
+    positions, the ``(R, P, 2)`` entry points (closest points) and the ``P`` perimeters;
+    returns the ``(R, P)`` distances the robots travel to them (finite, non-negative).
+    """
+
+    def __call__(
+        self, positions: NDArray[np.float64], entry_points: NDArray[np.float64],
+        perimeters: Sequence[Any],
+    ) -> NDArray[np.float64]: ...  # fmt: skip
 
 
 def _check_v_max(v_max: ArrayLike, n_robots: int) -> NDArray[np.float64]:
@@ -404,6 +426,7 @@ def efficiency_inputs(
     perimeters: Sequence[PerimeterLike],
     *,
     length: Literal["polyline", "spline"] = "polyline",
+    travel: TravelDistance | None = None,
 ) -> EfficiencyInputs:
     """Lengths and robot-to-entry-point distances for :func:`coverage_efficiency`.
 
@@ -416,6 +439,8 @@ def efficiency_inputs(
         ``"polyline"`` (default): Eq. 3.4 over the calculated samples *including the
         closing segment* (the printed sum stops at :math:`s_m` and would leave the
         curve open, erratum ``ALC-3.4``); ``"spline"``: the accurate arc length.
+    travel : TravelDistance, optional
+        The distances to the entry points (default: straight, Eq. 3.6).
 
     Returns
     -------
@@ -430,7 +455,7 @@ def efficiency_inputs(
     >>> round(float(inp.lengths[0]), 6), float(inp.distances[0, 0])
     (6.283185, 2.0)
     """
-    return _efficiency_inputs(positions, perimeters, length=length, tables=None)
+    return _efficiency_inputs(positions, perimeters, length=length, tables=None, travel=travel)
 
 
 def _efficiency_inputs(
@@ -439,6 +464,7 @@ def _efficiency_inputs(
     *,
     length: Literal["polyline", "spline"],
     tables: Any,
+    travel: TravelDistance | None = None,
 ) -> EfficiencyInputs:
     """:func:`efficiency_inputs`; ``tables``: a ``SplineTables`` for one batched
     closest-point search (when every perimeter is a ``Perimeter``), or ``None``."""
@@ -465,4 +491,8 @@ def _efficiency_inputs(
             d[:, j] = np.asarray(cp.distance, dtype=float).reshape(R)
             pts[:, j] = np.asarray(cp.point, dtype=float).reshape(R, 2)
             par[:, j] = np.asarray(cp.param, dtype=float).reshape(R)
+    if travel is not None and R and P:
+        d = _check_distances(np.asarray(travel(x, pts, list(perimeters)), dtype=float), P)
+        if d.shape[0] != R:
+            raise AllocationError("travel", f"returned {d.shape[0]} rows for {R} robots")
     return EfficiencyInputs(ids, L, d, pts, par)

@@ -50,7 +50,7 @@ from numpy.typing import ArrayLike
 
 from ._cache import _AllocationCache
 from .assign import Strategy, allocate_robots
-from .efficiency import AllocationError, PerimeterLike, Team, canonical_team
+from .efficiency import AllocationError, PerimeterLike, Team, TravelDistance, canonical_team
 from .exit_table import ExitPointTable
 from .greedy import Allocation, Method, PhaseTwo
 from .reallocation import PerimeterEventLike, Reallocation, _reallocate
@@ -220,6 +220,7 @@ class _ReferencePolicy:
     exit_swaps: bool = True
     phase_two: PhaseTwo = "frozen"
     unvisited: Unvisited = "everywhere"
+    travel: TravelDistance | None = field(default=None, repr=False)
     _memo: _RunMemo = field(default_factory=_RunMemo, init=False, repr=False, compare=False)
     _strategy: ClassVar[Strategy] = "greedy"
 
@@ -235,6 +236,8 @@ class _ReferencePolicy:
             )
         if not isinstance(self.exit_swaps, bool):
             raise AllocationError("exit_swaps", f"must be True or False, got {self.exit_swaps!r}")
+        if self.travel is not None and not callable(self.travel):
+            raise AllocationError("travel", f"must be callable or None, got {self.travel!r}")
 
     @property
     def _method(self) -> Method:
@@ -298,6 +301,7 @@ class _ReferencePolicy:
             length=self.length,
             team=self.team,
             phase_two=self.phase_two,
+            travel=self.travel,
         )
 
     def reallocate(
@@ -348,6 +352,7 @@ class _ReferencePolicy:
             team=None,
             count_self=None,
             tables=tables,
+            travel=self.travel,
         )
         from ..perimeter import Perimeter
 
@@ -476,6 +481,10 @@ class GreedyAllocation(_ReferencePolicy):
         ``"everywhere"``, as printed); see :func:`perimctl.decide_swap`.
     exit_swaps : bool, optional
         Whether robots consider swapping perimeters at exit points (default true).
+    travel : TravelDistance, optional
+        Travel distances of :math:`t_t` in (re)allocation (default: straight, Eq. 3.6),
+        e.g. :meth:`perimctl.HazardAwareTransit.travel_distances` (the planned paths).
+        Exit-point swaps keep :math:`t_t = 0` (the robot is at the exit point).
 
     Examples
     --------
@@ -511,7 +520,7 @@ class OptimalAllocation(_ReferencePolicy):
 
     Parameters
     ----------
-    length, team, swap_team, exit_swaps : optional
+    length, team, swap_team, exit_swaps, travel : optional
         As in :class:`GreedyAllocation`.
 
     Examples

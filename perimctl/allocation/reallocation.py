@@ -436,10 +436,12 @@ def _reallocate(
     team: Team | None,
     count_self: bool | None,
     tables: Any,
+    travel: Any = None,
 ) -> Reallocation:
     """:func:`reallocate`; ``tables``: a :class:`~perimctl.perimeter.fasteval.SplineTables`
-    for one batched closest-point search (the policies pass theirs), or ``None``."""
-    inp = _efficiency_inputs(positions, perimeters, length=length, tables=tables)
+    for one batched closest-point search (the policies pass theirs), or ``None``;
+    ``travel``: a :class:`~perimctl.allocation.efficiency.TravelDistance` or ``None``."""
+    inp = _efficiency_inputs(positions, perimeters, length=length, tables=tables, travel=travel)
     succ = perimeter_successors(previous.perimeter_ids, inp.perimeter_ids, events)
     return reallocate_arrays(
         previous,

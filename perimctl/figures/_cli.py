@@ -66,6 +66,12 @@ PAGE_JOBS: tuple[tuple[str, str, str, str], ...] = (
         "perimctl.figures.vehicles:REPORT_LINK",
         "VEHICLES.md",
     ),
+    (
+        "transit",
+        "perimctl.figures.transit:write_transit_report",
+        "perimctl.figures.transit:TRANSIT_LINK",
+        "TRANSIT.md",
+    ),
 )
 
 

@@ -71,10 +71,11 @@ def _visibility_path(
     n = len(nodes)
     i, j = np.triu_indices(n, 1)
     segs = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
-    union = shapely.union_all(list(obstacles))
+    # interiors meet <=> the segment meets the obstacles shrunk by a hair (a prepared
+    # intersects test, several times faster than the DE-9IM pattern on the union)
+    union = shapely.union_all([o.buffer(-1e-7, quad_segs=1) for o in obstacles])
     shapely.prepare(union)
-    blocked = shapely.relate_pattern(union, segs, "T********")  # interiors meet
-    ok = ~blocked
+    ok = ~shapely.intersects(union, segs)
     w = np.hypot(*(nodes[i[ok]] - nodes[j[ok]]).T)
     graph = coo_matrix((w, (i[ok], j[ok])), shape=(n, n)).tocsr()
     dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
@@ -84,6 +85,26 @@ def _visibility_path(
     while path[-1] != 0:
         path.append(int(pred[path[-1]]))
     return nodes[path[::-1]]
+
+
+def _lazy_path(
+    s: NDArray, g: NDArray, tree: shapely.STRtree, obstacle: Any, *, max_rounds: int = 20,
+    skip: frozenset[int] = frozenset(),
+) -> NDArray[np.float64] | None:  # fmt: skip
+    """:func:`shortest_path` over the obstacles ``obstacle(k)`` indexed (by bounding box) by
+    ``tree``; ``skip``: indices that are not obstacles. Shapes are asked for lazily."""
+    active: set[int] = set()
+    for _ in range(max_rounds):
+        path = _visibility_path(s, g, [obstacle(k) for k in sorted(active)])
+        if path is None:
+            return None
+        line = shapely.LineString(path)
+        hits = {int(k) for k in tree.query(line)} - active - skip
+        crossed = {k for k in hits if obstacle(k).relate_pattern(line, "T********")}
+        if not crossed:
+            return path
+        active |= crossed
+    return None
 
 
 def shortest_path(
@@ -122,23 +143,11 @@ def shortest_path(
         hit = tree.query(shapely.Point(point), predicate="intersects")
         if any(obs[k].contains_properly(shapely.Point(point)) for k in hit):
             return None
-    active: set[int] = set()
-    for _ in range(max_rounds):
-        path = _visibility_path(s, g, [obs[k] for k in sorted(active)])
-        if path is None:
-            return None
-        line = shapely.LineString(path)
-        hits = {int(k) for k in tree.query(line, predicate="intersects")} - active
-        crossed = {k for k in hits if obs[k].relate_pattern(line, "T********")}
-        if not crossed:
-            return path
-        active |= crossed
-    return None
+    return _lazy_path(s, g, tree, obs.__getitem__, max_rounds=max_rounds)
 
 
-def _same(a: Sequence[Any], b: Sequence[Any]) -> bool:
-    """The same perimeter objects (a refit, merge or split makes new ones)."""
-    return len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True))
+def _path_length(path: NDArray) -> float:
+    return float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
 
 
 @dataclass(frozen=True)
@@ -163,9 +172,34 @@ class TransitReport:
     target: str
 
 
+class _Regions:
+    """The current perimeters' bounding boxes (inflated by the clearance) in an STRtree."""
+
+    __slots__ = ("index", "pers", "tree", "version")
+
+    def __init__(self, pers: tuple[Any, ...], boxes: NDArray, version: int) -> None:
+        self.pers = pers
+        self.index = {p.name: j for j, p in enumerate(pers)}
+        self.tree = shapely.STRtree(shapely.box(*boxes.T))
+        self.version = version
+
+
 @dataclass(frozen=True)
 class HazardAwareTransit:
     """A :class:`TransitPlanner` whose paths keep out of every hazard region.
+
+    For each robot in transit it plans the shortest path (:func:`shortest_path`) from its
+    position to its entry point that keeps ``clearance`` from every *other* region and
+    out of the interior of its own target, and follows it with a pure-pursuit law
+    (``v = speed max(cos alpha, 0)``, ``w = heading_gain alpha`` towards the point
+    ``lookahead`` ahead on the path) that the vehicle saturates to its limits. A robot
+    that starts inside another region's clearance first leaves it by the shortest way out
+    (reported, :attr:`reports`). A target no path reaches is reported and driven at
+    straight. Paths are replanned when the entry point moved by more than
+    ``replan_distance``, when the target changed (reallocation, swap) and when a refit,
+    merge or split made what is left of a path cross a region; the bounding boxes of the
+    regions are indexed once per perimeter update and a region's outline is built only
+    when a path comes near it.
 
     Parameters
     ----------
@@ -175,15 +209,24 @@ class HazardAwareTransit:
     lookahead : float
         Pure-pursuit lookahead distance along the path (m).
     speed : float or None
-        Cruise speed (None: the vehicle's, ``v_max`` of the call; 0.5 m/s by default).
+        Cruise speed (None: the vehicle's ``v_max``, which the World passes).
     heading_gain : float
         Steering gain (1/s) towards the lookahead point.
     tolerance : float
         Simplification tolerance of the region outlines (m; the clearance absorbs it).
     replan_distance : float
-        The path is replanned when the entry point moved farther than this (m), when the
-        target changed, or when a refit, merge or split made the remaining path cross a
+        The path is replanned when the entry point moved farther than this (m) plus 5 %
+        of the distance still to go, when the target changed, or when a refit, merge or
+        split made the remaining path cross a region.
+    recheck_interval : float
+        How often (s) the paths are checked against the regions as they move (at once
+        after a merge or split), each over its next 10 m. Between checks the region
+        constraint of :meth:`keep_out` still stops a robot whose next step would enter a
         region.
+    travel_candidates : int
+        :meth:`travel_distances` plans, per robot, the paths to its this many nearest
+        perimeters (by straight distance) where the straight line is blocked; farther ones
+        keep the straight distance, a lower bound of the path's (default 4).
 
     Examples
     --------
@@ -199,15 +242,21 @@ class HazardAwareTransit:
     heading_gain: float = 1.5
     tolerance: float = 0.05
     replan_distance: float = 0.3
+    travel_candidates: int = 4
+    recheck_interval: float = 1.0
     _state: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for name in ("clearance", "lookahead", "heading_gain", "tolerance", "replan_distance"):
+        for name in ("clearance", "lookahead", "heading_gain", "tolerance", "replan_distance",
+                     "recheck_interval"):  # fmt: skip
             object.__setattr__(self, name, positive(f"transit.{name}", getattr(self, name)))
         if self.speed is not None:
             object.__setattr__(self, "speed", positive("transit.speed", self.speed))
         if self.tolerance >= self.clearance:
             raise InputError("transit.tolerance", "must be below the clearance")
+        k = self.travel_candidates
+        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
+            raise InputError("transit.travel_candidates", f"must be an integer >= 0, got {k!r}")
         self.reset()
 
     # ---------------------------------------------------------------- state
@@ -215,12 +264,21 @@ class HazardAwareTransit:
     def reset(self) -> None:
         """Forget paths and reports (a :class:`perimctl.World` calls it at every run)."""
         self._state.clear()
-        self._state["paths"] = {}  # robot -> (target name, goal, waypoints, perimeters)
-        # perimeter -> (obstacle, target): keyed by the object's id while the entry holds the
-        # object itself (so the id cannot be reused), pruned to the current perimeters
+        # robot -> (target name, goal at planning, waypoints (None: straight), version)
+        self._state["paths"] = {}
+        # perimeter -> (perimeter, box, region, obstacle, target interior): keyed by the
+        # object's id while the entry holds the object itself (so the id cannot be reused)
         self._state["shapes"] = {}
         self._state["reports"] = []
         self._state["planned"] = 0
+        self._state["regions"] = None
+        self._state["version"] = 0
+        self._state["kept_out"] = 0
+        self._state["kept_out_avoidance"] = 0
+        self._state["exiting"] = set()  # robots on their way out of a region's clearance
+        self._state["clock"] = 0.0  # simulated time of the commands (sum of dt)
+        self._state["checked_at"] = -math.inf  # when the paths were last checked
+        self._state["names"] = frozenset()
 
     @property
     def reports(self) -> tuple[TransitReport, ...]:
@@ -232,94 +290,168 @@ class HazardAwareTransit:
         """Paths planned since the last reset (replans included)."""
         return int(self._state["planned"])
 
+    @property
+    def n_kept_out(self) -> int:
+        """Commands :meth:`keep_out` stopped since the last reset (see there)."""
+        return int(self._state["kept_out"])
+
+    @property
+    def n_kept_out_avoidance(self) -> int:
+        """Of :attr:`n_kept_out`, the commands collision avoidance had changed."""
+        return int(self._state["kept_out_avoidance"])
+
     def _report(self, robot: int, kind: str, target: str) -> None:
         rep = TransitReport(robot, kind, target)
         if rep not in self._state["reports"]:
             self._state["reports"].append(rep)
 
-    def _shapes(self, per: Any) -> tuple[shapely.Polygon, shapely.Polygon]:
-        """(inflated obstacle, target interior) polygons of a perimeter (cached by object)."""
+    def _entry(self, per: Any) -> list[Any]:
+        """The cache entry of a perimeter:
+        ``[per, box, region, obstacle, interior, core, simplified]``."""
         cache = self._state["shapes"]
         entry = cache.get(id(per))
-        got = entry[1] if entry is not None and entry[0] is per else None
-        if got is None:
-            region = shapely.Polygon(per.calculated_samples)
+        if entry is None or entry[0] is not per:
+            box = _boxes([per], self.clearance + 2 * self.tolerance)[0]
+            entry = cache[id(per)] = [per, box, None, None, None, None, None]
+        return entry
+
+    def _region(self, per: Any) -> shapely.Polygon:
+        """The region's outline (calculated samples, thinned within the tolerance)."""
+        entry = self._entry(per)
+        if entry[2] is None:
+            region = shapely.Polygon(_thinned(per))
             if not region.is_valid:
                 region = shapely.make_valid(region).buffer(0)
-            tol = self.tolerance
-            obstacle = region.simplify(tol).buffer(self.clearance + tol, quad_segs=3)
-            inner = region.buffer(-2 * tol).simplify(tol)
-            got = (obstacle, inner)
-            cache[id(per)] = (per, got)
-        return got
+            entry[2] = region
+        return entry[2]
+
+    def _simplified(self, per: Any) -> shapely.Polygon:
+        """The outline simplified within the tolerance (the few vertices the rest buffer)."""
+        entry = self._entry(per)
+        if entry[6] is None:
+            entry[6] = self._region(per).simplify(self.tolerance)
+        return entry[6]
+
+    def _obstacle(self, per: Any) -> shapely.Polygon:
+        """The region inflated by the clearance (from the simplified outline)."""
+        entry = self._entry(per)
+        if entry[3] is None:
+            d = self.clearance + self.tolerance
+            entry[3] = _offset(self._simplified(per), d)
+        return entry[3]
+
+    def _core(self, per: Any) -> shapely.Polygon:
+        """The region inflated by ``clearance - tolerance``: what a planned path is checked
+        against when the regions change (hysteresis: a robot that follows its path a
+        little inside the clearance does not replan at every update)."""
+        entry = self._entry(per)
+        if entry[5] is None:
+            d = self.clearance - self.tolerance
+            entry[5] = _offset(self._simplified(per), d)
+        return entry[5]
+
+    def _interior(self, per: Any) -> shapely.Polygon:
+        """The target's interior, at least a tolerance inside it (the robot stays outside)."""
+        entry = self._entry(per)
+        if entry[4] is None:
+            entry[4] = self._simplified(per).buffer(-2 * self.tolerance, quad_segs=3)
+        return entry[4]
+
+    def _regions(self, perimeters: Sequence[Any]) -> _Regions:
+        reg = self._state["regions"]
+        pers = tuple(perimeters)
+        if reg is not None and _same(reg.pers, pers):
+            return reg
+        shapes = self._state["shapes"]
+        if len(shapes) > 2 * len(pers):  # forget the outlines of replaced perimeters
+            keep = {id(q) for q in pers}
+            for key in [k for k in shapes if k not in keep]:
+                del shapes[key]
+        self._state["version"] += 1
+        new = [q for q in pers if (e := shapes.get(id(q))) is None or e[0] is not q]
+        for q, box in zip(new, _boxes(new, self.clearance + 2 * self.tolerance), strict=True):
+            shapes[id(q)] = [q, box, None, None, None, None, None]
+        boxes = np.array([self._entry(q)[1] for q in pers]).reshape(-1, 4)
+        reg = self._state["regions"] = _Regions(pers, boxes, self._state["version"])
+        return reg
 
     # ---------------------------------------------------------------- planning
 
+    def _target(self, reg: _Regions, goal: NDArray, hint: str | None) -> int:
+        """Index of the perimeter the goal (an entry point) lies on."""
+        if hint is not None and hint in reg.index:
+            j = reg.index[hint]
+            if float(reg.pers[j].closest_point(goal[None]).distance[0]) < 1e-6:
+                return j
+        cand = reg.tree.query(shapely.Point(goal)).tolist() or list(range(len(reg.pers)))
+        if len(cand) == 1:
+            return int(cand[0])
+        d = [float(reg.pers[k].closest_point(goal[None]).distance[0]) for k in cand]
+        return int(cand[int(np.argmin(d))])
+
     def _plan(
-        self, robot: int, pos: NDArray, goal: NDArray, target: Any, perimeters: Sequence[Any],
-        *, new: bool,
-    ) -> NDArray[np.float64]:  # fmt: skip
+        self, robot: int, pos: NDArray, goal: NDArray, reg: _Regions, j: int, *, new: bool
+    ) -> NDArray[np.float64] | None:
+        """Waypoints after ``pos`` (None: straight at the goal)."""
         self._state["planned"] += 1
-        others = [self._shapes(p)[0] for p in perimeters if p is not target]
-        inner = self._shapes(target)[1]
-        obstacles = [*others, *([inner] if not inner.is_empty else [])]
-        start = pos
-        prefix: list[NDArray] = []
+        target = reg.pers[j]
         point = shapely.Point(pos)
-        inside = [o for o in others if o.contains(point)]
+        near = [int(k) for k in reg.tree.query(point) if k != j]
+        inside = [k for k in near if self._obstacle(reg.pers[k]).contains(point)]
+        start, prefix = pos, None
         if inside:  # leave by the shortest way out first
             if new:  # (later, a robot within the margin of its path is not "inside")
                 self._report(robot, "inside", target.name)
-            ring = shapely.union_all(inside).exterior
+            ring = shapely.union_all([self._obstacle(reg.pers[k]) for k in inside]).exterior
             exit_pt = np.asarray(ring.interpolate(ring.project(point)).coords[0])
-            out = exit_pt + 0.02 * (exit_pt - pos) / max(np.hypot(*(exit_pt - pos)), 1e-12)
-            prefix, start = [pos], out
-        path = shortest_path(start, goal, obstacles)
+            step = exit_pt - pos
+            start = exit_pt + 0.02 * step / max(float(np.hypot(*step)), 1e-12)
+            prefix = start
+        interior = self._interior(target)
+        n = len(reg.pers)
+
+        def obstacle(k: int) -> shapely.Polygon:
+            return interior if k == j else self._obstacle(reg.pers[k])
+
+        skip = frozenset(inside) | (frozenset([j]) if interior.is_empty else frozenset())
+        path = _lazy_path(start, goal, reg.tree, obstacle, skip=skip) if n else None
         if path is None:
             self._report(robot, "unreachable", target.name)
             path = np.array([start, goal])
-        return np.vstack([*prefix, path]) if prefix else path
+        way = path[1:]
+        if prefix is not None:
+            way = np.vstack([prefix, way])
+            self._state["exiting"].add(robot)  # the exit point is reached, never cut
+        else:
+            self._state["exiting"].discard(robot)
+        return None if len(way) == 1 else way
 
-    def _path(
-        self, robot: int, pos: NDArray, goal: NDArray, perimeters: Sequence[Any]
-    ) -> NDArray[np.float64]:
-        paths = self._state["paths"]
-        old = paths.get(robot)
-        # the target is the perimeter the goal (its entry point) lies on: the previous one
-        # while the goal still does (one closest-point query), else the nearest of all
-        target = None
-        if old is not None:
-            last = next((p for p in perimeters if p.name == old[0]), None)
-            if last is not None and float(last.closest_point(goal[None]).distance[0]) < 1e-6:
-                target = last
-        if target is None:
-            target = min(perimeters, key=lambda p: float(p.closest_point(goal[None]).distance[0]))
-        new = old is None or old[0] != target.name
-        fresh = new or float(np.hypot(*(old[1] - goal))) > self.replan_distance
-        if not fresh and not _same(old[3], perimeters):
-            # the regions moved: keep the path while what is left of it stays clear
-            rest = np.vstack([pos, old[2]])
-            others = [self._shapes(p)[0] for p in perimeters if p is not target]
-            if others:
-                line = shapely.LineString(rest) if len(rest) > 1 else shapely.Point(pos)
-                union = shapely.union_all(others)
-                fresh = bool(union.relate_pattern(line, "T********"))
-            if not fresh:
-                paths[robot] = (old[0], old[1], old[2], tuple(perimeters))
-        if fresh:
-            waypoints = self._plan(robot, pos, goal, target, perimeters, new=new)[1:]
-            paths[robot] = (target.name, goal.copy(), waypoints, tuple(perimeters))
-        return paths[robot][2]
+    def _blocked(
+        self, reg: _Regions, lines: Any, targets: NDArray, *, target_interior: bool = False
+    ) -> NDArray[np.bool_]:
+        """Which of the ``lines`` cross a region other than their target (inflated by
+        ``clearance - tolerance``), or, with ``target_interior``, the target's interior.
 
-    def _pursue(self, robot: int, pos: NDArray, waypoints: NDArray) -> NDArray:
-        """The lookahead point; waypoints already reached are dropped."""
-        k = 0
-        while k < len(waypoints) - 1 and np.hypot(*(waypoints[k] - pos)) < self.lookahead:
-            k += 1
-        if k:
-            entry = self._state["paths"][robot]
-            self._state["paths"][robot] = (entry[0], entry[1], waypoints[k:], entry[3])
-        return waypoints[k]
+        Without it the target is skipped: a line to the closest point of a curve never
+        crosses the curve first.
+        """
+        out = np.zeros(len(lines), dtype=bool)
+        if not len(lines):
+            return out
+        li, pj = reg.tree.query(lines)
+        tg = np.asarray(targets)[li]
+        keep = (pj != tg) | target_interior
+        li, pj, tg = li[keep], pj[keep], tg[keep]
+        if not li.size:
+            return out
+        geoms = np.array(
+            [self._interior(reg.pers[k]) if k == t else self._core(reg.pers[k])
+             for k, t in zip(pj.tolist(), tg.tolist(), strict=True)],
+            dtype=object,
+        )  # fmt: skip
+        hit = shapely.relate_pattern(geoms, np.asarray(lines, dtype=object)[li], "T********")
+        out[li[hit]] = True
+        return out
 
     def command(
         self,
@@ -334,21 +466,271 @@ class HazardAwareTransit:
         """Commands ``(v, w)`` that follow each robot's planned path to its entry point."""
         p = np.asarray(poses, dtype=float)
         g = np.asarray(goals, dtype=float)
-        ids = np.arange(len(p)) if robots is None else np.asarray(robots)
+        ids = (np.arange(len(p)) if robots is None else np.asarray(robots)).tolist()
         speed = v_max if self.speed is None else min(self.speed, v_max)
-        shapes = self._state["shapes"]
-        if len(shapes) > 2 * len(perimeters):  # forget the outlines of replaced perimeters
-            keep = {id(q) for q in perimeters}
-            for key in [k for k in shapes if k not in keep]:
-                del shapes[key]
-        out = np.empty((len(p), 2))
-        for row, (pose, goal, robot) in enumerate(zip(p, g, ids, strict=True)):
-            pos = pose[:2]
-            waypoints = self._path(int(robot), pos, goal[:2], perimeters) if perimeters \
-                else goal[None, :2]  # fmt: skip
-            aim = self._pursue(int(robot), pos, waypoints)
-            heading = math.atan2(aim[1] - pos[1], aim[0] - pos[0])
-            alpha = (heading - pose[2] + math.pi) % (2.0 * math.pi) - math.pi
-            out[row, 0] = speed * max(math.cos(alpha), 0.0)
-            out[row, 1] = self.heading_gain * alpha
+        aims = np.array(g[:, :2], dtype=float)
+        if perimeters and len(p):
+            reg = self._regions(perimeters)
+            paths = self._state["paths"]
+            st = self._state
+            st["clock"] += dt
+            names = frozenset(reg.index)
+            due = st["clock"] - st["checked_at"] >= self.recheck_interval - 1e-9
+            if names != st["names"]:  # a merge or split: every path is checked now
+                due, st["names"] = True, names
+            # robots whose path is checked: the regions changed since it was planned
+            check = [
+                row for row, r in enumerate(ids)
+                if r in paths and paths[r][3] != reg.version and paths[r][0] in reg.index
+                and not self._moved(paths[r][1], g[row, :2], p[row, :2])
+            ] if due else []  # fmt: skip
+            if due:
+                st["checked_at"] = st["clock"]
+            if check:
+                lines = [
+                    shapely.LineString(_ahead(
+                        np.vstack([p[row, :2], g[row, :2]] if paths[ids[row]][2] is None
+                                  else [p[row, :2], paths[ids[row]][2]]), _CHECK_AHEAD))
+                    for row in check
+                ]  # fmt: skip
+                tgt = np.array([reg.index[paths[ids[row]][0]] for row in check])
+                bad = self._blocked(reg, lines, tgt)
+                for row, b in zip(check, bad.tolist(), strict=True):
+                    r = ids[row]
+                    if b:
+                        del paths[r]  # replanned below
+                    else:
+                        paths[r] = (*paths[r][:3], reg.version)
+            for row, r in enumerate(ids):
+                pos, goal = p[row, :2], g[row, :2]
+                old = paths.get(r)
+                stale = old is None or old[0] not in reg.index
+                if stale or self._moved(old[1], goal, pos):
+                    j = self._target(reg, goal, None if old is None else old[0])
+                    name = reg.pers[j].name
+                    new = old is None or old[0] != name
+                    way = self._plan(r, pos, goal, reg, j, new=new)
+                    old = paths[r] = (name, goal.copy(), way, reg.version)
+                way = old[2]
+                if way is not None:
+                    aims[row] = self._pursue(r, pos, way, goal)
+        heading = np.arctan2(aims[:, 1] - p[:, 1], aims[:, 0] - p[:, 0])
+        alpha = (heading - p[:, 2] + math.pi) % (2.0 * math.pi) - math.pi
+        return np.column_stack([speed * np.maximum(np.cos(alpha), 0.0), self.heading_gain * alpha])
+
+    def _moved(self, planned: NDArray, goal: NDArray, pos: NDArray) -> bool:
+        """The entry point moved too far from where the path was planned to: more than
+        ``replan_distance`` plus 5 % of the straight distance still to go (far away, the
+        closest point of a perimeter slides along it as the robot goes round things)."""
+        d = math.hypot(goal[0] - planned[0], goal[1] - planned[1])
+        if d <= self.replan_distance:
+            return False
+        return d > self.replan_distance + 0.05 * math.hypot(goal[0] - pos[0], goal[1] - pos[1])
+
+    def _pursue(self, robot: int, pos: NDArray, way: NDArray, goal: NDArray) -> NDArray:
+        """The pure-pursuit point: ``lookahead`` ahead along the rest of the path.
+
+        Waypoints the robot has passed (its projection on the next leg lies beyond them)
+        are dropped; the last waypoint is the entry point as planned, the current one
+        replaces it. A robot leaving a region's clearance aims at the exit point itself
+        until it is there.
+        """
+        px, py = float(pos[0]), float(pos[1])
+        pts = [(float(x), float(y)) for x, y in way[:-1]]
+        pts.append((float(goal[0]), float(goal[1])))
+        exiting = robot in self._state["exiting"]
+        drop = 0
+        while drop < len(pts) - 1:
+            (ax, ay), (bx, by) = pts[drop], pts[drop + 1]
+            reached = math.hypot(px - ax, py - ay) < 2 * self.tolerance
+            passed = not exiting and (px - ax) * (bx - ax) + (py - ay) * (by - ay) >= 0.0
+            if not (reached or passed):
+                break
+            drop += 1
+            exiting = False
+        if not exiting:
+            self._state["exiting"].discard(robot)
+        if drop:
+            entry = self._state["paths"][robot]
+            kept = None if drop >= len(way) - 1 else way[drop:]
+            self._state["paths"][robot] = (entry[0], entry[1], kept, entry[3])
+        rest = pts[drop:]
+        if exiting:
+            return np.array(rest[0])
+        left, (qx, qy) = self.lookahead, (px, py)
+        for nx, ny in rest:
+            seg = math.hypot(nx - qx, ny - qy)
+            if seg >= left:
+                f = left / seg
+                return np.array([qx + f * (nx - qx), qy + f * (ny - qy)])
+            left -= seg
+            qx, qy = nx, ny
+        return np.array(rest[-1])
+
+    # ---------------------------------------------------------------- allocation
+
+    def travel_distances(
+        self, positions: NDArray[np.float64], entry_points: NDArray[np.float64],
+        perimeters: Sequence[Any],
+    ) -> NDArray[np.float64]:  # fmt: skip
+        """Path lengths from each robot to each perimeter's entry point (allocation's t_t).
+
+        A :class:`perimctl.allocation.efficiency.TravelDistance`: the straight distance
+        where the straight line keeps out of the other regions (inflated by the
+        clearance), else the planned path's length, for each robot's
+        ``travel_candidates`` nearest perimeters (farther ones keep the straight
+        distance, a lower bound). A target no path reaches gets 1e9 m.
+
+        Examples
+        --------
+        >>> import numpy as np, perimctl as pc
+        >>> a = pc.Perimeter(pc.circle(n=40, radius=1.0, center=(0.0, 0.0)), name="A", degree=5)
+        >>> b = pc.Perimeter(pc.circle(n=40, radius=1.0, center=(4.0, 0.0)), name="B", degree=5)
+        >>> x = np.array([[-3.0, 0.0]])
+        >>> e = np.stack([[p.closest_point(x).point[0] for p in (a, b)]])
+        >>> d = pc.HazardAwareTransit().travel_distances(x, e, [a, b])
+        >>> bool(np.isclose(d[0, 0], 2.0)), bool(d[0, 1] > 6.0)   # B lies behind A
+        (True, True)
+        """
+        x = np.asarray(positions, dtype=float).reshape(-1, 2)
+        e = np.asarray(entry_points, dtype=float).reshape(len(x), -1, 2)
+        d = np.hypot(e[..., 0] - x[:, None, 0], e[..., 1] - x[:, None, 1])
+        R, P = d.shape
+        if not (R and P) or self.travel_candidates == 0:
+            return d
+        reg = self._regions(perimeters)
+        k = min(self.travel_candidates, P)
+        near = np.argsort(d, axis=1, kind="stable")[:, :k]  # each robot's nearest perimeters
+        rr = np.repeat(np.arange(R), k)
+        pp = near.reshape(-1)
+        lines = shapely.linestrings(np.stack([x[rr], e[rr, pp]], axis=1))
+        bad = self._blocked(reg, lines, pp)
+        for r, j in zip(rr[bad].tolist(), pp[bad].tolist(), strict=True):
+            way = self._plan_quiet(x[r], e[r, j], reg, int(j))
+            d[r, j] = 1e9 if way is None else _path_length(way)
+        return d
+
+    def _plan_quiet(
+        self, pos: NDArray, goal: NDArray, reg: _Regions, j: int
+    ) -> NDArray[np.float64] | None:
+        """The path of :meth:`_plan` (leaving a region first), without reports or counts."""
+        point = shapely.Point(pos)
+        inside = frozenset(
+            int(k) for k in reg.tree.query(point)
+            if k != j and self._obstacle(reg.pers[k]).contains(point)
+        )  # fmt: skip
+        interior = self._interior(reg.pers[j])
+
+        def obstacle(k: int) -> shapely.Polygon:
+            return interior if k == j else self._obstacle(reg.pers[k])
+
+        skip = inside | (frozenset([j]) if interior.is_empty else frozenset())
+        path = _lazy_path(pos, goal, reg.tree, obstacle, skip=skip)
+        return path
+
+    # ---------------------------------------------------------------- safety
+
+    def keep_out(
+        self,
+        poses: NDArray[np.float64],
+        planned: NDArray[np.float64],
+        adjusted: NDArray[np.float64],
+        *,
+        dt: float,
+        perimeters: Sequence[Any],
+        radius: float,
+        robots: NDArray[np.int64] | None = None,
+    ) -> NDArray[np.float64]:
+        """The region constraint of the safety layer: avoidance never pushes a robot in.
+
+        ``planned`` are this planner's commands of the robots in transit, ``adjusted``
+        the same after collision avoidance. Where the adjusted command would move the
+        robot's footprint (a disc of ``radius``) into a region other than its target
+        within the step (the unicycle's midpoint step of ``dt``) while it is not in one
+        now, the robot stops instead (``v = 0``, its turn rate kept): stopping keeps it
+        out of every static region and never brings it closer to another robot. The
+        check covers every robot in transit, not only those whose command avoidance
+        changed: a robot that avoidance pushed off its path comes back to it under the
+        pursuit law, whose turning radius could carry it in first.
+        :attr:`n_kept_out` counts the stops, :attr:`n_kept_out_avoidance` those of
+        commands avoidance had changed.
+        """
+        out = np.array(adjusted, dtype=float)
+        p = np.asarray(poses, dtype=float)
+        changed = np.flatnonzero(out[:, 0] != 0.0)
+        if not changed.size or not perimeters:
+            return out
+        by_avoid = np.any(out != np.asarray(planned), axis=1)
+        reg = self._regions(perimeters)
+        paths = self._state["paths"]
+        ids = np.arange(len(p)) if robots is None else np.asarray(robots)
+        v, w = out[changed, 0], out[changed, 1]
+        th = p[changed, 2] + 0.5 * w * dt
+        nxt = p[changed, :2] + (v * dt)[:, None] * np.column_stack([np.cos(th), np.sin(th)])
+        li, pj = reg.tree.query(shapely.points(nxt), predicate="dwithin", distance=radius)
+        stop: set[int] = set()
+        for i, k in zip(li.tolist(), pj.tolist(), strict=True):
+            row = int(changed[i])
+            entry = paths.get(int(ids[row]))
+            if i in stop or (entry is not None and entry[0] == reg.pers[k].name):
+                continue
+            region = self._region(reg.pers[k])
+            if region.distance(shapely.Point(nxt[i])) < radius and \
+                    region.distance(shapely.Point(p[row, :2])) >= radius:  # fmt: skip
+                stop.add(i)
+        for i in stop:
+            out[int(changed[i]), 0] = 0.0
+        self._state["kept_out"] += len(stop)
+        self._state["kept_out_avoidance"] += int(sum(bool(by_avoid[changed[i]]) for i in stop))
         return out
+
+
+#: How far ahead (m) a path is rechecked against the moving regions (the rest is
+#: checked as the robot gets there, or replanned with a sliding entry point).
+_CHECK_AHEAD = 10.0
+
+
+def _ahead(path: NDArray, horizon: float) -> NDArray:
+    """The first ``horizon`` metres of a polyline."""
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    run = np.cumsum(seg)
+    k = int(np.searchsorted(run, horizon))
+    if k >= len(seg):
+        return path
+    back = run[k] - horizon
+    cut = path[k + 1] - back * (path[k + 1] - path[k]) / max(seg[k], 1e-12)
+    return np.vstack([path[: k + 1], cut])
+
+
+def _boxes(pers: Sequence[Any], pad: float) -> NDArray[np.float64]:
+    """``(P, 4)`` bounding boxes (x_min, y_min, x_max, y_max) of the perimeters' calculated
+    samples grown by ``pad`` (a :class:`perimctl.Perimeter` has them from its refit)."""
+    out = np.empty((len(pers), 4))
+    for i, q in enumerate(pers):
+        box = getattr(q, "_bounds", None)
+        if box is None:
+            c = np.asarray(q.calculated_samples)
+            box = (*c.min(axis=0), *c.max(axis=0))
+        out[i] = box
+    out[:, :2] -= pad
+    out[:, 2:] += pad
+    return out
+
+
+def _thinned(per: Any) -> NDArray[np.float64]:
+    """The calculated samples thinned to about 200 (their chords stay within a millimetre
+    of the curve for the curvatures of the scenes; the tolerances absorb them)."""
+    c = np.asarray(per.calculated_samples)
+    return c[:: max(1, len(c) // 200)]
+
+
+def _offset(poly: shapely.Polygon, d: float) -> shapely.Polygon:
+    """``poly`` grown by ``d`` with mitred corners (bevelled beyond twice ``d``): it contains
+    the round offset and has no more vertices than ``poly``, which keeps the visibility
+    graph small (a quarter of the segments of a round offset)."""
+    return poly.buffer(d, join_style="mitre", mitre_limit=2.0)
+
+
+def _same(a: Sequence[Any], b: Sequence[Any]) -> bool:
+    """The same perimeter objects (a refit, merge or split makes new ones)."""
+    return len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True))

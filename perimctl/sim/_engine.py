@@ -33,6 +33,7 @@ from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import NavigationPhase
 from .idleness import IdlenessTracker
+from .exposure import HazardLog
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
@@ -141,6 +142,7 @@ class Engine:
         self._set_exits(w._initial_exits)
 
         self.log = _Log(self.R, capacity)
+        self.hazard = HazardLog(self.R, radius=w.team.radius, capacity=capacity)
         self.k = 0
         self.t = 0.0
         self.prm: StepParams = w._step_params
@@ -261,9 +263,10 @@ class Engine:
             custom = True
         if not w._builtin_transit and transit.size:
             kw = {"robots": transit} if w._robots_kw[1] else {}
+            vkw = {"v_max": self.v_max} if w._transit_vmax else {}  # the vehicle's limit
             out = w.transit.command(
                 a.poses[transit], rec_ref[transit, :3], dt=self.dt,
-                perimeters=tuple(self.pset.perimeters.values()), **kw,
+                perimeters=tuple(self.pset.perimeters.values()), **kw, **vkw,
             )  # fmt: skip
             cmd[transit] = self._checked("transit planner", out, transit)
             custom = True
@@ -271,6 +274,7 @@ class Engine:
         if custom or not w._builtin_vehicle:
             cmd = np.asarray(w.team.vehicle.saturate(cmd), dtype=float).reshape(self.R, 2)
         av = w.avoidance
+        planned = cmd
         if av is not None:
             goals = np.ascontiguousarray(rec_ref[:, :2])
             if w._avoid_cfg is not None and w.robot is not None:
@@ -282,6 +286,15 @@ class Engine:
             elif isinstance(av, CollisionAvoidance):  # (World checked it is one of the two)
                 out = av.adjust(a.poses, cmd, goals, idle, self.dt)
                 cmd = self._checked("collision avoidance", out, np.arange(self.R))
+            keep_out = getattr(w.transit, "keep_out", None)
+            if keep_out is not None and transit.size and not w._builtin_transit:
+                # the region constraint of the safety layer: avoidance never pushes a
+                # robot in transit into a region
+                cmd[transit] = keep_out(
+                    a.poses[transit], planned[transit], cmd[transit], dt=self.dt,
+                    perimeters=tuple(self.pset.perimeters.values()), radius=w.team.radius,
+                    robots=transit,
+                )  # fmt: skip
         rec_cmd[:, :] = cmd
         rec_phase[:] = phase
         finite = bool(np.isfinite(cmd).all())
@@ -522,6 +535,7 @@ class Engine:
         events: Any = ()
         ue = self.update_every
         if (k + 1) % ue == 0:
+            self._record_hazard(k)  # (rows up to k saw the perimeters before the update)
             old_pers = dict(self.pset.perimeters)
             try:
                 events = self.pset.step(ue * dt)
@@ -556,6 +570,14 @@ class Engine:
         if self.idle is not None and ((k + 1) % self.w._idle_every == 0 or events):
             self.idle.observe(self.t, self.poses[:, :2], self.pset.perimeters, events)
         self.k = k + 1
+
+    def _record_hazard(self, k: int) -> None:
+        """Exposure flags of the rows not yet evaluated, up to row ``k`` (current perimeters)."""
+        h, log = self.hazard, self.log
+        if h.done <= k:
+            rows = slice(h.done, k + 1)
+            h.record(log.pose[rows, :, :2], log.asg[rows],
+                     list(self.pset.perimeters.values()), self.pid_index)  # fmt: skip
 
     # -------------------------------------------------------------- views
 
@@ -595,6 +617,7 @@ class Engine:
                 snaps.pop()
             snaps.append(self._make_snapshot(t_snap))
         T = k + 1
+        self._record_hazard(k)
         w = self.w
         return SimulationResult(
             scenario=w.name,
@@ -621,4 +644,5 @@ class Engine:
             wall_time=time.perf_counter() - self.wall0,
             robot_models=w.team.models(),
             idleness=None if self.idle is None else self.idle.log(t_end),
+            hazard=self.hazard.result(T),
         )

@@ -202,6 +202,9 @@ class SimulationResult:
         (empty for a result built without them).
     idleness : IdlenessLog or None
         Boundary idleness of every perimeter (:mod:`perimctl.sim.idleness`), if measured.
+    hazard : (T, R) bool array or None
+        Whether the robot's footprint (disc of ``robot_radius``) overlaps a region other
+        than its assigned perimeter's (:mod:`perimctl.sim.exposure`); None if not recorded.
     """
 
     scenario: str
@@ -228,6 +231,7 @@ class SimulationResult:
     wall_time: float = 0.0
     robot_models: tuple[dict[str, Any], ...] = field(default=(), repr=False)
     idleness: IdlenessLog | None = field(default=None, repr=False)
+    hazard: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         for name in _ARRAYS:
@@ -245,6 +249,10 @@ class SimulationResult:
         for name, shape in shapes.items():
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name} has shape {getattr(self, name).shape}, expected {shape}")
+        if self.hazard is not None:
+            object.__setattr__(self, "hazard", _ro(np.asarray(self.hazard, dtype=bool)))
+            if self.hazard.shape != (T, R):
+                raise ValueError(f"hazard has shape {self.hazard.shape}, expected {(T, R)}")
         if len(self.robot_names) != R or len(self.robot_colours) != R:
             raise ValueError("robot_names/robot_colours must have one entry per robot")
 
@@ -293,7 +301,9 @@ class SimulationResult:
         -------
         dict
             ``scenario, seed, duration, dt, wall_time_s, steps_per_second,
-            min_interrobot_distance, robot_radius, robots, events, coverage``.
+            min_interrobot_distance, robot_radius, robots, events, coverage`` and the
+            run totals of the per-robot ``hazard_exposure_s``, ``hazard_exposure_m``,
+            ``hazard_exposure_transit_s``, ``transit_time_s``.
             Per robot: ``time_to_converge`` is the first time the robot is
             tracking with position error ``hypot(e_x, e_y) < 0.2 m`` (None if
             never); ``rms_tracking_error`` is the RMS position error over the
@@ -301,6 +311,14 @@ class SimulationResult:
             ``final_perimeter`` the id assigned at the end (None if none);
             ``model``, ``limits`` and ``radius``: the robot's vehicle model, its actuator
             limits and footprint (when the result has them).
+            ``hazard_exposure_s`` / ``hazard_exposure_m``: time (s) and path (m) with
+            the footprint inside a region other than the assigned one
+            (:attr:`hazard`; None if not recorded); ``hazard_exposure_transit_s`` the
+            part in transit spent in regions the robot *entered* (a transit that starts
+            exposed -- at the start, or when a reallocation sends a robot away from the
+            perimeter it tracked -- first spends ``time_leaving_s`` getting out:
+            :func:`perimctl.sim.exposure.leaving_rows`); ``transit_time_s`` the time in
+            transit; ``started_inside`` whether the robot starts the run exposed.
             ``coverage`` is sampled once per simulated second: perimeters in
             existence, perimeters with at least one robot tracking them, robots
             tracking.
@@ -313,6 +331,7 @@ class SimulationResult:
             else np.zeros_like(self.phase, dtype=bool)
         )
         pos_err = np.hypot(self.errors[..., 0], self.errors[..., 1])
+        hazard = self._hazard_summary()
         robots = []
         for r in range(R):
             ok = tracking[:, r] & (pos_err[:, r] < CONVERGENCE_RADIUS)
@@ -333,9 +352,15 @@ class SimulationResult:
                     "rms_tracking_error": rms,
                     "final_perimeter": self.assigned_id(T - 1, r) if T else None,
                     **(self.robot_models[r] if r < len(self.robot_models) else {}),
+                    **hazard[r],
                 }
             )
         dmin = float(self.interrobot_distance().min()) if R > 1 and T else None
+        totals = {
+            k: (None if any(h[k] is None for h in hazard) else float(sum(h[k] for h in hazard)))
+            for k in ("hazard_exposure_s", "hazard_exposure_m", "hazard_exposure_transit_s",
+                      "transit_time_s")
+        }  # fmt: skip
         coverage = []
         if T:
             seconds = np.arange(0.0, self.duration + 0.5 * self.dt, 1.0)
@@ -365,7 +390,47 @@ class SimulationResult:
             "events": [e.as_dict() for e in self.events],
             "coverage": coverage,
             **({} if self.idleness is None else self.idleness.summary()),
+            **totals,
         }
+
+    def _hazard_summary(self) -> list[dict[str, Any]]:
+        """Per robot: exposure (s, m; all rows and entered in transit), transit time, leaving."""
+        from .exposure import exposure_totals, leaving_rows
+
+        T, R = self.assigned.shape
+        transit = (
+            self.phase == self.phase_code("transit")
+            if "transit" in self.phase_names
+            else np.zeros((T, R), dtype=bool)
+        )
+        n_transit = transit[:-1].sum(axis=0) if T else np.zeros(R, dtype=int)
+        out = []
+        if self.hazard is None or T == 0:
+            for r in range(R):
+                out.append({
+                    "hazard_exposure_s": None, "hazard_exposure_m": None,
+                    "hazard_exposure_transit_s": None,
+                    "transit_time_s": float(n_transit[r] * self.dt),
+                    "started_inside": None, "time_leaving_s": None,
+                })  # fmt: skip
+            return out
+        h = self.hazard
+        leaving = leaving_rows(h, transit)
+        sec, met = exposure_totals(h, self.poses, self.dt)
+        sec_t, _ = exposure_totals(h, self.poses, self.dt, mask=transit & ~leaving)
+        sec_l, _ = exposure_totals(h, self.poses, self.dt, mask=leaving)
+        for r in range(R):
+            out.append(
+                {
+                    "hazard_exposure_s": float(sec[r]),
+                    "hazard_exposure_m": float(met[r]),
+                    "hazard_exposure_transit_s": float(sec_t[r]),
+                    "transit_time_s": float(n_transit[r] * self.dt),
+                    "started_inside": bool(h[0, r]),
+                    "time_leaving_s": float(sec_l[r]),
+                }
+            )
+        return out
 
     # ------------------------------------------------------------------ tables
 
@@ -473,6 +538,8 @@ class SimulationResult:
             index.append({"t": float(snap.t), "perimeters": table})
         meta["snapshots"] = index
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
+        if self.hazard is not None:
+            arrays["hazard"] = np.asarray(self.hazard)
         arrays["snap_samples"] = np.concatenate(s_parts) if s_parts else np.zeros((0, 2))
         arrays["snap_calculated"] = np.concatenate(c_parts) if c_parts else np.zeros((0, 2))
         if self.idleness is not None:
@@ -530,6 +597,7 @@ class SimulationResult:
             wall_time=meta["wall_time"],
             robot_models=tuple(meta.get("robot_models", ())),
             idleness=IdlenessLog.from_npz(meta["idleness"], data) if "idleness" in meta else None,
+            hazard=data.get("hazard"),
             **{name: data[name] for name in _ARRAYS},
         )
 

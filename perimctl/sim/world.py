@@ -315,6 +315,7 @@ class World:
                 )
         self.controller, self.transit, self.avoidance = controller, transit, avoidance
         self._robots_kw = (_takes_robots(controller.command), _takes_robots(transit.command))
+        self._transit_vmax = _takes_kw(transit.command, "v_max")  # (the vehicle's limit)
         builtin_ctrl = controller if isinstance(controller, TangentLinearController) else None
         self.schedule = GainSchedule() if builtin_ctrl is None else builtin_ctrl.schedule
         line = transit if isinstance(transit, StraightLineTransit) else None
@@ -335,8 +336,9 @@ class World:
             and (avoidance is None or self._avoid_cfg is not None)
         )  # fmt: skip
         # --- allocation
-        if allocation is None:
-            allocation = _default_policy()
+        if allocation is None:  # (a planner's path lengths rank the robots when it has them)
+            travel = getattr(transit, "travel_distances", None)
+            allocation = _default_policy() if travel is None else _default_policy(travel=travel)
         if not isinstance(allocation, AllocationPolicy):
             raise InputError("allocation", "must have allocate() and reallocate() methods")
         self.allocation = allocation
@@ -423,17 +425,19 @@ class World:
             team = _mixed_team(sc, robot)
         controller_cls = DeLucaController if config.nonlinear else TangentLinearController
         a = sc.allocation
+        planner = sc.transit_planner()  # None: the straight default
+        travel = {} if planner is None else {"travel": planner.travel_distances}
         w = cls.__new__(cls)
         try:
             w._build(
                 pset,
                 team,
                 controller=controller_cls(schedule),
-                transit=None,
+                transit=planner,
                 allocation=_default_policy(
                     strategy=a.strategy, method=a.method, length=a.length, team=a.team,
                     swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
-                    unvisited=a.unvisited, lap_fraction=a.lap_fraction,
+                    unvisited=a.unvisited, lap_fraction=a.lap_fraction, **travel,
                 ),
                 spacing=SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
                 avoidance=_FROM_TRACKER,
@@ -641,6 +645,15 @@ def _takes_robots(method: Any) -> bool:
     except (TypeError, ValueError):  # (a builtin without a signature)
         return False
     return any(p.name == "robots" or p.kind is p.VAR_KEYWORD for p in params)
+
+
+def _takes_kw(method: Any, name: str) -> bool:
+    """Whether a part's ``command`` accepts the keyword ``name`` (by name or ``**kwargs``)."""
+    try:
+        params = inspect.signature(method).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == name or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def _duration(value: Any, dt: float) -> float:

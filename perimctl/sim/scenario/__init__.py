@@ -13,7 +13,8 @@ Layout of a file (every table and key is optional except ``[[robots]]`` and
     [robot]            # v_max, w_max, radius, fov_radius (shared by the whole team)
     [[robots]]         # name, colour, pose = [x, y, theta]   (one table per robot)
     [controller]       # xi, wn, reference_speed, vd_min, form
-    [navigation]       # d_in, d_out, ..., [navigation.avoidance] (tracker settings)
+    [navigation]       # d_in, d_out, ..., [navigation.avoidance] (tracker settings),
+                       # transit = "straight" | "hazard_aware", [navigation.planner]
     [allocation]       # strategy, method, team, swap_team, length, exit_swaps
     [perimeter]        # degree, n_calculated, merge_distance, split_delta, fov_area,
                        # update_interval
@@ -82,10 +83,12 @@ from .schema import (
     ModelSpec,
     PerimeterSettings,
     PerimeterSource,
+    PlannerSettings,
     RobotSettings,
     RobotStart,
     Scenario,
     SimulationSettings,
+    TransitSettings,
 )
 
 __all__ = [
@@ -96,11 +99,13 @@ __all__ = [
     "ModelSpec",
     "PerimeterSettings",
     "PerimeterSource",
+    "PlannerSettings",
     "RobotSettings",
     "RobotStart",
     "Scenario",
     "ScenarioError",
     "SimulationSettings",
+    "TransitSettings",
     "grid_scenario",
     "list_scenarios",
     "load_scenario",

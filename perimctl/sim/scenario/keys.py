@@ -36,6 +36,8 @@ from .schema import (
     MOTION_KINDS,
     NAVIGATION_DOCS,
     KeyInfo,
+    PlannerSettings,
+    TransitSettings,
 )
 
 __all__ = ["SCENARIO_KEYS", "readme_table", "scenario_keys"]
@@ -117,6 +119,8 @@ def scenario_keys() -> tuple[tuple[str, str, str, str], ...]:
         if cls is None:
             rows += _config_rows("navigation", TrackerConfig, NAVIGATION_DOCS, skip=("speed",))
             rows += _config_rows("navigation.avoidance", AvoidanceConfig, AVOIDANCE_DOCS)
+            rows += _record_rows("navigation", TransitSettings)
+            rows += _record_rows("navigation.planner", PlannerSettings)
         else:
             rows += _record_rows(_PREFIX.get(name, name), cls)
     return tuple(rows)

@@ -57,10 +57,12 @@ __all__ = [
     "ModelSpec",
     "PerimeterSettings",
     "PerimeterSource",
+    "PlannerSettings",
     "RobotSettings",
     "RobotStart",
     "Scenario",
     "SimulationSettings",
+    "TransitSettings",
     "freeze",
     "key_doc",
     "key_info",
@@ -597,6 +599,63 @@ AVOIDANCE_DOCS: Mapping[str, KeyInfo] = MappingProxyType(
 )
 
 
+@dataclass(frozen=True)
+class TransitSettings:
+    """``[navigation]`` ``transit``: how robots drive to their entry points.
+
+    Attributes
+    ----------
+    transit : str
+        ``"straight"`` (the thesis: straight at the entry point,
+        :class:`perimctl.StraightLineTransit`) or ``"hazard_aware"`` (shortest paths that
+        keep out of every other region, :class:`perimctl.HazardAwareTransit`, with the
+        allocation ranking robots by the planned path length).
+    """
+
+    transit: Literal["straight", "hazard_aware"] = setting(
+        "straight",
+        "transit planner: straight (the thesis) or hazard_aware (paths around the other "
+        "regions, [navigation.planner]; the allocation uses the path length)",
+    )
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """``[navigation.planner]``: the hazard-aware planner (:class:`perimctl.HazardAwareTransit`).
+
+    Attributes
+    ----------
+    margin : float
+        Clearance kept from every other region beyond the robot radius, m.
+    lookahead : float
+        Pure-pursuit lookahead along the path, m.
+    replan_distance : float
+        A path is replanned when its entry point moved farther than this, m (and when a
+        region moved onto what is left of it).
+    recheck_interval : float
+        How often the paths are checked against the moving regions, s.
+    tolerance : float
+        Simplification tolerance of the region outlines, m (below the clearance).
+    """
+
+    margin: float = setting(
+        0.15, "clearance beyond robot.radius kept from every other region", unit="m", gt=0
+    )
+    lookahead: float = setting(0.6, "pure-pursuit lookahead along the path", unit="m", gt=0)
+    replan_distance: float = setting(
+        0.3, "replan when the entry point moved farther (or a region crossed the path)",
+        unit="m", gt=0,
+    )  # fmt: skip
+    recheck_interval: float = setting(
+        1.0, "paths are checked against the moving regions this often (and at every event)",
+        unit="s", gt=0,
+    )  # fmt: skip
+    tolerance: float = setting(
+        0.05, "simplification tolerance of the region outlines", unit="m", gt=0,
+        also="< robot.radius + margin",
+    )  # fmt: skip
+
+
 # --------------------------------------------------------------------------- scenario
 
 #: The tables of a file, in the order of the key table: name -> schema record
@@ -662,9 +721,51 @@ class Scenario:
         from ...navigation import AvoidanceConfig, TrackerConfig
 
         kw = self.navigation_kwargs()
+        kw.pop("transit", None)  # (the transit planner's keys: transit_planner)
+        kw.pop("planner", None)
         av = kw.pop("avoidance", {})
         avoidance = None if av is False else AvoidanceConfig(**(av or {}))
         return TrackerConfig(speed=self.controller.reference_speed, avoidance=avoidance, **kw)
+
+    @property
+    def transit(self) -> str:
+        """``navigation.transit``: ``"straight"`` (default) or ``"hazard_aware"``."""
+        return str(dict(self.navigation).get("transit", TransitSettings().transit))
+
+    def planner_settings(self) -> PlannerSettings:
+        """The ``[navigation.planner]`` table (defaults for absent keys)."""
+        return PlannerSettings(**(thaw(dict(self.navigation).get("planner", ())) or {}))
+
+    def transit_planner(self) -> Any:
+        """The transit planner ``navigation.transit`` chooses (None: the straight default).
+
+        ``"hazard_aware"``: a :class:`perimctl.HazardAwareTransit` keeping
+        ``robot.radius + planner.margin`` from the other regions, cruising at
+        ``navigation.transit_speed`` (None: the vehicle's ``v_max``) with the
+        ``navigation.heading_gain``.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> sc = pc.load_scenario("single_circle").with_overrides(transit="hazard_aware")
+        >>> sc.transit, round(sc.transit_planner().clearance, 3)
+        ('hazard_aware', 0.35)
+        """
+        if self.transit != "hazard_aware":
+            return None
+        from ...navigation import HazardAwareTransit
+
+        kw = self.navigation_kwargs()
+        pl = self.planner_settings()
+        return HazardAwareTransit(
+            clearance=self.robot.radius + pl.margin,
+            lookahead=pl.lookahead,
+            replan_distance=pl.replan_distance,
+            recheck_interval=pl.recheck_interval,
+            tolerance=pl.tolerance,
+            speed=kw.get("transit_speed"),
+            heading_gain=kw.get("heading_gain", 1.5),
+        )
 
     @cached_property
     def initial_perimeters(self) -> tuple:
@@ -673,8 +774,10 @@ class Scenario:
 
         return fit_perimeters(self)
 
-    def with_overrides(self, *, seed: int | None = None, duration: float | None = None) -> Scenario:
-        """A copy with a different seed and/or duration (validated like the file keys).
+    def with_overrides(
+        self, *, seed: int | None = None, duration: float | None = None, transit: str | None = None
+    ) -> Scenario:
+        """A copy with a different seed, duration and/or ``navigation.transit`` (validated).
 
         Examples
         --------
@@ -694,6 +797,10 @@ class Scenario:
                 raise ScenarioError(self.source, "--duration", f"{d:g} s is shorter than dt")
             sim = replace(sim, duration=d)
         out = replace(self, simulation=sim)
+        if transit is not None:
+            t = check_setting(self.source, "--transit", transit, TransitSettings(), "transit")
+            nav = tuple((k, v) for k, v in self.navigation if k != "transit")
+            out = replace(out, navigation=(*nav, ("transit", t)))
         if "initial_perimeters" in self.__dict__:  # same perimeters: keep the fitted ones
             out.__dict__["initial_perimeters"] = self.__dict__["initial_perimeters"]
         return out

@@ -58,10 +58,12 @@ from .schema import (
     ControllerSettings,
     PerimeterSettings,
     PerimeterSource,
+    PlannerSettings,
     RobotSettings,
     RobotStart,
     Scenario,
     SimulationSettings,
+    TransitSettings,
     freeze,
 )
 from .values import (
@@ -325,10 +327,15 @@ def _navigation(src: str, value: Any) -> dict[str, Any]:
     from ...navigation import AvoidanceConfig, TrackerConfig
 
     tf = {f.name: f for f in fields(TrackerConfig) if f.name not in {"speed", "avoidance"}}
-    tbl = table(src, "navigation", value, set(tf) | {"avoidance"})
+    tbl = table(src, "navigation", value, set(tf) | {"avoidance", "transit", "planner"})
     out: dict[str, Any] = {}
     for k, v in tbl.items():
-        if k == "avoidance":
+        if k == "transit":
+            out[k] = check_setting(src, "navigation.transit", v, TransitSettings, "transit")
+        elif k == "planner":
+            rec = _settings(src, {"navigation.planner": v}, "navigation.planner", PlannerSettings)
+            out[k] = {kk: getattr(rec, kk) for kk in v}
+        elif k == "avoidance":
             if v is False:
                 out[k] = False
                 continue
@@ -361,6 +368,14 @@ def _check_navigation(sc: Scenario) -> None:
         if field_.startswith("avoidance."):
             field_ = "navigation." + field_
         raise ScenarioError(sc.source, field_, err.problem) from None
+    pl = sc.planner_settings()
+    if pl.tolerance >= sc.robot.radius + pl.margin:
+        raise ScenarioError(
+            sc.source,
+            "navigation.planner.tolerance",
+            f"{pl.tolerance:g} m must be below robot.radius + margin = "
+            f"{sc.robot.radius + pl.margin:g} m",
+        )
 
 
 def _check_perimeter_set(sc: Scenario) -> None:
