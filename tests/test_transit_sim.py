@@ -282,3 +282,11 @@ def test_cli_runs_a_hazard_aware_scenario(tmp_path, capsys):
     bad.write_text(body + '\n[navigation]\ntransit = "fly"\n', encoding="utf-8")
     assert main(["simulate", str(bad), "--out", str(tmp_path / "x")]) == 2
     assert "navigation.transit" in capsys.readouterr().err
+
+
+def test_the_planner_needs_a_unicycle_team():
+    per = pc.Perimeter(pc.circle(n=40, radius=1.5, center=(5.0, 0.0)), name="T", degree=5)
+    pset = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
+    team = pc.Team(np.array([[0.0, 0.0, 0.0]]), vehicle=pc.Drone())
+    with pytest.raises(pc.InputError, match=r"^transit: the built-in transit commands a unicycle"):
+        pc.World(pset, team, transit=pc.HazardAwareTransit())

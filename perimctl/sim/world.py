@@ -87,6 +87,7 @@ from ..navigation import (
     DeLucaController,
     Drone,
     Fleet,
+    HazardAwareTransit,
     StraightLineTransit,
     TangentLinearController,
     TrackerConfig,
@@ -303,7 +304,7 @@ class World:
         self._avoid_cfg = avoidance if isinstance(avoidance, AvoidanceConfig) else None
         for part, builtin in (
             ("controller", self._builtin_controller),
-            ("transit", self._builtin_transit),
+            ("transit", self._builtin_transit or isinstance(transit, HazardAwareTransit)),
             ("avoidance", self._avoid_cfg is not None),
         ):
             if builtin and not unicycle_cmds:
