@@ -311,7 +311,7 @@ class HazardAwareTransit:
         cache = self._state["shapes"]
         entry = cache.get(id(per))
         if entry is None or entry[0] is not per:
-            box = _boxes([per], self.clearance + 2 * self.tolerance)[0]
+            box = bounding_boxes([per], self.clearance + 2 * self.tolerance)[0]
             entry = cache[id(per)] = [per, box, None, None, None, None, None]
         return entry
 
@@ -319,7 +319,7 @@ class HazardAwareTransit:
         """The region's outline (calculated samples, thinned within the tolerance)."""
         entry = self._entry(per)
         if entry[2] is None:
-            region = shapely.Polygon(_thinned(per))
+            region = shapely.Polygon(thinned_samples(per))
             if not region.is_valid:
                 region = shapely.make_valid(region).buffer(0)
             entry[2] = region
@@ -369,7 +369,8 @@ class HazardAwareTransit:
                 del shapes[key]
         self._state["version"] += 1
         new = [q for q in pers if (e := shapes.get(id(q))) is None or e[0] is not q]
-        for q, box in zip(new, _boxes(new, self.clearance + 2 * self.tolerance), strict=True):
+        pad = self.clearance + 2 * self.tolerance
+        for q, box in zip(new, bounding_boxes(new, pad), strict=True):
             shapes[id(q)] = [q, box, None, None, None, None, None]
         boxes = np.array([self._entry(q)[1] for q in pers]).reshape(-1, 4)
         reg = self._state["regions"] = _Regions(pers, boxes, self._state["version"])
@@ -702,7 +703,7 @@ def _ahead(path: NDArray, horizon: float) -> NDArray:
     return np.vstack([path[: k + 1], cut])
 
 
-def _boxes(pers: Sequence[Any], pad: float) -> NDArray[np.float64]:
+def bounding_boxes(pers: Sequence[Any], pad: float) -> NDArray[np.float64]:
     """``(P, 4)`` bounding boxes (x_min, y_min, x_max, y_max) of the perimeters' calculated
     samples grown by ``pad`` (a :class:`perimctl.Perimeter` has them from its refit)."""
     out = np.empty((len(pers), 4))
@@ -717,7 +718,7 @@ def _boxes(pers: Sequence[Any], pad: float) -> NDArray[np.float64]:
     return out
 
 
-def _thinned(per: Any) -> NDArray[np.float64]:
+def thinned_samples(per: Any) -> NDArray[np.float64]:
     """The calculated samples thinned to about 200 (their chords stay within a millimetre
     of the curve for the curvatures of the scenes; the tolerances absorb them)."""
     c = np.asarray(per.calculated_samples)

@@ -69,17 +69,17 @@ class HazardLog:
     def _box(self, per: Any) -> NDArray:
         entry = self._cache.get(id(per))
         if entry is None or entry[0] is not per:
-            from ..navigation.planning import _boxes
+            from ..navigation.planning import bounding_boxes
 
-            entry = self._cache[id(per)] = (per, _boxes([per], self.radius)[0], None)
+            entry = self._cache[id(per)] = (per, bounding_boxes([per], self.radius)[0], None)
         return entry[1]
 
     def _outline(self, per: Any) -> shapely.Polygon:
-        from ..navigation.planning import _thinned
+        from ..navigation.planning import thinned_samples
 
         per_, box, poly = self._cache[id(per)]
         if poly is None:
-            poly = shapely.Polygon(_thinned(per))
+            poly = shapely.Polygon(thinned_samples(per))
             if not poly.is_valid:
                 poly = shapely.make_valid(poly)
             self._cache[id(per)] = (per_, box, poly)
@@ -109,10 +109,10 @@ class HazardLog:
             keep = {id(p) for p in pers}
             for key in [k for k in self._cache if k not in keep]:
                 del self._cache[key]
-        from ..navigation.planning import _boxes
+        from ..navigation.planning import bounding_boxes
 
         new = [p for p in pers if (e := self._cache.get(id(p))) is None or e[0] is not p]
-        for q, box in zip(new, _boxes(new, self.radius), strict=True):
+        for q, box in zip(new, bounding_boxes(new, self.radius), strict=True):
             self._cache[id(q)] = (q, box, None)
         boxes = np.array([self._box(p) for p in pers])
         flat = pos.reshape(-1, 2)
