@@ -32,8 +32,8 @@ from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import NavigationPhase
-from .idleness import IdlenessTracker
 from .exposure import HazardLog
+from .idleness import IdlenessTracker
 from .result import EventRecord, PerimeterSnapshot, SimulationResult, SwapRecord
 from .state import WorldState
 
