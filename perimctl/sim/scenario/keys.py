@@ -38,6 +38,8 @@ from .schema import (
     NAVIGATION_DOCS,
     SHAPE_PARAMS,
     KeyInfo,
+    PlannerSettings,
+    TransitSettings,
 )
 
 __all__ = ["SCENARIO_KEYS", "readme_table", "scenario_keys"]
@@ -121,6 +123,8 @@ def scenario_keys() -> tuple[tuple[str, str, str, str], ...]:
         if cls is None:
             rows += _config_rows("navigation", TrackerConfig, NAVIGATION_DOCS, skip=("speed",))
             rows += _config_rows("navigation.avoidance", AvoidanceConfig, AVOIDANCE_DOCS)
+            rows += _record_rows("navigation", TransitSettings)
+            rows += _record_rows("navigation.planner", PlannerSettings)
         else:
             rows += _record_rows(_PREFIX.get(name, name), cls)
     rows += _param_rows()
