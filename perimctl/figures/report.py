@@ -121,7 +121,9 @@ def _reduced_verdict(rows: list[dict]) -> str:
     )
     if ratios and faster == len(ratios):
         return head + "**reproduced**."
-    return head + f"**differs** ({faster} of {len(ratios)} scenes): " + why
+    # (how many scenes passed is timing noise, so it goes to runs/timings.md with the times:
+    # the committed report stays byte-identical between runs)
+    return head + "**differs** (not every scene): " + why
 
 
 def _shape_verdict(rows: list[dict]) -> str:
