@@ -244,7 +244,10 @@ def test_claims_on_a_run_without_snapshots_say_so():
 
 @pytest.mark.parametrize(
     ("ratios", "verdict"),
-    [((0.7, 0.8, 0.75, 0.82), "**reproduced**"), ((0.7, 0.8, 0.99, 0.5), "**differs** (not every scene)")],
+    [
+        ((0.7, 0.8, 0.75, 0.82), "**reproduced**"),
+        ((0.7, 0.8, 0.99, 0.5), "**differs** (not every scene)"),
+    ],
 )
 def test_table_4_2_gain_must_show_on_every_scene(ratios, verdict):
     from perimctl.figures.report import _reduced_verdict
