@@ -66,14 +66,6 @@ class HazardLog:
             grown[: len(self.flags)] = self.flags
             self.flags = grown
 
-    def _box(self, per: Any) -> NDArray:
-        entry = self._cache.get(id(per))
-        if entry is None or entry[0] is not per:
-            from ..navigation.planning import bounding_boxes
-
-            entry = self._cache[id(per)] = (per, bounding_boxes([per], self.radius)[0], None)
-        return entry[1]
-
     def _outline(self, per: Any) -> shapely.Polygon:
         from ..navigation.planning import thinned_samples
 
@@ -114,7 +106,7 @@ class HazardLog:
         new = [p for p in pers if (e := self._cache.get(id(p))) is None or e[0] is not p]
         for q, box in zip(new, bounding_boxes(new, self.radius), strict=True):
             self._cache[id(q)] = (q, box, None)
-        boxes = np.array([self._box(p) for p in pers])
+        boxes = np.array([self._cache[id(p)][1] for p in pers])  # (all cached above)
         flat = pos.reshape(-1, 2)
         inb = (
             (flat[:, None, 0] >= boxes[None, :, 0]) & (flat[:, None, 0] <= boxes[None, :, 2])
