@@ -236,6 +236,16 @@ class Engine:
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
+        if self.w._compiled_off_transit and not (phase == _TRANSIT).any():
+            # only the transit planner is the user's, and nobody is in transit: the
+            # compiled step is the Python path's step (the planner is asked for nobody),
+            # unless a robot enters transit in it (hysteresis, a new target): then the
+            # phases and references are restored and the Python path takes the step
+            kept = (params.copy(), phase.copy())
+            finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
+            if not (phase == _TRANSIT).any():
+                return bool(finite), bool(left)
+            params[:], phase[:] = kept
         return self._python_commands(TeamArrays(*team), team, k, commit=commit)
 
     def _python_commands(

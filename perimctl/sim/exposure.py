@@ -8,11 +8,12 @@ its own target is where it must go). The simulator records one flag per step and
 (``hazard_exposure_s``, ``hazard_exposure_m``, :meth:`perimctl.SimulationResult.summary`).
 
 Perimeters change only at a perimeter update, so :class:`HazardLog` evaluates the steps
-since the previous update in one batch against the regions of that interval: the regions'
-bounding boxes (grown by the radius) are compared with the positions, the pairs of a robot
-and a region other than its own are kept, and only those are tested exactly
-(:func:`shapely.dwithin` on the outline; 1000 calculated samples are thinned to every 5th,
-whose chords stay within a millimetre of the curve).
+since the previous update in one batch against the regions of that interval. The regions'
+bounding boxes (grown by the radius) are indexed in an R-tree (:class:`shapely.STRtree`)
+that the positions query, so the cost grows with the robots and the regions, not with
+their product. The pairs of a robot and a region other than its own are kept, and only
+those are tested exactly (:func:`shapely.dwithin` on the outline; 1000 calculated samples
+are thinned to every 5th, whose chords stay within a millimetre of the curve).
 
 Examples
 --------
@@ -108,13 +109,13 @@ class HazardLog:
             self._cache[id(q)] = (q, box, None)
         boxes = np.array([self._cache[id(p)][1] for p in pers])  # (all cached above)
         flat = pos.reshape(-1, 2)
-        inb = (
-            (flat[:, None, 0] >= boxes[None, :, 0]) & (flat[:, None, 0] <= boxes[None, :, 2])
-            & (flat[:, None, 1] >= boxes[None, :, 1]) & (flat[:, None, 1] <= boxes[None, :, 3])
-        )  # fmt: skip
+        # the (position, region) pairs with the position in the grown box: one R-tree query
+        # (closed boxes: a position on a box's edge is in it)
+        tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
+        li, pj = tree.query(shapely.points(flat), predicate="intersects")
         pid = np.array([pid_index[p.name] for p in pers])
-        own = np.asarray(assigned).reshape(-1)[:, None] == pid[None, :]
-        li, pj = np.nonzero(inb & ~own)
+        other = np.asarray(assigned).reshape(-1)[li] != pid[pj]
+        li, pj = li[other], pj[other]
         if not li.size:
             return
         polys = np.array([self._outline(pers[j]) for j in pj.tolist()], dtype=object)

@@ -336,6 +336,12 @@ class World:
             self._builtin_controller and self._builtin_transit and self._builtin_vehicle
             and (avoidance is None or self._avoid_cfg is not None)
         )  # fmt: skip
+        # every part but the transit planner built in: the compiled step serves the steps
+        # in which no robot is in transit
+        self._compiled_off_transit = (
+            not self._compiled and self._builtin_controller and self._builtin_vehicle
+            and (avoidance is None or self._avoid_cfg is not None)
+        )  # fmt: skip
         # --- allocation
         if allocation is None:  # (a planner's path lengths rank the robots when it has them)
             travel = getattr(transit, "travel_distances", None)
