@@ -290,3 +290,54 @@ def test_the_planner_needs_a_unicycle_team():
     team = pc.Team(np.array([[0.0, 0.0, 0.0]]), vehicle=pc.Drone())
     with pytest.raises(pc.InputError, match=r"^transit: the built-in transit commands a unicycle"):
         pc.World(pset, team, transit=pc.HazardAwareTransit())
+
+
+class _PythonLaw:
+    """The built-in tracking law as a user's part (forces the Python path of every step)."""
+
+    def __init__(self, schedule):
+        self.inner = pc.TangentLinearController(schedule)
+
+    def command(self, poses, references, dt):
+        return self.inner.command(poses, references, dt)
+
+
+@pytest.mark.parametrize("name", ["transit_two_regions", "single_circle"])
+def test_compiled_steps_off_transit_match_the_python_path(name):
+    # with only the planner the user's, the steps with nobody in transit run compiled;
+    # a run whose every step takes the Python path must give the same arrays
+    sc = pc.load_scenario(name).with_overrides(transit="hazard_aware", duration=30.0)
+    fast = pc.World(sc)
+    assert fast._compiled_off_transit
+    slow = pc.World(sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner())
+    assert not slow._compiled_off_transit
+    a, b = fast.run(), slow.run()
+    tr = a.phase_code("transit")
+    assert (a.phase == tr).any() and (a.phase != tr).all(axis=1).any()  # both kinds of step
+    for field in ("poses", "commands", "references", "phase", "hazard"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+def test_a_robot_entering_transit_in_a_compiled_step_gets_the_python_step():
+    # a tracking robot moved 3 m off its curve enters transit inside the compiled step
+    # (hysteresis): that step is retaken on the Python path from the restored state
+    sc = pc.load_scenario("dynamic_demo").with_overrides(transit="hazard_aware")
+    fast = pc.World(sc)
+    slow = pc.World(sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner())
+    tr = int(fast.run(duration=30.0).phase_code("transit"))
+    states = []
+    for world in (fast, slow):
+        world.reset()
+        for _ in range(500):
+            s = world.step()
+        assert (s.phase != tr).all()  # nobody in transit: the fast world steps compiled
+        moved = np.array(s.poses)
+        moved[0, :2] += 3.0 * moved[0, :2] / np.linalg.norm(moved[0, :2])
+        s = world.step(poses=moved)
+        assert s.phase[0] == tr and (s.phase[1:] != tr).all()
+        for _ in range(40):
+            s = world.step()
+        states.append(world.result())
+    a, b = states
+    for field in ("poses", "commands", "references", "phase"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))

@@ -318,3 +318,25 @@ def test_every_builtin_runs_short_within_limits_and_apart(name):
     assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
     if res.n_robots > 1:
         assert res.interrobot_distance().min() >= 2 * res.robot_radius
+
+
+def test_parts_given_with_a_scenario_replace_its_parts():
+    sc = pc.load_scenario("single_circle")
+    plan = pc.HazardAwareTransit()
+    alloc = pc.GreedyAllocation()
+    w = pc.World(sc, transit=plan, allocation=alloc, avoidance=None, idleness=None)
+    assert w.transit is plan and w.allocation is alloc and w.avoidance is None
+    assert w.scenario is sc and w.dt == sc.simulation.dt
+    # a planner with paths ranks the default allocation by them
+    assert pc.World(sc, transit=plan).allocation.travel is not None
+    assert pc.World(sc).allocation.travel is None
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("dt", 0.1), ("duration", 5.0), ("update_interval", 0.5), ("snapshot_interval", 1.0),
+     ("name", "x"), ("tracker", pc.TrackerConfig())],
+)  # fmt: skip
+def test_settings_given_with_a_scenario_are_refused(key, value):
+    with pytest.raises(pc.InputError, match=rf"^{key}: comes from the scenario"):
+        pc.World(pc.load_scenario("single_circle"), **{key: value})

@@ -118,7 +118,8 @@ class World:
     ----------
     perimeters : PerimeterSet or Scenario
         The hazard regions with their motion models (:class:`perimctl.PerimeterSet`). A
-        :class:`perimctl.Scenario` is shorthand for :meth:`from_scenario`.
+        :class:`perimctl.Scenario` is shorthand for :meth:`from_scenario` (the parts
+        given replace the scenario's; its settings come from the file).
     team : Team
         Start poses, names, body size and vehicle model of the robots.
     controller : Controller, optional
@@ -197,7 +198,19 @@ class World:
         if isinstance(perimeters, Scenario):
             if team is not None:
                 raise InputError("team", "comes from the scenario; pass a PerimeterSet instead")
-            w = World.from_scenario(perimeters)
+            for key, value, default in (
+                ("tracker", tracker, None), ("dt", dt, 0.05), ("duration", duration, 60.0),
+                ("update_interval", update_interval, 0.25), ("name", name, "world"),
+                ("snapshot_interval", snapshot_interval, 5.0),
+            ):  # fmt: skip
+                if value != default:
+                    raise InputError(
+                        key, "comes from the scenario: change it with Scenario.with_overrides"
+                    )
+            w = World.from_scenario(
+                perimeters, controller=controller, transit=transit, allocation=allocation,
+                avoidance=avoidance, idleness=idleness, spacing=spacing,
+            )  # fmt: skip
             self.__dict__.update(w.__dict__)
             return
         self._build(
@@ -379,8 +392,23 @@ class World:
         )
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario) -> World:
+    def from_scenario(
+        cls,
+        scenario: Scenario,
+        *,
+        controller: Controller | None = None,
+        transit: TransitPlanner | None = None,
+        allocation: AllocationPolicy | None = None,
+        avoidance: Any = _FROM_TRACKER,
+        idleness: IdlenessConfig | None = _IDLENESS,
+        spacing: SpacingConfig | None = None,
+    ) -> World:
         """The world a validated scenario file describes (:func:`perimctl.load_scenario`).
+
+        The parts given replace the scenario's (a ``transit`` planner with
+        ``travel_distances`` also ranks the default allocation by its paths); the
+        scenario's settings (``dt``, duration, tracker...) change with
+        :meth:`perimctl.Scenario.with_overrides`.
 
         Raises
         ------
@@ -432,22 +460,25 @@ class World:
             team = _mixed_team(sc, robot)
         controller_cls = DeLucaController if config.nonlinear else TangentLinearController
         a = sc.allocation
-        planner = sc.transit_planner()  # None: the straight default
-        travel = {} if planner is None else {"travel": planner.travel_distances}
+        planner = sc.transit_planner() if transit is None else transit  # None: straight
+        paths = getattr(planner, "travel_distances", None)
+        travel = {} if paths is None else {"travel": paths}
         w = cls.__new__(cls)
         try:
             w._build(
                 pset,
                 team,
-                controller=controller_cls(schedule),
+                controller=controller_cls(schedule) if controller is None else controller,
                 transit=planner,
-                allocation=_default_policy(
+                allocation=allocation if allocation is not None else _default_policy(
                     strategy=a.strategy, method=a.method, length=a.length, team=a.team,
                     swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
                     unvisited=a.unvisited, lap_fraction=a.lap_fraction, **travel,
                 ),
-                spacing=SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
-                avoidance=_FROM_TRACKER,
+                spacing=spacing if spacing is not None
+                else SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
+                avoidance=avoidance,
+                idleness=idleness,
                 tracker=config,
                 dt=sc.simulation.dt,
                 duration=sc.simulation.duration,
