@@ -59,3 +59,30 @@ def test_bad_settings():
     ps = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=np.pi)
     with pytest.raises(InputError, match=r"spacing\.max_change"):
         pc.World(ps, pc.Team([[4.0, 0.0, 0.0]]), spacing=SpacingConfig(max_change=0.9))
+
+
+def test_the_feed_forward_is_the_spaced_reference_speed():
+    # each reference advances by its own v_i dt along the curve, and the feed-forward
+    # (reference column 3, v_d) is that same v_i: reference and feed-forward agree
+    res = _world(SpacingConfig()).run(duration=60.0)
+    trk = res.phase == res.phase_code("tracking")
+    both = trk[:-2] & trk[1:-1]  # (the last row is the final state, without a step)
+    step = np.linalg.norm(res.references[1:-1, :, :2] - res.references[:-2, :, :2], axis=-1)
+    vd = res.references[:-2, :, 3]
+    np.testing.assert_allclose(step[both], vd[both] * res.dt, rtol=2e-3, atol=1e-6)
+    spread = np.where(both.all(axis=1), np.ptp(vd, axis=1), 0.0)
+    assert spread.max() > 0.05  # the robots' reference speeds differ while they spread
+    v0, m = 0.3, SpacingConfig().max_change
+    assert vd[both].max() <= v0 * (1 + m) + 1e-12
+
+
+def test_reference_speeds_per_perimeter_group():
+    from perimctl.sim.spacing import spacing_reference_speeds
+
+    u = np.array([0.1, 0.7, 0.2, 0.9, 0.5])
+    pid = np.array([2, 0, 2, 0, -1])
+    cfg = SpacingConfig()
+    v = spacing_reference_speeds(u, pid, 0.3, cfg)
+    np.testing.assert_allclose(v[[0, 2]], spacing_speeds(u[[0, 2]], 0.3, cfg), rtol=0, atol=0)
+    np.testing.assert_allclose(v[[1, 3]], spacing_speeds(u[[1, 3]], 0.3, cfg), rtol=0, atol=0)
+    assert v[4] == 0.3

@@ -22,7 +22,7 @@ __all__ = ["ScheduleParams", "TrackerParams", "_navigation_core", "navigation_pa
 class TrackerParams(NamedTuple):
     """Tracker part of :func:`_navigation_core` (built by :func:`navigation_params`)."""
 
-    speed: float  #: reference speed along the perimeter
+    speed: float  #: reference speed along the perimeter (the default of ``ref_speed``)
     d_in: float
     d_out: float
     v_transit: float
@@ -50,7 +50,7 @@ _IDLE, _TRANSIT, _TRACKING = 0, 1, 2  # NavigationPhase codes
 
 @njit
 def _navigation_core(
-    p, u_in, ph_in, slot, tab, trk, sched, dt,
+    p, u_in, ph_in, slot, tab, trk, sched, dt, ref_speed,
     u, ph, reference, error, v, w, adjusted,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Phases, references, feed-forward and saturated nominal commands of a team.
@@ -58,11 +58,13 @@ def _navigation_core(
     The per-robot body of :func:`navigation_step` (steps 1, 2 and 4 of the module
     docstring) on validated arrays; ``tab`` is the kernel tuple of the batch
     (:mod:`perimctl._kernels.frames`), ``trk`` and ``sched`` are the
-    :class:`TrackerParams` and :class:`ScheduleParams` records. Writes every output array;
+    :class:`TrackerParams` and :class:`ScheduleParams` records, ``ref_speed (R,)`` each
+    robot's reference speed along its perimeter (the tracker's ``speed`` for all, or the
+    even-spacing controller's, :mod:`perimctl.sim.spacing`). Writes every output array;
     collision avoidance is applied afterwards by the caller
     (:func:`perimctl._kernels.avoidance._avoid_core`).
     """
-    speed, d_in, d_out, v_transit, k_head, free, stop, nonlinear, v_max, w_max, scale = trk
+    _, d_in, d_out, v_transit, k_head, free, stop, nonlinear, v_max, w_max, scale = trk
     xi, wn, vd_min, wd_clip, corrected = sched
     k13 = 2.0 * xi * wn
     two_pi = 2.0 * math.pi
@@ -106,7 +108,7 @@ def _navigation_core(
         if phase == _TRACKING:
             su = math.hypot(ax, ay)  # |P_u|
             lag = ((px - x) * ax + (py - y) * ay) / su
-            vd = _governed_core(speed, lag, free, stop)
+            vd = _governed_core(ref_speed[r], lag, free, stop)
             wd = (ax * by - ay * bx) / su**3 * vd  # Eq. 3.24 = kappa s (erratum NAV-FF)
             reference[r, 3], reference[r, 4] = vd, wd
             # --- 3. commands (Eq. 3.13, 3.15, 3.21-3.22)

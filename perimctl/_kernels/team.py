@@ -35,6 +35,7 @@ class TeamArrays(NamedTuple):
     knot_lo: np.ndarray  #: (R,) knot interval [lo, hi) each reference was last seen in
     knot_hi: np.ndarray
     new_poses: np.ndarray  #: (R, 3) output: poses at t + dt
+    ref_speed: np.ndarray  #: (R,) reference speed of each robot along its perimeter
 
 
 class LogArrays(NamedTuple):
@@ -90,7 +91,7 @@ def _step_params(p):  # pragma: no cover - compiled
 def _navigate(a, tab, prm, ref, err, nom_v, nom_w):  # pragma: no cover - compiled
     adjusted = np.empty(a.poses.shape[0], dtype=np.bool_)
     _navigation_core(
-        a.poses, a.params, a.phase, a.slot, tab, prm.trk, prm.sched, prm.dt,
+        a.poses, a.params, a.phase, a.slot, tab, prm.trk, prm.sched, prm.dt, a.ref_speed,
         a.params, a.phase, ref, err, nom_v, nom_w, adjusted,
     )  # fmt: skip
 

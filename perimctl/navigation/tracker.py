@@ -306,7 +306,7 @@ def navigation_step(
         np.ascontiguousarray(p), np.ascontiguousarray(u_in),
         np.ascontiguousarray(ph_in, dtype=np.int8),
         np.ascontiguousarray(batch.slot, dtype=np.int64), tab, trk, sched, dt,
-        u, ph, reference, error, nominal_v, nominal_w, adjusted,
+        np.full(n, trk.speed), u, ph, reference, error, nominal_v, nominal_w, adjusted,
     )  # fmt: skip
     avoid = None
     v_out, w_out = nominal_v, nominal_w

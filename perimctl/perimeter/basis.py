@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 from scipy.interpolate import BSpline
@@ -143,8 +143,7 @@ class _Basis:
     @cached_property
     def gauss(self) -> tuple[np.ndarray, np.ndarray]:
         """Gauss-Legendre nodes and weights on ``[-1, 1]`` for the quadratures of a curve."""
-        xg, wg = np.polynomial.legendre.leggauss(max(self.degree + 1, 12))
-        return _readonly(xg), _readonly(wg)
+        return _gauss_legendre(max(self.degree + 1, 12))
 
     @cached_property
     def power_form(self) -> _PowerForm:
@@ -222,3 +221,12 @@ def _first_fit(p: np.ndarray, degree: int, n_calculated: int) -> tuple[np.ndarra
         calc_params=_readonly(np.arange(n_calculated) / n_calculated),
     )
     return basis.solve(p), basis
+
+
+@cache
+def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only Gauss-Legendre nodes and weights of ``order`` (a pure function, memoised:
+    every parametrisation of one degree shares them, and the swarm's hundreds of
+    perimeters would each solve the same eigenproblem)."""
+    xg, wg = np.polynomial.legendre.leggauss(order)
+    return _readonly(xg), _readonly(wg)

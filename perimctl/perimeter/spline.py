@@ -138,7 +138,7 @@ class Perimeter:
     array([1., 0.])
     """
 
-    __slots__ = ("__dict__", "_basis", "_coef", "_name", "_refitted", "_samples", "_spline")
+    __slots__ = ("__dict__", "_basis", "_coef", "_name", "_refitted", "_samples")
 
     def __init__(
         self,
@@ -172,10 +172,13 @@ class Perimeter:
         self._basis = basis
         self._coef = _readonly(coef)
         self._refitted = refitted
-        # knots and coefficients are valid by construction: skip BSpline's checks
-        self._spline = BSpline.construct_fast(
-            basis.knots, self._coef, basis.degree, extrapolate="periodic"
-        )
+
+    @cached_property
+    def _spline(self) -> BSpline:
+        # built when first evaluated (a refit at every update of a swarm's perimeters
+        # need not build one); knots and coefficients are valid by construction: no checks
+        b = self._basis
+        return BSpline.construct_fast(b.knots, self._coef, b.degree, extrapolate="periodic")
 
     # ------------------------------------------------------------------ basics
     @property

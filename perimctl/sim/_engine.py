@@ -134,6 +134,9 @@ class Engine:
 
         self.poses = np.ascontiguousarray(w.team.poses, dtype=np.float64).copy()
         self.new_poses = np.empty_like(self.poses)
+        # each robot's reference speed along its perimeter (the even-spacing controller
+        # changes it step by step)
+        self.ref_speed = np.full(self.R, float(w.tracker.speed))
         self.allocation = w._initial_allocation
         self.assigned: list[str | None] = list(self.allocation.assignment)
         self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
@@ -232,7 +235,8 @@ class Engine:
         if self.kd_tree:
             pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
         # (TeamArrays holds arrays only: its flattened form is the tuple of them)
-        team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi, self.new_poses)
+        team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi,
+                self.new_poses, self.ref_speed)  # fmt: skip
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
@@ -408,27 +412,15 @@ class Engine:
             self.knot_lo[i] = self.knot_hi[i] = np.nan
 
     def _space(self) -> None:
-        """Even spacing: the extra reference advance of robots sharing a perimeter."""
-        from .spacing import spacing_advance
+        """Even spacing: the reference speed of each tracking robot for this step (the
+        spacing controller's for robots sharing a perimeter, else the tracker's)."""
+        from .spacing import spacing_reference_speeds
 
         cfg = self.w.spacing
-        tr = np.flatnonzero(self.phase == _TRACKING)
-        if cfg is None or tr.size < 2:
+        if cfg is None:
             return
-        pid = np.full(self.R, -1, dtype=np.int64)
-        pid[tr] = self.assigned_arr[tr]
-        uniq, cnt = np.unique(pid[tr], return_counts=True)
-        shared = uniq[(cnt >= 2) & (uniq >= 0)]
-        if not shared.size:
-            return
-        lengths = np.ones(len(self.pid_table))
-        pers = self.pset.perimeters
-        for p in shared.tolist():
-            lengths[p] = float(pers[self.pid_table[p]].polyline_length)
-        pid[~np.isin(pid, shared)] = -1
-        du = spacing_advance(self.params, pid, lengths, self.w.tracker.speed, self.dt, cfg)
-        moved = du != 0.0
-        self.params[moved] = np.mod(self.params[moved] + du[moved], 1.0)
+        pid = np.where(self.phase == _TRACKING, self.assigned_arr, -1)
+        self.ref_speed[:] = spacing_reference_speeds(self.params, pid, self.w.tracker.speed, cfg)
 
     def _exit_swaps(self, positions: np.ndarray) -> bool:
         """Visited-sample bookkeeping and the exit-point swap decision (Sec. 3.3.5).
@@ -529,9 +521,9 @@ class Engine:
         if k >= log.cap:
             log.ensure(k)
         self.t = k * dt
-        finite, left = self._commands(k, commit=True)
         if self.w.spacing is not None:
             self._space()
+        finite, left = self._commands(k, commit=True)
         log.asg[k] = self.assigned_arr
         log.nper[k] = len(self.pset.perimeters)
         if k % self.snap_every == 0 and k > 0:

@@ -10,10 +10,11 @@ its own target is where it must go). The simulator records one flag per step and
 Perimeters change only at a perimeter update, so :class:`HazardLog` evaluates the steps
 since the previous update in one batch against the regions of that interval. The regions'
 bounding boxes (grown by the radius) are indexed in an R-tree (:class:`shapely.STRtree`)
-that the positions query, so the cost grows with the robots and the regions, not with
-their product. The pairs of a robot and a region other than its own are kept, and only
-those are tested exactly (:func:`shapely.dwithin` on the outline; 1000 calculated samples
-are thinned to every 5th, whose chords stay within a millimetre of the curve).
+that each robot's positions query at once, so the cost grows with the robots and the
+regions, not with their product. The pairs of a robot and a region other than its own are
+kept, and only those are tested exactly (:func:`shapely.dwithin` on the outline; 1000
+calculated samples are thinned to every 5th, whose chords stay within a millimetre of the
+curve).
 
 Examples
 --------
@@ -109,10 +110,7 @@ class HazardLog:
             self._cache[id(q)] = (q, box, None)
         boxes = np.array([self._cache[id(p)][1] for p in pers])  # (all cached above)
         flat = pos.reshape(-1, 2)
-        # the (position, region) pairs with the position in the grown box: one R-tree query
-        # (closed boxes: a position on a box's edge is in it)
-        tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
-        li, pj = tree.query(shapely.points(flat), predicate="intersects")
+        li, pj = _pairs_in_boxes(pos, boxes)
         pid = np.array([pid_index[p.name] for p in pers])
         other = np.asarray(assigned).reshape(-1)[li] != pid[pj]
         li, pj = li[other], pj[other]
@@ -126,6 +124,30 @@ class HazardLog:
     def result(self, rows: int) -> NDArray[np.bool_]:
         """A copy of the first ``rows`` rows."""
         return self.flags[:rows].copy()
+
+
+def _pairs_in_boxes(
+    pos: NDArray[np.float64], boxes: NDArray[np.float64]
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """``(row * R + robot, box)`` of every position ``pos (n, R, 2)`` in a closed box.
+
+    The boxes ``(P, 4)`` are indexed in an R-tree (:class:`shapely.STRtree`) that one box
+    per robot (its ``n`` positions' bounding box) queries; the candidate pairs' positions
+    are then compared with the box exactly (a position on an edge is in it). The cost
+    grows with the robots and the boxes, not with their product.
+    """
+    n, n_rob = pos.shape[:2]
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
+    # no predicate: the envelopes meet (a robot's box may be a point or a segment)
+    rob, box = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+    rows = np.repeat(np.arange(n), rob.size)
+    rob, box = np.tile(rob, n), np.tile(box, n)
+    q, b = pos[rows, rob], boxes[box]
+    inside = (
+        (q[:, 0] >= b[:, 0]) & (q[:, 0] <= b[:, 2]) & (q[:, 1] >= b[:, 1]) & (q[:, 1] <= b[:, 3])
+    )  # fmt: skip
+    return (rows * n_rob + rob)[inside], box[inside]
 
 
 def exposure_totals(

@@ -21,11 +21,11 @@ the vehicle's top speed (robots must be able to catch up with their references).
 spaced robots leave each boundary point unseen for at most :math:`L / (n v_0)` minus the
 time in view (:mod:`perimctl.sim.idleness`).
 
-The gaps use the curve parameter (chord-length, about arc length); the extra motion
-:math:`(v_i - v_0)\\, dt` of each reference is added to the reference parameter after the
-step (``dt / L`` per unit speed), so the tracking law's feed-forward keeps :math:`v_0`
-and sees the difference as a slowly varying lead or lag (a few centimetres at the default
-bound).
+The gaps use the curve parameter (chord-length, about arc length). :math:`v_i` is robot
+:math:`i`'s reference speed in the navigation kernel for the step: its reference advances
+by :math:`v_i \\, dt` along the curve and the tracking law's feed-forward
+(Eq. 3.23-3.24) uses the same :math:`v_i`, so the reference and its feed-forward stay
+consistent.
 
 Examples
 --------
@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from .._validate import positive as _positive
 from ..errors import InputError
 
-__all__ = ["SpacingConfig", "spacing_speeds"]
+__all__ = ["SpacingConfig", "spacing_reference_speeds", "spacing_speeds"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -115,29 +115,34 @@ def spacing_speeds(params: NDArray[np.float64], speed: float, config: SpacingCon
     return out
 
 
-def spacing_advance(
+def spacing_reference_speeds(
     params: NDArray[np.float64],
     perimeter_of: NDArray[np.int64],
-    lengths: NDArray[np.float64],
     speed: float,
-    dt: float,
     config: SpacingConfig,
 ) -> NDArray[np.float64]:
-    """Extra parameter advance ``(v_i - v_0) dt / L`` of every robot (zero when alone).
+    """Reference speed of every robot: :func:`spacing_speeds` within each perimeter.
 
-    ``perimeter_of``: each robot's perimeter index (-1: not tracking); ``lengths``: the
-    length of each perimeter index.
+    ``perimeter_of``: each robot's perimeter index (-1: not tracking). A robot alone on
+    its perimeter, or not tracking, keeps ``speed``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from perimctl.sim.spacing import SpacingConfig, spacing_reference_speeds
+    >>> u = np.array([0.0, 0.5, 0.1, 0.3])
+    >>> v = spacing_reference_speeds(u, np.array([0, 1, 0, -1]), 0.3, SpacingConfig())
+    >>> np.round(v, 3).tolist()      # robots 0 and 2 share perimeter 0; 1 is alone
+    [0.39, 0.3, 0.21, 0.3]
     """
-    du = np.zeros(params.size)
-    on = np.flatnonzero(perimeter_of >= 0)
+    out = np.full(params.size, float(speed))
+    on = np.flatnonzero(np.asarray(perimeter_of) >= 0)
     if on.size < 2:
-        return du
+        return out
     pid = perimeter_of[on]
     order = np.argsort(pid, kind="stable")
     cuts = np.flatnonzero(np.diff(pid[order])) + 1
     for grp in np.split(on[order], cuts):
-        if grp.size < 2:
-            continue
-        v = spacing_speeds(params[grp], speed, config)
-        du[grp] = (v - speed) * dt / lengths[perimeter_of[grp[0]]]
-    return du
+        if grp.size >= 2:
+            out[grp] = spacing_speeds(params[grp], speed, config)
+    return out
