@@ -170,7 +170,9 @@ class Perimeter:
         self._name = name
         self._samples = _readonly(p)
         self._basis = basis
-        self._coef = _readonly(coef)
+        # (a refit's coefficients are a slice of its read-only output: kept as they are)
+        kept = not coef.flags.writeable and coef.flags.c_contiguous and coef.dtype == np.float64
+        self._coef = coef if kept else _readonly(coef)
         self._refitted = refitted
 
     @cached_property
