@@ -103,6 +103,7 @@ def test_bad_scenario_exits_2_with_one_line_and_writes_nothing(
     [
         (["--duration", "-1"], "--duration: must be in (0, 1e+09], got -1"),
         (["--seed", "-3"], "--seed: must be >= 0"),
+        (["--transit", "teleport"], "--transit: must be one of"),
     ],
 )
 def test_bad_overrides_exit_2(args, message, tmp_path, capsys):
@@ -222,3 +223,14 @@ def test_a_rerun_replaces_the_whole_set(tmp_path, capsys):
     assert (out / "log.npz").read_bytes() != first
     assert json.loads((out / "summary.json").read_text())["seed"] == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "run"]
+
+
+def test_transit_override_changes_the_exposure(tmp_path):
+    # transit_two_regions plans around the regions; --transit straight drives through them
+    got = {}
+    for mode in ("straight", "hazard_aware"):
+        out = tmp_path / mode
+        args = ["simulate", "transit_two_regions", "--out", str(out), "--duration", "30"]
+        assert main([*args, "--transit", mode]) == 0
+        got[mode] = json.loads((out / "summary.json").read_text())["hazard_exposure_transit_s"]
+    assert got["straight"] > 1.0 and got["hazard_aware"] == 0.0

@@ -57,7 +57,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    scenario = scenario.with_overrides(seed=args.seed, duration=args.duration)
+    scenario = scenario.with_overrides(
+        seed=args.seed, duration=args.duration, transit=args.transit
+    )
     from .world import World
 
     world = World(scenario)  # everything is validated before DIR is created
@@ -138,6 +140,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--duration", metavar="S", type=float, default=None, help="override simulation.duration (s)"
     )
+    p.add_argument(
+        "--transit", metavar="MODE", default=None,
+        help="override navigation.transit: straight (the thesis) or hazard_aware",
+    )  # fmt: skip
     p.add_argument(
         "--mcap", metavar="FILE", default=None, help="also write an MCAP recording (Foxglove)"
     )
