@@ -132,8 +132,8 @@ def spacing_reference_speeds(
     >>> from perimctl.sim.spacing import SpacingConfig, spacing_reference_speeds
     >>> u = np.array([0.0, 0.5, 0.1, 0.3])
     >>> v = spacing_reference_speeds(u, np.array([0, 1, 0, -1]), 0.3, SpacingConfig())
-    >>> np.round(v, 3).tolist()      # robots 0 and 2 share perimeter 0; 1 is alone
-    [0.39, 0.3, 0.21, 0.3]
+    >>> np.round(v, 3).tolist()  # 0 and 2 share perimeter 0: 2 has the big gap ahead
+    [0.21, 0.3, 0.39, 0.3]
     """
     out = np.full(params.size, float(speed))
     on = np.flatnonzero(np.asarray(perimeter_of) >= 0)
