@@ -60,34 +60,39 @@ def _power_kernel(matrix_t, c, out):  # pragma: no cover
 def _horner_calc(power, g, z, calc):  # pragma: no cover
     """Calculated samples from the power form: ``calc[r] = sum_q power[g[r], q] z[r]^q``.
 
-    Horner's rule, the powers from ``k`` down; rows on the same interval (up to 64 at a
-    time, in small contiguous buffers so the loops vectorise) run together.
+    Horner's rule, the powers from ``k`` down. The rows on one interval run four at a
+    time with their eight running sums in locals (independent chains the processor
+    overlaps; the buffered form of a block of rows ran 1.35x slower); each row's
+    arithmetic is the same, in the same order, whatever its block.
     """
     m = g.size
     kp1 = power.shape[1]
-    zz = np.empty(64)
-    sx = np.empty(64)
-    sy = np.empty(64)
     r0 = 0
     while r0 < m:
         i = g[r0]
         r1 = r0 + 1
-        while r1 < m and g[r1] == i and r1 - r0 < 64:
+        while r1 < m and g[r1] == i:
             r1 += 1
-        size = r1 - r0
-        for t in range(size):
-            zz[t] = z[r0 + t]
-            sx[t] = power[i, kp1 - 1, 0]
-            sy[t] = power[i, kp1 - 1, 1]
-        for q in range(kp1 - 2, -1, -1):
-            ax = power[i, q, 0]
-            ay = power[i, q, 1]
-            for t in range(size):
-                sx[t] = sx[t] * zz[t] + ax
-                sy[t] = sy[t] * zz[t] + ay
-        for t in range(size):
-            calc[r0 + t, 0] = sx[t]
-            calc[r0 + t, 1] = sy[t]
+        top_x, top_y = power[i, kp1 - 1, 0], power[i, kp1 - 1, 1]
+        t = r0
+        while t + 4 <= r1:
+            z0, z1, z2, z3 = z[t], z[t + 1], z[t + 2], z[t + 3]
+            x0 = x1 = x2 = x3 = top_x
+            y0 = y1 = y2 = y3 = top_y
+            for q in range(kp1 - 2, -1, -1):
+                ax, ay = power[i, q, 0], power[i, q, 1]
+                x0, x1, x2, x3 = x0 * z0 + ax, x1 * z1 + ax, x2 * z2 + ax, x3 * z3 + ax
+                y0, y1, y2, y3 = y0 * z0 + ay, y1 * z1 + ay, y2 * z2 + ay, y3 * z3 + ay
+            calc[t, 0], calc[t + 1, 0], calc[t + 2, 0], calc[t + 3, 0] = x0, x1, x2, x3
+            calc[t, 1], calc[t + 1, 1], calc[t + 2, 1], calc[t + 3, 1] = y0, y1, y2, y3
+            t += 4
+        while t < r1:
+            zt, x, y = z[t], top_x, top_y
+            for q in range(kp1 - 2, -1, -1):
+                x = x * zt + power[i, q, 0]
+                y = y * zt + power[i, q, 1]
+            calc[t, 0], calc[t, 1] = x, y
+            t += 1
         r0 = r1
 
 
