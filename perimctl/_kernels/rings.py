@@ -35,6 +35,7 @@ __all__ = [
     "_orient_sign",
     "_ring_pair_code",
     "_simple_ring_code",
+    "_star_ring",
 ]
 
 
@@ -232,9 +233,54 @@ def _chain_pair_code(pts, a0, a1, sa, b0, b1, sb, axis):  # pragma: no cover
 
 
 @njit
+def _star_ring(pts):  # pragma: no cover
+    """Whether the closed ring ``pts (n, 2)`` is certainly star-shaped about its vertex
+    mean ``c`` (then it is simple; compiled, O(n)).
+
+    With ``d_i = p_i - c`` (a floating-point difference has a relative error of at most
+    the unit roundoff ``u``, and the sign of the exact one), every consecutive pair must
+    turn counter-clockwise with ``d_i x d_{i+1} > 1e-12 |d_i| |d_{i+1}|`` (far above the
+    ``~10 u`` relative error of the computed cross product: the exact one is positive
+    too), and the polar angle must pass the ray of angle 0 exactly once (the winding
+    number about ``c``, counted without any trigonometry). Then the vertex angles
+    increase strictly through one turn: each edge spans its own angular sector (under
+    pi) and meets each ray of it once, so non-adjacent edges cannot meet and adjacent
+    ones meet only at their shared vertex. False is no verdict (the monotone-chain sweep
+    of :func:`_simple_ring_code` decides).
+    """
+    n = pts.shape[0]
+    if n < 3:
+        return False
+    cx = 0.0
+    cy = 0.0
+    for i in range(n):
+        cx += pts[i, 0]
+        cy += pts[i, 1]
+    cx /= n
+    cy /= n
+    passes = 0
+    ax = pts[n - 1, 0] - cx
+    ay = pts[n - 1, 1] - cy
+    up_a = ay > 0.0 or (ay == 0.0 and ax > 0.0)  # polar angle in [0, pi)
+    for i in range(n):
+        bx = pts[i, 0] - cx
+        by = pts[i, 1] - cy
+        cr = ax * by - ay * bx
+        if not (cr > 0.0 and cr * cr > 1e-24 * (ax * ax + ay * ay) * (bx * bx + by * by)):
+            return False
+        up_b = by > 0.0 or (by == 0.0 and bx > 0.0)
+        if up_b and not up_a:  # from [pi, 2 pi) into [0, pi): past the angle 2 pi
+            passes += 1
+        ax, ay, up_a = bx, by, up_b
+    return passes == 1
+
+
+@njit
 def _simple_ring_code(pts, max_chains=256):  # pragma: no cover
     """Whether the closed ring ``pts (n, 2)`` is simple: 1 yes, 0 no, -1 undecided (compiled).
 
+    A ring certainly star-shaped about its vertex mean (:func:`_star_ring`, one pass) is
+    simple at once. Otherwise:
     The edges are cut into maximal runs of equal direction quadrant (signs of ``dx``
     and ``dy``, exact for floating-point differences): in such a *monotone chain*
     non-adjacent edges have strictly separated ``x`` (or ``y``) ranges and adjacent
@@ -255,6 +301,8 @@ def _simple_ring_code(pts, max_chains=256):  # pragma: no cover
     for i in range(n):
         if not (np.isfinite(pts[i, 0]) and np.isfinite(pts[i, 1])):
             return -1
+    if _star_ring(pts):  # (most perimeters: one O(n) pass instead of the sweep)
+        return 1
     start = np.empty(n + 1, dtype=np.int64)
     sx = np.empty(n, dtype=np.int64)
     sy = np.empty(n, dtype=np.int64)
