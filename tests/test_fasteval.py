@@ -169,3 +169,73 @@ def test_power_kernel_equals_the_batched_matrix_product(degree):
     np.testing.assert_allclose(a, pieces.matrix @ win, rtol=0, atol=1e-12 * np.abs(c).max())
     batch = tables.batch([per])
     assert batch._power.flags.c_contiguous and batch._power.dtype == np.float64
+
+
+def _refitted(count=4):
+    from perimctl.perimeter.refit import _refit_many
+
+    pers = [
+        pc.Perimeter(pc.star(n=36, center=(4.0 * i, 0.0)), name=f"P{i}", degree=5)
+        for i in range(count)
+    ]
+    rings = [p.samples * 1.02 + 0.01 for p in pers]
+    moved, _ = _refit_many(pers, rings, None)
+    return moved
+
+
+def _copied(pers):
+    """The tables of ``pers`` as a batch of copies of them (no refit record: concatenated)."""
+    import pickle
+
+    return SplineTables().batch([pickle.loads(pickle.dumps(p)) for p in pers])
+
+
+@pytest.mark.parametrize("order", [[0, 1, 2, 3], [2, 0, 3, 1], [3, 2, 1, 0]])
+def test_batch_of_one_refit_uses_its_outputs_in_ring_order(order):
+    moved = _refitted()
+    batch = SplineTables().batch([moved[i] for i in order] + [None, moved[order[0]]])
+    # slots in ring order, whatever the order of the entries; the slot map says where
+    assert batch.perimeters == tuple(moved)
+    assert batch.slot.tolist() == [*order, -1, order[0]]
+    tab = batch.kernel_tables()
+    stacked, _ = moved[0]._refit_slot
+    assert tab.power is stacked.power and tab.calc is stacked.calc  # nothing copied
+    ref = _copied(moved).kernel_tables()
+    for got, want in zip(tab, ref, strict=True):
+        np.testing.assert_array_equal(got, want)
+    rng = np.random.default_rng(3)
+    u = rng.uniform(-1.0, 2.0, 40)
+    slot = rng.integers(0, len(moved), 40)
+    p, d1, _ = batch.frames(slot, u)
+    for s, per in enumerate(batch.perimeters):
+        m = slot == s
+        np.testing.assert_allclose(p[m], per.spline(u[m]), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d1[m], per.spline(u[m], 1), rtol=0, atol=1e-10)
+
+
+def test_batch_of_part_of_a_refit_or_of_mixed_origin_concatenates():
+    moved = _refitted()
+    other = pc.Perimeter(pc.circle(n=30, center=(0.0, 9.0)), name="O", degree=5)
+    for pers in (moved[:3], [*moved[:3], other], [*moved, other]):
+        batch = SplineTables().batch(pers)
+        assert batch.slot.tolist() == list(range(len(pers)))  # first-seen order, as ever
+        tab = batch.kernel_tables()
+        assert not np.shares_memory(tab.power, moved[0]._refit_slot[0].power)
+        for got, want in zip(tab, _copied(pers).kernel_tables(), strict=True):
+            np.testing.assert_array_equal(got, want)
+
+
+def test_refit_record_is_not_pickled_and_needs_every_ring_kept():
+    import pickle
+
+    from perimctl.perimeter.refit import _refit_many
+
+    moved = _refitted(2)
+    assert "_refit_slot" not in pickle.loads(pickle.dumps(moved[0])).__dict__
+    # a ring that cannot keep its parametrisation (another sample count) is refitted
+    # on its own: no record for the others either (its rows of the outputs are unwritten)
+    pers = [pc.Perimeter(pc.circle(n=30, center=(4.0 * i, 0.0)), degree=3) for i in range(2)]
+    rings = [pers[0].samples * 1.01, pc.circle(n=34, center=(4.0, 0.0))]
+    got, _ = _refit_many(pers, rings, None)
+    assert all("_refit_slot" not in q.__dict__ for q in got)
+    assert SplineTables().batch(got).slot.tolist() == [0, 1]

@@ -53,6 +53,7 @@ from .._kernels.frames import (
 )
 from ..errors import InputError
 from .basis import _PowerForm
+from .refit import RefitTables
 from .spline import Perimeter
 
 __all__ = ["PerimeterBatch", "SplineTables"]
@@ -155,6 +156,16 @@ class SplineTables:
                 s = distinct[id(per)] = len(objs)
                 objs.append(per)
             slot[r] = s
+        refit = _one_refit(objs)
+        if refit is not None:  # exactly the perimeters of one batched refit: its tables
+            stacked, rows = refit
+            if rows != list(range(len(rows))):  # slots in ring order
+                order = [objs[0]] * len(objs)
+                for p, i in zip(objs, rows, strict=True):
+                    order[i] = p
+                objs = order
+                slot = np.where(slot >= 0, np.array(rows, dtype=np.intp)[slot], -1)
+            return PerimeterBatch(self, tuple(objs), slot, _refit=stacked)
         return PerimeterBatch(self, tuple(objs), slot)
 
 
@@ -181,12 +192,26 @@ class PerimeterBatch:
     """
 
     def __init__(
-        self, tables: SplineTables, perimeters: tuple[Perimeter, ...], slot: NDArray
+        self,
+        tables: SplineTables,
+        perimeters: tuple[Perimeter, ...],
+        slot: NDArray,
+        *,
+        _refit: RefitTables | None = None,
     ) -> None:
         self.perimeters = perimeters
         self.slot = slot
         self._tab: FrameTables | None = None
+        # (the stacked outputs of the one batched refit that made exactly these
+        # perimeters, in slot order: the tables without a copy)
+        self._refit = _refit
         if not perimeters:
+            return
+        if _refit is not None:
+            self._power = _refit.power
+            layout = tables._layout_of(_refit.forms)
+            self._key, self._mid, self._inv_half, self._t0, self._period, self._unit = layout
+            self._kp1 = _refit.power.shape[1]
             return
         forms = tuple(p._basis.power_form for p in perimeters)
         kmax = max(pf.degree for pf in forms)
@@ -283,6 +308,29 @@ class PerimeterBatch:
         return u, dist
 
 
+def _one_refit(objs: Sequence[Perimeter]) -> tuple[RefitTables, list[int]] | None:
+    """The stacked outputs of the batched refit that made exactly ``objs`` (each once, in
+    any order) and the ring index of each; None unless there is one
+    (:class:`~perimctl.perimeter.refit.RefitTables`)."""
+    if not objs:
+        return None
+    first = objs[0].__dict__.get("_refit_slot")
+    if first is None:
+        return None
+    stacked = first[0]
+    if len(objs) != stacked.calc.shape[0]:
+        return None
+    rows = []
+    for p in objs:
+        ref = p.__dict__.get("_refit_slot")
+        if ref is None or ref[0] is not stacked:
+            return None
+        rows.append(ref[1])
+    if len(set(rows)) != len(rows):  # (each ring once)
+        return None
+    return stacked, rows
+
+
 def _tables_of(batch: PerimeterBatch) -> FrameTables:
     """The kernel record of a converted :class:`PerimeterBatch` (built here only)."""
     if not batch.perimeters:
@@ -290,11 +338,16 @@ def _tables_of(batch: PerimeterBatch) -> FrameTables:
         return FrameTables(
             z1, z1, z1, np.zeros((1, 1, 2)), True, z0, z0, np.zeros((0, 1, 2)), np.zeros((0, 1))
         )
-    if len({p.n_calculated for p in batch.perimeters}) == 1:
-        calc = np.stack([p.calculated_samples for p in batch.perimeters])
-    else:  # closest points need one sample count; frames work regardless
-        calc = np.zeros((len(batch.perimeters), 0, 2))
-    calc = np.ascontiguousarray(calc, dtype=np.float64)
+    refit = batch._refit
+    if refit is not None:  # (the refit's own outputs, and their radii computed once)
+        calc, radii = refit.calc, refit.radii
+    else:
+        if len({p.n_calculated for p in batch.perimeters}) == 1:
+            calc = np.stack([p.calculated_samples for p in batch.perimeters])
+        else:  # closest points need one sample count; frames work regardless
+            calc = np.zeros((len(batch.perimeters), 0, 2))
+        calc = np.ascontiguousarray(calc, dtype=np.float64)
+        radii = _block_radii(calc)
     tab = FrameTables(
         np.ascontiguousarray(batch._key, dtype=np.float64),
         np.ascontiguousarray(batch._mid, dtype=np.float64),
@@ -304,7 +357,7 @@ def _tables_of(batch: PerimeterBatch) -> FrameTables:
         np.ascontiguousarray(batch._t0, dtype=np.float64),
         np.ascontiguousarray(batch._period, dtype=np.float64),
         calc,
-        _block_radii(calc),
+        radii,
     )
     # every table read-only, whether shared with a perimeter or concatenated here: one
     # record type, so each frame kernel is compiled once (numba types read-only apart)

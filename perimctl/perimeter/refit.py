@@ -10,7 +10,11 @@ This module builds the kernels' records, in one place:
 * :class:`RefitPack`: the arena of the distinct parametrisations of a list of
   perimeters plus where every ring's outputs go; it depends only on the
   parametrisations, so the set keeps it (and rebuilds it when they change);
-* :func:`refit_batch`: one call, with fresh output arrays (see *Ownership*).
+* :func:`refit_batch`: one call, with fresh output arrays (see *Ownership*);
+* :class:`RefitTables`: the outputs of one call stacked as the frame kernels read them
+  (views, nothing copied), so that a
+  :class:`~perimctl.perimeter.fasteval.PerimeterBatch` of exactly the refitted perimeters
+  needs no concatenation.
 
 Ownership. The arena's arrays are owned by the arena (read-only copies, or read-only
 views of one basis's read-only arrays); it lives as long as the pack that holds it.
@@ -38,12 +42,15 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from .._kernels import flat
+from .._kernels.frames import _block_radii
 from .._kernels.refit import (
     CANNOT_KEEP,
     RefitArena,
@@ -55,12 +62,13 @@ from .._kernels.refit import (
 from ..errors import InputError
 
 if TYPE_CHECKING:
-    from .basis import _Basis
+    from .basis import _Basis, _PowerForm
     from .spline import Perimeter
 
 __all__ = [
     "THREADED_FROM",
     "RefitPack",
+    "RefitTables",
     "arena_of",
     "check_threads",
     "one_ring_job",
@@ -261,9 +269,18 @@ class RefitPack:
         :attr:`out_start` as Python integers (for slicing the outputs).
     shapes : list of (int, int)
         ``(n_int, k + 1)`` of every ring's power table.
+    forms : tuple of _PowerForm
+        The power form of every ring's parametrisation (the slot layout of
+        :class:`RefitTables`).
+    stack : (int, int) or None
+        ``(k + 1, n_calculated)`` when every ring has them equal (the outputs then stack
+        into :class:`RefitTables`), else None.
     """
 
-    __slots__ = ("arena", "bases", "order", "out_start", "rows", "shapes", "store", "which")
+    __slots__ = (
+        "arena", "bases", "forms", "order", "out_start", "rows", "shapes", "stack", "store",
+        "which",
+    )  # fmt: skip
     store: _ArenaStore
 
     def __init__(self, bases: tuple[_Basis, ...], *, previous: RefitPack | None = None) -> None:
@@ -293,10 +310,57 @@ class RefitPack:
         self.rows = self.out_start.tolist()
         self.order = _frozen(np.argsort(self.which, kind="stable").astype(np.int64))
         self.shapes = [(int(d[2]), int(d[3])) for d in dims]
+        self.forms = tuple(b.power_form for b in bases)
+        same = dims.shape[0] > 0 and bool((dims[:, 3:] == dims[0, 3:]).all())
+        self.stack = (int(dims[0, 3]), int(dims[0, 4])) if same else None
 
     def __reduce__(self):
         # rebuilt from the bases when pickled or deep-copied (the arena is derived)
         return (RefitPack, (self.bases,))
+
+
+@dataclass(frozen=True, eq=False)
+class RefitTables:
+    """The outputs of one batched refit, stacked as the frame kernels read them.
+
+    Every ring of the call kept its parametrisation and all have the same degree and
+    number of calculated samples, so the kernel's flat outputs already are the
+    ``power`` and ``calc`` tables of :class:`~perimctl._kernels.frames.FrameTables` for
+    the refitted perimeters in ring order (read-only views; nothing is copied). Each
+    refitted perimeter refers to it with its ring index, and
+    :meth:`SplineTables.batch <perimctl.perimeter.fasteval.SplineTables.batch>` uses it
+    for a batch of exactly those perimeters.
+
+    Attributes
+    ----------
+    power : ndarray, shape (T, k + 1, 2)
+        Power coefficients of every knot interval of every ring, ring after ring.
+    calc : ndarray, shape (m, N, 2)
+        Calculated samples of every ring.
+    forms : tuple of _PowerForm
+        The rings' parametrisations (their interval layout), in ring order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> from perimctl.perimeter.refit import _refit_many
+    >>> pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=3)
+    ...         for i in range(2)]
+    >>> moved, _ = _refit_many(pers, [p.samples * 1.1 for p in pers], None)
+    >>> tables, ring = moved[1]._refit_slot
+    >>> tables.calc.shape, ring, bool(np.shares_memory(tables.calc, moved[1].calculated_samples))
+    ((2, 1000, 2), 1, True)
+    """
+
+    power: np.ndarray
+    calc: np.ndarray
+    forms: tuple[_PowerForm, ...]
+
+    @cached_property
+    def radii(self) -> np.ndarray:
+        """Block radii of :attr:`calc` (:func:`~perimctl._kernels.frames._block_radii`)."""
+        return _block_radii(self.calc)
 
 
 def check_threads(threads: int | None) -> int | None:
@@ -384,9 +448,16 @@ def _refit_many(
     for a in (coef_all, power_all, calc_all):
         a.setflags(write=False)
     boxes = out.box.tolist()
+    codes = out.codes.tolist()
+    tables = None
+    if pack.stack is not None and CANNOT_KEEP not in codes:  # every output row written
+        kp1, n_calc = pack.stack
+        tables = RefitTables(
+            power_all.reshape(-1, kp1, 2), calc_all.reshape(-1, n_calc, 2), pack.forms
+        )
     rows = pack.rows
     res = []
-    for r, (per, p, code) in enumerate(zip(pers, rings, out.codes.tolist(), strict=True)):
+    for r, (per, p, code) in enumerate(zip(pers, rings, codes, strict=True)):
         if code == CANNOT_KEEP:
             res.append(per.refit(p, max_param_drift=max_param_drift))
             continue
@@ -394,5 +465,8 @@ def _refit_many(
         n_int, kp1 = pack.shapes[r]
         power = power_all[o0[1] : o1[1]].reshape(n_int, kp1, 2)
         calc = calc_all[o0[2] : o1[2]]
-        res.append(per._with_refit(p, coef_all[o0[0] : o1[0]], power, calc, boxes[r], code))
+        new = per._with_refit(p, coef_all[o0[0] : o1[0]], power, calc, boxes[r], code)
+        if tables is not None:
+            new.__dict__["_refit_slot"] = (tables, r)
+        res.append(new)
     return res, pack

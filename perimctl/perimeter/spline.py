@@ -242,6 +242,12 @@ class Perimeter:
         _power_kernel(pf.matrix_t, np.array(self._coef), a)
         return _readonly(a)
 
+    def __getstate__(self) -> tuple[dict, dict]:
+        # a refit's reference to the stacked outputs of its batch (for the frame tables
+        # of a batch of the same perimeters) is not pickled: it holds the whole batch
+        d = {k: v for k, v in self.__dict__.items() if k != "_refit_slot"}
+        return d, {k: getattr(self, k) for k in self.__slots__ if k != "__dict__"}
+
     def __repr__(self) -> str:
         return (
             f"Perimeter(name={self._name!r}, n_samples={len(self._samples)}, "
