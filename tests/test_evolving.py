@@ -462,6 +462,70 @@ def test_nonzero_displacements_equal_np_any_per_perimeter():
     assert _nonzero([]) == []
 
 
+def test_stacked_moves_equal_the_sums_and_tests_of_each_ring():
+    from perimctl.perimeter.evolving import _nonzero, _stacked
+
+    pers = [pc.Perimeter(pc.circle(n=n, center=(3.0 * n, 0.0)), degree=3) for n in (12, 9, 15)]
+    rng = np.random.default_rng(4)
+    ds = [rng.normal(size=(12, 2)), np.zeros((9, 2)), rng.normal(size=(15, 2)).astype(np.float32)]
+    drawn = [("P", p, d) for p, d in zip(pers, ds, strict=True)]
+    moved, starts, nonzero, finite = _stacked(drawn)
+    assert starts == [0, 12, 21, 36] and finite
+    assert nonzero == _nonzero(drawn) == [True, False, True]
+    for k, (p, d) in enumerate(zip(pers, ds, strict=True)):
+        np.testing.assert_array_equal(moved[starts[k] : starts[k + 1]], p.samples + d)
+    ds[1][4, 1] = np.inf
+    assert _stacked(drawn)[2:] == ([True, True, True], False)
+    assert _stacked([*drawn, ("P", pers[0], ds[0].tolist())]) is None  # (not all arrays)
+    assert _stacked([]) is None
+
+
+class _StillOrBroken(pc.RandomWalkMotion):
+    """A walk that stands still at t = 0.1 s and is non-finite from t = 0.3 s."""
+
+    def displace(self, samples, t, dt, rng):
+        d = super().displace(samples, t, dt, rng)
+        if abs(t - 0.1) < 1e-9:
+            return np.zeros_like(d)
+        if t > 0.25:
+            d = d.copy()
+            d[0, 0] = np.nan
+        return d
+
+
+@pytest.mark.parametrize("stacked", [True, False])
+def test_a_step_of_stacked_rings_equals_the_step_ring_by_ring(monkeypatch, stacked):
+    """Every ring moving, some standing still, a non-finite step: the stacked sums give
+    the same sets as the sums of each ring (the path without them)."""
+    from perimctl.perimeter import evolving
+
+    def make():
+        pers = [circle_per(f"P{i}", (3.0 * i, 0.0)) for i in range(3)]
+        motions = {"P0": pc.RandomWalkMotion(speed=0.1), "P1": _StillOrBroken(speed=0.1),
+                   "P2": pc.RadialMotion(rate=0.05)}  # fmt: skip
+        return pc.PerimeterSet(
+            pers, motions=motions, merge_distance=0.1, split_delta=0.5, fov_area=0.1, seed=3
+        )
+
+    ref = make()
+    with monkeypatch.context() as m:
+        m.setattr(evolving, "_stacked", lambda drawn: None)
+        ref_steps = [ref.step(0.1) for _ in range(3)]
+    s = make()
+    if not stacked:
+        monkeypatch.setattr(evolving, "_stacked", lambda drawn: None)
+    steps = [s.step(0.1) for _ in range(3)]
+    assert steps == ref_steps
+    for name, per in s.perimeters.items():
+        np.testing.assert_array_equal(per.samples, ref.perimeters[name].samples)
+        np.testing.assert_array_equal(
+            per.calculated_samples, ref.perimeters[name].calculated_samples
+        )
+    assert s.motion_stats == ref.motion_stats
+    with pytest.raises(pc.PerimeterError, match=r"perimeter 'P1'.*non-finite displacement"):
+        s.step(0.1)
+
+
 @pytest.mark.parametrize("max_refine", [0, 4])
 def test_looping_merge_is_refined_or_raises(max_refine):
     """A dense and a sparse circle bridged by sparse fill samples: the degree-20 fit of the

@@ -171,6 +171,16 @@ def rings_ok(
     offsets = np.zeros(m + 1, dtype=np.int64)
     np.cumsum(lens, out=offsets[1:])
     pts = np.ascontiguousarray(np.concatenate(arrs), dtype=float)
+    return _rings_ok_stacked(pts, offsets, arrs, min_distance)
+
+
+def _rings_ok_stacked(
+    pts: np.ndarray, offsets: np.ndarray, arrs: Sequence[np.ndarray], min_distance: float
+) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """:func:`rings_ok` of the rings ``arrs`` given also stacked: ``pts (N, 2)`` float64,
+    C-contiguous, ring ``r`` in rows ``offsets[r] : offsets[r + 1]`` (int64)."""
+    m = len(arrs)
+    lens = np.diff(offsets)
     codes = np.empty(m, dtype=np.int64)
     size = np.empty(m)
     order = _x_order(pts[:, 0], offsets, lens)

@@ -92,7 +92,7 @@ import shapely
 
 from .._kernels.merge import _rings_with_gaps
 from ..errors import InputError
-from .certificates import rings_ok, safe_displacement
+from .certificates import _rings_ok_stacked, rings_ok, safe_displacement
 from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
 from .motion import MotionModel, StaticMotion
@@ -176,6 +176,30 @@ def _nonzero(drawn: Sequence[tuple[str, Perimeter, np.ndarray]]) -> list[bool]:
     np.cumsum([2 * d.shape[0] for d in ds[:-1]], out=starts[1:])
     flat = np.concatenate(ds).reshape(-1)
     return np.logical_or.reduceat(flat != 0, starts).tolist()
+
+
+def _stacked(
+    drawn: Sequence[tuple[str, Perimeter, np.ndarray]],
+) -> tuple[np.ndarray, list[int], list[bool], bool] | None:
+    """The moved rings of ``drawn`` stacked: ``(samples + steps (N, 2), ring starts (m + 1),
+    which steps are non-zero, whether all are finite)``, or None unless every step is an
+    array of its perimeter's sample shape (then :func:`_nonzero` and one ring at a time).
+
+    The sum is the one of every ring's ``samples + step``, element by element (the same
+    numbers); a non-zero test as :func:`_nonzero` (NaN counts as non-zero)."""
+    if not drawn or not all(
+        type(d) is np.ndarray and d.shape == per.samples.shape for (_, per, d) in drawn
+    ):
+        return None
+    starts = [0] * (len(drawn) + 1)
+    for k, (_, per, _) in enumerate(drawn):
+        starts[k + 1] = starts[k] + per.samples.shape[0]
+    steps = np.concatenate([d for _, _, d in drawn]).astype(np.float64, copy=False)
+    moved = np.concatenate([per.samples for _, per, _ in drawn]).astype(np.float64, copy=False)
+    moved += steps
+    flat = steps.reshape(-1)
+    nonzero = np.logical_or.reduceat(flat != 0, 2 * np.asarray(starts[:-1])).tolist()
+    return moved, starts, nonzero, bool(np.isfinite(flat).all())
 
 
 def _check_curves(pers: Sequence[Perimeter]) -> None:
@@ -431,8 +455,19 @@ class PerimeterSet:
                 continue
             drawn.append((name, per, model.displace(per.samples, t0, dt, self._rng)))
         moves = len(drawn)
-        moving = [item for item, nz in zip(drawn, _nonzero(drawn), strict=True) if nz]
-        if moving and not np.isfinite(np.concatenate([d for _, _, d in moving])).all():
+        # (all rings stacked once, when the displacements are arrays of the samples'
+        # shapes: one flat sum of samples and steps, each moved ring a view of it)
+        stack = _stacked(drawn)
+        moved_all: np.ndarray | None = None
+        everyone = False  # every ring moves, by finite steps: the stacked sum is the input
+        if stack is None:
+            moving = [item for item, nz in zip(drawn, _nonzero(drawn), strict=True) if nz]
+        else:
+            moved_all, starts, nonzero, finite = stack
+            moving = [item for item, nz in zip(drawn, nonzero, strict=True) if nz]
+            everyone = len(moving) == moves and finite
+        steps_finite = everyone or not moving
+        if not steps_finite and not np.isfinite(np.concatenate([d for _, _, d in moving])).all():
             bad = next(n for n, _, d in moving if not np.isfinite(d).all())
             raise PerimeterError(
                 bad,
@@ -442,8 +477,17 @@ class PerimeterSet:
         # 1b. full steps checked for all perimeters at once (one compiled call);
         # refits of the safe ones skip re-validation; the refit kernel also decides
         # whether their curves loop
-        moved = [per.samples + d for _, per, d in moving]
-        ok, size = rings_ok(moved, min_distance=self.min_sample_distance)
+        if moved_all is None:
+            moved = [per.samples + d for _, per, d in moving]
+        else:
+            sel = [k for k, nz in enumerate(nonzero) if nz]
+            moved = [moved_all[starts[k] : starts[k + 1]] for k in sel]
+        if everyone and moved_all is not None:
+            ok, size = _rings_ok_stacked(
+                moved_all, np.asarray(starts, dtype=np.int64), moved, self.min_sample_distance
+            )
+        else:
+            ok, size = rings_ok(moved, min_distance=self.min_sample_distance)
         trusted = self.min_sample_distance >= 1e-12 * size
         fits: list[Perimeter | None] = [None] * len(moving)
         batch = [k for k in range(len(moving)) if ok[k] and trusted[k]]
@@ -453,6 +497,7 @@ class PerimeterSet:
                 [moved[k] for k in batch],
                 self._refit_pack,
                 threads=self._refit_threads,
+                stacked=moved_all if everyone and len(batch) == moves else None,
             )
             for k, q in zip(batch, done, strict=True):
                 fits[k] = q

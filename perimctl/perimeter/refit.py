@@ -378,6 +378,7 @@ def refit_batch(
     *,
     max_drift: float,
     threads: int | None = None,
+    stacked: np.ndarray | None = None,
 ) -> RefitOutput:
     """Refit ring ``r`` of ``rings`` with ``pack.bases[r]`` (one compiled call).
 
@@ -385,7 +386,8 @@ def refit_batch(
     is :data:`~perimctl._kernels.refit.CANNOT_KEEP` for a ring whose parametrisation
     cannot be kept (another sample count, clockwise, or drifted by more than
     ``max_drift``), whose other outputs are then not written. ``threads`` as in the
-    module docstring.
+    module docstring. ``stacked``: the rings already concatenated (float64, C order),
+    when the caller has them (the kernel reads them as they are).
     """
     m = len(pack.bases)
     if len(rings) != m:
@@ -393,8 +395,10 @@ def refit_batch(
     sample_start = np.zeros(m + 1, dtype=np.int64)
     np.cumsum([len(p) for p in rings], out=sample_start[1:])
     sample_start.setflags(write=False)  # (every index array of a job is read-only)
+    if stacked is None or stacked.shape != (sample_start[-1], 2):
+        stacked = np.concatenate(rings)
     job = RefitJob(
-        np.concatenate(rings).astype(np.float64, copy=False),
+        np.ascontiguousarray(stacked, dtype=np.float64),
         sample_start,
         pack.which,
         pack.out_start,
@@ -425,6 +429,7 @@ def _refit_many(
     *,
     max_param_drift: float = 0.05,
     threads: int | None = None,
+    stacked: np.ndarray | None = None,
 ) -> tuple[list[Perimeter], RefitPack | None]:
     """``[per._refit_valid(p) for per, p in zip(pers, rings)]`` with one compiled call.
 
@@ -436,14 +441,15 @@ def _refit_many(
     :meth:`Perimeter.refit`, as :meth:`Perimeter._refit_valid` does. ``pack`` is the
     previous call's :class:`~perimctl.perimeter.refit.RefitPack`, reused when the
     perimeters' parametrisations are the same; the one used is returned. ``threads``:
-    see :mod:`perimctl.perimeter.refit` (the results do not depend on it).
+    see :mod:`perimctl.perimeter.refit` (the results do not depend on it); ``stacked``:
+    the rings concatenated (:func:`refit_batch`).
     """
     if not pers:
         return [], pack
     bases = tuple(per._basis for per in pers)
     if pack is None or pack.bases != bases:
         pack = RefitPack(bases, previous=pack)
-    out = refit_batch(pack, rings, max_drift=max_param_drift, threads=threads)
+    out = refit_batch(pack, rings, max_drift=max_param_drift, threads=threads, stacked=stacked)
     coef_all, power_all, calc_all = out.coef, out.power, out.calc
     for a in (coef_all, power_all, calc_all):
         a.setflags(write=False)
