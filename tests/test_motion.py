@@ -463,3 +463,49 @@ def test_every_builtin_is_a_motion_model(model):
     assert isinstance(model, MotionModel) and isinstance(model, MotionBase)
     d = model.displace(pc.circle(n=11), 0.0, 0.1, np.random.default_rng(0))
     assert d.shape == (11, 2) and np.isfinite(d).all()
+
+
+class _Shifted(pc.RandomWalkMotion):
+    """A subclass that overrides displace: it must be called, not batched."""
+
+    def displace(self, samples, t, dt, rng):
+        return super().displace(samples, t, dt, rng) + 0.001
+
+
+_MIXES = {
+    "built-in kinds": [
+        pc.RandomWalkMotion(speed=0.05, smooth=3.0),
+        pc.NoisyMotion(pc.StaticMotion(), sigma=0.02, smooth=4.0),
+        pc.RadialMotion(rate=0.02, stop=30.0),
+        pc.RandomWalkMotion(speed=0.03),
+        pc.NoisyMotion(pc.StaticMotion(), sigma=0.01),
+        pc.RadialMotion(rate=-0.1, center=(1.0, 0.5), stop_radius=0.7, start=0.1),
+    ],
+    "with models that are called in their turn": [
+        pc.NoisyMotion(pc.RandomWalkMotion(speed=0.05), sigma=0.02),
+        pc.RandomWalkMotion(speed=0.05, smooth=1.5),
+        _Shifted(speed=0.04),
+        pc.RadialMotion(rate=0.05) + pc.RandomWalkMotion(speed=0.01),
+        pc.PinchMotion(speed=0.1, squeeze=0.05),
+        pc.NoisyMotion(pc.StaticMotion(), sigma=0.03, smooth=2.0),
+    ],
+}
+
+
+@pytest.mark.parametrize("mix", list(_MIXES), ids=list(_MIXES))
+@pytest.mark.parametrize("t", [0.0, 0.5])
+def test_batched_displacements_equal_one_call_each_with_the_same_draws(mix, t):
+    from perimctl.perimeter.motion import _displace_all
+
+    models = _MIXES[mix] * 2
+    rng = np.random.default_rng(11)
+    rings = [
+        pc.star(n=int(n), center=(3.0 * k, 0.0)) for k, n in enumerate(rng.integers(8, 40, 12))
+    ]
+    got = _displace_all(models, rings, t, 0.25, np.random.default_rng(5))
+    ref_rng = np.random.default_rng(5)
+    want = [m.displace(p, t, 0.25, ref_rng) for m, p in zip(models, rings, strict=True)]
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)  # bit-identical, same generator stream
+        assert np.signbit(g).tolist() == np.signbit(w).tolist()
+    assert _displace_all([], [], t, 0.25, np.random.default_rng(5)) == []

@@ -5,7 +5,10 @@ random numbers from the set's generator and call these kernels; each kernel comp
 the same floating-point operations, in the same order, as the numpy code it replaced.
 Parameters come as records built in one place, by the model that owns them
 (:class:`WalkParams` by :class:`~perimctl.RandomWalkMotion`, :class:`RadialParams` by
-:class:`~perimctl.RadialMotion`).
+:class:`~perimctl.RadialMotion`). :func:`walk_many`, :func:`noise_many` and
+:func:`radial_many` compute the displacements of many rings of one model kind in one call
+(the same arithmetic per ring), for a set's update (the draws are made beforehand, in the
+set's order).
 
 Examples
 --------
@@ -29,9 +32,12 @@ __all__ = [
     "RadialParams",
     "WalkParams",
     "centroid_sums",
+    "noise_many",
     "radial_displacement",
+    "radial_many",
     "smooth_ring",
     "walk_displacement",
+    "walk_many",
 ]
 
 
@@ -209,3 +215,48 @@ def centroid_sums(p):  # pragma: no cover
         sx += (p[i, 0] + p[j, 0]) * cr
         sy += (p[i, 1] + p[j, 1]) * cr
     return 0.5 * a, sx, sy
+
+
+@njit
+def walk_many(ang, u, starts, step, sigma, out):  # pragma: no cover
+    """:func:`walk_displacement` of many rings at once, into ``out (N, 2)``.
+
+    Ring ``r`` has the draws ``ang[a:b]``, ``u[a:b]`` (``a, b = starts[r], starts[r + 1]``)
+    and the parameters ``WalkParams(step[r], sigma[r])``; its displacement goes to
+    ``out[a:b]``: the same arithmetic as one call per ring.
+    """
+    for r in range(starts.size - 1):
+        a, b = starts[r], starts[r + 1]
+        out[a:b] = walk_displacement(ang[a:b], u[a:b], WalkParams(step[r], sigma[r]))
+
+
+@njit
+def noise_many(noise, starts, sigma, out):  # pragma: no cover
+    """The displacements of ``NoisyMotion`` about a static model for many rings.
+
+    Ring ``r``'s Gaussian draws ``noise[a:b]`` smoothed along the ring over ``sigma[r]``
+    samples (:func:`smooth_ring`; none when 0) and added to the static model's zero
+    displacement (``0.0 + x``, as the model adds them), into ``out[a:b]``.
+    """
+    for r in range(starts.size - 1):
+        a, b = starts[r], starts[r + 1]
+        x = noise[a:b]
+        if sigma[r] > 0:
+            x = smooth_ring(x, sigma[r])
+        for i in range(b - a):
+            out[a + i, 0] = 0.0 + x[i, 0]
+            out[a + i, 1] = 0.0 + x[i, 1]
+
+
+@njit
+def radial_many(p, starts, par, out):  # pragma: no cover
+    """:func:`radial_displacement` of many rings at once, into ``out (N, 2)``.
+
+    Ring ``r`` is ``p[a:b]`` (``a, b = starts[r], starts[r + 1]``) with the parameters
+    ``RadialParams(*par[r, :5], par[r, 5] != 0)`` (rows ``(cx, cy, step, stop_radius,
+    rate, about_centroid)``): the same arithmetic as one call per ring.
+    """
+    for r in range(starts.size - 1):
+        a, b = starts[r], starts[r + 1]
+        q = RadialParams(par[r, 0], par[r, 1], par[r, 2], par[r, 3], par[r, 4], par[r, 5] != 0)
+        out[a:b] = radial_displacement(p[a:b], q)

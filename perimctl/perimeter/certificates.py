@@ -188,7 +188,7 @@ def _rings_ok_stacked(
     ok = codes == 1
     todo = np.flatnonzero(codes < 0)
     if todo.size:
-        ok[todo], size[todo] = _rings_ok_exact([arrs[k] for k in todo], min_distance)
+        ok[todo], size[todo] = _rings_ok_exact([arrs[k] for k in todo.tolist()], min_distance)
     return ok, size
 
 

@@ -95,7 +95,7 @@ from ..errors import InputError
 from .certificates import _rings_ok_stacked, rings_ok, safe_displacement
 from .containment import nested_pairs
 from .merge import merge_groups, merge_name, merge_samples
-from .motion import MotionModel, StaticMotion
+from .motion import MotionModel, StaticMotion, _displace_all
 from .refit import RefitPack, _refit_many, check_threads
 from .simple import fit_simple
 from .spline import ClosestPoint, Perimeter, PerimeterError
@@ -448,12 +448,18 @@ class PerimeterSet:
         t0 = self._t
         moves = shrunk = rejected = reparametrised = 0
         # 1a. displacements, in set order (the order the generator is drawn in)
-        drawn: list[tuple[str, Perimeter, np.ndarray]] = []
-        for name, per in self._perimeters.items():
-            model = self._motions[name]
-            if model.is_static or dt == 0:
-                continue
-            drawn.append((name, per, model.displace(per.samples, t0, dt, self._rng)))
+        # (the built-in models' arithmetic batched, their draws in this order: _displace_all)
+        going: list[tuple[str, Perimeter, MotionModel]] = []
+        if dt != 0:
+            motions = self._motions
+            for name, per in self._perimeters.items():
+                model = motions[name]
+                if not model.is_static:
+                    going.append((name, per, model))
+        steps = _displace_all(
+            [m for _, _, m in going], [per.samples for _, per, _ in going], t0, dt, self._rng
+        )
+        drawn = [(name, per, d) for (name, per, _), d in zip(going, steps, strict=True)]
         moves = len(drawn)
         # (all rings stacked once, when the displacements are arrays of the samples'
         # shapes: one flat sum of samples and steps, each moved ring a view of it)

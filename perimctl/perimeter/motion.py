@@ -53,9 +53,9 @@ A user's model needs no base class, only the three members:
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, cast, runtime_checkable
 
 import numpy as np
 
@@ -63,9 +63,12 @@ from .._kernels.motion import (
     RadialParams,
     WalkParams,
     centroid_sums,
+    noise_many,
     radial_displacement,
+    radial_many,
     smooth_ring,
     walk_displacement,
+    walk_many,
 )
 from .._validate import MAX_LENGTH, MAX_SMOOTH, MAX_SPEED, MAX_TIME, bounded, finite, point2
 from ..errors import InputError
@@ -437,12 +440,10 @@ class RadialMotion(MotionBase):
         hi = t + dt if self.stop is None else min(t + dt, self.stop)
         return max(0.0, hi - lo)
 
-    def displace(
-        self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
-    ) -> np.ndarray:
-        p = np.ascontiguousarray(samples, dtype=float)
+    def _params(self, t: float, dt: float) -> RadialParams:
+        """The kernel's record of the step over ``[t, t + dt]``."""
         cx, cy = (np.nan, np.nan) if self.center is None else self.center
-        par = RadialParams(
+        return RadialParams(
             cx=float(cx),
             cy=float(cy),
             step=float(self.rate * self._active_time(t, dt)),
@@ -450,7 +451,12 @@ class RadialMotion(MotionBase):
             rate=float(self.rate),
             about_centroid=self.center is None,
         )
-        return radial_displacement(p, par)
+
+    def displace(
+        self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
+    ) -> np.ndarray:
+        p = np.ascontiguousarray(samples, dtype=float)
+        return radial_displacement(p, self._params(t, dt))
 
     @property
     def max_speed(self) -> float:
@@ -635,3 +641,90 @@ class PinchMotion(MotionBase):
     @property
     def is_static(self) -> bool:
         return self.speed == 0 and self.squeeze == 0
+
+
+def _stack_rows(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``(concatenated parts, int64 row starts (len(parts) + 1))``."""
+    starts = np.zeros(len(parts) + 1, dtype=np.int64)
+    np.cumsum([len(a) for a in parts], out=starts[1:])
+    return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64), starts
+
+
+def _displace_all(
+    models: Sequence[MotionModel],
+    samples: Sequence[np.ndarray],
+    t: float,
+    dt: float,
+    rng: np.random.Generator,
+) -> list[np.ndarray]:
+    """``[m.displace(p, t, dt, rng) for m, p in zip(models, samples)]``, batched.
+
+    For :class:`~perimctl.PerimeterSet`'s update of many perimeters. The models are
+    asked in the given order, so the generator is drawn in that order, exactly as one
+    ``displace`` call each would draw it; the arithmetic of the built-in
+    :class:`RandomWalkMotion`, :class:`RadialMotion` and :class:`NoisyMotion` about a
+    :class:`StaticMotion` (exactly those classes: a subclass may override ``displace``)
+    is then done in one compiled call per kind (:func:`~perimctl._kernels.motion.walk_many`,
+    :func:`~perimctl._kernels.motion.radial_many`,
+    :func:`~perimctl._kernels.motion.noise_many`: the same operations as one call per
+    ring, so the same numbers). Every other model's ``displace`` is called in its turn.
+    The displacements of a kind are views of one array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> from perimctl.perimeter.motion import _displace_all
+    >>> ms = [pc.RandomWalkMotion(speed=0.1, smooth=2.0), pc.RadialMotion(rate=0.1),
+    ...       pc.NoisyMotion(pc.StaticMotion(), sigma=0.1)]
+    >>> ps = [pc.circle(n=n) for n in (10, 12, 14)]
+    >>> got = _displace_all(ms, ps, 0.0, 0.5, np.random.default_rng(2))
+    >>> rng = np.random.default_rng(2)
+    >>> all(np.array_equal(g, m.displace(p, 0.0, 0.5, rng)) for g, m, p in zip(got, ms, ps))
+    True
+    """
+    out: list[np.ndarray | None] = [None] * len(models)
+    walk: list[tuple[int, np.ndarray, np.ndarray, float, float]] = []
+    noise: list[tuple[int, np.ndarray, float]] = []
+    radial: list[tuple[int, np.ndarray, RadialParams]] = []
+    for k, (m, p) in enumerate(zip(models, samples, strict=True)):
+        kind = type(m)  # (exact classes: a subclass may override displace)
+        if isinstance(m, RandomWalkMotion) and kind is RandomWalkMotion:
+            n = len(p)  # the draws of RandomWalkMotion.displace, in its order
+            ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
+            u = rng.uniform(0.0, 1.0, size=n)
+            walk.append((k, ang, u, float(m.speed * dt), float(m.smooth)))
+        elif isinstance(m, NoisyMotion) and kind is NoisyMotion and type(m.model) is StaticMotion:
+            shape = np.asarray(p, dtype=float).shape  # (the draw of NoisyMotion.displace)
+            noise.append((k, rng.normal(scale=m.sigma * np.sqrt(dt), size=shape), m.smooth))
+        elif isinstance(m, RadialMotion) and kind is RadialMotion:
+            radial.append((k, p, m._params(t, dt)))
+        else:
+            out[k] = m.displace(p, t, dt, rng)
+    if walk:
+        ang_all, starts = _stack_rows([w[1] for w in walk])
+        u_all, _ = _stack_rows([w[2] for w in walk])
+        step = np.array([w[3] for w in walk])
+        sigma = np.array([w[4] for w in walk])
+        d = np.empty((ang_all.size, 2))
+        walk_many(ang_all, u_all, starts, step, sigma, d)
+        _scatter(out, [w[0] for w in walk], d, starts)
+    if noise:
+        x, starts = _stack_rows([z[1] for z in noise])
+        d = np.empty_like(x)
+        noise_many(x, starts, np.array([float(z[2]) for z in noise]), d)
+        _scatter(out, [z[0] for z in noise], d, starts)
+    if radial:
+        p_all, starts = _stack_rows([r[1] for r in radial])
+        par = np.array([(*r[2][:5], float(r[2].about_centroid)) for r in radial])
+        d = np.empty_like(p_all)
+        radial_many(p_all, starts, par.reshape(-1, 6), d)
+        _scatter(out, [r[0] for r in radial], d, starts)
+    return cast("list[np.ndarray]", out)  # (every entry is set above)
+
+
+def _scatter(out: list, which: list[int], d: np.ndarray, starts: np.ndarray) -> None:
+    """``out[which[r]] = d[starts[r] : starts[r + 1]]`` for every ring ``r``."""
+    rows = starts.tolist()
+    for r, k in enumerate(which):
+        out[k] = d[rows[r] : rows[r + 1]]
