@@ -126,3 +126,20 @@ def test_bad_settings():
         pc.World(w.perimeters, w.team, idleness=IdlenessConfig(interval=0.07))
     with pytest.raises(InputError, match="idleness: must be"):
         pc.World(w.perimeters, w.team, idleness="yes")
+
+
+def test_points_of_one_batched_refit_equal_each_perimeters_points():
+    """The refits of one update get their boundary points from the stacked calculated
+    samples in one indexing: the same points as one perimeter at a time."""
+    from perimctl.perimeter.refit import _refit_many
+    from perimctl.sim.idleness import IdlenessConfig, IdlenessTracker, _points_of
+
+    pers = [pc.Perimeter(pc.star(n=30, center=(5.0 * i, 0.0)), name=f"P{i}") for i in range(3)]
+    moved, _ = _refit_many(pers, [p.samples * 1.01 for p in pers], None)
+    assert all("_refit_slot" in q.__dict__ for q in moved)
+    cfg = IdlenessConfig(points=37)
+    tr = IdlenessTracker(cfg, fov_radius=0.5, t0=0.0, perimeters={p.name: p for p in pers})
+    tr.observe(1.0, np.array([[0.0, 0.0]]), {p.name: p for p in moved})
+    for q in moved:
+        np.testing.assert_array_equal(tr._pts[q.name], _points_of(q, 37))
+        assert tr.bounds[q.name].obj is q

@@ -209,14 +209,15 @@ class IdlenessTracker:
         if events or any(n not in perimeters for n in live) or len(perimeters) != len(live):
             self._events(t, perimeters, events)
         names = list(perimeters)
-        pts = []
+        stale = []
         for name in names:
             per = perimeters[name]
             b = self.bounds[name]
             if b.obj is not per or name not in self._pts:
                 b.obj = per
-                self._pts[name] = _points_of(per, self.M)
-            pts.append(self._pts[name])
+                stale.append((name, per))
+        self._update_points(stale)
+        pts = [self._pts[name] for name in names]
         xy = np.asarray(positions, dtype=float).reshape(-1, 2)
         allp = np.concatenate(pts) if pts else np.zeros((0, 2))
         seen = seen_points(allp, xy, self.fov).reshape(len(names), self.M)
@@ -236,6 +237,27 @@ class IdlenessTracker:
             self.profile_t.append(float(t))
             self.profiles.append((rows, idle.astype(np.float32)))
             self._next_profile = float(t) + self.config.profile_interval
+
+    def _update_points(self, stale: list[tuple[str, Any]]) -> None:
+        """The boundary points of the perimeters ``(name, perimeter)`` (:func:`_points_of`).
+
+        Refits of one batched refit (the moving perimeters of an update) have their
+        calculated samples stacked (:class:`~perimctl.perimeter.refit.RefitTables`): their
+        points are one indexing of that table (the same rows as :func:`_points_of`)."""
+        groups: dict[int, tuple[Any, list[tuple[str, int]]]] = {}
+        for name, per in stale:
+            ref = getattr(per, "__dict__", {}).get("_refit_slot")
+            if ref is not None and ref[0].calc.shape[1] >= self.M:
+                groups.setdefault(id(ref[0]), (ref[0], []))[1].append((name, ref[1]))
+            else:
+                self._pts[name] = _points_of(per, self.M)
+        for stacked, members in groups.values():
+            n = stacked.calc.shape[1]
+            idx = (np.arange(self.M) * n) // self.M
+            rows = np.array([r for _, r in members], dtype=np.intp)
+            block = stacked.calc[rows[:, None], idx[None, :]]  # (k, M, 2)
+            for (name, _), pts in zip(members, block, strict=True):
+                self._pts[name] = pts
 
     def _events(self, t: float, perimeters: Mapping[str, Any], events: tuple[Any, ...]) -> None:
         """New perimeters inherit from the ones they came from; vanished ones end."""
