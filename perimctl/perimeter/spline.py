@@ -618,19 +618,32 @@ class Perimeter:
         calc: np.ndarray,
         box: Sequence[float],
         code: int,
+        refit_slot: tuple | None = None,
     ) -> Perimeter:
         """The perimeter of a refit of this one with its parametrisation, from the refit
         kernel's outputs (samples ``p``, coefficients, power table, read-only calculated
         samples, their bounding box and simplicity code; -1: undecided, GEOS decides
-        when :attr:`is_simple` is asked)."""
+        when :attr:`is_simple` is asked). ``refit_slot``: ``(RefitTables, ring)`` of a
+        batched refit whose outputs stack (:func:`~perimctl.perimeter.refit._refit_many`).
+
+        (:meth:`_init` written out: it runs for every moving perimeter at every update.)
+        """
         new = object.__new__(Perimeter)
-        new._init(p, self._basis, self._name, coef, refitted=True)
+        new._name = self._name
+        new._samples = _readonly(p)
+        new._basis = self._basis
+        # (a refit's coefficients are a slice of its read-only output: kept as they are)
+        kept = not coef.flags.writeable and coef.flags.c_contiguous and coef.dtype == np.float64
+        new._coef = coef if kept else _readonly(coef)
+        new._refitted = True
         d = new.__dict__
         d["_power_table"] = power
         d["calculated_samples"] = calc
         d["_bounds"] = tuple(box)
         if code >= 0:
             d["is_simple"] = bool(code)
+        if refit_slot is not None:
+            d["_refit_slot"] = refit_slot
         return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:
