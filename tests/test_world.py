@@ -340,3 +340,24 @@ def test_parts_given_with_a_scenario_replace_its_parts():
 def test_settings_given_with_a_scenario_are_refused(key, value):
     with pytest.raises(pc.InputError, match=rf"^{key}: comes from the scenario"):
         pc.World(pc.load_scenario("single_circle"), **{key: value})
+
+
+def test_team_counts_are_one_object_until_the_assignment_changes():
+    """The swap policy's statistics are computed once per counts object: the engine hands
+    out the same counts while the assignment stands and new, correct ones after it moves."""
+    from collections import Counter
+
+    w = pc.World(pc.grid_scenario(12, duration=1.0))
+    w.reset()
+    eng = w._engine
+    first = eng._counts()
+    assert first == dict(Counter(a for a in eng.assigned if a is not None))
+    assert eng._counts() is first
+    i = next(k for k, a in enumerate(eng.assigned) if a is not None)
+    other = next(n for n in eng.pset.perimeters if n != eng.assigned[i])
+    eng.assigned[i], eng.assigned_arr[i] = other, eng._pid(other)  # (as a swap does)
+    moved = eng._counts()
+    assert moved is not first
+    assert moved == dict(Counter(a for a in eng.assigned if a is not None))
+    eng._set_exits()  # (a reallocation): counted afresh
+    assert eng._counts() is not moved and eng._counts() == moved

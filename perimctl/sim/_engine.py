@@ -208,14 +208,24 @@ class Engine:
             previous = getattr(self, "exits", None)
             self.exits = exits if exits is not None else _exit_table(pers, previous)
         self.visited: list = [None] * self.R
+        self._counts_of: tuple[np.ndarray, dict[str, int]] | None = None  # (see _counts)
         self.knot_lo = np.full(self.R, np.nan)  # knot interval of each reference
         self.knot_hi = np.full(self.R, np.nan)
 
     def _counts(self) -> dict[str, int]:
+        """Robots per assigned perimeter (first-assigned order).
+
+        The same object while the assignment stays the same (a swap policy's statistics
+        are computed once per counts object); a new one after a swap or a reallocation.
+        """
+        kept = self._counts_of
+        if kept is not None and np.array_equal(kept[0], self.assigned_arr):
+            return kept[1]
         out: dict[str, int] = {}
         for a in self.assigned:
             if a is not None:
                 out[a] = out.get(a, 0) + 1
+        self._counts_of = (self.assigned_arr.copy(), out)
         return out
 
     # -------------------------------------------------------------- commands of a step
