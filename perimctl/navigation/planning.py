@@ -706,13 +706,12 @@ def _ahead(path: NDArray, horizon: float) -> NDArray:
 def bounding_boxes(pers: Sequence[Any], pad: float) -> NDArray[np.float64]:
     """``(P, 4)`` bounding boxes (x_min, y_min, x_max, y_max) of the perimeters' calculated
     samples grown by ``pad`` (a :class:`perimctl.Perimeter` has them from its refit)."""
-    out = np.empty((len(pers), 4))
-    for i, q in enumerate(pers):
-        box = getattr(q, "_bounds", None)
+    boxes = [getattr(q, "_bounds", None) for q in pers]
+    for i, box in enumerate(boxes):
         if box is None:
-            c = np.asarray(q.calculated_samples)
-            box = (*c.min(axis=0), *c.max(axis=0))
-        out[i] = box
+            c = np.asarray(pers[i].calculated_samples)
+            boxes[i] = (*c.min(axis=0), *c.max(axis=0))
+    out = np.array(boxes, dtype=float).reshape(len(pers), 4)
     out[:, :2] -= pad
     out[:, 2:] += pad
     return out
