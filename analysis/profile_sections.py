@@ -38,6 +38,7 @@ PARTS: tuple[tuple[Any, str, str], ...] = (
     (evolving, "_refit_many", "  batched refit, Python and kernel"),
     (refit, "refit_batch", "    compiled refit kernel call"),
     (evolving, "rings_ok", "  ring checks (rings_ok)"),
+    (evolving, "_rings_ok_stacked", "  ring checks (rings_ok)"),  # (the stacked rings)
     (_engine.Engine, "_commands", "team step (commands, motion)"),
     (_engine.Engine, "_rebatch", "batch tables for the team kernel"),
     (_engine.Engine, "_carry_refits", "reference carry after refits"),
@@ -73,9 +74,10 @@ def profile(robots: int, duration: float, transit: str = "straight") -> dict[str
     t0 = time.perf_counter()
     world = pc.World(sc)  # (as bench_simulation.py: the World, not the scenario file)
     acc["build"] = time.perf_counter() - t0
-    saved = [(owner, name, getattr(owner, name)) for owner, name, _ in PARTS]
+    parts = [(owner, name, label) for owner, name, label in PARTS if hasattr(owner, name)]
+    saved = [(owner, name, getattr(owner, name)) for owner, name, _ in parts]
     try:
-        for (owner, name, label), (_, _, f) in zip(PARTS, saved, strict=True):
+        for (owner, name, label), (_, _, f) in zip(parts, saved, strict=True):
             setattr(owner, name, _timed(f, label, acc))
         t0 = time.perf_counter()
         world.run()
@@ -96,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     run = t.pop("run")
     print(f"{args.robots} robots, {args.duration:g} s simulated: build {t.pop('build'):.2f} s, "
           f"run {run:.2f} s ({args.duration / run:.1f}x real time)")  # fmt: skip
-    for _, _, label in PARTS:
+    for label in dict.fromkeys(label for _, _, label in PARTS):  # (each label once)
         if label in t:
             print(f"  {label:42s} {t[label]:7.3f} s  {100 * t[label] / run:5.1f} %")
     return 0

@@ -198,7 +198,7 @@ def test_batch_of_one_refit_uses_its_outputs_in_ring_order(order):
     assert batch.perimeters == tuple(moved)
     assert batch.slot.tolist() == [*order, -1, order[0]]
     tab = batch.kernel_tables()
-    stacked, _ = moved[0]._refit_slot
+    stacked = moved[0]._refit_tables
     assert tab.power is stacked.power and tab.calc is stacked.calc  # nothing copied
     ref = _copied(moved).kernel_tables()
     for got, want in zip(tab, ref, strict=True):
@@ -220,7 +220,7 @@ def test_batch_of_part_of_a_refit_or_of_mixed_origin_concatenates():
         batch = SplineTables().batch(pers)
         assert batch.slot.tolist() == list(range(len(pers)))  # first-seen order, as ever
         tab = batch.kernel_tables()
-        assert not np.shares_memory(tab.power, moved[0]._refit_slot[0].power)
+        assert not np.shares_memory(tab.power, moved[0]._refit_tables.power)
         for got, want in zip(tab, _copied(pers).kernel_tables(), strict=True):
             np.testing.assert_array_equal(got, want)
 
@@ -231,11 +231,12 @@ def test_refit_record_is_not_pickled_and_needs_every_ring_kept():
     from perimctl.perimeter.refit import _refit_many
 
     moved = _refitted(2)
-    assert "_refit_slot" not in pickle.loads(pickle.dumps(moved[0])).__dict__
+    again = pickle.loads(pickle.dumps(moved[0])).__dict__
+    assert "_refit_tables" not in again and "_refit_ring" not in again
     # a ring that cannot keep its parametrisation (another sample count) is refitted
     # on its own: no record for the others either (its rows of the outputs are unwritten)
     pers = [pc.Perimeter(pc.circle(n=30, center=(4.0 * i, 0.0)), degree=3) for i in range(2)]
     rings = [pers[0].samples * 1.01, pc.circle(n=34, center=(4.0, 0.0))]
     got, _ = _refit_many(pers, rings, None)
-    assert all("_refit_slot" not in q.__dict__ for q in got)
+    assert all("_refit_tables" not in q.__dict__ for q in got)
     assert SplineTables().batch(got).slot.tolist() == [0, 1]

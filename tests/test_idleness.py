@@ -136,7 +136,7 @@ def test_points_of_one_batched_refit_equal_each_perimeters_points():
 
     pers = [pc.Perimeter(pc.star(n=30, center=(5.0 * i, 0.0)), name=f"P{i}") for i in range(3)]
     moved, _ = _refit_many(pers, [p.samples * 1.01 for p in pers], None)
-    assert all("_refit_slot" in q.__dict__ for q in moved)
+    assert all("_refit_tables" in q.__dict__ for q in moved)
     cfg = IdlenessConfig(points=37)
     tr = IdlenessTracker(cfg, fov_radius=0.5, t0=0.0, perimeters={p.name: p for p in pers})
     tr.observe(1.0, np.array([[0.0, 0.0]]), {p.name: p for p in moved})

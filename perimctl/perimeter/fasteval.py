@@ -314,18 +314,16 @@ def _one_refit(objs: Sequence[Perimeter]) -> tuple[RefitTables, list[int]] | Non
     (:class:`~perimctl.perimeter.refit.RefitTables`)."""
     if not objs:
         return None
-    first = objs[0].__dict__.get("_refit_slot")
-    if first is None:
+    first = objs[0].__dict__.get("_refit_tables")
+    if not isinstance(first, RefitTables) or len(objs) != first.calc.shape[0]:
         return None
-    stacked = first[0]
-    if len(objs) != stacked.calc.shape[0]:
-        return None
-    rows = []
+    stacked: RefitTables = first
+    rows: list[int] = []
     for p in objs:
-        ref = p.__dict__.get("_refit_slot")
-        if ref is None or ref[0] is not stacked:
+        d = p.__dict__
+        if d.get("_refit_tables") is not stacked:
             return None
-        rows.append(ref[1])
+        rows.append(d["_refit_ring"])
     if len(set(rows)) != len(rows):  # (each ring once)
         return None
     return stacked, rows

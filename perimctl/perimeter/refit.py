@@ -348,7 +348,7 @@ class RefitTables:
     >>> pers = [pc.Perimeter(pc.circle(n=30, center=(3.0 * i, 0.0)), degree=3)
     ...         for i in range(2)]
     >>> moved, _ = _refit_many(pers, [p.samples * 1.1 for p in pers], None)
-    >>> tables, ring = moved[1]._refit_slot
+    >>> tables, ring = moved[1]._refit_tables, moved[1]._refit_ring
     >>> tables.calc.shape, ring, bool(np.shares_memory(tables.calc, moved[1].calculated_samples))
     ((2, 1000, 2), 1, True)
     """
@@ -470,7 +470,7 @@ def _refit_many(
             res.append(
                 per._with_refit(
                     p, coef_all[o0[0] : o1[0]], power3[o0[1] // kp1 : o1[1] // kp1],
-                    calc3[r], boxes[r], code, (tables, r),
+                    calc3[r], boxes[r], code, tables, r,
                 )
             )  # fmt: skip
         return res, pack

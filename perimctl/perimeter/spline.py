@@ -58,6 +58,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -76,7 +77,13 @@ from .samples import (
     validate_samples,
 )
 
+if TYPE_CHECKING:
+    from .refit import RefitTables
+
 __all__ = ["ClosestPoint", "Perimeter", "PerimeterError"]
+
+#: a batched refit's reference to its stacked outputs (not pickled: it holds the batch)
+_BATCH_KEYS = ("_refit_tables", "_refit_ring")
 
 
 @dataclass(frozen=True)
@@ -245,7 +252,7 @@ class Perimeter:
     def __getstate__(self) -> tuple[dict, dict]:
         # a refit's reference to the stacked outputs of its batch (for the frame tables
         # of a batch of the same perimeters) is not pickled: it holds the whole batch
-        d = {k: v for k, v in self.__dict__.items() if k != "_refit_slot"}
+        d = {k: v for k, v in self.__dict__.items() if k not in _BATCH_KEYS}
         return d, {k: getattr(self, k) for k in self.__slots__ if k != "__dict__"}
 
     def __repr__(self) -> str:
@@ -618,13 +625,16 @@ class Perimeter:
         calc: np.ndarray,
         box: Sequence[float],
         code: int,
-        refit_slot: tuple | None = None,
+        tables: RefitTables | None = None,
+        ring: int = -1,
     ) -> Perimeter:
         """The perimeter of a refit of this one with its parametrisation, from the refit
         kernel's outputs (samples ``p``, coefficients, power table, read-only calculated
         samples, their bounding box and simplicity code; -1: undecided, GEOS decides
-        when :attr:`is_simple` is asked). ``refit_slot``: ``(RefitTables, ring)`` of a
-        batched refit whose outputs stack (:func:`~perimctl.perimeter.refit._refit_many`).
+        when :attr:`is_simple` is asked). ``tables``, ``ring``: the stacked outputs of a
+        batched refit and this ring's index in them
+        (:func:`~perimctl.perimeter.refit._refit_many`; two entries, no tuple: one object
+        fewer for the garbage collector per refit).
 
         (:meth:`_init` written out: it runs for every moving perimeter at every update.)
         """
@@ -642,8 +652,9 @@ class Perimeter:
         d["_bounds"] = tuple(box)
         if code >= 0:
             d["is_simple"] = bool(code)
-        if refit_slot is not None:
-            d["_refit_slot"] = refit_slot
+        if tables is not None:
+            d["_refit_tables"] = tables
+            d["_refit_ring"] = ring
         return new
 
     def refit(self, samples: ArrayLike, *, max_param_drift: float = 0.05) -> Perimeter:

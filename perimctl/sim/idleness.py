@@ -246,9 +246,10 @@ class IdlenessTracker:
         points are one indexing of that table (the same rows as :func:`_points_of`)."""
         groups: dict[int, tuple[Any, list[tuple[str, int]]]] = {}
         for name, per in stale:
-            ref = getattr(per, "__dict__", {}).get("_refit_slot")
-            if ref is not None and ref[0].calc.shape[1] >= self.M:
-                groups.setdefault(id(ref[0]), (ref[0], []))[1].append((name, ref[1]))
+            d = getattr(per, "__dict__", {})
+            stacked = d.get("_refit_tables")
+            if stacked is not None and stacked.calc.shape[1] >= self.M:
+                groups.setdefault(id(stacked), (stacked, []))[1].append((name, d["_refit_ring"]))
             else:
                 self._pts[name] = _points_of(per, self.M)
         for stacked, members in groups.values():
