@@ -580,3 +580,30 @@ def test_refit_threads_must_be_a_positive_integer(bad):
     a = pc.Perimeter(pc.circle(n=30), name="A", degree=3)
     with pytest.raises(pc.InputError, match="refit_threads"):
         pc.PerimeterSet([a], merge_distance=0.1, split_delta=0.5, fov_area=0.1, refit_threads=bad)
+
+
+def test_a_prepared_refit_pack_serves_the_first_update_of_every_copy():
+    def make():
+        pers = [circle_per(f"P{i}", (3.0 * i, 0.0)) for i in range(3)]
+        motions = {"P0": pc.RandomWalkMotion(speed=0.1), "P2": pc.RadialMotion(rate=0.05)}
+        return pc.PerimeterSet(
+            pers, motions=motions, merge_distance=0.1, split_delta=0.5, fov_area=0.1, seed=2
+        )
+
+    s = make()
+    s._prepare_refit()
+    pack = s._refit_pack
+    assert pack is not None and list(pack.bases) == [
+        s.perimeters[n]._basis for n in ("P0", "P2")
+    ]  # the moving perimeters, in set order (P1 is static)
+    ref = make()  # (packs at its first update)
+    for c in (s.copy(), s.copy()):
+        c.step(0.1)
+        assert c._refit_pack is pack  # reused, not rebuilt
+    s.step(0.1)
+    ref.step(0.1)
+    for name, per in s.perimeters.items():
+        np.testing.assert_array_equal(per.samples, ref.perimeters[name].samples)
+        np.testing.assert_array_equal(
+            per.calculated_samples, ref.perimeters[name].calculated_samples
+        )

@@ -370,6 +370,23 @@ class PerimeterSet:
         new._no_split = dict(self._no_split)
         return new
 
+    def _prepare_refit(self) -> None:
+        """Pack the parametrisations of the moving perimeters for the batched refit now.
+
+        Start-up work of a :class:`~perimctl.World` (once per world): the first update
+        of every run (its set is a copy, which shares the pack) refits with it instead of
+        packing 768 parametrisations then. Results do not change: a pack is used only
+        for the very parametrisations it was made of.
+        """
+        if self._refit_pack is not None:
+            return
+        bases = tuple(
+            per._basis for name, per in self._perimeters.items()
+            if not self._motions[name].is_static
+        )  # fmt: skip
+        if bases:
+            self._refit_pack = RefitPack(bases)
+
     # ----------------------------------------------------------- properties
     @property
     def perimeters(self) -> Mapping[str, Perimeter]:

@@ -373,6 +373,7 @@ class World:
         self._initial_allocation  # noqa: B018
         self._initial_exits  # noqa: B018
         self._initial_tables  # noqa: B018
+        self._set0._prepare_refit()  # (the first update's refit pack, shared by every run)
         self._engine: Engine | None = None
 
     def _kernel_records(self) -> StepParams:
