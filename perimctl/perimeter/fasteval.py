@@ -132,6 +132,13 @@ class SplineTables:
     def batch(self, perimeters: Sequence[Perimeter | None]) -> PerimeterBatch:
         """Stack the given perimeters (None entries get slot -1).
 
+        Slots follow the first appearance of each perimeter, except for a batch of
+        exactly the perimeters of one batched refit (the moving perimeters of a
+        :class:`~perimctl.PerimeterSet` update, each once, in any order): its slots are
+        their ring order, and its tables are the refit's own outputs, not copies
+        (:class:`~perimctl.perimeter.refit.RefitTables`). :attr:`PerimeterBatch.slot`
+        says where each entry went in either case.
+
         Parameters
         ----------
         perimeters : sequence of Perimeter or None
