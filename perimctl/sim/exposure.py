@@ -106,9 +106,13 @@ class HazardLog:
         from ..navigation.planning import bounding_boxes
 
         new = [p for p in pers if (e := self._cache.get(id(p))) is None or e[0] is not p]
-        for q, box in zip(new, bounding_boxes(new, self.radius), strict=True):
+        fresh = bounding_boxes(new, self.radius)
+        for q, box in zip(new, fresh, strict=True):
             self._cache[id(q)] = (q, box, None)
-        boxes = np.array([self._cache[id(p)][1] for p in pers])  # (all cached above)
+        if len(new) == len(pers):  # (every region new, e.g. all refitted: those rows)
+            boxes = fresh
+        else:
+            boxes = np.array([self._cache[id(p)][1] for p in pers])  # (all cached above)
         flat = pos.reshape(-1, 2)
         li, pj = _pairs_in_boxes(pos, boxes)
         pid = np.array([pid_index[p.name] for p in pers])
