@@ -375,7 +375,7 @@ class PerimeterSet:
 
         Start-up work of a :class:`~perimctl.World` (once per world): the first update
         of every run (its set is a copy, which shares the pack) refits with it instead of
-        packing 768 parametrisations then. Results do not change: a pack is used only
+        packing every parametrisation then. Results do not change: a pack is used only
         for the very parametrisations it was made of.
         """
         if self._refit_pack is not None:
