@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import pytest
 import shapely
@@ -10,6 +12,7 @@ from hypothesis import strategies as st
 
 import perimctl as pc
 from perimctl.navigation.planning import thinned_samples
+from perimctl.sim import exposure
 from perimctl.sim.exposure import HazardLog
 
 
@@ -37,6 +40,18 @@ def _scene(seed, n_pers, n_robots, rows):
     return pers, {p.name: j for j, p in enumerate(pers)}, pos, assigned
 
 
+@contextlib.contextmanager
+def _pair_search(dense_pairs):
+    """Force the R-tree (0) or the all-pairs comparison (huge) of the pair search."""
+    was = exposure.DENSE_PAIRS
+    exposure.DENSE_PAIRS = dense_pairs
+    try:
+        yield
+    finally:
+        exposure.DENSE_PAIRS = was
+
+
+@pytest.mark.parametrize("dense_pairs", [0, 10**12], ids=["rtree", "all-pairs"])
 @settings(max_examples=25, deadline=None)
 @given(
     seed=st.integers(0, 10_000),
@@ -44,22 +59,25 @@ def _scene(seed, n_pers, n_robots, rows):
     n_robots=st.integers(1, 40),
     radius=st.floats(0.05, 1.0),
 )
-def test_flags_match_brute_force(seed, n_pers, n_robots, radius):
+def test_flags_match_brute_force(dense_pairs, seed, n_pers, n_robots, radius):
     pers, index, pos, assigned = _scene(seed, n_pers, n_robots, rows=3)
     log = HazardLog(n_robots, radius=radius, capacity=1)
-    log.record(pos, assigned, pers, index)
+    with _pair_search(dense_pairs):
+        log.record(pos, assigned, pers, index)
     want = _brute_flags(pos, assigned, pers, index, radius)
     np.testing.assert_array_equal(log.result(3), want)
 
 
-def test_position_on_box_edge_is_tested():
+@pytest.mark.parametrize("dense_pairs", [0, 10**12], ids=["rtree", "all-pairs"])
+def test_position_on_box_edge_is_tested(dense_pairs):
     # the grown box is closed: a footprint touching the region from the box's corner
     # direction (on the box's edge) is still tested exactly
     a = pc.Perimeter(pc.circle(n=40, radius=1.0), name="A", degree=5)
     box = np.array(a._bounds)
     pos = np.array([[[box[2] + 0.2, 0.0], [box[2] + 0.2 + 1e-9, 0.0]]])
     log = HazardLog(2, radius=0.2)
-    log.record(pos, np.full((1, 2), -1), [a], {"A": 0})
+    with _pair_search(dense_pairs):
+        log.record(pos, np.full((1, 2), -1), [a], {"A": 0})
     assert log.result(1).tolist() == [[True, False]]
 
 

@@ -130,6 +130,10 @@ class HazardLog:
         return self.flags[:rows].copy()
 
 
+#: position-box pairs up to which :func:`_pairs_in_boxes` compares all of them
+DENSE_PAIRS = 16_384
+
+
 def _pairs_in_boxes(
     pos: NDArray[np.float64], boxes: NDArray[np.float64]
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -138,9 +142,21 @@ def _pairs_in_boxes(
     The boxes ``(P, 4)`` are indexed in an R-tree (:class:`shapely.STRtree`) that one box
     per robot (its ``n`` positions' bounding box) queries; the candidate pairs' positions
     are then compared with the box exactly (a position on an edge is in it). The cost
-    grows with the robots and the boxes, not with their product.
+    grows with the robots and the boxes, not with their product. Below
+    :data:`DENSE_PAIRS` position-box pairs every position is compared with every box
+    instead (the same pairs; the tree's fixed cost is larger there: 51 against 11 us at 4
+    robots and 3 boxes, 119 against 113 us at 64 and 48, 0.3 against 1.4 ms at 256 and
+    192, one batch of 5 rows).
     """
     n, n_rob = pos.shape[:2]
+    if n * n_rob * len(boxes) <= DENSE_PAIRS:
+        flat = pos.reshape(-1, 2)
+        inb = (
+            (flat[:, None, 0] >= boxes[None, :, 0]) & (flat[:, None, 0] <= boxes[None, :, 2])
+            & (flat[:, None, 1] >= boxes[None, :, 1]) & (flat[:, None, 1] <= boxes[None, :, 3])
+        )  # fmt: skip
+        li, pj = np.nonzero(inb)
+        return li, pj
     lo, hi = pos.min(axis=0), pos.max(axis=0)
     tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
     # no predicate: the envelopes meet (a robot's box may be a point or a segment)
