@@ -1,4 +1,5 @@
-"""Ctrl-C while the ``perimctl`` command is still importing the package: one line, exit 130.
+"""The ``perimctl`` command's start-up: Ctrl-C while importing (one line, exit 130), one
+BLAS thread.
 
 Importing perimctl (numpy, scipy, numba, shapely, matplotlib) takes a second or two
 before :func:`perimctl.cli.main` can catch anything; an interrupt in that window would
@@ -11,6 +12,10 @@ that prints ``perimctl: interrupted`` and ends the process with status 130;
 :func:`release` -- called by :func:`perimctl.cli.main` inside the block that handles
 Ctrl-C itself -- puts Python's default handler back. In every other process (a library
 user, the tests, a notebook) both do nothing.
+
+The command also sets the BLAS thread counts of :data:`SERIAL_BLAS` to one before numpy
+loads, unless the environment sets them (:func:`blas_defaults`): the same seed then gives
+the same bits as ``make figures`` and ``make test``, which set them too.
 
 Examples
 --------
@@ -26,11 +31,17 @@ from __future__ import annotations
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Container, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["guard", "launched_as_cli", "release"]
+__all__ = ["SERIAL_BLAS", "blas_defaults", "guard", "launched_as_cli", "release"]
+
+#: The BLAS thread counts the perimctl command sets to 1 (when not set) before numpy loads.
+#: Threaded LAPACK solves of 100 samples or more round differently from serial ones (a
+#: split's fresh fit then differs in the last bits, and so does the run after it), and
+#: the many tiny solves of a simulation are faster on one thread.
+SERIAL_BLAS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def launched_as_cli(orig_argv: Sequence[str], argv0: str) -> bool:
@@ -49,10 +60,29 @@ def _interrupted(signum: int, frame: Any) -> None:  # pragma: no cover - runs in
         os._exit(130)
 
 
+def blas_defaults(environ: Mapping[str, str], modules: Container[str]) -> dict[str, str]:
+    """The variables of :data:`SERIAL_BLAS` to set to ``"1"``: those not in ``environ``,
+    while numpy is not in ``modules`` (BLAS reads them once, when it loads).
+
+    Examples
+    --------
+    >>> from perimctl._startup import blas_defaults
+    >>> blas_defaults({"MKL_NUM_THREADS": "4"}, {"sys"})
+    {'OPENBLAS_NUM_THREADS': '1'}
+    >>> blas_defaults({}, {"numpy"})
+    {}
+    """
+    if "numpy" in modules:
+        return {}
+    return {name: "1" for name in SERIAL_BLAS if name not in environ}
+
+
 def guard() -> None:
-    """Install the start-up SIGINT handler if this process is the perimctl command."""
+    """If this process is the perimctl command: one BLAS thread unless the environment
+    says otherwise (:data:`SERIAL_BLAS`), and the start-up SIGINT handler."""
     if not launched_as_cli(getattr(sys, "orig_argv", sys.argv), sys.argv[0]):
         return
+    os.environ.update(blas_defaults(os.environ, sys.modules))
     try:
         if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
             signal.signal(signal.SIGINT, _interrupted)
