@@ -42,7 +42,7 @@ __all__ = [
 
 
 class WalkParams(NamedTuple):
-    """Parameters of :func:`walk_displacement` (built by ``RandomWalkMotion.displace``).
+    """Parameters of :func:`walk_displacement` (built by ``RandomWalkMotion._params``).
 
     Attributes
     ----------

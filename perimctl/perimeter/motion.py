@@ -342,11 +342,15 @@ class NoisyMotion(MotionBase):
             self, "smooth", bounded("NoisyMotion.smooth", self.smooth, ge=0.0, le=MAX_SMOOTH)
         )
 
+    def _draw(self, shape: tuple[int, ...], dt: float, rng: np.random.Generator) -> np.ndarray:
+        """The Brownian increments of one step (the generator's draw of :meth:`displace`)."""
+        return rng.normal(scale=self.sigma * np.sqrt(dt), size=shape)
+
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
     ) -> np.ndarray:
         p = np.asarray(samples, dtype=float)
-        noise = rng.normal(scale=self.sigma * np.sqrt(dt), size=p.shape)
+        noise = self._draw(p.shape, dt, rng)
         if self.smooth > 0:
             noise = smooth_ring(noise, float(self.smooth))
         return self.model.displace(p, t, dt, rng) + noise
@@ -384,13 +388,21 @@ class RandomWalkMotion(MotionBase):
             self, "smooth", bounded("RandomWalkMotion.smooth", self.smooth, ge=0.0, le=MAX_SMOOTH)
         )
 
+    def _draw(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Directions and uniform radii of ``n`` steps (the generator's draws of
+        :meth:`displace`, in its order; the kernel takes the square root)."""
+        ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
+        return ang, rng.uniform(0.0, 1.0, size=n)
+
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
     ) -> np.ndarray:
-        n = len(samples)
-        ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
-        u = rng.uniform(0.0, 1.0, size=n)  # the kernel takes the square root
-        return walk_displacement(ang, u, WalkParams(float(self.speed * dt), float(self.smooth)))
+        ang, u = self._draw(len(samples), rng)
+        return walk_displacement(ang, u, self._params(dt))
+
+    def _params(self, dt: float) -> WalkParams:
+        """The kernel's record of a step of ``dt``."""
+        return WalkParams(float(self.speed * dt), float(self.smooth))
 
     @property
     def max_speed(self) -> float:
@@ -690,13 +702,10 @@ def _displace_all(
     for k, (m, p) in enumerate(zip(models, samples, strict=True)):
         kind = type(m)  # (exact classes: a subclass may override displace)
         if isinstance(m, RandomWalkMotion) and kind is RandomWalkMotion:
-            n = len(p)  # the draws of RandomWalkMotion.displace, in its order
-            ang = rng.uniform(0.0, 2.0 * np.pi, size=n)
-            u = rng.uniform(0.0, 1.0, size=n)
-            walk.append((k, ang, u, float(m.speed * dt), float(m.smooth)))
+            ang, u = m._draw(len(p), rng)
+            walk.append((k, ang, u, *m._params(dt)))
         elif isinstance(m, NoisyMotion) and kind is NoisyMotion and type(m.model) is StaticMotion:
-            shape = np.asarray(p, dtype=float).shape  # (the draw of NoisyMotion.displace)
-            noise.append((k, rng.normal(scale=m.sigma * np.sqrt(dt), size=shape), m.smooth))
+            noise.append((k, m._draw(np.asarray(p, dtype=float).shape, dt, rng), m.smooth))
         elif isinstance(m, RadialMotion) and kind is RadialMotion:
             radial.append((k, p, m._params(t, dt)))
         else:

@@ -636,16 +636,9 @@ class Perimeter:
         (:func:`~perimctl.perimeter.refit._refit_many`; two entries, no tuple: one object
         fewer for the garbage collector per refit).
 
-        (:meth:`_init` written out: it runs for every moving perimeter at every update.)
         """
         new = object.__new__(Perimeter)
-        new._name = self._name
-        new._samples = _readonly(p)
-        new._basis = self._basis
-        # (a refit's coefficients are a slice of its read-only output: kept as they are)
-        kept = not coef.flags.writeable and coef.flags.c_contiguous and coef.dtype == np.float64
-        new._coef = coef if kept else _readonly(coef)
-        new._refitted = True
+        new._init(p, self._basis, self._name, coef, refitted=True)
         d = new.__dict__
         d["_power_table"] = power
         d["calculated_samples"] = calc

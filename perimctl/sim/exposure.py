@@ -150,12 +150,7 @@ def _pairs_in_boxes(
     """
     n, n_rob = pos.shape[:2]
     if n * n_rob * len(boxes) <= DENSE_PAIRS:
-        flat = pos.reshape(-1, 2)
-        inb = (
-            (flat[:, None, 0] >= boxes[None, :, 0]) & (flat[:, None, 0] <= boxes[None, :, 2])
-            & (flat[:, None, 1] >= boxes[None, :, 1]) & (flat[:, None, 1] <= boxes[None, :, 3])
-        )  # fmt: skip
-        li, pj = np.nonzero(inb)
+        li, pj = np.nonzero(_in_box(pos.reshape(-1, 1, 2), boxes[None]))
         return li, pj
     lo, hi = pos.min(axis=0), pos.max(axis=0)
     tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
@@ -163,11 +158,14 @@ def _pairs_in_boxes(
     rob, box = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
     rows = np.repeat(np.arange(n), rob.size)
     rob, box = np.tile(rob, n), np.tile(box, n)
-    q, b = pos[rows, rob], boxes[box]
-    inside = (
-        (q[:, 0] >= b[:, 0]) & (q[:, 0] <= b[:, 2]) & (q[:, 1] >= b[:, 1]) & (q[:, 1] <= b[:, 3])
-    )  # fmt: skip
+    inside = _in_box(pos[rows, rob], boxes[box])
     return (rows * n_rob + rob)[inside], box[inside]
+
+
+def _in_box(q: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether points ``q (..., 2)`` lie in the closed boxes ``b (..., 4)`` (broadcast)."""
+    x, y = q[..., 0], q[..., 1]
+    return (x >= b[..., 0]) & (x <= b[..., 2]) & (y >= b[..., 1]) & (y <= b[..., 3])
 
 
 def exposure_totals(
