@@ -86,3 +86,23 @@ def test_reference_speeds_per_perimeter_group():
     np.testing.assert_allclose(v[[0, 2]], spacing_speeds(u[[0, 2]], 0.3, cfg), rtol=0, atol=0)
     np.testing.assert_allclose(v[[1, 3]], spacing_speeds(u[[1, 3]], 0.3, cfg), rtol=0, atol=0)
     assert v[4] == 0.3
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 100_000), n=st.integers(0, 40), groups=st.integers(1, 6),
+       ties=st.booleans())  # fmt: skip
+def test_reference_speeds_equal_spacing_speeds_group_by_group(seed, n, groups, ties):
+    from perimctl.sim.spacing import spacing_reference_speeds
+
+    rng = np.random.default_rng(seed)
+    u = rng.uniform(0.0, 1.0, size=n)
+    if ties:  # equal parameters: the order among ties must be spacing_speeds' own
+        u = np.round(u, 1)
+    pid = rng.integers(-1, groups, size=n)
+    cfg = SpacingConfig(gain=float(rng.uniform(0.1, 3.0)), max_change=0.4)
+    got = spacing_reference_speeds(u, pid, 0.3, cfg)
+    want = np.full(n, 0.3)
+    for g in range(groups):
+        sel = np.flatnonzero(pid == g)
+        want[sel] = spacing_speeds(u[sel], 0.3, cfg)
+    np.testing.assert_array_equal(got, want)

@@ -136,13 +136,23 @@ def spacing_reference_speeds(
     [0.21, 0.3, 0.39, 0.3]
     """
     out = np.full(params.size, float(speed))
-    on = np.flatnonzero(np.asarray(perimeter_of) >= 0)
+    pid = np.asarray(perimeter_of)
+    on = np.flatnonzero(pid >= 0)
     if on.size < 2:
         return out
-    pid = perimeter_of[on]
-    order = np.argsort(pid, kind="stable")
-    cuts = np.flatnonzero(np.diff(pid[order])) + 1
-    for grp in np.split(on[order], cuts):
-        if grp.size >= 2:
-            out[grp] = spacing_speeds(params[grp], speed, config)
+    # every group at once: sorted by perimeter, then parameter (stable: ties by index, as
+    # spacing_speeds sorts each group), gaps to the cyclic next and previous in the group
+    u = np.mod(np.asarray(params, dtype=float)[on], 1.0)
+    order = np.lexsort((u, pid[on]))
+    g, s = pid[on][order], u[order]
+    first = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
+    size = np.diff(np.r_[first, g.size])
+    start = np.repeat(first, size)
+    pos = np.arange(g.size) - start
+    n = np.repeat(size, size)
+    ahead = np.mod(s[start + (pos + 1) % n] - s, 1.0)
+    behind = ahead[start + (pos - 1) % n]
+    e = config.gain * 0.5 * n * (ahead - behind)
+    v = float(speed) * (1.0 + np.clip(e, -config.max_change, config.max_change))
+    out[on[order]] = np.where(n >= 2, v, float(speed))
     return out
