@@ -5,7 +5,8 @@ Two scenes, built like :class:`perimctl.World` builds its perimeter set (the sce
 
 * ``dynamic_demo``: 3 moving perimeters (rough circle n=60 random walk, circle n=40 noise,
   ellipse n=48 radial; degree 20, 1000 calculated samples);
-* ``grid192``: the 192 perimeters of :func:`perimctl.grid_scenario` for 256 robots.
+* ``grid192``: the 192 perimeters of :func:`perimctl.grid_scenario` for 256 robots;
+* ``grid768``: its 768 perimeters for 1024 robots (``--swarm``).
 
 Numbers (milliseconds; the process is warm, the set is advanced ``--warmup`` updates
 before timing; the median over ``--updates`` timed updates counts):
@@ -23,7 +24,12 @@ before timing; the median over ``--updates`` timed updates counts):
   are evaluated but nothing else (the simplicity test and the polygons of the
   containment test are timed), best of 3;
 * ``copy_ms``: :meth:`PerimeterSet.copy` of the initial set (what ``World.run`` may use
-  instead of re-validating), best of 3, when the method exists.
+  instead of re-validating), best of 3, when the method exists;
+* ``displace_ms``: the motion step's displacements of the moving perimeters, batched as a
+  step makes them (the draws in one compiled call, each model kind's arithmetic in
+  another), and ``displace_each_ms``: the same displacements by one ``displace`` call per
+  perimeter (NumPy's draws one model at a time, the same numbers), the baseline measured in
+  the same run; best of 5.
 
 ``--refit-threads`` sets :attr:`PerimeterSet.refit_threads` (default: automatic, threaded
 from 32 moving perimeters; ``1``: serial). The results do not depend on it, the time does:
@@ -35,7 +41,7 @@ before numpy is imported, as in ``bench_simulation.py``.
 Usage::
 
     .venv/bin/python analysis/bench_perimeter_set.py [--json] [--updates N] [--warmup N]
-        [--refit-threads K]
+        [--refit-threads K] [--swarm]
 """
 
 from __future__ import annotations
@@ -50,8 +56,11 @@ import math
 import statistics
 import time
 
+import numpy as np
+
 import perimctl as pc
 from perimctl.perimeter.fasteval import SplineTables
+from perimctl.perimeter.motion import _displace_all
 from perimctl.sim.scenario import build_motion
 
 
@@ -100,6 +109,12 @@ def measure(sc: pc.Scenario, *, updates: int, warmup: int, refit_threads=None) -
     pset = _make_set(sc, refit_threads=refit_threads)
     copy = _best(pset.copy) if hasattr(pset, "copy") else None
     dt = sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt
+    moving = [(pset.motions[n], p.samples) for n, p in pset.perimeters.items()
+              if not pset.motions[n].is_static]  # fmt: skip
+    models, rings = [m for m, _ in moving], [p for _, p in moving]
+    rng = np.random.default_rng(0)
+    displace = _best(lambda: _displace_all(models, rings, 0.0, dt, rng), 5)
+    each = _best(lambda: [m.displace(p, 0.0, dt, rng) for m, p in moving], 5)
     tables = SplineTables()
     tables.batch(list(pset.perimeters.values()))
     steps, batches = [], []
@@ -124,6 +139,8 @@ def measure(sc: pc.Scenario, *, updates: int, warmup: int, refit_threads=None) -
         "init_ms": 1e3 * init,
         "init_fresh_ms": 1e3 * min(fresh),
         "copy_ms": None if copy is None else 1e3 * copy,
+        "displace_ms": 1e3 * displace,
+        "displace_each_ms": 1e3 * each,
         "events": len(pset.events),
         "stats": pset.motion_stats.__dict__,
     }
@@ -137,15 +154,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--refit-threads", type=int, default=None, help="PerimeterSet refit_threads (default auto)"
     )
+    ap.add_argument("--swarm", action="store_true", help="also the 768 perimeters of 1024 robots")
     args = ap.parse_args(argv)
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     scenes = [
         pc.load_scenario("dynamic_demo"),
         pc.grid_scenario(256, duration=10.0),
+        *([pc.grid_scenario(1024, duration=10.0)] if args.swarm else []),
     ]
     print(
         f"{'scene':>14} {'perims':>6} {'step ms':>8} {'batch ms':>8} {'update ms':>9} "
-        f"{'init ms':>8} {'fresh ms':>8} {'copy ms':>8}"
+        f"{'init ms':>8} {'fresh ms':>8} {'copy ms':>8} {'disp ms':>8} {'each ms':>8}"
     )
     rows = []
     for sc in scenes:
@@ -154,7 +173,8 @@ def main(argv: list[str] | None = None) -> int:
         cp = math.nan if r["copy_ms"] is None else r["copy_ms"]
         print(
             f"{r['scene']:>14} {r['perimeters']:6d} {r['step_ms']:8.3f} {r['batch_ms']:8.3f} "
-            f"{r['update_ms']:9.3f} {r['init_ms']:8.2f} {r['init_fresh_ms']:8.2f} {cp:8.3f}",
+            f"{r['update_ms']:9.3f} {r['init_ms']:8.2f} {r['init_fresh_ms']:8.2f} {cp:8.3f} "
+            f"{r['displace_ms']:8.3f} {r['displace_each_ms']:8.3f}",
             flush=True,
         )
     if args.json:
@@ -167,6 +187,8 @@ def main(argv: list[str] | None = None) -> int:
             "init_ms",
             "init_fresh_ms",
             "copy_ms",
+            "displace_ms",
+            "displace_each_ms",
         )
         print(json.dumps({"scenes": [{k: r[k] for k in keys} for r in rows]}))
     return 0

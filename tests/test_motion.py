@@ -495,17 +495,60 @@ _MIXES = {
 @pytest.mark.parametrize("mix", list(_MIXES), ids=list(_MIXES))
 @pytest.mark.parametrize("t", [0.0, 0.5])
 def test_batched_displacements_equal_one_call_each_with_the_same_draws(mix, t):
-    from perimctl.perimeter.motion import _displace_all
+    from perimctl.perimeter.motion import BATCHED_FROM, _displace_all
 
-    models = _MIXES[mix] * 2
+    models = _MIXES[mix] * 3  # (18 models: batched)
+    assert len(models) >= BATCHED_FROM
     rng = np.random.default_rng(11)
     rings = [
-        pc.star(n=int(n), center=(3.0 * k, 0.0)) for k, n in enumerate(rng.integers(8, 40, 12))
+        pc.star(n=int(n), center=(3.0 * k, 0.0)) for k, n in enumerate(rng.integers(8, 40, 18))
     ]
-    got = _displace_all(models, rings, t, 0.25, np.random.default_rng(5))
+    got_rng = np.random.default_rng(5)
+    got = _displace_all(models, rings, t, 0.25, got_rng)
     ref_rng = np.random.default_rng(5)
     want = [m.displace(p, t, 0.25, ref_rng) for m, p in zip(models, rings, strict=True)]
     for g, w in zip(got, want, strict=True):
         np.testing.assert_array_equal(g, w)  # bit-identical, same generator stream
         assert np.signbit(g).tolist() == np.signbit(w).tolist()
+    # the generator is left where the one-by-one draws leave it
+    assert got_rng.bit_generator.state == ref_rng.bit_generator.state
     assert _displace_all([], [], t, 0.25, np.random.default_rng(5)) == []
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    plan=st.lists(
+        st.tuples(
+            st.sampled_from([0, 1, 2]),
+            st.integers(0, 30),
+            st.sampled_from([0.0, 1e-3, 0.05, 2.0]),
+        ),
+        max_size=12,
+    ),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_compiled_draws_are_numpys_draws_in_order(plan, seed):
+    """draw_many from the Generator itself: the numbers and the state NumPy's calls give."""
+    from perimctl._kernels.motion import DRAW_NOISE, DRAW_WALK, draw_many
+
+    kinds = np.array([p[0] for p in plan], dtype=np.int64)
+    counts = np.array([p[1] for p in plan], dtype=np.int64)
+    scales = np.array([p[2] for p in plan])
+    n_walk = int(counts[kinds == DRAW_WALK].sum())
+    n_noise = int(counts[kinds == DRAW_NOISE].sum())
+    ang, u, noise = np.empty(n_walk), np.empty(n_walk), np.empty((n_noise, 2))
+    rng = np.random.default_rng(seed)
+    draw_many(rng, kinds, counts, scales, ang, u, noise)
+    ref = np.random.default_rng(seed)
+    want_ang, want_u, want_noise = [], [], []
+    for kind, n, sc in plan:  # (the models' own draws, one ring after the other)
+        if kind == DRAW_WALK:
+            a, r = pc.RandomWalkMotion(speed=1.0)._draw(n, ref)
+            want_ang.append(a)
+            want_u.append(r)
+        elif kind == DRAW_NOISE:
+            want_noise.append(ref.normal(scale=sc, size=(n, 2)))
+    np.testing.assert_array_equal(ang, np.concatenate([np.empty(0), *want_ang]))
+    np.testing.assert_array_equal(u, np.concatenate([np.empty(0), *want_u]))
+    np.testing.assert_array_equal(noise, np.concatenate([np.empty((0, 2)), *want_noise]))
+    assert rng.bit_generator.state == ref.bit_generator.state

@@ -7,8 +7,9 @@ Parameters come as records built in one place, by the model that owns them
 (:class:`WalkParams` by :class:`~perimctl.RandomWalkMotion`, :class:`RadialParams` by
 :class:`~perimctl.RadialMotion`). :func:`walk_many`, :func:`noise_many` and
 :func:`radial_many` compute the displacements of many rings of one model kind in one call
-(the same arithmetic per ring), for a set's update (the draws are made beforehand, in the
-set's order).
+(the same arithmetic per ring), for a set's update; :func:`draw_many` makes their draws
+beforehand, in the set's order, from the set's generator (numba's ``Generator`` methods
+draw the numbers NumPy's do from the same state, and advance it alike).
 
 Examples
 --------
@@ -29,9 +30,13 @@ import numpy as np
 from . import njit
 
 __all__ = [
+    "DRAW_NOISE",
+    "DRAW_NONE",
+    "DRAW_WALK",
     "RadialParams",
     "WalkParams",
     "centroid_sums",
+    "draw_many",
     "noise_many",
     "radial_displacement",
     "radial_many",
@@ -260,3 +265,39 @@ def radial_many(p, starts, par, out):  # pragma: no cover
         a, b = starts[r], starts[r + 1]
         q = RadialParams(par[r, 0], par[r, 1], par[r, 2], par[r, 3], par[r, 4], par[r, 5] != 0)
         out[a:b] = radial_displacement(p[a:b], q)
+
+
+#: :func:`draw_many`'s kinds: a random walk's directions and radii, Gaussian noise, nothing
+DRAW_WALK, DRAW_NOISE, DRAW_NONE = 0, 1, 2
+
+
+@njit
+def draw_many(rng, kinds, counts, scales, ang, u, noise):  # pragma: no cover
+    """The generator draws of many rings' built-in models, in their order (compiled).
+
+    Ring ``r`` of kind :data:`DRAW_WALK` draws ``counts[r]`` directions uniform in
+    ``[0, 2 pi)`` then ``counts[r]`` radii uniform in ``[0, 1)`` (as
+    ``RandomWalkMotion._draw``), written to the next ``counts[r]`` entries of ``ang`` and
+    ``u``; kind :data:`DRAW_NOISE` draws ``counts[r]`` rows of two Gaussians of standard
+    deviation ``scales[r]`` (as ``NoisyMotion._draw``, row by row), written to the next
+    rows of ``noise``; :data:`DRAW_NONE` draws nothing. ``rng`` is the NumPy
+    ``Generator`` itself: the numbers, and the state it is left in, are those of the
+    NumPy calls one ring after the other.
+    """
+    two_pi = 2.0 * np.pi
+    wa = 0
+    na = 0
+    for r in range(kinds.size):
+        n = counts[r]
+        if kinds[r] == DRAW_WALK:
+            for i in range(n):
+                ang[wa + i] = rng.uniform(0.0, two_pi)
+            for i in range(n):
+                u[wa + i] = rng.uniform(0.0, 1.0)
+            wa += n
+        elif kinds[r] == DRAW_NOISE:
+            sc = scales[r]
+            for i in range(n):
+                noise[na + i, 0] = rng.normal(0.0, sc)
+                noise[na + i, 1] = rng.normal(0.0, sc)
+            na += n

@@ -60,9 +60,13 @@ from typing import TYPE_CHECKING, Protocol, cast, runtime_checkable
 import numpy as np
 
 from .._kernels.motion import (
+    DRAW_NOISE,
+    DRAW_NONE,
+    DRAW_WALK,
     RadialParams,
     WalkParams,
     centroid_sums,
+    draw_many,
     noise_many,
     radial_displacement,
     radial_many,
@@ -464,6 +468,27 @@ class RadialMotion(MotionBase):
             about_centroid=self.center is None,
         )
 
+    @staticmethod
+    def _params_many(models: Sequence[RadialMotion], t: float, dt: float) -> np.ndarray:
+        """:meth:`_params` of many models as rows ``(cx, cy, step, stop_radius, rate,
+        about_centroid)`` (the same numbers: :meth:`_active_time` element by element)."""
+        m = len(models)
+        rows = np.empty((m, 6))
+        start = np.empty(m)
+        stop = np.empty(m)
+        for r, q in enumerate(models):
+            c = q.center
+            rows[r, 0], rows[r, 1] = (np.nan, np.nan) if c is None else c
+            rows[r, 3] = np.nan if q.stop_radius is None else q.stop_radius
+            rows[r, 4] = q.rate
+            rows[r, 5] = c is None
+            start[r] = q.start
+            stop[r] = np.inf if q.stop is None else q.stop
+        # max(t, start), min(t + dt, stop) (t + dt when there is no stop), max(0, hi - lo)
+        active = np.maximum(0.0, np.minimum(t + dt, stop) - np.maximum(t, start))
+        rows[:, 2] = rows[:, 4] * active
+        return rows
+
     def displace(
         self, samples: np.ndarray, t: float, dt: float, rng: np.random.Generator
     ) -> np.ndarray:
@@ -662,6 +687,11 @@ def _stack_rows(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64), starts
 
 
+#: models from which :func:`_displace_all` batches (below, one ``displace`` call each is
+#: faster: 3 models 30 against 110 us, 192 models 1.8 against 0.9 ms)
+BATCHED_FROM = 16
+
+
 def _displace_all(
     models: Sequence[MotionModel],
     samples: Sequence[np.ndarray],
@@ -671,16 +701,18 @@ def _displace_all(
 ) -> list[np.ndarray]:
     """``[m.displace(p, t, dt, rng) for m, p in zip(models, samples)]``, batched.
 
-    For :class:`~perimctl.PerimeterSet`'s update of many perimeters. The models are
-    asked in the given order, so the generator is drawn in that order, exactly as one
-    ``displace`` call each would draw it; the arithmetic of the built-in
-    :class:`RandomWalkMotion`, :class:`RadialMotion` and :class:`NoisyMotion` about a
+    For :class:`~perimctl.PerimeterSet`'s update of many perimeters (from
+    :data:`BATCHED_FROM` models on; fewer get one ``displace`` call each). The generator
+    is drawn in the models' order, exactly as one ``displace`` call each would draw it:
+    the draws of the built-in :class:`RandomWalkMotion` and :class:`NoisyMotion` about a
     :class:`StaticMotion` (exactly those classes: a subclass may override ``displace``)
-    is then done in one compiled call per kind (:func:`~perimctl._kernels.motion.walk_many`,
+    in one compiled call (:func:`~perimctl._kernels.motion.draw_many`, from the generator
+    itself) per run of them between other models, whose ``displace`` is called in its
+    turn. Their arithmetic and that of :class:`RadialMotion` is then done in one compiled
+    call per kind (:func:`~perimctl._kernels.motion.walk_many`,
     :func:`~perimctl._kernels.motion.radial_many`,
     :func:`~perimctl._kernels.motion.noise_many`: the same operations as one call per
-    ring, so the same numbers). Every other model's ``displace`` is called in its turn.
-    The displacements of a kind are views of one array.
+    ring, so the same numbers). The displacements of a kind are views of one array.
 
     Examples
     --------
@@ -688,48 +720,95 @@ def _displace_all(
     >>> import perimctl as pc
     >>> from perimctl.perimeter.motion import _displace_all
     >>> ms = [pc.RandomWalkMotion(speed=0.1, smooth=2.0), pc.RadialMotion(rate=0.1),
-    ...       pc.NoisyMotion(pc.StaticMotion(), sigma=0.1)]
-    >>> ps = [pc.circle(n=n) for n in (10, 12, 14)]
+    ...       pc.NoisyMotion(pc.StaticMotion(), sigma=0.1)] * 6   # (18: batched)
+    >>> ps = [pc.circle(n=n) for n in (10, 12, 14)] * 6
     >>> got = _displace_all(ms, ps, 0.0, 0.5, np.random.default_rng(2))
     >>> rng = np.random.default_rng(2)
     >>> all(np.array_equal(g, m.displace(p, 0.0, 0.5, rng)) for g, m, p in zip(got, ms, ps))
     True
     """
+    if len(models) < BATCHED_FROM:  # (the batch's fixed cost is larger there)
+        return [m.displace(p, t, dt, rng) for m, p in zip(models, samples, strict=True)]
     out: list[np.ndarray | None] = [None] * len(models)
-    walk: list[tuple[int, np.ndarray, np.ndarray, float, float]] = []
-    noise: list[tuple[int, np.ndarray, float]] = []
-    radial: list[tuple[int, np.ndarray, RadialParams]] = []
+    kinds: list[int] = []  # (the draw plan of every ring, in order: draw_many)
+    counts: list[int] = []
+    scales: list[float] = []
+    walk: list[int] = []
+    noise: list[int] = []
+    radial: list[int] = []
+    other: list[int] = []  # (the models whose own displace is called)
     for k, (m, p) in enumerate(zip(models, samples, strict=True)):
         kind = type(m)  # (exact classes: a subclass may override displace)
-        if isinstance(m, RandomWalkMotion) and kind is RandomWalkMotion:
-            ang, u = m._draw(len(p), rng)
-            walk.append((k, ang, u, *m._params(dt)))
-        elif isinstance(m, NoisyMotion) and kind is NoisyMotion and type(m.model) is StaticMotion:
-            noise.append((k, m._draw(np.asarray(p, dtype=float).shape, dt, rng), m.smooth))
-        elif isinstance(m, RadialMotion) and kind is RadialMotion:
-            radial.append((k, p, m._params(t, dt)))
+        if kind is RandomWalkMotion:
+            walk.append(k)
+            kinds.append(DRAW_WALK)
+            counts.append(len(p))
+            scales.append(0.0)
+        elif kind is NoisyMotion and type(m.model) is StaticMotion:  # type: ignore[attr-defined]
+            noise.append(k)
+            kinds.append(DRAW_NOISE)
+            counts.append(np.shape(p)[0])
+            scales.append(m.sigma)  # type: ignore[attr-defined]
+        elif kind is RadialMotion:
+            radial.append(k)
+            kinds.append(DRAW_NONE)
+            counts.append(0)
+            scales.append(0.0)
         else:
-            out[k] = m.displace(p, t, dt, rng)
+            other.append(k)
+            kinds.append(DRAW_NONE)
+            counts.append(0)
+            scales.append(0.0)
+    if walk or noise:
+        kind_a = np.array(kinds, dtype=np.int64)
+        count_a = np.array(counts, dtype=np.int64)
+        # (a noise's standard deviation per step, as NoisyMotion._draw computes it)
+        scale_a = np.array(scales) * np.sqrt(dt)
+        walk_rows = count_a[kind_a == DRAW_WALK]
+        noise_rows = count_a[kind_a == DRAW_NOISE]
+        ang_all, u_all = np.empty(int(walk_rows.sum())), np.empty(int(walk_rows.sum()))
+        noise_all = np.empty((int(noise_rows.sum()), 2))
+    # the draws in order, one compiled call per run of built-in models between the rings
+    # whose own displace is called (it may draw from the generator too)
+    lo = wa = na = 0
+    for j in [*other, len(kinds)]:
+        if (walk or noise) and j > lo:
+            draw_many(
+                rng, kind_a[lo:j], count_a[lo:j], scale_a[lo:j],
+                ang_all[wa:], u_all[wa:], noise_all[na:],
+            )  # fmt: skip
+            wa += int(count_a[lo:j][kind_a[lo:j] == DRAW_WALK].sum())
+            na += int(count_a[lo:j][kind_a[lo:j] == DRAW_NOISE].sum())
+        if j < len(kinds):  # (plan entry j is model j)
+            out[j] = models[j].displace(samples[j], t, dt, rng)
+        lo = j + 1
     if walk:
-        ang_all, starts = _stack_rows([w[1] for w in walk])
-        u_all, _ = _stack_rows([w[2] for w in walk])
-        step = np.array([w[3] for w in walk])
-        sigma = np.array([w[4] for w in walk])
+        starts = _starts(walk_rows)
+        step = np.array([models[k].speed for k in walk]) * dt  # type: ignore[attr-defined]
+        sigma = np.array([float(models[k].smooth) for k in walk])  # type: ignore[attr-defined]
         d = np.empty((ang_all.size, 2))
         walk_many(ang_all, u_all, starts, step, sigma, d)
-        _scatter(out, [w[0] for w in walk], d, starts)
+        _scatter(out, walk, d, starts)
     if noise:
-        x, starts = _stack_rows([z[1] for z in noise])
-        d = np.empty_like(x)
-        noise_many(x, starts, np.array([float(z[2]) for z in noise]), d)
-        _scatter(out, [z[0] for z in noise], d, starts)
+        starts = _starts(noise_rows)
+        d = np.empty_like(noise_all)
+        smooth = np.array([float(models[k].smooth) for k in noise])  # type: ignore[attr-defined]
+        noise_many(noise_all, starts, smooth, d)
+        _scatter(out, noise, d, starts)
     if radial:
-        p_all, starts = _stack_rows([r[1] for r in radial])
-        par = np.array([(*r[2][:5], float(r[2].about_centroid)) for r in radial])
+        p_all, starts = _stack_rows([samples[k] for k in radial])
+        par = RadialMotion._params_many([cast("RadialMotion", models[k]) for k in radial], t, dt)
         d = np.empty_like(p_all)
         radial_many(p_all, starts, par.reshape(-1, 6), d)
-        _scatter(out, [r[0] for r in radial], d, starts)
-    return cast("list[np.ndarray]", out)  # (every entry is set above)
+        _scatter(out, radial, d, starts)
+    return cast("list[np.ndarray]", out)
+
+
+def _starts(rows: np.ndarray) -> np.ndarray:
+    """int64 row starts ``(len(rows) + 1,)`` of consecutive blocks of ``rows`` rows."""
+    starts = np.zeros(rows.size + 1, dtype=np.int64)
+    np.cumsum(rows, out=starts[1:])
+    return starts
 
 
 def _scatter(out: list, which: list[int], d: np.ndarray, starts: np.ndarray) -> None:

@@ -99,7 +99,8 @@ class HazardLog:
         pers = list(perimeters)
         if not n or not pers:
             return
-        if len(self._cache) > 2 * len(pers):
+        if len(self._cache) > len(pers):  # (forget the regions of earlier rows: a refit's
+            # perimeters hold views of its output arrays, which are reused once free)
             keep = {id(p) for p in pers}
             for key in [k for k in self._cache if k not in keep]:
                 del self._cache[key]
