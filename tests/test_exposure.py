@@ -1,8 +1,6 @@
-"""Hazard exposure flags (perimctl.sim.exposure): the R-tree pair search against brute force."""
+"""Hazard exposure flags (perimctl.sim.exposure): the box sweep against brute force."""
 
 from __future__ import annotations
-
-import contextlib
 
 import numpy as np
 import pytest
@@ -12,7 +10,6 @@ from hypothesis import strategies as st
 
 import perimctl as pc
 from perimctl.navigation.planning import thinned_samples
-from perimctl.sim import exposure
 from perimctl.sim.exposure import HazardLog
 
 
@@ -40,18 +37,6 @@ def _scene(seed, n_pers, n_robots, rows):
     return pers, {p.name: j for j, p in enumerate(pers)}, pos, assigned
 
 
-@contextlib.contextmanager
-def _pair_search(dense_pairs):
-    """Force the R-tree (0) or the all-pairs comparison (huge) of the pair search."""
-    was = exposure.DENSE_PAIRS
-    exposure.DENSE_PAIRS = dense_pairs
-    try:
-        yield
-    finally:
-        exposure.DENSE_PAIRS = was
-
-
-@pytest.mark.parametrize("dense_pairs", [0, 10**12], ids=["rtree", "all-pairs"])
 @settings(max_examples=25, deadline=None)
 @given(
     seed=st.integers(0, 10_000),
@@ -59,25 +44,22 @@ def _pair_search(dense_pairs):
     n_robots=st.integers(1, 40),
     radius=st.floats(0.05, 1.0),
 )
-def test_flags_match_brute_force(dense_pairs, seed, n_pers, n_robots, radius):
+def test_flags_match_brute_force(seed, n_pers, n_robots, radius):
     pers, index, pos, assigned = _scene(seed, n_pers, n_robots, rows=3)
     log = HazardLog(n_robots, radius=radius, capacity=1)
-    with _pair_search(dense_pairs):
-        log.record(pos, assigned, pers, index)
+    log.record(pos, assigned, pers, index)
     want = _brute_flags(pos, assigned, pers, index, radius)
     np.testing.assert_array_equal(log.result(3), want)
 
 
-@pytest.mark.parametrize("dense_pairs", [0, 10**12], ids=["rtree", "all-pairs"])
-def test_position_on_box_edge_is_tested(dense_pairs):
+def test_position_on_box_edge_is_tested():
     # the grown box is closed: a footprint touching the region from the box's corner
     # direction (on the box's edge) is still tested exactly
     a = pc.Perimeter(pc.circle(n=40, radius=1.0), name="A", degree=5)
     box = np.array(a._bounds)
     pos = np.array([[[box[2] + 0.2, 0.0], [box[2] + 0.2 + 1e-9, 0.0]]])
     log = HazardLog(2, radius=0.2)
-    with _pair_search(dense_pairs):
-        log.record(pos, np.full((1, 2), -1), [a], {"A": 0})
+    log.record(pos, np.full((1, 2), -1), [a], {"A": 0})
     assert log.result(1).tolist() == [[True, False]]
 
 
@@ -96,3 +78,39 @@ def test_batches_append_rows_and_grow():
         log.record(pos[lo : lo + 4], assigned[lo : lo + 4], pers, index)
     assert log.done == 9
     np.testing.assert_array_equal(log.result(9), _brute_flags(pos, assigned, pers, index, 0.3))
+
+
+_coord = st.floats(-50.0, 50.0, allow_nan=False).map(lambda v: round(v, 1))  # (ties likely)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rows=st.integers(1, 4),
+    robots=st.integers(1, 12),
+    boxes=st.lists(st.tuples(_coord, _coord, st.floats(0.0, 30.0), st.floats(0.0, 8.0)),
+                   max_size=15),
+    seed=st.integers(0, 2**16),
+)
+def test_points_in_boxes_are_the_all_pairs_comparison(rows, robots, boxes, seed):
+    """The sorted sweep finds exactly the (position, box) pairs of comparing every position
+    with every closed box: positions on edges and corners, empty and very wide boxes."""
+    from perimctl._kernels.boxes import points_in_boxes
+
+    b = np.array([(x, y, x + w, y + h) for x, y, w, h in boxes]).reshape(-1, 4)
+    rng = np.random.default_rng(seed)
+    pos = np.round(rng.uniform(-60.0, 60.0, size=(rows, robots, 2)), 1)
+    if len(b):  # some positions exactly on box corners and edges
+        k = rng.integers(0, len(b), size=(rows, robots))
+        on = rng.random((rows, robots)) < 0.5
+        pos[on, 0] = b[k[on], 2]
+        pos[on, 1] = b[k[on], 1]
+    li, pj = points_in_boxes(pos, b)
+    flat = pos.reshape(-1, 2)
+    want = {
+        (i, j)
+        for i in range(len(flat))
+        for j in range(len(b))
+        if b[j, 0] <= flat[i, 0] <= b[j, 2] and b[j, 1] <= flat[i, 1] <= b[j, 3]
+    }
+    got = list(zip(li.tolist(), pj.tolist(), strict=True))
+    assert len(got) == len(set(got)) and set(got) == want

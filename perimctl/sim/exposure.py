@@ -8,10 +8,11 @@ its own target is where it must go). The simulator records one flag per step and
 (``hazard_exposure_s``, ``hazard_exposure_m``, :meth:`perimctl.SimulationResult.summary`).
 
 Perimeters change only at a perimeter update, so :class:`HazardLog` evaluates the steps
-since the previous update in one batch against the regions of that interval. The regions'
-bounding boxes (grown by the radius) are indexed in an R-tree (:class:`shapely.STRtree`)
-that each robot's positions query at once, so the cost grows with the robots and the
-regions, not with their product. The pairs of a robot and a region other than its own are
+since the previous update in one batch against the regions of that interval. The
+positions in the regions' bounding boxes (grown by the radius) are found by a compiled
+sorted sweep (:func:`~perimctl._kernels.boxes.points_in_boxes`: each robot's positions
+compared only with the boxes near their own box), so the cost grows with the robots and
+the regions, not with their product. The pairs of a robot and a region other than its own are
 kept, and only those are tested exactly (:func:`shapely.dwithin` on the outline; 1000
 calculated samples are thinned to every 5th, whose chords stay within a millimetre of the
 curve).
@@ -39,6 +40,8 @@ from typing import Any
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+
+from .._kernels.boxes import points_in_boxes
 
 __all__ = ["HazardLog", "exposure_totals", "leaving_rows"]
 
@@ -131,42 +134,17 @@ class HazardLog:
         return self.flags[:rows].copy()
 
 
-#: position-box pairs up to which :func:`_pairs_in_boxes` compares all of them
-DENSE_PAIRS = 16_384
-
-
 def _pairs_in_boxes(
     pos: NDArray[np.float64], boxes: NDArray[np.float64]
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """``(row * R + robot, box)`` of every position ``pos (n, R, 2)`` in a closed box.
 
-    The boxes ``(P, 4)`` are indexed in an R-tree (:class:`shapely.STRtree`) that one box
-    per robot (its ``n`` positions' bounding box) queries; the candidate pairs' positions
-    are then compared with the box exactly (a position on an edge is in it). The cost
-    grows with the robots and the boxes, not with their product. Below
-    :data:`DENSE_PAIRS` position-box pairs every position is compared with every box
-    instead (the same pairs; the tree's fixed cost is larger there: 51 against 11 us at 4
-    robots and 3 boxes, 119 against 113 us at 64 and 48, 0.3 against 1.4 ms at 256 and
-    192, one batch of 5 rows).
+    A position on an edge is in it (:func:`~perimctl._kernels.boxes.points_in_boxes`,
+    compiled; it replaced an R-tree query of :class:`shapely.STRtree`, whose tree of
+    ``shapely.box`` geometries was built anew at every update: the measurement is in
+    ``analysis/README.md``).
     """
-    n, n_rob = pos.shape[:2]
-    if n * n_rob * len(boxes) <= DENSE_PAIRS:
-        li, pj = np.nonzero(_in_box(pos.reshape(-1, 1, 2), boxes[None]))
-        return li, pj
-    lo, hi = pos.min(axis=0), pos.max(axis=0)
-    tree = shapely.STRtree(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
-    # no predicate: the envelopes meet (a robot's box may be a point or a segment)
-    rob, box = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
-    rows = np.repeat(np.arange(n), rob.size)
-    rob, box = np.tile(rob, n), np.tile(box, n)
-    inside = _in_box(pos[rows, rob], boxes[box])
-    return (rows * n_rob + rob)[inside], box[inside]
-
-
-def _in_box(q: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Whether points ``q (..., 2)`` lie in the closed boxes ``b (..., 4)`` (broadcast)."""
-    x, y = q[..., 0], q[..., 1]
-    return (x >= b[..., 0]) & (x <= b[..., 2]) & (y >= b[..., 1]) & (y <= b[..., 3])
+    return points_in_boxes(np.ascontiguousarray(pos, dtype=np.float64), boxes)
 
 
 def exposure_totals(
