@@ -27,11 +27,10 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import math
-import time
 
 import numpy as np
 import shapely
+from timing import best_of
 
 import perimctl as pc
 from perimctl._kernels.boxes import points_in_boxes
@@ -52,16 +51,6 @@ def rtree_pairs(pos: np.ndarray, boxes: np.ndarray) -> tuple[np.ndarray, np.ndar
     return (rows * n_rob + rob)[inside], box[inside]
 
 
-def _best(fn, repeats: int) -> float:
-    fn()
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="64,256,1024", help="team sizes (default 64,256,1024)")
@@ -80,8 +69,8 @@ def main(argv: list[str] | None = None) -> int:
         same = sorted(zip(*a[0:2], strict=True)) == sorted(zip(*b[0:2], strict=True))
         if not same:
             raise SystemExit(f"{n} robots: the two searches found different pairs")
-        ts = _best(lambda p=pos, b=boxes: points_in_boxes(p, b), args.repeats)
-        tr = _best(lambda p=pos, b=boxes: rtree_pairs(p, b), args.repeats)
+        ts = best_of(lambda p=pos, b=boxes: points_in_boxes(p, b), args.repeats, warm=True)
+        tr = best_of(lambda p=pos, b=boxes: rtree_pairs(p, b), args.repeats, warm=True)
         print(f"{n:6d} {len(pers):7d} {a[0].size:6d} {1e3 * ts:9.3f} {1e3 * tr:9.3f} "
               f"{tr / ts:6.1f}", flush=True)  # fmt: skip
     return 0

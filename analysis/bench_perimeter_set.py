@@ -57,6 +57,7 @@ import statistics
 import time
 
 import numpy as np
+from timing import best_of
 
 import perimctl as pc
 from perimctl.perimeter.fasteval import SplineTables
@@ -81,20 +82,11 @@ def _make_set(sc: pc.Scenario, perimeters=None, refit_threads=None) -> pc.Perime
     )
 
 
-def _best(fn, repeats: int = 3) -> float:
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def measure(sc: pc.Scenario, *, updates: int, warmup: int, refit_threads=None) -> dict:
     """The numbers of the module docstring for one scenario."""
     sc.initial_perimeters  # noqa: B018  (fitting is not timed)
     _make_set(sc)  # numba kernels loaded, is_simple and polygons cached
-    init = _best(lambda: _make_set(sc))
+    init = best_of(lambda: _make_set(sc))
     fresh = []
     for _ in range(3):  # validation of fresh fits (curves evaluated, nothing else cached)
         pers = [
@@ -107,14 +99,14 @@ def measure(sc: pc.Scenario, *, updates: int, warmup: int, refit_threads=None) -
         _make_set(sc, pers)
         fresh.append(time.perf_counter() - t0)
     pset = _make_set(sc, refit_threads=refit_threads)
-    copy = _best(pset.copy) if hasattr(pset, "copy") else None
+    copy = best_of(pset.copy) if hasattr(pset, "copy") else None
     dt = sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt
     moving = [(pset.motions[n], p.samples) for n, p in pset.perimeters.items()
               if not pset.motions[n].is_static]  # fmt: skip
     models, rings = [m for m, _ in moving], [p for _, p in moving]
     rng = np.random.default_rng(0)
-    displace = _best(lambda: _displace_all(models, rings, 0.0, dt, rng), 5)
-    each = _best(lambda: [m.displace(p, 0.0, dt, rng) for m, p in moving], 5)
+    displace = best_of(lambda: _displace_all(models, rings, 0.0, dt, rng), 5)
+    each = best_of(lambda: [m.displace(p, 0.0, dt, rng) for m, p in moving], 5)
     tables = SplineTables()
     tables.batch(list(pset.perimeters.values()))
     steps, batches = [], []

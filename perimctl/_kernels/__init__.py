@@ -2,7 +2,8 @@
 
 Every numba kernel of the package is defined in a module of this private subpackage, one
 module per concept (power-form curves and closest points, refits, ring geometry, motion
-certificates, control law cores, navigation, avoidance, the team step of the simulator).
+certificates, motion models and their draws, control law cores, navigation, avoidance,
+points in boxes, the team step of the simulator).
 The public modules validate their input and call these kernels; no public module imports a
 private name from another public package. Kernels take arrays and *parameter records*
 (``typing.NamedTuple`` instances built in one place per record, by the module that owns the
