@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import perimctl as pc
@@ -52,3 +54,34 @@ def test_unvisited_length_pure_function():
     assert pc.unvisited_length([2.0, 1.0], [1, 0], total=3.0) == 3.0
     with pytest.raises(pc.AllocationError, match=r"visited: must have the shape"):
         pc.unvisited_length([1.0, 1.0], [1, 0, 1])
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    n=st.integers(1, 40),
+    moves=st.lists(st.tuples(st.integers(0, 10**6), st.sampled_from([1, -1])), max_size=30),
+    max_jump=st.one_of(st.none(), st.integers(0, 40)),
+)
+def test_advance_marks_the_knots_passed_as_a_set_of_indices_would(n, moves, max_jump):
+    """Short steps (marked one by one) and long ones (marked at once) alike: the visited
+    indices, the last index and the laps of a plain set-of-indices bookkeeping."""
+    v = pc.VisitedSamples.start("A", n, max_jump=max_jump)
+    seen: set[int] = set()
+    last, laps = -1, 0
+    for raw, direction in moves:
+        i = raw % n
+        v = v.advance(i, direction=direction)
+        if last < 0:
+            seen.add(i)
+        else:
+            steps = (direction * (i - last)) % n
+            if steps > (n // 2 if max_jump is None else max_jump):
+                steps = 0
+                seen.add(i)
+            seen |= {(last + direction * s) % n for s in range(steps + 1)}
+        if len(seen) == n:
+            laps, seen = laps + 1, {i}
+        last = i
+        assert set(v.visited_indices) == seen
+        assert (v.last, v.laps) == (last, laps)
+        assert not v.mask.flags.writeable

@@ -104,21 +104,26 @@ class VisitedSamples:
         visited the lap is complete: :attr:`laps` increases and the set restarts
         with ``index`` only.
         """
-        n = self.n_samples
+        n = self.mask.size
         i = self._check_index(self.perimeter, index, n)
         if direction not in (1, -1):
             raise AllocationError("direction", f"must be 1 or -1, got {direction!r}")
         mask = self.mask.copy()
-        if self.last < 0:
+        last = self.last
+        if last < 0:
             mask[i] = True
         else:
-            steps = (direction * (i - self.last)) % n
+            steps = (direction * (i - last)) % n
             if steps > (n // 2 if self.max_jump is None else self.max_jump):
                 steps = 0
                 mask[i] = True
-            mask[(self.last + direction * np.arange(steps + 1)) % n] = True
+            if steps < 8:  # (a robot's reference crosses a knot or two at a time)
+                for s in range(steps + 1):
+                    mask[(last + direction * s) % n] = True
+            else:
+                mask[(last + direction * np.arange(steps + 1)) % n] = True
         laps = self.laps
-        if mask.all():
+        if np.count_nonzero(mask) == n:  # (all visited; a ufunc reduction costs more here)
             laps += 1
             mask[:] = False
             mask[i] = True
