@@ -682,13 +682,12 @@ class PinchMotion(MotionBase):
 
 def _stack_rows(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(concatenated parts, int64 row starts (len(parts) + 1))``."""
-    starts = np.zeros(len(parts) + 1, dtype=np.int64)
-    np.cumsum([len(a) for a in parts], out=starts[1:])
+    starts = _starts(np.array([len(a) for a in parts], dtype=np.int64))
     return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64), starts
 
 
 #: models from which :func:`_displace_all` batches (below, one ``displace`` call each is
-#: faster: 3 models 30 against 110 us, 192 models 1.8 against 0.9 ms)
+#: faster: ``analysis/bench_perimeter_set.py`` measures both)
 BATCHED_FROM = 16
 
 

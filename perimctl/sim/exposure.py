@@ -102,8 +102,8 @@ class HazardLog:
         pers = list(perimeters)
         if not n or not pers:
             return
-        if len(self._cache) > len(pers):  # (forget the regions of earlier rows: a refit's
-            # perimeters hold views of its output arrays, which are reused once free)
+        if len(self._cache) > len(pers):  # (forget the regions of earlier rows: each
+            # would keep its refit's output arrays alive)
             keep = {id(p) for p in pers}
             for key in [k for k in self._cache if k not in keep]:
                 del self._cache[key]
