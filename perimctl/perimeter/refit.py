@@ -463,24 +463,15 @@ def _refit_many(
         )
     rows = pack.rows
     res = []
-    if tables is not None:  # (every ring kept its parametrisation: views of the stack)
-        power3, calc3, kp1 = tables.power, tables.calc, tables.power.shape[1]
-        for r, (per, p, code) in enumerate(zip(pers, rings, codes, strict=True)):
-            o0, o1 = rows[r], rows[r + 1]
-            res.append(
-                per._with_refit(
-                    p, coef_all[o0[0] : o1[0]], power3[o0[1] // kp1 : o1[1] // kp1],
-                    calc3[r], boxes[r], code, tables, r,
-                )
-            )  # fmt: skip
-        return res, pack
     for r, (per, p, code) in enumerate(zip(pers, rings, codes, strict=True)):
-        if code == CANNOT_KEEP:
+        if code == CANNOT_KEEP:  # (never with tables: every ring kept its parametrisation)
             res.append(per.refit(p, max_param_drift=max_param_drift))
             continue
         o0, o1 = rows[r], rows[r + 1]
         n_int, kp1 = pack.shapes[r]
         power = power_all[o0[1] : o1[1]].reshape(n_int, kp1, 2)
         calc = calc_all[o0[2] : o1[2]]
-        res.append(per._with_refit(p, coef_all[o0[0] : o1[0]], power, calc, boxes[r], code))
+        res.append(
+            per._with_refit(p, coef_all[o0[0] : o1[0]], power, calc, boxes[r], code, tables, r)
+        )
     return res, pack
