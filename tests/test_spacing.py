@@ -102,7 +102,19 @@ def test_reference_speeds_equal_spacing_speeds_group_by_group(seed, n, groups, t
     cfg = SpacingConfig(gain=float(rng.uniform(0.1, 3.0)), max_change=0.4)
     got = spacing_reference_speeds(u, pid, 0.3, cfg)
     want = np.full(n, 0.3)
-    for g in range(groups):
+    w = [x % 1.0 for x in u.tolist()]  # (a parameter of 1.0, after rounding, is 0.0)
+    for g in range(groups):  # the law written out, robot by robot (an independent answer)
         sel = np.flatnonzero(pid == g)
-        want[sel] = spacing_speeds(u[sel], 0.3, cfg)
-    np.testing.assert_array_equal(got, want)
+        if sel.size < 2:
+            continue
+        ring = sorted(sel.tolist(), key=lambda i: (w[i], i))  # (ties: by index)
+        for k, i in enumerate(ring):
+            nxt, prv = ring[(k + 1) % len(ring)], ring[k - 1]
+            ahead = (w[nxt] - w[i]) % 1.0
+            behind = (w[i] - w[prv]) % 1.0
+            e = cfg.gain * 0.5 * len(ring) * (ahead - behind)
+            want[i] = 0.3 * (1.0 + min(max(e, -cfg.max_change), cfg.max_change))
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+    for g in range(groups):  # and each perimeter's group is spacing_speeds of it alone
+        sel = np.flatnonzero(pid == g)
+        np.testing.assert_array_equal(got[sel], spacing_speeds(u[sel], 0.3, cfg))

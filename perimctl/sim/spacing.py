@@ -86,6 +86,9 @@ class SpacingConfig:
 def spacing_speeds(params: NDArray[np.float64], speed: float, config: SpacingConfig) -> NDArray:
     """Reference speeds of ``n`` robots on one perimeter at curve parameters ``params``.
 
+    The law of the module docstring; the one-perimeter case of
+    :func:`spacing_reference_speeds` (the law is written there once).
+
     Parameters
     ----------
     params : (n,) array
@@ -99,20 +102,8 @@ def spacing_speeds(params: NDArray[np.float64], speed: float, config: SpacingCon
     (n,) array
         :math:`v_i`, in the order of ``params``.
     """
-    u = np.mod(np.asarray(params, dtype=float), 1.0)
-    n = u.size
-    if n < 2:
-        return np.full(n, float(speed))
-    order = np.argsort(u, kind="stable")
-    s = u[order]
-    ahead = np.mod(np.roll(s, -1) - s, 1.0)
-    ahead[ahead == 0.0] = 0.0
-    behind = np.roll(ahead, 1)
-    e = config.gain * 0.5 * n * (ahead - behind)
-    v_sorted = speed * (1.0 + np.clip(e, -config.max_change, config.max_change))
-    out = np.empty(n)
-    out[order] = v_sorted
-    return out
+    u = np.asarray(params, dtype=float).reshape(-1)
+    return spacing_reference_speeds(u, np.zeros(u.size, dtype=np.int64), speed, config)
 
 
 def spacing_reference_speeds(
@@ -121,7 +112,7 @@ def spacing_reference_speeds(
     speed: float,
     config: SpacingConfig,
 ) -> NDArray[np.float64]:
-    """Reference speed of every robot: :func:`spacing_speeds` within each perimeter.
+    """Reference speed of every robot: the law of the module docstring within each perimeter.
 
     ``perimeter_of``: each robot's perimeter index (-1: not tracking). A robot alone on
     its perimeter, or not tracking, keeps ``speed``.
