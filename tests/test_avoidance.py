@@ -279,14 +279,81 @@ def test_avoid_rejects_bad_input(poses, v, goals, dt, match):
         )
 
 
+def _pairs_by_definition(xy, radius):
+    """Every pair i < j, row-major, whose squared distance is at most radius^2 (numpy)."""
+    i, j = np.triu_indices(len(xy), 1)
+    d = xy[i] - xy[j]
+    keep = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= radius * radius
+    return np.column_stack([i[keep], j[keep]]).astype(np.int64).reshape(-1, 2)
+
+
 @pytest.mark.parametrize("n", [0, 1, 2, 7, 40])
-def test_brute_force_pairs_equal_the_kd_tree_pairs(n):
+def test_brute_force_pairs_are_the_pairs_by_definition(n):
     from perimctl._kernels.avoidance import neighbour_pairs as _neighbour_pairs
 
     xy = np.random.default_rng(n).uniform(0.0, 4.0, (n, 2))
     brute = _neighbour_pairs(xy, 1.0)
-    tree = _neighbour_pairs(xy, 1.0, brute_max=0)
-    assert brute.shape[1] == tree.shape[1] == 2
-    assert {tuple(p) for p in brute.tolist()} == {tuple(p) for p in tree.tolist()}
+    np.testing.assert_array_equal(brute, _pairs_by_definition(xy, 1.0))
     d = np.hypot(*(xy[brute[:, 0]] - xy[brute[:, 1]]).T)
     assert np.all(d <= 1.0) and np.all(brute[:, 0] < brute[:, 1])
+
+
+# positions on a lattice of steps of a tenth of the radius (pairs at exactly the radius,
+# points on cell edges, duplicates), or anywhere; clustered or spread out
+_lattice = st.integers(-40, 40).map(lambda k: 0.1 * k)
+_anywhere = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.lists(st.tuples(_lattice | _anywhere, _lattice | _anywhere), min_size=0, max_size=120),
+    st.sampled_from([0.1, 0.5, 1.0, 2.5, 1.0 + 1e-9]),
+    st.sampled_from([1.0, 1e-3, 1e3]),
+)
+def test_grid_pairs_are_the_brute_force_pairs_in_its_order(points, radius, scale):
+    # the grid's cells, their neighbours and its two counting sorts against the all-pairs
+    # search: the same pairs in the same (row-major) order, which is what keeps a large
+    # team's avoidance sums those of a small team
+    from perimctl._kernels.avoidance import _pairs_brute, neighbour_pairs
+
+    xy = np.array(points, dtype=float).reshape(-1, 2) * scale
+    grid = neighbour_pairs(xy, radius * scale, brute_max=0)
+    np.testing.assert_array_equal(grid, _pairs_brute(xy, radius * scale))
+    np.testing.assert_array_equal(grid, _pairs_by_definition(xy, radius * scale))
+
+
+@pytest.mark.parametrize(
+    "xy, radius",
+    [
+        (np.column_stack([np.zeros(300), 0.5 * np.arange(300)]), 1.6),  # a column
+        (np.column_stack([0.5 * np.arange(300), np.full(300, 7.0)]), 1.6),  # a row
+        (np.zeros((60, 2)), 1.0),  # all in one place
+        (np.array([[0.0, 0.0], [1e12, 0.0]] + [[0.5 * k, 0.0] for k in range(60)]), 1.0),
+        (np.random.default_rng(3).uniform(0, 5, (80, 2)), 0.0),  # only coincident points
+        (np.random.default_rng(4).uniform(0, 5, (80, 2)), np.inf),  # every pair
+    ],
+    ids=["column", "row", "one-place", "span-1e12", "radius-0", "radius-inf"],
+)
+def test_neighbour_pairs_of_awkward_teams(xy, radius):
+    from perimctl._kernels.avoidance import neighbour_pairs
+
+    np.testing.assert_array_equal(
+        neighbour_pairs(xy, radius, brute_max=0), _pairs_by_definition(xy, radius)
+    )
+
+
+def test_grid_pairs_across_every_cell_edge():
+    # pairs 0.9999 radii apart along x, their left point swept across two cells in steps
+    # of 0.0005 radii (rows 10 radii apart, an anchor at x = 0): with cells even 0.1 %
+    # narrower than the radius some pair would span three cells and be missed
+    from perimctl._kernels.avoidance import neighbour_pairs
+
+    r = 1.6
+    s = np.linspace(0.0, 2.0 * r, 6401)
+    rows = 10.0 * r * (np.arange(s.size) + 1.0)
+    xy = np.vstack(
+        [[0.0, 0.0], np.column_stack([np.repeat(s, 2), np.repeat(rows, 2)])]
+    )
+    xy[2::2, 0] += 0.9999 * r
+    expected = np.column_stack([np.arange(1, xy.shape[0], 2), np.arange(2, xy.shape[0], 2)])
+    np.testing.assert_array_equal(neighbour_pairs(xy, r, brute_max=0), expected)

@@ -9,13 +9,13 @@ import math
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from . import njit
 from .unicycle import _saturate_core
 
 __all__ = [
-    "AvoidParams", "_avoid_core", "_pairs_brute", "avoid_params", "neighbour_pairs", "pair_radius",
+    "AvoidParams", "_avoid_core", "_pairs_brute", "_pairs_grid", "avoid_params", "neighbour_pairs",
+    "pair_radius",
 ]  # fmt: skip
 
 #: A request below this fraction of ``v_max`` that the safety layer cuts is not "stopped".
@@ -57,6 +57,103 @@ def _pairs_brute(xy, radius):  # pragma: no cover - compiled
                 out[m, 0], out[m, 1] = i, j
                 m += 1
     return out[:m]
+
+
+@njit
+def _block_pairs(xs, ys, order, a0, a1, b0, b1, r2, lo, hi, m):  # pragma: no cover
+    """Pairs between sorted points ``a0 .. a1 - 1`` and ``b0 .. b1 - 1`` (the same cell
+    when ``a0 == b0``: each pair once) within ``sqrt(r2)``; as :func:`_grid_pairs`."""
+    for a in range(a0, a1):
+        xi, yi, i = xs[a], ys[a], order[a]
+        for b in range(a + 1 if a0 == b0 else b0, b1):
+            dx, dy = xi - xs[b], yi - ys[b]
+            if dx * dx + dy * dy <= r2:
+                if lo.size:
+                    j = order[b]
+                    lo[m], hi[m] = min(i, j), max(i, j)
+                m += 1
+    return m
+
+
+@njit
+def _grid_pairs(xs, ys, order, cell, start, ny, radius, lo, hi):  # pragma: no cover
+    """The pairs of :func:`_pairs_grid`, unordered, written to ``lo``, ``hi`` (``lo[q] <
+    hi[q]``) when given (else only counted); returns how many. ``xs``, ``ys``: the points
+    in cell order; ``cell[c]``, ``start[c] .. start[c + 1]``: the occupied cells' keys
+    (increasing) and their points."""
+    r2 = radius * radius
+    nc = cell.size
+    # each cell with its own points, then with the four cells after it (up; right and
+    # down, level, up): every pair of neighbouring cells once; the four neighbours' keys
+    # grow with the cell's, so four pointers walk the cells once
+    offsets = (1, ny - 1, ny, ny + 1)
+    at = np.zeros(4, dtype=np.int64)
+    m = 0
+    for c in range(nc):
+        c0, c1 = start[c], start[c + 1]
+        m = _block_pairs(xs, ys, order, c0, c1, c0, c1, r2, lo, hi, m)
+        for t in range(4):
+            want = cell[c] + offsets[t]
+            while at[t] < nc and cell[at[t]] < want:
+                at[t] += 1
+            d = at[t]
+            if d < nc and cell[d] == want:
+                m = _block_pairs(xs, ys, order, c0, c1, start[d], start[d + 1], r2, lo, hi, m)
+    return m
+
+
+@njit
+def _pairs_grid(xy, key, order, ny, radius):  # pragma: no cover - compiled
+    """:func:`_pairs_brute`'s pairs, in its order, from a grid of cells.
+
+    ``key[i]`` is point ``i``'s cell ``(gx + 1) ny + gy + 1`` (``gx``, ``gy`` the cell
+    indices, from 0; cells at least ``radius`` wide, so that two points within
+    ``radius`` of each other are in the same or neighbouring cells; ``ny`` at least the
+    largest ``gy`` plus 3), ``order`` sorts the points by cell. The points of
+    neighbouring cells are tested as :func:`_pairs_brute` tests them (squared distance at
+    most ``radius^2``), so the same pairs are found; two stable counting sorts (by the
+    larger index, then the smaller) put them in row-major order. Cost ``O(R + W + P)``
+    after the sort, for ``W`` tests of points in neighbouring cells and ``P`` pairs.
+    """
+    n = xy.shape[0]
+    xs, ys, ks = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64)
+    nc = 0
+    for a in range(n):
+        i = order[a]
+        xs[a], ys[a], ks[a] = xy[i, 0], xy[i, 1], key[i]
+        nc += a == 0 or ks[a] != ks[a - 1]
+    cell, start = np.empty(nc, dtype=np.int64), np.empty(nc + 1, dtype=np.int64)
+    c = 0
+    for a in range(n):
+        if a == 0 or ks[a] != ks[a - 1]:
+            cell[c], start[c] = ks[a], a
+            c += 1
+    start[nc] = n
+    none = np.empty(0, dtype=np.int64)
+    m = _grid_pairs(xs, ys, order, cell, start, ny, radius, none, none)
+    lo, hi = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    _grid_pairs(xs, ys, order, cell, start, ny, radius, lo, hi)
+    out = np.empty((m, 2), dtype=np.int64)
+    by_hi = np.empty(m, dtype=np.int64)  # pair indices by hi (stable), then by lo
+    at = np.zeros(n + 1, dtype=np.int64)
+    for q in range(m):
+        at[hi[q] + 1] += 1
+    for v in range(n):
+        at[v + 1] += at[v]
+    for q in range(m):
+        by_hi[at[hi[q]]] = q
+        at[hi[q]] += 1
+    at[:] = 0
+    for q in range(m):
+        at[lo[q] + 1] += 1
+    for v in range(n):
+        at[v + 1] += at[v]
+    for t in range(m):
+        q = by_hi[t]
+        r = at[lo[q]]
+        out[r, 0], out[r, 1] = lo[q], hi[q]
+        at[lo[q]] += 1
+    return out
 
 
 @njit
@@ -268,15 +365,31 @@ def pair_radius(robot: Any, config: Any, dt: float) -> float:
 
 
 def neighbour_pairs(xy: np.ndarray, radius: float, *, brute_max: int = 48) -> np.ndarray:
-    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2), int64.
+    """Pairs ``i < j`` of robots at most ``radius`` apart, shape (P, 2), int64, in row-major
+    order (by ``i``, then ``j``) whatever the team size.
 
-    :meth:`scipy.spatial.cKDTree.query_pairs` (O(R log R + P)) for large teams; for at most
-    ``brute_max`` robots all ``R (R - 1) / 2`` distances are cheaper than building a tree.
+    For at most ``brute_max`` robots all ``R (R - 1) / 2`` distances (:func:`_pairs_brute`);
+    for larger teams the same pairs in the same order from a grid of cells a little wider
+    than ``radius`` (:func:`_pairs_grid`, numpy sorting the cells), unless the radius or a
+    position is not finite or the team spans more than ``1e9`` radii (then all
+    distances). The order matters: the avoidance adds each robot's repulsions in the order
+    of its pairs, so a team's commands do not depend on which search found them.
     """
     n = xy.shape[0]
     if n < 2:
         return np.empty((0, 2), dtype=np.int64)
-    if n > brute_max:
-        pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
-        return np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
-    return _pairs_brute(np.ascontiguousarray(xy, dtype=np.float64), float(radius))
+    xy = np.ascontiguousarray(xy, dtype=np.float64)
+    radius = float(radius)
+    if n > brute_max and radius > 0 and math.isfinite(radius) and np.isfinite(xy).all():
+        low = xy.min(axis=0)
+        span = float((xy.max(axis=0) - low).max())
+        if span <= 1e9 * radius:
+            # (cells 0.1 % wider than the radius: at spans up to 1e9 radii the rounding
+            # of the cell indices is far below that, so a pair within the radius is never
+            # two cells apart)
+            g = np.floor((xy - low) / (1.001 * radius)).astype(np.int64)
+            ny = int(g[:, 1].max()) + 3
+            key = (g[:, 0] + 1) * ny + (g[:, 1] + 1)
+            order = np.argsort(key, kind="stable")
+            return _pairs_grid(xy, key, order, np.int64(ny), radius)
+    return _pairs_brute(xy, radius)

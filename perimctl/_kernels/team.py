@@ -116,7 +116,7 @@ def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - 
     :func:`perimctl.navigation_step` (its compiled core and the compiled Algorithm 6, with
     the references as goals and idle robots parked) followed by the exact unicycle step,
     writing the log row and ``a.new_poses``; ``a.params`` and ``a.phase`` are updated in
-    place (to ``t + dt``). ``pairs`` are the neighbour pairs of a large team (k-d tree, by
+    place (to ``t + dt``). ``pairs`` are the neighbour pairs of a large team (a grid, by
     the caller); for an empty ``pairs`` of a team of at most 48 robots they are found
     here. Returns ``(finite, left)``: whether all commands and new poses are finite, and
     whether some tracking robot's reference left its knot interval (then the caller

@@ -28,9 +28,11 @@ Three layers act, in this order, on the nominal commands of the tracker (which r
    creeps around what blocks it, and the safety layer runs again (``unblock``), so that no
    cluster stays deadlocked at the clearance.
 
-Neighbours come from :meth:`scipy.spatial.cKDTree.query_pairs`, so the cost is
-O(R log R + pairs), about linear in the number of robots at bounded density (teams of at
-most 48 robots compare all pairs directly, which is cheaper than building the tree).
+Neighbours come from a grid of cells as wide as the pair radius (numpy sorts the cells), so
+the cost is O(R log R + pairs), about linear in the number of robots at bounded density
+(teams of at most 48 robots compare all pairs directly, which is cheaper). Both searches
+give the same pairs in the same order, so the repulsions add up in the same order at any
+team size.
 
 Examples
 --------
@@ -359,7 +361,7 @@ def avoid_collisions(
     * Pairs farther than ``d_safe + 2 v_max dt``: ``|r'| >= d_ij - |Delta_i| - |Delta_j|
       >= d_ij - 2 v_max dt > d_safe`` by the triangle inequality, since ``|v_k| <= v_max``
       after saturation. They need nothing.
-    * Closer pairs (all found by the k-d tree): with ``n = (p_i - p_j)/d_ij`` and
+    * Closer pairs (all found by the neighbour search): with ``n = (p_i - p_j)/d_ij`` and
       ``r' = p_i' - p_j'``, Cauchy-Schwarz gives ``|r'| >= n . r' = d_ij + v_i (n . c_i)
       - v_j (n . c_j)``. The gap ``g_ij = d_ij - d_safe >= 0`` is split into budgets
       ``b_i + b_j = g_ij``, ``b >= 0`` (in proportion to the two robots' intended approach

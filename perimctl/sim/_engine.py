@@ -150,8 +150,8 @@ class Engine:
         self.t = 0.0
         self.prm: StepParams = w._step_params
         self._prm_flat = flat(self.prm)
-        # large teams: neighbour pairs from a k-d tree
-        self.kd_tree = w._avoid_cfg is not None and self.R > 48
+        # large teams: neighbour pairs from a grid of cells (neighbour_pairs)
+        self.find_pairs = w._avoid_cfg is not None and self.R > 48
         self.no_pairs = np.empty((0, 2), dtype=np.int64)
         self.snap_every = max(1, round(w.snapshot_interval / self.dt))
         self.update_every = w.update_every
@@ -242,7 +242,7 @@ class Engine:
         params = self.params if commit else self.params.copy()
         phase = self.phase if commit else self.phase.copy()
         pairs = self.no_pairs
-        if self.kd_tree:
+        if self.find_pairs:
             pairs = neighbour_pairs(self.poses[:, :2], self.prm.pair_radius)
         # (TeamArrays holds arrays only: its flattened form is the tuple of them)
         team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi,
