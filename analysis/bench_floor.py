@@ -18,12 +18,14 @@ It prints the run's wall time, each part's total, the share of the run that is n
 idleness, exposure, allocation), and the **cap**: the simulated time divided by the
 compiled parts' time, i.e. the real-time factor of the run if everything else took no
 time at all (with the refit timed in the run, and timed alone). With ``--json`` the last
-line is one JSON object of the same figures.
+line is one JSON object of the same figures. ``--calculated N`` gives every perimeter ``N``
+calculated samples instead of the scene's 1000 (``perimeter.n_calculated``): another scene
+than the target's, to see how far a cheaper refit goes.
 
 Usage::
 
     .venv/bin/python analysis/bench_floor.py [--robots 1024] [--duration 15] [--repeats 3]
-        [--json]
+        [--calculated N] [--json]
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
+import dataclasses
 import gc
 import json
 import time
@@ -63,10 +66,22 @@ def _recording(
     return wrapper
 
 
-def measure(robots: int, duration: float, repeats: int) -> dict[str, float]:
-    """The figures of one run of the grid scene (seconds, and the caps)."""
-    pc.World(pc.grid_scenario(robots, duration=2.0)).run()  # loads every compiled kernel
+def scene(robots: int, duration: float, calculated: int | None) -> pc.Scenario:
+    """The grid scene, with ``calculated`` calculated samples a perimeter if given."""
     sc = pc.grid_scenario(robots, duration=duration)
+    if calculated is None:
+        return sc
+    return dataclasses.replace(
+        sc, perimeter=dataclasses.replace(sc.perimeter, n_calculated=calculated)
+    )
+
+
+def measure(
+    robots: int, duration: float, repeats: int, calculated: int | None = None
+) -> dict[str, float]:
+    """The figures of one run of the grid scene (seconds, and the caps)."""
+    pc.World(scene(robots, 2.0, calculated)).run()  # loads every compiled kernel
+    sc = scene(robots, duration, calculated)
     world = pc.World(sc)
     refits: list = []
     refit_s, team_s = [0.0], [0.0]
@@ -91,6 +106,7 @@ def measure(robots: int, duration: float, repeats: int) -> dict[str, float]:
     compiled_run = refit_s[0] + team_s[0]
     return {
         "robots": robots,
+        "calculated": sc.perimeter.n_calculated,
         "duration_s": duration,
         "run_s": run_s,
         "realtime_factor": duration / run_s,
@@ -110,13 +126,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robots", type=int, default=1024)
     ap.add_argument("--duration", type=float, default=15.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--calculated", type=int, default=None)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     if args.robots < 1 or args.duration <= 0 or args.repeats < 1:
         ap.error("--robots and --repeats must be >= 1 and --duration > 0")
-    m = measure(args.robots, args.duration, args.repeats)
+    if args.calculated is not None and args.calculated < 16:
+        ap.error("--calculated must be >= 16")
+    m = measure(args.robots, args.duration, args.repeats, args.calculated)
     run = m["run_s"]
-    print(f"{args.robots} robots, {args.duration:g} s simulated in {run:.2f} s "
+    print(f"{args.robots} robots, {m['calculated']} calculated samples a perimeter, "
+          f"{args.duration:g} s simulated in {run:.2f} s "
           f"({m['realtime_factor']:.1f}x real time); {m['refit_calls']} refit calls")  # fmt: skip
     rows = (
         ("batched refit, in the run", m["refit_in_run_s"]),
