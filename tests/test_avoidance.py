@@ -329,10 +329,11 @@ def test_grid_pairs_are_the_brute_force_pairs_in_its_order(points, radius, scale
         (np.column_stack([0.5 * np.arange(300), np.full(300, 7.0)]), 1.6),  # a row
         (np.zeros((60, 2)), 1.0),  # all in one place
         (np.array([[0.0, 0.0], [1e12, 0.0]] + [[0.5 * k, 0.0] for k in range(60)]), 1.0),
+        (5e8 + np.random.default_rng(5).integers(0, 40, (90, 2)) * 0.25, 1.0),  # far out
         (np.random.default_rng(3).uniform(0, 5, (80, 2)), 0.0),  # only coincident points
         (np.random.default_rng(4).uniform(0, 5, (80, 2)), np.inf),  # every pair
     ],
-    ids=["column", "row", "one-place", "span-1e12", "radius-0", "radius-inf"],
+    ids=["column", "row", "one-place", "span-1e12", "far-out", "radius-0", "radius-inf"],
 )
 def test_neighbour_pairs_of_awkward_teams(xy, radius):
     from perimctl._kernels.avoidance import neighbour_pairs

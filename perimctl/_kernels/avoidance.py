@@ -371,9 +371,9 @@ def neighbour_pairs(xy: np.ndarray, radius: float, *, brute_max: int = 48) -> np
     For at most ``brute_max`` robots all ``R (R - 1) / 2`` distances (:func:`_pairs_brute`);
     for larger teams the same pairs in the same order from a grid of cells a little wider
     than ``radius`` (:func:`_pairs_grid`, numpy sorting the cells), unless the radius or a
-    position is not finite or the team spans more than ``1e9`` radii (then all
-    distances). The order matters: the avoidance adds each robot's repulsions in the order
-    of its pairs, so a team's commands do not depend on which search found them.
+    position is not finite or a coordinate exceeds ``1e9`` radii (then all distances).
+    The order matters: the avoidance adds each robot's repulsions in the order of its
+    pairs, so a team's commands do not depend on which search found them.
     """
     n = xy.shape[0]
     if n < 2:
@@ -381,12 +381,11 @@ def neighbour_pairs(xy: np.ndarray, radius: float, *, brute_max: int = 48) -> np
     xy = np.ascontiguousarray(xy, dtype=np.float64)
     radius = float(radius)
     if n > brute_max and radius > 0 and math.isfinite(radius) and np.isfinite(xy).all():
-        low = xy.min(axis=0)
-        span = float((xy.max(axis=0) - low).max())
-        if span <= 1e9 * radius:
-            # (cells 0.1 % wider than the radius: at spans up to 1e9 radii the rounding
-            # of the cell indices is far below that, so a pair within the radius is never
-            # two cells apart)
+        if float(np.abs(xy).max()) <= 1e9 * radius:
+            # (cells 0.1 % wider than the radius: with coordinates up to 1e9 radii the
+            # rounding of the cell indices is below 1e-6 of a cell, so a pair within the
+            # radius is never two cells apart)
+            low = xy.min(axis=0)
             g = np.floor((xy - low) / (1.001 * radius)).astype(np.int64)
             ny = int(g[:, 1].max()) + 3
             key = (g[:, 0] + 1) * ny + (g[:, 1] + 1)
