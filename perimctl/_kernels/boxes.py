@@ -24,23 +24,35 @@ import numpy as np
 
 from . import njit
 
-__all__ = ["points_in_boxes"]
+__all__ = ["_points_in_boxes", "points_in_boxes"]
+
+
+def points_in_boxes(pos: np.ndarray, boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(row * R + robot, box)`` of every position ``pos (n, R, 2)`` in a closed box
+    ``boxes (P, 4)`` (``xmin, ymin, xmax, ymax``), robot by robot.
+
+    A position on a box's edge is in it. :func:`_points_in_boxes` with the boxes' order by
+    left edge from numpy (a sort inside the kernel would compile numba's own, seconds of a
+    fresh checkout's first run).
+    """
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
+    order = np.argsort(boxes[:, 0], kind="stable").astype(np.int64, copy=False)
+    return _points_in_boxes(pos, boxes, order)
 
 
 @njit
-def points_in_boxes(pos, boxes):  # pragma: no cover
-    """``(row * R + robot, box)`` of every position ``pos (n, R, 2)`` in a closed box
-    ``boxes (P, 4)`` (``xmin, ymin, xmax, ymax``), robot by robot (compiled).
+def _points_in_boxes(pos, boxes, order):  # pragma: no cover
+    """:func:`points_in_boxes` (compiled), ``order`` sorting the boxes by left edge.
 
-    A position on a box's edge is in it. Box ``j`` can hold a position of robot ``r``
-    only if it meets the box of ``r``'s ``n`` positions; its left edge then lies in
-    ``[x0 - W, x1]`` (``x0, x1`` that box's ``x`` range, ``W`` the widest box; searched
-    with a margin above the rounding of the widths), found by two binary searches in the
-    sorted left edges. Two passes: count, then fill.
+    Box ``j`` can hold a position of robot ``r`` only if it meets the box of ``r``'s
+    ``n`` positions; its left edge then lies in ``[x0 - W, x1]`` (``x0, x1`` that box's
+    ``x`` range, ``W`` the widest box; searched with a margin above the rounding of the
+    widths), found by two binary searches in the sorted left edges. Two passes: count,
+    then fill.
     """
     n, R = pos.shape[0], pos.shape[1]
     P = boxes.shape[0]
-    order = np.argsort(boxes[:, 0], kind="mergesort")
     left = np.empty(P)
     width = 0.0
     big = 0.0

@@ -144,7 +144,7 @@ def _pairs_in_boxes(
     ``shapely.box`` geometries was built anew at every update: the measurement is in
     ``analysis/README.md``).
     """
-    return points_in_boxes(np.ascontiguousarray(pos, dtype=np.float64), boxes)
+    return points_in_boxes(pos, boxes)
 
 
 def exposure_totals(
