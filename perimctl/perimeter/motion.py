@@ -783,8 +783,9 @@ def _displace_all(
         lo = j + 1
     if walk:
         starts = _starts(walk_rows)
-        step = np.array([models[k].speed for k in walk]) * dt  # type: ignore[attr-defined]
-        sigma = np.array([float(models[k].smooth) for k in walk])  # type: ignore[attr-defined]
+        # (each model's record, built where it always is: RandomWalkMotion._params)
+        par = np.array([cast("RandomWalkMotion", models[k])._params(dt) for k in walk])
+        step, sigma = np.ascontiguousarray(par[:, 0]), np.ascontiguousarray(par[:, 1])
         d = np.empty((ang_all.size, 2))
         walk_many(ang_all, u_all, starts, step, sigma, d)
         _scatter(out, walk, d, starts)
