@@ -29,7 +29,6 @@ from timing import best_of
 
 import perimctl as pc
 from perimctl._kernels.avoidance import neighbour_pairs
-from perimctl.sim import _engine
 
 
 def tree_pairs(xy: np.ndarray, radius: float) -> np.ndarray:
@@ -43,7 +42,8 @@ def positions(robots: int, after: float) -> tuple[np.ndarray, float]:
     world = pc.World(pc.grid_scenario(robots, duration=after + 1.0))
     for _ in range(round(after / world.dt)):
         world.step()
-    engine = next(v for v in vars(world).values() if isinstance(v, _engine.Engine))
+    engine = world._engine  # (as bench_exposure.py: the running world's state)
+    assert engine is not None
     return np.ascontiguousarray(engine.poses[:, :2]), float(engine.prm.pair_radius)
 
 

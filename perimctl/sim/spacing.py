@@ -131,8 +131,8 @@ def spacing_reference_speeds(
     on = np.flatnonzero(pid >= 0)
     if on.size < 2:
         return out
-    # every group at once: sorted by perimeter, then parameter (stable: ties by index, as
-    # spacing_speeds sorts each group), gaps to the cyclic next and previous in the group
+    # every group at once: sorted by perimeter, then parameter (stable: ties by robot
+    # index), gaps to the cyclic next and previous in the group
     u = np.mod(np.asarray(params, dtype=float)[on], 1.0)
     order = np.lexsort((u, pid[on]))
     g, s = pid[on][order], u[order]
