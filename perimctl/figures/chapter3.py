@@ -102,7 +102,7 @@ def plot_merge_example() -> Figure:
     b = _perimeter(pc.circle(n=24, radius=1.5, center=(1.2, 0.0)), "B")
     m = pc.merge_samples([a, b], merge_distance=0.3)
     merged = _perimeter(m.samples, "A+B")
-    kept = {tuple(np.round(s, 12)) for s in m.samples}
+    kept = {tuple(row) for row in np.round(np.asarray(m.samples, dtype=float), 12).tolist()}
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
     for ax, step in zip(axes, ("before", "during", "after"), strict=True):
         if step != "after":
@@ -111,7 +111,7 @@ def plot_merge_example() -> Figure:
                 ax.plot(*_closed(c).T, "-", color="tab:red", lw=0.8)
                 ax.plot(c[::4, 0], c[::4, 1], ".", color="tab:red", ms=2)
                 s = np.asarray(p.samples)
-                gone = np.array([tuple(np.round(x, 12)) not in kept for x in s])
+                gone = np.array([tuple(row) not in kept for row in np.round(s, 12).tolist()])
                 if step == "before":
                     ax.plot(s[:, 0], s[:, 1], "o", color="tab:blue", ms=4)
                 else:
