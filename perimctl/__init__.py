@@ -16,6 +16,9 @@ The package follows the pipeline of the thesis (Chapter 3):
 * :mod:`perimctl.study` -- studies: many seeded runs on Dask into one table;
 * :mod:`perimctl.figures` -- the Chapter 4 figures and the report.
 
+Subpackages, their modules and the names re-exported here are imported on first use
+(:mod:`perimctl._lazy`), so that a command imports only what it runs.
+
 Examples
 --------
 >>> import perimctl as pc
@@ -25,43 +28,75 @@ True
 
 from __future__ import annotations
 
-# _startup first: importing it guards the perimctl command's start-up against Ctrl-C
-from . import (  # noqa: F401
-    _startup,
-    allocation,
-    bridge,
-    control,
-    errata,
-    navigation,
-    perimeter,
-    recording,
-    sim,
-    study,
-)
-from ._version import __version__
-from .allocation import *  # noqa: F403
-from .control import *  # noqa: F403
-from .errata import Erratum
-from .errors import CorruptFileError, InputError, PerimctlError
-from .navigation import *  # noqa: F403
-from .perimeter import *  # noqa: F403
-from .sim import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [
-    "CorruptFileError",
-    "Erratum",
-    "InputError",
-    "PerimctlError",
-    "__version__",
-    "allocation",
-    "bridge",
-    "control",
-    "errata",
-    "navigation",
-    "perimeter",
-    "recording",
-    "sim",
-    "study",
-]
-__all__ += allocation.__all__ + control.__all__ + navigation.__all__
-__all__ += perimeter.__all__ + sim.__all__
+# _startup first: importing it guards the perimctl command's start-up against Ctrl-C and sets
+# the BLAS thread counts before numpy loads
+from . import _startup
+from ._version import __version__
+from .errata import Erratum
+from .errors import CorruptFileError, InputError, PerimctlDeprecationWarning, PerimctlError
+
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        _io,
+        _kernels,
+        _lazy,
+        _startup,
+        _validate,
+        _version,
+        allocation,
+        bridge,
+        control,
+        errata,
+        errors,
+        navigation,
+        perimeter,
+        recording,
+        sim,
+        study,
+    )
+    from .allocation import *  # noqa: F403
+    from .control import *  # noqa: F403
+    from .navigation import *  # noqa: F403
+    from .perimeter import *  # noqa: F403
+    from .sim import *  # noqa: F403
+
+    __all__ = [
+        "CorruptFileError",
+        "Erratum",
+        "InputError",
+        "PerimctlDeprecationWarning",
+        "PerimctlError",
+        "__version__",
+        "allocation",
+        "bridge",
+        "control",
+        "errata",
+        "navigation",
+        "perimeter",
+        "recording",
+        "sim",
+        "study",
+    ]
+    __all__ += allocation.__all__ + control.__all__ + navigation.__all__
+    __all__ += perimeter.__all__ + sim.__all__
+else:
+    from ._lazy import attach as _attach
+
+    # The subpackages load on first use (perimctl._lazy). __all__: the names below, then the
+    # public names of the five subpackages the package re-exports (which it imports).
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "_io", "_kernels", "_lazy", "_startup", "_validate", "_version", "allocation",
+            "bridge", "control", "errata", "errors", "navigation", "perimeter", "recording", "sim",
+            "study",
+        ),
+        ("allocation", "control", "navigation", "perimeter", "sim"),
+        public=(
+            "CorruptFileError", "Erratum", "InputError", "PerimctlDeprecationWarning",
+            "PerimctlError", "__version__", "allocation", "bridge", "control", "errata",
+            "navigation", "perimeter", "recording", "sim", "study",
+        ),
+    )  # fmt: skip

@@ -15,10 +15,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from . import _startup
-from .errors import PerimctlError
+from .errors import PerimctlDeprecationWarning, PerimctlError
 
 __all__ = ["build_parser", "main"]
 
@@ -70,12 +72,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(argv)
         command = args.command
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _deprecation_line(command, warnings.showwarning)
+            return int(args.func(args) or 0)
     except PerimctlError as err:
         print(f"perimctl {command}: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return _interrupted(command)
+
+
+def _deprecation_line(command: str, show: Callable[..., None]) -> Callable[..., None]:
+    """``warnings.showwarning`` that prints a deprecated spelling as one line on stderr."""
+
+    def one_line(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+        if issubclass(category, PerimctlDeprecationWarning):
+            print(f"perimctl {command}: deprecated: {message}", file=sys.stderr)
+        else:
+            show(message, category, *args, **kwargs)
+
+    return one_line
 
 
 def _interrupted(command: str) -> int:

@@ -17,7 +17,7 @@ robots[2].pose: must have 3 finite numbers
 
 from __future__ import annotations
 
-__all__ = ["CorruptFileError", "InputError", "PerimctlError"]
+__all__ = ["CorruptFileError", "InputError", "PerimctlDeprecationWarning", "PerimctlError"]
 
 
 class PerimctlError(Exception):
@@ -56,4 +56,23 @@ class CorruptFileError(InputError):
     >>> import perimctl as pc
     >>> print(pc.CorruptFileError("log 'a.npz'", "truncated or corrupt"))
     log 'a.npz': truncated or corrupt
+    """
+
+
+class PerimctlDeprecationWarning(FutureWarning):
+    """An input spelled in a way perimctl still reads but will stop reading.
+
+    A :class:`FutureWarning` (shown by default, since its readers are the users of
+    scenario files and commands, not only developers); the ``perimctl`` command prints it
+    as one line, ``perimctl <command>: deprecated: <message>``.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import perimctl as pc
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     s = pc.load_scenario("patrol_2x6").with_overrides(transit="hazard-aware")
+    >>> dict(s.navigation)["transit"], caught[0].category.__name__
+    ('hazard_aware', 'PerimctlDeprecationWarning')
     """

@@ -140,3 +140,49 @@ def test_model_specs_keep_file_order_and_freeze_lists():
 )
 def test_bounds_phrases(info, phrase):
     assert info.bounds() == phrase
+
+
+def _literal_choices() -> list[tuple[str, str]]:
+    """(record.field, choice) of every Literal of strings in the scenario schema records."""
+    import dataclasses
+    import typing
+
+    import perimctl.sim.scenario.schema as schema
+
+    out = []
+    records = [o for o in vars(schema).values() if dataclasses.is_dataclass(o)]
+    records += [pc.TrackerConfig, pc.AvoidanceConfig]
+    for cls in records:
+        for name, hint in typing.get_type_hints(cls).items():
+            for h in (hint, *typing.get_args(hint)):
+                if typing.get_origin(h) is Literal:
+                    out += [(f"{cls.__name__}.{name}", a) for a in typing.get_args(h)]
+    return out
+
+
+def test_option_values_have_one_spelling_snake_case():
+    choices = _literal_choices()
+    assert ("AllocationSettings.strategy", "patrol_tour") in choices  # (the walk finds them)
+    assert [c for c in choices if isinstance(c[1], str) and "-" in c[1]] == []
+
+
+def test_the_kebab_spelling_is_read_with_a_deprecation_note():
+    spelled = r"'patrol-tour' is spelled 'patrol_tour'"
+    with pytest.warns(pc.PerimctlDeprecationWarning, match=spelled):
+        got = check_value("f.toml", "allocation.strategy", "patrol-tour",
+                          Literal["greedy", "patrol_tour"])  # fmt: skip
+    assert got == "patrol_tour"
+    with pytest.raises(pc.ScenarioError, match="must be one of greedy, patrol_tour, got 'tour'"):
+        check_value("f.toml", "allocation.strategy", "tour", Literal["greedy", "patrol_tour"])
+
+
+def test_the_command_prints_the_deprecation_as_one_line(tmp_path, capsys):
+    from perimctl.cli import main
+
+    assert main(["simulate", "single_circle", "--duration", "0.5", "--transit", "hazard-aware",
+                 "--out", str(tmp_path / "run"), "--no-progress"]) == 0  # fmt: skip
+    err = capsys.readouterr().err.splitlines()
+    assert err == [
+        "perimctl simulate: deprecated: single_circle.toml: --transit: 'hazard-aware' is "
+        "spelled 'hazard_aware' now"
+    ]

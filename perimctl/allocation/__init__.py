@@ -17,38 +17,49 @@ the simulator asks), :mod:`~perimctl.allocation.patrol` (several perimeters per 
 (a closed-form reference perimeter for examples and tests; not exported at package level).
 """
 
-from . import (
-    assign,
-    efficiency,
-    exit_table,
-    greedy,
-    optimal,
-    patrol,
-    policy,
-    reallocation,
-    swap,
-    visited,
-)
-from .assign import *  # noqa: F403
-from .efficiency import *  # noqa: F403
-from .exit_table import *  # noqa: F403
-from .greedy import *  # noqa: F403
-from .optimal import *  # noqa: F403
-from .patrol import *  # noqa: F403
-from .policy import *  # noqa: F403
-from .reallocation import *  # noqa: F403
-from .swap import *  # noqa: F403
-from .visited import *  # noqa: F403
+from __future__ import annotations
 
-__all__: list[str] = [
-    *efficiency.__all__,
-    *greedy.__all__,
-    *optimal.__all__,
-    *assign.__all__,
-    *reallocation.__all__,
-    *exit_table.__all__,
-    *visited.__all__,
-    *swap.__all__,
-    *policy.__all__,
-    *patrol.__all__,
-]
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        _cache,
+        assign,
+        efficiency,
+        exit_table,
+        greedy,
+        optimal,
+        patrol,
+        policy,
+        reallocation,
+        sparse,
+        swap,
+        visited,
+    )
+    from .assign import *  # noqa: F403
+    from .efficiency import *  # noqa: F403
+    from .exit_table import *  # noqa: F403
+    from .greedy import *  # noqa: F403
+    from .optimal import *  # noqa: F403
+    from .patrol import *  # noqa: F403
+    from .policy import *  # noqa: F403
+    from .reallocation import *  # noqa: F403
+    from .swap import *  # noqa: F403
+    from .visited import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "_cache", "assign", "efficiency", "exit_table", "greedy", "optimal", "patrol",
+            "policy", "reallocation", "sparse", "swap", "visited",
+        ),
+        (
+            "efficiency", "greedy", "optimal", "assign", "reallocation", "exit_table", "visited",
+            "swap", "policy", "patrol",
+        ),
+    )  # fmt: skip

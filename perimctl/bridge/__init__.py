@@ -29,15 +29,33 @@ Examples
 
 from __future__ import annotations
 
-from .config import (
-    BridgeConfig,
-    BridgeConfigError,
-    PerimeterTopic,
-    RobotTopics,
-    bridge_config_from_toml,
-    load_bridge_config,
-)
-from .core import BridgeCore, MeasuredMotion, TickOutput
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from . import config, core  # noqa: F401
+    from .config import (
+        BridgeConfig,
+        BridgeConfigError,
+        PerimeterTopic,
+        RobotTopics,
+        bridge_config_from_toml,
+        load_bridge_config,
+    )
+    from .core import BridgeCore, MeasuredMotion, TickOutput
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("config", "core"),
+        names={
+            "BridgeConfig": "config", "BridgeConfigError": "config", "PerimeterTopic": "config",
+            "RobotTopics": "config", "bridge_config_from_toml": "config",
+            "load_bridge_config": "config", "BridgeCore": "core", "MeasuredMotion": "core",
+            "TickOutput": "core",
+        },
+    )  # fmt: skip
 
 __all__ = [
     "BridgeConfig",

@@ -15,10 +15,22 @@
 
 from __future__ import annotations
 
-from . import design, gains, lyapunov, symbolic, verify  # noqa: F401
-from .gains import *  # noqa: F403
-from .lyapunov import *  # noqa: F403
-from .symbolic import *  # noqa: F403
-from .verify import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = [*gains.__all__, *symbolic.__all__, *verify.__all__, *lyapunov.__all__]
+if TYPE_CHECKING:
+    from . import design, gains, lyapunov, symbolic, verify  # noqa: F401
+    from .gains import *  # noqa: F403
+    from .lyapunov import *  # noqa: F403
+    from .symbolic import *  # noqa: F403
+    from .verify import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("design", "gains", "lyapunov", "symbolic", "verify"),
+        ("gains", "symbolic", "verify", "lyapunov"),
+    )  # fmt: skip

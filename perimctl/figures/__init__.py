@@ -22,38 +22,45 @@ Examples
 
 from __future__ import annotations
 
-from . import (
-    animate,
-    chapter3,
-    claims,
-    experiments,
-    interpolation,
-    names,
-    report,
-    scenes,
-    seeds,
-    summary,
-)
-from .animate import *  # noqa: F403
-from .chapter3 import *  # noqa: F403
-from .claims import *  # noqa: F403
-from .experiments import *  # noqa: F403
-from .interpolation import *  # noqa: F403
-from .names import *  # noqa: F403
-from .report import *  # noqa: F403
-from .scenes import *  # noqa: F403
-from .seeds import *  # noqa: F403
-from .summary import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = [
-    *names.__all__,
-    *scenes.__all__,
-    *interpolation.__all__,
-    *experiments.__all__,
-    *summary.__all__,
-    *claims.__all__,
-    *seeds.__all__,
-    *report.__all__,
-    *animate.__all__,
-    *chapter3.__all__,
-]
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        animate,
+        chapter3,
+        claims,
+        experiments,
+        interpolation,
+        names,
+        report,
+        scenes,
+        seeds,
+        summary,
+    )
+    from .animate import *  # noqa: F403
+    from .chapter3 import *  # noqa: F403
+    from .claims import *  # noqa: F403
+    from .experiments import *  # noqa: F403
+    from .interpolation import *  # noqa: F403
+    from .names import *  # noqa: F403
+    from .report import *  # noqa: F403
+    from .scenes import *  # noqa: F403
+    from .seeds import *  # noqa: F403
+    from .summary import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "animate", "chapter3", "claims", "experiments", "interpolation", "names", "report",
+            "scenes", "seeds", "summary",
+        ),
+        (
+            "names", "scenes", "interpolation", "experiments", "summary", "claims", "seeds",
+            "report", "animate", "chapter3",
+        ),
+    )  # fmt: skip

@@ -23,30 +23,46 @@ Examples
 0.5
 """
 
-from . import (  # noqa: F401
-    avoidance,
-    controller,
-    errata,
-    fleet,
-    planning,
-    reference,
-    robot,
-    tracker,
-    transit,
-    vehicle,
-)  # fmt: skip
-from .avoidance import *  # noqa: F403
-from .controller import *  # noqa: F403
-from .fleet import *  # noqa: F403
-from .planning import *  # noqa: F403
-from .reference import *  # noqa: F403
-from .robot import *  # noqa: F403
-from .tracker import *  # noqa: F403
-from .transit import *  # noqa: F403
-from .vehicle import *  # noqa: F403
+from __future__ import annotations
 
-__all__ = [
-    *robot.__all__, *reference.__all__, *avoidance.__all__, *tracker.__all__,
-    *vehicle.__all__, *controller.__all__, *transit.__all__, *planning.__all__,
-    *fleet.__all__,
-]  # fmt: skip
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        avoidance,
+        controller,
+        errata,
+        fleet,
+        planning,
+        reference,
+        robot,
+        tracker,
+        transit,
+        vehicle,
+    )
+    from .avoidance import *  # noqa: F403
+    from .controller import *  # noqa: F403
+    from .fleet import *  # noqa: F403
+    from .planning import *  # noqa: F403
+    from .reference import *  # noqa: F403
+    from .robot import *  # noqa: F403
+    from .tracker import *  # noqa: F403
+    from .transit import *  # noqa: F403
+    from .vehicle import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "avoidance", "controller", "errata", "fleet", "planning", "reference", "robot",
+            "tracker", "transit", "vehicle",
+        ),
+        (
+            "robot", "reference", "avoidance", "tracker", "vehicle", "controller", "transit",
+            "planning", "fleet",
+        ),
+    )  # fmt: skip

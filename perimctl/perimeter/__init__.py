@@ -10,39 +10,48 @@ Examples
 
 from __future__ import annotations
 
-from . import (  # noqa: F401
-    certificates,
-    containment,
-    evolving,
-    fasteval,
-    merge,
-    motion,
-    samples,
-    shapes,
-    simple,
-    spline,
-    split,
-)
-from .certificates import *  # noqa: F403
-from .containment import *  # noqa: F403
-from .evolving import *  # noqa: F403
-from .fasteval import *  # noqa: F403
-from .merge import *  # noqa: F403
-from .motion import *  # noqa: F403
-from .shapes import *  # noqa: F403
-from .simple import *  # noqa: F403
-from .spline import *  # noqa: F403
-from .split import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = [
-    *spline.__all__,
-    *certificates.__all__,
-    *containment.__all__,
-    *simple.__all__,
-    *shapes.__all__,
-    *motion.__all__,
-    *merge.__all__,
-    *split.__all__,
-    *evolving.__all__,
-    *fasteval.__all__,
-]
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        basis,
+        certificates,
+        containment,
+        evolving,
+        fasteval,
+        merge,
+        motion,
+        refit,
+        samples,
+        shapes,
+        simple,
+        spline,
+        split,
+    )
+    from .certificates import *  # noqa: F403
+    from .containment import *  # noqa: F403
+    from .evolving import *  # noqa: F403
+    from .fasteval import *  # noqa: F403
+    from .merge import *  # noqa: F403
+    from .motion import *  # noqa: F403
+    from .shapes import *  # noqa: F403
+    from .simple import *  # noqa: F403
+    from .spline import *  # noqa: F403
+    from .split import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "basis", "certificates", "containment", "evolving", "fasteval", "merge", "motion",
+            "refit", "samples", "shapes", "simple", "spline", "split",
+        ),
+        (
+            "spline", "certificates", "containment", "simple", "shapes", "motion", "merge",
+            "split", "evolving", "fasteval",
+        ),
+    )  # fmt: skip

@@ -22,6 +22,20 @@ Examples
 
 from __future__ import annotations
 
-from .mcap import CHANNELS, McapRecording, read_mcap, write_mcap
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from . import mcap  # noqa: F401
+    from .mcap import CHANNELS, McapRecording, read_mcap, write_mcap
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("mcap",),
+        names={"CHANNELS": "mcap", "McapRecording": "mcap", "read_mcap": "mcap",
+               "write_mcap": "mcap"},
+    )  # fmt: skip
 
 __all__ = ["CHANNELS", "McapRecording", "read_mcap", "write_mcap"]

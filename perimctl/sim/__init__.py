@@ -7,6 +7,8 @@ that joins perimeters, allocation and navigation at a fixed step, and the run lo
 * :mod:`~perimctl.sim.world` -- :class:`World`: the simulator built from parts, with
   ``step()``, ``state``, ``reset()`` and ``run()``;
 * :mod:`~perimctl.sim.state` -- :class:`WorldState`: what a world looks like between steps;
+* :mod:`~perimctl.sim.progress` -- progress bars of long runs on a terminal;
+* :mod:`~perimctl.sim.precompile` -- :func:`warmup`: compile and cache every kernel ahead of use;
 
 Examples
 --------
@@ -17,16 +19,41 @@ True
 
 from __future__ import annotations
 
-from . import idleness, result, scenario, spacing, state, team, world
-from .idleness import *  # noqa: F403
-from .result import *  # noqa: F403
-from .scenario import *  # noqa: F403
-from .spacing import *  # noqa: F403
-from .state import *  # noqa: F403
-from .team import *  # noqa: F403
-from .world import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = [
-    *scenario.__all__, *result.__all__, *team.__all__, *state.__all__, *world.__all__,
-    *idleness.__all__, *spacing.__all__,
-]
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        _engine,
+        exposure,
+        idleness,
+        precompile,
+        progress,
+        result,
+        scenario,
+        spacing,
+        state,
+        team,
+        world,
+    )
+    from .idleness import *  # noqa: F403
+    from .precompile import *  # noqa: F403
+    from .result import *  # noqa: F403
+    from .scenario import *  # noqa: F403
+    from .spacing import *  # noqa: F403
+    from .state import *  # noqa: F403
+    from .team import *  # noqa: F403
+    from .world import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        (
+            "_engine", "exposure", "idleness", "precompile", "progress", "result", "scenario",
+            "spacing", "state", "team", "world",
+        ),
+        ("scenario", "result", "team", "state", "world", "idleness", "spacing", "precompile"),
+    )  # fmt: skip

@@ -21,15 +21,24 @@ True
 
 from __future__ import annotations
 
-from . import metrics, plot, runner, runs, scenes, spec
-from .metrics import *  # noqa: F403
-from .plot import *  # noqa: F403
-from .runner import *  # noqa: F403
-from .runs import *  # noqa: F403
-from .scenes import *  # noqa: F403
-from .spec import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [
-    *spec.__all__, *runs.__all__, *scenes.__all__, *metrics.__all__, *runner.__all__,
-    *plot.__all__,
-]  # fmt: skip
+if TYPE_CHECKING:
+    from . import metrics, plot, runner, runs, scenes, spec  # noqa: F401
+    from .metrics import *  # noqa: F403
+    from .plot import *  # noqa: F403
+    from .runner import *  # noqa: F403
+    from .runs import *  # noqa: F403
+    from .scenes import *  # noqa: F403
+    from .spec import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from .._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("metrics", "plot", "runner", "runs", "scenes", "spec"),
+        ("spec", "runs", "scenes", "metrics", "runner", "plot"),
+    )  # fmt: skip

@@ -31,17 +31,23 @@ says so:
 
 from __future__ import annotations
 
-from . import dynamics, models, pipeline, placement, spec
-from .dynamics import *  # noqa: F403
-from .models import *  # noqa: F403
-from .pipeline import *  # noqa: F403
-from .placement import *  # noqa: F403
-from .spec import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = [
-    *spec.__all__,
-    *models.__all__,
-    *dynamics.__all__,
-    *placement.__all__,
-    *pipeline.__all__,
-]
+if TYPE_CHECKING:
+    from . import dynamics, models, pipeline, placement, spec  # noqa: F401
+    from .dynamics import *  # noqa: F403
+    from .models import *  # noqa: F403
+    from .pipeline import *  # noqa: F403
+    from .placement import *  # noqa: F403
+    from .spec import *  # noqa: F403
+
+    __all__: list[str]  # that of the re-exported submodules below, in their order
+else:
+    from ..._lazy import attach as _attach
+
+    # submodules load on first use; __all__ is that of the re-exported ones (perimctl._lazy)
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("dynamics", "models", "pipeline", "placement", "spec"),
+        ("spec", "models", "dynamics", "placement", "pipeline"),
+    )  # fmt: skip

@@ -69,27 +69,63 @@ bad.toml: simulation.dt: must be > 0, got 0
 
 from __future__ import annotations
 
-from .builders import build_motion as build_motion
-from .errors import ScenarioError
-from .files import list_scenarios, load_scenario, scenario_from_dict, scenario_from_toml
-from .grid import grid_scenario
-from .keys import SCENARIO_KEYS
-from .keys import readme_table as readme_table
-from .schema import FORMAT as FORMAT
-from .schema import (
-    MOTION_KINDS,
-    AllocationSettings,
-    ControllerSettings,
-    ModelSpec,
-    PerimeterSettings,
-    PerimeterSource,
-    PlannerSettings,
-    RobotSettings,
-    RobotStart,
-    Scenario,
-    SimulationSettings,
-    TransitSettings,
-)
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from . import (  # noqa: F401
+        builders,
+        errors,
+        files,
+        grid,
+        keys,
+        limits,
+        schema,
+        validate,
+        values,
+    )
+    from .builders import build_motion as build_motion
+    from .errors import ScenarioError
+    from .files import list_scenarios, load_scenario, scenario_from_dict, scenario_from_toml
+    from .grid import grid_scenario
+    from .keys import SCENARIO_KEYS
+    from .keys import readme_table as readme_table
+    from .schema import FORMAT as FORMAT
+    from .schema import (
+        MOTION_KINDS,
+        AllocationSettings,
+        ControllerSettings,
+        ModelSpec,
+        PerimeterSettings,
+        PerimeterSource,
+        PlannerSettings,
+        RobotSettings,
+        RobotStart,
+        Scenario,
+        SimulationSettings,
+        TransitSettings,
+    )
+else:
+    from ..._lazy import attach as _attach
+
+    # submodules load on first use (perimctl._lazy): listing the built-in scenarios imports
+    # neither the schema nor the validation
+    __getattr__, __dir__ = _attach(
+        __name__,
+        ("builders", "errors", "files", "grid", "keys", "limits", "schema", "validate", "values"),
+        names={
+            "build_motion": "builders",
+            "ScenarioError": "errors",
+            "list_scenarios": "files", "load_scenario": "files", "scenario_from_dict": "files",
+            "scenario_from_toml": "files",
+            "grid_scenario": "grid",
+            "SCENARIO_KEYS": "keys", "readme_table": "keys",
+            "FORMAT": "schema", "MOTION_KINDS": "schema", "AllocationSettings": "schema",
+            "ControllerSettings": "schema", "ModelSpec": "schema", "PerimeterSettings": "schema",
+            "PerimeterSource": "schema", "PlannerSettings": "schema", "RobotSettings": "schema",
+            "RobotStart": "schema", "Scenario": "schema", "SimulationSettings": "schema",
+            "TransitSettings": "schema",
+        },
+    )  # fmt: skip
 
 __all__ = [
     "MOTION_KINDS",

@@ -25,12 +25,14 @@ from __future__ import annotations
 
 import math
 import types
+import warnings
 from collections.abc import Mapping
 from dataclasses import MISSING, fields
 from functools import cache
 from types import MappingProxyType
 from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
+from ...errors import PerimctlDeprecationWarning
 from .errors import ScenarioError
 from .schema import KeyInfo, ModelSpec, freeze
 
@@ -92,6 +94,16 @@ def text(src: str, key: str, value: Any) -> str:
 
 
 def _choice(src: str, key: str, value: Any, choices: tuple[str, ...]) -> str:
+    """One of ``choices`` (snake_case); the kebab-case spelling is read with a deprecation."""
+    if isinstance(value, str) and value not in choices:
+        snake = value.replace("-", "_")
+        if snake in choices:
+            warnings.warn(
+                f"{src}: {key}: {value!r} is spelled {snake!r} now",
+                PerimctlDeprecationWarning,
+                stacklevel=2,
+            )
+            return snake
     if not isinstance(value, str) or value not in choices:
         raise ScenarioError(src, key, f"must be one of {', '.join(choices)}, got {value!r}")
     return value
