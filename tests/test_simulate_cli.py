@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import io
 import json
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import perimctl as pc
 from perimctl.cli import main
-from perimctl.sim._cli import _ProgressBar
 
 GOOD = textwrap.dedent(
     """\
@@ -169,15 +166,56 @@ def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path):
     assert proc.stderr == ""
 
 
-def test_progress_bar_draws_and_finishes_with_a_newline():
-    buf = io.StringIO()
-    bar = _ProgressBar(buf, label="x", width=10, min_interval=0.0)
-    bar(5, 10)
-    bar(10, 10)
-    text = buf.getvalue()
-    assert "[#####-----]  50.0%" in text
-    assert text.endswith("\n") and "[##########] 100.0%" in text
-    assert np.char.count(text, "\r") == 2
+def _on_a_terminal(args: list[str]) -> tuple[int, str]:
+    """Run ``perimctl ARGS`` with stderr on a pseudo-terminal; (exit code, what it drew)."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    exe = Path(sys.executable).with_name("perimctl")
+    leader, follower = pty.openpty()
+    # a terminal of 24 rows and 120 columns (a fresh pseudo-terminal has none)
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))
+    proc = subprocess.Popen([str(exe), *args], stdout=subprocess.DEVNULL, stderr=follower)
+    os.close(follower)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(leader)
+    return proc.wait(timeout=120), b"".join(chunks).decode(errors="replace")
+
+
+def test_progress_bar_on_a_terminal_by_default(tmp_path):
+    code, drawn = _on_a_terminal(
+        ["simulate", "single_circle", "--duration", "2", "--out", str(tmp_path / "r")]
+    )
+    assert code == 0, drawn
+    assert "single_circle: 100%" in drawn and "2.0/2.0 s simulated" in drawn
+    assert "x real time" in drawn
+
+
+def test_no_progress_bar_with_no_progress_even_on_a_terminal(tmp_path):
+    code, drawn = _on_a_terminal(
+        ["simulate", "single_circle", "--duration", "2", "--no-progress",
+         "--out", str(tmp_path / "r")]
+    )  # fmt: skip
+    assert code == 0, drawn
+    assert drawn == ""
+
+
+def test_progress_forced_off_a_terminal(tmp_path, capsys):
+    args = ["simulate", "single_circle", "--duration", "1", "--progress"]
+    assert main([*args, "--out", str(tmp_path / "r")]) == 0
+    err = capsys.readouterr().err
+    assert "1.0/1.0 s simulated" in err and err.endswith("\n")
 
 
 def test_failure_during_the_run_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
@@ -234,3 +272,19 @@ def test_transit_override_changes_the_exposure(tmp_path):
         assert main([*args, "--transit", mode]) == 0
         got[mode] = json.loads((out / "summary.json").read_text())["hazard_exposure_transit_s"]
     assert got["straight"] > 1.0 and got["hazard_aware"] == 0.0
+
+
+def test_scenarios_and_studies_list_whole_sentences(capsys):
+    from perimctl.sim.scenario.files import description_of, first_sentence
+    from perimctl.study.spec import list_studies
+
+    for listing, load in ((pc.list_scenarios(), pc.load_scenario), (list_studies(), None)):
+        for name, line in listing.items():
+            assert line.endswith((".", ")")), (name, line)
+            assert line.count("(") == line.count(")"), (name, line)
+            if load is not None:  # the listing is the start of the whole description
+                whole = " ".join(load(name).description.split())
+                assert whole.startswith(line) and len(line) > 20, name
+    # a description whose first line stops mid-sentence is listed whole
+    text = "# One robot (kinematic bicycle,\n# wheelbase 0.3 m). Then more.\n\nformat = 1\n"
+    assert first_sentence(description_of(text)) == "One robot (kinematic bicycle, wheelbase 0.3 m)."

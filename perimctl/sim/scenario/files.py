@@ -21,15 +21,19 @@ import tomllib
 from importlib import resources
 from importlib.abc import Traversable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .errors import ScenarioError
-from .schema import Scenario
-from .validate import validate_scenario
+
+if TYPE_CHECKING:
+    from .schema import Scenario
+    from .validate import validate_scenario
 
 __all__ = [
     "builtin_dir",
     "catalogue",
     "description_of",
+    "first_sentence",
     "list_scenarios",
     "load_scenario",
     "scenario_from_dict",
@@ -51,9 +55,23 @@ def description_of(text: str) -> str:
     return "\n".join(lines).strip()
 
 
-scenario_from_dict = validate_scenario
-"""Validate a parsed scenario (the dict :func:`tomllib.loads` returns); see
-:func:`perimctl.sim.scenario.validate.validate_scenario`."""
+if TYPE_CHECKING:
+    scenario_from_dict = validate_scenario
+    """Validate a parsed scenario (the dict :func:`tomllib.loads` returns); see
+    :func:`perimctl.sim.scenario.validate.validate_scenario`."""
+else:
+
+    def __getattr__(name: str) -> Any:
+        """``scenario_from_dict``: :func:`~perimctl.sim.scenario.validate.validate_scenario`,
+        imported on first use (PEP 562) so that listing the built-in scenarios
+        (:func:`list_scenarios`) imports neither the schema nor numpy; then cached in the
+        module's globals."""
+        if name == "scenario_from_dict":
+            from .validate import validate_scenario
+
+            globals()[name] = validate_scenario
+            return validate_scenario
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def scenario_from_toml(
@@ -77,7 +95,9 @@ def scenario_from_toml(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(source, "", f"invalid TOML: {' '.join(str(err).split())}") from None
-    return scenario_from_dict(
+    from .validate import validate_scenario
+
+    return validate_scenario(
         data, source=source, name=name, description=description_of(text), check_paths=check_paths
     )
 
@@ -88,7 +108,7 @@ def builtin_dir() -> Traversable:
 
 
 def list_scenarios() -> dict[str, str]:
-    """Built-in scenarios: name -> first line of its description, sorted by name.
+    """Built-in scenarios: name -> first sentence of its description, sorted by name.
 
     Examples
     --------
@@ -100,7 +120,7 @@ def list_scenarios() -> dict[str, str]:
 
 
 def catalogue(folder: Traversable) -> dict[str, str]:
-    """The ``.toml`` files of ``folder``: stem -> first line of its description, by name.
+    """The ``.toml`` files of ``folder``: stem -> first sentence of its description, by name.
 
     (The built-in scenarios and the built-in studies are listed this way.)
     """
@@ -108,8 +128,37 @@ def catalogue(folder: Traversable) -> dict[str, str]:
     for entry in sorted(folder.iterdir(), key=lambda e: e.name):
         if entry.name.endswith(".toml"):
             desc = description_of(entry.read_text(encoding="utf-8"))
-            out[entry.name[:-5]] = desc.splitlines()[0] if desc else ""
+            out[entry.name[:-5]] = first_sentence(desc)
     return out
+
+
+def first_sentence(text: str) -> str:
+    """The first sentence of the first paragraph of ``text``, its lines joined.
+
+    A sentence ends at a full stop, question or exclamation mark outside parentheses,
+    followed by the end or by white space and a capital letter (so ``Sec. 4.2`` and
+    ``(e.g. x)`` do not end one); with no such end the whole paragraph is returned.
+
+    Examples
+    --------
+    >>> first_sentence("Experiment 1 (thesis Sec. 4.2, Figs. 4.3-4.5): a circle\n"
+    ...                "expands. Second sentence.\n\nNext paragraph.")
+    'Experiment 1 (thesis Sec. 4.2, Figs. 4.3-4.5): a circle expands.'
+    >>> first_sentence("No full stop at all")
+    'No full stop at all'
+    """
+    paragraph = " ".join(text.strip().split("\n\n")[0].split())
+    depth = 0
+    for i, ch in enumerate(paragraph):
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth = max(0, depth - 1)
+        elif ch in ".?!" and depth == 0:
+            rest = paragraph[i + 1 :]
+            if not rest or (rest[0] == " " and rest[1:2].isupper()):
+                return paragraph[: i + 1]
+    return paragraph
 
 
 def load_scenario(name_or_path: str | Path, *, check_paths: bool = True) -> Scenario:
