@@ -16,7 +16,7 @@ from perimctl._kernels.frames import (
     _closest_near_many,
     _frames_many,
     _nearest_samples,
-    _project_many,
+    _project_near,
 )
 from perimctl.perimeter.fasteval import SplineTables, _tables_of
 
@@ -107,7 +107,8 @@ def test_local_projection_after_a_refit(team):
     q = per.evaluate(u0)
     u = u0.copy()
     tab = _tables_of(SplineTables().batch([moved]))
-    _project_many(tab, np.zeros(u.size, dtype=np.int64), q, u, 3, 0.05)
+    for i in range(u.size):  # (the tracker's projection of one robot, row by row)
+        u[i] = _project_near(tab, 0, q[i, 0], q[i, 1], u[i], 3, 0.05)
     ref = moved.closest_point(q)
     assert_allclose(moved.evaluate(u), moved.evaluate(ref.param), atol=1e-9)
 

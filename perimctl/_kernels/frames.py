@@ -56,7 +56,6 @@ __all__ = [
     "_frames_many",
     "_nearest_samples",
     "_polish",
-    "_project_many",
     "_project_near",
 ]
 
@@ -257,13 +256,6 @@ def _project_near(tab, s, qx, qy, u, iterations, window):  # pragma: no cover - 
         if not abs(step) > 1e-12:
             break
     return u % 1.0
-
-
-@njit
-def _project_many(tab, slot, q, u, iterations, window):  # pragma: no cover - compiled
-    """:func:`_project_near` of every row of ``q`` (P, 2), starting at (and into) ``u``."""
-    for i in range(u.size):
-        u[i] = _project_near(tab, slot[i], q[i, 0], q[i, 1], u[i], iterations, window)
 
 
 @njit
