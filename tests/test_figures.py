@@ -188,7 +188,9 @@ def test_driver_writes_the_names_of_its_subset(tmp_path, capsys):
     summary = json.loads((tmp_path / "runs" / "exp5" / "summary.json").read_text())
     assert summary["scenario"] == "exp5_static_top" and summary["duration"] == pytest.approx(4.0)
     assert (tmp_path / "REPORT.md").read_text().startswith("# Reproduction of thesis Chapter 4")
-    assert "total time" in capsys.readouterr().out
+    out, err = capsys.readouterr()
+    assert "total time" in out
+    assert err == ""  # stderr is not a terminal: no progress bar
     seeds = json.loads((tmp_path / "runs" / "exp5" / "seeds.json").read_text())
     assert [v["index"] for v in seeds] == [0, 1] and seeds[1]["seed"] == 5 + 1000
     assert "| job | time (s) |" in (tmp_path / "runs" / "timings.md").read_text()
@@ -214,8 +216,13 @@ def test_a_failed_experiment_replaces_its_old_results(tmp_path, monkeypatch, cap
         raise pc.InputError("scenario 'exp2'", "broken on purpose")
 
     monkeypatch.setattr(seeds_mod, "assess_variant", boom)
-    assert main(["--out", str(tmp_path), "--only", "exp2", "--jobs", "1"]) == 1
-    assert "exp2: FAILED" in capsys.readouterr().err
+    assert main(["--out", str(tmp_path), "--only", "exp2", "--jobs", "1", "--progress"]) == 1
+    err = capsys.readouterr().err
+    assert "exp2: FAILED" in err
+    # --progress draws the bar of jobs even off a terminal: the reference run and N_SEEDS - 1
+    # variants of exp2, all done
+    n = pf.N_SEEDS
+    assert "figures: 100%" in err and f"{n}/{n}" in err
     assert not (run / "summary.json").exists() and not stale.exists()
     (claim,) = json.loads((run / "claims.json").read_text())
     assert claim["verdict"] == "differs" and "broken on purpose" in claim["measured"]

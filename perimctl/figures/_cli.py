@@ -117,6 +117,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--repeats", type=int, default=21, help="timing repeats for Tables 4.1-4.2 (default 21)"
     )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar of the jobs on stderr (default: only when stderr is a terminal)",
+    )
     return p
 
 
@@ -301,24 +307,54 @@ def _animations(out: Path, keys: list[str], duration: float | None) -> None:
 
 
 class _Runner:
-    """Runs jobs in a process pool (or inline with one job) and keeps their futures."""
+    """Runs jobs in a process pool (or inline with one job) and keeps their futures.
 
-    def __init__(self, jobs: int) -> None:
+    With a terminal on stderr (or ``progress=True``) a tqdm bar counts the finished jobs
+    (its total grows as jobs are submitted) and :meth:`say` prints above it.
+    """
+
+    def __init__(self, jobs: int, *, progress: bool | None = None) -> None:
+        from ..sim.progress import draws_on
+
         self.pool = _worker_pool(jobs) if jobs > 1 else None
+        self.bar: Any = None
+        if draws_on(sys.stderr, progress):
+            from tqdm import tqdm
+
+            self.bar = tqdm(
+                total=0, desc="figures", unit="job", file=sys.stderr, dynamic_ncols=True
+            )
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        if self.bar is not None:
+            self.bar.total += 1
+            self.bar.refresh()
         if self.pool is not None:
-            return self.pool.submit(fn, *args)
-        f: Future = Future()
-        try:
-            f.set_result(fn(*args))
-        except Exception as err:  # reported by the caller, like a worker's error
-            f.set_exception(err)
+            f = self.pool.submit(fn, *args)
+        else:
+            f = Future()
+            try:
+                f.set_result(fn(*args))
+            except Exception as err:  # reported by the caller, like a worker's error
+                f.set_exception(err)
+        if self.bar is not None:
+            f.add_done_callback(lambda _: self.bar.update(1))
         return f
+
+    def say(self, text: str, *, file: Any = None) -> None:
+        """Print a line (stdout by default) without breaking the progress bar."""
+        stream = sys.stdout if file is None else file
+        if self.bar is not None:
+            self.bar.write(text, file=stream)
+        else:
+            print(text, file=stream, flush=True)
 
     def close(self) -> None:
         if self.pool is not None:
             self.pool.shutdown()
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -351,7 +387,8 @@ def main(argv: list[str] | None = None) -> int:
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     status = 0
-    runner = _Runner(args.jobs)
+    runner = _Runner(args.jobs, progress=args.progress)
+    say = runner.say
     walls: dict[str, float] = {}
     try:
         side: dict[str, Future] = {}
@@ -376,15 +413,15 @@ def main(argv: list[str] | None = None) -> int:
         for label, f in side.items():
             try:
                 walls[label] = f.result()
-                print(f"{label}: {walls[label]:.1f} s", flush=True)
+                say(f"{label}: {walls[label]:.1f} s")
             except Exception as err:
-                print(f"{label}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+                say(f"{label}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
                 status = 1
         for k in keys:
             try:
                 ref = refs[k].result()
             except Exception as err:
-                _record_failure(out, k, err)
+                _record_failure(out, k, err, say)
                 status = 1
                 continue
             got = [ref]
@@ -399,10 +436,9 @@ def main(argv: list[str] | None = None) -> int:
                 [{key: g[key] for key in ("index", "seed", "claims")} for g in got],
             )
             n_ok = sum(c["verdict"] == "reproduced" for c in ref["claims"])
-            print(
+            say(
                 f"{k}: {n_ok}/{len(ref['claims'])} claims reproduced (reference seed); "
-                f"{len(got)} runs in {walls[k]:.1f} s of worker time",
-                flush=True,
+                f"{len(got)} runs in {walls[k]:.1f} s of worker time"
             )
     finally:
         runner.close()
@@ -435,12 +471,14 @@ def _failed_claim(err: BaseException) -> dict[str, str]:
     ).as_dict()
 
 
-def _record_failure(out: Path, key: str, err: BaseException) -> None:
+def _record_failure(
+    out: Path, key: str, err: BaseException, say: Callable[..., None] = print
+) -> None:
     """A failed run replaces the experiment's old results, so the report cannot show stale ones."""
     from ._io import write_json
     from .names import experiment_figure_names
 
-    print(f"{key}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
+    say(f"{key}: FAILED: {type(err).__name__}: {err}", file=sys.stderr)
     run = out / "runs" / key
     for name in ("summary.json", "log.npz", "seeds.json"):
         (run / name).unlink(missing_ok=True)
