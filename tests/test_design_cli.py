@@ -60,10 +60,25 @@ def test_invalid_parameters_exit_2_with_one_line(capsys, argv, match):
     assert match in lines[0]
 
 
-def test_missing_argument_exits_2(capsys):
-    assert main(["design", "--xi", "0.7"]) == 2  # (--vd/--wd or --model)
+@pytest.mark.parametrize("given", [["--vd", "0.4"], ["--wd", "0.1"]])
+def test_half_an_operating_point_exits_2(capsys, given):
+    assert main(["design", "--xi", "0.7", *given]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--vd/--wd: give both" in err[0]
+
+
+def test_no_arguments_design_the_thesis_unicycle_over_its_envelope(capsys):
+    # what `design` alone prints is the --model unicycle design with the thesis's limits
+    assert main(["design", "--json", "--no-simulate"]) == 0
+    bare = json.loads(capsys.readouterr().out)
+    assert main(["design", "--model", "unicycle", "--v-max", "0.5", "--w-max",
+                 str(np.pi / 8), "--json", "--no-simulate"]) == 0  # fmt: skip
+    explicit = json.loads(capsys.readouterr().out)
+    assert bare == explicit
+    assert bare["model"] == "unicycle" and all(bare["checks"].values())
+    # the thesis's gains (Eq. 3.21): k1 = k3 = 2 xi wn at the default xi = 0.7, wn = 1
+    K = np.asarray(bare["gains_at"]["K"])
+    assert_allclose([K[0, 0], K[1, 2]], [1.4, 1.4], rtol=1e-12)
 
 
 def test_console_script_subprocess():

@@ -1,6 +1,7 @@
 """The ``perimctl design`` command: design and verify a tracking controller.
 
-Two forms:
+Two forms (with neither ``--vd/--wd`` nor ``--model``: the thesis's unicycle, ``--model
+unicycle`` with its defaults, the thesis's limits 0.5 m/s and pi/8 rad/s):
 
 * ``perimctl design --vd V --wd W [--xi --wn]``: the thesis's unicycle controller at one
   operating point (Eq. 3.21-3.22), verified with python-control;
@@ -57,8 +58,10 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "design",
         help="design a tracking controller and verify it (Sec. 3.3.4; any vehicle model)",
         description=(
-            "Without --model: the gains k1, k2, k3 of the thesis's unicycle (Eq. 3.21-3.22, "
-            "signed v_d) at the operating point --vd/--wd, verified with python-control "
+            "With no --vd/--wd and no --model: the thesis's unicycle (0.5 m/s, pi/8 rad/s) "
+            "over its envelope, as --model unicycle. "
+            "With --vd/--wd: the gains k1, k2, k3 of the thesis's unicycle (Eq. 3.21-3.22, "
+            "signed v_d) at that operating point, verified with python-control "
             "(eigenvalues, ct.place, ct.damp, margin, Lyapunov). With --model: the design "
             "pipeline for that vehicle over the envelope of reference speeds [--s-min, v_max] "
             "and curvatures [-kappa_max, kappa_max]: gains, poles, margins and checks. "
@@ -101,6 +104,9 @@ def _run(args: argparse.Namespace) -> int:
         given = [o for o, (k, _) in _MODEL_OPTIONS.items() if getattr(args, k) is not None]
         if given:
             raise ControlDesignError(given[0], "needs --model")
+        if args.vd is None and args.wd is None:
+            args.model = "unicycle"  # the thesis's controller over its whole envelope
+            return _run_model(args)
         if args.vd is None or args.wd is None:
             raise ControlDesignError("--vd/--wd", "give both (or --model for an envelope design)")
         return _run_point(args)
