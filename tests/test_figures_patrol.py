@@ -9,7 +9,7 @@ from perimctl.figures import patrol
 def _table():
     rows = []
     for ratio, scen in ((0.25, "random_2x8"), (2.0, "random_16x8")):
-        for strat in ("greedy", "patrol-tour"):
+        for strat in ("greedy", "patrol_tour"):
             for spacing in (False, True):
                 for seed in range(2):
                     worst = 240.0 if (ratio < 1 and strat == "greedy") else 100.0 + seed
@@ -25,7 +25,7 @@ def _table():
 def test_aggregate_groups_by_ratio_strategy_and_spacing():
     agg = patrol.aggregate(_table())
     assert len(agg) == 2 * 2 * 2 and set(agg["n"]) == {2}  # the failed run is left out
-    r = agg[(agg.ratio == 2.0) & (agg["allocation.strategy"] == "patrol-tour")
+    r = agg[(agg.ratio == 2.0) & (agg["allocation.strategy"] == "patrol_tour")
             & agg["allocation.spacing"]].iloc[0]  # fmt: skip
     assert r.worst_mean == pytest.approx(90.5) and r.worst_min == 90.0 and r.worst_max == 91.0
 
@@ -36,7 +36,7 @@ def test_page_and_figure(tmp_path, monkeypatch):
     text = path.read_text()
     assert (tmp_path / "figures" / "patrol-idleness.png").stat().st_size > 0
     assert "| 0.25 | greedy | no | 240.0 (240.0-240.0)" in text
-    assert "* 0.25: patrol-tour, 90.5 s" in text  # the lowest worst idleness below ratio 1
+    assert "* 0.25: patrol_tour, 90.5 s" in text  # the lowest worst idleness below ratio 1
     with pytest.raises(ValueError, match="random"):
         patrol.aggregate(_table().assign(scenario="exp3_split"))
 

@@ -89,7 +89,7 @@ def _scene(seed: int, n_robots: int, n_per: int):
 
 @settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 1000), n_robots=st.integers(1, 2), extra=st.integers(1, 2),
-       plan=st.sampled_from(["patrol-sequence", "patrol-tour"]))  # fmt: skip
+       plan=st.sampled_from(["patrol_sequence", "patrol_tour"]))  # fmt: skip
 def test_every_perimeter_is_visited_within_a_bound(seed, n_robots, extra, plan):
     n_per = n_robots + extra
     pers, robots, centres, radii = _scene(seed, n_robots, n_per)

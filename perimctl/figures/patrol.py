@@ -43,8 +43,8 @@ SPACING = "allocation.spacing"
 LABELS = {
     "greedy": "greedy (thesis, Algorithm 5)",
     "optimal": "optimal assignment",
-    "patrol-sequence": "patrol: visiting sequence",
-    "patrol-tour": "patrol: cyclic tour",
+    "patrol_sequence": "patrol: visiting sequence",
+    "patrol_tour": "patrol: cyclic tour",
 }
 
 

@@ -707,8 +707,8 @@ def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any
     from ..allocation import GreedyAllocation, OptimalAllocation, PatrolAllocation
 
     lap_fraction = kw.pop("lap_fraction", 1.0)
-    if strategy in ("patrol", "patrol-sequence", "patrol-tour"):
-        plan = "tour" if strategy == "patrol-tour" else "sequence"
+    if strategy in ("patrol", "patrol_sequence", "patrol_tour"):
+        plan = "tour" if strategy == "patrol_tour" else "sequence"
         return PatrolAllocation(
             plan=plan, lap_fraction=lap_fraction, method=method, length=kw["length"],  # type: ignore[arg-type]
             team=kw["team"],

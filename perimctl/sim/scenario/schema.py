@@ -473,12 +473,12 @@ class AllocationSettings:
         Even spacing of robots on a shared perimeter (:class:`perimctl.SpacingConfig`).
     """
 
-    strategy: Literal["greedy", "optimal", "patrol", "patrol-sequence", "patrol-tour"] = setting(
+    strategy: Literal["greedy", "optimal", "patrol", "patrol_sequence", "patrol_tour"] = setting(
         "greedy",
         "greedy (Algorithm 5), optimal (linear_sum_assignment baseline), or a patrol policy "
-        "visiting several perimeters per robot: patrol-sequence (the thesis's visiting "
-        "sequence), patrol-tour (one shortest tour, robots spread along it); patrol = "
-        "patrol-sequence",
+        "visiting several perimeters per robot: patrol_sequence (the thesis's visiting "
+        "sequence), patrol_tour (one shortest tour, robots spread along it); patrol = "
+        "patrol_sequence",
     )
     method: Literal["rank", "list"] = setting(
         "rank", "greedy rule: rank (Sec. 3.2.4 text) or list (Algorithm 5 as printed)"
