@@ -8,6 +8,7 @@ import pytest
 
 import perimctl as pc
 from perimctl.bridge import BridgeCore, bridge_config_from_toml
+from perimctl.bridge.core import tracking_status
 
 CFG = """
 [bridge]
@@ -57,7 +58,7 @@ def test_lockstep_equals_the_simulator():
     core.perimeter("A", sc.perimeters[0].samples, now=0.0)
     poses = np.array(sc.start_poses)
     veh = pc.Unicycle()
-    cmds = []
+    cmds, errors = [], []
     for k in range(120):
         t = k * 0.05
         for i, n in enumerate(("red", "blue")):
@@ -65,8 +66,18 @@ def test_lockstep_equals_the_simulator():
         out = core.tick(t)
         c = np.array([out.commands["red"], out.commands["blue"]])
         cmds.append(c)
+        errors.append(out.errors)
         poses = veh.step(poses, c, 0.05)
     np.testing.assert_allclose(np.array(cmds), sim.commands[:120], atol=1e-9)
+    # the tracking errors of the tick are the simulator's, for the tracking robots only
+    tracking = sim.phase[:120] == int(pc.NavigationPhase.TRACKING)
+    assert tracking[:, 0].any() and not tracking[:5].any()  # transit first, then tracking
+    for k, got in enumerate(errors):
+        want = {n: np.hypot(*sim.errors[k, i, :2]) for i, n in enumerate(("red", "blue"))
+                if tracking[k, i]}  # fmt: skip
+        assert got.keys() == want.keys(), k
+        np.testing.assert_allclose([got[n] for n in want], list(want.values()), atol=1e-9)
+    assert 0.0 < errors[-1]["red"] < 0.3
     np.testing.assert_allclose(poses, sim.poses[120], atol=1e-9)
     assert core.rebuilds == 1
     ((_, seg),) = core.segments
@@ -174,3 +185,30 @@ def test_nothing_to_do_yet():
     core.odometry("blue", (np.nan, 2.0, 0.0), stamp=0.0, now=0.0)  # not a measurement
     out = core.tick(0.0)
     assert out.commands == {"red": (0.0, 0.0)} and core.world is None
+
+
+def test_tracking_status_line():
+    """Metres with two decimals in configuration order; ``-`` for a robot not tracking."""
+    names = ["r0", "r1", "r2", "r3"]
+    line = tracking_status({"r1": 0.1249, "r0": 0.031, "r3": float("nan")}, names)
+    assert line == "r0 0.03 m r1 0.12 m r2 - r3 -"
+    assert tracking_status({}, ["red"]) == "red -"
+    assert tracking_status({"red": 12.345}, ["red"]) == "red 12.35 m"
+    many = tracking_status({f"r{i}": 0.01 * i for i in range(100)}, [f"r{i}" for i in range(100)])
+    assert len(many.split(" m ")) == 100 and "\n" not in many and len(many) < 11 * 100
+
+
+def test_robot_without_perimeter_has_no_tracking_error():
+    """A robot never heard of (or stale) is absent from the errors: ``-`` in the status."""
+    core = _core(CFG.replace('[[perimeters]]\nname = "B"\n', ""))
+    core.perimeter("A", pc.circle(n=40, radius=2.0), now=0.0)
+    veh, pose = pc.Unicycle(), np.array([[2.0, 0.0, np.pi / 2]])  # on the circle
+    for k in range(60):
+        out = _feed(core, 0.05 * k, {"red": pose[0]})
+        pose = veh.step(pose, np.array([out.commands["red"]]), 0.05)
+    assert out.assignment == {"red": "A"} and set(out.errors) == {"red"}
+    assert out.errors["red"] < 0.05
+    assert tracking_status(out.errors, core.config.robot_names).startswith("red 0.0")
+    assert tracking_status(out.errors, core.config.robot_names).endswith(" m blue -")
+    out = core.tick(3.0 + 1.0)  # red's odometry is 1 s old: stale, no longer tracking
+    assert out.stale == ("red",) and out.errors == {}

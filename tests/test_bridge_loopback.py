@@ -1,16 +1,20 @@
 """The live loop over DDS on 127.0.0.1: ``perimctl bridge`` against simulated unicycles.
 
-A subprocess runs the bridge (as a user would, from the command line); this process plays
-two unicycles and the perimeter sensor over DDS (:class:`perimctl.bridge.player.RobotPlayer`),
-on the loopback interface only, without multicast and in a random domain, so parallel runs
-do not meet. The robots must converge to and track the circle as in the simulator, and the
-robot whose odometry stops must receive zero commands. Bounded: the bridge stops by itself
+A subprocess runs the bridge (as a user would, from the command line, with ``--loopback``);
+this process plays two unicycles and the perimeter sensor over DDS
+(:class:`perimctl.bridge.player.RobotPlayer`, configured by ``CYCLONEDDS_URI`` as a user
+would without the flag), on the loopback interface only, without multicast and in a
+random domain, so parallel runs do not meet. The robots must converge to and track the
+circle as in the simulator (the bridge's status lines show it), and the robot whose
+odometry stops must receive zero commands. Bounded: the bridge stops by itself
 after ``--duration``, the player after its play time (and is killed after a timeout).
 """
 
 from __future__ import annotations
 
 import json
+import os
+import re
 import subprocess
 import sys
 
@@ -19,9 +23,11 @@ import pytest
 
 pytest.importorskip("cyclonedds")
 
+from test_bridge_cli import uri_at_join
+
 import perimctl as pc
 from perimctl.bridge import load_bridge_config
-from perimctl.bridge.localhost import free_domain_id, loopback_env, loopback_uri
+from perimctl.bridge.localhost import free_domain_id, loopback_uri
 from perimctl.recording import read_mcap
 
 SCENE = """# two robots converge to a circle and track it
@@ -80,11 +86,13 @@ def _live(tmp_path_factory):
     cfg_path.write_text(BRIDGE.format(domain=free_domain_id()))
     cfg = load_bridge_config(cfg_path)
     mcap = d / "bridge.mcap"
+    argv = ["bridge", str(cfg_path), "--duration", "60", "--idle-exit", "1.0", "--mcap", str(mcap),
+            "--status-every", "0.5", "--loopback"]  # fmt: skip
+    assert uri_at_join(argv) == loopback_uri()  # first: the bridge cannot leave the machine
+    env = {k: v for k, v in os.environ.items() if k != "CYCLONEDDS_URI"}  # (the flag sets it)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "perimctl", "bridge", str(cfg_path), "--duration", "60",
-         "--idle-exit", "1.0", "--mcap", str(mcap)],
-        env=loopback_env(), stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        [sys.executable, "-m", "perimctl", *argv], env=env, stderr=subprocess.PIPE, text=True
+    )
     try:
         from perimctl.bridge.player import RobotPlayer
 
@@ -113,6 +121,15 @@ def test_bridge_exits_by_itself_and_reports(live):
     _, err, code, _, _, topics = live
     assert code == 0, err
     assert "robot blue: odometry" in err and "stopped (zero command)" in err, err
+    assert "DDS on 127.0.0.1 only" in err.splitlines()[0], err
+    # the status lines: both tracking errors, then red's alone once blue's odometry stopped
+    status = re.findall(r"tracking error red (\d+\.\d\d m|-) blue (\d+\.\d\d m|-)\n", err)
+    both = [i for i, (r, b) in enumerate(status) if "-" not in (r, b)]
+    alone = [i for i, (r, b) in enumerate(status) if r != "-" and b == "-"]
+    assert len(both) >= 8 and alone and alone[0] > both[-1], err
+    # (converged; a robot whose odometry stopped keeps moving: its last error grows)
+    assert sum(max(float(e[:-2]) for e in status[i]) < 0.05 for i in both) >= 2, err
+    assert sum(float(status[i][0][:-2]) < 0.05 for i in alone) >= 2, err
     # status lines, assignments and fitted perimeters reach ordinary subscribers
     status = [m.data for m in topics["status"]]
     assert any(s.startswith("robot blue: odometry") for s in status), status

@@ -9,6 +9,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 from typing import TYPE_CHECKING
@@ -28,9 +29,20 @@ def _need_dds(command: str) -> None:
         raise InputError(command, "needs Cyclone DDS: pip install 'perimctl[ros]'") from None
 
 
+def _loopback(args: argparse.Namespace) -> str:
+    """With ``--loopback``, DDS on 127.0.0.1 for this process (before any participant)."""
+    if not args.loopback:
+        return ""
+    from .localhost import use_loopback
+
+    use_loopback()
+    return ", DDS on 127.0.0.1 only"
+
+
 def _cmd_bridge(args: argparse.Namespace) -> int:
     from .config import load_bridge_config
 
+    where = _loopback(args)  # (before the node's participant, the process's first)
     cfg = load_bridge_config(args.config)  # validated before anything joins the graph
     if args.domain is not None:
         cfg = _with_domain(cfg, args.domain)
@@ -38,10 +50,16 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
         from ..recording._cli import check_target
 
         check_target("--mcap", args.mcap)
+    if not (args.status_every >= 0 and math.isfinite(args.status_every)):
+        from ..errors import InputError
+
+        raise InputError("--status-every", f"must be >= 0 s, got {args.status_every:g}")
     _need_dds("bridge")
     from .node import BridgeNode
 
-    node = BridgeNode(cfg, log=None if not args.quiet else (lambda s: None))
+    node = BridgeNode(
+        cfg, log=None if not args.quiet else (lambda s: None), status_every=args.status_every
+    )
     stopping = {"now": False}
 
     def _stop(signum: int, frame: object) -> None:
@@ -51,10 +69,11 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, _stop)
     print(
         f"perimctl bridge: domain {cfg.domain_id}, {len(cfg.robots)} robots, "
-        f"{len(cfg.perimeters)} perimeter inputs, {cfg.rate:g} Hz",
+        f"{len(cfg.perimeters)} perimeter inputs, {cfg.rate:g} Hz{where}",
         file=sys.stderr,
         flush=True,
     )
+
     def _stop_now() -> bool:
         if stopping["now"]:
             return True
@@ -94,16 +113,32 @@ def _with_domain(cfg: BridgeConfig, domain: int) -> BridgeConfig:
 
 def _cmd_play(args: argparse.Namespace) -> int:
     from ..sim.scenario import load_scenario
-    from .config import load_bridge_config
+    from .config import _builtin_scenario, load_bridge_config
 
+    where = _loopback(args)  # (before the player's participant, the process's first)
     cfg = load_bridge_config(args.config)
     if args.domain is not None:
         cfg = _with_domain(cfg, args.domain)
-    sc = load_scenario(args.scenario)
+    scenario = args.scenario
+    if scenario is None:
+        if not _builtin_scenario(args.config):
+            from ..errors import InputError
+
+            raise InputError(
+                "SCENARIO", "missing (it may be left out only when CONFIG is a built-in scenario)"
+            )
+        scenario = args.config
+    sc = load_scenario(scenario)
     _need_dds("bridge-play")
     from .player import RobotPlayer
 
     player = RobotPlayer(cfg, sc, rate=args.rate)
+    print(
+        f"perimctl bridge-play: domain {cfg.domain_id}, {len(player.names)} robots of "
+        f"{sc.name}{where}; waiting up to {args.wait:g} s for the bridge's commands",
+        file=sys.stderr,
+        flush=True,
+    )
     try:
         log = player.run(args.duration, wait_for_commands=args.wait)
     except TimeoutError as err:
@@ -114,6 +149,19 @@ def _cmd_play(args: argparse.Namespace) -> int:
         f"perimctl bridge-play: {len(log.time)} steps of {len(log.names)} robots", file=sys.stderr
     )
     return 0
+
+
+_LOOPBACK_HELP = (
+    "keep DDS on this machine: sets CYCLONEDDS_URI to a loopback-only configuration "
+    "(127.0.0.1, no multicast, unicast discovery of local peers) before joining the graph; "
+    "give it to every perimctl process of the run (and export the same CYCLONEDDS_URI for "
+    "other local ROS 2 nodes); refused (exit 2) if CYCLONEDDS_URI is already set to "
+    "anything else: unset it, or drop --loopback to use it"
+)
+_CONFIG_HELP = (
+    "bridge configuration file, or a built-in scenario name (its robots and perimeters on "
+    "the default topics, rate 1/dt, domain 0)"
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -127,7 +175,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "(see the README, 'ROS 2 bridge')."
         ),
     )
-    p.add_argument("config", metavar="CONFIG.toml", help="bridge configuration file")
+    p.add_argument("config", metavar="CONFIG", help=_CONFIG_HELP)
     p.add_argument("--duration", metavar="S", type=float, default=None, help="stop after S seconds")
     p.add_argument(
         "--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id"
@@ -140,6 +188,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="stop when no robot has been active for S seconds (after the first one)",
     )
+    p.add_argument(
+        "--status-every",
+        metavar="S",
+        type=float,
+        default=1.0,
+        help="print every robot's tracking error every S seconds (default 1; 0: never), "
+        "e.g. 'tracking error red 0.03 m blue -' ('-': not tracking a perimeter)",
+    )
+    p.add_argument("--loopback", action="store_true", help=_LOOPBACK_HELP)
     p.add_argument("--quiet", action="store_true", help="no status lines on stderr")
     p.set_defaults(func=_cmd_bridge)
 
@@ -148,12 +205,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="play a scenario's robots and perimeters over DDS (simulated unicycles)",
         description="Simulated unicycle robots and perimeter sensors of a scenario, over DDS.",
     )
-    q.add_argument("config", metavar="CONFIG.toml", help="bridge configuration file (topics)")
-    q.add_argument("scenario", metavar="SCENARIO", help="built-in name or .toml path")
+    q.add_argument(
+        "config",
+        metavar="CONFIG",
+        help=_CONFIG_HELP.replace("configuration file", "configuration file (topics)"),
+    )
+    q.add_argument(
+        "scenario",
+        metavar="SCENARIO",
+        nargs="?",
+        default=None,
+        help="built-in name or .toml path (default: CONFIG, if that is a built-in scenario)",
+    )
     q.add_argument("--duration", metavar="S", type=float, default=30.0, help="play time (s)")
     q.add_argument("--rate", metavar="HZ", type=float, default=50.0, help="odometry rate")
     q.add_argument("--wait", metavar="S", type=float, default=30.0, help="wait for the bridge (s)")
     q.add_argument(
         "--domain", metavar="ID", type=int, default=None, help="override bridge.domain_id"
     )
+    q.add_argument("--loopback", action="store_true", help=_LOOPBACK_HELP)
     q.set_defaults(func=_cmd_play)

@@ -13,6 +13,11 @@ Layout (every table is optional except at least one ``[[robots]]`` and one
                        # the pipeline's settings: the same tables and keys as a
                        # scenario file (README, "Scenario files")
 
+A built-in scenario name (``perimctl scenarios``) instead of a file is the bridge for
+that scenario (:func:`bridge_config_for_scenario`): its robots and perimeters on the
+default topics, its pipeline tables, ``rate = 1 / dt`` and domain 0, so
+``perimctl bridge dynamic_demo`` drives what ``perimctl bridge-play dynamic_demo`` plays.
+
 Validation is complete before the bridge joins the DDS graph: unknown keys, wrong
 types, a non-positive rate or timeout, a topic that is empty or not absolute, two
 robots or perimeters with the same name or topic, and every check of the scenario
@@ -56,6 +61,7 @@ __all__ = [
     "BridgeConfigError",
     "PerimeterTopic",
     "RobotTopics",
+    "bridge_config_for_scenario",
     "bridge_config_from_toml",
     "load_bridge_config",
 ]
@@ -325,8 +331,74 @@ def bridge_config_from_toml(text: str, *, source: str = "<bridge>") -> BridgeCon
     return bridge_config_from_dict(data, source=source)
 
 
+def _builtin_scenario(arg: str) -> bool:
+    """A bare name (no ``.toml``, no directory part) of a built-in scenario."""
+    from ..sim.scenario.files import builtin_dir
+
+    if Path(arg).suffix == ".toml" or "/" in arg or "\\" in arg or not arg:
+        return False
+    return (builtin_dir() / f"{arg}.toml").is_file()
+
+
+def bridge_config_for_scenario(name: str) -> BridgeConfig:
+    """The bridge for built-in scenario ``name``: what ``perimctl bridge-play`` plays of it.
+
+    Its robots and perimeters on the default topics (``/<robot>/odom``, ``/<robot>/cmd_vel``,
+    ``/<robot>/assignment``, ``/perimeters/<perimeter>``), its ``[robot]``,
+    ``[controller]``, ``[navigation]``, ``[allocation]`` and ``[perimeter]`` tables,
+    ``rate = 1 / dt`` of its ``[simulation]`` and the defaults of every other
+    ``[bridge]`` key (domain 0).
+
+    Parameters
+    ----------
+    name : str
+        A built-in scenario (see :func:`perimctl.list_scenarios`).
+
+    Raises
+    ------
+    BridgeConfigError
+        If ``name`` is no built-in scenario, or one whose robots carry their own vehicle
+        model or limits (the bridge drives every robot with the ``[robot]`` limits).
+
+    Examples
+    --------
+    >>> from perimctl.bridge.config import bridge_config_for_scenario
+    >>> cfg = bridge_config_for_scenario("merge_demo")
+    >>> cfg.robot_names, cfg.rate, cfg.perimeters[0].topic, cfg.domain_id
+    (('red', 'blue'), 20.0, '/perimeters/L', 0)
+    """
+    from ..sim.scenario.files import builtin_dir, list_scenarios, load_scenario
+
+    src = f"{name}.toml"
+    if not _builtin_scenario(name):
+        known = ", ".join(list_scenarios())
+        raise BridgeConfigError(name, "", f"no such built-in scenario (built-ins: {known})")
+    sc = load_scenario(name)
+    data = tomllib.loads((builtin_dir() / src).read_text(encoding="utf-8"))
+    for i, r in enumerate(data.get("robots", [])):
+        own = sorted(set(r) - {"name", "colour", "pose"})
+        if own:
+            raise BridgeConfigError(
+                src, f"robots[{i}].{own[0]}",
+                "the bridge drives every robot with the [robot] limits (no per-robot "
+                "settings): write a bridge configuration file",
+            )  # fmt: skip
+    doc: dict[str, Any] = {k: data[k] for k in PIPELINE_TABLES if k in data}
+    doc["bridge"] = {"rate": 1.0 / sc.simulation.dt}
+    doc["robots"] = [{"name": n} for n in sc.robot_names]
+    doc["perimeters"] = [{"name": p.name} for p in sc.perimeters]
+    return bridge_config_from_dict(doc, source=src)
+
+
 def load_bridge_config(path: str | Path) -> BridgeConfig:
-    """Read and validate a bridge configuration file."""
+    """Read and validate a bridge configuration file, or the bridge of a built-in scenario.
+
+    A bare name (no ``.toml`` suffix, no directory part) of a built-in scenario means
+    :func:`bridge_config_for_scenario` of it, as :func:`perimctl.load_scenario` reads it
+    (write ``./name`` for a local file of that name).
+    """
+    if _builtin_scenario(str(path)):
+        return bridge_config_for_scenario(str(path))
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")

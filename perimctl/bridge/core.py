@@ -18,7 +18,9 @@ At each :meth:`BridgeCore.tick`:
    targets of each perimeter's :class:`MeasuredMotion`, and the world moves, refits and
    carries the references onto the curves at its next perimeter update (Sec. 3.1.4);
 4. the world steps once with the measured poses (:meth:`perimctl.World.step`), and the
-   commands of the active robots are those of that step.
+   commands of the active robots are those of that step; so is the tracking error of
+   every robot tracking its perimeter (:attr:`TickOutput.errors`, shown by
+   :func:`tracking_status`).
 
 Every world the bridge ran is one *segment* of the recording (:attr:`BridgeCore.segments`:
 start time and :class:`perimctl.SimulationResult`), which
@@ -29,6 +31,7 @@ Examples
 >>> import numpy as np
 >>> import perimctl as pc
 >>> from perimctl.bridge import BridgeCore, bridge_config_from_toml
+>>> from perimctl.bridge.core import tracking_status
 >>> cfg = bridge_config_from_toml('''
 ... [[robots]]
 ... name = "red"
@@ -44,6 +47,8 @@ Examples
 >>> out = core.tick(0.0)
 >>> out.assignment, out.commands["red"][0] > 0
 ({'red': 'leak'}, True)
+>>> tracking_status(out.errors, cfg.robot_names)  # in transit to the leak: not tracking yet
+'red -'
 >>> out = core.tick(1.0)  # no odometry for 1 s > odom_timeout
 >>> out.commands["red"], out.stale, out.messages[0]
 ((0.0, 0.0), ('red',), 'robot red: odometry 1.00 s old (timeout 0.5 s): stopped (zero command)')
@@ -52,19 +57,21 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..errors import PerimctlError
+from ..navigation import NavigationPhase
 from ..perimeter import Perimeter, PerimeterSet
 from ..sim.result import SimulationResult
 from ..sim.team import Team
 from ..sim.world import World
 from .config import BridgeConfig
 
-__all__ = ["BridgeCore", "MeasuredMotion", "TickOutput"]
+__all__ = ["BridgeCore", "MeasuredMotion", "TickOutput", "tracking_status"]
 
 
 class MeasuredMotion:
@@ -124,6 +131,12 @@ class TickOutput:
         The fitted perimeters (after merges and splits) the pipeline uses.
     messages : tuple of str
         Status lines of this tick (stale robots, reallocations, rejected samples).
+    errors : dict of str to float
+        Tracking error (m) of every robot tracking its perimeter at this tick: the
+        distance ``hypot(e_x, e_y)`` to its moving reference, of the along-track error
+        ``e_x`` and the cross-track error ``e_y`` the tracker computed from the measured
+        pose (Eq. 3.10). Robots without a perimeter, in transit to theirs or stale are
+        absent.
     """
 
     t: float
@@ -133,6 +146,49 @@ class TickOutput:
     stale: tuple[str, ...]
     perimeters: dict[str, Perimeter] = field(repr=False)
     messages: tuple[str, ...] = ()
+    errors: dict[str, float] = field(default_factory=dict)
+
+
+def tracking_status(errors: Mapping[str, float], names: Sequence[str]) -> str:
+    """One compact line of tracking errors: ``name error m`` per robot, ``name -`` if none.
+
+    Parameters
+    ----------
+    errors : mapping of str to float
+        Tracking error (m) per robot (:attr:`TickOutput.errors`); a robot absent or NaN
+        is not tracking a perimeter.
+    names : sequence of str
+        The robots to show, in this order.
+
+    Returns
+    -------
+    str
+        Errors in metres with two decimals, e.g. ``r0 0.03 m r1 0.12 m r2 -``.
+
+    Examples
+    --------
+    >>> from perimctl.bridge.core import tracking_status
+    >>> tracking_status({"r0": 0.031, "r1": 0.1249, "r3": float("nan")}, ["r0", "r1", "r2", "r3"])
+    'r0 0.03 m r1 0.12 m r2 - r3 -'
+    """
+    parts = []
+    for n in names:
+        e = errors.get(n, math.nan)
+        parts.append(f"{n} {e:.2f} m" if math.isfinite(e) else f"{n} -")
+    return " ".join(parts)
+
+
+def _step_errors(world: World, step: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Tracking error ``(e_x, e_y, e_theta)`` and phase of every robot at world step ``step``.
+
+    Row ``step - 1`` of the world's step log: the errors the tracker computed from the
+    poses given to that :meth:`World.step` (the measured ones), and the phase codes
+    (None before the first step).
+    """
+    eng = world._engine
+    if eng is None or step < 1:
+        return None
+    return eng.log.err[step - 1], eng.log.phase[step - 1]
 
 
 @dataclass
@@ -260,17 +316,21 @@ class BridgeCore:
             return TickOutput(
                 now, commands, stamps, assignment, self._stale_tuple(), {}, tuple(msgs)
             )
+        logged = _step_errors(world, state.step)
+        errors: dict[str, float] = {}
         for i, n in enumerate(robots):
             v, w = state.commands[i]
             commands[n] = (float(v), float(w))
             assignment[n] = state.assignment[i]
+            if logged is not None and logged[1][i] == NavigationPhase.TRACKING:
+                errors[n] = float(math.hypot(logged[0][i, 0], logged[0][i, 1]))
         for e in state.events:
             msgs.append(f"{e.kind}: {' '.join(e.before)} -> {' '.join(e.after)}")
         for s in state.swaps:
             msgs.append(f"robot {s.robot}: swaps from {s.before} to {s.after}")
         return TickOutput(
             now, commands, stamps, assignment, self._stale_tuple(), dict(state.perimeters),
-            tuple(msgs),
+            tuple(msgs), errors,
         )  # fmt: skip
 
     # ------------------------------------------------------------------ internals

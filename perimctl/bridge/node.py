@@ -12,6 +12,10 @@
   ``visualization_msgs/MarkerArray`` of the fitted perimeters (once a second and on every
   change).
 
+Every ``status_every`` seconds it also logs the tracking error of every robot
+(:func:`perimctl.bridge.core.tracking_status`, e.g. ``t = 12.00 s: tracking error red
+0.03 m blue -``); that line goes to the log only, not to the status topic.
+
 ROS 2 topic ``/a/b`` is DDS topic ``rt/a/b`` (:func:`perimctl.bridge.messages.ros_topic`).
 When it stops (duration reached, SIGINT or SIGTERM), the node sends every robot a zero
 command before it leaves the graph.
@@ -34,7 +38,7 @@ from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
 from .config import BridgeConfig
-from .core import BridgeCore, TickOutput
+from .core import BridgeCore, TickOutput, tracking_status
 from .messages import (
     ColorRGBA,
     Header,
@@ -141,10 +145,20 @@ class BridgeNode:
     config : BridgeConfig
     log : callable(str), optional
         Where status lines go (default: stderr, prefixed ``perimctl bridge:``).
+    status_every : float
+        Log the tracking errors every this many seconds (at the first tick from each
+        multiple of it, in bridge time; 0: never).
     """
 
-    def __init__(self, config: BridgeConfig, *, log: Callable[[str], None] | None = None) -> None:
+    def __init__(
+        self,
+        config: BridgeConfig,
+        *,
+        log: Callable[[str], None] | None = None,
+        status_every: float = 1.0,
+    ) -> None:
         self.config = config
+        self.status_every = float(status_every)
         self.core = BridgeCore(config)
         self._log = log or (lambda s: print(f"perimctl bridge: {s}", file=sys.stderr, flush=True))
         dp = self.participant = DomainParticipant(config.domain_id)
@@ -171,6 +185,7 @@ class BridgeNode:
         self._markers = DataWriter(dp, topic(config.markers_topic, MarkerArray), qos=wq)
         self._t0 = time.monotonic()
         self._last_markers = -math.inf
+        self._next_status = self.status_every
         self._marker_ids: tuple[str, ...] = ()
         self._last_asg: dict[str, str | None] = {}
         self.ticks = 0
@@ -210,6 +225,10 @@ class BridgeNode:
             self._log(f"t = {out.t:.2f} s: {msg}")
             self.messages.append((out.t, msg))
             self._status.write(String(msg))
+        if self.status_every > 0 and out.t >= self._next_status:
+            line = tracking_status(out.errors, self.config.robot_names)
+            self._log(f"t = {out.t:.2f} s: tracking error {line}")
+            self._next_status = (math.floor(out.t / self.status_every) + 1) * self.status_every
         periodic = out.t - self._last_markers >= 1.0
         if out.assignment != self._last_asg or periodic:
             for name, pid in out.assignment.items():
