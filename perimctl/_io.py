@@ -6,7 +6,11 @@ directory* as the target (so the final rename never crosses a file system), flus
 ``fsync``-ed to disk, then moved over the target with :func:`os.replace`, which is atomic on
 POSIX and Windows. If anything raises before the rename, the temporary file is removed and
 the target is left as it was. The temporary file is created with the permissions a plain
-``open(path, "w")`` would give (``0o666`` minus the process umask).
+``open(path, "w")`` would give (``0o666`` minus the process umask), and a staging folder
+with those of a plain ``mkdir`` (``0o777`` minus the umask): both are created with the
+full mode and the kernel applies the umask (and a default ACL of the parent folder, if
+any) at creation, so the umask is never read or changed here (:func:`os.umask` can only
+read it by setting it, for the whole process, which races with other threads).
 
 * :func:`atomic_write_bytes`, :func:`atomic_write_text` -- content already in memory;
 * :func:`atomic_path` -- a context manager for writers that need a file name (matplotlib's
@@ -40,7 +44,6 @@ import os
 import secrets
 import shutil
 import signal
-import tempfile
 import threading
 from collections.abc import Collection, Iterator
 from contextlib import contextmanager
@@ -73,6 +76,23 @@ def _create_temp(target: Path) -> tuple[int, Path]:
         except FileExistsError:
             continue
     raise FileExistsError(f"no free temporary name next to {str(target)!r}")
+
+
+def _create_stage(target: Path) -> Path:
+    """Create a new empty hidden folder next to ``target``; its path.
+
+    The name is ``.<target name>.<random>.tmp``. Mode ``0o777`` lets the umask set the
+    permissions, as for a plain ``mkdir`` (:func:`tempfile.mkdtemp` would give ``0o700``,
+    which the rename would carry over to the result folder).
+    """
+    for _ in range(_ATTEMPTS):
+        stage = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            os.mkdir(stage, 0o777)
+        except FileExistsError:
+            continue
+        return stage
+    raise FileExistsError(f"no free staging folder name next to {str(target)!r}")
 
 
 def _remove(tmp: Path) -> None:
@@ -281,7 +301,9 @@ def atomic_directory(path: str | os.PathLike[str], *, owned: Collection[str]) ->
     aside and deleted afterwards, with Ctrl-C held back between the two renames. If the
     block raises (also ``KeyboardInterrupt``), the staging folder and the parents
     created on entry are removed and ``path`` is untouched. So ``path`` always holds
-    either the previous complete set or the new complete set, never a mix.
+    either the previous complete set or the new complete set, never a mix. The folder
+    and its missing parents get the permissions of a plain ``mkdir`` under the current
+    umask; the files those of the writers (a plain ``open`` for the atomic writers here).
 
     Parameters
     ----------
@@ -326,7 +348,7 @@ def atomic_directory(path: str | os.PathLike[str], *, owned: Collection[str]) ->
         if missing:
             created = missing[-1]
             target.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+        stage = _create_stage(target)
     except OSError as err:
         if created is not None:
             shutil.rmtree(created, ignore_errors=True)

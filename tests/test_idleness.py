@@ -57,12 +57,39 @@ def test_never_seen_perimeter_has_its_lifetime():
     assert log.perimeter_worst[j] == pytest.approx(20.0, abs=1e-9)
     assert log.perimeter_seen[j] == 0.0
     assert log.perimeter_mean[j] == pytest.approx(10.0, abs=DT)  # t - 0 averaged over 0..20
+    assert log.run_worst == pytest.approx(20.0, abs=1e-9)
     s = log.summary()
     assert [p["name"] for p in s["perimeters"]] == ["C", "far"]
-    assert s["worst_idleness"] == pytest.approx(20.0, abs=1e-9)
     assert set(s["perimeters"][0]) == {"name", "length", "mean_idleness", "worst_idleness",
-                                       "seen_fraction"}  # fmt: skip
+                                       "seen_fraction", "never_seen_points"}  # fmt: skip
     assert s["perimeters"][0]["length"] == pytest.approx(2 * np.pi * R_C, rel=1e-6)
+    # never seen is explicit: no worst idleness (not the lifetime), the points counted
+    c, far = s["perimeters"]
+    assert far["worst_idleness"] is None and far["never_seen_points"] == 32
+    assert far["seen_fraction"] == 0.0 and far["mean_idleness"] == pytest.approx(10.0, abs=DT)
+    n_c = round((1 - log.perimeter_seen[0]) * 32)  # 20 s: most of a 25 s lap
+    assert 0 < n_c < 32 and c["never_seen_points"] == n_c and c["worst_idleness"] is None
+    assert s["worst_idleness"] is None and s["never_seen_points"] == 32 + n_c
+    assert s["mean_idleness"] == pytest.approx(log.run_mean)
+    df = log.to_dataframe()
+    assert df["never_seen_points"].tolist() == [n_c, 32]
+    assert df["worst_idleness"].tolist() == pytest.approx(log.perimeter_worst.tolist())
+
+
+def test_series_seen_fraction_is_the_share_ever_seen():
+    """Before a point is seen the series' seen_fraction is 0 (not the 1.0 of points idle for
+    less than the window: that is fresh_fraction); it grows as the robot sweeps the circle."""
+    log = _run_robots(1, 2 * LAP, points=64)
+    series = log.summary()["idleness"]["series"]
+    k = np.searchsorted(log.time, [e["t"] for e in series])
+    first, last = series[0], series[-1]
+    assert 0 < first["seen_fraction"] < 0.2 and first["fresh_fraction"] == 1.0
+    assert first["worst_idleness"] is None  # a point never seen yet
+    assert last["seen_fraction"] == 1.0 and last["worst_idleness"] == log.worst[k[-1], 0]
+    ever = [e["seen_fraction"] for e in series]
+    assert ever == sorted(ever)
+    np.testing.assert_allclose(ever, log.seen_ever[k, 0])
+    np.testing.assert_allclose([e["fresh_fraction"] for e in series], log.seen[k, 0])
 
 
 def test_merged_perimeter_inherits_the_last_seen_times():
@@ -104,11 +131,14 @@ def test_world_result_summary_and_round_trip(tmp_path):
     assert log is not None and log.perimeter_ids == res.perimeter_ids
     np.testing.assert_allclose(np.diff(log.time), 1.0, atol=1e-9)  # once a second (default)
     s = res.summary()
-    assert {"perimeters", "mean_idleness", "worst_idleness", "idleness"} <= set(s)
-    assert s["perimeters"][0]["worst_idleness"] <= 8.0 + 1e-9
+    assert {"perimeters", "mean_idleness", "worst_idleness", "never_seen_points",
+            "idleness"} <= set(s)  # fmt: skip
+    assert log.perimeter_worst[0] <= 8.0 + 1e-9
     back = pc.SimulationResult.load(res.save(tmp_path / "log.npz"))
     assert back.idleness is not None
     assert back.summary()["perimeters"] == s["perimeters"]
+    assert back.summary()["idleness"] == s["idleness"]
+    np.testing.assert_array_equal(back.idleness.seen_ever, log.seen_ever)
     np.testing.assert_array_equal(back.idleness.profiles, log.profiles)
     ax = log.plot()
     assert ax.images and ax.images[0].get_array().shape == log.profiles[:, 0].shape

@@ -214,3 +214,44 @@ def test_an_unwritable_place_is_refused(tmp_path):
             check_output_dir(ro / "run", owned=OWNED)
     finally:
         ro.chmod(0o700)
+
+
+# --------------------------------------------------------------------------- permissions
+
+
+@pytest.fixture(params=[0o022, 0o077], ids=["umask022", "umask077"])
+def umask(request):
+    """The process umask set to the parameter for the test (and restored after it)."""
+    old = os.umask(request.param)
+    try:
+        yield request.param
+    finally:
+        os.umask(old)
+
+
+def _mode(p):
+    return stat.S_IMODE(os.lstat(p).st_mode)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX permission bits")
+def test_result_folder_and_files_have_the_modes_of_mkdir_and_open(tmp_path, umask):
+    """A result folder (and the parents made for it) is what ``mkdir`` gives under the
+    umask, not the 0o700 of a temporary folder; its files what ``open`` gives."""
+    (tmp_path / "plain_dir").mkdir()
+    (tmp_path / "plain.txt").write_text("x")
+    want_dir, want_file = 0o777 & ~umask, 0o666 & ~umask
+    assert _mode(tmp_path / "plain_dir") == want_dir  # (no default ACL in the way)
+    assert _mode(tmp_path / "plain.txt") == want_file
+    target = tmp_path / "new" / "run"
+    for content in (b"1", b"2"):  # created, then replaced as a whole
+        with atomic_directory(target, owned=("a.bin", "b.txt", "c.npz")) as stage:
+            assert _mode(stage) == want_dir
+            atomic_write_bytes(stage / "a.bin", content)
+            atomic_write_text(stage / "b.txt", "x")
+            with atomic_path(stage / "c.npz") as tmp:
+                np.savez(tmp, x=np.arange(3))
+        assert _mode(target) == want_dir and _mode(target.parent) == want_dir
+        assert {p.name: _mode(p) for p in target.iterdir()} == dict.fromkeys(
+            ("a.bin", "b.txt", "c.npz"), want_file
+        )
+    assert _names(tmp_path / "new") == ["run"]

@@ -34,6 +34,7 @@ SUMMARY_KEYS = {
 }
 ROBOT_KEYS = {
     "name",
+    "inputs",
     "max_abs_v",
     "max_abs_w",
     "time_to_converge",
@@ -178,6 +179,7 @@ def test_summary_values_match_the_script():
     assert a["final_perimeter"] == "B"
     assert b["time_to_converge"] is None and b["rms_tracking_error"] is None
     assert b["final_perimeter"] is None
+    assert a["inputs"] == b["inputs"] == ["v", "w"]  # no vehicle models: a unicycle's commands
     assert b["max_abs_v"] == pytest.approx(0.45)
     assert a["max_abs_w"] == pytest.approx(np.abs(res.commands[:, 0, 1]).max())
     assert s["events"] == [{"t": 2.0, "kind": "split", "before": ["A"], "after": ["B", "C"]}]

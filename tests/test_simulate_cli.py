@@ -131,7 +131,9 @@ def test_simulate_writes_log_plot_and_summary(tmp_path, capsys):
     assert [r["name"] for r in summary["robots"]] == ["a", "b", "c"]
     log = pc.SimulationResult.load(out / "log.npz")
     assert log.poses.shape == (21, 3, 3)
-    assert log.summary()["robots"] == summary["robots"]
+    # the file holds the log's summary rounded to SUMMARY_DIGITS significant digits
+    assert log.json_summary()["robots"] == summary["robots"]
+    assert summary["robots"][0]["limits"]["w_max"] == 0.392699  # (pi/8 = 0.39269908...)
     assert (out / "trajectory.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "good: 1 s simulated" in capsys.readouterr().out
 

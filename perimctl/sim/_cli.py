@@ -13,40 +13,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 from .._io import atomic_directory, atomic_path, atomic_write_text
 
 __all__: list[str] = []
-
-
-class _ProgressBar:
-    """A minimal text progress bar on a terminal stream (silent elsewhere)."""
-
-    def __init__(
-        self, stream: TextIO, *, label: str, width: int = 30, min_interval: float = 0.1
-    ) -> None:
-        self.stream = stream
-        self.label = label
-        self.width = width
-        self.min_interval = min_interval
-        self._last = -1.0
-        self._start = time.perf_counter()
-
-    def __call__(self, done: int, total: int) -> None:
-        now = time.perf_counter()
-        if done < total and now - self._last < self.min_interval:
-            return
-        self._last = now
-        frac = done / total if total else 1.0
-        n = round(self.width * frac)
-        bar = "#" * n + "-" * (self.width - n)
-        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}% {now - self._start:6.1f} s")
-        if done >= total:
-            self.stream.write("\n")
-        self.stream.flush()
 
 
 #: The files of a result folder, written and replaced together.
@@ -65,11 +37,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     world = World(scenario)  # everything is validated before DIR is created
     mcap = _mcap_target(args)
     out = Path(args.out) if args.out is not None else Path("runs") / scenario.name
-    progress = None
-    if sys.stderr.isatty():
-        progress = _ProgressBar(sys.stderr, label=scenario.name)
-    with atomic_directory(out, owned=RESULT_FILES) as stage:  # --out checked before the run
+    from .progress import SimulationProgress
+
+    with (
+        atomic_directory(out, owned=RESULT_FILES) as stage,  # --out checked before the run
+        SimulationProgress(
+            duration=world.duration, label=scenario.name, enabled=args.progress
+        ) as progress,
+    ):
         result = world.run(progress=progress)
+        progress.close()
         summary = _write_result_set(result, stage)
     if mcap is not None:
         from ..recording import write_mcap
@@ -98,7 +75,8 @@ def _write_result_set(result: Any, folder: Path) -> dict[str, Any]:
     finally:
         plt.close(fig)
     summary: dict[str, Any] = result.summary()
-    atomic_write_text(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    text = json.dumps(result.json_summary(summary), indent=2, allow_nan=False)
+    atomic_write_text(folder / "summary.json", text + "\n")
     return summary
 
 
@@ -109,6 +87,17 @@ def _mcap_target(args: argparse.Namespace) -> Path | None:
     from ..recording._cli import check_target
 
     return check_target("--mcap", args.mcap)
+
+
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    from .precompile import warmup
+
+    def said(name: str) -> None:
+        print(f"warmup: {name}", file=sys.stderr, flush=True)
+
+    report = warmup(duration=args.duration, progress=None if args.quiet else said)
+    print(f"perimctl warmup: {report}")
+    return 0
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -147,7 +136,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--mcap", metavar="FILE", default=None, help="also write an MCAP recording (Foxglove)"
     )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar on stderr: simulated time, real-time factor, time left "
+        "(default: only when stderr is a terminal)",
+    )
     p.set_defaults(func=_cmd_simulate)
+
+    w = subparsers.add_parser(
+        "warmup",
+        help="compile and cache every kernel, so the first simulation runs at full speed",
+        description=(
+            "Simulate every built-in scenario for a few seconds and call the public array "
+            "functions, so numba compiles every kernel once and caches it on disk; later "
+            "processes load the cache. make venv runs it after installing."
+        ),
+    )
+    w.add_argument(
+        "--duration", metavar="S", type=float, default=3.0,
+        help="simulated seconds of each scenario (default 3)",
+    )  # fmt: skip
+    w.add_argument("--quiet", action="store_true", help="print only the final line")
+    w.set_defaults(func=_cmd_warmup)
 
     s = subparsers.add_parser(
         "scenarios", help="list the built-in scenarios", description="List the built-in scenarios."

@@ -16,12 +16,18 @@ the region moves); a perimeter created by a merge or split inherits, at every po
 last-seen time of the nearest point of the perimeters it came from.
 
 Per perimeter over its lifetime: the **mean idleness** (time average of the mean over its
-points), the **worst idleness** (largest instantaneous idleness of any point; a perimeter
-never seen has its lifetime), the **seen fraction** (share of its points seen at least
-once); over time: the mean, the worst and the fraction of points seen within the last
-``window`` seconds. One robot circling a perimeter of length ``L`` at speed ``v`` leaves
-each point unseen for ``L / v`` minus its time in view, at most; ``N`` evenly spaced
-robots for ``L / (N v)`` minus the same.
+points), the **worst idleness** (largest instantaneous idleness of any point; while a point
+has never been seen its idleness is the time since the perimeter appeared, so a perimeter
+with a point never seen has about its lifetime), the **seen fraction** (share of its points
+seen at least once); over time: the mean, the worst, the seen fraction and the **fresh
+fraction** (share of the points whose idleness is at most ``window`` seconds: points never
+seen count as fresh for the first ``window`` seconds of their perimeter). In the run summary
+(:meth:`IdlenessLog.summary`) a worst idleness that includes a point never seen is ``None``
+and the points never seen are counted (``never_seen_points``).
+
+One robot circling a perimeter of length ``L`` at speed ``v`` leaves each point unseen for
+``L / v`` minus its time in view, at most; ``N`` evenly spaced robots for ``L / (N v)``
+minus the same.
 
 The simulator observes once a simulated second by default (at a perimeter update) and at
 every event, so times are resolved to about a second; :class:`IdlenessConfig` sets the
@@ -73,7 +79,8 @@ class IdlenessConfig:
     points : int
         Boundary points per perimeter, equally spaced in the curve parameter (>= 4).
     window : float
-        The time series' seen fraction counts the points seen within this many seconds.
+        The time series' fresh fraction counts the points whose idleness is at most this
+        many seconds.
     interval : float, optional
         Seconds between observations (a whole number of steps); default: the first
         perimeter update of every simulated second. There is one at every merge or split
@@ -163,7 +170,8 @@ class IdlenessTracker:
         self.bounds: dict[str, _Boundary] = {}
         self.order: list[str] = []
         self.times: list[float] = []
-        self.rows: list[tuple[NDArray, NDArray, NDArray, NDArray]] = []  # index, mean, worst, seen
+        # per observation: record index, mean, worst, fresh fraction, seen-ever fraction
+        self.rows: list[tuple[NDArray, NDArray, NDArray, NDArray, NDArray]] = []
         self._last = np.zeros((16, self.M))  # last-seen time of every point, one row a record
         self._ever = np.zeros((16, self.M), dtype=bool)
         self._worst = np.zeros(16)
@@ -231,8 +239,9 @@ class IdlenessTracker:
         self._worst[rows] = np.maximum(self._worst[rows], worst)
         mean = idle.mean(axis=1) if names else np.zeros(0)
         frac = (idle <= self.config.window).mean(axis=1) if names else np.zeros(0)
+        ever = self._ever[rows].mean(axis=1) if names else np.zeros(0)
         self.times.append(float(t))
-        self.rows.append((rows, mean, worst, frac))
+        self.rows.append((rows, mean, worst, frac, ever))
         if t >= self._next_profile - 1e-9:
             self.profile_t.append(float(t))
             self.profiles.append((rows, idle.astype(np.float32)))
@@ -294,8 +303,9 @@ class IdlenessTracker:
         mean = np.full((S, n), np.nan)
         worst = np.full((S, n), np.nan)
         seen = np.full((S, n), np.nan)
-        for s, (rows, a, b, c) in enumerate(self.rows):
-            mean[s, rows], worst[s, rows], seen[s, rows] = a, b, c
+        seen_ever = np.full((S, n), np.nan)
+        for s, (rows, a, b, c, d) in enumerate(self.rows):
+            mean[s, rows], worst[s, rows], seen[s, rows], seen_ever[s, rows] = a, b, c, d
         Q = len(self.profile_t)
         prof = np.full((Q, n, self.M), np.nan, dtype=np.float32)
         for q, (rows, arr) in enumerate(self.profiles):
@@ -337,6 +347,7 @@ class IdlenessTracker:
             perimeter_worst=np.array(worst_end),
             perimeter_seen=ever.mean(axis=1) if n else np.zeros(0),
             t_end=float(t_end),
+            seen_ever=seen_ever,
         )
 
 
@@ -356,7 +367,8 @@ class IdlenessLog:
         Observation times.
     mean, worst, seen : (S, n) arrays
         Per observation and perimeter: mean and largest instantaneous idleness over its
-        points, and the fraction of its points seen within the last ``window`` s (NaN
+        points (s), and the *fresh fraction*: the share of its points whose idleness is at
+        most ``window`` s (points never seen count from the perimeter's appearance; NaN
         where the perimeter did not exist).
     profile_time : (Q,) array
     profiles : (Q, n, points) float32 array
@@ -366,8 +378,13 @@ class IdlenessLog:
     length : (n,) array
         Arc length at its last observation (m).
     perimeter_mean, perimeter_worst, perimeter_seen : (n,) arrays
-        Lifetime mean idleness, worst idleness (s) and seen fraction of each perimeter.
+        Lifetime mean idleness, worst idleness (s) and seen fraction (share of its points
+        seen at least once) of each perimeter.
     t_end : float
+        End of the run (s).
+    seen_ever : (S, n) array or None
+        Per observation and perimeter: the share of its points seen at least once so far
+        (NaN where the perimeter did not exist; None in a log saved without it).
     """
 
     fov_radius: float
@@ -387,6 +404,7 @@ class IdlenessLog:
     perimeter_worst: NDArray[np.float64] = field(repr=False)
     perimeter_seen: NDArray[np.float64] = field(repr=False)
     t_end: float = 0.0
+    seen_ever: NDArray[np.float64] | None = field(default=None, repr=False)
 
     @property
     def lifetime(self) -> NDArray[np.float64]:
@@ -417,36 +435,80 @@ class IdlenessLog:
             out[name] = float(w.max()) if w.size else float("nan")
         return out
 
+    @property
+    def never_seen_points(self) -> NDArray[np.int64]:
+        """``(n,)`` boundary points of each perimeter never seen during its life."""
+        return np.rint((1.0 - self.perimeter_seen) * self.points).astype(np.int64)
+
     def summary(self) -> dict[str, Any]:
-        """The idleness part of ``summary.json`` (module docs for the definitions)."""
+        """The idleness part of ``summary.json``, at full precision.
+
+        Every key, with its unit, is in :data:`perimctl.sim.result.SUMMARY_KEYS`. A worst
+        idleness that includes a point never seen is None (that point's idleness is only the
+        time since its perimeter appeared): per perimeter and for the run when
+        ``never_seen_points`` is not 0, in the time series while ``seen_fraction`` is below
+        1. ``seen_fraction`` is everywhere the share of the boundary points seen at least
+        once; the series' ``fresh_fraction`` the share with idleness at most ``window`` s.
+
+        Examples
+        --------
+        >>> import numpy as np, perimctl as pc
+        >>> from perimctl.sim.idleness import IdlenessConfig, IdlenessTracker
+        >>> per = pc.Perimeter(pc.circle(n=40, radius=1.0, center=(50.0, 0.0)), name="far")
+        >>> tr = IdlenessTracker(IdlenessConfig(points=8), fov_radius=1.0, t0=0.0,
+        ...                      perimeters={"far": per})
+        >>> for t in (1.0, 2.0):
+        ...     tr.observe(t, np.zeros((1, 2)), {"far": per})
+        >>> s = tr.log(2.0).summary()
+        >>> p = s["perimeters"][0]
+        >>> p["seen_fraction"], p["never_seen_points"], p["worst_idleness"], s["worst_idleness"]
+        (0.0, 8, None, None)
+        >>> s["idleness"]["series"][0]["fresh_fraction"]  # idle 1 s <= the 30 s window
+        1.0
+        """
+        unseen = self.never_seen_points
         per = [
             {
                 "name": name,
                 "length": float(self.length[j]),
                 "mean_idleness": float(self.perimeter_mean[j]),
-                "worst_idleness": float(self.perimeter_worst[j]),
+                "worst_idleness": None if unseen[j] else float(self.perimeter_worst[j]),
                 "seen_fraction": float(self.perimeter_seen[j]),
+                "never_seen_points": int(unseen[j]),
             }
             for j, name in enumerate(self.perimeter_ids)
         ]
-        series = []
+        series: list[dict[str, float | None]] = []
         if self.time.size:
             marks = np.arange(self.time[0], self.time[-1] + 1e-9, 1.0)
             for k in np.unique(np.clip(np.searchsorted(self.time, marks - 1e-9), 0,
                                        self.time.size - 1)):  # fmt: skip
                 row = np.isfinite(self.mean[k])
+                if not row.any():
+                    series.append({"t": float(self.time[k]), "mean_idleness": 0.0,
+                                   "worst_idleness": 0.0, "seen_fraction": 0.0,
+                                   "fresh_fraction": 0.0})  # fmt: skip
+                    continue
+                ever: float | None = None
+                if self.seen_ever is not None:
+                    e = self.seen_ever[k][row]
+                    ever = float(np.mean(e)) if np.isfinite(e).all() else None
+                worst = float(np.max(self.worst[k][row]))
                 series.append(
                     {
                         "t": float(self.time[k]),
-                        "mean_idleness": float(np.mean(self.mean[k][row])) if row.any() else 0.0,
-                        "worst_idleness": float(np.max(self.worst[k][row])) if row.any() else 0.0,
-                        "seen_fraction": float(np.mean(self.seen[k][row])) if row.any() else 0.0,
+                        "mean_idleness": float(np.mean(self.mean[k][row])),
+                        "worst_idleness": None if ever is not None and ever < 1.0 else worst,
+                        "seen_fraction": ever,
+                        "fresh_fraction": float(np.mean(self.seen[k][row])),
                     }
                 )
+        n_unseen = int(unseen.sum())
         return {
             "perimeters": per,
             "mean_idleness": self.run_mean,
-            "worst_idleness": self.run_worst,
+            "worst_idleness": None if n_unseen else self.run_worst,
+            "never_seen_points": n_unseen,
             "idleness": {
                 "fov_radius": self.fov_radius,
                 "window": self.window,
@@ -456,7 +518,11 @@ class IdlenessLog:
         }
 
     def to_dataframe(self) -> Any:
-        """One row per perimeter (pandas): the lifetime figures of :meth:`summary`."""
+        """One row per perimeter (pandas): the lifetime figures of :meth:`summary`.
+
+        At full precision, and ``worst_idleness`` as measured: where ``never_seen_points``
+        is not 0 it is the time since the perimeter appeared (None in the summary).
+        """
         import pandas as pd
 
         return pd.DataFrame(
@@ -468,6 +534,7 @@ class IdlenessLog:
                 "mean_idleness": self.perimeter_mean,
                 "worst_idleness": self.perimeter_worst,
                 "seen_fraction": self.perimeter_seen,
+                "never_seen_points": self.never_seen_points,
             }
         )
 
@@ -513,16 +580,20 @@ class IdlenessLog:
             "fov_radius": self.fov_radius, "window": self.window, "points": self.points,
             "perimeter_ids": list(self.perimeter_ids), "t_end": self.t_end,
         }  # fmt: skip
-        return meta, {f"idle_{k}": np.asarray(getattr(self, k)) for k in self._ARRAYS}
+        arrays = {f"idle_{k}": np.asarray(getattr(self, k)) for k in self._ARRAYS}
+        if self.seen_ever is not None:
+            arrays["idle_seen_ever"] = np.asarray(self.seen_ever)
+        return meta, arrays
 
     @classmethod
     def from_npz(cls, meta: Mapping[str, Any], data: Mapping[str, NDArray]) -> IdlenessLog:
-        """The inverse of :meth:`to_npz`."""
+        """The inverse of :meth:`to_npz` (a log saved without ``seen_ever`` reads as None)."""
         return cls(
             fov_radius=float(meta["fov_radius"]),
             window=float(meta["window"]),
             points=int(meta["points"]),
             perimeter_ids=tuple(meta["perimeter_ids"]),
             t_end=float(meta["t_end"]),
+            seen_ever=np.asarray(data["idle_seen_ever"]) if "idle_seen_ever" in data else None,
             **{k: np.asarray(data[f"idle_{k}"]) for k in cls._ARRAYS},
         )

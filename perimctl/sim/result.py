@@ -15,6 +15,9 @@ Examples
 ((3, 1, 3), ('P0',))
 >>> sorted(res.summary())[:4]
 ['coverage', 'dt', 'duration', 'events']
+
+Every key of the summary (and of ``summary.json``), with its unit and meaning, is in
+:data:`SUMMARY_KEYS`; the user guide's page *summary.json* shows it as a table.
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONVERGENCE_RADIUS",
+    "SUMMARY_DIGITS",
+    "SUMMARY_KEYS",
     "EventRecord",
     "PerimeterSnapshot",
     "SimulationResult",
@@ -45,6 +50,133 @@ __all__ = [
 
 #: Position error (m) below which a tracking robot counts as converged (summary).
 CONVERGENCE_RADIUS = 0.2
+
+#: Significant digits of the floats written to ``summary.json``
+#: (:meth:`SimulationResult.json_summary`; the in-memory summary keeps full precision).
+SUMMARY_DIGITS = 6
+
+#: Every key path of the run summary: ``path -> (unit, meaning)``.
+#:
+#: A path joins the keys of nested objects with ``.``; ``[]`` stands for every element of a
+#: list of objects. The unit is ``""`` for text, flags, ids and containers; ``"count"`` and
+#: ``"fraction"`` (0 to 1) are dimensionless. ``null`` (None) means "does not apply" as the
+#: meaning says. The user guide's page *summary.json* is this table (tests/test_summary.py
+#: checks that the two agree and that every key a run writes is here).
+#:
+#: :meta hide-value:
+SUMMARY_KEYS: dict[str, tuple[str, str]] = {
+    "scenario": ("", "scenario name"),
+    "seed": ("", "random seed of the run"),
+    "duration": ("s", "simulated time covered"),
+    "dt": ("s", "simulation step"),
+    "wall_time_s": ("s", "wall-clock time the run took"),
+    "steps_per_second": (
+        "steps/s", "simulation steps per wall-clock second; null if the wall time is 0"),
+    "min_interrobot_distance": (
+        "m", "smallest centre distance of two robots over the run; null with one robot"),
+    "robot_radius": ("m", "robot radius of the run"),
+    "robots": ("", "one object per robot, in team order"),
+    "robots[].name": ("", "robot name"),
+    "robots[].inputs": (
+        "", "names of the two command components, in order: the vehicle model's input "
+        "names (unicycle v, w; car v, sigma; drone vx, vy)"),
+    "robots[].max_abs_v": (
+        "m/s", "largest absolute commanded speed v (unicycle, car)"),
+    "robots[].max_abs_w": ("rad/s", "largest absolute commanded turn rate w (unicycle)"),
+    "robots[].max_abs_sigma": (
+        "rad/s", "largest absolute commanded steering rate sigma (car)"),
+    "robots[].max_abs_vx": (
+        "m/s", "largest absolute commanded velocity component vx, world frame (drone)"),
+    "robots[].max_abs_vy": (
+        "m/s", "largest absolute commanded velocity component vy, world frame (drone)"),
+    "robots[].time_to_converge": (
+        "s", f"first time the robot is tracking with position error below "
+        f"{CONVERGENCE_RADIUS:g} m; null if never"),
+    "robots[].rms_tracking_error": (
+        "m", "RMS position error over the tracking steps from convergence on; null if the "
+        "robot never converged"),
+    "robots[].final_perimeter": ("", "id of the perimeter assigned at the end; null if none"),
+    "robots[].model": ("", "vehicle model: unicycle, drone, car or a custom model's kind"),
+    "robots[].limits": ("", "actuator limits of the vehicle model, by name"),
+    "robots[].limits.v_max": ("m/s", "speed limit"),
+    "robots[].limits.w_max": ("rad/s", "turn-rate limit (unicycle)"),
+    "robots[].limits.lag": ("s", "velocity time constant (drone; 0: none)"),
+    "robots[].limits.wheelbase": ("m", "wheelbase (car)"),
+    "robots[].limits.steer_max": ("rad", "steering-angle limit (car)"),
+    "robots[].limits.steer_rate_max": ("rad/s", "steering-rate limit (car)"),
+    "robots[].radius": ("m", "footprint radius"),
+    "robots[].hazard_exposure_s": (
+        "s", "time with the footprint inside a region other than the assigned perimeter's; "
+        "null if not recorded"),
+    "robots[].hazard_exposure_m": (
+        "m", "path driven with the footprint so; null if not recorded"),
+    "robots[].hazard_exposure_transit_s": (
+        "s", "the part of hazard_exposure_s in transit, in regions the robot entered "
+        "(without time_leaving_s); null if not recorded"),
+    "robots[].transit_time_s": ("s", "time in transit"),
+    "robots[].started_inside": (
+        "", "true if the robot starts the run exposed; null if not recorded"),
+    "robots[].time_leaving_s": (
+        "s", "exposure time getting out of a region at the start of a transit that starts "
+        "exposed (at the start, or sent away from the perimeter it tracked); null if not "
+        "recorded"),
+    "events": ("", "merges and splits, in time order"),
+    "events[].t": ("s", "time of the event"),
+    "events[].kind": ("", "merge or split"),
+    "events[].before": ("", "ids of the perimeters that disappeared"),
+    "events[].after": ("", "ids of the perimeters that replaced them"),
+    "coverage": ("", "one object per simulated second"),
+    "coverage[].t": ("s", "time of the sample (the step nearest the whole second)"),
+    "coverage[].n_perimeters": ("count", "perimeters in existence"),
+    "coverage[].n_covered": ("count", "perimeters with at least one robot tracking them"),
+    "coverage[].n_tracking": ("count", "robots tracking"),
+    "perimeters": (
+        "", "boundary idleness of every perimeter that existed, in order of appearance "
+        "(this key and the next ones up to idleness.series[].fresh_fraction only when "
+        "idleness is measured)"),
+    "perimeters[].name": ("", "perimeter id"),
+    "perimeters[].length": ("m", "arc length at its last observation"),
+    "perimeters[].mean_idleness": (
+        "s", "time average over its life of the mean idleness of its points (a point never "
+        "seen counts from the perimeter's appearance)"),
+    "perimeters[].worst_idleness": (
+        "s", "largest idleness of any of its points over its life; null if never_seen_points "
+        "is not 0"),
+    "perimeters[].seen_fraction": (
+        "fraction", "share of its boundary points seen at least once"),
+    "perimeters[].never_seen_points": (
+        "count", "boundary points (of idleness.points) never seen during its life"),
+    "mean_idleness": (
+        "s", "mean idleness of the run: the perimeters' mean_idleness weighted by length "
+        "times lifetime"),
+    "worst_idleness": (
+        "s", "largest worst_idleness of the perimeters; null if never_seen_points is not 0"),
+    "never_seen_points": ("count", "the perimeters' never_seen_points, summed"),
+    "idleness": ("", "idleness settings and time series"),
+    "idleness.fov_radius": (
+        "m", "field-of-view radius: a point is seen when a robot is this close"),
+    "idleness.window": ("s", "the window of fresh_fraction"),
+    "idleness.points": ("count", "boundary points per perimeter"),
+    "idleness.series": (
+        "", "one object per simulated second (the first observation at or after it)"),
+    "idleness.series[].t": ("s", "observation time"),
+    "idleness.series[].mean_idleness": (
+        "s", "mean idleness of the boundary points in existence (a point never seen counts "
+        "from its perimeter's appearance)"),
+    "idleness.series[].worst_idleness": (
+        "s", "largest idleness of a boundary point in existence; null while seen_fraction "
+        "is below 1"),
+    "idleness.series[].seen_fraction": (
+        "fraction", "share of the boundary points in existence seen at least once so far"),
+    "idleness.series[].fresh_fraction": (
+        "fraction", "share of the boundary points in existence with idleness at most "
+        "idleness.window (a point never seen counts from its perimeter's appearance)"),
+    "hazard_exposure_s": ("s", "the robots' hazard_exposure_s, summed; null if not recorded"),
+    "hazard_exposure_m": ("m", "the robots' hazard_exposure_m, summed; null if not recorded"),
+    "hazard_exposure_transit_s": (
+        "s", "the robots' hazard_exposure_transit_s, summed; null if not recorded"),
+    "transit_time_s": ("s", "the robots' transit_time_s, summed"),
+}  # fmt: skip
 
 _FORMAT = "perimctl-simulation-log/1"
 _ARRAYS = ("time", "poses", "commands", "references", "errors", "assigned", "phase", "n_perimeters")
@@ -176,7 +308,8 @@ class SimulationResult:
     poses : (T, R, 3) array
         ``[x, y, theta]`` per robot.
     commands : (T, R, 2) array
-        Saturated ``[v, w]`` applied from that instant.
+        Saturated commands applied from that instant: the robot's two vehicle inputs
+        (:meth:`input_names`; ``[v, w]`` for a unicycle).
     references : (T, R, 5) array
         ``[x_d, y_d, theta_d, v_d, w_d]``.
     errors : (T, R, 3) array
@@ -295,7 +428,10 @@ class SimulationResult:
     # ------------------------------------------------------------------ summary
 
     def summary(self) -> dict[str, Any]:
-        """The run summary written to ``summary.json``.
+        """The run summary written to ``summary.json``, at full precision.
+
+        Every key, with its unit, is in :data:`SUMMARY_KEYS`; :meth:`json_summary` is the
+        rounded form written to the file.
 
         Returns
         -------
@@ -303,8 +439,15 @@ class SimulationResult:
             ``scenario, seed, duration, dt, wall_time_s, steps_per_second,
             min_interrobot_distance, robot_radius, robots, events, coverage`` and the
             run totals of the per-robot ``hazard_exposure_s``, ``hazard_exposure_m``,
-            ``hazard_exposure_transit_s``, ``transit_time_s``.
-            Per robot: ``time_to_converge`` is the first time the robot is
+            ``hazard_exposure_transit_s``, ``transit_time_s``; with boundary idleness
+            measured also ``perimeters, mean_idleness, worst_idleness,
+            never_seen_points, idleness`` (:meth:`perimctl.sim.idleness.IdlenessLog.summary`).
+            Per robot: ``inputs`` the names of its two command components (its vehicle
+            model's :attr:`~perimctl.VehicleModel.input_names`; ``v, w`` for a result
+            without models) and ``max_abs_<input>`` the largest absolute command of each
+            (a unicycle: ``max_abs_v``, ``max_abs_w``; a car: ``max_abs_v``,
+            ``max_abs_sigma``; a drone: ``max_abs_vx``, ``max_abs_vy``).
+            ``time_to_converge`` is the first time the robot is
             tracking with position error ``hypot(e_x, e_y) < 0.2 m`` (None if
             never); ``rms_tracking_error`` is the RMS position error over the
             tracking rows from then on (None if never converged);
@@ -334,6 +477,11 @@ class SimulationResult:
         hazard = self._hazard_summary()
         robots = []
         for r in range(R):
+            inputs = self.input_names(r)
+            peaks = {
+                f"max_abs_{name}": float(np.max(np.abs(self.commands[:, r, i]))) if T else 0.0
+                for i, name in enumerate(inputs)
+            }
             ok = tracking[:, r] & (pos_err[:, r] < CONVERGENCE_RADIUS)
             if ok.any():
                 k0 = int(np.argmax(ok))
@@ -346,8 +494,8 @@ class SimulationResult:
             robots.append(
                 {
                     "name": self.robot_names[r],
-                    "max_abs_v": float(np.max(np.abs(self.commands[:, r, 0]))) if T else 0.0,
-                    "max_abs_w": float(np.max(np.abs(self.commands[:, r, 1]))) if T else 0.0,
+                    "inputs": list(inputs),
+                    **peaks,
                     "time_to_converge": t_conv,
                     "rms_tracking_error": rms,
                     "final_perimeter": self.assigned_id(T - 1, r) if T else None,
@@ -392,6 +540,76 @@ class SimulationResult:
             **({} if self.idleness is None else self.idleness.summary()),
             **totals,
         }
+
+    def input_names(self, robot: int) -> tuple[str, str]:
+        """Names of the two command components of ``robot`` (:attr:`commands` columns).
+
+        The vehicle model's :attr:`~perimctl.VehicleModel.input_names`, found from
+        :attr:`robot_models`: its ``"inputs"`` if recorded, else those of the built-in
+        model of that name (:class:`~perimctl.Unicycle`, :class:`~perimctl.Drone`,
+        :class:`~perimctl.Car`); ``("u1", "u2")`` for another model and ``("v", "w")`` for a
+        result without models (the unicycle's, as :attr:`v_max` and :attr:`w_max`).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> from perimctl.sim.result import _example_result
+        >>> _example_result().input_names(0)
+        ('v', 'w')
+        >>> res = pc.World(pc.load_scenario("exp7_cars")).run(duration=0.1)
+        >>> res.input_names(0), sorted(k for k in res.summary()["robots"][0] if "max_abs" in k)
+        (('v', 'sigma'), ['max_abs_sigma', 'max_abs_v'])
+        """
+        if robot >= len(self.robot_models):
+            return ("v", "w")
+        model = self.robot_models[robot]
+        if "inputs" in model:
+            a, b = model["inputs"]
+            return (str(a), str(b))
+        from ..navigation.vehicle import Car, Drone, Unicycle
+
+        known = {c.kind: c.input_names for c in (Unicycle, Drone, Car)}
+        return known.get(str(model.get("model")), ("u1", "u2"))
+
+    def json_summary(
+        self, summary: Mapping[str, Any] | None = None, *, digits: int | None = SUMMARY_DIGITS
+    ) -> dict[str, Any]:
+        """The summary as written to ``summary.json``: rounded, JSON-ready.
+
+        Every float is rounded to ``digits`` significant digits (:data:`SUMMARY_DIGITS`, 6:
+        ``11.700000000000001`` is written ``11.7``), a float that is not finite becomes None
+        (``null``: the file holds no ``NaN`` or ``Infinity``), numpy scalars become Python
+        numbers and tuples lists. Integers, flags and text are kept. The result's arrays
+        and :meth:`summary` keep full precision.
+
+        Parameters
+        ----------
+        summary : mapping, optional
+            A summary already computed by :meth:`summary` (not recomputed); default: this
+            result's.
+        digits : int or None
+            Significant digits (1 to 17); None: full precision (still JSON-ready).
+
+        Returns
+        -------
+        dict
+            For ``json.dumps(..., allow_nan=False)``.
+
+        Examples
+        --------
+        >>> import json
+        >>> from perimctl.sim.result import _example_result
+        >>> res = _example_result()
+        >>> s = res.summary()
+        >>> s["robots"][0]["rms_tracking_error"] = 11.700000000000001
+        >>> out = res.json_summary(s)
+        >>> out["robots"][0]["rms_tracking_error"], json.dumps(out, allow_nan=False)[:26]
+        (11.7, '{"scenario": "example", "s')
+        """
+        if digits is not None and (isinstance(digits, bool) or not 1 <= int(digits) <= 17):
+            raise ValueError(f"digits must be an integer from 1 to 17 or None, got {digits!r}")
+        return _json_ready(self.summary() if summary is None else summary,
+                           None if digits is None else int(digits))  # fmt: skip
 
     def _hazard_summary(self) -> list[dict[str, Any]]:
         """Per robot: exposure (s, m; all rows and entered in transit), transit time, leaving."""
@@ -476,8 +694,8 @@ class SimulationResult:
         --------
         >>> import perimctl as pc
         >>> res = pc.World(pc.load_scenario("single_circle")).run(duration=20.0)
-        >>> res.summary_dataframe().columns.tolist()[:4]
-        ['scenario', 'seed', 'name', 'max_abs_v']
+        >>> res.summary_dataframe().columns.tolist()[:6]
+        ['scenario', 'seed', 'name', 'inputs', 'max_abs_v', 'max_abs_w']
         """
         import pandas as pd
 
@@ -734,6 +952,48 @@ class SimulationResult:
         ax.set_title(f"{self.scenario} (seed {self.seed}, {self.duration:.0f} s)")
         ax.legend(loc="best", fontsize=8)
         return ax
+
+
+def _json_ready(obj: Any, digits: int | None) -> Any:
+    """``obj`` with floats rounded to ``digits`` significant digits (non-finite: None)."""
+    if obj is None or isinstance(obj, str | bool):
+        return obj
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        x = float(obj)
+        if not math.isfinite(x):
+            return None
+        return x if digits is None else float(f"{x:.{digits}g}")
+    if isinstance(obj, Mapping):
+        return {str(k): _json_ready(v, digits) for k, v in obj.items()}
+    if isinstance(obj, list | tuple | np.ndarray):
+        return [_json_ready(v, digits) for v in obj]
+    raise TypeError(f"{type(obj).__name__} in a summary is not JSON data")
+
+
+def _key_paths(obj: Any, prefix: str = "") -> set[str]:
+    """Every key path of a summary in the notation of :data:`SUMMARY_KEYS`."""
+    out: set[str] = set()
+    if isinstance(obj, Mapping):
+        for k, v in obj.items():
+            path = f"{prefix}.{k}" if prefix else str(k)
+            out |= {path} | _key_paths(v, path)
+    elif isinstance(obj, list | tuple):
+        for v in obj:
+            if isinstance(v, Mapping):
+                out |= _key_paths(v, f"{prefix}[]")
+    return out
+
+
+def _keys_table() -> str:
+    """:data:`SUMMARY_KEYS` as the Markdown table of the user guide's page."""
+    lines = ["| key | unit | meaning |", "|---|---|---|"]
+    for path, (unit, meaning) in SUMMARY_KEYS.items():
+        lines.append(f"| `{path}` | {unit or '-'} | {meaning} |")
+    return "\n".join(lines) + "\n"
 
 
 def _example_result() -> SimulationResult:
