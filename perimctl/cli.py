@@ -95,7 +95,15 @@ def _deprecation_line(command: str, show: Callable[..., None]) -> Callable[..., 
 
 
 def _interrupted(command: str) -> int:
-    """Report Ctrl-C in one line; exit code 130."""
+    """Report Ctrl-C in one line; exit code 130.
+
+    CPython marks a ``KeyboardInterrupt`` that leaves code ``exec`` ran from a string
+    (scipy runs ``exec("from numpy import *")`` while it is imported) as unhandled, even
+    when it is caught later, and ``python -m perimctl`` then ends by SIGINT (status -2 to
+    a parent process) instead of with the code returned here. Every such evaluation first
+    clears the mark, so an empty one forgets it.
+    """
+    exec("")  # (see above: forget an interrupt that escaped an exec, it is handled here)
     print(f"perimctl{' ' + command if command else ''}: interrupted", file=sys.stderr)
     return 130
 

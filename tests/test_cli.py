@@ -21,3 +21,28 @@ def test_version(capsys):
         main(["--version"])
     assert exc.value.code == 0
     assert capsys.readouterr().out.startswith("perimctl ")
+
+
+def test_an_interrupt_that_escaped_an_exec_still_exits_130(tmp_path):
+    # CPython remembers a KeyboardInterrupt that left exec()'d string code (scipy's import
+    # does that) and, under `python -m`, would end the process by SIGINT (-2) whatever main
+    # returned; the command's interrupt handler forgets it
+    import subprocess
+    import sys
+
+    pkg = tmp_path / "ki"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "__main__.py").write_text(
+        "import sys\n"
+        "from perimctl.cli import _interrupted\n"
+        "try:\n"
+        "    exec('raise KeyboardInterrupt')\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(_interrupted('simulate'))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "ki"], cwd=tmp_path, capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 130
+    assert proc.stderr == "perimctl simulate: interrupted\n"

@@ -104,7 +104,10 @@ def test_interrupt_during_start_up_is_one_line_and_exit_130(scene, tmp_path):
     cmd = [sys.executable, "-m", "perimctl", "simulate", str(scene), "--out", str(out)]
     res = _run_until(cmd, marker=False, cwd=tmp_path)
     assert res.returncode == 130, res.stderr
-    assert res.stderr.strip().splitlines() == ["perimctl: interrupted"]
+    # the start-up guard's line while the package imports; main's, naming the command,
+    # once the lazily importing package has already reached it
+    assert res.stderr.strip().splitlines() in (["perimctl: interrupted"],
+                                                ["perimctl simulate: interrupted"])  # fmt: skip
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.toml"]
 

@@ -124,9 +124,9 @@ def test_cli_runs_a_study_and_plots_it(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["study", str(study), "--out", str(out), "--workers", "0"]) == 0
     assert "8 runs (8 run now, 0 resumed, 0 failed)" in capsys.readouterr().out
-    assert main(["study-plot", str(out), "--metric", "max_v_ratio"]) == 0
+    assert main(["study-plot", str(out), "--metric", "tracking_rms_mean"]) == 0
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert pngs == ["max_v_ratio__controller_reference_speed.png"]
+    assert pngs == ["controller_reference_speed.png"]
 
 
 @pytest.mark.parametrize(

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 from pathlib import Path
+from typing import Any
 
 __all__: list[str] = []
 
@@ -39,17 +41,24 @@ def _cmd_studies(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot_name(parameter: str | None) -> str:
+    return re.sub(r"[^A-Za-z0-9_]+", "_", parameter or "seed").strip("_") + ".png"
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .runner import require_extra
+    from .runner import _read_table, require_extra
 
     require_extra("pandas", "pyarrow")
+    import json
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import pandas as pd
 
     from .._io import atomic_path
+    from .metrics import METRICS
+    from .plot import _constant_columns, study_figure
     from .spec import StudyError
 
     folder = Path(args.dir)
@@ -57,28 +66,47 @@ def _cmd_plot(args: argparse.Namespace) -> int:
                   if (folder / f"results.{x}").is_file()), None)  # fmt: skip
     if table is None:
         raise StudyError(str(folder), "", "holds no results.parquet or results.csv")
-    df = pd.read_parquet(table) if table.suffix == ".parquet" else pd.read_csv(table)
-    meta: dict[str, list[str]] = {"metrics": [], "axes": []}
+    df = _read_table(table)
+    meta: dict[str, Any] = {}
     if (folder / "study.json").is_file():
-        import json
-
-        meta = json.loads((folder / "study.json").read_text())
-    metrics = args.metric or meta["metrics"] or ["tracking_rms_mean"]
-    params: list[str | None] = [*meta["axes"]] or [None]
-    from .plot import plot_study
-
+        try:
+            meta = json.loads((folder / "study.json").read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            raise StudyError(str(folder / "study.json"), "", "is not a study's description "
+                             "(perimctl study writes it)") from None  # fmt: skip
+    cols = list(df.columns)
+    axes = meta.get("axes")
+    if axes is None:  # the parameter columns lie between scenario and seed
+        axes = cols[cols.index("scenario") + 1 : cols.index("seed")] \
+            if {"scenario", "seed"} <= set(cols) else []  # fmt: skip
+    metrics = args.metric or meta.get("metrics") or [m for m in METRICS if m in cols]
+    missing = [m for m in [*metrics, *axes] if m not in cols]
+    if missing:
+        known = ", ".join(m for m in cols if m in METRICS)
+        raise StudyError(str(table), "--metric" if missing[0] in metrics else "",
+                         f"has no column {missing[0]!r} (its metrics: {known})")  # fmt: skip
+    same_axes, _ = _constant_columns(df, axes)
+    same, unmeasured = _constant_columns(df, metrics)
+    skipped = [*same_axes, *same]
+    if len(same) + len(unmeasured) == len(metrics):
+        print(f"{folder}: no figures: every metric is the same in every run or never "
+              f"measured ({', '.join(metrics)})")  # fmt: skip
+        return 0
+    study = meta.get("study") or (str(df["study"].iloc[0]) if "study" in cols and len(df)
+                                  else folder.name)  # fmt: skip
     written = []
-    for m in metrics:
-        for p in params:
-            fig, ax = plt.subplots(figsize=(5, 3.5))
-            plot_study(df, m, p, ax=ax)
-            name = f"{m}__{(p or 'seed').replace('.', '_')}.png"
-            with atomic_path(folder / name) as tmp:
-                fig.savefig(tmp, dpi=100, format="png")
-            plt.close(fig)
-            written.append(name)
+    for p in [a for a in axes if a not in same_axes] or [None]:
+        fig = study_figure(df, p, metrics, study=study, skip=list(same_axes))
+        name = _plot_name(p)
+        with atomic_path(folder / name) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
+        plt.close(fig)
+        written.append(name)
     more = ", ..." if len(written) > 3 else ""
-    print(f"{folder}: {len(written)} figures ({', '.join(written[:3])}{more})")
+    notes = [f"; same in every run, not plotted: {', '.join(skipped)}" if skipped else "",
+             f"; never measured, not plotted: {', '.join(unmeasured)}" if unmeasured else ""]
+    print(f"{folder}: {len(written)} figure{'s' * (len(written) > 1)} "
+          f"({', '.join(written[:3])}{more}){''.join(notes)}")  # fmt: skip
     return 0
 
 
@@ -107,7 +135,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_study)
     q = sub.add_parser("studies", help="list the built-in studies")
     q.set_defaults(func=_cmd_studies)
-    r = sub.add_parser("study-plot", help="the standard figures of a study folder")
+    r = sub.add_parser("study-plot", help="the standard figures of a study folder: one per "
+                       "parameter, a panel per metric")  # fmt: skip
     r.add_argument("dir", help="a study folder (perimctl study --out)")
-    r.add_argument("--metric", action="append", help="metric to plot (repeatable; default all)")
+    r.add_argument("--metric", action="append", help="metric to plot (repeatable; default all "
+                   "the study records)")  # fmt: skip
     r.set_defaults(func=_cmd_plot)

@@ -9,6 +9,12 @@ batch atomically as a part file under ``OUT/parts/``. The table ``OUT/results.pa
 restarted on the same folder runs only the runs no part holds, so an interrupted study
 ends with the same table as an uninterrupted one (but for the ``wall_s`` column).
 
+Ctrl-C ends a study at any moment with ``KeyboardInterrupt`` once the finished batches are
+written (the ``perimctl`` command: one line and exit code 130); on Dask, the cluster is
+driven from a thread of its own and shut down first, its workers ignoring the terminal's
+SIGINT (:mod:`perimctl.study._dask`). Progress is one line on standard error, rewritten in
+place, when that is a terminal.
+
 Columns: ``study, run, run_id, scenario``, one column per parameter axis (named by its key),
 ``seed``, the metrics (:data:`perimctl.study.METRICS`), ``wall_s``, ``status`` (``ok`` or
 ``error``) and ``error`` (one line, empty when ``ok``). A run that fails is recorded, it
@@ -31,7 +37,6 @@ Examples
 from __future__ import annotations
 
 import json
-import logging
 import math
 import os
 import sys
@@ -152,6 +157,11 @@ def _write_table(df: Any, path: Path) -> None:
         atomic_write_bytes(path, buf.getvalue())
 
 
+def _import_table_writer() -> None:
+    import pandas  # noqa: F401
+    import pyarrow.parquet  # noqa: F401
+
+
 def _read_table(path: Path) -> Any:
     import pandas as pd
 
@@ -193,28 +203,31 @@ def _validate(spec: StudySpec, runs: list[RunSpec]) -> None:
             scenario_of(r)
 
 
-def _print_progress(done: int, total: int, failed: int, eta: float) -> None:
-    end = "\n" if done == total or not sys.stderr.isatty() else ""
-    eta_s = f"{eta:.0f} s" if math.isfinite(eta) else "?"
-    print(f"\rstudy: {done}/{total} runs, {failed} failed, ETA {eta_s}   ", end=end,
-          file=sys.stderr, flush=True)  # fmt: skip
+class _TtyProgress:
+    """The default progress: one line on standard error, rewritten in place, when standard
+    error is a terminal (nothing otherwise, so that a log or a pipe gets only the outcome)."""
+
+    def __init__(self) -> None:
+        self._shown = 0  # width of the line on screen, 0: none
+
+    def __call__(self, done: int, total: int, failed: int, eta: float) -> None:
+        if not sys.stderr.isatty():
+            return
+        eta_s = f"{eta:.0f} s" if math.isfinite(eta) else "?"
+        line = f"study: {done}/{total} runs, {failed} failed, ETA {eta_s}"
+        end = "\n" if done == total else ""
+        text = f"{line:<{self._shown}}"  # covers the longer line it replaces
+        print(f"\r{text}", end=end, file=sys.stderr, flush=True)
+        self._shown = 0 if end else len(text)
+
+    def clear(self) -> None:
+        """Erase a line left on screen (the study stopped before its end)."""
+        if self._shown:
+            print(f"\r{'':<{self._shown}}\r", end="", file=sys.stderr, flush=True)
+            self._shown = 0
 
 
-def _client(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
-    from dask.distributed import Client, LocalCluster
-
-    if scheduler:
-        try:
-            return Client(scheduler, timeout="5s"), None
-        except (OSError, TimeoutError) as err:
-            raise StudyError("--scheduler", "", f"no Dask scheduler answers at {scheduler!r} "
-                             f"({type(err).__name__})") from None  # fmt: skip
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )  # fmt: skip
-    return Client(cluster), cluster
+_print_progress = _TtyProgress()
 
 
 def _batches(runs: list[RunSpec], n_workers: int, size: int | None) -> list[list[RunSpec]]:
@@ -250,7 +263,8 @@ def run_study(
     batch_size : int, optional
         Runs per task (default: about four tasks per worker, at most 50 runs each).
     progress : callable(done, total, failed, eta_s) or None
-        Called after every batch (default: one line on standard error).
+        Called after every batch (default: one line on standard error, rewritten in
+        place, when standard error is a terminal; nothing otherwise).
 
     Returns
     -------
@@ -261,6 +275,11 @@ def run_study(
     StudyError
         For a run whose scenario is invalid, a folder holding another study, a scheduler
         that does not answer or a bad option; nothing is written then.
+    KeyboardInterrupt
+        On Ctrl-C (SIGINT) in the main thread, at any moment: the batches finished by then
+        are written (the study resumes from them) and a local cluster is shut down first,
+        without a word from its scheduler or workers. A second Ctrl-C during that shutdown
+        is ignored.
     """
     require_extra("pandas", "pyarrow", *(["distributed"] if workers != 0 else []))
     if table_format not in ("parquet", "csv"):
@@ -281,47 +300,54 @@ def run_study(
             for row in _read_table(f).to_dict("records"):
                 done[str(row["run_id"])] = row
     todo = [r for r in runs if r.run_id not in done]
-    client = cluster = None
-    try:
-        if todo and workers != 0:
-            client, cluster = _client(scheduler, workers)
+    n_resumed, t0 = len(runs) - len(todo), time.perf_counter()
+    n_done, failed = n_resumed, 0
+
+    def prepare(n_threads: int = 1) -> None:
         out.mkdir(parents=True, exist_ok=True)
         parts.mkdir(exist_ok=True)
         atomic_write_text(out / "study.json", json.dumps(meta, indent=1))
-        n_workers = len(client.scheduler_info()["workers"]) if client is not None else 1
-        batches = _batches(todo, n_workers, batch_size)
-        total, t0 = len(runs), time.perf_counter()
-        n_done, failed = len(runs) - len(todo), 0
 
-        def finished(rows: list[dict[str, Any]]) -> None:
-            nonlocal n_done, failed
-            first = min(r["run"] for r in rows)
-            _write_table(_frame(rows, spec), parts / f"part-{first:07d}.parquet")
-            for r in rows:
-                done[r["run_id"]] = r
-            n_done += len(rows)
-            failed += sum(r["status"] != "ok" for r in rows)
-            if progress is not None:
-                rate = (n_done - (len(runs) - len(todo))) / max(time.perf_counter() - t0, 1e-9)
-                progress(n_done, total, failed, (total - n_done) / rate if rate > 0 else math.inf)
+    def finished(rows: list[dict[str, Any]]) -> None:
+        nonlocal n_done, failed
+        first = min(r["run"] for r in rows)
+        _write_table(_frame(rows, spec), parts / f"part-{first:07d}.parquet")
+        for r in rows:
+            done[r["run_id"]] = r
+        n_done += len(rows)
+        failed += sum(r["status"] != "ok" for r in rows)
+        if progress is not None:
+            rate = (n_done - n_resumed) / max(time.perf_counter() - t0, 1e-9)
+            eta = (len(runs) - n_done) / rate if rate > 0 else math.inf
+            progress(n_done, len(runs), failed, eta)
 
-        if client is None:
-            for b in batches:
-                finished(run_batch(b))
-        else:
-            from dask.distributed import as_completed
+    on_dask = bool(todo) and workers != 0
+    from ._dask import StopOnInterrupt, run_on_dask
 
-            futures = client.map(run_batch, batches, pure=False)
-            for fut in as_completed(futures):
-                finished(fut.result())
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
-    rows = [done[r.run_id] for r in runs]
-    table = _frame(rows, spec)
-    path = out / f"results.{table_format}"
-    _write_table(table, path)
+    # Ctrl-C: in this process, a KeyboardInterrupt right away; on Dask, a stop request the
+    # loop below polls (distributed never sees it). Either way the parts written stay.
+    with StopOnInterrupt(raise_first=not on_dask) as stop:
+        try:
+            if on_dask:
+                run_on_dask(
+                    run_batch, lambda n: _batches(todo, n, batch_size), scheduler=scheduler,
+                    workers=workers, ready=prepare, finished=finished, stop=stop,
+                    meanwhile=_import_table_writer,
+                )  # fmt: skip
+            else:
+                prepare()
+                for b in _batches(todo, 1, batch_size):
+                    finished(run_batch(b))
+                    stop.check()
+            stop.check()
+            table = _frame([done[r.run_id] for r in runs], spec)
+            path = out / f"results.{table_format}"
+            _write_table(table, path)
+            stop.check()
+        except KeyboardInterrupt:
+            clear = getattr(progress, "clear", None)
+            if callable(clear):
+                clear()
+            raise
     n_failed = int((table["status"] != "ok").sum())
-    return StudyResult(table, path, ran=len(todo), resumed=len(runs) - len(todo), failed=n_failed)
+    return StudyResult(table, path, ran=len(todo), resumed=n_resumed, failed=n_failed)
