@@ -158,3 +158,52 @@ def test_bad_planner_settings_are_named():
         pc.HazardAwareTransit(clearance=0.0)
     with pytest.raises(pc.InputError, match=r"transit\.tolerance: must be below the clearance"):
         pc.HazardAwareTransit(clearance=0.1, tolerance=0.2)
+
+
+def _drive(plan, pose, goal, pers, *, seconds, dt=0.05, v_max=0.5, w_max=np.pi / 2):
+    """The unicycle poses under ``plan``'s commands towards a fixed entry point, until it is
+    within 5 cm of it (then it would track)."""
+    pose, out = np.array(pose, dtype=float), []
+    g = np.array([[*goal, 0.0]])
+    for _ in range(round(seconds / dt)):
+        if math.hypot(pose[0] - goal[0], pose[1] - goal[1]) < 0.05:
+            break
+        v, w = plan.command(pose[None], g, dt=dt, perimeters=pers, robots=np.array([0]))[0]
+        v, w = min(max(v, 0.0), v_max), min(max(w, -w_max), w_max)
+        th = pose[2] + 0.5 * w * dt
+        pose = pose + np.array([v * dt * math.cos(th), v * dt * math.sin(th), w * dt])
+        out.append(pose.copy())
+    return np.array(out)
+
+
+def test_a_robot_leaving_a_region_goes_round_it_not_back_through_it():
+    # a robot on the far side of H (it tracked H) leaves for T beyond H: it first leaves
+    # H's clearance by the shortest way out (to the left), and the rest of its path goes
+    # round H; H is not left out of the obstacles once the robot is out of its clearance
+    h = pc.Perimeter(pc.circle(n=48, radius=1.5, center=(0.0, 0.0)), name="H", degree=5)
+    t = pc.Perimeter(pc.circle(n=48, radius=1.5, center=(8.0, 0.0)), name="T", degree=5)
+    plan = pc.HazardAwareTransit(clearance=0.45)
+    goal = t.closest_point(np.array([[0.0, 0.0]])).point[0]
+    poses = _drive(plan, (-1.5, 0.0, math.pi / 2), goal, [h, t], seconds=40.0)
+    region = shapely.Polygon(h.calculated_samples)
+    d = shapely.distance(region, shapely.points(poses[:, :2]))
+    out = int(np.argmax(d >= plan.clearance))  # out of H's clearance, then round H
+    assert d[out] >= plan.clearance and d[out:].min() > 0.2
+    assert np.hypot(*(poses[-1, :2] - goal)) < 0.1
+    assert [(r.kind, r.target) for r in plan.reports] == [("inside", "T")]
+
+
+def test_the_way_out_leaves_every_clearance_it_would_end_in():
+    # two regions 0.3 m apart (closer than twice the clearance): a robot inside the gap
+    # leaves both clearances, not just the one it stands in
+    a = pc.Perimeter(pc.circle(n=48, radius=1.0, center=(0.0, 0.0)), name="A", degree=5)
+    b = pc.Perimeter(pc.circle(n=48, radius=1.0, center=(2.3, 0.0)), name="B", degree=5)
+    t = pc.Perimeter(pc.circle(n=48, radius=1.0, center=(1.15, 8.0)), name="T", degree=5)
+    plan = pc.HazardAwareTransit(clearance=0.45)
+    goal = t.closest_point(np.array([[1.15, 0.0]])).point[0]
+    poses = _drive(plan, (1.05, -0.3, 0.0), goal, [a, b, t], seconds=40.0)
+    regions = [shapely.Polygon(p.calculated_samples) for p in (a, b)]
+    pts = shapely.points(poses[:, :2])
+    d = np.minimum(*(shapely.distance(r, pts) for r in regions))
+    assert d.min() > 0.0  # never inside either
+    assert np.hypot(*(poses[-1, :2] - goal)) < 0.1

@@ -284,12 +284,43 @@ def test_cli_runs_a_hazard_aware_scenario(tmp_path, capsys):
     assert "navigation.transit" in capsys.readouterr().err
 
 
-def test_the_planner_needs_a_unicycle_team():
-    per = pc.Perimeter(pc.circle(n=40, radius=1.5, center=(5.0, 0.0)), name="T", degree=5)
-    pset = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
-    team = pc.Team(np.array([[0.0, 0.0, 0.0]]), vehicle=pc.Drone())
-    with pytest.raises(pc.InputError, match=r"^transit: the built-in transit commands a unicycle"):
-        pc.World(pset, team, transit=pc.HazardAwareTransit())
+@pytest.mark.parametrize("name", ["exp7_drones", "exp7_cars", "exp7_mixed"])
+def test_every_built_in_vehicle_takes_the_hazard_aware_planner(name):
+    # each robot follows the planner's paths with the law of its kind; every robot reaches
+    # its perimeter, entering other regions no more than with the straight transit
+    out = {}
+    for transit in ("straight", "hazard_aware"):
+        sc = pc.load_scenario(name).with_overrides(transit=transit, duration=40.0)
+        world = pc.World(sc)
+        out[transit] = (world, world.run())
+    world, res = out["hazard_aware"]
+    assert isinstance(world.transit, pc.HazardAwareFleetTransit) and world.transit.n_plans > 0
+    tk = res.phase_code("tracking")
+    assert (res.phase == tk).any(axis=0).all()  # every robot tracks
+    exposure = {k: r.summary()["hazard_exposure_transit_s"] for k, (_, r) in out.items()}
+    assert exposure["hazard_aware"] <= exposure["straight"]
+
+
+@pytest.mark.parametrize("models", [("drone",), ("car",)])
+def test_drones_and_cars_keep_out_of_the_regions_on_their_way(models):
+    # the robot's straight line to T crosses A and B (test_planning's scene), whatever
+    # its kind; the planner's path goes round them
+    make = {"drone": pc.Drone, "car": pc.Car, "unicycle": pc.Unicycle}
+    discs = (("A", (-3.0, 0.0), 1.0), ("B", (1.0, 0.3), 0.8), ("T", (8.0, 0.0), 2.5))
+    pers = [pc.Perimeter(pc.circle(n=48, radius=r, center=c), name=n, degree=5)
+            for n, c, r in discs]  # fmt: skip
+    pset = pc.PerimeterSet(pers, merge_distance=0.5, split_delta=0.5, fov_area=math.pi)
+    fleet = pc.Fleet([make[m]() for m in models])
+    poses = [[-7.0, 0.0, 0.0]]
+    policy = _Fixed("T")
+    straight = pc.World(pset, pc.Team(poses, vehicle=fleet), allocation=policy).run(duration=45.0)
+    plan = pc.HazardAwareTransit()
+    world = pc.World(pset, pc.Team(poses, vehicle=fleet), transit=plan, allocation=policy)
+    planned = world.run(duration=45.0)
+    assert world.transit.planner is plan and world.transit.reports == plan.reports == ()
+    assert straight.summary()["hazard_exposure_transit_s"] > 1.0
+    assert planned.summary()["hazard_exposure_transit_s"] == 0.0
+    assert (planned.phase[-1] == planned.phase_code("tracking")).all()
 
 
 class _PythonLaw:
@@ -341,3 +372,28 @@ def test_a_robot_entering_transit_in_a_compiled_step_gets_the_python_step():
     a, b = states
     for field in ("poses", "commands", "references", "phase"):
         np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+def test_a_robot_held_in_place_is_reported_and_replanned():
+    # the target is enclosed by a ring of regions 0.2 m apart: no path reaches it, the
+    # robot drives straight and the region constraint stops it at the ring; it never gets
+    # there, and the planner says so (once per target) rather than leaving it standing
+    # unreported (replanned, it leaves the clearance and is stopped again)
+    ring = [(f"R{k}", (3.2 * math.cos(a), 3.2 * math.sin(a)), 1.125)
+            for k, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))]  # fmt: skip
+    pers = [pc.Perimeter(pc.circle(n=40, radius=r, center=c), name=n, degree=5)
+            for n, c, r in [*ring, ("T", (0.0, 0.0), 0.8)]]  # fmt: skip
+    pset = pc.PerimeterSet(pers, merge_distance=0.05, split_delta=0.1, fov_area=math.pi)
+    plan = pc.HazardAwareTransit(stall_time=3.0)
+    team = pc.Team([[9.0, 0.0, math.pi]])
+    res = pc.World(pset, team, transit=plan, allocation=_Fixed("T")).run(duration=25.0)
+    assert (res.phase[:, 0] == res.phase_code("transit")).all()
+    assert plan.n_kept_out > 0
+    kinds = [(r.robot, r.kind, r.target) for r in plan.reports]
+    assert kinds[:2] == [(0, "unreachable", "T"), (0, "stalled", "T")]
+    assert set(kinds) == {(0, "unreachable", "T"), (0, "stalled", "T"), (0, "inside", "T")}
+    x, y = plan.reports[1].position  # where it stood: a radius from R0
+    r0 = shapely.Polygon(pers[0].calculated_samples)
+    assert_allclose(r0.distance(shapely.Point(x, y)), res.robot_radius, atol=0.03)
+    with pytest.raises(pc.InputError, match=r"transit\.stall_time"):
+        pc.HazardAwareTransit(stall_time=0.0)

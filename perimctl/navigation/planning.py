@@ -158,18 +158,25 @@ class TransitReport:
     ----------
     robot : int
         Team index.
-    kind : {"unreachable", "inside"}
+    kind : {"unreachable", "inside", "stalled"}
         ``"unreachable"``: no path to the entry point keeps out of the other regions (it
         is enclosed, or inside another region's clearance); the robot then drives straight.
         ``"inside"``: the robot started its transit inside a region's clearance and left
-        it by the shortest way out first.
+        it by the shortest way out first. ``"stalled"``: the robot, in transit, stayed
+        within 5 cm of one place for ``stall_time`` (the region constraint of
+        :meth:`HazardAwareTransit.keep_out` or collision avoidance held it); its path was
+        replanned from where it stood.
     target : str
         Name of the robot's target perimeter.
+    position : tuple of float or None
+        Where the robot stood when the report was made (``"stalled"``; None for the other
+        kinds). Not compared: a robot's report of a kind and target is kept once.
     """
 
     robot: int
     kind: str
     target: str
+    position: tuple[float, float] | None = field(default=None, compare=False)
 
 
 class _Regions:
@@ -227,6 +234,10 @@ class HazardAwareTransit:
         :meth:`travel_distances` plans, per robot, the paths to its this many nearest
         perimeters (by straight distance) where the straight line is blocked; farther ones
         keep the straight distance, a lower bound of the path's (default 4).
+    stall_time : float
+        A robot in transit that stays within 5 cm of one place this long (s) is reported
+        (``"stalled"``, :attr:`reports`) and its path is replanned from where it stands
+        (leaving a region's clearance first); again after each further ``stall_time``.
 
     Examples
     --------
@@ -244,11 +255,12 @@ class HazardAwareTransit:
     replan_distance: float = 0.3
     travel_candidates: int = 4
     recheck_interval: float = 1.0
+    stall_time: float = 5.0
     _state: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("clearance", "lookahead", "heading_gain", "tolerance", "replan_distance",
-                     "recheck_interval"):  # fmt: skip
+                     "recheck_interval", "stall_time"):  # fmt: skip
             object.__setattr__(self, name, positive(f"transit.{name}", getattr(self, name)))
         if self.speed is not None:
             object.__setattr__(self, "speed", positive("transit.speed", self.speed))
@@ -275,10 +287,12 @@ class HazardAwareTransit:
         self._state["version"] = 0
         self._state["kept_out"] = 0
         self._state["kept_out_avoidance"] = 0
-        self._state["exiting"] = set()  # robots on their way out of a region's clearance
+        # robots on their way out of a region's clearance -> the clearances they leave
+        self._state["exiting"] = {}
         self._state["clock"] = 0.0  # simulated time of the commands (sum of dt)
         self._state["checked_at"] = -math.inf  # when the paths were last checked
         self._state["names"] = frozenset()
+        self._state["still"] = {}  # robot in transit -> (x, y, clock) where it stood since
 
     @property
     def reports(self) -> tuple[TransitReport, ...]:
@@ -300,10 +314,28 @@ class HazardAwareTransit:
         """Of :attr:`n_kept_out`, the commands collision avoidance had changed."""
         return int(self._state["kept_out_avoidance"])
 
-    def _report(self, robot: int, kind: str, target: str) -> None:
-        rep = TransitReport(robot, kind, target)
+    def _report(
+        self, robot: int, kind: str, target: str, position: tuple[float, float] | None = None
+    ) -> None:
+        rep = TransitReport(robot, kind, target, position)
         if rep not in self._state["reports"]:
             self._state["reports"].append(rep)
+
+    def _stalled(self, robots: list[int], poses: NDArray) -> set[int]:
+        """The robots that stood within :data:`_STALL_MOVE` of one place for ``stall_time``
+        (their clock restarts; robots no longer in transit are forgotten)."""
+        still, clock = self._state["still"], self._state["clock"]
+        for r in still.keys() - set(robots):
+            del still[r]
+        out: set[int] = set()
+        for r, (x, y) in zip(robots, poses[:, :2].tolist(), strict=True):
+            since = still.get(r)
+            if since is None or math.hypot(x - since[0], y - since[1]) > _STALL_MOVE:
+                still[r] = (x, y, clock)
+            elif clock - since[2] >= self.stall_time - 1e-9:
+                still[r] = (x, y, clock)
+                out.add(r)
+        return out
 
     def _entry(self, per: Any) -> list[Any]:
         """The cache entry of a perimeter:
@@ -396,17 +428,11 @@ class HazardAwareTransit:
         """Waypoints after ``pos`` (None: straight at the goal)."""
         self._state["planned"] += 1
         target = reg.pers[j]
-        point = shapely.Point(pos)
-        near = [int(k) for k in reg.tree.query(point) if k != j]
-        inside = [k for k in near if self._obstacle(reg.pers[k]).contains(point)]
-        start, prefix = pos, None
+        start, inside = self._way_out(pos, reg, j)
+        prefix = None
         if inside:  # leave by the shortest way out first
             if new:  # (later, a robot within the margin of its path is not "inside")
                 self._report(robot, "inside", target.name)
-            ring = shapely.union_all([self._obstacle(reg.pers[k]) for k in inside]).exterior
-            exit_pt = np.asarray(ring.interpolate(ring.project(point)).coords[0])
-            step = exit_pt - pos
-            start = exit_pt + 0.02 * step / max(float(np.hypot(*step)), 1e-12)
             prefix = start
         interior = self._interior(target)
         n = len(reg.pers)
@@ -414,7 +440,9 @@ class HazardAwareTransit:
         def obstacle(k: int) -> shapely.Polygon:
             return interior if k == j else self._obstacle(reg.pers[k])
 
-        skip = frozenset(inside) | (frozenset([j]) if interior.is_empty else frozenset())
+        # the regions left are obstacles again from the exit point on (skipping them
+        # would let the rest of the path cut back through the clearance just left)
+        skip = frozenset([j]) if interior.is_empty else frozenset()
         path = _lazy_path(start, goal, reg.tree, obstacle, skip=skip) if n else None
         if path is None:
             self._report(robot, "unreachable", target.name)
@@ -422,10 +450,51 @@ class HazardAwareTransit:
         way = path[1:]
         if prefix is not None:
             way = np.vstack([prefix, way])
-            self._state["exiting"].add(robot)  # the exit point is reached, never cut
+            # the exit point is reached (or the clearances left), never cut
+            self._state["exiting"][robot] = shapely.union_all(
+                [self._obstacle(reg.pers[k]) for k in sorted(inside)]
+            )
         else:
-            self._state["exiting"].discard(robot)
+            self._state["exiting"].pop(robot, None)
         return None if len(way) == 1 else way
+
+    def _way_out(
+        self, pos: NDArray, reg: _Regions, j: int
+    ) -> tuple[NDArray[np.float64], frozenset[int]]:
+        """Where a path from ``pos`` starts: ``pos`` itself when it is outside every region's
+        clearance but the target's, else the closest point outside them.
+
+        The way out leaves the union of the clearances (inflated regions) that contain
+        ``pos``, together with any other clearance the exit point would fall into (two
+        regions closer than twice the clearance), and ends 2 cm beyond the union's outline.
+        Returns that start and the indices of the regions left (empty: ``pos`` is outside).
+        """
+        point = shapely.Point(pos)
+        inside = frozenset(
+            int(k) for k in reg.tree.query(point)
+            if k != j and self._obstacle(reg.pers[k]).contains(point)
+        )  # fmt: skip
+        start = np.asarray(pos, dtype=float)
+        left = inside
+        for _ in range(len(reg.pers)):
+            if not left:
+                break
+            union = shapely.union_all([self._obstacle(reg.pers[k]) for k in sorted(left)])
+            parts = getattr(union, "geoms", [union])
+            piece = next((g for g in parts if g.contains(point)), parts[0])
+            ring = piece.exterior
+            exit_pt = np.asarray(ring.interpolate(ring.project(point)).coords[0])
+            step = exit_pt - pos
+            start = exit_pt + 0.02 * step / max(float(np.hypot(*step)), 1e-12)
+            there = shapely.Point(start)
+            more = frozenset(
+                int(k) for k in reg.tree.query(there)
+                if k != j and k not in left and self._obstacle(reg.pers[k]).contains(there)
+            )  # fmt: skip
+            if not more:
+                break
+            left = left | more
+        return start, left
 
     def _blocked(
         self, reg: _Regions, lines: Any, targets: NDArray, *, target_interior: bool = False
@@ -464,11 +533,37 @@ class HazardAwareTransit:
         robots: NDArray[np.int64] | None = None,
         v_max: float = 0.5,
     ) -> NDArray[np.float64]:
-        """Commands ``(v, w)`` that follow each robot's planned path to its entry point."""
+        """Commands ``(v, w)`` that follow each robot's planned path to its entry point.
+
+        The unicycle's pure-pursuit law towards :meth:`aims` (a vehicle of another kind
+        follows the same points with its own law, :class:`perimctl.HazardAwareFleetTransit`).
+        """
+        p = np.asarray(poses, dtype=float)
+        aims = self.aims(p, goals, dt=dt, perimeters=perimeters, robots=robots)
+        speed = v_max if self.speed is None else min(self.speed, v_max)
+        heading = np.arctan2(aims[:, 1] - p[:, 1], aims[:, 0] - p[:, 0])
+        alpha = (heading - p[:, 2] + math.pi) % (2.0 * math.pi) - math.pi
+        return np.column_stack([speed * np.maximum(np.cos(alpha), 0.0), self.heading_gain * alpha])
+
+    def aims(
+        self,
+        poses: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        *,
+        dt: float,
+        perimeters: Sequence[Any],
+        robots: NDArray[np.int64] | None = None,
+    ) -> NDArray[np.float64]:
+        """``(k, 2)`` pure-pursuit points: where each robot in transit steers this step.
+
+        The point ``lookahead`` ahead on the robot's planned path (the exit point while it
+        leaves a region's clearance, the entry point on its last ``lookahead`` and where
+        the straight line is clear). Plans, replans and reports as :meth:`command` does
+        (which calls it once per step: call one of the two per step).
+        """
         p = np.asarray(poses, dtype=float)
         g = np.asarray(goals, dtype=float)
         ids = (np.arange(len(p)) if robots is None else np.asarray(robots)).tolist()
-        speed = v_max if self.speed is None else min(self.speed, v_max)
         aims = np.array(g[:, :2], dtype=float)
         if perimeters and len(p):
             reg = self._regions(perimeters)
@@ -502,6 +597,11 @@ class HazardAwareTransit:
                         del paths[r]  # replanned below
                     else:
                         paths[r] = (*paths[r][:3], reg.version)
+            for r in self._stalled(ids, p):  # held in place: reported, replanned below
+                entry = paths.pop(r, None)
+                name = "" if entry is None else entry[0]
+                self._report(r, "stalled", name, (float(p[ids.index(r), 0]),
+                                                  float(p[ids.index(r), 1])))  # fmt: skip
             for row, r in enumerate(ids):
                 pos, goal = p[row, :2], g[row, :2]
                 old = paths.get(r)
@@ -515,9 +615,7 @@ class HazardAwareTransit:
                 way = old[2]
                 if way is not None:
                     aims[row] = self._pursue(r, pos, way, goal)
-        heading = np.arctan2(aims[:, 1] - p[:, 1], aims[:, 0] - p[:, 0])
-        alpha = (heading - p[:, 2] + math.pi) % (2.0 * math.pi) - math.pi
-        return np.column_stack([speed * np.maximum(np.cos(alpha), 0.0), self.heading_gain * alpha])
+        return aims
 
     def _moved(self, planned: NDArray, goal: NDArray, pos: NDArray) -> bool:
         """The entry point moved too far from where the path was planned to: more than
@@ -534,23 +632,27 @@ class HazardAwareTransit:
         Waypoints the robot has passed (its projection on the next leg lies beyond them)
         are dropped; the last waypoint is the entry point as planned, the current one
         replaces it. A robot leaving a region's clearance aims at the exit point itself
-        until it is there.
+        until it is there or out of the clearance (a car, which cannot turn on the spot,
+        may not pass within the tolerance of a point that close).
         """
         px, py = float(pos[0]), float(pos[1])
         pts = [(float(x), float(y)) for x, y in way[:-1]]
         pts.append((float(goal[0]), float(goal[1])))
-        exiting = robot in self._state["exiting"]
+        leaving = self._state["exiting"].get(robot)
+        exiting = leaving is not None
         drop = 0
         while drop < len(pts) - 1:
             (ax, ay), (bx, by) = pts[drop], pts[drop + 1]
-            reached = math.hypot(px - ax, py - ay) < 2 * self.tolerance
+            reached = math.hypot(px - ax, py - ay) < 2 * self.tolerance or (
+                exiting and not leaving.contains(shapely.Point(px, py))
+            )
             passed = not exiting and (px - ax) * (bx - ax) + (py - ay) * (by - ay) >= 0.0
             if not (reached or passed):
                 break
             drop += 1
             exiting = False
         if not exiting:
-            self._state["exiting"].discard(robot)
+            self._state["exiting"].pop(robot, None)
         if drop:
             entry = self._state["paths"][robot]
             kept = None if drop >= len(way) - 1 else way[drop:]
@@ -661,13 +763,41 @@ class HazardAwareTransit:
         changed = np.flatnonzero(out[:, 0] != 0.0)
         if not changed.size or not perimeters:
             return out
-        by_avoid = np.any(out != np.asarray(planned), axis=1)
-        reg = self._regions(perimeters)
-        paths = self._state["paths"]
-        ids = np.arange(len(p)) if robots is None else np.asarray(robots)
         v, w = out[changed, 0], out[changed, 1]
         th = p[changed, 2] + 0.5 * w * dt
         nxt = p[changed, :2] + (v * dt)[:, None] * np.column_stack([np.cos(th), np.sin(th)])
+        by_avoid = np.any(out != np.asarray(planned), axis=1)
+        stop = self.keep_out_stops(p, nxt, changed, by_avoid, perimeters=perimeters,
+                                   radius=radius, robots=robots)  # fmt: skip
+        out[stop, 0] = 0.0
+        return out
+
+    def keep_out_stops(
+        self,
+        poses: NDArray[np.float64],
+        reached: NDArray[np.float64],
+        moving: NDArray[np.int64],
+        by_avoid: NDArray[np.bool_],
+        *,
+        perimeters: Sequence[Any],
+        radius: float,
+        robots: NDArray[np.int64] | None = None,
+    ) -> NDArray[np.int64]:
+        """The rows :meth:`keep_out` stops, for any vehicle: those of the ``moving`` rows whose
+        footprint would be within ``radius`` of a region other than its target at the
+        position ``reached`` over the step (one row per ``moving`` row) and is not now.
+
+        ``by_avoid`` flags the rows whose command collision avoidance changed (counted in
+        :attr:`n_kept_out_avoidance`). Returns the rows, in increasing order.
+        """
+        p = np.asarray(poses, dtype=float)
+        changed = np.asarray(moving, dtype=np.int64)
+        nxt = np.asarray(reached, dtype=float).reshape(-1, 2)
+        if not changed.size or not perimeters:
+            return np.zeros(0, dtype=np.int64)
+        reg = self._regions(perimeters)
+        paths = self._state["paths"]
+        ids = np.arange(len(p)) if robots is None else np.asarray(robots)
         li, pj = reg.tree.query(shapely.points(nxt), predicate="dwithin", distance=radius)
         stop: set[int] = set()
         for i, k in zip(li.tolist(), pj.tolist(), strict=True):
@@ -679,12 +809,13 @@ class HazardAwareTransit:
             if region.distance(shapely.Point(nxt[i])) < radius and \
                     region.distance(shapely.Point(p[row, :2])) >= radius:  # fmt: skip
                 stop.add(i)
-        for i in stop:
-            out[int(changed[i]), 0] = 0.0
         self._state["kept_out"] += len(stop)
         self._state["kept_out_avoidance"] += int(sum(bool(by_avoid[changed[i]]) for i in stop))
-        return out
+        return np.sort(changed[sorted(stop)]).astype(np.int64)
 
+
+#: How far (m) a robot in transit may move and still count as standing in one place.
+_STALL_MOVE = 0.05
 
 #: How far ahead (m) a path is rechecked against the moving regions (the rest is
 #: checked as the robot gets there, or replanned with a sliding entry point).

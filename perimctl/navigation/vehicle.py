@@ -70,6 +70,12 @@ class VehicleModel(Protocol):
     The built-in controller, transit planner and collision avoidance of the thesis are
     written for unicycle commands ``(v, w)``; a vehicle with other commands comes with a
     controller and a transit planner of its own (:class:`perimctl.World` checks this).
+
+    A model used in a mixed team with collision avoidance
+    (:class:`perimctl.FootprintAvoidance`) also declares ``step_reach(poses, commands, dt)
+    -> StepReach``: its displacement over the next step, from its current states, as an
+    affine function of a factor applied to the command (see :class:`StepReach`). The
+    avoidance refuses a model without it.
     """
 
     input_names: tuple[str, str]
@@ -80,6 +86,68 @@ class VehicleModel(Protocol):
     def step(
         self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]: ...
+
+
+@dataclass(frozen=True)
+class StepReach:
+    """Where a robot can be after the next step, as an affine function of a command factor.
+
+    A clearance layer slows robot ``k`` by a factor ``alpha_k`` in ``[0, 1]`` applied to
+    the components ``scales[k]`` of its command. Over a step of ``dt`` from its current
+    states (pose, velocity, ...) its displacement is then
+
+    ``Delta_k(alpha) = drift_k + alpha rate_k dt``
+
+    and, if all its commands are zero from then on, it coasts on along the straight segment
+    from its new position to ``new position + hold_k + alpha hold_rate_k`` (a first-order
+    lag decays; a kinematic robot stops at once: zero). ``coast_k`` is the same segment's
+    vector from the *current* position with zero commands from now on. A layer that keeps
+    the coasting segments of every pair apart keeps the positions apart at every step, and
+    ``alpha = 0`` for everyone always keeps them (each new segment lies on the old one).
+
+    Attributes
+    ----------
+    drift : ndarray, shape (R, 2)
+        Displacement over the step with ``alpha = 0`` (m; zero without lag).
+    rate : ndarray, shape (R, 2)
+        Displacement per unit ``alpha`` over the step, divided by ``dt`` (m/s): the planar
+        velocity the command adds.
+    hold, hold_rate : ndarray, shape (R, 2)
+        Coasting displacement after the step at ``alpha = 0`` and its increase per unit
+        ``alpha`` (m).
+    coast : ndarray, shape (R, 2)
+        Coasting displacement from the current position with zero commands (m).
+    scales : ndarray of bool, shape (R, 2)
+        Which command components ``alpha`` multiplies.
+    """
+
+    drift: NDArray[np.float64]
+    rate: NDArray[np.float64]
+    hold: NDArray[np.float64]
+    hold_rate: NDArray[np.float64]
+    coast: NDArray[np.float64]
+    scales: NDArray[np.bool_]
+
+    @property
+    def coasts(self) -> NDArray[np.bool_]:
+        """``(R,)`` robots that do not stop at once (non-zero drift or coasting)."""
+        parts = (self.drift, self.hold, self.hold_rate, self.coast)
+        return np.any(np.column_stack([np.abs(a) for a in parts]) > 0.0, axis=1)
+
+
+def _ground_reach(poses: NDArray[np.float64], commands: NDArray[np.float64]) -> StepReach:
+    """:class:`StepReach` of a kinematic ground robot commanded ``(v, .)`` along its heading.
+
+    Straight-line prediction ``Delta = alpha v dt (cos theta, sin theta)`` (``alpha``
+    scales ``v``, the turn command is kept); no drift, no coasting: ``v = 0`` stops it.
+    """
+    c = _commands(commands)
+    th = np.asarray(poses, dtype=float)[:, 2]
+    zero = np.zeros((c.shape[0], 2))
+    rate = np.column_stack([c[:, 0] * np.cos(th), c[:, 0] * np.sin(th)])
+    scales = np.zeros((c.shape[0], 2), dtype=bool)
+    scales[:, 0] = True
+    return StepReach(zero, rate, zero, zero, zero, scales)
 
 
 @dataclass(frozen=True)
@@ -161,6 +229,20 @@ class Unicycle:
         """Exact unicycle step (Eq. 3.8-3.9 with constant ``v``, ``w`` over ``dt``)."""
         c = _commands(commands)
         return unicycle_step(poses, c[:, 0], c[:, 1], dt)
+
+    def step_reach(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> StepReach:
+        """Reach over the next step (:class:`StepReach`): straight along the heading.
+
+        ``Delta = alpha v dt (cos theta, sin theta)``, no drift or coasting (a kinematic
+        robot stops with ``v = 0``). The exact step moves along the chord of the arc,
+        ``alpha v dt sinc(w dt/2)`` at ``theta + w dt/2``; the straight prediction differs
+        from it by at most ``|v| dt |w| dt / 2`` (the mean of ``e^{i t} - 1`` over ``t`` in
+        ``[0, w dt]``; 0.25 mm at the thesis's limits and ``dt = 0.05 s``), well within the
+        avoidance's margin.
+        """
+        return _ground_reach(poses, commands)
 
 
 def _commands(commands: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -299,6 +381,41 @@ class Drone:
         new[moving, 2] = np.arctan2(vel_end[moving, 1], vel_end[moving, 0])
         return new
 
+    def step_reach(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> StepReach:
+        """Reach over the next step (:class:`StepReach`) from the current velocities.
+
+        ``alpha`` scales the whole command ``c``. Without lag the velocity is the command:
+        ``Delta = alpha c dt``, no coasting. With lag ``T`` the velocity ``u`` obeys
+        ``u' = (alpha c - u) / T`` from ``u(0) = u_0``, so with ``a = exp(-dt / T)``::
+
+            u(dt)  = a u_0 + (1 - a) alpha c
+            Delta  = integral of u over dt = T (1 - a) u_0 + alpha c (dt - T (1 - a))
+
+        (exactly :meth:`step`): ``drift = T (1 - a) u_0`` and ``rate = c (1 - T (1 - a) /
+        dt)``. A drone commanded zero from velocity ``u`` coasts ``integral_0^inf u
+        exp(-t / T) dt = T u`` along a straight line, hence ``hold = a T u_0``,
+        ``hold_rate = (1 - a) T c`` and ``coast = T u_0``.
+        """
+        c = _commands(commands)
+        n = c.shape[0]
+        scales = np.ones((n, 2), dtype=bool)
+        zero = np.zeros((n, 2))
+        if self.lag == 0.0:
+            return StepReach(zero, c.copy(), zero, zero, zero, scales)
+        u0 = self._extra.get(np.asarray(poses).shape[0])  # type: ignore[attr-defined]
+        a = math.exp(-dt / self.lag)
+        k = self.lag * (1.0 - a)
+        return StepReach(
+            drift=u0 * k,
+            rate=c * (1.0 - k / dt),
+            hold=u0 * (a * self.lag),
+            hold_rate=c * k,
+            coast=u0 * self.lag,
+            scales=scales,
+        )
+
     def commit(self) -> None:
         """Make the velocities of the last :meth:`step` current."""
         ex: _Extra = self._extra  # type: ignore[attr-defined]
@@ -413,6 +530,19 @@ class Car:
         self._extra.pending = d1[:, None]  # type: ignore[attr-defined]
         w = c[:, 0] * np.tan(0.5 * (d0 + d1)) / self.wheelbase
         return unicycle_step(p, c[:, 0], w, dt)
+
+    def step_reach(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> StepReach:
+        """Reach over the next step (:class:`StepReach`): straight along the heading.
+
+        ``Delta = alpha v dt (cos theta, sin theta)`` (``alpha`` scales ``v``, the steering
+        rate is kept), no drift or coasting (``v = 0`` stops the car), as
+        :meth:`Unicycle.step_reach`; the arc of the step differs from the straight
+        prediction by at most ``v dt |kappa| v dt / 2`` with the step's mean curvature
+        ``|kappa| <= tan(steer_max) / L`` (0.7 mm with the defaults at ``dt = 0.05 s``).
+        """
+        return _ground_reach(poses, commands)
 
     def commit(self) -> None:
         """Make the steering angles of the last :meth:`step` current."""

@@ -640,10 +640,18 @@ def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any
                  avoidance: Any) -> tuple[Any, Any, Any]:  # fmt: skip
     """Default controller, transit and avoidance of a team of built-in non-unicycle models.
 
-    ``avoidance``: an :class:`AvoidanceConfig` (its ``margin`` is kept, around every robot's
-    own footprint), a user's layer (kept) or None.
+    A :class:`HazardAwareTransit` planner is wrapped in a
+    :class:`~perimctl.navigation.fleet.HazardAwareFleetTransit` (each robot follows its
+    paths with the law of its kind). ``avoidance``: an :class:`AvoidanceConfig` (its
+    ``margin`` is kept, around every robot's own footprint), a user's layer (kept) or None.
     """
-    from ..navigation.fleet import Fleet, FleetController, FleetTransit, FootprintAvoidance
+    from ..navigation.fleet import (
+        Fleet,
+        FleetController,
+        FleetTransit,
+        FootprintAvoidance,
+        HazardAwareFleetTransit,
+    )
 
     vehicle = team.vehicle
     fleet = vehicle if isinstance(vehicle, Fleet) else Fleet.uniform(vehicle, team.size)
@@ -654,10 +662,13 @@ def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any
                                      nonlinear=controller.nonlinear)  # fmt: skip
     if transit is None:
         transit = FleetTransit(fleet, speed=tr.transit_speed, heading_gain=tr.heading_gain)
+    elif isinstance(transit, HazardAwareTransit):  # its paths, followed by each robot's own law
+        transit = HazardAwareFleetTransit(fleet, transit)
     if isinstance(avoidance, AvoidanceConfig):
         avoidance = FootprintAvoidance(
-            tuple(float(r) for r in team.footprints), fleet.kinds, margin=avoidance.margin
-        )
+            tuple(float(r) for r in team.footprints), fleet.kinds, margin=avoidance.margin,
+            vehicles=fleet,
+        )  # fmt: skip
     return controller, transit, avoidance
 
 
