@@ -102,7 +102,7 @@ def test_constant_and_unmeasured_columns_get_no_panel_and_are_named(figure):
     for name in [*CONSTANT, *UNMEASURED]:
         assert name not in plotted
     note = figure.subfigs[1].texts[0].get_text().replace("\n", " ")
-    assert "same in every run, not plotted: n_robots = 3, sim_duration = 25 s" in note
+    assert "same in every run of a scenario, not plotted: n_robots = 3, sim_duration = 25 s" in note
     assert "never measured (NaN), not plotted: mean_idleness" in note
 
 
@@ -219,8 +219,8 @@ def test_cli_writes_one_figure_per_varying_parameter(folder, capsys):
     assert sorted(p.name for p in folder.glob("*.png")) == ["controller_reference_speed.png"]
     out = capsys.readouterr().out.strip()
     assert out == (f"{folder}: 1 figure (controller_reference_speed.png); same in every "
-                   "run, not plotted: controller.wn, n_robots, sim_duration; never measured, "
-                   "not plotted: mean_idleness")  # fmt: skip
+                   "run of a scenario, not plotted: controller.wn, n_robots, sim_duration; "
+                   "never measured, not plotted: mean_idleness")  # fmt: skip
 
 
 def test_cli_bad_metric_is_one_line(folder, capsys):
@@ -236,3 +236,23 @@ def test_cli_only_constant_metrics_write_nothing(folder, capsys):
     assert main(["study-plot", str(folder), "--metric", "n_robots"]) == 0
     assert "no figures: every metric is the same in every run" in capsys.readouterr().out
     assert not list(folder.glob("*.png"))
+
+
+def test_a_column_constant_within_each_scenario_gets_no_panel():
+    # the team size differs between the scenarios but never with the parameter or seed
+    table = _table()
+    table["n_robots"] = np.where(table["scenario"] == "single_circle", 1.0, 4.0)
+    fig = study_figure(table, SPEED, _metrics(), study="speeds")
+    try:
+        assert "n_robots" not in " ".join(_labels(fig))
+        note = fig.subfigs[1].texts[0].get_text().replace("\n", " ")
+        assert "n_robots = 4 (dynamic_demo), 1 (single_circle)" in note
+    finally:
+        plt.close(fig)
+    # one scenario whose team size changes from seed to seed keeps its panel
+    table.loc[table.index[0], "n_robots"] = 2.0
+    fig = study_figure(table, SPEED, _metrics(), study="speeds")
+    try:
+        assert any("n_robots" in label for label in _labels(fig))
+    finally:
+        plt.close(fig)

@@ -86,7 +86,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
         raise StudyError(str(table), "--metric" if missing[0] in metrics else "",
                          f"has no column {missing[0]!r} (its metrics: {known})")  # fmt: skip
     same_axes, _ = _constant_columns(df, axes)
-    same, unmeasured = _constant_columns(df, metrics)
+    same, unmeasured = _constant_columns(df, metrics, by="scenario")
     skipped = [*same_axes, *same]
     if len(same) + len(unmeasured) == len(metrics):
         print(f"{folder}: no figures: every metric is the same in every run or never "
@@ -103,7 +103,8 @@ def _cmd_plot(args: argparse.Namespace) -> int:
         plt.close(fig)
         written.append(name)
     more = ", ..." if len(written) > 3 else ""
-    notes = [f"; same in every run, not plotted: {', '.join(skipped)}" if skipped else "",
+    notes = [f"; same in every run of a scenario, not plotted: {', '.join(skipped)}"
+             if skipped else "",
              f"; never measured, not plotted: {', '.join(unmeasured)}" if unmeasured else ""]
     print(f"{folder}: {len(written)} figure{'s' * (len(written) > 1)} "
           f"({', '.join(written[:3])}{more}){''.join(notes)}")  # fmt: skip

@@ -26,7 +26,7 @@ Examples
 >>> len(fig.axes), fig.axes[0].get_title()
 (1, 'mean over robots of the RMS tracking error\\nafter convergence')
 >>> print(fig.subfigs[1].texts[0].get_text())
-same in every run, not plotted: n_robots = 1
+same in every run of a scenario, not plotted: n_robots = 1
 """
 
 from __future__ import annotations
@@ -181,13 +181,20 @@ def _value(v: Any, unit: str) -> str:
     return f"{text} {unit}" if unit and unit not in ("count", "fraction") else text
 
 
-def _constant_columns(table: Any, columns: Sequence[str]) -> tuple[dict[str, Any], list[str]]:
+def _constant_columns(
+    table: Any, columns: Sequence[str], *, by: str | None = None
+) -> tuple[dict[str, Any], list[str]]:
     """The ``columns`` with one value in every ``ok`` row, and those never measured.
+
+    With ``by`` (a column, e.g. ``"scenario"``), a column counts as constant when it has one
+    value within every group of ``by``: it then says nothing about the parameters either
+    (a scenario's team size), and its value is a dict of group -> value when the groups
+    differ.
 
     Returns
     -------
     constant : dict
-        Column -> its one value.
+        Column -> its one value (or, with ``by``, group -> value).
     unmeasured : list of str
         Columns that are NaN in every row.
 
@@ -198,24 +205,44 @@ def _constant_columns(table: Any, columns: Sequence[str]) -> tuple[dict[str, Any
     >>> t = pd.DataFrame({"a": [1.0, 1.0], "b": [1.0, 2.0], "c": [float("nan")] * 2})
     >>> _constant_columns(t, ["a", "b", "c"])
     ({'a': 1.0}, ['c'])
+    >>> t["scenario"] = ["x", "y"]
+    >>> _constant_columns(t, ["a", "b"], by="scenario")
+    ({'a': 1.0, 'b': {'x': 1.0, 'y': 2.0}}, [])
     """
     ok = table[table["status"] == "ok"] if "status" in table.columns else table
+
+    def one(frame: Any, col: str) -> tuple[bool, Any]:
+        values = frame[col].dropna().unique()
+        if len(values) == 1 and not frame[col].isna().any():
+            return True, values[0].item() if hasattr(values[0], "item") else values[0]
+        return False, None
+
     constant: dict[str, Any] = {}
     unmeasured: list[str] = []
     for col in columns:
-        values = ok[col].dropna().unique()
-        if len(values) == 0:
+        if len(ok[col].dropna()) == 0:
             unmeasured.append(col)
-        elif len(values) == 1 and not ok[col].isna().any():
-            constant[col] = values[0].item() if hasattr(values[0], "item") else values[0]
+            continue
+        same, value = one(ok, col)
+        if same:
+            constant[col] = value
+        elif by is not None and by in ok.columns and by != col:
+            groups = {str(g): one(frame, col) for g, frame in ok.groupby(by, sort=True)}
+            if all(flag for flag, _ in groups.values()):
+                constant[col] = {g: v for g, (_, v) in groups.items()}
     return constant, unmeasured
 
 
 def _note(constant: dict[str, Any], unmeasured: Sequence[str], n_failed: int) -> str:
     parts = []
     if constant:
-        same = ", ".join(f"{c} = {_value(v, _unit(c))}" for c, v in constant.items())
-        parts.append(f"same in every run, not plotted: {same}")
+        def shown(c: str, v: Any) -> str:
+            if isinstance(v, dict):  # one value per scenario
+                return f"{c} = " + ", ".join(f"{_value(x, _unit(c))} ({g})" for g, x in v.items())
+            return f"{c} = {_value(v, _unit(c))}"
+
+        same = ", ".join(shown(c, v) for c, v in constant.items())
+        parts.append(f"same in every run of a scenario, not plotted: {same}")
     if unmeasured:
         parts.append(f"never measured (NaN), not plotted: {', '.join(unmeasured)}")
     if n_failed:
@@ -262,7 +289,7 @@ def study_figure(
     for col in [*metrics, parameter or "seed"]:
         if col not in table.columns:
             raise InputError("plot", f"the table has no column {col!r}")
-    constant, unmeasured = _constant_columns(table, metrics)
+    constant, unmeasured = _constant_columns(table, metrics, by="scenario")
     skipped, _ = _constant_columns(table, skip)
     shown = [m for m in metrics if m not in constant and m not in unmeasured]
     if not shown:
