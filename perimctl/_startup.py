@@ -1,9 +1,9 @@
 """The ``perimctl`` command's start-up: Ctrl-C while importing (one line, exit 130), one
 BLAS thread.
 
-Importing perimctl (numpy, scipy, numba, shapely, matplotlib) takes a second or two
-before :func:`perimctl.cli.main` can catch anything; an interrupt in that window would
-print a ``KeyboardInterrupt`` traceback. :func:`guard` -- run when this module is
+Importing :mod:`perimctl.cli` takes a moment (a fraction of a second: the package loads its
+subpackages on first use, inside :func:`perimctl.cli.main`) before ``main`` can catch
+anything; an interrupt in that window would print a ``KeyboardInterrupt`` traceback. :func:`guard` -- run when this module is
 imported, the first import of the package's ``__init__`` -- installs, *only when this
 process is the perimctl command*
 (``python -m perimctl`` or the ``perimctl`` console script, told apart from any other
