@@ -133,7 +133,7 @@ def catalogue(folder: Traversable) -> dict[str, str]:
 
 
 def first_sentence(text: str) -> str:
-    """The first sentence of the first paragraph of ``text``, its lines joined.
+    r"""The first sentence of the first paragraph of ``text``, its lines joined.
 
     A sentence ends at a full stop, question or exclamation mark outside parentheses,
     followed by the end or by white space and a capital letter (so ``Sec. 4.2`` and
