@@ -3,9 +3,9 @@ BLAS thread.
 
 Importing :mod:`perimctl.cli` takes a moment (a fraction of a second: the package loads its
 subpackages on first use, inside :func:`perimctl.cli.main`) before ``main`` can catch
-anything; an interrupt in that window would print a ``KeyboardInterrupt`` traceback. :func:`guard` -- run when this module is
-imported, the first import of the package's ``__init__`` -- installs, *only when this
-process is the perimctl command*
+anything; an interrupt in that window would print a ``KeyboardInterrupt`` traceback.
+:func:`guard` -- run when this module is imported, the first import of the package's
+``__init__`` -- installs, *only when this process is the perimctl command*
 (``python -m perimctl`` or the ``perimctl`` console script, told apart from any other
 program by its command line) and Ctrl-C has Python's default handler, a SIGINT handler
 that prints ``perimctl: interrupted`` and ends the process with status 130;
