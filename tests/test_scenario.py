@@ -135,7 +135,10 @@ def test_builtins_load_and_describe_themselves(name):
     sc = pc.load_scenario(name)
     assert sc.name == name
     assert sc.description
-    assert pc.list_scenarios()[name] == sc.description.splitlines()[0]
+    # the listing is the description's first whole sentence, its lines joined
+    listed = pc.list_scenarios()[name]
+    assert " ".join(sc.description.split()).startswith(listed)
+    assert listed.endswith((".", ")"))
 
 
 def test_load_from_path(tmp_path):
