@@ -255,7 +255,7 @@ def _run_reference(key: str, out: str, duration: float | None) -> dict[str, Any]
     res.save(run / "log.npz")
     summary = res.summary()
     summary.pop("wall_time_s", None)  # run-to-run noise: kept out of the committed report
-    write_json(run / "summary.json", res.json_summary(summary))  # (rounded, as simulate writes)
+    write_json(run / "summary.json", summary)  # full precision: REPORT.md formats from it
     write_json(run / "claims.json", claims)
     figs = Path(out) / "figures"
     traj, act, err = experiment_figure_names(key)
