@@ -127,3 +127,57 @@ def test_random_scenes_are_drawn_from_each_seed():
     assert res.interrobot_distance().min() >= 2 * res.robot_radius
     with pytest.raises(StudyError, match="needs >= 1 robot"):
         study_from_toml('scenarios = ["random:0x3"]\n', source="r.toml")
+
+
+def test_the_seeds_take_effect_and_a_seed_axis_is_refused():
+    spec = study_from_toml('scenarios = ["single_circle", "random:2x1"]\nseeds = [4, 9]\n',
+                           source="s.toml")  # fmt: skip
+    runs = expand_runs(spec)
+    assert [scenario_of(r).simulation.seed for r in runs] == [r.seed for r in runs] == [4, 9] * 2
+    with pytest.raises(StudyError, match=r"grid.simulation.seed: set by the study's seeds"):
+        study_from_toml(BASE + '[grid]\n"simulation.seed" = [1, 2]\n', source="s.toml")
+
+
+def test_a_duration_axis_takes_effect_unless_the_study_sets_duration():
+    spec = study_from_toml('scenarios = ["single_circle"]\n[grid]\n'
+                           '"simulation.duration" = [3, 4]\n', source="d.toml")  # fmt: skip
+    assert [scenario_of(r).simulation.duration for r in expand_runs(spec)] == [3.0, 4.0]
+    with pytest.raises(StudyError, match=r"grid.simulation.duration: set by the study's"):
+        study_from_toml('scenarios = ["single_circle"]\nduration = 2.0\n[grid]\n'
+                        '"simulation.duration" = [3, 4]\n', source="d.toml")  # fmt: skip
+
+
+def test_a_list_valued_axis_is_written_in_and_tabled_as_text(tmp_path):
+    from perimctl.study import run_study
+
+    text = 'scenarios = ["single_circle"]\nduration = 0.5\nmetrics = ["n_robots"]\n[grid]\n' \
+        '"robots[0].pose" = [[6, 0, 0], [7, 0, 3]]\n'  # fmt: skip
+    spec = study_from_toml(text, source="p.toml")
+    runs = expand_runs(spec)
+    assert [scenario_of(r).start_poses.tolist() for r in runs] == [[[6, 0, 0]], [[7, 0, 3]]]
+    assert len({r.run_id for r in runs}) == 2
+    res = run_study(spec, tmp_path / "out", workers=0, table_format="csv", progress=None)
+    assert res.table["robots[0].pose"].tolist() == ["[6, 0, 0]", "[7, 0, 3]"]
+    assert (res.table["status"] == "ok").all()
+
+
+def test_every_seed_of_a_random_scene_is_validated_before_any_run(tmp_path):
+    from perimctl.study import run_study
+
+    spec = study_from_toml('scenarios = ["random:6x4"]\nseeds = 20\n[grid]\n'
+                           '"robot.radius" = [0.6]\n', source="r.toml")  # fmt: skip
+    with pytest.raises(StudyError, match=r"random:6x4 \(seed 19\) with robot.radius = 0.6"):
+        run_study(spec, tmp_path / "out", workers=0, progress=None)
+    assert not (tmp_path / "out").exists()
+
+
+def test_study_sizes_are_bounded_before_expanding():
+    from perimctl.study.spec import MAX_RUNS
+
+    with pytest.raises(StudyError, match=rf"seeds: {MAX_RUNS + 1} seeds, more than"):
+        study_from_toml(f'scenarios = ["single_circle"]\nseeds = {MAX_RUNS + 1}\n', source="b")
+    spec = study_from_toml(f'scenarios = ["single_circle"]\nseeds = {MAX_RUNS}\n', source="b")
+    assert spec.n_runs == MAX_RUNS
+    assert study_from_toml('scenarios = ["random:16x1"]\n', source="b").n_runs == 1
+    with pytest.raises(StudyError, match=r"'random:17x1': at most 16 robots with 1 perimeter"):
+        study_from_toml('scenarios = ["random:17x1"]\n', source="b")

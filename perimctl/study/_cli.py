@@ -19,10 +19,52 @@ from typing import Any
 __all__: list[str] = []
 
 
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+_HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])?)$")
+
+
+def _check_scheduler(address: str | None) -> None:
+    """Refuse a ``--scheduler`` that is not ``[scheme://]host[:port]`` (one line)."""
+    from .spec import StudyError
+
+    if address is None:
+        return
+    rest = address
+    if "://" in address:
+        scheme, rest = address.split("://", 1)
+        if scheme not in _SCHEMES:
+            raise StudyError("--scheduler", "", f"{address!r}: unknown protocol {scheme!r} "
+                             f"(known: {', '.join(_SCHEMES)})")  # fmt: skip
+    host, sep, port = rest.rpartition(":") if not rest.endswith("]") else (rest, "", "")
+    if not sep:
+        host, port = rest, ""
+    if not _HOST.match(host) or (sep and not (port.isdigit() and 0 < int(port) < 65536)):
+        raise StudyError("--scheduler", "", f"{address!r} is not a scheduler address "
+                         "([tcp://]host:port, e.g. tcp://127.0.0.1:8786)")  # fmt: skip
+
+
+def _check_out(out: str) -> None:
+    """Refuse an ``--out`` that cannot become a folder (one line, before any work)."""
+    from .spec import StudyError
+
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise StudyError("--out", "", f"{out} exists and is not a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise StudyError("--out", "", f"{out} is under {parent}, a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise StudyError("--out", "", f"cannot write into the folder {parent}")
+
+
 def _cmd_study(args: argparse.Namespace) -> int:
     from .runner import run_study
     from .spec import load_study
 
+    _check_out(args.out)
+    _check_scheduler(args.scheduler)
     spec = load_study(args.study)
     res = run_study(
         spec, args.out, scheduler=args.scheduler, workers=args.workers,

@@ -48,7 +48,7 @@ from typing import Any
 
 from .._io import atomic_write_bytes, atomic_write_text
 from .metrics import run_metrics
-from .runs import RunSpec, expand_runs, scenario_of
+from .runs import RunSpec, check_runs, expand_runs, scenario_of, value_text
 from .spec import StudyError, StudySpec
 
 __all__ = ["StudyResult", "run_batch", "run_study"]
@@ -95,7 +95,7 @@ def _run_one(run: RunSpec) -> dict[str, Any]:
         "study": run.study, "run": run.index, "run_id": run.run_id,
         "scenario": run.scenario_name,
     }  # fmt: skip
-    row.update(dict(run.params))
+    row.update({k: value_text(v) for k, v in run.params})
     row["seed"] = run.seed
     t0 = time.perf_counter()
     try:
@@ -194,13 +194,8 @@ def _check_out(out: Path, meta: dict[str, Any]) -> None:
 
 
 def _validate(spec: StudySpec, runs: list[RunSpec]) -> None:
-    """Every (scenario, point) pair makes a valid scenario (before anything is written)."""
-    seen = set()
-    for r in runs:
-        key = (r.scenario, r.params)
-        if key not in seen:
-            seen.add(key)
-            scenario_of(r)
+    """Every run makes a valid scenario (before anything is written): :func:`check_runs`."""
+    check_runs(runs, source=spec.source)
 
 
 class _TtyProgress:

@@ -15,7 +15,6 @@ Examples
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import re
@@ -29,7 +28,7 @@ from ..sim.scenario.files import builtin_dir, description_of
 from .scenes import parse_random, random_scene
 from .spec import StudyError, StudySpec
 
-__all__ = ["RunSpec", "expand_runs", "scenario_of"]
+__all__ = ["RunSpec", "check_runs", "expand_runs", "scenario_of", "value_text"]
 
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
 
@@ -61,8 +60,33 @@ class RunSpec:
         return self.scenario.replace(":", "_")
 
 
+def value_text(value: Any) -> Any:
+    """An axis value as the table holds it: a list value (a tuple) as its TOML-like text.
+
+    Examples
+    --------
+    >>> from perimctl.study.runs import value_text
+    >>> value_text((6, 0, 0.5)), value_text(1.2)
+    ('[6, 0, 0.5]', 1.2)
+    """
+    if isinstance(value, tuple):
+        return json.dumps(_thaw(value))
+    return value
+
+
+def _thaw(value: Any) -> Any:
+    """A frozen axis value (tuples for lists) as the list a TOML file parses to."""
+    if isinstance(value, tuple):
+        return [_thaw(v) for v in value]
+    return value
+
+
 def expand_runs(spec: StudySpec) -> list[RunSpec]:
-    """Every run of ``spec`` in the study's order (scenario, then point, then seed)."""
+    """Every run of ``spec`` in the study's order (scenario, then point, then seed).
+
+    ``spec`` holds at most :data:`perimctl.study.spec.MAX_RUNS` runs (checked when it was
+    loaded).
+    """
     runs: list[RunSpec] = []
     for scenario in spec.scenarios:
         for point in spec.points:
@@ -73,10 +97,20 @@ def expand_runs(spec: StudySpec) -> list[RunSpec]:
     return runs
 
 
-def _text(ref: str) -> tuple[str, str]:
-    if ref.endswith(".toml"):
-        return Path(ref).read_text(encoding="utf-8"), ref
-    return (builtin_dir() / f"{ref}.toml").read_text(encoding="utf-8"), f"{ref}.toml"
+def _text(study: str, ref: str) -> tuple[str, dict[str, Any], str]:
+    """Text, parsed document and source of a scenario file (one-line errors)."""
+    if not ref.endswith(".toml"):
+        text = (builtin_dir() / f"{ref}.toml").read_text(encoding="utf-8")
+        return text, tomllib.loads(text), f"{ref}.toml"
+    try:
+        text = Path(ref).read_bytes().decode("utf-8-sig")
+        return text, tomllib.loads(text), ref
+    except OSError as err:
+        raise StudyError(study, "", f"{ref}: cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise StudyError(study, "", f"{ref}: is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as err:
+        raise StudyError(study, "", f"{ref}: invalid TOML: {' '.join(str(err).split())}") from None
 
 
 def _set(doc: dict[str, Any], key: str, value: Any) -> None:
@@ -91,7 +125,7 @@ def _set(doc: dict[str, Any], key: str, value: Any) -> None:
         last = depth == len(parts) - 1
         if idx is None:
             if last:
-                node[name] = value
+                node[name] = _thaw(value)
             else:
                 node = node.setdefault(name, {})
                 if not isinstance(node, dict):
@@ -101,7 +135,7 @@ def _set(doc: dict[str, Any], key: str, value: Any) -> None:
             if not isinstance(seq, list) or int(idx) >= len(seq):
                 raise KeyError(key)
             if last:
-                seq[int(idx)] = value
+                seq[int(idx)] = _thaw(value)
             else:
                 node = seq[int(idx)]
 
@@ -122,9 +156,10 @@ def scenario_of(run: RunSpec, *, check_paths: bool = True) -> Scenario:
         text, source = "", f"{run.scenario} (seed {run.seed})"
         doc = random_scene(*rnd, seed=run.seed)
     else:
-        text, source = _text(run.scenario)
-        doc = copy.deepcopy(tomllib.loads(text))
-    where = f"{source} with " + ", ".join(f"{k} = {v!r}" for k, v in run.params)
+        text, doc, source = _text(run.study, run.scenario)
+    where = f"{source} with " + ", ".join(
+        f"{k} = {value_text(v) if isinstance(v, tuple) else repr(v)}" for k, v in run.params
+    )
     try:
         for key, value in run.params:
             _set(doc, key, value)
@@ -140,3 +175,36 @@ def scenario_of(run: RunSpec, *, check_paths: bool = True) -> Scenario:
         )  # fmt: skip
     except ScenarioError as err:
         raise StudyError(run.study, "", str(err)) from None
+
+
+def check_runs(runs: list[RunSpec], *, source: str | None = None) -> None:
+    """Validate the scenario of every run before any runs (the study's one validation path).
+
+    A file scenario is validated once per parameter point (its seed only sets
+    ``simulation.seed``); a ``"random:RxP"`` scene is drawn and validated for every seed,
+    since every seed is another scene (30-70 ms each up to some 70 robots, 0.5 s at 256
+    robots and 64 perimeters: a few percent of such a run).
+
+    Parameters
+    ----------
+    runs : list of RunSpec
+    source : str, optional
+        The study file, named by the error (default: the study's name).
+
+    Raises
+    ------
+    StudyError
+        For the first run whose scenario is invalid (one line naming the study, the run and
+        the key).
+    """
+    seen: set[tuple[Any, ...]] = set()
+    for r in runs:
+        key = (r.scenario, r.params, r.seed if parse_random(r.scenario) else None)
+        if key not in seen:
+            seen.add(key)
+            try:
+                scenario_of(r)
+            except StudyError as err:
+                if source is None or err.source != r.study:
+                    raise
+                raise StudyError(source, err.key, err.problem) from None

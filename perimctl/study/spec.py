@@ -22,7 +22,17 @@ A study runs one or more base scenarios over parameter axes and seeds. Layout::
     "navigation.avoidance.distance" = [0.8, 1.0]      # or a choice among values
 
 Axis keys are scenario key paths (:data:`perimctl.SCENARIO_KEYS`); each run's scenario is
-the base file with the axis values written in, validated as a scenario file is. The runs
+the base file with the axis values written in, validated as a scenario file is. An axis
+value may be a list (``"robots[0].pose" = [[6, 0, 0], [7, 0, 3]]``; the table holds it
+as the text ``[6, 0, 0]``), not a table: make each of the table's keys an axis instead.
+Two axes are the study's own: ``simulation.seed`` is refused (the seeds are ``seeds``)
+and ``simulation.duration`` is refused when the study sets ``duration`` (otherwise it
+takes effect like any axis).
+
+A study is bounded before anything is expanded: at most :data:`MAX_RUNS` runs
+(scenarios x parameter points x seeds), and a ``"random:RxP"`` scene at most
+:data:`MAX_RANDOM_PERIMETERS` perimeters and ``min(MAX_RANDOM_ROBOTS, 8 P + 8)`` robots
+(enough room for the generator to place them). The runs
 are derived from the study alone (same study, same runs and seeds, in any order): run
 ``i`` is the ``i``-th of (scenario, parameter point, seed) in file order.
 
@@ -58,6 +68,9 @@ from ..sim.scenario.files import catalogue, description_of
 from .metrics import METRICS
 
 __all__ = [
+    "MAX_RANDOM_PERIMETERS",
+    "MAX_RANDOM_ROBOTS",
+    "MAX_RUNS",
     "StudyError",
     "StudySpec",
     "list_studies",
@@ -67,6 +80,18 @@ __all__ = [
 ]
 
 FORMAT = "perimctl-study/1"
+#: Most runs a study may have (scenarios x parameter points x seeds): a run ID, a row and
+#: a validation each, checked before anything is expanded.
+MAX_RUNS = 100_000
+#: Most perimeters of a ``"random:RxP"`` scene.
+MAX_RANDOM_PERIMETERS = 64
+#: Most robots of a ``"random:RxP"`` scene (and at most ``8 P + 8``: room to place them).
+MAX_RANDOM_ROBOTS = 256
+#: Axes a study sets itself: key -> (the study's key, why).
+_OWN_AXES = {
+    "simulation.seed": ("seeds", "set by the study's seeds; use seeds = [...]"),
+    "simulation.duration": ("duration", "set by the study's duration; drop one of the two"),
+}
 _TOP = {"format", "scenarios", "seeds", "duration", "metrics", "grid", "sample"}
 
 
@@ -132,14 +157,32 @@ def _scenario_ref(src: str, base: Path | None, i: int, value: Any) -> str:
 
     rnd = parse_random(value)
     if rnd is not None:
+        robots, perimeters = rnd
         if min(rnd) < 1:
             raise _err(src, key, f"{value!r}: a random scene needs >= 1 robot and perimeter")
+        if perimeters > MAX_RANDOM_PERIMETERS:
+            raise _err(src, key, f"{value!r}: at most {MAX_RANDOM_PERIMETERS} perimeters")
+        most = min(MAX_RANDOM_ROBOTS, 8 * perimeters + 8)
+        if robots > most:
+            raise _err(src, key, f"{value!r}: at most {most} robots with {perimeters} "
+                       f"perimeter{'s' * (perimeters > 1)} (8 P + 8, at most "
+                       f"{MAX_RANDOM_ROBOTS})")  # fmt: skip
         return value
     path = Path(value)
     if not path.is_absolute() and base is not None:
         path = base / path
     if path.suffix != ".toml" or not path.is_file():
         raise _err(src, key, f"{value!r} is neither a built-in scenario nor a .toml file")
+    try:
+        raw = path.read_bytes()
+        tomllib.loads(raw.decode("utf-8-sig"))
+    except OSError as err:
+        raise _err(src, key, f"{value!r}: cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError as err:
+        raise _err(src, key, f"{value!r} is not UTF-8 text (byte {err.start}: "
+                   f"{raw[err.start]:#04x})") from None  # fmt: skip
+    except tomllib.TOMLDecodeError as err:
+        raise _err(src, key, f"{value!r}: invalid TOML: {' '.join(str(err).split())}") from None
     return str(path.resolve())
 
 
@@ -149,6 +192,8 @@ def _seeds(src: str, value: Any) -> tuple[int, ...]:
     if isinstance(value, int):
         if value < 1:
             raise _err(src, "seeds", f"must be a count >= 1 or a list of seeds, got {value}")
+        if value > MAX_RUNS:
+            raise _err(src, "seeds", f"{value} seeds, more than the limit of {MAX_RUNS} runs")
         return tuple(range(value))
     if isinstance(value, list) and value:
         ok = all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in value)
@@ -157,13 +202,26 @@ def _seeds(src: str, value: Any) -> tuple[int, ...]:
     raise _err(src, "seeds", f"must be a count >= 1 or distinct seeds >= 0, got {value!r}")
 
 
-def _axis_key(src: str, table: str, key: str) -> str:
+def _axis_key(src: str, table: str, key: str, value: Any = None) -> str:
     from ..sim import SCENARIO_KEYS
 
     known = {k[0] for k in SCENARIO_KEYS}
     if key not in known and not key.startswith(("perimeters[", "robots[")):
+        if isinstance(value, dict) and table == "grid":
+            raise _err(src, f"{table}.{key}", "is a table, not an axis: quote a dotted axis "
+                       f'key ("{key}.<key>" = [...])')  # fmt: skip
         raise _err(src, f"{table}.{key}", "is not a scenario key (see perimctl.SCENARIO_KEYS)")
     return key
+
+
+def _freeze(src: str, key: str, value: Any) -> Any:
+    """An axis value as a hashable one: lists become tuples; a table is refused."""
+    if isinstance(value, list):
+        return tuple(_freeze(src, key, v) for v in value)
+    if isinstance(value, dict):
+        raise _err(src, key, "a table cannot be an axis value; make each of its keys an "
+                   f"axis instead ({key.split('.', 1)[1]}.<key>)")  # fmt: skip
+    return value
 
 
 def _grid(src: str, table: Any) -> tuple[tuple[str, ...], list[tuple[tuple[str, Any], ...]]]:
@@ -171,10 +229,20 @@ def _grid(src: str, table: Any) -> tuple[tuple[str, ...], list[tuple[tuple[str, 
         raise _err(src, "grid", "must be a table of at least one axis")
     axes, values = [], []
     for key, vals in table.items():
-        axes.append(_axis_key(src, "grid", key))
+        axes.append(_axis_key(src, "grid", key, vals))
         if not isinstance(vals, list) or not vals:
             raise _err(src, f"grid.{key}", "must be a non-empty list of values")
-        values.append(vals)
+        if len(vals) > MAX_RUNS:
+            raise _err(src, f"grid.{key}", f"{len(vals)} values, more than the limit of "
+                       f"{MAX_RUNS} runs")  # fmt: skip
+        frozen = [_freeze(src, f"grid.{key}", v) for v in vals]
+        if min(len(set(frozen)), len(set(map(repr, frozen)))) < len(frozen):
+            raise _err(src, f"grid.{key}", "holds the same value twice (the same runs)")
+        values.append(frozen)
+    size = math.prod(len(v) for v in values)
+    if size > MAX_RUNS:
+        dims = " x ".join(str(len(v)) for v in values)
+        raise _err(src, "grid", f"{dims} = {size} points, more than the limit of {MAX_RUNS} runs")
     points = [tuple(zip(axes, combo, strict=True)) for combo in itertools.product(*values)]
     return tuple(axes), points
 
@@ -186,6 +254,8 @@ def _sample(src: str, table: Any) -> tuple[tuple[str, ...], list[tuple[tuple[str
     n, seed = t.pop("n", None), t.pop("seed", 0)
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise _err(src, "sample.n", f"must be a whole number >= 1, got {n!r}")
+    if n > MAX_RUNS:
+        raise _err(src, "sample.n", f"{n} points, more than the limit of {MAX_RUNS} runs")
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise _err(src, "sample.seed", f"must be a whole number >= 0, got {seed!r}")
     if not t:
@@ -204,7 +274,8 @@ def _sample(src: str, table: Any) -> tuple[tuple[str, ...], list[tuple[tuple[str
                 raise _err(src, f"sample.{key}", f"needs finite low < high, got {lo!r}, {hi!r}")
             draws.append([float(x) for x in rng.uniform(lo, hi, n)])
         elif isinstance(spec, list) and spec:
-            draws.append([spec[int(j)] for j in rng.integers(0, len(spec), n)])
+            frozen = [_freeze(src, f"sample.{key}", v) for v in spec]
+            draws.append([frozen[int(j)] for j in rng.integers(0, len(spec), n)])
         else:
             raise _err(src, f"sample.{key}", "must be a {low, high} range or a list of values")
     points = [tuple(zip(axes, (d[i] for d in draws), strict=True)) for i in range(n)]
@@ -247,6 +318,18 @@ def study_from_dict(
         axes, points = _grid(src, data["grid"])
     elif "sample" in data:
         axes, points = _sample(src, data["sample"])
+    table = "grid" if "grid" in data else "sample"
+    for axis in axes:
+        own, why = _OWN_AXES.get(axis, ("", ""))
+        if own == "seeds" or (own == "duration" and duration is not None):
+            raise _err(src, f"{table}.{axis}", why)
+    total = len(scenarios) * len(points) * len(seeds)
+    if total > MAX_RUNS:
+        factors = {"scenarios": len(scenarios), table: len(points), "seeds": len(seeds)}
+        key = max(factors, key=lambda k: factors[k])
+        raise _err(src, "sample.n" if key == "sample" else key,
+                   f"{len(scenarios)} scenarios x {len(points)} points x {len(seeds)} seeds "
+                   f"= {total} runs, more than the limit of {MAX_RUNS}")  # fmt: skip
     return StudySpec(
         name=name or Path(src).stem,
         source=src,
