@@ -19,7 +19,9 @@ read it by setting it, for the whole process, which races with other threads).
 * :func:`atomic_directory` -- a *set* of files (a simulation's log, summary and figure)
   written into a hidden staging folder beside the target folder and renamed into place
   as a whole, so the folder holds the previous complete set or the new one, never a mix;
-  :func:`check_output_dir` is its check of the target, for use before any work.
+  :func:`check_output_dir` is its check of the target, for use before any work;
+* :func:`check_output_file` -- the check of a single target file (an MCAP recording), for
+  use before any work, as :func:`check_output_dir` is for a folder.
 
 Examples
 --------
@@ -57,6 +59,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
     "check_output_dir",
+    "check_output_file",
 ]
 
 _ATTEMPTS = 100
@@ -286,6 +289,67 @@ def check_output_dir(path: str | os.PathLike[str], *, owned: Collection[str]) ->
         raise InputError(label, f"lies under the file {str(parent)!r}, not in a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(label, f"cannot write into {str(parent)!r}: permission denied")
+    return target
+
+
+def check_output_file(path: str | os.PathLike[str], *, label: str) -> Path:
+    """Check that ``path`` can be written as a file by :func:`atomic_path`, before any work.
+
+    ``path`` is fine when it does not exist yet or is a regular file (replaced), and its
+    directory exists and can be written: a hidden temporary file is created there and
+    removed again at once (the test :func:`atomic_path` relies on; it also finds a
+    read-only file system and a folder that even ``root`` cannot write).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target file.
+    label : str
+        The option or argument that named it (``"--mcap"``, ``"OUT"``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        ``"<label>: 'x' is a folder, not a file"``, ``"... directory 'd' does not exist"``,
+        ``"... lies under the file 'a', not in a folder"``,
+        ``"... cannot write into 'd': permission denied"``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from perimctl._io import check_output_file
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     try:
+    ...         check_output_file(d, label="--mcap")
+    ...     except InputError as err:
+    ...         print(err.problem.replace(d, "D"), sorted(Path(d).iterdir()))
+    'D' is a folder, not a file []
+    """
+    target = Path(path)
+    if target.is_dir():
+        raise InputError(label, f"{str(path)!r} is a folder, not a file")
+    if target.exists() and not target.is_file():
+        raise InputError(label, f"{str(path)!r} exists and is not a regular file")
+    parent = target.parent
+    if not parent.is_dir():
+        up = parent.absolute()
+        while not up.exists():
+            up = up.parent
+        if up.is_dir():
+            raise InputError(label, f"directory {str(parent)!r} does not exist")
+        raise InputError(label, f"{str(path)!r} lies under the file {str(up)!r}, not in a folder")
+    try:
+        fd, probe = _create_temp(target)
+    except OSError as err:
+        raise InputError(label, f"cannot write into {str(parent)!r}: {_problem(err)}") from None
+    os.close(fd)
+    _remove(probe)
     return target
 
 

@@ -122,7 +122,10 @@ def test_loopback_with_another_config_is_one_line_exit_2(argv, monkeypatch, caps
     ("argv", "message"),
     [
         (["bridge-play", "{file}"], "bridge-play: error: SCENARIO: missing"),
-        (["bridge", "single_circle", "--status-every", "-1"], "--status-every: must be >= 0"),
+        (
+            ["bridge", "single_circle", "--status-every", "-1"],
+            "--status-every: must be a finite number in [0, ",
+        ),
         (["bridge", "exp7_drones"], "exp7_drones.toml: robots[0].model: the bridge drives"),
     ],
 )

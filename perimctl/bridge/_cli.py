@@ -9,7 +9,6 @@ Examples
 from __future__ import annotations
 
 import argparse
-import math
 import signal
 import sys
 from typing import TYPE_CHECKING
@@ -39,21 +38,50 @@ def _loopback(args: argparse.Namespace) -> str:
     return ", DDS on 127.0.0.1 only"
 
 
-def _cmd_bridge(args: argparse.Namespace) -> int:
-    from .config import load_bridge_config
+def _check_bridge_options(args: argparse.Namespace) -> None:
+    """Check every option of ``perimctl bridge`` (one line naming it), before any work.
 
-    where = _loopback(args)  # (before the node's participant, the process's first)
-    cfg = load_bridge_config(args.config)  # validated before anything joins the graph
-    if args.domain is not None:
-        cfg = _with_domain(cfg, args.domain)
+    The shared validators of :mod:`perimctl._validate` (finite, in range) and the check
+    of every recording target (:func:`perimctl.recording._cli.check_target`).
+    """
+    from .._validate import MAX_TIME, bounded, optional
+
+    optional(bounded, "--duration", args.duration, gt=0, le=MAX_TIME)
+    optional(bounded, "--idle-exit", args.idle_exit, gt=0, le=MAX_TIME)
+    bounded("--status-every", args.status_every, ge=0, le=MAX_TIME)
+    _check_domain(args.domain)
     if args.mcap is not None:
         from ..recording._cli import check_target
 
         check_target("--mcap", args.mcap)
-    if not (args.status_every >= 0 and math.isfinite(args.status_every)):
-        from ..errors import InputError
 
-        raise InputError("--status-every", f"must be >= 0 s, got {args.status_every:g}")
+
+def _check_play_options(args: argparse.Namespace) -> None:
+    """Check every option of ``perimctl bridge-play`` (one line naming it), before any work."""
+    from .._validate import MAX_RATE, MAX_TIME, bounded
+
+    bounded("--duration", args.duration, gt=0, le=MAX_TIME)
+    bounded("--rate", args.rate, gt=0, le=MAX_RATE)
+    bounded("--wait", args.wait, ge=0, le=MAX_TIME)
+    _check_domain(args.domain)
+
+
+def _check_domain(domain: int | None) -> None:
+    """Check ``--domain`` (a DDS domain, 0-232) when it is given."""
+    from .._validate import integer
+
+    if domain is not None:
+        integer("--domain", domain, ge=0, le=232)
+
+
+def _cmd_bridge(args: argparse.Namespace) -> int:
+    from .config import load_bridge_config
+
+    _check_bridge_options(args)  # options, then the configuration, then the graph
+    cfg = load_bridge_config(args.config)  # validated before anything joins the graph
+    if args.domain is not None:
+        cfg = _with_domain(cfg, args.domain)
+    where = _loopback(args)  # (before the node's participant, the process's first)
     _need_dds("bridge")
     from .node import BridgeNode
 
@@ -88,6 +116,12 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
         segments = node.core.segments
         if segments:
             write_mcap(args.mcap, segments, messages=node.messages)
+        else:
+            print(
+                f"perimctl bridge: no robot and perimeter ran together: nothing recorded, "
+                f"{args.mcap} not written",
+                file=sys.stderr,
+            )
     ticks = node.tick_seconds
     if ticks:
         import numpy as np
@@ -102,12 +136,10 @@ def _cmd_bridge(args: argparse.Namespace) -> int:
 
 
 def _with_domain(cfg: BridgeConfig, domain: int) -> BridgeConfig:
+    """``cfg`` with ``--domain`` (checked by :func:`_check_domain`)."""
     import dataclasses
 
-    from .config import BridgeConfigError
-
-    if not 0 <= domain <= 232:
-        raise BridgeConfigError("--domain", "", f"must be 0-232, got {domain}")
+    _check_domain(domain)
     return dataclasses.replace(cfg, domain_id=domain)
 
 
@@ -115,7 +147,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
     from ..sim.scenario import load_scenario
     from .config import _builtin_scenario, load_bridge_config
 
-    where = _loopback(args)  # (before the player's participant, the process's first)
+    _check_play_options(args)  # options, then the configuration, then the graph
     cfg = load_bridge_config(args.config)
     if args.domain is not None:
         cfg = _with_domain(cfg, args.domain)
@@ -129,6 +161,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
             )
         scenario = args.config
     sc = load_scenario(scenario)
+    where = _loopback(args)  # (before the player's participant, the process's first)
     _need_dds("bridge-play")
     from .player import RobotPlayer
 

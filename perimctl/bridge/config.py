@@ -19,7 +19,8 @@ default topics, its pipeline tables, ``rate = 1 / dt`` and domain 0, so
 ``perimctl bridge dynamic_demo`` drives what ``perimctl bridge-play dynamic_demo`` plays.
 
 Validation is complete before the bridge joins the DDS graph: unknown keys, wrong
-types, a non-positive rate or timeout, a topic that is empty or not absolute, two
+types, a non-positive rate or timeout (or one beyond 1000 Hz or about 30 years), a file
+that is not UTF-8 text, a topic that is empty or not absolute, two
 robots or perimeters with the same name or topic, and every check of the scenario
 tables raise :class:`BridgeConfigError`, whose message is one line
 ``<file>: <key path>: <problem>`` (the command line exits with status 2).
@@ -54,6 +55,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._validate import MAX_RATE, MAX_TIME
 from ..sim.scenario import Scenario, ScenarioError, scenario_from_dict
 
 __all__ = [
@@ -181,14 +183,17 @@ def _table(src: str, key: str, value: Any, allowed: set[str]) -> dict[str, Any]:
     return dict(value)
 
 
-def _number(src: str, key: str, value: Any, *, positive: bool = True) -> float:
+def _number(src: str, key: str, value: Any, *, most: float, unit: str) -> float:
+    """``value`` as a finite float in ``(0, most]``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise BridgeConfigError(src, key, f"must be a number, got {type(value).__name__}")
     x = float(value)
     if not math.isfinite(x):
         raise BridgeConfigError(src, key, f"must be finite, got {value!r}")
-    if positive and x <= 0:
+    if x <= 0:
         raise BridgeConfigError(src, key, f"must be > 0, got {value!r}")
+    if x > most:
+        raise BridgeConfigError(src, key, f"must be at most {most:g} {unit}, got {value!r}")
     return x
 
 
@@ -235,8 +240,8 @@ def bridge_config_from_dict(data: Mapping[str, Any], *, source: str = "<bridge>"
     src = source
     _table(src, "", data, {"bridge", "robots", "perimeters", *PIPELINE_TABLES})
     b = {**_BRIDGE_KEYS, **_table(src, "bridge", data.get("bridge", {}), set(_BRIDGE_KEYS))}
-    rate = _number(src, "bridge.rate", b["rate"])
-    timeout = _number(src, "bridge.odom_timeout", b["odom_timeout"])
+    rate = _number(src, "bridge.rate", b["rate"], most=MAX_RATE, unit="Hz")
+    timeout = _number(src, "bridge.odom_timeout", b["odom_timeout"], most=MAX_TIME, unit="s")
     dom = b["domain_id"]
     if isinstance(dom, bool) or not isinstance(dom, int) or not 0 <= dom <= 232:
         raise BridgeConfigError(src, "bridge.domain_id", f"must be an integer 0-232, got {dom!r}")
@@ -319,7 +324,9 @@ def _settings(src: str, data: Mapping[str, Any], dt: float) -> Scenario:
     except BridgeConfigError:
         raise
     except ScenarioError as err:
-        raise BridgeConfigError(src, err.key, err.problem) from None
+        # [simulation] is made here from bridge.rate: a problem with it is one of the rate
+        key = "bridge.rate" if err.key.split(".")[0] == "simulation" else err.key
+        raise BridgeConfigError(src, key, err.problem) from None
 
 
 def bridge_config_from_toml(text: str, *, source: str = "<bridge>") -> BridgeConfig:
@@ -404,4 +411,9 @@ def load_bridge_config(path: str | Path) -> BridgeConfig:
         text = p.read_text(encoding="utf-8")
     except OSError as err:
         raise BridgeConfigError(str(p), "", f"cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError as err:
+        raise BridgeConfigError(
+            str(p), "", f"is not UTF-8 text (byte 0x{err.object[err.start]:02x} at offset "
+            f"{err.start}): a bridge configuration is a TOML file",
+        ) from None  # fmt: skip
     return bridge_config_from_toml(text, source=str(p))

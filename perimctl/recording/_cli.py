@@ -15,14 +15,37 @@ __all__: list[str] = []
 
 
 def check_target(option: str, path: str) -> Path:
-    """``path`` as a Path whose directory exists, the ``mcap`` package importable."""
+    """Check an MCAP target before any work: ``path`` as a Path.
+
+    The one check of every command that writes a recording (``perimctl mcap``,
+    ``simulate --mcap``, ``bridge --mcap``): the name ends with ``.mcap``, the target
+    can be written atomically (:func:`perimctl._io.check_output_file`: no folder, its
+    directory exists and is writable) and the ``mcap`` package is importable.
+
+    Parameters
+    ----------
+    option : str
+        The option or argument naming the target (``"--mcap"``, ``"OUT"``).
+    path : str
+        The target as given.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    perimctl.InputError
+        One line naming ``option`` and the problem.
+    """
+    from .._io import check_output_file
     from ..errors import InputError
 
     p = Path(path)
     if p.suffix != ".mcap":
         raise InputError(option, f"{path!r} must end with .mcap")
-    if not p.parent.is_dir():
-        raise InputError(option, f"directory {str(p.parent)!r} does not exist")
+    check_output_file(p, label=option)
     try:
         import mcap  # noqa: F401
     except ImportError:
@@ -32,10 +55,11 @@ def check_target(option: str, path: str) -> Path:
 
 def _cmd_mcap(args: argparse.Namespace) -> int:
     from ..sim.result import SimulationResult
-    from .mcap import write_mcap
+    from .mcap import check_recordable, write_mcap
 
     out = check_target("OUT", args.out)
     res = SimulationResult.load(args.log)
+    check_recordable(res, f"log {args.log!r}")
     write_mcap(out, res)
     print(f"{args.log}: {res.n_robots} robots, {res.duration:g} s -> {out}")
     return 0

@@ -41,7 +41,7 @@ from .._io import atomic_path
 from ..errors import InputError
 from ..sim.result import SimulationResult
 
-__all__ = ["CHANNELS", "McapRecording", "read_mcap", "write_mcap"]
+__all__ = ["CHANNELS", "McapRecording", "check_recordable", "read_mcap", "write_mcap"]
 
 _FRAME = "map"
 _PATH_PERIOD = 1.0  # s between path updates
@@ -220,6 +220,55 @@ def _segments(source: Any) -> list[tuple[float, SimulationResult]]:
     return segs
 
 
+def check_recordable(result: SimulationResult, what: str) -> None:
+    """Refuse a run whose poses or commands are not all finite (JSON has no NaN).
+
+    A simulation and the bridge log finite poses and commands only, so a NaN or an
+    infinity in them is a corrupt input (an edited or damaged log), refused before
+    anything is written rather than recorded as invalid JSON.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (or one segment of a bridge run).
+    what : str
+        The input as the message names it (``"log 'runs/a/log.npz'"``).
+
+    Raises
+    ------
+    perimctl.CorruptFileError
+        ``"<what>: poses: nan at step 3 of robot 'r' (a run logs finite poses only)"``.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> import numpy as np
+    >>> from perimctl.sim.result import _example_result
+    >>> res = _example_result()
+    >>> check_recordable(res, "log 'a.npz'")
+    >>> poses = res.poses.copy()
+    >>> poses[1, 0, 0] = np.nan
+    >>> try:
+    ...     check_recordable(dataclasses.replace(res, poses=poses), "log 'a.npz'")
+    ... except InputError as err:
+    ...     print(err)
+    log 'a.npz': poses: nan at step 1 of robot 'r' (a run logs finite poses only)
+    """
+    from ..errors import CorruptFileError
+
+    for key in ("poses", "commands"):
+        values = np.asarray(getattr(result, key), dtype=float)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            k, r = (int(i) for i in np.argwhere(bad)[0][:2])
+            name = result.robot_names[r] if r < len(result.robot_names) else str(r)
+            raise CorruptFileError(
+                what,
+                f"{key}: {float(values[k, r][bad[k, r]][0])!r} at step {k} of robot {name!r} "
+                f"(a run logs finite {key} only)",
+            )
+
+
 def _messages(segs: list[tuple[float, SimulationResult]], extra: Sequence[tuple[float, str]]):
     """Every ``(time, topic, message dict)`` of the recording."""
     out: list[tuple[float, str, dict[str, Any]]] = []
@@ -331,10 +380,16 @@ def write_mcap(
     -------
     pathlib.Path
         ``path``.
-    """
-    from mcap.writer import Writer
 
+    Raises
+    ------
+    perimctl.InputError
+        A run with non-finite poses or commands (:func:`check_recordable`), or a target
+        that cannot be written (one line naming it).
+    """
     segs = _segments(source)
+    for i, (_, res) in enumerate(segs):
+        check_recordable(res, "recording" if len(segs) == 1 else f"recording segment {i}")
     names, msgs = _messages(segs, messages)
     msgs.sort(key=lambda m: m[0])  # (stable: same-time messages keep their order)
     first = segs[0][1]
@@ -346,6 +401,26 @@ def write_mcap(
         "segments": json.dumps([t0 for t0, _ in segs]),
     }
     target = Path(path)
+    try:
+        _write(target, names, msgs, meta)
+    except OSError as err:
+        raise InputError(f"recording {str(path)!r}", f"cannot write: {_oserror(err)}") from None
+    return target
+
+
+def _oserror(err: OSError) -> str:
+    return (err.strerror or str(err)).lower()
+
+
+def _write(
+    target: Path,
+    names: list[str],
+    msgs: list[tuple[float, str, dict[str, Any]]],
+    meta: dict[str, str],
+) -> None:
+    """Write the sorted messages to ``target`` atomically (valid JSON, no NaN)."""
+    from mcap.writer import Writer
+
     with atomic_path(target) as tmp, open(tmp, "wb") as fh:
         w = Writer(fh)
         w.start(profile="", library="perimctl")
@@ -362,9 +437,9 @@ def write_mcap(
         w.add_metadata("perimctl", meta)
         for seq, (t, topic, m) in enumerate(msgs):
             ns = _ns(t)
-            w.add_message(chans[topic], ns, json.dumps(m, separators=(",", ":")).encode(), ns, seq)
+            data = json.dumps(m, separators=(",", ":"), allow_nan=False).encode()
+            w.add_message(chans[topic], ns, data, ns, seq)
         w.finish()
-    return target
 
 
 @dataclass(frozen=True, eq=False)

@@ -35,8 +35,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .world import World
 
     world = World(scenario)  # everything is validated before DIR is created
-    mcap = _mcap_target(args)
     out = Path(args.out) if args.out is not None else Path("runs") / scenario.name
+    mcap = _mcap_target(args, out)  # (--out is checked on entering atomic_directory)
     from .progress import SimulationProgress
 
     with (
@@ -80,13 +80,24 @@ def _write_result_set(result: Any, folder: Path) -> dict[str, Any]:
     return summary
 
 
-def _mcap_target(args: argparse.Namespace) -> Path | None:
-    """The ``--mcap`` file, checked before the run (None without the option)."""
+def _mcap_target(args: argparse.Namespace, out: Path) -> Path | None:
+    """The ``--mcap`` file, checked before the run (None without the option).
+
+    The check of every recording target (:func:`perimctl.recording._cli.check_target`:
+    suffix, a writable directory, no folder), and the file may not lie in the result
+    folder ``out``, which holds the result set only and is replaced as a whole.
+    """
     if getattr(args, "mcap", None) is None:
         return None
+    from ..errors import InputError
     from ..recording._cli import check_target
 
-    return check_target("--mcap", args.mcap)
+    target = check_target("--mcap", args.mcap)
+    if target.absolute().parent.resolve() == out.absolute().resolve():
+        raise InputError(
+            "--mcap", f"{args.mcap!r} lies in the result folder {str(out)!r}: write it elsewhere"
+        )
+    return target
 
 
 def _cmd_warmup(args: argparse.Namespace) -> int:
