@@ -125,8 +125,8 @@ def test_model_unicycle_closed_form(capsys):
     "argv,match",
     [
         (["--model", "unicycle", "--wheelbase", "0.3"], "wheelbase: is not a parameter"),
-        (["--model", "car", "--steer-max", "2"], "steer_max: must lie in (0, pi/2)"),
-        (["--model", "drone", "--nodes", "1"], "n_s: must be an integer in [2, 101]"),
+        (["--model", "car", "--steer-max", "2"], "--steer-max: must be a finite number in [0.01"),
+        (["--model", "drone", "--nodes", "1"], "--nodes: must be an integer in [2, 101]"),
         (["--wheelbase", "0.3"], "--wheelbase: needs --model"),
         (["--model", "drone", "--vd", "0.3"], "--vd/--wd: apply without --model"),
         (["--vd", "0.4", "--wd", "0.0", "--wn", "1e200"], "wn: must lie in [0.01, 100]"),
@@ -138,3 +138,60 @@ def test_bad_parameters_exit_2_one_line(capsys, argv, match):
     assert main(["design", *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and match in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "argv,option",
+    [
+        # model parameters: checked before any design
+        (["--model", "drone", "--v-max", "1e300"], "--v-max"),
+        (["--model", "unicycle", "--v-max", "1e300"], "--v-max"),
+        (["--model", "car", "--v-max", "-1"], "--v-max"),
+        (["--model", "unicycle", "--v-max", "nan"], "--v-max"),
+        (["--model", "unicycle", "--w-max", "inf"], "--w-max"),
+        (["--model", "unicycle", "--w-max", "1e-300"], "--w-max"),
+        (["--model", "drone", "--lag", "1e300"], "--lag"),
+        (["--model", "drone", "--lag", "1e-300"], "--lag"),
+        (["--model", "drone", "--lag", "-0.1"], "--lag"),
+        (["--model", "car", "--wheelbase", "1e-300"], "--wheelbase"),
+        (["--model", "car", "--wheelbase", "1e300"], "--wheelbase"),
+        (["--model", "car", "--steer-max", "1.5707"], "--steer-max"),
+        (["--model", "car", "--steer-max", "0"], "--steer-max"),
+        (["--model", "car", "--steer-rate-max", "1e300"], "--steer-rate-max"),
+        (["--model", "car", "--steer-rate-max", "nan"], "--steer-rate-max"),
+        # envelope options: checked before any design
+        (["--model", "car", "--kappa-max", "1e300"], "--kappa-max"),
+        (["--model", "car", "--kappa-max", "-1"], "--kappa-max"),
+        (["--model", "unicycle", "--s-min", "1e-300"], "--s-min"),
+        (["--model", "unicycle", "--s-min", "0.6"], "--s-min"),
+        (["--model", "unicycle", "--s-max", "1e300"], "--s-max"),
+        (["--model", "drone", "--wn", "1e300"], "--wn"),
+        (["--model", "drone", "--wn", "1e-300"], "--wn"),
+        (["--model", "drone", "--xi", "1"], "--xi"),
+        (["--model", "drone", "--nodes", "1000"], "--nodes"),
+        # inside the bounds, the numerics fail: one line naming the options given
+        (["--model", "unicycle", "--xi", "1e-300", "--nodes", "2"], "--xi"),
+        (["--model", "drone", "--lag", "0.001", "--wn", "0.01", "--nodes", "2"], "--lag/--wn"),
+        (["--model", "car", "--wheelbase", "0.01", "--kappa-max", "100", "--nodes", "2"],
+         "--wheelbase/--kappa-max"),
+    ],
+)
+def test_model_malformed_input_one_line_naming_the_option(capsys, argv, option):
+    assert main(["design", *argv, "--no-simulate", "--json"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err  # no warning, no traceback: stderr is the one line
+    assert lines[0].startswith("perimctl design: error: "), lines[0]
+    named = lines[0].removeprefix("perimctl design: error: ").split(": ")[0].split("/")
+    assert set(option.split("/")) <= set(named), lines[0]
+
+
+def test_model_numerical_failure_in_the_simulated_check_is_one_line(capsys):
+    # a curvature the car cannot follow: the decay simulation fails, the error names it
+    assert main(["design", "--model", "car", "--kappa-max", "100", "--nodes", "2"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith("perimctl design: error: --kappa-max/--nodes: ")

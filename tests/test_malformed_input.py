@@ -378,3 +378,39 @@ def test_the_key_records_hold_the_signature_defaults():
             assert got == want or (isinstance(want, tuple) and tuple(got) == want), (kind, f.name)
         if kind in MOTION_PARAMS:  # every model key is a record field (but the noise's model)
             assert set(MOTION_KINDS[kind][1]) == {f.name for f in dataclasses.fields(cls)}
+
+
+@pytest.mark.parametrize(
+    ("key", "robot", "top"),
+    [
+        ("robots[0].v_max", {"v_max": 0.1}, {}),
+        ("robots[0].v_max", {"v_max": 0.3}, {}),
+        ("robots[0].v_max", {"v_max": 0.35}, {"allocation": {"spacing": True}}),
+        ("robot.v_max", {}, {"robot": {"v_max": 0.35}, "allocation": {"spacing": True}}),
+        ("robots[0].lag", {"model": "drone", "lag": 1e300}, {}),
+        ("robots[0].lag", {"model": "drone", "lag": 1e-300}, {}),
+        ("robots[0].v_max", {"model": "drone", "v_max": 1e300}, {}),
+        ("robots[0].wheelbase", {"model": "car", "wheelbase": 1e300}, {}),
+        ("robots[0].wheelbase", {"model": "car", "wheelbase": 1e-300}, {}),
+        ("robots[0].steer_max", {"model": "car", "steer_max": 1e-300}, {}),
+        ("robots[0].steer_rate_max", {"model": "car", "steer_rate_max": 1e300}, {}),
+        ("controller.wn", {"model": "drone"}, {"controller": {"wn": 1e-3}}),
+        ("controller.wn", {"model": "car"}, {"controller": {"wn": 500.0}}),
+    ],
+)
+def test_conflicts_between_keys_name_the_files_own_key(key, robot, top, tmp_path, capsys):
+    # rules between keys (a robot's speed and the tracker's, a model's parameters and
+    # the range its controller can be designed in) name the key of the file, not a part's
+    doc = copy.deepcopy(BASE)
+    doc["robots"][0].update(robot)
+    for table, values in top.items():
+        doc.setdefault(table, {}).update(values)
+    path, out = tmp_path / "bad.toml", tmp_path / "out"
+    path.write_text(to_toml(doc))
+    assert main(["simulate", str(path), "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and captured.out == "", captured.err
+    assert lines[0].startswith(f"perimctl simulate: error: {path}: {key}: must be "), lines[0]
+    assert "tracker." not in lines[0] and "spacing.max_change" not in lines[0]
+    assert not out.exists()

@@ -615,3 +615,9 @@ def test_a_sharp_shape_error_names_the_shape_the_controller_and_the_fixes():
     k = float(msg.split("curvature ")[1].split()[0])
     wd = float(msg.split("|w_d| = ")[1].split()[0])
     assert wd == pytest.approx(0.3 * k, rel=1e-2)
+
+
+@pytest.mark.parametrize("data", [[1, 2, 3], "format", None, 3.0])
+def test_scenario_from_dict_refuses_a_document_that_is_not_a_mapping(data):
+    with pytest.raises(pc.ScenarioError, match=r"^x\.toml: must be a table of keys"):
+        pc.scenario_from_dict(data, source="x.toml")

@@ -333,3 +333,26 @@ def test_parts_that_take_robots_get_the_team_indices():
     res = _circle_world(transit=plan).run(duration=2.0)
     assert plan.seen == {0, 1}
     assert (res.phase[1:] == 1).all()  # both were in transit throughout
+
+
+def test_a_controller_whose_command_is_not_callable_is_refused_at_construction():
+    class NotCallable:
+        command = 3.0
+
+    with pytest.raises(pc.InputError, match=r"^controller: must have a command\("):
+        _circle_world(controller=NotCallable())
+
+
+@pytest.mark.parametrize(
+    "poses,match",
+    [
+        ("abc", r"^poses: must be an \(R, 3\) array of numbers"),
+        ([[0.0, 1.0, 0.0], [1.0]], r"^poses: must be an \(R, 3\) array of numbers"),
+        ([["a", "b", "c"]], r"^poses: must be an \(R, 3\) array of numbers"),
+        (np.zeros((7, 2)), r"^poses: must have shape"),
+    ],
+)
+def test_step_refuses_poses_that_are_not_an_array_of_numbers(poses, match):
+    world = _circle_world()
+    with pytest.raises(pc.InputError, match=match):
+        world.step(poses=poses)

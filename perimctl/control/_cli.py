@@ -11,6 +11,12 @@ unicycle`` with its defaults, the thesis's limits 0.5 m/s and pi/8 rad/s):
 
 Exit code 0 if every check passes, 1 if one fails, 2 for invalid parameters (one line).
 
+Every model parameter and envelope option has a finite range (shown by ``--help``; the
+model parameters' are :data:`perimctl.control.design.MODEL_BOUNDS`), checked before the
+design; an error names the option (``--v-max``, ``--nodes``, ...). A numerical failure
+inside the design (a singular matrix, an overflow, a model not controllable at an extreme
+of the envelope) is one line naming the options given, never a traceback or a warning.
+
 Examples
 --------
 >>> from perimctl.cli import main
@@ -18,7 +24,7 @@ Examples
 ... # doctest: +ELLIPSIS
 {"xi": 0.7, "wn": 1.0, "vd": 0.4, "wd": 0.1, "k1": 1.4, "k2": 2.475..., "k3": 1.4, ...}
 0
->>> main(["design", "--model", "drone", "--v-max", "-1"])  # (stderr: one line naming v_max)
+>>> main(["design", "--model", "drone", "--v-max", "-1"])  # (stderr: one line naming --v-max)
 2
 """
 
@@ -27,18 +33,37 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import warnings
+from typing import Any
 
 __all__ = ["register"]
 
 #: ``--option`` -> (model parameter, help with the default of each model that has it)
 _MODEL_OPTIONS = {
-    "--v-max": ("v_max", "top speed (m/s) [all models: 0.5]"),
-    "--w-max": ("w_max", "unicycle: turn-rate limit (rad/s) [pi/8]"),
-    "--lag": ("lag", "drone: velocity time constant (s), 0 for none [0]"),
-    "--wheelbase": ("wheelbase", "car: wheelbase (m) [0.3]"),
-    "--steer-max": ("steer_max", "car: steering-angle limit (rad, < pi/2) [0.6]"),
-    "--steer-rate-max": ("steer_rate_max", "car: steering-rate limit (rad/s) [1.5]"),
+    "--v-max": ("v_max", "top speed (m/s), in [0.001, 1000] [all models: 0.5]"),
+    "--w-max": ("w_max", "unicycle: turn-rate limit (rad/s), in [0.001, 100] [pi/8]"),
+    "--lag": ("lag", "drone: velocity time constant (s), 0 for none or in [0.001, 10] [0]"),
+    "--wheelbase": ("wheelbase", "car: wheelbase (m), in [0.01, 10] [0.3]"),
+    "--steer-max": ("steer_max", "car: steering-angle limit (rad), in [0.01, 1.5] [0.6]"),
+    "--steer-rate-max": (
+        "steer_rate_max", "car: steering-rate limit (rad/s), in [0.001, 100] [1.5]"
+    ),
 }
+
+#: parameter of :func:`~perimctl.control.design.design_tracking` -> its ``--option``
+_ENVELOPE_OPTIONS = {
+    "xi": "--xi",
+    "wn": "--wn",
+    "s_min": "--s-min",
+    "s_max": "--s-max",
+    "kappa_max": "--kappa-max",
+    "n_s": "--nodes",
+    "n_kappa": "--nodes",
+}
+
+#: what a numerical failure inside the design can raise (beside a warning made an error)
+#: (a TypeError or LookupError: a solver handed an empty or non-finite trajectory)
+_NUMERICAL = (ArithmeticError, LookupError, RuntimeError, TypeError, ValueError, Warning)
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -81,13 +106,18 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     for opt, (_, text) in _MODEL_OPTIONS.items():
         p.add_argument(opt, type=float, default=None, help=text)
-    p.add_argument("--s-min", type=float, default=0.05, help="lowest reference speed (m/s) [0.05]")
     p.add_argument(
-        "--s-max", type=float, default=None, help="highest reference speed (m/s) [v_max]"
-    )
+        "--s-min", type=float, default=0.05,
+        help="lowest reference speed (m/s), in [0.001, s_max) [0.05]",
+    )  # fmt: skip
     p.add_argument(
-        "--kappa-max", type=float, default=0.5, help="largest path curvature (1/m) [0.5]"
-    )
+        "--s-max", type=float, default=None,
+        help="highest reference speed (m/s), in (s_min, v_max] [v_max]",
+    )  # fmt: skip
+    p.add_argument(
+        "--kappa-max", type=float, default=0.5,
+        help="largest path curvature (1/m), in [0, 100] [0.5]",
+    )  # fmt: skip
     p.add_argument(
         "--nodes", type=int, default=9, help="schedule nodes per axis, in [2, 101] [9]"
     )
@@ -126,22 +156,69 @@ def _run_point(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
-def _run_model(args: argparse.Namespace) -> int:
-    import numpy as np
+def _given_options(args: argparse.Namespace) -> list[str]:
+    """The model and envelope options given with a value other than their default."""
+    given = [o for o, (k, _) in _MODEL_OPTIONS.items() if getattr(args, k) is not None]
+    defaults = {"--xi": 0.7, "--wn": 1.0, "--s-min": 0.05, "--kappa-max": 0.5, "--nodes": 9}
+    for opt in ("--xi", "--wn", "--s-min", "--s-max", "--kappa-max", "--nodes"):
+        value = getattr(args, opt[2:].replace("-", "_"))
+        if value is not None and value != defaults.get(opt):
+            given.append(opt)
+    return given
 
+
+def _design_and_verify(args: argparse.Namespace) -> tuple[Any, Any, Any, dict[str, Any]]:
+    """Model, design, checks and JSON record; input errors name the option at fault.
+
+    Warnings are errors here (nothing is printed), and a numerical failure (a singular
+    matrix, an overflow, a mode no input moves at an extreme of the envelope) becomes a
+    :class:`~perimctl.control.gains.ControlDesignError` naming the options given.
+    """
+    from ..errors import PerimctlError
     from .design import design_tracking, model_spec
+    from .gains import ControlDesignError
 
     params = {
         k: getattr(args, k) for k, _ in _MODEL_OPTIONS.values() if getattr(args, k) is not None
     }
-    spec = model_spec(args.model, **params)
-    design = design_tracking(
-        spec, xi=args.xi, wn=args.wn, s_min=args.s_min, s_max=args.s_max,
-        kappa_max=args.kappa_max,
-        n_s=args.nodes, n_kappa=args.nodes,
-    )  # fmt: skip
-    checks = design.verify(simulate=not args.no_simulate)
-    out = design.to_dict(checks)
+    options = {k: o for o, (k, _) in _MODEL_OPTIONS.items()} | _ENVELOPE_OPTIONS
+    named = "/".join(_given_options(args)) or f"--model {args.model}"
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            spec = model_spec(args.model, **params)
+            design = design_tracking(
+                spec, xi=args.xi, wn=args.wn, s_min=args.s_min, s_max=args.s_max,
+                kappa_max=args.kappa_max,
+                n_s=args.nodes, n_kappa=args.nodes,
+            )  # fmt: skip
+            checks = design.verify(simulate=not args.no_simulate)
+            out = design.to_dict(checks)
+            json.dumps(out, allow_nan=False)  # (a NaN or inf in the record is a failure)
+    except ControlDesignError as err:
+        if err.field in options:
+            raise ControlDesignError(options[err.field], err.problem) from None
+        if err.field == "model":
+            raise
+        # not controllable / no nominal motion at a point of the envelope: name the options
+        raise ControlDesignError(named, f"{err.field}: {err.problem}") from None
+    except PerimctlError:
+        raise
+    except _NUMERICAL as err:
+        what = str(err).strip().splitlines()[0] if str(err).strip() else ""
+        detail = f"{type(err).__name__}: {what}" if what else type(err).__name__
+        raise ControlDesignError(
+            named,
+            f"the {args.model} design fails numerically for these values ({detail[:200]}); "
+            "move them toward the defaults",
+        ) from None
+    return spec, design, checks, out
+
+
+def _run_model(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    spec, design, checks, out = _design_and_verify(args)
     if args.json:
         print(json.dumps(out, allow_nan=False))
     else:

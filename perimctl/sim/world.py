@@ -295,7 +295,9 @@ class World:
                 )
         if controller is None:
             controller = DeLucaController() if tr.nonlinear else TangentLinearController()
-        if not isinstance(controller, Controller):
+        if not isinstance(controller, Controller) or not callable(
+            getattr(controller, "command", None)
+        ):
             raise InputError("controller", "must have a command(poses, references, dt) method")
         if transit is None:
             transit = StraightLineTransit(speed=tr.transit_speed, heading_gain=tr.heading_gain)
@@ -570,9 +572,20 @@ class World:
         ------
         SimulationError
             If a pose, a command or a perimeter sample becomes NaN or infinite.
+        InputError
+            If ``poses`` is not an ``(R, 3)`` array of finite numbers (a string, a ragged
+            list, ...).
         """
         eng = self._running()
         if poses is not None:
+            if isinstance(poses, str | bytes):
+                raise InputError("poses", f"must be an (R, 3) array of numbers, got {poses!r}")
+            try:
+                poses = np.asarray(poses, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError(
+                    "poses", "must be an (R, 3) array of numbers (rows [x, y, theta])"
+                ) from None
             eng.set_poses(poses)
         eng.advance()
         return eng.state()

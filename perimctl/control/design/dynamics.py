@@ -399,7 +399,9 @@ def nominal_motion(
     sol: Any
     try:
         g_fn = ca.Function("g", [w, ca.vertcat(dyn.s, dyn.kappa)], [G])
-        rf = ca.rootfinder("nominal_root", "newton", g_fn, {"abstol": 1e-13})
+        rf = ca.rootfinder(
+            "nominal_root", "newton", g_fn, {"abstol": 1e-13, "show_eval_warnings": False}
+        )  # (a NaN on the way is a failed search, reported below, not printed)
         sol = rf(g0, ca.vertcat(s_mx, k_mx))
     except RuntimeError:
         # a singular Jacobian (a state no equation fixes, e.g. one nothing drives): damped

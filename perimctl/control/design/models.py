@@ -11,6 +11,8 @@
   ``delta' = sigma``; forward only (``0 <= v <= v_max``), ``|delta| <= delta_max``,
   ``|sigma| <= sigma_max`` (steering angle and steering rate).
 
+Every parameter has a finite range, :data:`MODEL_BOUNDS` (a drone's ``lag`` may also be 0).
+
 Examples
 --------
 >>> from perimctl.control.design import car_spec
@@ -28,7 +30,14 @@ import casadi as ca
 from ..gains import ControlDesignError
 from .spec import VehicleSpec
 
-__all__ = ["MODEL_DEFAULTS", "car_spec", "drone_spec", "model_spec", "unicycle_spec"]
+__all__ = [
+    "MODEL_BOUNDS",
+    "MODEL_DEFAULTS",
+    "car_spec",
+    "drone_spec",
+    "model_spec",
+    "unicycle_spec",
+]
 
 #: Default parameters of each built-in model (documented by ``perimctl design --help``).
 MODEL_DEFAULTS: dict[str, dict[str, float]] = {
@@ -38,17 +47,41 @@ MODEL_DEFAULTS: dict[str, dict[str, float]] = {
 }
 
 
-def _positive(name: str, value: float, *, zero: bool = False) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not zero):
-        raise ControlDesignError(
-            name, f"must be a finite number {'>=' if zero else '>'} 0, got {value!r}"
-        )
+#: Closed range ``(lo, hi)`` of every model parameter (units of :data:`MODEL_DEFAULTS`);
+#: a drone's ``lag`` may also be 0 (no lag). Beyond them the design's numerics (the
+#: controllability test, the pole placement) lose their meaning in floating point.
+MODEL_BOUNDS: dict[str, tuple[float, float]] = {
+    "v_max": (1e-3, 1000.0),
+    "w_max": (1e-3, 100.0),
+    "lag": (1e-3, 10.0),
+    "wheelbase": (1e-2, 10.0),
+    "steer_max": (1e-2, 1.5),
+    "steer_rate_max": (1e-3, 100.0),
+}
+
+
+def _bounded(name: str, value: float, *, zero: bool = False) -> float:
+    """``value`` as a float inside ``MODEL_BOUNDS[name]`` (or 0 with ``zero``), else an error."""
+    lo, hi = MODEL_BOUNDS[name]
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControlDesignError(name, f"must be a number, got {value!r}") from None
+    if isinstance(value, bool) or not (lo <= v <= hi or (zero and v == 0.0)):
+        where = f">= 0: 0 or in [{lo:g}, {hi:g}]" if zero else f"in [{lo:g}, {hi:g}]"
+        raise ControlDesignError(name, f"must be a finite number {where}, got {value!r}")
     return v
 
 
 def unicycle_spec(*, v_max: float = 0.5, w_max: float = math.pi / 8) -> VehicleSpec:
     """The thesis's unicycle (Eq. 3.8-3.9) with the gain structure of Eq. 3.15, 3.21.
+
+    Parameters
+    ----------
+    v_max : float
+        Speed limit ``|v| <= v_max`` (m/s), in [0.001, 1000].
+    w_max : float
+        Turn-rate limit ``|w| <= w_max`` (rad/s), in [0.001, 100].
 
     Examples
     --------
@@ -56,7 +89,7 @@ def unicycle_spec(*, v_max: float = 0.5, w_max: float = math.pi / 8) -> VehicleS
     >>> unicycle_spec().structure
     (('k1', 0, 0), (0, 'k2', 'k1'))
     """
-    v_max, w_max = _positive("v_max", v_max), _positive("w_max", w_max)
+    v_max, w_max = _bounded("v_max", v_max), _bounded("w_max", w_max)
     x, y, th, v, w = (ca.SX.sym(n) for n in ("x", "y", "theta", "v", "w"))
     return VehicleSpec(
         "unicycle",
@@ -78,12 +111,12 @@ def drone_spec(*, v_max: float = 0.5, lag: float = 0.0) -> VehicleSpec:
     Parameters
     ----------
     v_max : float
-        Speed limit (m/s), a bound on the norm of the commanded velocity.
+        Speed limit (m/s), a bound on the norm of the commanded velocity, in [0.001, 1000].
     lag : float
         Time constant (s) of a first-order lag between commanded and actual velocity
-        (0: none, the velocity is the command). The closed loop keeps the lag's own
-        poles (``-1/lag``, ``-1.01/lag``: distinct) beside the dominant pair; at top speed
-        on a curve a lagged drone must command slightly more than ``v_max``
+        (0: none, the velocity is the command; else in [0.001, 10]). The closed loop keeps
+        the lag's own poles (``-1/lag``, ``-1.01/lag``: distinct) beside the dominant pair;
+        at top speed on a curve a lagged drone must command slightly more than ``v_max``
         (``s sqrt(1 + (kappa s lag)^2)``), so its envelope should end below ``v_max``.
 
     Examples
@@ -92,7 +125,7 @@ def drone_spec(*, v_max: float = 0.5, lag: float = 0.0) -> VehicleSpec:
     >>> drone_spec(lag=0.2).state_names
     ('x', 'y', 'vx', 'vy')
     """
-    v_max, lag = _positive("v_max", v_max), _positive("lag", lag, zero=True)
+    v_max, lag = _bounded("v_max", v_max), _bounded("lag", lag, zero=True)
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
     bounds = ((-v_max, v_max), (-v_max, v_max))
     if lag == 0.0:
@@ -138,27 +171,31 @@ def car_spec(
     Parameters
     ----------
     wheelbase : float
-        Distance ``L`` between the axles (m).
+        Distance ``L`` between the axles (m), in [0.01, 10].
     v_max : float
-        Top speed (m/s); the car drives forward only (``0 <= v <= v_max``).
+        Top speed (m/s), in [0.001, 1000]; the car drives forward only (``0 <= v <= v_max``).
     steer_max : float
-        Steering-angle limit ``|delta| <= steer_max`` (rad, below pi/2).
+        Steering-angle limit ``|delta| <= steer_max`` (rad), in [0.01, 1.5] (below pi/2).
     steer_rate_max : float
-        Steering-rate limit ``|sigma| <= steer_rate_max`` (rad/s).
+        Steering-rate limit ``|sigma| <= steer_rate_max`` (rad/s), in [0.001, 100].
+
+    Raises
+    ------
+    ControlDesignError
+        For a parameter outside its range (:data:`MODEL_BOUNDS`), naming it.
 
     Examples
     --------
     >>> from perimctl.control.design import car_spec
-    >>> car_spec(steer_max=2.0)
-    Traceback (most recent call last):
-    ...
-    perimctl.control.gains.ControlDesignError: steer_max: must lie in (0, pi/2), got 2
+    >>> try:
+    ...     car_spec(wheelbase=0)
+    ... except ValueError as err:
+    ...     print(err)
+    wheelbase: must be a finite number in [0.01, 10], got 0
     """
-    L = _positive("wheelbase", wheelbase)
-    v_max, rate = _positive("v_max", v_max), _positive("steer_rate_max", steer_rate_max)
-    steer = float(steer_max)
-    if not (math.isfinite(steer) and 0 < steer < math.pi / 2):
-        raise ControlDesignError("steer_max", f"must lie in (0, pi/2), got {steer_max:g}")
+    L = _bounded("wheelbase", wheelbase)
+    v_max, rate = _bounded("v_max", v_max), _bounded("steer_rate_max", steer_rate_max)
+    steer = _bounded("steer_max", steer_max)
     x, y, th, d, v, sg = (ca.SX.sym(n) for n in ("x", "y", "theta", "delta", "v", "sigma"))
     return VehicleSpec(
         "car",

@@ -558,13 +558,14 @@ def design_tracking(
     xi : float, default 0.7
         Damping of the dominant pole pair, in (0, 1) (Eq. 3.17).
     wn : float, default 1.0
-        Its natural frequency (rad/s), > 0.
+        Its natural frequency (rad/s), in [0.01, 100].
     s_min : float, default 0.05
-        Lowest reference speed of the envelope (m/s); slower references use its gains.
+        Lowest reference speed of the envelope (m/s), in [0.001, s_max); slower references
+        use its gains.
     s_max : float, optional
-        Highest reference speed (default: the model's ``v_max``).
+        Highest reference speed (default: the model's ``v_max``), at most ``v_max``.
     kappa_max : float, default 0.5
-        Largest path curvature of the envelope (1/m).
+        Largest path curvature of the envelope (1/m), in [0, 100].
     n_s, n_kappa : int, default 9
         Nodes of the gain schedule (>= 2 each).
 
@@ -594,14 +595,16 @@ def design_tracking(
     s_hi = spec.v_max if s_max is None else _number("s_max", s_max)
     if not 0.0 < xi < 1.0:
         raise ControlDesignError("xi", f"must lie in (0, 1), got {xi:g}")
-    if not 0.0 < wn <= 1e3:
-        raise ControlDesignError("wn", f"must lie in (0, 1000] rad/s, got {wn:g}")
-    if not 0.0 < s_min < s_hi:
-        raise ControlDesignError("s_min", f"must lie in (0, s_max = {s_hi:g}), got {s_min:g}")
+    if not 1e-2 <= wn <= 1e2:
+        raise ControlDesignError("wn", f"must lie in [0.01, 100] rad/s, got {wn:g}")
+    if not 1e-3 <= s_min < s_hi:
+        raise ControlDesignError(
+            "s_min", f"must lie in [0.001, s_max = {s_hi:g}) m/s, got {s_min:g}"
+        )
     if not s_hi <= spec.v_max * (1 + 1e-12):
         raise ControlDesignError("s_max", f"must not exceed v_max = {spec.v_max:g}, got {s_hi:g}")
-    if not 0.0 <= kappa_max <= 1e3:
-        raise ControlDesignError("kappa_max", f"must lie in [0, 1000] 1/m, got {kappa_max:g}")
+    if not 0.0 <= kappa_max <= 1e2:
+        raise ControlDesignError("kappa_max", f"must lie in [0, 100] 1/m, got {kappa_max:g}")
     for name, val in (("n_s", n_s), ("n_kappa", n_kappa)):
         if isinstance(val, bool) or not isinstance(val, int) or not 2 <= val <= 101:
             raise ControlDesignError(name, f"must be an integer in [2, 101], got {val!r}")

@@ -119,7 +119,8 @@ def validate_scenario(
     Raises
     ------
     ScenarioError
-        With a one-line ``<source>: <key path>: <problem>`` message.
+        With a one-line ``<source>: <key path>: <problem>`` message (``<source>:
+        <problem>`` when ``data`` is not a mapping).
 
     Examples
     --------
@@ -132,6 +133,10 @@ def validate_scenario(
     new.toml: format: must be 'perimctl-scenario/1' (or absent), got string 'v2'
     """
     src = source
+    if not isinstance(data, Mapping):
+        raise ScenarioError(
+            src, "", f"must be a table of keys (a mapping), got {type(data).__name__}"
+        )
     fmt = _format(src, data)
     table(src, "", dict(data), {"format", *FILE_TABLES})
     sim = _settings(src, data, "simulation", SimulationSettings)
@@ -192,6 +197,7 @@ def validate_scenario(
         format=fmt,
     )
     check_run(sc)  # the memory of the run, before anything is fitted or allocated
+    _check_robot_models(sc)
     _check_navigation(sc)
     _check_split_gaps(sc)
     _check_perimeter_set(sc)
@@ -261,6 +267,9 @@ def _check_start_discs(src: str, robots: list[RobotStart], robot: RobotSettings)
 
     xy = np.array([r.pose[:2] for r in robots])
     pairs = cKDTree(xy).query_pairs(2 * robot.radius, output_type="ndarray")
+    if len(pairs):  # (query_pairs keeps d <= r: a pair exactly 2 radii apart does not overlap)
+        gap = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T)
+        pairs = pairs[gap < 2 * robot.radius]
     if len(pairs):
         i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
         d = float(np.hypot(*(xy[i] - xy[j])))
@@ -368,6 +377,66 @@ def _typed_like_default(src: str, key: str, value: Any, f: Field) -> Any:
     if isinstance(default, str):
         return check_value(src, key, value, str)
     return check_value(src, key, value, float)
+
+
+def _check_robot_models(sc: Scenario) -> None:
+    """Each robot's own model parameters against the tracker's speed and the designer's ranges.
+
+    A robot's top speed (``robots[i].v_max``, else ``robot.v_max``) must exceed
+    ``controller.reference_speed`` (by the spacing controller's largest change with
+    ``allocation.spacing``), and the parameters of a drone or car robot must lie in the
+    ranges of :data:`perimctl.control.design.MODEL_BOUNDS` (and ``controller.wn`` in
+    [0.01, 100] rad/s), where its tracking controller can be designed; the message names
+    the file's own key.
+    """
+    src, ref = sc.source, sc.controller.reference_speed
+    change = 0.0
+    if sc.allocation.spacing:
+        from ..spacing import SpacingConfig
+
+        change = SpacingConfig().max_change
+    bounds: dict[str, tuple[float, float]] | None = None
+    for i, r in enumerate(sc.robots):
+        key = f"robots[{i}]"
+        v, vkey = (r.v_max, f"{key}.v_max") if r.v_max else (sc.robot.v_max, "robot.v_max")
+        if r.v_max and not r.v_max > ref:
+            raise ScenarioError(
+                src, vkey, f"must be > controller.reference_speed ({ref:g} m/s), got {v:g}"
+            )
+        if change and not ref * (1 + change) < v:
+            raise ScenarioError(
+                src,
+                vkey,
+                f"must be > controller.reference_speed x (1 + {change:g}) = "
+                f"{ref * (1 + change):g} m/s (the fastest reference with allocation.spacing), "
+                f"got {v:g}",
+            )
+        if r.model == "unicycle":
+            continue
+        own = {"drone": ("lag",), "car": ("wheelbase", "steer_max", "steer_rate_max")}.get(
+            r.model, ()
+        )
+        if bounds is None:
+            from ...control.design import models
+
+            bounds = models.MODEL_BOUNDS
+            wn = sc.controller.wn
+            if not 1e-2 <= wn <= 1e2:  # (the range of design_tracking's wn)
+                raise ScenarioError(
+                    src,
+                    "controller.wn",
+                    f"must be in [0.01, 100] rad/s with a {r.model} robot ({key}), got {wn:g}",
+                )
+        for name in ("v_max", *own):
+            value = v if name == "v_max" else float(getattr(r, name))
+            lo, hi = bounds[name]
+            if lo <= value <= hi or (name == "lag" and value == 0.0):
+                continue
+            where = f"0 or in [{lo:g}, {hi:g}]" if name == "lag" else f"in [{lo:g}, {hi:g}]"
+            k = vkey if name == "v_max" else f"{key}.{name}"
+            raise ScenarioError(
+                src, k, f"must be {where} for a {r.model} robot's controller, got {value:g}"
+            )
 
 
 def _check_navigation(sc: Scenario) -> None:
