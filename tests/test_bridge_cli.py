@@ -3,7 +3,7 @@
 ``--loopback`` sets the loopback-only Cyclone DDS configuration before the command creates
 its participant (checked in this process with a stand-in where the participant would be
 created), refuses another ``CYCLONEDDS_URI`` in one line with exit code 2, and the two
-commands, each started with ``--loopback`` as the README says, drive one robot of a
+commands, each started with ``--loopback`` as the bridge guide says, drive one robot of a
 built-in scenario around their circle with the tracking errors in the bridge's status lines.
 """
 
@@ -138,7 +138,7 @@ def test_bad_command_lines_are_one_line_exit_2(argv, message, capsys, tmp_path):
 
 
 def test_bridge_and_player_commands_talk_over_loopback():
-    """The two commands of the README, each with ``--loopback``, in a random domain."""
+    """The two commands of the bridge guide, each with ``--loopback``, in a random domain."""
     for argv in (BRIDGE, PLAY):  # first: nothing these processes do can leave the machine
         assert uri_at_join(argv) == loopback_uri()
     env = {k: v for k, v in os.environ.items() if k != "CYCLONEDDS_URI"}

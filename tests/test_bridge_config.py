@@ -88,14 +88,13 @@ def test_missing_file_exit_2(tmp_path, capsys):
     assert "cannot read" in capsys.readouterr().err
 
 
-def test_the_readme_example_is_valid():
+def test_the_guide_example_is_valid():
     import re
     from pathlib import Path
 
-    text = (Path(__file__).parents[1] / "README.md").read_text()
-    section = text[text.index("## ROS 2 bridge") :]
+    section = (Path(__file__).parents[1] / "docs" / "guide" / "bridge.md").read_text()
     block = re.search(r"```toml\n(.*?)```", section, flags=re.S).group(1)
-    cfg = bridge_config_from_toml(block, source="README.md")
+    cfg = bridge_config_from_toml(block, source="bridge.md")
     assert cfg.robot_names == ("tb3_0", "tb3_1")
     assert cfg.robots[1].odom == "/tb3_1/odometry/filtered"
     assert cfg.settings.controller.reference_speed == 0.2

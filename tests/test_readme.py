@@ -6,6 +6,8 @@ import math
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).parents[1] / "README.md"
 
 
@@ -19,16 +21,17 @@ def test_readme_example_runs(capsys):
     assert out[-1].startswith("10.0 ") and "tracking" in out[-1]
 
 
-def test_readme_names_no_private_paths():
-    text = README.read_text()
+@pytest.mark.parametrize("page", ["README.md", *sorted(
+    str(p.relative_to(README.parent)) for p in (README.parent / "docs" / "guide").glob("*.md"))])
+def test_readme_and_guide_name_no_private_paths(page):
+    text = (README.parent / page).read_text()
     assert "../shared" not in text
     assert not re.search(r"\(20\d\d-\d\d-\d\d\)", text), "dated timings belong in analysis/"
 
 
-def test_readme_documents_every_study_key():
+def test_the_studies_guide_documents_every_study_key():
     from perimctl.study.spec import _TOP
 
-    text = README.read_text()
-    section = text[text.index("## Studies") :]
+    section = (README.parent / "docs" / "guide" / "studies.md").read_text()
     for key in _TOP:
         assert f"| `{key}` |" in section, key

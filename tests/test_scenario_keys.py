@@ -1,4 +1,4 @@
-"""The key table is rendered from the schema, and the README shows exactly that table."""
+"""The key table is rendered from the schema, and the scenario guide shows exactly that table."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from perimctl.sim.scenario.schema import (
 )
 from perimctl.sim.scenario.values import check_setting
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+GUIDE = Path(__file__).resolve().parents[1] / "docs" / "guide" / "scenarios.md"
 START, END = "<!-- scenario-keys:start -->", "<!-- scenario-keys:end -->"
 RECORDS = {
     "simulation": pc.SimulationSettings,
@@ -39,11 +39,11 @@ RECORDS = {
 
 
 def test_readme_table_is_the_generated_one():
-    text = README.read_text(encoding="utf-8")
+    text = GUIDE.read_text(encoding="utf-8")
     assert text.count(START) == 1 and text.count(END) == 1
     block = text.split(START, 1)[1].split(END, 1)[0].strip()
     assert block == readme_table(), (
-        "the README's scenario key table is stale: regenerate it with "
+        "the scenario guide's key table is stale: regenerate it with "
         "`python -m perimctl.sim.scenario --readme-table`"
     )
 

@@ -43,13 +43,13 @@ One job per module:
 * :mod:`~perimctl.sim.scenario.files` -- TOML text, files, the built-in scenarios;
 * :mod:`~perimctl.sim.scenario.builders` -- shapes and motion models from specs,
   the fitted initial perimeters;
-* :mod:`~perimctl.sim.scenario.keys` -- :data:`SCENARIO_KEYS` and the README key
-  table, rendered from the schema;
+* :mod:`~perimctl.sim.scenario.keys` -- :data:`SCENARIO_KEYS` and the key table of
+  the scenario guide, rendered from the schema;
 * :mod:`~perimctl.sim.scenario.grid` -- :func:`grid_scenario`, the benchmark scene.
 
-The README's key table is generated: after changing the schema, run
-``python -m perimctl.sim.scenario --readme-table`` and paste its output between
-the ``<!-- scenario-keys:start -->`` and ``<!-- scenario-keys:end -->`` markers
+The scenario guide's key table (``docs/guide/scenarios.md``) is generated: after changing
+the schema, run ``python -m perimctl.sim.scenario --readme-table`` and paste its output
+between the ``<!-- scenario-keys:start -->`` and ``<!-- scenario-keys:end -->`` markers
 (``tests/test_scenario_keys.py`` fails while they differ).
 
 Examples

@@ -1,4 +1,4 @@
-"""``python -m perimctl.sim.scenario --readme-table``: print the README's scenario key table."""
+"""``python -m perimctl.sim.scenario --readme-table``: print the scenario guide's key table."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--readme-table",
         action="store_true",
-        help="print the README's scenario key table, rendered from the schema",
+        help="print the scenario guide's key table (docs/guide/scenarios.md), from the schema",
     )
     args = parser.parse_args(argv)
     if not args.readme_table:

@@ -5,13 +5,14 @@ meaning)``: the defaults are the schema records' field defaults (those of
 :class:`perimctl.TrackerConfig` and :class:`perimctl.AvoidanceConfig` for
 ``[navigation]``), the units, meanings and bounds their
 :class:`~perimctl.sim.scenario.schema.KeyInfo` metadata. :func:`readme_table`
-renders it as the markdown table of the README (between the
+renders it as the markdown table of the scenario guide, ``docs/guide/scenarios.md``
+(between the
 ``<!-- scenario-keys:start -->`` and ``<!-- scenario-keys:end -->`` markers).
 Regenerate that table after changing the schema with::
 
     python -m perimctl.sim.scenario --readme-table
 
-(it prints the table; a test compares it with the README).
+(it prints the table; a test compares it with the guide).
 
 Examples
 --------
@@ -144,7 +145,7 @@ SCENARIO_KEYS: tuple[tuple[str, str, str, str], ...] = scenario_keys()
 
 
 def readme_table(keys: tuple[tuple[str, str, str, str], ...] = SCENARIO_KEYS) -> str:
-    """The markdown key table of the README (no trailing newline).
+    """The markdown key table of the scenario guide (no trailing newline).
 
     Examples
     --------

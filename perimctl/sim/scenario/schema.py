@@ -4,7 +4,7 @@ Every key of a scenario file is a field of one of the frozen dataclasses below. 
 field's default is the file's default; its metadata (a :class:`KeyInfo`, attached
 with :func:`setting`) holds the unit, the meaning and the bounds of the value. The
 validator (:mod:`~perimctl.sim.scenario.validate`) checks a file against these
-fields and the key table (:mod:`~perimctl.sim.scenario.keys`, the README's table)
+fields and the key table (:mod:`~perimctl.sim.scenario.keys`, the scenario guide's table)
 is rendered from them, so neither repeats a default, a unit or a bound. The value
 type of a key is its annotation: ``float``, ``int``, ``bool``, ``str``, a
 ``Literal`` of choices, or ``tuple[float, ...]`` of a fixed length.
@@ -16,7 +16,7 @@ only add a unit and a meaning to each for the key table.
 
 A new key is one field here, ``name: float = setting(default, "meaning", unit="s",
 gt=0)``; the validator, :data:`~perimctl.sim.scenario.keys.SCENARIO_KEYS` and the
-README table follow from it. The same form fits what is checked elsewhere today:
+scenario guide's table follow from it. The same form fits what is checked elsewhere today:
 the parameters of a motion kind (now the key lists of :data:`MOTION_KINDS`, their
 values checked by the models when the builders construct them) become one record
 per kind, and resource limits become upper bounds (``le=``).
