@@ -206,6 +206,11 @@ def test_a_holonomic_vehicle_with_its_own_parts_tracks_the_perimeter():
     tracking = res.phase[-200:] == 2
     assert tracking.all()
     assert np.nanmax(np.hypot(res.errors[-200:, :, 0], res.errors[-200:, :, 1])) < 0.02
+    # the summary's command peaks are keyed by the vehicle's own input names
+    robot = res.summary()["robots"][1]
+    assert robot["inputs"] == ["vx", "vy"] and "max_abs_u1" not in robot
+    assert_allclose([robot["max_abs_vx"], robot["max_abs_vy"]],
+                    np.abs(res.commands[:, 1]).max(axis=0), rtol=0, atol=0)  # fmt: skip
 
 
 @pytest.mark.parametrize("part", ["controller", "transit", "avoidance"])

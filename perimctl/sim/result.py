@@ -545,8 +545,9 @@ class SimulationResult:
         """Names of the two command components of ``robot`` (:attr:`commands` columns).
 
         The vehicle model's :attr:`~perimctl.VehicleModel.input_names`, found from
-        :attr:`robot_models`: its ``"inputs"`` if recorded, else those of the built-in
-        model of that name (:class:`~perimctl.Unicycle`, :class:`~perimctl.Drone`,
+        :attr:`robot_models`: its ``"inputs"`` (the team records them), else, for a log
+        recorded before they were, those of the built-in model of that name
+        (:class:`~perimctl.Unicycle`, :class:`~perimctl.Drone`,
         :class:`~perimctl.Car`); ``("u1", "u2")`` for another model and ``("v", "w")`` for a
         result without models (the unicycle's, as :attr:`v_max` and :attr:`w_max`).
 

@@ -193,7 +193,7 @@ class Team:
         return self.v_max if np.all(s == s[0]) else s
 
     def models(self) -> tuple[dict[str, Any], ...]:
-        """Model name, limits and footprint of every robot (for the run summary)."""
+        """Model name, input names, limits and footprint of every robot (for the run summary)."""
         vs = (
             self.vehicle.vehicles
             if isinstance(self.vehicle, Fleet)
@@ -203,7 +203,8 @@ class Team:
         out = []
         for i, v in enumerate(vs):
             lim = v.limits() if callable(getattr(v, "limits", None)) else {"v_max": float(v.v_max)}
-            out.append({"model": self.kinds[i], "limits": dict(lim), "radius": float(fp[i])})
+            out.append({"model": self.kinds[i], "inputs": [str(n) for n in v.input_names],
+                        "limits": dict(lim), "radius": float(fp[i])})  # fmt: skip
         return tuple(out)
 
     @property
