@@ -297,6 +297,26 @@ def test_a_non_finite_command_from_a_user_part_is_a_named_error():
         world.run(duration=2.0)
 
 
+class StringLaw:
+    def __init__(self, out):
+        self.out = out
+
+    def command(self, poses, references, dt):
+        return self.out
+
+
+@pytest.mark.parametrize(
+    "out",
+    [[["fast", "left"]], [[0.1, 0.0, 0.2], [0.1]], "0.1 0.0"],
+    ids=["strings", "ragged", "one-string"],
+)
+def test_a_user_law_returning_no_numbers_is_a_named_error(out):
+    world = _circle_world(controller=StringLaw(out), team=pc.Team([[3.1, 0.0, np.pi / 2]]))
+    with pytest.raises(pc.SimulationError, match=r"^controller returned (list|str) that is "
+                       r"not an \(1, 2\) array of numbers at step \d+"):  # fmt: skip
+        world.run(duration=2.0)
+
+
 @pytest.mark.parametrize(
     ("kw", "match"),
     [

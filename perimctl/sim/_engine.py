@@ -338,7 +338,13 @@ class Engine:
         return finite, left
 
     def _checked(self, part: str, out: Any, rows: np.ndarray) -> np.ndarray:
-        c = np.asarray(out, dtype=float)
+        try:
+            c = np.asarray(out, dtype=float)
+        except (TypeError, ValueError):
+            raise SimulationError(
+                f"{part} returned {type(out).__name__} that is not an ({rows.size}, 2) array "
+                f"of numbers at step {self.k} (t = {self.t:.3f} s)"
+            ) from None
         if c.shape != (rows.size, 2):
             raise SimulationError(
                 f"{part} returned commands of shape {c.shape}, expected ({rows.size}, 2) "
