@@ -361,3 +361,107 @@ def test_team_counts_are_one_object_until_the_assignment_changes():
     assert moved == dict(Counter(a for a in eng.assigned if a is not None))
     eng._set_exits()  # (a reallocation): counted afresh
     assert eng._counts() is not moved and eng._counts() == moved
+
+
+# ------------------------------------------------- commands and assignments from outside
+
+
+def _arc(pose, v, w, dt):
+    """Exact unicycle step with constant (v, w), written out (w != 0)."""
+    x, y, th = pose
+    return np.array([x + v / w * (np.sin(th + w * dt) - np.sin(th)),
+                     y - v / w * (np.cos(th + w * dt) - np.cos(th)), th + w * dt])  # fmt: skip
+
+
+def test_commands_from_outside_replace_the_parts_and_keep_the_limits():
+    """A finite row is executed (saturated to the limits); a NaN row keeps the parts'."""
+    sc = pc.load_scenario("transit_two_regions")
+    given, own = pc.World(sc), pc.World(sc)
+    p0 = given.state.poses.copy()
+    cmd = np.array([[0.3, 0.1], [np.nan, np.nan], [5.0, -3.0]])
+    s = given.step(commands=cmd)
+    ref = own.step()
+    assert_allclose(s.commands[0], [0.3, 0.1], atol=1e-12)
+    assert_allclose(s.commands[1], ref.commands[1], atol=1e-12)
+    # the unicycle's limits, scaled by one factor min(1, 0.5 / 5, (pi / 8) / 3) = 0.1
+    assert_allclose(s.commands[2], [0.5, -0.3], atol=1e-12)
+    assert_allclose(s.poses[0], _arc(p0[0], 0.3, 0.1, sc.simulation.dt), atol=1e-12)
+    assert_allclose(s.poses[2], _arc(p0[2], 0.5, -0.3, sc.simulation.dt), atol=1e-12)
+    assert_allclose(s.poses[1], ref.poses[1], atol=1e-12)
+
+
+@pytest.mark.parametrize("avoidance", [True, False])
+def test_commands_from_outside_pass_the_safety_layer(avoidance):
+    """Driving the two robots of collision_course head-on: avoidance keeps them apart."""
+    sc = pc.load_scenario("collision_course")
+    w = pc.World(sc) if avoidance else pc.World(sc, avoidance=None)
+    full = np.array([[0.5, 0.0], [0.5, 0.0]])
+    gaps = [np.linalg.norm(np.subtract(*w.step(commands=full).poses[:, :2])) for _ in range(60)]
+    if avoidance:
+        assert min(gaps) >= 2 * w.team.radius - 1e-9
+    else:
+        assert min(gaps) < 0.1  # they drive through each other
+
+
+def test_assign_sends_a_robot_to_another_perimeter():
+    sc = pc.load_scenario("transit_two_regions")
+    w = pc.World(sc, allocation=pc.GreedyAllocation(exit_swaps=False))
+    s = w.assign("blue", "far")
+    assert s.assignment == ("far", "a", "far") and s.phase_names[2] == "transit"
+    assert np.isnan(s.params[2])
+    for _ in range(1200):
+        s = w.step()
+    assert s.assignment[2] == "far" and s.phase_names[2] == "tracking"
+    far = s.perimeters["far"]
+    d = np.linalg.norm(far.calculated_samples - s.poses[2, :2], axis=1).min()
+    assert d < 0.05  # on the boundary it was sent to
+    assert_array_equal(w.result().assigned[1:, 2], w.result().perimeter_ids.index("far"))
+    # with exit-point swaps the thesis's policy decides again: two on "far" are one too many
+    w = pc.World(sc)
+    w.assign("blue", "far")
+    for _ in range(1200):
+        w.step()
+    assert [(s.robot, s.before) for s in w.result().swaps][:1] == [("blue", "far")]
+
+
+def test_assign_to_none_parks_the_robot():
+    w = pc.World(pc.load_scenario("transit_two_regions"))
+    w.assign(0, None)
+    for _ in range(5):
+        s = w.step()
+    assert s.assignment[0] is None and s.phase_names[0] == "idle"
+    assert_array_equal(s.commands[0], [0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda w: w.step(commands="fast"), r"^commands: must be an \(3, 2\) array"),
+        (lambda w: w.step(commands=[[0.1, 0.0]]), r"^commands: must have shape \(3, 2\)"),
+        (lambda w: w.step(commands=[[0.1], [0.1, 0.2], [1, 2]]), r"^commands: must be an \(3, 2\)"),
+        (lambda w: w.step(commands=np.full((3, 2), np.inf)), r"^commands: contain infinite"),
+        (lambda w: w.assign("nobody", "a"), r"^robot: no robot named 'nobody'"),
+        (lambda w: w.assign(7, "a"), r"^robot: index 7 is not in 0..2"),
+        (lambda w: w.assign(1.5, "a"), r"^robot: must be a robot name or team index"),
+        (lambda w: w.assign("red", "nowhere"), r"^perimeter: no perimeter 'nowhere' now"),
+    ],
+)
+def test_bad_outside_input_is_one_named_line(call, match):
+    with pytest.raises(pc.InputError, match=match):
+        call(pc.World(pc.load_scenario("transit_two_regions")))
+
+
+def test_boundary_idleness_counts_from_the_last_sighting():
+    """Static robot beside a static circle: the points it sees stay fresh, the others age."""
+    sc = pc.load_scenario("single_circle")
+    w = pc.World(sc)
+    stop = np.zeros((1, 2))
+    for _ in range(60):  # 3 s parked where it starts
+        s = w.step(commands=stop)
+    idle = w.boundary_idleness()["circle"]
+    pts = w._engine.idle.points("circle")
+    fov = w.team.fov_radius
+    seen = np.linalg.norm(pts - s.poses[0, :2], axis=1) <= fov
+    assert_allclose(idle[~seen], s.t, atol=1e-9)  # never seen: the whole run
+    assert (idle[seen] <= 1.0 + 1e-9).all()  # observed at least once a second
+    assert idle.shape == (pc.IdlenessConfig().points,)

@@ -165,6 +165,7 @@ class Engine:
             self.idle.observe(0.0, self.poses[:, :2], self.pset.perimeters)
         self.per_list: list | None = self._perimeter_list()
         self._rebatch()
+        self.override: np.ndarray | None = None  # commands of the next step from outside
 
     # -------------------------------------------------------------- bookkeeping
 
@@ -247,6 +248,8 @@ class Engine:
         # (TeamArrays holds arrays only: its flattened form is the tuple of them)
         team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi,
                 self.new_poses, self.ref_speed)  # fmt: skip
+        if commit and self.override is not None:  # commands given from outside
+            return self._python_commands(TeamArrays(*team), team, k, override=self.override)
         if self.w._compiled:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
@@ -263,9 +266,15 @@ class Engine:
         return self._python_commands(TeamArrays(*team), team, k, commit=commit)
 
     def _python_commands(
-        self, a: TeamArrays, team: tuple, k: int, *, commit: bool = True
+        self, a: TeamArrays, team: tuple, k: int, *, commit: bool = True,
+        override: np.ndarray | None = None,
     ) -> tuple[bool, bool]:
-        """The step with a user's part: kernel phases/references, then the parts' commands."""
+        """The step with a user's part: kernel phases/references, then the parts' commands.
+
+        ``override``: ``(R, 2)`` commands given from outside (:meth:`World.step`); its
+        finite rows replace the parts' commands before the vehicle's saturation and the
+        safety layer.
+        """  # fmt: skip
         w = self.w
         log = self.log
         rec_pose, rec_cmd, rec_ref, rec_err, rec_phase = (
@@ -295,6 +304,10 @@ class Engine:
             cmd[transit] = self._checked("transit planner", out, transit)
             custom = True
         cmd[idle] = 0.0
+        if override is not None:
+            given = np.isfinite(override).all(axis=1)
+            cmd[given] = override[given]
+            custom = True
         if custom or not w._builtin_vehicle:
             cmd = np.asarray(w.team.vehicle.saturate(cmd), dtype=float).reshape(self.R, 2)
         av = w.avoidance
@@ -498,6 +511,23 @@ class Engine:
                 swapped = True
         return swapped
 
+    def reassign(self, i: int, name: str | None) -> None:
+        """Send robot ``i`` to perimeter ``name`` (None: idle) from the next step on.
+
+        As an exit-point swap does: the reference restarts, the robot enters transit (or
+        parks) and its visited samples begin anew. Its own perimeter again: no change.
+        """
+        if name == self.assigned[i]:
+            return
+        self.assigned[i] = name
+        self.assigned_arr[i] = self._pid(name)
+        self.params[i] = np.nan
+        self.phase[i] = _IDLE if name is None else _TRANSIT
+        self.visited[i] = None
+        self.knot_lo[i] = self.knot_hi[i] = np.nan
+        self.per_list = None
+        self._rebatch()
+
     # -------------------------------------------------------------- guards
 
     def _guard(self, k: int, cmd: np.ndarray, poses: np.ndarray) -> None:
@@ -531,15 +561,22 @@ class Engine:
             raise InputError("poses", "contain NaN or infinite values")
         self.poses[:, :] = p
 
-    def advance(self) -> None:
-        """One step: commands at ``t_k`` (log row ``k``), motion, perimeters, allocation."""
+    def advance(self, commands: np.ndarray | None = None) -> None:
+        """One step: commands at ``t_k`` (log row ``k``), motion, perimeters, allocation.
+
+        ``commands``: ``(R, 2)`` commands from outside for this step (NaN rows: the parts').
+        """
         k, dt, log = self.k, self.dt, self.log
         if k >= log.cap:
             log.ensure(k)
         self.t = k * dt
         if self.w.spacing is not None:
             self._space()
-        finite, left = self._commands(k, commit=True)
+        self.override = commands
+        try:
+            finite, left = self._commands(k, commit=True)
+        finally:
+            self.override = None
         log.asg[k] = self.assigned_arr
         log.nper[k] = len(self.pset.perimeters)
         if k % self.snap_every == 0 and k > 0:
@@ -613,6 +650,7 @@ class Engine:
             perimeters=dict(pers),
             events=tuple(self.events[self._step_marks[0] :]),
             swaps=tuple(self.swaps[self._step_marks[1] :]),
+            errors=self.log.err[self.k - 1] if self.k else np.full((self.R, 3), np.nan),
         )
 
     def result(self) -> SimulationResult:

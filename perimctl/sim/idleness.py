@@ -247,6 +247,22 @@ class IdlenessTracker:
             self.profiles.append((rows, idle.astype(np.float32)))
             self._next_profile = float(t) + self.config.profile_interval
 
+    def idleness(self, t: float, perimeters: Mapping[str, Any]) -> dict[str, NDArray[np.float64]]:
+        """Idleness at ``t`` of the points of each of ``perimeters`` seen at the last
+        observation (a perimeter not observed yet: the time since it appeared)."""
+        out: dict[str, NDArray[np.float64]] = {}
+        for name in perimeters:
+            b = self.bounds.get(name)
+            if b is None or b.gone is not None:
+                out[name] = np.zeros(self.M)
+            else:
+                out[name] = float(t) - self._last[b.index]
+        return out
+
+    def points(self, name: str) -> NDArray[np.float64] | None:
+        """The ``(M, 2)`` measured points of perimeter ``name`` at the last observation."""
+        return self._pts.get(name)
+
     def _update_points(self, stale: list[tuple[str, Any]]) -> None:
         """The boundary points of the perimeters ``(name, perimeter)`` (:func:`_points_of`).
 

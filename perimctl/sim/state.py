@@ -54,6 +54,9 @@ class WorldState:
         Merges and splits of the last step.
     swaps : tuple of SwapRecord
         Exit-point swaps of the last step.
+    errors : (R, 3) array
+        Tracking errors ``(e_x, e_y, e_theta)`` in the robot's frame at the start of the
+        last step (thesis Eq. 3.10; NaN before the first step and for robots not tracking).
     """
 
     t: float
@@ -67,9 +70,10 @@ class WorldState:
     perimeters: Mapping[str, Any] = field(repr=False)
     events: tuple[EventRecord, ...] = ()
     swaps: tuple[SwapRecord, ...] = ()
+    errors: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
 
     def __post_init__(self) -> None:
-        for name in ("poses", "commands", "phase", "params"):
+        for name in ("poses", "commands", "phase", "params", "errors"):
             a = np.array(getattr(self, name))
             a.setflags(write=False)
             object.__setattr__(self, name, a)

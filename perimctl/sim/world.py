@@ -71,6 +71,7 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._kernels.avoidance import avoid_params, pair_radius
 from .._kernels.navigation import navigation_params
@@ -553,7 +554,7 @@ class World:
         """The current state (the initial one before the first :meth:`step`)."""
         return self._running().state()
 
-    def step(self, *, poses: Any = None) -> WorldState:
+    def step(self, *, poses: Any = None, commands: Any = None) -> WorldState:
         """Advance the world by one ``dt`` and return the new state.
 
         Parameters
@@ -562,6 +563,12 @@ class World:
             Measured poses at the current time, replacing the simulated ones before the
             commands are computed (an external simulator or a live robot drives the loop:
             it applies :attr:`WorldState.commands` and reports the poses it reached).
+        commands : (R, 2) array_like, optional
+            Commands of this step given from outside (a learned policy, a joystick): each
+            finite row replaces the robot's command from the controller or the transit
+            planner; a row of NaN keeps the parts' command. The vehicle's limits and the
+            safety layer (collision avoidance, the regions a planner keeps out of) still
+            apply to them, so :attr:`WorldState.commands` holds what was executed.
 
         Returns
         -------
@@ -587,8 +594,84 @@ class World:
                     "poses", "must be an (R, 3) array of numbers (rows [x, y, theta])"
                 ) from None
             eng.set_poses(poses)
-        eng.advance()
+        if commands is not None:
+            commands = _external_commands(commands, self.team.size)
+        eng.advance(commands)
         return eng.state()
+
+    def assign(self, robot: str | int, perimeter: str | None) -> WorldState:
+        """Send a robot to a perimeter from the next step on (an operator's or a policy's call).
+
+        The robot's reference restarts: it drives in transit to its entry point on
+        ``perimeter`` (as after an exit-point swap, thesis Sec. 3.3.5) and tracks it from
+        there. The allocation policy decides again at the next merge, split or exit point.
+
+        Parameters
+        ----------
+        robot : str or int
+            Robot name or team index.
+        perimeter : str or None
+            Name of a current perimeter; None parks the robot (idle).
+
+        Returns
+        -------
+        WorldState
+            The state with the new assignment (time does not advance).
+
+        Raises
+        ------
+        InputError
+            For an unknown robot or a perimeter that does not exist now.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> world.state.assignment
+        ('far', 'a', 'b')
+        >>> world.assign("red", "a").assignment
+        ('a', 'a', 'b')
+        """
+        eng = self._running()
+        names = self.team.names
+        if isinstance(robot, str):
+            if robot not in names:
+                raise InputError("robot", f"no robot named {robot!r} (robots: {', '.join(names)})")
+            i = names.index(robot)
+        elif isinstance(robot, int | np.integer) and not isinstance(robot, bool):
+            if not 0 <= int(robot) < len(names):
+                raise InputError("robot", f"index {robot} is not in 0..{len(names) - 1}")
+            i = int(robot)
+        else:
+            raise InputError("robot", f"must be a robot name or team index, got {robot!r}")
+        if perimeter is not None and perimeter not in eng.pset.perimeters:
+            now = ", ".join(eng.pset.perimeters) or "none"
+            raise InputError("perimeter", f"no perimeter {perimeter!r} now (perimeters: {now})")
+        eng.reassign(i, perimeter)
+        return eng.state()
+
+    def boundary_idleness(self) -> dict[str, NDArray[np.float64]]:
+        """Idleness now (s) of the measured boundary points of every current perimeter.
+
+        The points are those of :class:`IdlenessConfig` (``points`` per perimeter, equally
+        spaced in the curve parameter from parameter 0); a point's idleness is the time
+        since a robot last saw it, up to the present (observations are made as
+        ``idleness.interval`` says). Empty when idleness is not measured.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> world = pc.World(pc.load_scenario("single_circle"))
+        >>> for _ in range(40):
+        ...     s = world.step()
+        >>> idle = world.boundary_idleness()["circle"]
+        >>> idle.shape, float(idle.max())
+        ((64,), 2.0)
+        """
+        eng = self._running()
+        if eng.idle is None:
+            return {}
+        return eng.idle.idleness(eng.k * self.dt, eng.pset.perimeters)
 
     def result(self) -> SimulationResult:
         """The log of the run so far (every step since the last :meth:`reset`)."""
@@ -627,6 +710,21 @@ class World:
         if progress is not None:
             progress(n_steps, n_steps)
         return res
+
+
+def _external_commands(commands: Any, n: int) -> NDArray[np.float64]:
+    """``commands`` of :meth:`World.step` as an ``(n, 2)`` array (NaN rows: the parts')."""
+    if isinstance(commands, str | bytes):
+        raise InputError("commands", f"must be an ({n}, 2) array of numbers, got {commands!r}")
+    try:
+        c = np.array(commands, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("commands", f"must be an ({n}, 2) array of numbers") from None
+    if c.shape != (n, 2):
+        raise InputError("commands", f"must have shape ({n}, 2), got {c.shape}")
+    if np.isinf(c).any():
+        raise InputError("commands", "contain infinite values (NaN rows keep the parts' command)")
+    return c
 
 
 def _mixed_team(sc: Scenario, robot: Any) -> Team:
