@@ -14,6 +14,7 @@ The package follows the pipeline of the thesis (Chapter 3):
 * :mod:`perimctl.bridge` -- the pipeline on live robots: a ROS 2 bridge over DDS;
 * :mod:`perimctl.recording` -- MCAP recordings of runs for Foxglove;
 * :mod:`perimctl.study` -- studies: many seeded runs on Dask into one table;
+* :mod:`perimctl.envs` -- PettingZoo and Gymnasium environments over the same world;
 * :mod:`perimctl.figures` -- the Chapter 4 figures and the report.
 
 Subpackages, their modules and the names re-exported here are imported on first use
@@ -48,6 +49,7 @@ if TYPE_CHECKING:
         allocation,
         bridge,
         control,
+        envs,
         errata,
         errors,
         navigation,
@@ -72,6 +74,7 @@ if TYPE_CHECKING:
         "allocation",
         "bridge",
         "control",
+        "envs",
         "errata",
         "navigation",
         "perimeter",
@@ -90,13 +93,13 @@ else:
         __name__,
         (
             "_io", "_kernels", "_lazy", "_startup", "_validate", "_version", "allocation",
-            "bridge", "control", "errata", "errors", "navigation", "perimeter", "recording", "sim",
-            "study",
+            "bridge", "control", "envs", "errata", "errors", "navigation", "perimeter",
+            "recording", "sim", "study",
         ),
         ("allocation", "control", "navigation", "perimeter", "sim"),
         public=(
             "CorruptFileError", "Erratum", "InputError", "PerimctlDeprecationWarning",
-            "PerimctlError", "__version__", "allocation", "bridge", "control", "errata",
-            "navigation", "perimeter", "recording", "sim", "study",
+            "PerimctlError", "__version__", "allocation", "bridge", "control", "envs",
+            "errata", "navigation", "perimeter", "recording", "sim", "study",
         ),
     )  # fmt: skip

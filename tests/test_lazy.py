@@ -32,6 +32,7 @@ EXPECTED = {
     "perimctl.control",
     "perimctl.control.design",
     "perimctl.figures",
+    "perimctl.envs",
     "perimctl.navigation",
     "perimctl.perimeter",
     "perimctl.recording",

@@ -47,3 +47,13 @@ def test_grid_scene_layout(n):
         assert abs(x - c[0]) < 0.3 and abs(y - (c[1] - 4.0)) < 0.3
     assert sc.simulation.seed == 5 and sc.simulation.dt == pc.SimulationSettings().dt
     assert sc.format == "perimctl-scenario/1"
+
+
+def test_a_static_grid_has_the_same_shapes_and_no_motion():
+    dyn, static = grid_scenario(8, duration=2.0), grid_scenario(8, duration=2.0, dynamic=False)
+    assert [p.shape for p in dyn.perimeters] == [p.shape for p in static.perimeters]
+    res = pc.World(static).run()
+    first, last = res.snapshots[0].samples, res.snapshots[-1].samples
+    assert all(np.array_equal(first[k], last[k]) for k in first)
+    moved = pc.World(dyn).run().snapshots
+    assert any(not np.array_equal(moved[0].samples[k], moved[-1].samples[k]) for k in first)

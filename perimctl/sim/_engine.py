@@ -525,8 +525,7 @@ class Engine:
         self.phase[i] = _IDLE if name is None else _TRANSIT
         self.visited[i] = None
         self.knot_lo[i] = self.knot_hi[i] = np.nan
-        self.per_list = None
-        self._rebatch()
+        self.per_list = None  # (the next step's commands rebatch the curves first)
 
     # -------------------------------------------------------------- guards
 
@@ -572,6 +571,8 @@ class Engine:
         self.t = k * dt
         if self.w.spacing is not None:
             self._space()
+        if self.per_list is None:  # robots were reassigned from outside since the last step
+            self._rebatch()
         self.override = commands
         try:
             finite, left = self._commands(k, commit=True)
@@ -658,6 +659,8 @@ class Engine:
         k, log = self.k, self.log
         log.ensure(k)
         self.t = k * self.dt
+        if self.per_list is None:  # (reassigned from outside since the last step)
+            self._rebatch()
         self._commands(k, commit=False)
         log.asg[k] = self.assigned_arr
         log.nper[k] = len(self.pset.perimeters)

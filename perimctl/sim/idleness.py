@@ -250,14 +250,14 @@ class IdlenessTracker:
     def idleness(self, t: float, perimeters: Mapping[str, Any]) -> dict[str, NDArray[np.float64]]:
         """Idleness at ``t`` of the points of each of ``perimeters`` seen at the last
         observation (a perimeter not observed yet: the time since it appeared)."""
-        out: dict[str, NDArray[np.float64]] = {}
-        for name in perimeters:
+        names = list(perimeters)
+        rows = np.empty(len(names), dtype=np.intp)
+        for j, name in enumerate(names):
             b = self.bounds.get(name)
-            if b is None or b.gone is not None:
-                out[name] = np.zeros(self.M)
-            else:
-                out[name] = float(t) - self._last[b.index]
-        return out
+            rows[j] = -1 if b is None or b.gone is not None else b.index
+        idle = float(t) - self._last[np.maximum(rows, 0)]  # (one gather for all)
+        idle[rows < 0] = 0.0
+        return dict(zip(names, idle, strict=True))
 
     def points(self, name: str) -> NDArray[np.float64] | None:
         """The ``(M, 2)`` measured points of perimeter ``name`` at the last observation."""

@@ -66,7 +66,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import cached_property
 from typing import Any
 
@@ -465,8 +465,6 @@ class World:
         controller_cls = DeLucaController if config.nonlinear else TangentLinearController
         a = sc.allocation
         planner = sc.transit_planner() if transit is None else transit  # None: straight
-        paths = getattr(planner, "travel_distances", None)
-        travel = {} if paths is None else {"travel": paths}
         w = cls.__new__(cls)
         try:
             w._build(
@@ -474,11 +472,8 @@ class World:
                 team,
                 controller=controller_cls(schedule) if controller is None else controller,
                 transit=planner,
-                allocation=allocation if allocation is not None else _default_policy(
-                    strategy=a.strategy, method=a.method, length=a.length, team=a.team,
-                    swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
-                    unvisited=a.unvisited, lap_fraction=a.lap_fraction, **travel,
-                ),
+                allocation=allocation if allocation is not None
+                else scenario_allocation(sc, planner),
                 spacing=spacing if spacing is not None
                 else SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
                 avoidance=avoidance,
@@ -632,23 +627,63 @@ class World:
         >>> world.assign("red", "a").assignment
         ('a', 'a', 'b')
         """
+        return self.assign_many({robot: perimeter})
+
+    def assign_many(self, assignments: Mapping[str | int, str | None]) -> WorldState:
+        """:meth:`assign` for several robots at once: ``{robot: perimeter or None}``.
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> world.assign_many({"red": "a", 2: None}).assignment
+        ('a', 'a', None)
+        """
+        if not isinstance(assignments, Mapping):
+            raise InputError("assignments", "must be a mapping {robot: perimeter or None}")
         eng = self._running()
+        todo = [(self._robot_index(r), p) for r, p in assignments.items()]
+        for _, perimeter in todo:
+            if perimeter is not None and perimeter not in eng.pset.perimeters:
+                now = ", ".join(eng.pset.perimeters) or "none"
+                raise InputError(
+                    "perimeter", f"no perimeter {perimeter!r} now (perimeters: {now})"
+                )
+        for i, perimeter in todo:
+            eng.reassign(i, perimeter)
+        return eng.state()
+
+    def _robot_index(self, robot: Any) -> int:
+        """The team index of a robot given by name or index (InputError otherwise)."""
         names = self.team.names
         if isinstance(robot, str):
             if robot not in names:
                 raise InputError("robot", f"no robot named {robot!r} (robots: {', '.join(names)})")
-            i = names.index(robot)
-        elif isinstance(robot, int | np.integer) and not isinstance(robot, bool):
+            return names.index(robot)
+        if isinstance(robot, int | np.integer) and not isinstance(robot, bool):
             if not 0 <= int(robot) < len(names):
                 raise InputError("robot", f"index {robot} is not in 0..{len(names) - 1}")
-            i = int(robot)
-        else:
-            raise InputError("robot", f"must be a robot name or team index, got {robot!r}")
-        if perimeter is not None and perimeter not in eng.pset.perimeters:
-            now = ", ".join(eng.pset.perimeters) or "none"
-            raise InputError("perimeter", f"no perimeter {perimeter!r} now (perimeters: {now})")
-        eng.reassign(i, perimeter)
-        return eng.state()
+            return int(robot)
+        raise InputError("robot", f"must be a robot name or team index, got {robot!r}")
+
+    def exposed(self) -> NDArray[np.bool_]:
+        """Whether each robot's footprint overlapped a region other than its own target at
+        the start of the last step (the flags of :attr:`SimulationResult.hazard`; all
+        False before the first step).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> s = world.step()
+        >>> world.exposed().tolist()
+        [False, False, False]
+        """
+        eng = self._running()
+        if eng.k == 0:
+            return np.zeros(self.team.size, dtype=bool)
+        eng._record_hazard(eng.k - 1)
+        return eng.hazard.flags[eng.k - 1].copy()
 
     def boundary_idleness(self) -> dict[str, NDArray[np.float64]]:
         """Idleness now (s) of the measured boundary points of every current perimeter.
@@ -822,6 +857,22 @@ def _duration(value: Any, dt: float) -> float:
     if d < dt:
         raise InputError("duration", f"{d:g} s is shorter than dt")
     return d
+
+
+def scenario_allocation(sc: Scenario, planner: Any = None) -> Any:
+    """The allocation policy of a scenario's ``[allocation]`` table (a new one each call).
+
+    ``planner``: the run's transit planner; one with path lengths (``travel_distances``)
+    ranks the robots by them.
+    """
+    a = sc.allocation
+    paths = getattr(planner, "travel_distances", None)
+    travel = {} if paths is None else {"travel": paths}
+    return _default_policy(
+        strategy=a.strategy, method=a.method, length=a.length, team=a.team,
+        swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
+        unvisited=a.unvisited, lap_fraction=a.lap_fraction, **travel,
+    )  # fmt: skip
 
 
 def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any) -> Any:

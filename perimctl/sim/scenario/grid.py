@@ -24,7 +24,7 @@ __all__ = ["grid_scenario"]
 
 
 def grid_scenario(
-    n_robots: int, *, duration: float, seed: int = 0, spacing: float = 10.0
+    n_robots: int, *, duration: float, seed: int = 0, spacing: float = 10.0, dynamic: bool = True
 ) -> Scenario:
     """A scalable scene: ``n_robots`` robots and ``round(0.75 n_robots)`` dynamic perimeters.
 
@@ -46,6 +46,8 @@ def grid_scenario(
         Seed of the perimeters' random motion.
     spacing : float
         Grid spacing (m).
+    dynamic : bool
+        False: the same shapes, static (no motion, no refits).
 
     Returns
     -------
@@ -81,6 +83,8 @@ def grid_scenario(
         else:
             shape = {"kind": "ellipse", "a": 2.5, "b": 1.5, "n": 48, "center": c}
             motion = {"kind": "radial", "rate": 0.02, "stop": 30.0}
+        if not dynamic:
+            motion = {"kind": "static"}
         perimeters.append({"name": f"P{j}", "shape": shape, "motion": motion})
     robots = []
     for i in range(n_robots):

@@ -1,0 +1,237 @@
+"""What a robot of a learning environment observes: fixed-size features with masks.
+
+One observation per robot, a ``float32`` vector of :func:`feature_names` (its length
+:meth:`ObservationConfig.size`), in three blocks:
+
+* **own** (10): position ``x, y`` (divided by ``length_scale``), ``cos theta``,
+  ``sin theta``, the navigation phase one-hot (idle, transit, tracking), and the tracking
+  errors ``e_x, e_y`` (m) and ``e_theta`` (rad) of the thesis's Eq. 3.10 (0 when not
+  tracking);
+* **perimeters** (8 per slot, ``perimeters`` slots): the robot's nearest perimeters,
+  nearest first, each with ``present`` (1; an empty slot is all zeros and masked),
+  ``dx, dy`` to its nearest measured boundary point and that ``distance`` (divided by
+  ``length_scale``), its ``length`` (the polygon of its calculated samples, divided by
+  ``length_scale``), the number of
+  ``robots`` assigned to it, its mean boundary ``idleness`` (divided by
+  ``idleness_scale``) and ``own`` (1 for the robot's assigned perimeter);
+* **sectors** (``sectors``): the mean idleness (divided by ``idleness_scale``) of the
+  robot's own perimeter in equal sectors of the curve parameter, the first starting at
+  the robot's reference point (at parameter 0 while it is not tracking; zeros with no
+  perimeter).
+
+The boundary points are those of the run's idleness measurement
+(:class:`perimctl.IdlenessConfig`, ``points`` per perimeter, equally spaced in the curve
+parameter). "Nearest" ranks the perimeters by their nearest boundary point, among the
+``2 * perimeters`` nearest by centre distance minus mean radius (the exact ranking when
+a scene has at most that many perimeters). Merges and splits change the masks, never the
+shapes.
+
+Examples
+--------
+>>> from perimctl.envs import ObservationConfig, feature_names
+>>> cfg = ObservationConfig(perimeters=2, sectors=4)
+>>> cfg.size, len(feature_names(cfg))
+(30, 30)
+>>> feature_names(cfg)[10:14]
+('p0_present', 'p0_dx', 'p0_dy', 'p0_distance')
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._kernels.observe import ring_geometry, sector_means, slot_features
+from .._validate import positive as _positive
+from ..errors import InputError
+
+__all__ = ["ObservationConfig", "feature_names"]
+
+_OWN = ("x", "y", "cos_theta", "sin_theta", "idle", "transit", "tracking", "e_x", "e_y",
+        "e_theta")  # fmt: skip
+_SLOT = ("present", "dx", "dy", "distance", "length", "robots", "idleness", "own")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObservationConfig:
+    """Shape and scaling of the observations (see the module docstring).
+
+    Parameters
+    ----------
+    perimeters : int
+        Perimeter slots per observation (the nearest perimeters), >= 1. A task-level
+        action chooses one of them.
+    sectors : int
+        Idleness sectors of the own perimeter, >= 1; must divide the idleness
+        measurement's ``points`` per perimeter.
+    length_scale : float
+        Positions, distances and lengths are divided by it (m).
+    idleness_scale : float
+        Idleness values are divided by it (s).
+    """
+
+    perimeters: int = 4
+    sectors: int = 8
+    length_scale: float = 10.0
+    idleness_scale: float = 60.0
+
+    def __post_init__(self) -> None:
+        for name in ("perimeters", "sectors"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= 1024:
+                raise InputError(f"observation.{name}", f"must be an integer in 1..1024, got {v!r}")
+        for name in ("length_scale", "idleness_scale"):
+            object.__setattr__(self, name, _positive(f"observation.{name}", getattr(self, name)))
+
+    @property
+    def size(self) -> int:
+        """Length of one robot's feature vector."""
+        return len(_OWN) + len(_SLOT) * self.perimeters + self.sectors
+
+
+def feature_names(config: ObservationConfig) -> tuple[str, ...]:
+    """Names of the entries of one robot's feature vector, in order."""
+    slots = tuple(f"p{k}_{n}" for k in range(config.perimeters) for n in _SLOT)
+    return (*_OWN, *slots, *(f"sector{j}_idleness" for j in range(config.sectors)))
+
+
+class _Slots:
+    """The perimeter in each robot's slot: ``slots[i][k]`` (None: an empty slot)."""
+
+    __slots__ = ("_j", "_names")
+
+    def __init__(self, names: list[str], slot_j: NDArray[np.int64]) -> None:
+        self._names, self._j = names, slot_j
+
+    def __getitem__(self, i: int) -> list[str | None]:
+        return [self._names[j] if j >= 0 else None for j in self._j[i].tolist()]
+
+    def __len__(self) -> int:
+        return len(self._j)
+
+    def __iter__(self) -> Iterator[list[str | None]]:
+        return (self[i] for i in range(len(self)))
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, _Slots | list):
+            return list(self) == list(other)
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+class _Geometry:
+    """Boundary points, centres, mean radii and lengths of the current perimeters
+    (recomputed only for perimeters that changed, in one batch per update)."""
+
+    def __init__(self, points: int) -> None:
+        self.M = points
+        self._memo: dict[str, tuple[Any, int]] = {}  # name -> (perimeter, row)
+        self._rows = 0
+        self._pts = np.zeros((0, points, 2))
+        self._centre = np.zeros((0, 2))
+        self._rad = np.zeros(0)
+        self._len = np.zeros(0)
+        self._view: tuple[list[str], NDArray, NDArray, NDArray, NDArray] | None = None
+
+    def update(self, perimeters: Mapping[str, Any]) -> tuple[list[str], NDArray, NDArray,
+                                                              NDArray, NDArray]:  # fmt: skip
+        names = list(perimeters)
+        stale = [n for n in names if (m := self._memo.get(n)) is None or m[0] is not perimeters[n]]
+        if not stale and self._view is not None and len(names) == len(self._view[0]):
+            return self._view
+        M = self.M
+        pts = np.empty((len(names), M, 2))
+        centre = np.empty((len(names), 2))
+        rad, length = np.empty(len(names)), np.empty(len(names))
+        fresh = set(stale)
+        for j, n in enumerate(names):  # the unchanged ones: copied rows
+            if n not in fresh:
+                row = self._memo[n][1]
+                pts[j], centre[j] = self._pts[row], self._centre[row]
+                rad[j], length[j] = self._rad[row], self._len[row]
+        by_n: dict[int, list[int]] = {}
+        calcs: dict[int, NDArray] = {}
+        for j, n in enumerate(names):
+            if n in fresh:
+                calc = np.asarray(perimeters[n].calculated_samples, dtype=float)
+                if calc.shape[0] < M:  # (fewer samples than points: sample the curve)
+                    calc = np.asarray(perimeters[n].evaluate(np.arange(M) / M), dtype=float)
+                calcs[j] = calc.reshape(-1, 2)
+                by_n.setdefault(calcs[j].shape[0], []).append(j)
+        for js in by_n.values():  # one kernel call per sample count
+            k = len(js)
+            p, c = np.empty((k, M, 2)), np.empty((k, 2))
+            r, L = np.empty(k), np.empty(k)
+            ring_geometry(np.stack([calcs[j] for j in js]), p, c, r, L)
+            pts[js], centre[js], rad[js], length[js] = p, c, r, L
+        self._pts, self._centre, self._rad, self._len = pts, centre, rad, length
+        self._memo = {n: (perimeters[n], j) for j, n in enumerate(names)}
+        self._view = (names, pts, centre, rad, length)
+        return self._view
+
+
+def observe(
+    config: ObservationConfig,
+    geometry: _Geometry,
+    *,
+    poses: NDArray[np.float64],
+    phase: NDArray[np.int8],
+    errors: NDArray[np.float64],
+    params: NDArray[np.float64],
+    assignment: Sequence[str | None],
+    perimeters: Mapping[str, Any],
+    idleness: Mapping[str, NDArray[np.float64]],
+) -> tuple[NDArray[np.float32], NDArray[np.int8], _Slots]:
+    """Feature vectors ``(R, size)``, perimeter masks ``(R, K)`` and the slots' perimeters.
+
+    The layout of the module docstring; ``idleness``: the
+    :meth:`perimctl.World.boundary_idleness` of ``perimeters``. The slots and sectors come
+    from :mod:`perimctl._kernels.observe`.
+    """
+    R = poses.shape[0]
+    K, S, M = config.perimeters, config.sectors, geometry.M
+    Ls, Is = config.length_scale, config.idleness_scale
+    out = np.zeros((R, config.size), dtype=np.float64)
+    out[:, 0] = poses[:, 0] / Ls
+    out[:, 1] = poses[:, 1] / Ls
+    out[:, 2] = np.cos(poses[:, 2])
+    out[:, 3] = np.sin(poses[:, 2])
+    out[np.arange(R), 4 + np.clip(phase.astype(np.int64), 0, 2)] = 1.0
+    if errors.size:
+        out[:, 7:10] = np.where(np.isfinite(errors), errors, 0.0)
+    names, pts, centre, rad, length = geometry.update(perimeters)
+    P = len(names)
+    slot_j = np.full((R, K), -1, dtype=np.int64)
+    if P:
+        index = {n: j for j, n in enumerate(names)}
+        own = np.array([-1 if a is None else index.get(a, -1) for a in assignment],
+                       dtype=np.int64)  # fmt: skip
+        zero = np.zeros(M)
+        idle = np.array([idleness.get(n, zero) for n in names], dtype=float)
+        counts = np.bincount(own[own >= 0], minlength=P).astype(float)
+        block = np.empty((R, K, len(_SLOT)))
+        xy = np.ascontiguousarray(poses[:, :2])
+        scales = np.array([Ls, Is])
+        slot_features(xy, pts, centre, rad, 2 * K, length, counts, idle.mean(axis=1), own,
+                      scales, slot_j, block)  # fmt: skip
+        out[:, 10 : 10 + len(_SLOT) * K] = block.reshape(R, -1)
+        sectors = np.empty((R, S))
+        sector_means(idle, own, np.ascontiguousarray(params, dtype=np.float64), Is, sectors)
+        out[:, out.shape[1] - S :] = sectors
+    mask = (slot_j >= 0).astype(np.int8)
+    slots = _Slots(names, slot_j)
+    return out.astype(np.float32), mask, slots
+
+
+def check_sectors(config: ObservationConfig, points: int) -> None:
+    """Refuse sectors that do not divide the measured points of a perimeter."""
+    if points % config.sectors:
+        raise InputError(
+            "observation.sectors",
+            f"{config.sectors} must divide the idleness points per perimeter ({points})",
+        )
