@@ -15,7 +15,8 @@ EXAMPLES = sorted((Path(__file__).parents[1] / "examples").glob("[0-9]*.py"))
 
 def test_there_are_examples_of_every_part():
     names = " ".join(p.stem for p in EXAMPLES)
-    for part in ("scenario", "step", "controller", "vehicle", "motion", "allocation", "transit"):
+    for part in ("scenario", "step", "controller", "vehicle", "motion", "allocation", "transit",
+                 "learning"):
         assert part in names
 
 

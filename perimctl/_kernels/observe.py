@@ -2,12 +2,11 @@
 
 * :func:`ring_geometry` -- boundary points, centre, mean radius and polygon length of a
   stack of perimeters (once per perimeter update);
-* :func:`slot_features` -- each robot's nearest perimeters and their features: the
-  perimeters are ranked by centre distance minus mean radius, the ``C`` best are measured
-  exactly against their boundary points and the ``K`` nearest of those, nearest first,
-  fill the robot's slots. O(R (P log P + C M)) for R robots, P perimeters of M points;
-* :func:`sector_means` -- mean idleness of the own perimeter in sectors that start at
-  each robot's reference point.
+* :func:`features` -- every robot's feature vector: its own pose, phase and errors; its
+  nearest perimeters (ranked by centre distance minus mean radius, the ``C`` best
+  measured exactly against their boundary points, the ``K`` nearest of those, nearest
+  first) and their features; the mean idleness of its own perimeter in sectors that start
+  at its reference point. O(R (P C + C M)) for R robots and P perimeters of M points.
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ import numpy as np
 
 from . import njit
 
-__all__ = ["ring_geometry", "sector_means", "slot_features"]
+__all__ = ["features", "ring_geometry"]
 
 
 @njit
@@ -51,31 +50,50 @@ def ring_geometry(calc, pts, centre, rad, length):  # pragma: no cover - compile
 
 
 @njit
-def slot_features(xy, pts, centre, rad, n_cand, length, counts, idle_mean, own, scales,
-                  slot_j, block):  # pragma: no cover - compiled  # fmt: skip
-    """Fill ``slot_j`` (R, K) perimeter indices (-1: empty) and ``block`` (R, K, 8) the
-    slot features of :mod:`perimctl.envs.observation` (zeros for an empty slot).
+def features(poses, phase, errors, params, own, pts, centre, rad, length, counts, idle,
+             n_cand, scales, out, slot_j):  # pragma: no cover - compiled  # fmt: skip
+    """Fill ``out`` (R, D) with the feature vectors of :mod:`perimctl.envs.observation`
+    and ``slot_j`` (R, K) with the slots' perimeter indices (-1: an empty slot).
 
-    ``xy`` (R, 2) positions; ``pts`` (P, M, 2), ``centre`` (P, 2), ``rad``, ``length``,
-    ``counts``, ``idle_mean`` (P,) of the perimeters; ``own`` (R,) each robot's perimeter
-    index (-1: none); ``scales`` = (length scale, idleness scale); ``n_cand``: perimeters
-    measured exactly per robot. Ties keep the lower index (stable sorts).
+    ``poses`` (R, 3), ``phase`` (R,) codes, ``errors`` (R, 3) (NaN: not tracking),
+    ``params`` (R,) reference parameters, ``own`` (R,) each robot's perimeter index (-1:
+    none); ``pts`` (P, M, 2), ``centre`` (P, 2), ``rad``, ``length``, ``counts`` (P,) of
+    the perimeters and ``idle`` (P, M) their points' idleness; ``n_cand``: perimeters
+    measured exactly per robot; ``scales`` = (length scale, idleness scale). Ties keep the
+    lower perimeter index.
     """
     R, K = slot_j.shape
+    D = out.shape[1]
     P, M = pts.shape[0], pts.shape[1]
+    S = D - 10 - 8 * K
     C = min(P, n_cand)
     Ls, Is = scales[0], scales[1]
-    slot_j[:, :] = -1
-    block[:, :, :] = 0.0
-    cand = np.empty(C, dtype=np.int64)
-    key = np.empty(C)
-    dist = np.empty(C)
-    vec = np.empty((C, 2))
-    order = np.empty(C, dtype=np.int64)
+    idle_mean = np.zeros(P)
+    for j in range(P):
+        acc = 0.0
+        for m in range(M):
+            acc += idle[j, m]
+        idle_mean[j] = acc / M
+    cand = np.empty(max(C, 1), dtype=np.int64)
+    key = np.empty(max(C, 1))
+    dist = np.empty(max(C, 1))
+    vec = np.empty((max(C, 1), 2))
+    order = np.empty(max(C, 1), dtype=np.int64)
     for r in range(R):
-        x, y = xy[r, 0], xy[r, 1]
-        # the C best by centre distance minus mean radius (insertion: ties keep the lower
-        # index)
+        for q in range(D):
+            out[r, q] = 0.0
+        x, y, th = poses[r, 0], poses[r, 1], poses[r, 2]
+        out[r, 0], out[r, 1] = x / Ls, y / Ls
+        out[r, 2], out[r, 3] = math.cos(th), math.sin(th)
+        code = min(max(int(phase[r]), 0), 2)
+        out[r, 4 + code] = 1.0
+        for q in range(3):
+            e = errors[r, q]
+            out[r, 7 + q] = e if math.isfinite(e) else 0.0
+        for k in range(K):
+            slot_j[r, k] = -1
+        # the C best by centre distance minus mean radius (insertion: ties keep the
+        # lower index)
         n = 0
         for j in range(P):
             dx, dy = x - centre[j, 0], y - centre[j, 1]
@@ -84,8 +102,7 @@ def slot_features(xy, pts, centre, rad, n_cand, length, counts, idle_mean, own, 
                 continue
             i = n if n < C else C - 1
             while i > 0 and key[i - 1] > v:
-                if i < C:
-                    key[i], cand[i] = key[i - 1], cand[i - 1]
+                key[i], cand[i] = key[i - 1], cand[i - 1]
                 i -= 1
             key[i], cand[i] = v, j
             if n < C:
@@ -100,7 +117,7 @@ def slot_features(xy, pts, centre, rad, n_cand, length, counts, idle_mean, own, 
                     best, bm = d2, m
             dist[c] = math.sqrt(best)
             vec[c, 0], vec[c, 1] = pts[j, bm, 0] - x, pts[j, bm, 1] - y
-        # the candidates by exact distance (stable insertion sort; ties: the lower index)
+        # the candidates by exact distance (insertion sort; ties: the lower index)
         for c in range(C):
             i = c
             while i > 0 and (dist[order[i - 1]] > dist[c] or (
@@ -112,35 +129,24 @@ def slot_features(xy, pts, centre, rad, n_cand, length, counts, idle_mean, own, 
             c = order[k]
             j = cand[c]
             slot_j[r, k] = j
-            block[r, k, 0] = 1.0
-            block[r, k, 1] = vec[c, 0] / Ls
-            block[r, k, 2] = vec[c, 1] / Ls
-            block[r, k, 3] = dist[c] / Ls
-            block[r, k, 4] = length[j] / Ls
-            block[r, k, 5] = counts[j]
-            block[r, k, 6] = idle_mean[j] / Is
-            block[r, k, 7] = 1.0 if j == own[r] else 0.0
-
-
-@njit
-def sector_means(idle, own, params, idle_scale, out):  # pragma: no cover - compiled
-    """``out`` (R, S): mean idleness of robot ``r``'s perimeter ``own[r]`` (row of
-    ``idle`` (P, M); -1: zeros) in ``S`` equal sectors of its ``M`` points, the first from
-    the point at or before parameter ``params[r]`` (NaN: parameter 0), divided by
-    ``idle_scale``."""
-    R, S = out.shape
-    M = idle.shape[1]
-    per = M // S
-    for r in range(R):
+            b = 10 + 8 * k
+            out[r, b] = 1.0
+            out[r, b + 1] = vec[c, 0] / Ls
+            out[r, b + 2] = vec[c, 1] / Ls
+            out[r, b + 3] = dist[c] / Ls
+            out[r, b + 4] = length[j] / Ls
+            out[r, b + 5] = counts[j]
+            out[r, b + 6] = idle_mean[j] / Is
+            out[r, b + 7] = 1.0 if j == own[r] else 0.0
+        # sectors of the own perimeter, the first from the point at or before the
+        # reference parameter (NaN: parameter 0)
         p = own[r]
-        if p < 0:
+        if p >= 0 and S > 0:
+            u = params[r]
+            shift = 0 if not math.isfinite(u) else math.floor((u % 1.0) * M) % M
+            per = M // S
             for s in range(S):
-                out[r, s] = 0.0
-            continue
-        u = params[r]
-        shift = 0 if not math.isfinite(u) else math.floor((u % 1.0) * M) % M
-        for s in range(S):
-            acc = 0.0
-            for m in range(per):
-                acc += idle[p, (shift + s * per + m) % M]
-            out[r, s] = acc / per / idle_scale
+                acc = 0.0
+                for m in range(per):
+                    acc += idle[p, (shift + s * per + m) % M]
+                out[r, D - S + s] = acc / per / Is

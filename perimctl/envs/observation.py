@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels.observe import ring_geometry, sector_means, slot_features
+from .._kernels.observe import features, ring_geometry
 from .._validate import positive as _positive
 from ..errors import InputError
 
@@ -131,17 +131,39 @@ class _Geometry:
     def __init__(self, points: int) -> None:
         self.M = points
         self._memo: dict[str, tuple[Any, int]] = {}  # name -> (perimeter, row)
+        self._ident: dict[str, Any] = {}  # name -> the perimeter object of that row
         self._rows = 0
         self._pts = np.zeros((0, points, 2))
         self._centre = np.zeros((0, 2))
         self._rad = np.zeros(0)
         self._len = np.zeros(0)
         self._view: tuple[list[str], NDArray, NDArray, NDArray, NDArray] | None = None
+        self._own: tuple[Any, Any, NDArray[np.int64]] | None = None
+        self._scales: tuple[Any, NDArray[np.float64]] | None = None
+
+    def own(self, assignment: Sequence[str | None]) -> NDArray[np.int64]:
+        """Each robot's perimeter index in the last :meth:`update` (-1: none)."""
+        view = self._view
+        kept = self._own
+        if kept is not None and kept[0] is view and kept[1] == assignment:
+            return kept[2]
+        index = {} if view is None else {n: j for j, n in enumerate(view[0])}
+        own = np.array([-1 if a is None else index.get(a, -1) for a in assignment],
+                       dtype=np.int64)  # fmt: skip
+        self._own = (view, tuple(assignment), own)
+        return own
+
+    def scales(self, config: ObservationConfig) -> NDArray[np.float64]:
+        """``(length scale, idleness scale)`` of ``config`` as the kernel takes them."""
+        if self._scales is None or self._scales[0] is not config:
+            self._scales = (config, np.array([config.length_scale, config.idleness_scale]))
+        return self._scales[1]
 
     def update(self, perimeters: Mapping[str, Any]) -> tuple[list[str], NDArray, NDArray,
                                                               NDArray, NDArray]:  # fmt: skip
         names = list(perimeters)
-        stale = [n for n in names if (m := self._memo.get(n)) is None or m[0] is not perimeters[n]]
+        ident = self._ident
+        stale = [n for n, p in perimeters.items() if ident.get(n) is not p]
         if not stale and self._view is not None and len(names) == len(self._view[0]):
             return self._view
         M = self.M
@@ -171,6 +193,7 @@ class _Geometry:
             pts[js], centre[js], rad[js], length[js] = p, c, r, L
         self._pts, self._centre, self._rad, self._len = pts, centre, rad, length
         self._memo = {n: (perimeters[n], j) for j, n in enumerate(names)}
+        self._ident = dict(perimeters)
         self._view = (names, pts, centre, rad, length)
         return self._view
 
@@ -194,38 +217,24 @@ def observe(
     from :mod:`perimctl._kernels.observe`.
     """
     R = poses.shape[0]
-    K, S, M = config.perimeters, config.sectors, geometry.M
-    Ls, Is = config.length_scale, config.idleness_scale
-    out = np.zeros((R, config.size), dtype=np.float64)
-    out[:, 0] = poses[:, 0] / Ls
-    out[:, 1] = poses[:, 1] / Ls
-    out[:, 2] = np.cos(poses[:, 2])
-    out[:, 3] = np.sin(poses[:, 2])
-    out[np.arange(R), 4 + np.clip(phase.astype(np.int64), 0, 2)] = 1.0
-    if errors.size:
-        out[:, 7:10] = np.where(np.isfinite(errors), errors, 0.0)
+    K, M = config.perimeters, geometry.M
     names, pts, centre, rad, length = geometry.update(perimeters)
     P = len(names)
-    slot_j = np.full((R, K), -1, dtype=np.int64)
+    own = geometry.own(assignment)
     if P:
-        index = {n: j for j, n in enumerate(names)}
-        own = np.array([-1 if a is None else index.get(a, -1) for a in assignment],
-                       dtype=np.int64)  # fmt: skip
         zero = np.zeros(M)
-        idle = np.array([idleness.get(n, zero) for n in names], dtype=float)
-        counts = np.bincount(own[own >= 0], minlength=P).astype(float)
-        block = np.empty((R, K, len(_SLOT)))
-        xy = np.ascontiguousarray(poses[:, :2])
-        scales = np.array([Ls, Is])
-        slot_features(xy, pts, centre, rad, 2 * K, length, counts, idle.mean(axis=1), own,
-                      scales, slot_j, block)  # fmt: skip
-        out[:, 10 : 10 + len(_SLOT) * K] = block.reshape(R, -1)
-        sectors = np.empty((R, S))
-        sector_means(idle, own, np.ascontiguousarray(params, dtype=np.float64), Is, sectors)
-        out[:, out.shape[1] - S :] = sectors
+        idle = np.array([idleness.get(n, zero) for n in names], dtype=float).reshape(P, M)
+    else:
+        idle = np.zeros((0, M))
+    counts = np.bincount(own[own >= 0], minlength=P).astype(float)
+    out = np.empty((R, config.size), dtype=np.float32)
+    slot_j = np.empty((R, K), dtype=np.int64)
+    features(poses, phase, errors.reshape(R, 3) if errors.size else np.full((R, 3), np.nan),
+             params, own, pts, centre, rad, length, counts, idle, 2 * K, geometry.scales(config),
+             out, slot_j)  # fmt: skip
     mask = (slot_j >= 0).astype(np.int8)
     slots = _Slots(names, slot_j)
-    return out.astype(np.float32), mask, slots
+    return out, mask, slots
 
 
 def check_sectors(config: ObservationConfig, points: int) -> None:

@@ -116,14 +116,12 @@ class PerimeterParallelEnv(ParallelEnv):
 
     def _observations(self) -> dict[str, dict[str, np.ndarray]]:
         c = self.core
-        masks = c.action_mask() if self.level == "task" else None
-        out = {}
-        for i, a in enumerate(self.possible_agents):
-            o = {"observation": c.features[i], "perimeter_mask": c.perimeter_mask[i]}
-            if masks is not None:
-                o["action_mask"] = masks[i]
-            out[a] = o
-        return out
+        rows = zip(self.possible_agents, list(c.features), list(c.perimeter_mask), strict=True)
+        if self.level != "task":
+            return {a: {"observation": f, "perimeter_mask": m} for a, f, m in rows}
+        masks = list(c.action_mask())
+        return {a: {"observation": f, "perimeter_mask": m, "action_mask": am}
+                for (a, f, m), am in zip(rows, masks, strict=True)}  # fmt: skip
 
     def _infos(self) -> dict[str, dict[str, Any]]:
         c, s = self.core, self.core.state
@@ -170,9 +168,9 @@ class PerimeterParallelEnv(ParallelEnv):
                 raise InputError("actions", "each must be 2 numbers (a command in [-1, 1]^2)")
             r = c.step_control(cmd)
         done = c.done
-        rewards = {n: float(r) for n in self.agents}
-        term = {n: False for n in self.agents}
-        trunc = {n: done for n in self.agents}
+        rewards = dict.fromkeys(self.agents, float(r))
+        term = dict.fromkeys(self.agents, False)
+        trunc = dict.fromkeys(self.agents, done)
         obs, infos = self._observations(), self._infos()
         if done:
             self.agents = []

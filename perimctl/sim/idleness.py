@@ -179,6 +179,7 @@ class IdlenessTracker:
         self.profiles: list[tuple[NDArray, NDArray[np.float32]]] = []
         self._next_profile = float(t0)
         self._pts: dict[str, NDArray[np.float64]] = {}
+        self._rows_of: tuple[Any, NDArray[np.intp]] | None = None  # (see idleness)
         for name, per in perimeters.items():
             self._add(name, per, t0, None)
 
@@ -250,11 +251,17 @@ class IdlenessTracker:
     def idleness(self, t: float, perimeters: Mapping[str, Any]) -> dict[str, NDArray[np.float64]]:
         """Idleness at ``t`` of the points of each of ``perimeters`` seen at the last
         observation (a perimeter not observed yet: the time since it appeared)."""
-        names = list(perimeters)
-        rows = np.empty(len(names), dtype=np.intp)
-        for j, name in enumerate(names):
-            b = self.bounds.get(name)
-            rows[j] = -1 if b is None or b.gone is not None else b.index
+        names = tuple(perimeters)
+        key = (names, len(self.order))  # (records change only when perimeters do)
+        kept = self._rows_of
+        if kept is not None and kept[0] == key:
+            rows = kept[1]
+        else:
+            rows = np.empty(len(names), dtype=np.intp)
+            for j, name in enumerate(names):
+                b = self.bounds.get(name)
+                rows[j] = -1 if b is None or b.gone is not None else b.index
+            self._rows_of = (key, rows)
         idle = float(t) - self._last[np.maximum(rows, 0)]  # (one gather for all)
         idle[rows < 0] = 0.0
         return dict(zip(names, idle, strict=True))
