@@ -152,4 +152,4 @@ def rollout(env: Any, policy: EnvPolicy, *, seed: int | None = None) -> Rollout:
         steps += 1
         seen.append(tuple(env.core.state.assignment))
     t = float(infos[first]["t"])
-    return Rollout(total, steps, t, tuple(seen), int(infos[first]["invalid_actions"]))
+    return Rollout(total, steps, t, tuple(seen), int(infos[first].get("invalid_actions", 0)))

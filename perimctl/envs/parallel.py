@@ -12,7 +12,9 @@ decision points of both levels are those of :mod:`perimctl.envs._core`:
 * ``level="control"``: ``Box(-1, 1, (2,))``, the command scaled to the vehicle's limits;
   one step is one simulator step (``dt``).
 
-Every agent gets the team's reward (:mod:`perimctl.envs.rewards`). An episode ends by
+Every agent gets the team's reward (:mod:`perimctl.envs.rewards`). ``infos[agent]`` holds
+the time ``t`` and the robot's ``phase``; at the task level also ``decision`` (whether it
+may choose now), its ``assignment`` and the ``invalid_actions`` counted so far. An episode ends by
 truncation at the scenario's duration (or ``duration=``); ``reset(seed=s)`` rebuilds the
 scene with seed ``s`` (its random motion, its random shapes), so one seed gives one
 episode, bit for bit.
@@ -127,6 +129,9 @@ class PerimeterParallelEnv(ParallelEnv):
         c, s = self.core, self.core.state
         t, inv, asg = s.t, c.invalid, s.assignment
         phases = [_PHASES[p] for p in s.phase.tolist()]
+        if self.level != "task":
+            return {a: {"t": t, "phase": ph} for a, ph in zip(self.possible_agents, phases,
+                                                               strict=True)}  # fmt: skip
         decide = c.decide.tolist()
         return {
             a: {"t": t, "decision": decide[i], "assignment": asg[i], "phase": phases[i],
