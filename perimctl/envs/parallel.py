@@ -97,6 +97,7 @@ class PerimeterParallelEnv(ParallelEnv):
                             allocation=allocation)  # fmt: skip
         self.level = level
         self.possible_agents = list(self.core.names)
+        self._names = frozenset(self.possible_agents)
         self.agents = list(self.possible_agents)
         obs, act = spaces_of(self.core, single=True)
         self._obs_space = {a: obs() for a in self.possible_agents}
@@ -153,9 +154,9 @@ class PerimeterParallelEnv(ParallelEnv):
         """
         if not self.agents:
             raise InputError("step", "the episode has ended: call reset()")
-        unknown = set(actions) - set(self.possible_agents)
-        if unknown:
-            raise InputError("actions", f"unknown agents {sorted(unknown)}")
+        if not actions.keys() <= self._names:
+            unknown = sorted(set(actions) - self._names)
+            raise InputError("actions", f"unknown agents {unknown}")
         c = self.core
         if self.level == "task":
             try:
