@@ -198,6 +198,8 @@ class EnvCore:
         planner = sc.transit_planner()
         inner = scenario_allocation(sc, planner)
         self.policy = _WatchedSwaps(inner) if isinstance(inner, SwapPolicy) else _Watched(inner)
+        if self.level == "control":  # no decision points: the policy as the scenario has it
+            return World.from_scenario(sc, transit=planner, allocation=inner)
         return World.from_scenario(sc, transit=planner, allocation=self.policy)
 
     def reset(self, seed: int | None) -> None:
