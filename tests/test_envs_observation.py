@@ -132,3 +132,22 @@ def test_sectors_must_divide_the_measured_points():
     with pytest.raises(pc.InputError, match=r"^observation.sectors: 5 must divide the idleness "
                        r"points per perimeter \(64\)"):  # fmt: skip
         PerimeterParallelEnv("single_circle", observation=ObservationConfig(sectors=5))
+
+
+def test_geometry_of_batch_refitted_perimeters_matches_their_samples():
+    """Refitted perimeters are read from their refit's stack: the same as their samples."""
+    w = pc.World(pc.grid_scenario(8, duration=2.0))
+    for _ in range(10):  # two updates: every perimeter refitted in one batch
+        s = w.step()
+    pers = s.perimeters
+    assert any("_refit_tables" in vars(p) for p in pers.values())
+    names, pts, centre, rad, length = _Geometry(M).update(pers)
+    for j, n in enumerate(names):
+        calc = pers[n].calculated_samples
+        p = calc[(np.arange(M) * len(calc)) // M]
+        assert_allclose(pts[j], p, atol=0)
+        assert_allclose(centre[j], p.mean(axis=0), rtol=1e-12)
+        assert_allclose(rad[j], np.linalg.norm(p - p.mean(axis=0), axis=1).mean(), rtol=1e-12)
+        closed = np.vstack([calc, calc[:1]])
+        assert_allclose(length[j], np.linalg.norm(np.diff(closed, axis=0), axis=1).sum(),
+                        rtol=1e-12)  # fmt: skip

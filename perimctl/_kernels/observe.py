@@ -21,19 +21,21 @@ __all__ = ["features", "ring_geometry"]
 
 
 @njit
-def ring_geometry(calc, pts, centre, rad, length):  # pragma: no cover - compiled
-    """For ``calc`` (k, n, 2) closed sample rings (n >= M): ``pts`` (k, M, 2) every
-    ``n / M``-th sample, ``centre`` (k, 2) and ``rad`` (k,) their mean and mean distance
-    from it, ``length`` (k,) the closed polygon's length through all ``n`` samples."""
-    k, n = calc.shape[0], calc.shape[1]
+def ring_geometry(calc, rows, pts, centre, rad, length):  # pragma: no cover - compiled
+    """For the closed sample rings ``calc[rows[q]]`` (``calc`` (m, n, 2), n >= M):
+    ``pts[q]`` (M, 2) every ``n / M``-th sample, ``centre[q]`` and ``rad[q]`` their mean and
+    mean distance from it, ``length[q]`` the closed polygon's length through all ``n``
+    samples."""
+    n = calc.shape[1]
     M = pts.shape[1]
-    for q in range(k):
+    for q in range(rows.shape[0]):
+        g = rows[q]
         cx, cy = 0.0, 0.0
         for m in range(M):
             i = (m * n) // M
-            pts[q, m, 0], pts[q, m, 1] = calc[q, i, 0], calc[q, i, 1]
-            cx += calc[q, i, 0]
-            cy += calc[q, i, 1]
+            pts[q, m, 0], pts[q, m, 1] = calc[g, i, 0], calc[g, i, 1]
+            cx += calc[g, i, 0]
+            cy += calc[g, i, 1]
         cx /= M
         cy /= M
         r = 0.0
@@ -44,7 +46,7 @@ def ring_geometry(calc, pts, centre, rad, length):  # pragma: no cover - compile
         L = 0.0
         for i in range(n):
             j = i + 1 if i + 1 < n else 0
-            dx, dy = calc[q, j, 0] - calc[q, i, 0], calc[q, j, 1] - calc[q, i, 1]
+            dx, dy = calc[g, j, 0] - calc[g, i, 0], calc[g, j, 1] - calc[g, i, 1]
             L += math.sqrt(dx * dx + dy * dy)
         length[q] = L
 

@@ -176,20 +176,36 @@ class _Geometry:
                 row = self._memo[n][1]
                 pts[j], centre[j] = self._pts[row], self._centre[row]
                 rad[j], length[j] = self._rad[row], self._len[row]
-        by_n: dict[int, list[int]] = {}
+        # refits of one batched refit share one stack of calculated samples
+        # (perimctl.perimeter.refit.RefitTables): their rows are read in place
+        groups: dict[int, tuple[NDArray, list[int], list[int]]] = {}
+        loose: dict[int, list[int]] = {}
         calcs: dict[int, NDArray] = {}
         for j, n in enumerate(names):
-            if n in fresh:
-                calc = np.asarray(perimeters[n].calculated_samples, dtype=float)
-                if calc.shape[0] < M:  # (fewer samples than points: sample the curve)
-                    calc = np.asarray(perimeters[n].evaluate(np.arange(M) / M), dtype=float)
-                calcs[j] = calc.reshape(-1, 2)
-                by_n.setdefault(calcs[j].shape[0], []).append(j)
-        for js in by_n.values():  # one kernel call per sample count
+            if n not in fresh:
+                continue
+            per = perimeters[n]
+            d = getattr(per, "__dict__", {})
+            stacked = d.get("_refit_tables")
+            if stacked is not None and stacked.calc.shape[1] >= M:
+                g = groups.setdefault(id(stacked), (stacked.calc, [], []))
+                g[1].append(j)
+                g[2].append(d["_refit_ring"])
+                continue
+            calc = np.asarray(per.calculated_samples, dtype=float)
+            if calc.shape[0] < M:  # (fewer samples than points: sample the curve)
+                calc = np.asarray(per.evaluate(np.arange(M) / M), dtype=float)
+            calcs[j] = calc.reshape(-1, 2)
+            loose.setdefault(calcs[j].shape[0], []).append(j)
+        blocks = [(calc, js, np.asarray(rows, dtype=np.int64)) for calc, js, rows in
+                  groups.values()]  # fmt: skip
+        blocks += [(np.stack([calcs[j] for j in js]), js, np.arange(len(js), dtype=np.int64))
+                   for js in loose.values()]  # fmt: skip
+        for calc, js, rows in blocks:  # one kernel call per stack of rings
             k = len(js)
             p, c = np.empty((k, M, 2)), np.empty((k, 2))
             r, L = np.empty(k), np.empty(k)
-            ring_geometry(np.stack([calcs[j] for j in js]), p, c, r, L)
+            ring_geometry(np.ascontiguousarray(calc, dtype=np.float64), rows, p, c, r, L)
             pts[js], centre[js], rad[js], length[js] = p, c, r, L
         self._pts, self._centre, self._rad, self._len = pts, centre, rad, length
         self._memo = {n: (perimeters[n], j) for j, n in enumerate(names)}
