@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 import perimctl as pc
 from perimctl.envs import ObservationConfig, feature_names
-from perimctl.envs.observation import _Geometry, observe
+from perimctl.envs.observation import PerimeterGeometry, observe
 
 M = 64
 
@@ -23,7 +23,7 @@ def _obs(cfg, pers, poses, *, assignment=None, params=None, idleness=None, phase
     R = len(poses)
     poses = np.asarray(poses, dtype=float)
     return observe(
-        cfg, _Geometry(M), poses=poses,
+        cfg, PerimeterGeometry(M), poses=poses,
         phase=np.full(R, 1, np.int8) if phase is None else np.asarray(phase, np.int8),
         errors=np.full((R, 3), np.nan), params=np.full(R, np.nan) if params is None else params,
         assignment=[None] * R if assignment is None else assignment,
@@ -86,7 +86,7 @@ def test_slots_are_the_nearest_perimeters_nearest_first(circles, robot, K):
     pers = [_circle(f"C{j}", (x, y), r) for j, (x, y, r) in enumerate(circles)]
     cfg = ObservationConfig(perimeters=K, sectors=1, length_scale=1.0)
     f, mask, slots = _obs(cfg, pers, [[robot[0], robot[1], 0.0]])
-    geo = _Geometry(M)
+    geo = PerimeterGeometry(M)
     _, pts, _, _, _ = geo.update({p.name: p for p in pers})
     exact = np.linalg.norm(pts - np.array(robot), axis=2).min(axis=1)
     k = min(K, len(pers))
@@ -141,7 +141,7 @@ def test_geometry_of_batch_refitted_perimeters_matches_their_samples():
         s = w.step()
     pers = s.perimeters
     assert any("_refit_tables" in vars(p) for p in pers.values())
-    names, pts, centre, rad, length = _Geometry(M).update(pers)
+    names, pts, centre, rad, length = PerimeterGeometry(M).update(pers)
     for j, n in enumerate(names):
         calc = pers[n].calculated_samples
         p = calc[(np.arange(M) * len(calc)) // M]

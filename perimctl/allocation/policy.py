@@ -164,6 +164,28 @@ class SwapPolicy(Protocol):
     ) -> SwapDecision | None: ...
 
 
+def asks_robot(policy: object) -> bool:
+    """Whether a swap policy's ``decide_swap`` takes the asking robot's team index
+    (a ``robot`` keyword, :class:`SwapPolicy`).
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> from perimctl.allocation.policy import asks_robot
+    >>> asks_robot(pc.GreedyAllocation()), asks_robot(pc.PatrolAllocation())
+    (False, True)
+    """
+    import inspect
+
+    method = getattr(policy, "decide_swap", None)
+    if method is None:
+        return False
+    try:
+        return "robot" in inspect.signature(method).parameters
+    except (TypeError, ValueError):
+        return False
+
+
 class _RunMemo:
     """What a reference policy memoises over one run (never changes a result)."""
 

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from ..allocation import SwapPolicy
 from ..errors import InputError
-from .observation import ObservationConfig, _Geometry, check_sectors, observe
+from .observation import ObservationConfig, PerimeterGeometry, check_sectors, observe
 from .rewards import IDLENESS_TERMS, reward_rate, reward_weights
 
 Level = Literal["task", "control"]
@@ -64,9 +64,9 @@ class _WatchedSwaps(_Watched):
 
     def __init__(self, inner: Any) -> None:
         super().__init__(inner)
-        from ..sim._engine import _robot_keyword
+        from ..allocation.policy import asks_robot
 
-        self._robot_kw = _robot_keyword(inner)
+        self._robot_kw = asks_robot(inner)
 
     @property
     def exit_swaps(self) -> bool:
@@ -209,7 +209,7 @@ class EnvCore:
             self.world = self._build(self.base.with_overrides(seed=self.seed))
         self.state = self.world.reset()
         self._idle_k = -1
-        self.geometry = _Geometry(self._points)
+        self.geometry = PerimeterGeometry(self._points)
         self.k = 0
         self.lap = np.zeros(self.R)  # reference-parameter advance since the last decision
         self.last_u = np.full(self.R, np.nan)

@@ -124,7 +124,7 @@ class _Slots:
     __hash__ = None  # type: ignore[assignment]
 
 
-class _Geometry:
+class PerimeterGeometry:
     """Boundary points, centres, mean radii and lengths of the current perimeters
     (recomputed only for perimeters that changed, in one batch per update)."""
 
@@ -216,7 +216,7 @@ class _Geometry:
 
 def observe(
     config: ObservationConfig,
-    geometry: _Geometry,
+    geometry: PerimeterGeometry,
     *,
     poses: NDArray[np.float64],
     phase: NDArray[np.int8],

@@ -28,6 +28,7 @@ from .._kernels.avoidance import neighbour_pairs
 from .._kernels.frames import _carry_many
 from .._kernels.navigation import _IDLE, _TRACKING, _TRANSIT
 from .._kernels.team import LogArrays, StepParams, TeamArrays, leavers, navigate, team_step
+from ..allocation.policy import asks_robot
 from ..errors import PerimctlError
 from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
 from ..navigation.reference import carry_reference_params
@@ -60,19 +61,6 @@ def _exit_table(perimeters: list, previous: Any = None) -> Any:
     if isinstance(previous, RowExitPointTable):
         return previous.successor(perimeters)
     return RowExitPointTable.of_perimeters(perimeters)
-
-
-def _robot_keyword(policy: Any) -> bool:
-    """Whether a swap policy's ``decide_swap`` takes the asking robot's index (``robot=``)."""
-    import inspect
-
-    method = getattr(policy, "decide_swap", None)
-    if method is None:
-        return False
-    try:
-        return "robot" in inspect.signature(method).parameters
-    except (TypeError, ValueError):
-        return False
 
 
 class _Log:
@@ -121,7 +109,7 @@ class Engine:
             if callable(reset):
                 reset()
         self.swap_policy = w._swap_policy
-        self._swap_kw = _robot_keyword(self.swap_policy)  # decide_swap(..., robot=i)
+        self._swap_kw = asks_robot(self.swap_policy)  # decide_swap(..., robot=i)
         self.pset = w._set0.copy()
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}

@@ -100,11 +100,11 @@ def _exercise_api() -> None:
         {"L": 3, "R": 1, "U": 1}, v_max=0.5,
     )  # fmt: skip
     # the observations of the learning environments (their kernels need no rl extra)
-    from ..envs.observation import ObservationConfig, _Geometry, observe
+    from ..envs.observation import ObservationConfig, PerimeterGeometry, observe
 
     pers = {p.name: p for p in (own, right, up)}
     observe(
-        ObservationConfig(perimeters=2, sectors=4), _Geometry(64), poses=poses[:3],
+        ObservationConfig(perimeters=2, sectors=4), PerimeterGeometry(64), poses=poses[:3],
         phase=np.array([0, 1, 2], dtype=np.int8), errors=np.zeros((3, 3)), params=u[:3],
         assignment=["L", None, "R"], perimeters=pers, idleness={n: np.zeros(64) for n in pers},
     )  # fmt: skip
