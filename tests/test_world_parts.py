@@ -381,3 +381,24 @@ def test_step_refuses_poses_that_are_not_an_array_of_numbers(poses, match):
     world = _circle_world()
     with pytest.raises(pc.InputError, match=match):
         world.step(poses=poses)
+
+
+def test_a_cbf_config_is_the_barrier_filter_of_the_team():
+    """collision_course: the CBF filter keeps the pair apart where no avoidance collides."""
+    sc = pc.load_scenario("collision_course")
+    w = pc.World(sc, avoidance=pc.CBFConfig())
+    res = w.run(duration=20.0)
+    assert isinstance(w.avoidance, pc.CBFSafetyFilter)
+    assert res.interrobot_distance().min() >= 2 * w.team.radius
+    stats = w.avoidance.stats
+    assert stats.steps == 401 and stats.fallbacks == 0 and stats.solved > 0
+    assert pc.World(sc, avoidance=None).run(duration=20.0).interrobot_distance().min() < 0.2
+    w.run(duration=1.0)  # a new run starts the counters afresh
+    assert w.avoidance.stats.steps == 21
+
+
+def test_the_cbf_filter_is_for_unicycle_teams():
+    sc = pc.load_scenario("exp7_drones")
+    with pytest.raises(pc.InputError, match=r"avoidance: the CBF safety filter is for "
+                       r"unicycle teams, not Fleet"):  # fmt: skip
+        pc.World(sc, avoidance=pc.CBFConfig())

@@ -4,6 +4,8 @@
 * :mod:`~perimctl.navigation.reference` -- the reference point on a perimeter, its
   feed-forward, and carrying it across refits, merges and splits;
 * :mod:`~perimctl.navigation.avoidance` -- Algorithm 6 and a proven clearance;
+* :mod:`~perimctl.navigation.cbf` -- a control-barrier-function safety filter (one sparse
+  QP per step) beside it;
 * :mod:`~perimctl.navigation.tracker` -- :func:`navigation_step`, the per-step entry point;
 * :mod:`~perimctl.navigation.vehicle` -- the :class:`VehicleModel` protocol, the unicycle,
   the drone and the car;
@@ -30,6 +32,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from . import (  # noqa: F401
         avoidance,
+        cbf,
         controller,
         errata,
         fleet,
@@ -41,6 +44,7 @@ if TYPE_CHECKING:
         vehicle,
     )
     from .avoidance import *  # noqa: F403
+    from .cbf import *  # noqa: F403
     from .controller import *  # noqa: F403
     from .fleet import *  # noqa: F403
     from .planning import *  # noqa: F403
@@ -58,11 +62,11 @@ else:
     __getattr__, __dir__ = _attach(
         __name__,
         (
-            "avoidance", "controller", "errata", "fleet", "planning", "reference", "robot",
-            "tracker", "transit", "vehicle",
+            "avoidance", "cbf", "controller", "errata", "fleet", "planning", "reference",
+            "robot", "tracker", "transit", "vehicle",
         ),
         (
-            "robot", "reference", "avoidance", "tracker", "vehicle", "controller", "transit",
-            "planning", "fleet",
+            "robot", "reference", "avoidance", "cbf", "tracker", "vehicle", "controller",
+            "transit", "planning", "fleet",
         ),
     )  # fmt: skip

@@ -83,6 +83,8 @@ from ..errors import InputError
 from ..navigation import (
     AvoidanceConfig,
     Car,
+    CBFConfig,
+    CBFSafetyFilter,
     CollisionAvoidance,
     Controller,
     DeLucaController,
@@ -136,9 +138,11 @@ class World:
         Who covers which perimeter, at the start, at merges and splits and at exit points.
         Default: :class:`perimctl.GreedyAllocation` (the thesis's greedy allocation with
         exit-point swaps).
-    avoidance : AvoidanceConfig, CollisionAvoidance or None, optional
+    avoidance : AvoidanceConfig, CBFConfig, CollisionAvoidance or None, optional
         Collision avoidance between robots (default: the tracker's, i.e. Algorithm 6 with
-        the default tuning); None switches it off.
+        the default tuning); a :class:`perimctl.CBFConfig` is the barrier-function safety
+        filter of a unicycle team (:class:`perimctl.CBFSafetyFilter`, its counters in
+        ``world.avoidance.stats``); None switches it off.
     tracker : TrackerConfig, optional
         Reference speed along the perimeter, the transit/tracking switching distances and
         the reference governor. Its ``nonlinear``, ``transit_speed``, ``heading_gain`` and
@@ -308,6 +312,15 @@ class World:
             )
         if avoidance is _FROM_TRACKER:
             avoidance = tr.avoidance
+        if isinstance(avoidance, CBFConfig):  # the barrier filter of the unicycle team
+            if type(vehicle) is not Unicycle:
+                raise InputError(
+                    "avoidance", f"the CBF safety filter is for unicycle teams, not "
+                    f"{type(vehicle).__name__}: give a CollisionAvoidance of its own or None",
+                )  # fmt: skip
+            cbf_robot = team.robot_params()
+            avoidance.check_reach(cbf_robot)
+            avoidance = CBFSafetyFilter(avoidance, cbf_robot)
         if avoidance is not None and not isinstance(
             avoidance, AvoidanceConfig | CollisionAvoidance
         ):
