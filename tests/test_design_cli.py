@@ -165,13 +165,13 @@ def test_bad_parameters_exit_2_one_line(capsys, argv, match):
         (["--model", "unicycle", "--s-min", "1e-300"], "--s-min"),
         (["--model", "unicycle", "--s-min", "0.6"], "--s-min"),
         (["--model", "unicycle", "--s-max", "1e300"], "--s-max"),
+        (["--model", "drone", "--s-max", "-1"], "--s-max"),  # (was named --s-min)
         (["--model", "drone", "--wn", "1e300"], "--wn"),
         (["--model", "drone", "--wn", "1e-300"], "--wn"),
         (["--model", "drone", "--xi", "1"], "--xi"),
         (["--model", "drone", "--nodes", "1000"], "--nodes"),
         # inside the bounds, the numerics fail: one line naming the options given
         (["--model", "unicycle", "--xi", "1e-300", "--nodes", "2"], "--xi"),
-        (["--model", "drone", "--lag", "0.001", "--wn", "0.01", "--nodes", "2"], "--lag/--wn"),
         (["--model", "car", "--wheelbase", "0.01", "--kappa-max", "100", "--nodes", "2"],
          "--wheelbase/--kappa-max"),
     ],
@@ -187,11 +187,65 @@ def test_model_malformed_input_one_line_naming_the_option(capsys, argv, option):
     assert set(option.split("/")) <= set(named), lines[0]
 
 
-def test_model_numerical_failure_in_the_simulated_check_is_one_line(capsys):
-    # a curvature the car cannot follow: the decay simulation fails, the error names it
-    assert main(["design", "--model", "car", "--kappa-max", "100", "--nodes", "2"]) == 2
+def test_model_the_car_cannot_follow_is_a_failed_check_not_an_error(capsys):
+    # a curvature the car cannot follow: its loop runs off in the simulated check, which
+    # reports the growth as a negative rate (the integrator's failure was an exit-2 line)
+    assert main(["design", "--model", "car", "--kappa-max", "100", "--nodes", "2", "--json"]) == 1
     captured = capsys.readouterr()
-    assert captured.out == ""
-    lines = captured.err.splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith("perimctl design: error: --kappa-max/--nodes: ")
+    assert captured.err == ""
+    d = json.loads(captured.out)
+    assert d["checks"]["decay_rate_matches"] is False and d["checks"]["controllable"] is True
+    assert min(r["measured"] for r in d["decay_rates"]) < 0.0
+
+
+def test_model_lagged_drone_with_a_short_lag_is_controllable(capsys):
+    # a 1 ms lag was refused as "not controllable (rank 2 < 4)": the Kalman matrix of the
+    # unscaled pair spans 1e3 .. 1e12; the design now runs and its checks speak
+    argv = ["design", "--model", "drone", "--lag", "0.001", "--wn", "0.01", "--nodes", "2"]
+    assert main([*argv, "--no-simulate", "--json"]) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["checks"]["controllable"] is True and d["checks"]["poles_match"] is True
+
+
+def _run_cli(*argv: str, timeout: float = 90.0) -> tuple[subprocess.CompletedProcess, float]:
+    import time
+
+    exe = Path(sys.executable).with_name("perimctl")
+    t0 = time.perf_counter()
+    proc = subprocess.run([str(exe), "design", *argv], capture_output=True, text=True,
+                          timeout=timeout)  # fmt: skip
+    return proc, time.perf_counter() - t0
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        # ran for more than 200 s in the simulated check (the rounding floor of F at 100 m/s)
+        ["--model", "drone", "--v-max", "100", "--kappa-max", "100"],
+        ["--model", "unicycle", "--v-max", "1000", "--w-max", "100", "--kappa-max", "0.1"],
+        ["--model", "car", "--v-max", "100"],
+    ],
+)
+def test_model_huge_envelopes_finish_in_bounded_time(argv):
+    proc, seconds = _run_cli(*argv, "--json")
+    assert seconds < 60.0, seconds
+    assert proc.returncode == 1, proc.stderr  # checks fail; nothing is printed on stderr
+    assert proc.stderr == ""
+    d = json.loads(proc.stdout)
+    assert d["checks"]["controllable"] is True and not all(d["checks"].values())
+
+
+@pytest.mark.parametrize("xi", ["1e-6", "0.001"])
+def test_model_damping_the_simulated_check_cannot_resolve_is_one_line_before_any_work(xi):
+    proc, seconds = _run_cli("--model", "drone", "--xi", xi)
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("perimctl design: error: --xi: ")
+    assert "too lightly damped for the simulated decay check" in lines[0]
+    assert "xi >= 0.0095" in lines[0]
+    assert seconds < 30.0  # refused before the design (which alone takes seconds)
+    # without the simulated check the same design runs (its checks fail: margins)
+    ok, _ = _run_cli("--model", "drone", "--xi", xi, "--nodes", "2", "--no-simulate", "--json")
+    assert ok.returncode == 1 and ok.stderr == ""
+    assert json.loads(ok.stdout)["checks"]["poles_match"] is True

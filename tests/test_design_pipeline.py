@@ -195,3 +195,102 @@ def test_model_spec_parameters():
         model_spec("drone", wheelbase=0.3)
     with pytest.raises(pc.InputError, match="lag: must be a finite number >= 0"):
         drone_spec(lag=-1.0)
+
+
+@pytest.mark.parametrize(
+    "spec,kw",
+    [
+        # the decay check once chased the rounding floor of F (about eps s): minutes at 100 m/s
+        (lambda: drone_spec(v_max=100.0), {"kappa_max": 100.0}),
+        (lambda: drone_spec(v_max=1000.0), {"kappa_max": 0.0}),
+        (lambda: unicycle_spec(v_max=1000.0, w_max=100.0), {"kappa_max": 0.0}),
+    ],
+)
+def test_simulated_decay_at_huge_speeds_is_fast_and_exact(spec, kw):
+    import time
+
+    d = design_tracking(spec(), n_s=3, n_kappa=3, **kw)
+    t0 = time.perf_counter()
+    rates = d.simulate_decay()
+    assert time.perf_counter() - t0 < 20.0  # (was > 200 s for the first)
+    for r in rates:
+        assert r["measured"] == pytest.approx(0.7, rel=0.05), r
+
+
+def test_simulated_decay_of_a_loop_that_leaves_its_neighbourhood_is_finite_and_fails():
+    # a unicycle at 1000 m/s on kappa = 0.1 (turning at w_max = 100 rad/s, 100 wn): the
+    # linearised loop is stable, the nonlinear one runs off; the run stops once the loop's
+    # Lyapunov form has grown fourfold and reports the growth as a negative rate
+    import time
+
+    d = design_tracking(unicycle_spec(v_max=1000.0, w_max=100.0), kappa_max=0.1, n_s=3, n_kappa=3)
+    t0 = time.perf_counter()
+    top = d.simulate_decay([(1000.0, 0.1)])[0]
+    assert time.perf_counter() - t0 < 10.0  # (ran the whole horizon at 100 rad/s: ~20 s)
+    assert np.isfinite(top["measured"]) and top["measured"] < 0.0
+
+
+def test_simulated_decay_of_a_car_driven_off_its_model_is_finite():
+    # on kappa = 100 1/m the car's loop drives the steering towards pi/2: the integrator
+    # cannot continue (it raised a TypeError from an empty solution); the rate is the ends'
+    d = design_tracking(car_spec(), kappa_max=100.0, n_s=2, n_kappa=2)
+    rates = d.simulate_decay()
+    assert all(np.isfinite(r["measured"]) for r in rates)
+    assert any(abs(r["measured"] - 0.7) > 0.07 for r in rates)
+
+
+def test_stiff_lagged_drone_decays_as_designed_with_the_implicit_solver():
+    # a 1 ms lag under the default design: poles -1000, -1010 beside -0.7 +/- 0.71j
+    d = design_tracking(drone_spec(lag=1e-3), s_max=0.45, n_s=3, n_kappa=3)
+    for r in d.simulate_decay():
+        assert r["measured"] == pytest.approx(0.7, rel=0.05), r
+
+
+@pytest.mark.parametrize("xi", [1e-6, 1e-3, 0.0095])
+def test_simulated_decay_refuses_a_damping_its_fit_cannot_resolve(xi):
+    d = design_tracking(drone_spec(), xi=xi, n_s=2, n_kappa=2)  # (the design itself is fine)
+    with pytest.raises(pc.InputError, match=r"^xi: .* too lightly damped .* xi >= 0\.0095"):
+        d.simulate_decay()
+    with pytest.raises(pc.InputError, match=r"^xi: "):
+        d.verify()
+    assert d.verify(simulate=False).checks["poles_match"]
+
+
+def test_lightest_damping_the_fit_resolves_is_simulated():
+    d = design_tracking(drone_spec(), xi=0.0096, n_s=2, n_kappa=2)
+    assert d.simulate_decay([(0.3, 0.0)])[0]["measured"] == pytest.approx(0.0096, rel=0.1)
+
+
+@pytest.mark.parametrize(
+    "spec,s,kappa",
+    [
+        (lambda: drone_spec(lag=1e-3), 0.05, -0.5),  # was "rank 2 < 4": a 1 ms lag
+        (lambda: unicycle_spec(v_max=1000.0, w_max=100.0), 375.0, -100.0),  # "rank 2 < 3"
+        (lambda: car_spec(v_max=100.0), 25.0, -100.0),  # "rank 3 < 4"
+    ],
+)
+def test_controllability_is_decided_on_the_scaled_pair(spec, s, kappa):
+    from perimctl.control.design import check_controllable
+
+    sp = spec()
+    A, B = path_error_dynamics(sp).linearize().numeric(s, kappa)
+    import control as ct
+
+    C = np.asarray(ct.ctrb(A, B))
+    sv = np.linalg.svd(C, compute_uv=False)
+    assert np.sum(sv > 1e-9 * sv[0]) < sp.n  # the unscaled Kalman test calls it uncontrollable
+    check_controllable(A, B, state_names=sp.state_names, where="here")  # it is controllable
+
+
+@pytest.mark.parametrize(
+    ("s_max", "match"),
+    [
+        (-1.0, r"^s_max: must lie in \(0\.001, v_max = 0\.5\]"),
+        (0.6, r"^s_max: must lie in"),
+        (1e-3, r"^s_max: must lie in"),
+    ],
+)
+def test_a_bad_s_max_is_named_before_the_s_min_it_bounds(s_max, match):
+    # s_max = -1 was reported as "s_min: must lie in [0.001, s_max = -1)"
+    with pytest.raises(pc.InputError, match=match):
+        design_tracking(drone_spec(), s_max=s_max)

@@ -16,6 +16,9 @@ model parameters' are :data:`perimctl.control.design.MODEL_BOUNDS`), checked bef
 design; an error names the option (``--v-max``, ``--nodes``, ...). A numerical failure
 inside the design (a singular matrix, an overflow, a model not controllable at an extreme
 of the envelope) is one line naming the options given, never a traceback or a warning.
+The simulated decay check takes bounded time at any envelope within those ranges (see
+:meth:`perimctl.control.design.TrackingDesign.simulate_decay`); the damping it can resolve,
+``--xi >= 0.0095``, is checked before the design unless ``--no-simulate`` is given.
 
 Examples
 --------
@@ -93,7 +96,10 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
             "Exit code 0 if every check passes, 1 if one fails, 2 for invalid parameters."
         ),
     )
-    p.add_argument("--xi", type=float, default=0.7, help="damping ratio in (0, 1) [0.7]")
+    p.add_argument(
+        "--xi", type=float, default=0.7,
+        help="damping ratio in (0, 1); with --model and the simulated check, >= 0.0095 [0.7]",
+    )  # fmt: skip
     p.add_argument(
         "--wn", type=float, default=1.0, help="natural frequency in [0.01, 100] rad/s [1.0]"
     )
@@ -176,6 +182,7 @@ def _design_and_verify(args: argparse.Namespace) -> tuple[Any, Any, Any, dict[st
     """
     from ..errors import PerimctlError
     from .design import design_tracking, model_spec
+    from .design.pipeline import _check_decay_resolvable
     from .gains import ControlDesignError
 
     params = {
@@ -187,6 +194,8 @@ def _design_and_verify(args: argparse.Namespace) -> tuple[Any, Any, Any, dict[st
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             spec = model_spec(args.model, **params)
+            if not args.no_simulate and 0.0 < args.xi < 1.0:  # (before any work)
+                _check_decay_resolvable(args.xi)
             design = design_tracking(
                 spec, xi=args.xi, wn=args.wn, s_min=args.s_min, s_max=args.s_max,
                 kappa_max=args.kappa_max,

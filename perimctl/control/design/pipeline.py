@@ -59,6 +59,10 @@ from .spec import VehicleSpec
 
 __all__ = ["DesignChecks", "TrackingDesign", "design_tracking"]
 
+#: The simulated decay check fits ``log |z - z*|`` at this many samples over this many time
+#: constants ``1 / (xi wn)``, after the first four (:meth:`TrackingDesign.simulate_decay`).
+_FIT_SAMPLES, _FIT_WINDOW = 400, 12.0
+
 
 def _number(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
@@ -67,6 +71,22 @@ def _number(name: str, value: Any) -> float:
     if not math.isfinite(v):
         raise ControlDesignError(name, f"must be finite, got {value}")
     return v
+
+
+def _check_decay_resolvable(xi: float) -> None:
+    """Refuse, naming ``xi``, a damping the simulated decay check cannot resolve.
+
+    See :meth:`TrackingDesign.simulate_decay`: the fit's samples must resolve the dominant
+    pair's damped period, ``xi / sqrt(1 - xi^2) >= window / (samples pi)``.
+    """
+    if xi / math.sqrt(1.0 - xi**2) < _FIT_WINDOW / (_FIT_SAMPLES * math.pi):
+        lo = _FIT_WINDOW / math.hypot(_FIT_SAMPLES * math.pi, _FIT_WINDOW)
+        raise ControlDesignError(
+            "xi",
+            f"{xi:g} is too lightly damped for the simulated decay check: its "
+            f"{_FIT_SAMPLES} samples over {_FIT_WINDOW:g} time constants resolve the "
+            f"dominant oscillation for xi >= {lo:.4f} only (or skip the simulated check)",
+        )
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -420,12 +440,41 @@ class TrackingDesign:
         ``z' = F(z, u~* - K (z - z*))`` (``scipy.integrate.solve_ivp``) and fits the slope of
         ``log |z - z*|`` over ``t in [4, 16] / (xi wn)``.
 
+        The run is bounded by the loop's own scales, whatever the envelope:
+
+        * the absolute tolerance is ``1e-4`` of the error the design predicts at the end of
+          the fit window (``amplitude exp(-16)``), so the fitted slope is exact to far
+          better than the 10 % the check allows; a fixed tiny tolerance would instead chase
+          the rounding floor of ``F`` (about ``eps s`` at speed ``s``), whose steps shrink
+          without end as the speed grows;
+        * the quadratic form ``V = e' P e`` of the loop's Lyapunov certificate at the point
+          (``(A - B K)' P + P (A - B K) = -I``) never grows along the linearised loop, so a
+          run whose ``V`` reaches four times its start (the error doubled in that norm) is
+          decided by the model's nonlinear terms, not by the design, at this amplitude: it
+          stops there and its rate is measured from its two ends (negative: growth), as is
+          a run the integrator cannot continue (a model driven to a singular state);
+        * a loop whose fastest closed-loop pole is far faster than the slowest (a short
+          velocity lag under a slow design) is integrated with the implicit ``Radau``
+          method, whose steps the slow motion sets, not the fast pole's stability limit;
+        * the fit's 400 samples over 12 time constants must resolve the dominant pair's
+          oscillation (at least two samples per damped period ``2 pi / (wn sqrt(1 -
+          xi^2))``, else the fitted norm aliases it), which holds for ``xi / sqrt(1 - xi^2)
+          >= 12 / (400 pi)``, ``xi >= 0.0095``; a smaller ``xi`` is refused here (the run
+          would also span ``16 sqrt(1 - xi^2) / (2 pi xi)``, more than 270, periods).
+
         Returns
         -------
         list of dict
             ``s``, ``kappa``, ``measured`` and ``design`` (``xi wn``) per point (default:
             middle speed on a straight line, top speed on the tightest curve of each sign).
+
+        Raises
+        ------
+        ControlDesignError
+            Naming ``xi`` where the fit cannot resolve the dominant oscillation (above).
         """
+        _check_decay_resolvable(self.xi)
+        import control as ct
         from scipy.integrate import solve_ivp
 
         if points is None:
@@ -437,11 +486,18 @@ class TrackingDesign:
             ]
         rng = np.random.default_rng(seed)
         sig = self.decay_rate
+        n = self.spec.n
         out = []
         F = self.dynamics.F_fn
+        T = (4.0 + _FIT_WINDOW) / sig
+        t_fit = np.linspace(4.0 / sig, T, _FIT_SAMPLES)
+        atol = amplitude * math.exp(-16.0) * 1e-4
         for s, k in points:
             zs, us = (a[0] for a in self.nominal(s, k))
             K = self.gains(s, k)[0]
+            A, B = self.linearized.numeric(s, k)
+            Acl = A - B @ K
+            P = np.asarray(ct.lyap(Acl.T, np.eye(n)), dtype=float)
 
             def rhs(
                 _t: float,
@@ -454,14 +510,33 @@ class TrackingDesign:
             ) -> np.ndarray:
                 return np.array(F(z, us - K @ (z - zs), s, k)).ravel()
 
-            d = rng.normal(size=self.spec.n)
+            d = rng.normal(size=n)
             z0 = zs + amplitude * d / np.linalg.norm(d)
-            T = 16.0 / sig
-            t = np.linspace(4.0 / sig, T, 400)
-            sol = solve_ivp(rhs, (0.0, T), z0, t_eval=t, rtol=1e-12, atol=1e-18, method="DOP853")
-            nrm = np.linalg.norm(sol.y - zs[:, None], axis=0)
-            slope = np.polyfit(sol.t, np.log(nrm), 1)[0]
-            out.append({"s": float(s), "kappa": float(k), "measured": float(-slope), "design": sig})
+            V0 = float((z0 - zs) @ P @ (z0 - zs))
+
+            def left(_t: float, z: np.ndarray, zs: Any = zs, P: Any = P, V0: float = V0) -> float:
+                e = z - zs
+                return float(e @ P @ e) - 4.0 * V0
+
+            left.terminal = True  # type: ignore[attr-defined]
+            left.direction = 1.0  # type: ignore[attr-defined]
+            fast = float(-np.linalg.eigvals(Acl).real.min())  # the fastest decay
+            method = "Radau" if fast > 100.0 * sig else "DOP853"
+            sol = solve_ivp(
+                rhs, (0.0, T), z0, t_eval=t_fit, rtol=1e-10, atol=atol, method=method,
+                events=left, dense_output=True,
+            )  # fmt: skip
+            if sol.status == 0 and sol.t.size >= 2:
+                nrm = np.linalg.norm(sol.y - zs[:, None], axis=0)
+                rate = -float(np.polyfit(sol.t, np.log(nrm), 1)[0])
+            else:  # stopped (left the design's neighbourhood) or failed: rate of the ends
+                dense = sol.sol  # (None where the integrator failed at its first step)
+                t_end = float(sol.t_events[0][0]) if sol.status == 1 else (
+                    0.0 if dense is None else float(dense.t_max))  # fmt: skip
+                e_end = amplitude if dense is None or t_end <= 0 else float(
+                    np.linalg.norm(dense(t_end) - zs))  # fmt: skip
+                rate = -math.log(max(e_end, 1e-300) / amplitude) / max(t_end, 1e-300)
+            out.append({"s": float(s), "kappa": float(k), "measured": rate, "design": sig})
         return out
 
     def to_dict(self, checks: DesignChecks | None = None) -> dict[str, Any]:
@@ -597,12 +672,15 @@ def design_tracking(
         raise ControlDesignError("xi", f"must lie in (0, 1), got {xi:g}")
     if not 1e-2 <= wn <= 1e2:
         raise ControlDesignError("wn", f"must lie in [0.01, 100] rad/s, got {wn:g}")
+    # (s_min's range depends on s_max: a given s_max is checked first)
+    if s_max is not None and not 1e-3 < s_hi <= spec.v_max * (1 + 1e-12):
+        raise ControlDesignError(
+            "s_max", f"must lie in (0.001, v_max = {spec.v_max:g}] m/s, got {s_hi:g}"
+        )
     if not 1e-3 <= s_min < s_hi:
         raise ControlDesignError(
             "s_min", f"must lie in [0.001, s_max = {s_hi:g}) m/s, got {s_min:g}"
         )
-    if not s_hi <= spec.v_max * (1 + 1e-12):
-        raise ControlDesignError("s_max", f"must not exceed v_max = {spec.v_max:g}, got {s_hi:g}")
     if not 0.0 <= kappa_max <= 1e2:
         raise ControlDesignError("kappa_max", f"must lie in [0, 100] 1/m, got {kappa_max:g}")
     for name, val in (("n_s", n_s), ("n_kappa", n_kappa)):

@@ -78,6 +78,32 @@ def _desired_poly(n: int, xi: Any, wn: Any, lam: Any, extra: Any = None) -> Any:
     return p
 
 
+def _scaled_pair(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(A / rho, B D, rho)``: time scaled by ``rho``, each input column to unit norm.
+
+    Controllability is invariant under both (``rho > 0``, ``D`` diagonal positive), but the
+    Kalman matrix of an envelope's extreme (a frame turning at ``s kappa = 1e4`` rad/s, a
+    velocity lag of 1 ms) spans powers ``A^k`` whose sizes differ by more than floating point
+    resolves; scaled, its columns are of comparable size.
+    """
+    rho = max(1.0, float(np.abs(A).max(initial=0.0)))
+    cols = np.linalg.norm(B, axis=0)
+    D = np.where(cols > 0, 1.0 / np.where(cols > 0, cols, 1.0), 1.0)
+    return A / rho, B * D[None, :], rho
+
+
+def _pbh_defect(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[complex, np.ndarray] | None:
+    """An eigenvalue of ``A`` no input moves and its left vector (PBH rank test), or None."""
+    n = A.shape[0]
+    scale = max(1.0, float(np.linalg.norm(np.hstack([A, B]), 2)))
+    for lam in np.linalg.eigvals(A):
+        M = np.hstack([lam * np.eye(n) - A, B])
+        _, sv, vh = np.linalg.svd(M.conj().T)
+        if sv[-1] <= tol * scale:
+            return complex(lam), vh[-1].conj()
+    return None
+
+
 def check_controllable(
     A: np.ndarray,
     B: np.ndarray,
@@ -88,39 +114,32 @@ def check_controllable(
 ) -> None:
     """Raise :class:`NotControllableError` unless ``(A, B)`` is controllable.
 
-    The message names the operating point, the rank of the controllability matrix and the
-    mode (eigenvalue and the states it lives on) no input can move (PBH test).
+    The Kalman rank test (``control.ctrb``) runs on the pair with time and inputs scaled
+    (:func:`_scaled_pair`: the answer does not change, the conditioning does); where it
+    reports a defect, the PBH test (``rank [lam I - A, B] = n`` at every eigenvalue, which
+    forms no powers of ``A``) decides. The message names the operating point, the rank of
+    the controllability matrix and the mode (eigenvalue and the states it lives on) no input
+    can move.
     """
     import control as ct
 
     n = A.shape[0]
-    C = np.asarray(ct.ctrb(A, B), dtype=float)
+    As, Bs, rho = _scaled_pair(np.asarray(A, float), np.asarray(B, float))
+    C = np.asarray(ct.ctrb(As, Bs), dtype=float)
     sv = np.linalg.svd(C, compute_uv=False)
     rank = int(np.sum(sv > tol * max(1.0, sv[0])))
     if rank == n:
         return
-    lam, vl = np.linalg.eig(A.T)  # left eigenvectors of A
-    worst = None
-    for i in range(n):
-        w = vl[:, i]
-        if float(np.linalg.norm(w.conj() @ B)) < 1e-7 * max(1.0, float(np.linalg.norm(B))):
-            worst = (lam[i], w)
-            break
-    if worst is None:  # (a repeated eigenvalue: PBH on the rank of [lam I - A, B])
-        for i in range(n):
-            M = np.hstack([lam[i] * np.eye(n) - A, B])
-            if np.linalg.matrix_rank(M, tol=1e-7) < n:
-                _, _, vh = np.linalg.svd(M.conj().T)
-                worst = (lam[i], vh[-1].conj())
-                break
-    mode = ""
-    if worst is not None:
-        lam0, w = worst
-        big = [state_names[j] for j in np.flatnonzero(np.abs(w) > 0.3 * np.abs(w).max())]
-        mode = (
-            f"; the mode at {complex(lam0).real:+.3g}{complex(lam0).imag:+.3g}j on "
-            f"({', '.join('z_' + b for b in big)}) cannot be moved by any input"
-        )
+    defect = _pbh_defect(As, Bs, tol)
+    if defect is None:  # every mode moves: the Kalman matrix was only ill-conditioned
+        return
+    lam0, w = defect
+    big = [state_names[j] for j in np.flatnonzero(np.abs(w) > 0.3 * np.abs(w).max())]
+    lam0 = lam0 * rho
+    mode = (
+        f"; the mode at {lam0.real:+.3g}{lam0.imag:+.3g}j on "
+        f"({', '.join('z_' + b for b in big)}) cannot be moved by any input"
+    )
     raise NotControllableError(
         where, f"not controllable (rank of the controllability matrix {rank} < {n}){mode}"
     )
