@@ -42,6 +42,8 @@ from numpy.typing import NDArray
 from .errors import InputError
 
 __all__ = [
+    "MAX_GAIN",
+    "MAX_LAPS",
     "MAX_LENGTH",
     "MAX_MODES",
     "MAX_POINTS",
@@ -76,6 +78,10 @@ MAX_POINTS = 1000
 MAX_MODES = 1000
 #: Longest smoothing kernel (in samples) of a random walk or a noisy motion.
 MAX_SMOOTH = 1e4
+#: Largest dimensionless controller gain accepted anywhere (the spacing gain).
+MAX_GAIN = 1e3
+#: Most laps a patrol policy keeps a robot on one perimeter (``lap_fraction``).
+MAX_LAPS = 1e6
 
 
 def _number(field: str, value: Any) -> float:

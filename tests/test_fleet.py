@@ -166,3 +166,24 @@ def test_simulated_decay_rate_matches_the_design(vehicle):
     assert sel.sum() > 30
     rate = -np.polyfit(res.time[sel], np.log(pe[sel] - floor), 1)[0]
     assert rate == pytest.approx(0.7, rel=0.1)
+
+
+@pytest.mark.parametrize("model", [pc.Car(), pc.Drone(lag=0.2)])
+def test_a_shared_model_asked_first_for_one_robot_of_its_group_keeps_the_whole_group(model):
+    # two robots share one model (equal parameters in a scenario); at a run's start the
+    # first tracks (the controller asks for robot 0), the second is in transit: the states
+    # were sized for one robot, and the call for robot 1 raised IndexError (index 1 is out
+    # of bounds for axis 0 with size 1)
+    fleet = pc.Fleet([model, model])
+    fleet.reset()
+    poses = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 1.0]])
+    assert model.model_state(poses[[0]], robots=np.array([0])).shape == (1, 4)
+    x = model.model_state(poses[[1]], robots=np.array([1]))
+    assert x.shape == (1, 4) and (x[0, 3:] == 0.0).all() and (x[0, :2] == [3.0, 0.0]).all()
+    both = model.model_state(poses, robots=np.array([0, 1]))
+    assert both.shape == (2, 4)
+    cmd = np.array([[0.5, 0.3], [0.5, 0.3]])
+    fleet.step(poses, fleet.saturate(cmd), 0.1)
+    fleet.commit()
+    after = model.model_state(poses[[1]], robots=np.array([1]))
+    assert np.all(after[0, 3:] != 0.0)  # robot 1's own state, moved by the step

@@ -255,7 +255,7 @@ def test_scenario_keys_and_errors():
     assert_allclose([plan.clearance, plan.lookahead], [0.5, 1.0], rtol=0, atol=1e-12)
     world = pc.World(sc2)
     assert world.transit is not None and world.allocation.travel is not None
-    msg = r"^p\.toml: navigation\.planner\.margin: must be > 0"
+    msg = r"^p\.toml: navigation\.planner\.margin: must be in \(0, 1e\+06\], got 0"
     with pytest.raises(pc.ScenarioError, match=msg):
         pc.scenario_from_toml(toml.replace("margin = 0.3", "margin = 0"), source="p.toml")
     with pytest.raises(pc.ScenarioError, match=r"navigation\.planner\.speed: unknown key"):
@@ -397,3 +397,43 @@ def test_a_robot_held_in_place_is_reported_and_replanned():
     assert_allclose(r0.distance(shapely.Point(x, y)), res.robot_radius, atol=0.03)
     with pytest.raises(pc.InputError, match=r"transit\.stall_time"):
         pc.HazardAwareTransit(stall_time=0.0)
+
+
+def _passing_scene(model: str, angle: float) -> dict:
+    """r0 tracks P0 (radius 2) from the angle ``angle`` on it; r1 passes P0 on its way to P1."""
+    x0, y0 = 2.0 * math.cos(angle), 2.0 * math.sin(angle)
+    return {
+        "format": "perimctl-scenario/1",
+        "simulation": {"duration": 90.0, "dt": 0.05},
+        "robot": {"radius": 0.2},
+        "robots": [
+            {"name": "r0", "pose": [x0, y0, angle + math.pi / 2], "model": model, "radius": 0.25},
+            {"name": "r1", "pose": [-4.0, 0.5, 0.0], "model": model, "radius": 0.25},
+        ],
+        "perimeters": [
+            {"name": "P0", "shape": {"kind": "circle", "radius": 2.0, "n": 60}},
+            {
+                "name": "P1",
+                "shape": {"kind": "circle", "radius": 1.0, "n": 40, "center": [5.0, 0.0]},
+            },
+        ],
+        "navigation": {"transit": "hazard_aware"},
+    }
+
+
+@pytest.mark.parametrize("angle", [0.0, math.pi / 4, 7 * math.pi / 4])
+@pytest.mark.parametrize("model", ["drone", "car"])
+def test_a_robot_passing_a_tracked_region_is_not_held_by_its_tracker(model, angle):
+    # r1's path round P0 meets r0, which tracks P0's outline, head-on. Its clearance from
+    # P0 (robot.radius + planner.margin = 0.35 m) was below what collision avoidance keeps
+    # between the two centres (0.25 + 0.25 + avoidance.margin 0.02 = 0.52 m): both were
+    # slowed to a stop, for good (reported "stalled" and replanned onto the same path)
+    sc = pc.scenario_from_dict(_passing_scene(model, angle))
+    world = pc.World.from_scenario(sc)
+    res = world.run()
+    track = res.phase_code("tracking")
+    assert (res.phase[-1] == track).all(), res.summary()["robots"][1]
+    assert 0.0 < res.summary()["robots"][1]["transit_time_s"] < 30.0
+    assert [r.kind for r in world.transit.reports if r.kind == "stalled"] == []
+    assert res.summary()["min_interrobot_distance"] >= 0.52 - 1e-9
+    assert world.transit.planner.clearance >= 0.25 + 0.25 + 0.02

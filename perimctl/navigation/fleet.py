@@ -40,7 +40,16 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from .controller import DeLucaController, DesignedController, TangentLinearController
 from .transit import StraightLineTransit
-from .vehicle import Car, Drone, StepReach, Unicycle, VehicleModel, _commands, _ground_reach
+from .vehicle import (
+    Car,
+    Drone,
+    StepReach,
+    Unicycle,
+    VehicleModel,
+    _commands,
+    _Extra,
+    _ground_reach,
+)
 
 __all__ = [
     "CarTransit",
@@ -90,6 +99,10 @@ class Fleet:
         self.groups: tuple[tuple[Any, NDArray[np.int64]], ...] = tuple(
             (vs[idx[0]], np.array(idx, dtype=np.int64)) for idx in groups.values()
         )
+        for v, idx in self.groups:  # a model with states per robot keeps its group's
+            extra = getattr(v, "_extra", None)  # (asked first for a subset, it must know)
+            if isinstance(extra, _Extra):
+                extra.size = int(idx.size)
         self.v_max = float(max(float(v.v_max) for v in vs))
 
     @classmethod

@@ -32,6 +32,7 @@ A disc of radius 1 between start and goal: the path goes round it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -171,12 +172,16 @@ class TransitReport:
     position : tuple of float or None
         Where the robot stood when the report was made (``"stalled"``; None for the other
         kinds). Not compared: a robot's report of a kind and target is kept once.
+    time : float or None
+        The planner's simulated time (s, the sum of the steps it commanded since its last
+        reset) when the report was made; not compared.
     """
 
     robot: int
     kind: str
     target: str
     position: tuple[float, float] | None = field(default=None, compare=False)
+    time: float | None = field(default=None, compare=False)
 
 
 class _Regions:
@@ -212,7 +217,9 @@ class HazardAwareTransit:
     ----------
     clearance : float
         How far (m) the path keeps from every region other than the target: the robot's
-        radius plus a margin (default 0.35 m = 0.2 m radius + 0.15 m).
+        radius plus a margin (default 0.35 m = 0.2 m radius + 0.15 m). A team whose
+        collision avoidance only slows robots needs at least :meth:`passing_clearance`
+        (:meth:`for_team`), or a robot passing one that tracks a region is held by it.
     lookahead : float
         Pure-pursuit lookahead distance along the path (m).
     speed : float or None
@@ -271,6 +278,51 @@ class HazardAwareTransit:
             raise InputError("transit.travel_candidates", f"must be an integer >= 0, got {k!r}")
         self.reset()
 
+    # ---------------------------------------------------------------- team
+
+    def passing_clearance(self, radii: Sequence[float], margin: float) -> float:
+        """The clearance a path needs for its robot to pass one tracking the region.
+
+        A robot tracking a region drives on its outline; collision avoidance keeps the
+        centres of two robots ``i``, ``j`` at least ``r_i + r_j + margin`` apart. A path
+        closer to the outline than that meets the tracker at a lateral offset the avoidance
+        cannot accept: the two close head-on until it slows both, and a layer that only
+        slows (:class:`perimctl.FootprintAvoidance`, the drones' and cars') holds them there
+        for good. Hence, with the team's largest footprint ``r`` and the outlines'
+        simplification ``tolerance``, ``2 r + margin + tolerance``.
+
+        Parameters
+        ----------
+        radii : sequence of float
+            Every robot's footprint radius (m).
+        margin : float
+            The collision avoidance's clearance beyond the two footprints (m).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> round(pc.HazardAwareTransit().passing_clearance((0.2, 0.25), 0.02), 3)
+        0.57
+        """
+        r = max((float(x) for x in radii), default=0.0)
+        return 2.0 * r + float(margin) + self.tolerance
+
+    def for_team(self, radii: Sequence[float], margin: float) -> HazardAwareTransit:
+        """This planner, or a copy of it whose ``clearance`` is :meth:`passing_clearance`
+        where its own is smaller (a team whose collision avoidance only slows robots).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> plan = pc.HazardAwareTransit()
+        >>> plan.for_team((0.25, 0.25), 0.02).clearance, plan.for_team((0.1,), 0.02) is plan
+        (0.57, True)
+        """
+        need = self.passing_clearance(radii, margin)
+        if self.clearance >= need:
+            return self
+        return dataclasses.replace(self, clearance=round(need, 12))
+
     # ---------------------------------------------------------------- state
 
     def reset(self) -> None:
@@ -296,7 +348,7 @@ class HazardAwareTransit:
 
     @property
     def reports(self) -> tuple[TransitReport, ...]:
-        """Unreachable targets and starts inside a region, in the order met."""
+        """Unreachable targets, starts inside a region and stalls, in the order met."""
         return tuple(self._state["reports"])
 
     @property
@@ -317,7 +369,7 @@ class HazardAwareTransit:
     def _report(
         self, robot: int, kind: str, target: str, position: tuple[float, float] | None = None
     ) -> None:
-        rep = TransitReport(robot, kind, target, position)
+        rep = TransitReport(robot, kind, target, position, round(self._state["clock"], 9))
         if rep not in self._state["reports"]:
             self._state["reports"].append(rep)
 

@@ -273,11 +273,22 @@ class _Extra:
         self.width = width
         self.now: NDArray[np.float64] | None = None
         self.pending: NDArray[np.float64] | None = None
+        #: robots sharing the model, when a :class:`perimctl.Fleet` says (its group's size)
+        self.size: int | None = None
 
     def get(self, n: int) -> NDArray[np.float64]:
         if self.now is None or self.now.shape[0] != n:
             self.now = np.zeros((n, self.width))
         return self.now
+
+    def count(self, rows: int, robots: Any) -> int:
+        """How many robots the states are for: the group's size where known, else the rows
+        (all robots) or, for the first call with a subset, the largest index + 1."""
+        if self.size is not None:
+            return self.size
+        if self.now is not None:
+            return int(self.now.shape[0])
+        return rows if robots is None else int(np.max(robots)) + 1
 
 
 @dataclass(frozen=True)
@@ -345,14 +356,10 @@ class Drone:
         p = np.asarray(poses, dtype=float)
         if self.lag == 0.0:
             return p[:, :2].copy()
-        v = self._extra.get(self._n(p, robots))  # type: ignore[attr-defined]
+        ex: _Extra = self._extra  # type: ignore[attr-defined]
+        v = ex.get(ex.count(p.shape[0], robots))
         rows = np.arange(p.shape[0]) if robots is None else np.asarray(robots)
         return np.column_stack([p[:, :2], v[rows]])
-
-    def _n(self, p: NDArray[np.float64], robots: Any) -> int:
-        now = self._extra.now  # type: ignore[attr-defined]
-        return p.shape[0] if robots is None and now is None else (
-            now.shape[0] if now is not None else int(np.max(robots)) + 1)  # fmt: skip
 
     def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(R, 2)`` velocities scaled onto ``|v| <= v_max`` (direction kept)."""
@@ -503,9 +510,7 @@ class Car:
         """States of :meth:`spec`: ``(x, y, theta, delta)``."""
         p = np.asarray(poses, dtype=float)
         ex: _Extra = self._extra  # type: ignore[attr-defined]
-        n = p.shape[0] if robots is None else (
-            ex.now.shape[0] if ex.now is not None else int(np.max(robots)) + 1)  # fmt: skip
-        d = ex.get(n)[:, 0]
+        d = ex.get(ex.count(p.shape[0], robots))[:, 0]
         rows = np.arange(p.shape[0]) if robots is None else np.asarray(robots)
         return np.column_stack([p, d[rows]])
 

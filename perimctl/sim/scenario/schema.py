@@ -43,6 +43,8 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 import numpy as np
 
 from ..._validate import (
+    MAX_GAIN,
+    MAX_LAPS,
     MAX_LENGTH,
     MAX_MODES,
     MAX_POINTS,
@@ -304,11 +306,12 @@ class RobotStart:
         "unicycle", "vehicle model: unicycle (thesis), drone (holonomic) or car (bicycle)"
     )
     v_max: float = setting(
-        0.0, "the robot's own top speed (0: robot.v_max)", unit="m/s", ge=0, shown="robot.v_max"
-    )
+        0.0, "the robot's own top speed (0: robot.v_max)", unit="m/s", ge=0, le=MAX_SPEED,
+        shown="robot.v_max",
+    )  # fmt: skip
     radius: float = setting(
         0.0, "the robot's own footprint radius (0: robot.radius)", unit="m", ge=0,
-        shown="robot.radius",
+        le=MAX_LENGTH, shown="robot.radius",
     )  # fmt: skip
     lag: float = setting(0.0, "drone: velocity time constant (0: none)", unit="s", ge=0)
     wheelbase: float = setting(0.3, "car: wheelbase", unit="m", gt=0)
@@ -508,13 +511,13 @@ class AllocationSettings:
     exit_swaps: bool = setting(True, "robots consider swapping perimeters at exit points")
     lap_fraction: float = setting(
         1.0, "patrol policies: fraction of a lap a robot covers before leaving for its next "
-        "perimeter", gt=0,
+        "perimeter", gt=0, le=MAX_LAPS,
     )  # fmt: skip
     spacing: bool = setting(
         False, "robots sharing a perimeter keep even gaps (a spacing controller on their "
         "reference speeds, perimctl.sim.spacing)",
     )  # fmt: skip
-    spacing_gain: float = setting(0.5, "gain k of the spacing controller", gt=0)
+    spacing_gain: float = setting(0.5, "gain k of the spacing controller", gt=0, le=MAX_GAIN)
 
 
 # --------------------------------------------------------------------------- perimeters
@@ -877,20 +880,23 @@ class PlannerSettings:
     """
 
     margin: float = setting(
-        0.15, "clearance beyond robot.radius kept from every other region", unit="m", gt=0
+        0.15, "clearance beyond robot.radius kept from every other region", unit="m", gt=0,
+        le=MAX_LENGTH,
+    )  # fmt: skip
+    lookahead: float = setting(
+        0.6, "pure-pursuit lookahead along the path", unit="m", gt=0, le=MAX_LENGTH
     )
-    lookahead: float = setting(0.6, "pure-pursuit lookahead along the path", unit="m", gt=0)
     replan_distance: float = setting(
         0.3, "replan when the entry point moved farther (or a region crossed the path)",
-        unit="m", gt=0,
+        unit="m", gt=0, le=MAX_LENGTH,
     )  # fmt: skip
     recheck_interval: float = setting(
         1.0, "paths are checked against the moving regions this often (and at every event)",
-        unit="s", gt=0,
+        unit="s", gt=0, le=MAX_TIME,
     )  # fmt: skip
     tolerance: float = setting(
         0.05, "simplification tolerance of the region outlines", unit="m", gt=0,
-        also="< robot.radius + margin",
+        le=MAX_LENGTH, also="< robot.radius + margin",
     )  # fmt: skip
 
 
@@ -980,7 +986,11 @@ class Scenario:
         ``"hazard_aware"``: a :class:`perimctl.HazardAwareTransit` keeping
         ``robot.radius + planner.margin`` from the other regions, cruising at
         ``navigation.transit_speed`` (None: the vehicle's ``v_max``) with the
-        ``navigation.heading_gain``.
+        ``navigation.heading_gain``. A team of drones, cars or robots of their own
+        footprints (its collision avoidance, :class:`perimctl.FootprintAvoidance`, only
+        slows robots) keeps at least room to pass a robot tracking a region:
+        twice its largest footprint plus ``navigation.avoidance.margin`` and the planner's
+        tolerance (:meth:`perimctl.HazardAwareTransit.passing_clearance`).
 
         Examples
         --------
@@ -995,7 +1005,7 @@ class Scenario:
 
         kw = self.navigation_kwargs()
         pl = self.planner_settings()
-        return HazardAwareTransit(
+        plan = HazardAwareTransit(
             clearance=self.robot.radius + pl.margin,
             lookahead=pl.lookahead,
             replan_distance=pl.replan_distance,
@@ -1004,6 +1014,11 @@ class Scenario:
             speed=kw.get("transit_speed"),
             heading_gain=kw.get("heading_gain", 1.5),
         )
+        avoidance = self.tracker_config().avoidance
+        if avoidance is None or all(r.is_default_unicycle() for r in self.robots):
+            return plan  # (the unicycles' avoidance steers round a tracker: unchanged)
+        radii = [r.radius or self.robot.radius for r in self.robots]
+        return plan.for_team(radii, avoidance.margin)
 
     @cached_property
     def initial_perimeters(self) -> tuple:

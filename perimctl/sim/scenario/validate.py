@@ -260,24 +260,35 @@ def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...
 
 
 def _check_start_discs(src: str, robots: list[RobotStart], robot: RobotSettings) -> None:
-    """No two start positions closer than ``2 * robot.radius`` (the first such pair is named)."""
+    """No two start discs overlap: robots ``i``, ``j`` start at least ``r_i + r_j`` apart,
+    each with its own ``robots[i].radius`` or ``robot.radius`` (the first such pair is
+    named, with the keys of the two radii)."""
     if len(robots) < 2:
         return
     from scipy.spatial import cKDTree
 
     xy = np.array([r.pose[:2] for r in robots])
-    pairs = cKDTree(xy).query_pairs(2 * robot.radius, output_type="ndarray")
-    if len(pairs):  # (query_pairs keeps d <= r: a pair exactly 2 radii apart does not overlap)
+    rad = np.array([r.radius or robot.radius for r in robots], dtype=float)
+    pairs = cKDTree(xy).query_pairs(2 * float(rad.max()), output_type="ndarray")
+    if len(pairs):  # (query_pairs keeps d <= r: a pair exactly r_i + r_j apart does not overlap)
         gap = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T)
-        pairs = pairs[gap < 2 * robot.radius]
+        pairs = pairs[gap < rad[pairs[:, 0]] + rad[pairs[:, 1]]]
     if len(pairs):
         i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
         d = float(np.hypot(*(xy[i] - xy[j])))
+
+        def key(k: int) -> str:
+            return f"robots[{k}].radius" if robots[k].radius else "robot.radius"
+
+        need = float(rad[i] + rad[j])
+        what = (
+            f"2 * robot.radius = {need:g} m" if key(i) == key(j) == "robot.radius"
+            else f"{key(i)} + {key(j)} = {need:g} m"
+        )  # fmt: skip
         raise ScenarioError(
             src,
             f"robots[{j}].pose",
-            f"starts {d:.3g} m from robots[{i}] ({robots[i].name!r}), closer than "
-            f"2 * robot.radius = {2 * robot.radius:g} m",
+            f"starts {d:.3g} m from robots[{i}] ({robots[i].name!r}), closer than {what}",
         )
 
 
