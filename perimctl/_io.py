@@ -60,6 +60,7 @@ __all__ = [
     "atomic_write_text",
     "check_output_dir",
     "check_output_file",
+    "probe_folder",
 ]
 
 _ATTEMPTS = 100
@@ -240,12 +241,42 @@ def _problem(err: OSError) -> str:
     return (err.strerror or str(err)).lower()
 
 
+def probe_folder(folder: str | os.PathLike[str], *, label: str) -> None:
+    """Check that files and folders can be made in the existing folder ``folder``.
+
+    A hidden folder is created there and removed at once: :func:`os.access` answers yes
+    for ``root`` even where nothing can be made (a read-only file system, a kernel folder
+    such as ``/sys``), so the test is the operation itself.
+
+    Raises
+    ------
+    InputError
+        ``"<label>: cannot write into 'd': permission denied"`` (the system's reason).
+
+    Examples
+    --------
+    >>> from perimctl._io import probe_folder
+    >>> try:
+    ...     probe_folder("/proc", label="--out")
+    ... except InputError as err:
+    ...     print(err.field)
+    --out
+    """
+    where = Path(folder)
+    try:
+        stage = _create_stage(where / ".perimctl-probe")
+    except OSError as err:
+        raise InputError(label, f"cannot write into {str(where)!r}: {_problem(err)}") from None
+    os.rmdir(stage)
+
+
 def check_output_dir(path: str | os.PathLike[str], *, owned: Collection[str]) -> Path:
     """Check that ``path`` can become a result folder holding the files ``owned``.
 
-    Nothing is created. ``path`` is fine when it does not exist yet (its parents are
-    created later) or is a folder holding nothing but ``owned`` files (a previous run's
-    output, replaced as a whole).
+    Nothing is left behind (:func:`probe_folder` makes and removes a hidden folder where
+    the staging folder will be). ``path`` is fine when it does not exist yet (its parents
+    are created later) or is a folder holding nothing but ``owned`` files (a previous
+    run's output, replaced as a whole).
 
     Raises
     ------
@@ -287,8 +318,7 @@ def check_output_dir(path: str | os.PathLike[str], *, owned: Collection[str]) ->
         parent = parent.parent
     if not parent.is_dir():
         raise InputError(label, f"lies under the file {str(parent)!r}, not in a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(label, f"cannot write into {str(parent)!r}: permission denied")
+    probe_folder(parent, label=label)
     return target
 
 

@@ -69,6 +69,13 @@ BAD = [
     ("same robot twice", GOOD.replace('name = "blue"', 'name = "red"'), "robot name 'red'"),
     ("bad scenario value", GOOD.replace("xi = 0.8", "xi = 1.5"), "controller.xi"),
     ("invalid toml", "[bridge\n", "invalid TOML"),
+    # the pipeline's step comes from the rate: a cross-key rule names it, never the
+    # simulation.dt the file does not have
+    (
+        "rate slower than the updates",
+        GOOD.replace("rate = 10.0", "rate = 0.01"),
+        "perimeter.update_interval: 0.25 s is shorter than the step 1 / bridge.rate = 100 s",
+    ),
 ]
 
 

@@ -21,6 +21,7 @@ from perimctl._io import (
     atomic_write_bytes,
     atomic_write_text,
     check_output_dir,
+    probe_folder,
 )
 
 
@@ -255,3 +256,22 @@ def test_result_folder_and_files_have_the_modes_of_mkdir_and_open(tmp_path, umas
             ("a.bin", "b.txt", "c.npz"), want_file
         )
     assert _names(tmp_path / "new") == ["run"]
+
+
+@pytest.mark.skipif(not os.path.isdir("/sys"), reason="needs /sys (Linux)")
+def test_a_place_nothing_can_be_made_in_is_refused_even_for_root(tmp_path):
+    # os.access answers yes for root on /sys; the check is the operation itself (a hidden
+    # folder made and removed), so root's run is refused before any work too
+    try:
+        os.mkdir("/sys/.perimctl-test")
+    except OSError:
+        pass
+    else:  # pragma: no cover (a writable /sys: nothing to test)
+        os.rmdir("/sys/.perimctl-test")
+        pytest.skip("/sys is writable here")
+    with pytest.raises(pc.InputError, match=r"^--out '/sys/run': cannot write into '/sys': "):
+        check_output_dir("/sys/run", owned=OWNED)
+    probe_folder(tmp_path, label="--out")  # a writable folder passes and keeps nothing
+    assert _names(tmp_path) == []
+    with pytest.raises(pc.InputError, match=r"^X: cannot write into '/sys'"):
+        probe_folder("/sys", label="X")

@@ -414,3 +414,61 @@ def test_conflicts_between_keys_name_the_files_own_key(key, robot, top, tmp_path
     assert lines[0].startswith(f"perimctl simulate: error: {path}: {key}: must be "), lines[0]
     assert "tracker." not in lines[0] and "spacing.max_change" not in lines[0]
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "bound"),
+    [
+        ("margin", 1e300, "(0, 1e+06]"),
+        ("lookahead", 1e300, "(0, 1e+06]"),
+        ("replan_distance", 1e7, "(0, 1e+06]"),
+        ("recheck_interval", 1e300, "(0, 1e+09]"),
+        ("tolerance", 1e300, "(0, 1e+06]"),
+    ],
+)
+def test_planner_keys_have_finite_bounds(key, value, bound, tmp_path, capsys):
+    # a margin of 1e300 m ran (shapely's buffer overflowed, 8 lines of warnings) and the
+    # other keys were accepted at any size
+    doc = copy.deepcopy(BASE)
+    doc["navigation"] = {"transit": "hazard_aware", "planner": {key: value}}
+    path, out = tmp_path / "bad.toml", tmp_path / "out"
+    path.write_text(to_toml(doc))
+    assert main(["simulate", str(path), "--out", str(out)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0] == (f"perimctl simulate: error: {path}: navigation.planner.{key}: "
+                        f"must be in {bound}, got {value:g}")  # fmt: skip
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("radii", "message"),
+    [
+        # each robot's own radius: the pair is named by the file's keys (was "robots:
+        # team.poses: robots a and b start 4 m apart, closer than 2 radii")
+        (
+            (3.9, 0.0),
+            "robots[1].pose: starts 4 m from robots[0] ('a'), closer than "
+            "robots[0].radius + robot.radius = 4.1 m",
+        ),
+        (
+            (1.5, 2.6),
+            "robots[1].pose: starts 4 m from robots[0] ('a'), closer than "
+            "robots[0].radius + robots[1].radius = 4.1 m",
+        ),
+        ((1e300, 0.0), "robots[0].radius: must be in [0, 1e+06], got 1e+300"),
+    ],
+)
+def test_start_discs_are_checked_with_each_robots_own_radius(radii, message, tmp_path, capsys):
+    doc = copy.deepcopy(BASE)
+    doc["robots"] = [{"name": "a", "pose": [0.0, -4.0, 0.0], "model": "drone"},
+                     {"name": "b", "pose": [0.0, -8.0, 0.0], "model": "drone"}]  # fmt: skip
+    for robot, r in zip(doc["robots"], radii, strict=True):
+        if r:
+            robot["radius"] = r
+    path, out = tmp_path / "bad.toml", tmp_path / "out"
+    path.write_text(to_toml(doc))
+    assert main(["simulate", str(path), "--out", str(out)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == [f"perimctl simulate: error: {path}: {message}"]
+    assert not out.exists()

@@ -131,3 +131,23 @@ def test_simulate_without_out_checks_the_mcap_target_first(tmp_path, capsys, mon
     (tmp_path / "folder.mcap").mkdir()
     _refused(["simulate", "single_circle", "--mcap", "folder.mcap"], tmp_path, capsys, "--mcap:")
     assert not (tmp_path / "runs").exists()
+
+
+def test_log_with_a_broken_clock_or_step(tmp_path, capsys):
+    # a NaN in the log's clock was a traceback (the message stamps), a NaN step an
+    # accepted log: the log's reader refuses both, for every command that reads logs
+    import json
+
+    good = _example_result().save(tmp_path / "good.npz")
+    with np.load(good) as z:
+        data = {k: z[k] for k in z.files}
+    t = np.array(data["time"], dtype=float)
+    t[2] = np.nan
+    np.savez(tmp_path / "clock.npz", **{**data, "time": t})
+    meta = json.loads(str(data["meta"]))
+    np.savez(tmp_path / "step.npz", **{**data, "meta": np.array(json.dumps({**meta, "dt": -1.0}))})
+    good.unlink()
+    err = _refused(["mcap", "{tmp}/clock.npz", "{tmp}/out.mcap"], tmp_path, capsys, "clock.npz")
+    assert "time: nan at step 2 (a run's clock is finite and never goes back)" in err, err
+    err = _refused(["mcap", "{tmp}/step.npz", "{tmp}/out.mcap"], tmp_path, capsys, "step.npz")
+    assert "meta.dt: -1.0 is not a step" in err, err

@@ -301,3 +301,50 @@ def test_a_corrupt_member_raises_the_named_error(tmp_path):
     path.write_bytes(bytes(data))
     with pytest.raises(pc.CorruptFileError, match=r"truncated or corrupt"):
         pc.SimulationResult.load(path)
+
+
+def _edited_log(tmp_path, **changes):
+    """A saved example log with arrays or meta entries replaced (an edited file)."""
+    path = _example_result().save(tmp_path / "log.npz")
+    with np.load(path) as z:
+        data = {k: z[k] for k in z.files}
+    meta = json.loads(str(data["meta"]))
+    for key, value in changes.items():
+        if key.startswith("meta."):
+            meta[key[5:]] = value
+        else:
+            data[key] = value(data[key]) if callable(value) else value
+    data["meta"] = np.array(json.dumps(meta))
+    np.savez(path, **data)
+    return path
+
+
+def _with(k, value):
+    def edit(a):
+        a = np.array(a, dtype=float)
+        a[k] = value
+        return a
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"time": _with(1, np.nan)}, r"time: nan at step 1 \(a run's clock is finite"),
+        ({"time": _with(2, -1.0)}, r"time: -1.0 at step 2 \(a run's clock"),  # goes back
+        ({"time": _with(0, np.inf)}, r"time: inf at step 0"),
+        ({"meta.dt": float("nan")}, r"meta\.dt: nan is not a step"),
+        ({"meta.dt": -0.05}, r"meta\.dt: -0\.05 is not a step"),
+        ({"meta.dt": "0.05"}, r"meta\.dt: '0\.05' is not a step"),
+        ({"poses": lambda a: a[:, :, :2]}, r"poses: shape \(\d+, 1, 2\), not \(\d+, 1, 3\)"),
+        ({"commands": lambda a: a[:-1]}, r"commands: shape \(\d+, 1, 2\), not"),
+        ({"time": lambda a: a[:, None]}, r"time: shape \(\d+, 1\) of float64, not a 1-D clock"),
+    ],
+)
+def test_a_log_whose_clock_step_or_shapes_no_run_writes_is_refused(tmp_path, changes, message):
+    # a NaN in the clock was a traceback in perimctl mcap (its stamps), a NaN or negative
+    # step an accepted log (and a recording from it)
+    path = _edited_log(tmp_path, **changes)
+    with pytest.raises(pc.CorruptFileError, match=rf"^log '.*log\.npz': {message}"):
+        pc.SimulationResult.load(path)

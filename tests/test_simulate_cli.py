@@ -290,3 +290,62 @@ def test_scenarios_and_studies_list_whole_sentences(capsys):
     # a description whose first line stops mid-sentence is listed whole
     text = "# One robot (kinematic bicycle,\n# wheelbase 0.3 m). Then more.\n\nformat = 1\n"
     assert first_sentence(description_of(text)) == "One robot (kinematic bicycle, wheelbase 0.3 m)."
+
+
+def _enclosed_scene() -> str:
+    """One robot patrolling a target T inside a ring of regions 0.65 m apart: no path."""
+    import math
+
+    text = textwrap.dedent(
+        """\
+        # An enclosed target: the robot is held at the ring.
+        [simulation]
+        duration = 30.0
+
+        [[robots]]
+        name = "r0"
+        pose = [7.0, 0.0, 3.14159]
+
+        [perimeter]
+        merge_distance = 0.1
+        split_delta = 0.3
+
+        [navigation]
+        transit = "hazard_aware"
+
+        [allocation]
+        strategy = "patrol_sequence"
+        lap_fraction = 0.1
+
+        [[perimeters]]
+        name = "T"
+        shape = { kind = "circle", radius = 2.5, n = 120 }
+        """
+    )
+    for k in range(10):
+        x, y = 3.9 * math.cos(2 * math.pi * k / 10), 3.9 * math.sin(2 * math.pi * k / 10)
+        text += (f'\n[[perimeters]]\nname = "R{k}"\nshape = {{ kind = "circle", radius = 0.9, '
+                 f"n = 40, center = [{x:.4f}, {y:.4f}] }}\n")  # fmt: skip
+    return text
+
+
+def test_simulate_prints_each_stalled_transit_after_the_run(tmp_path, capsys):
+    # the target is unreachable: the robot drives straight, the region constraint holds it
+    # at R0 (edge at x = 4.8 m, plus its radius), and the planner reports it as stalled
+    path = tmp_path / "enclosed.toml"
+    path.write_text(_enclosed_scene())
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""
+    lines = captured.out.strip().splitlines()
+    assert lines[0].startswith("enclosed: 30 s simulated in ")
+    stalls = lines[1:]
+    assert stalls and all(s.startswith("transit: r0 stood still for 5 s at (") for s in stalls)
+    assert stalls[0].startswith("transit: r0 stood still for 5 s at (5.00, 0.00) on its way to T")
+    assert stalls[0].endswith("s); its path was replanned")
+    t = float(stalls[0].split("(t = ")[1].split(" s)")[0])
+    assert 5.0 < t < 15.0
+    # the same scene with the straight transit: no planner, no report
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out2"),
+                 "--transit", "straight"]) == 0  # fmt: skip
+    assert len(capsys.readouterr().out.strip().splitlines()) == 1

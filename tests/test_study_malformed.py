@@ -73,6 +73,9 @@ def test_a_malformed_study_is_one_line_and_exit_2(tmp_path, capsys, text, fragme
         ("tcp://:8786", "is not a scheduler address"),
         ("two words:1", "is not a scheduler address"),
         ("tcp://host:99999", "is not a scheduler address"),
+        # a bare host: Dask's client knows no default port (a traceback from distributed)
+        ("notanaddress", "--scheduler: 'notanaddress' is not a scheduler address"),
+        ("tcp://127.0.0.1", "is not a scheduler address"),
     ],
 )
 def test_a_malformed_scheduler_is_one_line_and_exit_2(tmp_path, capsys, address, fragment):
@@ -106,3 +109,52 @@ def test_an_out_in_an_unwritable_folder_is_one_line_and_exit_2(tmp_path, capsys)
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1 and "--out: cannot write" in err, err
     assert not (locked / "out").exists()
+
+
+_KERNEL_FOLDER = "/sys"  # (a folder even root cannot make entries in: the probe's test)
+
+
+@pytest.mark.skipif(not os.path.isdir(_KERNEL_FOLDER), reason="needs /sys (Linux)")
+def test_an_out_in_a_folder_nothing_can_be_made_in_is_one_line_even_for_root(tmp_path, capsys):
+    # os.access says yes to root for /sys; the study's mkdir then raised PermissionError
+    # (a traceback): the check makes and removes a hidden folder instead
+    try:
+        os.mkdir(f"{_KERNEL_FOLDER}/.perimctl-test")
+    except OSError:
+        pass
+    else:  # pragma: no cover (a writable /sys: nothing to test)
+        os.rmdir(f"{_KERNEL_FOLDER}/.perimctl-test")
+        pytest.skip("/sys is writable here")
+    study = tmp_path / "study.toml"
+    study.write_text(ONE)
+    out = f"{_KERNEL_FOLDER}/perimctl-study"
+    code = main(["study", str(study), "--out", out, "--workers", "0"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert f"--out: cannot write into '{_KERNEL_FOLDER}'" in err, err
+
+
+@pytest.mark.parametrize("name", ["results.parquet", "results.csv"])
+def test_study_plot_of_a_corrupt_table_is_one_line(tmp_path, capsys, name):
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / name).write_bytes(b"PAR1 not a table \xff\x00" if name.endswith("parquet")
+                                else b"\xff\xfe\x00\x01")  # fmt: skip
+    code = main(["study-plot", str(folder)])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert f"table '{folder / name}': cannot be read (" in err, err
+    assert sorted(p.name for p in folder.iterdir()) == [name]
+
+
+def test_a_resumed_study_with_a_corrupt_part_is_one_line(tmp_path, capsys):
+    study = tmp_path / "study.toml"
+    study.write_text(ONE + "duration = 1.0\n")
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out), "--workers", "0"]) == 0
+    capsys.readouterr()
+    part = sorted((out / "parts").glob("part-*.parquet"))[0]
+    part.write_bytes(part.read_bytes()[:20])
+    code = main(["study", str(study), "--out", str(out), "--workers", "0"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and f"table '{part}'" in err, err

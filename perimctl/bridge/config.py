@@ -324,9 +324,13 @@ def _settings(src: str, data: Mapping[str, Any], dt: float) -> Scenario:
     except BridgeConfigError:
         raise
     except ScenarioError as err:
-        # [simulation] is made here from bridge.rate: a problem with it is one of the rate
+        # [simulation] is made here from bridge.rate: a problem with it is one of the rate,
+        # and a cross-key problem that names its step names the rate it comes from
         key = "bridge.rate" if err.key.split(".")[0] == "simulation" else err.key
-        raise BridgeConfigError(src, key, err.problem) from None
+        problem = err.problem.replace(
+            f"simulation.dt = {dt:g} s", f"the step 1 / bridge.rate = {dt:g} s"
+        ).replace("simulation.dt", "the step 1 / bridge.rate")
+        raise BridgeConfigError(src, key, problem) from None
 
 
 def bridge_config_from_toml(text: str, *, source: str = "<bridge>") -> BridgeConfig:

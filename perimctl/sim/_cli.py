@@ -56,7 +56,31 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"{scenario.name}: {summary['duration']:g} s simulated in {summary['wall_time_s']:.2f} s "
         f"({len(summary['events'])} events) -> {out}"
     )
+    for line in _stall_lines(world):
+        print(line)
     return 0
+
+
+def _stall_lines(world: Any) -> list[str]:
+    """One line per ``"stalled"`` report of the world's transit planner (its ``reports``:
+    :class:`perimctl.navigation.planning.TransitReport`), in the order met."""
+    names = world.team.names
+    planner = getattr(world.transit, "planner", world.transit)  # (a fleet's wraps it)
+    stall = getattr(planner, "stall_time", None)
+    held = "" if stall is None else f" for {stall:g} s"
+    lines = []
+    for rep in getattr(world.transit, "reports", ()):
+        if getattr(rep, "kind", None) != "stalled":
+            continue
+        who = names[rep.robot] if 0 <= rep.robot < len(names) else f"robot {rep.robot}"
+        pos = rep.position
+        where = "" if pos is None else f" at ({pos[0]:.2f}, {pos[1]:.2f})"
+        when = "" if rep.time is None else f" (t = {rep.time:g} s)"
+        target = f" on its way to {rep.target}" if rep.target else ""
+        lines.append(
+            f"transit: {who} stood still{held}{where}{target}{when}; its path was replanned"
+        )
+    return lines
 
 
 def _write_result_set(result: Any, folder: Path) -> dict[str, Any]:

@@ -828,6 +828,7 @@ class SimulationResult:
             raise InputError(f"log {str(path)!r}", "is not a perimctl simulation log") from None
         if meta.get("format") != _FORMAT:
             raise InputError(f"log {str(path)!r}", f"unsupported format {meta.get('format')!r}")
+        _check_log(f"log {str(path)!r}", meta, data)
         snaps = []
         for entry in meta["snapshots"]:
             s = {pid: _ro(data["snap_samples"][a:b]) for pid, a, b, _, _ in entry["perimeters"]}
@@ -953,6 +954,40 @@ class SimulationResult:
         ax.set_title(f"{self.scenario} (seed {self.seed}, {self.duration:.0f} s)")
         ax.legend(loc="best", fontsize=8)
         return ax
+
+
+def _check_log(what: str, meta: Mapping[str, Any], data: Mapping[str, np.ndarray]) -> None:
+    """Refuse a log whose step, clock or array shapes no run writes (an edited or damaged
+    file): every reader of a log (``SimulationResult.load``, ``perimctl mcap``, the
+    figures) then meets only what a run records.
+
+    Raises
+    ------
+    perimctl.CorruptFileError
+        ``"<what>: time: nan at step 3 (a run's clock is finite and never goes back)"``,
+        ``"<what>: meta.dt: ..."``, ``"<what>: poses: shape ..."``.
+    """
+    from ..errors import CorruptFileError
+
+    dt = meta.get("dt")
+    if isinstance(dt, bool) or not isinstance(dt, int | float) or not dt > 0 or dt == math.inf:
+        raise CorruptFileError(what, f"meta.dt: {dt!r} is not a step (a finite number > 0)")
+    t = np.asarray(data["time"])
+    if t.ndim != 1 or not np.issubdtype(t.dtype, np.number):
+        raise CorruptFileError(what, f"time: shape {t.shape} of {t.dtype}, not a 1-D clock")
+    bad = ~np.isfinite(t)
+    back = np.flatnonzero(np.diff(t) < 0) + 1 if not bad.any() else np.zeros(0, dtype=int)
+    if bad.any() or back.size:
+        k = int(np.flatnonzero(bad)[0]) if bad.any() else int(back[0])
+        raise CorruptFileError(
+            what, f"time: {float(t[k])!r} at step {k} (a run's clock is finite and never goes back)"
+        )
+    T, R = t.size, len(meta.get("robot_names", ()))
+    for key, width in (("poses", 3), ("commands", 2), ("references", None), ("errors", None)):
+        a = np.asarray(data[key])
+        if a.ndim < 2 or a.shape[:2] != (T, R) or (width is not None and a.shape[2:] != (width,)):
+            want = f"({T}, {R}{', ' + str(width) if width else ', ...'})"
+            raise CorruptFileError(what, f"{key}: shape {a.shape}, not {want} (steps, robots)")
 
 
 def _json_ready(obj: Any, digits: int | None) -> Any:

@@ -24,7 +24,7 @@ _HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])
 
 
 def _check_scheduler(address: str | None) -> None:
-    """Refuse a ``--scheduler`` that is not ``[scheme://]host[:port]`` (one line)."""
+    """Refuse a ``--scheduler`` that is not ``[scheme://]host:port`` (one line)."""
     from .spec import StudyError
 
     if address is None:
@@ -38,25 +38,28 @@ def _check_scheduler(address: str | None) -> None:
     host, sep, port = rest.rpartition(":") if not rest.endswith("]") else (rest, "", "")
     if not sep:
         host, port = rest, ""
-    if not _HOST.match(host) or (sep and not (port.isdigit() and 0 < int(port) < 65536)):
+    # (a port is required: Dask's client knows no default one and raises for a bare host)
+    if not _HOST.match(host) or not (port.isdigit() and 0 < int(port) < 65536):
         raise StudyError("--scheduler", "", f"{address!r} is not a scheduler address "
                          "([tcp://]host:port, e.g. tcp://127.0.0.1:8786)")  # fmt: skip
 
 
 def _check_out(out: str) -> None:
-    """Refuse an ``--out`` that cannot become a folder (one line, before any work)."""
+    """Refuse an ``--out`` that cannot become a folder (one line, before any work): the
+    folder itself (a study resumed) or its nearest existing parent must take new entries
+    (:func:`perimctl._io.probe_folder`, which makes and removes a hidden folder)."""
+    from .._io import probe_folder
     from .spec import StudyError
 
     path = Path(out)
     if path.exists() and not path.is_dir():
         raise StudyError("--out", "", f"{out} exists and is not a folder")
-    parent = path
+    parent = path.absolute()
     while not parent.exists():
         parent = parent.parent
     if not parent.is_dir():
         raise StudyError("--out", "", f"{out} is under {parent}, a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise StudyError("--out", "", f"cannot write into the folder {parent}")
+    probe_folder(parent, label="--out")
 
 
 def _cmd_study(args: argparse.Namespace) -> int:

@@ -163,10 +163,29 @@ def _import_table_writer() -> None:
 
 
 def _read_table(path: Path) -> Any:
-    import pandas as pd
+    """A study table (``.csv`` or ``.parquet``); one that cannot be read is one line.
 
-    return pd.read_csv(path, keep_default_na=False, na_values=[""]) if path.suffix == ".csv" \
-        else pd.read_parquet(path)  # fmt: skip
+    Raises
+    ------
+    perimctl.CorruptFileError
+        Naming the file, for a truncated, corrupt or foreign file (pandas' and pyarrow's
+        errors, which would otherwise end the command with a traceback).
+    """
+    import pandas as pd
+    import pyarrow as pa
+
+    from ..errors import CorruptFileError
+
+    try:
+        if path.suffix == ".csv":
+            return pd.read_csv(path, keep_default_na=False, na_values=[""])
+        return pd.read_parquet(path)
+    except (OSError, ValueError, UnicodeDecodeError, pa.ArrowException) as err:
+        detail = str(err).strip().splitlines()[0][:160] if str(err).strip() else ""
+        raise CorruptFileError(
+            f"table {str(path)!r}",
+            f"cannot be read ({type(err).__name__}{': ' + detail if detail else ''})",
+        ) from None
 
 
 def _fingerprint(spec: StudySpec, runs: list[RunSpec]) -> dict[str, Any]:
