@@ -21,7 +21,7 @@ from perimctl.envs import (
 )
 
 out = out_dir()
-SCENE, SEED, DURATION = "exp7_dynamic_multi", 0, 120.0
+SCENE, SEED, DURATION = "exp7_dynamic_multi", 0, 60.0
 
 rows = []
 # action 0 follows the env's allocation policy: the thesis's greedy, or a patrol plan
@@ -31,7 +31,7 @@ for label, strategy in [("thesis (greedy)", "greedy"), ("patrol sequence", "patr
     rows.append((label, rollout(env, ScenarioPolicy(), seed=SEED)))
 env = PerimeterParallelEnv(SCENE, level="task", duration=DURATION)
 rows.append(("nearest perimeter", rollout(env, NearestPolicy(), seed=SEED)))
-for s in range(3):
+for s in range(2):
     rows.append((f"random (seed {s})", rollout(env, RandomPolicy(seed=s), seed=SEED)))
 
 print(f"{SCENE}, seed {SEED}, {DURATION:g} s; reward: minus the mean boundary idleness")

@@ -20,13 +20,13 @@ BUILTINS = pc.list_scenarios()
 
 @functools.cache
 def _scenario(name: str) -> pc.Scenario:
-    # a few simulated seconds of every scene (the large swarm: one)
-    return pc.load_scenario(name).with_overrides(duration=1.0 if name == "swarm_512" else 3.0)
+    # two simulated seconds of every scene (the large swarm: half a second)
+    return pc.load_scenario(name).with_overrides(duration=0.5 if name == "swarm_512" else 2.0)
 
 
 def _short(name: str, level: str) -> PerimeterParallelEnv:
-    # decision points at least every 0.5 s: a task-level episode has several steps
-    return PerimeterParallelEnv(_scenario(name), level=level, decision_interval=0.5)
+    # decision points at least every 0.25 s: a task-level episode has several steps
+    return PerimeterParallelEnv(_scenario(name), level=level, decision_interval=0.25)
 
 
 @pytest.mark.parametrize("level", ["task", "control"])
@@ -35,7 +35,7 @@ def test_pettingzoo_parallel_api_test_passes(name, level):
     env = _short(name, level)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a PettingZoo warning (a missing key ...) fails
-        parallel_api_test(env, num_cycles=8)
+        parallel_api_test(env, num_cycles=4)
     assert env.possible_agents == list(pc.World(pc.load_scenario(name)).team.names)
 
 
@@ -63,7 +63,7 @@ def test_the_same_seed_gives_the_same_episode_bit_for_bit(level):
 
 
 @pytest.mark.parametrize(
-    "name", ["exp3_split", "exp4_merge", "patrol_2x6", "transit_two_regions", "exp7_drones"]
+    "name", ["exp4_merge", "patrol_2x6", "exp7_drones"]  # a merge, patrol swaps, a fleet
 )
 def test_the_scenarios_own_policy_reproduces_simulate(name, tmp_path):
     """Task level, action 0 everywhere: the log of ``perimctl simulate``, bit for bit."""

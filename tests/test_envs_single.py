@@ -19,7 +19,7 @@ BUILTINS = pc.list_scenarios()
 
 @functools.cache
 def _scenario(name: str) -> pc.Scenario:
-    return pc.load_scenario(name).with_overrides(duration=1.0 if name == "swarm_512" else 3.0)
+    return pc.load_scenario(name).with_overrides(duration=0.5 if name == "swarm_512" else 2.0)
 
 
 def _checked(env: PerimeterEnv) -> None:
@@ -33,7 +33,7 @@ def _checked(env: PerimeterEnv) -> None:
 @pytest.mark.parametrize("level", ["task", "control"])
 @pytest.mark.parametrize("name", BUILTINS)
 def test_gymnasium_check_env_passes_for_the_team(name, level):
-    env = PerimeterEnv(_scenario(name), level=level, decision_interval=0.5)
+    env = PerimeterEnv(_scenario(name), level=level, decision_interval=0.25)
     _checked(env)
     R = len(env.core.names)
     assert env.observation_space["observation"].shape == (R, env.core.obs_cfg.size)
@@ -43,7 +43,7 @@ def test_gymnasium_check_env_passes_for_the_team(name, level):
 @pytest.mark.parametrize("name", ["exp7_dynamic_multi", "exp7_mixed", "patrol_2x6"])
 def test_gymnasium_check_env_passes_for_one_robot(name, level):
     robot = pc.load_scenario(name).robot_names[1]
-    env = PerimeterEnv(_scenario(name), level=level, robot=robot, decision_interval=0.5)
+    env = PerimeterEnv(_scenario(name), level=level, robot=robot, decision_interval=0.25)
     _checked(env)
     assert env.observation_space["observation"].shape == (env.core.obs_cfg.size,)
 

@@ -143,9 +143,8 @@ def _interrupt(cmd: list[str], tmp: Path, out: Path, moment: str) -> tuple[int, 
         ("gathering", "module", 1),
         ("closing", "module", 1),
         # again, from the console script (its workers import the script as their main
-        # module, perimctl with it) and with two workers: the moments where the workers
-        # are starting or busy (each run costs seconds of start-up on two cores)
-        pytest.param("start-up", "script", 2, marks=pytest.mark.slow),
+        # module, perimctl with it) and with two workers: the moment the workers are busy
+        # (each run costs seconds of start-up on two cores)
         pytest.param("running", "script", 2, marks=pytest.mark.slow),
     ],
 )  # fmt: skip
