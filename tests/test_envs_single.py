@@ -78,15 +78,23 @@ def test_one_robot_task_steps_run_to_its_own_decision_points():
 
 
 def test_reset_with_a_seed_is_deterministic():
+    """Two episodes from reset(seed=4) with the same seeded actions: every observation
+    and reward equal, bit for bit; another seed: another scene."""
     env = PerimeterEnv(_scenario("dynamic_demo"), level="control")
-    a = [env.reset(seed=4)[0]["observation"]]
-    a += [env.step(env.action_space.sample())[0]["observation"] for _ in range(5)]
-    env.action_space.seed(0)
-    b = [env.reset(seed=4)[0]["observation"]]
-    env.action_space.seed(0)
-    env.reset(seed=4)
-    b += [env.step(env.action_space.sample())[0]["observation"] for _ in range(5)]
-    assert_array_equal(a[0], b[0])
+
+    def episode(seed):
+        env.action_space.seed(0)
+        out = [env.reset(seed=seed)[0]["observation"]]
+        for _ in range(30):
+            obs, r, *_ = env.step(env.action_space.sample())
+            out.append(obs["observation"])
+            out.append(np.array([r]))
+        return out
+
+    a, b, c = episode(4), episode(4), episode(5)
+    for x, y in zip(a, b, strict=True):
+        assert_array_equal(x, y)
+    assert any(not np.array_equal(x, y) for x, y in zip(a, c, strict=True))
 
 
 def test_render_gives_an_image_of_the_state():

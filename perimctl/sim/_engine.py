@@ -486,12 +486,7 @@ class Engine:
                 v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]), **kw,
             )  # fmt: skip
             if dec is not None and dec.swap:
-                self.assigned[i] = dec.other_perimeter
-                self.assigned_arr[i] = self._pid(dec.other_perimeter)
-                self.params[i] = np.nan
-                self.phase[i] = _TRANSIT
-                self.visited[i] = None
-                lo[i] = hi[i] = np.nan
+                self._restart(i, dec.other_perimeter)
                 counts = self._counts()
                 self.swaps.append(
                     SwapRecord(round(float(self.t), 9), self.names[i], name, dec.other_perimeter)
@@ -507,13 +502,18 @@ class Engine:
         """
         if name == self.assigned[i]:
             return
+        self._restart(i, name)
+        self.per_list = None  # (the next step's commands rebatch the curves first)
+
+    def _restart(self, i: int, name: str | None) -> None:
+        """Robot ``i`` now serves ``name`` (None: parks): its reference, knot interval and
+        visited samples start anew, and it drives there in transit."""
         self.assigned[i] = name
         self.assigned_arr[i] = self._pid(name)
         self.params[i] = np.nan
         self.phase[i] = _IDLE if name is None else _TRANSIT
         self.visited[i] = None
         self.knot_lo[i] = self.knot_hi[i] = np.nan
-        self.per_list = None  # (the next step's commands rebatch the curves first)
 
     # -------------------------------------------------------------- guards
 
