@@ -3,6 +3,8 @@
 Each test takes a real reference run (or its counterfactual without collision avoidance),
 removes or perturbs what the claim is about, and checks that the verdict changes; where
 the reference run itself differs, it checks that the cause restored gives "reproduced".
+The checks are those of perimctl.figures.claims and perimctl.figures.claims_experiments;
+what they share (perimctl.figures.claims_base) is tested in test_claims_base.py.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ def _run(key: str, *, avoidance: bool = True) -> pc.SimulationResult:
     sc = pc.load_scenario(pf.experiment_by_key(key).scenario)
     if not avoidance:
         sc = pf.without_avoidance(sc)
-    return pc.World(sc).run()
+    return pc.World.from_scenario(sc).run()
 
 
 @pytest.fixture(scope="module")
@@ -60,15 +62,6 @@ def _rows(res, t0, t1=None):
 
 
 # ---------------------------------------------------------------- common claims
-
-
-def test_demand_is_the_logged_command_where_nothing_clips_it(runs):
-    res = runs["exp4"]
-    dem = pf.tracking_demand(res, _ev("exp4"))
-    tr = res.phase == res.phase_code("tracking")
-    free = tr & (np.abs(dem[..., 1]) < 0.99 * res.w_max) & (np.abs(dem[..., 0]) < 0.99 * res.v_max)
-    assert free.mean() > 0.5
-    np.testing.assert_allclose(dem[free], res.commands[free], rtol=0, atol=1e-9)
 
 
 def test_limit_claim_fails_when_the_limits_shrink(runs):
@@ -143,12 +136,12 @@ def test_shape_claims_follow_the_shape(key, first, last, verdict):
 def test_oscillation_claim_follows_the_feedback(runs):
     res = runs["exp6"]  # a static scene: Black on its circle hardly corrects at all
     ev = _ev("exp6")
-    assert pf.claims._oscillations(res, ev).verdict == DIFFERS
+    assert pf.claims_experiments._oscillations(res, ev).verdict == DIFFERS
     err = _copy(res, "errors")
     err[..., 1] += 0.01 * np.sin(2 * np.pi * res.time / 4.0)[:, None]  # a 4 s wobble in e_y
-    assert pf.claims._oscillations(_with(res, errors=err), ev).verdict == REPRODUCED
+    assert pf.claims_experiments._oscillations(_with(res, errors=err), ev).verdict == REPRODUCED
     quiet = _with(res, errors=np.zeros_like(res.errors))  # no error: no feedback to oscillate
-    assert pf.claims._oscillations(quiet, ev).verdict == DIFFERS
+    assert pf.claims_experiments._oscillations(quiet, ev).verdict == DIFFERS
 
 
 def test_all_track_fails_when_a_robot_is_not_tracking_at_the_end(runs):
@@ -208,7 +201,7 @@ def test_exp3_end_state_and_swap_direction(runs):
     moved = _assign(res, "red", other, res.time[-1] - 10)
     assert _claim("exp3", moved, "two-per-piece").verdict == DIFFERS
     # swaps: the thesis's directions reproduce, the opposite one differs
-    polys = pf.claims._polys(pf.claims._snap_at(res, split.t))
+    polys = pf.claims_base._polys(pf.claims_base._snap_at(res, split.t))
     left, right = sorted(split.after, key=lambda p: polys[p].centroid.x)
     good = (pc.SwapRecord(50.0, "green", left, right), pc.SwapRecord(60.0, "red", right, left))
     assert _claim("exp3", _with(res, swaps=good), "swaps").verdict == REPRODUCED
@@ -220,7 +213,7 @@ def test_exp3_end_state_and_swap_direction(runs):
 def test_exp3_story_claims_follow_the_assignment(runs):
     res = runs["exp3"]
     split = res.events[0]
-    polys = pf.claims._polys(pf.claims._snap_at(res, split.t))
+    polys = pf.claims_base._polys(pf.claims_base._snap_at(res, split.t))
     left, right = sorted(split.after, key=lambda p: polys[p].centroid.x)
     t = split.t - 1e-6
     story = _assign(_assign(res, "green", left, t, 50.0), "green", right, 50.0)
@@ -234,7 +227,7 @@ def test_exp3_black_goes_to_the_nearest_piece(runs):
     split = res.events[0]
     c = _claim("exp3", res, "black-nearest")
     near = "right" if "nearest piece right" in c.measured else "left"
-    polys = pf.claims._polys(pf.claims._snap_at(res, split.t))
+    polys = pf.claims_base._polys(pf.claims_base._snap_at(res, split.t))
     left, right = sorted(split.after, key=lambda p: polys[p].centroid.x)
     far = left if near == "right" else right
     wrong = _assign(res, "black", far, split.t - 1, split.t + 1)
@@ -259,7 +252,7 @@ def test_exp4_waist_entry_counts_robots_inside_at_the_waist(runs):
     res = runs["exp4"]
     merge = res.events[0]
     c = _claim("exp4", res, "enter-waist")
-    poly = pf.claims._polys(pf.claims._snap_at(res, res.time[-1]))[merge.after[0]]
+    poly = pf.claims_base._polys(pf.claims_base._snap_at(res, res.time[-1]))[merge.after[0]]
     minx, miny, maxx, maxy = poly.bounds
     xm, ym = (minx + maxx) / 2, (miny + maxy) / 2
     poses = _copy(res, "poses")
@@ -281,7 +274,7 @@ def test_exp4_push_is_measured_against_the_run_without_avoidance(runs):
     assert same.verdict == DIFFERS
     # a counterfactual where red would have stayed on the boundary: the repulsion pushed it
     merge = res.events[0]
-    poly = pf.claims._polys(pf.claims._snap_at(res, res.time[-1]))[merge.after[0]]
+    poly = pf.claims_base._polys(pf.claims_base._snap_at(res, res.time[-1]))[merge.after[0]]
     poses = _copy(res, "poses")
     win = _rows(res, merge.t, merge.t + 30)
     c = np.array(poly.centroid.coords[0])
@@ -317,11 +310,11 @@ def test_static_allocation_claims(runs):
 
 def test_never_inside_fails_when_a_robot_cuts_in(runs):
     res = runs["exp6"]
-    assert pf.claims._exp5(res, _ev("exp6"))[-1].verdict == REPRODUCED
-    big = pf.claims._polys(pf.claims._snap_at(res, res.time[-1]))["circle"]
+    assert pf.claims_experiments._exp5(res, _ev("exp6"))[-1].verdict == REPRODUCED
+    big = pf.claims_base._polys(pf.claims_base._snap_at(res, res.time[-1]))["circle"]
     poses = _copy(res, "poses")
     poses[-50:, 3, :2] = big.centroid.coords[0]
-    assert pf.claims._exp5(_with(res, poses=poses), _ev("exp6"))[-1].verdict == DIFFERS
+    assert pf.claims_experiments._exp5(_with(res, poses=poses), _ev("exp6"))[-1].verdict == DIFFERS
 
 
 # ---------------------------------------------------------------- Experiment 7
@@ -428,9 +421,9 @@ def test_no_experiment_file_sets_an_allocation_convention():
 
 def test_a_run_where_avoidance_never_acts_is_its_own_counterfactual():
     sc = pc.load_scenario("exp2_shrinking").with_overrides(duration=15.0)
-    on = pc.World(sc).run()
+    on = pc.World.from_scenario(sc).run()
     assert pf.avoidance_idle(sc, on)
-    off = pc.World(pf.without_avoidance(sc)).run()
+    off = pc.World.from_scenario(pf.without_avoidance(sc)).run()
     np.testing.assert_array_equal(on.poses, off.poses)
     np.testing.assert_array_equal(on.commands, off.commands)
 

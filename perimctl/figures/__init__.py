@@ -7,7 +7,9 @@
 * :mod:`~perimctl.figures.interpolation` -- Sec. 4.1: Figs. 1.3b, 4.1, 4.2, Tables 4.1-4.2;
 * :mod:`~perimctl.figures.experiments` -- running an experiment, its three figures;
 * :mod:`~perimctl.figures.summary` -- Sec. 4.7, Fig. 4.24 (coverage over time);
-* :mod:`~perimctl.figures.claims` -- the thesis's claims checked against a run;
+* :mod:`~perimctl.figures.claims` -- the thesis's claims checked against a run (the claim
+  record and what the checks share in :mod:`~perimctl.figures.claims_base`, the claims of
+  one experiment each in :mod:`~perimctl.figures.claims_experiments`);
 * :mod:`~perimctl.figures.seeds` -- the seed and start-pose variants of every experiment;
 * :mod:`~perimctl.figures.report` -- ``report/REPORT.md``;
 * :mod:`~perimctl.figures.chapter3` -- Chapter 3's method figures (3.4-3.7, 3.9);
@@ -29,6 +31,8 @@ if TYPE_CHECKING:
         animate,
         chapter3,
         claims,
+        claims_base,
+        claims_experiments,
         experiments,
         interpolation,
         names,
@@ -56,8 +60,8 @@ else:
     __getattr__, __dir__ = _attach(
         __name__,
         (
-            "animate", "chapter3", "claims", "experiments", "interpolation", "names", "report",
-            "scenes", "seeds", "summary",
+            "animate", "chapter3", "claims", "claims_base", "claims_experiments", "experiments",
+            "interpolation", "names", "report", "scenes", "seeds", "summary",
         ),
         (
             "names", "scenes", "interpolation", "experiments", "summary", "claims", "seeds",

@@ -2,7 +2,9 @@
 that joins perimeters, allocation and navigation at a fixed step, and the run log.
 
 * :mod:`~perimctl.sim.scenario` -- TOML scenario files -> validated :class:`Scenario`;
-* :mod:`~perimctl.sim.result` -- :class:`SimulationResult`: arrays, ``.npz`` I/O, summary, plot;
+* :mod:`~perimctl.sim.result` -- :class:`SimulationResult`: arrays, ``.npz`` I/O, summary, plot
+  (their code in :mod:`~perimctl.sim.result_records`, :mod:`~perimctl.sim.result_summary`,
+  :mod:`~perimctl.sim.result_io` and :mod:`~perimctl.sim.result_plot`);
 * :mod:`~perimctl.sim.team` -- :class:`Team`: start poses, names, body and vehicle;
 * :mod:`~perimctl.sim.world` -- :class:`World`: the simulator built from parts, with
   ``step()``, ``state``, ``reset()`` and ``run()``;
@@ -29,6 +31,10 @@ if TYPE_CHECKING:
         precompile,
         progress,
         result,
+        result_io,
+        result_plot,
+        result_records,
+        result_summary,
         scenario,
         spacing,
         state,
@@ -52,8 +58,9 @@ else:
     __getattr__, __dir__ = _attach(
         __name__,
         (
-            "_engine", "exposure", "idleness", "precompile", "progress", "result", "scenario",
-            "spacing", "state", "team", "world",
+            "_engine", "exposure", "idleness", "precompile", "progress", "result", "result_io",
+            "result_plot", "result_records", "result_summary", "scenario", "spacing", "state",
+            "team", "world",
         ),
         ("scenario", "result", "team", "state", "world", "idleness", "spacing", "precompile"),
     )  # fmt: skip
