@@ -82,7 +82,8 @@ animations: $(STAMP)
 bench: $(STAMP)
 	$(PY) analysis/bench_interpolation.py
 
-# the API reference and user guide; tests/test_docs.py runs the same build with -W
+# the user guide, the examples gallery (sphinx-gallery runs examples/*.py into the generated
+# docs/auto_examples/) and the API reference; tests/test_docs.py runs the same build with -W
 docs: $(STAMP)
 	$(PY) -m sphinx -b html -W --keep-going docs docs/_build/html
 

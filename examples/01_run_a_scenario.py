@@ -1,6 +1,12 @@
-"""Run a built-in scenario file and look at the result.
+"""
+Run a built-in scenario
+=======================
 
-    python examples/01_run_a_scenario.py [OUT_DIR]
+Load a built-in scenario file (``dynamic_demo``: four robots, three moving perimeters), build
+its world with ``World.from_scenario``, simulate 30 s and plot the run. The script checks
+that at least three robots are tracking their perimeter with a position error below 0.2 m.
+
+Run it from the repository root with ``python examples/01_run_a_scenario.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

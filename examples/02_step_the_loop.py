@@ -1,7 +1,13 @@
-"""Build a world from parts and drive it one step at a time, as a notebook or an external
-simulator would: read the state, apply the commands elsewhere, report the poses back.
+"""
+Step the loop from outside
+==========================
 
-    python examples/02_step_the_loop.py [OUT_DIR]
+Build a world from parts and drive it one step at a time, as a notebook or an external
+simulator would: read the state, apply the commands elsewhere (here: the world's own
+prediction plus a little slip), report the poses back with ``World.step(poses=...)``. The
+script checks that both robots track their moving perimeter despite the slip.
+
+Run it with ``python examples/02_step_the_loop.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

@@ -1,10 +1,13 @@
-"""Plug in your own tracking controller: any object with ``command(poses, references, dt)``.
+"""
+A tracking controller of your own
+=================================
 
-The law below is a plain proportional controller on the robot-frame error (no
-feed-forward scheduling): it tracks, but with a larger error than the thesis's
-tangent-linearisation controller, which the script measures side by side.
+Any object with ``command(poses, references, dt)`` is a tracking controller. The law below
+is a plain proportional controller on the robot-frame error (no feed-forward scheduling):
+it tracks, but with a larger error than the thesis's tangent-linearisation controller, which
+the script measures side by side.
 
-    python examples/03_custom_controller.py [OUT_DIR]
+Run it with ``python examples/03_custom_controller.py [OUT_DIR]``.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ class Proportional:
 
 
 out = out_dir()
-base = pc.World(pc.load_scenario("exp1_expanding"))
+base = pc.World.from_scenario(pc.load_scenario("exp1_expanding"))
 
 
 def steady_rms(world):

@@ -1,7 +1,12 @@
-"""Another vehicle: a holonomic single integrator (commands are the velocity ``(v_x, v_y)``),
-with a controller and a transit planner for it. The built-in unicycle parts refuse it.
+"""
+A vehicle model of your own
+===========================
 
-    python examples/04_custom_vehicle.py [OUT_DIR]
+A holonomic single integrator (its commands are the velocity ``(v_x, v_y)``), with a
+controller and a transit planner for it: the built-in unicycle parts refuse another
+vehicle's commands, so a world with this vehicle gets its own parts.
+
+Run it with ``python examples/04_custom_vehicle.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

@@ -1,7 +1,12 @@
-"""Your own perimeter motion: any object with ``displace(samples, t, dt, rng)``,
-``max_speed`` and ``is_static``. Here a fire front drifts with a rotating wind.
+"""
+A perimeter motion of your own
+==============================
 
-    python examples/05_custom_motion.py [OUT_DIR]
+Any object with ``displace(samples, t, dt, rng)``, ``max_speed`` and ``is_static`` moves a
+perimeter's knot samples. Here a fire front drifts with a rotating wind, and the script
+checks that the robots keep tracking it.
+
+Run it with ``python examples/05_custom_motion.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

@@ -1,9 +1,12 @@
-"""Your own allocation policy: any object with ``allocate`` and ``reallocate``.
+"""
+An allocation policy of your own
+================================
 
-"Nearest perimeter first" against the thesis's coverage efficiency (Eq. 3.4-3.7), which
-prefers the long perimeter even when another is closer.
+Any object with ``allocate`` and ``reallocate`` is an allocation policy. "Nearest perimeter
+first" against the thesis's coverage efficiency (Eq. 3.4-3.7), which prefers the long
+perimeter even when another is closer.
 
-    python examples/06_custom_allocation.py [OUT_DIR]
+Run it with ``python examples/06_custom_allocation.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

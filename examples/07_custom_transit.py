@@ -1,10 +1,13 @@
-"""Your own transit planner: any object with ``command(poses, goals, *, dt, perimeters)``.
+"""
+A transit planner of your own
+=============================
 
-This one keeps out of every hazard region on the way: it steers at the entry point but
-adds a push away from any perimeter the robot is about to cross (a crude potential field).
-The thesis's straight-line transit drives through the other region.
+Any object with ``command(poses, goals, *, dt, perimeters)`` is a transit planner. This one
+keeps out of every hazard region on the way: it steers at the entry point but adds a push
+away from any perimeter the robot is about to cross (a crude potential field). The thesis's
+straight-line transit drives through the other region.
 
-    python examples/07_custom_transit.py [OUT_DIR]
+Run it with ``python examples/07_custom_transit.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

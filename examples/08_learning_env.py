@@ -1,10 +1,13 @@
-"""Roll out the thesis's allocation, the patrol plans, a nearest-perimeter rule and random
-choices on one PettingZoo environment (task level), and print their returns.
+"""
+A learning environment
+======================
 
-A learned policy plugs in the same way: any object with ``act(observations, infos)``.
-The environments need the ``rl`` extra (``pip install 'perimctl[rl]'``).
+Roll out the thesis's allocation, the two patrol plans, a nearest-perimeter rule and random
+choices on one PettingZoo environment (task level), and print their returns. A learned
+policy plugs in the same way: any object with ``act(observations, infos)``. The
+environments need the ``rl`` extra (``pip install 'perimctl[rl]'``).
 
-    python examples/08_learning_env.py [OUT_DIR]
+Run it with ``python examples/08_learning_env.py [OUT_DIR]``.
 """
 
 from __future__ import annotations

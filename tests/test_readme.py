@@ -1,9 +1,11 @@
-"""The README's Python example runs as printed."""
+"""The README's Python example runs as printed; the README stays short, its links lead
+somewhere and it names every dependency."""
 
 from __future__ import annotations
 
 import math
 import re
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -35,3 +37,28 @@ def test_the_studies_guide_documents_every_study_key():
     section = (README.parent / "docs" / "guide" / "studies.md").read_text()
     for key in _TOP:
         assert f"| `{key}` |" in section, key
+
+
+def test_the_readme_is_short_and_its_links_lead_somewhere():
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 200, "the manual is docs/guide; the README points there"
+    for section in ("## Two commands", "## A short example", "## Where to go next",
+                    "## Dependencies"):  # fmt: skip
+        assert section in text, section
+    targets = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text)
+    assert any(t.startswith("docs/guide/") for t in targets)
+    for target in targets:
+        if "://" not in target:
+            assert (README.parent / target).exists(), target
+
+
+def test_the_readme_names_every_dependency():
+    meta = tomllib.loads((README.parent / "pyproject.toml").read_text(encoding="utf-8"))
+    project = meta["project"]
+    specs = [*project["dependencies"], *(
+        s for extra in project["optional-dependencies"].values() for s in extra)]
+    section = README.read_text(encoding="utf-8").split("## Dependencies", 1)[1].lower()
+    for spec in specs:
+        name = re.match(r"[A-Za-z0-9_.-]+", spec).group(0).lower()
+        name = {"dask": "dask.distributed"}.get(name, name)
+        assert name in section, f"{name}: every dependency is named with its reason"

@@ -205,7 +205,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Join a ROS 2 graph over DDS, subscribe to the robots' odometry and the perimeter "
             "samples, and publish velocity commands at a fixed rate "
-            "(see the README, 'ROS 2 bridge')."
+            "(see the guide page docs/guide/bridge.md)."
         ),
     )
     p.add_argument("config", metavar="CONFIG", help=_CONFIG_HELP)

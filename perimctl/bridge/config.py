@@ -11,7 +11,7 @@ Layout (every table is optional except at least one ``[[robots]]`` and one
     [[perimeters]]     # name, topic = "/perimeters/<name>"
     [robot] [controller] [navigation] [allocation] [perimeter]
                        # the pipeline's settings: the same tables and keys as a
-                       # scenario file (README, "Scenario files")
+                       # scenario file (docs/guide/scenarios.md)
 
 A built-in scenario name (``perimctl scenarios``) instead of a file is the bridge for
 that scenario (:func:`bridge_config_for_scenario`): its robots and perimeters on the
