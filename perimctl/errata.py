@@ -51,8 +51,9 @@ class Erratum:
         How we know: derivation, counter-example, the test that demonstrates it.
     status : str
         ``"corrected"`` (implemented the correct form), ``"clarified"``
-        (ambiguity resolved, choice documented) or ``"both"`` (correct form is
-        the default, thesis form kept as an option for reproduction).
+        (ambiguity resolved, choice documented), ``"both"`` (correct form is
+        the default, thesis form kept as an option for reproduction) or ``"changed"``
+        (a different rule than the thesis's, not a correction of it).
     kind : str
         ``"thesis"`` (default): the thesis is wrong or ambiguous here. ``"design"``: an
         addition of ours (a safety layer, a governor, a simulation detail) that the thesis

@@ -32,7 +32,7 @@ def _run(key: str, *, avoidance: bool = True) -> pc.SimulationResult:
 @pytest.fixture(scope="module")
 def runs():
     """Reference runs (full length) and Experiment 4 without avoidance."""
-    out = {k: _run(k) for k in ("exp3", "exp4", "exp6", "exp7")}
+    out = {k: _run(k) for k in ("exp3", "exp4", "exp5", "exp6", "exp7")}
     out["exp4-off"] = _run("exp4", avoidance=False)
     return out
 
@@ -310,11 +310,15 @@ def test_static_allocation_claims(runs):
 
 def test_never_inside_fails_when_a_robot_cuts_in(runs):
     res = runs["exp6"]
-    assert pf.claims_experiments._exp5(res, _ev("exp6"))[-1].verdict == REPRODUCED
+    def never_inside(r):
+        got = {c.id: c for c in pf.claims_experiments._exp5(r, _ev("exp6"))}
+        return got["never-inside"].verdict
+
+    assert never_inside(res) == REPRODUCED
     big = pf.claims_base._polys(pf.claims_base._snap_at(res, res.time[-1]))["circle"]
     poses = _copy(res, "poses")
     poses[-50:, 3, :2] = big.centroid.coords[0]
-    assert pf.claims_experiments._exp5(_with(res, poses=poses), _ev("exp6"))[-1].verdict == DIFFERS
+    assert never_inside(_with(res, poses=poses)) == DIFFERS
 
 
 # ---------------------------------------------------------------- Experiment 7
@@ -359,9 +363,14 @@ def test_exp7_arrival_and_coverage_claims(runs):
     res = runs["exp7"]
     split = next(e for e in res.events if e.kind == "split")
     c = _claim("exp7", res, "blue-arrival")
-    # blue kept in transit until 40 s after its real arrival: too late, coverage gap longer
+    # blue arrives ~109 s: before the thesis's window of 120 +- 10 s
+    assert c.verdict == DIFFERS and "110-130 s" in c.note
     phase = _copy(res, "phase")
     arr = float(c.measured.split("from ")[1].split(" s")[0])
+    # held in transit 12 s longer it lands in the window; 40 s longer, past it
+    phase[_rows(res, split.t, arr + 12), 2] = res.phase_code("transit")
+    assert _claim("exp7", _with(res, phase=phase), "blue-arrival").verdict == REPRODUCED
+    phase = _copy(res, "phase")
     phase[_rows(res, split.t, arr + 40), 2] = res.phase_code("transit")
     late = _with(res, phase=phase)
     assert _claim("exp7", late, "blue-arrival").verdict == DIFFERS
@@ -384,6 +393,64 @@ def test_exp7_arrival_and_coverage_claims(runs):
     assert _claim("exp7", _with(res, phase=ph), "covered-20").verdict == DIFFERS
 
 
+def test_exp7_who_keeps_what_after_the_events(runs):
+    res = runs["exp7"]
+    for cid in ("blue-stays", "black-keeps", "merged-kept"):
+        assert _claim("exp7", res, cid).verdict == REPRODUCED, cid
+    merge = next(e for e in res.events if e.kind == "merge")
+    split = next(e for e in res.events if e.kind == "split")
+    # blue leaves tracking between the merge and the split
+    phase = _copy(res, "phase")
+    phase[_rows(res, merge.t + 1, merge.t + 3), 2] = res.phase_code("transit")
+    assert _claim("exp7", _with(res, phase=phase), "blue-stays").verdict == DIFFERS
+    # black moved to the other piece halfway to the end
+    k = _row_of(res, split.t + 1)
+    mine = res.assigned_id(k, 3)
+    other = next(p for p in split.after if p != mine)
+    moved = _assign(res, "black", other, (split.t + res.time[-1]) / 2)
+    assert _claim("exp7", moved, "black-keeps").verdict == DIFFERS
+    # green sent to a split piece after the merge
+    gone = _assign(res, "green", other, split.t + 5)
+    assert _claim("exp7", gone, "merged-kept").verdict == DIFFERS
+    # the coverage claims no longer hinge on blue: another robot covering the piece is fine
+    assert _claim("exp7", res, "full-to-end").verdict == REPRODUCED
+
+
+def _row_of(res, t):
+    return int(np.searchsorted(res.time, t))
+
+
+def test_exp3_black_is_not_lost_at_the_split(runs):
+    res = runs["exp3"]
+    split = next(e for e in res.events if e.kind == "split")
+    assert _claim("exp3", res, "black-lost").verdict == DIFFERS  # it keeps tracking
+    phase = _copy(res, "phase")
+    phase[_rows(res, split.t, split.t + 1), 3] = res.phase_code("transit")
+    assert _claim("exp3", _with(res, phase=phase), "black-lost").verdict == REPRODUCED
+
+
+def test_exp4_same_route_fails_when_a_robot_runs_wide(runs):
+    res = runs["exp4"]
+    assert _claim("exp4", res, "same-route").verdict == REPRODUCED
+    merge = next(e for e in res.events if e.kind == "merge")
+    poses = _copy(res, "poses")
+    sel = _rows(res, merge.t + 10)
+    # every robot shifted outwards by a different amount: their offsets differ by 0.3-0.9 m
+    for r in range(res.n_robots):
+        xy = poses[sel, r, :2]
+        poses[sel, r, :2] = xy + 0.3 * (r + 1) * xy / np.linalg.norm(xy, axis=1)[:, None]
+    c = _claim("exp4", _with(res, poses=poses), "same-route")
+    assert c.verdict == DIFFERS, c.measured
+
+
+def test_exp5_red_and_green_stay_on_the_boundary(runs):
+    res = runs["exp5"]
+    assert _claim("exp5", res, "on-boundary").verdict == REPRODUCED
+    poses = _copy(res, "poses")
+    poses[_rows(res, 60), 0, 1] += 0.3  # red 30 cm off for the last minute
+    assert _claim("exp5", _with(res, poses=poses), "on-boundary").verdict == DIFFERS
+
+
 # ---------------------------------------------------------------- seeds
 
 
@@ -403,7 +470,7 @@ def test_every_claim_has_a_stable_id_and_a_known_verdict(runs):
         ids = [c.id for c in claims]
         assert all(ids) and len(set(ids)) == len(ids), key
         assert {c.verdict for c in claims} <= set(pf.VERDICTS)
-        assert {c.kind for c in claims} <= {"input", "prediction"}
+        assert {c.kind for c in claims} <= {"input", "designed", "prediction"}
         for c in claims:
             if c.verdict == NOT_TESTABLE:
                 assert c.note, c.id  # the reason is given

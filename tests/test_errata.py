@@ -33,7 +33,17 @@ def test_all_errata_have_unique_ids_and_known_status():
     entries = pc.errata.all_errata()
     ids = [e.id for e in entries]
     assert len(ids) == len(set(ids))
-    assert all(e.status in {"corrected", "clarified", "both"} for e in entries)
+    assert all(e.status in {"corrected", "clarified", "both", "changed"} for e in entries)
+
+
+def test_changed_rules_and_design_choices_are_labelled_so():
+    by_id = {e.id: e for e in pc.errata.all_errata()}
+    # the thesis starts a split at a single gap: ours is another rule, not a correction
+    assert by_id["PER-SPLIT-ARCS"].status == "changed"
+    # Sec. 3.1.3.1 allows either orientation: the travel direction is our choice
+    assert by_id["PER-ORIENT-DIR"].kind == "design"
+    assert "OTHER piece" in by_id["ALC-4.3-EXP3"].correct
+    assert "count-self" in by_id["ALC-3.7-N"].evidence
 
 
 def test_errata_separate_thesis_errors_from_design_additions():

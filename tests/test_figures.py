@@ -158,9 +158,9 @@ def test_report_lists_claims_and_verdicts(tmp_path):
         in text
     )
     assert "| **not testable**: no cause | 0 / 0 (3 not testable) of 3 |" in text
-    assert "| [exp1: expanding perimeter, severe perturbation](#exp1) | 4.2 | 0 / 1 | 1 | 3 |" in (
-        text
-    )
+    row = "| [exp1: expanding perimeter, severe perturbation](#exp1) | 4.2 | 0 / 0 | 0 / 0 |"
+    assert row + " 0 / 1 | 1 | 3 |" in text
+    assert "**Total (reference seed): 2 claims: 0 reproduced, 1 differ, 1 not testable.**" in text
     assert "## Errata" in text and "## Conventions" in text
     assert "wall time" not in text
 
@@ -253,13 +253,13 @@ def test_claims_on_a_run_without_snapshots_say_so():
     ("ratios", "verdict"),
     [
         ((0.7, 0.8, 0.75, 0.82), "**reproduced**"),
-        ((0.7, 0.8, 0.99, 0.5), "**differs** (not every scene)"),
+        ((0.7, 0.8, 0.99, 0.5), "**differs** (3 of 4 scenes)"),
     ],
 )
 def test_table_4_2_gain_must_show_on_every_scene(ratios, verdict):
     from perimctl.figures.report import _reduced_verdict
 
-    rows = [{"full_s": 0.01, "reduced_s": 0.01 * r} for r in ratios]
+    rows = [{"label": f"s{i}", "full_s": 0.01, "reduced_s": 0.01 * r} for i, r in enumerate(ratios)]
     assert verdict in _reduced_verdict(rows)
 
 

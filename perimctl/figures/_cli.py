@@ -13,7 +13,8 @@ workers for the same cores make those kernels slower, not faster. With ``--jobs 
 everything runs in the main process.
 
 ``REPORT.md`` depends only on the code: wall times and the interpolation timings,
-which change from run to run, go to ``runs/timings.md`` (not committed).
+which change from run to run, go to ``TIMINGS.md`` (Tables 4.1-4.2 with their numbers
+and verdicts, and the jobs' wall times; also copied to ``runs/timings.md``).
 ``make animations`` runs it with ``--animations`` (one GIF per experiment,
 re-simulated with a perimeter snapshot every second).
 
@@ -25,6 +26,7 @@ Output layout under ``--out`` (default ``report``)::
     figures/<thesis-numbered names>.png     (perimctl.figures.FIGURE_NAMES)
     runs/<exp>/summary.json, claims.json, seeds.json   (log.npz too; runs/ is not committed)
     runs/interpolation.json, runs/timings.md
+    TIMINGS.md                              (Tables 4.1-4.2: numbers, verdicts, wall times)
     REPORT.md
     animations/<exp>.gif                    (--animations)
 
@@ -163,6 +165,7 @@ def _interpolation(out: str, repeats: int) -> float:
     from dataclasses import asdict
 
     from ._io import save_figure, write_json
+    from .fit_claims import degree_comparison, fit_quality
     from .interpolation import interpolation_timings, plot_degrees, plot_interpolation
 
     t0 = time.perf_counter()
@@ -180,6 +183,8 @@ def _interpolation(out: str, repeats: int) -> float:
             {**{k: v for k, v in asdict(r).items() if k != "scene"}, **asdict(r.scene)}
             for r in rows
         ],
+        "fits": fit_quality(),
+        "degrees": degree_comparison(),
     }
     write_json(Path(out) / "runs" / "interpolation.json", data)
     return time.perf_counter() - t0
@@ -203,8 +208,8 @@ def _reduced_tracking(out: str, duration: float | None) -> float:
         sc = load_scenario(experiment_by_key(key).scenario)
         if duration is not None:
             sc = sc.with_overrides(duration=duration)
-        full[key] = World(sc).run()
-        red[key] = World(reduced_samples(sc)).run()
+        full[key] = World.from_scenario(sc).run()
+        red[key] = World.from_scenario(reduced_samples(sc)).run()
     claim = reduced_tracking_claim(full, red)
     write_json(Path(out) / "runs" / "reduced_tracking.json", claim.as_dict())
     return time.perf_counter() - t0
@@ -468,8 +473,11 @@ def main(argv: list[str] | None = None) -> int:
     write_text(out / "REPORT.md", text)
     total = time.perf_counter() - t0
     walls["total (wall clock)"] = total
-    write_text(out / "runs" / "timings.md", run_timings_markdown(out, walls, jobs=args.jobs))
-    print(f"report written to {out / 'REPORT.md'} (timings: {out / 'runs' / 'timings.md'})")
+    timings = run_timings_markdown(out, walls, jobs=args.jobs)
+    write_text(out / "runs" / "timings.md", timings)
+    if interp:  # the page of Tables 4.1-4.2 beside the report (it changes from run to run)
+        write_text(out / "TIMINGS.md", timings)
+    print(f"report written to {out / 'REPORT.md'} (timings: {out / 'TIMINGS.md'})")
     print(f"total time {total:.1f} s")
     return status
 

@@ -19,8 +19,10 @@ logged, so they are within range by construction); the collision claim compares 
 run with a run of the same scenario without collision avoidance (:class:`Evidence`);
 Experiment 4's push is Red's displacement into the region caused by the repulsion, the
 same comparison. Each claim also says whether the scenario's motion was tuned to produce
-it (``kind="input"``, e.g. the event times) or whether the pipeline predicts it
-(``kind="prediction"``).
+it (``kind="input"``, e.g. the event times), whether it follows from the start poses or
+a scene laid out for it (``kind="designed"``) or whether the pipeline predicts it
+(``kind="prediction"``); :mod:`perimctl.figures.claim_kinds` classifies every claim, with
+the argument, and groups the claims that hinge on one event.
 
 The checks are in three modules: :mod:`perimctl.figures.claims_base` (the :class:`Claim`
 record, its verdicts, the :class:`Evidence` and the readings of a run every check takes),
@@ -327,9 +329,11 @@ def assess_experiment(
     -------
     tuple of Claim
     """
+    from .claim_kinds import classify
+
     ev = evidence or Evidence()
     out = _common(res, ev)
     fn = _SPECIFIC.get(key)
     if fn is not None and len(res.time) > 1:
         out += fn(res, ev)
-    return tuple(out)
+    return tuple(classify(key, c) for c in out)

@@ -73,8 +73,13 @@ class Claim:
         Stable key of the claim within its experiment (the seed study counts verdicts
         per id).
     kind : str
-        ``"prediction"`` (the pipeline produces it) or ``"input"`` (the scenario's motion
-        or geometry was designed to produce it, e.g. an event time).
+        ``"prediction"`` (the pipeline produces it), ``"input"`` (the scenario's motion
+        or geometry was designed to produce it, e.g. an event time) or ``"designed"``
+        (it follows from the start poses or a scene laid out to produce it);
+        :mod:`perimctl.figures.claim_kinds` gives every claim its kind, with the argument.
+    group : str
+        Claims that hinge on one event share a group (counted once in the overview);
+        ``""``: the claim stands alone.
     """
 
     claim: str
@@ -84,6 +89,7 @@ class Claim:
     note: str = ""
     id: str = ""
     kind: str = "prediction"
+    group: str = ""
 
     def as_dict(self) -> dict[str, str]:
         """Plain dict (for ``claims.json``)."""

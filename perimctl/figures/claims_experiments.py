@@ -246,6 +246,8 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 id="black-nearest",
             )
         )
+    if blk is not None:
+        out.append(_black_lost(res, blk, split.t))
     final = _final_ids(res)
     n_left, n_right = final.count(left), final.count(right)
     out.append(
@@ -288,6 +290,31 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
             )
         )
     return out
+
+
+#: s after the split within which Black must be seen without a perimeter (our choice:
+#: the thesis says 'as the split occurs').
+LOST_WINDOW = 2.0
+
+
+def _black_lost(res: SimulationResult, blk: int, t_split: float) -> Claim:
+    """Exp. 3: 'as the split occurs, the black robot finds itself not tracking any perimeter'."""
+    tr = _tracking(res)
+    win = (res.time >= t_split - 1e-9) & (res.time <= t_split + LOST_WINDOW)
+    off = win & ~tr[:, blk]
+    others = [r for r in range(res.n_robots) if r != blk]
+    others_on = bool(tr[win][:, others].all()) if others and win.any() else False
+    lost = float(off.sum() * res.dt)
+    return Claim(
+        "as the split occurs Black finds itself not tracking any perimeter",
+        "black not tracking (its curve collapsed), the others keep tracking",
+        f"black not tracking for {lost:.2f} s of the {LOST_WINDOW:g} s after the split; the "
+        f"others tracking throughout: {others_on}",
+        _verdict(lost > 0 and others_on),
+        f"criterion: black out of tracking at some step within {LOST_WINDOW:g} s of the split "
+        "while the other three track",
+        id="black-lost",
+    )
 
 
 def _depth_inside(poly: shapely.Polygon, xy: np.ndarray) -> np.ndarray:
@@ -374,6 +401,8 @@ def _exp4(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 id="enter-waist",
             )
         )
+    if poly is not None:
+        out.append(_same_route(res, merge.t, poly))
     red, blue = _name_index(res, "red"), _name_index(res, "blue")
     if red is not None and blue is not None and poly is not None:
         text = "after the merge Red is pushed into the region by Blue (potential field)"
@@ -406,6 +435,54 @@ def _exp4(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 )
             )
     return out
+
+
+#: m: the robots make "the same route" when, where their paths along the merged curve
+#: overlap, their offsets from the curve differ on average by at most this (our choice).
+ROUTE_TOL = 0.2
+#: s after the merge before the routes are compared (our choice: the robots re-settle).
+ROUTE_SETTLE = 10.0
+#: m, the arc-length bins along the merged curve in which the offsets are compared.
+ROUTE_BIN = 0.5
+
+
+def _same_route(res: SimulationResult, t_merge: float, poly: shapely.Polygon) -> Claim:
+    """Exp. 4: 'they even make the same route once the merge occurs'.
+
+    Every position from :data:`ROUTE_SETTLE` s after the merge on is located along the
+    merged curve (arc length, binned by :data:`ROUTE_BIN`) with its signed offset from it
+    (positive inside); in every bin two or more robots pass through, the spread of their
+    mean offsets says how far their routes differ there.
+    """
+    sel = res.time >= t_merge + ROUTE_SETTLE
+    ring = poly.exterior
+    n_bins = max(1, int(ring.length / ROUTE_BIN))
+    prof = np.full((res.n_robots, n_bins), np.nan)
+    for r in range(res.n_robots):
+        xy = res.poses[sel, r, :2]
+        if not len(xy):
+            continue
+        pts = shapely.points(xy[:, 0], xy[:, 1])
+        b = np.minimum((shapely.line_locate_point(ring, pts) / ring.length * n_bins).astype(int),
+                       n_bins - 1)  # fmt: skip
+        off = shapely.distance(ring, pts) * np.where(shapely.contains(poly, pts), 1.0, -1.0)
+        for k in np.unique(b):
+            prof[r, k] = float(off[b == k].mean())
+    shared = np.sum(np.isfinite(prof), axis=0) >= 2
+    spread = (np.nanmax(prof[:, shared], axis=0) - np.nanmin(prof[:, shared], axis=0)
+              if shared.any() else np.zeros(0))  # fmt: skip
+    mean = float(spread.mean()) if spread.size else float("nan")
+    top = float(spread.max()) if spread.size else float("nan")
+    return Claim(
+        "after the merge the robots make the same route",
+        "'they even make the same route once the merge occurs'",
+        f"where two or more robots pass ({100 * float(shared.mean()):.0f} % of the curve, "
+        f"from {ROUTE_SETTLE:g} s after the merge): their offsets from the curve differ by "
+        f"{100 * mean:.1f} cm on average, at most {100 * top:.1f} cm",
+        _verdict(bool(spread.size) and mean <= ROUTE_TOL),
+        f"criterion: mean spread at most {100 * ROUTE_TOL:g} cm",
+        id="same-route",
+    )
 
 
 def _largest(snap: PerimeterSnapshot) -> str:
@@ -495,7 +572,44 @@ def _exp5(res: SimulationResult, ev: Evidence) -> list[Claim]:
             id="never-inside",
         )
     )
+    out.append(_on_boundary(res, polys))
     return out
+
+
+#: m: farther than this from its perimeter's boundary a tracking robot is off it (our choice).
+OFF_BOUNDARY = 0.1
+
+
+def _on_boundary(res: SimulationResult, polys: dict[str, shapely.Polygon]) -> Claim:
+    """Exp. 5: Red and Green on the largest perimeter 'staying on its boundaries every time'."""
+    tr = _tracking(res)
+    st = _settled(res, tr, 5.0)
+    parts, worst = [], 0.0
+    for name in ("red", "green"):
+        r = _name_index(res, name)
+        pid = res.assigned_id(len(res.time) - 1, r) if r is not None else None
+        if r is None or pid not in polys:
+            parts.append(f"{name} not on a perimeter at the end")
+            worst = 1.0
+            continue
+        xy = res.poses[st[:, r], r, :2]
+        if not len(xy):
+            parts.append(f"{name} never settled")
+            worst = 1.0
+            continue
+        d = shapely.distance(polys[pid].exterior, shapely.points(xy[:, 0], xy[:, 1]))
+        f = float(np.mean(d > OFF_BOUNDARY))
+        worst = max(worst, f)
+        parts.append(f"{name} {100 * f:.1f} % (max {100 * float(d.max()):.0f} cm)")
+    return Claim(
+        "Red and Green stay on the largest perimeter's boundary, the narrow neck included",
+        "'staying on its boundaries every time'",
+        f"settled tracking steps more than {100 * OFF_BOUNDARY:g} cm from the boundary: "
+        + ", ".join(parts),
+        _verdict(worst <= LIMIT_TOL),
+        f"criterion: at most {100 * LIMIT_TOL:g} % of the settled tracking steps",
+        id="on-boundary",
+    )
 
 
 def _exp6(res: SimulationResult, ev: Evidence) -> list[Claim]:
@@ -570,6 +684,8 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
             )
         )
     blue = _name_index(res, "blue")
+    if merge is not None and blue is not None:
+        out.append(_blue_stays(res, blue, merge, split))
     if split is not None and blue is not None:
         k = _row(res, split.t)
         k1 = min(k + 1, len(res.time) - 1)
@@ -611,44 +727,24 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
             )
         )
         dt_reach = None if t_reach is None else t_reach - split.t
-        ok = dt_reach is not None and abs(dt_reach - 30.0) <= 10.0
+        ok = t_reach is not None and abs(t_reach - ARRIVAL_T) <= ARRIVAL_HALF
         out.append(
             Claim(
-                "Blue reaches its new perimeter about 30 s after the split (t ~ 120 s)",
-                "split ~90 s -> arrival ~120 s",
+                f"Blue reaches its new perimeter at about t = {ARRIVAL_T:g} s",
+                f"split ~90 s -> arrival ~{ARRIVAL_T:g} s (Sec. 4.7)",
                 f"blue tracking its new perimeter from {t_reach} s"
                 + ("" if dt_reach is None else f", {dt_reach:.1f} s after the split"),
                 _verdict(ok),
-                "window 20-40 s after the split",
+                f"window {ARRIVAL_T - ARRIVAL_HALF:g}-{ARRIVAL_T + ARRIVAL_HALF:g} s (the "
+                "thesis's own time scale and the +-10 s of its other event times; the time "
+                "after the split is in the evidence column)",
                 id="blue-arrival",
             )
         )
-        if t_reach is not None:
-            seg = cs.n_tracking[k1:kr]
-            three = bool(seg.size) and float(np.mean(seg == res.n_robots - 1)) >= 0.9
-            tail_full = bool(np.all(cs.n_covered[kr:] == cs.n_perimeters[kr:]))
-            out.append(
-                Claim(
-                    "robots tracking drop to three after the split until Blue arrives",
-                    "three robots tracking, one in transit",
-                    f"{100 * float(np.mean(seg == res.n_robots - 1)) if seg.size else 0:.0f} % "
-                    "of the steps between the split and blue's arrival have three robots tracking",
-                    _verdict(three),
-                    "criterion: at least 90 % of those steps",
-                    id="three-tracking",
-                )
-            )
-            drop = float(t_reach - split.t)
-            out.append(
-                Claim(
-                    "coverage stays full from Blue's arrival to the end",
-                    "all perimeters covered until the end of the simulation",
-                    f"coverage drop after the split lasted {drop:.1f} s; full from "
-                    f"{t_reach:.1f} s to the end: {tail_full}",
-                    _verdict(tail_full),
-                    id="full-to-end",
-                )
-            )
+    if split is not None:
+        out += _after_split(res, cs, split, _name_index(res, "black"))
+    if merge is not None:
+        out.append(_merged_kept(res, merge))
     n_p = int(cs.n_perimeters[-1])
     out.append(
         Claim(
@@ -660,6 +756,107 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
         )
     )
     return out
+
+
+#: Sec. 4.7: 'Until the blue vehicle reaches its goal, at approximately second 120.0'.
+ARRIVAL_T = 120.0
+#: s, half-width of the arrival window (the thesis's other event windows: +-10 s).
+ARRIVAL_HALF = 10.0
+
+
+def _blue_stays(
+    res: SimulationResult, blue: int, merge: EventRecord, split: EventRecord | None
+) -> Claim:
+    """Exp. 7: at the merge Blue 'stays tracking' the perimeter it was on (now the merged)."""
+    k = _row(res, merge.t)
+    k_end = _row(res, split.t) if split is not None and split.t > merge.t else len(res.time) - 1
+    pid = res.perimeter_ids.index(merge.after[0]) if merge.after[0] in res.perimeter_ids else -2
+    before = res.assigned_id(max(k - 1, 0), blue)
+    span = slice(k, max(k_end, k + 1))
+    stays = bool(np.all(res.assigned[span, blue] == pid)) and bool(
+        _tracking(res)[span, blue].all()
+    )
+    return Claim(
+        "at the merge Blue stays tracking the perimeter it was on (now the merged one)",
+        "'as it is too close to the perimeter that it is already tracking it stays tracking it'",
+        f"blue on {before!r} before the merge; from the merge to the split assigned to "
+        f"{merge.after[0]!r} and tracking throughout: {stays}",
+        _verdict(before in merge.before and stays),
+        id="blue-stays",
+    )
+
+
+def _after_split(
+    res: SimulationResult, cs: Any, split: EventRecord, black: int | None
+) -> list[Claim]:
+    """Exp. 7 after the split, whichever robot is reassigned: the drop and the recovery."""
+    out = []
+    k = _row(res, split.t)
+    k1 = min(k + 1, len(res.time) - 1)
+    full = np.flatnonzero((cs.n_covered == cs.n_perimeters) & (cs.time > split.t))
+    kr = int(full[0]) if full.size else len(cs.time)
+    seg = cs.n_tracking[k1:kr]
+    frac = float(np.mean(seg == res.n_robots - 1)) if seg.size else 0.0
+    out.append(
+        Claim(
+            "robots tracking drop to three after the split until the reassigned robot arrives",
+            "three robots tracking, one in transit",
+            f"{100 * frac:.0f} % of the steps between the split and full coverage again "
+            f"({'never' if not full.size else f'{float(cs.time[kr]):.1f} s'}) have three "
+            "robots tracking",
+            _verdict(bool(full.size) and frac >= 0.9),
+            "criterion: at least 90 % of those steps",
+            id="three-tracking",
+        )
+    )
+    tail = bool(full.size) and bool(np.all(cs.n_covered[kr:] == cs.n_perimeters[kr:]))
+    out.append(
+        Claim(
+            "coverage stays full from the reassigned robot's arrival to the end",
+            "all perimeters covered until the end of the simulation",
+            "full coverage again "
+            + (f"at {float(cs.time[kr]):.1f} s, kept to the end: {tail}" if full.size else "never"),
+            _verdict(tail),
+            id="full-to-end",
+        )
+    )
+    if black is not None:
+        pid = res.assigned_id(k1, black)
+        seq = _sequence(res, black, k1)
+        ok = pid in split.after and seq == [pid] and bool(_tracking(res)[-1, black])
+        out.append(
+            Claim(
+                "Black keeps one of the split pieces to the end",
+                "'the Black vehicle keeps the mission of tracking one of the perimeters that "
+                "resulted from the split'",
+                f"black after the split: {' -> '.join(seq) or 'unassigned'} (pieces "
+                f"{list(split.after)})",
+                _verdict(ok),
+                id="black-keeps",
+            )
+        )
+    return out
+
+
+def _merged_kept(res: SimulationResult, merge: EventRecord) -> Claim:
+    """Exp. 7: Red and Green keep tracking the region that merged to their perimeter."""
+    k = _row(res, merge.t)
+    parts, ok = [], True
+    for name in ("red", "green"):
+        r = _name_index(res, name)
+        if r is None:
+            ok = False
+            continue
+        seq = _sequence(res, r, k)
+        ok &= seq == [merge.after[0]] and bool(_tracking(res)[-1, r])
+        parts.append(f"{name}: {' -> '.join(seq) or 'unassigned'}")
+    return Claim(
+        "Red and Green keep the merged region to the end",
+        "'the Red and Green vehicle keeps on tracking the region that merged'",
+        f"from the merge on ({merge.after[0]!r}): " + "; ".join(parts),
+        _verdict(ok),
+        id="merged-kept",
+    )
 
 
 _SPECIFIC: Mapping[str, Any] = MappingProxyType(

@@ -123,7 +123,7 @@ def run_experiment(
             raise InputError("snapshot_interval", f"must be > 0, got {snapshot_interval!r}")
         sim = dataclasses.replace(sc.simulation, snapshot_interval=float(snapshot_interval))
         sc = dataclasses.replace(sc, simulation=sim)
-    return World(sc).run(progress=progress)
+    return World.from_scenario(sc).run(progress=progress)
 
 
 def _events(res: SimulationResult) -> list[EventRecord]:

@@ -98,32 +98,54 @@ REDUCED_GAIN = 0.09
 
 
 def _reduced_verdict(rows: list[dict]) -> str:
-    """Is the thesis's 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?
+    """Table 4.2: is 'fewer samples interpolate faster' (Sec. 4.1) seen in the timings?
 
-    Stated without the timings themselves (they are in ``runs/timings.md``). Table 4.2
-    shows the gain on every row, so every scene must show it: reproduced only if each
-    scene's reduced set takes at most ``1 - REDUCED_GAIN`` of its full set's time. Timing
-    noise on a loaded machine moves single rows by tens of per cent, but it would have to
-    move all four the same way at once to flip the verdict.
+    Judged on the ratios of the same run (on the timings page, never in ``REPORT.md``:
+    they change from run to run). Table 4.2 shows the gain on every row, so every scene
+    must show it: reproduced only if each scene's reduced set takes at most
+    ``1 - REDUCED_GAIN`` of its full set's time.
+
+    Examples
+    --------
+    >>> rows = [{"label": "a", "full_s": 1.0, "reduced_s": 0.7}]
+    >>> _reduced_verdict(rows).split("**")[-2]
+    'reproduced'
     """
-    ratios = [r["reduced_s"] / r["full_s"] for r in rows if r["full_s"] > 0]
-    faster = sum(x <= 1.0 - REDUCED_GAIN for x in ratios)
+    ratios = [(r["label"], r["reduced_s"] / r["full_s"]) for r in rows if r["full_s"] > 0]
+    faster = sum(x <= 1.0 - REDUCED_GAIN for _, x in ratios)
     head = (
-        "Thesis (Sec. 4.1, Table 4.2): removing 15 % of the samples reduces the interpolation "
-        "time by 18-31 %, on every row. Criterion: every scene's reduced set takes at most "
-        f"{100 * (1 - REDUCED_GAIN):.0f} % of the time of its full set (the measured times are "
-        "in `runs/timings.md`, not here, since they change from run to run): "
-    )
-    why = (
-        "only the fit depends on the number of knot samples; evaluating the 1000 calculated "
-        "samples costs the same for any number, and the absolute times (milliseconds) are two "
-        "orders of magnitude below the thesis's, so the small gain is within timing noise."
+        "Thesis (Table 4.2 against 4.1): removing 15 % of the samples reduces the "
+        "interpolation time by 18-31 %, on every row (thesis ratios 0.69-0.82). Criterion "
+        f"(ours: half the thesis's smallest gain): every scene's reduced set takes at most "
+        f"{100 * (1 - REDUCED_GAIN):.0f} % of the time of its full set. Measured ratios: "
+        + ", ".join(f"{label} {x:.2f}" for label, x in ratios)
+        + ": "
     )
     if ratios and faster == len(ratios):
         return head + "**reproduced**."
-    # (how many scenes passed is timing noise, so it goes to runs/timings.md with the times:
-    # the committed report stays byte-identical between runs)
-    return head + "**differs** (not every scene): " + why
+    return head + f"**differs** ({faster} of {len(ratios)} scenes)."
+
+
+def _ordering_verdict(rows: list[dict]) -> str:
+    """Table 4.1: do the scenes' full-set times come in the thesis's order?
+
+    Examples
+    --------
+    >>> import perimctl.figures as pf
+    >>> rows = [{"key": s.key, "label": s.label, "full_s": s.thesis_full_s}
+    ...         for s in pf.INTERPOLATION_SCENES]
+    >>> _ordering_verdict(rows).split("**")[-2]
+    'reproduced'
+    """
+    by_key = {r["key"]: r for r in rows}
+    scenes = [sc for sc in INTERPOLATION_SCENES if sc.key in by_key]
+    want = [sc.label for sc in sorted(scenes, key=lambda sc: sc.thesis_full_s)]
+    got = [sc.label for sc in sorted(scenes, key=lambda sc: by_key[sc.key]["full_s"])]
+    verdict = "reproduced" if want == got and want else "differs"
+    return (
+        "Thesis (Table 4.1): the scenes' times ordered " + " < ".join(want) + ". Measured: "
+        + " < ".join(got) + f": **{verdict}** (the same order is the criterion)."
+    )
 
 
 def _shape_verdict(rows: list[dict]) -> str:
@@ -292,13 +314,15 @@ def _conventions_text() -> str:
 
 
 def run_timings_markdown(out: str | os.PathLike, walls: dict[str, float], *, jobs: int) -> str:
-    """``runs/timings.md``: what changes from run to run (not committed).
+    """``TIMINGS.md``: what changes from run to run, beside the byte-stable report.
 
-    The measured interpolation times of Tables 4.1-4.2 and the wall time of every job.
+    The wall time of every job and Tables 4.1-4.2 with their measured times, the thesis's,
+    and the verdicts of the row ordering (Table 4.1) and the reduced sets' gain (Table
+    4.2), judged on the ratios of the same run.
     """
     out = Path(out)
     lines = [
-        "# Timings of the last `python -m perimctl.figures` run",
+        "# Timings of the last `python -m perimctl.figures` run (Tables 4.1-4.2)",
         "",
         f"Worker processes: {jobs}. These numbers depend on the machine and its load; "
         "`REPORT.md` does not contain them.",
@@ -309,18 +333,78 @@ def run_timings_markdown(out: str | os.PathLike, walls: dict[str, float], *, job
     lines += [f"| {k} | {v:.1f} |" for k, v in walls.items()]
     interp = _read_json(out / "runs" / "interpolation.json")
     if interp:
-        lines += ["", interpolation_markdown(interp)]
+        lines += [
+            "",
+            "## Tables 4.1 and 4.2 (Sec. 4.1)",
+            "",
+            "The fit of every perimeter of a scene plus the evaluation of its 1000 calculated "
+            "samples, degree 20; the thesis gives no machine or language, so only the order "
+            "of the rows and the full/reduced ratio are compared, each from this run's own "
+            "measurements.",
+            "",
+            interpolation_markdown(interp),
+            "",
+            _ordering_verdict(interp["rows"]),
+            "",
+            _reduced_verdict(interp["rows"]),
+            "",
+            "Only the fit depends on the number of knot samples; evaluating the 1000 "
+            "calculated samples costs the same for any number, and the absolute times "
+            "(milliseconds) are two orders of magnitude below the thesis's, so a gain of a "
+            "few per cent is within timing noise.",
+        ]
     return "\n".join(lines) + "\n"
+
+
+def _kind(key: str, c: Claim) -> tuple[str, str, str]:
+    from ..errors import InputError
+    from .claim_kinds import kind_of
+
+    try:
+        return kind_of(key, c.id)
+    except InputError:
+        return c.kind, "", c.group
 
 
 def _inputs_vs_predictions(rows: list[tuple[str, Claim]]) -> str:
     lines = [
-        "| experiment | claim | kind | verdict (reference seed) |",
-        "|---|---|---|---|",
+        "| experiment | claim | kind | why this kind | group | verdict (reference seed) |",
+        "|---|---|---|---|---|---|",
     ]
     for key, c in rows:
-        lines.append(f"| {key} | {c.claim.replace('|', '/')} | {c.kind} | {c.verdict} |")
+        kind, why, group = _kind(key, c)
+        cells = (key, c.claim, kind, why, group or "-", c.verdict)
+        lines.append("| " + " | ".join(x.replace("|", "/") for x in cells) + " |")
     return "\n".join(lines)
+
+
+def _tally_text(rows: list[tuple[str, Claim]]) -> str:
+    """The total tally of the reference seed, by kind, with groups counted once."""
+    from .claim_kinds import GROUPS, KINDS, independent_tally
+
+    def cnt(cs: list[Claim]) -> str:
+        rep = sum(c.verdict == "reproduced" for c in cs)
+        dif = sum(c.verdict == "differs" for c in cs)
+        nt = len(cs) - rep - dif
+        return f"{rep} reproduced, {dif} differ, {nt} not testable"
+
+    by_kind = {k: [c for key, c in rows if _kind(key, c)[0] == k] for k in KINDS}
+    ind = independent_tally(rows)
+    p = ind["prediction"]
+    n_groups = len({_kind(key, c)[2] for key, c in rows if _kind(key, c)[2]})
+    parts = [
+        f"**Total (reference seed): {len(rows)} claims: {cnt([c for _, c in rows])}.** By kind: "
+        + "; ".join(f"*{k}* {len(by_kind[k])} ({cnt(by_kind[k])})" for k in KINDS)
+        + ".",
+        "",
+        f"**Independent predictions** (the claims that test the method; the {n_groups} groups "
+        "of claims that hinge on one event counted once, as reproduced only if all of their "
+        f"claims are): {p['reproduced'] + p['differs'] + p['not testable']}: "
+        f"{p['reproduced']} reproduced, {p['differs']} differ, {p['not testable']} not testable.",
+        "",
+        "Groups: " + "; ".join(f"`{g}`: {why}" for g, why in GROUPS.items()) + ".",
+    ]
+    return "\n".join(parts)
 
 
 #: Fig. 4.24's statements (Sec. 4.7) and the claims that check them.
@@ -353,6 +437,7 @@ def build_report(out: str | os.PathLike) -> str:
     str
     """
     from ..errata import to_markdown
+    from .fit_claims import degree_claim, smooth_fit_claim
     from .seeds import seed_fractions
 
     out = Path(out)
@@ -368,16 +453,19 @@ def build_report(out: str | os.PathLike) -> str:
         "(`perimctl.figures.seeds`); every run is repeated without collision avoidance, the "
         "counterfactual of the collision and push claims. Verdicts: **reproduced**, "
         "**differs**, **not testable** (with the reason). A claim's *kind* says whether the "
-        "scenario was designed to produce it (*input*, e.g. event times) or the pipeline "
-        "predicts it (*prediction*). Do not edit by hand.",
+        "scenario's motion was tuned to produce it (*input*, e.g. event times), whether it "
+        "follows from the start poses or a scene laid out for it (*designed*), or whether the "
+        "pipeline predicts it (*prediction*); only predictions test the method. Do not edit "
+        "by hand.",
     ]
     text += ["", "## Conventions (the same in every scenario)", "", _conventions_text()]
     text += [
         "",
         "## Overview",
         "",
-        "| experiment | section | claims reproduced (reference seed) | not testable | seeds |",
-        "|---|---|---|---|---|",
+        "| experiment | section | input reproduced | designed reproduced | prediction "
+        "reproduced | not testable | seeds |",
+        "|---|---|---|---|---|---|---|",
     ]
     sections = []
     io_rows: list[tuple[str, Claim]] = []
@@ -389,11 +477,16 @@ def build_report(out: str | os.PathLike) -> str:
         claims = claims_from_dicts(cl) if isinstance(cl, list) else ()
         seeds = _read_json(run / "seeds.json")
         fr = seed_fractions(seeds) if isinstance(seeds, list) and seeds else None
-        n_ok = sum(c.verdict == "reproduced" for c in claims)
         n_nt = sum(c.verdict == "not testable" for c in claims)
+        per_kind = []
+        for kind in ("input", "designed", "prediction"):
+            cs = [c for c in claims if _kind(spec.key, c)[0] == kind]
+            tested = [c for c in cs if c.verdict != "not testable"]
+            ok = sum(c.verdict == "reproduced" for c in tested)
+            per_kind.append(f"{ok} / {len(tested)}")
         text.append(
             f"| [{spec.key}: {spec.title}](#{spec.key}) | {spec.section} | "
-            f"{n_ok} / {len(claims) - n_nt} | {n_nt} | {len(seeds) if fr else '-'} |"
+            f"{' | '.join(per_kind)} | {n_nt} | {len(seeds) if fr else '-'} |"
         )
         for c in claims:
             io_rows.append((spec.key, c))
@@ -441,16 +534,8 @@ def build_report(out: str | os.PathLike) -> str:
             sec.append(_fig(out, name, f"Fig. 4.{n + i}: {spec.key} {cap}"))
         sections.append("\n".join(sec))
 
-    text += [
-        "",
-        "## Inputs and predictions",
-        "",
-        "Which claims the scenarios were designed to produce (*input*: their motion and "
-        "geometry are tuned to the thesis's event times and shapes) and which the pipeline "
-        "produces from them (*prediction*: allocation, swaps, arrival times, coverage).",
-        "",
-        _inputs_vs_predictions(io_rows),
-    ]
+    tally_at = len(text)
+    kinds_at = tally_at
     # interpolation
     text += ["", "## Sec. 4.1: B-spline interpolation (Figs. 1.3b, 4.1, 4.2; Tables 4.1, 4.2)", ""]
     interp = _read_json(out / "runs" / "interpolation.json")
@@ -458,18 +543,29 @@ def build_report(out: str | os.PathLike) -> str:
         text += [
             "Table 4.1 (all samples) and Table 4.2 (15 % removed): the fit of every perimeter "
             "of a scene plus the evaluation of its 1000 calculated samples, degree 20. The "
-            "times measured here depend on the machine and its load and are written to "
-            "`runs/timings.md` by every run; they are one to two orders of magnitude below the "
-            "thesis's (which gives no machine or language).",
-            "",
-            _reduced_verdict(interp["rows"]),
+            "times depend on the machine and its load, so they and their two verdicts (Table "
+            "4.1's row order, Table 4.2's gain, each judged on the ratios of the same run) are "
+            "on the page [TIMINGS.md](TIMINGS.md), which every run rewrites; this report "
+            "stays the same from run to run.",
             "",
             _shape_verdict(interp["rows"]),
             "",
         ]
+        fits = [
+            c
+            for c in (
+                smooth_fit_claim(interp["fits"]) if interp.get("fits") else None,
+                degree_claim(interp["degrees"]) if interp.get("degrees") else None,
+            )
+            if c is not None
+        ]
+        if fits:
+            text += ["The curves themselves (Figs. 4.1 and 1.3):", "", _claims_table(fits), ""]
+            io_rows += [("sec4.1", c) for c in fits]
         red = _read_json(out / "runs" / "reduced_tracking.json")
         if isinstance(red, dict):
             c = claims_from_dicts([red])[0]
+            io_rows.append(("sec4.1", c))
             text += [
                 "Tracking on the reduced sample sets (Experiments 2 and 5 re-run with 15 % of "
                 "every perimeter's initial samples removed, reference seed):",
@@ -484,6 +580,21 @@ def build_report(out: str | os.PathLike) -> str:
     text.append(
         _fig(out, "fig4-02-interpolation-reduced.png", "Fig. 4.2: 15 % of the samples removed")
     )
+    kinds = [
+        "",
+        "## Inputs, designed outcomes and predictions",
+        "",
+        "Which claims the scenarios were tuned to produce (*input*: their motion and geometry "
+        "set the thesis's event times and shapes), which follow from the start poses or a "
+        "scene laid out for them (*designed*: the pipeline only has to not break them) and "
+        "which the pipeline produces (*prediction*: allocation after events, swaps, tracking, "
+        "arrival times), each argued from the scenario file "
+        "(`perimctl.figures.claim_kinds`); claims that hinge on one event share a group.",
+        "",
+        _inputs_vs_predictions(io_rows),
+    ]
+    text[kinds_at:kinds_at] = kinds
+    text[tally_at:tally_at] = ["", _tally_text(io_rows)]
     text += ["", *sections]
     text += [
         "",

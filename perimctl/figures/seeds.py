@@ -135,8 +135,8 @@ def assess_variant(
     sc = scenario_variant(scenario, index)
     if duration is not None:
         sc = sc.with_overrides(duration=duration)
-    res = World(sc).run()
-    off = res if avoidance_idle(sc, res) else World(without_avoidance(sc)).run()
+    res = World.from_scenario(sc).run()
+    off = res if avoidance_idle(sc, res) else World.from_scenario(without_avoidance(sc)).run()
     claims = assess_experiment(key, res, evidence_for(sc, off))
     return res, [c.as_dict() for c in claims]
 

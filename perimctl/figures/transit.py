@@ -155,7 +155,7 @@ def run_transit_comparison(
     for name in scenarios:
         for mode in _MODES:
             sc = load_scenario(name).with_overrides(transit=mode, duration=duration)
-            world = World(sc)
+            world = World.from_scenario(sc)
             res = world.run()
             plan = world.transit
             reports = tuple(
@@ -212,7 +212,8 @@ def avoidance_measurement(duration: float = 30.0) -> dict[str, Any]:
             raise RuntimeError("no events in this scene")
 
     class Unconstrained(HazardAwareTransit):
-        keep_out = None  # type: ignore[assignment]
+        def keep_out(self, poses: Any, planned: Any, adjusted: Any, **kw: Any) -> Any:
+            return adjusted  # (the default hook: no region constraint)
 
     wall = shapely.union_all([shapely.Polygon(w.calculated_samples) for w in walls])
     out: dict[str, Any] = {"duration_s": duration, "corridor_m": 1.5}

@@ -45,7 +45,7 @@ def run_vehicles(duration: float | None = None) -> dict[str, Any]:
         if duration is not None:
             sc = sc.with_overrides(duration=duration)
         t = time.perf_counter()
-        res = World(sc).run()
+        res = World.from_scenario(sc).run()
         out[name] = (res, time.perf_counter() - t)
     return out
 

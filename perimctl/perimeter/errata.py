@@ -197,8 +197,9 @@ ERRATA: tuple[Erratum, ...] = (
             "A closed ring needs two cuts: a gap pair (i, i+1), (j, j+1) splits it into the "
             "contiguous arcs i+1..j and j+1..i, each closed by a new edge. Nearest-to-fS/sS "
             "assignment can give non-contiguous sets on curled shapes and splits even with a "
-            "single gap. Implemented: arcs between two gaps; among admissible pairs the one "
-            "with the shortest closing edges; recursive for more gaps; one gap does not split."
+            "single gap. Implemented, a changed rule (the thesis starts a split at a single "
+            "gap): arcs between two gaps; among admissible pairs the one with the shortest "
+            "closing edges; recursive for more gaps; one gap does not split."
         ),
         evidence=(
             "Counter-example with a curled lobe: assign_samples_thesis gives a "
@@ -206,7 +207,7 @@ ERRATA: tuple[Erratum, ...] = (
             "(tests/test_split.py::test_thesis_assignment_is_not_contiguous_on_a_curled_arc, "
             "::test_single_gap_does_not_split, ::test_three_lobes_split_into_three)."
         ),
-        status="corrected",
+        status="changed",
     ),
     Erratum(
         id="PER-SPLIT-AREA",
@@ -295,14 +296,16 @@ ERRATA: tuple[Erratum, ...] = (
         where="Sec. 3.1, 3.1.3.1 (sample order and travel direction)",
         printed="Clockwise-ordered samples; after the initial goal i the robot follows "
         "i + 1, i + 2, ... (so it travels clockwise)",
-        correct="Open: the samples are stored counter-clockwise (PER-ORIENT) and the robots "
-        "travel in increasing index, so they go counter-clockwise, the opposite of the "
-        "thesis's direction. Nothing in Chapter 4 depends on the direction except where "
-        "robots meet (Experiment 4's Red and Blue at the waist, Experiment 3's exit points), "
-        "and the scenarios were laid out for counter-clockwise travel.",
+        correct="A design choice, not a thesis error: Sec. 3.1.3.1 allows either orientation "
+        "('imposing a clockwise or counter-clockwise orientation'). The samples are stored "
+        "counter-clockwise (PER-ORIENT) and the robots travel in increasing index, so they go "
+        "counter-clockwise. Nothing in Chapter 4 depends on the direction except where robots "
+        "meet (Experiment 4's Red and Blue at the waist, Experiment 3's exit points), and the "
+        "scenarios were laid out for counter-clockwise travel.",
         evidence="tests/test_spline.py::test_orientation_normalised_to_ccw; the Experiment 4 "
         "scenario comment ('all track counter-clockwise').",
         status="clarified",
+        kind="design",
     ),
     Erratum(
         id="PER-SPLIT-ORACLE",
