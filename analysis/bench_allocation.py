@@ -70,13 +70,13 @@ import perimctl as pc
 def build_scene(n_robots: int = 256) -> dict:
     """Perimeters, positions, the initial allocation and the exit table of the grid scene."""
     sc = pc.grid_scenario(n_robots, duration=1.0)
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     pers = list(sc.initial_perimeters)
     return {
         "scenario": sc,
         "perimeters": pers,
         "positions": np.array(sc.start_poses[:, :2], dtype=float),
-        "allocation": world._initial_allocation,
+        "allocation": world.start.allocation,
         "exits": pc.exit_points(pers),
         "v_max": float(sc.robot.v_max),
         "team": sc.allocation.swap_team,

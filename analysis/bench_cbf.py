@@ -177,7 +177,9 @@ def world_case(n: int, spacing: float, warmup: int, steps: int, cfg: CBFConfig) 
     res["steps"] = steps
     timer = TimedFilter(CBFSafetyFilter(cfg, ROBOT))
     for name, kw in (("thesis", {}), ("none", {"avoidance": None}), ("cbf", {"avoidance": timer})):
-        world = pc.World(pc.grid_scenario(n, duration=duration, spacing=spacing), **kw)
+        world = pc.World.from_scenario(
+            pc.grid_scenario(n, duration=duration, spacing=spacing), **kw
+        )
         world.reset()
         for _ in range(warmup):
             world.step()

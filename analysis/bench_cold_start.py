@@ -32,7 +32,7 @@ WORKLOAD = (
     "import perimctl as pc\n"
     "assert pc.__file__.startswith({prefix!r}), pc.__file__\n"
     "for name in ('dynamic_demo', 'exp3_split'):\n"
-    "    pc.World(pc.load_scenario(name)).run(duration=2.0)\n"
+    "    pc.World.from_scenario(pc.load_scenario(name)).run(duration=2.0)\n"
 )
 
 

@@ -84,7 +84,7 @@ def _quantiles(x: list[float]) -> tuple[float, float, float, float, float]:
 def bench(robots: int, steps: int, rounds: int, dynamic: bool, *, clock: str = "wall",
           warmup: int = 40) -> dict:  # fmt: skip
     sc = pc.grid_scenario(robots, duration=3600.0, dynamic=dynamic)
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     world.reset()
     par = PerimeterParallelEnv(sc, level="control")
     gym = PerimeterEnv(sc, level="control")
@@ -147,7 +147,7 @@ def parts(robots: int, steps: int, rounds: int, dynamic: bool, warmup: int = 40)
     import perimctl.envs.parallel as par_mod
 
     sc = pc.grid_scenario(robots, duration=3600.0, dynamic=dynamic)
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     world.reset()
     par = PerimeterParallelEnv(sc, level="control")
     gym = PerimeterEnv(sc, level="control")

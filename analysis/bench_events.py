@@ -45,7 +45,7 @@ def run_case(n: int, repeats: int, dense: bool) -> dict:
     from perimctl.allocation import sparse
     from perimctl.allocation.exit_table import RowExitPointTable
 
-    world = pc.World(pc.grid_scenario(n, duration=2.0))
+    world = pc.World.from_scenario(pc.grid_scenario(n, duration=2.0))
     world.run(duration=1.0)
     eng = world._engine
     pers = list(eng.pset.perimeters.values())

@@ -80,9 +80,9 @@ def measure(
     robots: int, duration: float, repeats: int, calculated: int | None = None
 ) -> dict[str, float]:
     """The figures of one run of the grid scene (seconds, and the caps)."""
-    pc.World(scene(robots, 2.0, calculated)).run()  # loads every compiled kernel
+    pc.World.from_scenario(scene(robots, 2.0, calculated)).run()  # loads every compiled kernel
     sc = scene(robots, duration, calculated)
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     refits: list = []
     refit_s, team_s = [0.0], [0.0]
     # (the set's refit looks refit_batch up in its module at each call, the engine

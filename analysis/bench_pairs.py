@@ -39,7 +39,7 @@ def tree_pairs(xy: np.ndarray, radius: float) -> np.ndarray:
 
 def positions(robots: int, after: float) -> tuple[np.ndarray, float]:
     """The grid scene's robot positions after ``after`` simulated seconds, and the radius."""
-    world = pc.World(pc.grid_scenario(robots, duration=after + 1.0))
+    world = pc.World.from_scenario(pc.grid_scenario(robots, duration=after + 1.0))
     for _ in range(round(after / world.dt)):
         world.step()
     engine = world._engine  # (as bench_exposure.py: the running world's state)

@@ -84,7 +84,7 @@ def run_case(
     if transit != "straight":
         sc = sc.with_overrides(transit=transit)
     t0 = time.perf_counter()
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     if mode == "python":
         world = pc.World(
             world.perimeters, world.team, controller=PythonLaw(world.schedule),

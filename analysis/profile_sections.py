@@ -67,12 +67,12 @@ def profile(robots: int, duration: float, transit: str = "straight") -> dict[str
         sc = pc.grid_scenario(robots, duration=d)
         return sc if transit == "straight" else sc.with_overrides(transit=transit)
 
-    pc.World(scene(2.0)).run()  # loads every compiled kernel the run uses
+    pc.World.from_scenario(scene(2.0)).run()  # loads every compiled kernel the run uses
     acc: collections.Counter = collections.Counter()
     sc = scene(duration)
     gc.collect()  # (the warm-up's garbage is not the build's)
     t0 = time.perf_counter()
-    world = pc.World(sc)  # (as bench_simulation.py: the World, not the scenario file)
+    world = pc.World.from_scenario(sc)  # (as bench_simulation.py: the World, not the scenario file)
     acc["build"] = time.perf_counter() - t0
     parts = [(owner, name, label) for owner, name, label in PARTS if hasattr(owner, name)]
     saved = [(owner, name, getattr(owner, name)) for owner, name, _ in parts]

@@ -5,7 +5,7 @@ For each team size R (default 4, 16, 64, 256, 1024, 4096) the scene is
 same generator, not ``dynamic_demo``), as in ``bench_simulation.py``. Measured, in one
 process per size so that no case inherits another's caches:
 
-* ``build``: ``pc.World(scenario)`` (initial fits reused, allocation, exit points, the
+* ``build``: ``pc.World.from_scenario(scenario)`` (initial fits reused, allocation, exit points, the
   polynomial forms), wall clock and process CPU time;
 * ``step``: ``World.run`` over ``--duration`` simulated seconds after an untimed warm-up
   of one simulated second (kernels loaded), per step, wall and CPU;
@@ -48,7 +48,7 @@ def measure(n_robots: int, duration: float) -> dict:
 
     sc = pc.grid_scenario(n_robots, duration=duration)
     t0, c0 = time.perf_counter(), time.process_time()
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     build_wall, build_cpu = time.perf_counter() - t0, time.process_time() - c0
     world.run(duration=1.0)  # warm-up: every kernel loaded
     t0, c0 = time.perf_counter(), time.process_time()

@@ -493,7 +493,7 @@ def nb_study() -> nbformat.NotebookNode:
                 "from perimctl.study import expand_runs, scenario_of\n\n"
                 "worst = ok.loc[ok.tracking_rms_mean.idxmax()]\n"
                 "run = expand_runs(spec)[int(worst.run)]\n"
-                "log = pc.World(scenario_of(run)).run().to_dataframe()\n"
+                "log = pc.World.from_scenario(scenario_of(run)).run().to_dataframe()\n"
                 "log['position_error'] = (log.e_x**2 + log.e_y**2) ** 0.5\n"
                 "ax = log.pivot(index='t', columns='robot', values='position_error').plot("
                 "figsize=(6, 3))\n"

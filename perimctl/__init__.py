@@ -11,6 +11,7 @@ The package follows the pipeline of the thesis (Chapter 3):
 * :mod:`perimctl.navigation` -- unicycle robots, references, collision
   avoidance and the tracker (Sec. 3.3.2-3.3.4);
 * :mod:`perimctl.sim` -- the simulation loop built from parts, and scenario files;
+* :mod:`perimctl.registry` -- the parts a scenario file names, and the plug-ins' parts;
 * :mod:`perimctl.bridge` -- the pipeline on live robots: a ROS 2 bridge over DDS;
 * :mod:`perimctl.recording` -- MCAP recordings of runs for Foxglove;
 * :mod:`perimctl.study` -- studies: many seeded runs on Dask into one table;
@@ -55,6 +56,7 @@ if TYPE_CHECKING:
         navigation,
         perimeter,
         recording,
+        registry,
         sim,
         study,
     )
@@ -62,23 +64,50 @@ if TYPE_CHECKING:
     from .control import *  # noqa: F403
     from .navigation import *  # noqa: F403
     from .perimeter import *  # noqa: F403
+    from .registry import (
+        BUILTINS,
+        ENTRY_POINTS,
+        KINDS,
+        REGISTRY,
+        KeyInfo,
+        NoKeys,
+        Part,
+        PartKind,
+        Registry,
+        key_doc,
+        register,
+        setting,
+    )
     from .sim import *  # noqa: F403
 
     __all__ = [
+        "BUILTINS",
+        "ENTRY_POINTS",
+        "KINDS",
+        "REGISTRY",
         "CorruptFileError",
         "Erratum",
         "InputError",
+        "KeyInfo",
+        "NoKeys",
+        "Part",
+        "PartKind",
         "PerimctlDeprecationWarning",
         "PerimctlError",
+        "Registry",
         "__version__",
         "allocation",
         "bridge",
         "control",
         "envs",
         "errata",
+        "key_doc",
         "navigation",
         "perimeter",
         "recording",
+        "register",
+        "registry",
+        "setting",
         "sim",
         "study",
     ]
@@ -94,12 +123,20 @@ else:
         (
             "_io", "_kernels", "_lazy", "_startup", "_validate", "_version", "allocation",
             "bridge", "control", "envs", "errata", "errors", "navigation", "perimeter",
-            "recording", "sim", "study",
+            "recording", "registry", "sim", "study",
         ),
         ("allocation", "control", "navigation", "perimeter", "sim"),
+        names={
+            "BUILTINS": "registry", "ENTRY_POINTS": "registry", "KINDS": "registry",
+            "REGISTRY": "registry", "KeyInfo": "registry", "NoKeys": "registry",
+            "Part": "registry", "PartKind": "registry", "Registry": "registry",
+            "key_doc": "registry", "register": "registry", "setting": "registry",
+        },
         public=(
-            "CorruptFileError", "Erratum", "InputError", "PerimctlDeprecationWarning",
-            "PerimctlError", "__version__", "allocation", "bridge", "control", "envs",
-            "errata", "navigation", "perimeter", "recording", "sim", "study",
+            "BUILTINS", "ENTRY_POINTS", "KINDS", "REGISTRY", "CorruptFileError", "Erratum",
+            "InputError", "KeyInfo", "NoKeys", "Part", "PartKind", "PerimctlDeprecationWarning",
+            "PerimctlError", "Registry", "__version__", "allocation", "bridge", "control",
+            "envs", "errata", "key_doc", "navigation", "perimeter", "recording", "register",
+            "registry", "setting", "sim", "study",
         ),
     )  # fmt: skip

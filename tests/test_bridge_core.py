@@ -53,7 +53,7 @@ def _core(text=CFG):
 def test_lockstep_equals_the_simulator():
     """Fed the poses its own commands produce, the bridge runs exactly the simulation."""
     sc = pc.scenario_from_toml(SCENE)
-    sim = pc.World(sc).run(duration=6.0)
+    sim = pc.World.from_scenario(sc).run(duration=6.0)
     core = _core(CFG.replace('[[perimeters]]\nname = "B"\n', ""))
     core.perimeter("A", sc.perimeters[0].samples, now=0.0)
     poses = np.array(sc.start_poses)

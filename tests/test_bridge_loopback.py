@@ -151,7 +151,7 @@ def test_bridge_recording(live):
 
 def test_robots_track_as_in_the_simulator(live):
     log, _, _, _, sc, _ = live
-    sim = pc.World(sc).run(duration=PLAY)
+    sim = pc.World.from_scenario(sc).run(duration=PLAY)
     t0, t1 = 5.5, STOP  # converged, before the odometry stops
     live_d = _distance(log.poses[(log.time >= t0) & (log.time < t1)])
     sim_d = _distance(sim.poses[(sim.time >= t0) & (sim.time < t1)])

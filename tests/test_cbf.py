@@ -393,7 +393,7 @@ def test_filter_is_a_collision_avoidance_and_resets():
 
 def test_world_runs_with_the_filter_and_resets_it():
     av = CBFSafetyFilter(CBFConfig(), ROBOT)
-    world = pc.World(pc.grid_scenario(4, duration=1.0), avoidance=av)
+    world = pc.World.from_scenario(pc.grid_scenario(4, duration=1.0), avoidance=av)
     world.run()
     steps = av.stats.steps
     assert steps >= round(1.0 / world.dt)

@@ -39,7 +39,7 @@ def _run(robots: list[dict], avoidance: dict, duration: float = 80.0) -> pc.Simu
         "navigation": {"avoidance": avoidance},
         "perimeters": [{"shape": {"kind": "circle", "radius": 3.0, "n": 60}}],
     }
-    return pc.World(pc.scenario_from_dict(doc, source="cluster.toml")).run()
+    return pc.World.from_scenario(pc.scenario_from_dict(doc, source="cluster.toml")).run()
 
 
 def _stalled(res: pc.SimulationResult, *, slow_speed: float = 0.05, window: float = 20.0) -> int:

@@ -57,7 +57,9 @@ def test_returns_rank_the_policies_on_one_scene(env):
 def test_control_level_baselines():
     env = PerimeterParallelEnv("single_circle", level="control", duration=10.0)
     own = rollout(env, ScenarioPolicy(), seed=0)
-    ref = pc.World(pc.load_scenario("single_circle").with_overrides(duration=10.0)).run()
+    ref = pc.World.from_scenario(
+        pc.load_scenario("single_circle").with_overrides(duration=10.0)
+    ).run()
     assert np.array_equal(env.world.result().poses, ref.poses)  # no command: the thesis law
     with pytest.raises(pc.InputError, match=r"^policy: NearestPolicy chooses perimeters"):
         rollout(env, NearestPolicy(), seed=0)

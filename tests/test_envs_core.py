@@ -29,7 +29,7 @@ def test_without_events_the_interval_sets_the_decisions():
 
 def test_a_split_is_a_decision_point_for_every_robot():
     env = PerimeterParallelEnv("split_demo", level="task", decision_interval=None)
-    split = [e.t for e in pc.World(pc.load_scenario("split_demo")).run().events]
+    split = [e.t for e in pc.World.from_scenario(pc.load_scenario("split_demo")).run().events]
     ends = _steps(env)
     at = [(t, inf) for t, inf in ends if any(abs(t - s) < 1e-9 for s in split)]
     assert at, f"no step ended at the split times {split}"
@@ -77,7 +77,7 @@ def test_exit_points_are_decision_points_of_the_robot_there():
     ],
 )
 def test_command_bounds_are_the_vehicle_limits(name, lo, hi):
-    w = pc.World(pc.load_scenario(name))
+    w = pc.World.from_scenario(pc.load_scenario(name))
     low, high = command_bounds(w.team.vehicle, w.team.size)
     assert_allclose(low, np.tile(lo, (w.team.size, 1)), atol=1e-12)
     assert_allclose(high, np.tile(hi, (w.team.size, 1)), atol=1e-12)
@@ -87,7 +87,7 @@ def test_command_bounds_of_a_mixed_team_are_per_robot():
     """Against each robot's recorded limits: drones +-v_max on both axes, a car's speed
     forward only and its steering rate, a unicycle's v_max and w_max."""
     sc = pc.load_scenario("exp7_mixed")
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     low, high = command_bounds(w.team.vehicle, w.team.size)
     kinds = set()
     for i, r in enumerate(sc.robots):

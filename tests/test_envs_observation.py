@@ -146,7 +146,7 @@ def test_sectors_must_divide_the_measured_points():
 
 def test_geometry_of_batch_refitted_perimeters_matches_their_samples():
     """Refitted perimeters are read from their refit's stack: the same as their samples."""
-    w = pc.World(pc.grid_scenario(8, duration=2.0))
+    w = pc.World.from_scenario(pc.grid_scenario(8, duration=2.0))
     for _ in range(10):  # two updates: every perimeter refitted in one batch
         s = w.step()
     pers = s.perimeters

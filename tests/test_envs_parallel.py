@@ -36,7 +36,7 @@ def test_pettingzoo_parallel_api_test_passes(name, level):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a PettingZoo warning (a missing key ...) fails
         parallel_api_test(env, num_cycles=4)
-    assert env.possible_agents == list(pc.World(pc.load_scenario(name)).team.names)
+    assert env.possible_agents == list(pc.World.from_scenario(pc.load_scenario(name)).team.names)
 
 
 @pytest.mark.parametrize("level", ["task", "control"])
@@ -91,7 +91,9 @@ def test_a_chosen_slot_is_served():
     res = env.world.result()
     ids = res.perimeter_ids
     assert [ids[j] for j in res.assigned[1]] == wanted
-    assert wanted != list(pc.World(pc.load_scenario("transit_two_regions")).state.assignment)
+    assert wanted != list(pc.World.from_scenario(
+        pc.load_scenario("transit_two_regions")
+    ).state.assignment)
 
 
 def test_masked_actions_keep_the_choice_and_are_counted():

@@ -39,7 +39,7 @@ def test_mean_idleness_reward_is_minus_its_time_integral():
     env, total = _run("mean_idleness", 60)
     res = env.world.result()
     # an independent replay: idleness after each step from the tracker of a fresh world
-    w = pc.World(pc.load_scenario("transit_two_regions"))
+    w = pc.World.from_scenario(pc.load_scenario("transit_two_regions"))
     want = 0.0
     for _ in range(60):
         w.step()
@@ -59,7 +59,7 @@ def test_worst_idleness_and_coverage_bound_each_other():
 def test_exposure_reward_counts_the_hazard_flags():
     """Driving red straight through region 'b' (not its target): the flags of the log."""
     sc = pc.load_scenario("transit_two_regions")
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     centre = w.perimeters.perimeters["b"].samples.mean(axis=0)
     p = w.team.poses[0]
     heading = np.arctan2(centre[1] - p[1], centre[0] - p[0])

@@ -51,7 +51,7 @@ def test_gymnasium_check_env_passes_for_one_robot(name, level):
 def test_one_robot_drives_and_the_others_follow_their_parts():
     sc = _scenario("transit_two_regions")
     env = PerimeterEnv(sc, level="control", robot="green")
-    ref = pc.World(sc)
+    ref = pc.World.from_scenario(sc)
     env.reset(seed=sc.simulation.seed)
     for _ in range(20):
         env.step(np.array([1.0, 1.0], np.float32))  # full speed, full left turn

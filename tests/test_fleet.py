@@ -29,7 +29,7 @@ def mixed_run():
 
 def test_mixed_team_tracks_and_reports_models(mixed_run):
     world, res = mixed_run
-    assert not world._compiled
+    assert not world.plan.fused
     s = res.summary()
     assert [r["model"] for r in s["robots"]] == ["unicycle", "drone", "car", "drone"]
     assert s["robots"][1]["limits"] == {"v_max": 0.8, "lag": 0.0}
@@ -122,10 +122,12 @@ def test_bad_vehicle_parameters():
 def test_scenario_robot_models():
     sc = pc.load_scenario("exp7_mixed")
     assert [r.model for r in sc.robots] == ["drone", "drone", "car", "unicycle"]
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     assert world.team.kinds == ("drone", "drone", "car", "unicycle")
     assert world.team.speeds.tolist() == [0.7, 0.5, 0.5, 0.5]
-    assert pc.World(pc.load_scenario("exp7_dynamic_multi"))._compiled  # thesis robots: kernel
+    assert pc.World.from_scenario(
+        pc.load_scenario("exp7_dynamic_multi")
+    ).plan.fused  # thesis robots: kernel
     doc = {"robots": [{"pose": [0.0, -4.0, 0.0], "model": "boat"}],
            "perimeters": [{"shape": {"kind": "circle", "radius": 2.0}}]}  # fmt: skip
     with pytest.raises(pc.ScenarioError, match=r"robots\[0\].model"):
@@ -141,7 +143,7 @@ def test_mixed_team_through_a_merge():
     doc["robots"][0].update(model="drone", radius=0.25)
     doc["robots"][1].update(model="car")
     doc["simulation"]["duration"] = 20.0
-    res = pc.World(pc.scenario_from_dict(doc, source="merge_mixed")).run()
+    res = pc.World.from_scenario(pc.scenario_from_dict(doc, source="merge_mixed")).run()
     assert [e.kind for e in res.events] == ["merge"]
     assert [m["model"] for m in res.robot_models] == ["drone", "car"]
     final = {res.assigned_id(len(res.time) - 1, r) for r in range(2)}

@@ -126,7 +126,7 @@ def test_kernel_equals_brute_force(seed, n, m, radius):
 
 def test_world_result_summary_and_round_trip(tmp_path):
     sc = pc.load_scenario("single_circle").with_overrides(duration=8.0)
-    res = pc.World(sc).run()
+    res = pc.World.from_scenario(sc).run()
     log = res.idleness
     assert log is not None and log.perimeter_ids == res.perimeter_ids
     np.testing.assert_allclose(np.diff(log.time), 1.0, atol=1e-9)  # once a second (default)
@@ -142,7 +142,7 @@ def test_world_result_summary_and_round_trip(tmp_path):
     np.testing.assert_array_equal(back.idleness.profiles, log.profiles)
     ax = log.plot()
     assert ax.images and ax.images[0].get_array().shape == log.profiles[:, 0].shape
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     off = pc.World(w.perimeters, w.team, idleness=None).run(duration=1.0)
     assert off.idleness is None and "perimeters" not in off.summary()
 
@@ -151,7 +151,7 @@ def test_bad_settings():
     with pytest.raises(InputError, match=r"idleness\.window"):
         IdlenessConfig(window=0.0)
     sc = pc.load_scenario("single_circle")
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     with pytest.raises(InputError, match=r"idleness\.interval"):
         pc.World(w.perimeters, w.team, idleness=IdlenessConfig(interval=0.07))
     with pytest.raises(InputError, match="idleness: must be"):

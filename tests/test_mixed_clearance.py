@@ -79,7 +79,7 @@ def test_scenario_with_a_lagged_drone_keeps_the_clearance():
     for i, r in enumerate(doc["robots"]):
         r.pop("v_max", None)
         r["lag"] = 0.281 if i == 0 else 0.0
-    res = pc.World(pc.scenario_from_dict(doc, source="lagged_drones")).run()
+    res = pc.World.from_scenario(pc.scenario_from_dict(doc, source="lagged_drones")).run()
     radii = [r["radius"] for r in doc["robots"]]
     for i, j in itertools.combinations(range(res.n_robots), 2):
         d = np.hypot(*(res.poses[:, i, :2] - res.poses[:, j, :2]).T)
@@ -116,6 +116,19 @@ def test_random_mixed_teams_on_crossing_courses_keep_clearance(first, others, ra
     goals = -1.2 * start  # beyond the antipodal point
     worst = _fly(models, radii[:n], poses, goals, 260)
     assert worst >= -1e-9
+
+
+def test_two_lagged_drones_coming_to_rest_head_on_keep_the_clearance():
+    """Two lagged drones meet head-on and come to rest 0.05 m beyond the sum of their
+    radii; their short coasting segments then lie on one line. The segment test took that
+    for a crossing (its parameters are ratios of rounding errors there), let both fly on
+    and they came 0.016 m inside each other's footprint."""
+    models = [pc.Drone(lag=1 / 3), pc.Drone(lag=0.31193424863111735)]
+    radii = [0.18195315994454697, 0.24713791818128972]
+    ang = 4.28125 + np.array([0.0, math.pi])
+    start = 2.5 * np.column_stack([np.cos(ang), np.sin(ang)])
+    poses = np.column_stack([start, ang + math.pi])
+    assert _fly(models, radii, poses, -1.2 * start, 260) >= 0.05 - 1e-9
 
 
 def _run_hash(models, radii, poses, goals, steps):

@@ -171,7 +171,9 @@ def test_cbf_scenario_key_builds_the_filter(tmp_path):
 
 @pytest.mark.parametrize("law", [pc.BoundaryFeedforwardController, pc.GuidingFieldController])
 def test_the_unicycle_laws_refuse_another_vehicle(law):
-    w = pc.World(pc.grid_scenario(1, duration=1.0))  # its perimeters, with a drone team
+    w = pc.World.from_scenario(
+        pc.grid_scenario(1, duration=1.0)
+    )  # its perimeters, with a drone team
     team = pc.Team(w.team.poses, vehicle=pc.Drone(v_max=0.5))
     with pytest.raises(pc.InputError, match=r"^controller: the built-in controller commands"):
         pc.World(w.perimeters, team, controller=law())

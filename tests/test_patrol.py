@@ -102,7 +102,7 @@ def test_every_perimeter_is_visited_within_a_bound(seed, n_robots, extra, plan):
          "allocation": {"strategy": plan}, "robots": robots, "perimeters": pers},
         source="random.toml",
     )  # fmt: skip
-    res = pc.World(sc).run()
+    res = pc.World.from_scenario(sc).run()
     tracking = res.phase == res.phase_code("tracking")
     for j in range(n_per):
         k = res.perimeter_ids.index(f"P{j}")

@@ -380,7 +380,7 @@ def test_every_answer_the_simulator_got_is_the_plain_functions_answer(name, monk
         # reallocation at the split already gives 2 + 2 and no robot may swap)
         alloc = dataclasses.replace(sc.allocation, phase_two="sequential", team="multiply")
         sc = dataclasses.replace(sc, allocation=alloc)
-    pc.World(sc).run()
+    pc.World.from_scenario(sc).run()
     monkeypatch.undo()
     assert calls["allocate"] and calls["reallocate"]
     a = sc.allocation

@@ -37,7 +37,7 @@ def test_draws_on_a_terminal_unless_told(stream, enabled, want):
 
 def test_the_bar_shows_simulated_time_and_the_real_time_factor():
     stream = _Terminal()
-    world = pc.World(pc.load_scenario("single_circle"))
+    world = pc.World.from_scenario(pc.load_scenario("single_circle"))
     with SimulationProgress(duration=4.0, label="single_circle", stream=stream) as bar:
         world.run(duration=4.0, progress=bar)
     text = stream.getvalue()
@@ -55,7 +55,7 @@ def test_an_interrupted_run_still_finishes_the_line():
         if done >= total // 2:
             raise KeyboardInterrupt
 
-    world = pc.World(pc.load_scenario("single_circle"))
+    world = pc.World.from_scenario(pc.load_scenario("single_circle"))
     with pytest.raises(KeyboardInterrupt):
         with SimulationProgress(duration=2.0, label="x", stream=stream) as bar:
             world.run(duration=2.0, progress=interrupted)

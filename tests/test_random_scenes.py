@@ -74,7 +74,9 @@ def test_random_scenes_keep_the_invariants(cells, radii, motions, robots, seed):
         "robots": [{"pose": list(r)} for r in robots],
         "perimeters": perims,
     }
-    _check_invariants(pc.World(pc.scenario_from_dict(doc, source="random.toml")).run())
+    _check_invariants(pc.World.from_scenario(
+        pc.scenario_from_dict(doc, source="random.toml")
+    ).run())
 
 
 def test_two_simultaneous_merges():
@@ -93,7 +95,7 @@ def test_two_simultaneous_merges():
         "robots": [{"pose": [0.0, 0.0, 0.0]}, {"pose": [6.0, 0.0, 3.1]}],  # 2 robots, 4 perimeters
         "perimeters": perims,
     }
-    res = pc.World(pc.scenario_from_dict(doc, source="merges.toml")).run()
+    res = pc.World.from_scenario(pc.scenario_from_dict(doc, source="merges.toml")).run()
     merges = [e for e in res.events if e.kind == "merge"]
     assert len(merges) == 2 and merges[0].t == merges[1].t
     assert {frozenset(e.before) for e in merges} == {

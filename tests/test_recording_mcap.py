@@ -18,7 +18,7 @@ from perimctl.recording import CHANNELS, read_mcap, write_mcap
 @pytest.fixture(scope="module")
 def merge_run():
     """A short run with a merge event (two perimeters, two robots)."""
-    return pc.World(pc.load_scenario("merge_demo")).run(duration=12.0)
+    return pc.World.from_scenario(pc.load_scenario("merge_demo")).run(duration=12.0)
 
 
 def _check_against(rec, res, t0=0.0):
@@ -87,7 +87,9 @@ def test_simulate_and_convert_cli(tmp_path, capsys):
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv, message):
-    pc.World(pc.load_scenario("single_circle")).run(duration=0.5).save(tmp_path / "log.npz")
+    pc.World.from_scenario(
+        pc.load_scenario("single_circle")
+    ).run(duration=0.5).save(tmp_path / "log.npz")
     code = main([a.format(tmp=tmp_path) for a in argv])
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err

@@ -261,7 +261,7 @@ def test_mark_swaps_draws_one_diamond_per_swap_up_to_until(until, expected):
 
 
 def test_to_dataframe_is_the_log_row_by_row():
-    res = pc.World(pc.load_scenario("split_demo")).run(duration=3.0)
+    res = pc.World.from_scenario(pc.load_scenario("split_demo")).run(duration=3.0)
     df = res.to_dataframe()
     T, R = res.assigned.shape
     assert len(df) == T * R

@@ -3,6 +3,7 @@ one precise line."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import textwrap
 
@@ -126,8 +127,9 @@ def test_every_documented_key_is_known():
     }
     documented = {k for k, *_ in SCENARIO_KEYS}
     for table, cls in tables.items():
-        for f in cls.__dataclass_fields__:
-            assert f"{table}.{f}" in documented
+        for f in dataclasses.fields(cls):
+            if f.name != "params":  # (the keys of the part the table names)
+                assert f"{table}.{f.name}" in documented
 
 
 @pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
@@ -232,7 +234,7 @@ BAD = [
     (
         "unknown shape",
         _with('kind = "blob"', 'kind = "circle"'),
-        r"perimeters\[0\]\.shape\.kind: unknown shape 'blob'",
+        r"perimeters\[0\]\.shape\.kind: must be one of 'circle', .*, got 'blob'",
     ),
     (
         "shape param",
@@ -334,18 +336,19 @@ def test_documented_navigation_defaults_match_the_tracker():
 
 def test_shape_kinds_exclude_the_callable_generator():
     text = GOOD.replace('kind = "circle"', 'kind = "radial_shape"')
-    with pytest.raises(pc.ScenarioError, match=r"unknown shape 'radial_shape' \(known: circle"):
+    msg = r"shape\.kind: must be one of 'circle', .*, got 'radial_shape'$"
+    with pytest.raises(pc.ScenarioError, match=msg):
         pc.scenario_from_toml(text, source="x.toml")
 
 
 @pytest.mark.parametrize(
     "motion,pattern",
     [
-        ('{ kind = "spin" }', r"perimeters\[0\]\.motion\.kind: unknown motion 'spin'"),
+        ('{ kind = "spin" }', r"motion\.kind: must be one of 'static', .*, got 'spin'"),
         ('{ kind = "radial", speed = 1.0 }', r"perimeters\[0\]\.motion\.speed: unknown key"),
         ('{ kind = "radial", rate = 0.1, center = [1.0] }', r"motion\.center: must have 2"),
         ('{ kind = "morph", start = 0.0, end = 1.0 }', r"perimeters\[0\]\.motion\.target: missing"),
-        ('[{ kind = "noise", sigma = 0.01 }, { kind = "blob" }]', r"motion\[1\]\.kind: unknown"),
+        ('[{ kind = "noise", sigma = 0.01 }, { kind = "blob" }]', r"motion\[1\]\.kind: must be"),
     ],
 )
 def test_bad_motion_tables(motion, pattern):
@@ -535,7 +538,7 @@ def test_new_team_names_run_exactly_like_the_thesis_names():
         table = f'[allocation]\nteam = "{team}"\nphase_two = "sequential"\n\n[[robots]]'
         edited = text.replace("[[robots]]", table, 1)
         sc = pc.scenario_from_toml(edited, source="t.toml").with_overrides(duration=1.0)
-        res = pc.World(sc).run()
+        res = pc.World.from_scenario(sc).run()
         runs[team] = ([res.perimeter_ids[a] for a in res.assigned[-1]], res.poses)
     for new, old in (("multiply", "printed"), ("divide", "shared")):
         assert runs[new][0] == runs[old][0]

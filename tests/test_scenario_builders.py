@@ -46,7 +46,7 @@ def test_circle_samples_lie_on_the_circle():
 @pytest.mark.parametrize(
     "spec,pattern",
     [
-        (pc.ModelSpec("blob"), r"^s: k\.kind: unknown shape 'blob' \(known: "),
+        (pc.ModelSpec("blob"), r"^s: k\.kind: must be one of 'circle', 'ellipse', .*got 'blob'$"),
         (pc.ModelSpec("circle", (("radius", -1.0),)), r"^s: k\.radius: must be in \(0, 1e\+06\]"),
         (
             pc.ModelSpec("circle", (("colour", "red"),)),
@@ -73,7 +73,11 @@ def test_one_motion_is_the_model_itself_and_several_are_summed():
 @pytest.mark.parametrize(
     "spec,pattern",
     [
-        (pc.ModelSpec("spin"), r"m: motion\.kind: unknown motion 'spin' \(known: morph, noise"),
+        (
+            pc.ModelSpec("spin"),
+            r"^m: motion\.kind: must be one of 'static', 'noise', 'random_walk', 'radial', "
+            r"'morph', 'pinch', got 'spin'$",
+        ),
         (pc.ModelSpec("static", (("rate", 1.0),)), r"motion\.rate: unknown key .*allowed: none"),
         (
             pc.ModelSpec("radial", (("rate", 0.1), ("center", (1.0,)))),

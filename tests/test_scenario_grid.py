@@ -52,8 +52,8 @@ def test_grid_scene_layout(n):
 def test_a_static_grid_has_the_same_shapes_and_no_motion():
     dyn, static = grid_scenario(8, duration=2.0), grid_scenario(8, duration=2.0, dynamic=False)
     assert [p.shape for p in dyn.perimeters] == [p.shape for p in static.perimeters]
-    res = pc.World(static).run()
+    res = pc.World.from_scenario(static).run()
     first, last = res.snapshots[0].samples, res.snapshots[-1].samples
     assert all(np.array_equal(first[k], last[k]) for k in first)
-    moved = pc.World(dyn).run().snapshots
+    moved = pc.World.from_scenario(dyn).run().snapshots
     assert any(not np.array_equal(moved[0].samples[k], moved[-1].samples[k]) for k in first)

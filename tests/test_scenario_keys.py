@@ -1,27 +1,21 @@
-"""The key table is rendered from the schema, and the scenario guide shows exactly that table."""
+"""The key table is rendered from the schema and the registered parts, and the scenario guide
+shows exactly that table."""
 
 from __future__ import annotations
 
 import dataclasses
 import re
+import types
 import typing
 from pathlib import Path
 
 import pytest
 
 import perimctl as pc
+from perimctl.registry import REGISTRY
 from perimctl.sim.scenario import __main__ as cli
 from perimctl.sim.scenario.keys import SCENARIO_KEYS, readme_table, scenario_keys
-from perimctl.sim.scenario.schema import (
-    AVOIDANCE_DOCS,
-    CBF_DOCS,
-    FILE_TABLES,
-    MOTION_PARAMS,
-    NAVIGATION_DOCS,
-    SHAPE_PARAMS,
-    KeyInfo,
-    key_info,
-)
+from perimctl.sim.scenario.schema import FILE_TABLES, NAVIGATION_DOCS, KeyInfo, key_info
 from perimctl.sim.scenario.values import check_setting
 
 GUIDE = Path(__file__).resolve().parents[1] / "docs" / "guide" / "scenarios.md"
@@ -35,8 +29,34 @@ RECORDS = {
     "perimeter": pc.PerimeterSettings,
     "perimeters[j]": pc.PerimeterSource,
     "navigation": pc.TransitSettings,
-    "navigation.planner": pc.PlannerSettings,
 }
+#: Where the keys of each kind of part are (the table naming the part, or its own table).
+PART_TABLES = {
+    "vehicle": "robots[i]",
+    "controller": "controller",
+    "transit": "navigation.planner",
+    "allocation": "allocation",
+    "avoidance": "navigation.avoidance",
+    "motion": "perimeters[j].motion",
+    "shape": "perimeters[j].shape",
+}
+
+
+def _part_row(kind: str, part, name: str) -> tuple[str, str, str, str]:
+    """The row of the key ``name`` of a registered part: ``table.name`` or a variant
+    ``table.name (part, ...)``, whose meaning starts with the parts taking it."""
+    path = f"{PART_TABLES[kind]}.{name}"
+    rows = [r for r in SCENARIO_KEYS if r[0] == path or r[0].startswith(f"{path} (")]
+    mine = [r for r in rows if part.name in r[3].split(": ", 1)[0].split(", ")]
+    assert len(mine) == 1, (kind, part.name, name, rows)
+    return mine[0]
+
+
+def _part_keys():
+    for kind in PART_TABLES:
+        for part in REGISTRY.parts(kind):
+            for f in part.fields():
+                yield pytest.param(kind, part, f, id=f"{kind}.{part.name}.{f.name}")
 
 
 def test_readme_table_is_the_generated_one():
@@ -55,31 +75,54 @@ def test_the_command_prints_the_table(capsys):
     assert cli.main([]) == 2
 
 
-def test_every_schema_field_has_exactly_one_row():
+def test_every_schema_field_and_part_key_has_exactly_one_row():
     keys = [k for k, *_ in SCENARIO_KEYS]
     assert len(keys) == len(set(keys))
     want = {"format"}
     for prefix, cls in RECORDS.items():
-        want |= {f"{prefix}.{f.name}" for f in dataclasses.fields(cls)}
+        want |= {f"{prefix}.{f.name}" for f in dataclasses.fields(cls) if f.name != "params"}
     want |= {f"navigation.{f.name}" for f in dataclasses.fields(pc.TrackerConfig)} - {
         "navigation.speed"  # = controller.reference_speed
     }
-    want |= {f"navigation.avoidance.{f.name}" for f in dataclasses.fields(pc.AvoidanceConfig)}
     want |= {"navigation.avoidance.kind"}
-    want |= {f"navigation.avoidance.{f.name} (cbf)" for f in dataclasses.fields(pc.CBFConfig)}
-    for family, records in (("shape", SHAPE_PARAMS), ("motion", MOTION_PARAMS)):
-        for kind, cls in records.items():
-            want |= {f"perimeters[j].{family}.{f.name} ({kind})" for f in dataclasses.fields(cls)}
+    for kind in PART_TABLES:
+        for part in REGISTRY.parts(kind):
+            want |= {_part_row(kind, part, f.name)[0] for f in part.fields()}
     assert set(keys) == want
     assert scenario_keys() == SCENARIO_KEYS
+    # the plain rows of the default parts (the keys a study sweeps by their path)
+    assert {"allocation.method", "navigation.avoidance.yield_rule", "robots[i].lag",
+            "controller.gvf_gain", "allocation.lap_fraction"} <= set(keys)  # fmt: skip
+    assert "navigation.avoidance.margin (cbf)" in keys  # (two meanings: two rows)
+
+
+@pytest.mark.parametrize(("kind", "part", "f"), list(_part_keys()))
+def test_a_part_key_row_shows_its_record(kind, part, f):
+    key, unit, default, meaning = _part_row(kind, part, f.name)
+    info = f.metadata["key"]
+    assert unit == info.unit
+    assert meaning.split(": ", 1)[1].startswith(info.meaning), (key, meaning)
+    if info.shown is None and f.default is not dataclasses.MISSING and not info.aliases:
+        if isinstance(f.default, bool):
+            assert default == str(f.default).lower()
+        elif isinstance(f.default, int | float):
+            assert float(default) == f.default
+    if f.default is dataclasses.MISSING and info.shown in (None, "required"):
+        assert default == "required"
 
 
 def test_navigation_docs_name_exactly_the_config_fields():
+    from perimctl.navigation.avoidance import PotentialKeys
+    from perimctl.navigation.keys import CBFKeys
+
     assert set(NAVIGATION_DOCS) == {f.name for f in dataclasses.fields(pc.TrackerConfig)} - {
         "speed"
     }
-    assert set(AVOIDANCE_DOCS) == {f.name for f in dataclasses.fields(pc.AvoidanceConfig)}
-    assert set(CBF_DOCS) == {f.name for f in dataclasses.fields(pc.CBFConfig)}
+    fields = [f.name for f in dataclasses.fields(pc.AvoidanceConfig)]
+    assert [f.name for f in dataclasses.fields(PotentialKeys)] == fields
+    assert [f.name for f in dataclasses.fields(CBFKeys)] == [
+        f.name for f in dataclasses.fields(pc.CBFConfig)
+    ]
 
 
 def test_file_tables_are_the_documented_tables():
@@ -91,7 +134,7 @@ def test_file_tables_are_the_documented_tables():
 def test_numeric_defaults_in_the_table_are_the_record_defaults(prefix, cls):
     rows = {k: d for k, _, d, _ in SCENARIO_KEYS}
     for f in dataclasses.fields(cls):
-        if f.default is dataclasses.MISSING or isinstance(f.default, bool):
+        if f.default is dataclasses.MISSING or isinstance(f.default, bool) or f.name == "params":
             continue
         info = f.metadata["key"]
         if isinstance(f.default, int | float) and info.shown is None:
@@ -120,16 +163,25 @@ def _bounded_fields():
         for f in dataclasses.fields(cls):
             info = f.metadata.get("key")
             if isinstance(info, KeyInfo) and info.bounds():
-                yield pytest.param(cls, f.name, hints[f.name], id=f"{prefix}.{f.name}")
+                row = next(m for k, _, _, m in SCENARIO_KEYS if k == f"{prefix}.{f.name}")
+                yield pytest.param(cls, f.name, hints[f.name], row, id=f"{prefix}.{f.name}")
+    for kind in PART_TABLES:  # and the keys of every registered part
+        for part in REGISTRY.parts(kind):
+            hints = typing.get_type_hints(part.keys)
+            for f in part.fields():
+                if f.metadata["key"].bounds():
+                    row = _part_row(kind, part, f.name)[3]
+                    yield pytest.param(part.keys, f.name, hints[f.name], row,
+                                       id=f"{kind}.{part.name}.{f.name}")  # fmt: skip
 
 
-@pytest.mark.parametrize("cls,name,hint", list(_bounded_fields()))
-def test_documented_bounds_are_the_checked_ones(cls, name, hint):
+@pytest.mark.parametrize("cls,name,hint,row", list(_bounded_fields()))
+def test_documented_bounds_are_the_checked_ones(cls, name, hint, row):
     """Each bound in the table rejects the value on it and accepts one just inside."""
     info = key_info(cls, name)
-    prefix = next(p for p, c in RECORDS.items() if c is cls)
-    row = next(m for k, _, _, m in SCENARIO_KEYS if k == f"{prefix}.{name}")
     assert f"({info.bounds()}" in row
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):  # X | None: X
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))
 
     def step(edge):
         return 1 if hint is int else max(1e-9, 1e-12 * abs(edge))

@@ -17,7 +17,7 @@ def test_the_estimate_counts_what_the_engine_allocates():
     assert est.log_bytes == pytest.approx(2 * (steps + 1) * (4 * LOG_BYTES_PER_ROBOT_STEP + 10))
     eng_bytes = 8 * (3 + 2 + 5 + 3) + 2 + 1  # pose, cmd, ref, err (float64), asg int16, phase int8
     assert LOG_BYTES_PER_ROBOT_STEP == eng_bytes
-    res = pc.World(sc.with_overrides(duration=2.0)).run()
+    res = pc.World.from_scenario(sc.with_overrides(duration=2.0)).run()
     per_step = sum(a.nbytes for a in (res.poses, res.commands, res.references, res.errors,
                                       res.assigned, res.phase)) / len(res.time)  # fmt: skip
     assert per_step <= 4 * LOG_BYTES_PER_ROBOT_STEP + 1e-9  # the estimate bounds the log

@@ -148,10 +148,12 @@ def _literal_choices() -> list[tuple[str, str]]:
     import typing
 
     import perimctl.sim.scenario.schema as schema
+    from perimctl.registry import REGISTRY
 
     out = []
     records = [o for o in vars(schema).values() if dataclasses.is_dataclass(o)]
     records += [pc.TrackerConfig, pc.AvoidanceConfig]
+    records += [p.keys for p in REGISTRY.parts()]  # (the keys of the registered parts)
     for cls in records:
         for name, hint in typing.get_type_hints(cls).items():
             for h in (hint, *typing.get_args(hint)):
@@ -161,9 +163,13 @@ def _literal_choices() -> list[tuple[str, str]]:
 
 
 def test_option_values_have_one_spelling_snake_case():
+    from perimctl.registry import REGISTRY
+
     choices = _literal_choices()
-    assert ("AllocationSettings.strategy", "patrol_tour") in choices  # (the walk finds them)
+    assert ("GreedyKeys.phase_two", "sequential") in choices  # (the walk finds them)
     assert [c for c in choices if isinstance(c[1], str) and "-" in c[1]] == []
+    names = [p.name for p in REGISTRY.parts()]  # the part names a file gives: snake_case
+    assert "patrol_tour" in names and [n for n in names if "-" in n] == []
 
 
 def test_the_kebab_spelling_is_read_with_a_deprecation_note():

@@ -58,8 +58,10 @@ def test_a_run_scenario_has_the_values_written_in():
     (run,) = expand_runs(spec)
     sc = scenario_of(run)
     assert sc.simulation.seed == 7 and sc.simulation.duration == 3.0
-    assert pc.World(sc).tracker.avoidance.yield_rule == "smaller"
-    assert pc.World(pc.load_scenario("exp4_merge")).tracker.avoidance.yield_rule == "larger"
+    assert pc.World.from_scenario(sc).tracker.avoidance.yield_rule == "smaller"
+    assert pc.World.from_scenario(
+        pc.load_scenario("exp4_merge")
+    ).tracker.avoidance.yield_rule == "larger"
 
 
 @pytest.mark.parametrize(
@@ -123,7 +125,7 @@ def test_random_scenes_are_drawn_from_each_seed():
     assert len({tuple(map(tuple, s.start_poses)) for s in scenes}) == 3  # three layouts
     assert scenario_of(runs[1]).start_poses.tolist() == scenes[1].start_poses.tolist()
     assert runs[0].scenario_name == "random_5x3"
-    res = pc.World(scenes[0].with_overrides(duration=2.0)).run()
+    res = pc.World.from_scenario(scenes[0].with_overrides(duration=2.0)).run()
     assert res.interrobot_distance().min() >= 2 * res.robot_radius
     with pytest.raises(StudyError, match="needs >= 1 robot"):
         study_from_toml('scenarios = ["random:0x3"]\n', source="r.toml")

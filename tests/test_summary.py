@@ -47,7 +47,7 @@ def runs():
     out = {}
     for name, duration in RUNS.items():
         sc = pc.load_scenario(name).with_overrides(duration=duration)
-        out[name] = pc.World(sc).run()
+        out[name] = pc.World.from_scenario(sc).run()
     return out
 
 
@@ -150,7 +150,7 @@ def test_never_seen_is_explicit(runs):
 
 def test_a_perimeter_seen_everywhere_has_a_worst_idleness():
     sc = pc.load_scenario("single_circle").with_overrides(duration=90.0)
-    s = pc.World(sc).run().summary()
+    s = pc.World.from_scenario(sc).run().summary()
     (p,) = s["perimeters"]
     assert p["seen_fraction"] == 1.0 and p["never_seen_points"] == 0
     assert p["worst_idleness"] == s["worst_idleness"] and 0 < p["worst_idleness"] < 90.0

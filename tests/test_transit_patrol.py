@@ -97,7 +97,7 @@ def _unreported(world, stands):
 def test_the_patrol_scene_visits_every_perimeter():
     # the robot leaving P0 for P2 once stopped for good 0.2 m outside P0: the rest of its
     # path, planned from the way out, cut back through the clearance it had just left
-    world = pc.World(pc.scenario_from_toml(_SCENE, source="patrol_scene.toml"))
+    world = pc.World.from_scenario(pc.scenario_from_toml(_SCENE, source="patrol_scene.toml"))
     res = world.run()
     assert _tracked(res) == {"P0", "P1", "P2", "P3", "P4"}
     assert _stands(res) == []
@@ -157,7 +157,7 @@ def _patrol_scenes(draw):
 @given(_patrol_scenes())
 def test_random_patrol_scenes_visit_every_perimeter_and_never_stand_still(scene):
     text, n = scene
-    world = pc.World(pc.scenario_from_toml(text, source="random_patrol.toml"))
+    world = pc.World.from_scenario(pc.scenario_from_toml(text, source="random_patrol.toml"))
     res = world.run()
     assert _tracked(res) == {f"P{j}" for j in range(n)}, _first_visits(res)
     assert _unreported(world, _stands(res)) == []

@@ -49,7 +49,7 @@ def runs():
     for name, duration in (("transit_two_regions", 40.0), ("transit_ring_gap", 30.0)):
         for transit in ("straight", "hazard_aware"):
             sc = pc.load_scenario(name).with_overrides(transit=transit, duration=duration)
-            world = pc.World(sc)
+            world = pc.World.from_scenario(sc)
             out[name, transit] = (world, world.run())
     return out
 
@@ -93,7 +93,7 @@ def test_experiments_6_and_7_without_exposure_in_transit(name):
     # at 87.75 s ends by ~110 s
     duration = {"exp6_static_bottom": 85.0, "exp7_dynamic_multi": 112.0}[name]
     sc = pc.load_scenario(name).with_overrides(transit="hazard_aware", duration=duration)
-    world = pc.World(sc)
+    world = pc.World.from_scenario(sc)
     res = world.run()
     s = res.summary()
     for rob in s["robots"]:
@@ -211,7 +211,8 @@ def test_avoidance_never_pushes_a_robot_into_a_region():
     policy = _Fixed("R", "L", "top", "bottom")
 
     class NoKeepOut(pc.HazardAwareTransit):
-        keep_out = None  # the cause removed: nothing constrains the avoidance
+        def keep_out(self, poses, planned, adjusted, **kw):
+            return adjusted  # the cause removed: nothing constrains the avoidance
 
     results = {}
     for kind in (NoKeepOut, pc.HazardAwareTransit):
@@ -253,7 +254,7 @@ def test_scenario_keys_and_errors():
     sc2 = pc.scenario_from_toml(toml, source="p.toml")
     plan = sc2.transit_planner()
     assert_allclose([plan.clearance, plan.lookahead], [0.5, 1.0], rtol=0, atol=1e-12)
-    world = pc.World(sc2)
+    world = pc.World.from_scenario(sc2)
     assert world.transit is not None and world.allocation.travel is not None
     msg = r"^p\.toml: navigation\.planner\.margin: must be in \(0, 1e\+06\], got 0"
     with pytest.raises(pc.ScenarioError, match=msg):
@@ -291,7 +292,7 @@ def test_every_built_in_vehicle_takes_the_hazard_aware_planner(name):
     out = {}
     for transit in ("straight", "hazard_aware"):
         sc = pc.load_scenario(name).with_overrides(transit=transit, duration=40.0)
-        world = pc.World(sc)
+        world = pc.World.from_scenario(sc)
         out[transit] = (world, world.run())
     world, res = out["hazard_aware"]
     assert isinstance(world.transit, pc.HazardAwareFleetTransit) and world.transit.n_plans > 0
@@ -338,10 +339,12 @@ def test_compiled_steps_off_transit_match_the_python_path(name):
     # with only the planner the user's, the steps with nobody in transit run compiled;
     # a run whose every step takes the Python path must give the same arrays
     sc = pc.load_scenario(name).with_overrides(transit="hazard_aware", duration=30.0)
-    fast = pc.World(sc)
-    assert fast._compiled_off_transit
-    slow = pc.World(sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner())
-    assert not slow._compiled_off_transit
+    fast = pc.World.from_scenario(sc)
+    assert fast.plan.compiled_without_transit
+    slow = pc.World.from_scenario(
+        sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner()
+    )
+    assert not slow.plan.compiled_without_transit
     a, b = fast.run(), slow.run()
     tr = a.phase_code("transit")
     assert (a.phase == tr).any() and (a.phase != tr).all(axis=1).any()  # both kinds of step
@@ -353,8 +356,10 @@ def test_a_robot_entering_transit_in_a_compiled_step_gets_the_python_step():
     # a tracking robot moved 3 m off its curve enters transit inside the compiled step
     # (hysteresis): that step is retaken on the Python path from the restored state
     sc = pc.load_scenario("dynamic_demo").with_overrides(transit="hazard_aware")
-    fast = pc.World(sc)
-    slow = pc.World(sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner())
+    fast = pc.World.from_scenario(sc)
+    slow = pc.World.from_scenario(
+        sc, controller=_PythonLaw(fast.schedule), transit=sc.transit_planner()
+    )
     tr = int(fast.run(duration=30.0).phase_code("transit"))
     states = []
     for world in (fast, slow):

@@ -58,7 +58,7 @@ def test_warmup_reaches_every_kernel_and_long_runs_compile_nothing_new() -> None
         before = sigs()
         for name, duration in [("exp7_dynamic_multi", None), ("exp7_mixed", 100.0),
                                ("transit_ring_gap", None), ("patrol_2x6", 120.0)]:
-            pc.World(pc.load_scenario(name)).run(duration=duration)
+            pc.World.from_scenario(pc.load_scenario(name)).run(duration=duration)
         print(json.dumps(sorted(k for k, _ in sigs() - before)))
         """
     )

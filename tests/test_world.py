@@ -14,27 +14,27 @@ from perimctl.sim.result import _ARRAYS
 
 @pytest.fixture(scope="module")
 def circle_run():
-    return pc.World(pc.load_scenario("single_circle")).run()
+    return pc.World.from_scenario(pc.load_scenario("single_circle")).run()
 
 
 @pytest.fixture(scope="module")
 def collision_run():
-    return pc.World(pc.load_scenario("collision_course")).run()
+    return pc.World.from_scenario(pc.load_scenario("collision_course")).run()
 
 
 @pytest.fixture(scope="module")
 def merge_run():
-    return pc.World(pc.load_scenario("merge_demo")).run(duration=20.0)
+    return pc.World.from_scenario(pc.load_scenario("merge_demo")).run(duration=20.0)
 
 
 @pytest.fixture(scope="module")
 def split_run():
-    return pc.World(pc.load_scenario("split_demo")).run()
+    return pc.World.from_scenario(pc.load_scenario("split_demo")).run()
 
 
 @pytest.fixture(scope="module")
 def dynamic_run():
-    return pc.World(pc.load_scenario("dynamic_demo")).run(duration=20.0)
+    return pc.World.from_scenario(pc.load_scenario("dynamic_demo")).run(duration=20.0)
 
 
 def _tracking(res):
@@ -80,7 +80,9 @@ def test_small_error_decays_at_the_designed_rate(xi, wn):
     [[perimeters]]
     shape = {{ kind = "circle", radius = 2.0, n = 60 }}
     """
-    res = pc.World(pc.scenario_from_toml(textwrap.dedent(text), source="decay.toml")).run()
+    res = pc.World.from_scenario(
+        pc.scenario_from_toml(textwrap.dedent(text), source="decay.toml")
+    ).run()
     assert _tracking(res)[:, 0].all()
     vd, wd = res.references[:, 0, 3], res.references[:, 0, 4]
     assert_allclose(vd, 0.3, rtol=1e-9)
@@ -189,10 +191,10 @@ def test_log_reloads_identically(dynamic_run, tmp_path):
 
 def test_same_seed_same_run_and_seed_matters():
     sc = pc.load_scenario("dynamic_demo").with_overrides(duration=3.0)
-    a = pc.World(sc).run()
-    b = pc.World(sc).run()
+    a = pc.World.from_scenario(sc).run()
+    b = pc.World.from_scenario(sc).run()
     assert_array_equal(a.poses, b.poses)
-    c = pc.World(sc.with_overrides(seed=99)).run()
+    c = pc.World.from_scenario(sc.with_overrides(seed=99)).run()
     assert not np.array_equal(a.snapshots[-1].samples["circle"], c.snapshots[-1].samples["circle"])
 
 
@@ -226,7 +228,7 @@ def test_non_finite_state_raises_a_named_error(monkeypatch):
         pc.SimulationError,
         match=r"robot 'red': non-finite pose or command at step 5 \(t = 0\.250 s\)",
     ):
-        pc.World(pc.load_scenario("single_circle")).run(duration=2.0)
+        pc.World.from_scenario(pc.load_scenario("single_circle")).run(duration=2.0)
 
 
 SWAP = """
@@ -259,7 +261,7 @@ def test_exit_point_swap_rebalances_three_one_into_two_two(exit_swaps):
     """Printed Eq. 3.7 crowds three robots on the big circle; at its exit point one
     robot compares C_e per robot (Sec. 3.3.5) and moves to the small one, once."""
     text = SWAP + f"[allocation]\nexit_swaps = {str(exit_swaps).lower()}\n"
-    res = pc.World(pc.scenario_from_toml(text, source="swap.toml")).run()
+    res = pc.World.from_scenario(pc.scenario_from_toml(text, source="swap.toml")).run()
     assert [res.assigned_id(0, r) for r in range(4)] == ["big", "big", "big", "small"]
     final = [r["final_perimeter"] for r in res.summary()["robots"]]
     if exit_swaps:
@@ -307,13 +309,13 @@ def test_failed_perimeter_update_names_the_step(monkeypatch):
     with pytest.raises(
         pc.SimulationError, match=r"perimeter update at step 5 \(t = 0\.250 s\).*'X': exploded"
     ):
-        pc.World(pc.load_scenario("single_circle")).run(duration=1.0)
+        pc.World.from_scenario(pc.load_scenario("single_circle")).run(duration=1.0)
 
 
 @pytest.mark.parametrize("name", sorted(pc.list_scenarios()))
 def test_every_builtin_runs_short_within_limits_and_apart(name):
     duration = 2.0 if name.startswith("swarm") else 10.0  # (the swarm: 512 robots)
-    res = pc.World(pc.load_scenario(name)).run(duration=duration)
+    res = pc.World.from_scenario(pc.load_scenario(name)).run(duration=duration)
     assert np.all(np.abs(res.commands[..., 0]) <= res.v_max * (1 + 1e-12))
     assert np.all(np.abs(res.commands[..., 1]) <= res.w_max * (1 + 1e-12))
     if res.n_robots > 1:
@@ -324,22 +326,25 @@ def test_parts_given_with_a_scenario_replace_its_parts():
     sc = pc.load_scenario("single_circle")
     plan = pc.HazardAwareTransit()
     alloc = pc.GreedyAllocation()
-    w = pc.World(sc, transit=plan, allocation=alloc, avoidance=None, idleness=None)
+    w = pc.World.from_scenario(sc, transit=plan, allocation=alloc, avoidance=None, idleness=None)
     assert w.transit is plan and w.allocation is alloc and w.avoidance is None
     assert w.scenario is sc and w.dt == sc.simulation.dt
     # a planner with paths ranks the default allocation by them
-    assert pc.World(sc, transit=plan).allocation.travel is not None
-    assert pc.World(sc).allocation.travel is None
+    assert pc.World.from_scenario(sc, transit=plan).allocation.travel is not None
+    assert pc.World.from_scenario(sc).allocation.travel is None
 
 
-@pytest.mark.parametrize(
-    ("key", "value"),
-    [("dt", 0.1), ("duration", 5.0), ("update_interval", 0.5), ("snapshot_interval", 1.0),
-     ("name", "x"), ("tracker", pc.TrackerConfig())],
-)  # fmt: skip
-def test_settings_given_with_a_scenario_are_refused(key, value):
-    with pytest.raises(pc.InputError, match=rf"^{key}: comes from the scenario"):
-        pc.World(pc.load_scenario("single_circle"), **{key: value})
+@pytest.mark.parametrize("extra", [{}, {"dt": 0.1}, {"name": "x"}])
+def test_a_scenario_is_refused_by_the_constructor(extra):
+    """World() takes parts only; a scenario has one path, World.from_scenario, whose
+    settings change with Scenario.with_overrides (it has no dt= or name= keywords)."""
+    sc = pc.load_scenario("single_circle")
+    with pytest.raises(pc.InputError, match=r"^perimeters: is a Scenario: .*from_scenario"):
+        pc.World(sc, **extra)
+    with pytest.raises(TypeError, match="dt"):
+        pc.World.from_scenario(sc, dt=0.1)  # type: ignore[call-arg]
+    with pytest.raises(pc.InputError, match=r"^scenario: must be a Scenario"):
+        pc.World.from_scenario({"robots": []})  # type: ignore[arg-type]
 
 
 def test_team_counts_are_one_object_until_the_assignment_changes():
@@ -347,7 +352,7 @@ def test_team_counts_are_one_object_until_the_assignment_changes():
     out the same counts while the assignment stands and new, correct ones after it moves."""
     from collections import Counter
 
-    w = pc.World(pc.grid_scenario(12, duration=1.0))
+    w = pc.World.from_scenario(pc.grid_scenario(12, duration=1.0))
     w.reset()
     eng = w._engine
     first = eng._counts()
@@ -376,7 +381,7 @@ def _arc(pose, v, w, dt):
 def test_commands_from_outside_replace_the_parts_and_keep_the_limits():
     """A finite row is executed (saturated to the limits); a NaN row keeps the parts'."""
     sc = pc.load_scenario("transit_two_regions")
-    given, own = pc.World(sc), pc.World(sc)
+    given, own = pc.World.from_scenario(sc), pc.World.from_scenario(sc)
     p0 = given.state.poses.copy()
     cmd = np.array([[0.3, 0.1], [np.nan, np.nan], [5.0, -3.0]])
     s = given.step(commands=cmd)
@@ -394,7 +399,7 @@ def test_commands_from_outside_replace_the_parts_and_keep_the_limits():
 def test_commands_from_outside_pass_the_safety_layer(avoidance):
     """Driving the two robots of collision_course head-on: avoidance keeps them apart."""
     sc = pc.load_scenario("collision_course")
-    w = pc.World(sc) if avoidance else pc.World(sc, avoidance=None)
+    w = pc.World.from_scenario(sc) if avoidance else pc.World.from_scenario(sc, avoidance=None)
     full = np.array([[0.5, 0.0], [0.5, 0.0]])
     gaps = [np.linalg.norm(np.subtract(*w.step(commands=full).poses[:, :2])) for _ in range(60)]
     if avoidance:
@@ -405,7 +410,7 @@ def test_commands_from_outside_pass_the_safety_layer(avoidance):
 
 def test_assign_sends_a_robot_to_another_perimeter():
     sc = pc.load_scenario("transit_two_regions")
-    w = pc.World(sc, allocation=pc.GreedyAllocation(exit_swaps=False))
+    w = pc.World.from_scenario(sc, allocation=pc.GreedyAllocation(exit_swaps=False))
     s = w.assign("blue", "far")
     assert s.assignment == ("far", "a", "far") and s.phase_names[2] == "transit"
     assert np.isnan(s.params[2])
@@ -417,7 +422,7 @@ def test_assign_sends_a_robot_to_another_perimeter():
     assert d < 0.05  # on the boundary it was sent to
     assert_array_equal(w.result().assigned[1:, 2], w.result().perimeter_ids.index("far"))
     # with exit-point swaps the thesis's policy decides again: two on "far" are one too many
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     w.assign("blue", "far")
     for _ in range(1200):
         w.step()
@@ -425,7 +430,7 @@ def test_assign_sends_a_robot_to_another_perimeter():
 
 
 def test_assign_to_none_parks_the_robot():
-    w = pc.World(pc.load_scenario("transit_two_regions"))
+    w = pc.World.from_scenario(pc.load_scenario("transit_two_regions"))
     w.assign(0, None)
     for _ in range(5):
         s = w.step()
@@ -448,13 +453,13 @@ def test_assign_to_none_parks_the_robot():
 )
 def test_bad_outside_input_is_one_named_line(call, match):
     with pytest.raises(pc.InputError, match=match):
-        call(pc.World(pc.load_scenario("transit_two_regions")))
+        call(pc.World.from_scenario(pc.load_scenario("transit_two_regions")))
 
 
 def test_boundary_idleness_counts_from_the_last_sighting():
     """Static robot beside a static circle: the points it sees stay fresh, the others age."""
     sc = pc.load_scenario("single_circle")
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     stop = np.zeros((1, 2))
     for _ in range(60):  # 3 s parked where it starts
         s = w.step(commands=stop)
@@ -468,12 +473,12 @@ def test_boundary_idleness_counts_from_the_last_sighting():
 
 
 def test_boundary_idleness_as_one_array_is_the_same_numbers():
-    w = pc.World(pc.grid_scenario(4, duration=2.0))
+    w = pc.World.from_scenario(pc.grid_scenario(4, duration=2.0))
     for _ in range(30):
         s = w.step()
     names, rows = w.boundary_idleness_array()
     by_name = w.boundary_idleness()
     assert names == tuple(s.perimeters) == tuple(by_name)
     assert_array_equal(rows, np.array([by_name[n] for n in names]))
-    off = pc.World(pc.grid_scenario(1, duration=1.0), idleness=None)
+    off = pc.World.from_scenario(pc.grid_scenario(1, duration=1.0), idleness=None)
     assert off.boundary_idleness_array()[0] == () and off.boundary_idleness() == {}

@@ -44,7 +44,7 @@ def test_world_from_parts_equals_world_from_scenario(name):
     """The parts a scenario names, assembled by hand, give the bit-identical run."""
     sc = pc.load_scenario(name)
     from_file = pc.World.from_scenario(sc).run(duration=8.0)
-    w = pc.World(sc)
+    w = pc.World.from_scenario(sc)
     by_hand = pc.World(
         w.perimeters,
         w.team,
@@ -62,7 +62,7 @@ def test_world_from_parts_equals_world_from_scenario(name):
 
 
 def test_stepping_by_hand_equals_run():
-    world = pc.World(pc.load_scenario("dynamic_demo"))
+    world = pc.World.from_scenario(pc.load_scenario("dynamic_demo"))
     ran = world.run(duration=6.0)
     world.reset()
     states = [world.step() for _ in range(round(6.0 / world.dt))]
@@ -89,7 +89,7 @@ def test_reset_restarts_and_state_is_read_only():
 
 
 def test_events_and_swaps_of_the_step_are_reported():
-    world = pc.World(pc.load_scenario("merge_demo"))
+    world = pc.World.from_scenario(pc.load_scenario("merge_demo"))
     seen = []
     for _ in range(round(20.0 / world.dt)):
         s = world.step()
@@ -140,13 +140,13 @@ class PythonStraightLine:
 @pytest.mark.parametrize("nonlinear", [False, True])
 def test_a_user_controller_runs_and_matches_the_compiled_law(nonlinear):
     sc = pc.load_scenario("dynamic_demo")
-    ref = pc.World(sc)
+    ref = pc.World.from_scenario(sc)
     if nonlinear:
         ref = pc.World(ref.perimeters, ref.team, controller=pc.DeLucaController(),
                        allocation=ref.allocation, tracker=ref.tracker, dt=ref.dt)  # fmt: skip
     mine = pc.World(ref.perimeters, ref.team, controller=PythonTangentLaw(nonlinear=nonlinear),
                     allocation=ref.allocation, tracker=ref.tracker, dt=ref.dt)  # fmt: skip
-    assert ref._compiled and not mine._compiled
+    assert ref.plan.fused and not mine.plan.fused
     a, b = ref.run(duration=5.0), mine.run(duration=5.0)
     # the same arithmetic through numpy instead of one kernel: equal to rounding
     _same_logs(a, b, atol=1e-9)
@@ -272,7 +272,7 @@ class StopWhenClose:
 
 def test_a_user_collision_avoidance_adjusts_the_commands():
     """Two robots meeting head-on: without avoidance they pass closer than 1 m."""
-    w = pc.World(pc.load_scenario("collision_course"))
+    w = pc.World.from_scenario(pc.load_scenario("collision_course"))
 
     def run(avoidance):
         return pc.World(w.perimeters, w.team, allocation=w.allocation, tracker=w.tracker,
@@ -341,23 +341,41 @@ def test_world_needs_a_perimeter_set_and_a_team():
         _circle_world(team=np.zeros((1, 3)))
 
 
-class RecordingTransit:
-    """A planner with a state per robot: it receives the team indices of its rows."""
+class RecordingTransit(pc.TransitBase):
+    """A planner with a state per robot: its declared command receives the team indices
+    of its rows and the vehicle's top speed."""
 
     def __init__(self):
         self.seen: set[int] = set()
+        self.v_max: set[float] = set()
 
-    def command(self, poses, goals, *, dt, perimeters, robots):
+    def command(self, poses, goals, *, dt, perimeters, robots, v_max):
         assert len(robots) == len(poses)
         self.seen.update(int(r) for r in robots)
+        self.v_max.add(v_max)
         return pc.StraightLineTransit().command(poses, goals, dt=dt, v_max=0.5)
 
 
-def test_parts_that_take_robots_get_the_team_indices():
+class PlainTransit:
+    """The protocol's command only (no base class): it keeps working, without extras."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def command(self, poses, goals, *, dt, perimeters):
+        self.calls += 1
+        return pc.StraightLineTransit().command(poses, goals, dt=dt, v_max=0.5)
+
+
+def test_parts_that_declare_robots_get_the_team_indices():
     plan = RecordingTransit()
     res = _circle_world(transit=plan).run(duration=2.0)
-    assert plan.seen == {0, 1}
+    assert plan.seen == {0, 1} and plan.v_max == {0.5}
     assert (res.phase[1:] == 1).all()  # both were in transit throughout
+    plain = PlainTransit()
+    again = _circle_world(transit=plain).run(duration=2.0)
+    assert plain.calls == 41  # every step and the final row, with the protocol's arguments
+    np.testing.assert_allclose(again.poses, res.poses, rtol=0, atol=1e-12)
 
 
 def test_a_controller_whose_command_is_not_callable_is_refused_at_construction():
@@ -386,13 +404,15 @@ def test_step_refuses_poses_that_are_not_an_array_of_numbers(poses, match):
 def test_a_cbf_config_is_the_barrier_filter_of_the_team():
     """collision_course: the CBF filter keeps the pair apart where no avoidance collides."""
     sc = pc.load_scenario("collision_course")
-    w = pc.World(sc, avoidance=pc.CBFConfig())
+    w = pc.World.from_scenario(sc, avoidance=pc.CBFConfig())
     res = w.run(duration=20.0)
     assert isinstance(w.avoidance, pc.CBFSafetyFilter)
     assert res.interrobot_distance().min() >= 2 * w.team.radius
     stats = w.avoidance.stats
     assert stats.steps == 401 and stats.fallbacks == 0 and stats.solved > 0
-    assert pc.World(sc, avoidance=None).run(duration=20.0).interrobot_distance().min() < 0.2
+    assert pc.World.from_scenario(
+        sc, avoidance=None
+    ).run(duration=20.0).interrobot_distance().min() < 0.2
     w.run(duration=1.0)  # a new run starts the counters afresh
     assert w.avoidance.stats.steps == 21
 
@@ -401,4 +421,4 @@ def test_the_cbf_filter_is_for_unicycle_teams():
     sc = pc.load_scenario("exp7_drones")
     with pytest.raises(pc.InputError, match=r"avoidance: the CBF safety filter is for "
                        r"unicycle teams, not Fleet"):  # fmt: skip
-        pc.World(sc, avoidance=pc.CBFConfig())
+        pc.World.from_scenario(sc, avoidance=pc.CBFConfig())

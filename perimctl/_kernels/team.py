@@ -22,7 +22,15 @@ from .frames import FrameTables
 from .navigation import _IDLE, _TRACKING, ScheduleParams, TrackerParams, _navigation_core
 from .unicycle import _unicycle_core
 
-__all__ = ["LogArrays", "StepParams", "TeamArrays", "leavers", "navigate", "team_step"]
+__all__ = [
+    "LogArrays",
+    "StepParams",
+    "TeamArrays",
+    "leavers",
+    "navigate",
+    "team_finish",
+    "team_step",
+]
 
 
 class TeamArrays(NamedTuple):
@@ -124,7 +132,7 @@ def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - 
     """
     a, prm, log = TeamArrays(*a_flat), _step_params(prm_flat), LogArrays(*log_flat)
     tab = FrameTables(*tab)  # (the record type every frame kernel is compiled for)
-    row_cmd, row_ref, row_phase = log.cmd[k], log.ref[k], log.phase[k]
+    row_ref = log.ref[k]
     poses = a.poses
     n = poses.shape[0]
     for r in range(n):  # (element copies: an array assignment compiles numba's shape checks)
@@ -132,6 +140,31 @@ def team_step(a_flat, tab, prm_flat, pairs, log_flat, k):  # pragma: no cover - 
             log.pose[k, r, c] = poses[r, c]
     nom_v, nom_w = np.empty(n), np.empty(n)
     _navigate(a, tab, prm, row_ref, log.err[k], nom_v, nom_w)
+    return _finish(a, prm, pairs, log, k, nom_v, nom_w)
+
+
+@njit
+def team_finish(a_flat, prm_flat, pairs, log_flat, k, nom_v, nom_w):  # pragma: no cover
+    """The rest of :func:`team_step` after :func:`navigate`: avoidance, log row, motion.
+
+    For a step whose phases and references were decided by :func:`navigate` (which wrote
+    the log's reference and error rows and the nominal commands ``nom_v``, ``nom_w``):
+    the same avoidance, log row ``k`` and unicycle motion as :func:`team_step`, with the
+    same returns.
+    """
+    a, prm, log = TeamArrays(*a_flat), _step_params(prm_flat), LogArrays(*log_flat)
+    poses = a.poses
+    for r in range(poses.shape[0]):
+        for c in range(3):
+            log.pose[k, r, c] = poses[r, c]
+    return _finish(a, prm, pairs, log, k, nom_v, nom_w)
+
+
+@njit
+def _finish(a, prm, pairs, log, k, nom_v, nom_w):  # pragma: no cover - compiled
+    row_cmd, row_ref, row_phase = log.cmd[k], log.ref[k], log.phase[k]
+    poses = a.poses
+    n = poses.shape[0]
     v, w = nom_v, nom_w
     if prm.avoid_on:
         if pairs.shape[0] == 0 and n <= 48:

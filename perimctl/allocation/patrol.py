@@ -62,7 +62,7 @@ from scipy.spatial import cKDTree
 from .efficiency import AllocationError, PerimeterLike, check_positions
 from .exit_table import ExitPointTable
 from .greedy import Allocation
-from .policy import GreedyAllocation
+from .policy import AllocationBase, GreedyAllocation
 from .reallocation import PerimeterEventLike, Reallocation, _outcomes
 from .swap import SwapDecision
 from .visited import VisitedSamples
@@ -152,7 +152,7 @@ def patrol_tour(centres: ArrayLike, *, neighbours: int = 8, passes: int = 20) ->
 
 
 @dataclass(frozen=True, kw_only=True)
-class PatrolAllocation:
+class PatrolAllocation(AllocationBase):
     """Patrol policy: every robot covers several perimeters in turn (module docs).
 
     Parameters
@@ -191,15 +191,15 @@ class PatrolAllocation:
         ):  # fmt: skip
             raise AllocationError("lap_fraction", f"must be a number > 0, got {lf!r}")
         object.__setattr__(self, "lap_fraction", float(lf))
-        self._greedy  # noqa: B018 (validates method, length, team)
+        # the greedy allocation of every robot's first perimeter (it validates method,
+        # length and team)
+        self._state["greedy"] = GreedyAllocation(
+            method=self.method, length=self.length, team=self.team, exit_swaps=False
+        )
 
     @property
     def _greedy(self) -> GreedyAllocation:
-        g = self._state.get("greedy")
-        if g is None:
-            g = self._state["greedy"] = GreedyAllocation(
-                method=self.method, length=self.length, team=self.team, exit_swaps=False
-            )
+        g: GreedyAllocation = self._state["greedy"]
         return g
 
     @property

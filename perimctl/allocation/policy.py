@@ -41,13 +41,25 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+from abc import ABC, abstractmethod
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Literal, Protocol, Self, cast, runtime_checkable
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    ClassVar,
+    Literal,
+    Protocol,
+    Self,
+    cast,
+    runtime_checkable,
+)
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._settings import setting
+from ..registry import register
 from ._cache import _AllocationCache
 from .assign import Strategy, allocate_robots
 from .efficiency import AllocationError, PerimeterLike, Team, TravelDistance, canonical_team
@@ -61,7 +73,13 @@ from .visited import VisitedSamples
 if TYPE_CHECKING:
     from ..perimeter.fasteval import SplineTables
 
-__all__ = ["AllocationPolicy", "GreedyAllocation", "OptimalAllocation", "SwapPolicy"]
+__all__ = [
+    "AllocationBase",
+    "AllocationPolicy",
+    "GreedyAllocation",
+    "OptimalAllocation",
+    "SwapPolicy",
+]
 
 Length = Literal["polyline", "spline"]
 
@@ -70,8 +88,9 @@ Length = Literal["polyline", "spline"]
 class AllocationPolicy(Protocol):
     """What the simulator asks to allocate robots to perimeters (Sec. 3.2).
 
-    Any object with these two methods is a policy (no base class needed). A policy may
-    also have ``reset()``: the simulator calls it, if present, at the start of every run.
+    Any object with these two methods is a policy (no base class needed). A policy that
+    needs more (a reset per run, exit-point swaps, the asking robot's index) derives from
+    :class:`AllocationBase`, which declares all of it.
 
     Methods
     -------
@@ -141,15 +160,9 @@ class SwapPolicy(Protocol):
         counts as 1); ``v_max``: the robot's maximum speed. ``None`` or a decision with
         ``swap=False``: the robot stays.
 
-    A ``decide_swap`` with a ``robot`` keyword also receives the asking robot's team
-    index (for a policy with a plan per robot, :class:`perimctl.PatrolAllocation`); a
-    policy whose ``every_knot`` attribute is true is asked at every new knot sample, not
-    only at exit points.
-    A swap policy may also have ``may_swap(perimeter, counts, perimeters) -> bool``
-    (same ``counts`` and ``perimeters``): ``False`` promises that no robot on
-    ``perimeter`` would swap at any exit point with these team sizes, and the simulator
-    then skips the exit-point lookup and the question (for many perimeters the lookup
-    is what costs).
+    A policy of this protocol alone is asked at exit points only, without the robot's
+    index; :class:`AllocationBase` declares the rest (``robot``, ``every_knot``,
+    ``may_swap``, ``exit_swaps``, ``reset``).
     """
 
     def decide_swap(
@@ -164,26 +177,156 @@ class SwapPolicy(Protocol):
     ) -> SwapDecision | None: ...
 
 
-def asks_robot(policy: object) -> bool:
-    """Whether a swap policy's ``decide_swap`` takes the asking robot's team index
-    (a ``robot`` keyword, :class:`SwapPolicy`).
+class AllocationBase(ABC):
+    """Base of the allocation policies: the whole interface a world uses, with defaults.
+
+    A subclass implements :meth:`allocate` and :meth:`reallocate` (as
+    :class:`AllocationPolicy`) and overrides the hooks it needs:
+
+    * :meth:`reset` -- called at the start of every run;
+    * :attr:`exit_swaps` -- whether robots may leave their perimeter at exit points
+      (Sec. 3.3.5); the simulator then asks :meth:`decide_swap` (default False);
+    * :attr:`every_knot` -- ask at every new knot sample, not only at exit points;
+    * :meth:`may_swap` -- ``False`` promises that no robot on a perimeter would swap with
+      these team sizes (the simulator then skips the exit-point lookup and the question);
+    * :meth:`decide_swap` -- the decision, with the asking robot's team index ``robot``.
+
+    :meth:`of` turns an object with only the protocols' methods into one of these.
 
     Examples
     --------
     >>> import perimctl as pc
-    >>> from perimctl.allocation.policy import asks_robot
-    >>> asks_robot(pc.GreedyAllocation()), asks_robot(pc.PatrolAllocation())
-    (False, True)
+    >>> policy = pc.AllocationBase.of(pc.GreedyAllocation())
+    >>> policy.exit_swaps, policy.every_knot
+    (True, False)
     """
-    import inspect
 
-    method = getattr(policy, "decide_swap", None)
-    if method is None:
+    # the hooks are declared no-ops on purpose (a policy overrides those it needs)
+    def reset(self) -> None:  # noqa: B027
+        """Forget the state of a previous run (called when a run starts). Default: none."""
+
+    @property
+    def exit_swaps(self) -> bool:
+        """Whether robots may leave their perimeters at exit points (default False)."""
         return False
-    try:
-        return "robot" in inspect.signature(method).parameters
-    except (TypeError, ValueError):
+
+    @property
+    def every_knot(self) -> bool:
+        """Ask :meth:`decide_swap` at every new knot sample (default False: exit points)."""
         return False
+
+    def may_swap(
+        self,
+        perimeter: str,
+        counts: Mapping[str, int],
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+    ) -> bool:
+        """Whether a robot on ``perimeter`` could swap at all (default True: ask)."""
+        return True
+
+    def decide_swap(
+        self,
+        visited: VisitedSamples,
+        position: ArrayLike,
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+        exits: ExitPointTable,
+        counts: Mapping[str, int],
+        *,
+        v_max: float,
+        robot: int | None = None,
+    ) -> SwapDecision | None:
+        """The swap decision (see :class:`SwapPolicy`; ``robot``: the asking robot's team
+        index). Default: None (the robot stays)."""
+        return None
+
+    @abstractmethod
+    def allocate(
+        self,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        *,
+        robot_ids: Sequence[str],
+        v_max: ArrayLike,
+    ) -> Allocation:
+        """The allocation at the start of a run (see :class:`AllocationPolicy`)."""
+
+    @abstractmethod
+    def reallocate(
+        self,
+        previous: Allocation,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        events: Iterable[PerimeterEventLike],
+        *,
+        v_max: ArrayLike,
+    ) -> Reallocation:
+        """The allocation after merge/split events (see :class:`AllocationPolicy`)."""
+
+    @staticmethod
+    def of(part: Any) -> AllocationBase:
+        """``part`` as an :class:`AllocationBase` (itself, or a protocol object: a
+        :class:`SwapPolicy` is asked at exit points, without the robot's index).
+
+        Raises
+        ------
+        InputError
+            When ``part`` has no ``allocate`` and ``reallocate`` methods.
+        """
+        from ..errors import InputError
+
+        if isinstance(part, AllocationBase):
+            return part
+        if not isinstance(part, AllocationPolicy):
+            raise InputError("allocation", "must have allocate() and reallocate() methods")
+        return _ProtocolPolicy(part)
+
+
+class _ProtocolPolicy(AllocationBase):
+    """An :class:`AllocationPolicy` (and maybe :class:`SwapPolicy`) protocol object."""
+
+    def __init__(self, part: Any) -> None:
+        self.part = part
+        self._swaps = isinstance(part, SwapPolicy)
+
+    @property
+    def exit_swaps(self) -> bool:
+        return self._swaps
+
+    def allocate(
+        self,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        *,
+        robot_ids: Sequence[str],
+        v_max: ArrayLike,
+    ) -> Allocation:
+        return self.part.allocate(positions, perimeters, robot_ids=robot_ids, v_max=v_max)
+
+    def reallocate(
+        self,
+        previous: Allocation,
+        positions: ArrayLike,
+        perimeters: Sequence[PerimeterLike],
+        events: Iterable[PerimeterEventLike],
+        *,
+        v_max: ArrayLike,
+    ) -> Reallocation:
+        return self.part.reallocate(previous, positions, perimeters, events, v_max=v_max)
+
+    def decide_swap(
+        self,
+        visited: VisitedSamples,
+        position: ArrayLike,
+        perimeters: Mapping[str, PerimeterLike] | Sequence[PerimeterLike],
+        exits: ExitPointTable,
+        counts: Mapping[str, int],
+        *,
+        v_max: float,
+        robot: int | None = None,
+    ) -> SwapDecision | None:
+        if not self._swaps:
+            return None
+        return self.part.decide_swap(visited, position, perimeters, exits, counts, v_max=v_max)
 
 
 class _RunMemo:
@@ -233,7 +376,7 @@ class _RunMemo:
 
 
 @dataclass(frozen=True, kw_only=True)
-class _ReferencePolicy:
+class _ReferencePolicy(AllocationBase):
     """Configuration and behaviour shared by the two reference policies."""
 
     length: Length = "polyline"
@@ -427,8 +570,10 @@ class _ReferencePolicy:
         counts: Mapping[str, int],
         *,
         v_max: float,
+        robot: int | None = None,
     ) -> SwapDecision | None:
-        """The exit-point swap decision (:func:`perimctl.decide_swap`, ``team=swap_team``).
+        """The exit-point swap decision (:func:`perimctl.decide_swap`, ``team=swap_team``;
+        every robot decides by the same rule, ``robot`` is not used).
 
         ``None`` when ``exit_swaps`` is false, when the robot is not at an exit point, or
         when the team sizes alone rule every swap out (:func:`perimctl.swap_ruled_out`).
@@ -476,6 +621,50 @@ class _ReferencePolicy:
         )
 
 
+_TEAM_ALIASES = (("printed", "multiply"), ("shared", "divide"))
+
+
+@dataclass(frozen=True)
+class OptimalKeys:
+    """``[allocation]`` keys of ``strategy = "optimal"`` (:class:`OptimalAllocation`). The
+    default of ``team`` and ``swap_team`` is ``"shared"``, an alias of the class's
+    ``"divide"``."""
+
+    team: Team = setting(  # noqa: RUF009 (setting returns a dataclasses.Field)
+        "shared",
+        "N of Eq. 3.7 in (re)allocations: divide (C_e / N, the per-robot share) or multiply "
+        "(C_e grows with N, as printed)",
+        aliases=_TEAM_ALIASES,
+    )
+    swap_team: Team = setting(  # noqa: RUF009
+        "shared", "N of Eq. 3.7 at exit-point swaps (the same default as team)",
+        aliases=_TEAM_ALIASES,
+    )  # fmt: skip
+    phase_two: PhaseTwo = setting(  # noqa: RUF009
+        "frozen",
+        "Algorithm 5 phase two: N from phase one (frozen, as printed) or updated per robot",
+    )
+    unvisited: Unvisited = setting(  # noqa: RUF009
+        "everywhere",
+        "Eq. 3.27 at exit points: unvisited length in the reward only, or everywhere (cancels)",
+    )
+    length: Length = setting(  # noqa: RUF009
+        "polyline", "length in C_e: polyline (Eq. 3.4) or spline (exact arc length)"
+    )
+    exit_swaps: bool = setting(True, "robots consider swapping perimeters at exit points")
+
+
+@dataclass(frozen=True)
+class GreedyKeys(OptimalKeys):
+    """``[allocation]`` keys of ``strategy = "greedy"`` (:class:`GreedyAllocation`)."""
+
+    method: Method = setting(  # noqa: RUF009
+        "rank", "greedy rule: rank (Sec. 3.2.4 text) or list (Algorithm 5 as printed)"
+    )
+
+
+@register("allocation", "greedy", keys=GreedyKeys, context=("travel",),
+          summary="the thesis's greedy allocation (Algorithm 5) with exit-point swaps")  # fmt: skip
 @dataclass(frozen=True, kw_only=True)
 class GreedyAllocation(_ReferencePolicy):
     """The thesis's allocation policy: greedy by coverage efficiency, swaps at exit points.
@@ -532,6 +721,8 @@ phase_two='frozen', unvisited='everywhere', method='rank')
         return self.method
 
 
+@register("allocation", "optimal", keys=OptimalKeys, context=("travel",),
+          summary="the assignment of the largest summed coverage efficiency")  # fmt: skip
 @dataclass(frozen=True, kw_only=True)
 class OptimalAllocation(_ReferencePolicy):
     """Baseline policy: the assignment maximising the summed coverage efficiency.

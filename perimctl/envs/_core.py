@@ -26,7 +26,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..allocation import SwapPolicy
+from ..allocation import AllocationBase
 from ..errors import InputError
 from .observation import (
     ObservationConfig,
@@ -40,16 +40,16 @@ from .rewards import IDLENESS_TERMS, reward_rate, reward_weights
 Level = Literal["task", "control"]
 
 
-class _Watched:
+class _Watched(AllocationBase):
     """An allocation policy that tells the environment where robots reached exit points.
 
     Every call goes to the wrapped policy unchanged (its decisions, hence the run, are
-    those of the policy alone); a swap policy's ``may_swap`` is asked here, so that the
-    simulator asks ``decide_swap`` at every exit point.
+    those of the policy alone); its declared ``may_swap`` is asked here, so that the
+    simulator asks ``decide_swap`` at every exit point (and records it).
     """
 
     def __init__(self, inner: Any) -> None:
-        self.inner = inner
+        self.inner = AllocationBase.of(inner)
         self.at_exit: set[int] = set()
 
     def allocate(self, positions: Any, perimeters: Any, *, robot_ids: Any, v_max: Any) -> Any:
@@ -61,41 +61,27 @@ class _Watched:
 
     def reset(self) -> None:
         self.at_exit.clear()
-        reset = getattr(self.inner, "reset", None)
-        if callable(reset):
-            reset()
-
-
-class _WatchedSwaps(_Watched):
-    """:class:`_Watched` for a swap policy (exit points reached are recorded)."""
-
-    def __init__(self, inner: Any) -> None:
-        super().__init__(inner)
-        from ..allocation.policy import asks_robot
-
-        self._robot_kw = asks_robot(inner)
+        self.inner.reset()
 
     @property
     def exit_swaps(self) -> bool:
-        return bool(getattr(self.inner, "exit_swaps", True))
+        return self.inner.exit_swaps
 
     @property
     def every_knot(self) -> bool:
-        return bool(getattr(self.inner, "every_knot", False))
+        return self.inner.every_knot
 
     def decide_swap(self, visited: Any, position: Any, perimeters: Any, exits: Any,
-                    counts: Any, *, v_max: float, robot: int) -> Any:  # fmt: skip
+                    counts: Any, *, v_max: float, robot: int | None = None) -> Any:  # fmt: skip
         name = visited.perimeter
-        if exits is not None and exits.is_exit(name, visited.last):
+        if exits is not None and exits.is_exit(name, visited.last) and robot is not None:
             self.at_exit.add(int(robot))
-        may_swap = getattr(self.inner, "may_swap", None)
-        if may_swap is not None and not may_swap(name, counts, perimeters):
+        if not self.inner.may_swap(name, counts, perimeters):
             return None
         if not self.every_knot and (exits is None or not exits.is_exit(name, visited.last)):
             return None
-        kw = {"robot": robot} if self._robot_kw else {}
         return self.inner.decide_swap(visited, position, perimeters, exits, counts,
-                                      v_max=v_max, **kw)  # fmt: skip
+                                      v_max=v_max, robot=robot)  # fmt: skip
 
 
 def command_bounds(vehicle: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -201,11 +187,12 @@ class EnvCore:
     # ---------------------------------------------------------------- building
 
     def _build(self, sc: Any) -> Any:
-        from ..sim.world import World, scenario_allocation
+        from ..sim.scenario.parts import scenario_allocation
+        from ..sim.world import World
 
         planner = sc.transit_planner()
         inner = scenario_allocation(sc, planner)
-        self.policy = _WatchedSwaps(inner) if isinstance(inner, SwapPolicy) else _Watched(inner)
+        self.policy = _Watched(inner)
         if self.level == "control":  # no decision points: the policy as the scenario has it
             return World.from_scenario(sc, transit=planner, allocation=inner)
         return World.from_scenario(sc, transit=planner, allocation=self.policy)

@@ -53,8 +53,9 @@ True
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Literal, Protocol, runtime_checkable
+from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -67,10 +68,13 @@ from .._kernels.avoidance import (
     neighbour_pairs,
     pair_radius,
 )
+from .._settings import setting
 from ..errors import InputError
+from ..registry import register
 from .robot import RobotParams
 
 __all__ = [
+    "AvoidanceBase",
     "AvoidanceConfig",
     "AvoidanceResult",
     "CollisionAvoidance",
@@ -92,7 +96,8 @@ class CollisionAvoidance(Protocol):
         ``dt``. Returns the commands to hold during the step.
 
     The built-in layer is :class:`perimctl.AvoidanceConfig` (Algorithm 6 with the proven
-    clearance layer of :func:`perimctl.avoid_collisions`), for unicycle teams.
+    clearance layer of :func:`perimctl.avoid_collisions`), for unicycle teams. A layer with
+    a state per run derives from :class:`AvoidanceBase`, which declares its ``reset``.
     """
 
     def adjust(
@@ -105,6 +110,109 @@ class CollisionAvoidance(Protocol):
     ) -> NDArray[np.float64]: ...
 
 
+class AvoidanceBase(ABC):
+    """Base of the collision-avoidance layers: the whole interface a world uses.
+
+    A subclass implements :meth:`adjust` (as :meth:`CollisionAvoidance.adjust`) and
+    overrides :meth:`reset` when it keeps a state per run. :meth:`of` turns an object with
+    only the protocol's ``adjust`` into one of these.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> class Keep(pc.AvoidanceBase):
+    ...     def adjust(self, poses, commands, goals, parked, dt):
+    ...         return commands
+    >>> layer = pc.AvoidanceBase.of(Keep())
+    >>> layer.reset(), layer.adjust(np.zeros((1, 3)), np.ones((1, 2)), np.zeros((1, 2)),
+    ...                             np.zeros(1, bool), 0.05).tolist()
+    (None, [[1.0, 1.0]])
+    """
+
+    def reset(self) -> None:  # noqa: B027
+        """Forget the state of a previous run (called when a run starts). Default: none."""
+
+    @abstractmethod
+    def adjust(
+        self,
+        poses: NDArray[np.float64],
+        commands: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        parked: NDArray[np.bool_],
+        dt: float,
+    ) -> NDArray[np.float64]:
+        """The commands to hold during the step (see :class:`CollisionAvoidance`)."""
+
+    @staticmethod
+    def of(part: Any) -> AvoidanceBase:
+        """``part`` as an :class:`AvoidanceBase` (itself, or a protocol object).
+
+        Raises
+        ------
+        InputError
+            When ``part`` has no ``adjust`` method.
+        """
+        if isinstance(part, AvoidanceBase):
+            return part
+        if not isinstance(part, CollisionAvoidance):
+            raise InputError(
+                "avoidance", "must be an AvoidanceConfig, a CollisionAvoidance or None"
+            )
+        return _ProtocolAvoidance(part)
+
+
+class _ProtocolAvoidance(AvoidanceBase):
+    """A :class:`CollisionAvoidance` protocol object behind the declared default hooks."""
+
+    def __init__(self, part: Any) -> None:
+        self.part = part
+
+    def adjust(
+        self,
+        poses: NDArray[np.float64],
+        commands: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        parked: NDArray[np.bool_],
+        dt: float,
+    ) -> NDArray[np.float64]:
+        return self.part.adjust(poses, commands, goals, parked, dt)
+
+
+@dataclass(frozen=True)
+class PotentialKeys:
+    """``[navigation.avoidance]`` keys of the potential field (``kind = "potential"``, the
+    default): the fields of :class:`AvoidanceConfig`, which checks their values."""
+
+    distance: float = setting(1.0, "range d of the repulsion", unit="m")
+    repel_speed: float = setting(0.25, "shaping: repulsion speed", unit="m/s")
+    turn_gain: float = setting(3.0, "shaping: turn gain")
+    keep_right: float = setting(0.8, "shaping: keep-right bias")
+    attraction_gain: float = setting(1.0, "shaping: attraction to the reference")
+    slow_speed: float = setting(
+        0.05, "MIN_SPEED of Algorithm 6 (> 0: a robot yielding at 0 can deadlock)", unit="m/s"
+    )
+    yield_rule: Literal["larger", "smaller"] = setting(
+        "larger", "which robot of a close pair slows: larger resultant (Algorithm 6) or smaller"
+    )
+    resultant: Literal["vector", "scalar"] = setting(
+        "vector", "forces added as vectors, or scalar as Algorithm 6 prints"
+    )
+    closing_only: bool = setting(True, "avoid only approaching pairs")
+    margin: float = setting(
+        0.02, "extra clearance above 2 radii kept by the safety layer", unit="m"
+    )
+    priority: bool = setting(True, "Algorithm 6 slowing of one robot of a close pair")
+    safety: bool = setting(True, "the proven clearance layer")
+    unblock: bool = setting(
+        True, "right-hand rule: a robot the clearance layer stops turns right and creeps around"
+    )
+
+
+@register(
+    "avoidance", "potential", keys=PotentialKeys,
+    summary="the thesis's potential field (Algorithm 6) and a proven clearance layer",
+)  # fmt: skip
 @dataclass(frozen=True)
 class AvoidanceConfig:
     """Tuning of the collision-avoidance module (Sec. 3.3.3, Algorithm 6).

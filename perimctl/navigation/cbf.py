@@ -130,6 +130,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._kernels.avoidance import neighbour_pairs
 from ..errors import InputError
+from .avoidance import AvoidanceBase
 from .robot import RobotParams, unicycle_step
 
 __all__ = [
@@ -415,7 +416,7 @@ class CBFStats:
         )
 
 
-class CBFSafetyFilter:
+class CBFSafetyFilter(AvoidanceBase):
     """The CBF safety filter as a :class:`perimctl.CollisionAvoidance` (see the module).
 
     Parameters

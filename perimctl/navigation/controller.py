@@ -13,16 +13,18 @@ velocities, Eq. 3.23-3.24), it returns their commands. Two reference implementat
   symbolic model (:func:`perimctl.control.design.design_tracking`): the drone's, the
   car's, or a user's own model.
 
-A law that needs the perimeters themselves (the boundary's motion, a guiding vector field
-on the curve) derives from :class:`PerimeterAwareController`: the world then calls its
-declared hooks (:meth:`~PerimeterAwareController.reset` at the start of a run,
-:meth:`~PerimeterAwareController.observe` after every perimeter update) and passes a
-:class:`TrackingContext` (each row's perimeter and reference parameter) to its
-``command``; :mod:`perimctl.navigation.moving` has the two built on it.
+:class:`ControllerBase` declares the whole interface a world uses, with defaults:
+:meth:`~ControllerBase.reset` at the start of a run, :meth:`~ControllerBase.observe` after
+every perimeter update, and a ``command`` that receives the rows' team indices
+(``robots``) and a :class:`TrackingContext` (each row's perimeter and reference
+parameter). Every built-in law derives from it; a law that reads the perimeters (the
+boundary's motion, a guiding vector field on the curve, :mod:`perimctl.navigation.moving`)
+overrides the hooks it needs. A user's object with only :meth:`Controller.command` works
+too: :meth:`ControllerBase.of` gives it the default hooks (and calls its ``command``
+with the three arguments of the protocol).
 
-The simulator runs both through its compiled kernel; a user's own controller (any object
-with a :meth:`Controller.command` method) runs as Python, once per step for the whole
-tracking subset of the team.
+The simulator runs the thesis's two laws through its compiled kernel; any other law runs
+as Python, once per step for the whole tracking subset of the team.
 
 Examples
 --------
@@ -55,6 +57,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "Controller",
+    "ControllerBase",
     "DeLucaController",
     "DesignedController",
     "PerimeterAwareController",
@@ -74,14 +77,171 @@ class Controller(Protocol):
         their ``(k, 5)`` references ``x_d, y_d, theta_d, v_d, w_d`` (pose and feed-forward
         velocities of the reference point, Eq. 3.23-3.24); ``dt`` the step (s). Returns the
         commands in the vehicle's input space (:attr:`perimctl.VehicleModel.input_names`);
-        the vehicle saturates them. A ``command`` that also takes a keyword ``robots``
-        receives the ``(k,)`` team indices of the rows (for a part that keeps a state per
-        robot, e.g. a planned path); the world checks the signature once.
+        the vehicle saturates them. A law that needs more (the rows' team indices, their
+        perimeters, hooks at the start of a run and after perimeter updates) derives from
+        :class:`ControllerBase`, which declares them.
     """
 
     def command(
         self, poses: NDArray[np.float64], references: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]: ...
+
+
+@dataclass(frozen=True)
+class TrackingContext:
+    """What a :class:`ControllerBase` knows about its rows at a step.
+
+    Attributes
+    ----------
+    t : float
+        Time of the step (s).
+    perimeters : Mapping[str, Perimeter]
+        The perimeters at ``t`` by name.
+    names : tuple of str
+        The perimeter each row tracks (its robot's assignment).
+    params : ndarray, shape (k,)
+        Each row's reference parameter ``u`` in ``[0, 1)`` on its perimeter (the
+        reference point of the ``references`` rows, advanced to ``t + dt``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> per = pc.Perimeter(pc.circle(n=40), name="A", degree=3)
+    >>> ctx = pc.TrackingContext(0.0, {"A": per}, ("A",), np.array([0.25]))
+    >>> ctx.perimeter(0).name
+    'A'
+    """
+
+    t: float
+    perimeters: Mapping[str, Perimeter]
+    names: tuple[str, ...]
+    params: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        params = np.asarray(self.params, dtype=float).reshape(-1)
+        if params.size != len(self.names):
+            raise InputError(
+                "context.params", f"has {params.size} rows for {len(self.names)} names"
+            )
+        object.__setattr__(self, "params", params)
+        object.__setattr__(self, "names", tuple(self.names))
+
+    def perimeter(self, row: int) -> Perimeter:
+        """The perimeter row ``row`` tracks."""
+        return self.perimeters[self.names[row]]
+
+    def groups(self) -> list[tuple[str, NDArray[np.int64]]]:
+        """``(name, rows)`` of the rows of each tracked perimeter (first-seen order)."""
+        order: dict[str, list[int]] = {}
+        for i, name in enumerate(self.names):
+            order.setdefault(name, []).append(i)
+        return [(name, np.asarray(rows, dtype=np.int64)) for name, rows in order.items()]
+
+
+class ControllerBase(ABC):
+    """Base of the tracking laws: the whole interface a world uses, declared with defaults.
+
+    A subclass implements :meth:`command` and overrides the hooks it needs; the world
+    calls :meth:`reset` when a run starts, :meth:`observe` after every perimeter update,
+    and :meth:`command` for the tracking rows at every step. :meth:`of` turns an object
+    that has only the :class:`Controller` protocol's ``command(poses, references, dt)``
+    into one of these (with the default hooks).
+
+    Attributes
+    ----------
+    schedule : GainSchedule
+        The gain schedule of the built-in parts (the nominal commands the world's
+        compiled navigation computes beside the law; a subclass that uses the thesis's
+        gains sets it to its own).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> class Stop(pc.ControllerBase):
+    ...     def command(self, poses, references, dt, *, robots, context):
+    ...         return np.zeros((len(poses), 2))
+    >>> law = pc.ControllerBase.of(Stop())
+    >>> law.reset(), law.command(np.zeros((2, 3)), np.zeros((2, 5)), 0.05, robots=np.arange(2),
+    ...                          context=None).shape
+    (None, (2, 2))
+    """
+
+    schedule: GainSchedule = GainSchedule()
+
+    # the hooks are declared no-ops on purpose (a law overrides those it needs)
+    def reset(self) -> None:  # noqa: B027
+        """Forget the state of a previous run (called when a run starts). Default: none."""
+
+    def observe(  # noqa: B027
+        self, t: float, perimeters: Mapping[str, Perimeter], events: Sequence[PerimeterEvent]
+    ) -> None:
+        """See the perimeters after an update at time ``t``.
+
+        Called once at the start of a run (no events) and after every update; ``events``
+        are the merges and splits of that update. Default: nothing.
+        """
+
+    @abstractmethod
+    def command(
+        self,
+        poses: NDArray[np.float64],
+        references: NDArray[np.float64],
+        dt: float,
+        *,
+        robots: NDArray[np.int64],
+        context: TrackingContext,
+    ) -> NDArray[np.float64]:
+        """Commands of the tracking rows (before saturation).
+
+        Parameters
+        ----------
+        poses, references, dt
+            As :meth:`Controller.command`.
+        robots : ndarray of int, shape (k,)
+            The team indices of the rows.
+        context : TrackingContext
+            Each row's perimeter and reference parameter.
+        """
+
+    @staticmethod
+    def of(part: Any) -> ControllerBase:
+        """``part`` as a :class:`ControllerBase` (itself, or an object with only the
+        :class:`Controller` protocol behind the default hooks).
+
+        Raises
+        ------
+        InputError
+            When ``part`` has no ``command(poses, references, dt)`` method.
+        """
+        if isinstance(part, ControllerBase):
+            return part
+        if not (isinstance(part, Controller) and callable(part.command)):
+            raise InputError("controller", "must have a command(poses, references, dt) method")
+        return _ProtocolController(part)
+
+
+class _ProtocolController(ControllerBase):
+    """A :class:`Controller` protocol object behind the declared default hooks."""
+
+    def __init__(self, part: Any) -> None:
+        self.part = part
+
+    def command(
+        self,
+        poses: NDArray[np.float64],
+        references: NDArray[np.float64],
+        dt: float,
+        *,
+        robots: NDArray[np.int64],
+        context: TrackingContext,
+    ) -> NDArray[np.float64]:
+        return self.part.command(poses, references, dt)
+
+
+#: The name this base had while only the perimeter-reading laws derived from it.
+PerimeterAwareController = ControllerBase
 
 
 def _check(poses: NDArray[np.float64], references: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
@@ -95,7 +255,7 @@ def _check(poses: NDArray[np.float64], references: NDArray[np.float64]) -> tuple
 
 
 @dataclass(frozen=True)
-class TangentLinearController:
+class TangentLinearController(ControllerBase):
     """The thesis's tangent-linearisation tracking controller (Eq. 3.13, 3.15, 3.21-3.22).
 
     ``v = v_d cos(e_theta) + k1 e_x``, ``w = w_d + k2 e_y + k3 e_theta`` with the error in
@@ -125,9 +285,16 @@ class TangentLinearController:
             raise InputError("controller.schedule", "must be a GainSchedule")
 
     def command(
-        self, poses: NDArray[np.float64], references: NDArray[np.float64], dt: float
+        self,
+        poses: NDArray[np.float64],
+        references: NDArray[np.float64],
+        dt: float,
+        *,
+        robots: NDArray[np.int64] | None = None,
+        context: TrackingContext | None = None,
     ) -> NDArray[np.float64]:
-        """Commands ``(v, w)`` of the tracking robots (before saturation)."""
+        """Commands ``(v, w)`` of the tracking robots (before saturation; the law needs
+        neither the rows' team indices nor their context)."""
         p, r = _check(poses, references)
         err = tracking_error(p, r[:, :3])
         gains = self.schedule(r[:, 3], r[:, 4])
@@ -157,7 +324,7 @@ class DeLucaController(TangentLinearController):
     nonlinear = True
 
 
-class DesignedController:
+class DesignedController(ControllerBase):
     """The tracking law the design pipeline derives for a vehicle (any model).
 
     ``u~ = u~*(s, kappa) - K(s, kappa) (z - z*)``: the path-frame state ``z`` of the robot
@@ -222,6 +389,7 @@ class DesignedController:
         dt: float,
         *,
         robots: Any = None,
+        context: TrackingContext | None = None,
     ) -> NDArray[np.float64]:
         """Commands in the vehicle's inputs (before saturation)."""
         p, r = _check(poses, references)
@@ -229,107 +397,3 @@ class DesignedController:
             return np.zeros((0, self.design.spec.m))
         x = self.vehicle.model_state(p, robots)
         return self.design.command(x, r, dt)
-
-
-@dataclass(frozen=True)
-class TrackingContext:
-    """What a :class:`PerimeterAwareController` knows about its rows at a step.
-
-    Attributes
-    ----------
-    t : float
-        Time of the step (s).
-    perimeters : Mapping[str, Perimeter]
-        The perimeters at ``t`` by name.
-    names : tuple of str
-        The perimeter each row tracks (its robot's assignment).
-    params : ndarray, shape (k,)
-        Each row's reference parameter ``u`` in ``[0, 1)`` on its perimeter (the
-        reference point of the ``references`` rows, advanced to ``t + dt``).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import perimctl as pc
-    >>> per = pc.Perimeter(pc.circle(n=40), name="A", degree=3)
-    >>> ctx = pc.TrackingContext(0.0, {"A": per}, ("A",), np.array([0.25]))
-    >>> ctx.perimeter(0).name
-    'A'
-    """
-
-    t: float
-    perimeters: Mapping[str, Perimeter]
-    names: tuple[str, ...]
-    params: NDArray[np.float64]
-
-    def __post_init__(self) -> None:
-        params = np.asarray(self.params, dtype=float).reshape(-1)
-        if params.size != len(self.names):
-            raise InputError(
-                "context.params", f"has {params.size} rows for {len(self.names)} names"
-            )
-        object.__setattr__(self, "params", params)
-        object.__setattr__(self, "names", tuple(self.names))
-
-    def perimeter(self, row: int) -> Perimeter:
-        """The perimeter row ``row`` tracks."""
-        return self.perimeters[self.names[row]]
-
-    def groups(self) -> list[tuple[str, NDArray[np.int64]]]:
-        """``(name, rows)`` of the rows of each tracked perimeter (first-seen order)."""
-        order: dict[str, list[int]] = {}
-        for i, name in enumerate(self.names):
-            order.setdefault(name, []).append(i)
-        return [(name, np.asarray(rows, dtype=np.int64)) for name, rows in order.items()]
-
-
-class PerimeterAwareController(ABC):
-    """Base of the tracking laws that read the perimeters themselves.
-
-    The whole interface a world uses, declared here with defaults: a subclass implements
-    :meth:`command` and overrides the hooks it needs.
-
-    Attributes
-    ----------
-    schedule : GainSchedule
-        The gain schedule of the built-in parts (the nominal commands the world's
-        compiled navigation computes beside the law; a subclass that uses the thesis's
-        gains sets it to its own).
-    """
-
-    schedule: GainSchedule = GainSchedule()
-
-    # the hooks are declared no-ops on purpose (a law overrides those it needs)
-    def reset(self) -> None:  # noqa: B027
-        """Forget the state of a previous run (called when a run starts). Default: none."""
-
-    def observe(  # noqa: B027
-        self, t: float, perimeters: Mapping[str, Perimeter], events: Sequence[PerimeterEvent]
-    ) -> None:
-        """See the perimeters after an update at time ``t``.
-
-        Called once at the start of a run (no events) and after every update; ``events``
-        are the merges and splits of that update. Default: nothing.
-        """
-
-    @abstractmethod
-    def command(
-        self,
-        poses: NDArray[np.float64],
-        references: NDArray[np.float64],
-        dt: float,
-        *,
-        robots: NDArray[np.int64],
-        context: TrackingContext,
-    ) -> NDArray[np.float64]:
-        """Commands of the tracking rows (before saturation).
-
-        Parameters
-        ----------
-        poses, references, dt
-            As :meth:`Controller.command`.
-        robots : ndarray of int, shape (k,)
-            The team indices of the rows.
-        context : TrackingContext
-            Each row's perimeter and reference parameter.
-        """

@@ -38,13 +38,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from .controller import DeLucaController, DesignedController, TangentLinearController
-from .transit import StraightLineTransit
+from .avoidance import AvoidanceBase
+from .controller import (
+    ControllerBase,
+    DeLucaController,
+    DesignedController,
+    TangentLinearController,
+)
+from .transit import StraightLineTransit, TransitBase
 from .vehicle import (
     Car,
     Drone,
     StepReach,
     Unicycle,
+    VehicleBase,
     VehicleModel,
     _commands,
     _Extra,
@@ -63,7 +70,7 @@ __all__ = [
 ]
 
 
-class Fleet:
+class Fleet(VehicleBase):
     """One vehicle model per robot (a mixed team's :class:`VehicleModel`).
 
     Robots given the *same* model object share it (one group; a model that keeps states per
@@ -84,6 +91,7 @@ class Fleet:
 
     input_names: tuple[str, str] = ("u1", "u2")
     kind = "mixed"
+    designed_parts = True  #: each robot gets the parts of its own model
 
     def __init__(self, vehicles: Sequence[Any]) -> None:
         vs = tuple(vehicles)
@@ -176,16 +184,12 @@ class Fleet:
     def commit(self) -> None:
         """Make every model's states of the last step current."""
         for v, _ in self.groups:
-            fn = getattr(v, "commit", None)
-            if callable(fn):
-                fn()
+            VehicleBase.of(v).commit()
 
     def reset(self) -> None:
         """Reset every model's states (start of a run)."""
         for v, _ in self.groups:
-            fn = getattr(v, "reset", None)
-            if callable(fn):
-                fn()
+            VehicleBase.of(v).reset()
 
     def split(
         self, robots: NDArray[np.int64]
@@ -202,7 +206,7 @@ class Fleet:
         return out
 
 
-class FleetController:
+class FleetController(ControllerBase):
     """Each robot's tracking law: the thesis's for unicycles, the pipeline's for the others.
 
     Parameters
@@ -241,6 +245,7 @@ class FleetController:
         dt: float,
         *,
         robots: Any = None,
+        context: Any = None,
     ) -> NDArray[np.float64]:
         """Commands of the tracking robots ``robots`` (team indices of the rows)."""
         p = np.asarray(poses, dtype=float)
@@ -323,7 +328,7 @@ class CarTransit:
         return np.column_stack([v, self.gain * (target - delta)])
 
 
-class FleetTransit:
+class FleetTransit(TransitBase):
     """Each robot's transit of its kind (see the module docstring).
 
     Parameters
@@ -353,9 +358,10 @@ class FleetTransit:
                 )
 
     def command(self, poses: NDArray[np.float64], goals: NDArray[np.float64], *, dt: float,
-                perimeters: Sequence[Any] = (),
-                robots: Any = None) -> NDArray[np.float64]:  # fmt: skip
-        """Commands of the robots in transit ``robots`` (team indices of the rows)."""
+                perimeters: Sequence[Any] = (), robots: Any = None,
+                v_max: float = 0.5) -> NDArray[np.float64]:  # fmt: skip
+        """Commands of the robots in transit ``robots`` (team indices of the rows; each
+        robot drives at its own model's speed, ``v_max`` is not used)."""
         p, g = np.asarray(poses, float), np.asarray(goals, float)
         rob = np.arange(p.shape[0]) if robots is None else np.asarray(robots, dtype=np.int64)
         out = np.zeros((p.shape[0], 2))
@@ -443,9 +449,13 @@ class HazardAwareFleetTransit(FleetTransit):
         """The planned path lengths (:meth:`perimctl.HazardAwareTransit.travel_distances`)."""
         return self.planner.travel_distances(positions, entry_points, perimeters)
 
+    def allocation_distances(self) -> Any:
+        """:meth:`travel_distances` (the planner's path lengths rank the robots)."""
+        return self.travel_distances
+
     def command(self, poses: NDArray[np.float64], goals: NDArray[np.float64], *, dt: float,
-                perimeters: Sequence[Any] = (),
-                robots: Any = None) -> NDArray[np.float64]:  # fmt: skip
+                perimeters: Sequence[Any] = (), robots: Any = None,
+                v_max: float = 0.5) -> NDArray[np.float64]:  # fmt: skip
         """Commands of the robots in transit ``robots``: their own laws towards the aims."""
         p, g = np.asarray(poses, float), np.asarray(goals, float)
         rob = np.arange(p.shape[0]) if robots is None else np.asarray(robots, dtype=np.int64)
@@ -496,7 +506,7 @@ class HazardAwareFleetTransit(FleetTransit):
 
 
 @dataclass(frozen=True)
-class FootprintAvoidance:
+class FootprintAvoidance(AvoidanceBase):
     """Collision avoidance between robots of different footprints, kinds and dynamics.
 
     Every pair keeps ``r_i + r_j + margin`` between centres (or, if already closer, does not
@@ -698,7 +708,22 @@ def _segment_gap(a: NDArray[np.float64], ta: NDArray[np.float64], b: NDArray[np.
     """Distance between the plane segments ``a + s ta`` and ``b + t tb`` (``s, t`` in [0, 1]).
 
     Zero if they cross; otherwise the smallest distance of an end point to the other segment
-    (in the plane, the closest points of two disjoint segments include an end point).
+    (in the plane, the closest points of two disjoint segments include an end point). A
+    crossing is taken only when the two crossing points it names coincide: for nearly
+    parallel segments on one line (two robots coasting head-on) the parameters ``s, t``
+    are ratios of rounding errors and may fall in ``[0, 1]`` while the segments are apart.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from perimctl.navigation.fleet import _segment_gap
+    >>> _segment_gap(np.zeros(2), np.array([1.0, 1.0]), np.array([1.0, 0.0]),
+    ...              np.array([-1.0, 1.0]))  # an X: they cross
+    0.0
+    >>> a, ta = np.zeros(2), np.array([2.14e-4, 4.66e-4])  # head-on, 0.48 m apart
+    >>> b, tb = np.array([0.20056, 0.43601]), np.array([-1.348e-4, -2.930e-4])
+    >>> round(_segment_gap(a, ta, b, tb), 4)
+    0.4791
     """
     ax, ay, tax, tay = float(a[0]), float(a[1]), float(ta[0]), float(ta[1])
     bx, by, tbx, tby = float(b[0]), float(b[1]), float(tb[0]), float(tb[1])
@@ -708,7 +733,9 @@ def _segment_gap(a: NDArray[np.float64], ta: NDArray[np.float64], b: NDArray[np.
         s = (ex * tby - ey * tbx) / den
         t = (ex * tay - ey * tax) / den
         if 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0:
-            return 0.0
+            gap = math.hypot(ax + s * tax - bx - t * tbx, ay + s * tay - by - t * tby)
+            if gap <= 1e-9:
+                return 0.0
     return min(
         _point_gap(ax, ay, bx, by, tbx, tby),
         _point_gap(ax + tax, ay + tay, bx, by, tbx, tby),

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -46,6 +46,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from .._validate import positive
 from ..errors import InputError
+from .transit import TransitBase
 
 __all__ = ["HazardAwareTransit", "TransitReport", "shortest_path"]
 
@@ -197,7 +198,7 @@ class _Regions:
 
 
 @dataclass(frozen=True)
-class HazardAwareTransit:
+class HazardAwareTransit(TransitBase):
     """A :class:`TransitPlanner` whose paths keep out of every hazard region.
 
     For each robot in transit it plans the shortest path (:func:`shortest_path`) from its
@@ -782,6 +783,10 @@ class HazardAwareTransit:
         skip = inside | (frozenset([j]) if interior.is_empty else frozenset())
         path = _lazy_path(pos, goal, reg.tree, obstacle, skip=skip)
         return path
+
+    def allocation_distances(self) -> Callable[..., NDArray[np.float64]]:
+        """:meth:`travel_distances`: the default allocation ranks robots by path lengths."""
+        return self.travel_distances
 
     # ---------------------------------------------------------------- safety
 

@@ -22,7 +22,8 @@ True
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -31,7 +32,7 @@ from numpy.typing import NDArray
 
 from ..errors import InputError
 
-__all__ = ["StraightLineTransit", "TransitPlanner"]
+__all__ = ["StraightLineTransit", "TransitBase", "TransitPlanner"]
 
 
 @runtime_checkable
@@ -46,9 +47,10 @@ class TransitPlanner(Protocol):
         ``dt`` the step (s) and ``perimeters`` every current perimeter (the hazard regions,
         :class:`perimctl.Perimeter`). Returns commands in the vehicle's input space; the
         vehicle saturates them. A robot switches to tracking once within ``d_in`` of its
-        entry point (:class:`perimctl.TrackerConfig`). A ``command`` that also takes a
-        keyword ``robots`` receives the ``(k,)`` team indices of the rows (for a planner
-        that keeps a path per robot); the world checks the signature once.
+        entry point (:class:`perimctl.TrackerConfig`). A planner that needs more (the
+        rows' team indices, the vehicle's top speed, a region constraint, path lengths for
+        the allocation, a reset per run) derives from :class:`TransitBase`, which declares
+        them.
     """
 
     def command(
@@ -61,8 +63,123 @@ class TransitPlanner(Protocol):
     ) -> NDArray[np.float64]: ...
 
 
+class TransitBase(ABC):
+    """Base of the transit planners: the whole interface a world uses, with defaults.
+
+    A subclass implements :meth:`command` and overrides the hooks it needs. :meth:`of`
+    turns an object with only the :class:`TransitPlanner` protocol's ``command`` into one
+    of these (with the default hooks).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import perimctl as pc
+    >>> class Wait(pc.TransitBase):
+    ...     def command(self, poses, goals, *, dt, perimeters, robots=None, v_max=0.5):
+    ...         return np.zeros((len(poses), 2))
+    >>> plan = pc.TransitBase.of(Wait())
+    >>> plan.allocation_distances() is None
+    True
+    >>> plan.keep_out(np.zeros((1, 3)), np.ones((1, 2)), np.ones((1, 2)), dt=0.05,
+    ...               perimeters=(), radius=0.2, robots=np.arange(1)).tolist()
+    [[1.0, 1.0]]
+    """
+
+    # the hooks are declared no-ops on purpose (a planner overrides those it needs)
+    def reset(self) -> None:  # noqa: B027
+        """Forget the paths of a previous run (called when a run starts). Default: none."""
+
+    @abstractmethod
+    def command(
+        self,
+        poses: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        *,
+        dt: float,
+        perimeters: Sequence[Any],
+        robots: NDArray[np.int64],
+        v_max: float,
+    ) -> NDArray[np.float64]:
+        """Commands of the rows in transit (before saturation).
+
+        Parameters
+        ----------
+        poses, goals, dt, perimeters
+            As :meth:`TransitPlanner.command`.
+        robots : ndarray of int, shape (k,)
+            The team indices of the rows.
+        v_max : float
+            The vehicle's top speed (m/s).
+        """
+
+    def keep_out(
+        self,
+        poses: NDArray[np.float64],
+        planned: NDArray[np.float64],
+        adjusted: NDArray[np.float64],
+        *,
+        dt: float,
+        perimeters: Sequence[Any],
+        radius: float,
+        robots: NDArray[np.int64],
+    ) -> NDArray[np.float64]:
+        """The region constraint of the safety layer, after collision avoidance.
+
+        ``planned`` are the rows' commands before avoidance, ``adjusted`` after it;
+        returns the commands to execute (e.g. a stop where avoidance would push a robot
+        into a region). Default: ``adjusted`` unchanged.
+        """
+        return adjusted
+
+    def allocation_distances(self) -> Callable[..., NDArray[np.float64]] | None:
+        """Path lengths the allocation ranks the robots by, or None (straight lines).
+
+        A planner whose paths bend around the regions returns its
+        ``travel_distances(positions, entry_points, perimeters)``; the default allocation
+        of a world then uses them (thesis Eq. 3.5-3.7 with path lengths). Default: None.
+        """
+        return None
+
+    @staticmethod
+    def of(part: Any) -> TransitBase:
+        """``part`` as a :class:`TransitBase` (itself, or a :class:`TransitPlanner`
+        protocol object behind the default hooks).
+
+        Raises
+        ------
+        InputError
+            When ``part`` has no ``command`` method.
+        """
+        if isinstance(part, TransitBase):
+            return part
+        if not (isinstance(part, TransitPlanner) and callable(part.command)):
+            raise InputError(
+                "transit", "must have a command(poses, goals, *, dt, perimeters) method"
+            )
+        return _ProtocolTransit(part)
+
+
+class _ProtocolTransit(TransitBase):
+    """A :class:`TransitPlanner` protocol object behind the declared default hooks."""
+
+    def __init__(self, part: Any) -> None:
+        self.part = part
+
+    def command(
+        self,
+        poses: NDArray[np.float64],
+        goals: NDArray[np.float64],
+        *,
+        dt: float,
+        perimeters: Sequence[Any],
+        robots: NDArray[np.int64],
+        v_max: float,
+    ) -> NDArray[np.float64]:
+        return self.part.command(poses, goals, dt=dt, perimeters=perimeters)
+
+
 @dataclass(frozen=True)
-class StraightLineTransit:
+class StraightLineTransit(TransitBase):
     """Go-to-goal along the straight line to the entry point (the thesis's transit).
 
     With the heading error ``alpha`` to the goal (wrapped to ``[-pi, pi)``):
@@ -105,6 +222,7 @@ class StraightLineTransit:
         *,
         dt: float,
         perimeters: Sequence[Any] = (),
+        robots: NDArray[np.int64] | None = None,
         v_max: float = 0.5,
     ) -> NDArray[np.float64]:
         """Go-to-goal commands ``(v, w)`` (``v_max`` is the cruise speed when ``speed`` is None)."""

@@ -30,19 +30,22 @@ True
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._settings import setting
 from ..errors import InputError
+from ..registry import register
 from .robot import RobotParams, _saturate, unicycle_step
 
 if TYPE_CHECKING:
     from ..control.design import VehicleSpec
 
-__all__ = ["Car", "Drone", "Unicycle", "VehicleModel"]
+__all__ = ["Car", "Drone", "Unicycle", "VehicleBase", "VehicleModel"]
 
 
 @runtime_checkable
@@ -86,6 +89,91 @@ class VehicleModel(Protocol):
     def step(
         self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]: ...
+
+
+class VehicleBase(ABC):
+    """Base of the vehicle models: the whole interface a world uses, with defaults.
+
+    A subclass sets :attr:`input_names`, :attr:`v_max` and :attr:`kind`, implements
+    :meth:`saturate` and :meth:`step` (as :class:`VehicleModel`), and overrides the hooks
+    it needs: :meth:`reset` at the start of a run, :meth:`commit` after a step was taken
+    (a model with its own states, e.g. a drone's velocity, makes the step's states
+    current) and :meth:`limits` (what a run summary reports). :meth:`of` turns an object
+    with only the :class:`VehicleModel` protocol into one of these.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> pc.VehicleBase.of(pc.Unicycle()).limits()["w_max"] == pc.Unicycle().w_max
+    True
+    >>> pc.VehicleBase.of(pc.Drone()).kind
+    'drone'
+    """
+
+    input_names: tuple[str, str]
+    v_max: float
+    kind: str = "vehicle"  #: model name (the run summary's)
+    #: the world's default tracking law, transit and avoidance for this model are those of
+    #: :mod:`perimctl.navigation.fleet` (the design pipeline's law, which needs ``spec()``
+    #: and ``model_state(poses, robots)``); False: the thesis's unicycle parts
+    designed_parts: bool = False
+
+    # the hooks are declared no-ops on purpose (a model overrides those it needs)
+    def reset(self) -> None:  # noqa: B027
+        """Forget the states of a previous run (called when a run starts). Default: none."""
+
+    def commit(self) -> None:  # noqa: B027
+        """Make the states of the last :meth:`step` current (called once per step taken;
+        a step computed only to log the final row is not committed). Default: none."""
+
+    def limits(self) -> dict[str, float]:
+        """The model's actuator limits by name (default: ``{"v_max": v_max}``)."""
+        return {"v_max": float(self.v_max)}
+
+    @abstractmethod
+    def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The commands within the actuator limits (see :class:`VehicleModel`)."""
+
+    @abstractmethod
+    def step(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        """Poses after holding ``commands`` for ``dt`` (see :class:`VehicleModel`)."""
+
+    @staticmethod
+    def of(part: Any) -> VehicleBase:
+        """``part`` as a :class:`VehicleBase` (itself, or a protocol object).
+
+        Raises
+        ------
+        InputError
+            When ``part`` is not a :class:`VehicleModel`.
+        """
+        if isinstance(part, VehicleBase):
+            return part
+        if not isinstance(part, VehicleModel):
+            raise InputError(
+                "team.vehicle", "must be a VehicleModel (input_names, v_max, saturate(), step())"
+            )
+        return _ProtocolVehicle(part)
+
+
+class _ProtocolVehicle(VehicleBase):
+    """A :class:`VehicleModel` protocol object behind the declared default hooks."""
+
+    def __init__(self, part: Any) -> None:
+        self.part = part
+        self.input_names = tuple(part.input_names)
+        self.v_max = float(part.v_max)
+        self.kind = type(part).__name__
+
+    def saturate(self, commands: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.part.saturate(commands)
+
+    def step(
+        self, poses: NDArray[np.float64], commands: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        return self.part.step(poses, commands, dt)
 
 
 @dataclass(frozen=True)
@@ -150,8 +238,10 @@ def _ground_reach(poses: NDArray[np.float64], commands: NDArray[np.float64]) -> 
     return StepReach(zero, rate, zero, zero, zero, scales)
 
 
+@register("vehicle", "unicycle", context=("v_max", "w_max"),
+          summary="the thesis's differential-drive robot")  # fmt: skip
 @dataclass(frozen=True)
-class Unicycle:
+class Unicycle(VehicleBase):
     """Differential-drive robot: ``x' = v cos(theta)``, ``y' = v sin(theta)``, ``theta' = w``.
 
     The reference :class:`VehicleModel` (thesis Eq. 3.8-3.9), integrated exactly over a step
@@ -292,7 +382,16 @@ class _Extra:
 
 
 @dataclass(frozen=True)
-class Drone:
+class DroneKeys:
+    """``[[robots]]`` keys of ``model = "drone"`` (:class:`Drone`)."""
+
+    lag: float = setting(0.0, "velocity time constant (0: none)", unit="s", ge=0)
+
+
+@register("vehicle", "drone", keys=DroneKeys, context=("v_max",),
+          summary="a multirotor at fixed altitude (holonomic)")  # fmt: skip
+@dataclass(frozen=True)
+class Drone(VehicleBase):
     """A multirotor at fixed altitude: holonomic, velocity-commanded, ``|v| <= v_max``.
 
     The command is the horizontal velocity ``(v_x, v_y)`` (world frame); ``saturate`` scales
@@ -326,6 +425,7 @@ class Drone:
     input_names: tuple[str, str] = ("vx", "vy")
 
     kind = "drone"  #: model name (class constant)
+    designed_parts = True  #: its default parts are the design pipeline's
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "v_max", _limit("v_max", self.v_max))
@@ -431,7 +531,18 @@ class Drone:
 
 
 @dataclass(frozen=True)
-class Car:
+class CarKeys:
+    """``[[robots]]`` keys of ``model = "car"`` (:class:`Car`)."""
+
+    wheelbase: float = setting(0.3, "wheelbase", unit="m", gt=0)
+    steer_max: float = setting(0.6, "steering-angle limit", unit="rad", gt=0, lt=1.5707963)
+    steer_rate_max: float = setting(1.5, "steering-rate limit", unit="rad/s", gt=0)
+
+
+@register("vehicle", "car", keys=CarKeys, context=("v_max",),
+          summary="a car-like robot (kinematic bicycle)")  # fmt: skip
+@dataclass(frozen=True)
+class Car(VehicleBase):
     """A car-like robot: kinematic bicycle, forward only, steering angle and rate limits.
 
     ``x' = v cos(theta)``, ``y' = v sin(theta)``, ``theta' = v tan(delta) / L``,
@@ -471,6 +582,7 @@ class Car:
     input_names: tuple[str, str] = ("v", "sigma")
 
     kind = "car"  #: model name (class constant)
+    designed_parts = True  #: its default parts are the design pipeline's
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "wheelbase", _limit("wheelbase", self.wheelbase))

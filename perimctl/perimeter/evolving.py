@@ -389,6 +389,19 @@ class PerimeterSet:
 
     # ----------------------------------------------------------- properties
     @property
+    def seed(self) -> int:
+        """The seed of the set's random stream (motion models that draw from it).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> pc.PerimeterSet([pc.Perimeter(pc.circle(n=40), name="c")], merge_distance=0.5,
+        ...                 split_delta=0.5, fov_area=1.0, seed=7).seed
+        7
+        """
+        return self._seed
+
+    @property
     def perimeters(self) -> Mapping[str, Perimeter]:
         """Read-only view id -> Perimeter, in set order."""
         return MappingProxyType(self._perimeters)

@@ -15,6 +15,12 @@ from the samples, the time and the random generator the owning
 the displacements of several models computed from the same samples (superposition of
 velocities) and :class:`NoisyMotion` adds seeded Gaussian noise. ``a + b`` composes.
 
+The built-in models are the parts of kind ``"motion"`` of :data:`perimctl.REGISTRY` a
+scenario file names (``motion = { kind = "radial", rate = 0.05 }``), each registered with
+the record of its keys (``RadialKeys``, ...: the keys of the table, with the model's
+defaults and ranges; the scenario reader checks a table against it before building the
+model, which checks the same ranges itself).
+
 Every model reports ``max_speed`` (an upper bound on a knot sample's speed, ``inf`` when
 unbounded, e.g. Gaussian noise) so the assumption of Eq. 3.2 (boundary much slower than
 the robots) can be checked before a run.
@@ -54,8 +60,8 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, cast, runtime_checkable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 
@@ -74,8 +80,10 @@ from .._kernels.motion import (
     walk_displacement,
     walk_many,
 )
+from .._settings import ModelSpec, key_doc, setting
 from .._validate import MAX_LENGTH, MAX_SMOOTH, MAX_SPEED, MAX_TIME, bounded, finite, point2
 from ..errors import InputError
+from ..registry import register
 from .certificates import _ring_ok as _ring_ok
 from .certificates import _rings_ok_exact as _rings_ok_exact
 
@@ -96,6 +104,78 @@ __all__ = [
     "StaticMotion",
     "centroid",
 ]
+
+
+# --------------------------------------------------------------------------- scenario keys
+# One record per model: the keys of a ``motion = {kind = ..., ...}`` table with the model's
+# defaults and ranges (tests check that they are the signatures' defaults).
+
+_CENTER: dict[str, Any] = {"unit": "m", "ge": -MAX_LENGTH, "le": MAX_LENGTH}
+_START: dict[str, Any] = {"unit": "s", "ge": 0, "le": MAX_TIME}
+_SPEED: dict[str, Any] = {"unit": "m/s", "ge": 0, "le": MAX_SPEED}
+
+
+@dataclass(frozen=True)
+class StaticKeys:
+    """``motion = {kind = "static"}`` (:class:`StaticMotion`): no keys."""
+
+
+@dataclass(frozen=True)
+class RandomWalkKeys:
+    """``motion = {kind = "random_walk", ...}`` (:class:`RandomWalkMotion`)."""
+
+    speed: float = field(metadata=key_doc("largest sample speed", **_SPEED))
+    smooth: float = setting(0.0, "smoothing along the ring", unit="samples", ge=0, le=MAX_SMOOTH)
+
+
+@dataclass(frozen=True)
+class RadialKeys:
+    """``motion = {kind = "radial", ...}`` (:class:`RadialMotion`)."""
+
+    rate: float = field(
+        metadata=key_doc("radial speed (> 0 expands)", unit="m/s", ge=-MAX_SPEED, le=MAX_SPEED)
+    )
+    center: tuple[float, float] | None = setting(
+        None, "centre (absent: the samples' centroid)", shown="centroid", **_CENTER
+    )
+    start: float = setting(0.0, "start of the motion", **_START)
+    stop: float | None = setting(None, "end of the motion", shown="never", also="> start", **_START)
+    stop_radius: float | None = setting(
+        None, "samples stop at this distance", unit="m", gt=0, le=MAX_LENGTH, shown="none"
+    )
+
+
+@dataclass(frozen=True)
+class MorphKeys:
+    """``motion = {kind = "morph", ...}`` (:class:`MorphMotion`; the target's samples)."""
+
+    target: ModelSpec = field(metadata=key_doc("shape table of the target"))
+    center: tuple[float, float] = setting((0.0, 0.0), "pole of the polar matching", **_CENTER)
+    start: float = setting(0.0, "start of the morph", **_START)
+    end: float = setting(1.0, "time the target is reached", also="> start", **_START)
+
+
+@dataclass(frozen=True)
+class NoiseKeys:
+    """``motion = {kind = "noise", ...}`` (:class:`NoisyMotion` of a static model)."""
+
+    sigma: float = field(
+        metadata=key_doc("Brownian intensity", unit="m/sqrt(s)", ge=0, le=MAX_SPEED)
+    )
+    smooth: float = setting(0.0, "smoothing along the ring", unit="samples", ge=0, le=MAX_SMOOTH)
+
+
+@dataclass(frozen=True)
+class PinchKeys:
+    """``motion = {kind = "pinch", ...}`` (:class:`PinchMotion`)."""
+
+    speed: float = field(metadata=key_doc("speed of the halves", **_SPEED))
+    squeeze: float = setting(0.0, "speed of the waist", **_SPEED)
+    width: float = setting(1.0, "width of the pinch field", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre of the pinch", **_CENTER)
+    angle: float = setting(0.0, "direction the halves move along", unit="rad")
+    start: float = setting(0.0, "start of the pinch", **_START)
+    stop: float | None = setting(None, "end of the pinch", shown="never", also="> start", **_START)
 
 
 def _speed(field: str, value: object) -> float:
@@ -254,6 +334,7 @@ class MotionBase(ABC):
         return ComposedMotion((other, self))
 
 
+@register("motion", "static", keys=StaticKeys, summary="the samples do not move")
 @dataclass(frozen=True)
 class StaticMotion(MotionBase):
     """Samples do not move.
@@ -315,6 +396,13 @@ class ComposedMotion(MotionBase):
         return all(m.is_static for m in self.models)
 
 
+@register(
+    "motion",
+    "noise",
+    keys=NoiseKeys,
+    preset={"model": StaticMotion()},
+    summary="seeded Brownian noise, optionally smoothed along the ring",
+)
 @dataclass(frozen=True)
 class NoisyMotion(MotionBase):
     """A model plus additive isotropic Gaussian noise of ``sigma`` metres per
@@ -364,6 +452,12 @@ class NoisyMotion(MotionBase):
         return float("inf") if self.sigma > 0 else self.model.max_speed
 
 
+@register(
+    "motion",
+    "random_walk",
+    keys=RandomWalkKeys,
+    summary="a bounded-speed random walk of the samples",
+)
 @dataclass(frozen=True)
 class RandomWalkMotion(MotionBase):
     """Bounded-speed random walk: each sample moves at most ``speed * dt`` per step.
@@ -413,6 +507,7 @@ class RandomWalkMotion(MotionBase):
         return float(self.speed)
 
 
+@register("motion", "radial", keys=RadialKeys, summary="expansion or shrinking about a centre")
 @dataclass(frozen=True)
 class RadialMotion(MotionBase):
     """Radial expansion (``rate > 0``) or shrinking (``rate < 0``) about a centre.
@@ -525,6 +620,7 @@ def _ray_polygon_radius(poly: np.ndarray, c: np.ndarray, theta: np.ndarray) -> n
     return r
 
 
+@register("motion", "morph", keys=MorphKeys, summary="a scripted morph toward a target shape")
 @dataclass(frozen=True)
 class MorphMotion(MotionBase):
     """Scripted morph of the samples toward a target shape during ``[start, end]``.
@@ -614,6 +710,12 @@ class MorphMotion(MotionBase):
         return (self.target_points(theta) - p) * frac
 
 
+@register(
+    "motion",
+    "pinch",
+    keys=PinchKeys,
+    summary="a field pulling two halves apart until the shape splits",
+)
 @dataclass(frozen=True)
 class PinchMotion(MotionBase):
     """A pinch that pulls the two halves of a shape apart until it splits.

@@ -2,8 +2,9 @@
 
 These generators make the ordered knot samples a :class:`~perimctl.Perimeter` is fitted
 through (thesis Sec. 3.1.2): the Chapter 4 scenarios name them in their files
-(``shape = { kind = "circle", radius = 3.0 }`` calls :func:`circle` with those keywords;
-every name of ``__all__`` but :func:`radial_shape` is a ``kind``), a
+(``shape = { kind = "circle", radius = 3.0 }`` calls :func:`circle` with those keywords:
+every name of ``__all__`` but :func:`radial_shape` is a part of kind ``"shape"`` of
+:data:`perimctl.REGISTRY`, registered with the record of its keys, ``CircleKeys``, ...), a
 :class:`~perimctl.MorphMotion` can take one as its target, and the tests and examples
 use them as reference geometry.
 
@@ -29,11 +30,14 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike
 
+from .._settings import setting
 from .._validate import (
     MAX_LENGTH,
     MAX_MODES,
@@ -46,6 +50,7 @@ from .._validate import (
     point2,
 )
 from ..errors import InputError
+from ..registry import register
 
 __all__ = [
     "circle",
@@ -56,6 +61,82 @@ __all__ = [
     "rough_circle",
     "star",
 ]
+
+# --------------------------------------------------------------------------- scenario keys
+# One record per generator: the keys of a ``shape = {kind = ..., ...}`` table, with the
+# generator's defaults and ranges. The scenario reader checks a table against its record
+# before calling the generator (which checks the same ranges itself, for callers of the API);
+# tests check that both agree and that the defaults are the signatures' defaults.
+
+_CENTER: dict[str, Any] = {"unit": "m", "ge": -MAX_LENGTH, "le": MAX_LENGTH}
+_N: dict[str, Any] = {"ge": 3, "le": MAX_SAMPLES}
+
+
+@dataclass(frozen=True)
+class CircleKeys:
+    """``shape = {kind = "circle", ...}`` (:func:`perimctl.circle`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    radius: float = setting(1.0, "radius", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+
+
+@dataclass(frozen=True)
+class EllipseKeys:
+    """``shape = {kind = "ellipse", ...}`` (:func:`perimctl.ellipse`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    a: float = setting(2.0, "semi-axis along angle", unit="m", gt=0, le=MAX_LENGTH)
+    b: float = setting(1.0, "semi-axis across angle", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    angle: float = setting(0.0, "direction of the a axis", unit="rad")
+
+
+@dataclass(frozen=True)
+class StarKeys:
+    """``shape = {kind = "star", ...}`` (:func:`perimctl.star`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    points: int = setting(5, "number of tips", ge=2, le=MAX_POINTS)
+    inner: float = setting(
+        0.5, "radius of the notches", unit="m", gt=0, le=MAX_LENGTH, also="< outer"
+    )
+    outer: float = setting(1.0, "radius of the tips", unit="m", gt=0, le=MAX_LENGTH)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    smooth: bool = setting(True, "cosine radius (true) or the polygonal star (false)")
+
+
+@dataclass(frozen=True)
+class RoughCircleKeys:
+    """``shape = {kind = "rough_circle", ...}`` (:func:`perimctl.rough_circle`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    radius: float = setting(1.0, "mean radius", unit="m", gt=0, le=MAX_LENGTH)
+    roughness: float = setting(0.1, "largest relative deviation of the radius", ge=0, lt=1)
+    modes: int = setting(8, "number of random Fourier modes", ge=0, le=MAX_MODES)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+    seed: int = setting(0, "seed of the amplitudes and phases", ge=0)
+
+
+@dataclass(frozen=True)
+class DumbbellKeys:
+    """``shape = {kind = "dumbbell", ...}`` (:func:`perimctl.dumbbell`)."""
+
+    n: int = setting(100, "number of samples", **_N)
+    a: float = setting(2.0, "semi-axis along x", unit="m", gt=0, le=MAX_LENGTH)
+    b: float = setting(1.0, "semi-axis along y", unit="m", gt=0, le=MAX_LENGTH)
+    pinch: float = setting(0.5, "relative narrowing of the waist", ge=0, lt=1)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre [x, y]", **_CENTER)
+
+
+@dataclass(frozen=True)
+class ComplexShapeKeys:
+    """``shape = {kind = "complex_shape", ...}`` (:func:`perimctl.complex_shape`)."""
+
+    n: int = setting(150, "number of samples", **_N)
+    size: float = setting(10.0, "scale (spans 1.3 size x 0.7 size)", unit="m", gt=0, le=MAX_LENGTH)
+    neck: float = setting(0.15, "corridor width relative to size", gt=0, lt=0.4)
+    center: tuple[float, float] = setting((0.0, 0.0), "centre of the bounding box", **_CENTER)
 
 
 def _count(n: object) -> int:
@@ -131,6 +212,7 @@ def radial_shape(
     return c + curve(_equal_arc_params(curve, n, phase))
 
 
+@register("shape", "circle", keys=CircleKeys, summary="a circle")
 def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0)) -> np.ndarray:
     """``n`` equally spaced samples of a circle of ``radius`` about ``center``.
 
@@ -153,6 +235,7 @@ def circle(*, n: int = 100, radius: float = 1.0, center: ArrayLike = (0.0, 0.0))
     return radial_shape(lambda th: np.full_like(th, r), n=n, center=center)
 
 
+@register("shape", "ellipse", keys=EllipseKeys, summary="an ellipse")
 def ellipse(
     *,
     n: int = 100,
@@ -193,6 +276,7 @@ def ellipse(
     return origin + xy @ np.array([[c, s], [-s, c]])
 
 
+@register("shape", "star", keys=StarKeys, summary="a star of smooth or straight tips")
 def star(
     *,
     n: int = 100,
@@ -245,6 +329,12 @@ def star(
     return radial_shape(fn, n=n, center=center)
 
 
+@register(
+    "shape",
+    "rough_circle",
+    keys=RoughCircleKeys,
+    summary="a circle with a seeded random rough edge",
+)
 def rough_circle(
     *,
     n: int = 100,
@@ -304,6 +394,7 @@ def rough_circle(
     return radial_shape(fn, n=n, center=center)
 
 
+@register("shape", "dumbbell", keys=DumbbellKeys, summary="an ellipse pinched at its waist")
 def dumbbell(
     *,
     n: int = 100,
@@ -348,6 +439,12 @@ def dumbbell(
     return radial_shape(fn, n=n, center=center)
 
 
+@register(
+    "shape",
+    "complex_shape",
+    keys=ComplexShapeKeys,
+    summary="two lobes joined by a narrow neck (not star-shaped)",
+)
 def complex_shape(
     *, n: int = 150, size: float = 10.0, neck: float = 0.15, center: ArrayLike = (0.0, 0.0)
 ) -> np.ndarray:

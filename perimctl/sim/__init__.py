@@ -8,6 +8,8 @@ that joins perimeters, allocation and navigation at a fixed step, and the run lo
 * :mod:`~perimctl.sim.team` -- :class:`Team`: start poses, names, body and vehicle;
 * :mod:`~perimctl.sim.world` -- :class:`World`: the simulator built from parts, with
   ``step()``, ``state``, ``reset()`` and ``run()``;
+* :mod:`~perimctl.sim.plan` -- :class:`StepPlan`: which part serves which robots, compiled
+  or in Python (``world.plan``);
 * :mod:`~perimctl.sim.state` -- :class:`WorldState`: what a world looks like between steps;
 * :mod:`~perimctl.sim.progress` -- progress bars of long runs on a terminal;
 * :mod:`~perimctl.sim.precompile` -- :func:`warmup`: compile and cache every kernel ahead of use;
@@ -28,6 +30,7 @@ if TYPE_CHECKING:
         _engine,
         exposure,
         idleness,
+        plan,
         precompile,
         progress,
         result,
@@ -42,6 +45,7 @@ if TYPE_CHECKING:
         world,
     )
     from .idleness import *  # noqa: F403
+    from .plan import *  # noqa: F403
     from .precompile import *  # noqa: F403
     from .result import *  # noqa: F403
     from .scenario import *  # noqa: F403
@@ -58,9 +62,10 @@ else:
     __getattr__, __dir__ = _attach(
         __name__,
         (
-            "_engine", "exposure", "idleness", "precompile", "progress", "result", "result_io",
-            "result_plot", "result_records", "result_summary", "scenario", "spacing", "state",
-            "team", "world",
+            "_engine", "exposure", "idleness", "plan", "precompile", "progress", "result",
+            "result_io", "result_plot", "result_records", "result_summary", "scenario", "spacing",
+            "state", "team", "world",
         ),
-        ("scenario", "result", "team", "state", "world", "idleness", "spacing", "precompile"),
+        ("scenario", "result", "team", "state", "world", "plan", "idleness", "spacing",
+         "precompile"),
     )  # fmt: skip

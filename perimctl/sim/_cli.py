@@ -34,7 +34,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     from .world import World
 
-    world = World(scenario)  # everything is validated before DIR is created
+    world = World.from_scenario(scenario)  # everything is validated before DIR is created
     out = Path(args.out) if args.out is not None else Path("runs") / scenario.name
     mcap = _mcap_target(args, out)  # (--out is checked on entering atomic_directory)
     from .progress import SimulationProgress
@@ -64,13 +64,21 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _stall_lines(world: Any) -> list[str]:
     """One line per ``"stalled"`` report of the world's transit planner (its ``reports``:
     :class:`perimctl.navigation.planning.TransitReport`), in the order met."""
+    from ..navigation import HazardAwareTransit
+    from ..navigation.fleet import HazardAwareFleetTransit
+
     names = world.team.names
-    planner = getattr(world.transit, "planner", world.transit)  # (a fleet's wraps it)
-    stall = getattr(planner, "stall_time", None)
-    held = "" if stall is None else f" for {stall:g} s"
+    transit = world.transit
+    if isinstance(transit, HazardAwareFleetTransit):  # (a fleet's wraps the planner)
+        planner = transit.planner
+    elif isinstance(transit, HazardAwareTransit):
+        planner = transit
+    else:  # only the hazard-aware planner reports stalls
+        return []
+    held = f" for {planner.stall_time:g} s"
     lines = []
-    for rep in getattr(world.transit, "reports", ()):
-        if getattr(rep, "kind", None) != "stalled":
+    for rep in transit.reports:
+        if rep.kind != "stalled":
             continue
         who = names[rep.robot] if 0 <= rep.robot < len(names) else f"robot {rep.robot}"
         pos = rep.position

@@ -27,11 +27,18 @@ from .._kernels import flat
 from .._kernels.avoidance import neighbour_pairs
 from .._kernels.frames import _carry_many
 from .._kernels.navigation import _IDLE, _TRACKING, _TRANSIT
-from .._kernels.team import LogArrays, StepParams, TeamArrays, leavers, navigate, team_step
-from ..allocation.policy import asks_robot
+from .._kernels.team import (
+    LogArrays,
+    StepParams,
+    TeamArrays,
+    leavers,
+    navigate,
+    team_finish,
+    team_step,
+)
 from ..errors import PerimctlError
-from ..navigation.avoidance import CollisionAvoidance, avoid_collisions
-from ..navigation.controller import PerimeterAwareController, TrackingContext
+from ..navigation.avoidance import avoid_collisions
+from ..navigation.controller import TrackingContext
 from ..navigation.reference import carry_reference_params
 from ..navigation.tracker import NavigationPhase
 from .exposure import HazardLog
@@ -103,17 +110,20 @@ class Engine:
         self.names = w.team.names
         self.v_max = w.team.v_max
         self.wall0 = time.perf_counter()
-        self.policy = w.allocation
+        plan = self.plan = w.plan
+        start_ = w.start
+        # the parts as their declared interfaces (perimctl.sim.plan)
+        self.policy = plan.allocation.hooks
+        self.law = plan.controller.hooks
+        self.planner = plan.transit.hooks
+        self.layer = None if plan.avoidance is None else plan.avoidance.hooks
+        self.model = plan.vehicle.hooks
         self.v_alloc = w.team.allocation_speeds()  # (R,) for a team of different speeds
-        for part in (w.allocation, w.controller, w.transit, w.avoidance, w.team.vehicle):
-            reset = getattr(part, "reset", None)  # parts with a state per run start afresh
-            if callable(reset):
-                reset()
-        # a law that reads the perimeters: its declared hooks and context (TrackingContext)
-        self.aware = isinstance(w.controller, PerimeterAwareController)
-        self.swap_policy = w._swap_policy
-        self._swap_kw = asks_robot(self.swap_policy)  # decide_swap(..., robot=i)
-        self.pset = w._set0.copy()
+        for part in (self.policy, self.law, self.planner, self.layer, self.model):
+            if part is not None:  # (the built-in avoidance is a configuration: no state)
+                part.reset()  # parts with a state per run start afresh
+        self.swap_policy = self.policy if plan.swaps else None
+        self.pset = start_.perimeters.copy()
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}
         for name in self.pset.perimeters:
@@ -128,26 +138,26 @@ class Engine:
         # each robot's reference speed along its perimeter (the even-spacing controller
         # changes it step by step)
         self.ref_speed = np.full(self.R, float(w.tracker.speed))
-        self.allocation = w._initial_allocation
+        self.allocation = start_.allocation
         self.assigned: list[str | None] = list(self.allocation.assignment)
         self.assigned_arr = np.array([self._pid(a) for a in self.assigned], dtype=np.int64)
         self.params = np.full(self.R, np.nan)
         self.phase = np.zeros(self.R, dtype=np.int8)
-        self._set_exits(w._initial_exits)
+        self._set_exits(start_.exits)
 
         self.log = _Log(self.R, capacity)
         self.hazard = HazardLog(self.R, radius=w.team.radius, capacity=capacity)
         self.k = 0
         self.t = 0.0
-        self.prm: StepParams = w._step_params
+        self.prm: StepParams = plan.records
         self._prm_flat = flat(self.prm)
         # large teams: neighbour pairs from a grid of cells (neighbour_pairs)
-        self.find_pairs = w._avoid_cfg is not None and self.R > 48
+        self.find_pairs = plan.neighbour_grid
         self.no_pairs = np.empty((0, 2), dtype=np.int64)
-        self.snap_every = max(1, round(w.snapshot_interval / self.dt))
-        self.update_every = w.update_every
+        self.snap_every = plan.snapshot_every
+        self.update_every = plan.update_every
         self._snapshot(0.0)
-        self.tables = w._initial_tables.copy()  # curve conversions, reused until a refit
+        self.tables = start_.tables.copy()  # curve conversions, reused until a refit
         self.idle: IdlenessTracker | None = None
         if w.idleness is not None:
             self.idle = IdlenessTracker(
@@ -156,17 +166,10 @@ class Engine:
             self.idle.observe(0.0, self.poses[:, :2], self.pset.perimeters)
         self.per_list: list | None = self._perimeter_list()
         self._rebatch()
-        if self.aware:
-            self.law().observe(0.0, self.pset.perimeters, ())
+        self.law.observe(0.0, self.pset.perimeters, ())
         self.override: np.ndarray | None = None  # commands of the next step from outside
 
     # -------------------------------------------------------------- bookkeeping
-
-    def law(self) -> PerimeterAwareController:
-        """The world's controller as the perimeter-aware law it is (when ``self.aware``)."""
-        ctrl = self.w.controller
-        assert isinstance(ctrl, PerimeterAwareController)
-        return ctrl
 
     def _pid(self, name: str | None) -> int:
         if name is None:
@@ -236,9 +239,10 @@ class Engine:
         ``commit``: update the references and phases in place (a real step); otherwise
         the row is computed on copies (the final row of a result). Returns ``(finite,
         left)`` as :func:`perimctl._kernels.team.team_step` does; the new poses are in
-        ``self.new_poses``.
+        ``self.new_poses``. The plan (:class:`perimctl.sim.plan.StepPlan`) says which
+        parts the kernel computes; the phases are decided before any command.
         """
-        log = self.log
+        log, plan = self.log, self.plan
         params = self.params if commit else self.params.copy()
         phase = self.phase if commit else self.phase.copy()
         pairs = self.no_pairs
@@ -247,63 +251,57 @@ class Engine:
         # (TeamArrays holds arrays only: its flattened form is the tuple of them)
         team = (self.poses, params, phase, self.slot, self.knot_lo, self.knot_hi,
                 self.new_poses, self.ref_speed)  # fmt: skip
-        if commit and self.override is not None:  # commands given from outside
-            return self._python_commands(TeamArrays(*team), team, k, override=self.override)
-        if self.w._compiled:
+        override = self.override if commit else None  # commands given from outside
+        if plan.fused and override is None:
             finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
             return bool(finite), bool(left)
-        if self.w._compiled_off_transit and not (phase == _TRANSIT).any():
-            # only the transit planner is the user's, and nobody is in transit: the
-            # compiled step is the Python path's step (the planner is asked for nobody),
-            # unless a robot enters transit in it (hysteresis, a new target): then the
-            # phases and references are restored and the Python path takes the step
-            kept = (params.copy(), phase.copy())
-            finite, left = team_step(team, self._tab_flat, self._prm_flat, pairs, log.arrays, k)
-            if not (phase == _TRANSIT).any():
-                return bool(finite), bool(left)
-            params[:], phase[:] = kept
-        return self._python_commands(TeamArrays(*team), team, k, commit=commit)
-
-    def _python_commands(
-        self, a: TeamArrays, team: tuple, k: int, *, commit: bool = True,
-        override: np.ndarray | None = None,
-    ) -> tuple[bool, bool]:
-        """The step with a user's part: kernel phases/references, then the parts' commands.
-
-        ``override``: ``(R, 2)`` commands given from outside (:meth:`World.step`); its
-        finite rows replace the parts' commands before the vehicle's saturation and the
-        safety layer.
-        """  # fmt: skip
-        w = self.w
-        log = self.log
-        rec_pose, rec_cmd, rec_ref, rec_err, rec_phase = (
-            log.pose[k], log.cmd[k], log.ref[k], log.err[k], log.phase[k]
-        )
-        rec_pose[:, :] = a.poses
+        # phases and references first (advanced in place), with the built-in law's commands
+        rec_ref, rec_err = log.ref[k], log.err[k]
         nom_v, nom_w = np.empty(self.R), np.empty(self.R)
         navigate(team, self._tab_flat, self._prm_flat, rec_ref, rec_err, nom_v, nom_w)
+        if plan.compiled_without_transit and override is None and not (phase == _TRANSIT).any():
+            # nobody needs the user's planner: the kernel's avoidance, log row and motion
+            finite, left = team_finish(team, self._prm_flat, pairs, log.arrays, k, nom_v, nom_w)
+            return bool(finite), bool(left)
+        return self._python_commands(TeamArrays(*team), k, nom_v, nom_w, commit=commit,
+                                     override=override)  # fmt: skip
+
+    def _python_commands(
+        self, a: TeamArrays, k: int, nom_v: np.ndarray, nom_w: np.ndarray, *,
+        commit: bool = True, override: np.ndarray | None = None,
+    ) -> tuple[bool, bool]:
+        """The step through the parts' Python methods, after the compiled navigation.
+
+        ``nom_v``, ``nom_w``: the built-in law's commands of every row (the compiled
+        parts'); ``override``: ``(R, 2)`` commands given from outside
+        (:meth:`World.step`), whose finite rows replace the parts' commands before the
+        vehicle's saturation and the safety layer.
+        """  # fmt: skip
+        plan = self.plan
+        log = self.log
+        rec_pose, rec_cmd, rec_ref, rec_phase = log.pose[k], log.cmd[k], log.ref[k], log.phase[k]
+        rec_pose[:, :] = a.poses
         cmd = np.column_stack([nom_v, nom_w])
         phase = a.phase
         tracking = np.flatnonzero(phase == _TRACKING)
         transit = np.flatnonzero(phase == _TRANSIT)
         idle = phase == _IDLE
         custom = False
-        if not w._builtin_controller and tracking.size:
-            kw: dict[str, Any] = {"robots": tracking} if w._robots_kw[0] else {}
-            if self.aware:
-                kw["context"] = TrackingContext(
-                    self.t, self.pset.perimeters,
-                    tuple(str(self.assigned[i]) for i in tracking), a.params[tracking],
-                )  # fmt: skip
-            out = w.controller.command(a.poses[tracking], rec_ref[tracking], self.dt, **kw)
+        if not plan.controller.compiled and tracking.size:
+            context = TrackingContext(
+                self.t, self.pset.perimeters, tuple(str(self.assigned[i]) for i in tracking),
+                a.params[tracking],
+            )  # fmt: skip
+            out = self.law.command(
+                a.poses[tracking], rec_ref[tracking], self.dt, robots=tracking, context=context
+            )
             cmd[tracking] = self._checked("controller", out, tracking)
             custom = True
-        if not w._builtin_transit and transit.size:
-            kw = {"robots": transit} if w._robots_kw[1] else {}
-            vkw = {"v_max": self.v_max} if w._transit_vmax else {}  # the vehicle's limit
-            out = w.transit.command(
+        if not plan.transit.compiled and transit.size:
+            out = self.planner.command(
                 a.poses[transit], rec_ref[transit, :3], dt=self.dt,
-                perimeters=tuple(self.pset.perimeters.values()), **kw, **vkw,
+                perimeters=tuple(self.pset.perimeters.values()), robots=transit,
+                v_max=self.v_max,
             )  # fmt: skip
             cmd[transit] = self._checked("transit planner", out, transit)
             custom = True
@@ -312,45 +310,42 @@ class Engine:
             given = np.isfinite(override).all(axis=1)
             cmd[given] = override[given]
             custom = True
-        if custom or not w._builtin_vehicle:
-            cmd = np.asarray(w.team.vehicle.saturate(cmd), dtype=float).reshape(self.R, 2)
-        av = w.avoidance
+        if custom or not plan.vehicle.compiled:
+            cmd = np.asarray(self.model.saturate(cmd), dtype=float).reshape(self.R, 2)
         planned = cmd
-        if av is not None:
+        if plan.avoidance is not None:
             goals = np.ascontiguousarray(rec_ref[:, :2])
-            if w._avoid_cfg is not None and w.robot is not None:
+            if plan.avoid_config is not None and plan.robot is not None:
                 res = avoid_collisions(
-                    a.poses, cmd[:, 0], cmd[:, 1], goals=goals, parked=idle, robot=w.robot,
-                    config=w._avoid_cfg, dt=self.dt,
+                    a.poses, cmd[:, 0], cmd[:, 1], goals=goals, parked=idle, robot=plan.robot,
+                    config=plan.avoid_config, dt=self.dt,
                 )  # fmt: skip
                 cmd = np.column_stack([res.v, res.w])
-            elif isinstance(av, CollisionAvoidance):  # (World checked it is one of the two)
-                out = av.adjust(a.poses, cmd, goals, idle, self.dt)
+            elif self.layer is not None:
+                out = self.layer.adjust(a.poses, cmd, goals, idle, self.dt)
                 cmd = self._checked("collision avoidance", out, np.arange(self.R))
-            keep_out = getattr(w.transit, "keep_out", None)
-            if keep_out is not None and transit.size and not w._builtin_transit:
+            if transit.size and not plan.transit.compiled:
                 # the region constraint of the safety layer: avoidance never pushes a
                 # robot in transit into a region
-                cmd[transit] = keep_out(
+                cmd[transit] = self.planner.keep_out(
                     a.poses[transit], planned[transit], cmd[transit], dt=self.dt,
-                    perimeters=tuple(self.pset.perimeters.values()), radius=w.team.radius,
+                    perimeters=tuple(self.pset.perimeters.values()), radius=self.w.team.radius,
                     robots=transit,
                 )  # fmt: skip
         rec_cmd[:, :] = cmd
         rec_phase[:] = phase
         finite = bool(np.isfinite(cmd).all())
         if finite:
-            new = np.asarray(w.team.vehicle.step(a.poses, cmd, self.dt), dtype=float)
+            new = np.asarray(self.model.step(a.poses, cmd, self.dt), dtype=float)
             if new.shape != a.poses.shape:
                 raise SimulationError(
-                    f"vehicle model {type(w.team.vehicle).__name__}.step returned shape "
+                    f"vehicle model {plan.vehicle.name}.step returned shape "
                     f"{new.shape}, expected {a.poses.shape}"
                 )
             a.new_poses[:, :] = new
             finite = bool(np.isfinite(new).all())
-            keep = getattr(w.team.vehicle, "commit", None)  # a model's own states (steering...)
-            if commit and callable(keep):
-                keep()
+            if commit:
+                self.model.commit()  # a model's own states (velocity, steering...)
         left = leavers(a.params, phase, a.knot_lo, a.knot_hi).size > 0
         return finite, left
 
@@ -471,8 +466,8 @@ class Engine:
         lo, hi = self.knot_lo, self.knot_hi
         todo = leavers(self.params, self.phase, lo, hi)
         counts = None
-        may_swap = getattr(self.swap_policy, "may_swap", None)
-        every_knot = bool(getattr(self.swap_policy, "every_knot", False))
+        policy = self.swap_policy
+        every_knot = policy.every_knot
         for i in todo.tolist():
             name = self.assigned[i]
             if name is None:  # (a tracking robot always has a perimeter)
@@ -487,19 +482,18 @@ class Engine:
             if vis.last == j:
                 continue
             self.visited[i] = vis = vis.advance(j)
-            if may_swap is not None:  # the team sizes alone rule every swap out
-                if counts is None:
-                    counts = self._counts()
-                if not may_swap(name, counts, pers):
-                    continue
+            if counts is None:
+                counts = self._counts()
+            if not policy.may_swap(name, counts, pers):  # team sizes rule every swap out
+                continue
             if not every_knot and not self.exits.is_exit(name, j):
                 continue
             if counts is None:
                 counts = self._counts()
-            kw = {"robot": i} if self._swap_kw else {}
-            dec = self.swap_policy.decide_swap(
+            dec = policy.decide_swap(
                 vis, positions[i], pers, self.exits, counts,
-                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]), **kw,
+                v_max=self.v_max if np.ndim(self.v_alloc) == 0 else float(self.v_alloc[i]),
+                robot=i,
             )  # fmt: skip
             if dec is not None and dec.swap:
                 self._restart(i, dec.other_perimeter)
@@ -605,8 +599,7 @@ class Engine:
                     f"{self.w.name!r} failed: {err}"
                 ) from err
             self._guard_perimeters(k + 1, old_pers)
-            if self.aware:
-                self.law().observe(self.t, self.pset.perimeters, events)
+            self.law.observe(self.t, self.pset.perimeters, events)
             if not events:
                 old_tab, old_slot = self.tab, self.slot
                 self._rebatch()
@@ -629,7 +622,7 @@ class Engine:
             self._rebatch()
         if (k + 1) % ue == 0:
             self.tables.prune(self.per_list)  # forget the curves of the previous update
-        if self.idle is not None and ((k + 1) % self.w._idle_every == 0 or events):
+        if self.idle is not None and ((k + 1) % self.plan.idle_every == 0 or events):
             self.idle.observe(self.t, self.poses[:, :2], self.pset.perimeters, events)
         self.k = k + 1
 
@@ -692,7 +685,7 @@ class Engine:
             robot_colours=w.team.colours,
             robot_radius=w.team.radius,
             v_max=self.v_max,
-            w_max=float(getattr(w.team.vehicle, "w_max", np.inf)),
+            w_max=float(self.model.limits().get("w_max", np.inf)),
             time=np.round(np.arange(T) * self.dt, 10),
             poses=log.pose[:T],
             commands=log.cmd[:T],

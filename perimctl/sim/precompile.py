@@ -99,6 +99,19 @@ def _exercise_api() -> None:
         visited, own.samples[0], {"L": own, "R": right, "U": up}, table,
         {"L": 3, "R": 1, "U": 1}, v_max=0.5,
     )  # fmt: skip
+    # a step of a world whose only own part is its planner, with nobody in transit: the
+    # kernel's remainder of a step after the navigation (team_finish)
+    from ..navigation import HazardAwareTransit
+    from ..perimeter import PerimeterSet
+    from .team import Team
+    from .world import World
+
+    ring = Perimeter(circle(n=40, radius=2.0), name="ring", degree=3)
+    on_curve = np.array([[2.0, 0.0, np.pi / 2]])
+    World(
+        PerimeterSet([ring], merge_distance=0.5, split_delta=0.5, fov_area=1.0),
+        Team(on_curve), transit=HazardAwareTransit(), idleness=None,
+    ).run(duration=0.2)  # fmt: skip
     # the observations of the learning environments (their kernels need no rl extra)
     from ..envs.observation import ObservationConfig, PerimeterGeometry, observe
 
@@ -147,7 +160,7 @@ def warmup(
         if progress is not None:
             progress(name)
         sc = load_scenario(name)
-        World(sc).run(duration=min(float(duration), sc.simulation.duration))
+        World.from_scenario(sc).run(duration=min(float(duration), sc.simulation.duration))
     if api:
         if progress is not None:
             progress("api")

@@ -3,7 +3,7 @@
 Examples
 --------
 >>> import perimctl as pc
->>> world = pc.World(pc.load_scenario("single_circle"))
+>>> world = pc.World.from_scenario(pc.load_scenario("single_circle"))
 >>> s = world.step()
 >>> s.step, round(s.t, 3), s.poses.shape, s.assignment
 (1, 0.05, (1, 3), ('circle',))

@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from ..errors import InputError
-from ..navigation import Fleet, RobotParams, Unicycle, VehicleModel
+from ..navigation import Fleet, RobotParams, Unicycle, VehicleBase, VehicleModel
 
 __all__ = ["Team"]
 
@@ -114,7 +114,7 @@ class Team:
         body = RobotParams(radius=self.radius, fov_radius=self.fov_radius)
         object.__setattr__(self, "radius", body.radius)
         object.__setattr__(self, "fov_radius", body.fov_radius)
-        v_max = getattr(self.vehicle, "v_max", None)
+        v_max = self.vehicle.v_max
         if not isinstance(v_max, int | float) or not math.isfinite(v_max) or v_max <= 0:
             raise InputError("team.vehicle.v_max", f"must be a finite number > 0, got {v_max!r}")
         if n > 1:
@@ -171,7 +171,7 @@ class Team:
         """Vehicle model name of every robot."""
         if isinstance(self.vehicle, Fleet):
             return self.vehicle.kinds
-        return (str(getattr(self.vehicle, "kind", type(self.vehicle).__name__)),) * self.size
+        return (str(VehicleBase.of(self.vehicle).kind),) * self.size
 
     @property
     def speeds(self) -> NDArray[np.float64]:
@@ -202,7 +202,7 @@ class Team:
         fp = self.footprints
         out = []
         for i, v in enumerate(vs):
-            lim = v.limits() if callable(getattr(v, "limits", None)) else {"v_max": float(v.v_max)}
+            lim = VehicleBase.of(v).limits()
             out.append({"model": self.kinds[i], "inputs": [str(n) for n in v.input_names],
                         "limits": dict(lim), "radius": float(fp[i])})  # fmt: skip
         return tuple(out)

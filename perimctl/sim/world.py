@@ -36,9 +36,12 @@ At every step ``k`` (time ``t_k = k dt``) :meth:`World.step`
 5. updates the visited knot samples of tracking robots and, at an exit point of its
    perimeter, asks the policy whether the robot swaps (Sec. 3.3.5, Eq. 3.27).
 
-With only built-in parts, step 1-2 is one compiled kernel call for the whole team
-(:mod:`perimctl.sim._engine`); a user's own part runs as Python, once per step for the
-robots it concerns. ``analysis/bench_simulation.py`` measures the speed.
+The world decides at construction how its steps are computed and shows it as
+:attr:`World.plan` (:class:`perimctl.StepPlan`): with only built-in parts, step 1-2 is one
+compiled kernel call for the whole team (:mod:`perimctl.sim._engine`); a user's own part runs
+as Python, once per step for the robots it concerns, through the methods its base class
+declares (:class:`perimctl.ControllerBase`, ...). ``analysis/bench_simulation.py`` measures
+the speed.
 
 Examples
 --------
@@ -64,10 +67,8 @@ The same world from parts, stepped from outside:
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import math
 from collections.abc import Callable, Mapping
-from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -77,34 +78,36 @@ from .._kernels.avoidance import avoid_params, pair_radius
 from .._kernels.navigation import navigation_params
 from .._kernels.team import StepParams
 from .._validate import positive as _positive
-from ..allocation import AllocationPolicy, SwapPolicy
-from ..control import GainSchedule
+from ..allocation import AllocationBase, AllocationPolicy
 from ..errors import InputError
 from ..navigation import (
+    AvoidanceBase,
     AvoidanceConfig,
     BoundaryFeedforwardController,
-    Car,
     CBFConfig,
     CBFSafetyFilter,
-    CollisionAvoidance,
     Controller,
+    ControllerBase,
     DeLucaController,
-    Drone,
-    Fleet,
     GuidingFieldController,
     HazardAwareTransit,
     PerimeterAwareController,
     StraightLineTransit,
     TangentLinearController,
     TrackerConfig,
+    TransitBase,
     TransitPlanner,
     Unicycle,
+    VehicleBase,
 )
 from ..perimeter import PerimeterSet
 from ._engine import Engine, SimulationError, _exit_table
 from .idleness import IdlenessConfig
+from .plan import PartPlan, StepPlan, WorldStart
 from .result import SimulationResult
-from .scenario import Scenario, ScenarioError, build_motion
+from .scenario import Scenario, ScenarioError
+from .scenario.parts import default_policy
+from .scenario.schema import PerimeterSettings, SimulationSettings
 from .spacing import SpacingConfig
 from .state import WorldState
 from .team import Team
@@ -115,6 +118,8 @@ ProgressCallback = Callable[[int, int], None]
 
 _FROM_TRACKER: Any = object()  # sentinel: "the avoidance of the tracker configuration"
 _IDLENESS = IdlenessConfig()  # the default measurement of boundary idleness
+# the settings' defaults are the scenario records' (one place for each default)
+_SIMULATION, _PERIMETER = SimulationSettings(), PerimeterSettings()
 
 
 class World:
@@ -122,10 +127,9 @@ class World:
 
     Parameters
     ----------
-    perimeters : PerimeterSet or Scenario
-        The hazard regions with their motion models (:class:`perimctl.PerimeterSet`). A
-        :class:`perimctl.Scenario` is shorthand for :meth:`from_scenario` (the parts
-        given replace the scenario's; its settings come from the file).
+    perimeters : PerimeterSet
+        The hazard regions with their motion models (:class:`perimctl.PerimeterSet`); a
+        world of a scenario file comes from :meth:`from_scenario`.
     team : Team
         Start poses, names, body size and vehicle model of the robots.
     controller : Controller, optional
@@ -179,6 +183,10 @@ class World:
     ----------
     team, controller, transit, allocation, avoidance, tracker
         The parts (``tracker`` with the fields the parts resolved).
+    plan : StepPlan
+        Which part serves which robots, compiled or in Python (:mod:`perimctl.sim.plan`).
+    start : WorldStart
+        The allocation, exit points and curve tables every run starts from.
     robot : RobotParams or None
         Limits and body of a unicycle team (None for other vehicles).
     schedule : GainSchedule
@@ -187,7 +195,7 @@ class World:
 
     def __init__(
         self,
-        perimeters: PerimeterSet | Scenario,
+        perimeters: PerimeterSet,
         team: Team | None = None,
         *,
         controller: Controller | PerimeterAwareController | None = None,
@@ -195,64 +203,55 @@ class World:
         allocation: AllocationPolicy | None = None,
         avoidance: Any = _FROM_TRACKER,
         tracker: TrackerConfig | None = None,
-        dt: float = 0.05,
-        duration: float = 60.0,
-        update_interval: float = 0.25,
-        snapshot_interval: float = 5.0,
+        dt: float = _SIMULATION.dt,
+        duration: float = _SIMULATION.duration,
+        update_interval: float = _PERIMETER.update_interval,
+        snapshot_interval: float = _SIMULATION.snapshot_interval,
         name: str = "world",
         idleness: IdlenessConfig | None = _IDLENESS,
         spacing: SpacingConfig | None = None,
     ) -> None:
         if isinstance(perimeters, Scenario):
-            if team is not None:
-                raise InputError("team", "comes from the scenario; pass a PerimeterSet instead")
-            for key, value, default in (
-                ("tracker", tracker, None), ("dt", dt, 0.05), ("duration", duration, 60.0),
-                ("update_interval", update_interval, 0.25), ("name", name, "world"),
-                ("snapshot_interval", snapshot_interval, 5.0),
-            ):  # fmt: skip
-                if value != default:
-                    raise InputError(
-                        key, "comes from the scenario: change it with Scenario.with_overrides"
-                    )
-            w = World.from_scenario(
-                perimeters, controller=controller, transit=transit, allocation=allocation,
-                avoidance=avoidance, idleness=idleness, spacing=spacing,
-            )  # fmt: skip
-            self.__dict__.update(w.__dict__)
-            return
-        self._build(
-            perimeters, team, controller=controller, transit=transit, allocation=allocation,
-            avoidance=avoidance, tracker=tracker, dt=dt, duration=duration,
-            update_interval=update_interval, snapshot_interval=snapshot_interval, name=name,
-            idleness=idleness, spacing=spacing,
+            raise InputError(
+                "perimeters", "is a Scenario: build its world with World.from_scenario(scenario)"
+            )
+        if not isinstance(perimeters, PerimeterSet):
+            raise InputError("perimeters", "must be a PerimeterSet (a scenario: from_scenario)")
+        if not isinstance(team, Team):
+            raise InputError("team", "must be a Team")
+        tr = self._settings(
+            team, tracker=tracker, dt=dt, duration=duration, update_interval=update_interval,
+            snapshot_interval=snapshot_interval, name=name, idleness=idleness, spacing=spacing,
         )  # fmt: skip
+        controller, transit, avoidance = self._default_parts(
+            tr, controller=controller, transit=transit, avoidance=avoidance
+        )
+        self._set0 = perimeters.copy()  # every run starts from a copy
+        self.seed = perimeters.seed
+        self.plan = self._plan(
+            tr, controller=controller, transit=transit, allocation=allocation,
+            avoidance=avoidance,
+        )  # fmt: skip
+        # deterministic start-up work, done once per world (not per run)
+        self.start = _start(self._set0, team, self.plan.allocation.hooks, swaps=self.plan.swaps)
+        self._engine: Engine | None = None
 
     # ------------------------------------------------------------------ construction
 
-    def _build(
+    def _settings(
         self,
-        perimeters: PerimeterSet,
-        team: Team | None,
+        team: Team,
         *,
-        controller: Any,
-        transit: Any,
-        allocation: Any,
-        avoidance: Any,
         tracker: TrackerConfig | None,
         dt: float,
         duration: float,
         update_interval: float,
         snapshot_interval: float,
         name: str,
-        seed: int | None = None,
-        idleness: IdlenessConfig | None = _IDLENESS,
-        spacing: SpacingConfig | None = None,
-    ) -> None:
-        if not isinstance(perimeters, PerimeterSet):
-            raise InputError("perimeters", "must be a PerimeterSet (or a Scenario)")
-        if not isinstance(team, Team):
-            raise InputError("team", "must be a Team")
+        idleness: IdlenessConfig | None,
+        spacing: SpacingConfig | None,
+    ) -> TrackerConfig:
+        """Check and store the settings; returns the tracker configuration as given."""
         self.name = str(name)
         self.scenario: Scenario | None = None
         self.dt = _positive("dt", dt)
@@ -269,8 +268,6 @@ class World:
         self.update_interval, self.update_every = ui, int(every)
         self.idleness, self._idle_every = _idleness_setting(idleness, self.dt, int(every))
         self.team = team
-        vehicle = team.vehicle
-        unicycle_cmds = tuple(getattr(vehicle, "input_names", ())) == ("v", "w")
         tr = TrackerConfig() if tracker is None else tracker
         if not isinstance(tr, TrackerConfig):
             raise InputError("tracker", "must be a TrackerConfig")
@@ -288,8 +285,16 @@ class World:
                 f"below v_max = {team.v_max:g} m/s",
             )
         self.spacing = spacing
-        # --- parts
-        if isinstance(vehicle, Fleet | Drone | Car):  # the built-in models' own parts
+        return tr
+
+    def _default_parts(
+        self, tr: TrackerConfig, *, controller: Any, transit: Any, avoidance: Any
+    ) -> tuple[Any, Any, Any]:
+        """The controller, transit planner and avoidance layer the world runs (the parts
+        given, else the defaults: the thesis's, or a built-in model's own)."""
+        team = self.team
+        vehicle = team.vehicle
+        if VehicleBase.of(vehicle).designed_parts:  # the model's own (designed) parts
             controller, transit, avoidance = _model_parts(
                 team, tr, controller=controller, transit=transit,
                 avoidance=None if avoidance is None else (
@@ -303,16 +308,8 @@ class World:
                 )
         if controller is None:
             controller = DeLucaController() if tr.nonlinear else TangentLinearController()
-        if not isinstance(controller, Controller) or not callable(
-            getattr(controller, "command", None)
-        ):
-            raise InputError("controller", "must have a command(poses, references, dt) method")
         if transit is None:
             transit = StraightLineTransit(speed=tr.transit_speed, heading_gain=tr.heading_gain)
-        if not isinstance(transit, TransitPlanner):
-            raise InputError(
-                "transit", "must have a command(poses, goals, *, dt, perimeters) method"
-            )
         if avoidance is _FROM_TRACKER:
             avoidance = tr.avoidance
         if isinstance(avoidance, CBFConfig):  # the barrier filter of the unicycle team
@@ -324,97 +321,97 @@ class World:
             cbf_robot = team.robot_params()
             avoidance.check_reach(cbf_robot)
             avoidance = CBFSafetyFilter(avoidance, cbf_robot)
-        if avoidance is not None and not isinstance(
-            avoidance, AvoidanceConfig | CollisionAvoidance
-        ):
-            raise InputError(
-                "avoidance", "must be an AvoidanceConfig, a CollisionAvoidance or None"
-            )
-        self._builtin_controller = type(controller) in (TangentLinearController, DeLucaController)
-        self._builtin_transit = type(transit) is StraightLineTransit
-        self._builtin_vehicle = type(vehicle) is Unicycle
-        self._avoid_cfg = avoidance if isinstance(avoidance, AvoidanceConfig) else None
+        return controller, transit, avoidance
+
+    def _plan(
+        self, tr: TrackerConfig, *, controller: Any, transit: Any, allocation: Any,
+        avoidance: Any,
+    ) -> StepPlan:
+        """The parts as their declared interfaces and how each step computes them."""
+        team = self.team
+        vehicle = team.vehicle
+        law = ControllerBase.of(controller)
+        planner = TransitBase.of(transit)
+        avoid_cfg = avoidance if isinstance(avoidance, AvoidanceConfig) else None
+        layer = None if avoidance is None or avoid_cfg is not None else AvoidanceBase.of(avoidance)
+        model = VehicleBase.of(vehicle)
+        unicycle_cmds = tuple(model.input_names) == ("v", "w")
+        builtin_controller = type(controller) in (TangentLinearController, DeLucaController)
+        builtin_transit = type(transit) is StraightLineTransit
+        builtin_vehicle = type(vehicle) is Unicycle
         for part, builtin in (
             (
                 "controller",
-                self._builtin_controller
+                builtin_controller
                 or isinstance(controller, BoundaryFeedforwardController | GuidingFieldController),
             ),
-            ("transit", self._builtin_transit or isinstance(transit, HazardAwareTransit)),
-            ("avoidance", self._avoid_cfg is not None),
+            ("transit", builtin_transit or isinstance(transit, HazardAwareTransit)),
+            ("avoidance", avoid_cfg is not None),
         ):
             if builtin and not unicycle_cmds:
                 raise InputError(
                     part,
                     f"the built-in {part} commands a unicycle (v, w); the vehicle "
-                    f"{type(vehicle).__name__} takes {tuple(vehicle.input_names)}: give a "
+                    f"{type(vehicle).__name__} takes {tuple(model.input_names)}: give a "
                     f"{part} of its own" + (" or None" if part == "avoidance" else ""),
                 )
         self.controller, self.transit, self.avoidance = controller, transit, avoidance
-        self._robots_kw = (_takes_robots(controller.command), _takes_robots(transit.command))
-        self._transit_vmax = _takes_kw(transit.command, "v_max")  # (the vehicle's limit)
-        builtin_ctrl = controller if isinstance(controller, TangentLinearController) else None
-        self.schedule = GainSchedule() if builtin_ctrl is None else builtin_ctrl.schedule
-        if isinstance(controller, PerimeterAwareController):  # (its own thesis gains)
-            self.schedule = controller.schedule
+        self.schedule = law.schedule  # (a built-in law's own; the others: the default)
         line = transit if isinstance(transit, StraightLineTransit) else None
         self.tracker = dataclasses.replace(
             tr,
-            nonlinear=tr.nonlinear if builtin_ctrl is None else builtin_ctrl.nonlinear,
+            nonlinear=controller.nonlinear if isinstance(controller, TangentLinearController)
+            else tr.nonlinear,
             transit_speed=tr.transit_speed if line is None else line.speed,
             heading_gain=tr.heading_gain if line is None else line.heading_gain,
-            avoidance=self._avoid_cfg,
+            avoidance=avoid_cfg,
         )
-        self.robot = team.robot_params() if self._builtin_vehicle else None
+        self.robot = team.robot_params() if builtin_vehicle else None
         if self.robot is None and unicycle_cmds:
             self.robot = Unicycle(v_max=team.v_max).robot(
                 radius=team.radius, fov_radius=team.fov_radius
             )
-        self._compiled = (
-            self._builtin_controller and self._builtin_transit and self._builtin_vehicle
-            and (avoidance is None or self._avoid_cfg is not None)
-        )  # fmt: skip
-        # every part but the transit planner built in: the compiled step serves the steps
-        # in which no robot is in transit
-        self._compiled_off_transit = (
-            not self._compiled and self._builtin_controller and self._builtin_vehicle
-            and (avoidance is None or self._avoid_cfg is not None)
-        )  # fmt: skip
         # --- allocation
         if allocation is None:  # (a planner's path lengths rank the robots when it has them)
-            travel = getattr(transit, "travel_distances", None)
-            allocation = _default_policy() if travel is None else _default_policy(travel=travel)
-        if not isinstance(allocation, AllocationPolicy):
-            raise InputError("allocation", "must have allocate() and reallocate() methods")
+            allocation = default_policy(travel=planner.allocation_distances())
+        policy = AllocationBase.of(allocation)
         self.allocation = allocation
-        swaps = isinstance(allocation, SwapPolicy) and bool(getattr(allocation, "exit_swaps", True))
-        self._swap_policy: SwapPolicy | None = allocation if swaps else None  # type: ignore[assignment]
-        # --- perimeters
-        self._set0 = perimeters.copy()  # every run starts from a copy
-        self.seed = int(getattr(perimeters, "seed", 0) if seed is None else seed)
-        # --- the kernel's parameter records
-        self._step_params = self._kernel_records()
-        # deterministic start-up work, done once per world (not per run)
-        self._initial_allocation  # noqa: B018
-        self._initial_exits  # noqa: B018
-        self._initial_tables  # noqa: B018
-        self._set0._prepare_refit()  # (the first update's refit pack, shared by every run)
-        self._engine: Engine | None = None
+        # --- the plan of a step
+        everyone = np.arange(team.size, dtype=np.int64)
+        avoid_ok = avoidance is None or avoid_cfg is not None
+        return StepPlan(
+            vehicle=PartPlan("vehicle", vehicle, model, builtin_vehicle, everyone),
+            controller=PartPlan("controller", controller, law, builtin_controller, everyone),
+            transit=PartPlan("transit", transit, planner, builtin_transit, everyone),
+            avoidance=None if avoidance is None else PartPlan(
+                "avoidance", avoidance, layer, avoid_cfg is not None, everyone),
+            allocation=PartPlan("allocation", allocation, policy, False, everyone),
+            fused=builtin_controller and builtin_transit and builtin_vehicle and avoid_ok,
+            compiled_without_transit=(builtin_controller and builtin_vehicle and avoid_ok
+                                      and not builtin_transit),
+            swaps=policy.exit_swaps,
+            records=self._kernel_records(avoid_cfg),
+            robot=self.robot,
+            avoid_config=avoid_cfg,
+            neighbour_grid=avoid_cfg is not None and team.size > 48,
+            update_every=self.update_every,
+            idle_every=self._idle_every,
+            snapshot_every=max(1, round(self.snapshot_interval / self.dt)),
+        )  # fmt: skip
 
-    def _kernel_records(self) -> StepParams:
+    def _kernel_records(self, avoid_cfg: AvoidanceConfig | None) -> StepParams:
         robot = self.robot if self.robot is not None else Unicycle().robot()
-        cfg = self.tracker
-        avoid_cfg = AvoidanceConfig() if self._avoid_cfg is None else self._avoid_cfg
-        if self._avoid_cfg is not None:
-            self._avoid_cfg.check_reach(robot)
-        trk, sched = navigation_params(self.schedule, robot, cfg)
+        if avoid_cfg is not None:
+            avoid_cfg.check_reach(robot)
+        trk, sched = navigation_params(self.schedule, robot, self.tracker)
+        cfg = AvoidanceConfig() if avoid_cfg is None else avoid_cfg
         return StepParams(
             trk=trk,
             sched=sched,
-            avoid=avoid_params(robot, avoid_cfg),
+            avoid=avoid_params(robot, cfg),
             dt=self.dt,
-            avoid_on=self._avoid_cfg is not None,
-            pair_radius=pair_radius(robot, avoid_cfg, self.dt),
+            avoid_on=avoid_cfg is not None,
+            pair_radius=pair_radius(robot, cfg, self.dt),
         )
 
     @classmethod
@@ -441,110 +438,23 @@ class World:
         ScenarioError
             For what depends on several parts of the file (one line naming file and key).
         """
-        from ..control import GainSchedule
-        from ..navigation import RobotParams
+        from .scenario.parts import FROM_SCENARIO, scenario_parts
 
-        sc = scenario
-        src = sc.source
+        if not isinstance(scenario, Scenario):
+            raise InputError("scenario", "must be a Scenario (perimctl.load_scenario)")
+        parts = scenario_parts(
+            scenario, controller=controller, transit=transit, allocation=allocation,
+            avoidance=FROM_SCENARIO if avoidance is _FROM_TRACKER else avoidance,
+            idleness=FROM_SCENARIO if idleness is _IDLENESS else idleness, spacing=spacing,
+        )  # fmt: skip
         try:
-            robot = RobotParams(
-                v_max=sc.robot.v_max,
-                w_max=sc.robot.w_max,
-                radius=sc.robot.radius,
-                fov_radius=sc.robot.fov_radius,
-            )
-        except InputError as err:
-            raise ScenarioError(src, "robot", str(err)) from None
-        c = sc.controller
-        try:
-            schedule = GainSchedule(xi=c.xi, wn=c.wn, vd_min=c.vd_min, form=c.form)
-        except InputError as err:
-            raise ScenarioError(src, "controller", str(err)) from None
-        config = sc.tracker_config()
-        motions = {}
-        for j, p in enumerate(sc.perimeters):
-            m = build_motion(p.motion, source=src, key=f"perimeters[{j}].motion")
-            if m is not None:
-                motions[p.name] = m
-        try:
-            pset = PerimeterSet(
-                sc.initial_perimeters,
-                motions=motions,
-                merge_distance=sc.perimeter.merge_distance,
-                split_delta=sc.perimeter.split_delta,
-                fov_area=sc.perimeter.fov_area,
-                seed=sc.simulation.seed,
-            )
-        except InputError as err:
-            field_ = err.field if err.field.startswith("perimeter") else f"perimeter.{err.field}"
-            raise ScenarioError(src, field_, err.problem) from None
-        if all(r.is_default_unicycle() for r in sc.robots):
-            team = Team.from_robot(
-                sc.start_poses, robot, names=sc.robot_names, colours=[r.colour for r in sc.robots]
-            )
-        else:
-            team = _mixed_team(sc, robot)
-        if controller is None:
-            controller = _scenario_controller(sc, schedule, config)
-        if avoidance is _FROM_TRACKER and sc.avoidance_kind == "cbf":
-            avoidance = sc.cbf_config()
-        a = sc.allocation
-        planner = sc.transit_planner() if transit is None else transit  # None: straight
-        w = cls.__new__(cls)
-        try:
-            w._build(
-                pset,
-                team,
-                controller=controller,
-                transit=planner,
-                allocation=allocation if allocation is not None
-                else scenario_allocation(sc, planner),
-                spacing=spacing if spacing is not None
-                else SpacingConfig(gain=a.spacing_gain) if a.spacing else None,
-                avoidance=avoidance,
-                idleness=idleness,
-                tracker=config,
-                dt=sc.simulation.dt,
-                duration=sc.simulation.duration,
-                update_interval=sc.perimeter.update_every(sc.simulation.dt) * sc.simulation.dt,
-                snapshot_interval=sc.simulation.snapshot_interval,
-                name=sc.name,
-                seed=sc.simulation.seed,
-            )
+            w = cls(parts.perimeters, parts.team, **parts.kwargs)
         except ScenarioError:
             raise
         except InputError as err:
-            raise ScenarioError(src, err.field, err.problem) from None
-        w.scenario = sc
+            raise ScenarioError(scenario.source, err.field, err.problem) from None
+        w.scenario = scenario
         return w
-
-    # ------------------------------------------------------------------ cached start-up
-
-    @cached_property
-    def _initial_allocation(self) -> Any:
-        """Allocation at the start poses (the policy is a function of its inputs: once)."""
-        return self.allocation.allocate(
-            np.array(self.team.poses[:, :2]),
-            list(self._set0.perimeters.values()),
-            robot_ids=self.team.names,
-            v_max=self.team.allocation_speeds(),
-        )
-
-    @cached_property
-    def _initial_exits(self) -> Any:
-        """Exit points of the initial perimeters (computed once per world)."""
-        if self._swap_policy is None:
-            return None
-        return _exit_table(list(self._set0.perimeters.values()))
-
-    @cached_property
-    def _initial_tables(self) -> Any:
-        """Polynomial forms of the initial perimeters (each run starts from a copy)."""
-        from ..perimeter.fasteval import SplineTables
-
-        tables = SplineTables()
-        tables.batch(list(self._set0.perimeters.values()))
-        return tables
 
     # ------------------------------------------------------------------ the loop
 
@@ -646,7 +556,7 @@ class World:
         Examples
         --------
         >>> import perimctl as pc
-        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> world = pc.World.from_scenario(pc.load_scenario("transit_two_regions"))
         >>> world.state.assignment
         ('far', 'a', 'b')
         >>> world.assign("red", "a").assignment
@@ -660,7 +570,7 @@ class World:
         Examples
         --------
         >>> import perimctl as pc
-        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> world = pc.World.from_scenario(pc.load_scenario("transit_two_regions"))
         >>> world.assign_many({"red": "a", 2: None}).assignment
         ('a', 'a', None)
         """
@@ -699,7 +609,7 @@ class World:
         Examples
         --------
         >>> import perimctl as pc
-        >>> world = pc.World(pc.load_scenario("transit_two_regions"))
+        >>> world = pc.World.from_scenario(pc.load_scenario("transit_two_regions"))
         >>> s = world.step()
         >>> world.exposed().tolist()
         [False, False, False]
@@ -721,7 +631,7 @@ class World:
         Examples
         --------
         >>> import perimctl as pc
-        >>> world = pc.World(pc.load_scenario("single_circle"))
+        >>> world = pc.World.from_scenario(pc.load_scenario("single_circle"))
         >>> for _ in range(40):
         ...     s = world.step()
         >>> idle = world.boundary_idleness()["circle"]
@@ -743,7 +653,7 @@ class World:
         Examples
         --------
         >>> import perimctl as pc
-        >>> world = pc.World(pc.load_scenario("single_circle"))
+        >>> world = pc.World.from_scenario(pc.load_scenario("single_circle"))
         >>> for _ in range(40):
         ...     s = world.step()
         >>> names, idle = world.boundary_idleness_array()
@@ -809,26 +719,6 @@ def _external_commands(commands: Any, n: int) -> NDArray[np.float64]:
     return c
 
 
-def _mixed_team(sc: Scenario, robot: Any) -> Team:
-    """The team of a scenario whose robots have their own models, speeds or footprints."""
-    models: list[Any] = []
-    for j, r in enumerate(sc.robots):
-        try:
-            v = r.vehicle(sc.robot)
-        except InputError as err:
-            raise ScenarioError(sc.source, f"robots[{j}]", str(err)) from None
-        same = [m for m in models if m == v and type(m) is type(v)]
-        models.append(same[0] if same else v)  # equal models share one object (one group)
-    try:
-        return Team.mixed(
-            sc.start_poses, models, radii=[r.radius or robot.radius for r in sc.robots],
-            names=sc.robot_names, colours=[r.colour for r in sc.robots],
-            fov_radius=robot.fov_radius,
-        )  # fmt: skip
-    except InputError as err:
-        raise ScenarioError(sc.source, "robots", str(err)) from None
-
-
 def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any,
                  avoidance: Any) -> tuple[Any, Any, Any]:  # fmt: skip
     """Default controller, transit and avoidance of a team of built-in non-unicycle models.
@@ -865,6 +755,20 @@ def _model_parts(team: Team, tr: TrackerConfig, *, controller: Any, transit: Any
     return controller, transit, avoidance
 
 
+def _start(pset: PerimeterSet, team: Team, policy: Any, *, swaps: bool) -> WorldStart:
+    """The start of every run: allocation, exit points and curve tables (computed once)."""
+    from ..perimeter.fasteval import SplineTables
+
+    pers = list(pset.perimeters.values())
+    allocation = policy.allocate(
+        np.array(team.poses[:, :2]), pers, robot_ids=team.names, v_max=team.allocation_speeds()
+    )
+    tables = SplineTables()
+    tables.batch(pers)
+    pset._prepare_refit()  # (the first update's refit pack, shared by every run)
+    return WorldStart(pset, allocation, _exit_table(pers) if swaps else None, tables)
+
+
 def _idleness_setting(value: Any, dt: float, update_every: int) -> tuple[Any, int]:
     """The idleness configuration and its observation period in steps."""
     if value is None:
@@ -881,78 +785,8 @@ def _idleness_setting(value: Any, dt: float, update_every: int) -> tuple[Any, in
     return value, int(every)
 
 
-def _scenario_controller(
-    sc: Scenario, schedule: Any, config: TrackerConfig
-) -> Controller | PerimeterAwareController:
-    """The tracking law ``controller.law`` names, with the scenario's gains."""
-    c = sc.controller
-    if c.law == "tangent_ff":
-        return BoundaryFeedforwardController(
-            schedule, nonlinear=config.nonlinear, smoothing=c.boundary_smoothing
-        )
-    if c.law == "gvf":
-        from ..navigation.gvf import GVFConfig
-
-        return GuidingFieldController(
-            GVFConfig(gain=c.gvf_gain, heading_gain=c.gvf_heading_gain),
-            sync_gain=c.gvf_sync_gain, smoothing=c.boundary_smoothing,
-            v_max=sc.robot.v_max, w_max=sc.robot.w_max,
-        )  # fmt: skip
-    return (DeLucaController if config.nonlinear else TangentLinearController)(schedule)
-
-
-def _takes_robots(method: Any) -> bool:
-    """Whether a part's ``command`` accepts the optional ``robots`` keyword (team indices)."""
-    try:
-        params = inspect.signature(method).parameters.values()
-    except (TypeError, ValueError):  # (a builtin without a signature)
-        return False
-    return any(p.name == "robots" or p.kind is p.VAR_KEYWORD for p in params)
-
-
-def _takes_kw(method: Any, name: str) -> bool:
-    """Whether a part's ``command`` accepts the keyword ``name`` (by name or ``**kwargs``)."""
-    try:
-        params = inspect.signature(method).parameters.values()
-    except (TypeError, ValueError):
-        return False
-    return any(p.name == name or p.kind is p.VAR_KEYWORD for p in params)
-
-
 def _duration(value: Any, dt: float) -> float:
     d = _positive("duration", value)
     if d < dt:
         raise InputError("duration", f"{d:g} s is shorter than dt")
     return d
-
-
-def scenario_allocation(sc: Scenario, planner: Any = None) -> Any:
-    """The allocation policy of a scenario's ``[allocation]`` table (a new one each call).
-
-    ``planner``: the run's transit planner; one with path lengths (``travel_distances``)
-    ranks the robots by them.
-    """
-    a = sc.allocation
-    paths = getattr(planner, "travel_distances", None)
-    travel = {} if paths is None else {"travel": paths}
-    return _default_policy(
-        strategy=a.strategy, method=a.method, length=a.length, team=a.team,
-        swap_team=a.swap_team, exit_swaps=a.exit_swaps, phase_two=a.phase_two,
-        unvisited=a.unvisited, lap_fraction=a.lap_fraction, **travel,
-    )  # fmt: skip
-
-
-def _default_policy(*, strategy: str = "greedy", method: str = "rank", **kw: Any) -> Any:
-    """The thesis's policy (or the optimal baseline) as a scenario's ``[allocation]`` says."""
-    from ..allocation import GreedyAllocation, OptimalAllocation, PatrolAllocation
-
-    lap_fraction = kw.pop("lap_fraction", 1.0)
-    if strategy in ("patrol", "patrol_sequence", "patrol_tour"):
-        plan = "tour" if strategy == "patrol_tour" else "sequence"
-        return PatrolAllocation(
-            plan=plan, lap_fraction=lap_fraction, method=method, length=kw["length"],  # type: ignore[arg-type]
-            team=kw["team"],
-        )
-    if strategy == "optimal":
-        return OptimalAllocation(**kw)
-    return GreedyAllocation(method=method, **kw)  # type: ignore[arg-type]

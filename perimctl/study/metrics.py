@@ -9,7 +9,7 @@ Examples
 --------
 >>> import perimctl as pc
 >>> from perimctl.study import METRICS, run_metrics
->>> res = pc.World(pc.load_scenario("single_circle")).run(duration=20.0)
+>>> res = pc.World.from_scenario(pc.load_scenario("single_circle")).run(duration=20.0)
 >>> m = run_metrics(res)
 >>> set(m) == set(METRICS), m["n_robots"], m["converged_fraction"]
 (True, 1.0, 1.0)

@@ -11,16 +11,21 @@ Layout of a file (every table and key is optional except ``[[robots]]`` and
     format = "perimctl-scenario/1"   # file format version (absent: version 1)
     [simulation]       # duration, dt, seed, snapshot_interval
     [robot]            # v_max, w_max, radius, fov_radius (shared by the whole team)
-    [[robots]]         # name, colour, pose = [x, y, theta]   (one table per robot)
-    [controller]       # xi, wn, reference_speed, vd_min, form
-    [navigation]       # d_in, d_out, ..., [navigation.avoidance] (tracker settings),
-                       # transit = "straight" | "hazard_aware", [navigation.planner]
-    [allocation]       # strategy, method, team, swap_team, length, exit_swaps
+    [[robots]]         # name, colour, pose = [x, y, theta], model (+ its keys)  (one per robot)
+    [controller]       # xi, wn, reference_speed, vd_min, form, law (+ its keys)
+    [navigation]       # d_in, d_out, ..., [navigation.avoidance] (kind + its keys),
+                       # transit = "straight" | "hazard_aware", [navigation.planner] (its keys)
+    [allocation]       # strategy (+ its keys: method, team, ...), spacing, spacing_gain
     [perimeter]        # degree, n_calculated, merge_distance, split_delta, fov_area,
                        # update_interval
     [[perimeters]]     # name, samples = [[x, y], ...] | shape = {kind = ..., ...},
                        # motion = {kind = ..., ...} or a list of them (summed);
                        # kinds: static, random_walk, radial, morph, noise, pinch
+
+The names of the parts (``model``, ``law``, ``transit``, the avoidance ``kind``,
+``strategy``, the shape and motion ``kind``) are those of the registry
+(:data:`perimctl.REGISTRY`: the package's parts and the plug-ins'), and a part's keys are
+those of its keys class, in the table that names it (see :mod:`perimctl.registry`).
 
 Versions: the top-level key ``format = "perimctl-scenario/1"`` names the file
 format (the built-in files carry it, after their description). A file without it
@@ -43,6 +48,8 @@ One job per module:
 * :mod:`~perimctl.sim.scenario.files` -- TOML text, files, the built-in scenarios;
 * :mod:`~perimctl.sim.scenario.builders` -- shapes and motion models from specs,
   the fitted initial perimeters;
+* :mod:`~perimctl.sim.scenario.parts` -- the parts of a validated scenario (team,
+  controller, planner, policy, avoidance), built from the registry;
 * :mod:`~perimctl.sim.scenario.keys` -- :data:`SCENARIO_KEYS` and the key table of
   the scenario guide, rendered from the schema;
 * :mod:`~perimctl.sim.scenario.grid` -- :func:`grid_scenario`, the benchmark scene.
@@ -79,6 +86,7 @@ if TYPE_CHECKING:
         grid,
         keys,
         limits,
+        parts,
         schema,
         validate,
         values,
@@ -111,7 +119,8 @@ else:
     # neither the schema nor the validation
     __getattr__, __dir__ = _attach(
         __name__,
-        ("builders", "errors", "files", "grid", "keys", "limits", "schema", "validate", "values"),
+        ("builders", "errors", "files", "grid", "keys", "limits", "parts", "schema", "validate",
+         "values"),
         names={
             "build_motion": "builders",
             "ScenarioError": "errors",

@@ -1,9 +1,12 @@
 """Objects from scenario specs: shape samples, motion models and the fitted perimeters.
 
-A ``{kind = ..., ...}`` shape table names a generator of
-:mod:`perimctl.perimeter.shapes`; a motion table names one of
-:data:`~perimctl.sim.scenario.schema.MOTION_KINDS` (a model of
-:mod:`perimctl.perimeter.motion`). Every error a generator or a model raises for its
+A ``{kind = ..., ...}`` shape table names a registered shape generator, a motion table a
+registered motion model (parts of kind ``"shape"`` and ``"motion"`` of
+:data:`perimctl.REGISTRY`: the generators of :mod:`perimctl.perimeter.shapes` and the
+models of :mod:`perimctl.perimeter.motion`, and those of plug-ins). A table's keys are
+checked against the part's keys class; a key typed
+:class:`~perimctl.sim.scenario.schema.ModelSpec` (a morph's ``target``) is a nested shape
+table, whose samples the model gets. Every error a generator or a model raises for its
 parameters becomes a :class:`~perimctl.sim.scenario.errors.ScenarioError` naming the
 key path of the table.
 
@@ -26,8 +29,8 @@ import numpy as np
 
 from ...errors import InputError
 from .errors import ScenarioError
-from .schema import MOTION_KINDS, MOTION_PARAMS, SHAPE_PARAMS, ModelSpec
-from .values import check_params, model_spec, vector
+from .schema import ModelSpec
+from .values import check_params, model_spec, part_name, rekeyed, schema_of
 
 if TYPE_CHECKING:
     from .schema import Scenario
@@ -36,92 +39,51 @@ __all__ = ["build_motion", "build_motion_one", "fit_perimeters", "shape_kinds", 
 
 
 def shape_kinds() -> tuple[str, ...]:
-    """Names of the shape generators a ``shape`` table may name (file order of the module)."""
-    from ...perimeter import shapes
+    """Names of the shape generators a ``shape`` table may name (the registered shapes)."""
+    from ...registry import REGISTRY
 
-    return tuple(n for n in getattr(shapes, "__all__", ()) if n != "radial_shape")
+    return REGISTRY.names("shape")
+
+
+def _part(src: str, key: str, kind: str, spec: ModelSpec) -> Any:
+    from ...registry import REGISTRY
+
+    return REGISTRY.get(kind, part_name(src, f"{key}.kind", spec.kind, kind))
+
+
+def _call(src: str, key: str, part: Any, kwargs: dict[str, Any]) -> Any:
+    """The part's factory called with the table's keys (its own defaults for the others)."""
+    try:
+        return part.factory(**part.preset, **kwargs)
+    except InputError as err:
+        raise rekeyed(src, key, err, kwargs) from None
+    except (TypeError, ValueError) as err:
+        raise ScenarioError(src, key, str(err).splitlines()[0]) from None
 
 
 def shape_samples(src: str, key: str, spec: ModelSpec) -> np.ndarray:
-    """Samples from the :mod:`perimctl.perimeter.shapes` generator named ``spec.kind``.
+    """Samples from the registered shape generator named ``spec.kind``.
 
     Returns
     -------
     ndarray, shape (n, 2)
         A fresh, writable float array.
     """
-    from ...perimeter import shapes
-
-    names = shape_kinds()
-    fn = getattr(shapes, spec.kind, None) if spec.kind in names else None
-    if fn is None:
-        raise ScenarioError(
-            src, f"{key}.kind", f"unknown shape {spec.kind!r} (known: {', '.join(names)})"
-        )
-    kwargs = spec.kwargs()
-    if spec.kind in SHAPE_PARAMS:
-        kwargs = check_params(src, key, spec, SHAPE_PARAMS[spec.kind], what="shape")
-    try:
-        pts = fn(**kwargs)
-    except InputError as err:
-        raise _rekeyed(src, key, err, kwargs) from None
-    except (TypeError, ValueError) as err:
-        raise ScenarioError(src, key, str(err).splitlines()[0]) from None
+    part = _part(src, key, "shape", spec)
+    pts = _call(src, key, part, check_params(src, key, spec, part.keys, what="shape"))
     return np.array(pts, dtype=float).reshape(-1, 2)
 
 
 def build_motion_one(src: str, key: str, spec: ModelSpec) -> Any:
     """The motion model of one ``{kind = ..., ...}`` table at ``key``."""
-    from ... import perimeter
-
-    if spec.kind not in MOTION_KINDS:
-        raise ScenarioError(
-            src,
-            f"{key}.kind",
-            f"unknown motion {spec.kind!r} (known: {', '.join(sorted(MOTION_KINDS))})",
-        )
-    cls_name, allowed = MOTION_KINDS[spec.kind]
-    kwargs = spec.kwargs()
-    for k in kwargs:
-        if k not in allowed:
-            raise ScenarioError(
-                src,
-                f"{key}.{k}",
-                f"unknown key for motion {spec.kind!r} (allowed: {', '.join(allowed) or 'none'})",
+    part = _part(src, key, "motion", spec)
+    kwargs = check_params(src, key, spec, part.keys, what="motion")
+    for name, (hint, _) in schema_of(part.keys).items():
+        if hint is ModelSpec and name in kwargs:  # a nested shape table: its samples
+            kwargs[name] = shape_samples(
+                src, f"{key}.{name}", model_spec(src, f"{key}.{name}", kwargs[name])
             )
-    if spec.kind in MOTION_PARAMS:
-        kwargs = check_params(src, key, spec, MOTION_PARAMS[spec.kind], what="motion")
-    elif "center" in kwargs:
-        kwargs["center"] = vector(src, f"{key}.center", kwargs["center"], 2)
-    if spec.kind == "morph":
-        if "target" not in kwargs:
-            raise ScenarioError(
-                src, f"{key}.target", 'missing (a shape table, e.g. { kind = "star", ... })'
-            )
-        kwargs["target"] = shape_samples(
-            src, f"{key}.target", model_spec(src, f"{key}.target", kwargs["target"])
-        )
-    if spec.kind == "noise":
-        kwargs["model"] = perimeter.StaticMotion()
-    try:
-        return getattr(perimeter, cls_name)(**kwargs)
-    except InputError as err:
-        raise _rekeyed(src, key, err, kwargs) from None
-    except (TypeError, ValueError) as err:
-        raise ScenarioError(src, key, str(err).splitlines()[0]) from None
-
-
-def _rekeyed(src: str, key: str, err: InputError, kwargs: dict[str, Any]) -> ScenarioError:
-    """A generator's or model's error at the key path of the parameter it names.
-
-    ``PinchMotion.stop: must be after start`` of the table at ``perimeters[0].motion``
-    becomes ``perimeters[0].motion.stop: must be after start``; an error naming no
-    parameter of the table keeps the table's path and the whole message.
-    """
-    name = err.field.rsplit(".", 1)[-1]
-    if name in kwargs:
-        return ScenarioError(src, f"{key}.{name}", err.problem)
-    return ScenarioError(src, key, str(err))
+    return _call(src, key, part, kwargs)
 
 
 def build_motion(

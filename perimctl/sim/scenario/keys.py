@@ -1,10 +1,12 @@
-"""The key table of scenario files, rendered from the schema.
+"""The key table of scenario files, rendered from the schema and the registered parts.
 
 :data:`SCENARIO_KEYS` lists every key of a file as ``(key path, unit, default,
 meaning)``: the defaults are the schema records' field defaults (those of
-:class:`perimctl.TrackerConfig` and :class:`perimctl.AvoidanceConfig` for
-``[navigation]``), the units, meanings and bounds their
-:class:`~perimctl.sim.scenario.schema.KeyInfo` metadata. :func:`readme_table`
+:class:`perimctl.TrackerConfig` for ``[navigation]``) and those of the keys classes of
+the registered parts (:data:`perimctl.REGISTRY`: the vehicle models, laws, planners,
+avoidances, allocation policies, shapes and motions), the units, meanings and bounds their
+:class:`~perimctl.sim.scenario.schema.KeyInfo` metadata. A key of a part is shown in the
+table that names the part, its meaning starting with the parts that take it. :func:`readme_table`
 renders it as the markdown table of the scenario guide, ``docs/guide/scenarios.md``
 (between the
 ``<!-- scenario-keys:start -->`` and ``<!-- scenario-keys:end -->`` markers).
@@ -28,24 +30,25 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Mapping
 from dataclasses import MISSING, Field, fields
-from typing import Any, Literal, get_origin, get_type_hints
+from typing import TYPE_CHECKING, Any, Literal, get_origin, get_type_hints
 
+from ..._settings import KeyInfo
 from .schema import (
-    AVOIDANCE_DOCS,
     AVOIDANCE_KIND_DOC,
-    CBF_DOCS,
     FILE_TABLES,
     FORMAT,
-    MOTION_KINDS,
-    MOTION_PARAMS,
     NAVIGATION_DOCS,
-    SHAPE_PARAMS,
-    KeyInfo,
-    PlannerSettings,
+    NamesPart,
     TransitSettings,
 )
 
 __all__ = ["SCENARIO_KEYS", "readme_table", "scenario_keys"]
+
+Row = tuple[str, str, str, str]
+
+if TYPE_CHECKING:
+    #: Every key of a scenario file: (key path, unit, default, meaning) (module ``__getattr__``).
+    SCENARIO_KEYS: tuple[Row, ...]
 
 #: Prefix of the key paths of a table in the key table (arrays of tables are indexed).
 _PREFIX = {"robots": "robots[i]", "perimeters": "perimeters[j]"}
@@ -64,10 +67,14 @@ def _value(x: Any) -> str:
 
 
 def _meaning(info: KeyInfo, hint: Any) -> str:
-    from .builders import shape_kinds
+    from ...registry import REGISTRY
 
-    text = info.meaning.replace("<shape>", "|".join(shape_kinds()))
-    text = text.replace("<motion>", "|".join(MOTION_KINDS))
+    text = info.meaning
+    if "<shape>" in text or "<motion>" in text:
+        text = text.replace("<shape>", "|".join(REGISTRY.names("shape")))
+        text = text.replace("<motion>", "|".join(REGISTRY.names("motion")))
+    if info.part:  # the registered parts of the kind, with their summaries
+        text += ", one of " + "; ".join(f"{p.name}: {p.summary}" for p in REGISTRY.parts(info.part))
     if info.aliases and get_origin(hint) is Literal:
         text += "; aliases: " + ", ".join(f"{a} = {n}" for a, n in info.aliases)
     rules = ", ".join(r for r in (info.bounds(), info.also) if r)
@@ -87,16 +94,44 @@ def _default(info: KeyInfo, f: Field) -> str:
     return _value(f.default)
 
 
-def _record_rows(prefix: str, cls: type) -> Iterator[tuple[str, str, str, str]]:
+def _record_rows(prefix: str, cls: type) -> Iterator[Row]:
+    """The rows of the keys of a record (its fields with key metadata)."""
     hints = get_type_hints(cls)
     for f in fields(cls):
-        info = f.metadata["key"]
-        yield (f"{prefix}.{f.name}", info.unit, _default(info, f), _meaning(info, hints[f.name]))
+        info = f.metadata.get("key")
+        if isinstance(info, KeyInfo):
+            yield (f"{prefix}.{f.name}", info.unit, _default(info, f),
+                   _meaning(info, hints[f.name]))  # fmt: skip
+
+
+def _part_rows(prefix: str, kind: str) -> Iterator[Row]:
+    """The keys of the registered parts of ``kind`` in the table at ``prefix``.
+
+    One row per key and variant: the parts whose record declares the key alike (unit,
+    default, meaning) share a row, whose meaning starts with their names. The first variant
+    of a key (in the order of the registry) is ``prefix.key``, another one
+    ``prefix.key (part, ...)``.
+    """
+    from ...registry import REGISTRY
+
+    variants: dict[str, list[tuple[tuple[str, str, str], list[str]]]] = {}
+    for part in REGISTRY.parts(kind):
+        for key, *row in _record_rows(prefix, part.keys):
+            same = variants.setdefault(key, [])
+            match = next((names for r, names in same if r == tuple(row)), None)
+            if match is None:
+                same.append(((row[0], row[1], row[2]), [part.name]))
+            else:
+                match.append(part.name)
+    for key, same in variants.items():
+        for i, ((unit, default, meaning), names) in enumerate(same):
+            who = ", ".join(names)
+            yield (key if i == 0 else f"{key} ({who})", unit, default, f"{who}: {meaning}")
 
 
 def _config_rows(
     prefix: str, cls: type, docs: Mapping[str, KeyInfo], skip: tuple[str, ...] = ()
-) -> Iterator[tuple[str, str, str, str]]:
+) -> Iterator[Row]:
     for f in fields(cls):
         if f.name in skip:
             continue
@@ -110,48 +145,53 @@ def _config_rows(
         yield (f"{prefix}.{f.name}", info.unit, default, info.meaning)
 
 
-def scenario_keys() -> tuple[tuple[str, str, str, str], ...]:
+def scenario_keys() -> tuple[Row, ...]:
     """Every key of a scenario file: ``(key path, unit, default, meaning)``, in table order.
+
+    The keys of the parts are those of the parts registered now (:data:`perimctl.REGISTRY`,
+    plug-ins included).
 
     Raises
     ------
     KeyError
-        A field of :class:`perimctl.TrackerConfig` or :class:`perimctl.AvoidanceConfig`
-        has no entry in ``NAVIGATION_DOCS`` / ``AVOIDANCE_DOCS`` (document it there).
+        A field of :class:`perimctl.TrackerConfig` has no entry in ``NAVIGATION_DOCS``
+        (document it there).
     """
-    from ...navigation import AvoidanceConfig, CBFConfig, TrackerConfig
+    from ...navigation import TrackerConfig
 
     rows = [("format", "-", FORMAT, "file format version; a file without it is read as version 1")]
     for name, cls in FILE_TABLES.items():
         if cls is None:
             rows += _config_rows("navigation", TrackerConfig, NAVIGATION_DOCS, skip=("speed",))
             k = AVOIDANCE_KIND_DOC
-            rows.append(("navigation.avoidance.kind", k.unit, "potential", k.meaning))
-            rows += _config_rows("navigation.avoidance", AvoidanceConfig, AVOIDANCE_DOCS)
-            rows += [(f"{key} (cbf)", unit, default, meaning) for key, unit, default, meaning
-                     in _config_rows("navigation.avoidance", CBFConfig, CBF_DOCS)]  # fmt: skip
+            rows.append(("navigation.avoidance.kind", k.unit, "potential", _meaning(k, str)))
+            rows += _part_rows("navigation.avoidance", "avoidance")
             rows += _record_rows("navigation", TransitSettings)
-            rows += _record_rows("navigation.planner", PlannerSettings)
-        else:
-            rows += _record_rows(_PREFIX.get(name, name), cls)
-    rows += _param_rows()
+            rows += _part_rows("navigation.planner", "transit")
+            continue
+        prefix = _PREFIX.get(name, name)
+        rows += _record_rows(prefix, cls)
+        if issubclass(cls, NamesPart):
+            rows += _part_rows(prefix, cls.KIND)
+        elif name == "perimeters":
+            rows += _part_rows(f"{prefix}.shape", "shape")
+            rows += _part_rows(f"{prefix}.motion", "motion")
     return tuple(rows)
 
 
-def _param_rows() -> Iterator[tuple[str, str, str, str]]:
-    """The keys of every shape and motion table: ``perimeters[j].shape.<key> (<kind>)``."""
-    for family, records in (("shape", SHAPE_PARAMS), ("motion", MOTION_PARAMS)):
-        for kind, cls in records.items():
-            for key, unit, default, meaning in _record_rows(f"perimeters[j].{family}", cls):
-                yield (f"{key} ({kind})", unit, default, meaning)
+def __getattr__(name: str) -> Any:
+    """``SCENARIO_KEYS``: :func:`scenario_keys` at the first access (PEP 562; the package's
+    parts and the installed plug-ins'), then kept in the module's globals. A part registered
+    later in the process is in :func:`scenario_keys` and :func:`readme_table`."""
+    if name == "SCENARIO_KEYS":
+        keys = globals()[name] = scenario_keys()
+        return keys
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-#: Every key of a scenario file: (key path, unit, default, meaning).
-SCENARIO_KEYS: tuple[tuple[str, str, str, str], ...] = scenario_keys()
-
-
-def readme_table(keys: tuple[tuple[str, str, str, str], ...] = SCENARIO_KEYS) -> str:
-    """The markdown key table of the scenario guide (no trailing newline).
+def readme_table(keys: tuple[Row, ...] | None = None) -> str:
+    """The markdown key table of the scenario guide (no trailing newline; ``keys`` default:
+    :func:`scenario_keys`).
 
     Examples
     --------
@@ -169,6 +209,6 @@ def readme_table(keys: tuple[tuple[str, str, str, str], ...] = SCENARIO_KEYS) ->
         return f"`{alias[1]}` (= `{alias[2]}`)" if alias else f"`{s}`"
 
     lines = ["| key | unit | default | meaning |", "|---|---|---|---|"]
-    for key, unit, default, meaning in keys:
+    for key, unit, default, meaning in scenario_keys() if keys is None else keys:
         lines.append(f"| `{key}` | {cell(unit)} | {cell(code(default))} | {cell(meaning)} |")
     return "\n".join(lines)

@@ -5,7 +5,9 @@
 
 1. ``format`` (absent: ``"perimctl-scenario/1"``; any other value is an error);
 2. every key of every table against its schema field (type, bounds, choices;
-   unknown keys are errors everywhere);
+   unknown keys are errors everywhere), the names of the parts the file names against
+   the registry (:data:`perimctl.REGISTRY`) and their keys against the parts' keys
+   classes;
 3. the rules between keys: ``dt <= duration``, ``vd_min <= reference_speed <
    v_max``, ``merge_distance <= split_delta``, ``update_interval >= dt``;
 4. the robots: unique names, matplotlib colours, start discs that do not overlap;
@@ -15,7 +17,8 @@
    finite, not repeated, not self-intersecting), the motion tables (built once);
 6. the memory the run needs (:func:`~perimctl.sim.scenario.limits.check_run`),
    against what this machine has available;
-7. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values);
+7. the ``[navigation]`` table (:class:`perimctl.TrackerConfig` checks its values) and
+   the parts the file names, each built once (their own checks, at the file's keys);
 8. the initial perimeters against the split and merge rules (Sec. 3.1.3): no two
    neighbouring samples farther apart than ``split_delta`` (a static perimeter would
    split at the first update), fitted as a :class:`perimctl.PerimeterSet` (no
@@ -50,7 +53,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import Field, fields, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +68,6 @@ from .schema import (
     ControllerSettings,
     PerimeterSettings,
     PerimeterSource,
-    PlannerSettings,
     RobotSettings,
     RobotStart,
     Scenario,
@@ -79,6 +81,9 @@ from .values import (
     check_value,
     describe,
     model_spec,
+    part_name,
+    part_params,
+    rekeyed,
     schema_of,
     table,
     text,
@@ -145,7 +150,7 @@ def validate_scenario(
 
     robot = _settings(src, data, "robot", RobotSettings)
 
-    ctrl = _settings(src, data, "controller", ControllerSettings)
+    ctrl = _named(src, data.get("controller", {}), "controller", ControllerSettings)
     if ctrl.reference_speed >= robot.v_max:
         raise ScenarioError(
             src,
@@ -160,7 +165,7 @@ def validate_scenario(
         )
 
     nav = _navigation(src, data.get("navigation", {}))
-    alloc = _settings(src, data, "allocation", AllocationSettings)
+    alloc = _named(src, data.get("allocation", {}), "allocation", AllocationSettings)
 
     per = _settings(src, data, "perimeter", PerimeterSettings)
     if "fov_area" not in data.get("perimeter", {}):
@@ -199,6 +204,7 @@ def validate_scenario(
     check_run(sc)  # the memory of the run, before anything is fitted or allocated
     _check_robot_models(sc)
     _check_navigation(sc)
+    _check_parts(sc)
     _check_split_gaps(sc)
     _check_perimeter_set(sc)
     _check_merge_distance(sc)
@@ -227,16 +233,28 @@ def _settings(src: str, data: Mapping[str, Any], name: str, cls: type) -> Any:
     )
 
 
+def _named(src: str, value: Any, key: str, cls: Any) -> Any:
+    """A table naming a part (``cls``: its record) with the part's keys in ``params``."""
+    own = schema_of(cls)
+    tbl = table(src, key, value, None)
+    kw = {k: check_value(src, f"{key}.{k}", tbl[k], hint, info) for k, (hint, info) in own.items()
+          if k in tbl}  # fmt: skip
+    name = kw.get(cls.BY, next(f.default for f in fields(cls) if f.name == cls.BY))
+    return cls(**kw, params=part_params(src, key, tbl, cls.KIND, name, own=own))
+
+
 def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...]:
     if value is None:
         raise ScenarioError(src, "robots", "missing: add at least one [[robots]] table")
     from matplotlib.colors import is_color_like
 
-    allowed = set(schema_of(RobotStart))
     out: list[RobotStart] = []
     for i, tbl in enumerate(array_of_tables(src, "robots", value)):
         key = f"robots[{i}]"
-        table(src, key, tbl, allowed)
+        own = {k: check_setting(src, f"{key}.{k}", tbl[k], RobotStart, k)
+               for k in ("model", "v_max", "radius") if k in tbl}  # fmt: skip
+        params = part_params(src, key, tbl, "vehicle", own.get("model", "unicycle"),
+                             own=schema_of(RobotStart))  # fmt: skip
         name = check_setting(src, f"{key}.name", tbl.get("name", f"robot{i}"), RobotStart, "name")
         colour = check_setting(
             src, f"{key}.colour", tbl.get("colour", f"C{i % 10}"), RobotStart, "colour"
@@ -248,13 +266,7 @@ def _robots(src: str, value: Any, robot: RobotSettings) -> tuple[RobotStart, ...
         pose = check_setting(src, f"{key}.pose", tbl["pose"], RobotStart, "pose")
         if any(r.name == name for r in out):
             raise ScenarioError(src, f"{key}.name", f"duplicate robot name {name!r}")
-        own = {  # vehicle model and its parameters (schema defaults where absent)
-            k: check_setting(src, f"{key}.{k}", tbl[k], RobotStart, k)
-            for k in ("model", "v_max", "radius", "lag", "wheelbase", "steer_max",
-                      "steer_rate_max")
-            if k in tbl
-        }  # fmt: skip
-        out.append(RobotStart(name, colour, pose, **own))
+        out.append(RobotStart(name, colour, pose, **own, params=params))
     _check_start_discs(src, out, robot)
     return tuple(out)
 
@@ -353,18 +365,24 @@ def _motion(src: str, key: str, raw: Any) -> tuple:
 
 
 def _navigation(src: str, value: Any) -> dict[str, Any]:
-    """``[navigation]``: the keys of :class:`perimctl.TrackerConfig` typed by their defaults."""
+    """``[navigation]``: the keys of :class:`perimctl.TrackerConfig` typed by their defaults,
+    the transit planner and its ``planner`` table, the avoidance table."""
     from ...navigation import TrackerConfig
 
     tf = {f.name: f for f in fields(TrackerConfig) if f.name not in {"speed", "avoidance"}}
     tbl = table(src, "navigation", value, set(tf) | {"avoidance", "transit", "planner"})
+    transit = TransitSettings().transit
+    if "transit" in tbl:
+        transit = check_setting(src, "navigation.transit", tbl["transit"], TransitSettings,
+                                "transit")  # fmt: skip
     out: dict[str, Any] = {}
     for k, v in tbl.items():
         if k == "transit":
-            out[k] = check_setting(src, "navigation.transit", v, TransitSettings, "transit")
-        elif k == "planner":
-            rec = _settings(src, {"navigation.planner": v}, "navigation.planner", PlannerSettings)
-            out[k] = {kk: getattr(rec, kk) for kk in v}
+            out[k] = transit
+        elif k == "planner":  # (the keys of the transit planners, as given)
+            params = part_params(src, "navigation.planner", table(src, "navigation.planner",
+                                 v, None), "transit", transit)  # fmt: skip
+            out[k] = dict(params)
         elif k == "avoidance":
             if v is False:
                 out[k] = False
@@ -375,35 +393,13 @@ def _navigation(src: str, value: Any) -> dict[str, Any]:
     return out
 
 
-#: ``[navigation.avoidance] kind``: the potential field (Algorithm 6) or the CBF filter
-AVOIDANCE_KINDS = ("potential", "cbf")
-
-
 def _avoidance(src: str, value: Any) -> dict[str, Any]:
-    """``[navigation.avoidance]``: ``kind`` and the keys of that kind's config, typed."""
-    from ...navigation import AvoidanceConfig, CBFConfig
-
+    """``[navigation.avoidance]``: ``kind`` (a registered avoidance) and its keys, typed."""
     raw = table(src, "navigation.avoidance", value, None)
-    kind = check_value(src, "navigation.avoidance.kind", raw.get("kind", "potential"), str)
-    if kind not in AVOIDANCE_KINDS:
-        raise ScenarioError(
-            src, "navigation.avoidance.kind",
-            f"must be one of {', '.join(map(repr, AVOIDANCE_KINDS))}, got {kind!r}",
-        )  # fmt: skip
-    cfg = CBFConfig if kind == "cbf" else AvoidanceConfig
-    af = {f.name: f for f in fields(cfg)}
-    sub = table(src, "navigation.avoidance", value, set(af) | {"kind"})
-    out: dict[str, Any] = {"kind": kind} if "kind" in sub else {}
-    for kk, vv in sub.items():
-        key = f"navigation.avoidance.{kk}"
-        if kk == "kind":
-            continue
-        if kind == "cbf" and kk == "weights":
-            out[kk] = check_value(src, key, vv, tuple[float, float])
-        elif kind == "cbf" and kk == "solver":
-            out[kk] = check_value(src, key, vv, Literal["osqp"])
-        else:
-            out[kk] = _typed_like_default(src, key, vv, af[kk])
+    kind = part_name(src, "navigation.avoidance.kind", raw.get("kind", "potential"), "avoidance")
+    out: dict[str, Any] = {"kind": kind} if "kind" in raw else {}
+    out.update(part_params(src, "navigation.avoidance", raw, "avoidance", kind,
+                           own={"kind": None}, shared=False))  # fmt: skip
     return out
 
 
@@ -422,11 +418,15 @@ def _check_robot_models(sc: Scenario) -> None:
 
     A robot's top speed (``robots[i].v_max``, else ``robot.v_max``) must exceed
     ``controller.reference_speed`` (by the spacing controller's largest change with
-    ``allocation.spacing``), and the parameters of a drone or car robot must lie in the
-    ranges of :data:`perimctl.control.design.MODEL_BOUNDS` (and ``controller.wn`` in
-    [0.01, 100] rad/s), where its tracking controller can be designed; the message names
-    the file's own key.
+    ``allocation.spacing``); a robot not commanded like a unicycle ``(v, w)`` (a drone, a
+    car) refuses the package's laws but the thesis's (which the world adapts to the
+    package's models) and its CBF filter; and the parameters of the package's drone and car
+    must lie in the ranges of :data:`perimctl.control.design.MODEL_BOUNDS` (and
+    ``controller.wn`` in [0.01, 100] rad/s), where their tracking law can be designed; the
+    message names the file's own key.
     """
+    from .parts import robot_vehicle
+
     src, ref = sc.source, sc.controller.reference_speed
     change = 0.0
     if sc.allocation.spacing:
@@ -434,21 +434,15 @@ def _check_robot_models(sc: Scenario) -> None:
 
         change = SpacingConfig().max_change
     bounds: dict[str, tuple[float, float]] | None = None
-    law = sc.controller.law
-    if law == "gvf" and sc.tracker_config().nonlinear:
+    law = sc.controller.part
+    if sc.navigation_kwargs().get("nonlinear", False) and "nonlinear" not in law.context:
         raise ScenarioError(
             src, "navigation.nonlinear", "chooses the thesis law's variant; controller.law "
-            "= 'gvf' has none (set one of the two)",
+            f"= {law.name!r} has none (set one of the two)",
         )  # fmt: skip
+    cbf = sc.avoidance_kind == "cbf"
     for i, r in enumerate(sc.robots):
         key = f"robots[{i}]"
-        if r.model != "unicycle" and (law != "thesis" or sc.avoidance_kind == "cbf"):
-            what = (f"controller.law = {law!r}" if law != "thesis"
-                    else "navigation.avoidance.kind = 'cbf'")  # fmt: skip
-            raise ScenarioError(
-                src, f"{key}.model",
-                f"is {r.model!r}, but {what} is for unicycle teams",
-            )  # fmt: skip
         v, vkey = (r.v_max, f"{key}.v_max") if r.v_max else (sc.robot.v_max, "robot.v_max")
         if r.v_max and not r.v_max > ref:
             raise ScenarioError(
@@ -464,9 +458,22 @@ def _check_robot_models(sc: Scenario) -> None:
             )
         if r.model == "unicycle":
             continue
-        own = {"drone": ("lag",), "car": ("wheelbase", "steer_max", "steer_rate_max")}.get(
-            r.model, ()
-        )
+        try:
+            vehicle = robot_vehicle(r, sc.robot)
+        except InputError as err:
+            if err.field.rsplit(".", 1)[-1] == "v_max":
+                raise ScenarioError(src, vkey, err.problem) from None
+            raise rekeyed(src, key, err, {f.name for f in r.part.fields()}) from None
+        if tuple(vehicle.input_names) != ("v", "w") and (
+            (law.origin == "perimctl" and law.name != "thesis") or cbf
+        ):
+            what = f"controller.law = {law.name!r}" if law.name != "thesis" else (
+                "navigation.avoidance.kind = 'cbf'")  # fmt: skip
+            raise ScenarioError(
+                src, f"{key}.model", f"is {r.model!r}, but {what} is for unicycle teams"
+            )
+        if r.part.origin != "perimctl":
+            continue
         if bounds is None:
             from ...control.design import models
 
@@ -478,8 +485,9 @@ def _check_robot_models(sc: Scenario) -> None:
                     "controller.wn",
                     f"must be in [0.01, 100] rad/s with a {r.model} robot ({key}), got {wn:g}",
                 )
-        for name in ("v_max", *own):
-            value = v if name == "v_max" else float(getattr(r, name))
+        keys = r.part_keys()
+        for name in ("v_max", *(f.name for f in fields(keys) if f.name in bounds)):
+            value = v if name == "v_max" else float(vars(keys)[name])
             lo, hi = bounds[name]
             if lo <= value <= hi or (name == "lag" and value == 0.0):
                 continue
@@ -490,19 +498,48 @@ def _check_robot_models(sc: Scenario) -> None:
             )
 
 
+def _check_parts(sc: Scenario) -> None:
+    """The controller, transit planner, allocation policy and avoidance the file names,
+    built once with its keys (their own checks; an error names the key of the file)."""
+    from ...registry import REGISTRY
+    from . import parts
+
+    src = sc.source
+    checks = (
+        ("controller", sc.controller.part, lambda: parts.scenario_controller(sc)),
+        ("navigation.planner", REGISTRY.get("transit", sc.transit),
+         lambda: parts.scenario_transit(sc)),
+        ("allocation", sc.allocation.part, lambda: parts.scenario_allocation(sc)),
+    )  # fmt: skip
+    for key, part, build in checks:
+        try:
+            build()
+        except ScenarioError:
+            raise
+        except InputError as err:
+            raise rekeyed(src, key, err, {f.name for f in part.fields()}) from None
+
+
 def _check_navigation(sc: Scenario) -> None:
+    """The avoidance part the file names (built once; the CBF filter's reach for the shared
+    robot), the :class:`perimctl.TrackerConfig` and the planner's tolerance."""
+    from ...navigation import CBFConfig, RobotParams
+    from ...registry import REGISTRY
+    from .parts import scenario_avoidance
+
+    kind = sc.avoidance_kind
+    try:
+        av = scenario_avoidance(sc)
+        if isinstance(av, CBFConfig):
+            av.check_reach(RobotParams(v_max=sc.robot.v_max, w_max=sc.robot.w_max,
+                                       radius=sc.robot.radius))  # fmt: skip
+    except InputError as err:
+        names = {f.name for f in REGISTRY.get("avoidance", kind).fields()}
+        raise rekeyed(sc.source, "navigation.avoidance", err, names) from None
     try:
         sc.tracker_config()
-        cbf = sc.cbf_config()
-        if cbf is not None:
-            from ...navigation import RobotParams
-
-            cbf.check_reach(RobotParams(v_max=sc.robot.v_max, w_max=sc.robot.w_max,
-                                        radius=sc.robot.radius))  # fmt: skip
     except InputError as err:
         field_ = err.field.replace("tracker.", "navigation.", 1)
-        if field_.startswith("avoidance."):
-            field_ = "navigation." + field_
         raise ScenarioError(sc.source, field_, err.problem) from None
     pl = sc.planner_settings()
     if pl.tolerance >= sc.robot.radius + pl.margin:

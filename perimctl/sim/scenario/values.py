@@ -5,8 +5,10 @@ message) and the parsed value, and returns the checked value or raises
 :class:`~perimctl.sim.scenario.errors.ScenarioError`. :func:`check_value` picks
 the reader from a schema field's annotation (``float``, ``int``, ``bool``,
 ``str``, ``Literal[...]``, ``tuple[float, ...]``) and applies the bounds of its
-:class:`~perimctl.sim.scenario.schema.KeyInfo`; :func:`check_setting` does that
-for a named field of a schema record.
+:class:`~perimctl.sim.scenario.schema.KeyInfo` (a ``str`` key naming a part takes the
+registered names of its kind, :func:`part_name`); :func:`check_setting` does that
+for a named field of a schema record, :func:`part_params` for the keys of a part in the
+table that names it.
 
 Examples
 --------
@@ -32,9 +34,9 @@ from functools import cache
 from types import MappingProxyType
 from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
-from ...errors import PerimctlDeprecationWarning
+from ..._settings import KeyInfo, ModelSpec, freeze
+from ...errors import InputError, PerimctlDeprecationWarning
 from .errors import ScenarioError
-from .schema import KeyInfo, ModelSpec, freeze
 
 __all__ = [
     "array_of_tables",
@@ -44,6 +46,9 @@ __all__ = [
     "describe",
     "model_spec",
     "number",
+    "part_name",
+    "part_params",
+    "rekeyed",
     "schema_of",
     "table",
     "text",
@@ -93,7 +98,9 @@ def text(src: str, key: str, value: Any) -> str:
     return value
 
 
-def _choice(src: str, key: str, value: Any, choices: tuple[str, ...]) -> str:
+def _choice(
+    src: str, key: str, value: Any, choices: tuple[str, ...], *, quoted: bool = False
+) -> str:
     """One of ``choices`` (snake_case); the kebab-case spelling is read with a deprecation."""
     if isinstance(value, str) and value not in choices:
         snake = value.replace("-", "_")
@@ -105,8 +112,27 @@ def _choice(src: str, key: str, value: Any, choices: tuple[str, ...]) -> str:
             )
             return snake
     if not isinstance(value, str) or value not in choices:
-        raise ScenarioError(src, key, f"must be one of {', '.join(choices)}, got {value!r}")
+        names = ", ".join(map(repr, choices) if quoted else choices)
+        raise ScenarioError(src, key, f"must be one of {names}, got {value!r}")
     return value
+
+
+def part_name(src: str, key: str, value: Any, kind: str) -> str:
+    """The name of a registered part of ``kind`` (:data:`perimctl.REGISTRY`).
+
+    Examples
+    --------
+    >>> part_name("f.toml", "robots[0].model", "car", "vehicle")
+    'car'
+    >>> try:
+    ...     part_name("f.toml", "robots[0].model", "hovercraft", "vehicle")
+    ... except ScenarioError as err:
+    ...     print(err)
+    f.toml: robots[0].model: must be one of 'unicycle', 'drone', 'car', got 'hovercraft'
+    """
+    from ...registry import REGISTRY
+
+    return _choice(src, key, value, REGISTRY.names(kind), quoted=True)
 
 
 def vector(src: str, key: str, value: Any, n: int) -> tuple[float, ...]:
@@ -162,7 +188,11 @@ def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None 
     if hint is bool:
         return _boolean(src, key, value)
     if hint is str:
+        if info is not None and info.part:
+            return part_name(src, key, value, info.part)
         return text(src, key, value)
+    if hint is ModelSpec:
+        return model_spec(src, key, value)
     if origin is Literal:
         return _choice(src, key, value, get_args(hint))
     if origin is tuple:
@@ -183,14 +213,17 @@ def check_value(src: str, key: str, value: Any, hint: Any, info: KeyInfo | None 
 
 
 @cache
-def schema_of(cls: type) -> Mapping[str, tuple[Any, KeyInfo | None]]:
-    """Field name -> (type, :class:`KeyInfo` or None) of a schema record, in field order.
+def schema_of(cls: type) -> Mapping[str, tuple[Any, KeyInfo]]:
+    """Key name -> (type, :class:`KeyInfo`) of a schema record, in field order (its fields
+    with key metadata: a record's ``params``, the keys of a part, are not keys of its own).
 
     Resolving the annotations costs a fraction of a millisecond, so it is done once
     per record class (the classes are immutable).
     """
     hints = get_type_hints(cls)
-    return MappingProxyType({f.name: (hints[f.name], f.metadata.get("key")) for f in fields(cls)})
+    return MappingProxyType(
+        {f.name: (hints[f.name], f.metadata["key"]) for f in fields(cls) if "key" in f.metadata}
+    )
 
 
 def check_setting(src: str, key: str, value: Any, record: Any, name: str) -> Any:
@@ -234,6 +267,75 @@ def check_params(src: str, key: str, spec: ModelSpec, record: type, *, what: str
         elif hint is not ModelSpec:
             kwargs[k] = check_value(src, f"{key}.{k}", kwargs[k], hint, info)
     return kwargs
+
+
+def part_params(
+    src: str,
+    key: str,
+    tbl: Mapping[str, Any],
+    kind: str,
+    name: str,
+    *,
+    own: Mapping[str, Any] | None = None,
+    shared: bool = True,
+) -> tuple[tuple[str, Any], ...]:
+    """The keys of the part ``name`` of ``kind`` in the table ``tbl`` at ``key``, checked.
+
+    ``own`` are the table's own keys (name -> (type, KeyInfo): a ``[[robots]]`` entry's
+    ``name``, ``pose``, ...), checked by the caller and left out here. In a ``shared`` table
+    (one of own keys and a part's) a key of any other registered part of the kind is
+    accepted too, checked against that part's record and kept (only that part takes it);
+    otherwise the table holds the part's keys only. A key of no part, or a key the part
+    requires and the table lacks, is an error.
+
+    Returns
+    -------
+    tuple of (str, value)
+        The given part keys in file order (numbers as floats, vectors as tuples).
+    """
+    from ...registry import REGISTRY
+
+    own = {} if own is None else own
+    part = REGISTRY.get(kind, name)
+    mine = schema_of(part.keys)
+    clash = sorted(set(mine) & set(own))
+    if clash:
+        raise ScenarioError(
+            src, f"{key}.{clash[0]}", f"is a key of the table and of {kind} {name!r} (the "
+            f"part of {part.origin} must name its key otherwise)",
+        )  # fmt: skip
+    others: dict[str, tuple[Any, KeyInfo]] = {}
+    if shared:
+        for p in REGISTRY.parts(kind):
+            for k, entry in schema_of(p.keys).items():
+                if k not in own:
+                    others.setdefault(k, entry)
+    allowed = set(own) | set(mine) | set(others)
+    table(src, key, dict(tbl), allowed)
+    out = []
+    for k, v in tbl.items():
+        if k in own:
+            continue
+        hint, info = mine[k] if k in mine else others[k]
+        out.append((k, check_value(src, f"{key}.{k}", v, hint, info)))
+    for f in part.fields():
+        if f.name not in tbl and f.default is MISSING and f.default_factory is MISSING:
+            raise ScenarioError(src, f"{key}.{f.name}", f"missing (required by {kind} {name!r})")
+    return tuple(out)
+
+
+def rekeyed(src: str, key: str, err: InputError, names: Any) -> ScenarioError:
+    """A part's error at the key path of the key it names.
+
+    ``PinchMotion.stop: must be after start`` of the table at ``perimeters[0].motion``
+    becomes ``perimeters[0].motion.stop: must be after start`` when ``stop`` is one of
+    ``names`` (the part's keys); an error naming no key of the table keeps the table's path
+    and the whole message.
+    """
+    name = err.field.rsplit(".", 1)[-1]
+    if name in names:
+        return ScenarioError(src, f"{key}.{name}", err.problem)
+    return ScenarioError(src, key, str(err))
 
 
 def table(src: str, key: str, value: Any, allowed: set[str] | None) -> dict[str, Any]:
