@@ -17,21 +17,26 @@ import pytest
 import perimctl as pc
 import perimctl.figures as pf
 from perimctl.figures.claims import Evidence, evidence_for
+from perimctl.figures.conventions import with_reading
 from perimctl.sim.result import _example_result
 
 REPRODUCED, DIFFERS, NOT_TESTABLE = pf.REPRODUCED, pf.DIFFERS, pf.NOT_TESTABLE
 
 
 def _run(key: str, *, avoidance: bool = True) -> pc.SimulationResult:
-    sc = pc.load_scenario(pf.experiment_by_key(key).scenario)
+    # The checks are tested on the runs under the per-robot share of Eq. 3.7 (the reading
+    # "divide" of perimctl.figures.conventions), where the allocation claims reproduce,
+    # so that removing a cause can be seen to flip them; the report's runs use the
+    # pre-registered readings (tests/test_conventions.py).
+    sc = with_reading(pc.load_scenario(pf.experiment_by_key(key).scenario), "divide")
     if not avoidance:
-        sc = pf.without_avoidance(sc)
+        sc = pf.without_field(sc)  # the potential field off, the safety layer on
     return pc.World.from_scenario(sc).run()
 
 
 @pytest.fixture(scope="module")
 def runs():
-    """Reference runs (full length) and Experiment 4 without avoidance."""
+    """Reference runs (full length) and Experiment 4 without the potential field."""
     out = {k: _run(k) for k in ("exp3", "exp4", "exp5", "exp6", "exp7")}
     out["exp4-off"] = _run("exp4", avoidance=False)
     return out
@@ -75,7 +80,7 @@ def test_limit_claim_fails_when_the_limits_shrink(runs):
 def test_collision_claim_needs_a_counterfactual_where_robots_would_collide(runs):
     res, off = runs["exp4"], runs["exp4-off"]
     assert _claim("exp4", res, "collision", Evidence()).verdict == NOT_TESTABLE
-    # the real counterfactual: the robots stay apart without avoidance too
+    # the real counterfactual: the robots stay apart without the field too
     assert _claim("exp4", res, "collision", _ev("exp4", off)).verdict == NOT_TESTABLE
     # a counterfactual in which red runs into blue
     poses = _copy(off, "poses")
@@ -85,6 +90,15 @@ def test_collision_claim_needs_a_counterfactual_where_robots_would_collide(runs)
     assert _claim("exp4", res, "collision", _ev("exp4", crash)).verdict == REPRODUCED
     # ... and a run that collides although avoidance was on
     assert _claim("exp4", crash, "collision", _ev("exp4", crash)).verdict == DIFFERS
+    # a counterfactual the safety layer holds at its clearance (2 radii + margin): the
+    # pair would touch but for it, so the field is what kept them apart
+    held = _copy(off, "poses")
+    held[k, 0, :2] = held[k, 2, :2] + [0.425, 0.0]
+    held = _with(off, poses=held)
+    c = _claim("exp4", res, "collision", _ev("exp4", held))
+    assert c.verdict == REPRODUCED and "0.425 m without it" in c.measured
+    # the field removed from the run itself: it too comes to the clearance
+    assert _claim("exp4", held, "collision", _ev("exp4", held)).verdict == DIFFERS
 
 
 def test_error_claim_fails_with_a_persistent_offset(runs):
@@ -476,16 +490,6 @@ def test_every_claim_has_a_stable_id_and_a_known_verdict(runs):
                 assert c.note, c.id  # the reason is given
 
 
-def test_no_experiment_file_sets_an_allocation_convention():
-    import tomllib
-
-    for spec in pf.EXPERIMENTS:
-        table = tomllib.loads(pf.scenario_text(spec.scenario))
-        assert "allocation" not in table, spec.key  # every experiment uses the defaults
-        sc = pc.load_scenario(spec.scenario)
-        assert sc.allocation == type(sc.allocation)(), spec.key
-
-
 def test_a_run_where_avoidance_never_acts_is_its_own_counterfactual():
     sc = pc.load_scenario("exp2_shrinking").with_overrides(duration=15.0)
     on = pc.World.from_scenario(sc).run()
@@ -511,3 +515,12 @@ def test_reduced_samples_keeps_the_scenario_but_the_samples():
     for a, b in zip(sc.perimeters, red.perimeters, strict=True):
         assert len(b.samples) == round(0.85 * len(a.samples)) and b.motion == a.motion
     assert red.robots == sc.robots and red.simulation == sc.simulation
+
+
+def test_exp3_layout_claim_fails_with_red_and_green_exchanged(runs):
+    res = runs["exp3"]
+    c = _claim("exp3", res, "layout")
+    assert c.verdict == REPRODUCED and c.measured == "red right, green left, blue left"
+    # the layout of the scenario before it followed Sec. 4.3: Red and Green exchanged
+    names = ("green", "red", "blue", "black")
+    assert _claim("exp3", _with(res, robot_names=names), "layout").verdict == DIFFERS

@@ -7,6 +7,7 @@ import pytest
 
 import perimctl as pc
 import perimctl.figures as pf
+from perimctl.figures.conventions import with_reading
 
 KEYS = [s.key for s in pf.EXPERIMENTS]
 
@@ -52,30 +53,53 @@ def _final(res):
     return [res.assigned_id(len(res.time) - 1, r) for r in range(res.n_robots)]
 
 
+def _run(key: str, reading: str | None = None) -> pc.SimulationResult:
+    sc = pc.load_scenario(pf.experiment_by_key(key).scenario)
+    if reading is not None:
+        sc = with_reading(sc, reading)
+    return pc.World.from_scenario(sc).run()
+
+
 @pytest.mark.slow
-def test_experiment_3_one_split_then_two_robots_per_piece():
-    res = pf.run_experiment(pf.experiment_by_key("exp3"))
+def test_experiment_3_one_split_then_the_thesis_swaps_into_one_crowd():
+    # Eq. 3.7 as printed (the pre-registered reading): C_e grows with N, so at their exit
+    # points Green and Blue leave the left piece for the right one (the thesis's
+    # direction) and nobody comes back: every robot ends on the right piece
+    res = _run("exp3")
     splits = [e for e in res.events if e.kind == "split"]
     assert len(splits) == 1 and not [e for e in res.events if e.kind == "merge"]
     assert 15.0 <= splits[0].t <= 40.0
-    final = _final(res)
-    assert sorted(final.count(p) for p in splits[0].after) == [2, 2]
+    assert [(w.robot, w.t > splits[0].t) for w in res.swaps] == [("green", True), ("blue", True)]
+    assert len(set(_final(res))) == 1
     assert (res.phase[-1] == res.phase_code("tracking")).all()
 
 
 @pytest.mark.slow
-def test_experiment_7_one_merge_one_split_everything_covered_at_the_end():
-    res = pf.run_experiment(pf.experiment_by_key("exp7"))
-    kinds = sorted(e.kind for e in res.events)
-    assert kinds == ["merge", "split"]
-    cs = pf.coverage_series(res)
-    assert cs.n_perimeters[-1] == 3 and cs.n_covered[-1] == 3
-    assert res.interrobot_distance().min() >= 2 * res.robot_radius
+def test_experiment_3_per_robot_share_keeps_two_per_piece():
+    res = _run("exp3", "divide")
+    splits = [e for e in res.events if e.kind == "split"]
+    assert res.swaps == ()
+    assert sorted(_final(res).count(p) for p in splits[0].after) == [2, 2]
 
 
 @pytest.mark.slow
-def test_experiment_5_red_and_green_share_the_largest_perimeter():
-    res = pf.run_experiment(pf.experiment_by_key("exp5"))
-    final = dict(zip(res.robot_names, _final(res), strict=True))
+def test_experiment_7_one_merge_one_split():
+    res = _run("exp7")
+    assert sorted(e.kind for e in res.events) == ["merge", "split"]
+    cs = pf.coverage_series(res)
+    # printed Eq. 3.7: the robots gather on the merged perimeter, the pieces uncovered
+    assert cs.n_perimeters[-1] == 3 and cs.n_covered[-1] == 1
+    assert res.interrobot_distance().min() >= 2 * res.robot_radius
+    cs = pf.coverage_series(_run("exp7", "divide"))
+    assert cs.n_perimeters[-1] == 3 and cs.n_covered[-1] == 3
+
+
+@pytest.mark.slow
+def test_experiment_5_allocation_then_the_swaps_of_printed_eq_3_7():
+    res = _run("exp5")
+    assert [(w.robot, w.before, w.after) for w in res.swaps] == [
+        ("black", "circle", "large"), ("blue", "rough", "large")]  # fmt: skip
+    assert set(_final(res)) == {"large"}
+    final = dict(zip(res.robot_names, _final(_run("exp5", "divide")), strict=True))
     assert final["red"] == final["green"] == "large"
     assert {final["blue"], final["black"]} == {"rough", "circle"}

@@ -39,11 +39,15 @@ ERRATA: tuple[Erratum, ...] = (
         where="Eq. 3.7, Eq. 3.3",
         printed="E_ct = (t_t + ct) / N, so C_e = L / E_ct = N v_max L / (d + L)",
         correct="As printed C_e grows linearly with N: a perimeter that already has robots "
-        "attracts more. Every scenario uses the per-robot share E_ct = N (t_t + ct) "
-        "(team='divide', alias 'shared', C_e ~ 1/N; the scenario default) in the allocation "
-        "and at the exit-point swaps alike; team='multiply' (alias 'printed') keeps the "
-        "printed form. With phase two of Algorithm 5 as printed (ALC-ALG5-N) the two forms "
-        "give the same allocations, so the choice matters only at exit points",
+        "attracts more. The scenarios keep the printed form (team = swap_team = 'printed', "
+        "alias 'multiply'), the reading pre-registered from the text (formula, prose and "
+        "Algorithm 4 agree; perimctl.figures.conventions); the per-robot share E_ct = "
+        "N (t_t + ct) (team='divide', alias 'shared', C_e ~ 1/N) is run beside it in the "
+        "report's convention-sensitivity table. With phase two of Algorithm 5 as printed "
+        "(ALC-ALG5-N) the two forms give the same allocations, so the choice matters only "
+        "at exit points: there the printed form sends robots to the crowded perimeter "
+        "(Experiments 3, 5 and 7 end with all four robots on one perimeter), which "
+        "contradicts the thesis's 'two for each' and 'all perimeters covered'",
         evidence="At an exit point t_t = 0 gives own C_e = f(N_own) v_max and the other side "
         "f(N_other) v_max L_o/(d + L_o) < f(N_other) v_max; with f increasing no counting "
         "of N can make 3+1 swap but keep 2+2, so Experiment 3 (two robots per piece) "
@@ -65,8 +69,8 @@ ERRATA: tuple[Erratum, ...] = (
         "would be part of). The exit-point swap counts the robot on both sides (own: the "
         "robots on it, itself included; other: the robots there plus itself). With the "
         "frozen phase two both countings give the same allocations (every perimeter has "
-        "one robot after phase one), so the scenarios' single convention is 'the team the "
-        "robot would be part of'",
+        "one robot after phase one); the exit-point swap's counting has no scenario key "
+        "(the text's 'already allocated' on the other side is not run)",
         evidence="team_size([0, 1, 2]) = [1, 1, 2] vs [1, 2, 3] (test_efficiency::"
         "test_count_self_adds_the_candidate); test_greedy::test_frozen_phase_two_lets_"
         "every_extra_robot_choose_alone runs both countings",
@@ -151,15 +155,13 @@ ERRATA: tuple[Erratum, ...] = (
         "(or v_max / N) for every L_u > 0: the unvisited length cannot affect the "
         "decision, which depends only on the team sizes and L_o / (d + L_o) of the other "
         "side. This reading (the printed one: Eq. 3.27 rewrites Eq. 3.4, so L changes in the "
-        "coverage time too) is the scenarios' default (unvisited='everywhere'). The other "
-        "reading, L_u in the reward only with the whole perimeter's coverage time "
-        "(unvisited='reward': own C_e = f(N) v_max L_u / L, falling as the robot covers "
-        "its perimeter), makes Eq. 3.27 matter but contradicts Chapter 4",
+        "coverage time too) is the one the scenarios use (unvisited='everywhere', "
+        "pre-registered from the text). The other reading, L_u in the reward only with the "
+        "whole perimeter's coverage time (unvisited='reward': own C_e = f(N) v_max L_u / L, "
+        "falling as the robot covers its perimeter), makes Eq. 3.27 matter; its outcomes "
+        "are the column 'reward' of the report's convention-sensitivity table",
         evidence="Algebra; test_swap::test_own_value_does_not_depend_on_the_unvisited_"
-        "length. Under unvisited='reward' the reference runs change: Experiment 5's Blue "
-        "and Black trade perimeters at their exit points (81 s, 89 s), where the thesis has "
-        "each follow its own, and Experiment 3 ends 3 + 1 instead of 2 + 2 "
-        "(test_swap::test_reward_reading_lets_a_lone_robot_leave)",
+        "length; test_swap::test_reward_reading_lets_a_lone_robot_leave",
         status="clarified",
     ),
     Erratum(
@@ -174,16 +176,19 @@ ERRATA: tuple[Erratum, ...] = (
         "('as it approaches the leftmost perimeter ... due to the decrease of the distance') "
         "is its distance d to the OTHER piece, which enters that piece's C_e through "
         "L_o / (d + L_o): it rises towards 1 as Red nears the left piece, but a swap still "
-        "needs n_own L_o/(d + L_o) > n_other + 1, which no d meets from 2 + 2. In the "
-        "scenario the reallocation at the split already gives 2 + 2 (each robot to its "
-        "nearest piece, phase two frozen), so no robot swaps: the end state is reproduced, "
-        "the four individual moves are not. Part of that is the layout: at the split the "
-        "scenario has Red on the left piece and Green on the right, the thesis the other way "
-        "round (Sec. 4.3), so Red's and Green's stories differ from the start",
+        "needs n_own L_o/(d + L_o) > n_other + 1, which no d meets from 2 + 2 (with the "
+        "per-robot share). With Eq. 3.7 as printed (the scenarios' pre-registered reading) "
+        "the own side is worth n_own and the other (n_other + 1) L_o/(d + L_o): from 2 + 2 "
+        "a robot near its exit point leaves for the other piece, as the thesis's Green and "
+        "Blue do (left to right), but then nobody comes back and all four end on one "
+        "piece. No reading gives all four of the reported moves and the final 2 + 2. The "
+        "layout is the thesis's: at the split Red is on the right piece and Green and Blue "
+        "on the left (Sec. 4.3), so the moves differ because of the swap rule, not because "
+        "a robot starts on the other piece",
         evidence="Scripted two-circle Experiment 3 (no simulator): 3+1, 4+0 and 0+4 starts "
         "end 2+2 with |n_left - 2| swaps and stay there (test_swap::test_experiment_3_"
-        "robots_end_two_per_piece); report: exp3 claims 'swaps' and 'story-*' (differs), "
-        "'two-per-piece' (reproduced)",
+        "robots_end_two_per_piece); report: exp3 claims 'swaps', 'story-*' and "
+        "'two-per-piece' under every reading (the convention-sensitivity table)",
         status="clarified",
     ),
     Erratum(

@@ -210,8 +210,11 @@ def _reduced_tracking(out: str, duration: float | None) -> float:
             sc = sc.with_overrides(duration=duration)
         full[key] = World.from_scenario(sc).run()
         red[key] = World.from_scenario(reduced_samples(sc)).run()
+    from .windows import judge_study
+
     claim = reduced_tracking_claim(full, red)
-    write_json(Path(out) / "runs" / "reduced_tracking.json", claim.as_dict())
+    study = judge_study("sec4.1", lambda: [reduced_tracking_claim(full, red)], [claim.as_dict()])
+    write_json(Path(out) / "runs" / "reduced_tracking.json", {**claim.as_dict(), "windows": study})
     return time.perf_counter() - t0
 
 
@@ -260,13 +263,17 @@ def _run_reference(key: str, out: str, duration: float | None) -> dict[str, Any]
     matplotlib.use("Agg")
     from ..sim import load_scenario
     from ._io import save_figure, write_json
+    from .claims import evidence_for, tracking_demand
     from .experiments import plot_actuators, plot_tracking_errors, plot_trajectories
     from .names import experiment_by_key, experiment_figure_names
     from .seeds import assess_variant
 
     t0 = time.perf_counter()
     spec = experiment_by_key(key)
-    res, claims = assess_variant(key, load_scenario(spec.scenario), 0, duration=duration)
+    study: dict[str, Any] = {}
+    res, claims = assess_variant(
+        key, load_scenario(spec.scenario), 0, duration=duration, windows=study
+    )
     run = Path(out) / "runs" / key
     run.mkdir(parents=True, exist_ok=True)
     res.save(run / "log.npz")
@@ -277,21 +284,42 @@ def _run_reference(key: str, out: str, duration: float | None) -> dict[str, Any]
     figs = Path(out) / "figures"
     traj, act, err = experiment_figure_names(key)
     save_figure(plot_trajectories(res, n_panels=spec.panels), figs / traj)
-    save_figure(plot_actuators(res), figs / act)
+    sc = load_scenario(spec.scenario)
+    demand = tracking_demand(res, evidence_for(sc, None))
+    save_figure(plot_actuators(res, demand), figs / act)
     save_figure(plot_tracking_errors(res), figs / err)
-    return {"index": 0, "seed": res.seed, "claims": claims, "wall": time.perf_counter() - t0}
+    wall = time.perf_counter() - t0
+    return {"index": 0, "seed": res.seed, "claims": claims, "windows": study, "wall": wall}
 
 
 def _run_variant(key: str, index: int, duration: float | None) -> dict[str, Any]:
-    """Job: variant ``index`` of one experiment (with and without avoidance): its claims."""
+    """Job: variant ``index`` of one experiment (with and without the field): its claims."""
     from ..sim import load_scenario
     from .names import experiment_by_key
     from .seeds import assess_variant
 
     t0 = time.perf_counter()
     spec = experiment_by_key(key)
-    res, claims = assess_variant(key, load_scenario(spec.scenario), index, duration=duration)
-    return {"index": index, "seed": res.seed, "claims": claims, "wall": time.perf_counter() - t0}
+    study: dict[str, Any] = {}
+    res, claims = assess_variant(
+        key, load_scenario(spec.scenario), index, duration=duration, windows=study
+    )
+    wall = time.perf_counter() - t0
+    return {"index": index, "seed": res.seed, "claims": claims, "windows": study, "wall": wall}
+
+
+def _run_reading(key: str, reading: str, index: int, duration: float | None) -> dict[str, Any]:
+    """Job: variant ``index`` of one experiment under an alternative reading: its claims."""
+    from ..sim import load_scenario
+    from .conventions import with_reading
+    from .names import experiment_by_key
+    from .seeds import assess_variant
+
+    t0 = time.perf_counter()
+    sc = with_reading(load_scenario(experiment_by_key(key).scenario), reading)
+    res, claims = assess_variant(key, sc, index, duration=duration)
+    wall = time.perf_counter() - t0
+    return {"index": index, "seed": res.seed, "claims": claims, "wall": wall}
 
 
 def _coverage(out: Path) -> bool:
@@ -381,6 +409,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     from ..errors import InputError
     from ._io import write_json, write_text
+    from .conventions import ALTERNATIVES, CONVENTION_EXPERIMENTS, N_CONVENTION_SEEDS
     from .report import build_report, run_timings_markdown
 
     args = build_parser().parse_args(argv)
@@ -427,6 +456,15 @@ def main(argv: list[str] | None = None) -> int:
             k: [runner.submit(_run_variant, k, i, args.short) for i in range(1, args.seeds)]
             for k in keys
         }
+        n_conv = min(args.seeds, N_CONVENTION_SEEDS)
+        readings = {
+            k: {
+                r.key: [runner.submit(_run_reading, k, r.key, i, args.short) for i in range(n_conv)]
+                for r in ALTERNATIVES
+            }
+            for k in keys
+            if k in CONVENTION_EXPERIMENTS
+        }
         for label, f in side.items():
             try:
                 walls[label] = f.result()
@@ -450,8 +488,23 @@ def main(argv: list[str] | None = None) -> int:
             walls[k] = sum(g.get("wall", 0.0) for g in got)
             write_json(
                 out / "runs" / k / "seeds.json",
-                [{key: g[key] for key in ("index", "seed", "claims")} for g in got],
+                [
+                    {key: g[key] for key in ("index", "seed", "claims", "windows") if key in g}
+                    for g in got
+                ],
             )
+            if k in readings:
+                conv: dict[str, list[dict[str, Any]]] = {}
+                for name, fs in readings[k].items():
+                    conv[name] = []
+                    for f in fs:
+                        try:
+                            g = f.result()
+                        except Exception as err:
+                            g = {"index": -1, "seed": None, "claims": [_failed_claim(err)]}
+                        walls[k] += g.get("wall", 0.0)
+                        conv[name].append({key: g[key] for key in ("index", "seed", "claims")})
+                write_json(out / "runs" / k / "conventions.json", conv)
             n_ok = sum(c["verdict"] == "reproduced" for c in ref["claims"])
             say(
                 f"{k}: {n_ok}/{len(ref['claims'])} claims reproduced (reference seed); "

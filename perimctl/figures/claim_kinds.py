@@ -65,7 +65,8 @@ CLAIM_KINDS: Mapping[str, tuple[str, str, str]] = MappingProxyType(
                      "so that the feed-forward alone fits, the feedback on top is the test)",
                      ""),
         "*:collision": (_P, "whether the potential field keeps robots apart that would "
-                        "otherwise touch; judged against the run without avoidance", ""),
+                        "otherwise touch; judged against the run without the field, the "
+                        "safety layer still on", ""),
         "*:errors": (_P, "the closed loop's convergence on a moving curve", ""),
         "*:eq3.2": (_I, "the scenario's motion sets the boundary speed", ""),
         "*:runs": (_P, "the run raised an error", ""),
@@ -80,6 +81,9 @@ CLAIM_KINDS: Mapping[str, tuple[str, str, str]] = MappingProxyType(
         "exp3:split": (_I, "the pinch field's speeds are tuned to the thesis's split time", ""),
         "exp3:ellipse": (_I, "the pinch field stretches the circle", ""),
         "exp3:right-larger": (_I, "the pinch is placed 1 m left of the centre for this", ""),
+        "exp3:layout": (_D, "the start poses are laid out so that Red, Green and Blue are "
+                        "where Sec. 4.3 places them at the split (the scenario's comment "
+                        "says so)", ""),
         "exp3:black-nearest": (_P, "where Black is at the split follows from its start pose "
                                "and 27 s of tracking; which piece it is sent to is the "
                                "reallocation's", ""),
@@ -87,12 +91,17 @@ CLAIM_KINDS: Mapping[str, tuple[str, str, str]] = MappingProxyType(
                             "perimeter (transit) while the others keep tracking", ""),
         "exp3:two-per-piece": (_D, "four robots evenly spread on one circle that is cut about "
                                "in half are two per piece at the split whatever the "
-                               "allocation does; the pipeline only has to keep 2 + 2 (the swap "
-                               "rule leaves it stable)", ""),
+                               "allocation does; whether 2 + 2 survives to the end is the "
+                               "exit-point swap rule's (it does with the per-robot share of "
+                               "Eq. 3.7, not as printed)", ""),
         "exp3:swaps": (_P, "the exit-point swaps after the split (Sec. 3.3.5)", "exp3-moves"),
-        "exp3:story-red": (_P, "red's part of the same swaps", "exp3-moves"),
-        "exp3:story-green": (_P, "green's part of the same swaps", "exp3-moves"),
-        "exp3:story-blue": (_P, "blue's part of the same swaps", "exp3-moves"),
+        "exp3:story-red": (_P, "red's part of the same swaps (its piece at the split is the "
+                           "scene's layout, Sec. 4.3's; the move after it is the test)",
+                           "exp3-moves"),
+        "exp3:story-green": (_P, "green's part of the same swaps (its piece at the split is "
+                             "the scene's layout)", "exp3-moves"),
+        "exp3:story-blue": (_P, "blue's part of the same swaps (its piece at the split is the "
+                            "scene's layout)", "exp3-moves"),
         "exp3:story-black": (_P, "black's part of the same swaps", "exp3-moves"),
         "exp4:merge": (_I, "the growth rate is chosen so that the circles meet", ""),
         "exp4:own-circle": (_D, "two robots start outside each circle and the scenario's "

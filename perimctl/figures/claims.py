@@ -37,7 +37,7 @@ Examples
 >>> [(c.id, c.verdict) for c in claims[:2]]   # 1 s: nobody tracks long enough to judge
 [('limits', 'not testable'), ('collision', 'not testable')]
 >>> claims[1].note
-'no run without avoidance to compare with'
+'no run without the potential field to compare with'
 """
 
 from __future__ import annotations
@@ -50,13 +50,10 @@ import numpy as np
 
 from ..sim.result import SimulationResult
 from .claims_base import (
-    BOUNDARY_RATIO,
     DIFFERS,
-    LIMIT_TOL,
     NOT_TESTABLE,
     REPRODUCED,
     SPIKE,
-    TRACKING_TOL,
     VERDICTS,
     Claim,
     Evidence,
@@ -69,6 +66,7 @@ from .claims_base import (
     tracking_demand,
 )
 from .claims_experiments import _SPECIFIC
+from .windows import window
 
 __all__ = [
     "DIFFERS",
@@ -126,7 +124,9 @@ THESIS_REPORTS: Mapping[str, str] = MappingProxyType(
 # ------------------------------------------------------------------ common claims
 
 
-def _limits(res: SimulationResult, ev: Evidence, *, after: float = 5.0) -> Claim:
+def _limits(res: SimulationResult, ev: Evidence, *, after: float | None = None) -> Claim:
+    after = window("settle") if after is None else after
+    tol = window("limit_tol")
     dem = tracking_demand(res, ev)
     tr = _tracking(res)
     st = _settled(res, tr, after)
@@ -148,7 +148,7 @@ def _limits(res: SimulationResult, ev: Evidence, *, after: float = 5.0) -> Claim
 
     fw, fv = frac(st)
     aw, av = frac(tr)
-    ok = fw <= LIMIT_TOL and fv <= LIMIT_TOL
+    ok = fw <= tol and fv <= tol
     return Claim(
         text,
         thesis,
@@ -159,14 +159,24 @@ def _limits(res: SimulationResult, ev: Evidence, *, after: float = 5.0) -> Claim
         f"{100 * float(sat_v.mean()):.1f} % (v) of all robot-steps",
         _verdict(ok),
         f"criterion: in settled tracking (more than {after:g} s since the robot entered) the "
-        f"demand exceeds a limit in at most {100 * LIMIT_TOL:g} % of the steps; the logged "
+        f"demand exceeds a limit in at most {100 * tol:g} % of the steps; the logged "
         "commands are saturated, so they cannot show it",
         id="limits",
     )
 
 
 def _collision(res: SimulationResult, ev: Evidence) -> Claim:
+    """The potential field keeps robots apart that would otherwise come into contact.
+
+    The counterfactual is the run without the field, the safety layer still on: a pair
+    the field kept apart then comes to the safety layer's clearance (2 radii + margin),
+    where only that layer stops the collision. Reproduced when the pair reaches the
+    clearance (within the window ``contact_tol``) without the field and stays farther
+    with it; not testable when it stays away without the field too.
+    """
     two_r = 2 * res.robot_radius
+    hold = two_r + ev.clearance_margin
+    tol = window("contact_tol")
     d = res.interrobot_distance()
     d_on = float(d.min()) if np.isfinite(d).any() else float("inf")
     text = "robots never collide (potential fields)"
@@ -178,44 +188,53 @@ def _collision(res: SimulationResult, ev: Evidence) -> Claim:
             thesis,
             f"min inter-robot distance {d_on:.3f} m",
             NOT_TESTABLE,
-            "no run without avoidance to compare with",
+            "no run without the potential field to compare with",
             id="collision",
         )
     d2 = off.interrobot_distance()
     d_off = float(d2.min()) if np.isfinite(d2).any() else float("inf")
     meas = (
-        f"min inter-robot distance {d_on:.3f} m with avoidance, {d_off:.3f} m without "
-        f"(2 radii = {two_r:.2f} m)"
+        f"min inter-robot distance {d_on:.3f} m with the potential field, {d_off:.3f} m "
+        f"without it (safety layer on in both, holding a pair at {hold:.2f} m; 2 radii = "
+        f"{two_r:.2f} m)"
     )
-    if d_off >= two_r:
+    if d_on < two_r:
+        return Claim(text, thesis, meas, DIFFERS, "they collide although avoidance is on",
+                     id="collision")  # fmt: skip
+    if d_off > hold + tol:
         return Claim(
             text,
             thesis,
             meas,
             NOT_TESTABLE,
-            "the robots stay apart even without avoidance: the potential field is not what "
-            "keeps them apart in this run",
+            f"without the field the robots stay farther than {hold + tol:.2f} m apart too: "
+            "the potential field is not what keeps them apart in this run",
             id="collision",
         )
+    ok = d_on > hold + tol
     return Claim(
         text,
         thesis,
         meas,
-        _verdict(d_on >= two_r),
-        "without avoidance they would collide; with it they do not"
-        if d_on >= two_r
-        else "they collide although avoidance is on",
+        _verdict(ok),
+        "without the field a pair comes to the safety layer's clearance (it would collide; "
+        "only the safety layer stops it); with the field it keeps farther apart"
+        if ok
+        else "with the field too a pair comes to the safety layer's clearance: the safety "
+        "layer, not the field, keeps them apart",
         id="collision",
     )
 
 
-def _errors(res: SimulationResult, *, settle: float = 10.0) -> Claim:
+def _errors(res: SimulationResult, *, settle: float | None = None) -> Claim:
+    settle = window("rms_window") if settle is None else settle
+    tol = window("tracking_tol")
     tr = _tracking(res)
     e = _pos_err(res)
     t_end = float(res.time[-1])
     last = res.time >= t_end - settle
     parts, ok, spikes = [], True, []
-    settled = _settled(res, tr, 5.0)
+    settled = _settled(res, tr, window("settle"))
     for r, name in enumerate(res.robot_names):
         sel = last & tr[:, r]
         if not sel.any():
@@ -223,7 +242,7 @@ def _errors(res: SimulationResult, *, settle: float = 10.0) -> Claim:
             parts.append(f"{name} not tracking")
             continue
         rms = float(np.sqrt(np.mean(e[sel, r] ** 2)))
-        ok &= rms < TRACKING_TOL
+        ok &= rms < tol
         parts.append(f"{name} {100 * rms:.1f} cm")
         on = settled[:, r]
         big = on & (e[:, r] > SPIKE)
@@ -238,7 +257,7 @@ def _errors(res: SimulationResult, *, settle: float = 10.0) -> Claim:
         f"RMS position error over the last {settle:g} s while tracking: {', '.join(parts)}; "
         f"spikes in settled tracking: {'; '.join(spikes) or 'none'}",
         _verdict(ok),
-        f"criterion: every robot tracking at the end with RMS < {100 * TRACKING_TOL:g} cm",
+        f"criterion: every robot tracking at the end with RMS < {100 * tol:g} cm",
         id="errors",
     )
 
@@ -257,21 +276,34 @@ def _boundary_speed(res: SimulationResult) -> Claim:
             sp = np.linalg.norm(np.asarray(s) - np.asarray(s0), axis=1) / dt
             vmax = max(vmax, float(sp.max()))
     ratio = vmax / res.v_max
+    if vmax == 0.0 and snaps:
+        return Claim(
+            "the boundary moves much slower than the robots (Eq. 3.2)",
+            "||dx/dt|| >> ||dB/dt||",
+            "no sample moves (static perimeters)",
+            NOT_TESTABLE,
+            "the perimeters are static: Eq. 3.2 holds trivially and tests nothing",
+            id="eq3.2",
+            kind="input",
+        )
     return Claim(
         "the boundary moves much slower than the robots (Eq. 3.2)",
         "||dx/dt|| >> ||dB/dt||",
         f"fastest knot sample {vmax:.3f} m/s = {ratio:.2f} v_max (mean speed between "
         "consecutive snapshots)",
-        _verdict(ratio <= BOUNDARY_RATIO),
-        f"criterion: at most {BOUNDARY_RATIO:g} v_max; the scenario's motion sets it",
+        _verdict(ratio <= window("boundary_ratio")),
+        f"criterion: at most {window('boundary_ratio'):g} v_max; the scenario's motion sets it",
         id="eq3.2",
         kind="input",
     )
 
 
-def settled_rms(res: SimulationResult, *, after: float = 5.0) -> float:
-    """RMS position error (m) over every robot-step of settled tracking (nan if none)."""
-    st = _settled(res, _tracking(res), after)
+def settled_rms(res: SimulationResult, *, after: float | None = None) -> float:
+    """RMS position error (m) over every robot-step of settled tracking (nan if none).
+
+    ``after``: the settle time, s (default: the window ``settle``).
+    """
+    st = _settled(res, _tracking(res), window("settle") if after is None else after)
     if not st.any():
         return float("nan")
     return float(np.sqrt(np.mean(_pos_err(res)[st] ** 2)))
@@ -284,21 +316,22 @@ def reduced_tracking_claim(
 
     ``full`` and ``reduced`` map an experiment key to its run with all samples and with
     the reduced set; reproduced when the settled-tracking RMS error grows by at least
-    20 % in every experiment given.
+    the window ``reduced_growth`` (20 %) in every experiment given.
     """
     parts, ok = [], bool(full)
+    need = window("reduced_growth")
     for key, a in full.items():
         b = reduced[key]
         ea, eb = settled_rms(a), settled_rms(b)
         grow = eb / ea if ea > 0 else float("inf")
-        ok &= bool(np.isfinite(eb)) and grow >= 1.2
+        ok &= bool(np.isfinite(eb)) and grow >= need
         parts.append(f"{key}: {100 * ea:.2f} cm -> {100 * eb:.2f} cm ({grow:.2f}x)")
     return Claim(
         "with 15 % of the samples removed the tracking errors are larger",
         "'most likely ... a bigger tracking error on the x and y positions' (Sec. 4.1)",
         "RMS position error in settled tracking, all samples -> reduced set: " + "; ".join(parts),
         _verdict(ok),
-        "criterion: at least 20 % larger in every experiment run",
+        f"criterion: at least {100 * (need - 1):.0f} % larger in every experiment run",
         id="reduced-tracking",
     )
 
@@ -321,7 +354,7 @@ def assess_experiment(
         ``"exp1"`` ... ``"exp7"``.
     res : perimctl.SimulationResult
     evidence : Evidence, optional
-        The run without avoidance and the controller's gain schedule; without it the
+        The run without the potential field and the controller's gain schedule; without it the
         collision and push claims are ``"not testable"`` and the demand uses the default
         schedule.
 

@@ -25,6 +25,7 @@ import numpy as np
 import shapely
 
 from ..sim.result import PerimeterSnapshot, SimulationResult
+from .windows import window_by_name as _window_by_name
 
 if TYPE_CHECKING:
     from ..control.gains import GainSchedule
@@ -46,11 +47,13 @@ REPRODUCED, DIFFERS, NOT_TESTABLE = "reproduced", "differs", "not testable"
 #: The three verdicts a claim can get.
 VERDICTS: tuple[str, ...] = (REPRODUCED, DIFFERS, NOT_TESTABLE)
 
-#: Tolerances of the checks (the thesis gives no numbers; these are stated in the report).
-TRACKING_TOL = 0.05  #: m, per-robot RMS position error over the last 10 s while tracking
-SPIKE = 0.10  #: m, a position error above this while tracking counts as a spike
-LIMIT_TOL = 0.01  #: fraction of tracking robot-steps a demand may exceed a limit
-BOUNDARY_RATIO = 0.2  #: "much slower" of Eq. 3.2: boundary speed at most this times v_max
+#: Defaults of the checks' tolerances (the thesis gives no numbers): the checks read the
+#: current values with :func:`perimctl.figures.windows.window`, which the report's
+#: window-sensitivity table varies.
+TRACKING_TOL = _window_by_name("tracking_tol").value  #: m, per-robot RMS position error
+SPIKE = 0.10  #: m, a position error above this while tracking counts as a spike (shown only)
+LIMIT_TOL = _window_by_name("limit_tol").value  #: fraction of steps beyond a limit
+BOUNDARY_RATIO = _window_by_name("boundary_ratio").value  #: Eq. 3.2: "much slower"
 
 
 @dataclass(frozen=True)
@@ -109,8 +112,10 @@ class Evidence:
     Attributes
     ----------
     without_avoidance : SimulationResult or None
-        The same scenario, seed and start poses run with collision avoidance switched
-        off: the counterfactual of the collision claim and of Experiment 4's push.
+        The same scenario, seed and start poses run without the potential field (its
+        repulsion and Algorithm 6's slowing off, the safety layer on,
+        :func:`perimctl.figures.without_field`): the counterfactual of the collision claim
+        and of Experiment 4's push.
     schedule : GainSchedule or None
         The gain schedule of the run's controller (to recompute the demand,
         :func:`tracking_demand`); ``None``: the default :class:`perimctl.GainSchedule`.
@@ -118,12 +123,15 @@ class Evidence:
         Whether the run used the nonlinear control law.
     avoidance_distance : float
         Distance (m) below which the potential field acts.
+    clearance_margin : float
+        Clearance (m) the safety layer keeps beyond two radii.
     """
 
     without_avoidance: SimulationResult | None = None
     schedule: GainSchedule | None = None
     nonlinear: bool = False
     avoidance_distance: float = 1.0
+    clearance_margin: float = 0.02
 
 
 def evidence_for(scenario: Scenario, without_avoidance: SimulationResult | None) -> Evidence:
@@ -132,14 +140,16 @@ def evidence_for(scenario: Scenario, without_avoidance: SimulationResult | None)
 
     c = scenario.controller
     cfg = scenario.tracker_config()
-    dist = 1.0
+    dist, margin = 1.0, 0.02
     if cfg.avoidance is not None:
         dist = float(getattr(cfg.avoidance, "distance", dist))
+        margin = float(getattr(cfg.avoidance, "margin", margin))
     return Evidence(
         without_avoidance=without_avoidance,
         schedule=GainSchedule(xi=c.xi, wn=c.wn, vd_min=c.vd_min, form=c.form),
         nonlinear=bool(cfg.nonlinear),
         avoidance_distance=dist,
+        clearance_margin=margin,
     )
 
 

@@ -21,6 +21,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import partial
 from types import MappingProxyType
 from typing import Any
 
@@ -30,7 +31,6 @@ from shapely.ops import nearest_points
 
 from ..sim.result import EventRecord, PerimeterSnapshot, SimulationResult
 from .claims_base import (
-    LIMIT_TOL,
     NOT_TESTABLE,
     Claim,
     Evidence,
@@ -47,6 +47,7 @@ from .claims_base import (
     tracking_demand,
 )
 from .summary import coverage_series
+from .windows import memo, window
 
 __all__: list[str] = []
 
@@ -124,11 +125,12 @@ def _oscillations(res: SimulationResult, ev: Evidence, *, per: float = 10.0) -> 
         changes = int(np.sum(np.diff(np.sign(fb[np.abs(fb) > 1e-3])) != 0))
         span = float(sel.sum() * res.dt)
         rate = changes / span * per
-        ok &= rate >= 1.0
+        ok &= rate >= window("w_sign_changes")
         parts.append(f"{name} {rate:.1f}")
-    st = _settled(res, tr, 5.0)
+    st = _settled(res, tr, window("settle"))
     over = np.abs(dem[st, 1]) > res.w_max * (1 + 1e-9) if st.any() else np.zeros(1, bool)
-    within = float(over.mean()) <= LIMIT_TOL
+    tol = window("limit_tol")
+    within = float(over.mean()) <= tol
     return Claim(
         "w oscillates, always within range",
         "oscillations of w, always within the possible range (Fig. 4.7)",
@@ -136,8 +138,9 @@ def _oscillations(res: SimulationResult, ev: Evidence, *, per: float = 10.0) -> 
         f"{', '.join(parts)}; demand beyond the limit in {100 * float(over.mean()):.1f} % of "
         "the steps of settled tracking",
         _verdict(ok and within),
-        f"criterion: at least one sign change per {per:g} s for every robot and the demand "
-        f"beyond the limit in at most {100 * LIMIT_TOL:g} % of the steps of settled tracking",
+        f"criterion: at least {window('w_sign_changes'):g} sign change(s) per {per:g} s for "
+        f"every robot and the demand beyond the limit in at most {100 * tol:g} % of the steps "
+        "of settled tracking",
         id="w-oscillations",
     )
 
@@ -184,7 +187,7 @@ _EXP3_STORY = MappingProxyType(
 
 def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
     out = []
-    c, split = _event_claim(res, "split", 26.0, 5.0, "split")
+    c, split = _event_claim(res, "split", 26.0, window("exp3_split_half"), "split")
     before = _snap_before(res, split.t) if split is not None else None
     if before is not None and before.calculated:
         c0 = np.asarray(next(iter(before.calculated.values())))
@@ -194,8 +197,8 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 "the circle becomes an ellipse before the split",
                 "ellipse-like (Fig. 4.9a)",
                 f"axis ratio {asp:.2f} at t = {before.t:.0f} s (1 for a circle)",
-                _verdict(asp >= 1.3),
-                "criterion: ratio of the principal spreads >= 1.3",
+                _verdict(asp >= window("ellipse_ratio")),
+                f"criterion: ratio of the principal spreads >= {window('ellipse_ratio'):g}",
                 id="ellipse",
                 kind="input",
             )
@@ -220,6 +223,7 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
     )
     k0 = _row(res, split.t)
     side = {left: "left", right: "right"}
+    out += _exp3_layout(res, k0, side)
     blk = _name_index(res, "black")
     if blk is not None:
         p = res.poses[k0, blk, :2]
@@ -232,7 +236,7 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
             polys[nearest].exterior.project(shapely.Point(p))
         )
         d_exit = float(entry.distance(ex))
-        ok = goes == nearest and d_exit < 1.5
+        ok = goes == nearest and d_exit < window("exit_dist")
         out.append(
             Claim(
                 "black goes to the closest sample (the exit point of the right piece)",
@@ -241,8 +245,8 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 f"{side.get(goes or '', goes)}; its entry point is {d_exit:.2f} m from that "
                 "piece's exit point",
                 _verdict(ok and nearest == right),
-                "criterion: assigned to the nearest piece, the right one, entry within 1.5 m "
-                "of the exit point",
+                "criterion: assigned to the nearest piece, the right one, entry within "
+                f"{window('exit_dist'):g} m of the exit point",
                 id="black-nearest",
             )
         )
@@ -292,15 +296,43 @@ def _exp3(res: SimulationResult, ev: Evidence) -> list[Claim]:
     return out
 
 
-#: s after the split within which Black must be seen without a perimeter (our choice:
-#: the thesis says 'as the split occurs').
+#: Where Sec. 4.3 places the robots at the split (Black: on neither, see its own claims).
+_EXP3_LAYOUT = MappingProxyType({"red": "right", "green": "left", "blue": "left"})
+
+
+def _exp3_layout(res: SimulationResult, k0: int, side: dict[str, str]) -> list[Claim]:
+    """Exp. 3: the pieces Red, Green and Blue are on at the split (the scene's layout)."""
+    k1 = min(k0 + 1, len(res.time) - 1)
+    got = {}
+    for name in _EXP3_LAYOUT:
+        r = _name_index(res, name)
+        if r is not None:
+            pid = res.assigned_id(k1, r)
+            got[name] = side.get(pid or "", str(pid))
+    if not got:
+        return []
+    return [
+        Claim(
+            "at the split Red is on the right piece, Green and Blue on the left",
+            "red right; green, blue left (Sec. 4.3)",
+            ", ".join(f"{n} {p}" for n, p in got.items()),
+            _verdict(all(got.get(n) == p for n, p in _EXP3_LAYOUT.items())),
+            "the piece each robot is assigned right after the split",
+            id="layout",
+        )
+    ]
+
+
+#: s after the split within which Black must be seen without a perimeter (the default of
+#: the window ``lost_window``; the thesis says 'as the split occurs').
 LOST_WINDOW = 2.0
 
 
 def _black_lost(res: SimulationResult, blk: int, t_split: float) -> Claim:
     """Exp. 3: 'as the split occurs, the black robot finds itself not tracking any perimeter'."""
     tr = _tracking(res)
-    win = (res.time >= t_split - 1e-9) & (res.time <= t_split + LOST_WINDOW)
+    lw = window("lost_window")
+    win = (res.time >= t_split - 1e-9) & (res.time <= t_split + lw)
     off = win & ~tr[:, blk]
     others = [r for r in range(res.n_robots) if r != blk]
     others_on = bool(tr[win][:, others].all()) if others and win.any() else False
@@ -308,10 +340,10 @@ def _black_lost(res: SimulationResult, blk: int, t_split: float) -> Claim:
     return Claim(
         "as the split occurs Black finds itself not tracking any perimeter",
         "black not tracking (its curve collapsed), the others keep tracking",
-        f"black not tracking for {lost:.2f} s of the {LOST_WINDOW:g} s after the split; the "
+        f"black not tracking for {lost:.2f} s of the {lw:g} s after the split; the "
         f"others tracking throughout: {others_on}",
         _verdict(lost > 0 and others_on),
-        f"criterion: black out of tracking at some step within {LOST_WINDOW:g} s of the split "
+        f"criterion: black out of tracking at some step within {lw:g} s of the split "
         "while the other three track",
         id="black-lost",
     )
@@ -385,17 +417,20 @@ def _exp4(res: SimulationResult, ev: Evidence) -> list[Claim]:
             )
         )
         entered = []
+        band, depth = window("waist_band"), window("waist_depth")
         for r, name in enumerate(res.robot_names):
             xy = res.poses[k:, r, :2]
-            near = np.abs(xy[:, 0] - xm) < 1.5
-            dep = _depth_inside(poly, xy[near])
-            if dep.size and float(dep.max()) > 0.1:
+            near = np.abs(xy[:, 0] - xm) < band
+            dep_all = memo(("depth", id(res), r, k), partial(_depth_inside, poly, xy))
+            dep = dep_all[near]
+            if dep.size and float(dep.max()) > depth:
                 entered.append(name)
         out.append(
             Claim(
                 "all robots enter the region at the waist",
                 "all four enter the perimeter zone at the narrow passage",
-                f"more than 10 cm inside within 1.5 m of the waist: {entered or 'none'}",
+                f"more than {100 * depth:g} cm inside within {band:g} m of the waist: "
+                f"{entered or 'none'}",
                 _verdict(len(entered) == res.n_robots),
                 f"{len(entered)} of {res.n_robots}",
                 id="enter-waist",
@@ -407,30 +442,41 @@ def _exp4(res: SimulationResult, ev: Evidence) -> list[Claim]:
     if red is not None and blue is not None and poly is not None:
         text = "after the merge Red is pushed into the region by Blue (potential field)"
         thesis = "red pushed down/inside by blue; the repulsion prevents a collision"
-        win = (res.time >= merge.t) & (res.time <= merge.t + 30.0)
-        dep_on = _depth_inside(poly, res.poses[win, red, :2])
+        pw, pg = window("push_window"), window("push_gain")
+        win = (res.time >= merge.t) & (res.time <= merge.t + pw)
+        k_m = int(np.argmax(res.time >= merge.t))
+        red_depth = memo(
+            ("depth", id(res), red, k_m), lambda: _depth_inside(poly, res.poses[k_m:, red, :2])
+        )
+        dep_on = red_depth[win[k_m:]]
         d_rb = np.hypot(*(res.poses[win, red, :2] - res.poses[win, blue, :2]).T)
         off = ev.without_avoidance
         if off is None:
             out.append(Claim(text, thesis, f"red's depth inside {dep_on.max(initial=0):.2f} m",
-                             NOT_TESTABLE, "no run without avoidance to compare with",
+                             NOT_TESTABLE, "no run without the potential field to compare with",
                              id="push"))  # fmt: skip
         else:
-            w2 = (off.time >= merge.t) & (off.time <= merge.t + 30.0)
-            dep_off = _depth_inside(poly, off.poses[w2, red, :2])
+            w2 = (off.time >= merge.t) & (off.time <= merge.t + pw)
+            k2 = int(np.argmax(off.time >= merge.t))
+            off_depth = memo(
+                ("depth", id(off), red, k2), lambda: _depth_inside(poly, off.poses[k2:, red, :2])
+            )
+            dep_off = off_depth[w2[k2:]]
             gain = float(dep_on.max(initial=0) - dep_off.max(initial=0))
             close = float(d_rb.min(initial=np.inf))
-            ok = gain >= 0.1 and close < ev.avoidance_distance
+            ok = gain >= pg and close < ev.avoidance_distance
             out.append(
                 Claim(
                     text,
                     thesis,
-                    f"red's deepest point inside in the 30 s after the merge: "
-                    f"{dep_on.max(initial=0):.2f} m with avoidance, {dep_off.max(initial=0):.2f} m "
-                    f"without; red-blue distance down to {close:.2f} m",
+                    f"red's deepest point inside in the {pw:g} s after the merge: "
+                    f"{dep_on.max(initial=0):.2f} m with the potential field, "
+                    f"{dep_off.max(initial=0):.2f} m without it; red-blue distance down to "
+                    f"{close:.2f} m",
                     _verdict(ok),
-                    "criterion: the repulsion pushes red at least 10 cm deeper than without "
-                    f"avoidance while blue is within {ev.avoidance_distance:g} m",
+                    f"criterion: the repulsion pushes red at least {100 * pg:g} cm deeper than "
+                    f"without the potential field while blue is within "
+                    f"{ev.avoidance_distance:g} m",
                     id="push",
                 )
             )
@@ -438,9 +484,10 @@ def _exp4(res: SimulationResult, ev: Evidence) -> list[Claim]:
 
 
 #: m: the robots make "the same route" when, where their paths along the merged curve
-#: overlap, their offsets from the curve differ on average by at most this (our choice).
+#: overlap, their offsets from the curve differ on average by at most this (the default of
+#: the window ``route_tol``).
 ROUTE_TOL = 0.2
-#: s after the merge before the routes are compared (our choice: the robots re-settle).
+#: s after the merge before the routes are compared (the default of ``route_settle``).
 ROUTE_SETTLE = 10.0
 #: m, the arc-length bins along the merged curve in which the offsets are compared.
 ROUTE_BIN = 0.5
@@ -449,23 +496,34 @@ ROUTE_BIN = 0.5
 def _same_route(res: SimulationResult, t_merge: float, poly: shapely.Polygon) -> Claim:
     """Exp. 4: 'they even make the same route once the merge occurs'.
 
-    Every position from :data:`ROUTE_SETTLE` s after the merge on is located along the
-    merged curve (arc length, binned by :data:`ROUTE_BIN`) with its signed offset from it
-    (positive inside); in every bin two or more robots pass through, the spread of their
+    Every position from ``route_settle`` s (a window) after the merge on is located along
+    the merged curve (arc length, binned by :data:`ROUTE_BIN`) with its signed offset from
+    it (positive inside); in every bin two or more robots pass through, the spread of their
     mean offsets says how far their routes differ there.
     """
-    sel = res.time >= t_merge + ROUTE_SETTLE
+    settle, tol = window("route_settle"), window("route_tol")
     ring = poly.exterior
     n_bins = max(1, int(ring.length / ROUTE_BIN))
+    sel0 = res.time >= t_merge
+
+    def locate() -> list[tuple[np.ndarray, np.ndarray]]:
+        out = []
+        for r in range(res.n_robots):
+            xy = res.poses[sel0, r, :2]
+            pts = shapely.points(xy[:, 0], xy[:, 1])
+            b = np.minimum((shapely.line_locate_point(ring, pts) / ring.length * n_bins)
+                           .astype(int), n_bins - 1)  # fmt: skip
+            off = shapely.distance(ring, pts) * np.where(shapely.contains(poly, pts), 1.0, -1.0)
+            out.append((b, off))
+        return out
+
+    located = memo(("same-route", float(t_merge)), locate)
+    keep = res.time[sel0] >= t_merge + settle
     prof = np.full((res.n_robots, n_bins), np.nan)
     for r in range(res.n_robots):
-        xy = res.poses[sel, r, :2]
-        if not len(xy):
+        b, off = located[r][0][keep], located[r][1][keep]
+        if not len(b):
             continue
-        pts = shapely.points(xy[:, 0], xy[:, 1])
-        b = np.minimum((shapely.line_locate_point(ring, pts) / ring.length * n_bins).astype(int),
-                       n_bins - 1)  # fmt: skip
-        off = shapely.distance(ring, pts) * np.where(shapely.contains(poly, pts), 1.0, -1.0)
         for k in np.unique(b):
             prof[r, k] = float(off[b == k].mean())
     shared = np.sum(np.isfinite(prof), axis=0) >= 2
@@ -477,10 +535,10 @@ def _same_route(res: SimulationResult, t_merge: float, poly: shapely.Polygon) ->
         "after the merge the robots make the same route",
         "'they even make the same route once the merge occurs'",
         f"where two or more robots pass ({100 * float(shared.mean()):.0f} % of the curve, "
-        f"from {ROUTE_SETTLE:g} s after the merge): their offsets from the curve differ by "
+        f"from {settle:g} s after the merge): their offsets from the curve differ by "
         f"{100 * mean:.1f} cm on average, at most {100 * top:.1f} cm",
-        _verdict(bool(spread.size) and mean <= ROUTE_TOL),
-        f"criterion: mean spread at most {100 * ROUTE_TOL:g} cm",
+        _verdict(bool(spread.size) and mean <= tol),
+        f"criterion: mean spread at most {100 * tol:g} cm",
         id="same-route",
     )
 
@@ -576,14 +634,16 @@ def _exp5(res: SimulationResult, ev: Evidence) -> list[Claim]:
     return out
 
 
-#: m: farther than this from its perimeter's boundary a tracking robot is off it (our choice).
+#: m: farther than this from its perimeter's boundary a tracking robot is off it (the
+#: default of the window ``off_boundary``).
 OFF_BOUNDARY = 0.1
 
 
 def _on_boundary(res: SimulationResult, polys: dict[str, shapely.Polygon]) -> Claim:
     """Exp. 5: Red and Green on the largest perimeter 'staying on its boundaries every time'."""
     tr = _tracking(res)
-    st = _settled(res, tr, 5.0)
+    st = _settled(res, tr, window("settle"))
+    off_b, tol = window("off_boundary"), window("limit_tol")
     parts, worst = [], 0.0
     for name in ("red", "green"):
         r = _name_index(res, name)
@@ -592,22 +652,25 @@ def _on_boundary(res: SimulationResult, polys: dict[str, shapely.Polygon]) -> Cl
             parts.append(f"{name} not on a perimeter at the end")
             worst = 1.0
             continue
-        xy = res.poses[st[:, r], r, :2]
-        if not len(xy):
+        if not st[:, r].any():
             parts.append(f"{name} never settled")
             worst = 1.0
             continue
-        d = shapely.distance(polys[pid].exterior, shapely.points(xy[:, 0], xy[:, 1]))
-        f = float(np.mean(d > OFF_BOUNDARY))
+        on = tr[:, r]
+        pts = shapely.points(res.poses[on, r, 0], res.poses[on, r, 1])
+        ring = polys[pid].exterior
+        d_on = memo(("off-boundary", id(res), r, pid), partial(shapely.distance, ring, pts))
+        d = d_on[st[on, r]]
+        f = float(np.mean(d > off_b))
         worst = max(worst, f)
         parts.append(f"{name} {100 * f:.1f} % (max {100 * float(d.max()):.0f} cm)")
     return Claim(
         "Red and Green stay on the largest perimeter's boundary, the narrow neck included",
         "'staying on its boundaries every time'",
-        f"settled tracking steps more than {100 * OFF_BOUNDARY:g} cm from the boundary: "
+        f"settled tracking steps more than {100 * off_b:g} cm from the boundary: "
         + ", ".join(parts),
-        _verdict(worst <= LIMIT_TOL),
-        f"criterion: at most {100 * LIMIT_TOL:g} % of the settled tracking steps",
+        _verdict(worst <= tol),
+        f"criterion: at most {100 * tol:g} % of the settled tracking steps",
         id="on-boundary",
     )
 
@@ -645,19 +708,21 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
     k_all = int(np.argmax((res.assigned >= 0).all(axis=1)))
     out.append(_allocation_claim(res, k_all, "initial-allocation", "initial allocation"))
     t_full = cs.first_full_coverage()
-    ok = t_full is not None and abs(t_full - 20.0) <= 10.0
+    ch = window("covered_half")
+    ok = t_full is not None and abs(t_full - 20.0) <= ch
     out.append(
         Claim(
             "all perimeters covered by about t = 20 s",
             "~20 s",
             f"first full coverage at {t_full} s",
             _verdict(ok),
-            "window 10-30 s; follows from the start poses and the allocation",
+            f"window {20 - ch:g}-{20 + ch:g} s; follows from the start poses and the allocation",
             id="covered-20",
         )
     )
-    cm, merge = _event_claim(res, "merge", 80.0, 10.0, "merge")
-    cspl, split = _event_claim(res, "split", 90.0, 10.0, "split")
+    half = window("exp7_event_half")
+    cm, merge = _event_claim(res, "merge", 80.0, half, "merge")
+    cspl, split = _event_claim(res, "split", 90.0, half, "split")
     out += [cm, cspl]
     if merge is not None and split is not None:
         out.append(
@@ -673,12 +738,13 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
     if merge is not None:
         k = _row(res, merge.t)
         before = int(cs.n_tracking[max(k - 1, 0)])
-        after = int(cs.n_tracking[min(k + 20, len(cs.time) - 1)])
+        k_after = k + round(window("merge_after") / res.dt)
+        after = int(cs.n_tracking[min(k_after, len(cs.time) - 1)])
         out.append(
             Claim(
                 "at the merge the number of robots tracking stays the same",
                 "unchanged",
-                f"{before} before, {after} one second after",
+                f"{before} before, {after} {window('merge_after'):g} s after",
                 _verdict(before == after),
                 id="merge-tracking",
             )
@@ -726,21 +792,7 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
                 id="blue-crosses",
             )
         )
-        dt_reach = None if t_reach is None else t_reach - split.t
-        ok = t_reach is not None and abs(t_reach - ARRIVAL_T) <= ARRIVAL_HALF
-        out.append(
-            Claim(
-                f"Blue reaches its new perimeter at about t = {ARRIVAL_T:g} s",
-                f"split ~90 s -> arrival ~{ARRIVAL_T:g} s (Sec. 4.7)",
-                f"blue tracking its new perimeter from {t_reach} s"
-                + ("" if dt_reach is None else f", {dt_reach:.1f} s after the split"),
-                _verdict(ok),
-                f"window {ARRIVAL_T - ARRIVAL_HALF:g}-{ARRIVAL_T + ARRIVAL_HALF:g} s (the "
-                "thesis's own time scale and the +-10 s of its other event times; the time "
-                "after the split is in the evidence column)",
-                id="blue-arrival",
-            )
-        )
+        out.append(_blue_arrival(t_reach, split.t))
     if split is not None:
         out += _after_split(res, cs, split, _name_index(res, "black"))
     if merge is not None:
@@ -760,8 +812,43 @@ def _exp7(res: SimulationResult, ev: Evidence) -> list[Claim]:
 
 #: Sec. 4.7: 'Until the blue vehicle reaches its goal, at approximately second 120.0'.
 ARRIVAL_T = 120.0
-#: s, half-width of the arrival window (the thesis's other event windows: +-10 s).
+#: s, half-width of the arrival window (the default of the window ``arrival_half``).
 ARRIVAL_HALF = 10.0
+#: Sec. 4.7's split time, 'approximately second 90.0': the relative form of the arrival
+#: window is the measured split plus ``ARRIVAL_T - SPLIT_T``.
+SPLIT_T = 90.0
+
+
+def _blue_arrival(t_reach: float | None, t_split: float) -> Claim:
+    """Exp. 7: Blue's arrival, on the thesis's absolute time scale beside the relative one.
+
+    The window ``arrival_form`` says which decides (0: absolute, ``ARRIVAL_T``; 1: the
+    measured split plus ``ARRIVAL_T - SPLIT_T``); the other form's verdict is shown.
+    """
+    half = window("arrival_half")
+    centres = {"absolute": ARRIVAL_T, "relative": t_split + ARRIVAL_T - SPLIT_T}
+    ok = {f: t_reach is not None and abs(t_reach - c) <= half for f, c in centres.items()}
+    form = "relative" if window("arrival_form") else "absolute"
+    other = "absolute" if form == "relative" else "relative"
+    c0 = centres[form]
+    dt_reach = None if t_reach is None else t_reach - t_split
+    return Claim(
+        f"Blue reaches its new perimeter at about t = {ARRIVAL_T:g} s",
+        f"split ~{SPLIT_T:g} s -> arrival ~{ARRIVAL_T:g} s (Sec. 4.7)",
+        f"blue tracking its new perimeter from {t_reach} s"
+        + ("" if dt_reach is None else f", {dt_reach:.1f} s after the split")
+        + f"; the {other} window ({centres[other]:.1f} +- {half:g} s) gives "
+        + ("reproduced" if ok[other] else "differs"),
+        _verdict(ok[form]),
+        f"window {c0 - half:g}-{c0 + half:g} s ({form}: "
+        + (
+            "the thesis's own time scale"
+            if form == "absolute"
+            else f"the measured split plus {ARRIVAL_T - SPLIT_T:g} s"
+        )
+        + ")",
+        id="blue-arrival",
+    )
 
 
 def _blue_stays(
@@ -804,8 +891,8 @@ def _after_split(
             f"{100 * frac:.0f} % of the steps between the split and full coverage again "
             f"({'never' if not full.size else f'{float(cs.time[kr]):.1f} s'}) have three "
             "robots tracking",
-            _verdict(bool(full.size) and frac >= 0.9),
-            "criterion: at least 90 % of those steps",
+            _verdict(bool(full.size) and frac >= window("three_share")),
+            f"criterion: at least {100 * window('three_share'):g} % of those steps",
             id="three-tracking",
         )
     )

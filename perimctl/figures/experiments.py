@@ -301,8 +301,13 @@ def _mark_events(ax: Axes, res: SimulationResult) -> None:
         ax.axvline(ev.t, color=col, ls=":", lw=1.0)
 
 
-def plot_actuators(res: SimulationResult) -> Figure:
+def plot_actuators(res: SimulationResult, demand: np.ndarray | None = None) -> Figure:
     """Actuators figure: ``w`` (top row) and ``v`` (bottom row) per robot, limits dashed.
+
+    ``demand``: what the tracking controller demanded before saturation, ``(T, R, 2)``
+    (:func:`perimctl.figures.tracking_demand`, the quantity the limits verdict judges),
+    drawn in grey under the applied (saturated) commands; the y range then shows how far
+    it goes beyond the limits (up to three times them).
 
     Returns
     -------
@@ -327,11 +332,19 @@ def plot_actuators(res: SimulationResult) -> Figure:
             ((1, res.w_max, "angular", "rad/s"), (0, res.v_max, "linear", "m/s"))
         ):
             ax = axes[row, r]
-            ax.plot(res.time, res.commands[:, r, j], color=col, lw=0.8)
+            top = 1.25 * lim
+            if demand is not None:
+                d = demand[:, r, j]
+                ax.plot(res.time, d, color="0.6", lw=0.7, label="demand (before saturation)")
+                if np.isfinite(d).any():
+                    top = max(top, min(3 * lim, 1.05 * float(np.nanmax(np.abs(d)))))
+            ax.plot(res.time, res.commands[:, r, j], color=col, lw=0.8, label="applied")
             for s in (1, -1):
                 ax.axhline(s * lim, color="0.4", ls="--", lw=0.8)
             _mark_events(ax, res)
-            ax.set_ylim(-1.25 * lim, 1.25 * lim)
+            ax.set_ylim(-top, top)
+            if demand is not None and r == 0 and row == 0:
+                ax.legend(fontsize=6, loc="lower left")
             ax.set_title(f"({letters[row * R + r]}) {what} velocity, {name}", fontsize=9)
             ax.set_ylabel(f"{'w' if j else 'v'} ({unit})", fontsize=8)
             ax.tick_params(labelsize=7)

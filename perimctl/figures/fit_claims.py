@@ -31,6 +31,7 @@ import numpy as np
 from ..perimeter import Perimeter
 from .claims_base import Claim, _verdict
 from .names import INTERPOLATION_SCENES, InterpolationScene
+from .windows import window, window_by_name
 
 __all__ = [
     "DEGREES",
@@ -42,17 +43,18 @@ __all__ = [
     "smooth_fit_claim",
 ]
 
-#: m: a "well fit" curve passes within this of every sample (our choice: 1 cm).
-FIT_TOL = 0.01
+#: m: a "well fit" curve passes within this of every sample (the default of the window
+#: ``fit_tol``; the checks read :func:`perimctl.figures.windows.window`).
+FIT_TOL = window_by_name("fit_tol").value
 #: A "smooth" curve's largest |curvature| is at most this times the largest discrete
 #: curvature of the sample polygon (circles through three consecutive samples): the
-#: spline adds no wiggle the samples do not have (our choice).
-WIGGLE_RATIO = 1.5
+#: spline adds no wiggle the samples do not have (the default of ``wiggle_ratio``).
+WIGGLE_RATIO = window_by_name("wiggle_ratio").value
 #: Degrees drawn in Fig. 1.3 (the thesis does not list them).
 DEGREES: tuple[int, ...] = (1, 2, 3, 5, 10, 20)
-#: m: two degrees' curves "differ" when they are this far apart somewhere (our choice:
-#: a line width at the figure's scale).
-DEGREE_DIFF = 0.01
+#: m: two degrees' curves "differ" when they are this far apart somewhere (the default of
+#: ``degree_diff``).
+DEGREE_DIFF = window_by_name("degree_diff").value
 
 
 def _discrete_curvature(p: np.ndarray) -> float:
@@ -103,9 +105,10 @@ def fit_quality(
 
 def smooth_fit_claim(rows: Sequence[dict[str, Any]]) -> Claim:
     """Sec. 4.1 / Fig. 4.1: 'B-Splines provide smooth and well fit curves'."""
+    fit_tol, wiggle = window("fit_tol"), window("wiggle_ratio")
     ok = bool(rows) and all(
-        r["simple"] and r["max_sample_distance"] <= FIT_TOL
-        and r["curvature_ratio"] <= WIGGLE_RATIO
+        r["simple"] and r["max_sample_distance"] <= fit_tol
+        and r["curvature_ratio"] <= wiggle
         for r in rows
     )  # fmt: skip
     parts = [
@@ -119,8 +122,8 @@ def smooth_fit_claim(rows: Sequence[dict[str, Any]]) -> Claim:
         "largest sample-to-curve distance and largest curve curvature over the samples' own: "
         + "; ".join(parts),
         _verdict(ok),
-        f"criterion: every curve simple, within {1000 * FIT_TOL:g} mm of every sample, and "
-        f"its curvature at most {WIGGLE_RATIO:g} times the sample polygon's",
+        f"criterion: every curve simple, within {1000 * fit_tol:g} mm of every sample, and "
+        f"its curvature at most {wiggle:g} times the sample polygon's",
         id="smooth-fit",
     )
 
@@ -156,9 +159,10 @@ def degree_comparison(
 
 def degree_claim(rows: Sequence[dict[str, Any]]) -> Claim:
     """Fig. 1.3b: every degree interpolates the same points; the curves differ by degree."""
-    fit = all(r["max_sample_distance"] <= FIT_TOL for r in rows)
+    fit_tol, diff = window("fit_tol"), window("degree_diff")
+    fit = all(r["max_sample_distance"] <= fit_tol for r in rows)
     low = [r for r in rows if r["distance_to_next"] is not None]
-    differ = bool(low) and all(r["distance_to_next"] >= DEGREE_DIFF for r in low)
+    differ = bool(low) and all(r["distance_to_next"] >= diff for r in low)
     parts = [
         f"degree {r['degree']}: {1000 * r['max_sample_distance']:.1f} mm from the samples"
         + ("" if r["distance_to_next"] is None
@@ -170,7 +174,7 @@ def degree_claim(rows: Sequence[dict[str, Any]]) -> Claim:
         "'Basis Spline using multiple interpolation degrees to interpolate the planar points'",
         "; ".join(parts),
         _verdict(fit and differ),
-        f"criterion: every degree within {1000 * FIT_TOL:g} mm of every sample and each "
-        f"curve at least {100 * DEGREE_DIFF:g} cm from the next degree's somewhere",
+        f"criterion: every degree within {1000 * fit_tol:g} mm of every sample and each "
+        f"curve at least {100 * diff:g} cm from the next degree's somewhere",
         id="degrees",
     )

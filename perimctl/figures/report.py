@@ -6,7 +6,8 @@ experiment that has them:
 
 * ``runs/<key>/summary.json`` -- the run summary (:meth:`perimctl.SimulationResult.summary`);
 * ``runs/<key>/claims.json`` -- the :class:`~perimctl.figures.Claim` list of the reference run;
-* ``runs/<key>/seeds.json`` -- the claims of every seed variant (:mod:`perimctl.figures.seeds`);
+* ``runs/<key>/seeds.json`` -- the claims of every seed variant (:mod:`perimctl.figures.seeds`)
+  and their window study (:mod:`perimctl.figures.windows`);
 * ``runs/interpolation.json`` -- the measurements of Tables 4.1 and 4.2 (the timings
   themselves go to ``runs/timings.md``, :func:`run_timings_markdown`: they change from run to
   run, and the report must not);
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from .claims import THESIS_REPORTS, Claim, claims_from_dicts
+from .conventions import AMBIGUITIES
 from .names import (
     EXPERIMENTS,
     INTERPOLATION_SCENES,
@@ -271,46 +273,15 @@ def _events_text(summary: dict) -> str:
     )
 
 
-#: The conventions every scenario uses (the same in all seven experiment files).
-CONVENTIONS: tuple[str, ...] = (
-    "**Eq. 3.7, N.** The coverage efficiency is the robot's share of the work: "
-    "E_ct = N (t_t + ct), C_e = v_max L / (N (d + L)) (`team = \"divide\"`, alias "
-    "`\"shared\"`), where N is the team the robot would be part of, itself included "
-    "(1 on an empty perimeter, Algorithm 4 line 4's 'at least 1'). As printed, "
-    "E_ct = (t_t + ct) / N makes C_e grow with N, so a perimeter with robots attracts more: "
-    "at an exit point no robot could then leave a crowded piece for an emptier one, which "
-    "contradicts Experiment 3's 'two for each' and Experiment 5's 'all perimeters covered' "
-    "(erratum ALC-3.7-N). In the allocation the two readings give the same assignments "
-    "(next point), so this one reading is used everywhere: allocation, reallocation and swaps.",
-    "**Algorithm 5, phase two.** The remaining robots choose with the N left by phase one "
-    "(one robot on every perimeter), not updated while they are assigned "
-    "(`phase_two = \"frozen\"`). This is Algorithm 5 as printed (allocatedVehicles is "
-    "never incremented) and the text's 'the remaining vehicles will recalculate their "
-    "Coverage Efficiency ... and a new allocation round ... goes on'. Every perimeter has "
-    "the same N then, so each extra robot takes its best L / (d + L), whatever Eq. 3.7's "
-    "form: 2 + 2 in Experiment 4 (each robot follows its own circle, as reported) and Blue "
-    "staying on its perimeter at Experiment 7's merge. Updating N after every robot "
-    "(`\"sequential\"`) makes the printed form snowball (3 + 1 in Experiment 4).",
-    "**Eq. 3.27.** Read as printed: it rewrites Eq. 3.4, so the unvisited length replaces L "
-    "in the reward and in the coverage time alike, where it cancels (t_t = 0 on the own "
-    "perimeter; erratum ALC-3.27-MOOT): `unvisited = \"everywhere\"`. The other reading, "
-    "the unvisited length in the reward only (`\"reward\"`, the own value falling as the "
-    "robot covers its perimeter), was run on the reference seeds: in Experiment 5 Blue and "
-    "Black then trade their perimeters at their exit points (81 s and 89 s; the thesis has "
-    "them follow their own 'perfectly') and Experiment 3 ends 3 + 1, so it is not used.",
-    "**Visiting sequences.** The allocation computes each robot's visiting order of all "
-    "perimeters (Sec. 3.2.2); the simulator does not execute it: a robot tracks its one "
-    "assigned perimeter and changes only at reallocations and exit-point swaps. The order "
-    "is used to classify a reallocation's outcome ('reorder the visiting sequence', "
-    "Sec. 3.2.4).",
-    "No scenario file sets any of these keys: the seven experiments differ only in their "
-    "scene, motion, start poses and seed (`grep allocation perimctl/sim/scenarios/exp*.toml` "
-    "finds comments only; a test checks it).",
-)
+#: The rules the thesis leaves open, one line each (the readings and their arguments are
+#: :data:`perimctl.figures.conventions.AMBIGUITIES`).
+CONVENTIONS: tuple[str, ...] = tuple(f"{a.name}: {a.chosen}" for a in AMBIGUITIES)
 
 
 def _conventions_text() -> str:
-    return "\n".join(f"- {c}" for c in CONVENTIONS)
+    from .conventions import preregistered_markdown
+
+    return preregistered_markdown()
 
 
 def run_timings_markdown(out: str | os.PathLike, walls: dict[str, float], *, jobs: int) -> str:
@@ -421,6 +392,30 @@ FIG424: tuple[tuple[str, str, tuple[str, ...]], ...] = (
 )  # fmt: skip
 
 
+def _variants_text(scenario: str) -> str:
+    from ..sim import load_scenario
+    from .seeds import variant_description
+
+    try:
+        return variant_description(load_scenario(scenario))
+    except Exception:  # a broken file: its experiment reports the error
+        return "(the scenario could not be loaded)"
+
+
+def _fit_claims(interp: dict) -> list[Claim]:
+    """The Sec. 4.1 claims judged from the interpolation records (Figs. 4.1 and 1.3)."""
+    from .fit_claims import degree_claim, smooth_fit_claim
+
+    return [
+        c
+        for c in (
+            smooth_fit_claim(interp["fits"]) if interp.get("fits") else None,
+            degree_claim(interp["degrees"]) if interp.get("degrees") else None,
+        )
+        if c is not None
+    ]
+
+
 def build_report(out: str | os.PathLike) -> str:
     """The Markdown text of ``REPORT.md`` from the artifacts under ``out``.
 
@@ -437,8 +432,9 @@ def build_report(out: str | os.PathLike) -> str:
     str
     """
     from ..errata import to_markdown
-    from .fit_claims import degree_claim, smooth_fit_claim
+    from .conventions import conventions_markdown
     from .seeds import seed_fractions
+    from .windows import judge_study, windows_markdown
 
     out = Path(out)
     text = [
@@ -449,16 +445,25 @@ def build_report(out: str | os.PathLike) -> str:
         "robots red, green, blue, black; |v| <= 0.5 m/s, |w| <= pi/8 rad/s; B-splines of "
         "degree 20 with 1000 calculated samples). Each experiment is run with its file's seed "
         "and start poses (the *reference seed*: its figures and measurements) and with "
-        "other noise seeds and start poses moved by up to 0.2 m and 0.1 rad "
-        "(`perimctl.figures.seeds`); every run is repeated without collision avoidance, the "
-        "counterfactual of the collision and push claims. Verdicts: **reproduced**, "
+        "variants whose start poses are moved by up to 0.2 m and 0.1 rad and whose "
+        "perimeters' random motion has another seed, or, where the motion has no "
+        "randomness, whose growth and motion speeds change by up to 10 % (each experiment "
+        "says what its variants vary; `perimctl.figures.seeds`); every run is repeated "
+        "without the potential field (its repulsion and Algorithm 6's slowing off, the "
+        "safety layer on), the counterfactual of the collision and push claims, which "
+        "isolates the field's effect. Verdicts: **reproduced**, "
         "**differs**, **not testable** (with the reason). A claim's *kind* says whether the "
         "scenario's motion was tuned to produce it (*input*, e.g. event times), whether it "
         "follows from the start poses or a scene laid out for it (*designed*), or whether the "
         "pipeline predicts it (*prediction*); only predictions test the method. Do not edit "
         "by hand.",
     ]
-    text += ["", "## Conventions (the same in every scenario)", "", _conventions_text()]
+    text += [
+        "",
+        "## Conventions: the readings of the thesis's open rules, chosen before any run",
+        "",
+        _conventions_text(),
+    ]
     text += [
         "",
         "## Overview",
@@ -470,6 +475,9 @@ def build_report(out: str | os.PathLike) -> str:
     sections = []
     io_rows: list[tuple[str, Claim]] = []
     by_id: dict[str, tuple[Claim, dict[str, int] | None]] = {}
+    studies: dict[str, list[dict[str, Any]]] = {}
+    conv_pre: dict[str, Any] = {}
+    conv_alt: dict[str, Any] = {}
     for spec in EXPERIMENTS:
         run = out / "runs" / spec.key
         summary = _read_json(run / "summary.json")
@@ -477,6 +485,12 @@ def build_report(out: str | os.PathLike) -> str:
         claims = claims_from_dicts(cl) if isinstance(cl, list) else ()
         seeds = _read_json(run / "seeds.json")
         fr = seed_fractions(seeds) if isinstance(seeds, list) and seeds else None
+        if fr and any("windows" in s for s in seeds):
+            studies[spec.key] = seeds
+        conv = _read_json(run / "conventions.json")
+        if fr and isinstance(conv, dict) and cl:
+            conv_pre[spec.key] = (cl, fr)
+            conv_alt[spec.key] = conv
         n_nt = sum(c.verdict == "not testable" for c in claims)
         per_kind = []
         for kind in ("input", "designed", "prediction"):
@@ -521,7 +535,8 @@ def build_report(out: str | os.PathLike) -> str:
             f"Reference run: seed {summary['seed']}, {summary['duration']:.0f} s simulated at "
             f"dt = {summary['dt']} s; events: {_events_text(summary)}; minimum inter-robot "
             f"distance {_fmt(summary.get('min_interrobot_distance'), '.3f')} m "
-            f"(robot radius {summary['robot_radius']} m).",
+            f"(robot radius {summary['robot_radius']} m). The seed variants vary "
+            f"{_variants_text(spec.scenario)}.",
             "",
             _claims_table(claims, fr),
             "",
@@ -551,19 +566,17 @@ def build_report(out: str | os.PathLike) -> str:
             _shape_verdict(interp["rows"]),
             "",
         ]
-        fits = [
-            c
-            for c in (
-                smooth_fit_claim(interp["fits"]) if interp.get("fits") else None,
-                degree_claim(interp["degrees"]) if interp.get("degrees") else None,
-            )
-            if c is not None
-        ]
+        fits = _fit_claims(interp)
+        sec41: dict[str, Any] = {}
         if fits:
             text += ["The curves themselves (Figs. 4.1 and 1.3):", "", _claims_table(fits), ""]
             io_rows += [("sec4.1", c) for c in fits]
+            sec41 = judge_study("sec4.1", lambda: _fit_claims(interp), [c.as_dict() for c in fits])
         red = _read_json(out / "runs" / "reduced_tracking.json")
         if isinstance(red, dict):
+            for name, col in red.get("windows", {}).items():
+                for lab, got in col.items():
+                    sec41.setdefault(name, {}).setdefault(lab, {}).update(got)
             c = claims_from_dicts([red])[0]
             io_rows.append(("sec4.1", c))
             text += [
@@ -573,6 +586,8 @@ def build_report(out: str | os.PathLike) -> str:
                 _claims_table([c]),
                 "",
             ]
+        if sec41:
+            studies["sec4.1"] = [{"index": 0, "windows": sec41}]
     else:
         text.append("*Not measured yet.*\n")
     text.append(_fig(out, "fig1-03b-degrees.png", "Fig. 1.3: one perimeter at several degrees"))
@@ -593,6 +608,15 @@ def build_report(out: str | os.PathLike) -> str:
         "",
         _inputs_vs_predictions(io_rows),
     ]
+    if conv_pre:
+        kinds += [
+            "",
+            "## How the verdicts depend on the readings (convention sensitivity)",
+            "",
+            conventions_markdown(conv_pre, conv_alt),
+        ]
+    if studies:
+        kinds += ["", windows_markdown(studies)]
     text[kinds_at:kinds_at] = kinds
     text[tally_at:tally_at] = ["", _tally_text(io_rows)]
     text += ["", *sections]

@@ -6,12 +6,19 @@ would expect not to matter:
 
 * the **seed** of the perimeter noise (``seed + 1000 i``), and
 * the **start poses**: every robot moved by up to :data:`POSE_JITTER` m in x and y and
-  turned by up to :data:`HEADING_JITTER` rad (uniform, drawn from the same seed).
+  turned by up to :data:`HEADING_JITTER` rad (uniform, drawn from the same seed), and
+* where the noise seed changes nothing (no perimeter has a random motion, e.g.
+  Experiment 4's growth), the **motion's speeds**: every speed and growth rate times one
+  factor within +-:data:`MOTION_JITTER` (the same for every perimeter, so circles that
+  grow at the same rate still do).
 
-Every variant is also run without collision avoidance (:func:`without_avoidance`), the
-counterfactual of the collision and push claims, unless avoidance never acted in it
-(:func:`avoidance_idle`: the robots never came within its interaction distance, so the
-run without it is the same run). :func:`seed_study` gathers the
+:func:`variant_description` says, per scenario, what its variants vary.
+
+Every variant is also run without the potential field (:func:`without_field`: its
+repulsion and Algorithm 6's slowing off, the safety layer kept on), the counterfactual of
+the collision and push claims, which it isolates from the safety layer, unless avoidance
+never acted in it (:func:`avoidance_idle`: the robots never came within its interaction
+distance, so the run without it is the same run). :func:`seed_study` gathers the
 verdicts of all variants; :func:`seed_fractions` counts, per claim id, how many seeds
 reproduce it.
 
@@ -43,6 +50,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "HEADING_JITTER",
+    "MOTION_JITTER",
     "N_SEEDS",
     "POSE_JITTER",
     "assess_variant",
@@ -50,7 +58,9 @@ __all__ = [
     "reduced_samples",
     "scenario_variant",
     "seed_fractions",
+    "variant_description",
     "without_avoidance",
+    "without_field",
 ]
 
 #: Seeds per experiment in ``make figures`` (the reference one included).
@@ -59,6 +69,40 @@ N_SEEDS = 20
 POSE_JITTER = 0.2
 #: Largest start-heading change of a variant, rad.
 HEADING_JITTER = 0.1
+#: Largest relative change of the motion's speeds and rates in a variant of a scenario
+#: without random motion.
+MOTION_JITTER = 0.1
+#: Motion kinds driven by the noise seed.
+RANDOM_MOTIONS: tuple[str, ...] = ("noise", "random_walk")
+#: Motion parameters that are speeds or rates (scaled by the motion factor).
+SPEED_PARAMS: tuple[str, ...] = ("rate", "speed", "squeeze")
+
+
+def _motions(scenario: Scenario) -> list[Any]:
+    return [m for p in scenario.perimeters for m in (p.motion or ())]
+
+
+def variant_description(scenario: Scenario) -> str:
+    """What the seed variants of ``scenario`` vary, in the report's words.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> pf.variant_description(pc.load_scenario("exp4_merge"))
+    'the start poses and the growth and motion speeds (one factor within +-10 %)'
+    >>> pf.variant_description(pc.load_scenario("exp5_static_top"))
+    'the start poses only (the perimeters are static: there is no motion to vary)'
+    """
+    ms = _motions(scenario)
+    if any(m.kind in RANDOM_MOTIONS for m in ms):
+        return "the start poses and the seed of the perimeters' random motion"
+    if any(k in SPEED_PARAMS for m in ms for k, _ in m.params):
+        return (
+            "the start poses and the growth and motion speeds (one factor within "
+            f"+-{100 * MOTION_JITTER:g} %)"
+        )
+    return "the start poses only (the perimeters are static: there is no motion to vary)"
 
 
 def scenario_variant(scenario: Scenario, index: int) -> Scenario:
@@ -75,6 +119,19 @@ def scenario_variant(scenario: Scenario, index: int) -> Scenario:
         robots.append(dataclasses.replace(r, pose=(float(x + dx), float(y + dy), float(th + dth))))
     sim = dataclasses.replace(scenario.simulation, seed=seed)
     out = dataclasses.replace(scenario, simulation=sim, robots=tuple(robots))
+    ms = _motions(scenario)
+    if ms and not any(m.kind in RANDOM_MOTIONS for m in ms):
+        f = float(rng.uniform(1 - MOTION_JITTER, 1 + MOTION_JITTER))
+
+        def scaled(m: Any) -> Any:
+            ps = tuple((k, v * f if k in SPEED_PARAMS else v) for k, v in m.params)
+            return dataclasses.replace(m, params=ps)
+
+        pers = tuple(
+            dataclasses.replace(p, motion=tuple(scaled(m) for m in p.motion)) if p.motion else p
+            for p in scenario.perimeters
+        )
+        return dataclasses.replace(out, perimeters=pers)
     if "initial_perimeters" in scenario.__dict__:  # same perimeters: keep the fitted ones
         out.__dict__["initial_perimeters"] = scenario.__dict__["initial_perimeters"]
     return out
@@ -122,23 +179,67 @@ def without_avoidance(scenario: Scenario) -> Scenario:
     return out
 
 
-def assess_variant(
-    key: str, scenario: Scenario, index: int, *, duration: float | None = None
-) -> tuple[SimulationResult, list[dict[str, str]]]:
-    """Run variant ``index`` of experiment ``key`` with and without avoidance; its claims.
+def without_field(scenario: Scenario) -> Scenario:
+    """The scenario with the potential field off and the safety layer on.
 
-    Returns the run (with avoidance) and its claims as dicts.
+    The field's repulsion (``repel_speed = 0``) and Algorithm 6's slowing of one robot of a
+    close pair (``priority = false``) are switched off; the safety layer (the proven
+    clearance of ``2 radius + margin``) and its right-hand rule stay. Robots that the
+    field kept apart then come to the clearance, where the safety layer holds them: the
+    difference from the scenario is the field's alone. A scenario without avoidance is
+    returned as it is.
+
+    Examples
+    --------
+    >>> import perimctl as pc
+    >>> import perimctl.figures as pf
+    >>> cfg = pf.without_field(pc.load_scenario("exp4_merge")).tracker_config().avoidance
+    >>> cfg.repel_speed, cfg.priority, cfg.safety
+    (0.0, False, True)
+    """
+    if scenario.tracker_config().avoidance is None:
+        return scenario
+    nav = dict(scenario.navigation)
+    av = nav.get("avoidance", {})
+    av = dict(av) if isinstance(av, dict) else {}
+    av.update(repel_speed=0.0, priority=False)
+    rest = tuple((k, v) for k, v in scenario.navigation if k != "avoidance")
+    out = dataclasses.replace(scenario, navigation=(*rest, ("avoidance", av)))
+    if "initial_perimeters" in scenario.__dict__:
+        out.__dict__["initial_perimeters"] = scenario.__dict__["initial_perimeters"]
+    return out
+
+
+def assess_variant(
+    key: str,
+    scenario: Scenario,
+    index: int,
+    *,
+    duration: float | None = None,
+    windows: dict[str, Any] | None = None,
+) -> tuple[SimulationResult, list[dict[str, str]]]:
+    """Run variant ``index`` of experiment ``key`` with and without the potential field.
+
+    Returns the run (with it) and its claims as dicts (the run without the field,
+    :func:`without_field`, is their counterfactual). If ``windows`` is a dict,
+    it is filled with the window study of the same run
+    (:func:`perimctl.figures.windows.window_study`: the verdicts with every threshold
+    over its range; no extra simulation).
     """
     from ..sim import World
     from .claims import assess_experiment, evidence_for
+    from .windows import window_study
 
     sc = scenario_variant(scenario, index)
     if duration is not None:
         sc = sc.with_overrides(duration=duration)
     res = World.from_scenario(sc).run()
-    off = res if avoidance_idle(sc, res) else World.from_scenario(without_avoidance(sc)).run()
-    claims = assess_experiment(key, res, evidence_for(sc, off))
-    return res, [c.as_dict() for c in claims]
+    off = res if avoidance_idle(sc, res) else World.from_scenario(without_field(sc)).run()
+    ev = evidence_for(sc, off)
+    claims = [c.as_dict() for c in assess_experiment(key, res, ev)]
+    if windows is not None:
+        windows.update(window_study(key, res, ev, claims))
+    return res, claims
 
 
 def avoidance_idle(scenario: Scenario, res: SimulationResult) -> bool:
@@ -146,8 +247,8 @@ def avoidance_idle(scenario: Scenario, res: SimulationResult) -> bool:
 
     Avoidance acts only on pairs closer than its interaction distance; if every pair
     stays farther than that plus what two robots can close in one step
-    (``2 v_max dt``), every command was the nominal one, so the run without avoidance
-    is identical and need not be simulated.
+    (``2 v_max dt``), every command was the nominal one, so the run without it (or
+    without its potential field) is identical and need not be simulated.
     """
     cfg = scenario.tracker_config().avoidance
     if cfg is None:
