@@ -49,7 +49,11 @@ def test_a_lap_is_a_decision_point():
 
 
 def test_exit_points_are_decision_points_of_the_robot_there():
-    env = PerimeterParallelEnv("exp7_dynamic_multi", level="task", duration=120.0,
+    from perimctl.figures.conventions import with_reading
+
+    # (the per-robot share of Eq. 3.7: exit points are met without a swap to follow)
+    scene = with_reading(pc.load_scenario("exp7_dynamic_multi"), "divide")
+    env = PerimeterParallelEnv(scene, level="task", duration=120.0,
                                decision_interval=None)  # fmt: skip
     env.reset()
     checked = 0

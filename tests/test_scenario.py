@@ -535,8 +535,10 @@ def test_new_team_names_run_exactly_like_the_thesis_names():
     runs = {}
     for team in ("printed", "multiply", "shared", "divide"):
         # phase two updating N after every robot, where the convention matters
-        table = f'[allocation]\nteam = "{team}"\nphase_two = "sequential"\n\n[[robots]]'
-        edited = text.replace("[[robots]]", table, 1)
+        edited = text.replace('\nteam = "printed"', f'\nteam = "{team}"', 1).replace(
+            'phase_two = "frozen"', 'phase_two = "sequential"', 1
+        )
+        assert edited.count(f'\nteam = "{team}"') == 1 and "sequential" in edited
         sc = pc.scenario_from_toml(edited, source="t.toml").with_overrides(duration=1.0)
         res = pc.World.from_scenario(sc).run()
         runs[team] = ([res.perimeter_ids[a] for a in res.assigned[-1]], res.poses)

@@ -92,7 +92,12 @@ def test_experiments_6_and_7_without_exposure_in_transit(name):
     # 6: the transits of blue and black end by ~80 s; 7: blue's transit after the split
     # at 87.75 s ends by ~110 s
     duration = {"exp6_static_bottom": 85.0, "exp7_dynamic_multi": 112.0}[name]
-    sc = pc.load_scenario(name).with_overrides(transit="hazard_aware", duration=duration)
+    from perimctl.figures.conventions import with_reading
+
+    # (the per-robot share of Eq. 3.7, under which these transits are the ones timed above;
+    # under the printed reading robots swap onto one perimeter and transit again)
+    sc = with_reading(pc.load_scenario(name), "divide")
+    sc = sc.with_overrides(transit="hazard_aware", duration=duration)
     world = pc.World.from_scenario(sc)
     res = world.run()
     s = res.summary()
