@@ -162,3 +162,44 @@ def test_a_model_declares_whether_its_default_parts_are_designed(vehicle, law):
     plan = pc.World(pset, team, dt=0.05).plan
     assert pc.VehicleBase.of(vehicle).designed_parts == (law == "FleetController")
     assert plan.controller.name == law
+
+
+def test_a_mixed_teams_unicycles_take_the_kernels_thesis_law():
+    """The fleet's law declares its unicycles' rows the thesis's: the compiled navigation
+    computes them and the law is asked for the drone only; the run equals the one in which
+    the law computes every row (to rounding: numpy against the kernel)."""
+    from perimctl.navigation.fleet import FleetController
+
+    class AllInPython(FleetController):
+        asked: set[int] = set()
+
+        def thesis_rows(self, schedule, *, nonlinear):
+            return np.zeros(0, dtype=np.int64)
+
+        def command(self, poses, references, dt, *, robots=None, context=None):
+            type(self).asked.update(int(r) for r in robots)
+            return super().command(poses, references, dt, robots=robots, context=context)
+
+    class Counting(FleetController):
+        asked: set[int] = set()
+
+        def command(self, poses, references, dt, *, robots=None, context=None):
+            type(self).asked.update(int(r) for r in robots)
+            return super().command(poses, references, dt, robots=robots, context=context)
+
+    per = pc.Perimeter(pc.circle(n=60, radius=3.0), name="C", degree=5)
+    fleet = pc.Fleet([pc.Unicycle(), pc.Drone()])
+    team = pc.Team([[5.0, 0.0, np.pi], [-5.0, 0.0, 0.0]], vehicle=fleet)
+
+    def run(law):
+        pset = pc.PerimeterSet([per], merge_distance=0.5, split_delta=0.5, fov_area=3.14)
+        world = pc.World(pset, team, controller=law, dt=0.05)
+        return world.plan, world.run(duration=25.0)
+
+    plan, mine = run(Counting(fleet))
+    assert plan.controller.kernel_robots.tolist() == [0] and plan.controller.runs == (
+        "compiled 1, python 1")
+    _, ref = run(AllInPython(fleet))
+    assert (mine.phase[-1] == 2).all()
+    assert Counting.asked == {1} and AllInPython.asked == {0, 1}
+    np.testing.assert_allclose(mine.poses, ref.poses, rtol=0, atol=1e-9)

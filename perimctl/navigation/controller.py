@@ -183,6 +183,15 @@ class ControllerBase(ABC):
         are the merges and splits of that update. Default: nothing.
         """
 
+    def thesis_rows(self, schedule: GainSchedule, *, nonlinear: bool) -> NDArray[np.int64]:
+        """Team indices whose commands are the thesis's law with ``schedule`` on a unicycle.
+
+        The world's compiled navigation computes the tangent-linear law (or De Luca's, with
+        ``nonlinear``) for every robot; the rows a law names here take those commands and
+        :meth:`command` is not asked for them (a mixed team's unicycles). Default: none.
+        """
+        return np.zeros(0, dtype=np.int64)
+
     @abstractmethod
     def command(
         self,

@@ -225,6 +225,7 @@ class FleetController(ControllerBase):
         sched = GainSchedule() if schedule is None else schedule
         self.fleet = fleet
         self.schedule = sched
+        self.nonlinear = bool(nonlinear)
         self.parts: dict[int, Any] = {}
         designs: list[tuple[Any, Any]] = []  # equal models share one design
         for v, _ in fleet.groups:
@@ -237,6 +238,14 @@ class FleetController(ControllerBase):
                                       design=same[0] if same else None)  # fmt: skip
             designs.append((v, ctrl.design))
             self.parts[id(v)] = ctrl
+
+    def thesis_rows(self, schedule: Any, *, nonlinear: bool) -> NDArray[np.int64]:
+        """The unicycles' rows when their law is the thesis's with ``schedule`` and
+        ``nonlinear`` (the world's compiled navigation then computes them)."""
+        if schedule != self.schedule or nonlinear != self.nonlinear:
+            return np.zeros(0, dtype=np.int64)
+        rows = [idx for v, idx in self.fleet.groups if isinstance(v, Unicycle)]
+        return np.sort(np.concatenate(rows)) if rows else np.zeros(0, dtype=np.int64)
 
     def command(
         self,

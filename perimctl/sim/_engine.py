@@ -123,6 +123,10 @@ class Engine:
             if part is not None:  # (the built-in avoidance is a configuration: no state)
                 part.reset()  # parts with a state per run start afresh
         self.swap_policy = self.policy if plan.swaps else None
+        # robots whose tracking commands the compiled navigation computes (a mixed team's
+        # unicycles): the controller is asked for the others only
+        self.law_rows = np.ones(self.R, dtype=bool)
+        self.law_rows[plan.controller.kernel_robots] = False
         self.pset = start_.perimeters.copy()
         self.pid_table: list[str] = []
         self.pid_index: dict[str, int] = {}
@@ -287,15 +291,16 @@ class Engine:
         transit = np.flatnonzero(phase == _TRANSIT)
         idle = phase == _IDLE
         custom = False
-        if not plan.controller.compiled and tracking.size:
+        asked = tracking[self.law_rows[tracking]]  # (the others: the kernel's thesis law)
+        if not plan.controller.compiled and asked.size:
             context = TrackingContext(
-                self.t, self.pset.perimeters, tuple(str(self.assigned[i]) for i in tracking),
-                a.params[tracking],
+                self.t, self.pset.perimeters, tuple(str(self.assigned[i]) for i in asked),
+                a.params[asked],
             )  # fmt: skip
             out = self.law.command(
-                a.poses[tracking], rec_ref[tracking], self.dt, robots=tracking, context=context
+                a.poses[asked], rec_ref[asked], self.dt, robots=asked, context=context
             )
-            cmd[tracking] = self._checked("controller", out, tracking)
+            cmd[asked] = self._checked("controller", out, asked)
             custom = True
         if not plan.transit.compiled and transit.size:
             out = self.planner.command(

@@ -63,6 +63,10 @@ class PartPlan:
         methods are then not called for it).
     robots : ndarray of int
         The team indices the part serves.
+    kernel_robots : ndarray of int
+        Of those, the ones whose part the compiled kernel computes (all of them when
+        ``compiled``; a mixed team's unicycles, whose law is the thesis's, for its
+        controller).
     """
 
     kind: str
@@ -70,6 +74,21 @@ class PartPlan:
     hooks: Any
     compiled: bool
     robots: NDArray[np.int64]
+    kernel_robots: NDArray[np.int64] = dataclasses.field(
+        default_factory=lambda: np.zeros(0, dtype=np.int64)
+    )
+
+    def __post_init__(self) -> None:
+        if self.compiled:
+            object.__setattr__(self, "kernel_robots", self.robots)
+
+    @property
+    def runs(self) -> str:
+        """``"compiled"``, ``"python"``, or ``"compiled k, python m"`` for a part split."""
+        k = int(self.kernel_robots.size)
+        if self.compiled or k == self.robots.size:
+            return "compiled"
+        return "python" if k == 0 else f"compiled {k}, python {self.robots.size - k}"
 
     @property
     def name(self) -> str:
@@ -147,6 +166,7 @@ class StepPlan:
             {
                 "type": [p.name for p in self.parts],
                 "compiled": [p.compiled for p in self.parts],
+                "kernel_robots": [int(p.kernel_robots.size) for p in self.parts],
                 "robots": [int(p.robots.size) for p in self.parts],
             },
             index=pd.Index([p.kind for p in self.parts], name="part"),
@@ -154,7 +174,7 @@ class StepPlan:
 
     def __str__(self) -> str:
         rows = [("part", "type", "runs", "robots")] + [
-            (p.kind, p.name, "compiled" if p.compiled else "python", str(p.robots.size))
+            (p.kind, p.name, p.runs, str(p.robots.size))
             for p in self.parts
         ]
         widths = [max(len(r[j]) for r in rows) for j in range(4)]

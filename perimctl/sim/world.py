@@ -89,6 +89,7 @@ from ..navigation import (
     Controller,
     ControllerBase,
     DeLucaController,
+    Fleet,
     GuidingFieldController,
     HazardAwareTransit,
     PerimeterAwareController,
@@ -381,7 +382,8 @@ class World:
         avoid_ok = avoidance is None or avoid_cfg is not None
         return StepPlan(
             vehicle=PartPlan("vehicle", vehicle, model, builtin_vehicle, everyone),
-            controller=PartPlan("controller", controller, law, builtin_controller, everyone),
+            controller=PartPlan("controller", controller, law, builtin_controller, everyone,
+                                self._kernel_rows(law, builtin_controller)),
             transit=PartPlan("transit", transit, planner, builtin_transit, everyone),
             avoidance=None if avoidance is None else PartPlan(
                 "avoidance", avoidance, layer, avoid_cfg is not None, everyone),
@@ -398,6 +400,25 @@ class World:
             idle_every=self._idle_every,
             snapshot_every=max(1, round(self.snapshot_interval / self.dt)),
         )  # fmt: skip
+
+    def _kernel_rows(self, law: ControllerBase, builtin: bool) -> NDArray[np.int64]:
+        """The rows whose tracking commands the compiled navigation computes: all for the
+        thesis's law, else the rows the law declares the thesis's (``thesis_rows``) whose
+        unicycle saturates within the kernel's limits, in the same way."""
+        if builtin:
+            return np.arange(self.team.size, dtype=np.int64)
+        rows = np.asarray(law.thesis_rows(self.schedule, nonlinear=self.tracker.nonlinear),
+                          dtype=np.int64).reshape(-1)  # fmt: skip
+        robot = self.robot if self.robot is not None else Unicycle().robot()
+        vehicle = self.team.vehicle
+        models = vehicle.vehicles if isinstance(vehicle, Fleet) else (vehicle,) * self.team.size
+        keep = [
+            int(i) for i in rows
+            if 0 <= i < len(models) and isinstance(models[i], Unicycle)
+            and models[i].v_max <= robot.v_max and models[i].w_max <= robot.w_max
+            and models[i].saturation == robot.saturation
+        ]  # fmt: skip
+        return np.asarray(keep, dtype=np.int64)
 
     def _kernel_records(self, avoid_cfg: AvoidanceConfig | None) -> StepParams:
         robot = self.robot if self.robot is not None else Unicycle().robot()
