@@ -178,12 +178,13 @@ def plot_trajectories(
 ) -> Figure:
     """Trajectories figure: one panel per instant in ``times`` (default :func:`panel_times`).
 
-    Each panel draws the perimeters at that instant (solid blue) and at the
-    start and the previous panel instants (faint grey), every robot's path from the start to
-    that instant (dashed, in its colour, start marked by a dot), the robots as
-    triangles at that instant, the events that happened up to it (a star at
-    each new perimeter, labelled with the kind and time) and the exit-point
-    swaps (an open diamond where the robot left its perimeter).
+    Each panel draws the perimeters at that instant (solid, thick, on top of the
+    paths) and at the start and the previous panel instants (faint grey), every robot's
+    path from the start to that instant (thin dashes, in its colour, start marked by a
+    dot), the robots as triangles at that instant, the events that happened up to it (a
+    star at each new perimeter, labelled with the kind and time in the nearest panel
+    corner) and the exit-point swaps (an open diamond where the robot left its
+    perimeter). Four panels or more, and wide scenes, go two per row.
 
     Returns
     -------
@@ -211,10 +212,11 @@ def plot_trajectories(
     pad = 0.05 * float(np.max(hi - lo)) + 0.5
     aspect = float((hi[0] - lo[0] + 2 * pad) / (hi[1] - lo[1] + 2 * pad))
     # wide scenes (Experiment 4) get two panels per row, so each stays readable
-    cols = 2 if aspect > 1.5 and n > 2 else n
+    # and four or more panels go two per row (small panels hide the perimeters)
+    cols = 2 if (aspect > 1.5 and n > 2) or n > 3 else n
     rows = -(-n // cols)
-    w = float(np.clip(4.6 * aspect, 3.2, 7.5))
-    h = float(np.clip(w / aspect, 3.0, 5.6))
+    w = float(np.clip((6.2 if cols == 2 and aspect <= 1.5 else 4.6) * aspect, 3.2, 7.5))
+    h = float(np.clip(w / aspect, 3.0, 6.4))
     fig, grid = plt.subplots(rows, cols, figsize=(w * cols + 0.6, h * rows + 1.2), squeeze=False)
     axes = grid.reshape(1, -1)
     for extra in axes[0, n:]:
@@ -226,17 +228,20 @@ def plot_trajectories(
             old = _snapshot_at(res, tp)
             if old is not None:
                 lab = "perimeters at the start and earlier panels" if j == 0 else None
-                old.plot(ax, color="0.6", alpha=0.6, lw=0.8, label=lab)
+                old.plot(ax, color="0.6", alpha=0.6, lw=0.8, label=lab, zorder=2)
         snap = _snapshot_at(res, float(res.time[k]))
         if snap is not None:
             lab = f"perimeters at t = {snap.t:.1f} s"
-            snap.plot(ax, color=PERIMETER_COLOUR, alpha=1.0, lw=1.4, label=lab)
+            # on top of the paths, so a robot tracking a perimeter does not hide it
+            snap.plot(ax, color=PERIMETER_COLOUR, alpha=1.0, lw=2.2, label=lab, zorder=3)
         for r in range(res.n_robots):
             col = res.robot_colours[r]
             p = res.poses[: k + 1, r]
-            ax.plot(p[:, 0], p[:, 1], ls="--", lw=1.0, color=col, label=res.robot_names[r])
-            ax.plot(p[0, 0], p[0, 1], "o", ms=3, color=col)
+            ax.plot(p[:, 0], p[:, 1], ls=(0, (3, 2)), lw=0.9, color=col, alpha=0.8,
+                    label=res.robot_names[r], zorder=4)  # fmt: skip
+            ax.plot(p[0, 0], p[0, 1], "o", ms=3, color=col, zorder=5)
             _triangle(ax, p[-1], col)
+        n_lab = 0
         for ev in _events(res):
             if ev.t > res.time[k] + 1e-9:
                 continue
@@ -244,15 +249,27 @@ def plot_trajectories(
             at = event_location(res, ev)
             if at is None:
                 continue
-            ax.plot(*at, marker="*", ms=13, color=col, ls="none")
+            ax.plot(*at, marker="*", ms=13, color=col, ls="none", mec="white", mew=0.6,
+                    zorder=6)  # fmt: skip
+            # the label goes in the panel corner nearest the star, tied to it by a thin
+            # line, so it never sits on a perimeter (a merge's junction is a waist)
+            right = at[0] >= 0.5 * (lo[0] + hi[0])
+            dy = 0.07 * n_lab
+            up = at[1] > 0.5 * (lo[1] + hi[1])
             ax.annotate(
                 f"{ev.kind} at {ev.t:.1f} s",
                 tuple(at),
-                textcoords="offset points",
-                xytext=(5, 5),
+                xytext=(0.97 if right else 0.03, (0.96 - dy) if up else (0.04 + dy)),
+                va="top" if up else "bottom",
+                textcoords="axes fraction",
+                ha="right" if right else "left",
                 fontsize=8,
                 color=col,
+                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": col, "lw": 0.6},
+                arrowprops={"arrowstyle": "-", "color": col, "lw": 0.6, "alpha": 0.6},
+                zorder=7,
             )
+            n_lab += 1
         res.mark_swaps(ax, until=res.time[k])
         ax.set_title(f"({letters[i]}) t = {res.time[k]:.1f} s", fontsize=10)
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -284,14 +301,18 @@ def plot_trajectories(
                                    label="exit-point swap"))  # fmt: skip
     handles = [*handles, *extra]
     labels = [*labels, *(h.get_label() for h in extra)]
-    ncol = min(len(labels), 6)
+    ncol = min(len(labels), 6, max(2, int(fig.get_figwidth() / 2.4)))
     fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False)
     fig.suptitle(
         f"{res.scenario}: perimeters (grey: start and earlier panels) and robot trajectories",
         fontsize=11,
     )
     n_leg = -(-len(labels) // ncol)
-    fig.tight_layout(rect=(0, min(0.3, 0.035 * n_leg / rows + 0.02), 1, 0.97), h_pad=2.5)
+    # the suptitle takes a fixed height in inches above the panels (a fraction of the
+    # figure would overlap the panel titles of a short figure)
+    top = 1.0 - 0.45 / fig.get_figheight()
+    bottom = min(0.3, (0.18 * n_leg + 0.15) / fig.get_figheight())
+    fig.tight_layout(rect=(0, bottom, 1, top), h_pad=2.5)
     return fig
 
 
@@ -376,7 +397,9 @@ def plot_tracking_errors(res: SimulationResult, *, clip: float = 2.0) -> Figure:
 
     Grey bands mark the time a robot is not tracking (transit/idle), when the
     error is measured to a goal rather than to a reference on the curve; the
-    vertical axis is limited to ``+-clip`` m so the tracking part stays readable.
+    vertical axis is limited to ``+-clip`` m so the tracking part stays readable,
+    and a panel whose error goes beyond says so (the range it reaches) in its corner.
+    Event lines (merge, split) and the grey band are in the legend.
 
     Returns
     -------
@@ -407,11 +430,29 @@ def plot_tracking_errors(res: SimulationResult, *, clip: float = 2.0) -> Figure:
             fin = e[np.isfinite(e)]
             top = min(clip, 1.1 * float(np.max(np.abs(fin)))) if fin.size else clip
             ax.set_ylim(-max(top, 0.05), max(top, 0.05))
+            out = [f"{v:+.2f}" for v in (float(fin.min()), float(fin.max())) if fin.size
+                   and abs(v) > clip]  # fmt: skip
+            if out:
+                ax.text(0.99, 0.04, f"axis clipped at +-{clip:g} m; e_{lab} reaches "
+                        f"{' and '.join(out)} m",
+                        transform=ax.transAxes, ha="right", va="bottom", fontsize=7,
+                        color="0.15", bbox={"fc": "white", "ec": "0.6", "lw": 0.5,
+                                            "boxstyle": "round,pad=0.2"})  # fmt: skip
             ax.set_title(f"({letters[2 * r + j]}) tracking error in {lab}, {name}", fontsize=9)
             ax.set_ylabel(f"e_{lab} (m)", fontsize=8)
             ax.tick_params(labelsize=7)
     for j in range(2):
         axes[-1, j].set_xlabel("t (s)", fontsize=8)
+    import matplotlib.lines as mlines
+    import matplotlib.patches as mpatches
+
+    handles: list = [mpatches.Patch(color="0.85", label="not tracking (transit/idle)")]
+    for kind, (col, _) in _EVENT_STYLE.items():
+        if any(e.kind == kind for e in res.events):
+            handles.append(mlines.Line2D([], [], color=col, ls=":", label=kind))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+               frameon=False)  # fmt: skip
     fig.suptitle(f"{res.scenario}: tracking errors (grey: not tracking)", fontsize=10)
-    fig.tight_layout()
+    h = fig.get_figheight()
+    fig.tight_layout(rect=(0, 0.3 / h, 1, 1.0 - 0.1 / h))
     return fig

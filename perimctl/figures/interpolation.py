@@ -293,7 +293,7 @@ def plot_interpolation(
             ax.set_ylabel("y (m)", fontsize=8)
     pct = f", {round(100 * fraction)} % of the samples removed (seed {seed})" if reduced else ""
     fig.suptitle(f"B-spline interpolation of every scene{pct}", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))  # (title room)
     return fig
 
 
