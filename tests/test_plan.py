@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 import pytest
 
@@ -171,7 +173,7 @@ def test_a_mixed_teams_unicycles_take_the_kernels_thesis_law():
     from perimctl.navigation.fleet import FleetController
 
     class AllInPython(FleetController):
-        asked: set[int] = set()
+        asked: ClassVar[set[int]] = set()
 
         def thesis_rows(self, schedule, *, nonlinear):
             return np.zeros(0, dtype=np.int64)
@@ -181,7 +183,7 @@ def test_a_mixed_teams_unicycles_take_the_kernels_thesis_law():
             return super().command(poses, references, dt, robots=robots, context=context)
 
     class Counting(FleetController):
-        asked: set[int] = set()
+        asked: ClassVar[set[int]] = set()
 
         def command(self, poses, references, dt, *, robots=None, context=None):
             type(self).asked.update(int(r) for r in robots)
