@@ -49,8 +49,12 @@ def test_a_plain_part_gets_the_declared_hooks_and_runs_in_python():
     assert not plan.fused and not plan.controller.compiled
     assert plan.controller.part is law and isinstance(plan.controller.hooks, pc.ControllerBase)
     assert plan.controller.hooks is not law  # (the default hooks around it)
-    world.run(duration=20.0)
-    assert law.rows > 0  # asked for the tracking rows
+    mine = world.run(duration=20.0)
+    ref = _circle_world().run(duration=20.0)
+    tracked = int((ref.phase == 2).sum())
+    assert tracked > 0 and law.rows == tracked  # asked for exactly the tracking rows
+    # the thesis's law through numpy, behind the default hooks: the kernel's run to rounding
+    np.testing.assert_allclose(mine.poses, ref.poses, rtol=0, atol=1e-9)
 
 
 def test_a_part_that_derives_from_its_base_is_its_own_hooks():

@@ -167,6 +167,22 @@ class Team:
         return isinstance(self.vehicle, Fleet)
 
     @property
+    def vehicles(self) -> tuple[Any, ...]:
+        """The vehicle model of every robot (the fleet's, or the team's one model ``R`` times).
+
+        Examples
+        --------
+        >>> import perimctl as pc
+        >>> team = pc.Team([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        ...                vehicle=pc.Fleet([pc.Unicycle(), pc.Drone()]))
+        >>> [type(v).__name__ for v in team.vehicles]
+        ['Unicycle', 'Drone']
+        """
+        if isinstance(self.vehicle, Fleet):
+            return tuple(self.vehicle.vehicles)
+        return (self.vehicle,) * self.size
+
+    @property
     def kinds(self) -> tuple[str, ...]:
         """Vehicle model name of every robot."""
         if isinstance(self.vehicle, Fleet):
@@ -194,16 +210,11 @@ class Team:
 
     def models(self) -> tuple[dict[str, Any], ...]:
         """Model name, input names, limits and footprint of every robot (for the run summary)."""
-        vs = (
-            self.vehicle.vehicles
-            if isinstance(self.vehicle, Fleet)
-            else (self.vehicle,) * self.size
-        )
-        fp = self.footprints
+        fp, kinds = self.footprints, self.kinds
         out = []
-        for i, v in enumerate(vs):
+        for i, v in enumerate(self.vehicles):
             lim = VehicleBase.of(v).limits()
-            out.append({"model": self.kinds[i], "inputs": [str(n) for n in v.input_names],
+            out.append({"model": kinds[i], "inputs": [str(n) for n in v.input_names],
                         "limits": dict(lim), "radius": float(fp[i])})  # fmt: skip
         return tuple(out)
 

@@ -89,7 +89,6 @@ from ..navigation import (
     Controller,
     ControllerBase,
     DeLucaController,
-    Fleet,
     GuidingFieldController,
     HazardAwareTransit,
     PerimeterAwareController,
@@ -410,8 +409,7 @@ class World:
         rows = np.asarray(law.thesis_rows(self.schedule, nonlinear=self.tracker.nonlinear),
                           dtype=np.int64).reshape(-1)  # fmt: skip
         robot = self.robot if self.robot is not None else Unicycle().robot()
-        vehicle = self.team.vehicle
-        models = vehicle.vehicles if isinstance(vehicle, Fleet) else (vehicle,) * self.team.size
+        models = self.team.vehicles
         keep = [
             int(i) for i in rows
             if 0 <= i < len(models) and isinstance(models[i], Unicycle)
